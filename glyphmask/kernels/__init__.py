@@ -1,0 +1,1 @@
+"""Numba kernels: pure functions over preallocated arrays, no classes."""

@@ -1,0 +1,52 @@
+"""Compositing kernels: coverage x colour, source-over onto a premultiplied float canvas."""
+
+import numpy as np
+
+from ._jit import jit
+
+__all__ = ["over_coverage", "to_straight_rgba8"]
+
+
+@jit
+def over_coverage(canvas, cov, top, left, r, g, b, a):
+    """canvas[top:, left:] = colour * cov  over  canvas (premultiplied, in place).
+
+    ``cov`` is float32 (h, w); the window is clipped to the canvas. (r, g, b)
+    are straight, a the colour's alpha; all in 0..1 in the canvas' space.
+    """
+    H, W = canvas.shape[0], canvas.shape[1]
+    h, w = cov.shape
+    i0, j0 = max(0, -top), max(0, -left)
+    i1, j1 = min(h, H - top), min(w, W - left)
+    pr, pg, pb = r * a, g * a, b * a
+    for i in range(i0, i1):
+        row = canvas[top + i]
+        for j in range(j0, j1):
+            c = cov[i, j]
+            if c <= 0.0:
+                continue
+            px = row[left + j]
+            k = 1.0 - a * c
+            px[0] = pr * c + px[0] * k
+            px[1] = pg * c + px[1] * k
+            px[2] = pb * c + px[2] * k
+            px[3] = a * c + px[3] * k
+
+
+@jit
+def to_straight_rgba8(canvas, linear, out):
+    """Premultiplied float canvas -> straight-alpha uint8 RGBA (sRGB encoded if ``linear``)."""
+    H, W = canvas.shape[0], canvas.shape[1]
+    for i in range(H):
+        for j in range(W):
+            a = canvas[i, j, 3]
+            if a <= 0.0:
+                for c in range(4):
+                    out[i, j, c] = 0
+                continue
+            for c in range(3):
+                v = min(max(canvas[i, j, c] / a, 0.0), 1.0)
+                if linear:
+                    v = 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1.0 / 2.4) - 0.055
+                out[i, j, c] = np.uint8(int(v * 255.0 + 0.5))
+            out[i, j, 3] = np.uint8(int(min(a, 1.0) * 255.0 + 0.5))

@@ -1,0 +1,382 @@
+"""Paths: outlines as verbs and points, from SVG path data, polygons or the fontTools pen protocol.
+
+A Path is two arrays: ``verbs`` (uint8, one per drawing command) and
+``points`` (float64, shape (P, 2)). MOVE and LINE take one point, QUAD two
+(control, end), CUBIC three (control, control, end), CLOSE none. Every
+contour is closed when filled, whether or not it ends with CLOSE.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Iterable, Sequence
+
+import numpy as np
+from fontTools.pens.basePen import BasePen
+
+__all__ = ["Path", "PathPen", "as_path", "MOVE", "LINE", "QUAD", "CUBIC", "CLOSE"]
+
+MOVE, LINE, QUAD, CUBIC, CLOSE = 0, 1, 2, 3, 4
+#: Points consumed by each verb.
+VERB_POINTS = np.array([1, 1, 2, 3, 0], dtype=np.int64)
+
+IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+
+
+def _check_matrix(matrix) -> tuple[float, ...]:
+    """An affine matrix (a, b, c, d, e, f), SVG order: x' = a x + c y + e, y' = b x + d y + f."""
+    try:
+        m = tuple(float(v) for v in matrix)
+    except (TypeError, ValueError):
+        raise ValueError(f"transform: got {matrix!r}, expected six numbers (a, b, c, d, e, f)") from None
+    if len(m) != 6 or not all(math.isfinite(v) for v in m):
+        raise ValueError(f"transform: got {matrix!r}, expected six finite numbers (a, b, c, d, e, f)")
+    return m
+
+
+class Path:
+    """A vector outline: contours of lines, quadratic and cubic Bezier curves.
+
+    >>> p = Path.from_svg("M0 0 L10 0 L10 10 Z")
+    >>> p.bounds()
+    (0.0, 0.0, 10.0, 10.0)
+    >>> Path.from_polygons([[(0, 0), (4, 0), (0, 4)]]).verbs.tolist()
+    [0, 1, 1, 4]
+    """
+
+    __slots__ = ("verbs", "points")
+
+    def __init__(self, verbs=(), points=()):
+        self.verbs = np.ascontiguousarray(verbs, dtype=np.uint8).reshape(-1)
+        self.points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        need = int(VERB_POINTS[self.verbs].sum()) if self.verbs.size else 0
+        if self.verbs.size and int(self.verbs.max()) > CLOSE:
+            raise ValueError(f"verbs: got code {int(self.verbs.max())}, expected 0..4 (MOVE LINE QUAD CUBIC CLOSE)")
+        if need != len(self.points):
+            raise ValueError(f"points: verbs need {need} points, got {len(self.points)}")
+        if self.verbs.size and self.verbs[0] != MOVE:
+            raise ValueError("verbs: a path must start with MOVE")
+
+    # -- construction -------------------------------------------------------
+
+    @classmethod
+    def from_svg(cls, d: str) -> "Path":
+        """Parse SVG path data (M L H V Q T C S A Z, absolute and relative)."""
+        return _SvgParser(d).parse()
+
+    @classmethod
+    def from_polygons(cls, polygons: Iterable) -> "Path":
+        """Closed polygons, each an (N, 2) array-like of points."""
+        verbs: list[int] = []
+        pts: list[np.ndarray] = []
+        for i, poly in enumerate(polygons):
+            try:
+                a = np.asarray(poly, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"polygons[{i}]: expected an (N, 2) array of numbers, got {poly!r:.80}") from None
+            if a.ndim != 2 or a.shape[1] != 2:
+                raise ValueError(f"polygons[{i}]: expected shape (N, 2), got {a.shape}")
+            if len(a) == 0:
+                continue
+            verbs += [MOVE] + [LINE] * (len(a) - 1) + [CLOSE]
+            pts.append(a)
+        return cls(verbs, np.concatenate(pts) if pts else np.zeros((0, 2)))
+
+    @classmethod
+    def concat(cls, paths: Sequence["Path"]) -> "Path":
+        """All contours of ``paths`` in one path."""
+        paths = [as_path(p) for p in paths]
+        if not paths:
+            return cls()
+        return cls(np.concatenate([p.verbs for p in paths]), np.concatenate([p.points for p in paths]))
+
+    # -- queries and transforms ---------------------------------------------
+
+    def __len__(self) -> int:
+        return int(self.verbs.size)
+
+    def __repr__(self) -> str:
+        return f"Path({len(self.verbs)} verbs, {len(self.points)} points)"
+
+    def __eq__(self, other) -> bool:
+        return (isinstance(other, Path) and np.array_equal(self.verbs, other.verbs)
+                and np.array_equal(self.points, other.points))
+
+    def bounds(self) -> tuple[float, float, float, float] | None:
+        """(xmin, ymin, xmax, ymax) of all points (control points included), or None if empty."""
+        if not len(self.points):
+            return None
+        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    def transformed(self, matrix) -> "Path":
+        """This path under the affine ``matrix`` (a, b, c, d, e, f)."""
+        a, b, c, d, e, f = _check_matrix(matrix)
+        x, y = self.points[:, 0], self.points[:, 1]
+        return Path(self.verbs, np.stack([a * x + c * y + e, b * x + d * y + f], axis=1))
+
+    def translated(self, dx: float, dy: float) -> "Path":
+        return self.transformed((1, 0, 0, 1, dx, dy))
+
+    def scaled(self, sx: float, sy: float | None = None) -> "Path":
+        return self.transformed((sx, 0, 0, sx if sy is None else sy, 0, 0))
+
+    def pen(self) -> "PathPen":
+        """A fontTools pen that appends to a new path: ``glyph.draw(pen); pen.path``."""
+        return PathPen()
+
+    def to_svg(self, precision: int = 6) -> str:
+        """SVG path data for this path (absolute commands)."""
+        out, i = [], 0
+        fmt = lambda v: format(float(v), f".{precision}g")  # noqa: E731
+        for v in self.verbs.tolist():
+            k = int(VERB_POINTS[v])
+            pts = " ".join(f"{fmt(x)} {fmt(y)}" for x, y in self.points[i:i + k])
+            out.append("MLQCZ"[v] + (" " + pts if pts else ""))
+            i += k
+        return " ".join(out)
+
+
+def as_path(obj) -> Path:
+    """A Path from a Path, an SVG path-data string, or a sequence of polygons."""
+    if isinstance(obj, Path):
+        return obj
+    if isinstance(obj, str):
+        return Path.from_svg(obj)
+    if obj is None:
+        raise ValueError("path: got None, expected a Path, SVG path data or a list of polygons")
+    try:
+        return Path.from_polygons(obj)
+    except TypeError:
+        raise ValueError(f"path: got {type(obj).__name__}, expected a Path, SVG path data or a list of polygons") from None
+
+
+class PathPen(BasePen):
+    """fontTools pen protocol -> Path. Implements only the underscore methods BasePen asks for.
+
+    >>> pen = PathPen()
+    >>> pen.moveTo((0, 0)); pen.qCurveTo((5, 5), (10, 0)); pen.closePath()
+    >>> pen.path.verbs.tolist()
+    [0, 2, 4]
+    """
+
+    def __init__(self, glyphSet=None):
+        super().__init__(glyphSet)
+        self._verbs: list[int] = []
+        self._points: list[tuple[float, float]] = []
+
+    def _moveTo(self, pt):
+        self._verbs.append(MOVE)
+        self._points.append(pt)
+
+    def _lineTo(self, pt):
+        self._verbs.append(LINE)
+        self._points.append(pt)
+
+    def _qCurveToOne(self, pt1, pt2):
+        self._verbs.append(QUAD)
+        self._points += [pt1, pt2]
+
+    def _curveToOne(self, pt1, pt2, pt3):
+        self._verbs.append(CUBIC)
+        self._points += [pt1, pt2, pt3]
+
+    def _closePath(self):
+        self._verbs.append(CLOSE)
+
+    def _endPath(self):
+        # An open contour is still closed when filled; nothing to record.
+        pass
+
+    @property
+    def path(self) -> Path:
+        return Path(self._verbs, np.array(self._points, dtype=np.float64).reshape(-1, 2))
+
+
+# -- SVG path data -----------------------------------------------------------
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_SEPARATORS = " \t\r\n\f,"
+_ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "Q": 4, "T": 2, "C": 6, "S": 4, "A": 7, "Z": 0}
+
+
+class _SvgParser:
+    """Recursive-descent reader of SVG path data with positions for error messages."""
+
+    def __init__(self, d):
+        if not isinstance(d, str):
+            raise ValueError(f"path data: expected a string, got {type(d).__name__}")
+        self.d = d
+        self.i = 0
+        self.verbs: list[int] = []
+        self.pts: list[tuple[float, float]] = []
+
+    def error(self, what: str, pos: int | None = None):
+        pos = self.i if pos is None else pos
+        tok = self.d[pos:pos + 12].split()[0] if self.d[pos:].strip() else "end of data"
+        raise ValueError(f"path data: {what} at position {pos} (near {tok!r})")
+
+    def skip(self):
+        d, i = self.d, self.i
+        while i < len(d) and d[i] in _SEPARATORS:
+            i += 1
+        self.i = i
+
+    def number(self) -> float:
+        self.skip()
+        m = _NUMBER.match(self.d, self.i)
+        if not m:
+            self.error("expected a number")
+        self.i = m.end()
+        v = float(m.group())
+        if not math.isfinite(v):
+            self.error("number out of range", m.start())
+        return v
+
+    def flag(self) -> bool:
+        self.skip()
+        if self.i < len(self.d) and self.d[self.i] in "01":
+            self.i += 1
+            return self.d[self.i - 1] == "1"
+        self.error("expected an arc flag (0 or 1)")
+
+    def at_number(self) -> bool:
+        self.skip()
+        return self.i < len(self.d) and (self.d[self.i].isdigit() or self.d[self.i] in "+-.")
+
+    def emit(self, verb, *pts):
+        self.verbs.append(verb)
+        self.pts.extend(pts)
+
+    def parse(self) -> Path:
+        d = self.d
+        cur = start = (0.0, 0.0)
+        last_ctrl = None  # reflected control point source for S / T
+        last_cmd = ""
+        self.skip()
+        if self.i < len(d) and d[self.i] not in "Mm":
+            self.error("path data must start with M or m")
+        while True:
+            self.skip()
+            if self.i >= len(d):
+                break
+            ch = d[self.i]
+            if ch.upper() in _ARGS:
+                cmd = ch
+                self.i += 1
+                cmd_pos = self.i - 1
+            elif last_cmd and self.at_number() and last_cmd.upper() != "Z":
+                cmd = {"M": "L", "m": "l"}.get(last_cmd, last_cmd)  # implicit repeat
+                cmd_pos = self.i
+            else:
+                self.error(f"unsupported command {ch!r}" if ch.isalpha() else "unexpected character")
+            up, rel = cmd.upper(), cmd.islower()
+            ox, oy = cur if rel else (0.0, 0.0)
+            if up == "Z":
+                self.emit(CLOSE)
+                cur = start
+                last_ctrl, last_cmd = None, cmd
+                continue
+            if not self.at_number():
+                self.error(f"command {cmd!r} needs {_ARGS[up]} numbers", cmd_pos)
+            if up == "M":
+                x, y = self.number() + ox, self.number() + oy
+                self.emit(MOVE, (x, y))
+                cur = start = (x, y)
+                last_ctrl = None
+            elif up in "LHV":
+                if up == "L":
+                    x, y = self.number() + ox, self.number() + oy
+                elif up == "H":
+                    x, y = self.number() + ox, cur[1]
+                else:
+                    x, y = cur[0], self.number() + oy
+                self.emit(LINE, (x, y))
+                cur, last_ctrl = (x, y), None
+            elif up in "QT":
+                if up == "Q":
+                    c = (self.number() + ox, self.number() + oy)
+                else:
+                    c = _reflect(last_ctrl, cur) if last_cmd.upper() in "QT" else cur
+                p = (self.number() + ox, self.number() + oy)
+                self.emit(QUAD, c, p)
+                cur, last_ctrl = p, c
+            elif up in "CS":
+                if up == "C":
+                    c1 = (self.number() + ox, self.number() + oy)
+                else:
+                    c1 = _reflect(last_ctrl, cur) if last_cmd.upper() in "CS" else cur
+                c2 = (self.number() + ox, self.number() + oy)
+                p = (self.number() + ox, self.number() + oy)
+                self.emit(CUBIC, c1, c2, p)
+                cur, last_ctrl = p, c2
+            else:  # A
+                rx, ry, rot = self.number(), self.number(), self.number()
+                large, sweep = self.flag(), self.flag()
+                p = (self.number() + ox, self.number() + oy)
+                for c1, c2, q in _arc_to_cubics(cur, p, rx, ry, rot, large, sweep):
+                    self.emit(CUBIC, c1, c2, q)
+                if not self.verbs or self.verbs[-1] != CUBIC or self.pts[-1] != p:
+                    self.emit(LINE, p)  # degenerate arc: a straight line, per SVG
+                cur, last_ctrl = p, None
+            last_cmd = cmd
+        return Path(self.verbs, np.array(self.pts, dtype=np.float64).reshape(-1, 2))
+
+
+def _reflect(ctrl, about):
+    return (2 * about[0] - ctrl[0], 2 * about[1] - ctrl[1])
+
+
+def _arc_to_cubics(p0, p1, rx, ry, phi_deg, large, sweep):
+    """SVG endpoint arc -> cubic Beziers, each spanning at most 90 degrees (SVG 1.1 F.6)."""
+    (x0, y0), (x1, y1) = p0, p1
+    rx, ry = abs(rx), abs(ry)
+    if (x0, y0) == (x1, y1) or rx == 0 or ry == 0:
+        return []
+    phi = math.radians(phi_deg % 360.0)
+    cp, sp = math.cos(phi), math.sin(phi)
+    dx, dy = (x0 - x1) / 2, (y0 - y1) / 2
+    x1p, y1p = cp * dx + sp * dy, -sp * dx + cp * dy
+    lam = (x1p / rx) ** 2 + (y1p / ry) ** 2
+    if lam > 1:  # radii too small: scale up (F.6.6)
+        s = math.sqrt(lam)
+        rx, ry = rx * s, ry * s
+    num = rx * rx * ry * ry - rx * rx * y1p * y1p - ry * ry * x1p * x1p
+    den = rx * rx * y1p * y1p + ry * ry * x1p * x1p
+    coef = math.sqrt(max(0.0, num / den)) if den else 0.0
+    if large == sweep:
+        coef = -coef
+    cxp, cyp = coef * rx * y1p / ry, -coef * ry * x1p / rx
+    cx, cy = cp * cxp - sp * cyp + (x0 + x1) / 2, sp * cxp + cp * cyp + (y0 + y1) / 2
+
+    def angle(ux, uy, vx, vy):
+        return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
+
+    t1 = angle(1, 0, (x1p - cxp) / rx, (y1p - cyp) / ry)
+    dt = angle((x1p - cxp) / rx, (y1p - cyp) / ry, (-x1p - cxp) / rx, (-y1p - cyp) / ry)
+    if not sweep and dt > 0:
+        dt -= 2 * math.pi
+    elif sweep and dt < 0:
+        dt += 2 * math.pi
+    n = max(1, math.ceil(abs(dt) / (math.pi / 2) - 1e-9))
+    step = dt / n
+    k = 4.0 / 3.0 * math.tan(step / 4)
+
+    def point(t):
+        ct, st = math.cos(t), math.sin(t)
+        return (cx + rx * cp * ct - ry * sp * st, cy + rx * sp * ct + ry * cp * st)
+
+    def deriv(t):
+        ct, st = math.cos(t), math.sin(t)
+        return (-rx * cp * st - ry * sp * ct, -rx * sp * st + ry * cp * ct)
+
+    out = []
+    for i in range(n):
+        a, b = t1 + i * step, t1 + (i + 1) * step
+        pa, pb = point(a), point(b)
+        da, db = deriv(a), deriv(b)
+        c1 = (pa[0] + k * da[0], pa[1] + k * da[1])
+        c2 = (pb[0] - k * db[0], pb[1] - k * db[1])
+        out.append((c1, c2, pb if i < n - 1 else (x1, y1)))
+    return out
