@@ -1,0 +1,121 @@
+"""Slow, obviously correct twins of the kernels, for property tests to compare against."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from glyphmask.kernels.fill import MAX_SLOPE
+from glyphmask.samples import pattern
+
+# ---------------------------------------------------------------------------
+# Core rasterizer twins
+
+
+def inside_samples(segs: np.ndarray, width: int, height: int, samples: int, fill_rule: str) -> np.ndarray:
+    """Per-sample point-in-polygon by winding number: bool (height, width, samples).
+
+    A sample at (sx, sy) counts an edge (ordered top to bottom) when
+    ya <= sy < yb and the edge crosses the sample's row at xi <= sx, with
+    xi = xa + (sy - ya) * slope: the tie rule the fill kernels document.
+    """
+    pos = pattern(samples).positions
+    jj, ii = np.meshgrid(np.arange(width), np.arange(height))
+    sx = jj[:, :, None] + pos[None, None, :, 0]
+    sy = ii[:, :, None] + pos[None, None, :, 1]
+    wind = np.zeros(sx.shape, np.int64)
+    for x0, y0, x1, y1 in np.asarray(segs, np.float64).reshape(-1, 4):
+        if y0 == y1:
+            continue
+        d = 1 if y0 < y1 else -1
+        xa, ya, xb, yb = (x0, y0, x1, y1) if y0 < y1 else (x1, y1, x0, y0)
+        slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
+        with np.errstate(over="ignore"):
+            xi = xa + (sy - ya) * slope
+        hit = (ya <= sy) & (sy < yb) & (xi <= sx)
+        wind += d * hit
+    return wind != 0 if fill_rule == "nonzero" else (wind % 2) == 1
+
+
+def masks_from_inside(inside: np.ndarray) -> np.ndarray:
+    """Pack a bool (H, W, N) array into masks: bit b set where inside[..., b]."""
+    n = inside.shape[2]
+    dtype = np.uint16 if n == 16 else np.uint64
+    weights = np.left_shift(np.ones(n, dtype), np.arange(n, dtype=dtype))
+    return np.bitwise_or.reduce(np.where(inside, weights, dtype(0)), axis=2).astype(dtype)
+
+
+def _clip_polygon(poly, x0, y0, x1, y1):
+    """Sutherland-Hodgman clip of a polygon (list of (x, y)) to an axis-aligned box."""
+    def clip(pts, inside, cross):
+        out = []
+        for k in range(len(pts)):
+            p, q = pts[k - 1], pts[k]
+            if inside(q):
+                if not inside(p):
+                    out.append(cross(p, q))
+                out.append(q)
+            elif inside(p):
+                out.append(cross(p, q))
+        return out
+
+    def at_x(x):
+        return lambda p, q: (x, p[1] + (q[1] - p[1]) * (x - p[0]) / (q[0] - p[0]))
+
+    def at_y(y):
+        return lambda p, q: (p[0] + (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]), y)
+
+    pts = list(poly)
+    for inside, cross in ((lambda p: p[0] >= x0, at_x(x0)), (lambda p: p[0] <= x1, at_x(x1)),
+                          (lambda p: p[1] >= y0, at_y(y0)), (lambda p: p[1] <= y1, at_y(y1))):
+        if not pts:
+            break
+        pts = clip(pts, inside, cross)
+    return pts
+
+
+def _signed_area(pts):
+    a = 0.0
+    for k in range(len(pts)):
+        (x0, y0), (x1, y1) = pts[k - 1], pts[k]
+        a += x0 * y1 - x1 * y0
+    return 0.5 * a
+
+
+def exact_area(polygons, width: int, height: int) -> np.ndarray:
+    """Exact covered area per pixel by clipping each polygon to each pixel square.
+
+    Exact for contours that do not overlap (holes of opposite orientation
+    subtract); returns |sum of signed areas| per pixel.
+    """
+    out = np.zeros((height, width))
+    for i in range(height):
+        for j in range(width):
+            s = 0.0
+            for poly in polygons:
+                s += _signed_area(_clip_polygon([tuple(map(float, p)) for p in poly], j, i, j + 1, i + 1))
+            out[i, j] = abs(s)
+    return out
+
+
+def supersample(polygons, width: int, height: int, n: int = 64, fill_rule: str = "nonzero") -> np.ndarray:
+    """Coverage by an n x n regular grid of point samples per pixel (winding numbers)."""
+    segs = []
+    for poly in polygons:
+        p = np.asarray(poly, np.float64)
+        q = np.roll(p, -1, axis=0)
+        segs.append(np.concatenate([p, q], axis=1))
+    segs = np.concatenate(segs)
+    t = (np.arange(n) + 0.5) / n
+    sx = (np.arange(width)[:, None] + t[None, :]).reshape(-1)
+    sy = (np.arange(height)[:, None] + t[None, :]).reshape(-1)
+    X, Y = np.meshgrid(sx, sy)
+    wind = np.zeros(X.shape, np.int64)
+    for x0, y0, x1, y1 in segs:
+        if y0 == y1:
+            continue
+        d = 1 if y0 < y1 else -1
+        xa, ya, xb, yb = (x0, y0, x1, y1) if y0 < y1 else (x1, y1, x0, y0)
+        xi = xa + (Y - ya) * (xb - xa) / (yb - ya)
+        wind += d * ((ya <= Y) & (Y < yb) & (xi <= X))
+    ins = wind != 0 if fill_rule == "nonzero" else (wind % 2) == 1
+    return ins.reshape(height, n, width, n).mean(axis=(1, 3))

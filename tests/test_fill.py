@@ -1,0 +1,176 @@
+"""Edge-flag fill kernels against the per-sample winding-number twin, bit for bit."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import glyphmask as gm
+from glyphmask.flatten import flatten
+from naive import inside_samples, masks_from_inside
+
+W, H = 24, 20
+
+# Coordinates: free floats, and values on the 1/64 grid so that vertices and
+# edges land exactly on sample points and pixel corners (the tie rule).
+coord_x = st.one_of(st.floats(-6, W + 6, allow_nan=False), st.integers(-6 * 64, (W + 6) * 64).map(lambda k: k / 64))
+coord_y = st.one_of(st.floats(-6, H + 6, allow_nan=False), st.integers(-6 * 64, (H + 6) * 64).map(lambda k: k / 64))
+point = st.tuples(coord_x, coord_y)
+polygon = st.lists(point, min_size=3, max_size=9)
+polygons = st.lists(polygon, min_size=1, max_size=4)
+
+
+def expected(path, samples, rule, w=W, h=H):
+    return masks_from_inside(inside_samples(flatten(path), w, h, samples, rule))
+
+
+@settings(max_examples=150, deadline=None)
+@given(polys=polygons, rule=st.sampled_from(["nonzero", "evenodd"]), samples=st.sampled_from([16, 64]))
+def test_fill_masks_equals_winding_twin(polys, rule, samples):
+    path = gm.Path.from_polygons(polys)
+    got = gm.fill_masks(path, W, H, fill_rule=rule, samples=samples)
+    np.testing.assert_array_equal(got, expected(path, samples, rule))
+
+
+def star(cx, cy, r, n=5, step=2):
+    return [(cx + r * math.sin(2 * math.pi * k * step / n), cy - r * math.cos(2 * math.pi * k * step / n))
+            for k in range(n)]
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("rule", ["nonzero", "evenodd"])
+@pytest.mark.parametrize("name,polys", [
+    ("star", [star(12, 10, 9)]),
+    ("star7", [star(12, 10, 11, 7, 3)]),
+    ("square_with_hole", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (6, 14), (16, 14), (16, 6)]]),
+    ("same_direction_nested", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (16, 6), (16, 14), (6, 14)]]),
+    ("same_direction_overlap", [[(1, 1), (15, 1), (15, 15), (1, 15)], [(8, 5), (23, 5), (23, 19), (8, 19)]]),
+    ("crossing_every_edge", [[(-5, -3), (30, -2), (29, 25), (-4, 24)], [(12, -8), (30, 10), (12, 28), (-8, 10)]]),
+])
+def test_fill_fixed_shapes(name, polys, rule, samples):
+    path = gm.Path.from_polygons(polys)
+    np.testing.assert_array_equal(gm.fill_masks(path, W, H, fill_rule=rule, samples=samples),
+                                  expected(path, samples, rule))
+
+
+def test_nonzero_differs_from_evenodd_where_it_should():
+    outer = [(2, 2), (20, 2), (20, 18), (2, 18)]
+    inner_same = [(6, 6), (16, 6), (16, 14), (6, 14)]
+    nz = gm.fill_masks([outer, inner_same], W, H, fill_rule="nonzero")
+    eo = gm.fill_masks([outer, inner_same], W, H, fill_rule="evenodd")
+    assert nz[10, 10] == 0xFFFF and eo[10, 10] == 0
+
+
+@pytest.mark.parametrize("samples,levels", [(16, 17), (64, 65)])
+@pytest.mark.parametrize("axis", ["vertical", "horizontal"])
+def test_swept_edge_gives_every_level(samples, levels, axis):
+    seen = set()
+    for k in range(65):
+        e = 1 + k / 64
+        sq = [(0, 0), (e, 0), (e, 3), (0, 3)] if axis == "vertical" else [(0, 0), (3, 0), (3, e), (0, e)]
+        cov = gm.coverage(gm.fill_masks([sq], 3, 3, samples=samples))
+        seen.add(float(cov[1, 1] if axis == "horizontal" else cov[1, 1]))
+    assert len(seen) == levels
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+def test_integer_translation_moves_masks_exactly(samples):
+    poly = [(3.3, 2.1), (15.7, 4.2), (9.1, 13.9), (2.2, 9.5)]
+    base = gm.fill_masks([poly], 32, 32, samples=samples)
+    moved = gm.fill_masks([[(x + 5, y + 7) for x, y in poly]], 32, 32, samples=samples)
+    np.testing.assert_array_equal(moved[7:, 5:], base[:-7, :-5])
+    via_transform = gm.fill_masks([poly], 32, 32, samples=samples, transform=(1, 0, 0, 1, 5, 7))
+    np.testing.assert_array_equal(via_transform, moved)
+
+
+def test_shared_edge_never_claimed_twice_and_leaves_no_gap():
+    # Two polygons share a slanted edge whose vertices sit on sample points.
+    a = [(1, 1), (11 + 7 / 16, 2 + 3 / 16), (4 + 5 / 16, 15 + 1 / 16)]
+    b = [(11 + 7 / 16, 2 + 3 / 16), (18, 12), (4 + 5 / 16, 15 + 1 / 16)]
+    ma, mb = gm.fill_masks([a], W, H), gm.fill_masks([b], W, H)
+    union = gm.fill_masks([[a[0], a[1], b[1], a[2]]], W, H)  # the quadrilateral a ∪ b
+    assert not (ma & mb).any()
+    np.testing.assert_array_equal(ma | mb, union)
+
+
+def test_sample_exactly_on_vertical_edge_belongs_to_the_right_shape():
+    x = 1 + 0.03125  # bit 0's sample x (rank 0) in column 1
+    left = gm.fill_masks([[(0, 0), (x, 0), (x, 1), (0, 1)]], 3, 1)
+    right = gm.fill_masks([[(x, 0), (3, 0), (3, 1), (x, 1)]], 3, 1)
+    assert right[0, 1] & 1 and not left[0, 1] & 1
+
+
+def test_huge_coordinates_render_like_clipped_ones():
+    far = [(-1e15, 5.5), (1e12, 6.25), (12.3, 18.7)]
+    got = gm.fill_masks([far], W, H)
+    np.testing.assert_array_equal(got, expected(gm.Path.from_polygons([far]), 16, "nonzero"))
+    # A half-plane reaching 1e12 to the right is full on its rows.
+    band = [(-1e12, 4), (1e12, 4), (1e12, 8), (-1e12, 8)]
+    assert (gm.fill_masks([band], W, H)[4:8] == 0xFFFF).all()
+    assert not gm.fill_masks([band], W, H)[:4].any()
+
+
+def test_huge_polygon_is_fast():
+    import time
+    gm.fill_masks([[(0, 0), (1, 0), (0, 1)]], 8, 8)  # compile outside the timing
+    t = time.perf_counter()
+    gm.fill_masks([[(-1e15, -1e15), (1e15, -1e12), (3, 1e15)]], 256, 256)
+    # Not a benchmark: it only guards against visiting 1e15 rows or columns.
+    assert time.perf_counter() - t < 1.0
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_non_finite_points_rejected_with_the_point(bad):
+    with pytest.raises(ValueError, match=r"point 2 is .*finite"):
+        gm.fill_masks([[(0, 0), (4, 0), (bad, 4)]], 8, 8)
+
+
+def test_transform_overflow_rejected():
+    with pytest.raises(ValueError, match="point 1 maps to"):
+        gm.fill_masks([[(0, 0), (1e200, 0), (0, 1)]], 8, 8, transform=(1e200, 0, 0, 1, 0, 0))
+
+
+def test_empty_and_degenerate_paths_give_zero_masks():
+    assert not gm.fill_masks([], 5, 5).any()
+    assert not gm.fill_masks("", 5, 5).any()
+    assert not gm.fill_masks([[(1, 1), (3, 3), (4, 4)]], 5, 5).any()  # collinear
+    assert not gm.fill_masks([[(1, 1), (1, 1), (1, 1)]], 5, 5).any()
+    assert not gm.fill_masks([[(1, 2), (4, 2), (2, 2)]], 5, 5, samples=64).any()
+
+
+def test_tiny_triangle_covers_at_most_one_sample():
+    tri = [(2.5, 2.5), (2.5 + 1e-9, 2.5), (2.5, 2.5 + 1e-9)]
+    assert int(np.bitwise_count(gm.fill_masks([tri], 5, 5)).sum()) <= 1
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(width=0, height=4), r"width: got 0, expected an integer in 1\.\.32768"),
+    (dict(width=4, height=40000), r"height: got 40000"),
+    (dict(width=4.5, height=4), r"width: got 4\.5"),
+    (dict(width=4, height=4, fill_rule="winding"), r"fill_rule: got 'winding', expected one of 'nonzero', 'evenodd'"),
+    (dict(width=4, height=4, samples=32), r"samples: got 32, expected one of 16, 64"),
+])
+def test_bad_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gm.fill_masks("M0 0 H1 V1 Z", **kwargs)
+
+
+def test_fill_quality_argument():
+    with pytest.raises(ValueError, match=r"quality: got 'mask32', expected one of 'mask16', 'mask64', 'area'"):
+        gm.fill("M0 0 H1 V1 Z", 4, 4, quality="mask32")
+
+
+def test_interior_pixels_are_full_masks_and_rows_outside_untouched():
+    m = gm.fill_masks([[(2.3, 3.7), (40.2, 3.1), (38.8, 20.4), (3.1, 21.9)]], 48, 30, samples=64)
+    assert (m[6:19, 5:37] == np.uint64(0xFFFFFFFFFFFFFFFF)).all()
+    assert not m[:3].any() and not m[23:].any()
+
+
+def test_batch_equals_single_calls():
+    paths = ["M1 1 L9 2 L5 8 Z", "M0 0 H3 V3 H0 Z M1 1 V2 H2 V1 Z", "M2 0 Q 8 4 2 8 Z"]
+    sizes = [(10, 9), (4, 4), (9, 9)]
+    for rule in ("nonzero", "evenodd"):
+        batch = gm.fill_batch(paths, sizes, fill_rule=rule)
+        for p, (w, h), m in zip(paths, sizes, batch):
+            np.testing.assert_array_equal(m, gm.fill_masks(p, w, h, fill_rule=rule))
