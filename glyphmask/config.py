@@ -1,9 +1,10 @@
 """Configuration: every tunable of the pipeline in one place."""
 
 #: Maximum distance, in pixels, between a curve and its flattened polyline.
-#: Well under the 1/16 px sample pitch, so flattening never moves an edge
-#: across a sample by more than a quarter of the pitch.
-FLATTEN_TOLERANCE = 1.0 / 64.0
+#: Well under the 1/16 px sample pitch (an eighth of it). Chords lie inside
+#: convex arcs, so a flattened curve loses about 2/3 x tolerance of coverage
+#: along its edge pixels: 0.005 here, small against the 16-sample error.
+FLATTEN_TOLERANCE = 1.0 / 128.0
 
 #: Upper bound on line segments per curve, so a curve scaled to absurd sizes
 #: (1e12 px) cannot make flattening allocate without bound.

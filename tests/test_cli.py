@@ -1,0 +1,44 @@
+"""The glyphmask command line: fill writes a PNG; bad input is one line on stderr and exit 2."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from glyphmask.cli import main
+
+
+def test_fill_writes_grayscale_png(tmp_path):
+    out = tmp_path / "tri.png"
+    assert main(["fill", "M 10 10 L 54 12 L 30 50 Z", "--size", "64x48", "-o", str(out)]) == 0
+    img = Image.open(out)
+    assert img.mode == "L" and img.size == (64, 48)
+    a = np.asarray(img)
+    assert a[20, 30] == 255 and a[2, 2] == 0
+    assert len(np.unique(a)) > 2  # anti-aliased edges
+
+
+def test_fill_scale_quality_rule_invert(tmp_path):
+    out = tmp_path / "star.png"
+    star = "M 32 2 L 50 60 L 2 22 L 62 22 L 14 60 Z"
+    assert main(["fill", star, "--size", "64x64", "-o", str(out), "--quality", "area",
+                 "--fill-rule", "evenodd", "--scale", "3", "--invert"]) == 0
+    a = np.asarray(Image.open(out))
+    assert a.shape == (192, 192)
+    assert a[32 * 3, 32 * 3] == 255  # even-odd: the star's centre is a hole; inverted, that is white
+    assert (a[:3, :3] == a[0, 0]).all()  # nearest-neighbour blocks
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["fill", "M 0 0 L 5 5 X", "-o", "x.png"], "path data: unsupported command 'X' at position 12"),
+    (["fill", "M 0 0 L 5 5 Z", "--size", "0x5", "-o", "x.png"], "width: got 0"),
+    (["fill", "M 0 0 L 5 5 Z", "--size", "big", "-o", "x.png"], "expected WIDTHxHEIGHT"),
+    (["fill", "M 0 0 L 5 5 Z", "--quality", "mask32", "-o", "x.png"], "invalid choice: 'mask32'"),
+    (["fill", "M 0 0 L 5 5 Z", "-o", "/nonexistent-dir/x.png"], "No such file or directory"),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2
+    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr

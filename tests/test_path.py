@@ -1,0 +1,131 @@
+"""Paths: SVG path data, polygons, the fontTools pen, transforms; flattening tolerance."""
+
+import math
+
+import numpy as np
+import pytest
+
+import glyphmask as gm
+from glyphmask import config
+from glyphmask.flatten import flatten
+from glyphmask.path import CLOSE, CUBIC, LINE, MOVE, QUAD
+
+DEJAVU = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+
+
+def pts(path):
+    return path.points.tolist()
+
+
+def test_absolute_and_relative_commands():
+    a = gm.Path.from_svg("M10 10 L20 10 H30 V20 Q35 25 30 30 T20 30 C15 30 10 25 10 20 S 5 15 10 10 Z")
+    r = gm.Path.from_svg("m10 10 l10 0 h10 v10 q5 5 0 10 t-10 0 c-5 0 -10 -5 -10 -10 s -5 -5 0 -10 z")
+    assert a.verbs.tolist() == [MOVE, LINE, LINE, LINE, QUAD, QUAD, CUBIC, CUBIC, CLOSE]
+    np.testing.assert_allclose(a.points, r.points)
+    # T reflects the previous control point; S reflects the previous second control point.
+    assert pts(a)[6] == [25.0, 35.0] and pts(a)[11] == [10.0, 15.0]
+
+
+def test_implicit_repeats_and_compact_numbers():
+    p = gm.Path.from_svg("M0,0 10,0 10-10.5.5.5e1z m1 1 2 2")
+    assert p.verbs.tolist() == [MOVE, LINE, LINE, LINE, CLOSE, MOVE, LINE]
+    assert pts(p) == [[0, 0], [10, 0], [10, -10.5], [0.5, 5.0], [1, 1], [3, 3]]
+
+
+def test_relative_after_close_starts_at_subpath_start():
+    p = gm.Path.from_svg("M5 5 l10 0 l0 10 z l1 1")
+    assert pts(p)[-1] == [6.0, 6.0]
+
+
+def test_arc_becomes_cubics_on_the_ellipse():
+    p = gm.Path.from_svg("M 0 0 A 10 5 0 1 0 20 0 Z")
+    assert set(p.verbs.tolist()) == {MOVE, CUBIC, CLOSE}
+    seg = flatten(p)
+    on_curve = seg[:-1, 2:]  # every flattened point except the closing chord's end
+    r = ((on_curve[:, 0] - 10) / 10) ** 2 + (on_curve[:, 1] / 5) ** 2
+    assert np.abs(r - 1).max() < 2e-3
+    assert pts(p)[-1] == [20.0, 0.0]
+
+
+def test_arc_flags_without_separators_and_radius_scaling():
+    p = gm.Path.from_svg("M0 0a1 1 0 00 10 0")  # radius too small: scaled up to 5
+    ys = flatten(p)[:, 3]
+    assert ys.max() == pytest.approx(5, abs=0.01) or ys.min() == pytest.approx(-5, abs=0.01)
+
+
+def test_degenerate_arc_is_a_line():
+    assert gm.Path.from_svg("M0 0 A 0 5 0 0 0 10 0").verbs.tolist() == [MOVE, LINE]
+
+
+@pytest.mark.parametrize("d,match", [
+    ("L 1 2", r"must start with M or m at position 0"),
+    ("M 0 0 L 1", r"expected a number at position 9 \(near 'end of data'\)"),
+    ("M 0 0 X 1 2", r"unsupported command 'X' at position 6"),
+    ("M 0 0 L 1 2 #", r"unexpected character at position 12 \(near '#'\)"),
+    ("M 0 0 A 1 1 0 2 0 5 5", r"expected an arc flag \(0 or 1\) at position 14"),
+    ("M 0 0 L 1e999 0", r"number out of range at position 8"),
+    ("M 0 0 Q", r"command 'Q' needs 4 numbers at position 6"),
+])
+def test_malformed_path_data_names_token_and_position(d, match):
+    with pytest.raises(ValueError, match=match):
+        gm.Path.from_svg(d)
+
+
+def test_polygons_and_errors():
+    p = gm.Path.from_polygons([np.array([[0, 0], [1, 0], [0, 1]]), [(5, 5), (6, 5), (6, 6), (5, 6)]])
+    assert p.verbs.tolist() == [MOVE, LINE, LINE, CLOSE, MOVE, LINE, LINE, LINE, CLOSE]
+    with pytest.raises(ValueError, match=r"polygons\[1\]: expected shape \(N, 2\), got \(3,\)"):
+        gm.Path.from_polygons([[(0, 0), (1, 1)], [1, 2, 3]])
+    with pytest.raises(ValueError, match=r"path: got int"):
+        gm.fill_masks(5, 4, 4)
+
+
+def test_transforms():
+    p = gm.Path.from_polygons([[(1, 2), (3, 4), (5, 0)]])
+    assert pts(p.translated(1, -1)) == [[2, 1], [4, 3], [6, -1]]
+    assert pts(p.scaled(2, 3)) == [[2, 6], [6, 12], [10, 0]]
+    assert pts(p.transformed((0, 1, -1, 0, 0, 0))) == [[-2, 1], [-4, 3], [0, 5]]  # 90 degree rotation
+    with pytest.raises(ValueError, match=r"transform: got \(1, 2\), expected six finite numbers"):
+        p.transformed((1, 2))
+
+
+def test_to_svg_round_trips():
+    p = gm.Path.from_svg("M1 2 L3 4 Q5 6 7 8 C1 2 3 4 5 6 Z")
+    assert gm.Path.from_svg(p.to_svg()) == p
+
+
+def test_fonttools_pen_draws_a_real_glyph():
+    from fontTools.ttLib import TTFont
+    font = TTFont(DEJAVU)
+    gs = font.getGlyphSet()
+    pen = gm.PathPen(gs)
+    gs["o"].draw(pen)
+    path = pen.path
+    assert path.verbs.tolist().count(MOVE) == 2 and QUAD in path.verbs.tolist()  # 'o': outer and inner contour
+    s = 16 / font["head"].unitsPerEm
+    cov = gm.fill(path, 12, 14, transform=(s, 0, 0, -s, 1, 12), quality="area")
+    # The ink equals the outline's area (fontTools' AreaPen) scaled to pixels.
+    from fontTools.pens.areaPen import AreaPen
+    ap = AreaPen(gs)
+    gs["o"].draw(ap)
+    assert cov.sum() == pytest.approx(abs(ap.value) * s * s, rel=2e-3)
+
+
+@pytest.mark.parametrize("scale", [1, 10, 100])
+def test_flattening_stays_within_tolerance_and_adapts(scale):
+    d = "M0 0 C 30 -20 60 40 90 0 Q 100 50 50 60"
+    path = gm.Path.from_svg(d).scaled(scale / 10)
+    segs = flatten(path)
+    # Dense curve samples must lie within tolerance of the polyline.
+    t = np.linspace(0, 1, 2001)[:, None]
+    p = path.points * 1.0
+    cub = ((1 - t) ** 3 * p[0] + 3 * (1 - t) ** 2 * t * p[1] + 3 * (1 - t) * t ** 2 * p[2] + t ** 3 * p[3])
+    quad = (1 - t) ** 2 * p[3] + 2 * (1 - t) * t * p[4] + t ** 2 * p[5]
+    a, b = segs[:, :2], segs[:, 2:]
+    for q in np.concatenate([cub, quad]):
+        ab = b - a
+        u = np.clip(((q - a) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
+        dist = np.hypot(*(a + u[:, None] * ab - q).T).min()
+        assert dist <= config.FLATTEN_TOLERANCE * 1.01
+    if scale == 100:
+        assert len(segs) > 3 * len(flatten(gm.Path.from_svg(d).scaled(0.1)))
