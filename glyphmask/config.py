@@ -19,3 +19,51 @@ MAX_CANVAS_SIDE = 32768
 
 #: Sample counts with a defined rotated-grid pattern.
 SAMPLE_COUNTS = (16, 64)
+
+# -- scenes: half-plane masks, tiles, strokes --------------------------------
+
+#: Scene vertices are snapped to multiples of 2^-VERTEX_SNAP_BITS px (1/256, as GPUs do),
+#: which moves an edge by at most 1/512 px (an eighth of the 64-sample pitch) and makes
+#: the edge function exact: with snapped coordinates within HALFPLANE_NEAR of the origin,
+#: every difference and product fits the 53-bit mantissa, so shared vertices and edges
+#: are decided exactly and a triangulation covers each sample once.
+VERTEX_SNAP_BITS = 8
+
+#: Vertices within this many pixels of the origin (both coordinates) anchor their edges
+#: exactly (see VERTEX_SNAP_BITS: 2 * (16 + 8 + 2) + 1 <= 53 bits). Edges with both ends
+#: farther away are re-anchored near the canvas with compensated arithmetic.
+HALFPLANE_NEAR = 2.0 ** 16
+
+#: Hough table resolution for edge_masks="table": normal-angle bins over the half turn
+#: of canonical directions, and signed-distance bins over the pixel's sample radius.
+#: Each entry holds the certainly-inside samples and the ambiguous ones (those whose
+#: side can change within the cell); ambiguous samples are evaluated exactly, so the
+#: resolution trades table size for how often that happens, never for accuracy.
+HALFPLANE_TABLE_ANGLES = 256
+HALFPLANE_TABLE_DISTANCES = 256
+
+#: Side of the square tiles scenes are binned into (px). Measured by bench/scene.py.
+SCENE_TILE = 16
+
+#: Largest accepted scene canvas side and triangle count.
+SCENE_MAX_SIDE = 16384
+SCENE_MAX_TRIANGLES = 1_000_000
+
+#: Largest accepted scene coordinate magnitude: products of coordinate differences
+#: stay far from float64 overflow.
+SCENE_MAX_COORDINATE = 1e30
+
+#: Round caps and joins are regular polygons whose sagitta (distance between the arc
+#: and its chords) is at most this many pixels.
+STROKE_TOLERANCE = 1.0 / 64.0
+
+#: Miter joins longer than this multiple of the half width become bevels (SVG default).
+STROKE_MITER_LIMIT = 4.0
+
+# -- text ------------------------------------------------------------------------
+
+#: Byte budget of the process-wide subpixel glyph cache (least recently used evicted).
+GLYPH_CACHE_BYTES = 64 * 1024 * 1024
+
+#: Entries of the shaping cache (least recently used evicted).
+SHAPING_CACHE_ENTRIES = 4096

@@ -1,0 +1,103 @@
+"""Subpixel window draw: cached glyph masks -> coverage at any 1/N px offset, by shift tables and popcount.
+
+A glyph cached with its pen on an integer pixel is drawn with its pen at
+x = n + h/N, y = m + v/N. Output pixel (s, u) of the glyph's footprint covers
+a window straddling four cached texels: TL (s-1, u-1), TR (s-1, u), BL (s, u-1)
+and BR (s, u). HT[h] selects the bits taken from the left texel column,
+VT[v] those from the upper row, so
+
+    coverage * N = popcount(TL & HT & VT) + popcount(TR & ~HT & VT)
+                 + popcount(BL & HT & ~VT) + popcount(BR & ~HT & ~VT).
+
+Every sample sits at (k + 0.5) / N, so offsets rounded to 1/N px (half up)
+select exactly the same samples as the exact offset. Cached masks carry a
+one-pixel zero border: footprint rows and columns 1..size-1 are all that can
+be non-zero, and their four texels are always in range (no bounds checks).
+"""
+
+import numpy as np
+
+from ._jit import jit
+
+__all__ = ["popcount64", "window_tables16", "draw_windows16", "draw_windows64"]
+
+_M1, _M2, _M4, _H01 = (np.uint64(0x5555555555555555), np.uint64(0x3333333333333333),
+                       np.uint64(0x0F0F0F0F0F0F0F0F), np.uint64(0x0101010101010101))
+
+
+@jit
+def popcount64(x):
+    """Bit count of a uint64 (the SWAR form; LLVM turns it into one popcnt where the CPU has it)."""
+    x = x - ((x >> np.uint64(1)) & _M1)
+    x = (x & _M2) + ((x >> np.uint64(2)) & _M2)
+    x = (x + (x >> np.uint64(4))) & _M4
+    return (x * _H01) >> np.uint64(56)
+
+
+def window_tables16(ht: np.ndarray, vt: np.ndarray) -> np.ndarray:
+    """The packed 16-sample form: K[h * 16 + v] = H64[h] & V64[v], lanes (TL, TR, BL, BR) of 16 bits.
+
+    With G = TL | TR << 16 | BL << 32 | BR << 48, coverage * 16 = popcount(G & K[h * 16 + v]).
+    """
+    h = ht.astype(np.uint64)[:, None]
+    v = vt.astype(np.uint64)[None, :]
+    nh, nv = h ^ np.uint64(0xFFFF), v ^ np.uint64(0xFFFF)
+    k = (h & v) | ((nh & v) << np.uint64(16)) | ((h & nv) << np.uint64(32)) | ((nh & nv) << np.uint64(48))
+    return np.ascontiguousarray(k.reshape(-1))
+
+
+@jit
+def _over(cov, i, j, c):
+    """Source-over of coverages: overlapping glyphs combine as a + b (1 - a)."""
+    a = cov[i, j]
+    cov[i, j] = a + c * (1.0 - a)
+
+
+@jit
+def draw_windows16(masks, mask_off, mw, mh, inst, table, cov):
+    """Draw glyph instances from flat uint16 ``masks`` into float32 ``cov`` (H, W).
+
+    inst: int64 (K, 5) rows of (glyph, x, y, h, v): glyph indexes mask_off/mw/mh,
+    (x, y) is the output pixel of the cached texel (0, 0), (h, v) the offset in
+    sixteenths. Footprints are clipped to ``cov``.
+    """
+    H, W = cov.shape
+    inv = np.float32(1.0 / 16.0)
+    for k in range(inst.shape[0]):
+        g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
+        base, w, hh = mask_off[g], mw[g], mh[g]
+        key = table[h * 16 + v]
+        s0, s1 = max(1, -y0), min(hh, H - y0)
+        u0, u1 = max(1, -x0), min(w, W - x0)
+        for s in range(s0, s1):
+            up = base + (s - 1) * w
+            lo = base + s * w
+            for u in range(u0, u1):
+                g64 = (np.uint64(masks[up + u - 1]) | (np.uint64(masks[up + u]) << np.uint64(16))
+                       | (np.uint64(masks[lo + u - 1]) << np.uint64(32)) | (np.uint64(masks[lo + u]) << np.uint64(48)))
+                n = popcount64(g64 & key)
+                if n:
+                    _over(cov, y0 + s, x0 + u, np.float32(n) * inv)
+
+
+@jit
+def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov):
+    """The 64-sample form of draw_windows16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
+    H, W = cov.shape
+    inv = np.float32(1.0 / 64.0)
+    full = np.uint64(0xFFFFFFFFFFFFFFFF)
+    for k in range(inst.shape[0]):
+        g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
+        base, w, hh = mask_off[g], mw[g], mh[g]
+        hl, vu = ht[h], vt[v]
+        hr, vd = hl ^ full, vu ^ full
+        s0, s1 = max(1, -y0), min(hh, H - y0)
+        u0, u1 = max(1, -x0), min(w, W - x0)
+        for s in range(s0, s1):
+            up = base + (s - 1) * w
+            lo = base + s * w
+            for u in range(u0, u1):
+                n = (popcount64(masks[up + u - 1] & hl & vu) + popcount64(masks[up + u] & hr & vu)
+                     + popcount64(masks[lo + u - 1] & hl & vd) + popcount64(masks[lo + u] & hr & vd))
+                if n:
+                    _over(cov, y0 + s, x0 + u, np.float32(n) * inv)

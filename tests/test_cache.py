@@ -1,0 +1,148 @@
+"""Subpixel glyph cache and window draw: the exact contract, losslessness, LRU by bytes, threads."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from glyphmask.cache import GlyphCache, glyph_placement
+from glyphmask.flatten import flatten
+from glyphmask.font import default_font
+from glyphmask.path import CUBIC, QUAD
+from glyphmask.raster import fill_masks
+from glyphmask.samples import pattern
+from glyphmask.text import glyphs_coverage
+from naive import inside_samples
+
+FONT = default_font()
+STRAIGHT = "AKNZx4"  # DejaVu Sans glyphs made of straight lines only: flattening does not enter
+
+
+def brute_force_counts(font, gid, size, px, py, width, height, samples):
+    """Per output pixel, the number of points q = (px + k + x_b, py + l + y_b) inside the placed outline.
+
+    Independent of the cache and the shift tables: the inside test is the
+    winding-number twin on the outline in pen-relative pixels, and each point
+    is binned into the output pixel that contains it.
+    """
+    s = size / font.units_per_em
+    left, top, w, h = glyph_placement(font.glyph_bounds(gid), s)
+    segs = flatten(font.glyph_path(gid), transform=(s, 0, 0, -s, -left, -top))
+    inside = inside_samples(segs, w, h, samples, "nonzero")  # sample (r, c, b) at pen + (left + c + x_b, top + r + y_b)
+    pos = pattern(samples).positions
+    counts = np.zeros((height, width), np.int64)
+    r, c, b = np.nonzero(inside)
+    qx = px + left + c + pos[b, 0]
+    qy = py + top + r + pos[b, 1]
+    np.add.at(counts, (np.floor(qy).astype(int), np.floor(qx).astype(int)), 1)
+    return counts
+
+
+@pytest.mark.parametrize("ch", STRAIGHT)
+def test_exact_contract_all_256_offsets_16_samples(ch):
+    gid = FONT.glyph_id(ch)
+    path = FONT.glyph_path(gid)
+    assert QUAD not in path.verbs and CUBIC not in path.verbs
+    cache = GlyphCache()
+    for h in range(16):
+        for v in range(16):
+            px, py = 3 + h / 16, 17 + v / 16
+            cov = glyphs_coverage([(FONT, gid, px, py)], 16.0, 24, 24, cache=cache)
+            np.testing.assert_array_equal(np.rint(cov * 16).astype(int),
+                                          brute_force_counts(FONT, gid, 16.0, px, py, 24, 24, 16), err_msg=f"{h},{v}")
+    assert cache.stats().misses == 1 and cache.stats().hits == 255
+
+
+@pytest.mark.parametrize("h,v", [(0, 0), (1, 63), (17, 5), (32, 32), (63, 1), (45, 60)])
+def test_exact_contract_64_samples(h, v):
+    gid = FONT.glyph_id("K")
+    px, py = 2 + h / 64, 15 + v / 64
+    cov = glyphs_coverage([(FONT, gid, px, py)], 13.0, 20, 20, samples=64)
+    np.testing.assert_array_equal(np.rint(cov * 64).astype(int),
+                                  brute_force_counts(FONT, gid, 13.0, px, py, 20, 20, 64))
+
+
+def test_offsets_round_half_up_to_the_same_samples():
+    gid = FONT.glyph_id("A")
+    exact = brute_force_counts(FONT, gid, 16.0, 3 + 0.3, 17 + 0.71, 24, 24, 16)
+    cov = glyphs_coverage([(FONT, gid, 3.3, 17.71)], 16.0, 24, 24)
+    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), exact)
+
+
+@pytest.mark.parametrize("ch", ["a", "g", "@", "Q"])
+def test_cached_draw_equals_direct_raster_at_integer_pen(ch):
+    gid = FONT.glyph_id(ch)
+    s = 24 / FONT.units_per_em
+    cov = glyphs_coverage([(FONT, gid, 5, 25)], 24.0, 32, 34)
+    direct = fill_masks(FONT.glyph_path(gid), 32, 34, transform=(s, 0, 0, -s, 5, 25))
+    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), np.bitwise_count(direct))
+
+
+def test_translation_by_one_pixel_is_exact():
+    gid = FONT.glyph_id("g")
+    a = glyphs_coverage([(FONT, gid, 4.37, 20.81)], 17.5, 30, 30)
+    b = glyphs_coverage([(FONT, gid, 5.37, 21.81)], 17.5, 30, 30)
+    np.testing.assert_array_equal(b[1:, 1:], a[:-1, :-1])
+    assert a.sum() > 10
+
+
+def test_clipped_at_canvas_edges():
+    gid = FONT.glyph_id("W")
+    full = glyphs_coverage([(FONT, gid, 10.5, 20.25)], 20.0, 40, 30)
+    clipped = glyphs_coverage([(FONT, gid, -4.5, 20.25 - 10)], 20.0, 20, 12)
+    np.testing.assert_array_equal(clipped, full[10:22, 15:35])
+
+
+def test_lru_eviction_by_bytes_and_stats():
+    gids = [FONT.glyph_id(c) for c in "abcdefgh"]
+    probe = GlyphCache()
+    sizes = [e.nbytes for e in probe.get_many(FONT, gids, 30.0)]
+    budget = sum(sizes[:3]) + 10  # room for about three rasters
+    cache = GlyphCache(max_bytes=budget)
+    cache.get_many(FONT, gids[:3], 30.0)
+    cache.get_many(FONT, gids[:1], 30.0)  # touch 'a': now most recent
+    cache.get_many(FONT, gids[3:4], 30.0)  # evicts the least recent: 'b'
+    st = cache.stats()
+    assert st.bytes <= budget and st.evictions >= 1 and st.hits == 1 and st.misses == 4
+    before = cache.stats().misses
+    cache.get_many(FONT, gids[:1], 30.0)
+    assert cache.stats().misses == before  # 'a' survived
+    cache.get_many(FONT, gids[1:2], 30.0)
+    assert cache.stats().misses == before + 1  # 'b' was evicted
+
+
+def test_one_raster_per_key_and_keys_separate_sizes_and_samples():
+    cache = GlyphCache()
+    gid = FONT.glyph_id("e")
+    cache.get_many(FONT, [gid, gid, gid], 16.0)
+    assert cache.stats().entries == 1
+    cache.get_many(FONT, [gid], 16.5)
+    cache.get_many(FONT, [gid], 16.0, samples=64)
+    assert cache.stats().entries == 3
+
+
+def test_threads_render_identical_coverage():
+    cache = GlyphCache()
+    text = [(FONT, FONT.glyph_id(c), 3 + 9.3 * k, 20.6) for k, c in enumerate("Hamburgefonstiv")]
+    ref = glyphs_coverage(text, 15.3, 150, 28, cache=GlyphCache())
+    results, errors = [], []
+
+    def work():
+        try:
+            for _ in range(20):
+                results.append(glyphs_coverage(text, 15.3, 150, 28, cache=cache))
+        except Exception as e:  # pragma: no cover - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors and len(results) == 160
+    assert all(np.array_equal(r, ref) for r in results)
+
+
+def test_bad_cache_budget():
+    with pytest.raises(ValueError, match="max_bytes: got -1"):
+        GlyphCache(max_bytes=-1)
