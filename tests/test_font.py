@@ -1,0 +1,289 @@
+"""Fonts: formats, metrics, variations, outlines in font units, bad input."""
+
+import io
+import os
+import random
+import shutil
+import threading
+
+import numpy as np
+import pytest
+from fontTools.pens.areaPen import AreaPen
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.ttLib import TTFont
+from fontTools.ttLib.ttCollection import TTCollection
+
+from glyphmask.font import (Font, FontError, default_font, font_dir, list_fonts, resolve_font)
+from glyphmask.path import CUBIC, QUAD
+
+FONTS = font_dir()
+CANTARELL = FONTS / "Cantarell-Regular.otf"
+INTER = FONTS / "InterVariable.ttf"
+ARABIC = FONTS / "NotoSansArabic-Regular.ttf"
+DEVANAGARI = FONTS / "NotoSansDevanagari-Regular.ttf"
+
+
+def _font_bytes(tt: TTFont, flavor=None) -> bytes:
+    tt.flavor = flavor
+    buf = io.BytesIO()
+    tt.save(buf)
+    return buf.getvalue()
+
+
+def _subset(path, text="Aao", flavor=None) -> bytes:
+    from fontTools import subset
+    tt = TTFont(path)
+    sub = subset.Subsetter(subset.Options(notdef_outline=True))
+    sub.populate(text=text)
+    sub.subset(tt)
+    return _font_bytes(tt, flavor)
+
+
+def _ink(font: Font, text: str) -> float:
+    """Summed absolute signed area of the glyph contours (a raster-free ink measure)."""
+    total = 0.0
+    for ch in text:
+        pen = AreaPen(None)
+        font._glyphset[font.glyph_name(font.glyph_id(ch))].draw(pen)
+        total += abs(pen.value)
+    return total
+
+
+def test_bundled_fonts_and_licenses():
+    names = {i.name for i in list_fonts()}
+    assert {"DejaVuSans", "Cantarell-Regular", "InterVariable", "NotoSansArabic-Regular",
+            "NotoSansDevanagari-Regular"} <= names
+    total = sum(p.stat().st_size for p in FONTS.iterdir())
+    assert total < 10 * 2**20
+    readme = (FONTS / "README.md").read_text()
+    for p in FONTS.iterdir():
+        if p.suffix in (".ttf", ".otf"):
+            assert p.name in readme
+    assert len(list(FONTS.glob("*LICENSE*"))) >= 4
+
+
+def test_default_font_metrics():
+    f = default_font()
+    assert f is default_font()
+    assert (f.family, f.units_per_em, f.num_glyphs) == ("DejaVu Sans", 2048, 6253)
+    assert (f.ascender, f.descender, f.line_gap) == (1901.0, -483.0, 0.0)
+    assert f.line_spacing == 2384.0
+    assert f.axes == () and f.location == ()
+
+
+def test_use_typo_metrics_when_flagged():
+    f = Font(INTER)     # Inter sets USE_TYPO_METRICS
+    os2 = f._tt["OS/2"]
+    assert os2.fsSelection & (1 << 7)
+    assert (f.ascender, f.descender) == (os2.sTypoAscender, os2.sTypoDescender)
+
+
+def test_glyph_path_font_units_y_up_and_cached():
+    f = default_font()
+    gid = f.glyph_id("A")
+    p = f.glyph_path(gid)
+    assert p is f.glyph_path(gid)
+    x0, y0, x1, y1 = p.bounds()
+    assert 0 <= x0 < x1 <= f.advance(gid)
+    assert y0 == 0 and 1400 < y1 < f.ascender        # cap height, y up, untransformed
+    assert QUAD not in p.verbs or CUBIC not in p.verbs
+    assert CUBIC not in p.verbs.tolist()
+    with pytest.raises(ValueError):
+        p.points[0, 0] = 1.0                           # shared, read-only
+
+
+def test_glyph_bounds_tight():
+    f = default_font()
+    gid = f.glyph_id("o")
+    pen = BoundsPen(None)
+    f._glyphset["o"].draw(pen)
+    assert f.glyph_bounds(gid) == pytest.approx(pen.bounds)
+    assert f.glyph_bounds(f.glyph_id(" ")) is None
+
+
+def test_cff_outlines_are_cubic():
+    f = Font(CANTARELL)
+    assert "CFF " in f._tt
+    verbs = f.glyph_path(f.glyph_id("o")).verbs.tolist()
+    assert CUBIC in verbs and QUAD not in verbs
+
+
+def test_cff2_same_outlines_as_cff():
+    from fontTools.cffLib.CFFToCFF2 import convertCFFToCFF2
+    tt = TTFont(io.BytesIO(_subset(CANTARELL)))
+    gid = tt.getGlyphID("a")
+    cff = Font(_font_bytes(tt))
+    convertCFFToCFF2(tt)
+    cff2 = Font(_font_bytes(tt))
+    assert "CFF2" in cff2._tt
+    assert cff2.glyph_path(gid) == cff.glyph_path(gid)
+    assert cff2.advance(gid) == cff.advance(gid)
+
+
+@pytest.mark.parametrize("flavor", ["woff", "woff2"])
+def test_woff_and_woff2(flavor):
+    plain = Font(_subset(CANTARELL))
+    packed = Font(_subset(CANTARELL, flavor=flavor))
+    gid = plain.glyph_id("a")
+    assert gid and packed.glyph_id("a") == gid
+    assert packed.glyph_path(gid) == plain.glyph_path(gid)
+    assert packed.hb_font.get_glyph_h_advance(gid) == plain.advance(gid)
+
+
+def test_ttc_index():
+    c = TTCollection()
+    c.fonts = [TTFont(io.BytesIO(_subset(CANTARELL))), TTFont(io.BytesIO(_subset(DEVANAGARI, "क")))]
+    buf = io.BytesIO()
+    c.save(buf)
+    data = buf.getvalue()
+    a, b = Font(data, index=0), Font(data, index=1)
+    assert (a.family, b.family) == ("Cantarell", "Noto Sans Devanagari")
+    assert a.identity != b.identity
+    assert b.glyph_id("क") != 0 and b.hb_font.get_nominal_glyph(0x915) == b.glyph_id("क")
+    with pytest.raises(ValueError, match=r"index: got 2, expected 0\.\.1"):
+        Font(data, index=2)
+
+
+def test_variable_axes_instances_and_location():
+    f = Font(INTER)
+    assert [(a.tag, a.min, a.default, a.max, a.name) for a in f.axes] == [("wght", 100, 400, 900, "Weight")]
+    assert "Bold" in [i.name for i in f.named_instances]
+    assert f.location == ()                       # the default location is the empty tuple
+    bold = Font(INTER, variations={"wght": 700})
+    assert bold.location == (("wght", 9831 / 16384),)   # F2Dot14, as HarfBuzz normalises
+    assert bold.style == "Bold"
+    assert Font(INTER, variations="bold").key == bold.key
+    assert Font(INTER, variations="Semi-Bold").variations == {"wght": 600.0}
+    assert bold != f and hash(bold) == hash(Font(INTER, variations={"wght": 700}))
+
+
+def test_heavier_weight_more_ink_and_advances_match_harfbuzz():
+    inks = [_ink(Font(INTER, variations={"wght": w}), "Hamburgefonstiv") for w in (100, 400, 700, 900)]
+    assert inks == sorted(inks) and inks[-1] > 1.5 * inks[0]
+    for w in (100, 650, 900):
+        f = Font(INTER, variations={"wght": w})
+        for ch in "aWm":
+            g = f.glyph_id(ch)
+            assert f.advance(g) == f.hb_font.get_glyph_h_advance(g)
+    assert Font(INTER, variations={"wght": 900}).advance(70) > Font(INTER).advance(70)
+
+
+def test_identity_from_bytes_not_path(tmp_path):
+    copy = tmp_path / "copy.ttf"
+    shutil.copy(CANTARELL, copy)
+    assert Font(copy).identity == Font(CANTARELL).identity == Font(CANTARELL.read_bytes()).identity
+    assert Font(copy) == Font(CANTARELL)
+    assert Font(CANTARELL).identity != Font(ARABIC).identity
+
+
+def test_missing_file():
+    with pytest.raises(FileNotFoundError, match="nope.ttf"):
+        Font("/no/such/dir/nope.ttf")
+    with pytest.raises(FileNotFoundError, match="nope.otf"):
+        resolve_font("nope.otf")
+
+
+@pytest.mark.parametrize("data", [b"", b"hello world", b"\x00\x01\x00\x00", b"OTTO" + bytes(40),
+                                  b"wOF2" + bytes(100), b"ttcf" + bytes(4)])
+def test_not_a_font(data):
+    with pytest.raises(FontError):
+        Font(data)
+
+
+def test_random_bytes_raise_font_error():
+    rng = random.Random(7)
+    for i in range(100):
+        head = [b"", b"\x00\x01\x00\x00", b"OTTO", b"true"][i % 4]
+        data = head + bytes(rng.randrange(256) for _ in range(rng.randrange(0, 600)))
+        with pytest.raises(FontError):
+            Font(data)
+
+
+def test_truncated_font():
+    data = ARABIC.read_bytes()
+    for cut in (3, 11, 200, 5000, len(data) // 2, len(data) - 1):
+        with pytest.raises(FontError, match="truncated"):
+            Font(data[:cut])
+
+
+def test_corrupted_font_only_font_errors():
+    """Flipped bytes: construction and glyph access raise FontError/ValueError, nothing else."""
+    data = _subset(ARABIC, "بيت")
+    rng = random.Random(3)
+    for _ in range(60):
+        b = bytearray(data)
+        for _ in range(rng.randrange(1, 12)):
+            b[rng.randrange(len(b))] = rng.randrange(256)
+        try:
+            f = Font(bytes(b))
+            for g in range(f.num_glyphs):
+                f.glyph_path(g)
+                f.glyph_bounds(g)
+                f.advance(g)
+        except ValueError:          # FontError is a ValueError
+            pass
+
+
+def test_variation_errors():
+    with pytest.raises(ValueError, match=r"unknown axis 'wdth'.*wght 100\.\.900"):
+        Font(INTER, variations={"wdth": 100})
+    with pytest.raises(ValueError, match=r"variations\['wght'\]: got 1000.*100\.\.900"):
+        Font(INTER, variations={"wght": 1000})
+    with pytest.raises(ValueError, match=r"variations\['wght'\]"):
+        Font(INTER, variations={"wght": float("nan")})
+    with pytest.raises(ValueError, match="named instance 'Heavy'.*'Bold'"):
+        Font(INTER, variations="Heavy")
+    with pytest.raises(ValueError, match="not a variable font"):
+        Font(CANTARELL, variations={"wght": 700})
+    with pytest.raises(ValueError, match="source"):
+        Font(12)
+    with pytest.raises(ValueError, match="gid"):
+        default_font().glyph_path(10**6)
+
+
+def test_glyph_paths_thread_safe():
+    ref = Font(INTER, variations={"wght": 555})
+    expected = [ref.glyph_path(g) for g in range(0, 400)]
+    f = Font(INTER, variations={"wght": 555})
+    results = [None] * 8
+
+    def work(k):
+        order = list(range(400))
+        random.Random(k).shuffle(order)
+        got = {g: f.glyph_path(g) for g in order}
+        results[k] = [got[g] for g in range(400)]
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(r == expected for r in results)
+
+
+def test_resolve_font_names():
+    assert resolve_font("DejaVuSans") is resolve_font("dejavusans")
+    assert resolve_font("DejaVu Sans").family == "DejaVu Sans"
+    assert resolve_font("noto sans arabic").family == "Noto Sans Arabic"
+    assert resolve_font(str(CANTARELL)).family == "Cantarell"
+    f = Font(CANTARELL)
+    assert resolve_font(f) is f
+    with pytest.raises(ValueError, match="'Comic Sans'.*DejaVuSans"):
+        resolve_font("Comic Sans")
+
+
+def test_font_dir_env_override(tmp_path, monkeypatch):
+    shutil.copy(CANTARELL, tmp_path / "MyFont.otf")
+    (tmp_path / "junk.ttf").write_bytes(b"not a font")
+    monkeypatch.setenv("GLYPHMASK_FONTS", str(tmp_path))
+    assert font_dir() == tmp_path
+    infos = list_fonts()
+    assert [(i.name, i.family, i.num_glyphs) for i in infos] == [("MyFont", "Cantarell", 1322)]
+    assert resolve_font("myfont").family == "Cantarell"
+
+
+def test_list_fonts_fields():
+    inter = next(i for i in list_fonts() if i.name == "InterVariable")
+    assert inter.family == "Inter" and inter.axes[0].tag == "wght" and inter.num_glyphs == 2548
+    assert os.path.isfile(inter.path)
+    assert np.all([i.num_glyphs > 0 for i in list_fonts()])
