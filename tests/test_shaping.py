@@ -1,0 +1,183 @@
+"""Shaping: kerning, ligatures, complex scripts, bidi runs, fallback, features, cache."""
+
+import threading
+
+import pytest
+
+from glyphmask.font import Font, default_font, font_dir, resolve_font
+from glyphmask.shaping import (clear_shaping_cache, shape, shaping_cache_info, visual_order)
+
+DEJAVU = default_font()
+ARABIC = resolve_font("NotoSansArabic-Regular")
+DEVA = resolve_font("NotoSansDevanagari-Regular")
+INTER = font_dir() / "InterVariable.ttf"
+
+BEH_YEH_TEH = "\u0628\u064a\u062a"     # "بيت": three joining letters
+
+
+def gids(s):
+    return [int(g) for g in s.glyphs["gid"]]
+
+
+def test_kerning_av_narrower_than_advances():
+    s = shape("AV", DEJAVU)
+    a, v = DEJAVU.glyph_id("A"), DEJAVU.glyph_id("V")
+    assert gids(s) == [a, v]
+    assert s.advance * DEJAVU.units_per_em < DEJAVU.advance(a) + DEJAVU.advance(v)
+    nokern = shape("AV", DEJAVU, features={"kern": False})
+    assert nokern.advance * DEJAVU.units_per_em == DEJAVU.advance(a) + DEJAVU.advance(v)
+
+
+def test_ligature_and_liga_off():
+    f, i = DEJAVU.glyph_id("f"), DEJAVU.glyph_id("i")
+    on = shape("fi", DEJAVU)
+    assert len(on.glyphs) == 1 and gids(on)[0] not in (f, i)
+    assert DEJAVU.glyph_name(gids(on)[0]) == "fi"
+    off = shape("fi", DEJAVU, features={"liga": False})
+    assert gids(off) == [f, i]
+
+
+def test_arabic_contextual_forms_differ_from_isolated():
+    joined = shape(BEH_YEH_TEH, ARABIC)
+    isolated = [gids(shape(c, ARABIC))[0] for c in BEH_YEH_TEH]
+    assert joined.base_level == 1 and joined.runs[0].direction == "rtl"
+    assert [int(c) for c in joined.glyphs["cluster"]] == [0, 1, 2]     # logical order
+    assert all(g != iso for g, iso in zip(gids(joined), isolated))      # init, medi, fina forms
+    assert isolated == [ARABIC.glyph_id(c) for c in BEH_YEH_TEH]
+    assert len(set(gids(joined))) == 3
+
+
+def test_devanagari_conjunct():
+    s = shape("\u0915\u094d\u0937", DEVA)        # KA + VIRAMA + SSA -> one KSSA conjunct
+    assert len(s.glyphs) == 1 and gids(s)[0] != DEVA.glyph_id("\u0915")
+
+
+def test_mark_positioning_offsets():
+    s = shape("x\u0301\u0323", DEJAVU)          # no precomposed form: GPOS places the marks
+    assert len(s.glyphs) == 3 and set(s.glyphs["cluster"].tolist()) == {0}
+    marks = s.glyphs[1:]
+    assert all(marks["x_advance"] == 0) and all(marks["x_offset"] < 0)
+
+
+def test_mixed_direction_runs():
+    s = shape("abc \u0645\u0631\u062d\u0628\u0627 def", DEJAVU, fallback=[ARABIC])
+    assert s.base_level == 0
+    assert [r.direction for r in s.runs] == ["ltr", "rtl", "ltr"]
+    s = shape(BEH_YEH_TEH + " 123", ARABIC)
+    assert s.base_level == 1
+    assert [(r.direction, r.level) for r in s.runs] == [("rtl", 1), ("ltr", 2)]    # numbers stay LTR
+
+
+def test_direction_override_is_paragraph_direction():
+    s = shape("abc", DEJAVU, direction="rtl")
+    assert s.base_level == 1
+    assert gids(s) == gids(shape("abc", DEJAVU))         # letters keep their order
+    assert shape("123", DEJAVU, direction="rtl").base_level == 1
+    assert shape(BEH_YEH_TEH, ARABIC, direction="ltr").base_level == 0
+
+
+def test_script_and_language_override():
+    # Forcing Latin script on Arabic letters disables joining: isolated forms.
+    forced = shape(BEH_YEH_TEH, ARABIC, script="latn")
+    assert forced.runs[0].script == "Latn"
+    assert gids(forced) != gids(shape(BEH_YEH_TEH, ARABIC))
+    assert gids(shape("abc", DEJAVU, language="tr")) == gids(shape("abc", DEJAVU))
+
+
+def test_visual_order_rule_l2():
+    assert visual_order([0, 1, 1, 0]) == [0, 2, 1, 3]
+    assert visual_order([1, 2, 1]) == [2, 1, 0]
+    assert visual_order([0, 0]) == [0, 1]
+
+
+def test_fallback_picks_first_covering_font():
+    ka = "\u0915"
+    assert DEJAVU.glyph_id(ka) == 0 and ARABIC.glyph_id(ka) == 0 and DEVA.glyph_id(ka) != 0
+    s = shape("a" + ka + "b", DEJAVU, fallback=[ARABIC, DEVA])
+    assert s.glyphs["font"].tolist() == [0, 2, 0]
+    assert gids(s) == [DEJAVU.glyph_id("a"), DEVA.glyph_id(ka), DEJAVU.glyph_id("b")]
+    assert s.fonts[2] is DEVA and s.missing == ()
+    # The fallback's advance is in em of its own font.
+    assert s.glyphs["x_advance"][1] == pytest.approx(DEVA.advance(DEVA.glyph_id(ka)) / DEVA.units_per_em)
+
+
+def test_fallback_keeps_context_for_joining():
+    s = shape(BEH_YEH_TEH, DEJAVU.__class__(font_dir() / "Cantarell-Regular.otf"), fallback=[ARABIC])
+    assert set(s.glyphs["font"].tolist()) == {1}
+    assert gids(s) == gids(shape(BEH_YEH_TEH, ARABIC))
+
+
+def test_missing_codepoints_reported_and_drawn_as_notdef():
+    s = shape("a\u4e2d\U0001F9FFb", DEJAVU, fallback=[DEVA])
+    assert s.missing == (0x4E2D, 0x1F9FF)
+    notdef = [g for g in s.glyphs if g["gid"] == 0]
+    assert len(notdef) == 2 and all(g["font"] == 0 for g in notdef)     # primary's .notdef
+    assert shape("abc", DEJAVU).missing == ()
+
+
+def test_variations_reach_harfbuzz():
+    light, black = Font(INTER, variations={"wght": 100}), Font(INTER, variations={"wght": 900})
+    for f in (light, black):
+        s = shape("m", f)
+        assert s.glyphs["x_advance"][0] * f.units_per_em == f.advance(f.glyph_id("m"))
+    assert shape("m", black).advance > shape("m", light).advance
+
+
+def test_cache_hits_and_keys():
+    clear_shaping_cache()
+    a = shape("cache me", DEJAVU)
+    b = shape("cache me", DEJAVU)
+    info = shaping_cache_info()
+    assert a is b and info["hits"] == 1 and info["misses"] == 1
+    c = shape("cache me", DEJAVU, features={"liga": False})
+    assert c is not a and shaping_cache_info()["misses"] == 2
+    # Equal fonts (same bytes, same location) share entries; other locations do not.
+    assert shape("m", Font(INTER, variations={"wght": 700})) is shape("m", Font(INTER, variations="Bold"))
+    assert shape("m", Font(INTER, variations={"wght": 700})) is not shape("m", Font(INTER))
+
+
+def test_results_read_only():
+    s = shape("abc", DEJAVU)
+    with pytest.raises(ValueError):
+        s.glyphs["gid"][0] = 1
+
+
+def test_threads_shape_identically():
+    texts = [f"text {i} \u0628\u064a\u062a AV fi" for i in range(40)]
+    clear_shaping_cache()
+    expected = [gids(shape(t, DEJAVU, fallback=[ARABIC])) for t in texts]
+    clear_shaping_cache()
+    out = {}
+
+    def work(k):
+        out[k] = [gids(shape(t, DEJAVU, fallback=[ARABIC])) for t in texts[k::4] + texts]
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(4):
+        assert out[k] == [expected[i] for i in range(k, 40, 4)] + expected
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"features": {"liga": "no"}}, "features['liga']"),
+    ({"features": {"toolong": True}}, "features"),
+    ({"features": ["liga"]}, "features"),
+    ({"direction": "up"}, "direction"),
+    ({"direction": "ttb"}, "direction"),
+    ({"language": "??"}, "language"),
+    ({"script": "Arabic"}, "script"),
+    ({"fallback": 5}, "fallback"),
+    ({"fallback": ["No Such Font"]}, "fallback[0]"),
+])
+def test_bad_arguments(kwargs, field):
+    with pytest.raises(ValueError) as e:
+        shape("abc", DEJAVU, **kwargs)
+    assert str(e.value).startswith(field)
+
+
+def test_bad_text():
+    with pytest.raises(ValueError, match="text"):
+        shape(b"abc", DEJAVU)
