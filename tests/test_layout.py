@@ -1,0 +1,215 @@
+"""Layout: lines, wrapping, alignment, spacing, origin, bounds, bidi order, bad input."""
+
+import math
+
+import pytest
+
+from glyphmask.font import Font, default_font, font_dir, resolve_font
+from glyphmask.layout import Layout, clear_layout_cache, layout_cache_info, layout_text
+from glyphmask.shaping import shape
+
+DEJAVU = default_font()
+ARABIC = resolve_font("NotoSansArabic-Regular")
+S16 = 16 / 2048
+PARAGRAPH = ("Coverage masks hold one bit per sample point; sixteen inside tests fit in one word, "
+             "and AND, OR and popcount combine them in bulk. Extraordinarily-long-hyphenated-words "
+             "wrap after hyphens too.")
+
+
+def line_texts(lay):
+    return [lay.text[l.start:l.end] for l in lay.lines]
+
+
+def natural_width(text, size=16.0, font=DEJAVU):
+    return shape(text, font).advance * size
+
+
+def test_single_line_positions_and_default_origin():
+    lay = layout_text("Hello", size=16)
+    assert isinstance(lay, Layout) and len(lay) == 5
+    (line,) = lay.lines
+    assert line.baseline == pytest.approx(DEJAVU.ascender * S16)     # first baseline at the ascender
+    assert lay.origin == (0.0, line.baseline)
+    assert lay.glyphs["x"][0] == 0.0 and all(lay.glyphs["y"] == line.baseline)
+    adv = shape("Hello", DEJAVU).glyphs["x_advance"] * 16
+    assert lay.glyphs["x"][1:].tolist() == pytest.approx(adv.cumsum()[:-1].tolist())
+    assert line.width == pytest.approx(natural_width("Hello"))
+    x0, y0, x1, y1 = lay.ink_bounds
+    assert 0 < y0 < 4 and line.baseline <= y1 < line.baseline + 0.5    # ink starts near the top; o, e overshoot
+    assert lay.bounds == pytest.approx((0, 0, line.width, (DEJAVU.ascender - DEJAVU.descender) * S16))
+
+
+def test_ink_bounds_follow_the_convention():
+    lay = layout_text("g", size=40, origin=(10.5, 100.25))
+    gid = DEJAVU.glyph_id("g")
+    u0, v0, u1, v1 = DEJAVU.glyph_bounds(gid)
+    s = 40 / 2048
+    assert lay.ink_bounds == pytest.approx((10.5 + u0 * s, 100.25 - v1 * s, 10.5 + u1 * s, 100.25 - v0 * s))
+    assert v0 < 0 and lay.ink_bounds[3] > 100.25                     # descender below the baseline (y down)
+
+
+def test_origin_is_first_baseline_pen():
+    lay = layout_text("ab\ncd", size=20, origin=(7, 30))
+    assert (lay.glyphs["x"][0], lay.glyphs["y"][0]) == (7, 30)
+    assert lay.lines[0].baseline == 30 and lay.lines[1].x == 7
+
+
+def test_newlines():
+    assert line_texts(layout_text("a\nb\r\nc\n")) == ["a", "b", "c", ""]
+    assert len(layout_text("").lines) == 1 and layout_text("").ink_bounds is None
+    lay = layout_text("x\n\ny")
+    assert [l.glyph_end - l.glyph_start for l in lay.lines] == [1, 0, 1]
+
+
+@pytest.mark.parametrize("line_height", [1.0, 1.5, 0.8])
+def test_line_height(line_height):
+    lay = layout_text("one\ntwo\nthree", size=13.5, line_height=line_height)
+    step = DEJAVU.line_spacing * 13.5 / 2048 * line_height
+    gaps = [b.baseline - a.baseline for a, b in zip(lay.lines, lay.lines[1:])]
+    assert gaps == pytest.approx([step, step]) and lay.line_spacing == pytest.approx(step)
+
+
+@pytest.mark.parametrize("max_width", [40, 75, 120, 200, 333.3, 800])
+def test_wrapping_never_exceeds_max_width_unless_one_word(max_width):
+    lay = layout_text(PARAGRAPH, size=14, max_width=max_width)
+    assert "".join(t.replace(" ", "") for t in line_texts(lay)) == PARAGRAPH.replace(" ", "")
+    for line, text in zip(lay.lines, line_texts(lay)):
+        if line.width > max_width + 1e-9:
+            assert " " not in text and "-" not in text.rstrip("-")    # an unbreakable word alone
+    # Greedy: the next line's first word would not have fitted.
+    for a, b in zip(lay.lines, lay.lines[1:]):
+        first = lay.text[b.start:b.end].split(" ")[0]
+        assert natural_width(lay.text[a.start:a.end] + " " + first, 14) > max_width - 1e-6 or "-" in first
+
+
+def test_long_word_overflows_on_its_own_line():
+    lay = layout_text("a supercalifragilistic b", size=16, max_width=50)
+    assert line_texts(lay) == ["a", "supercalifragilistic", "b"]
+    assert lay.lines[1].width > 50 and lay.lines[0].width <= 50
+
+
+def test_hyphen_break():
+    lay = layout_text("well-known", size=16, max_width=natural_width("well-") + 1)
+    assert line_texts(lay) == ["well-", "known"]
+
+
+def test_cjk_breaks_between_ideographs():
+    text = "\u4e2d\u6587\u6587\u672c\u6d4b\u8bd5\u3002\u4e2d"       # 中文文本测试。中
+    lay = layout_text(text, size=20, max_width=50)
+    assert len(lay.lines) > 1 and all(l.width <= 50 for l in lay.lines)
+    assert all(not t.startswith("\u3002") for t in line_texts(lay))    # no line starts with 。
+    assert lay.missing == tuple(sorted(set(map(ord, text))))            # DejaVu has no CJK
+
+
+def test_trailing_spaces_not_measured():
+    lay = layout_text("ab   cd", size=16, max_width=natural_width("ab  c") - 1)
+    assert line_texts(lay) == ["ab", "cd"]
+    assert lay.lines[0].width == pytest.approx(natural_width("ab"))
+
+
+@pytest.mark.parametrize("align", ["left", "center", "right"])
+def test_alignment_with_max_width(align):
+    lay = layout_text("short\na much longer line", size=16, max_width=300, align=align, origin=(10, 20))
+    for line in lay.lines:
+        expect = {"left": 10, "center": 10 + (300 - line.width) / 2, "right": 10 + 300 - line.width}[align]
+        assert line.x == pytest.approx(expect)
+        assert lay.glyphs["x"][line.glyph_start] == pytest.approx(line.x)
+
+
+def test_alignment_without_max_width_uses_widest_line():
+    lay = layout_text("ab\nabcdef", size=16, align="right")
+    a, b = lay.lines
+    assert a.x + a.width == pytest.approx(b.x + b.width) and b.x == 0
+    lay = layout_text("ab\nabcdef", size=16, align="center")
+    assert lay.lines[0].x == pytest.approx((lay.lines[1].width - lay.lines[0].width) / 2)
+
+
+@pytest.mark.parametrize("spacing", [1.5, -0.75, 3])
+def test_letter_spacing_changes_width_by_clusters(spacing):
+    text = "Hello, fi!"                                  # "fi" is one ligature cluster
+    n_clusters = len(set(shape(text, DEJAVU).glyphs["cluster"].tolist()))
+    assert n_clusters == len(text) - 1
+    base = layout_text(text, size=16).lines[0].width
+    lay = layout_text(text, size=16, letter_spacing=spacing)
+    assert lay.lines[0].width == pytest.approx(base + n_clusters * spacing)
+    assert lay.glyphs["x"][1] - lay.glyphs["x"][0] == pytest.approx(
+        shape(text, DEJAVU).glyphs["x_advance"][0] * 16 + spacing)
+
+
+def test_fractional_size_scales_linearly():
+    a = layout_text("Fractional AV", size=10.5)
+    b = layout_text("Fractional AV", size=21)
+    assert a.lines[0].width * 2 == pytest.approx(b.lines[0].width)
+    assert (a.glyphs["x"] * 2).tolist() == pytest.approx(b.glyphs["x"].tolist())
+
+
+def test_rtl_paragraph_draws_first_letter_rightmost():
+    lay = layout_text("\u0628\u064a\u062a", ARABIC, size=20)
+    xs = lay.glyphs["x"].tolist()
+    assert xs == sorted(xs)                                         # drawing order is left to right
+    assert lay.glyphs["cluster"].tolist() == [2, 1, 0]              # first logical letter at the right
+
+
+def test_rtl_run_inside_ltr_text_is_reversed():
+    text = "ab \u0628\u064a\u062a cd"
+    lay = layout_text(text, size=20, fallback=[ARABIC])
+    order = lay.glyphs["cluster"].tolist()
+    assert order == [0, 1, 2, 5, 4, 3, 6, 7, 8]
+    assert set(lay.glyphs["font"][3:6].tolist()) <= {0, 1}
+
+
+def test_missing_reported_and_fallback_used():
+    lay = layout_text("a\u0915\u4e2d", size=16, fallback=[resolve_font("NotoSansDevanagari-Regular")])
+    assert lay.missing == (0x4E2D,)
+    assert lay.glyphs["font"].tolist() == [0, 1, 0] and lay.glyphs["gid"][2] == 0
+    assert [g.font for g in lay.glyph_list()][1].family == "Noto Sans Devanagari"
+
+
+def test_variable_font_layout_wider_when_bold():
+    inter = font_dir() / "InterVariable.ttf"
+    thin = layout_text("Weight", Font(inter, variations={"wght": 100}), size=20)
+    black = layout_text("Weight", Font(inter, variations={"wght": 900}), size=20)
+    assert black.lines[0].width > thin.lines[0].width
+
+
+def test_layout_cache():
+    clear_layout_cache()
+    a = layout_text("cached layout", size=15)
+    assert layout_text("cached layout", size=15) is a
+    assert layout_text("cached layout", size=15.5) is not a
+    assert layout_cache_info()["hits"] == 1
+    with pytest.raises(ValueError):
+        a.glyphs["x"][0] = 5.0
+
+
+def test_font_by_name_and_path():
+    a = layout_text("x", "Cantarell")
+    b = layout_text("x", str(font_dir() / "Cantarell-Regular.otf"))
+    assert a.fonts[0] == b.fonts[0] and a.fonts[0].family == "Cantarell"
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"size": 0}, "size"), ({"size": -3}, "size"), ({"size": 2049}, "size"), ({"size": math.nan}, "size"),
+    ({"size": "16"}, "size"), ({"size": True}, "size"),
+    ({"align": "middle"}, "align"),
+    ({"line_height": 0}, "line_height"), ({"line_height": math.inf}, "line_height"),
+    ({"max_width": 0}, "max_width"), ({"max_width": -5}, "max_width"),
+    ({"origin": (1,)}, "origin"), ({"origin": (0, math.nan)}, "origin[1]"), ({"origin": "top"}, "origin"),
+    ({"letter_spacing": math.inf}, "letter_spacing"),
+    ({"features": {"liga": "no"}}, "features"), ({"direction": "up"}, "direction"),
+    ({"script": "Arabic"}, "script"), ({"language": ""}, "language"),
+    ({"fallback": 3}, "fallback"), ({"font": 3}, "font"), ({"font": "No Such Font"}, "font"),
+])
+def test_bad_arguments(kwargs, field):
+    with pytest.raises(ValueError) as e:
+        layout_text("abc", **kwargs)
+    msg = str(e.value)
+    assert msg.startswith(field) and "got" in msg or msg.startswith("font:")
+
+
+def test_bad_text_and_size_limit_message():
+    with pytest.raises(ValueError, match="text"):
+        layout_text(None)
+    with pytest.raises(ValueError, match=r"size: got 0, expected .*> 0 and <= 2048"):
+        layout_text("a", size=0)
+    assert layout_text("a", size=2048).size == 2048
