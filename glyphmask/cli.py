@@ -50,6 +50,48 @@ def _cmd_fill(args) -> int:
     return 0
 
 
+def _features(text: str) -> dict:
+    """"liga=0,tnum" -> {"liga": False, "tnum": True}; values 0/1/on/off/true/false or an integer."""
+    out = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        tag, _, val = item.partition("=")
+        v = val.strip().lower()
+        if v in ("", "1", "on", "true"):
+            out[tag.strip()] = True
+        elif v in ("0", "off", "false"):
+            out[tag.strip()] = False
+        elif v.isdigit():
+            out[tag.strip()] = int(v)
+        else:
+            raise argparse.ArgumentTypeError(f"got {item!r}, expected TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum")
+    return out
+
+
+def _cmd_text(args) -> int:
+    from .font import resolve_font
+    from .text import render_text
+
+    text = sys.stdin.read() if args.text == "-" else args.text.replace("\\n", "\n")
+    img = render_text(text, resolve_font(args.font), args.size, color=args.color, background=args.background,
+                      width=args.width, height=args.height, max_width=args.max_width, align=args.align,
+                      line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
+                      features=args.features, direction=args.direction, language=args.language,
+                      samples=args.samples, gamma=args.gamma, linear=args.linear)
+    img.save(args.output)
+    return 0
+
+
+def _cmd_fonts(args) -> int:
+    from .font import font_dir, list_fonts
+
+    fonts = list_fonts()
+    print(f"fonts in {font_dir()}:")
+    for f in fonts:
+        axes = " ".join(f"{a.tag} {a.min:g}..{a.max:g}" for a in f.axes)
+        print(f"  {f.name:28} {f.family} {f.style}  ({f.num_glyphs} glyphs{'; axes ' + axes if axes else ''})")
+    return 0
+
+
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="glyphmask", description="Coverage-bitmask rasterizer for vector paths and text.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -64,6 +106,31 @@ def _build_parser() -> argparse.ArgumentParser:
     f.add_argument("--scale", type=_positive_int, default=1, help="nearest-neighbour enlargement 1..64")
     f.add_argument("--invert", action="store_true", help="black ink on white")
     f.set_defaults(run=_cmd_fill)
+
+    t = sub.add_parser("text", help="render text to a PNG or WebP image")
+    t.add_argument("text", help="the text (\\n for a new line), or - to read stdin")
+    t.add_argument("-o", "--output", required=True, help="output file (.png or .webp)")
+    t.add_argument("--font", default=None, help="bundled font name (see 'glyphmask fonts') or a font file path")
+    t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
+    t.add_argument("--color", default="#000000", help="CSS hex colour (default #000000)")
+    t.add_argument("--background", default=None, help="CSS hex colour (default transparent)")
+    t.add_argument("--width", type=int, default=None, help="canvas width (default: ink box plus padding)")
+    t.add_argument("--height", type=int, default=None, help="canvas height (default: ink box plus padding)")
+    t.add_argument("--max-width", type=float, default=None, help="wrap lines at this width in px")
+    t.add_argument("--align", choices=["left", "center", "right"], default="left")
+    t.add_argument("--line-height", type=float, default=1.0, help="multiple of the font's line spacing")
+    t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
+    t.add_argument("--padding", type=int, default=0, help="px around the ink box")
+    t.add_argument("--features", type=_features, default=None, help="OpenType features, e.g. liga=0,tnum")
+    t.add_argument("--direction", choices=["ltr", "rtl", "ttb", "btt"], default=None)
+    t.add_argument("--language", default=None, help="BCP 47 language tag, e.g. ar")
+    t.add_argument("--samples", type=int, choices=[16, 64], default=16)
+    t.add_argument("--gamma", type=float, default=1.0, help="coverage gamma; > 1 thickens (default 1)")
+    t.add_argument("--linear", action="store_true", help="blend in linear light instead of sRGB values")
+    t.set_defaults(run=_cmd_text)
+
+    fl = sub.add_parser("fonts", help="list the bundled fonts")
+    fl.set_defaults(run=_cmd_fonts)
     return p
 
 
@@ -80,6 +147,9 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except Exception as e:  # a bug, not bad input: still one line, no traceback
+        print(f"glyphmask: internal error ({type(e).__name__}: {e}); please report it", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

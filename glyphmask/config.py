@@ -67,3 +67,10 @@ GLYPH_CACHE_BYTES = 64 * 1024 * 1024
 
 #: Entries of the shaping cache (least recently used evicted).
 SHAPING_CACHE_ENTRIES = 4096
+
+#: Prepared draws (layout + rasters + instance rows) kept for repeated render_text calls.
+TEXT_RUN_CACHE_ENTRIES = 256
+
+#: Largest side and pixel count of a render_text image.
+MAX_TEXT_SIDE = 16384
+MAX_TEXT_PIXELS = 64 * 1024 * 1024

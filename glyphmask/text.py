@@ -6,10 +6,15 @@ import math
 
 import numpy as np
 
+from . import config
 from .cache import GlyphCache, default_cache
-from .image import Canvas, Image
+from .color import parse_color
+from .image import Image, srgb_to_linear
+from .kernels.composite import shade_coverage
 from .kernels.window import draw_windows16, draw_windows64, window_tables16
+from .layout import layout_text
 from .samples import check_samples, pattern
+from .shaping import LRUCache
 
 __all__ = ["render_text", "text_coverage", "glyphs_coverage"]
 
@@ -33,21 +38,26 @@ def _split(coord: float, n: int) -> tuple[int, int]:
     return i, k
 
 
-def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
-                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0) -> np.ndarray:
-    """Coverage (height, width) float32 of positioned glyphs, drawn through the subpixel glyph cache.
+class _Prepared:
+    """A draw ready to replay: instance rows and the rasters they index, copied out of the glyph cache."""
 
-    ``glyphs`` is a sequence of (font, glyph id, x, y): the pen position in
-    pixels (y down), shifted by (dx, dy). Rasters missing from the cache are
-    rasterized together in one kernel call per font; each instance is then
-    drawn with the shift-table window, so one raster serves every 1/N px
-    offset. Overlapping glyphs combine as source-over of their coverages.
-    """
-    samples = check_samples(samples)
-    cache = default_cache() if cache is None else cache
-    cov = np.zeros((height, width), np.float32)
-    if not glyphs:
-        return cov
+    __slots__ = ("masks", "off", "mw", "mh", "inst", "nbytes")
+
+    def __init__(self, masks, off, mw, mh, inst):
+        self.masks, self.off, self.mw, self.mh, self.inst = masks, off, mw, mh, inst
+        self.nbytes = masks.nbytes + inst.nbytes + 3 * off.nbytes
+
+    def draw(self, cov: np.ndarray, samples: int) -> None:
+        if not len(self.inst):
+            return
+        if samples == 16:
+            draw_windows16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov)
+        else:
+            p = pattern(64)
+            draw_windows64(self.masks, self.off, self.mw, self.mh, self.inst, p.ht, p.vt, cov)
+
+
+def _prepare(glyphs, size, samples, cache, dx, dy) -> _Prepared:
     by_font: dict = {}
     for k, (font, gid, _, _) in enumerate(glyphs):
         by_font.setdefault(font, []).append(k)
@@ -70,10 +80,144 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     mh = np.array([e.height for e in rasters], np.int64)
     off = np.zeros(len(rasters), np.int64)
     off[1:] = np.cumsum(mw * mh)[:-1]
-    masks = np.concatenate([e.masks.reshape(-1) for e in rasters])
-    if samples == 16:
-        draw_windows16(masks, off, mw, mh, inst, _table16(), cov)
-    else:
-        p = pattern(64)
-        draw_windows64(masks, off, mw, mh, inst, p.ht, p.vt, cov)
+    dtype = pattern(samples).dtype
+    masks = np.concatenate([e.masks.reshape(-1) for e in rasters]) if rasters else np.zeros(0, dtype)
+    return _Prepared(masks, off, mw, mh, inst)
+
+
+def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
+                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0) -> np.ndarray:
+    """Coverage (height, width) float32 of positioned glyphs, drawn through the subpixel glyph cache.
+
+    ``glyphs`` is a sequence of (font, glyph id, x, y): the pen position in
+    pixels (y down), shifted by (dx, dy). Rasters missing from the cache are
+    rasterized together in one kernel call per font; each instance is then
+    drawn with the shift-table window, so one raster serves every 1/N px
+    offset. Overlapping glyphs combine as source-over of their coverages.
+    """
+    samples = check_samples(samples)
+    cache = default_cache() if cache is None else cache
+    cov = np.zeros((height, width), np.float32)
+    if len(glyphs):
+        _prepare(glyphs, size, samples, cache, dx, dy).draw(cov, samples)
     return cov
+
+
+# -- render_text / text_coverage -------------------------------------------------------
+
+#: Prepared draws of recent layouts (the warm path: no glyph lookups, no Python per glyph).
+_RUNS = LRUCache(config.TEXT_RUN_CACHE_ENTRIES)
+
+
+def _check_int(name, v, lo, hi, none_ok=False):
+    if v is None and none_ok:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
+        raise ValueError(f"{name}: got {v!r}, expected {'None or ' if none_ok else ''}an integer in {lo}..{hi}")
+    return int(v)
+
+
+def _check_gamma(gamma) -> float:
+    if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not 0.1 <= gamma <= 10.0:
+        raise ValueError(f"gamma: got {gamma!r}, expected a number in 0.1..10 (1 = linear coverage)")
+    return float(gamma)
+
+
+def _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
+              features, direction, language, script, fallback, samples, cache):
+    samples = check_samples(samples)
+    side = config.MAX_TEXT_SIDE
+    width = _check_int("width", width, 1, side, none_ok=True)
+    height = _check_int("height", height, 1, side, none_ok=True)
+    padding = _check_int("padding", padding, 0, side)
+    lay = layout_text(text, font, size, origin=origin, max_width=max_width, align=align, line_height=line_height,
+                      letter_spacing=letter_spacing, features=features, direction=direction, language=language,
+                      script=script, fallback=fallback)
+    key = (id(lay), samples, width, height, padding, id(cache))
+    hit = _RUNS.get(key)
+    if hit is not None and hit[0] is lay:
+        _, W, H, prep = hit
+    else:
+        W, H, dx, dy = _canvas(lay, width, height, padding, origin is None)
+        if W * H > config.MAX_TEXT_PIXELS:
+            raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
+                             "px allowed; pass max_width to wrap, or a smaller size")
+        prep = _prepare(lay.glyph_list(), lay.size, samples, default_cache() if cache is None else cache, dx, dy)
+        _RUNS.put(key, (lay, W, H, prep))
+    cov = np.zeros((H, W), np.float32)
+    prep.draw(cov, samples)
+    return lay, cov
+
+
+def _canvas(lay, width, height, padding, default_origin):
+    """Canvas size and the integer shift of the layout onto it.
+
+    Without a size, the canvas is the ink box (the advance box for text with
+    no ink) plus ``padding``, and the layout moves by whole pixels so its
+    subpixel positions are kept. With a size, positions stay as laid out
+    (shifted by ``padding`` when the origin is the default one).
+    """
+    x0, y0, x1, y1 = lay.ink_bounds or lay.bounds
+    if width is None and height is None:
+        dx, dy = padding - math.floor(x0), padding - math.floor(y0)
+        return (max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
+                max(1, math.ceil(y1) - math.floor(y0) + 2 * padding), dx, dy)
+    d = padding if default_origin else 0
+    W = width if width is not None else max(1, math.ceil(x1 + d) + padding)
+    H = height if height is not None else max(1, math.ceil(y1 + d) + padding)
+    return W, H, d, d
+
+
+def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, height=None, origin=None,
+                  max_width=None, align="left", line_height=1.0, letter_spacing=0.0, padding=0, features=None,
+                  direction=None, language=None, script=None, fallback=(), samples=16, gamma=1.0,
+                  cache: GlyphCache | None = None) -> np.ndarray:
+    """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`.
+
+    >>> cov = text_coverage("Hi", size=20)
+    >>> cov.dtype, cov.max()
+    (dtype('float32'), np.float32(1.0))
+    """
+    inv_gamma = 1.0 / _check_gamma(gamma)
+    _, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
+                       padding, features, direction, language, script, fallback, samples, cache)
+    if inv_gamma != 1.0:
+        np.power(cov, inv_gamma, out=cov)
+    return cov
+
+
+def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
+                height=None, origin=None, max_width=None, align="left", line_height=1.0, letter_spacing=0.0,
+                padding=0, features=None, direction=None, language=None, script=None, fallback=(), samples=16,
+                gamma=1.0, linear=False, cache: GlyphCache | None = None) -> Image:
+    """Render ``text`` to an RGBA Image (straight alpha).
+
+    - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
+      ``fallback``: fonts tried in order for characters ``font`` lacks.
+    - ``size``: pixels per em (0 < size <= 2048); ``origin``: pen position of the first
+      baseline (px, y down). Without ``width``/``height`` the image is the ink box
+      plus ``padding``.
+    - ``max_width``, ``align``, ``line_height``, ``letter_spacing``, ``features``,
+      ``direction``, ``language``, ``script``: layout and shaping, see ``layout_text``.
+    - ``color``/``background``: CSS hex or (r, g, b[, a]) tuples; background None is
+      transparent. Blending is in sRGB values (as browsers and tiny-skia);
+      ``linear=True`` blends in linear light.
+    - ``samples``: 16 or 64 per pixel; glyphs are positioned to 1/16 (1/64) px.
+    - ``gamma``: coverage is raised to 1/gamma before blending; above 1 thickens
+      strokes (useful for light text on dark backgrounds), below 1 thins them.
+
+    >>> img = render_text("Hello", size=24, color="#1a1a1a", background="#ffffff", padding=2)
+    >>> img.height, img.array[0, 0].tolist()
+    (22, [255, 255, 255, 255])
+    """
+    inv_gamma = 1.0 / _check_gamma(gamma)
+    fg = parse_color(color, "color")
+    bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
+    _, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
+                       padding, features, direction, language, script, fallback, samples, cache)
+    if linear:
+        fg = (*map(srgb_to_linear, fg[:3]), fg[3])
+        bg = (*map(srgb_to_linear, bg[:3]), bg[3])
+    out = np.empty(cov.shape + (4,), np.uint8)
+    shade_coverage(cov, np.array(fg), np.array(bg), inv_gamma, bool(linear), out)
+    return Image(out)

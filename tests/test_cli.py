@@ -42,3 +42,36 @@ def test_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2
     assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_text_command_writes_image(tmp_path):
+    out = tmp_path / "hello.png"
+    assert main(["text", "Hello\\nworld", "--size", "20", "--background", "#ffffff", "--padding", "2",
+                 "--features", "liga=0,kern", "-o", str(out)]) == 0
+    a = np.asarray(Image.open(out))
+    assert a.shape[2] == 4 and a.shape[0] > 2 * 20 and a[:, :, 0].min() < 50
+
+
+def test_text_command_font_by_name_and_64_samples(tmp_path):
+    out = tmp_path / "c.webp"
+    assert main(["text", "Cantarell", "--font", "cantarell", "--samples", "64", "-o", str(out)]) == 0
+    assert Image.open(out).format == "WEBP"
+
+
+def test_fonts_lists_bundled_fonts(capsys):
+    assert main(["fonts"]) == 0
+    out = capsys.readouterr().out
+    assert "DejaVuSans" in out and "wght" in out
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["text", "x", "--font", "NoSuchFont", "-o", "x.png"], "font: 'NoSuchFont' is neither a font file nor a bundled font"),
+    (["text", "x", "--color", "blue", "-o", "x.png"], "color: got 'blue'"),
+    (["text", "x", "--size", "0", "-o", "x.png"], "size: got 0"),
+    (["text", "x", "--features", "liga=maybe", "-o", "x.png"], "expected TAG"),
+    (["text", "x", "-o", "x.gif"], "format: got 'gif'"),
+])
+def test_text_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr

@@ -4,7 +4,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["over_coverage", "to_straight_rgba8"]
+__all__ = ["over_coverage", "to_straight_rgba8", "shade_coverage"]
 
 
 @jit
@@ -50,3 +50,50 @@ def to_straight_rgba8(canvas, linear, out):
                     v = 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1.0 / 2.4) - 0.055
                 out[i, j, c] = np.uint8(int(v * 255.0 + 0.5))
             out[i, j, 3] = np.uint8(int(min(a, 1.0) * 255.0 + 0.5))
+
+
+@jit
+def _shade_px(c, fg, bg, linear, out, i, j):
+    sa = fg[3] * c
+    k = bg[3] * (1.0 - sa)
+    a = sa + k
+    if a <= 0.0:
+        for ch in range(4):
+            out[i, j, ch] = 0
+        return
+    inv = 1.0 / a
+    for ch in range(3):
+        v = (fg[ch] * sa + bg[ch] * k) * inv
+        if linear:
+            v = 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1.0 / 2.4) - 0.055
+        out[i, j, ch] = np.uint8(int(min(max(v, 0.0), 1.0) * 255.0 + 0.5))
+    out[i, j, 3] = np.uint8(int(min(a, 1.0) * 255.0 + 0.5))
+
+
+@jit
+def shade_coverage(cov, fg, bg, inv_gamma, linear, out):
+    """One colour over one background by coverage, straight-alpha uint8 RGBA into ``out`` (H, W, 4).
+
+    ``fg`` and ``bg`` are straight (r, g, b, a) in the blending space (sRGB
+    values, or linear light when ``linear``, then encoded back to sRGB).
+    Coverage is raised to ``inv_gamma`` first (1.0: untouched). One pass, no
+    float canvas; pixels with coverage 0 or 1 (most of a text image) copy a
+    precomputed pixel: the fast path of text rendering.
+    """
+    H, W = cov.shape
+    empty = np.empty((1, 2, 4), np.uint8)
+    _shade_px(0.0, fg, bg, linear, empty, 0, 0)
+    _shade_px(1.0, fg, bg, linear, empty, 0, 1)
+    for i in range(H):
+        for j in range(W):
+            c = cov[i, j]
+            if c <= 0.0:
+                out[i, j, 0], out[i, j, 1], out[i, j, 2], out[i, j, 3] = (
+                    empty[0, 0, 0], empty[0, 0, 1], empty[0, 0, 2], empty[0, 0, 3])
+            elif c >= 1.0:
+                out[i, j, 0], out[i, j, 1], out[i, j, 2], out[i, j, 3] = (
+                    empty[0, 1, 0], empty[0, 1, 1], empty[0, 1, 2], empty[0, 1, 3])
+            else:
+                if inv_gamma != 1.0:
+                    c = c ** inv_gamma
+                _shade_px(c, fg, bg, linear, out, i, j)

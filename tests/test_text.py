@@ -1,0 +1,105 @@
+"""render_text / text_coverage: sizing, colours, blending, gamma, samples, bad input."""
+
+import numpy as np
+import pytest
+
+import glyphmask as gm
+from glyphmask.text import render_text, text_coverage
+
+
+def test_image_is_ink_box_plus_padding_and_opaque_background():
+    img = render_text("Hello", size=24, background="#ffffff", padding=3)
+    a = img.array
+    assert a.dtype == np.uint8 and a.shape[2] == 4
+    assert (a[:3, :, :] == 255).all() and (a[-3:, :, :] == 255).all()  # padding rows are background
+    assert (a[:, :, 3] == 255).all()
+    assert a[3:-3, 3:-3, 0].min() < 40  # dark ink inside
+
+
+def test_transparent_background_straight_alpha():
+    img = render_text("Wg", size=30, color="#ff0000")
+    a = img.array
+    inked = a[:, :, 3] > 0
+    assert inked.any() and (a[inked][:, 0] == 255).all() and (a[inked][:, 1:3] == 0).all()  # straight alpha
+    assert (a[~inked] == 0).all()
+
+
+def test_explicit_canvas_and_origin():
+    cov = text_coverage("A", size=20, width=40, height=30, origin=(10.5, 25.25))
+    assert cov.shape == (30, 40)
+    ys, xs = np.nonzero(cov)
+    assert xs.min() >= 10 and ys.max() <= 25
+
+
+def test_subpixel_origin_shifts_ink_centroid():
+    def centroid(x):
+        cov = text_coverage("l", size=24, width=30, height=30, origin=(x, 25))
+        return (cov.sum(axis=0) * np.arange(30)).sum() / cov.sum()
+    c0, c1 = centroid(8.0), centroid(8.25)
+    assert c1 - c0 == pytest.approx(0.25, abs=1 / 16)  # each stem edge moves by whole samples
+
+
+def test_blending_in_srgb_values_and_linear_option():
+    # A 50%-covered pixel of black over white is 127/128 in sRGB blending, brighter in linear.
+    srgb = render_text("|", size=40, color="#000", background="#fff")
+    lin = render_text("|", size=40, color="#000", background="#fff", linear=True)
+    cov = text_coverage("|", size=40)
+    i, j = np.argwhere((cov > 0.4) & (cov < 0.6))[0]
+    expect = round((1 - cov[i, j]) * 255)
+    assert abs(int(srgb.array[i, j, 0]) - expect) <= 1
+    assert lin.array[i, j, 0] > srgb.array[i, j, 0] + 20
+
+
+def test_gamma_thickens():
+    thin = text_coverage("Hamburg", size=14)
+    thick = text_coverage("Hamburg", size=14, gamma=2.0)
+    assert thick.sum() > thin.sum() * 1.1
+    assert np.array_equal(thick == 0, thin == 0)
+
+
+def test_64_samples_close_to_16():
+    a = text_coverage("Quartz", size=20, samples=16)
+    b = text_coverage("Quartz", size=20, samples=64)
+    assert a.shape == b.shape and np.abs(a - b).max() <= 0.25 and abs(a.sum() - b.sum()) < 0.02 * a.sum()
+
+
+def test_render_is_deterministic_and_warm_path_matches_cold():
+    kw = dict(size=16, width=200, height=24, origin=(2.3, 18.6), background="#eee")
+    cold = render_text("deterministic output", **kw).array
+    gm.cache.default_cache().clear()
+    again = render_text("deterministic output", **kw).array
+    warm = render_text("deterministic output", **kw).array
+    assert np.array_equal(cold, again) and np.array_equal(again, warm)
+
+
+def test_multiline_wrapped_center_aligned_renders():
+    img = render_text("one two three four five six", size=16, max_width=80, align="center", padding=2)
+    assert img.width <= 80 + 4 + 2 and img.height > 3 * 16
+
+
+def test_png_and_save(tmp_path):
+    img = render_text("png", size=12)
+    assert img.to_png()[:8] == b"\x89PNG\r\n\x1a\n"
+    img.save(tmp_path / "x.webp")
+    assert (tmp_path / "x.webp").read_bytes()[8:12] == b"WEBP"
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(color="red"), r"color: got 'red', expected #rgb"),
+    (dict(background="#12345"), r"background: got '#12345'"),
+    (dict(size=0), r"size: got 0"),
+    (dict(size=4096), r"size: got 4096"),
+    (dict(samples=8), r"samples: got 8, expected one of 16, 64"),
+    (dict(gamma=0), r"gamma: got 0, expected a number in 0\.1\.\.10"),
+    (dict(width=0), r"width: got 0, expected None or an integer in 1\.\.16384"),
+    (dict(padding=-1), r"padding: got -1"),
+    (dict(align="justify"), r"align: got 'justify'"),
+])
+def test_bad_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        render_text("x", **kwargs)
+
+
+def test_too_large_output_rejected():
+    with pytest.raises(ValueError, match=r"more than the .* px allowed"):
+        render_text("W" * 2000, size=2000)
