@@ -583,7 +583,8 @@ def resolve_font(name_or_path) -> Font:
 
     Names match case-insensitively, ignoring spaces, hyphens and underscores
     ("dejavu sans", "DejaVuSans", "Noto Sans Arabic"); a stem beats a family.
-    A string with a path separator or a font suffix is taken as a path. Fonts
+    A string with a path separator or a font suffix is taken as a path (a bare
+    file name not found in the working directory is looked up in font_dir()). Fonts
     opened here are cached per path, so repeated look-ups share parsed glyphs.
 
     >>> resolve_font("dejavu sans").family
@@ -600,6 +601,10 @@ def resolve_font(name_or_path) -> Font:
     s = os.fspath(name_or_path)
     looks_like_path = (isinstance(name_or_path, os.PathLike) or os.sep in s or "/" in s
                        or s.lower().endswith(FONT_SUFFIXES))
+    if looks_like_path and not os.path.isfile(s) and os.path.basename(s) == s:
+        bundled = font_dir() / s          # a bare file name: try the bundled fonts too
+        if bundled.is_file():
+            s = str(bundled)
     if looks_like_path or os.path.isfile(s):
         if not os.path.isfile(s):
             raise FileNotFoundError(errno.ENOENT, "font file not found", s)

@@ -266,6 +266,7 @@ def test_resolve_font_names():
     assert resolve_font("DejaVu Sans").family == "DejaVu Sans"
     assert resolve_font("noto sans arabic").family == "Noto Sans Arabic"
     assert resolve_font(str(CANTARELL)).family == "Cantarell"
+    assert resolve_font("Cantarell-Regular.otf").family == "Cantarell"     # bare bundled file name
     f = Font(CANTARELL)
     assert resolve_font(f) is f
     with pytest.raises(ValueError, match="'Comic Sans'.*DejaVuSans"):
@@ -287,3 +288,12 @@ def test_list_fonts_fields():
     assert inter.family == "Inter" and inter.axes[0].tag == "wght" and inter.num_glyphs == 2548
     assert os.path.isfile(inter.path)
     assert np.all([i.num_glyphs > 0 for i in list_fonts()])
+
+
+def test_public_names_exist():
+    import glyphmask.font
+    import glyphmask.layout
+    import glyphmask.shaping
+    for mod in (glyphmask.font, glyphmask.shaping, glyphmask.layout):
+        assert mod.__all__ and all(hasattr(mod, n) for n in mod.__all__)
+        assert mod.__doc__.splitlines()[0].endswith(".")
