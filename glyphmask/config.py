@@ -74,3 +74,7 @@ TEXT_RUN_CACHE_ENTRIES = 256
 #: Largest side and pixel count of a render_text image.
 MAX_TEXT_SIDE = 16384
 MAX_TEXT_PIXELS = 64 * 1024 * 1024
+
+#: Default edge-mask method of scenes ("table" or "exact"; both give identical masks),
+#: chosen by the bench/scene.py measurement.
+SCENE_EDGE_MASKS = "table"

@@ -1,0 +1,293 @@
+"""Tile binning and shading: primitives -> tiles (conservative tests) -> masks -> composited pixels.
+
+A scene is a list of shapes drawn in order; each shape is the union (OR of
+masks) of primitives: convex polygons (edge rows, see halfplane) or mask
+windows (path fills). Primitives are binned into T x T tiles with the
+conservative tile test, so a tile no primitive reaches costs nothing and a
+tile inside a primitive takes its full mask. Each tile is then shaded on its
+own, its entries already in drawing order:
+
+- source-over: per shape, coverage = popcount / N, composited in order;
+- samples: per sample, front to back ("under"), so opaque samples stop
+  further shading and a tile whose samples are all opaque culls every shape
+  behind it; the pixel resolves to the mean of its samples at the end.
+
+Stats (int64 array, STAT_NAMES order) count the work done and skipped.
+"""
+
+import numpy as np
+
+from ._jit import jit
+from .halfplane import classify, popcount64, raster_prim
+
+__all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "bin_prims", "render_over", "render_samples",
+           "render_union"]
+
+STAT_NAMES = ("tiles_total", "tiles_visited", "entries", "entries_full", "pixels_evaluated", "pixels_full",
+              "items_culled", "prims_empty", "samples_shaded", "table_exact")
+KIND_POLYGON, KIND_MASK = 0, 1
+
+
+@jit
+def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_start, entry_prim, entry_full,
+              fill, stats):
+    """Count (fill=False: tile_start[t + 1] += entries) or write (fill=True) the tile entries.
+
+    On the write pass tile_start holds each tile's first slot; entries are
+    appended in primitive order, which is drawing order.
+    """
+    ntx = (W + T - 1) // T
+    cursor = tile_start.copy()
+    for p in range(len(prim_kind)):
+        r0, r1, c0, c1 = bbox[p, 0], bbox[p, 1], bbox[p, 2], bbox[p, 3]
+        if r0 >= r1 or c0 >= c1:
+            if not fill:
+                stats[7] += 1
+            continue
+        for ty in range(r0 // T, (r1 - 1) // T + 1):
+            y0 = max(r0, ty * T)
+            y1 = min(r1, ty * T + T)
+            for tx in range(c0 // T, (c1 - 1) // T + 1):
+                x0 = max(c0, tx * T)
+                x1 = min(c1, tx * T + T)
+                full = False
+                if skip and prim_kind[p] == KIND_POLYGON:
+                    inside = 0
+                    out = False
+                    for e in range(prim_e0[p], prim_e1[p]):
+                        c = classify(edges, e, y0, y1, x0, x1)
+                        if c < 0:
+                            out = True
+                            break
+                        inside += c
+                    if out:
+                        continue
+                    full = inside == prim_e1[p] - prim_e0[p]
+                t = ty * ntx + tx
+                if fill:
+                    k = cursor[t]
+                    entry_prim[k] = p
+                    entry_full[k] = full
+                    cursor[t] = k + 1
+                else:
+                    tile_start[t + 1] += 1
+                    stats[2] += 1
+                    if full:
+                        stats[3] += 1
+
+
+@jit
+def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win,
+                  edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats):
+    """OR primitive p's masks over the pixel box into buf[i - oy0, j - ox0]."""
+    n = len(ox)
+    if full:
+        fm = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+        for i in range(r0, r1):
+            for j in range(c0, c1):
+                buf[i - oy0, j - ox0] = fm
+    elif prim_kind[p] == KIND_MASK:
+        top, left, w = prim_win[p, 0], prim_win[p, 1], prim_win[p, 3]
+        base = prim_moff[p]
+        for i in range(r0, r1):
+            o = base + (i - top) * w - left
+            for j in range(c0, c1):
+                buf[i - oy0, j - ox0] |= np.uint64(masks[o + j])
+    else:
+        raster_prim(edges, prim_e0[p], prim_e1[p], r0, r1, c0, c1, buf, oy0, ox0, ox, oy, use_table, table,
+                    R, inv_dd, skip, kb, part, stats)
+
+
+@jit
+def render_union(W, H, T, tile_start, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox, prim_moff,
+                 prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, out, stats, kb, part):
+    """out (H, W) uint64 |= the masks of every binned primitive."""
+    ntx = (W + T - 1) // T
+    for t in range(len(tile_start) - 1):
+        s0, s1 = tile_start[t], tile_start[t + 1]
+        if s0 == s1:
+            continue
+        stats[1] += 1
+        ty0 = (t // ntx) * T
+        tx0 = (t % ntx) * T
+        for k in range(s0, s1):
+            p = entry_prim[k]
+            r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+            c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+            _raster_entry(p, entry_full[k], r0, r1, c0, c1, out, 0, 0, prim_kind, prim_e0, prim_e1, prim_moff,
+                          prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats)
+
+
+@jit
+def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
+    """The run of entries from k (direction step) with k's shape; returns (end, r0, r1, c0, c1)."""
+    s = prim_shape[entry_prim[k]]
+    r0, r1, c0, c1 = ty0 + T, ty0, tx0 + T, tx0
+    while k != s1 and prim_shape[entry_prim[k]] == s:
+        p = entry_prim[k]
+        r0 = min(r0, max(bbox[p, 0], ty0))
+        r1 = max(r1, min(bbox[p, 1], ty0 + T))
+        c0 = min(c0, max(bbox[p, 2], tx0))
+        c1 = max(c1, min(bbox[p, 3], tx0 + T))
+        k += step
+    return k, r0, r1, c0, c1
+
+
+@jit
+def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
+                prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
+                canvas, stats, kb, part):
+    """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas."""
+    n = len(ox)
+    inv_n = 1.0 / n
+    ntx = (W + T - 1) // T
+    buf = np.zeros((T, T), np.uint64)
+    for t in range(len(tile_start) - 1):
+        s0, s1 = tile_start[t], tile_start[t + 1]
+        if s0 == s1:
+            continue
+        stats[1] += 1
+        ty0 = (t // ntx) * T
+        tx0 = (t % ntx) * T
+        k = s0
+        while k < s1:
+            s = prim_shape[entry_prim[k]]
+            k2, gr0, gr1, gc0, gc1 = _group(k, s1, 1, entry_prim, prim_shape, bbox, ty0, tx0, T)
+            a = shape_rgba[s, 3]
+            if a > 0.0:
+                for i in range(gr0, gr1):
+                    for j in range(gc0, gc1):
+                        buf[i - ty0, j - tx0] = 0
+                for kk in range(k, k2):
+                    p = entry_prim[kk]
+                    r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+                    c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+                    _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
+                                  prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
+                                  kb, part, stats)
+                pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
+                for i in range(gr0, gr1):
+                    row = canvas[i]
+                    for j in range(gc0, gc1):
+                        m = buf[i - ty0, j - tx0]
+                        if m == np.uint64(0):
+                            continue
+                        c = popcount64(m) * inv_n
+                        px = row[j]
+                        f = 1.0 - a * c
+                        px[0] = pr * c + px[0] * f
+                        px[1] = pg * c + px[1] * f
+                        px[2] = pb * c + px[2] * f
+                        px[3] = a * c + px[3] * f
+            k = k2
+
+
+@jit
+def render_samples(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
+                   prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
+                   canvas, stats, kb, part):
+    """Per-sample colours, front to back; opaque samples are final and fully opaque tiles cull what is behind.
+
+    The canvas holds the (premultiplied) background on entry; each touched
+    pixel becomes the mean over its samples of (sample colour, then background
+    under it).
+    """
+    n = len(ox)
+    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    inv_n = 1.0 / n
+    ntx = (W + T - 1) // T
+    buf = np.zeros((T, T), np.uint64)
+    done = np.zeros((T, T), np.uint64)
+    acc = np.zeros((T, T, n, 4), np.float32)
+    for t in range(len(tile_start) - 1):
+        s0, s1 = tile_start[t], tile_start[t + 1]
+        if s0 == s1:
+            continue
+        stats[1] += 1
+        ty0 = (t // ntx) * T
+        tx0 = (t % ntx) * T
+        ty1, tx1 = min(ty0 + T, H), min(tx0 + T, W)
+        acc[:] = 0.0
+        done[:] = 0
+        left = (ty1 - ty0) * (tx1 - tx0)  # pixels not yet opaque in every sample
+        k = s1 - 1
+        while k >= s0:
+            if left == 0:  # every sample is final: the rest of the tile's shapes are hidden
+                s = -1
+                while k >= s0:
+                    if prim_shape[entry_prim[k]] != s:
+                        s = prim_shape[entry_prim[k]]
+                        stats[6] += 1
+                    k -= 1
+                break
+            s = prim_shape[entry_prim[k]]
+            k2, gr0, gr1, gc0, gc1 = _group(k, s0 - 1, -1, entry_prim, prim_shape, bbox, ty0, tx0, T)
+            a = shape_rgba[s, 3]
+            hidden = True
+            for i in range(gr0, gr1):
+                for j in range(gc0, gc1):
+                    if done[i - ty0, j - tx0] != full:
+                        hidden = False
+            if hidden or a <= 0.0:
+                if hidden:
+                    stats[6] += 1
+                k = k2
+                continue
+            for i in range(gr0, gr1):
+                for j in range(gc0, gc1):
+                    buf[i - ty0, j - tx0] = 0
+            for kk in range(k, k2, -1):
+                p = entry_prim[kk]
+                r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+                c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+                _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
+                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
+                              kb, part, stats)
+            pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
+            opaque = a >= 1.0
+            for i in range(gr0, gr1):
+                for j in range(gc0, gc1):
+                    d = done[i - ty0, j - tx0]
+                    m = buf[i - ty0, j - tx0] & ~d
+                    if m == np.uint64(0):
+                        continue
+                    cell = acc[i - ty0, j - tx0]
+                    b = 0
+                    mm = m
+                    while mm != np.uint64(0):
+                        if mm & np.uint64(1):
+                            sa = cell[b]
+                            f = 1.0 - sa[3]
+                            sa[0] += f * pr
+                            sa[1] += f * pg
+                            sa[2] += f * pb
+                            sa[3] = 1.0 if opaque else sa[3] + f * a
+                            stats[8] += 1
+                        mm >>= np.uint64(1)
+                        b += 1
+                    if opaque:
+                        d |= m
+                        done[i - ty0, j - tx0] = d
+                        if d == full:
+                            left -= 1
+            k = k2
+        for i in range(ty0, ty1):
+            row = canvas[i]
+            for j in range(tx0, tx1):
+                px = row[j]
+                cell = acc[i - ty0, j - tx0]
+                bg0, bg1, bg2, bg3 = px[0], px[1], px[2], px[3]
+                s_0 = 0.0
+                s_1 = 0.0
+                s_2 = 0.0
+                s_3 = 0.0
+                for b in range(n):
+                    f = 1.0 - cell[b, 3]
+                    s_0 += cell[b, 0] + f * bg0
+                    s_1 += cell[b, 1] + f * bg1
+                    s_2 += cell[b, 2] + f * bg2
+                    s_3 += cell[b, 3] + f * bg3
+                px[0] = s_0 * inv_n
+                px[1] = s_1 * inv_n
+                px[2] = s_2 * inv_n
+                px[3] = s_3 * inv_n
