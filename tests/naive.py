@@ -119,3 +119,64 @@ def supersample(polygons, width: int, height: int, n: int = 64, fill_rule: str =
         wind += d * ((ya <= Y) & (Y < yb) & (xi <= X))
     ins = wind != 0 if fill_rule == "nonzero" else (wind % 2) == 1
     return ins.reshape(height, n, width, n).mean(axis=(1, 3))
+
+
+# ---------------------------------------------------------------------------
+# Scene twins (half-plane masks): per-sample exact point-in-triangle tests
+
+
+def _snap_int(v) -> int:
+    """A coordinate snapped as glyphmask.scene.snap does, as an exact integer count of 2^-8 px."""
+    from glyphmask import config
+
+    s = 2 ** config.VERTEX_SNAP_BITS
+    return int(np.round(float(v) * s))  # exact: v * 2^8 is scaled exactly, round gives an integer-valued float
+
+
+def inside_triangle_samples(tri, width: int, height: int, samples: int = 16) -> np.ndarray:
+    """bool (height, width, samples): sample inside the snapped triangle, exact integer arithmetic.
+
+    A sample p is inside when, for every directed edge u -> v of the
+    counter-clockwise (positive area) triangle, E = (v - u) x (p - u) > 0, or
+    E == 0 and the edge points up (dy < 0) or is horizontal pointing right:
+    the sign of E at p + (eps, eps^2), a symbolic perturbation that puts every
+    sample of a triangulation in exactly one triangle. Zero-area triangles
+    contain nothing.
+    """
+    from glyphmask import config
+
+    s = 2 ** config.VERTEX_SNAP_BITS
+    (ax, ay), (bx, by), (cx, cy) = [(_snap_int(x), _snap_int(y)) for x, y in tri]
+    area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    out = np.zeros((height, width, samples), bool)
+    if area == 0:
+        return out
+    if area < 0:
+        bx, by, cx, cy = cx, cy, bx, by
+    pos = pattern(samples).positions
+    # sample coordinates in 2^-8 px units, exact integers (positions are odd multiples of 1/32 or 1/128)
+    px = (np.arange(width)[None, :, None] * s + np.rint(pos[:, 0] * s).astype(np.int64)[None, None, :]).astype(object)
+    py = (np.arange(height)[:, None, None] * s + np.rint(pos[:, 1] * s).astype(np.int64)[None, None, :]).astype(object)
+    px = np.broadcast_to(px, out.shape)
+    py = np.broadcast_to(py, out.shape)
+    ok = np.ones(out.shape, bool)
+    for (ux, uy), (vx, vy) in (((ax, ay), (bx, by)), ((bx, by), (cx, cy)), ((cx, cy), (ax, ay))):
+        dx, dy = vx - ux, vy - uy
+        e = dx * (py - uy) - dy * (px - ux)
+        tie = dy < 0 or (dy == 0 and dx > 0)
+        ok &= (e > 0) | ((e == 0) & tie) if tie else (e > 0)
+    return ok
+
+
+def triangle_sample_counts(tris, width: int, height: int, samples: int = 16) -> np.ndarray:
+    """int (height, width, samples): how many triangles contain each sample (the naive twin)."""
+    out = np.zeros((height, width, samples), np.int64)
+    for t in tris:
+        out += inside_triangle_samples(t, width, height, samples)
+    return out
+
+
+def unpack_masks(masks: np.ndarray, samples: int) -> np.ndarray:
+    """bool (H, W, samples) from masks: [..., b] is bit b."""
+    m = np.asarray(masks).astype(np.uint64)
+    return ((m[..., None] >> np.arange(samples, dtype=np.uint64)) & np.uint64(1)).astype(bool)
