@@ -6,24 +6,41 @@
 """
 
 from . import _env  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
+from .cache import GlyphCache
 from .color import parse_color
+from .font import Font, FontError, default_font, font_dir, list_fonts, resolve_font
 from .image import Canvas, Image
+from .layout import Layout, layout_text
 from .path import Path, PathPen
 from .raster import coverage, fill, fill_batch, fill_masks
 from .samples import sample_positions
+from .shaping import shape
+from .text import render_text, text_coverage
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Canvas",
+    "Font",
+    "FontError",
+    "GlyphCache",
     "Image",
+    "Layout",
     "Path",
     "PathPen",
     "coverage",
+    "default_font",
     "fill",
     "fill_batch",
     "fill_masks",
+    "font_dir",
+    "layout_text",
+    "list_fonts",
     "parse_color",
+    "render_text",
+    "resolve_font",
     "sample_positions",
+    "shape",
+    "text_coverage",
     "__version__",
 ]

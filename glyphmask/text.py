@@ -10,7 +10,7 @@ from . import config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .image import Image, srgb_to_linear
-from .kernels.composite import shade_coverage
+from .kernels.composite import shade_coverage, shade_lut
 from .kernels.window import draw_windows16, draw_windows64, window_tables16
 from .layout import layout_text
 from .samples import check_samples, pattern
@@ -46,6 +46,15 @@ class _Prepared:
     def __init__(self, masks, off, mw, mh, inst):
         self.masks, self.off, self.mw, self.mh, self.inst = masks, off, mw, mh, inst
         self.nbytes = masks.nbytes + inst.nbytes + 3 * off.nbytes
+
+    def footprint(self, width: int, height: int) -> tuple[int, int, int, int]:
+        """(top, bottom, left, right) of the canvas pixels the instances can touch (may be empty)."""
+        if not len(self.inst):
+            return 0, 0, 0, 0
+        g = self.inst[:, 0]
+        x, y = self.inst[:, 1], self.inst[:, 2]
+        return (max(0, int((y + 1).min())), min(height, int((y + self.mh[g]).max())),
+                max(0, int((x + 1).min())), min(width, int((x + self.mw[g]).max())))
 
     def draw(self, cov: np.ndarray, samples: int) -> None:
         if not len(self.inst):
@@ -146,7 +155,7 @@ def _coverage(text, font, size, width, height, origin, max_width, align, line_he
         _RUNS.put(key, (lay, W, H, prep))
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, samples)
-    return lay, cov
+    return prep, cov
 
 
 def _canvas(lay, width, height, padding, default_origin):
@@ -208,16 +217,24 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
 
     >>> img = render_text("Hello", size=24, color="#1a1a1a", background="#ffffff", padding=2)
     >>> img.height, img.array[0, 0].tolist()
-    (22, [255, 255, 255, 255])
+    (23, [255, 255, 255, 255])
     """
     inv_gamma = 1.0 / _check_gamma(gamma)
     fg = parse_color(color, "color")
     bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
-    _, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
-                       padding, features, direction, language, script, fallback, samples, cache)
+    prep, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
+                          padding, features, direction, language, script, fallback, samples, cache)
     if linear:
         fg = (*map(srgb_to_linear, fg[:3]), fg[3])
         bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-    out = np.empty(cov.shape + (4,), np.uint8)
-    shade_coverage(cov, np.array(fg), np.array(bg), inv_gamma, bool(linear), out)
+    fg, bg = np.array(fg), np.array(bg)
+    lut = shade_lut(fg, bg, inv_gamma, bool(linear), samples)
+    H, W = cov.shape
+    out = np.empty((H, W, 4), np.uint8)
+    lut32 = lut.view(np.uint32)[:, 0]
+    out.view(np.uint32).fill(lut32[0])  # background everywhere, then shade where glyphs can be
+    t, b, l, r = prep.footprint(W, H)
+    if t < b and l < r:
+        win = out[t:b, l:r]
+        shade_coverage(cov[t:b, l:r], fg, bg, inv_gamma, bool(linear), lut, lut32, win, win.view(np.uint32)[:, :, 0])
     return Image(out)

@@ -4,7 +4,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["over_coverage", "to_straight_rgba8", "shade_coverage"]
+__all__ = ["over_coverage", "to_straight_rgba8", "shade_lut", "shade_coverage"]
 
 
 @jit
@@ -71,28 +71,38 @@ def _shade_px(c, fg, bg, linear, out, i, j):
 
 
 @jit
-def shade_coverage(cov, fg, bg, inv_gamma, linear, out):
+def shade_lut(fg, bg, inv_gamma, linear, levels):
+    """The (levels + 1, 4) uint8 pixels for coverage k / levels, k = 0..levels (see shade_coverage)."""
+    lut = np.empty((1, levels + 1, 4), np.uint8)
+    for k in range(levels + 1):
+        c = k / levels
+        if inv_gamma != 1.0 and c > 0.0:
+            c = c ** inv_gamma
+        _shade_px(c, fg, bg, linear, lut, 0, k)
+    return lut[0]
+
+
+@jit
+def shade_coverage(cov, fg, bg, inv_gamma, linear, lut, lut32, out, out32):
     """One colour over one background by coverage, straight-alpha uint8 RGBA into ``out`` (H, W, 4).
 
     ``fg`` and ``bg`` are straight (r, g, b, a) in the blending space (sRGB
     values, or linear light when ``linear``, then encoded back to sRGB).
     Coverage is raised to ``inv_gamma`` first (1.0: untouched). One pass, no
-    float canvas; pixels with coverage 0 or 1 (most of a text image) copy a
-    precomputed pixel: the fast path of text rendering.
+    float canvas. Coverage that is an exact multiple of 1/levels (every pixel
+    a single glyph touches: popcount / samples) takes its pixel from ``lut``
+    (shade_lut: the same value the blend computes) as one 32-bit store through
+    ``out32``/``lut32``, uint32 views of ``out``/``lut``; other values are blended.
     """
     H, W = cov.shape
-    empty = np.empty((1, 2, 4), np.uint8)
-    _shade_px(0.0, fg, bg, linear, empty, 0, 0)
-    _shade_px(1.0, fg, bg, linear, empty, 0, 1)
+    fl = np.float32(lut.shape[0] - 1)
     for i in range(H):
         for j in range(W):
             c = cov[i, j]
-            if c <= 0.0:
-                out[i, j, 0], out[i, j, 1], out[i, j, 2], out[i, j, 3] = (
-                    empty[0, 0, 0], empty[0, 0, 1], empty[0, 0, 2], empty[0, 0, 3])
-            elif c >= 1.0:
-                out[i, j, 0], out[i, j, 1], out[i, j, 2], out[i, j, 3] = (
-                    empty[0, 1, 0], empty[0, 1, 1], empty[0, 1, 2], empty[0, 1, 3])
+            t = c * fl
+            k = int(t)
+            if k == t:
+                out32[i, j] = lut32[k]
             else:
                 if inv_gamma != 1.0:
                     c = c ** inv_gamma

@@ -1,0 +1,18 @@
+"""The public API: __all__ is exactly what the package exports, and every name has a docstring."""
+
+import glyphmask
+
+
+def test_all_names_exist_and_are_documented():
+    for name in glyphmask.__all__:
+        assert hasattr(glyphmask, name), name
+        if name != "__version__":
+            assert getattr(glyphmask, name).__doc__, name
+
+
+def test_all_is_the_curated_list():
+    assert set(glyphmask.__all__) == {
+        "Canvas", "Font", "FontError", "GlyphCache", "Image", "Layout", "Path", "PathPen", "coverage",
+        "default_font", "fill", "fill_batch", "fill_masks", "font_dir", "layout_text", "list_fonts",
+        "parse_color", "render_text", "resolve_font", "sample_positions", "shape", "text_coverage",
+        "__version__"}
