@@ -195,6 +195,36 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
     return cov
 
 
+class _Plan:
+    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table."""
+
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut", "lut32", "samples", "box")
+
+    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
+        self.prep, self.W, self.H, self.samples = prep, W, H, samples
+        self.fg, self.bg, self.inv_gamma, self.linear = fg, bg, inv_gamma, linear
+        self.lut = shade_lut(fg, bg, inv_gamma, linear, samples)
+        self.lut32 = self.lut.view(np.uint32)[:, 0]
+        self.box = prep.footprint(W, H)
+
+    def render(self) -> Image:
+        cov = np.zeros((self.H, self.W), np.float32)
+        self.prep.draw(cov, self.samples)
+        out = np.empty((self.H, self.W, 4), np.uint8)
+        out.view(np.uint32).fill(self.lut32[0])  # background everywhere, then shade where glyphs can be
+        t, b, l, r = self.box
+        if t < b and l < r:
+            win = out[t:b, l:r]
+            shade_coverage(cov[t:b, l:r], self.fg, self.bg, self.inv_gamma, self.linear, self.lut, self.lut32,
+                           win, win.view(np.uint32)[:, :, 0])
+        return Image(out)
+
+
+#: Plans of recent render_text calls, keyed by their raw arguments (the warm path skips validation,
+#: layout and glyph lookups: what is left is the window draw and the shading pass).
+_PLANS = LRUCache(config.TEXT_RUN_CACHE_ENTRIES)
+
+
 def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
                 height=None, origin=None, max_width=None, align="left", line_height=1.0, letter_spacing=0.0,
                 padding=0, features=None, direction=None, language=None, script=None, fallback=(), samples=16,
@@ -215,26 +245,31 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
     - ``gamma``: coverage is raised to 1/gamma before blending; above 1 thickens
       strokes (useful for light text on dark backgrounds), below 1 thins them.
 
+    Repeated calls with the same arguments replay a cached plan.
+
     >>> img = render_text("Hello", size=24, color="#1a1a1a", background="#ffffff", padding=2)
     >>> img.height, img.array[0, 0].tolist()
     (23, [255, 255, 255, 255])
     """
-    inv_gamma = 1.0 / _check_gamma(gamma)
-    fg = parse_color(color, "color")
-    bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
-    prep, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
-                          padding, features, direction, language, script, fallback, samples, cache)
-    if linear:
-        fg = (*map(srgb_to_linear, fg[:3]), fg[3])
-        bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-    fg, bg = np.array(fg), np.array(bg)
-    lut = shade_lut(fg, bg, inv_gamma, bool(linear), samples)
-    H, W = cov.shape
-    out = np.empty((H, W, 4), np.uint8)
-    lut32 = lut.view(np.uint32)[:, 0]
-    out.view(np.uint32).fill(lut32[0])  # background everywhere, then shade where glyphs can be
-    t, b, l, r = prep.footprint(W, H)
-    if t < b and l < r:
-        win = out[t:b, l:r]
-        shade_coverage(cov[t:b, l:r], fg, bg, inv_gamma, bool(linear), lut, lut32, win, win.view(np.uint32)[:, :, 0])
-    return Image(out)
+    key = (text, font, size, color, background, width, height, origin, max_width, align, line_height,
+           letter_spacing, padding, tuple(sorted(features.items())) if isinstance(features, dict) else features,
+           direction, language, script, tuple(fallback), samples, gamma, linear, id(cache))
+    try:
+        plan = _PLANS.get(key)
+    except TypeError:  # an unhashable argument (a list origin, say): no memo, same result
+        key, plan = None, None
+    if plan is None:
+        inv_gamma = 1.0 / _check_gamma(gamma)
+        fg = parse_color(color, "color")
+        bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
+        prep, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height,
+                              letter_spacing, padding, features, direction, language, script, fallback, samples,
+                              cache)
+        if linear:
+            fg = (*map(srgb_to_linear, fg[:3]), fg[3])
+            bg = (*map(srgb_to_linear, bg[:3]), bg[3])
+        plan = _Plan(prep, cov.shape[1], cov.shape[0], np.array(fg), np.array(bg), inv_gamma, bool(linear),
+                     samples)
+        if key is not None:
+            _PLANS.put(key, plan)
+    return plan.render()
