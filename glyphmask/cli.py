@@ -67,12 +67,30 @@ def _features(text: str) -> dict:
     return out
 
 
+def _variations(text: str):
+    """"wght=700,wdth=90" -> {"wght": 700.0, "wdth": 90.0}; anything else is a named instance ("Bold")."""
+    if "=" not in text:
+        return text
+    out = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        tag, _, val = item.partition("=")
+        try:
+            out[tag.strip()] = float(val)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"got {item!r}, expected TAG=NUMBER, e.g. wght=700") from None
+    return out
+
+
 def _cmd_text(args) -> int:
-    from .font import resolve_font
+    from .font import Font, resolve_font
     from .text import render_text
 
     text = sys.stdin.read() if args.text == "-" else args.text.replace("\\n", "\n")
-    img = render_text(text, resolve_font(args.font), args.size, color=args.color, background=args.background,
+    font = resolve_font(args.font)
+    if args.variations is not None:
+        font = Font(font.path if font.path else font.sfnt_data, variations=args.variations)
+    fallback = [resolve_font(n) for n in args.fallback.split(",") if n.strip()] if args.fallback else ()
+    img = render_text(text, font, args.size, fallback=fallback, color=args.color, background=args.background,
                       width=args.width, height=args.height, max_width=args.max_width, align=args.align,
                       line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
                       features=args.features, direction=args.direction, language=args.language,
@@ -111,6 +129,9 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("text", help="the text (\\n for a new line), or - to read stdin")
     t.add_argument("-o", "--output", required=True, help="output file (.png or .webp)")
     t.add_argument("--font", default=None, help="bundled font name (see 'glyphmask fonts') or a font file path")
+    t.add_argument("--variations", type=_variations, default=None,
+                   help="variable font location, e.g. wght=700, or a named instance such as Bold")
+    t.add_argument("--fallback", default=None, help="comma-separated fonts for characters --font lacks")
     t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
     t.add_argument("--color", default="#000000", help="CSS hex colour (default #000000)")
     t.add_argument("--background", default=None, help="CSS hex colour (default transparent)")

@@ -75,3 +75,14 @@ def test_text_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_text_variations_and_fallback(tmp_path):
+    out = tmp_path / "v.png"
+    assert main(["text", "Bold क", "--font", "InterVariable", "--variations", "wght=800",
+                 "--fallback", "NotoSansDevanagari-Regular", "-o", str(out)]) == 0
+    light = tmp_path / "l.png"
+    assert main(["text", "Bold क", "--font", "InterVariable", "--variations", "Thin",
+                 "--fallback", "NotoSansDevanagari-Regular", "-o", str(light)]) == 0
+    ink = lambda p: (np.asarray(Image.open(p))[:, :, 3] / 255).sum()  # noqa: E731
+    assert ink(out) > 1.5 * ink(light)
