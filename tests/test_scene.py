@@ -1,0 +1,310 @@
+"""Scenes: JSON model and validation, every item type, strokes, compositing modes, SVG export, stats, CLI."""
+
+import argparse
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+from glyphmask import config
+from glyphmask.image import Canvas
+from glyphmask.raster import coverage, fill_masks
+from glyphmask.scene import (Scene, SceneError, Stats, add_scene_subcommand, register_item_type, render_scene,
+                             scene_command, ITEM_TYPES)
+
+
+def scene(items, w=32, h=24, **kw):
+    return {"width": w, "height": h, "items": items, **kw}
+
+
+def alpha(img):
+    return img.array[..., 3].astype(int)
+
+
+RECT_TRIS = [{"type": "triangle", "points": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2]], "color": "#c00"},
+             {"type": "triangle", "points": [[3.3, 2.7], [27.6, 20.2], [3.3, 20.2]], "color": "#c00"}]
+RECT_PATH = {"type": "path", "d": "M3.3 2.7 H27.6 V20.2 H3.3 Z", "color": "#c00"}
+
+
+# -- model and validation --------------------------------------------------------
+
+
+def test_every_item_type_renders_from_json_text_and_file(tmp_path):
+    items = [
+        {"type": "triangle", "points": [[1, 1], [10, 2], [4, 9]], "color": "#ff000080"},
+        {"type": "mesh", "vertices": [[12, 1], [20, 1], [20, 9], [12, 9]], "triangles": [[0, 1, 2], [0, 2, 3]],
+         "colors": ["#0f0", "#00f"]},
+        {"type": "line", "from": [2, 14], "to": [30, 14], "width": 2, "cap": "round", "color": "#000"},
+        {"type": "polyline", "points": [[2, 20], [10, 17], [18, 22]], "width": 1.5, "join": "bevel"},
+        {"type": "path", "d": "M22 12 h8 v8 h-8 Z M24 14 h4 v4 h-4 Z", "fill_rule": "evenodd", "color": "#808"},
+    ]
+    data = scene(items, background="#fff")
+    img = render_scene(data)
+    assert (img.width, img.height) == (32, 24)
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(data))
+    for src in (json.dumps(data), str(path), path, Scene.from_json(data)):
+        np.testing.assert_array_equal(render_scene(src).array, img.array)
+    # the JSON written back reads as the same scene
+    again = Scene.from_json(Scene.from_json(data).to_json())
+    np.testing.assert_array_equal(render_scene(again).array, img.array)
+    a = img.array
+    assert a[5, 5].tolist() == [255, 127, 127, 255]  # translucent red over white
+    assert a[3, 19].tolist()[:3] == [0, 255, 0] and a[7, 13].tolist()[:3] == [0, 0, 255]
+    assert a[14, 16].tolist() == [0, 0, 0, 255]
+    assert a[16, 26].tolist() == [255, 255, 255, 255]  # the even-odd hole
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"width": 8, "height": 8, "items": [{"type": "line", "from": [0, 0], "to": [1, 1]}] * 3 + [
+        {"type": "triangle", "points": [[0, 0], [1.0, float("nan")], [2, 2]]}]},
+     "items[3].points[1]: expected two finite numbers, got [1.0, NaN]"),
+    (scene([{"type": "line", "from": [0, 0], "to": [float("inf"), 1]}]), "items[0].to: expected two finite numbers"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: expected 3 points, got 2"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "red"}]), "items[0].color: got 'red'"),
+    (scene([{"type": "circle"}]), "items[0].type: expected one of"),
+    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]), "items[0].cap: expected one of"),
+    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]), "items[0].width: expected a finite"),
+    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "join": "mitre"}]), "items[0].join:"),
+    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "closed": 1}]), "items[0].closed: expected true"),
+    (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 3]]}]),
+     "items[0].triangles[0]: expected three vertex indices in 0..2, got [0, 1, 3]"),
+    (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 2]], "colors": ["#f00", 3]}]),
+     "items[0].colors: expected 1 colours"),
+    (scene([{"type": "path", "d": "M0 0 L 5"}]), "items[0].d: path data:"),
+    (scene([{"type": "path", "d": "M0 0 L 1e31 0 L 0 1 Z"}]), "items[0].d: point 1"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "colour": "#f00"}]),
+     "items[0]: unknown field 'colour'"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1e31, 1], [2, 0]]}]), "items[0].points[1]: expected two finite"),
+    ({"width": 0, "height": 8}, "width: expected an integer in 1..16384, got 0"),
+    ({"width": 8, "height": 16385}, "height: expected an integer in 1..16384, got 16385"),
+    ({"width": 8.0, "height": 8}, "width: expected an integer"),
+    ({"width": 8, "height": 8, "samples": 32}, "samples: expected one of 16, 64, got 32"),
+    ({"width": 8, "height": 8, "compositing": "multiply"}, "compositing: expected one of"),
+    ({"width": 8, "height": 8, "edge_masks": "lut"}, "edge_masks: expected one of"),
+    ("{not json", "scene: invalid JSON at line 1"),
+])
+def test_validation_names_item_and_field(bad, message):
+    with pytest.raises(SceneError) as e:
+        render_scene(bad if isinstance(bad, str) else json.dumps(bad))
+    assert str(e.value).startswith(message), str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+def test_triangle_limit():
+    n = config.SCENE_MAX_TRIANGLES + 1
+    verts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    tris = np.zeros((n, 3), np.int64)
+    tris[:, 1], tris[:, 2] = 1, 2
+    with pytest.raises(SceneError, match=r"items: 1000001 triangles, at most 1,000,000 are allowed"):
+        Scene.from_json({"width": 8, "height": 8, "items": [{"type": "mesh", "vertices": verts, "triangles": tris}]})
+
+
+def test_large_mesh_fast_paths_validate_too():
+    rng = np.random.default_rng(0)
+    verts = rng.uniform(0, 64, (500, 2)).tolist()
+    tris = rng.integers(0, 500, (400, 3)).tolist()
+    cols = ["#%06x" % v for v in rng.integers(0, 1 << 24, 400)]
+    Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris, "colors": cols}]))
+    verts[123] = [1.0, float("nan")]
+    with pytest.raises(SceneError, match=r"items\[0\]\.vertices\[123\]: expected two finite numbers, got \[1.0, NaN\]"):
+        Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris}]))
+    verts[123] = [1.0, 2.0]
+    cols[77] = "#12345g"
+    with pytest.raises(SceneError, match=r"items\[0\]\.colors\[77\]: got '#12345g'"):
+        Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris, "colors": cols}]))
+
+
+# -- strokes -----------------------------------------------------------------------
+
+
+def test_line_caps_extend_as_specified():
+    base = {"type": "line", "from": [8, 12], "to": [24, 12], "width": 4, "color": "#000"}
+    butt = alpha(render_scene(scene([base])))
+    square = alpha(render_scene(scene([dict(base, cap="square")])))
+    round_ = alpha(render_scene(scene([dict(base, cap="round")])))
+    assert butt[10:14, 8:24].min() == 255 and butt[:, :8].max() == 0 and butt[:, 24:].max() == 0
+    assert square[10:14, 6:26].min() == 255 and square[:, :6].max() == 0 and square[:, 26:].max() == 0
+    assert round_[:, :6].max() == 0 and 0 < round_[10, 6] < 255
+    # total ink: butt = 16 x 4, square adds 2 x 2 x 4, round adds a disc of radius 2
+    ink = lambda a: a.sum() / 255  # noqa: E731
+    assert ink(butt) == pytest.approx(64, abs=0.01)
+    assert ink(square) == pytest.approx(80, abs=0.01)
+    assert ink(round_) == pytest.approx(64 + math.pi * 4, abs=0.3)
+
+
+def test_hairlines_are_one_pixel_with_scaled_alpha():
+    line = {"type": "line", "from": [2, 5.5], "to": [30, 5.5], "width": 0.25, "color": "#000"}
+    a = alpha(render_scene(scene([line])))
+    assert a[5, 4:28].tolist() == [64] * 24 and a[4].max() == 0 and a[6].max() == 0
+    assert alpha(render_scene(scene([dict(line, width=0)]))).max() == 0
+
+
+def test_polyline_joins_union_without_double_cover():
+    pts = [[4, 20], [16, 6], [28, 20]]
+    imgs = {j: alpha(render_scene(scene([{"type": "polyline", "points": pts, "width": 3, "join": j,
+                                          "color": "#0008"}]))) for j in ("miter", "bevel", "round")}
+    for a in imgs.values():  # translucent: overlapping pieces would show darker pixels
+        assert a.max() == 136
+    ink = {j: a.sum() for j, a in imgs.items()}
+    assert ink["miter"] > ink["round"] > ink["bevel"]
+    assert imgs["miter"][3, 16] > 0 and imgs["bevel"][3, 16] == 0
+    # a sharp turn exceeds the miter limit and falls back to bevel
+    sharp = [[2, 90], [16, 60], [8, 90]]  # 10 degrees: miter length 11.4 x the width
+    m = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "miter"}], h=100)))
+    b = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "bevel"}], h=100)))
+    np.testing.assert_array_equal(m, b)
+    long_ = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "miter",
+                                       "miter_limit": 12}], h=100)))
+    assert long_.sum() > m.sum()
+
+
+def test_closed_polyline_and_dots():
+    sq = {"type": "polyline", "points": [[6, 6], [26, 6], [26, 18], [6, 18]], "width": 2, "closed": True}
+    a = alpha(render_scene(scene([sq])))
+    assert a[5:7, 5:7].min() == 255  # the closing corner is joined
+    dot = {"type": "polyline", "points": [[10, 10]], "width": 4, "cap": "square"}
+    assert alpha(render_scene(scene([dot]))).sum() == 16 * 255
+    assert alpha(render_scene(scene([dict(dot, cap="butt")]))).sum() == 0
+
+
+# -- compositing -------------------------------------------------------------------
+
+
+def test_samples_mode_triangulated_rectangle_equals_the_rectangle_exactly():
+    for extra in ({}, {"background": "#fff"}, {"samples": 64}):
+        one = render_scene(scene([RECT_PATH], compositing="samples", **extra)).array
+        two = render_scene(scene(RECT_TRIS, compositing="samples", **extra)).array
+        mesh = render_scene(scene([{"type": "mesh", "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2], [3.3, 20.2]],
+                                    "triangles": [[0, 1, 2], [0, 2, 3]], "colors": ["#c00", "#c00"]}],
+                                  compositing="samples", **extra)).array
+        np.testing.assert_array_equal(two, one)
+        np.testing.assert_array_equal(mesh, one)
+    # source-over shows the conflation seam along the shared diagonal; a one-colour mesh does not
+    seam = alpha(render_scene(scene(RECT_TRIS)))
+    assert seam[3:20, 4:27].min() < 255
+    solid = alpha(render_scene(scene([{"type": "mesh", "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2],
+                                                                    [3.3, 20.2]], "triangles": [[0, 1, 2], [0, 2, 3]],
+                                       "color": "#c00"}])))
+    assert solid[3:20, 4:27].min() == 255
+
+
+def test_source_over_matches_canvas_compositing_of_fill_coverage():
+    item = {"type": "path", "d": "M2 3 C 30 0 30 24 4 20 Z", "color": "#3366cc99"}
+    got = render_scene(scene([item], background="#eee")).array
+    c = Canvas(32, 24, background="#eee")
+    c.draw_coverage(coverage(fill_masks(item["d"], 32, 24)), item["color"])
+    np.testing.assert_array_equal(got, c.to_image().array)
+
+
+def test_samples_mode_equals_source_over_for_disjoint_shapes_and_culls_hidden_ones():
+    items = [{"type": "triangle", "points": [[1, 1], [14, 3], [5, 20]], "color": "#f008"},
+             {"type": "line", "from": [18, 2], "to": [30, 22], "width": 3, "color": "#0a0"}]
+    a = render_scene(scene(items, background="#fff")).array.astype(int)
+    b = render_scene(scene(items, background="#fff", compositing="samples")).array.astype(int)
+    assert np.abs(a - b).max() <= 1
+    cover = {"type": "triangle", "points": [[-100, -100], [200, -100], [-100, 200]], "color": "#123"}
+    st = Stats()
+    img = render_scene(scene(items * 20 + [cover], compositing="samples"), stats=st)
+    assert np.all(img.array == img.array[0, 0]) and img.array[0, 0].tolist() == [17, 34, 51, 255]
+    assert st.items_culled > 0 and st.samples_shaded == 32 * 24 * 16
+
+
+# -- SVG, registry, CLI -------------------------------------------------------------
+
+
+def test_svg_export():
+    s = Scene.from_json(scene([
+        {"type": "triangle", "points": [[0.1, 0], [4, 0], [0, 4]], "color": "#ff000080"},
+        {"type": "path", "d": "M0 0 H4 V4 Z", "fill_rule": "evenodd"},
+        {"type": "line", "from": [1, 1], "to": [5, 1], "width": 0.5, "cap": "square", "color": "#00f"},
+        {"type": "polyline", "points": [[1, 2], [3, 4], [5, 2]], "width": 2, "join": "miter", "closed": True},
+        {"type": "mesh", "vertices": [[0, 0], [3, 0], [0, 3]], "triangles": [[0, 2, 1]], "color": "#0f0"},
+    ], w=10, h=6, background="#fff"))
+    svg = s.to_svg()
+    assert svg.startswith('<svg xmlns="http://www.w3.org/2000/svg" width="10" height="6" viewBox="0 0 10 6">')
+    assert '<rect width="10" height="6" fill="#ffffff"/>' in svg
+    assert 'd="M0.1015625 0L4 0L0 4Z" fill="#ff0000" fill-opacity="0.501961"' in svg  # snapped, float32-exact
+    assert 'fill-rule="evenodd"' in svg
+    assert 'stroke-width="0.5" stroke-linecap="square"' in svg
+    assert '<polygon points="1,2 3,4 5,2"' in svg and 'stroke-miterlimit="4.0"' in svg
+    assert 'd="M0 0L3 0L0 3Z" fill="#00ff00"' in svg  # reoriented to one winding
+    for attr in re.findall(r' (?:d|points|x1|y1|x2|y2)="([^"]*)"', svg):
+        for num in re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", attr):
+            assert float(np.float32(num)) == float(num)  # coordinates read back exactly as float32
+
+
+def test_svg_renders_like_tiny_skia():
+    resvg = pytest.importorskip("resvg_py")
+    from PIL import Image as PILImage
+    import io
+
+    s = Scene.from_json(scene([{"type": "triangle", "points": [[2.2, 1.6], [29.5, 5.3], [9.1, 22.7]],
+                                "color": "#000"}, RECT_PATH | {"color": "#00f8"}], background="#fff"))
+    ours = render_scene(s).array.astype(int)
+    try:
+        png = bytes(resvg.svg_to_bytes(svg_string=s.to_svg()))
+    except BaseException as e:  # resvg panics surface as BaseException
+        pytest.skip(f"resvg failed: {e!r}")
+    theirs = np.asarray(PILImage.open(io.BytesIO(png)).convert("RGBA")).astype(int)
+    diff = np.abs(ours - theirs)
+    assert diff.max() <= 48 and diff.mean() < 2  # tiny-skia rounds edges to quarter pixels
+
+
+def test_registered_item_types_plug_in():
+    class Blob:
+        type = "blob"
+
+        def __init__(self, at):
+            self.at = at
+
+        @classmethod
+        def from_json(cls, d, where):
+            if "at" not in d:
+                raise SceneError(f"{where}.at: missing")
+            return cls(d["at"])
+
+        def triangle_count(self):
+            return 0
+
+        def emit(self, builder):
+            m = np.full((2, 2), 0xFFFF, np.uint16)
+            builder.masks((0, 0, 0, 1), m, self.at[1], self.at[0])
+
+        def to_json(self):
+            return {"type": "blob", "at": self.at}
+
+        def svg(self, fmt):
+            return f'<rect x="{self.at[0]}" y="{self.at[1]}" width="2" height="2"/>'
+
+    register_item_type("blob", Blob)
+    try:
+        a = alpha(render_scene(scene([{"type": "blob", "at": [3, 4]}])))
+        assert a.sum() == 4 * 255 and a[4:6, 3:5].min() == 255
+        with pytest.raises(SceneError, match=r"items\[0\]\.at: missing"):
+            render_scene(scene([{"type": "blob"}]))
+    finally:
+        ITEM_TYPES.pop("blob")
+
+
+def test_scene_command(tmp_path, capsys):
+    src = tmp_path / "scene.json"
+    src.write_text(json.dumps(scene(RECT_TRIS, background="#fff")))
+    parser = argparse.ArgumentParser()
+    add_scene_subcommand(parser.add_subparsers(dest="command"))
+    out, svg = tmp_path / "out.png", tmp_path / "out.svg"
+    args = parser.parse_args(["scene", str(src), "-o", str(out), "--compositing", "samples", "--svg", str(svg),
+                              "--stats"])
+    assert args.run(args) == 0
+    from PIL import Image as PILImage
+
+    png = np.asarray(PILImage.open(out))
+    assert png.shape == (24, 32, 4) and png[10, 15].tolist() == [204, 0, 0, 255]
+    assert svg.read_text().startswith("<svg")
+    assert json.loads(capsys.readouterr().out)["tiles_visited"] > 0
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"width": 4, "height": 4, "items": [{"type": "line", "from": [0, 0], "to": [1, NaN]}]}')
+    with pytest.raises(ValueError, match=r"items\[0\]\.to: expected two finite numbers, got \[1, NaN\]"):
+        scene_command(argparse.Namespace(scene=str(bad), output=str(out)))
