@@ -406,6 +406,20 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True):
     return entries, keep
 
 
+def _point_validation(paths, tfs, points, point_off, mats):
+    """A call that runs fill_batch's point validation alone, for whichever front end is installed."""
+    if hasattr(gm_raster, "_checked_points"):  # per-path checks
+        checked = [(p, gm_raster._check_matrix(t)) for p, t in zip(paths, tfs)]
+
+        def run():
+            for p, m in checked:
+                gm_raster._checked_points(p, m)
+        return run
+    if hasattr(gm_raster, "_check_points"):  # one vectorised check over the batch
+        return lambda: gm_raster._check_points(points, point_off, mats)
+    return None
+
+
 def profile_entries(glyphs, upem, sizes):
     """Where fill_batch's time goes: Python front end vs the numba kernels, with prebuilt arrays."""
     entries, meta = [], {}
@@ -428,13 +442,9 @@ def profile_entries(glyphs, upem, sizes):
         out_off = np.zeros(n + 1, np.int64)
         out_off[1:] = np.cumsum(widths * heights)
         meta[size] = {"segments_per_glyph": len(segs) / n, "pixels_per_glyph": float(out_off[-1]) / n}
-        checked = [(p, gm_raster._check_matrix(t)) for p, t in zip(paths, tfs)]
-
-        def check_points(checked=checked):
-            for p, m in checked:
-                gm_raster._checked_points(p, m)
-
-        entries.append(common.Entry((size, "validate points (Python)"), check_points, n))
+        validate = _point_validation(paths, tfs, points, point_off, mats)
+        if validate is not None:
+            entries.append(common.Entry((size, "validate points (Python)"), validate, n))
         entries.append(common.Entry((size, "_flatten_many (prep + flatten)"),
                                     lambda tfs=tfs: gm_raster._flatten_many(paths, tfs), n))
         entries.append(common.Entry((size, "flatten_batch kernel"),
@@ -525,7 +535,7 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
                 prow.append([size, q, f"{prof_meta[size]['segments_per_glyph']:.0f}",
                              f"{prof_meta[size]['pixels_per_glyph']:.0f}", common.fmt_us(full),
                              common.fmt_us(flat), common.fmt_us(kern), common.fmt_us(full - flat - kern),
-                             common.fmt_us(p["validate points (Python)"]),
+                             common.fmt_us(p.get("validate points (Python)", math.nan)),
                              f"{100 * (full - flat - kern) / full:.0f}%"])
         lines.append(common.markdown_table(
             ["px", "quality", "segs/glyph", "px/glyph", "fill_batch", "flatten kernel", "fill kernel",
