@@ -899,7 +899,10 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
     comp = compositing or sc.compositing
     mode = edge_masks or sc.edge_masks or config.SCENE_EDGE_MASKS
     tile = _integer(tile, "tile", 1, 4096) if tile is not None else config.SCENE_TILE
-    canvas = Canvas(sc.width, sc.height, background=sc.background)
+    bg = sc.background
+    if bg is not None:  # back to parse_color's input form: 0..255 channels, alpha as a float
+        bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
+    canvas = Canvas(sc.width, sc.height, background=bg)
     builder = SceneBuilder(sc.width, sc.height, n)
     for it in sc.items:
         it.emit(builder)
