@@ -1,0 +1,51 @@
+"""The ``glyphmask serve`` command: run the service under uvicorn."""
+
+from __future__ import annotations
+
+import os
+
+__all__ = ["run", "serve_command", "add_serve_subcommand"]
+
+
+def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
+        log_level: str = "info") -> int:
+    """Serve ``service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
+    import uvicorn
+
+    if fonts is not None:
+        if not os.path.isdir(fonts):
+            raise ValueError(f"--fonts: {fonts!r} is not a folder")
+        # Through the environment: with --workers N each worker process builds its own app from it.
+        os.environ["GLYPHMASK_FONTS"] = os.path.abspath(fonts)
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ValueError(f"--port: got {port!r}, expected 0..65535")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"--workers: got {workers!r}, expected an integer >= 1")
+    uvicorn.run("service.app:app", host=host, port=port, workers=workers, log_level=log_level,
+                access_log=False)  # /metrics counts requests; a log line each would cost more than a cached render
+    return 0
+
+
+def serve_command(args) -> int:
+    """Run ``glyphmask serve``: args.host, args.port, args.workers, args.fonts (argparse namespace)."""
+    return run(args.host, args.port, args.workers, args.fonts)
+
+
+def add_serve_subcommand(subparsers) -> None:
+    """Add ``glyphmask serve [--host] [--port] [--workers] [--fonts]`` to an argparse subparsers object."""
+    s = subparsers.add_parser("serve", help="run the HTTP rendering service (uvicorn)")
+    s.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    s.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    s.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    s.add_argument("--fonts", default=None, help="folder of fonts to serve (default: the bundled fonts)")
+    s.set_defaults(run=serve_command)
+
+
+if __name__ == "__main__":  # python -m service.serve [--host ...]: the same command before cli.py wires it
+    import argparse
+    import sys
+
+    p = argparse.ArgumentParser(prog="python -m service.serve")
+    add_serve_subcommand(p.add_subparsers(dest="command", required=False))
+    a = p.parse_args(["serve", *sys.argv[1:]])
+    sys.exit(serve_command(a))

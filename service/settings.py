@@ -1,0 +1,98 @@
+"""Service settings: one frozen dataclass, read from GLYPHMASK_* environment variables.
+
+Every field can be set from the environment as ``GLYPHMASK_<FIELD NAME IN CAPITALS>``:
+
+====================================  ===========================  ====================================
+variable                              default                      meaning
+====================================  ===========================  ====================================
+GLYPHMASK_FONTS                       the bundled fonts            folder of the fonts served (by name)
+GLYPHMASK_DEFAULT_FONT                DejaVuSans                   font used when a request names none
+GLYPHMASK_FALLBACK                    1                            1: other served fonts fill missing glyphs
+GLYPHMASK_RESULT_CACHE_BYTES          67108864 (64 MiB)            encoded images kept (LRU by bytes)
+GLYPHMASK_GLYPH_CACHE_BYTES           67108864 (64 MiB)            glyph rasters kept (LRU by bytes)
+GLYPHMASK_MAX_TEXT_CHARS              10000                        longest text
+GLYPHMASK_MIN_SIZE / _MAX_SIZE        1 / 1024                     font size range, px per em
+GLYPHMASK_MAX_SIDE                    4096                         widest / tallest output, px
+GLYPHMASK_MAX_PIXELS                  16777216 (16 Mpx)            largest output area
+GLYPHMASK_MAX_SCENE_ITEMS             100000                       most items in one scene
+GLYPHMASK_MAX_BODY_BYTES              8388608 (8 MiB)              largest request body
+GLYPHMASK_RENDER_TIMEOUT              10                           seconds one render may take (then 503)
+GLYPHMASK_RENDER_THREADS              0 (= 2 x CPU cores)          renders running at once
+====================================  ===========================  ====================================
+
+>>> Settings.from_env({"GLYPHMASK_MAX_SIDE": "512", "GLYPHMASK_FALLBACK": "0"}).max_side
+512
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass, field
+
+__all__ = ["Settings", "ENV_PREFIX"]
+
+ENV_PREFIX = "GLYPHMASK_"
+
+
+def _default_fonts() -> str:
+    # The library's folder (which itself honours GLYPHMASK_FONTS), so the service and the CLI agree.
+    from glyphmask import font_dir
+
+    return str(font_dir())
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the service serves and how much it accepts; see the module docstring for the variables."""
+
+    fonts: str = field(default_factory=_default_fonts)
+    default_font: str = "DejaVuSans"
+    fallback: bool = True
+    result_cache_bytes: int = 64 * 1024 * 1024
+    glyph_cache_bytes: int = 64 * 1024 * 1024
+    max_text_chars: int = 10_000
+    min_size: float = 1.0
+    max_size: float = 1024.0
+    max_side: int = 4096
+    max_pixels: int = 16 * 1024 * 1024
+    max_scene_items: int = 100_000
+    max_body_bytes: int = 8 * 1024 * 1024
+    render_timeout: float = 10.0
+    render_threads: int = 0
+
+    @classmethod
+    def from_env(cls, environ=None, **overrides) -> "Settings":
+        """Settings from ``GLYPHMASK_*`` variables (``environ`` defaults to os.environ); keywords win."""
+        env = os.environ if environ is None else environ
+        values = {}
+        for f in dataclasses.fields(cls):
+            raw = env.get(ENV_PREFIX + f.name.upper())
+            if raw is None or raw == "":
+                continue
+            values[f.name] = _parse(f.name, f.type, raw)
+        values.update(overrides)
+        return cls(**values)
+
+    def replace(self, **changes) -> "Settings":
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def threads(self) -> int:
+        return self.render_threads or 2 * (os.cpu_count() or 1)
+
+
+def _parse(name: str, kind: str, raw: str):
+    try:
+        if kind == "bool":
+            v = raw.strip().lower()
+            if v not in ("0", "1", "true", "false", "yes", "no", "on", "off"):
+                raise ValueError(raw)
+            return v in ("1", "true", "yes", "on")
+        if kind == "int":
+            return int(raw)
+        if kind == "float":
+            return float(raw)
+        return raw
+    except ValueError:
+        raise ValueError(f"{ENV_PREFIX}{name.upper()}: got {raw!r}, expected {'a boolean' if kind == 'bool' else 'an ' + kind if kind == 'int' else 'a number'}") from None
