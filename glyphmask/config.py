@@ -17,6 +17,11 @@ MAX_COORDINATE = 1e300
 #: Largest canvas side accepted by fill_masks / fill.
 MAX_CANVAS_SIDE = 32768
 
+#: Winding counters (int32) the non-zero fill keeps at once; a shape whose
+#: height x width x samples exceeds it is filled in bands of rows (each band
+#: revisits the edges). 4 Mi counters = 16 MiB: any glyph fits in one band.
+NONZERO_COUNTERS = 4 * 1024 * 1024
+
 #: Sample counts with a defined rotated-grid pattern.
 SAMPLE_COUNTS = (16, 64)
 

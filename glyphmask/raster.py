@@ -26,45 +26,72 @@ def _check_size(width, height) -> tuple[int, int]:
     return int(width), int(height)
 
 
+def _check_sizes(sizes) -> tuple[np.ndarray, np.ndarray]:
+    """(widths, heights) int64 arrays; a bad entry gets _check_size's message."""
+    try:
+        a = np.asarray(sizes, dtype=np.int64).reshape(-1, 2)
+        ok = len(a) == len(sizes) and all(type(v) is int or isinstance(v, np.integer) for wh in sizes for v in wh)
+    except (TypeError, ValueError):
+        ok = False
+    if ok and ((a >= 1) & (a <= config.MAX_CANVAS_SIDE)).all():
+        return np.ascontiguousarray(a[:, 0]), np.ascontiguousarray(a[:, 1])
+    for wh in sizes:
+        _check_size(*wh)  # raises for the first bad one
+    raise ValueError(f"sizes: expected (width, height) pairs, got {sizes!r:.80}")
+
+
 def _check_choice(name, value, allowed):
     if value not in allowed:
         raise ValueError(f"{name}: got {value!r}, expected one of {', '.join(map(repr, allowed))}")
     return value
 
 
-def _checked_points(path: Path, m: tuple) -> None:
-    """Raise ValueError naming the first non-finite or out-of-range point (before or after ``m``)."""
-    pts = path.points
-    if not len(pts):
+def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -> None:
+    """Raise ValueError naming the first non-finite or out-of-range point (before or after its matrix).
+
+    Vectorised over all paths of a batch: glyph batches validate in one pass.
+    """
+    if not len(points):
         return
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise ValueError(f"path: point {i} is ({pts[i, 0]!r}, {pts[i, 1]!r}); coordinates must be finite")
-    a, b, c, d, e, f = m
+    counts = np.diff(point_off)
+    m = np.repeat(mats, counts, axis=0)
+    x, y = points[:, 0], points[:, 1]
     with np.errstate(over="ignore", invalid="ignore"):
-        x = a * pts[:, 0] + c * pts[:, 1] + e
-        y = b * pts[:, 0] + d * pts[:, 1] + f
-        big = ~(np.abs(x) <= config.MAX_COORDINATE) | ~(np.abs(y) <= config.MAX_COORDINATE)
-    if big.any():
-        i = int(np.argmax(big))
-        raise ValueError(f"path: point {i} maps to ({x[i]!r}, {y[i]!r}); coordinates must be finite "
-                         f"and within +-{config.MAX_COORDINATE:g} after the transform")
+        tx = m[:, 0] * x + m[:, 2] * y + m[:, 4]
+        ty = m[:, 1] * x + m[:, 3] * y + m[:, 5]
+        ok = (np.abs(tx) <= config.MAX_COORDINATE) & (np.abs(ty) <= config.MAX_COORDINATE)
+    if ok.all():
+        return
+    i = int(np.argmin(ok))
+    g = int(np.searchsorted(point_off, i, side="right") - 1)
+    where = f"path: point {i - point_off[g]}" if len(point_off) == 2 else f"paths[{g}]: point {i - point_off[g]}"
+    if not np.isfinite(points[i]).all():
+        raise ValueError(f"{where} is ({points[i, 0]!r}, {points[i, 1]!r}); coordinates must be finite")
+    raise ValueError(f"{where} maps to ({tx[i]!r}, {ty[i]!r}); coordinates must be finite "
+                     f"and within +-{config.MAX_COORDINATE:g} after the transform")
 
 
-def _flatten_many(paths: Sequence, transforms: Sequence) -> tuple[np.ndarray, np.ndarray]:
-    ps = [as_path(p) for p in paths]
-    mats = np.empty((len(ps), 6), np.float64)
-    for g, (p, t) in enumerate(zip(ps, transforms)):
-        m = _check_matrix(IDENTITY if t is None else t)
-        _checked_points(p, m)
-        mats[g] = m
-    verb_off = np.zeros(len(ps) + 1, np.int64)
-    point_off = np.zeros(len(ps) + 1, np.int64)
-    verb_off[1:] = np.cumsum([p.verbs.size for p in ps])
-    point_off[1:] = np.cumsum([len(p.points) for p in ps])
-    verbs = np.concatenate([p.verbs for p in ps]) if ps else np.zeros(0, np.uint8)
-    points = np.concatenate([p.points for p in ps]) if ps else np.zeros((0, 2))
+def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndarray, np.ndarray]:
+    """Validate and flatten many paths: (segments (M, 4), offsets (G + 1,))."""
+    ps = [p if type(p) is Path else as_path(p) for p in paths]
+    n = len(ps)
+    if transforms is None:
+        mats = np.tile(np.array(IDENTITY), (n, 1))
+    else:
+        try:
+            mats = np.array(transforms, dtype=np.float64).reshape(n, 6)
+            ok = np.isfinite(mats).all()
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            mats = np.array([_check_matrix(IDENTITY if t is None else t) for t in transforms], np.float64)
+    verb_off = np.zeros(n + 1, np.int64)
+    point_off = np.zeros(n + 1, np.int64)
+    np.cumsum([p.verbs.size for p in ps], out=verb_off[1:])
+    np.cumsum([len(p.points) for p in ps], out=point_off[1:])
+    verbs = np.concatenate([p.verbs for p in ps]) if n else np.zeros(0, np.uint8)
+    points = np.concatenate([p.points for p in ps]) if n else np.zeros((0, 2))
+    _check_points(points, point_off, mats)
     return flatten_batch(verbs, verb_off, points, point_off, mats)
 
 
@@ -84,11 +111,9 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
     if len(sizes) != len(paths) or (transforms is not None and len(transforms) != len(paths)):
         raise ValueError(f"sizes/transforms: expected one per path ({len(paths)}), got "
                          f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
-    whs = [_check_size(w, h) for w, h in sizes]
-    segs, seg_off = _flatten_many(paths, transforms if transforms is not None else [None] * len(paths))
-    widths = np.array([w for w, _ in whs], np.int64)
-    heights = np.array([h for _, h in whs], np.int64)
-    out_off = np.zeros(len(whs) + 1, np.int64)
+    widths, heights = _check_sizes(sizes)
+    segs, seg_off = _flatten_many(paths, transforms)
+    out_off = np.zeros(len(widths) + 1, np.int64)
     out_off[1:] = np.cumsum(widths * heights)
     if quality == "area":
         flat = np.zeros(out_off[-1], np.float32)
@@ -98,7 +123,7 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
         flat = np.zeros(out_off[-1], pat.dtype)
         kernel = fill_nonzero if fill_rule == "nonzero" else fill_evenodd
         kernel(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
-    return [flat[out_off[g]:out_off[g + 1]].reshape(heights[g], widths[g]) for g in range(len(whs))]
+    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
 
 
 def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16,

@@ -83,31 +83,29 @@ def _line(acc, stride, H, x0, y0, x1, y1):
 @jit
 def _segment(acc, stride, W, H, x0, y0, x1, y1):
     """Split at x = 0 and x = W; clamp each part's x into [0, W]."""
-    ts = np.empty(4)
-    ts[0] = 0.0
-    n = 1
+    wf = float(W)
+    if 0.0 <= min(x0, x1) and max(x0, x1) <= wf:  # inside in x: the common case
+        _line(acc, stride, H, x0, y0, x1, y1)
+        return
+    # Parameters of the crossings with x = 0 and x = W, in order along the segment.
+    ta = tb = 2.0
     if x0 != x1:
-        for xb in (0.0, float(W)):
-            t = (xb - x0) / (x1 - x0)
-            if 0.0 < t < 1.0:
-                ts[n] = t
-                n += 1
-    ts[n] = 1.0
-    n += 1
-    if n == 4 and ts[1] > ts[2]:
-        ts[1], ts[2] = ts[2], ts[1]
+        ta = -x0 / (x1 - x0)
+        tb = (wf - x0) / (x1 - x0)
+        ta = ta if 0.0 < ta < 1.0 else 2.0
+        tb = tb if 0.0 < tb < 1.0 else 2.0
+        if tb < ta:
+            ta, tb = tb, ta
     px, py = x0, y0
-    for i in range(1, n):
-        t = ts[i]
+    for t in (ta, tb, 1.0):
+        if t > 1.0:
+            continue
         if t == 1.0:
             qx, qy = x1, y1
         else:
             qx, qy = x0 + (x1 - x0) * t, y0 + (y1 - y0) * t
-        mx = 0.5 * (px + qx)
-        if mx < float(W):  # parts right of the canvas are invisible
-            cx0 = min(max(px, 0.0), float(W))
-            cx1 = min(max(qx, 0.0), float(W))
-            _line(acc, stride, H, cx0, py, cx1, qy)
+        if 0.5 * (px + qx) < wf:  # parts right of the canvas are invisible
+            _line(acc, stride, H, min(max(px, 0.0), wf), py, min(max(qx, 0.0), wf), qy)
         px, py = qx, qy
 
 
@@ -137,6 +135,8 @@ def area_coverage(segs, seg_off, heights, widths, out_off, out, evenodd):
                 s += acc[r * stride + c]
                 acc[r * stride + c] = 0.0
                 a = abs(s)
+                if a < 1e-12:  # rounding residue of cancelling contributions: no ink
+                    a = 0.0
                 if evenodd:
                     a = a % 2.0
                     if a > 1.0:

@@ -31,12 +31,16 @@ import math
 
 import numpy as np
 
+from .. import config
 from ._jit import jit
 
 __all__ = ["fill_evenodd", "fill_nonzero", "MAX_SLOPE"]
 
 #: Slopes are clamped to this magnitude so (y - ya) * slope is never 0 * inf.
 MAX_SLOPE = 1e300
+
+#: Winding counters (int32) alive at once in fill_nonzero: bands of rows are sized to fit.
+NONZERO_COUNTERS = config.NONZERO_COUNTERS
 
 
 @jit
@@ -48,26 +52,71 @@ def _edge_rows(ya, yb, N, H):
 
 
 @jit
+def _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols):
+    """Flag columns of the edge's crossings with sample rows k0..k1-1 into ``cols`` (W where none).
+
+    Edges inside [0, W - 1] in x (every glyph edge, thanks to the raster
+    border) take the loop without clamps; the others clamp xi to [-1, W + 1].
+    """
+    N = sub_xoff.size
+    inv_n = 1.0 / N
+    slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
+    j = k0 % N
+    if min(xa, xb) >= 0.0 and max(xa, xb) <= W - 1.0:
+        for t in range(k1 - k0):
+            xi = xa + ((k0 + t + 0.5) * inv_n - ya) * slope
+            cols[t] = int(math.ceil(xi - sub_xoff[j]))
+            j += 1
+            if j == N:
+                j = 0
+    else:
+        wf = float(W)
+        for t in range(k1 - k0):
+            xi = xa + ((k0 + t + 0.5) * inv_n - ya) * slope
+            xi = min(max(xi, -1.0), wf + 1.0)
+            p = int(math.ceil(xi - sub_xoff[j]))
+            cols[t] = W if p >= W else max(p, 0)
+            j += 1
+            if j == N:
+                j = 0
+
+
+@jit
+def _span(xa, xb, W):
+    """Columns [lo, hi] the edge's flags can land in (column 0 for crossings left of the canvas)."""
+    lo = min(max(math.floor(min(xa, xb)), 0.0), W - 1.0)
+    hi = min(max(math.ceil(max(xa, xb)), 0.0), W - 1.0)
+    return int(lo), int(hi)
+
+
+@jit
+def _scratch(heights, widths, segs, seg_off, N):
+    hmax = wmax = kmax = 0
+    for g in range(heights.size):
+        hmax = max(hmax, heights[g])
+        wmax = max(wmax, widths[g])
+    for e in range(segs.shape[0]):
+        kmax = max(kmax, int(min(abs(segs[e, 3] - segs[e, 1]) * N + 2.0, float(hmax * N + 2))))
+    return hmax, wmax, np.empty(kmax + 1, np.int64)
+
+
+@jit
 def fill_evenodd(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xoff):
     """Even-odd fill: XOR one flag bit per crossing, then a running XOR along each row.
 
     The running XOR over whole masks fills all N sample rows of a pixel row in
     one sweep (the Amiga blitter fill, bit-parallel). Only the columns between
-    a row's first and last flag are swept; past the last flag the accumulator
+    a row's first and last possible flag are swept; past them the accumulator
     is constant (0 unless an edge lies right of the canvas).
     """
     N = sub_bit.size
-    inv_n = 1.0 / N
     zero = sub_bit[0] ^ sub_bit[0]
-    hmax = 0
-    for g in range(heights.size):
-        hmax = max(hmax, heights[g])
+    hmax, wmax, cols = _scratch(heights, widths, segs, seg_off, N)
     rmin = np.empty(hmax, np.int64)
     rmax = np.empty(hmax, np.int64)
     for g in range(heights.size):
         H, W = heights[g], widths[g]
         base = mask_off[g]
-        wf = float(W)
         rmin[:H] = W
         rmax[:H] = -1
         for e in range(seg_off[g], seg_off[g + 1]):
@@ -81,25 +130,21 @@ def fill_evenodd(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
             k0, k1 = _edge_rows(ya, yb, N, H)
             if k0 >= k1:
                 continue
-            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
-            row = k0 // N
-            j = k0 - row * N
-            for k in range(k0, k1):
-                xi = xa + ((k + 0.5) * inv_n - ya) * slope
-                xi = min(max(xi, -1.0), wf + 1.0)
-                p = int(math.ceil(xi - sub_xoff[j]))
+            _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols)
+            lo, hi = _span(xa, xb, W)
+            for row in range(k0 // N, (k1 - 1) // N + 1):
+                rmin[row] = min(rmin[row], lo)
+                rmax[row] = max(rmax[row], hi)
+            j = k0 % N
+            rb = base + (k0 // N) * W
+            for t in range(k1 - k0):
+                p = cols[t]
                 if p < W:
-                    if p < 0:
-                        p = 0
-                    out[base + row * W + p] ^= sub_bit[j]
-                    if p < rmin[row]:
-                        rmin[row] = p
-                    if p > rmax[row]:
-                        rmax[row] = p
+                    out[rb + p] ^= sub_bit[j]
                 j += 1
                 if j == N:
                     j = 0
-                    row += 1
+                    rb += W
         for row in range(H):
             if rmax[row] < 0:
                 continue
@@ -117,106 +162,78 @@ def fill_evenodd(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
 def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xoff):
     """Non-zero fill: signed per-sample winding counters, summed along each row.
 
-    Crossings are bucketed by pixel row first (counting pass, then a filling
-    pass), so only one row of counters (W x N int32) is alive at a time. The
-    sweep touches a column's counters only where that column has a flag
-    (``dirty`` holds which sample rows changed); elsewhere the previous mask is
-    copied, so interior spans are whole masks.
+    Counters live for a band of pixel rows at a time (the whole shape when
+    band x width x N counters fit config's budget, as for any glyph), so each
+    edge is visited once per band. The sweep touches a column's counters only
+    where that column has a flag (``dirty`` holds which sample rows changed);
+    elsewhere the previous mask is copied, so interior spans are whole masks.
     """
     N = sub_bit.size
-    inv_n = 1.0 / N
     zero = sub_bit[0] ^ sub_bit[0]
-    hmax = wmax = 0
-    for g in range(heights.size):
-        hmax = max(hmax, heights[g])
-        wmax = max(wmax, widths[g])
-    counts = np.zeros(wmax * N, np.int32)
-    dirty = np.zeros(wmax, sub_bit.dtype)
+    hmax, wmax, cols = _scratch(heights, widths, segs, seg_off, N)
+    band = max(1, min(hmax, NONZERO_COUNTERS // max(1, wmax * N)))
+    counts = np.zeros(band * wmax * N, np.int32)
+    dirty = np.zeros(band * wmax, sub_bit.dtype)
+    rmin = np.empty(band, np.int64)
+    rmax = np.empty(band, np.int64)
     wind = np.zeros(N, np.int32)
-    row_start = np.zeros(hmax + 1, np.int64)
     for g in range(heights.size):
         H, W = heights[g], widths[g]
         base = mask_off[g]
-        wf = float(W)
-        # Pass 1: crossings per pixel row.
-        row_start[:H + 1] = 0
-        for e in range(seg_off[g], seg_off[g + 1]):
-            y0, y1 = segs[e, 1], segs[e, 3]
-            if y0 == y1:
-                continue
-            k0, k1 = _edge_rows(min(y0, y1), max(y0, y1), N, H)
-            if k0 >= k1:
-                continue
-            for row in range(k0 // N, (k1 - 1) // N + 1):
-                row_start[row + 1] += min(k1, (row + 1) * N) - max(k0, row * N)
-        for row in range(H):
-            row_start[row + 1] += row_start[row]
-        total = row_start[H]
-        cols = np.empty(total, np.int32)
-        subs = np.empty(total, np.int8)
-        dirs = np.empty(total, np.int8)
-        fill_at = row_start[:H].copy()
-        # Pass 2: each crossing's column, sample row and direction.
-        for e in range(seg_off[g], seg_off[g + 1]):
-            x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
-            if y0 == y1:
-                continue
-            if y0 < y1:
-                xa, ya, xb, yb, d = x0, y0, x1, y1, 1
-            else:
-                xa, ya, xb, yb, d = x1, y1, x0, y0, -1
-            k0, k1 = _edge_rows(ya, yb, N, H)
-            if k0 >= k1:
-                continue
-            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
-            row = k0 // N
-            j = k0 - row * N
-            for k in range(k0, k1):
-                xi = xa + ((k + 0.5) * inv_n - ya) * slope
-                xi = min(max(xi, -1.0), wf + 1.0)
-                p = int(math.ceil(xi - sub_xoff[j]))
-                t = fill_at[row]
-                cols[t] = max(p, 0)
-                subs[t] = j
-                dirs[t] = d
-                fill_at[row] = t + 1
-                j += 1
-                if j == N:
-                    j = 0
-                    row += 1
-        # Pass 3: per row, accumulate counters, then sweep left to right.
-        for row in range(H):
-            t0, t1 = row_start[row], row_start[row + 1]
-            if t0 == t1:
-                continue
-            lo, hi = W, -1
-            for t in range(t0, t1):
-                p = cols[t]
-                if p >= W:
+        for b0 in range(0, H, band):
+            b1 = min(H, b0 + band)
+            rmin[:] = W
+            rmax[:] = -1
+            for e in range(seg_off[g], seg_off[g + 1]):
+                x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
+                if y0 == y1:
                     continue
-                counts[p * N + subs[t]] += dirs[t]
-                dirty[p] |= sub_bit[subs[t]]
-                lo = min(lo, p)
-                hi = max(hi, p)
-            if hi < 0:
-                continue
-            wind[:] = 0
-            acc = zero
-            r0 = base + row * W
-            for p in range(lo, hi + 1):
-                dm = dirty[p]
-                if dm != zero:
-                    for jj in range(N):
-                        bit = sub_bit[jj]
-                        if dm & bit:
-                            wind[jj] += counts[p * N + jj]
-                            counts[p * N + jj] = 0
-                            if wind[jj] != 0:
-                                acc |= bit
-                            else:
-                                acc &= ~bit
-                    dirty[p] = zero
-                out[r0 + p] = acc
-            if acc != zero:
-                for p in range(r0 + hi + 1, r0 + W):
-                    out[p] = acc
+                if y0 < y1:
+                    xa, ya, xb, yb, d = x0, y0, x1, y1, 1
+                else:
+                    xa, ya, xb, yb, d = x1, y1, x0, y0, -1
+                k0, k1 = _edge_rows(ya, yb, N, H)
+                k0, k1 = max(k0, b0 * N), min(k1, b1 * N)
+                if k0 >= k1:
+                    continue
+                _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols)
+                lo, hi = _span(xa, xb, W)
+                for row in range(k0 // N - b0, (k1 - 1) // N - b0 + 1):
+                    rmin[row] = min(rmin[row], lo)
+                    rmax[row] = max(rmax[row], hi)
+                j = k0 % N
+                rb = (k0 // N - b0) * W
+                for t in range(k1 - k0):
+                    p = cols[t]
+                    if p < W:
+                        counts[(rb + p) * N + j] += d
+                        dirty[rb + p] |= sub_bit[j]
+                    j += 1
+                    if j == N:
+                        j = 0
+                        rb += W
+            for row in range(b1 - b0):
+                if rmax[row] < 0:
+                    continue
+                wind[:] = 0
+                acc = zero
+                r0 = base + (b0 + row) * W
+                rb = row * W
+                for p in range(rmin[row], rmax[row] + 1):
+                    dm = dirty[rb + p]
+                    if dm != zero:
+                        c0 = (rb + p) * N
+                        for jj in range(N):
+                            bit = sub_bit[jj]
+                            if dm & bit:
+                                wind[jj] += counts[c0 + jj]
+                                counts[c0 + jj] = 0
+                                if wind[jj] != 0:
+                                    acc |= bit
+                                else:
+                                    acc &= ~bit
+                        dirty[rb + p] = zero
+                    out[r0 + p] = acc
+                if acc != zero:
+                    for p in range(r0 + rmax[row] + 1, r0 + W):
+                        out[p] = acc
