@@ -280,6 +280,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     @app.exception_handler(StarletteHTTPException)
     async def _http_error(request: Request, exc: StarletteHTTPException):
         detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
+        if exc.status_code == 400 and "parsing the body" in detail:  # FastAPI's answer to undecodable bytes
+            return _error(422, "invalid_json", "body: not valid JSON (expected a UTF-8 JSON object)")
         if exc.status_code == 404 and detail == "Not Found":
             detail = f"{request.url.path}: no such endpoint; see /openapi.json"
         elif exc.status_code == 405:

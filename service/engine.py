@@ -20,6 +20,7 @@ from typing import Any, Mapping
 import glyphmask
 from glyphmask import Font, GlyphCache, layout_text, parse_color, render_text
 from glyphmask.font import FONT_SUFFIXES
+from glyphmask.shaping import check_features
 
 from .settings import Settings
 
@@ -270,9 +271,11 @@ class Engine:
         try:
             variations = _variations(fields.get("variations"))
             font = self.fonts.variant(served, variations)
-            color = parse_color(fields.get("color") or "#000000", "color")
+            color = fields.get("color") or "#000000"
             bg = fields.get("background")
-            background = None if bg in (None, "") else parse_color(bg, "background")
+            background = None if bg in (None, "") else bg
+            # Parsed only for the cache key ("#000" and "#000000ff" are one image); the renderer gets the text.
+            rgba = parse_color(color, "color"), None if background is None else parse_color(background, "background")
         except ValueError as e:
             raise _invalid(str(e)) from None
         def get(name, default):
@@ -292,7 +295,11 @@ class Engine:
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
         kw_text = unicodedata.normalize("NFC", text)
         key = {k: v for k, v in kw.items() if k not in ("font", "fallback")}
-        key.update(text=kw_text, font=served.name, location=font.location, fonts=self.fonts.digest,
+        try:
+            key["features"] = check_features(kw["features"])  # {"liga": False} and "liga=0" are one request
+        except ValueError as e:
+            raise _invalid(str(e)) from None
+        key.update(color=rgba[0], background=rgba[1], text=kw_text, font=served.name, location=font.location, fonts=self.fonts.digest,
                    fallback=s.fallback, format=fmt)
         return _etag("text", key), {"text": kw_text, **kw}, fmt
 

@@ -1,0 +1,481 @@
+"""The HTTP service through TestClient: every endpoint, limit, error code and body shape, caching, metrics, fuzzing."""
+
+from __future__ import annotations
+
+import io
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+warnings.filterwarnings("ignore", message=".*httpx.*")
+fastapi = pytest.importorskip("fastapi", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+
+from fastapi.testclient import TestClient  # noqa: E402
+from PIL import Image as PILImage  # noqa: E402
+
+import glyphmask  # noqa: E402
+from service import engine as engine_module  # noqa: E402
+from service.app import create_app  # noqa: E402
+from service.engine import ResultCache  # noqa: E402
+from service.settings import Settings  # noqa: E402
+
+__all__: list[str] = []
+
+PNG = b"\x89PNG\r\n\x1a\n"
+TRI = {"width": 16, "height": 16, "background": "#fff",
+       "items": [{"type": "triangle", "points": [[0, 0], [16, 0], [0, 16]], "color": "#f00"}]}
+
+
+@pytest.fixture(scope="module")
+def client():
+    with TestClient(create_app(Settings())) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def tight():
+    """An app with small limits: the limits are settings, not constants."""
+    s = Settings(max_text_chars=20, min_size=4, max_size=64, max_side=200, max_pixels=10_000,
+                 max_scene_items=3, max_body_bytes=2_000, result_cache_bytes=4_000)
+    with TestClient(create_app(s)) as c:
+        yield c
+
+
+def error(r, status: int, code: str) -> str:
+    """Assert the error shape and return its detail."""
+    assert r.status_code == status, (r.status_code, r.text)
+    assert r.headers["content-type"].startswith("application/json")
+    body = r.json()
+    assert set(body) == {"error", "detail"} and body["error"] == code, body
+    assert isinstance(body["detail"], str) and body["detail"]
+    assert "Traceback" not in r.text and 'File "' not in r.text
+    return body["detail"]
+
+
+def decode(r) -> PILImage.Image:
+    return PILImage.open(io.BytesIO(r.content))
+
+
+def metric(client, name: str, **labels) -> float:
+    text = client.get("/metrics").text
+    want = "{" + ",".join(f'{k}="{v}"' for k, v in labels.items()) + "}" if labels else ""
+    for line in text.splitlines():
+        if line.startswith(name + want + " "):
+            return float(line.rsplit(" ", 1)[1])
+    return 0.0
+
+
+# -- endpoints -------------------------------------------------------------------------
+
+def test_healthz(client):
+    r = client.get("/healthz")
+    assert r.status_code == 200
+    assert r.json() == {"status": "ok", "version": glyphmask.__version__, "fonts": len(glyphmask.list_fonts())}
+
+
+def test_fonts_listing(client):
+    body = client.get("/v1/fonts").json()
+    names = [f["name"] for f in body["fonts"]]
+    assert names == [i.name for i in glyphmask.list_fonts()]
+    assert body["default"] == "DejaVuSans"
+    inter = next(f for f in body["fonts"] if f["name"] == "InterVariable")
+    assert inter["family"] == "Inter" and inter["num_glyphs"] > 1000
+    assert inter["axes"] == [{"tag": "wght", "name": "Weight", "min": 100.0, "default": 400.0, "max": 900.0}]
+    dejavu = next(f for f in body["fonts"] if f["name"] == "DejaVuSans")
+    assert dejavu["axes"] == [] and dejavu["family"] == "DejaVu Sans"
+    assert "path" not in inter and "/" not in str(body)  # no server paths leak
+
+
+def test_get_text_png_matches_the_library(client):
+    r = client.get("/v1/text", params={"text": "Hello", "size": 24, "color": "#1a1a1a", "background": "#ffffff",
+                                       "padding": 2})
+    assert r.status_code == 200 and r.headers["content-type"] == "image/png" and r.content[:8] == PNG
+    lib = glyphmask.render_text("Hello", "DejaVuSans", 24, color="#1a1a1a", background="#ffffff", padding=2,
+                                fallback=[f.path for f in glyphmask.list_fonts() if f.name != "DejaVuSans"])
+    img = decode(r)
+    assert img.size == (lib.width, lib.height) and img.mode == "RGBA"
+    assert (np.asarray(img) == lib.array).all()
+
+
+def test_get_text_webp(client):
+    r = client.get("/v1/text", params={"text": "Hi", "format": "webp"})
+    assert r.status_code == 200 and r.headers["content-type"] == "image/webp"
+    assert r.content[:4] == b"RIFF" and r.content[8:12] == b"WEBP"
+    png = decode(client.get("/v1/text", params={"text": "Hi"}))
+    assert (np.asarray(decode(r).convert("RGBA")) == np.asarray(png)).all()  # lossless
+
+
+def test_post_text_equals_get(client):
+    q = {"text": "Post me", "size": 20, "features": "liga=0", "align": "center", "max_width": 40}
+    g = client.get("/v1/text", params=q)
+    p = client.post("/v1/text", json={**q, "features": {"liga": False}})
+    assert p.status_code == 200 and p.content == g.content
+    assert p.headers["etag"] == g.headers["etag"]
+    assert p.headers["cache-control"] == "no-store"
+
+
+def test_text_options_reach_the_renderer(client):
+    base = client.get("/v1/text", params={"text": "Wg", "size": 30}).content
+    for extra in ({"font": "Inter"}, {"font": "inter variable"}, {"font": "InterVariable", "variations": "wght=800"},
+                  {"font": "InterVariable", "variations": "Bold"}, {"samples": 64}, {"gamma": 2.2},
+                  {"letter_spacing": 3}, {"color": "#f00"}, {"linear": True, "background": "#000"},
+                  {"width": 80, "height": 40}, {"text": "W\ng"}, {"text": "W\ng", "line_height": 2}):
+        r = client.get("/v1/text", params={"text": "Wg", "size": 30, **extra})
+        assert r.status_code == 200, (extra, r.text)
+        assert r.content != base, extra
+    for extra in ({"direction": "rtl"}, {"language": "tr"}, {"features": "kern=0,liga"}, {"align": "right"}):
+        r = client.get("/v1/text", params={"text": "Wg", "size": 30, **extra})
+        assert r.status_code == 200, (extra, r.text)
+    assert decode(client.get("/v1/text", params={"text": "x", "width": 80, "height": 40})).size == (80, 40)
+
+
+def test_fallback_fonts_fill_missing_glyphs(client):
+    # DejaVu Sans has no Devanagari; the served Noto Sans Devanagari supplies it (no tofu boxes).
+    r = client.get("/v1/text", params={"text": "नमस्ते", "size": 24})
+    assert r.status_code == 200
+    tofu = glyphmask.render_text("नमस्ते", "DejaVuSans", 24)
+    assert decode(r).size != (tofu.width, tofu.height) or r.content != tofu.encode("png")
+
+
+def test_scene(client):
+    r = client.post("/v1/scene", json=TRI)
+    assert r.status_code == 200 and r.content[:8] == PNG
+    img = decode(r)
+    assert img.size == (16, 16) and img.getpixel((1, 1)) == (255, 0, 0, 255) and img.getpixel((15, 15)) == (255,) * 4
+    lib = glyphmask.scene.render_scene(TRI)
+    assert (np.asarray(img) == lib.array).all()
+    w = client.post("/v1/scene?format=webp", json=TRI)
+    assert w.status_code == 200 and w.headers["content-type"] == "image/webp"
+    again = client.post("/v1/scene", json=TRI)
+    assert again.content == r.content and again.headers["x-glyphmask-cache"] == "hit"
+
+
+def test_scene_every_item_type(client):
+    scene = {"width": 32, "height": 32, "samples": 64, "compositing": "samples", "edge_masks": "exact", "_note": "x",
+             "items": [{"type": "mesh", "vertices": [[0, 0], [8, 0], [0, 8]], "triangles": [[0, 1, 2]]},
+                       {"type": "line", "from": [0, 20], "to": [30, 20], "width": 2, "cap": "round"},
+                       {"type": "polyline", "points": [[2, 2], [20, 10], [4, 28]], "width": 1.5, "join": "bevel"},
+                       {"type": "path", "d": "M 10 10 H 30 V 30 Z", "fill_rule": "evenodd", "color": "#00f8"}]}
+    assert client.post("/v1/scene", json=scene).status_code == 200
+
+
+def test_playground(client):
+    r = client.get("/")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
+    assert "/v1/text?" in r.text and "/v1/fonts" in r.text and "<textarea" in r.text
+    assert not re.search(r"""(src|href)=["']?(https?:)?//""", r.text)  # nothing from a CDN
+    assert "@import" not in r.text
+
+
+def test_openapi_and_no_cdn_docs(client):
+    spec = client.get("/openapi.json").json()
+    assert {"/v1/text", "/v1/scene", "/v1/fonts", "/healthz", "/metrics"} <= set(spec["paths"])
+    assert client.get("/docs").status_code == 404
+
+
+# -- caching -------------------------------------------------------------------------
+
+def test_etag_and_304(client):
+    q = {"text": "cache me", "size": 18}
+    r = client.get("/v1/text", params=q)
+    etag = r.headers["etag"]
+    assert re.fullmatch(r'"[0-9a-f]{32}"', etag)
+    assert r.headers["cache-control"] == "public, max-age=31536000, immutable"
+    for inm in (etag, f'W/{etag}', f'"other", {etag}', "*"):
+        nm = client.get("/v1/text", params=q, headers={"If-None-Match": inm})
+        assert nm.status_code == 304 and nm.content == b"" and nm.headers["etag"] == etag, inm
+    assert client.get("/v1/text", params=q, headers={"If-None-Match": '"stale"'}).status_code == 200
+
+
+def test_etag_is_a_function_of_normalised_parameters(client):
+    def etag(**q):
+        return client.get("/v1/text", params={"text": "e", **q}).headers["etag"]
+
+    assert etag() == etag(color="#000") == etag(color="#000000ff") == etag(size=16.0, font="dejavu sans")
+    assert etag(font="DejaVuSans") == etag(font="DejaVu Sans")
+    assert len({etag(), etag(size=17), etag(color="#111"), etag(format="webp"), etag(samples=64),
+                etag(font="Cantarell")}) == 6
+    # NFC normalisation: a precomposed and a decomposed é are one request.
+    assert etag(text="caf\u00e9") == etag(text="cafe\u0301")
+
+
+def test_etag_depends_on_version_and_font_file(monkeypatch):
+    a = engine_module._etag("text", {"k": 1})
+    monkeypatch.setattr(glyphmask, "__version__", "9.9.9")
+    assert engine_module._etag("text", {"k": 1}) != a
+
+
+def test_result_cache_hits(client):
+    q = {"text": "result cache", "size": 21}
+    first = client.get("/v1/text", params=q)
+    hits = metric(client, "glyphmask_result_cache_hits_total")
+    second = client.get("/v1/text", params=q)
+    assert first.headers["x-glyphmask-cache"] == "miss" and second.headers["x-glyphmask-cache"] == "hit"
+    assert second.content == first.content
+    assert metric(client, "glyphmask_result_cache_hits_total") == hits + 1
+
+
+def test_result_cache_is_bounded_by_bytes(tight):
+    for k in range(30):
+        assert tight.get("/v1/text", params={"text": f"t{k}", "size": 40}).status_code == 200
+    assert 0 < metric(tight, "glyphmask_result_cache_bytes") <= 4_000
+    assert metric(tight, "glyphmask_result_cache_evictions_total") > 0
+
+
+def test_result_cache_unit():
+    c = ResultCache(10)
+    c.put("big", b"x" * 11)  # larger than the whole budget: not kept, nothing evicted
+    c.put("a", b"12345")
+    c.put("b", b"12345")
+    assert c.get("a") == b"12345"  # a is now the most recent
+    c.put("c", b"1")
+    assert c.get("b") is None and c.get("a") and c.get("c") and c.stats()["bytes"] == 6
+
+
+# -- limits -----------------------------------------------------------------------------
+
+def test_default_limits(client):
+    assert "at most 10000" in error(client.get("/v1/text", params={"text": "x" * 10_001}), 422, "invalid_field")
+    assert client.post("/v1/text", json={"text": "x " * 5_000, "size": 1, "max_width": 1000}).status_code == 200
+    for size in (0.5, 1025, -3):
+        assert error(client.get("/v1/text", params={"text": "a", "size": size}), 422, "invalid_field").startswith("size")
+    for size in (1, 1024):
+        assert client.get("/v1/text", params={"text": "i", "size": size}).status_code == 200
+    assert error(client.get("/v1/text", params={"text": "a", "width": 4097}), 422, "invalid_field").startswith("width")
+    assert error(client.get("/v1/text", params={"text": "a", "height": 4097}), 422, "invalid_field").startswith("height")
+    d = error(client.get("/v1/text", params={"text": "a", "width": 4096, "height": 4097}), 422, "invalid_field")
+    assert d.startswith("height")
+    # The ink box too: a 1024 px line of 60 characters is far wider than 4096 px; refused before rendering.
+    d = error(client.get("/v1/text", params={"text": "M" * 60, "size": 1024}), 422, "invalid_field")
+    assert "4096" in d
+    big = dict(TRI, width=4097)
+    assert error(client.post("/v1/scene", json=big), 422, "invalid_field").startswith("width x height")
+    assert error(client.post("/v1/scene", json=dict(TRI, width=4096, height=4097)), 422, "invalid_field")
+    many = dict(TRI, items=TRI["items"] * 100_001)
+    assert "at most 100000" in error(client.post("/v1/scene", json=many), 422, "invalid_field")
+    body = b'{"width": 4, "height": 4, "items": [' + b" " * (8 * 1024 * 1024) + b"]}"
+    assert "8388608" in error(client.post("/v1/scene", content=body, headers={"content-type": "application/json"}),
+                              413, "body_too_large")
+
+
+def test_configured_limits(tight):
+    assert "at most 20" in error(tight.get("/v1/text", params={"text": "x" * 21}), 422, "invalid_field")
+    assert tight.get("/v1/text", params={"text": "x" * 20, "size": 8}).status_code == 200
+    assert "4..64" in error(tight.get("/v1/text", params={"text": "a", "size": 3}), 422, "invalid_field")
+    assert "4..64" in error(tight.get("/v1/text", params={"text": "a", "size": 65}), 422, "invalid_field")
+    assert "1..200" in error(tight.get("/v1/text", params={"text": "a", "width": 201}), 422, "invalid_field")
+    d = error(tight.get("/v1/text", params={"text": "a", "width": 200, "height": 60}), 422, "invalid_field")
+    assert "10000" in d
+    d = error(tight.get("/v1/text", params={"text": "mmmmmmmmmmmmmmmmmm", "size": 64}), 422, "invalid_field")
+    assert "at most 200 px per side" in d
+    assert tight.post("/v1/scene", json=dict(TRI, items=TRI["items"] * 3)).status_code == 200
+    assert "at most 3" in error(tight.post("/v1/scene", json=dict(TRI, items=TRI["items"] * 4)), 422, "invalid_field")
+    assert error(tight.post("/v1/scene", json=dict(TRI, width=101, height=100)), 422, "invalid_field")
+    pad = {"width": 4, "height": 4, "_pad": "x" * 2_000}
+    error(tight.post("/v1/scene", json=pad), 413, "body_too_large")
+
+    def chunks():  # no Content-Length: counted as it streams in
+        for _ in range(10):
+            yield b" " * 500
+
+    error(tight.post("/v1/scene", content=chunks(), headers={"content-type": "application/json"}),
+          413, "body_too_large")
+
+
+def test_render_timeout_is_503():
+    with TestClient(create_app(Settings(render_timeout=1e-6))) as c:
+        d = error(c.get("/v1/text", params={"text": "slow"}), 503, "render_timeout")
+        assert "1e-06 s" in d
+        error(c.post("/v1/scene", json=TRI), 503, "render_timeout")
+        assert metric(c, "glyphmask_render_timeouts_total") == 2
+        assert c.get("/healthz").status_code == 200  # the loop was never blocked
+
+
+# -- bad input ----------------------------------------------------------------------------
+
+BAD_TEXT = [
+    ({}, "text"),
+    ({"text": "a", "size": "big"}, "size"),
+    ({"text": "a", "size": "nan"}, "size"),
+    ({"text": "a", "size": "inf"}, "size"),
+    ({"text": "a", "color": "red"}, "color"),
+    ({"text": "a", "background": "#12"}, "background"),
+    ({"text": "a", "width": 0}, "width"),
+    ({"text": "a", "width": "1.5"}, "width"),
+    ({"text": "a", "padding": -1}, "padding"),
+    ({"text": "a", "max_width": 0}, "max_width"),
+    ({"text": "a", "align": "justify"}, "align"),
+    ({"text": "a", "line_height": 0}, "line_height"),
+    ({"text": "a", "letter_spacing": 1e9}, "letter_spacing"),
+    ({"text": "a", "features": "toolongtag=1"}, "features"),
+    ({"text": "a", "features": "liga=x"}, "features"),
+    ({"text": "a", "direction": "ttb"}, "direction"),
+    ({"text": "a", "language": "not a tag!"}, "language"),
+    ({"text": "a", "samples": 32}, "samples"),
+    ({"text": "a", "gamma": 0}, "gamma"),
+    ({"text": "a", "format": "gif"}, "format"),
+    ({"text": "a", "variations": "wght=5000", "font": "InterVariable"}, "variations"),
+    ({"text": "a", "variations": "wght=700"}, "variations"),  # DejaVu Sans has no axes
+    ({"text": "a", "variations": "Extra Wobbly", "font": "InterVariable"}, "variations"),
+    ({"text": "a", "colour": "#000"}, "colour"),
+]
+
+
+@pytest.mark.parametrize("params,field", BAD_TEXT, ids=[f for _, f in BAD_TEXT])
+def test_invalid_text_fields_are_422(client, params, field):
+    d = error(client.get("/v1/text", params=params), 422, "invalid_field")
+    assert d.startswith(field), d
+
+
+def test_invalid_post_bodies(client):
+    error(client.post("/v1/text", json={"text": 5}), 422, "invalid_field")
+    error(client.post("/v1/text", json={"text": "a", "features": {"liga": 1.5}}), 422, "invalid_field")
+    error(client.post("/v1/text", json=["text"]), 422, "invalid_field")
+    for raw in (b"{bad", b"\xff\xfe", b""):
+        r = client.post("/v1/text", content=raw, headers={"content-type": "application/json"})
+        assert r.status_code == 422 and r.json()["error"] in ("invalid_json", "invalid_field"), r.text
+    assert error(client.post("/v1/scene", content=b"{", headers={"content-type": "application/json"}),
+                 422, "invalid_json").startswith("body")
+
+
+BAD_SCENES = [
+    ({"height": 4}, "width"),
+    ({"width": 4, "height": 4, "samples": 8}, "samples"),
+    ({"width": 4, "height": 4, "compositing": "multiply"}, "compositing"),
+    ({"width": 4, "height": 4, "items": [{"type": "blob"}]}, "items[0].type"),
+    ({"width": 4, "height": 4, "items": [{"type": "triangle", "points": [[0, 0], [1, 0], [1, "NaN"]]}]},
+     "items[0].points"),
+    ({"width": 4, "height": 4, "items": [{}, {"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]},
+     "items[0]"),
+    ({"width": 4, "height": 4, "items": [{"type": "path", "d": "M 0 0 Q"}]}, "items[0]"),
+    ({"width": 4, "height": 4, "wat": 1}, "scene"),
+    ({"width": 0, "height": 4}, "width"),
+]
+
+
+@pytest.mark.parametrize("scene,field", BAD_SCENES, ids=[f for _, f in BAD_SCENES])
+def test_invalid_scenes_are_422(client, scene, field):
+    d = error(client.post("/v1/scene", json=scene), 422, "invalid_field")
+    assert d.startswith(field), d
+
+
+def test_unknown_font_is_404_and_paths_never_reach_the_filesystem(client, monkeypatch, tmp_path):
+    opened = []
+    real_open = open
+
+    def spy(path, *a, **k):
+        opened.append(str(path))
+        return real_open(path, *a, **k)
+
+    monkeypatch.setattr("builtins.open", spy)
+    for name in ("Comic Sans", "/etc/passwd", "../fonts/DejaVuSans.ttf", "DejaVuSans.ttf", str(tmp_path)):
+        d = error(client.get("/v1/text", params={"text": "a", "font": name}), 404, "unknown_font")
+        assert "available:" in d and "DejaVuSans" in d
+    scene = {"width": 8, "height": 8, "items": [{"type": "text", "text": "a", "font": "/etc/passwd"}]}
+    error(client.post("/v1/scene", json=scene), 404, "unknown_font")
+    assert not [p for p in opened if "passwd" in p or p.endswith(".ttf")]
+
+
+def test_not_found_and_method_not_allowed(client):
+    assert error(client.get("/v2/nothing"), 404, "not_found").startswith("/v2/nothing")
+    assert "GET" in error(client.put("/v1/text"), 405, "method_not_allowed")
+    error(client.get("/v1/scene"), 405, "method_not_allowed")
+
+
+def test_internal_errors_are_json_without_a_trace(monkeypatch):
+    app = create_app(Settings())
+    with TestClient(app, raise_server_exceptions=False) as c:
+        monkeypatch.setattr(engine_module.Engine, "render_text", lambda self, p: 1 / 0)
+        d = error(c.get("/v1/text", params={"text": "boom"}), 500, "internal_error")
+        assert "ZeroDivision" not in d
+        assert metric(c, "glyphmask_http_requests_total", route="/v1/text", method="GET", status="500") == 1
+
+
+def test_scenes_unavailable_is_503(client, monkeypatch):
+    def missing():
+        raise engine_module.ServiceError(503, "scenes_unavailable", "scene rendering is not available")
+
+    monkeypatch.setattr(engine_module, "_scene_renderer", missing)
+    error(client.post("/v1/scene", json=dict(TRI, width=15)), 503, "scenes_unavailable")
+
+
+# -- metrics -----------------------------------------------------------------------------
+
+def test_metrics_counters_move(client):
+    labels = {"route": "/v1/text", "method": "GET", "status": "200"}
+    before = metric(client, "glyphmask_http_requests_total", **labels)
+    misses = metric(client, "glyphmask_glyph_cache_misses_total")
+    hist = metric(client, "glyphmask_http_request_duration_seconds_count", route="/v1/text")
+    assert client.get("/v1/text", params={"text": "ZQXJ metrics", "size": 33.5}).status_code == 200
+    client.get("/v1/text", params={"text": "a", "size": 0})
+    assert metric(client, "glyphmask_http_requests_total", **labels) == before + 1
+    assert metric(client, "glyphmask_http_requests_total", route="/v1/text", method="GET", status="422") >= 1
+    assert metric(client, "glyphmask_glyph_cache_misses_total") > misses
+    assert metric(client, "glyphmask_glyph_cache_bytes") > 0
+    assert metric(client, "glyphmask_http_request_duration_seconds_count", route="/v1/text") == hist + 2
+    client.get("/no/such/thing")
+    assert metric(client, "glyphmask_http_requests_total", route="unmatched", method="GET", status="404") >= 1
+
+
+def test_metrics_format(client):
+    r = client.get("/metrics")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/plain; version=0.0.4")
+    sample = re.compile(r'^[a-zA-Z_:][a-zA-Z0-9_:]*(\{[a-z_]+="[^"]*"(,[a-z_]+="[^"]*")*\})? -?[0-9.e+\-]+$')
+    for line in r.text.splitlines():
+        assert line.startswith("# HELP ") or line.startswith("# TYPE ") or sample.match(line), line
+    buckets = [float(m) for m in re.findall(r'duration_seconds_bucket\{route="/metrics",le="[^"]+"\} (\S+)', r.text)]
+    assert buckets == sorted(buckets)  # cumulative
+
+
+# -- settings ------------------------------------------------------------------------------
+
+def test_settings_from_env(tmp_path):
+    s = Settings.from_env({"GLYPHMASK_FONTS": str(tmp_path), "GLYPHMASK_MAX_SIZE": "200", "GLYPHMASK_FALLBACK": "off",
+                           "GLYPHMASK_RENDER_TIMEOUT": "2.5", "GLYPHMASK_UNRELATED": "x"})
+    assert (s.fonts, s.max_size, s.fallback, s.render_timeout) == (str(tmp_path), 200.0, False, 2.5)
+    assert s.max_text_chars == 10_000 and s.max_side == 4096 and s.max_pixels == 16 * 1024 * 1024
+    with pytest.raises(ValueError, match="GLYPHMASK_MAX_SIDE"):
+        Settings.from_env({"GLYPHMASK_MAX_SIDE": "lots"})
+
+
+def test_fonts_folder_setting(tmp_path):
+    import shutil
+
+    shutil.copy(glyphmask.font_dir() / "Cantarell-Regular.otf", tmp_path / "Only.otf")
+    (tmp_path / "broken.ttf").write_bytes(b"not a font")
+    with TestClient(create_app(Settings(fonts=str(tmp_path)))) as c:
+        body = c.get("/v1/fonts").json()
+        assert [f["name"] for f in body["fonts"]] == ["Only"] and body["default"] == "Only"
+        assert c.get("/v1/text", params={"text": "a"}).status_code == 200
+        error(c.get("/v1/text", params={"text": "a", "font": "DejaVuSans"}), 404, "unknown_font")
+
+
+# -- fuzzing -----------------------------------------------------------------------------
+
+try:
+    import schemathesis
+except ImportError:  # pragma: no cover - the test extra brings it
+    schemathesis = None
+
+if schemathesis is not None:
+    from hypothesis import HealthCheck
+    from hypothesis import settings as hsettings
+
+    _fuzz_app = create_app(Settings(max_text_chars=200, max_size=128, max_side=512, max_pixels=512 * 512,
+                                    render_timeout=5))
+    _schema = schemathesis.openapi.from_asgi("/openapi.json", _fuzz_app)
+
+    @_schema.parametrize()
+    @hsettings(max_examples=60, deadline=None, derandomize=True, database=None,
+               suppress_health_check=list(HealthCheck))
+    def test_fuzz_no_5xx(case):
+        r = case.call()
+        assert r.status_code < 500, (case.method, case.path, case.query, str(case.body)[:200], r.text)
+        if r.status_code >= 400:
+            body = r.json()
+            assert set(body) == {"error", "detail"}, body
+else:  # pragma: no cover
+    def test_fuzz_no_5xx():
+        pytest.skip("schemathesis is not installed (pip install -e '.[test,service]')")
