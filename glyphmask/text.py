@@ -11,7 +11,7 @@ from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .image import Image, srgb_to_linear
 from .kernels.composite import shade_coverage, shade_lut
-from .kernels.window import draw_windows16, draw_windows64, window_tables16
+from .kernels.window import draw_packed16, draw_windows64, pack_windows16, window_tables16
 from .layout import layout_text
 from .samples import check_samples, pattern
 from .shaping import LRUCache
@@ -60,7 +60,7 @@ class _Prepared:
         if not len(self.inst):
             return
         if samples == 16:
-            draw_windows16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov)
+            draw_packed16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov)
         else:
             p = pattern(64)
             draw_windows64(self.masks, self.off, self.mw, self.mh, self.inst, p.ht, p.vt, cov)
@@ -91,6 +91,10 @@ def _prepare(glyphs, size, samples, cache, dx, dy) -> _Prepared:
     off[1:] = np.cumsum(mw * mh)[:-1]
     dtype = pattern(samples).dtype
     masks = np.concatenate([e.masks.reshape(-1) for e in rasters]) if rasters else np.zeros(0, dtype)
+    if samples == 16:  # replays read one packed word per pixel instead of four texels
+        packed = np.zeros(masks.size, np.uint64)
+        pack_windows16(masks, off, mw, mh, packed)
+        masks = packed
     return _Prepared(masks, off, mw, mh, inst)
 
 

@@ -93,12 +93,15 @@ def shade_coverage(cov, fg, bg, inv_gamma, linear, lut, lut32, out, out32):
     a single glyph touches: popcount / samples) takes its pixel from ``lut``
     (shade_lut: the same value the blend computes) as one 32-bit store through
     ``out32``/``lut32``, uint32 views of ``out``/``lut``; other values are blended.
+    Pixels with coverage 0 are left alone: ``out`` holds the background there.
     """
     H, W = cov.shape
     fl = np.float32(lut.shape[0] - 1)
     for i in range(H):
         for j in range(W):
             c = cov[i, j]
+            if c == 0.0:  # the caller filled the background
+                continue
             t = c * fl
             k = int(t)
             if k == t:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["popcount64", "window_tables16", "draw_windows16", "draw_windows64"]
+__all__ = ["popcount64", "window_tables16", "pack_windows16", "draw_packed16", "draw_windows64"]
 
 _M1, _M2, _M4, _H01 = (np.uint64(0x5555555555555555), np.uint64(0x3333333333333333),
                        np.uint64(0x0F0F0F0F0F0F0F0F), np.uint64(0x0101010101010101))
@@ -54,12 +54,30 @@ def _over(cov, i, j, c):
 
 
 @jit
-def draw_windows16(masks, mask_off, mw, mh, inst, table, cov):
-    """Draw glyph instances from flat uint16 ``masks`` into float32 ``cov`` (H, W).
+def pack_windows16(masks, mask_off, mw, mh, packed):
+    """For replayed draws: packed[s, u] = TL | TR << 16 | BL << 32 | BR << 48, the window's four texels.
+
+    Built once per prepared draw, it turns each output pixel into one load,
+    one AND and one popcount (draw_packed16). Rows/columns 0 stay unused.
+    """
+    for g in range(mw.size):
+        base, w, h = mask_off[g], mw[g], mh[g]
+        for s in range(1, h):
+            up = base + (s - 1) * w
+            lo = base + s * w
+            for u in range(1, w):
+                packed[lo + u] = (np.uint64(masks[up + u - 1]) | (np.uint64(masks[up + u]) << np.uint64(16))
+                                  | (np.uint64(masks[lo + u - 1]) << np.uint64(32))
+                                  | (np.uint64(masks[lo + u]) << np.uint64(48)))
+
+
+@jit
+def draw_packed16(packed, mask_off, mw, mh, inst, table, cov):
+    """Draw glyph instances from pack_windows16's words into float32 ``cov`` (H, W).
 
     inst: int64 (K, 5) rows of (glyph, x, y, h, v): glyph indexes mask_off/mw/mh,
     (x, y) is the output pixel of the cached texel (0, 0), (h, v) the offset in
-    sixteenths. Footprints are clipped to ``cov``.
+    sixteenths; ``table`` is window_tables16's. Footprints are clipped to ``cov``.
     """
     H, W = cov.shape
     inv = np.float32(1.0 / 16.0)
@@ -70,19 +88,16 @@ def draw_windows16(masks, mask_off, mw, mh, inst, table, cov):
         s0, s1 = max(1, -y0), min(hh, H - y0)
         u0, u1 = max(1, -x0), min(w, W - x0)
         for s in range(s0, s1):
-            up = base + (s - 1) * w
-            lo = base + s * w
+            row = base + s * w
             for u in range(u0, u1):
-                g64 = (np.uint64(masks[up + u - 1]) | (np.uint64(masks[up + u]) << np.uint64(16))
-                       | (np.uint64(masks[lo + u - 1]) << np.uint64(32)) | (np.uint64(masks[lo + u]) << np.uint64(48)))
-                n = popcount64(g64 & key)
+                n = popcount64(packed[row + u] & key)
                 if n:
                     _over(cov, y0 + s, x0 + u, np.float32(n) * inv)
 
 
 @jit
 def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov):
-    """The 64-sample form of draw_windows16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
+    """The 64-sample form of draw_packed16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
     H, W = cov.shape
     inv = np.float32(1.0 / 64.0)
     full = np.uint64(0xFFFFFFFFFFFFFFFF)
