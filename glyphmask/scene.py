@@ -880,6 +880,10 @@ def load_scene(scene) -> Scene:
     return Scene.from_json(scene)
 
 
+def _emit_triangles(builder: SceneBuilder, items: list) -> None:
+    builder.triangles(np.array([it.points for it in items]), colors=np.array([it.color for it in items]))
+
+
 def render_scene(scene, *, edge_masks: str | None = None, compositing: str | None = None, samples: int | None = None,
                  tiling: bool = True, tile: int | None = None, stats: Stats | None = None) -> Image:
     """Render a scene (Scene, dict, JSON text or file path) to an RGBA Image.
@@ -904,8 +908,17 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
         bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
     canvas = Canvas(sc.width, sc.height, background=bg)
     builder = SceneBuilder(sc.width, sc.height, n)
+    run: list = []  # consecutive triangle items go to the builder as one batch (one shape each)
     for it in sc.items:
+        if type(it) is Triangle:
+            run.append(it)
+            continue
+        if run:
+            _emit_triangles(builder, run)
+            run = []
         it.emit(builder)
+    if run:
+        _emit_triangles(builder, run)
     _run(builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp)
     return canvas.to_image()
 

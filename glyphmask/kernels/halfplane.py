@@ -46,7 +46,7 @@ from .window import popcount64
 
 __all__ = [
     "EDGE_FIELDS", "AX", "AY", "DX", "DY", "FLIP", "HORIZ", "INVL", "ROW", "SLACK", "HALF",
-    "TABLE_EPS", "build_table", "setup_polygons", "classify", "raster_prim", "popcount64",
+    "TABLE_EPS", "build_table", "setup_polygons", "classify", "raster_prim", "put_pixel", "popcount64",
 ]
 
 EDGE_FIELDS = 10
@@ -229,22 +229,22 @@ def classify(edges, e, r0, r1, c0, c1):
 
 
 @jit
-def _exact_bits(ec, kb, n, horiz):
-    """Canonical mask from the centre value ec and per-sample terms kb."""
+def _exact_bits(ec, kb, q, n, horiz):
+    """Canonical mask from the centre value ec and per-sample terms kb[q]."""
     m = np.uint64(0)
     if horiz:
         for b in range(n):
-            if ec + kb[b] >= 0.0:
+            if ec + kb[q, b] >= 0.0:
                 m |= np.uint64(1) << np.uint64(b)
     else:
         for b in range(n):
-            if ec + kb[b] > 0.0:
+            if ec + kb[q, b] > 0.0:
                 m |= np.uint64(1) << np.uint64(b)
     return m
 
 
 @jit
-def _table_bits(ec, kb, n, horiz, invl, row, table, R, inv_dd, stats):
+def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
     d = ec * invl
     if d <= -R:
         return np.uint64(0)
@@ -257,7 +257,7 @@ def _table_bits(ec, kb, n, horiz, invl, row, table, R, inv_dd, stats):
     b = 0
     while amb != np.uint64(0):
         if amb & np.uint64(1):
-            v = ec + kb[b]
+            v = ec + kb[q, b]
             if v > 0.0 or (horiz and v == 0.0):
                 m |= np.uint64(1) << np.uint64(b)
             stats[9] += 1
@@ -267,9 +267,88 @@ def _table_bits(ec, kb, n, horiz, invl, row, table, R, inv_dd, stats):
 
 
 @jit
+def _side(edges, e, cy, j):
+    """Pixel (row centre cy, column j) against edge e: +1 all samples on the polygon side, -1 none, 0 some.
+
+    The same arithmetic as the per-pixel test, so the decision is identical;
+    along a row it is monotone in j, which makes the sets below intervals.
+    """
+    ec = edges[e, DX] * (cy - edges[e, AY]) - edges[e, DY] * ((j + 0.5) - edges[e, AX])
+    half = edges[e, HALF]
+    r = 1 if ec > half else (-1 if ec < -half else 0)
+    return -r if edges[e, FLIP] != 0.0 else r
+
+
+@jit
+def _first(edges, e, cy, lo, hi, guess, want_ge, level):
+    """Smallest j in [lo, hi] with (side >= level) == want_ge, given that predicate is monotone rising in j."""
+    j = min(max(guess, lo), hi)
+    while j > lo and (_side(edges, e, cy, j - 1) >= level) == want_ge:
+        j -= 1
+    while j < hi and (_side(edges, e, cy, j) >= level) != want_ge:
+        j += 1
+    return j
+
+
+@jit
+def _row_spans(edges, e, cy, lo, hi, flo, fhi):
+    """Narrow the row's not-excluded span [lo, hi) and fully-inside span [flo, fhi) by edge e.
+
+    Starting points come from the linear edge function; the walk in _first
+    makes the ends exact against _side (at most a few steps).
+    """
+    dx, dy = edges[e, DX], edges[e, DY]
+    s = -1.0 if edges[e, FLIP] != 0.0 else 1.0
+    slope = -s * dy  # oriented edge value grows by this per pixel to the right
+    if slope == 0.0:
+        c = _side(edges, e, cy, lo)
+        if c < 0:
+            return lo, lo, flo, flo
+        if c == 0:
+            return lo, hi, hi, hi
+        return lo, hi, flo, fhi
+    g0 = s * (dx * (cy - edges[e, AY]) - dy * (0.5 - edges[e, AX]))  # oriented value at column 0
+    half = edges[e, HALF]
+    lim = 1e9
+    a = min(max((-half - g0) / slope, -lim), lim)  # column where the value crosses -half
+    b = min(max((half - g0) / slope, -lim), lim)  # ... and +half
+    if slope > 0:  # excluded on the left, full on the right
+        lo = _first(edges, e, cy, lo, hi, int(math.floor(a)), True, 0)
+        flo = max(flo, _first(edges, e, cy, lo, hi, int(math.floor(b)), True, 1))
+    else:  # full on the left, excluded on the right: predicates fall, so search their negation
+        hi = _first(edges, e, cy, lo, hi, int(math.floor(a)), False, 0)
+        fhi = min(fhi, _first(edges, e, cy, lo, hi, int(math.floor(b)), False, 1))
+    return lo, hi, flo, fhi
+
+
+@jit
+def put_pixel(canvas, i, j, c, rgba):
+    """Source-over of colour rgba (premultiplied r, g, b, then a) at coverage c onto canvas[i, j]."""
+    f = 1.0 - rgba[3] * c
+    canvas[i, j, 0] = rgba[0] * c + canvas[i, j, 0] * f
+    canvas[i, j, 1] = rgba[1] * c + canvas[i, j, 1] * f
+    canvas[i, j, 2] = rgba[2] * c + canvas[i, j, 2] * f
+    canvas[i, j, 3] = rgba[3] * c + canvas[i, j, 3] * f
+
+
+@jit
+def _put_span(out, oy0, ox0, canvas, direct, rgba, i, j0, j1, full):
+    if direct:
+        for j in range(j0, j1):
+            put_pixel(canvas, i, j, 1.0, rgba)
+    else:
+        for j in range(j0, j1):
+            out[i - oy0, j - ox0] = full
+
+
+@jit
 def raster_prim(edges, e0, e1, r0, r1, c0, c1, out, oy0, ox0, ox, oy, use_table, table, R, inv_dd,
-                skip, kb, part, stats):
+                skip, kb, part, stats, canvas, direct, rgba):
     """OR the mask of the convex polygon with edges [e0, e1) into out[i - oy0, j - ox0] over a pixel box.
+
+    With ``direct``, composite it instead straight onto ``canvas`` (H, W, 4)
+    premultiplied, source-over, colour rgba = (r*a, g*a, b*a, a, 1/N): the
+    fused path for a shape made of one polygon, with no mask buffer.
 
     With ``skip``, edges holding the whole box are dropped first and pixels
     fully inside an edge take its full mask without per-sample work; without
@@ -294,32 +373,52 @@ def raster_prim(edges, e0, e1, r0, r1, c0, c1, out, oy0, ox0, ox, oy, use_table,
         np_ += 1
     if np_ == 0:  # the whole box is inside
         for i in range(r0, r1):
-            for j in range(c0, c1):
-                out[i - oy0, j - ox0] = full
+            _put_span(out, oy0, ox0, canvas, direct, rgba, i, c0, c1, full)
         stats[5] += (r1 - r0) * (c1 - c0)
         return
     for i in range(r0, r1):
         cy = i + 0.5
-        for j in range(c0, c1):
+        lo, hi, flo, fhi = c0, c1, c1, c1
+        if skip:
+            flo = c0  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
+            for q in range(np_):
+                e = part[q]
+                lo, hi, flo, fhi = _row_spans(edges, e, cy, lo, hi, flo, fhi)
+                if lo >= hi:
+                    break
+            if lo >= hi:
+                continue
+            flo, fhi = max(flo, lo), min(fhi, hi)
+            if flo < fhi:
+                _put_span(out, oy0, ox0, canvas, direct, rgba, i, flo, fhi, full)
+                stats[5] += fhi - flo
+            else:
+                flo, fhi = hi, hi
+        for j in range(lo, hi):
+            if j == flo:
+                continue
+            if flo < j < fhi:
+                continue
             cx = j + 0.5
             m = full
             evaluated = False
             for q in range(np_):
-                row = edges[part[q]]
-                ec = row[DX] * (cy - row[AY]) - row[DY] * (cx - row[AX])
-                if skip and ec > row[HALF]:
+                e = part[q]
+                ec = edges[e, DX] * (cy - edges[e, AY]) - edges[e, DY] * (cx - edges[e, AX])
+                half = edges[e, HALF]
+                if skip and ec > half:
                     cm = full
-                elif skip and ec < -row[HALF]:
+                elif skip and ec < -half:
                     cm = np.uint64(0)
                 else:
                     evaluated = True
-                    horiz = row[HORIZ] != 0.0
-                    tr = int(row[ROW])
+                    horiz = edges[e, HORIZ] != 0.0
+                    tr = int(edges[e, ROW])
                     if use_table and tr >= 0:
-                        cm = _table_bits(ec, kb[q], n, horiz, row[INVL], tr, table, R, inv_dd, stats)
+                        cm = _table_bits(ec, kb, q, n, horiz, edges[e, INVL], tr, table, R, inv_dd, stats)
                     else:
-                        cm = _exact_bits(ec, kb[q], n, horiz)
-                if row[FLIP] != 0.0:
+                        cm = _exact_bits(ec, kb, q, n, horiz)
+                if edges[e, FLIP] != 0.0:
                     cm = ~cm & full
                 m &= cm
                 if m == np.uint64(0):
@@ -329,4 +428,7 @@ def raster_prim(edges, e0, e1, r0, r1, c0, c1, out, oy0, ox0, ox, oy, use_table,
             else:
                 stats[5] += 1
             if m != np.uint64(0):
-                out[i - oy0, j - ox0] |= m
+                if direct:
+                    put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
+                else:
+                    out[i - oy0, j - ox0] |= m

@@ -18,7 +18,7 @@ Stats (int64 array, STAT_NAMES order) count the work done and skipped.
 import numpy as np
 
 from ._jit import jit
-from .halfplane import classify, popcount64, raster_prim
+from .halfplane import classify, popcount64, put_pixel, raster_prim
 
 __all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "bin_prims", "render_over", "render_samples",
            "render_union"]
@@ -78,14 +78,17 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
 
 @jit
 def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win,
-                  edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats):
-    """OR primitive p's masks over the pixel box into buf[i - oy0, j - ox0]."""
+                  edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, canvas, direct, rgba):
+    """OR primitive p's masks over the pixel box into buf[i - oy0, j - ox0] (``direct``: composite instead)."""
     n = len(ox)
     if full:
         fm = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
         for i in range(r0, r1):
             for j in range(c0, c1):
-                buf[i - oy0, j - ox0] = fm
+                if direct:
+                    put_pixel(canvas, i, j, 1.0, rgba)
+                else:
+                    buf[i - oy0, j - ox0] = fm
     elif prim_kind[p] == KIND_MASK:
         top, left, w = prim_win[p, 0], prim_win[p, 1], prim_win[p, 3]
         base = prim_moff[p]
@@ -95,7 +98,7 @@ def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, pr
                 buf[i - oy0, j - ox0] |= np.uint64(masks[o + j])
     else:
         raster_prim(edges, prim_e0[p], prim_e1[p], r0, r1, c0, c1, buf, oy0, ox0, ox, oy, use_table, table,
-                    R, inv_dd, skip, kb, part, stats)
+                    R, inv_dd, skip, kb, part, stats, canvas, direct, rgba)
 
 
 @jit
@@ -103,6 +106,8 @@ def render_union(W, H, T, tile_start, entry_prim, entry_full, prim_kind, prim_e0
                  prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, out, stats, kb, part):
     """out (H, W) uint64 |= the masks of every binned primitive."""
     ntx = (W + T - 1) // T
+    dummy = np.zeros((1, 1, 4), np.float32)
+    rgba = np.zeros(5)
     for t in range(len(tile_start) - 1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
@@ -115,7 +120,8 @@ def render_union(W, H, T, tile_start, entry_prim, entry_full, prim_kind, prim_e0
             r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
             c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
             _raster_entry(p, entry_full[k], r0, r1, c0, c1, out, 0, 0, prim_kind, prim_e0, prim_e1, prim_moff,
-                          prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats)
+                          prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats,
+                          dummy, False, rgba)
 
 
 @jit
@@ -134,14 +140,25 @@ def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
 
 
 @jit
+def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
+    """Source-over of the masks in buf over a pixel box: coverage popcount / N times the colour."""
+    for i in range(r0, r1):
+        for j in range(c0, c1):
+            m = buf[i - ty0, j - tx0]
+            if m != np.uint64(0):
+                put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
+
+
+@jit
 def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
                 prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
                 canvas, stats, kb, part):
     """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas."""
     n = len(ox)
-    inv_n = 1.0 / n
     ntx = (W + T - 1) // T
     buf = np.zeros((T, T), np.uint64)
+    rgba = np.zeros(5)
+    rgba[4] = 1.0 / n
     for t in range(len(tile_start) - 1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
@@ -154,7 +171,19 @@ def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_ki
             s = prim_shape[entry_prim[k]]
             k2, gr0, gr1, gc0, gc1 = _group(k, s1, 1, entry_prim, prim_shape, bbox, ty0, tx0, T)
             a = shape_rgba[s, 3]
-            if a > 0.0:
+            rgba[0], rgba[1], rgba[2], rgba[3] = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a, a
+            if a > 0.0 and k2 == k + 1:  # one primitive: composite as it is rasterized, no mask buffer
+                p = entry_prim[k]
+                r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+                c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+                if prim_kind[p] != KIND_POLYGON:
+                    buf[:] = 0
+                _raster_entry(p, entry_full[k], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
+                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
+                              kb, part, stats, canvas, prim_kind[p] == KIND_POLYGON, rgba)
+                if prim_kind[p] != KIND_POLYGON:
+                    _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba)
+            elif a > 0.0:
                 for i in range(gr0, gr1):
                     for j in range(gc0, gc1):
                         buf[i - ty0, j - tx0] = 0
@@ -164,21 +193,8 @@ def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_ki
                     c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
                     _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
                                   prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                                  kb, part, stats)
-                pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
-                for i in range(gr0, gr1):
-                    row = canvas[i]
-                    for j in range(gc0, gc1):
-                        m = buf[i - ty0, j - tx0]
-                        if m == np.uint64(0):
-                            continue
-                        c = popcount64(m) * inv_n
-                        px = row[j]
-                        f = 1.0 - a * c
-                        px[0] = pr * c + px[0] * f
-                        px[1] = pg * c + px[1] * f
-                        px[2] = pb * c + px[2] * f
-                        px[3] = a * c + px[3] * f
+                                  kb, part, stats, canvas, False, rgba)
+                _composite_buf(buf, ty0, tx0, gr0, gr1, gc0, gc1, canvas, rgba)
             k = k2
 
 
@@ -199,6 +215,8 @@ def render_samples(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim
     buf = np.zeros((T, T), np.uint64)
     done = np.zeros((T, T), np.uint64)
     acc = np.zeros((T, T, n, 4), np.float32)
+    dummy = np.zeros((1, 1, 4), np.float32)
+    rgba = np.zeros(5)
     for t in range(len(tile_start) - 1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
@@ -242,7 +260,7 @@ def render_samples(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
                 _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
                               prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                              kb, part, stats)
+                              kb, part, stats, dummy, False, rgba)
             pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
             opaque = a >= 1.0
             for i in range(gr0, gr1):
