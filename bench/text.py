@@ -319,73 +319,43 @@ def profile_entries(font):
     """The components of a _PLANS hit, each on its own (glyphmask.text internals; read-only use)."""
     import numba
     from glyphmask import text as T
-    from glyphmask.kernels.composite import shade_coverage
 
     glyphmask.render_text(LINE, font, **RT_KW)
     key, plan = next(reversed(T._PLANS._d.items()))  # the call above moved its plan to the LRU's end
     assert plan.samples == 16 and (plan.W, plan.H) == (WIDTH, HEIGHT)
     prep, H, W = plan.prep, plan.H, plan.W
-    t, b, l, r = plan.box
+    out = np.empty((H, W, 4), np.uint8)
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, 16)
-    out = np.empty((H, W, 4), np.uint8)
-    out.view(np.uint32).fill(plan.lut32[0])
-    win = out[t:b, l:r]
-    cwin = cov[t:b, l:r]
-    w32 = win.view(np.uint32)[:, :, 0]
-    table = T._table16()
-    from glyphmask.kernels.window import draw_windows16
-    noop = numba.njit(nogil=True)(lambda a, b_, c, d, e, f, g, h, i: 0)
-    noop7 = numba.njit(nogil=True)(lambda a, b_, c, d, e, f, g: 0)
-    zbuf = np.zeros((H, W), np.float32)
-    noop7(prep.masks, prep.off, prep.mw, prep.mh, prep.inst, table, zbuf)
-    noop(cwin, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut, plan.lut32, win, w32)
-    inst = prep.inst
-    g = inst[:, 0]
+    noop = numba.njit(nogil=True)(lambda *a: 0)
+    args = (prep.masks, prep.off, prep.mw, prep.mh, prep.inst, T._table16(), cov, True, plan.fg, plan.bg,
+            plan.inv_gamma, plan.linear, plan.lut32, out, out.view(np.uint32).reshape(H, W))
+    noop(*args)
+    g = prep.inst[:, 0]
     win_px = int(((prep.mw[g] - 1) * (prep.mh[g] - 1)).sum())
-    frac = int(((cwin * 16) != np.floor(cwin * 16)).sum())
-    meta = {"instances": int(len(inst)), "distinct_rasters": int(len(prep.mw)), "window_pixels": win_px,
-            "shade_box": [int(t), int(b), int(l), int(r)], "shade_pixels": int((b - t) * (r - l)),
-            "canvas_pixels": H * W, "inked_pixels": int((cwin > 0).sum()), "blended_pixels": frac}
-
-    def zeros_draw():
-        c = np.zeros((H, W), np.float32)
-        prep.draw(c, 16)
-
-    def zfill_draw():
-        zbuf.fill(0)
-        draw_windows16(prep.masks, prep.off, prep.mw, prep.mh, inst, table, zbuf)
+    frac = int(((cov * 16) != np.floor(cov * 16)).sum())
+    meta = {"instances": int(len(prep.inst)), "distinct_rasters": int(len(prep.mw)), "window_pixels": win_px,
+            "canvas_pixels": H * W, "inked_pixels": int((cov > 0).sum()), "blended_pixels": frac}
 
     def empty_fill():
         o = np.empty((H, W, 4), np.uint8)
         o.view(np.uint32).fill(plan.lut32[0])
 
-    def shade():  # the views and the kernel, as in _Plan.render
-        w = out[t:b, l:r]
-        shade_coverage(cov[t:b, l:r], plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut, plan.lut32,
-                       w, w.view(np.uint32)[:, :, 0])
+    def zeros_paint():
+        prep.draw(np.zeros((H, W), np.float32), 16, plan, out)
 
     entries = [
         common.Entry("render_text (memo hit), total", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
         common.Entry("_PLANS.get(key) (lock + OrderedDict)", lambda: T._PLANS.get(key)),
         common.Entry("hash(key) (the 22-field argument tuple)", lambda: hash(key)),
         common.Entry("_Plan.render", plan.render),
-        common.Entry("np.zeros((32, 600), float32)", lambda: np.zeros((H, W), np.float32)),
-        common.Entry("np.zeros + prep.draw", zeros_draw),
-        common.Entry("zbuf.fill(0) + draw_windows16 called directly", zfill_draw),
-        common.Entry("numba dispatch: no-op with draw's 7 arguments",
-                     lambda: noop7(prep.masks, prep.off, prep.mw, prep.mh, inst, table, zbuf)),
         common.Entry("np.empty (32, 600, 4) + fill background", empty_fill),
-        common.Entry("shade_coverage over the footprint box (views + call)", shade),
-        common.Entry("numba dispatch: no-op with shade's 9 arguments",
-                     lambda: noop(cwin, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut, plan.lut32,
-                                  win, w32)),
+        common.Entry("np.zeros((32, 600), float32)", lambda: np.zeros((H, W), np.float32)),
+        common.Entry("np.zeros + draw_packed16 painting", zeros_paint),
+        common.Entry("numba dispatch: no-op with the draw's 15 arguments", lambda: noop(*args)),
         common.Entry("Image(out)", lambda: glyphmask.Image(out)),
     ]
     return entries, meta
-
-
-# -- visual comparison -------------------------------------------------------------------------------
 
 
 def compare_png(out_dir: Path, font, positioned, path, with_skia) -> tuple[Path, dict]:
@@ -509,9 +479,9 @@ def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets,
         L.append("")
         m = prof_meta
         L.append(f"{m['instances']} glyph instances ({m['distinct_rasters']} distinct rasters), "
-                 f"{m['window_pixels']} window pixels drawn; shading box {m['shade_box']} (t, b, l, r) = "
-                 f"{m['shade_pixels']} of {m['canvas_pixels']} canvas pixels, {m['inked_pixels']} inked, "
-                 f"{m['blended_pixels']} not a multiple of 1/16 (blended rather than looked up).")
+                 f"{m['window_pixels']} window pixels drawn and painted in one pass; {m['inked_pixels']} of "
+                 f"{m['canvas_pixels']} canvas pixels inked, {m['blended_pixels']} not a multiple of 1/16 "
+                 "(blended rather than looked up).")
     if ink:
         L.append("")
         L.append("Placement check on the full lines behind text_compare.png (box x0, y0, x1, y1 of pixels with "

@@ -10,7 +10,7 @@ from . import config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .image import Image, srgb_to_linear
-from .kernels.composite import shade_coverage, shade_lut
+from .kernels.composite import shade_lut
 from .kernels.window import draw_packed16, draw_windows64, pack_windows16, window_tables16
 from .layout import layout_text
 from .samples import check_samples, pattern
@@ -38,6 +38,13 @@ def _split(coord: float, n: int) -> tuple[int, int]:
     return i, k
 
 
+# Placeholders for draws that only compute coverage (numba wants typed arguments).
+_NO_RGB = np.zeros(4)
+_NO_LUT = np.zeros(1, np.uint32)
+_NO_OUT = np.zeros((1, 1, 4), np.uint8)
+_NO_OUT32 = np.zeros((1, 1), np.uint32)
+
+
 class _Prepared:
     """A draw ready to replay: instance rows and the rasters they index, copied out of the glyph cache."""
 
@@ -47,23 +54,23 @@ class _Prepared:
         self.masks, self.off, self.mw, self.mh, self.inst = masks, off, mw, mh, inst
         self.nbytes = masks.nbytes + inst.nbytes + 3 * off.nbytes
 
-    def footprint(self, width: int, height: int) -> tuple[int, int, int, int]:
-        """(top, bottom, left, right) of the canvas pixels the instances can touch (may be empty)."""
-        if not len(self.inst):
-            return 0, 0, 0, 0
-        g = self.inst[:, 0]
-        x, y = self.inst[:, 1], self.inst[:, 2]
-        return (max(0, int((y + 1).min())), min(height, int((y + self.mh[g]).max())),
-                max(0, int((x + 1).min())), min(width, int((x + self.mw[g]).max())))
-
-    def draw(self, cov: np.ndarray, samples: int) -> None:
+    def draw(self, cov: np.ndarray, samples: int, plan=None, out=None) -> None:
+        """Coverage into ``cov``; with a _Plan and ``out`` (background-filled), shade as it draws."""
         if not len(self.inst):
             return
+        if plan is None:
+            paint, fg, bg, inv_gamma, linear, lut32, out, out32 = False, _NO_RGB, _NO_RGB, 1.0, False, \
+                _NO_LUT, _NO_OUT, _NO_OUT32
+        else:
+            paint, fg, bg, inv_gamma, linear, lut32 = True, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut32
+            out32 = out.view(np.uint32).reshape(out.shape[:2])
         if samples == 16:
-            draw_packed16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov)
+            draw_packed16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov,
+                          paint, fg, bg, inv_gamma, linear, lut32, out, out32)
         else:
             p = pattern(64)
-            draw_windows64(self.masks, self.off, self.mw, self.mh, self.inst, p.ht, p.vt, cov)
+            draw_windows64(self.masks, self.off, self.mw, self.mh, self.inst, p.ht, p.vt, cov,
+                           paint, fg, bg, inv_gamma, linear, lut32, out, out32)
 
 
 def _prepare(glyphs, size, samples, cache, dx, dy) -> _Prepared:
@@ -202,25 +209,17 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
 class _Plan:
     """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table."""
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut", "lut32", "samples", "box")
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples")
 
     def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
         self.prep, self.W, self.H, self.samples = prep, W, H, samples
         self.fg, self.bg, self.inv_gamma, self.linear = fg, bg, inv_gamma, linear
-        self.lut = shade_lut(fg, bg, inv_gamma, linear, samples)
-        self.lut32 = self.lut.view(np.uint32)[:, 0]
-        self.box = prep.footprint(W, H)
+        self.lut32 = np.ascontiguousarray(shade_lut(fg, bg, inv_gamma, linear, samples).view(np.uint32)[:, 0])
 
     def render(self) -> Image:
-        cov = np.zeros((self.H, self.W), np.float32)
-        self.prep.draw(cov, self.samples)
         out = np.empty((self.H, self.W, 4), np.uint8)
-        out.view(np.uint32).fill(self.lut32[0])  # background everywhere, then shade where glyphs can be
-        t, b, l, r = self.box
-        if t < b and l < r:
-            win = out[t:b, l:r]
-            shade_coverage(cov[t:b, l:r], self.fg, self.bg, self.inv_gamma, self.linear, self.lut, self.lut32,
-                           win, win.view(np.uint32)[:, :, 0])
+        out.view(np.uint32).fill(self.lut32[0])  # background everywhere; the draw paints the glyphs
+        self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
         return Image(out)
 
 

@@ -180,3 +180,32 @@ def unpack_masks(masks: np.ndarray, samples: int) -> np.ndarray:
     """bool (H, W, samples) from masks: [..., b] is bit b."""
     m = np.asarray(masks).astype(np.uint64)
     return ((m[..., None] >> np.arange(samples, dtype=np.uint64)) & np.uint64(1)).astype(bool)
+
+
+# ---------------------------------------------------------------------------
+# Text painting twin
+
+
+def shade(cov, fg, bg, gamma=1.0, linear=False):
+    """Colour fg over bg by coverage, straight-alpha uint8 RGBA (the blend, per pixel, in numpy)."""
+    def lin(v):
+        return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
+
+    fg, bg = list(fg), list(bg)
+    if linear:
+        fg[:3] = [lin(v) for v in fg[:3]]
+        bg[:3] = [lin(v) for v in bg[:3]]
+    c = np.asarray(cov, np.float64)
+    c = np.where(c > 0, c ** (1.0 / gamma), 0.0)
+    sa = fg[3] * c
+    k = bg[3] * (1.0 - sa)
+    a = sa + k
+    out = np.zeros(c.shape + (4,), np.uint8)
+    safe = np.where(a > 0, a, 1.0)
+    for ch in range(3):
+        v = np.clip((fg[ch] * sa + bg[ch] * k) / safe, 0.0, 1.0)
+        if linear:
+            v = np.where(v <= 0.0031308, 12.92 * v, 1.055 * v ** (1 / 2.4) - 0.055)
+        out[..., ch] = np.where(a > 0, np.floor(v * 255.0 + 0.5), 0)
+    out[..., 3] = np.where(a > 0, np.floor(np.minimum(a, 1.0) * 255.0 + 0.5), 0)
+    return out

@@ -103,3 +103,24 @@ def test_bad_arguments(kwargs, match):
 def test_too_large_output_rejected():
     with pytest.raises(ValueError, match=r"more than the .* px allowed"):
         render_text("W" * 2000, size=2000)
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("kw", [
+    dict(color="#203040", background="#f0e8d8"),
+    dict(color=(200, 30, 60, 0.6), background=None),
+    dict(color="#000", background="#fff", gamma=1.7),
+    dict(color="#fff", background="#123", linear=True),
+    dict(color="#0a0", background="#fff", letter_spacing=-6.0),  # overlapping glyphs: blended, not looked up
+])
+def test_one_pass_painting_equals_coverage_then_shading(kw, samples):
+    from naive import shade
+    from glyphmask.color import parse_color
+    args = dict(size=19.5, width=140, height=30, origin=(2.4, 22.3), samples=samples)
+    fg = parse_color(kw["color"])
+    bg = (0.0, 0.0, 0.0, 0.0) if kw["background"] is None else parse_color(kw["background"])
+    expected = shade(text_coverage("Wavy, overlap AVA", **args, letter_spacing=kw.get("letter_spacing", 0.0)),
+                     fg, bg, kw.get("gamma", 1.0), kw.get("linear", False))
+    got = render_text("Wavy, overlap AVA", **args, **kw).array
+    diff = np.abs(got.astype(int) - expected.astype(int))
+    assert diff.max() <= 1 and (diff > 0).mean() < 0.01  # float32 vs float64 rounding at .5 boundaries

@@ -4,7 +4,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["over_coverage", "to_straight_rgba8", "shade_lut", "shade_coverage"]
+__all__ = ["over_coverage", "to_straight_rgba8", "shade_lut"]
 
 
 @jit
@@ -72,7 +72,11 @@ def _shade_px(c, fg, bg, linear, out, i, j):
 
 @jit
 def shade_lut(fg, bg, inv_gamma, linear, levels):
-    """The (levels + 1, 4) uint8 pixels for coverage k / levels, k = 0..levels (see shade_coverage)."""
+    """The (levels + 1, 4) uint8 pixels of colour ``fg`` over ``bg`` at coverage k / levels, k = 0..levels.
+
+    Every pixel one glyph covers has such a coverage (popcount / samples), so
+    text painting looks them up instead of blending (window.draw_packed16).
+    """
     lut = np.empty((1, levels + 1, 4), np.uint8)
     for k in range(levels + 1):
         c = k / levels
@@ -80,33 +84,3 @@ def shade_lut(fg, bg, inv_gamma, linear, levels):
             c = c ** inv_gamma
         _shade_px(c, fg, bg, linear, lut, 0, k)
     return lut[0]
-
-
-@jit
-def shade_coverage(cov, fg, bg, inv_gamma, linear, lut, lut32, out, out32):
-    """One colour over one background by coverage, straight-alpha uint8 RGBA into ``out`` (H, W, 4).
-
-    ``fg`` and ``bg`` are straight (r, g, b, a) in the blending space (sRGB
-    values, or linear light when ``linear``, then encoded back to sRGB).
-    Coverage is raised to ``inv_gamma`` first (1.0: untouched). One pass, no
-    float canvas. Coverage that is an exact multiple of 1/levels (every pixel
-    a single glyph touches: popcount / samples) takes its pixel from ``lut``
-    (shade_lut: the same value the blend computes) as one 32-bit store through
-    ``out32``/``lut32``, uint32 views of ``out``/``lut``; other values are blended.
-    Pixels with coverage 0 are left alone: ``out`` holds the background there.
-    """
-    H, W = cov.shape
-    fl = np.float32(lut.shape[0] - 1)
-    for i in range(H):
-        for j in range(W):
-            c = cov[i, j]
-            if c == 0.0:  # the caller filled the background
-                continue
-            t = c * fl
-            k = int(t)
-            if k == t:
-                out32[i, j] = lut32[k]
-            else:
-                if inv_gamma != 1.0:
-                    c = c ** inv_gamma
-                _shade_px(c, fg, bg, linear, out, i, j)

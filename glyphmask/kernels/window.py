@@ -18,6 +18,7 @@ be non-zero, and their four texels are always in range (no bounds checks).
 import numpy as np
 
 from ._jit import jit
+from .composite import _shade_px
 
 __all__ = ["popcount64", "window_tables16", "pack_windows16", "draw_packed16", "draw_windows64"]
 
@@ -47,10 +48,37 @@ def window_tables16(ht: np.ndarray, vt: np.ndarray) -> np.ndarray:
 
 
 @jit
-def _over(cov, i, j, c):
-    """Source-over of coverages: overlapping glyphs combine as a + b (1 - a)."""
-    a = cov[i, j]
-    cov[i, j] = a + c * (1.0 - a)
+def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend):
+    """Shade queued pixels from their final coverage, as one glyph's pixels are: table or blend.
+
+    The draw loops combine overlapping glyphs as a + b (1 - a). With ``paint``
+    a pixel's first touch writes its colour from the table (its coverage is
+    n / levels); later touches queue it here, so the blend stays out of the
+    loop. The per-pixel step is written out in both loops: as a called helper
+    (even inlined by numba) it measured 5x slower. The last write of a pixel
+    is the one for its final coverage, as if shaded after drawing.
+    """
+    W = cov.shape[1]
+    for q in range(npend):
+        i, j = pending[q] // W, pending[q] % W
+        c = cov[i, j]
+        t = c * np.float32(levels)
+        k = int(t)
+        if k == t:
+            out32[i, j] = lut32[k]
+        else:
+            cc = np.float64(c)
+            if inv_gamma != 1.0:
+                cc = cc ** inv_gamma
+            _shade_px(cc, fg, bg, linear, out, i, j)
+
+
+@jit
+def _pending_capacity(mw, mh, inst):
+    cap = 0
+    for k in range(inst.shape[0]):
+        cap += (mw[inst[k, 0]] - 1) * (mh[inst[k, 0]] - 1)
+    return max(cap, 1)
 
 
 @jit
@@ -72,15 +100,18 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
 
 
 @jit
-def draw_packed16(packed, mask_off, mw, mh, inst, table, cov):
+def draw_packed16(packed, mask_off, mw, mh, inst, table, cov, paint, fg, bg, inv_gamma, linear, lut32, out, out32):
     """Draw glyph instances from pack_windows16's words into float32 ``cov`` (H, W).
 
     inst: int64 (K, 5) rows of (glyph, x, y, h, v): glyph indexes mask_off/mw/mh,
     (x, y) is the output pixel of the cached texel (0, 0), (h, v) the offset in
     sixteenths; ``table`` is window_tables16's. Footprints are clipped to ``cov``.
+    With ``paint`` the pixels are shaded into ``out`` as they are drawn (see _paint_pending).
     """
     H, W = cov.shape
     inv = np.float32(1.0 / 16.0)
+    pending = np.empty(_pending_capacity(mw, mh, inst) if paint else 1, np.int64)
+    npend = 0
     for k in range(inst.shape[0]):
         g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
         base, w, hh = mask_off[g], mw[g], mh[g]
@@ -92,14 +123,27 @@ def draw_packed16(packed, mask_off, mw, mh, inst, table, cov):
             for u in range(u0, u1):
                 n = popcount64(packed[row + u] & key)
                 if n:
-                    _over(cov, y0 + s, x0 + u, np.float32(n) * inv)
+                    i, j = y0 + s, x0 + u
+                    a = cov[i, j]
+                    if a == 0.0:
+                        cov[i, j] = np.float32(n) * inv
+                        if paint:
+                            out32[i, j] = lut32[n]
+                    else:
+                        cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
+                        if paint:
+                            pending[npend] = i * W + j
+                            npend += 1
+    _paint_pending(cov, 16, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
 
 
 @jit
-def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov):
+def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov, paint, fg, bg, inv_gamma, linear, lut32, out, out32):
     """The 64-sample form of draw_packed16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
     H, W = cov.shape
     inv = np.float32(1.0 / 64.0)
+    pending = np.empty(_pending_capacity(mw, mh, inst) if paint else 1, np.int64)
+    npend = 0
     full = np.uint64(0xFFFFFFFFFFFFFFFF)
     for k in range(inst.shape[0]):
         g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
@@ -115,4 +159,15 @@ def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov):
                 n = (popcount64(masks[up + u - 1] & hl & vu) + popcount64(masks[up + u] & hr & vu)
                      + popcount64(masks[lo + u - 1] & hl & vd) + popcount64(masks[lo + u] & hr & vd))
                 if n:
-                    _over(cov, y0 + s, x0 + u, np.float32(n) * inv)
+                    i, j = y0 + s, x0 + u
+                    a = cov[i, j]
+                    if a == 0.0:
+                        cov[i, j] = np.float32(n) * inv
+                        if paint:
+                            out32[i, j] = lut32[n]
+                    else:
+                        cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
+                        if paint:
+                            pending[npend] = i * W + j
+                            npend += 1
+    _paint_pending(cov, 64, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
