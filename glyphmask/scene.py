@@ -21,7 +21,10 @@ Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
 - ``{"type": "polyline", "points": [...], "width": w, "join": "miter"|"bevel"|"round",
   "miter_limit": 4, "cap": ..., "closed": false, "color": ...}``
 - ``{"type": "path", "d": "<SVG path data>", "fill_rule": "nonzero"|"evenodd", "color": ...}``
-- ``{"type": "text", ...}`` once glyphmask.text registers it (see register_item_type).
+- ``{"type": "text", "text": "...", "font": "DejaVuSans", "size": 16, "at": [x, y], "color": ...,
+  "max_width": w, "align": "left"|"center"|"right", "line_height": 1.0, "letter_spacing": 0}``:
+  ``at`` is the pen position of the first baseline; ``font`` a bundled font name (file stem or
+  family, see ``glyphmask fonts``); all but ``text`` are optional (DejaVuSans, 16 px, at [0, size]).
 
 Strokes narrower than 1 px are drawn 1 px wide with the colour's alpha
 scaled by the width, as Skia and tiny-skia draw hairlines. Keys starting
@@ -58,7 +61,7 @@ from .samples import pattern
 from .stroke import CAPS, JOINS, stroke_polygons
 
 __all__ = [
-    "Scene", "SceneError", "Stats", "Item", "Triangle", "Mesh", "Line", "Polyline", "PathItem",
+    "Scene", "SceneError", "Stats", "Item", "Triangle", "Mesh", "Line", "Polyline", "PathItem", "TextItem",
     "SceneBuilder", "render_scene", "load_scene", "register_item_type", "ITEM_TYPES",
     "polygon_masks", "triangle_masks", "snap", "EDGE_MASKS", "COMPOSITING", "scene_command",
     "add_scene_subcommand",
@@ -437,7 +440,7 @@ def polygon_masks(polygons, width: int, height: int, *, samples: int = 16, edge_
 def triangle_masks(points, width: int, height: int, **options) -> np.ndarray:
     """Sample masks (height, width) of one triangle; options as for polygon_masks.
 
-    >>> int(triangle_masks([(0, 0), (1, 0), (0, 1)], 1, 1)).bit_count()  # half the pixel
+    >>> int(triangle_masks([(0, 0), (1, 0), (0, 1)], 1, 1)[0, 0]).bit_count()  # half the pixel
     8
     """
     return polygon_masks([_points(points, "points", exact_len=3)], width, height, **options)
@@ -753,7 +756,120 @@ class PathItem(Item):
         return f'<path d="{d}" fill-rule="{self.fill_rule}" {_paint(self.color)}/>'
 
 
-for _cls in (Triangle, Mesh, Line, Polyline, PathItem):
+@dataclass
+class TextItem(Item):
+    """Text laid out with glyphmask.layout_text and drawn through the subpixel glyph cache.
+
+    The item is one shape (the glyphs' coverage as sample masks), so it
+    composites like any other item. ``to_svg`` writes ``<text>`` with one
+    ``<tspan>`` per laid-out line, at glyphmask's line positions, so an SVG
+    renderer shapes and rasterizes the same lines itself.
+    """
+
+    text: str
+    font: str = "DejaVuSans"
+    size: float = 16.0
+    at: tuple | None = None
+    color: tuple = (0.0, 0.0, 0.0, 1.0)
+    max_width: float | None = None
+    align: str = "left"
+    line_height: float = 1.0
+    letter_spacing: float = 0.0
+    type: ClassVar[str] = "text"
+
+    @classmethod
+    def from_json(cls, d: dict, where: str) -> "TextItem":
+        from .font import resolve_font
+        from .layout import MAX_SIZE
+
+        _check_keys(d, where, ("type", "text", "font", "size", "at", "color", "max_width", "align", "line_height",
+                               "letter_spacing"))
+        text = d.get("text")
+        if not isinstance(text, str) or len(text) > config.SCENE_MAX_TEXT:
+            _fail(f"{where}.text", f"expected a string of at most {config.SCENE_MAX_TEXT} characters, "
+                                   f"got {_show(text)}")
+        font = d.get("font", "DejaVuSans")
+        if not isinstance(font, str) or os.sep in font or "/" in font:
+            _fail(f"{where}.font", f"expected a bundled font name (see 'glyphmask fonts'), got {_show(font)}")
+        try:
+            resolve_font(font)
+        except (ValueError, FileNotFoundError) as e:
+            raise SceneError(f"{where}.font: {e}") from None
+        size = _number(d.get("size", 16.0), f"{where}.size", 0.0, MAX_SIZE)
+        if size <= 0:
+            _fail(f"{where}.size", f"expected a number of px per em in (0, {MAX_SIZE:g}], got {_show(size)}")
+        at = None if d.get("at") is None else _point(d["at"], f"{where}.at")
+        mw = d.get("max_width")
+        mw = None if mw is None else _number(mw, f"{where}.max_width", 1e-9, _LIMIT)
+        return cls(text, font, size, at, _color(d.get("color", "#000"), f"{where}.color"), mw,
+                   _choice(d.get("align", "left"), f"{where}.align", ("left", "center", "right")),
+                   _number(d.get("line_height", 1.0), f"{where}.line_height", 1e-9, 100.0),
+                   _number(d.get("letter_spacing", 0.0), f"{where}.letter_spacing", -10000.0, 10000.0))
+
+    def _origin(self) -> tuple:
+        return self.at if self.at is not None else (0.0, self.size)
+
+    def layout(self):
+        from .font import resolve_font
+        from .layout import layout_text
+
+        return layout_text(self.text, resolve_font(self.font), self.size, origin=self._origin(),
+                           max_width=self.max_width, align=self.align, line_height=self.line_height,
+                           letter_spacing=self.letter_spacing)
+
+    def font_file(self) -> str:
+        from .font import resolve_font
+
+        return resolve_font(self.font).path
+
+    def emit(self, builder: SceneBuilder) -> None:
+        from .text import glyphs_coverage
+
+        lay = self.layout()
+        if self.color[3] <= 0 or lay.ink_bounds is None:
+            return
+        x0, y0, x1, y1 = lay.ink_bounds
+        left, top = max(math.floor(x0) - 1, 0), max(math.floor(y0) - 1, 0)
+        right, bottom = min(math.ceil(x1) + 1, builder.width), min(math.ceil(y1) + 1, builder.height)
+        if right <= left or bottom <= top:
+            return
+        cov = glyphs_coverage(lay.glyph_list(), lay.size, right - left, bottom - top, samples=builder.samples,
+                              dx=-left, dy=-top)
+        builder.coverage(self.color, cov, top, left)
+
+    def to_json(self) -> dict:
+        out = {"type": "text", "text": self.text, "font": self.font, "size": self.size}
+        if self.at is not None:
+            out["at"] = list(self.at)
+        out["color"] = _color_json(self.color)
+        if self.max_width is not None:
+            out["max_width"] = self.max_width
+        if self.align != "left":
+            out["align"] = self.align
+        if self.line_height != 1.0:
+            out["line_height"] = self.line_height
+        if self.letter_spacing:
+            out["letter_spacing"] = self.letter_spacing
+        return out
+
+    def svg(self, fmt) -> str:
+        from xml.sax.saxutils import escape
+
+        from .font import resolve_font
+
+        lay = self.layout()
+        font = resolve_font(self.font)
+        spans = []
+        for line in lay.lines:
+            chunk = lay.text[line.start:line.end]
+            if chunk:
+                spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{escape(chunk)}</tspan>')
+        extra = f' letter-spacing="{fmt(self.letter_spacing)}"' if self.letter_spacing else ""
+        return (f'<text font-family="{escape(font.family)}" font-size="{fmt(self.size)}"{extra} '
+                f'xml:space="preserve" {_paint(self.color)}>{"".join(spans)}</text>')
+
+
+for _cls in (Triangle, Mesh, Line, Polyline, PathItem, TextItem):
     register_item_type(_cls.type, _cls)
 
 
@@ -836,6 +952,10 @@ class Scene:
         out["items"] = [it.to_json() for it in self.items]
         return out
 
+    def font_files(self) -> list[str]:
+        """Font files the text items use (for an SVG renderer: resvg's font_files)."""
+        return sorted({it.font_file() for it in self.items if isinstance(it, TextItem)})
+
     def to_svg(self) -> str:
         """The equivalent SVG: width, height and viewBox equal the pixel size (identity transform),
         coordinates written as the float32 values a float32 renderer reads back.
@@ -863,13 +983,6 @@ def _load_item(d, where: str):
     if not isinstance(d, dict):
         _fail(where, f"expected an object with a 'type', got {_show(d)}")
     kind = d.get("type")
-    if kind not in ITEM_TYPES and kind == "text":
-        try:  # glyphmask.text registers the text item type when imported
-            import importlib
-
-            importlib.import_module(".text", __package__)
-        except ImportError:
-            pass
     if kind not in ITEM_TYPES:
         _fail(f"{where}.type", f"expected one of {', '.join(map(repr, sorted(ITEM_TYPES)))}, got {_show(kind)}")
     return ITEM_TYPES[kind].from_json(d, where)

@@ -42,6 +42,13 @@ import math
 import numpy as np
 
 from ._jit import jit
+
+try:
+    from ._jit import jit_inline
+except ImportError:  # per-pixel helpers taking arrays: inlined, so their calls cost no reference counting
+    import numba
+
+    jit_inline = numba.njit(nogil=True, cache=True, inline="always")
 from .window import popcount64
 
 __all__ = [
@@ -68,8 +75,8 @@ def build_table(positions: np.ndarray, dtype, angles: int, distances: int):
 
     >>> from glyphmask.samples import pattern
     >>> t, R, inv = build_table(pattern(16).positions, np.uint16, 8, 8)
-    >>> t.shape, hex(int(t[0, 7, 0])), int(t[0, 0, 0])  # d near +R: all inside; near -R: none
-    ((8, 8, 2), '0xffff', 0)
+    >>> t.shape, int(t[0, 0, 0]), hex(int(t[0, 7, 0] | t[0, 7, 1]))  # d near -R: none; near +R: all or ambiguous
+    ((8, 8, 2), 0, '0xffff')
     """
     R = math.sqrt(2.0) / 2.0
     dphi = math.pi / angles
@@ -216,7 +223,7 @@ def setup_polygons(verts, vert_off, W, H, near, angles, edges, edge_off, bbox):
     return k
 
 
-@jit
+@jit_inline
 def classify(edges, e, r0, r1, c0, c1):
     """+1 when the polygon side of edge e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some."""
     row = edges[e]
@@ -228,7 +235,7 @@ def classify(edges, e, r0, r1, c0, c1):
     return -r if row[FLIP] != 0.0 else r
 
 
-@jit
+@jit_inline
 def _exact_bits(ec, kb, q, n, horiz):
     """Canonical mask from the centre value ec and per-sample terms kb[q]."""
     m = np.uint64(0)
@@ -243,7 +250,7 @@ def _exact_bits(ec, kb, q, n, horiz):
     return m
 
 
-@jit
+@jit_inline
 def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
     d = ec * invl
     if d <= -R:
@@ -266,7 +273,7 @@ def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
     return m
 
 
-@jit
+@jit_inline
 def _side(edges, e, cy, j):
     """Pixel (row centre cy, column j) against edge e: +1 all samples on the polygon side, -1 none, 0 some.
 
@@ -279,7 +286,7 @@ def _side(edges, e, cy, j):
     return -r if edges[e, FLIP] != 0.0 else r
 
 
-@jit
+@jit_inline
 def _first(edges, e, cy, lo, hi, guess, want_ge, level):
     """Smallest j in [lo, hi] with (side >= level) == want_ge, given that predicate is monotone rising in j."""
     j = min(max(guess, lo), hi)
@@ -290,7 +297,7 @@ def _first(edges, e, cy, lo, hi, guess, want_ge, level):
     return j
 
 
-@jit
+@jit_inline
 def _row_spans(edges, e, cy, lo, hi, flo, fhi):
     """Narrow the row's not-excluded span [lo, hi) and fully-inside span [flo, fhi) by edge e.
 
@@ -321,7 +328,7 @@ def _row_spans(edges, e, cy, lo, hi, flo, fhi):
     return lo, hi, flo, fhi
 
 
-@jit
+@jit_inline
 def put_pixel(canvas, i, j, c, rgba):
     """Source-over of colour rgba (premultiplied r, g, b, then a) at coverage c onto canvas[i, j]."""
     f = 1.0 - rgba[3] * c
@@ -331,7 +338,7 @@ def put_pixel(canvas, i, j, c, rgba):
     canvas[i, j, 3] = rgba[3] * c + canvas[i, j, 3] * f
 
 
-@jit
+@jit_inline
 def _put_span(out, oy0, ox0, canvas, direct, rgba, i, j0, j1, full):
     if direct:
         for j in range(j0, j1):

@@ -18,7 +18,7 @@ Stats (int64 array, STAT_NAMES order) count the work done and skipped.
 import numpy as np
 
 from ._jit import jit
-from .halfplane import classify, popcount64, put_pixel, raster_prim
+from .halfplane import classify, jit_inline, popcount64, put_pixel, raster_prim
 
 __all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "bin_prims", "render_over", "render_samples",
            "render_union"]
@@ -76,7 +76,7 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
                         stats[3] += 1
 
 
-@jit
+@jit_inline
 def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win,
                   edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, canvas, direct, rgba):
     """OR primitive p's masks over the pixel box into buf[i - oy0, j - ox0] (``direct``: composite instead)."""
@@ -124,7 +124,7 @@ def render_union(W, H, T, tile_start, entry_prim, entry_full, prim_kind, prim_e0
                           dummy, False, rgba)
 
 
-@jit
+@jit_inline
 def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
     """The run of entries from k (direction step) with k's shape; returns (end, r0, r1, c0, c1)."""
     s = prim_shape[entry_prim[k]]
@@ -139,7 +139,7 @@ def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
     return k, r0, r1, c0, c1
 
 
-@jit
+@jit_inline
 def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
     """Source-over of the masks in buf over a pixel box: coverage popcount / N times the colour."""
     for i in range(r0, r1):
