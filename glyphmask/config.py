@@ -50,6 +50,9 @@ HALFPLANE_TABLE_DISTANCES = 256
 #: Side of the square tiles scenes are binned into (px). Measured by bench/scene.py.
 SCENE_TILE = 16
 
+#: Longest text of one scene text item (characters).
+SCENE_MAX_TEXT = 10_000
+
 #: Largest accepted scene canvas side and triangle count.
 SCENE_MAX_SIDE = 16384
 SCENE_MAX_TRIANGLES = 1_000_000

@@ -1,0 +1,77 @@
+"""Text items in scenes: validation, drawing through the glyph cache, SVG export for resvg."""
+
+import numpy as np
+import pytest
+
+import glyphmask as gm
+from glyphmask.scene import Scene, SceneError, render_scene
+
+
+def scene(*items, **kw):
+    return {"width": 160, "height": 50, "background": "#ffffff", "items": list(items), **kw}
+
+
+def test_text_item_matches_render_text():
+    item = {"type": "text", "text": "Scene text", "size": 18, "at": [4.5, 30.25], "color": "#224466"}
+    img = render_scene(scene(item)).array.astype(int)
+    ref = gm.render_text("Scene text", size=18, width=160, height=50, origin=(4.5, 30.25), color="#224466",
+                         background="#fff").array.astype(int)
+    assert np.abs(img - ref).max() <= 1  # float canvas vs lookup table rounding
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+def test_text_item_composites_in_order_with_shapes(samples):
+    items = [{"type": "triangle", "points": [[0, 0], [160, 0], [0, 50]], "color": "#ff0000"},
+             {"type": "text", "text": "over", "size": 30, "at": [10, 35], "color": "#0000ff"}]
+    a = render_scene(scene(*items, samples=samples)).array
+    blue = (a[:, :, 2] > 200) & (a[:, :, 0] < 50)
+    assert blue.sum() > 50  # text drawn over the red triangle
+
+
+def test_text_item_defaults_wrap_and_fonts():
+    sc = Scene.from_json(scene({"type": "text", "text": "wrap these words please", "font": "cantarell",
+                                "size": 14, "at": [2, 14], "max_width": 70, "align": "center"}))
+    it = sc.items[0]
+    assert len(it.layout().lines) >= 3
+    assert sc.font_files()[0].endswith("Cantarell-Regular.otf")
+    svg = sc.to_svg()
+    assert svg.count("<tspan") == len(it.layout().lines) and 'font-family="Cantarell"' in svg
+    assert Scene.from_json(sc.to_json()).to_json() == sc.to_json()
+
+
+def test_text_item_svg_escapes_markup():
+    svg = Scene.from_json(scene({"type": "text", "text": "a<b & \"c\"", "at": [1, 20]})).to_svg()
+    assert "a&lt;b &amp;" in svg
+
+
+@pytest.mark.parametrize("item,match", [
+    ({"type": "text"}, r"items\[0\]\.text: expected a string"),
+    ({"type": "text", "text": "x", "font": "NoSuchFont"}, r"items\[0\]\.font: font: 'NoSuchFont' is neither"),
+    ({"type": "text", "text": "x", "font": "/etc/passwd"}, r"items\[0\]\.font: expected a bundled font name"),
+    ({"type": "text", "text": "x", "size": 0}, r"items\[0\]\.size"),
+    ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
+    ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),
+    ({"type": "text", "text": "x", "colour": "#000"}, r"items\[0\]"),
+])
+def test_text_item_validation(item, match):
+    with pytest.raises(SceneError, match=match):
+        Scene.from_json(scene(item))
+
+
+def test_text_item_against_resvg_placement():
+    resvg_py = pytest.importorskip("resvg_py")
+    import io
+
+    from PIL import Image
+    sc = Scene.from_json(scene({"type": "text", "text": "Placement", "size": 24, "at": [6, 34], "color": "#000"}))
+    png = resvg_py.svg_to_bytes(svg_string=sc.to_svg(), font_files=sc.font_files(), skip_system_fonts=True)
+    ref = 255 - np.asarray(Image.open(io.BytesIO(bytes(png))).convert("L")).astype(float)
+    ours = 255 - np.asarray(render_scene(sc).to_pil().convert("L")).astype(float)
+    # Same shaping and placement: ink totals within 5 %, the same ink box, and the column and row
+    # profiles line up best without a shift (tiny-skia's quarter-pixel edges move centroids a little).
+    assert abs(ours.sum() - ref.sum()) < 0.05 * ref.sum()
+    for axis in (0, 1):
+        a, b = ours.sum(axis=axis), ref.sum(axis=axis)
+        assert np.nonzero(a)[0][[0, -1]].tolist() == np.nonzero(b)[0][[0, -1]].tolist()
+        best = max(range(-2, 3), key=lambda k: float(np.dot(np.roll(a, k), b)))
+        assert best == 0
