@@ -266,7 +266,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if get and _matches(request.headers.get("if-none-match"), etag):
             metrics.inc("glyphmask_not_modified_total")
             return Response(status_code=304, headers={"ETag": etag, "Cache-Control": IMMUTABLE})
-        return image(await off_loop(eng.render_text, prepared), get)
+        hit = eng.cached(prepared)  # a dictionary lookup: answered on the loop, no thread hop
+        return image(hit if hit is not None else await off_loop(eng.render_text, prepared), get)
 
     @app.exception_handler(ServiceError)
     async def _service_error(request: Request, exc: ServiceError):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import threading
 import unicodedata
@@ -25,6 +26,8 @@ from glyphmask.shaping import check_features
 from .settings import Settings
 
 __all__ = ["ServiceError", "ResultCache", "FontSet", "ServedFont", "Engine", "Rendered", "MEDIA_TYPES"]
+
+log = logging.getLogger("glyphmask.service")
 
 MEDIA_TYPES = {"png": "image/png", "webp": "image/webp"}
 
@@ -67,6 +70,15 @@ class ResultCache:
                 return None
             self._d.move_to_end(key)
             self.hits += 1
+            return v
+
+    def peek(self, key: str) -> bytes | None:
+        """Like get, but a miss is not counted (the caller will get() again where it renders)."""
+        with self._lock:
+            v = self._d.get(key)
+            if v is not None:
+                self._d.move_to_end(key)
+                self.hits += 1
             return v
 
     def put(self, key: str, value: bytes) -> None:
@@ -234,13 +246,19 @@ class Engine:
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
                 self._render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
-        try:
-            self.render_scene({"width": 4, "height": 4, "items": [
-                {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
-                {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
-                {"type": "path", "d": "M0 0H2V2Z"}]}, "png", use_cache=False)
-        except ServiceError:
-            pass  # no scene renderer: /v1/scene answers 503 until there is one
+        items = [{"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
+                 {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
+                 {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
+                 {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 0.5, "join": "round"},
+                 {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"}]
+        try:  # every kernel variant a scene can select: samples x compositing x edge masks
+            for samples in (16, 64):
+                for comp in ("source-over", "samples"):
+                    for em in ("table", "exact"):
+                        self.render_scene({"width": 4, "height": 4, "samples": samples, "compositing": comp,
+                                           "edge_masks": em, "items": items}, "png", use_cache=False)
+        except ServiceError as e:
+            log.warning("scene warm-up failed, /v1/scene may be slow or unavailable: %s", e.detail)
 
     # -- text --------------------------------------------------------------------
 
@@ -334,8 +352,11 @@ class Engine:
         except ValueError as e:
             raise _invalid(str(e)) from None
 
-    def cached(self, etag: str) -> bytes | None:
-        return self.results.get(etag)
+    def cached(self, prepared) -> Rendered | None:
+        """The cached answer to a prepared text request, or None (the miss is counted when it renders)."""
+        etag, _, fmt = prepared
+        body = self.results.peek(etag)
+        return None if body is None else Rendered(body, MEDIA_TYPES[fmt], etag, True)
 
     def render_text(self, prepared) -> Rendered:
         """Render (or fetch) a prepared text request; runs in a worker thread."""
