@@ -152,6 +152,10 @@ def _build_parser() -> argparse.ArgumentParser:
 
     fl = sub.add_parser("fonts", help="list the bundled fonts")
     fl.set_defaults(run=_cmd_fonts)
+
+    from .scene import add_scene_subcommand
+
+    add_scene_subcommand(sub)
     return p
 
 

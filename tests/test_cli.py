@@ -86,3 +86,25 @@ def test_text_variations_and_fallback(tmp_path):
                  "--fallback", "NotoSansDevanagari-Regular", "-o", str(light)]) == 0
     ink = lambda p: (np.asarray(Image.open(p))[:, :, 3] / 255).sum()  # noqa: E731
     assert ink(out) > 1.5 * ink(light)
+
+
+def test_scene_command(tmp_path):
+    import json
+    sc = tmp_path / "s.json"
+    sc.write_text(json.dumps({"width": 40, "height": 30, "background": "#fff", "items": [
+        {"type": "triangle", "points": [[2, 2], [38, 4], [20, 28]], "color": "#f00"},
+        {"type": "text", "text": "Hi", "size": 12, "at": [4, 26], "color": "#00f"}]}))
+    out, svg = tmp_path / "s.png", tmp_path / "s.svg"
+    assert main(["scene", str(sc), "-o", str(out), "--svg", str(svg), "--edge-masks", "exact"]) == 0
+    a = np.asarray(Image.open(out))
+    assert a.shape == (30, 40, 4) and tuple(a[10, 20, :3]) == (255, 0, 0)
+    assert svg.read_text().startswith("<svg")
+
+
+def test_scene_bad_item_is_one_line(tmp_path):
+    sc = tmp_path / "bad.json"
+    sc.write_text('{"width": 10, "height": 10, "items": [{"type": "triangle", "points": [[0, 0], [1, 1]]}]}')
+    r = subprocess.run([sys.executable, "-m", "glyphmask", "scene", str(sc), "-o", "x.png"], capture_output=True,
+                       text=True, cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.startswith("glyphmask: error: items[0].points")
+    assert len(r.stderr.strip().splitlines()) == 1
