@@ -383,7 +383,9 @@ class Engine:
             if isinstance(it, dict) and it.get("type") == "text" and it.get("font") is not None:
                 if not isinstance(it["font"], str):
                     raise _invalid(f"items[{k}].font: got {it['font']!r}, expected a served font name")
-                it["font"] = self.fonts.find(it["font"]).path
+                # The library resolves scene fonts by name in GLYPHMASK_FONTS (the served folder under
+                # `glyphmask serve`); hand it the canonical file stem, which that lookup matches first.
+                it["font"] = self.fonts.find(it["font"]).name
 
     def render_scene(self, scene: dict, fmt: str = "png", *, use_cache: bool = True) -> Rendered:
         """Validate limits, then render (or fetch) a scene dict; runs in a worker thread."""

@@ -161,6 +161,19 @@ def test_scene_every_item_type(client):
     assert client.post("/v1/scene", json=scene).status_code == 200
 
 
+def test_scene_text_items(client):
+    scene = {"width": 80, "height": 30, "background": "#fff",
+             "items": [{"type": "text", "text": "Hi", "font": "dejavu sans", "size": 20, "at": [4, 22]}]}
+    r = client.post("/v1/scene", json=scene)
+    if r.status_code == 422 and "type" in r.json()["detail"]:
+        pytest.skip("this build's scene format has no text items yet")
+    assert r.status_code == 200, r.text
+    lib = glyphmask.scene.render_scene(dict(scene, items=[dict(scene["items"][0], font="DejaVuSans")]))
+    assert (np.asarray(decode(r)) == lib.array).all()
+    bad = dict(scene, items=[dict(scene["items"][0], font="Nope")])
+    assert "available" in error(client.post("/v1/scene", json=bad), 404, "unknown_font")
+
+
 def test_playground(client):
     r = client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")

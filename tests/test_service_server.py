@@ -97,6 +97,8 @@ def workload() -> list[tuple[str, str, dict]]:
             scene = {"width": 48, "height": 48, "background": "#fff", "items": [
                 {"type": "triangle", "points": [[0, 0], [48, n % 48], [n % 31, 48]], "color": "#c03"},
                 {"type": "line", "from": [2, 40], "to": [46, 4], "width": 2.5, "cap": "round"}]}
+            if kind == 6:
+                scene["items"].append({"type": "text", "text": f"S{n}", "font": "DejaVuSans", "size": 14, "at": [4, 30]})
             reqs.append((f"scene{n}", "POST", {"url": "/v1/scene", "json": scene}))
     return reqs
 
