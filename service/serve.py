@@ -10,7 +10,10 @@ __all__ = ["run", "serve_command", "add_serve_subcommand"]
 def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
         log_level: str = "info") -> int:
     """Serve ``service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
-    import uvicorn
+    try:
+        import uvicorn
+    except ImportError:
+        raise ValueError("serve: the service extra is not installed: pip install 'glyphmask[service]'") from None
 
     if fonts is not None:
         if not os.path.isdir(fonts):
