@@ -156,6 +156,12 @@ def _build_parser() -> argparse.ArgumentParser:
     from .scene import add_scene_subcommand
 
     add_scene_subcommand(sub)
+    try:
+        from service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
+    except ImportError:  # the service package is not installed alongside
+        pass
+    else:
+        add_serve_subcommand(sub)
     return p
 
 
