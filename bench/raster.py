@@ -1,26 +1,32 @@
-"""Raster benchmark: the 95 printable ASCII glyphs of DejaVu Sans, glyphmask against FreeType (and Skia).
+"""Raster benchmark: the 95 printable ASCII glyphs of DejaVu Sans, glyphmask against FreeType, Skia and Blend2D.
 
-    python bench/raster.py [--quick] [--out DIR] [--font PATH] [--reps N]
+    python bench/raster.py [--quick] [--out DIR] [--font PATH] [--reps N] [--sizes 16 48] [--glyphs N]
+    python -m glyphmask.bench.raster ...   (installed copy; also "glyphmask bench raster")
 
 Speed: per (size, quality) ONE glyphmask.fill_batch call rasterizes all 95
 glyphs from already-parsed outlines (each glyph's Path and its font-units ->
 mask transform are prepared outside the timing); FreeType (freetype-py,
 FT_LOAD_NO_HINTING | FT_LOAD_RENDER, one FT_Load_Glyph per glyph by glyph
-index) and Skia (drawPath of a prebuilt skia.Path per glyph, anti-aliased)
+index), Skia (drawPath of a prebuilt skia.Path per glyph, anti-aliased)
+and Blend2D (fill_path of a prebuilt, pre-flattened blend2d.Path per glyph)
 run side by side in the same process, with interleaved repetitions
 (for rep: for size: for peer). Reported: microseconds per glyph (median,
 min, max) and ratios of medians against FreeType's load+render.
 
-Error: mean and max absolute alpha error over inked pixels (either image has
-alpha > INK_EPS = 1e-9, which discards the area kernel's float residues)
-against glyphmask's exact area mode, for mask16, mask64, FreeType, Skia and
-tiny-skia (through resvg-py), at pen origins (0, 0) and (0.3, 0.7)
+Error: mean, max and RMS absolute alpha error over inked pixels (either image
+has alpha > INK_EPS = 1e-9, which discards the area kernel's float residues)
+against glyphmask's exact area mode, for mask16, mask64, FreeType, Skia,
+Blend2D and tiny-skia (through resvg-py), at pen origins (0, 0) and (0.3, 0.7)
 (quantized to 1/64 px, the resolution of FreeType's 26.6 delta).
 FreeType's bitmaps are placed with bitmap_left/bitmap_top; that placement is
 checked by shifting each peer's image by -1, 0, +1 px in x and y: zero shift
-must give the lowest error. See bench/README.md for the method.
+must give the lowest error. Swept edge: the stem of "l" (a rectangle) moved
+right in 1/64 px steps; the number of distinct alpha values one row takes
+shows each rasterizer's coverage resolution. The area reference itself is
+cross-checked against 4096-sample supersampling. See bench/README.md.
 
-Writes results.json and results.md into --out (default bench/out/).
+Writes results.json, results.md and the plots time_vs_error_<size>px.png and
+cost_vs_size.png into --out (default bench/out/).
 """
 
 from __future__ import annotations
@@ -38,14 +44,17 @@ from pathlib import Path
 import numpy as np
 
 try:  # imported as part of a package (e.g. the CLI's "glyphmask bench raster")
-    from . import common
+    from . import common, plot
 except ImportError:  # run as a script: python bench/raster.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import common
+    import plot
+
+__all__ = ["main", "load_glyphs", "make_frames", "measure_errors", "swept_edge_levels", "pareto_points"]
 
 import glyphmask
 from glyphmask import raster as gm_raster
-from glyphmask.flatten import flatten_batch
+from glyphmask.flatten import flatten, flatten_batch
 from glyphmask.kernels.area import area_coverage
 from glyphmask.kernels.fill import fill_nonzero
 from glyphmask.path import CLOSE, CUBIC, LINE, MOVE, QUAD
@@ -94,7 +103,16 @@ class Frame:
     transform: tuple  # font units -> mask pixels: x' = s u + e, y' = -s v + f
 
 
-def load_glyphs(font_path: Path):
+def pick_chars(n: int | None) -> str:
+    """The first n of an even spread over CHARS (all 95 when n is None), so a small set still has letters."""
+    if n is None or n >= len(CHARS):
+        return CHARS
+    if n < 1:
+        raise ValueError(f"--glyphs: got {n}, expected >= 1")
+    return "".join(CHARS[round(i * (len(CHARS) - 1) / max(n - 1, 1))] for i in range(n))
+
+
+def load_glyphs(font_path: Path, chars: str = CHARS):
     from fontTools.pens.boundsPen import BoundsPen
     from fontTools.ttLib import TTFont
 
@@ -103,7 +121,7 @@ def load_glyphs(font_path: Path):
     cmap = font.getBestCmap()
     gs = font.getGlyphSet()
     glyphs = []
-    for ch in CHARS:
+    for ch in chars:
         name = cmap[ord(ch)]
         pen = glyphmask.PathPen(gs)
         gs[name].draw(pen)
@@ -264,6 +282,59 @@ class SkiaPeer:
                 for s in self.surfaces]
 
 
+def blend2d_path(path: glyphmask.Path, frame: Frame):
+    """The glyph as a blend2d.Path in frame pixels, flattened with glyphmask's own flattener.
+
+    The binding has only move_to/line_to, so curves are flattened first, with the same tolerance
+    (config.FLATTEN_TOLERANCE, 1/128 px) that fill_batch uses: Blend2D then fills exactly the polygon
+    the area reference measures, and its error is its rasterizer's alone.
+    """
+    import blend2d
+
+    bp = blend2d.Path()
+    segs = flatten(path, frame.transform)
+    end = None
+    for x0, y0, x1, y1 in segs.tolist():
+        if end != (x0, y0):  # a new contour (flatten closes each contour explicitly)
+            bp.move_to(x0, y0)
+        bp.line_to(x1, y1)
+        end = (x1, y1)
+    return bp
+
+
+class Blend2DPeer:
+    """Per glyph a prebuilt blend2d.Path and its own frame-sized image (premultiplied BGRA) and context.
+
+    Blend2D's rendering context is synchronous (no worker threads) and treats pixel (i, j) as the
+    square [i, i+1) x [j, j+1), as Skia and glyphmask do, so frame coordinates land in the same pixels.
+    Timed per glyph: clear the image (numpy fill of the context's own buffer, 1 call; the binding has no
+    clear, and SRC_COPY + fill_all would cost 4 binding calls) and fill_path (non-zero, black).
+    """
+
+    def __init__(self, glyphs, frames):
+        import blend2d
+
+        self.images = [blend2d.Image(f.width, f.height) for f in frames]
+        self.contexts = [blend2d.Context(im) for im in self.images]
+        for c in self.contexts:
+            c.set_fill_style_rgba(0, 0, 0, 255)
+        self.views = [im.asarray() for im in self.images]  # zero-copy (H, W, 4) views
+        self.paths = [blend2d_path(g.path, f) for g, f in zip(glyphs, frames)]
+
+    def timed(self):
+        triples = list(zip(self.views, self.contexts, self.paths))
+
+        def run():
+            for view, ctx, path in triples:
+                view.fill(0)
+                ctx.fill_path(path)
+        return run
+
+    def alphas(self):
+        self.timed()()
+        return [v[:, :, 3].astype(np.float64) / 255.0 for v in self.views]
+
+
 def tiny_skia_images(glyphs, frames):
     """Each glyph through resvg-py (tiny-skia): alpha of a black fill, or None where resvg failed."""
     import resvg_py
@@ -296,10 +367,11 @@ INK_EPS = 1e-9
 
 
 class ErrAcc:
-    """Mean and max absolute alpha error over inked pixels (either image > INK_EPS), over glyphs."""
+    """Mean, max and RMS absolute alpha error over inked pixels (either image > INK_EPS), over glyphs."""
 
     def __init__(self):
         self.sum = 0.0
+        self.sumsq = 0.0
         self.n = 0
         self.max = 0.0
         self.glyphs = 0
@@ -322,18 +394,43 @@ class ErrAcc:
         self.glyphs += 1
         if d.size:
             self.sum += float(d.sum())
+            self.sumsq += float(np.dot(d, d))
             self.n += int(d.size)
             self.max = max(self.max, float(d.max()))
 
     def result(self) -> dict:
-        return {"mean": self.sum / self.n if self.n else math.nan, "max": self.max, "inked_pixels": self.n,
+        return {"mean": self.sum / self.n if self.n else math.nan, "max": self.max,
+                "rmse": math.sqrt(self.sumsq / self.n) if self.n else math.nan, "inked_pixels": self.n,
                 "glyphs": self.glyphs, "failed": self.failed}
 
 
 SHIFTS = [(dx, dy) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
 
 
-def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_tiny_skia=True, log=print):
+def peer_images(glyphs, frames, origin, ft, *, with_skia=True, with_blend2d=True, with_tiny_skia=False):
+    """{peer: [(alpha float64, left, top), ...]} for one size and pen origin; "area" is the reference."""
+    paths = [g.path for g in glyphs]
+    whs = [(f.width, f.height) for f in frames]
+    tfs = [f.transform for f in frames]
+    out = {"area": [(a.astype(np.float64), f.left, f.top)
+                    for a, f in zip(glyphmask.fill_batch(paths, whs, transforms=tfs, quality="area"), frames)]}
+    for q in ("mask16", "mask64"):
+        masks = glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q)
+        out[q] = [(glyphmask.coverage(m).astype(np.float64), f.left, f.top) for m, f in zip(masks, frames)]
+    ft.set_origin(origin)
+    out["freetype"] = [ft.bitmap(g.gid) for g in glyphs]
+    ft.set_origin((0.0, 0.0))
+    if with_skia:
+        out["skia"] = [(a, f.left, f.top) for a, f in zip(SkiaPeer(glyphs, frames).images(), frames)]
+    if with_blend2d:
+        out["blend2d"] = [(a, f.left, f.top) for a, f in zip(Blend2DPeer(glyphs, frames).alphas(), frames)]
+    if with_tiny_skia:
+        out["tiny-skia"] = [(a, f.left, f.top) for a, f in zip(tiny_skia_images(glyphs, frames), frames)]
+    return out
+
+
+def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_blend2d=True, with_tiny_skia=True,
+                   log=print):
     """errors[(size, origin_index)][peer] = {...}; alignment[(size, origin_index)][peer] = {shift: mean}."""
     errors, alignment = {}, {}
     for size in sizes:
@@ -341,24 +438,13 @@ def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_tiny_
         for oi, origin in enumerate(ORIGINS):
             origin = quantize_origin(origin)
             frames = make_frames(glyphs, size, origin, upem)
-            paths = [g.path for g in glyphs]
-            whs = [(f.width, f.height) for f in frames]
-            tfs = [f.transform for f in frames]
-            ref = [a.astype(np.float64) for a in glyphmask.fill_batch(paths, whs, transforms=tfs, quality="area")]
-            peers = {}
-            for q in ("mask16", "mask64"):
-                masks = glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q)
-                peers[q] = [(glyphmask.coverage(m).astype(np.float64), f.left, f.top) for m, f in zip(masks, frames)]
-            ft.set_origin(origin)
-            peers["freetype"] = [ft.bitmap(g.gid) for g in glyphs]
-            ft.set_origin((0.0, 0.0))
-            if with_skia:
-                peers["skia"] = [(a, f.left, f.top) for a, f in zip(SkiaPeer(glyphs, frames).images(), frames)]
-            if with_tiny_skia:
-                peers["tiny-skia"] = [(a, f.left, f.top) for a, f in zip(tiny_skia_images(glyphs, frames), frames)]
+            peers = peer_images(glyphs, frames, origin, ft, with_skia=with_skia, with_blend2d=with_blend2d,
+                                with_tiny_skia=with_tiny_skia)
+            ref = [a for a, _, _ in peers.pop("area")]
             errs, align = {}, {}
             for name, imgs in peers.items():
                 acc = ErrAcc()
+                # Masks share the reference's frame by construction; every other peer is checked.
                 shift_acc = {s: ErrAcc() for s in SHIFTS} if name not in ("mask16", "mask64") else None
                 for r, f, (img, il, it) in zip(ref, frames, imgs):
                     acc.add(r, f.left, f.top, img, il, it)
@@ -378,10 +464,57 @@ def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_tiny_
     return errors, alignment
 
 
+def swept_edge_levels(font_path, upem, size=16, *, steps=64, with_skia=True, with_blend2d=True,
+                      with_tiny_skia=True):
+    """Distinct alpha values along one row of the stem of "l" as the pen moves right in 1/steps px steps.
+
+    DejaVu Sans "l" is a rectangle (its stem is 1.44 px wide at 16 px), so the row's pixels see its two
+    vertical edges at every fractional position: a rasterizer with exact coverage gives about
+    2 x steps + 1 levels, a sample mask with k distinct sample columns gives k + 1. Also returned:
+    the max deviation from the area reference along the sweep.
+    """
+    glyphs, _ = load_glyphs(font_path, "l")
+    g = glyphs[0]
+    ft = FreeTypePeer(font_path, size)
+    y_mid = -round((g.bounds[1] + g.bounds[3]) / 2 * size / upem)  # a row well inside the stem (y down)
+    values, dev = {}, {}
+    for k in range(steps):
+        origin = (k / steps, 0.0)
+        frames = make_frames(glyphs, size, origin, upem)
+        imgs = peer_images(glyphs, frames, origin, ft, with_skia=with_skia, with_blend2d=with_blend2d,
+                           with_tiny_skia=with_tiny_skia)
+        x0, x1 = frames[0].left - 1, frames[0].left + frames[0].width + 1  # the row, with room for shifts
+        rows = {}
+        for name, ((img, left, top),) in imgs.items():
+            row = np.zeros(x1 - x0)
+            if img is not None and 0 <= y_mid - top < img.shape[0]:
+                row[left - x0:left - x0 + img.shape[1]] = img[y_mid - top]
+            rows[name] = row
+        for name, row in rows.items():
+            values.setdefault(name, set()).update(np.round(row, 6).tolist())
+            dev[name] = max(dev.get(name, 0.0), float(np.abs(row - rows["area"]).max()))
+    return {name: {"levels": len(v), "max_dev_vs_area": dev[name]} for name, v in values.items()}
+
+
+def area_vs_supersampling(glyphs, upem, size, factor=8):
+    """Cross-check of the reference: area mode vs mask64 at factor x resolution (64 factor^2 samples/px)."""
+    frames = make_frames(glyphs, size, quantize_origin(ORIGINS[1]), upem)
+    paths = [g.path for g in glyphs]
+    ref = glyphmask.fill_batch(paths, [(f.width, f.height) for f in frames],
+                               transforms=[f.transform for f in frames], quality="area")
+    big = glyphmask.fill_batch(paths, [(f.width * factor, f.height * factor) for f in frames],
+                               transforms=[tuple(factor * v for v in f.transform) for f in frames], quality="mask64")
+    acc = ErrAcc()
+    for r, m, f in zip(ref, big, frames):
+        ss = glyphmask.coverage(m).astype(np.float64).reshape(f.height, factor, f.width, factor).mean(axis=(1, 3))
+        acc.add(r.astype(np.float64), 0, 0, ss, 0, 0)
+    return {"size": size, "samples_per_pixel": 64 * factor * factor, **acc.result()}
+
+
 # -- timing -------------------------------------------------------------------------------------------
 
 
-def speed_entries(glyphs, upem, font_path, sizes, with_skia=True):
+def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=True):
     """Entries ordered for rep: for size: for peer. Keys are (size, peer)."""
     entries = []
     keep = []  # keep FreeType faces and Skia surfaces alive
@@ -403,6 +536,10 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True):
             sk = SkiaPeer(glyphs, frames)
             keep.append(sk)
             entries.append(common.Entry((size, "skia"), sk.timed(), n))
+        if with_blend2d:
+            b2 = Blend2DPeer(glyphs, frames)
+            keep.append(b2)
+            entries.append(common.Entry((size, "blend2d"), b2.timed(), n))
     return entries, keep
 
 
@@ -470,13 +607,60 @@ def profile_entries(glyphs, upem, sizes):
 
 PEER_LABEL = {"mask16": "glyphmask mask16", "mask64": "glyphmask mask64", "area": "glyphmask area",
               "freetype": "FreeType load+render", "freetype-load": "FreeType load only", "skia": "Skia drawPath",
-              "tiny-skia": "tiny-skia (resvg)"}
+              "blend2d": "Blend2D fill_path", "tiny-skia": "tiny-skia (resvg)"}
+#: Peers of the time-against-error plots (tiny-skia: error only; its time is mostly SVG parsing).
+PLOT_PEERS = ("mask16", "mask64", "area", "freetype", "skia", "blend2d")
 
 
-def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg) -> str:
+def pareto_points(size, timing, errors, crosscheck=None) -> list[dict]:
+    """Time-against-error points at one size: median s/glyph, mean error pooled over both origins.
+
+    "area" is the reference (error 0 by definition); it is drawn at its measured difference from
+    4096-sample supersampling when that cross-check ran, else left out of the plot.
+    """
+    pts = []
+    for peer in PLOT_PEERS:
+        t = timing.get((size, peer))
+        if t is None:
+            continue
+        if peer == "area":
+            cc = (crosscheck or {}).get(size)
+            err = cc["mean"] if cc else math.nan
+        else:
+            es = [errors.get((size, oi), {}).get(peer) for oi in range(len(ORIGINS))]
+            es = [e for e in es if e and e["inked_pixels"]]
+            err = (sum(e["mean"] * e["inked_pixels"] for e in es) / sum(e["inked_pixels"] for e in es)
+                   if es else math.nan)
+        pts.append({"label": PEER_LABEL[peer].replace(" load+render", ""), "peer": peer, "time": t["median"],
+                    "error": err, "glyphmask": peer in QUALITIES, "reference": peer == "area"})
+    return pts
+
+
+def write_plots(out_dir, sizes, timing, errors, crosscheck, plot_sizes=(16, 48)) -> list[str]:
+    """time_vs_error_<size>px.png (each of plot_sizes measured; else the first size) and cost_vs_size.png."""
+    out_dir = Path(out_dir)
+    chosen = [s for s in plot_sizes if s in sizes] or list(sizes[:1])
+    files = []
+    for size in chosen:
+        f = plot.time_vs_error(out_dir / f"time_vs_error_{size}px.png",
+                               [(f"glyph raster, DejaVu Sans {size} px", pareto_points(size, timing, errors,
+                                                                                     crosscheck))],
+                               time_unit="us", suptitle=None)
+        files.append(str(f))
+    series = {PEER_LABEL[p]: [(s, timing[(s, p)]["median"] * 1e6) for s in sizes if (s, p) in timing]
+              for p in (*QUALITIES, "freetype", "freetype-load", "skia", "blend2d")}
+    f = plot.cost_vs_size(out_dir / "cost_vs_size.png",
+                          [("glyph raster (95 ASCII glyphs, uncached)", "glyph size (px per em)", "us per glyph",
+                            series)])
+    files.append(str(f))
+    return files
+
+
+def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg,
+                 sweep=None, crosscheck=None) -> str:
     o1 = quantize_origin(ORIGINS[1])
     lines = ["# glyphmask raster benchmark", ""]
-    lines.append(f"95 printable ASCII glyphs of {cfg['font_name']}, unhinted, rasterized from parsed outlines; "
+    lines.append(f"{cfg['glyphs']} printable ASCII glyphs of {cfg['font_name']}, unhinted, rasterized from parsed outlines; "
                  f"{cfg['reps']} interleaved repetitions, medians (min-max over repetitions). "
                  f"Errors: absolute alpha error over inked pixels against glyphmask's exact area mode, "
                  f"pen origin (0, 0) and {o1}.")
@@ -488,7 +672,7 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
     lines.append("")
     rows = []
     for size in sizes:
-        for peer in (*QUALITIES, "freetype", "freetype-load", "skia", "tiny-skia"):
+        for peer in (*QUALITIES, "freetype", "freetype-load", "skia", "blend2d", "tiny-skia"):
             t = timing.get((size, peer))
             r = ratios.get((size, peer))
             e0 = errors.get((size, 0), {}).get(peer)
@@ -496,18 +680,31 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
             if t is None and e0 is None:
                 continue
             if peer == "area":
-                e0 = e1 = None
-                err_cells = ["ref", "ref", "ref", "ref"]
+                err_cells = ["ref"] * 6
             else:
-                err_cells = [common.fmt_err(e0["mean"]) if e0 else "n/a", common.fmt_err(e0["max"], 3) if e0 else "n/a",
-                             common.fmt_err(e1["mean"]) if e1 else "n/a", common.fmt_err(e1["max"], 3) if e1 else "n/a"]
+                err_cells = [cell for e in (e0, e1) for cell in
+                             ((common.fmt_err(e["mean"]), common.fmt_err(e["max"], 3), common.fmt_err(e["rmse"]))
+                              if e else ("n/a",) * 3)]
             rows.append([size, PEER_LABEL[peer],
                          common.fmt_us(t["median"]) if t else "n/a",
                          f"{common.fmt_us(t['min'])}-{common.fmt_us(t['max'])}" if t else "n/a",
                          common.fmt_ratio(r["ratio"]) if r else "n/a", *err_cells])
     lines.append(common.markdown_table(
-        ["px", "mode", "us/glyph", "min-max", "vs FreeType", "mean err (0,0)", "max err (0,0)",
-         f"mean err {o1}", f"max err {o1}"], rows, "rlrrrrrrr"))
+        ["px", "mode", "us/glyph", "min-max", "vs FreeType", "mean err (0,0)", "max err (0,0)", "RMSE (0,0)",
+         f"mean err {o1}", f"max err {o1}", f"RMSE {o1}"], rows, "rlrrrrrrrrr"))
+    if sweep:
+        lines.append("")
+        lines.append(f"Swept edge ({sweep['size']} px \"l\", pen moved right in 1/{sweep['steps']} px steps): "
+                     "distinct alpha levels along one row, and the largest deviation from area along the sweep.")
+        lines.append("")
+        lines.append(common.markdown_table(["mode", "levels", "max dev vs area"],
+                                           [[PEER_LABEL.get(k, k), v["levels"], common.fmt_err(v["max_dev_vs_area"], 3)]
+                                            for k, v in sweep["peers"].items()], "lrr"))
+    if crosscheck:
+        lines.append("")
+        lines.append("Reference cross-check (area mode vs supersampling with mask64 at 8x resolution, 4096 samples "
+                     "per pixel, origin " + f"{o1}): " + "; ".join(
+                         f"{s} px mean {c['mean']:.2e} max {c['max']:.2e}" for s, c in sorted(crosscheck.items())))
     lines.append("")
     lines.append("Targets (issue 2):")
     for t in targets:
@@ -549,9 +746,14 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(DEFAULT_OUT), help="output folder for results.json and results.md")
     ap.add_argument("--font", default=None, help="font file (default: DejaVu Sans)")
     ap.add_argument("--reps", type=int, default=None, help="interleaved repetitions")
+    ap.add_argument("--sizes", type=int, nargs="+", default=None, help="glyph sizes in px (default 12 16 24 48 96)")
+    ap.add_argument("--glyphs", type=int, default=None, help="use N of the 95 glyphs (an even spread)")
     ap.add_argument("--no-skia", action="store_true", help="leave out skia-python")
+    ap.add_argument("--no-blend2d", action="store_true", help="leave out blend2d-py")
     ap.add_argument("--no-tiny-skia", action="store_true", help="leave out tiny-skia (resvg-py) errors")
     ap.add_argument("--no-profile", action="store_true", help="leave out the fill_batch profile")
+    ap.add_argument("--no-sweep", action="store_true", help="leave out the swept-edge levels")
+    ap.add_argument("--no-plots", action="store_true", help="write no PNG plots (no matplotlib needed)")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -559,7 +761,9 @@ def main(argv=None) -> int:
     if font_path is None or not font_path.exists():
         print(f"font: not found (tried {', '.join(map(str, FONT_CANDIDATES))}); pass --font PATH", file=sys.stderr)
         return 2
-    sizes = QUICK_SIZES if args.quick else SIZES
+    sizes = tuple(args.sizes) if args.sizes else QUICK_SIZES if args.quick else SIZES
+    if any(s < 1 for s in sizes):
+        ap.error(f"--sizes: got {list(sizes)}, expected sizes >= 1")
     reps = args.reps or (7 if args.quick else 31)
     min_sample = 0.003 if args.quick else 0.01
     prof_reps = 5 if args.quick else 15
@@ -577,22 +781,31 @@ def main(argv=None) -> int:
         except ImportError:
             print("resvg-py not installed: leaving tiny-skia out", file=sys.stderr)
             with_tiny = False
+    with_b2d = not args.no_blend2d
+    if with_b2d:
+        try:
+            import blend2d  # noqa: F401
+        except ImportError:
+            print("blend2d-py not installed: leaving Blend2D out", file=sys.stderr)
+            with_b2d = False
 
     import freetype
 
     info = common.machine_info(
-        ["glyphmask", "numpy", "numba", "fonttools", "freetype-py", "skia-python", "resvg_py", "pillow"],
+        ["glyphmask", "numpy", "numba", "fonttools", "freetype-py", "skia-python", "blend2d-py", "resvg_py",
+         "pillow", "matplotlib"],
         extra={"freetype_library": ".".join(map(str, freetype.version())),
                "numba_threading": os.environ.get("NUMBA_NUM_THREADS")})
-    glyphs, upem = load_glyphs(font_path)
+    glyphs, upem = load_glyphs(font_path, pick_chars(args.glyphs))
     cfg = {"font": str(font_path), "font_name": font_path.stem, "units_per_em": upem, "sizes": list(sizes),
            "qualities": list(QUALITIES), "glyphs": len(glyphs), "reps": reps, "min_sample_s": min_sample,
-           "origins": [quantize_origin(o) for o in ORIGINS], "quick": args.quick,
+           "origins": [quantize_origin(o) for o in ORIGINS], "quick": args.quick, "chars": "".join(g.char for g in glyphs),
+           "peers": {"skia": with_skia, "blend2d": with_b2d, "tiny-skia": with_tiny},
            "freetype_flags": "FT_LOAD_NO_HINTING | FT_LOAD_RENDER (load only: FT_LOAD_NO_HINTING | FT_LOAD_NO_BITMAP)"}
     print(f"{len(glyphs)} glyphs, sizes {list(sizes)}, {reps} reps; {info['cpu']}, {info['usable_cpus']} CPUs")
 
     # Speed.
-    entries, keep = speed_entries(glyphs, upem, font_path, sizes, with_skia)
+    entries, keep = speed_entries(glyphs, upem, font_path, sizes, with_skia, with_b2d)
     raw = common.run_interleaved(entries, reps=reps, warmup=3, min_sample_s=min_sample,
                                  progress=lambda r, n: print(f"\r  timing rep {r}/{n}", end="", flush=True))
     print()
@@ -609,8 +822,17 @@ def main(argv=None) -> int:
         profile = {k: common.summarize(v) for k, v in prof_raw.items()}
 
     # Error.
-    errors, alignment = measure_errors(glyphs, upem, font_path, sizes, with_skia=with_skia, with_tiny_skia=with_tiny)
+    errors, alignment = measure_errors(glyphs, upem, font_path, sizes, with_skia=with_skia, with_blend2d=with_b2d,
+                                       with_tiny_skia=with_tiny)
     aligned = all(a["zero_is_best"] for al in alignment.values() for a in al.values())
+    crosscheck = {s: area_vs_supersampling(glyphs, upem, s) for s in sizes}
+    sweep = None
+    if not args.no_sweep:
+        sweep_size = TARGET_SIZE if TARGET_SIZE in sizes else sizes[0]
+        sweep = {"size": sweep_size, "steps": 64,
+                 "peers": swept_edge_levels(font_path, upem, sweep_size, with_skia=with_skia, with_blend2d=with_b2d,
+                                            with_tiny_skia=with_tiny)}
+        print("  swept edge levels: " + ", ".join(f"{k} {v['levels']}" for k, v in sweep["peers"].items()))
 
     targets = []
     if TARGET_SIZE in sizes:
@@ -629,17 +851,25 @@ def main(argv=None) -> int:
 
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
-    md = build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg)
+    md = build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg, sweep,
+                      crosscheck)
+    plots = [] if args.no_plots else write_plots(args.out, sizes, timing, errors, crosscheck)
+    pareto = {f"{s}px": pareto_points(s, timing, errors, crosscheck) for s in sizes}
+    for pts in pareto.values():
+        front = set(plot.pareto_front(pts))
+        for i, pt in enumerate(pts):
+            pt["pareto"] = i in front
     data = {"machine": info, "config": cfg, "timing_s_per_glyph": timing, "ratios_vs_freetype": ratios,
             "errors": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": e for (s, oi), e in errors.items()},
             "alignment": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": a for (s, oi), a in alignment.items()},
-            "alignment_ok": aligned, "targets": targets, "profile_s_per_glyph": profile, "profile_meta": prof_meta,
+            "alignment_ok": aligned, "swept_edge": sweep, "area_vs_supersampling": crosscheck,
+            "time_vs_error": pareto, "plots": plots, "targets": targets, "profile_s_per_glyph": profile, "profile_meta": prof_meta,
             "raw_samples_s_per_glyph": raw, "raw_profile_samples": prof_raw}
     jp, mp = common.write_results(args.out, data, md)
     print()
     print(md)
     print()
-    print(f"wrote {jp} and {mp} ({info['wall_s']:.1f} s)")
+    print(f"wrote {jp}, {mp}" + "".join(f", {Path(f).name}" for f in plots) + f" ({info['wall_s']:.1f} s)")
     if not aligned:
         print("ERROR: a peer's image is not aligned with glyphmask's frame (zero shift is not the best)",
               file=sys.stderr)

@@ -1,0 +1,14 @@
+"""glyphmask's benchmark suite (bench/ in the repository, installed as glyphmask.bench); see bench/README.md."""
+
+# Kept import-free (no numpy, no peers) so "glyphmask --help" can register the bench subcommands cheaply.
+__all__ = ["MODULES", "add_bench_subcommands"]
+
+#: Subcommand -> module of this package whose main(argv) runs it, in the order "bench all" runs them.
+MODULES = {"raster": "raster", "text": "text", "scene": "scene", "service": "service"}
+
+
+def add_bench_subcommands(subparsers) -> None:
+    """Add "bench raster|text|scene|service|all" to a subparsers object (see glyphmask.bench.cli)."""
+    from .cli import add_bench_subcommands as add
+
+    add(subparsers)

@@ -1,0 +1,73 @@
+"""The benchmark harness runs end to end on a tiny case set (a check that it works, not of speed)."""
+
+import argparse
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+__all__ = []
+
+for _peer in ("freetype", "skia", "blend2d", "matplotlib", "resvg_py"):
+    pytest.importorskip(_peer)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _bench_package():
+    """glyphmask.bench, installed, or mapped from the checkout's bench/ when pyproject does not map it yet."""
+    try:
+        import glyphmask.bench as pkg
+        return pkg
+    except ImportError:
+        import glyphmask
+
+        spec = importlib.util.spec_from_file_location("glyphmask.bench", ROOT / "bench" / "__init__.py",
+                                                      submodule_search_locations=[str(ROOT / "bench")])
+        pkg = importlib.util.module_from_spec(spec)
+        sys.modules["glyphmask.bench"] = pkg
+        spec.loader.exec_module(pkg)
+        glyphmask.bench = pkg
+        return pkg
+
+
+def _cli(argv):
+    """Parse and run argv through the same subcommands the glyphmask CLI registers."""
+    parser = argparse.ArgumentParser(prog="glyphmask")
+    _bench_package().add_bench_subcommands(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.run(args)
+
+
+def test_bench_raster_quick_writes_json_and_plots(tmp_path):
+    rc = _cli(["bench", "raster", "--quick", "--out", str(tmp_path), "--sizes", "16", "--glyphs", "10",
+               "--reps", "2", "--no-profile"])
+    assert rc == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert {"machine", "config", "timing_s_per_glyph", "ratios_vs_freetype", "errors", "alignment", "swept_edge",
+            "area_vs_supersampling", "time_vs_error", "plots"} <= set(data)
+    assert data["config"]["sizes"] == [16] and data["config"]["glyphs"] == 10
+    assert {"cpu", "usable_cpus", "packages", "loadavg_1_5_15"} <= set(data["machine"])
+    for peer in ("mask16", "mask64", "area", "freetype", "skia", "blend2d"):
+        t = data["timing_s_per_glyph"][f"16/{peer}"]
+        assert t["n"] == 2 and t["median"] > 0
+    errs = data["errors"]["16px/origin(0.0, 0.0)"]
+    for peer in ("mask16", "mask64", "freetype", "skia", "blend2d", "tiny-skia"):
+        assert {"mean", "max", "rmse", "inked_pixels"} <= set(errs[peer])
+        assert 0 < errs[peer]["mean"] <= errs[peer]["rmse"] <= errs[peer]["max"] <= 1
+    assert data["alignment_ok"] is True
+    levels = {k: v["levels"] for k, v in data["swept_edge"]["peers"].items()}
+    assert levels["mask16"] == 17 and levels["mask64"] == 65 and levels["area"] > 65
+    pts = data["time_vs_error"]["16px"]
+    assert any(p["pareto"] for p in pts) and {p["peer"] for p in pts} >= {"mask16", "freetype", "blend2d"}
+    for name in ("time_vs_error_16px.png", "cost_vs_size.png", "results.md"):
+        f = tmp_path / name
+        assert f.exists() and f.stat().st_size > 1000, name
+    assert (tmp_path / "time_vs_error_16px.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bench_cli_passes_help_through(capsys):
+    assert _cli(["bench", "raster", "--help"]) == 0
+    assert "--glyphs" in capsys.readouterr().out
