@@ -4,7 +4,8 @@
 
 Cases: 1k, 10k and 100k random triangles of mixed sizes (circumradius
 log-uniform in 1..100 px, random colours, alpha 0.5..1) on 1024 x 1024; a
-100 x 100 grid mesh (20,000 jittered triangles, one opaque colour each); and
+100 x 100 grid mesh (20,000 jittered triangles, one opaque colour each); the
+10k case at 64 samples ("10k-64s", glyphmask only); and
 10k triangles on 512^2, 1024^2 and 2048^2 (geometry scaled with the canvas) to
 show how cost grows with canvas size. Everything is composited source-over
 onto a transparent canvas.
@@ -241,7 +242,7 @@ def main(argv=None) -> int:
     cases = [("1k", 1000, 1024), ("10k", 10_000, 1024)]
     if not args.quick:
         cases += [("100k", 100_000, 1024)]
-    cases += [("grid100", None, 1024)]
+    cases += [("grid100", None, 1024), ("10k-64s", 10_000, 1024)]
     if not args.quick:
         cases += [("10k@512", 10_000, 512), ("10k@2048", 10_000, 2048)]
 
@@ -254,6 +255,9 @@ def main(argv=None) -> int:
             tris, rgba = random_triangles(n, size, seed=n)
             mesh = None
         sc = build_scene(tris, rgba, size, size, mesh)
+        sixty_four = name.endswith("-64s")  # glyphmask at 64 samples; peers are the same as in "10k"
+        if sixty_four:
+            sc.samples = 64
         ref = np.zeros((size, size, 4))
         reference_over(tris, rgba, size, size, ref)
         info[name] = {"triangles": len(tris), "canvas": size}
@@ -263,12 +267,12 @@ def main(argv=None) -> int:
                 if not tiling and len(tris) > 20_000:
                     continue  # the untiled baseline takes seconds here; 1k / 10k / grid show the effect
                 key = f"gm-{mode}" + ("" if tiling else "-notile")
-                peers[key] = (lambda m=mode, t=tiling: render_scene(sc, edge_masks=m, tiling=t))
+                peers[key] = (lambda m=mode, t=tiling, sc=sc: render_scene(sc, edge_masks=m, tiling=t))
                 st = Stats()
                 img = render_scene(sc, edge_masks=mode, tiling=tiling, stats=st)
                 errors[(name, key)] = error(premultiplied(img.array), ref)
                 stats_rows[(name, key)] = st.as_dict()
-        if not args.no_skia:
+        if not args.no_skia and not sixty_four:
             try:
                 run = skia_paths(tris, rgba, size, size)
                 peers["skia-path"] = run
@@ -278,7 +282,7 @@ def main(argv=None) -> int:
                 errors[(name, "skia-vertices")] = error(premultiplied(run()), ref)
             except ImportError:
                 pass
-        if not args.no_tiny_skia:
+        if not args.no_tiny_skia and not sixty_four:
             try:
                 run, image = tiny_skia(sc.to_svg())
                 got = image()
@@ -323,7 +327,7 @@ def main(argv=None) -> int:
                   "tiny-skia"]
     rows = []
     for name, _, _ in cases:
-        base = summary.get((name, "skia-path"))
+        base = summary.get((name.replace("-64s", ""), "skia-path"))
         for peer in peer_order:
             s = summary.get((name, peer))
             if s is None:
