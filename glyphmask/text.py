@@ -29,13 +29,16 @@ def _table16() -> np.ndarray:
     return _TABLE16
 
 
-def _split(coord: float, n: int) -> tuple[int, int]:
-    """Pen coordinate -> (integer pixel, offset in 1/n px), rounding half up and carrying at n."""
-    i = math.floor(coord)
-    k = math.floor((coord - i) * n + 0.5)
-    if k == n:
-        i, k = i + 1, 0
-    return i, k
+def _split(coords: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pen coordinates -> (integer pixels, offsets in 1/n px), rounding half up and carrying at n.
+
+    Rounding to the nearest 1/n loses nothing: every sample sits at (k + 0.5) / n,
+    so the rounded offset selects the same samples as the exact one.
+    """
+    i = np.floor(coords)
+    k = np.floor((coords - i) * n + 0.5)
+    carry = k == n
+    return (i + carry).astype(np.int64), np.where(carry, 0, k).astype(np.int64)
 
 
 # Placeholders for draws that only compute coverage (numba wants typed arguments).
@@ -73,27 +76,25 @@ class _Prepared:
                            paint, fg, bg, inv_gamma, linear, lut32, out, out32)
 
 
-def _prepare(glyphs, size, samples, cache, dx, dy) -> _Prepared:
-    by_font: dict = {}
-    for k, (font, gid, _, _) in enumerate(glyphs):
-        by_font.setdefault(font, []).append(k)
-    entries = [None] * len(glyphs)
-    for font, idx in by_font.items():
-        for k, e in zip(idx, cache.get_many(font, [glyphs[k][1] for k in idx], size, samples)):
-            entries[k] = e
-    # One mask buffer for this draw: the distinct rasters, concatenated.
-    slot: dict[int, int] = {}
+def _prepare(fonts, font_index, gids, xs, ys, size, samples, cache, dx, dy) -> _Prepared:
+    """Look up (or rasterize, one kernel call per font) each distinct glyph and build the instance rows.
+
+    Glyph k is gids[k] of fonts[font_index[k]] with its pen at (xs[k] + dx, ys[k] + dy).
+    """
+    font_index = np.asarray(font_index, np.int64)
+    gids = np.asarray(gids, np.int64)
+    distinct, slot = np.unique(font_index << 32 | gids, return_inverse=True)
     rasters = []
-    inst = np.empty((len(glyphs), 5), np.int64)
-    for k, ((_, _, x, y), e) in enumerate(zip(glyphs, entries)):
-        s = slot.setdefault(id(e), len(rasters))
-        if s == len(rasters):
-            rasters.append(e)
-        n, h = _split(x + dx, samples)
-        m, v = _split(y + dy, samples)
-        inst[k] = (s, n + e.left, m + e.top, h, v)
+    for f in np.unique(distinct >> 32).tolist():
+        rasters += cache.get_many(fonts[f], (distinct[(distinct >> 32) == f] & 0xFFFFFFFF).tolist(), size, samples)
     mw = np.array([e.width for e in rasters], np.int64)
     mh = np.array([e.height for e in rasters], np.int64)
+    left = np.array([e.left for e in rasters], np.int64)
+    top = np.array([e.top for e in rasters], np.int64)
+    n, h = _split(np.asarray(xs, np.float64) + dx, samples)
+    m, v = _split(np.asarray(ys, np.float64) + dy, samples)
+    slot = slot.reshape(-1).astype(np.int64)
+    inst = np.ascontiguousarray(np.stack([slot, n + left[slot], m + top[slot], h, v], axis=1))
     off = np.zeros(len(rasters), np.int64)
     off[1:] = np.cumsum(mw * mh)[:-1]
     dtype = pattern(samples).dtype
@@ -119,7 +120,10 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     cache = default_cache() if cache is None else cache
     cov = np.zeros((height, width), np.float32)
     if len(glyphs):
-        _prepare(glyphs, size, samples, cache, dx, dy).draw(cov, samples)
+        fonts = list(dict.fromkeys(g[0] for g in glyphs))
+        index = {f: k for k, f in enumerate(fonts)}
+        _prepare(fonts, [index[g[0]] for g in glyphs], [g[1] for g in glyphs], [g[2] for g in glyphs],
+                 [g[3] for g in glyphs], size, samples, cache, dx, dy).draw(cov, samples)
     return cov
 
 
@@ -143,8 +147,9 @@ def _check_gamma(gamma) -> float:
     return float(gamma)
 
 
-def _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
+def _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
               features, direction, language, script, fallback, samples, cache):
+    """Validate, lay out and prepare the draw of ``text``: (prepared draw, canvas width, height)."""
     samples = check_samples(samples)
     side = config.MAX_TEXT_SIDE
     width = _check_int("width", width, 1, side, none_ok=True)
@@ -162,11 +167,11 @@ def _coverage(text, font, size, width, height, origin, max_width, align, line_he
         if W * H > config.MAX_TEXT_PIXELS:
             raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
                              "px allowed; pass max_width to wrap, or a smaller size")
-        prep = _prepare(lay.glyph_list(), lay.size, samples, default_cache() if cache is None else cache, dx, dy)
+        g = lay.glyphs
+        prep = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples,
+                        default_cache() if cache is None else cache, dx, dy)
         _RUNS.put(key, (lay, W, H, prep))
-    cov = np.zeros((H, W), np.float32)
-    prep.draw(cov, samples)
-    return prep, cov
+    return prep, W, H
 
 
 def _canvas(lay, width, height, padding, default_origin):
@@ -199,8 +204,10 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
     (dtype('float32'), np.float32(1.0))
     """
     inv_gamma = 1.0 / _check_gamma(gamma)
-    _, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
-                       padding, features, direction, language, script, fallback, samples, cache)
+    prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
+                           padding, features, direction, language, script, fallback, samples, cache)
+    cov = np.zeros((H, W), np.float32)
+    prep.draw(cov, samples)
     if inv_gamma != 1.0:
         np.power(cov, inv_gamma, out=cov)
     return cov
@@ -265,14 +272,13 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         inv_gamma = 1.0 / _check_gamma(gamma)
         fg = parse_color(color, "color")
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
-        prep, cov = _coverage(text, font, size, width, height, origin, max_width, align, line_height,
-                              letter_spacing, padding, features, direction, language, script, fallback, samples,
-                              cache)
+        prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
+                               letter_spacing, padding, features, direction, language, script, fallback, samples,
+                               cache)
         if linear:
             fg = (*map(srgb_to_linear, fg[:3]), fg[3])
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-        plan = _Plan(prep, cov.shape[1], cov.shape[0], np.array(fg), np.array(bg), inv_gamma, bool(linear),
-                     samples)
+        plan = _Plan(prep, W, H, np.array(fg), np.array(bg), inv_gamma, bool(linear), samples)
         if key is not None:
             _PLANS.put(key, plan)
     return plan.render()
