@@ -156,6 +156,9 @@ def _build_parser() -> argparse.ArgumentParser:
     from .scene import add_scene_subcommand
 
     add_scene_subcommand(sub)
+    from .golden import add_golden_subcommands
+
+    add_golden_subcommands(sub)
     try:
         from service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
     except ImportError:  # the service package is not installed alongside
