@@ -28,8 +28,8 @@ def inside_samples(segs: np.ndarray, width: int, height: int, samples: int, fill
             continue
         d = 1 if y0 < y1 else -1
         xa, ya, xb, yb = (x0, y0, x1, y1) if y0 < y1 else (x1, y1, x0, y0)
-        slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
-        with np.errstate(over="ignore"):
+        with np.errstate(over="ignore"):  # huge slopes are clamped, as the kernel clamps them
+            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
             xi = xa + (sy - ya) * slope
         hit = (ya <= sy) & (sy < yb) & (xi <= sx)
         wind += d * hit
