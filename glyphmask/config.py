@@ -47,7 +47,8 @@ HALFPLANE_NEAR = 2.0 ** 16
 HALFPLANE_TABLE_ANGLES = 256
 HALFPLANE_TABLE_DISTANCES = 256
 
-#: Side of the square tiles scenes are binned into (px). Measured by bench/scene.py.
+#: Side of the square tiles scenes are binned into (px). bench/scene.py, 10k triangles on
+#: 1024^2: 16 px 123 ms, 8 px 188, 32 px 169, 64 px 155 (a 256 x 256 table beat 64 and 1024 too).
 SCENE_TILE = 16
 
 #: Longest text of one scene text item (characters).
@@ -83,6 +84,9 @@ TEXT_RUN_CACHE_ENTRIES = 256
 MAX_TEXT_SIDE = 16384
 MAX_TEXT_PIXELS = 64 * 1024 * 1024
 
-#: Default edge-mask method of scenes ("table" or "exact"; both give identical masks),
-#: chosen by the bench/scene.py measurement.
-SCENE_EDGE_MASKS = "table"
+#: Default edge-mask method of scenes ("table" or "exact"; both give identical masks, so
+#: time decides). bench/scene.py, 2 shared cores: exact was faster or within noise in every case
+#: (10k triangles on 1024^2: 125 vs 123 ms; 100k: 1071 vs 1423 ms; grid mesh: 101 vs 124 ms;
+#: 64 samples: 156 vs 204 ms): 16 or 64 compares per edge pixel beat a table load plus
+#: the ambiguous samples' exact evaluation.
+SCENE_EDGE_MASKS = "exact"
