@@ -1,6 +1,6 @@
 """Run every benchmark (raster, text, scene, service) and merge them into results.json, results.md and plots.
 
-    glyphmask bench all [--quick] [--out DIR] [--only raster scene] [--docs DIR | --no-docs]
+    glyphmask bench all [--quick] [--out DIR] [--only raster scene] [--docs DIR | --no-docs] [--merge-only]
     python bench/all.py ...                    (from a checkout)
 
 Each module runs in this process, one after another, with --quick and
@@ -134,6 +134,24 @@ def run_module(name: str, out_dir: Path, quick: bool) -> dict:
     if status != "ok":
         tail = "\n".join(log.strip().splitlines()[-5:])
         print(f"=== bench {name} FAILED ({rec['message']}); the others still run\n{tail}", file=sys.stderr)
+    return rec
+
+
+def load_module(name: str, out_dir: Path) -> dict:
+    """A module's results from an earlier run in out_dir/<name> (for --merge-only), or its absence."""
+    sub = out_dir / name
+    rf = sub / RESULT_FILES[name]
+    log = (sub / "log.txt").read_text(encoding="utf-8") if (sub / "log.txt").exists() else ""
+    rec = {"status": "ok", "rc": 0, "argv": None, "wall_s": 0.0, "message": "loaded from an earlier run",
+           "results": None}
+    if rf.exists():
+        rec["results"] = json.loads(rf.read_text(encoding="utf-8"))
+        md = rf.with_suffix(".md")
+        rec["markdown"] = md.read_text(encoding="utf-8") if md.exists() else None
+    elif name == "service" and parse_service_log(log):
+        rec["results"] = {"table": parse_service_log(log)}
+    else:
+        rec.update(status="missing", rc=None, message=f"no {rf}")
     return rec
 
 
@@ -389,17 +407,29 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", choices=list(MODULES), default=None, help="run only these modules")
     ap.add_argument("--docs", default=None, help=f"copy the headline plots and table here (default {DOCS})")
     ap.add_argument("--no-docs", action="store_true", help="copy nothing into docs/")
+    ap.add_argument("--merge-only", action="store_true",
+                    help="run nothing: merge, tabulate and plot the module results already in --out")
     args = ap.parse_args(argv)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     info = common.machine_info(["glyphmask", "numpy", "numba", "fonttools", "uharfbuzz", "freetype-py",
                                 "skia-python", "blend2d-py", "resvg_py", "pillow", "matplotlib", "fastapi", "uvicorn"])
+    prev = out_dir / "results.json"
+    prev = json.loads(prev.read_text(encoding="utf-8")) if args.merge_only and prev.exists() else {}
     modules = {}
     for name in args.only or MODULES:
-        modules[name] = run_module(name, out_dir, args.quick)
+        if args.merge_only:
+            modules[name] = load_module(name, out_dir)
+            was = (prev.get("modules") or {}).get(name) or {}
+            if modules[name]["status"] == "ok" and was:  # keep how it ran: argv, wall time, status
+                modules[name].update({k: was.get(k) for k in ("status", "rc", "argv", "wall_s", "message")})
+        else:
+            modules[name] = run_module(name, out_dir, args.quick)
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t0
+    if prev.get("machine"):  # --merge-only: the figures are the earlier run's, so are its machine and load
+        info = {**prev["machine"], "merged_again_utc": info["time_utc"]}
     h = headline(modules)
     md_head = headline_markdown(h, modules, info)
     try:
@@ -409,7 +439,7 @@ def main(argv=None) -> int:
         plots = []
     md = md_head + "\n\n" + "\n\n".join(
         f"<!-- bench {n} -->\n{m.get('markdown') or ''}" for n, m in modules.items() if m.get("markdown"))
-    data = {"machine": info, "quick": args.quick, "headline": h, "plots": plots,
+    data = {"machine": info, "quick": prev.get("quick") if args.merge_only else args.quick, "headline": h, "plots": plots,
             "modules": {n: {k: v for k, v in m.items() if k != "markdown"} for n, m in modules.items()}}
     jp, mp = common.write_results(out_dir, data, md)
     docs = None if args.no_docs else Path(args.docs) if args.docs else DOCS if DOCS.parent.is_dir() else None

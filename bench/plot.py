@@ -30,6 +30,14 @@ def _finite(v) -> bool:
     return isinstance(v, (int, float)) and math.isfinite(v) and v > 0
 
 
+def _major_labels_only(ax) -> None:
+    """No minor tick labels: on a log axis spanning under a decade they pile up into an unreadable row."""
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def _pyplot():
     import matplotlib
 
@@ -65,6 +73,7 @@ def time_vs_error(path, panels: Sequence[tuple[str, Sequence[dict]]], *, time_un
             ax.legend(fontsize=7.5, loc="upper right")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        _major_labels_only(ax)
         ax.set_xlabel(f"time ({time_unit}, median)")
         ax.set_ylabel(error_label, fontsize=8.5)
         ax.set_title(title, fontsize=10)
