@@ -318,7 +318,7 @@ class SceneBuilder:
             prim_kind=cat(kinds, 0, np.int64), prim_shape=cat(shapes, 0, np.int64),
             prim_e0=prim_e0, prim_e1=prim_e1, bbox=np.ascontiguousarray(cat(boxes, (0, 4), np.int64)),
             prim_moff=cat(moff, 0, np.int64), prim_win=np.ascontiguousarray(cat(wins, (0, 4), np.int64)),
-            edges=edges, masks=cat(flat, 1, self.pattern.dtype),
+            edges=edges, masks=cat(flat, 1, np.uint64),  # one kernel specialisation for 16 and 64 samples
             shape_rgba=cat(self._rgba, (0, 4), np.float64), max_edges=max(max_edges, 1),
         )
 
@@ -326,7 +326,7 @@ class SceneBuilder:
 @lru_cache(maxsize=None)
 def _table(samples: int, angles: int, distances: int):
     p = pattern(samples)
-    t, R, inv_dd = build_table(p.positions, p.dtype, angles, distances)
+    t, R, inv_dd = build_table(p.positions, np.uint64, angles, distances)  # uint64 for both: one kernel build
     t.setflags(write=False)
     return t, R, inv_dd
 
