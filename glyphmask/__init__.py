@@ -14,6 +14,7 @@ from .layout import Layout, layout_text
 from .path import Path, PathPen
 from .raster import coverage, fill, fill_batch, fill_masks
 from .samples import sample_positions
+from .scene import Scene, SceneError, Stats, render_scene
 from .shaping import shape
 from .text import render_text, text_coverage
 
@@ -39,7 +40,11 @@ __all__ = [
     "parse_color",
     "render_text",
     "resolve_font",
+    "render_scene",
     "sample_positions",
+    "Scene",
+    "SceneError",
+    "Stats",
     "shape",
     "text_coverage",
     "__version__",

@@ -159,6 +159,9 @@ def _build_parser() -> argparse.ArgumentParser:
     from .golden import add_golden_subcommands
 
     add_golden_subcommands(sub)
+    from .bench import add_bench_subcommands
+
+    add_bench_subcommands(sub)
     try:
         from service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
     except ImportError:  # the service package is not installed alongside

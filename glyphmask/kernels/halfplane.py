@@ -43,12 +43,7 @@ import numpy as np
 
 from ._jit import jit
 
-try:
-    from ._jit import jit_inline
-except ImportError:  # per-pixel helpers taking arrays: inlined, so their calls cost no reference counting
-    import numba
-
-    jit_inline = numba.njit(nogil=True, cache=True, inline="always")
+from ._jit import jit_inline
 from .window import popcount64
 
 __all__ = [
