@@ -45,9 +45,13 @@ except ImportError:
     import common
 
 import glyphmask  # noqa: F401  (sets the numba cache folder)
+import numba  # noqa: E402  (after glyphmask, which chooses numba's cache folder)
 from glyphmask import config
-from glyphmask.kernels._jit import jit
 from glyphmask.scene import Mesh, Scene, Stats, Triangle, render_scene
+
+# No on-disk cache for the benchmark's own kernels: this file runs both as bench/scene.py and as
+# glyphmask.bench.scene, and numba's cache (keyed by file) pickles the module name it compiled under.
+jit = numba.njit(nogil=True)
 
 HERE = Path(__file__).resolve().parent
 
