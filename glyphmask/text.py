@@ -115,6 +115,12 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     rasterized together in one kernel call per font; each instance is then
     drawn with the shift-table window, so one raster serves every 1/N px
     offset. Overlapping glyphs combine as source-over of their coverages.
+
+    >>> from glyphmask.font import default_font
+    >>> f = default_font()
+    >>> cov = glyphs_coverage([(f, f.glyph_id("I"), 2.5, 14.0)], 16.0, 8, 16)
+    >>> round(float(cov.sum()), 2)   # the stem of "I": 1.58 x 11.66 px = 18.41 px of ink, in 1/16 samples
+    18.25
     """
     samples = check_samples(samples)
     cache = default_cache() if cache is None else cache
