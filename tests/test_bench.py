@@ -71,3 +71,28 @@ def test_bench_raster_quick_writes_json_and_plots(tmp_path):
 def test_bench_cli_passes_help_through(capsys):
     assert _cli(["bench", "raster", "--help"]) == 0
     assert "--glyphs" in capsys.readouterr().out
+
+
+def test_bench_lines_runs_and_reference_is_exact(tmp_path):
+    lines = importlib.import_module(_bench_package().__name__ + ".lines")
+    # the reference outline: a 2 px butt line across whole pixels and a round-capped one of known area
+    P0, P1 = lines.np.array([[10.3, 20.25]]), lines.np.array([[40.7, 20.25]])
+    ref = lines.reference(P0, P1, lines.np.array([2.0]), lines.np.array([[0, 0, 0, 1.0]]), "butt")
+    assert ref[19:22, 11, 3].tolist() == pytest.approx([0.75, 1.0, 0.25], abs=1e-6)
+    ref = lines.reference(P0, P1, lines.np.array([2.0]), lines.np.array([[0, 0, 0, 1.0]]), "round")
+    assert ref[..., 3].sum() == pytest.approx(30.4 * 2 + lines.math.pi, abs=1e-3)
+    rc = _cli(["bench", "lines", "--out", str(tmp_path), "--cases", "1k-round-alpha", "1k-hair-butt-opaque",
+               "--reps", "1", "--error-lines", "60"])
+    assert rc == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert {"machine", "config", "cases", "summary", "ratios_vs_skia", "errors", "errors_overlap",
+            "errors_true_width"} <= set(data)
+    for case in ("1k-round-alpha", "1k-hair-butt-opaque"):
+        assert data["cases"][case]["spaced_lines"] == 60
+        for peer in ("gm-exact", "gm-table", "skia", "tiny-skia"):
+            assert data["summary"][f"{case}/{peer}"]["median"] > 0
+            assert 0 < data["errors"][f"{case}/{peer}"]["mean"] < 0.05
+            assert 0 < data["errors_overlap"][f"{case}/{peer}"]["mean"] < 0.05
+    assert set(data["errors_true_width"]) == {f"1k-hair-butt-opaque/{p}" for p in ("gm-exact", "gm-table", "skia",
+                                                                                      "tiny-skia")}
+    assert "| 1k-round-alpha | 1000 | gm-exact |" in (tmp_path / "results.md").read_text()
