@@ -9,7 +9,11 @@ text every request (result-cache miss; the glyphs themselves stay cached,
 as they would in a real service). The client shares the machine's cores
 with the server, so absolute figures are lower than on separate machines.
 
-    python bench/service.py [--seconds 3] [--concurrency 1 8 32]
+    python bench/service.py [--quick] [--out DIR] [--seconds 3] [--concurrency 1 8 32]
+
+--quick: 1 s cells at concurrency 1 and 8 (explicit --seconds / --concurrency
+still win). Writes results.json (machine, settings, one row per cell) and
+results.md (the table) into --out (default bench/out/service).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from pathlib import Path
 __all__ = ["pillow_app", "measure", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
+HERE = Path(__file__).resolve().parent
 TEXT = "The quick brown fox jumps over the lazy dog"
 
 
@@ -142,9 +147,15 @@ async def measure(port: int, concurrency: int, cached: bool, seconds: float) -> 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=3.0, help="measured time per cell (default 3)")
-    ap.add_argument("--concurrency", type=int, nargs="+", default=[1, 8, 32])
+    ap.add_argument("--quick", action="store_true", help="1 s cells at concurrency 1 and 8")
+    ap.add_argument("--out", default=str(HERE / "out" / "service"), help="folder for results.json and results.md")
+    ap.add_argument("--seconds", type=float, default=None, help="measured time per cell (default 3, --quick 1)")
+    ap.add_argument("--concurrency", type=int, nargs="+", default=None, help="default 1 8 32 (--quick: 1 8)")
     args = ap.parse_args(argv)
+    if args.seconds is None:
+        args.seconds = 1.0 if args.quick else 3.0
+    if args.concurrency is None:
+        args.concurrency = [1, 8] if args.quick else [1, 8, 32]
     # The baseline app is imported by uvicorn from a one-line shim module, so no package name clashes.
     shim = Path(tempfile.mkdtemp(prefix="glyphmask-bench-"))
     (shim / "service_pillow_baseline.py").write_text(
@@ -167,13 +178,30 @@ def main(argv=None) -> int:
         finally:
             proc.terminate()
             proc.wait(timeout=15)
-    print("\n| server | request | concurrency | req/s | p50 ms | p99 ms |\n|---|---|---|---|---|---|")
+    md = ["## Service (GET /v1/text, 16 px line; uvicorn, one worker, client on the same cores)", "",
+          "| server | request | concurrency | req/s | p50 ms | p99 ms |", "|---|---|---|---|---|---|"]
     for kind, mode, c, r in rows:
-        print(f"| {kind} | {mode} | {c} | {r['rps']:.0f} | {r['p50']:.2f} | {r['p99']:.2f} |")
+        md.append(f"| {kind} | {mode} | {c} | {r['rps']:.0f} | {r['p50']:.2f} | {r['p99']:.2f} |")
     base = {c: r["rps"] for kind, mode, c, r in rows if kind == "pillow"}
+    ratios = {}
+    md.append("")
     for kind, mode, c, r in rows:
         if kind == "glyphmask" and mode == "uncached" and c in base:
-            print(f"uncached c={c}: glyphmask / Pillow = {r['rps'] / base[c]:.2f}x")
+            ratios[c] = r["rps"] / base[c]
+            md.append(f"uncached c={c}: glyphmask / Pillow = {ratios[c]:.2f}x")
+    text = "\n".join(md)
+    print("\n" + text)
+    try:
+        from . import common
+    except ImportError:  # a script: python bench/service.py
+        sys.path.insert(0, str(HERE))
+        import common
+    table = [{"server": kind, "request": mode, "concurrency": c, "rps": r["rps"], "p50_ms": r["p50"],
+              "p99_ms": r["p99"], "requests": r["requests"], "errors": r["errors"]} for kind, mode, c, r in rows]
+    data = {"machine": common.machine_info(["glyphmask", "fastapi", "uvicorn", "pillow"]),
+            "config": {"quick": args.quick, "seconds": args.seconds, "concurrency": args.concurrency, "text": TEXT},
+            "table": table, "uncached_vs_pillow": ratios}
+    common.write_results(args.out, data, text)
     return 0
 
 
