@@ -1,4 +1,4 @@
-"""Run every benchmark (raster, text, scene, service) and merge them into results.json, results.md and plots.
+"""Run every benchmark (raster, text, scene, lines, service) and merge them into results.json, results.md and plots.
 
     glyphmask bench all [--quick] [--out DIR] [--only raster scene] [--docs DIR | --no-docs] [--merge-only]
     python bench/all.py ...                    (from a checkout)
@@ -12,10 +12,10 @@ and message) and the rest still run. Merged output in DIR:
 - results.json: the machine, each module's status, wall time and complete
   results (its own JSON file, loaded), and the headline figures;
 - results.md: the headline tables, then each module's own tables;
-- time_vs_error.png (glyph raster at 16 and 48 px, triangle scenes; log-log,
-  one point per peer and glyphmask mode, Pareto front marked) and
-  cost_vs_size.png (us/glyph against glyph size, ms against triangle count
-  and against canvas size).
+- time_vs_error.png (glyph raster at 16 and 48 px, triangle scenes, line
+  segments; log-log, one point per peer and glyphmask mode, Pareto front
+  marked) and cost_vs_size.png (us/glyph against glyph size, ms against
+  triangle count, canvas size and line count).
 
 The headline plots and table are also copied into docs/bench/ of the
 checkout (--docs DIR elsewhere, --no-docs to skip) for the README.
@@ -37,13 +37,14 @@ import traceback
 from pathlib import Path
 
 try:  # part of the package (glyphmask.bench.all)
-    from . import MODULES, common, plot
+    from . import common, plot
+    from .cli import MODULES  # the package's MODULES, "lines" included
 except ImportError:  # a script: python bench/all.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import common
     import plot
 
-    MODULES = {"raster": "raster", "text": "text", "scene": "scene", "service": "service"}
+    MODULES = {"raster": "raster", "text": "text", "scene": "scene", "lines": "lines", "service": "service"}
 
 __all__ = ["main", "headline", "HEADLINE_PLOTS"]
 
@@ -54,14 +55,7 @@ DOCS = HERE.parent / "docs" / "bench"
 HEADLINE_PLOTS = ("time_vs_error.png", "cost_vs_size.png")
 #: The JSON each module writes into its --out folder.
 RESULT_FILES = {"raster": "results.json", "text": "results_text.json", "scene": "results.json",
-                "service": "results.json"}
-
-
-def _fallback_argv(name: str, quick: bool) -> list[str] | None:
-    """Arguments for a module whose parser does not (yet) take --quick/--out; None: no fallback."""
-    if name == "service":  # bench/service.py: --seconds per cell, --concurrency levels; prints its table
-        return ["--seconds", "1", "--concurrency", "1", "8"] if quick else []
-    return None
+                "lines": "results.json", "service": "results.json"}
 
 
 class _Tee(io.TextIOBase):
@@ -106,18 +100,13 @@ def _run_one(name: str, argv: list[str]) -> tuple[int | None, str, str]:
 
 
 def run_module(name: str, out_dir: Path, quick: bool) -> dict:
-    """Run one module with --quick/--out (or its fallback arguments); its status, log and loaded results."""
+    """Run one module with --quick/--out; its status, log and loaded results."""
     sub = out_dir / name
     sub.mkdir(parents=True, exist_ok=True)
     argv = ["--out", str(sub)] + (["--quick"] if quick else [])
     print(f"\n=== bench {name} {' '.join(argv)}", flush=True)
     t0 = time.perf_counter()
     rc, log, msg = _run_one(name, argv)
-    if rc == 2 and "unrecognized arguments" in log and _fallback_argv(name, quick) is not None:
-        argv = _fallback_argv(name, quick)
-        print(f"=== bench {name}: does not take --quick/--out; running with {argv or 'its defaults'}", flush=True)
-        rc, log2, msg = _run_one(name, argv)
-        log += log2
     wall = time.perf_counter() - t0
     (sub / "log.txt").write_text(log, encoding="utf-8")
     status = "ok" if rc == 0 else "failed"
@@ -127,8 +116,6 @@ def run_module(name: str, out_dir: Path, quick: bool) -> dict:
         rec["results"] = json.loads(rf.read_text(encoding="utf-8"))
         md = rf.with_suffix(".md")
         rec["markdown"] = md.read_text(encoding="utf-8") if md.exists() else None
-    elif name == "service":
-        rec["results"] = {"table": parse_service_log(log)}
     if rc not in (0, None) and not msg:
         rec["message"] = f"returned {rc}"
     if status != "ok":
@@ -141,30 +128,15 @@ def load_module(name: str, out_dir: Path) -> dict:
     """A module's results from an earlier run in out_dir/<name> (for --merge-only), or its absence."""
     sub = out_dir / name
     rf = sub / RESULT_FILES[name]
-    log = (sub / "log.txt").read_text(encoding="utf-8") if (sub / "log.txt").exists() else ""
     rec = {"status": "ok", "rc": 0, "argv": None, "wall_s": 0.0, "message": "loaded from an earlier run",
            "results": None}
     if rf.exists():
         rec["results"] = json.loads(rf.read_text(encoding="utf-8"))
         md = rf.with_suffix(".md")
         rec["markdown"] = md.read_text(encoding="utf-8") if md.exists() else None
-    elif name == "service" and parse_service_log(log):
-        rec["results"] = {"table": parse_service_log(log)}
     else:
         rec.update(status="missing", rc=None, message=f"no {rf}")
     return rec
-
-
-def parse_service_log(log: str) -> list[dict]:
-    """Rows of bench/service.py's printed markdown table (it writes no JSON yet)."""
-    rows = []
-    for line in log.splitlines():
-        m = re.match(r"\|\s*(\w+)\s*\|\s*(cached|uncached)\s*\|\s*(\d+)\s*\|\s*([\d.]+)\s*\|\s*([\d.]+)\s*\|"
-                     r"\s*([\d.]+)\s*\|", line)
-        if m:
-            rows.append({"server": m[1], "request": m[2], "concurrency": int(m[3]), "rps": float(m[4]),
-                         "p50_ms": float(m[5]), "p99_ms": float(m[6])})
-    return rows
 
 
 # -- headline figures ---------------------------------------------------------------------------------
@@ -174,6 +146,9 @@ RASTER_LABEL = {"mask16": "glyphmask mask16", "mask64": "glyphmask mask64", "are
                 "blend2d": "Blend2D fill_path", "tiny-skia": "tiny-skia (resvg)"}
 SCENE_CASES = ("1k", "10k", "100k", "grid100")
 SCENE_PEERS = ("gm-table", "gm-exact", "skia-path", "skia-vertices", "tiny-skia")
+#: Lines cases drawn in the headline time-against-error figure (those the run measured).
+LINES_PLOT_CASES = ("1k-butt-opaque", "10k-butt-opaque", "10k-hair-butt-opaque")
+LINES_PEERS = ("gm-exact", "gm-table", "skia", "tiny-skia")
 
 
 def _nan(v):
@@ -226,6 +201,25 @@ def scene_headline(s: dict) -> dict:
     return out
 
 
+def lines_headline(s: dict) -> dict:
+    """Per case: lines, canvas, and per peer ms, ratio to Skia drawLine, errors (spaced exact, overlapping scene)."""
+    summ, errs, over, cases = s["summary"], s.get("errors", {}), s.get("errors_overlap", {}), s.get("cases", {})
+    out = {}
+    for case, c in cases.items():
+        base = (summ.get(f"{case}/skia") or {}).get("median")
+        rows = {}
+        for peer in LINES_PEERS:
+            t = (summ.get(f"{case}/{peer}") or {}).get("median")
+            if t is None:
+                continue
+            e, o = errs.get(f"{case}/{peer}") or {}, over.get(f"{case}/{peer}") or {}
+            rows[peer] = {"ms": t * 1e3, "vs_skia": t / base if base else None, "mean_err": e.get("mean"),
+                          "max_err": e.get("max"), "mean_err_overlap": o.get("mean")}
+        out[case] = {"lines": c.get("lines"), "canvas": c.get("canvas"), "cap": c.get("cap"),
+                     "hairline": c.get("hairline"), "translucent": c.get("translucent"), "peers": rows}
+    return out
+
+
 def text_headline(t: dict) -> dict:
     warm = t["warm_line_s"]
     base = (warm.get("glyphmask render_text s16") or {}).get("median")
@@ -247,7 +241,7 @@ def headline(modules: dict) -> dict:
     """The headline figures of every module that produced results."""
     h = {}
     for name, fn in (("raster", raster_headline), ("text", text_headline), ("scene", scene_headline),
-                     ("service", service_headline)):
+                     ("lines", lines_headline), ("service", service_headline)):
         res = (modules.get(name) or {}).get("results")
         if res:
             try:
@@ -308,6 +302,18 @@ def headline_markdown(h: dict, modules: dict, info: dict) -> str:
                              _x(v["vs_skia_path"]), _f(v["mean_err"], ".4f"), _f(v["max_err"], ".3f")])
         L.append(common.markdown_table(["case", "triangles", "canvas", "peer", "ms", "vs skia-path", "mean err",
                                         "max err"], rows, "lrrlrrrr"))
+    ln = h.get("lines")
+    if ln and "error" not in ln:
+        L += ["", "## Line segments on 1024^2, length 4..64 px, width 1..4 px (hair: 0.25..1 px) (ms per render; "
+              "error: mean/max abs premultiplied RGBA vs exact per-line area coverage, spaced non-overlapping "
+              "variant; overlap: the timed scene vs exact coverages composited source-over)", ""]
+        rows = []
+        for case, c in ln.items():
+            for p, v in c["peers"].items():
+                rows.append([case, c["lines"], p, _f(v["ms"], ".2f"), _x(v["vs_skia"]), _f(v["mean_err"], ".4f"),
+                             _f(v["max_err"], ".3f"), _f(v["mean_err_overlap"], ".4f")])
+        L.append(common.markdown_table(["case", "lines", "peer", "ms", "vs skia", "mean err", "max err",
+                                        "mean err (overlap)"], rows, "lrlrrrrr"))
     sv = h.get("service")
     if sv:
         L += ["", "## Service (GET /v1/text, 16 px line; uvicorn, one worker, client on the same cores)", ""]
@@ -335,14 +341,21 @@ def write_plots(out_dir: Path, modules: dict, h: dict) -> list[str]:
             scene_panels.append((f"scene {case}: {c['triangles']} triangles, {c['canvas']}^2 (ms)",
                                  [{"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"],
                                    "glyphmask": p.startswith("gm-")} for p, v in c["peers"].items()]))
+    lines = h.get("lines") if "error" not in (h.get("lines") or {}) else None
+    lines_panels = [(f"lines {case}: {c['lines']} lines (ms)",
+                     [{"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"], "glyphmask": p.startswith("gm-")}
+                      for p, v in c["peers"].items()]) for case, c in (lines or {}).items()]
     if panels:
         files.append(str(plot.time_vs_error(out_dir / "time_vs_error_raster.png", panels, time_unit="us")))
+    if lines_panels:
+        files.append(str(plot.time_vs_error(out_dir / "time_vs_error_lines.png", lines_panels, time_unit="ms",
+                                            error_label="mean abs error, premultiplied RGBA")))
     if scene_panels:
         files.append(str(plot.time_vs_error(out_dir / "time_vs_error_scene.png", scene_panels, time_unit="ms",
                                             error_label="mean abs error, premultiplied RGBA")))
-    both = panels + scene_panels
-    if both:
-        files.append(str(_combined_time_vs_error(out_dir / "time_vs_error.png", panels, scene_panels)))
+    lines_head = [p for p in lines_panels if p[0].split(":")[0][len("lines "):] in LINES_PLOT_CASES]
+    if panels or scene_panels or lines_head:
+        files.append(str(_combined_time_vs_error(out_dir / "time_vs_error.png", panels, scene_panels, lines_head)))
     cost = []
     if raster.get("timing_s_per_glyph"):
         series = {}
@@ -362,15 +375,24 @@ def write_plots(out_dir: Path, modules: dict, h: dict) -> list[str]:
             cost.append(("random triangles on 1024^2", "triangles", "ms per render", by_tri))
         if any(len(v) > 1 for v in by_canvas.values()):
             cost.append(("10k triangles, geometry scaled with canvas", "canvas side (px)", "ms per render", by_canvas))
+    if lines:
+        by_n = {}
+        for case, c in lines.items():
+            if c["cap"] == "butt" and not c["hairline"] and not c["translucent"]:
+                for p, v in c["peers"].items():
+                    by_n.setdefault(p, []).append((c["lines"], v["ms"]))
+        if any(len(v) > 1 for v in by_n.values()):
+            cost.append(("random lines (butt, opaque, 1..4 px) on 1024^2", "lines", "ms per render", by_n))
     if cost:
         files.append(str(plot.cost_vs_size(out_dir / "cost_vs_size.png", cost)))
     return files
 
 
-def _combined_time_vs_error(path: Path, raster_panels, scene_panels) -> Path:
-    """The headline figure: the raster row (us/glyph) above the scene row (ms), stacked into one PNG.
+def _combined_time_vs_error(path: Path, raster_panels, scene_panels, lines_panels=()) -> Path:
+    """The headline figure: the raster row (us/glyph) above the scene row (ms) and the lines row (ms), in one PNG.
 
-    Two figures because each row keeps its own time unit; the grid mesh is left to time_vs_error_scene.png.
+    One figure per row because each row keeps its own time unit; the grid mesh is left to
+    time_vs_error_scene.png, the other lines cases to time_vs_error_lines.png.
     """
     from PIL import Image
 
@@ -381,6 +403,9 @@ def _combined_time_vs_error(path: Path, raster_panels, scene_panels) -> Path:
     if scene_panels:
         keep = [p for p in scene_panels if not p[0].startswith("scene grid")][:3] or scene_panels[:3]
         tmp.append(plot.time_vs_error(path.with_suffix(".scene.tmp.png"), keep, time_unit="ms",
+                                      error_label="mean abs error, premultiplied RGBA"))
+    if lines_panels:
+        tmp.append(plot.time_vs_error(path.with_suffix(".lines.tmp.png"), list(lines_panels), time_unit="ms",
                                       error_label="mean abs error, premultiplied RGBA"))
     for f in tmp:
         with Image.open(f) as im:

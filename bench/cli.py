@@ -6,13 +6,31 @@ import argparse
 import importlib
 import sys
 
-from . import MODULES
+from . import MODULES as _PACKAGE_MODULES
 
-__all__ = ["add_bench_subcommands", "run", "run_module"]
+__all__ = ["MODULES", "add_bench_subcommands", "run", "run_module"]
+
+
+def _with_lines(modules: dict) -> dict:
+    """The package's MODULES with "lines" (bench/lines.py) before "service", where it is not listed yet."""
+    if "lines" in modules:
+        return dict(modules)
+    out = {}
+    for name, module in modules.items():
+        if name == "service":
+            out["lines"] = "lines"
+        out[name] = module
+    out.setdefault("lines", "lines")
+    return out
+
+
+#: Subcommand -> module, in the order "bench all" runs them.
+MODULES = _with_lines(_PACKAGE_MODULES)
 
 _HELP = {"raster": "glyph rasterization vs FreeType, Skia, Blend2D, tiny-skia: time and error",
          "text": "a warm 16 px text line vs Skia, Pillow and FreeType bitmaps",
          "scene": "triangle scenes (1k/10k/100k, grid mesh, canvas sizes) vs Skia and tiny-skia",
+         "lines": "anti-aliased line segments (1k/10k, butt/round caps, hairlines) vs Skia drawLine and tiny-skia",
          "service": "HTTP service load (uvicorn) vs a Pillow baseline",
          "all": "run all of them; merged results.json, results.md and plots"}
 
@@ -48,15 +66,15 @@ def run(args) -> int:
 
 
 def add_bench_subcommands(subparsers) -> None:
-    """Add "bench" with "raster|text|scene|service|all [--quick] [--out DIR] [module options]" to subparsers.
+    """Add "bench" with "raster|text|scene|lines|service|all [--quick] [--out DIR] [module options]" to subparsers.
 
     Each leaf sets ``run`` (the glyphmask CLI calls ``args.run(args)``), ``bench_name`` and ``bench_argv``.
     Nothing heavy is imported until a benchmark runs.
     """
     bench = subparsers.add_parser("bench", help="run the benchmarks (time against error, side by side with peers)",
                                   description="Benchmarks; each accepts --quick and --out DIR (see its --help).")
-    leaves = bench.add_subparsers(dest="bench_name", required=True, metavar="{raster,text,scene,service,all}",
+    leaves = bench.add_subparsers(dest="bench_name", required=True, metavar="{" + ",".join((*MODULES, "all")) + "}",
                                   parser_class=_Passthrough)
     for name in (*MODULES, "all"):
-        leaf = leaves.add_parser(name, help=_HELP[name], add_help=False)
+        leaf = leaves.add_parser(name, help=_HELP.get(name, name), add_help=False)
         leaf.set_defaults(run=run, bench_name=name)
