@@ -38,13 +38,13 @@ from pathlib import Path
 
 try:  # part of the package (glyphmask.bench.all)
     from . import common, plot
-    from .cli import MODULES  # the package's MODULES, "lines" included
+    from . import MODULES
 except ImportError:  # a script: python bench/all.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     import common
     import plot
-
-    MODULES = {"raster": "raster", "text": "text", "scene": "scene", "lines": "lines", "service": "service"}
+    from bench import MODULES
 
 __all__ = ["main", "headline", "HEADLINE_PLOTS"]
 

@@ -6,26 +6,10 @@ import argparse
 import importlib
 import sys
 
-from . import MODULES as _PACKAGE_MODULES
+from . import MODULES
 
 __all__ = ["MODULES", "add_bench_subcommands", "run", "run_module"]
 
-
-def _with_lines(modules: dict) -> dict:
-    """The package's MODULES with "lines" (bench/lines.py) before "service", where it is not listed yet."""
-    if "lines" in modules:
-        return dict(modules)
-    out = {}
-    for name, module in modules.items():
-        if name == "service":
-            out["lines"] = "lines"
-        out[name] = module
-    out.setdefault("lines", "lines")
-    return out
-
-
-#: Subcommand -> module, in the order "bench all" runs them.
-MODULES = _with_lines(_PACKAGE_MODULES)
 
 _HELP = {"raster": "glyph rasterization vs FreeType, Skia, Blend2D, tiny-skia: time and error",
          "text": "a warm 16 px text line vs Skia, Pillow and FreeType bitmaps",
