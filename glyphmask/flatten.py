@@ -64,36 +64,23 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
                 out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = cx, cy, nx, ny
             n_out += 1
             cx, cy = nx, ny
-        elif v == 2:
+        elif v == 2 or v == 3:
             x1 = a * points[ip, 0] + c * points[ip, 1] + e
             y1 = b * points[ip, 0] + d * points[ip, 1] + f
             x2 = a * points[ip + 1, 0] + c * points[ip + 1, 1] + e
             y2 = b * points[ip + 1, 0] + d * points[ip + 1, 1] + f
-            ip += 2
-            n = _quad_count(cx, cy, x1, y1, x2, y2, tol, max_seg)
-            if emit:
-                px, py = cx, cy
-                for k in range(1, n):
-                    t = k / n
-                    u = 1.0 - t
-                    qx = u * u * cx + 2.0 * u * t * x1 + t * t * x2
-                    qy = u * u * cy + 2.0 * u * t * y1 + t * t * y2
-                    out[n_out + k - 1, 0], out[n_out + k - 1, 1] = px, py
-                    out[n_out + k - 1, 2], out[n_out + k - 1, 3] = qx, qy
-                    px, py = qx, qy
-                out[n_out + n - 1, 0], out[n_out + n - 1, 1] = px, py
-                out[n_out + n - 1, 2], out[n_out + n - 1, 3] = x2, y2
-            n_out += n
-            cx, cy = x2, y2
-        elif v == 3:
-            x1 = a * points[ip, 0] + c * points[ip, 1] + e
-            y1 = b * points[ip, 0] + d * points[ip, 1] + f
-            x2 = a * points[ip + 1, 0] + c * points[ip + 1, 1] + e
-            y2 = b * points[ip + 1, 0] + d * points[ip + 1, 1] + f
-            x3 = a * points[ip + 2, 0] + c * points[ip + 2, 1] + e
-            y3 = b * points[ip + 2, 0] + d * points[ip + 2, 1] + f
-            ip += 3
-            n = _cubic_count(cx, cy, x1, y1, x2, y2, x3, y3, tol, max_seg)
+            if v == 2:
+                n = _quad_count(cx, cy, x1, y1, x2, y2, tol, max_seg)
+                # The same curve as a cubic (degree elevation), so one loop evaluates both kinds.
+                x3, y3 = x2, y2
+                x2, y2 = x3 + (2.0 / 3.0) * (x1 - x3), y3 + (2.0 / 3.0) * (y1 - y3)
+                x1, y1 = cx + (2.0 / 3.0) * (x1 - cx), cy + (2.0 / 3.0) * (y1 - cy)
+                ip += 2
+            else:
+                x3 = a * points[ip + 2, 0] + c * points[ip + 2, 1] + e
+                y3 = b * points[ip + 2, 0] + d * points[ip + 2, 1] + f
+                n = _cubic_count(cx, cy, x1, y1, x2, y2, x3, y3, tol, max_seg)
+                ip += 3
             if emit:
                 px, py = cx, cy
                 for k in range(1, n):
@@ -106,7 +93,7 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
                     out[n_out + k - 1, 2], out[n_out + k - 1, 3] = qx, qy
                     px, py = qx, qy
                 out[n_out + n - 1, 0], out[n_out + n - 1, 1] = px, py
-                out[n_out + n - 1, 2], out[n_out + n - 1, 3] = x3, y3
+                out[n_out + n - 1, 2], out[n_out + n - 1, 3] = x3, y3  # the exact end point
             n_out += n
             cx, cy = x3, y3
     if have and (cx != sx or cy != sy):
