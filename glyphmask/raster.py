@@ -66,8 +66,8 @@ def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -
     g = int(np.searchsorted(point_off, i, side="right") - 1)
     where = f"path: point {i - point_off[g]}" if len(point_off) == 2 else f"paths[{g}]: point {i - point_off[g]}"
     if not np.isfinite(points[i]).all():
-        raise ValueError(f"{where} is ({points[i, 0]!r}, {points[i, 1]!r}); coordinates must be finite")
-    raise ValueError(f"{where} maps to ({tx[i]!r}, {ty[i]!r}); coordinates must be finite "
+        raise ValueError(f"{where} is ({float(points[i, 0])!r}, {float(points[i, 1])!r}); coordinates must be finite")
+    raise ValueError(f"{where} maps to ({float(tx[i])!r}, {float(ty[i])!r}); coordinates must be finite "
                      f"and within +-{config.MAX_COORDINATE:g} after the transform")
 
 
