@@ -42,6 +42,7 @@ __all__ = [
     "fmt_err",
     "write_results",
     "to_jsonable",
+    "peer_available",
 ]
 
 
@@ -238,3 +239,13 @@ def write_results(out_dir: str | os.PathLike, data: dict, markdown: str, stem: s
     jp.write_text(json.dumps(to_jsonable(data), indent=1) + "\n", encoding="utf-8")
     mp.write_text(markdown.rstrip() + "\n", encoding="utf-8")
     return jp, mp
+
+
+def peer_available(module: str, package: str, peer: str) -> bool:
+    """Whether the optional peer's ``module`` imports; if not, say on stderr that ``peer`` is left out."""
+    try:
+        __import__(module)
+    except ImportError:
+        print(f"{package} not installed: leaving {peer} out", file=sys.stderr)
+        return False
+    return True

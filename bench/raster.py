@@ -767,27 +767,9 @@ def main(argv=None) -> int:
     reps = args.reps or (7 if args.quick else 31)
     min_sample = 0.003 if args.quick else 0.01
     prof_reps = 5 if args.quick else 15
-    with_skia = not args.no_skia
-    if with_skia:
-        try:
-            import skia  # noqa: F401
-        except ImportError:
-            print("skia-python not installed: leaving Skia out", file=sys.stderr)
-            with_skia = False
-    with_tiny = not args.no_tiny_skia
-    if with_tiny:
-        try:
-            import resvg_py  # noqa: F401
-        except ImportError:
-            print("resvg-py not installed: leaving tiny-skia out", file=sys.stderr)
-            with_tiny = False
-    with_b2d = not args.no_blend2d
-    if with_b2d:
-        try:
-            import blend2d  # noqa: F401
-        except ImportError:
-            print("blend2d-py not installed: leaving Blend2D out", file=sys.stderr)
-            with_b2d = False
+    with_skia = not args.no_skia and common.peer_available("skia", "skia-python", "Skia")
+    with_tiny = not args.no_tiny_skia and common.peer_available("resvg_py", "resvg-py", "tiny-skia")
+    with_b2d = not args.no_blend2d and common.peer_available("blend2d", "blend2d-py", "Blend2D")
 
     import freetype
 

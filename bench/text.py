@@ -514,13 +514,7 @@ def main(argv=None) -> int:
         return 2
     reps = args.reps or (7 if args.quick else 31)
     min_sample = 0.003 if args.quick else 0.01
-    with_skia = not args.no_skia
-    if with_skia:
-        try:
-            import skia  # noqa: F401
-        except ImportError:
-            print("skia-python not installed: leaving Skia out", file=sys.stderr)
-            with_skia = False
+    with_skia = not args.no_skia and common.peer_available("skia", "skia-python", "Skia")
     import freetype
 
     info = common.machine_info(["glyphmask", "numpy", "numba", "uharfbuzz", "freetype-py", "skia-python", "pillow"],
