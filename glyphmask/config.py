@@ -90,3 +90,10 @@ MAX_TEXT_PIXELS = 64 * 1024 * 1024
 #: 64 samples: 156 vs 204 ms): 16 or 64 compares per edge pixel beat a table load plus
 #: the ambiguous samples' exact evaluation.
 SCENE_EDGE_MASKS = "exact"
+
+# -- memory and work budgets ----------------------------------------------------------
+
+#: Total bytes all caches of a process may hold together (glyph rasters, shaping, layouts,
+#: text plans, service results, font variants); each cache gets a share of it and is
+#: bounded by bytes through the one LRU class (lru.LRUCache).
+CACHE_MEMORY_BYTES = 256 * 1024 * 1024
