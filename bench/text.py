@@ -315,6 +315,152 @@ def cold_entries(font, path):
             common.Entry("pillow (new string)", pillow)]
 
 
+NEW_BASE = "The quick brown fox jumps over the lazy dog "  # + an 11-digit counter: 55 characters
+MEASURE_BASE = "Sphinx of black quartz, judge my vow; pack my box with "  # + counter: 70 characters
+PARA_WIDTH = 600
+
+
+def _counter_strings(base: str, digits: int, first: int = 1):
+    """A fresh string per call (the counter keeps the length and the glyph set: glyphs stay warm)."""
+    counter = itertools.count(first * 10 ** (digits - 1))
+    return lambda: f"{base}{next(counter)}"
+
+
+def paragraph(k: int) -> str:
+    """About 2,000 characters of prose, made new by the number k in every sentence."""
+    words = ("lorem ipsum dolor sit amet consectetur adipiscing elit sed do eiusmod tempor incididunt ut labore "
+             "et dolore magna aliqua enim ad minim veniam quis nostrud exercitation ullamco laboris").split()
+    out, i, n = [], 0, 0
+    while n < 2000:
+        w = words[(i * 7 + k) % len(words)] if i % 12 else f"{k % 100000:05d}."
+        out.append(w)
+        n += len(w) + 1
+        i += 1
+    return " ".join(out)[:2000]
+
+
+def pillow_wrap(font, text: str, width: float) -> str:
+    """Greedy word wrap with ImageFont.getlength (words measured once, plus the width of a space)."""
+    space = font.getlength(" ")
+    lines, cur, w = [], [], 0.0
+    for word in text.split(" "):
+        lw = font.getlength(word)
+        if cur and w + space + lw > width:
+            lines.append(" ".join(cur))
+            cur, w = [word], lw
+        else:
+            w = w + space + lw if cur else lw
+            cur.append(word)
+    lines.append(" ".join(cur))
+    return "\n".join(lines)
+
+
+def new_string_entries(font, path, with_skia):
+    """Strings never seen before, glyphs warm: each peer ends in an RGBA numpy array of the same size."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    pil_font = ImageFont.truetype(str(path), SIZE)
+    fresh = _counter_strings(NEW_BASE, 11)
+    assert len(fresh()) == 55
+    line = [common.Entry("glyphmask render_text (new line)",
+                         lambda: glyphmask.render_text(fresh(), font, **RT_KW).array)]
+
+    def pillow_line():
+        im = Image.new("RGBA", (WIDTH, HEIGHT), (255, 255, 255, 255))
+        ImageDraw.Draw(im).text(ORIGIN, fresh(), font=pil_font, fill=(0, 0, 0, 255), anchor="ls")
+        return np.asarray(im)
+    line.append(common.Entry("pillow text (new line)", pillow_line))
+    keep = [pil_font]
+    if with_skia:
+        import skia
+        sk = SkiaPeer(path, glyphmask.layout_text(LINE, font, SIZE, origin=ORIGIN).glyph_list())
+        keep.append(sk)
+        canvas, paint, skfont, surface, info, dst = sk.canvas, sk.paint, sk.font, sk.surface, sk.info, sk.dst
+        MakeFromString, white, (x, y), rb = skia.TextBlob.MakeFromString, skia.ColorWHITE, ORIGIN, WIDTH * 4
+
+        def skia_line():
+            blob = MakeFromString(fresh(), skfont)
+            canvas.clear(white)
+            canvas.drawTextBlob(blob, x, y, paint)
+            surface.readPixels(info, dst, rb)
+            return dst
+        line.append(common.Entry("skia MakeFromString+drawTextBlob+read (new line)", skia_line))
+
+    measure_fresh = _counter_strings(MEASURE_BASE, 15)
+    assert len(measure_fresh()) == 70
+    measure = [common.Entry("glyphmask layout_text().ink_bounds (new 70 chars)",
+                            lambda: glyphmask.layout_text(measure_fresh(), font, SIZE).ink_bounds),
+               common.Entry("pillow getbbox (new 70 chars)", lambda: pil_font.getbbox(measure_fresh()))]
+
+    pk = itertools.count(1)
+    lay = glyphmask.layout_text(paragraph(0), font, SIZE, max_width=PARA_WIDTH)
+    ph = math.ceil(lay.bounds[3]) + 2 * SIZE  # room for a line more or less than paragraph(0) has
+
+    def gm_para():
+        return glyphmask.render_text(paragraph(next(pk)), font, size=SIZE, max_width=PARA_WIDTH, width=PARA_WIDTH,
+                                     height=ph, background="#ffffff").array
+
+    def pillow_para():
+        im = Image.new("RGBA", (PARA_WIDTH, ph), (255, 255, 255, 255))
+        ImageDraw.Draw(im).multiline_text((0, 0), pillow_wrap(pil_font, paragraph(next(pk)), PARA_WIDTH),
+                                          font=pil_font, fill=(0, 0, 0, 255))
+        return np.asarray(im)
+    para = [common.Entry("glyphmask render_text (2,000-char paragraph)", gm_para),
+            common.Entry("pillow getlength wrap + multiline_text (2,000-char paragraph)", pillow_para)]
+    return line, measure, para, {"paragraph_canvas": [PARA_WIDTH, ph], "paragraph_lines": len(lay.lines),
+                                 "keep": keep}
+
+
+def new_string_split(font, reps: int) -> dict:
+    """Where a new line's time goes: shaping, layout, glyph lookup, draw + shade, each on its own (medians, s).
+
+    Each stage is timed on strings no cache has seen (glyphmask internals; read-only use).
+    """
+    from glyphmask import shaping as S, text as T
+    from glyphmask.layout import layout_text
+
+    fresh = _counter_strings(NEW_BASE, 11, 5)  # not the strings new_string_entries draws
+    fonts = S.check_fonts(font, ())
+    stages = {"shaping": [], "layout (without shaping)": [], "lookup + instance rows": [], "draw + shade": [],
+              "render_text total": []}
+    for _ in range(reps * 20):
+        s = fresh()
+        t0 = time.perf_counter()
+        S.shape_checked(s, fonts, (), None, None, None)
+        t1 = time.perf_counter()
+        s2 = fresh()
+        t2 = time.perf_counter()
+        lay = layout_text(s2, font, SIZE, origin=ORIGIN)
+        t3 = time.perf_counter()
+        S.shape_checked(s2, fonts, (), None, None, None)  # (a hit: subtract nothing, layout already shaped)
+        plan = T._new_plan(lay, RT_KW) if hasattr(T, "_new_plan") else None
+        t4 = time.perf_counter()
+        if plan is None:
+            g = lay.glyphs
+            W, H, dx, dy = T._canvas(lay, WIDTH, HEIGHT, 0, False)
+            prep = T._prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, 16, T.default_cache(), dx, dy)
+            t5 = time.perf_counter()
+            p = T._Plan(prep, W, H, np.array((0.0, 0, 0, 1)), np.array((1.0, 1, 1, 1)), 1.0, False, 16)
+            t6 = time.perf_counter()
+            p.render()
+            t7 = time.perf_counter()
+            draw = t7 - t6
+        else:
+            t5 = time.perf_counter()
+            T._render_plan(plan)
+            t7 = time.perf_counter()
+            draw = t7 - t5
+        t8 = time.perf_counter()
+        glyphmask.render_text(fresh(), font, **RT_KW)
+        t9 = time.perf_counter()
+        stages["shaping"].append(t1 - t0)
+        stages["layout (without shaping)"].append((t3 - t2) - (t1 - t0))
+        stages["lookup + instance rows"].append(t5 - t4)
+        stages["draw + shade"].append(draw)
+        stages["render_text total"].append(t9 - t8)
+    return {k: common.summarize(v) for k, v in stages.items()}
+
+
 def profile_entries(font):
     """The components of a _PLANS hit, each on its own (glyphmask.text internals; read-only use)."""
     import numba
@@ -498,6 +644,49 @@ def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets,
     return "\n".join(L)
 
 
+def run_new(font, path, with_skia, reps, min_sample, prog):
+    """Section 5: new line, new measure, paragraph (interleaved per case) and the split of a new line."""
+    line_e, measure_e, para_e, meta = new_string_entries(font, path, with_skia)
+    raw = {}
+    for label, ents in (("new line", line_e), ("new measure", measure_e), ("paragraph", para_e)):
+        raw.update(common.run_interleaved(ents, reps=reps, warmup=3, min_sample_s=min_sample, progress=prog(label)))
+        print()
+    summary = {k: common.summarize(v) for k, v in raw.items()}
+    split = new_string_split(font, reps)
+    return summary, raw, split, new_string_report(summary, raw, split, meta, with_skia)
+
+
+def new_string_report(new, raw, split, meta, with_skia) -> str:
+    L = ["## New strings, warm glyphs (us per call)", ""]
+    groups = [("glyphmask render_text (new line)", ["pillow text (new line)"]
+               + (["skia MakeFromString+drawTextBlob+read (new line)"] if with_skia else [])),
+              ("glyphmask layout_text().ink_bounds (new 70 chars)", ["pillow getbbox (new 70 chars)"]),
+              ("glyphmask render_text (2,000-char paragraph)",
+               ["pillow getlength wrap + multiline_text (2,000-char paragraph)"])]
+    rows = []
+    for gm, peers in groups:
+        rows.append(_row(gm, new[gm], [None]))
+        for p in peers:
+            rows.append(_row(p, new[p], [common.paired_ratios(raw[gm], raw[p])["ratio"]]))
+    L.append(common.markdown_table(["case", "us", "min-max", "glyphmask / peer"], rows))
+    L.append("")
+    L.append(f"Every call draws or measures a string no cache has seen (a counter in it), with every glyph already "
+             f"rasterized. Line: \"{NEW_BASE}\" + 11 digits (55 characters), 16 px on {WIDTH}x{HEIGHT}, black on "
+             "white, pen at (4, 22); each peer ends in an RGBA numpy array of that size (glyphmask Image.array, "
+             "Pillow Image.new + ImageDraw.text (raqm) + np.asarray, Skia TextBlob.MakeFromString (no shaping) + "
+             "clear + drawTextBlob + readPixels into a preallocated array). Measure: \"" + MEASURE_BASE + "\" + 15 "
+             "digits (70 characters), layout_text(...).ink_bounds vs ImageFont.getbbox. Paragraph: about 2,000 "
+             f"characters of words and numbers, wrapped to {PARA_WIDTH} px ({meta['paragraph_lines']} lines), "
+             f"canvas {meta['paragraph_canvas'][0]}x{meta['paragraph_canvas'][1]}: glyphmask render_text(max_width=600) "
+             "vs Pillow greedy word wrap with getlength + ImageDraw.multiline_text + np.asarray.")
+    L.append("")
+    L.append("Split of a new line (glyphmask, medians of single calls, us):")
+    L.append("")
+    L.append(common.markdown_table(["stage", "us", "min-max"], [[k, common.fmt_us(v["median"]),
+                                   f"{common.fmt_us(v['min'])}-{common.fmt_us(v['max'])}"] for k, v in split.items()]))
+    return "\n".join(L)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench text", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (under ~30 s)")
@@ -505,6 +694,7 @@ def main(argv=None) -> int:
     ap.add_argument("--reps", type=int, default=None, help="interleaved repetitions")
     ap.add_argument("--no-skia", action="store_true", help="leave out skia-python")
     ap.add_argument("--no-profile", action="store_true", help="leave out the warm-path profile")
+    ap.add_argument("--new-only", action="store_true", help="only the new-string cases and their split")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -530,6 +720,16 @@ def main(argv=None) -> int:
 
     def prog(label):
         return lambda r, n: print(f"\r  {label} rep {r}/{n}", end="", flush=True)
+
+    if args.new_only:
+        new, new_raw, split, new_md = run_new(font, path, with_skia, reps, min_sample, prog)
+        info["loadavg_end"] = list(os.getloadavg())
+        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + new_md
+        common.write_results(out_dir, {"machine": info, "config": cfg, "new_string_s": new,
+                                       "new_string_split_s": split, "raw": {"new": new_raw}}, md,
+                             stem="results_text_new")
+        print(md)
+        return 0
 
     # 3 (first, so its own first call is truly cold for this process's plan memo).
     t0 = time.perf_counter()
@@ -567,6 +767,9 @@ def main(argv=None) -> int:
         print()
         prof = {k: common.summarize(v) for k, v in prof_raw.items()}
 
+    # 5. New strings with warm glyphs.
+    new, new_raw, split, new_md = run_new(font, path, with_skia, reps, min_sample, prog)
+
     png, ink = compare_png(out_dir, font, positioned, path, with_skia)
 
     targets = []
@@ -589,13 +792,14 @@ def main(argv=None) -> int:
 
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
-    md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink)
+    md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) + "\n\n" + new_md
     md += (f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
            f"{first_call_s * 1e3:.2f} ms.")
     data = {"machine": info, "config": cfg, "warm_line_s": warm, "uncached_s_per_glyph": unc["summary"],
             "cold_line_s": cold["summary"], "first_call_in_process_s": first_call_s, "targets": targets,
             "profile_s": prof, "profile_meta": prof_meta, "ink_boxes": ink,
-            "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw}}
+            "new_string_s": new, "new_string_split_s": split,
+            "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw}}
     jp, mp = common.write_results(out_dir, data, md, stem="results_text")
     print()
     print(md)
