@@ -97,3 +97,12 @@ SCENE_EDGE_MASKS = "exact"
 #: text plans, service results, font variants); each cache gets a share of it and is
 #: bounded by bytes through the one LRU class (lru.LRUCache).
 CACHE_MEMORY_BYTES = 256 * 1024 * 1024
+
+#: Shares of CACHE_MEMORY_BYTES held by the text caches (bytes, each entry sized when stored):
+#: shaping results, layouts, and render_text's prepared draws and plans (glyph instances, shared
+#: glyph atlases; the plan memo of repeated calls).
+SHAPING_CACHE_BYTES = CACHE_MEMORY_BYTES // 32
+LAYOUT_CACHE_BYTES = CACHE_MEMORY_BYTES // 32
+LAYOUT_CACHE_ENTRIES = 1024
+TEXT_PLAN_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
+TEXT_ATLAS_CACHE_BYTES = CACHE_MEMORY_BYTES // 8

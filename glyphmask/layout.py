@@ -17,17 +17,21 @@ from __future__ import annotations
 
 import math
 import re
+import threading
+import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from . import config
-from .shaping import (LRUCache, check_direction, check_features, check_fonts, check_language,
-                      check_script, shape_checked, visual_order)
+from . import cancel, config
+from .kernels._jit import jit
+from .lru import LRUCache
+from .shaping import (cache_info, check_direction, check_features, check_fonts, check_language, check_script,
+                      clear_cache, shape_checked, visual_order)
 
 __all__ = ["layout_text", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "MAX_SIZE",
-           "layout_cache_info", "clear_layout_cache"]
+           "layout_cache_info", "clear_layout_cache", "glyph_bounds_array"]
 
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
@@ -37,9 +41,7 @@ MAX_SIZE = 2048.0
 LAYOUT_DTYPE = np.dtype([("font", np.uint16), ("gid", np.uint32), ("x", np.float64), ("y", np.float64),
                          ("cluster", np.int32), ("line", np.int32)])
 
-#: Entries kept by the layout cache (a tunable; config.LAYOUT_CACHE_ENTRIES wins).
-LAYOUT_CACHE_ENTRIES = getattr(config, "LAYOUT_CACHE_ENTRIES", 1024)
-_CACHE = LRUCache(LAYOUT_CACHE_ENTRIES)
+_CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=config.LAYOUT_CACHE_ENTRIES)
 
 _ALIGNS = ("left", "center", "right")
 # Line separators, as str.splitlines knows them; "\r\n" counts once.
@@ -47,9 +49,13 @@ _NEWLINE = re.compile(r"\r\n|[\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
 # Breaking spaces (no-break spaces U+00A0, U+2007, U+202F are deliberately absent).
 _SPACES = frozenset(" \t\u1680\u2000\u2001\u2002\u2003\u2004\u2005\u2006\u2008\u2009\u200a\u205f\u3000")
 _HYPHENS = frozenset("-\u00ad\u2010\u2012\u2013")
+_SPACE_CP = np.array(sorted(map(ord, _SPACES)), np.uint32)
+_HYPHEN_CP = np.array(sorted(map(ord, _HYPHENS)), np.uint32)
 # CJK characters that may not start a line (closing marks, small kana) or end one (opening marks).
 _NO_START = frozenset("、。，．：；？！）」』】〉》〕〗〙〛］｝ー・ぁぃぅぇぉっゃゅょゎァィゥェォッャュョヮヵヶ々〻…‥")
 _NO_END = frozenset("（「『【〈《〔〖〘〚［｛")
+_NO_START_CP = np.array(sorted(map(ord, _NO_START)), np.uint32)
+_NO_END_CP = np.array(sorted(map(ord, _NO_END)), np.uint32)
 
 
 class Line(NamedTuple):
@@ -96,6 +102,11 @@ class Layout:
     def __len__(self) -> int:
         return int(self.glyphs.size)
 
+    @property
+    def nbytes(self) -> int:
+        """Memory held (the layout cache's size of this entry; fonts are shared, not counted)."""
+        return int(self.glyphs.nbytes) + 4 * len(self.text) + 120 * len(self.lines) + 600
+
     def glyph_list(self) -> list[PositionedGlyph]:
         """The glyphs as (font, gid, x, y) tuples."""
         fonts = self.fonts
@@ -113,11 +124,40 @@ class Layout:
 
 
 def layout_cache_info() -> dict:
-    return _CACHE.info()
+    """Counters and size of the layout cache (see :func:`glyphmask.shaping.cache_info`)."""
+    return cache_info(_CACHE)
 
 
 def clear_layout_cache() -> None:
-    _CACHE.clear()
+    clear_cache(_CACHE)
+
+
+# -- per-glyph ink boxes as arrays ------------------------------------------------------
+
+_BOUNDS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_BOUNDS_LOCK = threading.Lock()
+
+
+def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
+    """(n, 4) float64 tight boxes (xmin, ymin, xmax, ymax) in font units of ``gids``, from one table per font.
+
+    An empty glyph reads (inf, inf, -inf, -inf), so min/max over a layout skip it.
+    Boxes are Font.glyph_bounds, fetched once per glyph id.
+    """
+    table = _BOUNDS.get(font)
+    if table is None:
+        with _BOUNDS_LOCK:
+            table = _BOUNDS.get(font)
+            if table is None:
+                table = _BOUNDS[font] = np.full((font.num_glyphs, 4), np.nan)
+    b = table[gids]
+    unknown = np.isnan(b[:, 0])
+    if unknown.any():
+        for g in np.unique(gids[unknown]).tolist():
+            v = font.glyph_bounds(g)
+            table[g] = (math.inf, math.inf, -math.inf, -math.inf) if v is None else v
+        b = table[gids]
+    return b
 
 
 # -- argument checks ------------------------------------------------------------------
@@ -149,22 +189,66 @@ def _is_cjk(c: str) -> bool:
         or 0x20000 <= o <= 0x3FFFF
 
 
-def _break_opportunities(t: str) -> list[int]:
+def _cjk_mask(cp: np.ndarray) -> np.ndarray:
+    return (((cp >= 0x2E80) & (cp <= 0x9FFF) & (cp != 0x3000)) | ((cp >= 0xF900) & (cp <= 0xFAFF))
+            | ((cp >= 0xFF00) & (cp <= 0xFFEF)) | ((cp >= 0x20000) & (cp <= 0x3FFFF)))
+
+
+def _break_opportunities(t: str) -> np.ndarray:
     """Positions k where a new line may start: after spaces, after a hyphen inside a
     word, after a zero-width space, and between CJK characters (with a few kinsoku rules)."""
-    out = []
-    for k in range(1, len(t)):
-        p, c = t[k - 1], t[k]
-        if c in _SPACES:
-            continue
-        if p in _SPACES or p == "\u200b":
-            out.append(k)
-        elif p in _HYPHENS:
-            if k >= 2 and t[k - 2].isalnum() and c.isalnum():
-                out.append(k)
-        elif (_is_cjk(p) or _is_cjk(c)) and c not in _NO_START and p not in _NO_END:
-            out.append(k)
-    return out
+    if len(t) < 2:
+        return np.zeros(0, np.int64)
+    cp = np.frombuffer(t.encode("utf-32-le"), np.uint32)
+    sp = np.isin(cp, _SPACE_CP)
+    p, c = cp[:-1], cp[1:]
+    open_ = ~sp[1:]                                   # no break before a space
+    after_space = open_ & (sp[:-1] | (p == 0x200B))
+    hyphen = open_ & ~after_space & np.isin(p, _HYPHEN_CP)
+    cjk = _cjk_mask(cp)
+    ok = after_space | (open_ & ~after_space & ~hyphen & (cjk[:-1] | cjk[1:])
+                        & ~np.isin(c, _NO_START_CP) & ~np.isin(p, _NO_END_CP))
+    for i in np.flatnonzero(hyphen).tolist():         # inside a word only: rare, checked one by one
+        ok[i] = i >= 1 and t[i - 1].isalnum() and t[i + 1].isalnum()
+    return np.flatnonzero(ok) + 1
+
+
+@jit
+def _greedy_breaks(bpos, w_at, rs, w_at_rs, limit):
+    """Indices into ``bpos`` (break positions, 0 first) where lines start, wrapping greedily.
+
+    A line from bpos[la] grows to the next opportunity while its width without trailing
+    spaces, w_at_rs[j] - w_at[la] (rs[j] the end of bpos[j] with its spaces stripped), fits.
+    """
+    out = np.empty(bpos.size, np.int64)
+    out[0] = 0
+    m, la = 1, 0
+    for i in range(bpos.size - 1):
+        if bpos[i] > bpos[la]:
+            j = i + 1
+            w = w_at_rs[j] - w_at[la] if rs[j] >= bpos[la] else 0.0
+            if w > limit:
+                out[m] = i
+                m += 1
+                la = i
+    return out[:m]
+
+
+def _wrap(ptext: str, cl: np.ndarray, w: np.ndarray, max_width: float) -> list[tuple[int, int]]:
+    """[start, end) of each line of one paragraph, wrapped greedily at break opportunities."""
+    n_chars = len(ptext)
+    cw = np.concatenate(([0.0], np.cumsum(w)))
+    opp = _break_opportunities(ptext)
+    at = np.searchsorted(cl, opp)
+    opp = opp[(at < cl.size) & (cl[np.minimum(at, cl.size - 1)] == opp)]   # breaks fall on cluster starts
+    bpos = np.concatenate(([0], opp, [n_chars])).astype(np.int64)
+    nonspace = np.flatnonzero(~np.isin(np.frombuffer(ptext.encode("utf-32-le"), np.uint32), _SPACE_CP))
+    j = np.searchsorted(nonspace, bpos) - 1
+    rs = np.where(j >= 0, nonspace[np.maximum(j, 0)] + 1, 0)
+    starts = _greedy_breaks(bpos, cw[np.searchsorted(cl, bpos)], rs, cw[np.searchsorted(cl, rs)],
+                            max_width + 1e-9)
+    sp = bpos[starts].tolist()
+    return list(zip(sp, sp[1:] + [n_chars]))
 
 
 def _rstrip_spaces(t: str, a: int, b: int) -> int:
@@ -219,8 +303,10 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
     language = check_language(language)
     script = check_script(script)
     fonts = check_fonts(font, fallback)
-    key = (text, tuple(f.key for f in fonts), size, origin, max_width, align, line_height, letter_spacing,
-           feats, direction, language, script)
+    # Fonts by the variation values asked for, not only the location they normalize to: the
+    # Layout hands back these fonts, and their .variations must be what the caller gave.
+    key = (text, tuple((f.key, *f.variations.values()) for f in fonts), size, origin, max_width, align,
+           line_height, letter_spacing, feats, direction, language, script)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
@@ -228,6 +314,25 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
                   feats, direction, language, script)
     _CACHE.put(key, lay)
     return lay
+
+
+@jit
+def _place(xadv, yadv, xoff, yoff, cluster, starts, ends, x0, base, size, ls, advv, out_x, out_y):
+    """Pen positions of every line's glyphs (visual order), each line from its own x0 and baseline.
+
+    Letter spacing follows the visually last glyph of each cluster. The sums run in
+    the order numpy's cumsum takes, so positions do not depend on how lines are batched.
+    """
+    for li in range(starts.size):
+        penx, peny = 0.0, 0.0
+        for k in range(starts[li], ends[li]):
+            end_of_cluster = k == ends[li] - 1 or cluster[k + 1] != cluster[k]
+            a = xadv[k] * size + ls * (1.0 if end_of_cluster else 0.0)
+            advv[k] = a
+            out_x[k] = (x0[li] + penx) + xoff[k] * size
+            out_y[k] = (base[li] - peny) - yoff[k] * size
+            penx += a
+            peny += yadv[k] * size
 
 
 def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats, direction, language, script):
@@ -244,81 +349,74 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     paras.append((pos, len(text)))
 
     missing: set[int] = set()
-    pending = []   # per line: (start, end, width, glyph arrays in visual order)
+    spans, order, shaped = [], [], []   # per line: (start, end); its glyphs' indices into all shaped glyphs
+    goff = 0
     for pstart, pend in paras:
+        cancel.check()
         ptext = text[pstart:pend].replace("\t", " ")
         sh = shape_checked(ptext, fonts, feats, direction, language, script)
         missing.update(sh.missing)
         g = sh.glyphs
         cl = g["cluster"]
-        adv = g["x_advance"] * size
-        n = len(g)
-        cend = np.ones(n, dtype=bool)
-        if n > 1:
-            cend[:-1] = cl[1:] != cl[:-1]
-        w = adv + ls * cend
-        cw = np.concatenate(([0.0], np.cumsum(w)))
-
-        def width(a, b):
-            return float(cw[np.searchsorted(cl, b)] - cw[np.searchsorted(cl, a)])
-
-        ranges = []
-        if max_width is None or n == 0:
-            ranges.append((0, len(ptext)))
+        if max_width is None or len(g) == 0:
+            ranges = [(0, len(ptext))]
         else:
-            starts = set(cl.tolist())   # a break must fall on a cluster boundary
-            bounds = [0] + [k for k in _break_opportunities(ptext) if k in starts] + [len(ptext)]
-            la = bounds[0]
-            for a, b in zip(bounds[:-1], bounds[1:]):
-                if a > la and width(la, _rstrip_spaces(ptext, la, b)) > max_width + 1e-9:
-                    ranges.append((la, a))
-                    la = a
-            ranges.append((la, len(ptext)))
+            cend = np.ones(len(g), dtype=bool)
+            cend[:-1] = cl[1:] != cl[:-1]
+            ranges = _wrap(ptext, cl, g["x_advance"] * size + ls * cend, max_width)
         for a, b in ranges:
             b = _rstrip_spaces(ptext, a, b)
-            g0, g1 = int(np.searchsorted(cl, a)), int(np.searchsorted(cl, b))
-            vis = _visual(g, sh.runs, g0, g1)
-            pending.append((pstart + a, pstart + b, vis, g, pstart))
+            g0, g1 = np.searchsorted(cl, (a, b)).tolist()
+            order.append(_visual(g, sh.runs, g0, g1) + goff)
+            spans.append((pstart + a, pstart + b))
+        shaped.append((g, pstart))
+        goff += len(g)
 
-    # Widths (visual order: letter spacing after the visually last glyph of each cluster).
-    widths, prepared = [], []
-    for a, b, vis, g, pstart in pending:
-        gv = g[vis]
-        cv = gv["cluster"]
-        endv = np.ones(len(gv), dtype=bool)
-        if len(gv) > 1:
-            endv[:-1] = cv[1:] != cv[:-1]
-        advv = gv["x_advance"] * size + ls * endv
-        widths.append(float(advv.sum()))
-        prepared.append((a, b, gv, advv, pstart))
+    # All lines at once: glyphs in visual order, then widths, alignment and pen positions.
+    allg = shaped[0][0] if len(shaped) == 1 else np.concatenate([g for g, _ in shaped])
+    vis = order[0] if len(order) == 1 else np.concatenate(order)
+    gv = allg[vis]
+    cl = gv["cluster"]
+    if len(shaped) > 1:
+        cl = cl + np.repeat(np.array([p for _, p in shaped], np.int32),
+                            [len(g) for g, _ in shaped])[vis]
+    counts = np.array([len(o) for o in order], np.int64)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    advv = np.empty(len(gv))
+    x = np.empty(len(gv))
+    y = np.empty(len(gv))
+    nl = len(order)
+    # Widths first (alignment needs them): one sum per line, as numpy sums (pairwise).
+    _place(gv["x_advance"], gv["y_advance"], gv["x_offset"], gv["y_offset"], cl, starts, ends,
+           np.zeros(nl), np.zeros(nl), size, ls, advv, x, y)
+    widths = [float(advv[a:b].sum()) for a, b in zip(starts.tolist(), ends.tolist())]
     container = max_width if max_width is not None else max(widths, default=0.0)
+    if align == "left":
+        x0 = [ox] * nl
+    else:
+        div = 2.0 if align == "center" else 1.0
+        x0 = [ox + (container - wd) / div for wd in widths]
+    base = [oy + i * spacing for i in range(nl)]
+    _place(gv["x_advance"], gv["y_advance"], gv["x_offset"], gv["y_offset"], cl, starts, ends,
+           np.array(x0), np.array(base), size, ls, advv, x, y)
 
-    total = sum(len(p[2]) for p in prepared)
-    out = np.zeros(total, dtype=LAYOUT_DTYPE)
-    lines, k = [], 0
-    for i, ((a, b, gv, advv, pstart), wd) in enumerate(zip(prepared, widths)):
-        x0 = ox + (0.0 if align == "left" else (container - wd) / (2.0 if align == "center" else 1.0))
-        base = oy + i * spacing
-        m = len(gv)
-        pen = x0 + np.concatenate(([0.0], np.cumsum(advv)[:-1])) if m else np.zeros(0)
-        peny = np.concatenate(([0.0], np.cumsum(gv["y_advance"] * size)[:-1])) if m else np.zeros(0)
-        seg = out[k:k + m]
-        seg["font"] = gv["font"]
-        seg["gid"] = gv["gid"]
-        seg["x"] = pen + gv["x_offset"] * size
-        seg["y"] = base - peny - gv["y_offset"] * size
-        seg["cluster"] = gv["cluster"] + pstart
-        seg["line"] = i
-        lines.append(Line(i, a, b, base, x0, wd, k, k + m))
-        k += m
+    out = np.empty(len(gv), dtype=LAYOUT_DTYPE)
+    out["font"] = gv["font"]
+    out["gid"] = gv["gid"]
+    out["x"] = x
+    out["y"] = y
+    out["cluster"] = cl
+    out["line"] = np.repeat(np.arange(nl, dtype=np.int32), counts)
     out.setflags(write=False)
+    lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1)
+                  for i, ((a, b), k0, k1) in enumerate(zip(spans, starts.tolist(), ends.tolist())))
 
     ink = _ink_bounds(out, fonts, size)
     first, last = lines[0], lines[-1]
-    adv_bounds = (min(l.x for l in lines), first.baseline - primary.ascender * s,
-                  max(l.x + l.width for l in lines), last.baseline - primary.descender * s)
-    return Layout(text, size, fonts, out, tuple(lines), ink, adv_bounds, tuple(sorted(missing)),
-                  (ox, oy), spacing)
+    adv_bounds = (min(x0), first.baseline - primary.ascender * s,
+                  max(a + w for a, w in zip(x0, widths)), last.baseline - primary.descender * s)
+    return Layout(text, size, fonts, out, lines, ink, adv_bounds, tuple(sorted(missing)), (ox, oy), spacing)
 
 
 def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
@@ -344,17 +442,22 @@ def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
 
 
 def _ink_bounds(glyphs: np.ndarray, fonts: tuple, size: float):
+    """(x0, y0, x1, y1) of the glyphs' scaled tight boxes at their pens, or None when none has ink."""
+    if not len(glyphs):
+        return None
+    fi = glyphs["font"]
     x0 = y0 = math.inf
     x1 = y1 = -math.inf
-    scales = [size / f.units_per_em for f in fonts]
-    for fi, gid, x, y in zip(glyphs["font"].tolist(), glyphs["gid"].tolist(),
-                             glyphs["x"].tolist(), glyphs["y"].tolist()):
-        b = fonts[fi].glyph_bounds(gid)
-        if b is None:
+    for f in (range(len(fonts)) if len(fonts) > 1 else (0,)):
+        sel = (fi == f) if len(fonts) > 1 else slice(None)
+        g = glyphs[sel]
+        if not len(g):
             continue
-        sc = scales[fi]
-        x0 = min(x0, x + b[0] * sc)
-        x1 = max(x1, x + b[2] * sc)
-        y0 = min(y0, y - b[3] * sc)
-        y1 = max(y1, y - b[1] * sc)
+        b = glyph_bounds_array(fonts[f], g["gid"])
+        sc = size / fonts[f].units_per_em
+        x, y = g["x"], g["y"]
+        x0 = min(x0, float((x + b[:, 0] * sc).min()))
+        x1 = max(x1, float((x + b[:, 2] * sc).max()))
+        y0 = min(y0, float((y - b[:, 3] * sc).min()))
+        y1 = max(y1, float((y - b[:, 1] * sc).max()))
     return None if x0 == math.inf else (x0, y0, x1, y1)

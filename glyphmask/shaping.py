@@ -20,10 +20,9 @@ serves every size: multiply by the size in pixels per em at layout time.
 
 from __future__ import annotations
 
+import functools
 import re
-import threading
 import unicodedata
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple, Sequence
 
@@ -31,11 +30,13 @@ import numpy as np
 import uharfbuzz as hb
 from fontTools import unicodedata as ftud
 
-from . import config
-from .font import Font, default_font, resolve_font
+from . import cancel, config
+from .font import Font, FontError, default_font, resolve_font
+from .hbarray import ShapingFailed, shape_run
+from .lru import LRUCache
 
 __all__ = [
-    "shape", "ShapedText", "Run", "GLYPH_DTYPE", "LRUCache",
+    "shape", "ShapedText", "Run", "GLYPH_DTYPE",
     "shaping_cache_info", "clear_shaping_cache",
     "check_features", "check_fonts", "shape_checked", "check_direction", "check_language", "check_script", "visual_order",
 ]
@@ -48,8 +49,6 @@ GLYPH_DTYPE = np.dtype([
     ("x_offset", np.float64), ("y_offset", np.float64), ("run", np.int32),
 ])
 
-#: Entries kept by the shaping cache (a tunable; config.SHAPING_CACHE_ENTRIES wins).
-SHAPING_CACHE_ENTRIES = getattr(config, "SHAPING_CACHE_ENTRIES", 4096)
 
 
 class Run(NamedTuple):
@@ -82,6 +81,11 @@ class ShapedText:
     def advance(self) -> float:
         """Total horizontal advance in em."""
         return float(self.glyphs["x_advance"].sum())
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held (the shaping cache's size of this entry; fonts are shared, not counted)."""
+        return int(self.glyphs.nbytes + self.levels.nbytes) + 4 * len(self.text) + 80 * len(self.runs) + 400
 
 
 # -- argument checks (shared with layout) ----------------------------------------
@@ -155,55 +159,32 @@ def check_fonts(font, fallback) -> tuple:
     return (primary, *fb)
 
 
-# -- LRU cache ------------------------------------------------------------------
+# -- cache ----------------------------------------------------------------------
 
-class LRUCache:
-    """A small thread-safe LRU keyed by hashable values, with hit/miss counters."""
-
-    def __init__(self, maxsize: int):
-        self.maxsize = int(maxsize)
-        self._d: OrderedDict = OrderedDict()
-        self._lock = threading.Lock()
-        self.hits = 0
-        self.misses = 0
-
-    def get(self, key):
-        with self._lock:
-            v = self._d.get(key)
-            if v is None:
-                self.misses += 1
-                return None
-            self._d.move_to_end(key)
-            self.hits += 1
-            return v
-
-    def put(self, key, value) -> None:
-        with self._lock:
-            self._d[key] = value
-            self._d.move_to_end(key)
-            while len(self._d) > self.maxsize:
-                self._d.popitem(last=False)
-
-    def clear(self) -> None:
-        with self._lock:
-            self._d.clear()
-            self.hits = self.misses = 0
-
-    def info(self) -> dict:
-        with self._lock:
-            return {"hits": self.hits, "misses": self.misses, "entries": len(self._d), "maxsize": self.maxsize}
+_CACHE = LRUCache("shaping", max_bytes=config.SHAPING_CACHE_BYTES, max_entries=config.SHAPING_CACHE_ENTRIES)
 
 
-_CACHE = LRUCache(SHAPING_CACHE_ENTRIES)
+def cache_info(cache: LRUCache) -> dict:
+    """{'hits', 'misses', 'entries', 'bytes', 'max_bytes', 'evictions', 'maxsize'} of one text cache."""
+    st = cache.stats()
+    return {"hits": st.hits, "misses": st.misses, "entries": st.entries, "bytes": st.bytes,
+            "max_bytes": st.max_bytes, "evictions": st.evictions, "maxsize": st.max_entries}
 
 
 def shaping_cache_info() -> dict:
-    """{'hits', 'misses', 'entries', 'maxsize'} of the shaping cache."""
-    return _CACHE.info()
+    """Counters and size of the shaping cache (see :func:`cache_info`)."""
+    return cache_info(_CACHE)
+
+
+def clear_cache(cache: LRUCache) -> None:
+    """Empty one text cache and zero its counters."""
+    cache.clear()
+    with cache._lock:
+        cache.hits = cache.misses = cache.evictions = 0
 
 
 def clear_shaping_cache() -> None:
-    _CACHE.clear()
+    clear_cache(_CACHE)
 
 
 # -- bidi levels and runs -----------------------------------------------------------
@@ -296,16 +277,27 @@ def _base_level(text: str, direction: str | None) -> int:
 
 
 _WEAK_SCRIPTS = ("Zyyy", "Zinh", "Zzzz")
+_script_of = functools.lru_cache(maxsize=8192)(ftud.script)
 
 
-def _scripts(text: str, levels: list[int]) -> list[str]:
-    """Script per character; common and inherited characters (spaces, punctuation,
-    marks) join a neighbour of the same bidi level, preferring the previous one."""
+def _scripts(text: str, levels: list[int]) -> tuple[list[str], list[bool]]:
+    """Script per character, and which characters continue the run before them.
+
+    Inherited characters (combining marks, variation selectors, ZWJ/ZWNJ) belong to
+    the character before them: same script and same run whatever their bidi level
+    (UAX #24; a base and its selector must reach HarfBuzz together for cmap 14).
+    Other common characters (spaces, punctuation) join a neighbour of the same bidi
+    level, preferring the previous one.
+    """
     n = len(text)
-    s = [ftud.script(c) for c in text]
+    s = [_script_of(c) for c in text]
+    attach = [False] * n
+    for i in range(1, n):
+        if s[i] == "Zinh":
+            s[i], attach[i] = s[i - 1], True
     weak = [x in _WEAK_SCRIPTS for x in s]
     for i in range(1, n):
-        if weak[i] and not weak[i - 1] and levels[i - 1] == levels[i]:
+        if weak[i] and not weak[i - 1] and (attach[i] or levels[i - 1] == levels[i]):
             s[i], weak[i] = s[i - 1], False
     for i in range(n - 2, -1, -1):
         if weak[i] and not weak[i + 1] and levels[i + 1] == levels[i]:
@@ -316,14 +308,19 @@ def _scripts(text: str, levels: list[int]) -> list[str]:
     for i in range(n - 2, -1, -1):
         if weak[i] and not weak[i + 1]:
             s[i], weak[i] = s[i + 1], False
-    return s
+    for i in range(1, n):          # an attached run of inherited characters follows its base
+        if attach[i]:
+            s[i] = s[i - 1]
+    return s, attach
 
 
 def _runs(text: str, levels: list[int], script: str | None) -> list[Run]:
-    scripts = _scripts(text, levels) if script is None else [script] * len(text)
+    scripts, attach = _scripts(text, levels)
+    if script is not None:
+        scripts = [script] * len(text)
     runs, start = [], 0
     for i in range(1, len(text) + 1):
-        if i == len(text) or levels[i] != levels[start] or scripts[i] != scripts[start]:
+        if i == len(text) or (not attach[i] and (levels[i] != levels[start] or scripts[i] != scripts[start])):
             lv = levels[start]
             runs.append(Run(start, i, lv, scripts[start], "rtl" if lv & 1 else "ltr"))
             start = i
@@ -357,95 +354,79 @@ def visual_order(levels: Sequence[int]) -> list[int]:
 
 # -- shaping -------------------------------------------------------------------------
 
-def _hb_shape(font: Font, text: str, start: int, end: int, run: Run, language, features) -> list:
-    """Shape text[start:end] (with the whole text as context): glyph rows in logical order."""
-    buf = hb.Buffer()
-    buf.add_str(text, start, end - start)
-    buf.guess_segment_properties()
-    buf.direction = run.direction
-    if run.script not in _WEAK_SCRIPTS:
-        buf.script = run.script
-    if language is not None:
-        buf.language = language
-    hb.shape(font.hb_font, buf, features)
+class _Context(NamedTuple):
+    """The paragraph every run is shaped in (HarfBuzz sees all of it as context)."""
+    text: str
+    utf32: bytes
+    language: str | None
+    feats: tuple
+
+
+def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run) -> np.ndarray:
+    """Glyphs of ctx.text[start:end] shaped with ``font``, logical order (clusters ascending), font field unset."""
+    try:
+        infos, pos = shape_run(font, ctx.utf32, len(ctx.text), start, end, run.direction,
+                               None if run.script in _WEAK_SCRIPTS else run.script, ctx.language, ctx.feats)
+    except ShapingFailed as e:
+        raise FontError(f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
+                        "(its GSUB/GPOS/morx tables are hostile or corrupt)") from None
+    if run.direction == "rtl":   # HarfBuzz returns visual order; keep logical (clusters ascending)
+        infos, pos = infos[::-1], pos[::-1]
+    g = np.empty(len(infos), GLYPH_DTYPE)
+    g["gid"] = infos[:, 0]
+    g["cluster"] = infos[:, 2]
     inv = 1.0 / font.units_per_em
-    rows = [(info.codepoint, info.cluster, pos.x_advance * inv, pos.y_advance * inv,
-             pos.x_offset * inv, pos.y_offset * inv)
-            for info, pos in zip(buf.glyph_infos, buf.glyph_positions)]
-    if run.direction == "rtl":
-        rows.reverse()   # HarfBuzz returns visual order; keep logical (clusters ascending)
-    return rows
+    for k, name in enumerate(("x_advance", "y_advance", "x_offset", "y_offset")):
+        np.multiply(pos[:, k], inv, out=g[name], casting="unsafe")
+    return g
 
 
-def _bad_spans(rows: list, end: int) -> list[tuple[int, int]]:
+def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
     """Text ranges of consecutive clusters containing glyph 0."""
-    spans = []
-    i, n = 0, len(rows)
-    while i < n:
-        c = rows[i][1]
-        j, bad = i, False
-        while j < n and rows[j][1] == c:
-            bad |= rows[j][0] == 0
-            j += 1
-        cend = rows[j][1] if j < n else end
-        if bad:
-            if spans and spans[-1][1] == c:
-                spans[-1] = (spans[-1][0], cend)
-            else:
-                spans.append((c, cend))
-        i = j
+    bad = g["gid"] == 0
+    if not bad.any():
+        return []
+    cl = g["cluster"]
+    first = np.flatnonzero(np.concatenate(([True], cl[1:] != cl[:-1])))
+    cbad = np.logical_or.reduceat(bad, first)
+    cstart = cl[first]
+    cend = np.append(cstart[1:], end)
+    spans: list[tuple[int, int]] = []
+    for a, b in zip(cstart[cbad].tolist(), cend[cbad].tolist()):
+        if spans and spans[-1][1] == a:
+            spans[-1] = (spans[-1][0], b)
+        else:
+            spans.append((a, b))
     return spans
 
 
-def _resolve(fonts, k, text, start, end, run, language, features, missing) -> list:
-    """Glyph rows (font index first) for text[start:end], fonts[k:] tried in order."""
-    rows = _hb_shape(fonts[k], text, start, end, run, language, features)
-    spans = _bad_spans(rows, end)
+def _resolve(fonts, k, ctx: _Context, start, end, run, missing) -> np.ndarray:
+    """Glyphs for text[start:end], fonts[k:] tried in order for the clusters each lacks."""
+    g = _hb_shape(fonts[k], ctx, start, end, run)
+    g["font"] = k
+    spans = _bad_spans(g, end)
     if not spans:
-        return [(k, *r) for r in rows]
-    if k + 1 >= len(fonts):
+        return g
+    last = k + 1 >= len(fonts)
+    if last:
         # No font left: the primary's .notdef stands in; report the code points.
         for a, b in spans:
-            missing.update(ord(c) for c in text[a:b])
+            missing.update(ord(c) for c in ctx.text[a:b])
         if k == 0:
-            return [(0, *r) for r in rows]
-        out = []
-        for seg, is_bad in _split(rows, spans, end):
-            if is_bad:
-                out += [(0, *r) for r in _hb_shape(fonts[0], text, seg[0], seg[1], run, language, features)]
-            else:
-                out += [(k, *r) for r in seg]
-        return out
-    out = []
-    for seg, is_bad in _split(rows, spans, end):
-        if is_bad:
-            out += _resolve(fonts, k + 1, text, seg[0], seg[1], run, language, features, missing)
+            return g
+    parts, i, cl = [], 0, g["cluster"]
+    for a, b in spans:
+        i0, i1 = np.searchsorted(cl, (a, b)).tolist()
+        parts.append(g[i:i0])
+        if last:
+            sub = _hb_shape(fonts[0], ctx, a, b, run)
+            sub["font"] = 0
         else:
-            out += [(k, *r) for r in seg]
-    return out
-
-
-def _split(rows, spans, end):
-    """Yield (rows, False) for good stretches and ((start, end), True) for bad spans, in order."""
-    si = 0
-    cur: list = []
-    i = 0
-    while i < len(rows):
-        c = rows[i][1]
-        if si < len(spans) and c == spans[si][0]:
-            if cur:
-                yield cur, False
-                cur = []
-            a, b = spans[si]
-            yield (a, b), True
-            while i < len(rows) and rows[i][1] < b:
-                i += 1
-            si += 1
-        else:
-            cur.append(rows[i])
-            i += 1
-    if cur:
-        yield cur, False
+            sub = _resolve(fonts, k + 1, ctx, a, b, run, missing)
+        parts.append(sub)
+        i = i1
+    parts.append(g[i:])
+    return np.concatenate(parts)
 
 
 def shape(text: str, font=None, *, fallback=(), features=None, direction=None,
@@ -476,27 +457,32 @@ def shape_checked(text: str, fonts: tuple, feats: tuple, direction, language, sc
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    result = _shape_uncached(text, fonts, dict(feats), direction, language, script)
+    result = _shape_uncached(text, fonts, feats, direction, language, script)
     _CACHE.put(key, result)
     return result
 
 
-def _shape_uncached(text, fonts, features, direction, language, script) -> ShapedText:
+def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedText:
     if text.isascii() and direction != "rtl":
         # Fast path: ASCII is left-to-right, one run (Latin, or common if no letters).
-        base, levels = 0, [0] * len(text)
+        base, lv = 0, np.zeros(len(text), np.uint8)
         sc = script or ("Latn" if any(c.isalpha() for c in text) else "Zyyy")
         runs = [Run(0, len(text), 0, sc, "ltr")] if text else []
     else:
         base = _base_level(text, direction)
         levels = _bidi_levels(text, base)
         runs = _runs(text, levels, script)
+        lv = np.array(levels, dtype=np.uint8)
+    ctx = _Context(text, text.encode("utf-32-le"), language, feats)
     missing: set[int] = set()
-    rows: list = []
+    parts = []
     for ri, run in enumerate(runs):
-        rows += [(*r, ri) for r in _resolve(fonts, 0, text, run.start, run.end, run, language, features, missing)]
-    glyphs = np.array(rows, dtype=GLYPH_DTYPE) if rows else np.zeros(0, GLYPH_DTYPE)
+        g = _resolve(fonts, 0, ctx, run.start, run.end, run, missing)
+        g["run"] = ri
+        parts.append(g)
+        if ri & 15 == 15:
+            cancel.check()
+    glyphs = (parts[0] if len(parts) == 1 else np.concatenate(parts)) if parts else np.zeros(0, GLYPH_DTYPE)
     glyphs.setflags(write=False)
-    lv = np.array(levels, dtype=np.uint8)
     lv.setflags(write=False)
     return ShapedText(text, fonts, glyphs, tuple(runs), base, lv, tuple(sorted(missing)))

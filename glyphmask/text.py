@@ -14,7 +14,7 @@ from .kernels.composite import shade_lut
 from .kernels.window import draw_packed16, draw_windows64, pack_windows16, window_tables16
 from .layout import layout_text
 from .samples import check_samples, pattern
-from .shaping import LRUCache
+from .lru import LRUCache
 
 __all__ = ["render_text", "text_coverage", "glyphs_coverage"]
 
@@ -136,7 +136,7 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
 # -- render_text / text_coverage -------------------------------------------------------
 
 #: Prepared draws of recent layouts (the warm path: no glyph lookups, no Python per glyph).
-_RUNS = LRUCache(config.TEXT_RUN_CACHE_ENTRIES)
+_RUNS = LRUCache("text-runs", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
 def _check_int(name, v, lo, hi, none_ok=False):
@@ -238,7 +238,7 @@ class _Plan:
 
 #: Plans of recent render_text calls, keyed by their raw arguments (the warm path skips validation,
 #: layout and glyph lookups: what is left is the window draw and the shading pass).
-_PLANS = LRUCache(config.TEXT_RUN_CACHE_ENTRIES)
+_PLANS = LRUCache("text-plans", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
 def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
