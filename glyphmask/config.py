@@ -106,3 +106,6 @@ LAYOUT_CACHE_BYTES = CACHE_MEMORY_BYTES // 32
 LAYOUT_CACHE_ENTRIES = 1024
 TEXT_PLAN_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 TEXT_ATLAS_CACHE_BYTES = CACHE_MEMORY_BYTES // 8
+
+#: Glyph instances per window-kernel call of one text draw: a cancelled render stops between calls.
+TEXT_DRAW_BATCH = 4096

@@ -84,11 +84,13 @@ class _HbFont:
             items = list(font.variations.items())
             arr = (_Variation * len(items))(*[_Variation(_tag(t), v) for t, v in items])
             _font_set_variations(self.ptr, ctypes.cast(arr, _P), len(items))
+        weakref.finalize(self, _destroy_font, self.ptr, self._face, self._blob)
 
-    def __del__(self):
-        _font_destroy(self.ptr)
-        _face_destroy(self._face)
-        _blob_destroy(self._blob)
+
+def _destroy_font(font, face, blob) -> None:
+    _font_destroy(font)
+    _face_destroy(face)
+    _blob_destroy(blob)
 
 
 def _tag(s: str) -> int:
@@ -116,9 +118,7 @@ class _Buffer:
     def __init__(self):
         self.ptr = _buffer_create()
         self.n = _U(0)
-
-    def __del__(self):
-        _buffer_destroy(self.ptr)
+        weakref.finalize(self, _buffer_destroy, self.ptr)
 
 
 _tls = threading.local()

@@ -1,22 +1,35 @@
-"""Text rendering: layout -> cached glyph masks -> windowed coverage -> colour over background."""
+"""Text rendering: layout -> glyph atlas -> windowed coverage -> colour over background, in one kernel call.
+
+A new string costs its shaping and layout (arrays, see shaping.py and
+layout.py), then one array look-up of its glyphs in an atlas: the rasters of
+one (glyph cache, size, samples) packed end to end in the form the window
+kernel reads, with a glyph id -> slot table per font. Only glyphs missing from
+the atlas go to the glyph cache, and only glyphs whose footprint touches the
+canvas are looked up (or rasterized) at all. The instance rows are built with
+numpy and drawn, shaded and written into the uint8 output by one kernel call.
+"""
 
 from __future__ import annotations
 
+import itertools
 import math
+import threading
+import weakref
 
 import numpy as np
 
-from . import config
+from . import cancel, config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .image import Image, srgb_to_linear
 from .kernels.composite import shade_lut
 from .kernels.window import draw_packed16, draw_windows64, pack_windows16, window_tables16
-from .layout import layout_text
-from .samples import check_samples, pattern
+from .layout import glyph_bounds_array, layout_text
 from .lru import LRUCache
+from .samples import check_samples, pattern
+from .shaping import cache_info, clear_cache
 
-__all__ = ["render_text", "text_coverage", "glyphs_coverage"]
+__all__ = ["render_text", "text_coverage", "glyphs_coverage", "text_cache_info", "clear_text_caches"]
 
 _TABLE16 = None
 
@@ -48,62 +61,192 @@ _NO_OUT = np.zeros((1, 1, 4), np.uint8)
 _NO_OUT32 = np.zeros((1, 1), np.uint32)
 
 
+# -- the glyph atlas ---------------------------------------------------------------------
+
+class _Atlas:
+    """Rasters of one (glyph cache, size, samples), packed end to end for the window kernels; append-only.
+
+    ``data`` holds, per slot, pack_windows16's words (16 samples) or the uint64
+    masks (64 samples); ``off``, ``mw``, ``mh``, ``left``, ``top`` describe the
+    slots. Arrays are replaced (never shrunk or rewritten) when they grow, so a
+    draw that read them keeps a consistent view while another thread appends.
+    """
+
+    def __init__(self, cache: GlyphCache, size: float, samples: int):
+        self.cache, self.size, self.samples = cache, size, samples
+        self.tables: dict = {}          # Font -> int32 slot per glyph id, -1 = not here
+        self.n = 0
+        self.used = 0
+        self.off = np.zeros(16, np.int64)
+        self.mw = np.zeros(16, np.int64)
+        self.mh = np.zeros(16, np.int64)
+        self.left = np.zeros(16, np.int64)
+        self.top = np.zeros(16, np.int64)
+        self.data = np.zeros(1024, np.uint64)
+        self.lock = threading.Lock()
+        self.stored_bytes = -1   # nbytes when last stored in _ATLASES
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.data.nbytes + 5 * self.off.nbytes + sum(t.nbytes for t in self.tables.values())) + 256
+
+    def slots(self, font, gids: np.ndarray) -> np.ndarray:
+        """Slot of each of ``gids`` (int64 array) of ``font``; the missing ones fetched in one get_many."""
+        table = self.tables.get(font)
+        if table is None:
+            with self.lock:
+                table = self.tables.setdefault(font, np.full(font.num_glyphs, -1, np.int32))
+        sl = table[gids]
+        if (sl < 0).any():
+            with self.lock:
+                need = np.unique(gids[table[gids] < 0])
+                if need.size:
+                    self._append(font, table, need, self.cache.get_many(font, need.tolist(), self.size,
+                                                                        self.samples))
+            sl = table[gids]
+        return sl
+
+    def _append(self, font, table, gids, rasters) -> None:
+        k = len(rasters)
+        mw = np.array([e.width for e in rasters], np.int64)
+        mh = np.array([e.height for e in rasters], np.int64)
+        sizes = mw * mh
+        off = self.used + np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        total = int(sizes.sum())
+        n0, n1 = self.n, self.n + k
+        if n1 > self.off.size:
+            cap = max(2 * self.off.size, n1)
+            for name in ("off", "mw", "mh", "left", "top"):
+                grown = np.zeros(cap, np.int64)
+                grown[:n0] = getattr(self, name)[:n0]
+                setattr(self, name, grown)
+        data = self.data
+        if self.used + total > data.size:
+            data = np.zeros(max(2 * data.size, self.used + total), np.uint64)
+            data[:self.used] = self.data[:self.used]
+        masks = np.concatenate([e.masks.reshape(-1) for e in rasters])
+        dst = data[self.used:self.used + total]
+        if self.samples == 16:  # replays read one packed word per pixel instead of four texels
+            pack_windows16(masks, off - self.used, mw, mh, dst)
+        else:
+            dst[:] = masks
+        self.off[n0:n1], self.mw[n0:n1], self.mh[n0:n1] = off, mw, mh
+        self.left[n0:n1] = [e.left for e in rasters]
+        self.top[n0:n1] = [e.top for e in rasters]
+        self.data, self.used, self.n = data, self.used + total, n1
+        table[gids] = np.arange(n0, n1, dtype=np.int32)   # last: readers see complete slots only
+
+
+#: Shared atlases, by (glyph cache token, size, samples); bounded by bytes (an atlas is re-stored as it grows).
+_ATLASES = LRUCache("text-atlas", max_bytes=config.TEXT_ATLAS_CACHE_BYTES)
+_TOKENS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_TOKEN_COUNTER = itertools.count()
+_ATLAS_LOCK = threading.Lock()
+
+
+def _shared_atlas(cache: GlyphCache, size: float, samples: int) -> tuple[_Atlas, tuple]:
+    """The shared atlas of (cache, size, samples) and its key in _ATLASES."""
+    token = _TOKENS.get(cache)
+    if token is None:
+        with _ATLAS_LOCK:
+            token = _TOKENS.setdefault(cache, next(_TOKEN_COUNTER))
+    key = (token, size, samples)
+    atlas = _ATLASES.get(key)
+    if atlas is None:
+        with _ATLAS_LOCK:
+            atlas = _ATLASES.peek(key)
+            if atlas is None:
+                atlas = _Atlas(cache, size, samples)
+                _ATLASES.put(key, atlas)
+    return atlas, key
+
+
+# -- prepared draws --------------------------------------------------------------------------
+
 class _Prepared:
-    """A draw ready to replay: instance rows and the rasters they index, copied out of the glyph cache."""
+    """A draw ready to replay: instance rows into an atlas (only the instances that touch the canvas).
 
-    __slots__ = ("masks", "off", "mw", "mh", "inst", "nbytes")
+    A shared atlas is held weakly (it is counted, and may be evicted, in _ATLASES);
+    ``rebuild`` prepares the draw again when it is gone.
+    """
 
-    def __init__(self, masks, off, mw, mh, inst):
-        self.masks, self.off, self.mw, self.mh, self.inst = masks, off, mw, mh, inst
-        self.nbytes = masks.nbytes + inst.nbytes + 3 * off.nbytes
+    __slots__ = ("_atlas", "inst", "rebuild", "nbytes")
+
+    def __init__(self, atlas: _Atlas, inst: np.ndarray, rebuild=None, extra_bytes: int = 0):
+        self._atlas = weakref.ref(atlas) if rebuild is not None else (lambda a=atlas: a)
+        self.inst, self.rebuild = inst, rebuild
+        self.nbytes = int(inst.nbytes) + extra_bytes + 200
+
+    @property
+    def atlas(self) -> _Atlas | None:
+        return self._atlas()
 
     def draw(self, cov: np.ndarray, samples: int, plan=None, out=None) -> None:
-        """Coverage into ``cov``; with a _Plan and ``out`` (background-filled), shade as it draws."""
-        if not len(self.inst):
-            return
+        """Coverage into ``cov``; with a _Plan and ``out``, fill the background and shade as it draws."""
         if plan is None:
             paint, fg, bg, inv_gamma, linear, lut32, out, out32 = False, _NO_RGB, _NO_RGB, 1.0, False, \
                 _NO_LUT, _NO_OUT, _NO_OUT32
         else:
             paint, fg, bg, inv_gamma, linear, lut32 = True, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut32
             out32 = out.view(np.uint32).reshape(out.shape[:2])
-        if samples == 16:
-            draw_packed16(self.masks, self.off, self.mw, self.mh, self.inst, _table16(), cov,
-                          paint, fg, bg, inv_gamma, linear, lut32, out, out32)
-        else:
-            p = pattern(64)
-            draw_windows64(self.masks, self.off, self.mw, self.mh, self.inst, p.ht, p.vt, cov,
-                           paint, fg, bg, inv_gamma, linear, lut32, out, out32)
+        a, inst = self.atlas, self.inst
+        if a is None:   # evicted: look the glyphs up again (a strong reference for this draw)
+            fresh = self.rebuild()
+            a, inst = fresh.atlas, fresh.inst
+            self._atlas, self.inst = fresh._atlas, inst
+        data, off, mw, mh = a.data, a.off, a.mw, a.mh
+        step = config.TEXT_DRAW_BATCH
+        for k in range(0, max(len(inst), 1), step):   # one call unless the text is huge; cancellable between
+            if k:
+                cancel.check()
+            part = inst[k:k + step]
+            if samples == 16:
+                draw_packed16(data, off, mw, mh, part, _table16(), cov, paint, k == 0, fg, bg, inv_gamma, linear,
+                              lut32, out, out32)
+            else:
+                p = pattern(64)
+                draw_windows64(data, off, mw, mh, part, p.ht, p.vt, cov, paint, k == 0, fg, bg, inv_gamma, linear,
+                               lut32, out, out32)
 
 
-def _prepare(fonts, font_index, gids, xs, ys, size, samples, cache, dx, dy) -> _Prepared:
-    """Look up (or rasterize, one kernel call per font) each distinct glyph and build the instance rows.
-
-    Glyph k is gids[k] of fonts[font_index[k]] with its pen at (xs[k] + dx, ys[k] + dy).
-    """
+def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None,
+             extra_bytes=0) -> _Prepared:
+    """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
+    with its pen at (xs[k] + dx, ys[k] + dy). Glyphs outside the canvas are never looked up or rasterized."""
     font_index = np.asarray(font_index, np.int64)
     gids = np.asarray(gids, np.int64)
-    distinct, slot = np.unique(font_index << 32 | gids, return_inverse=True)
-    rasters = []
-    for f in np.unique(distinct >> 32).tolist():
-        rasters += cache.get_many(fonts[f], (distinct[(distinct >> 32) == f] & 0xFFFFFFFF).tolist(), size, samples)
-    mw = np.array([e.width for e in rasters], np.int64)
-    mh = np.array([e.height for e in rasters], np.int64)
-    left = np.array([e.left for e in rasters], np.int64)
-    top = np.array([e.top for e in rasters], np.int64)
     n, h = _split(np.asarray(xs, np.float64) + dx, samples)
     m, v = _split(np.asarray(ys, np.float64) + dy, samples)
-    slot = slot.reshape(-1).astype(np.int64)
-    inst = np.ascontiguousarray(np.stack([slot, n + left[slot], m + top[slot], h, v], axis=1))
-    off = np.zeros(len(rasters), np.int64)
-    off[1:] = np.cumsum(mw * mh)[:-1]
-    dtype = pattern(samples).dtype
-    masks = np.concatenate([e.masks.reshape(-1) for e in rasters]) if rasters else np.zeros(0, dtype)
-    if samples == 16:  # replays read one packed word per pixel instead of four texels
-        packed = np.zeros(masks.size, np.uint64)
-        pack_windows16(masks, off, mw, mh, packed)
-        masks = packed
-    return _Prepared(masks, off, mw, mh, inst)
+    slot = np.full(gids.size, -1, np.int64)
+    used = np.flatnonzero(np.bincount(font_index, minlength=1)) if gids.size else np.zeros(0, np.int64)
+    for f in used.tolist():
+        cancel.check()
+        sel = slice(None) if used.size == 1 else font_index == f
+        g = gids[sel]
+        # The mask image of each glyph (cache.glyph_placement, vectorised) at its pen: keep the ones
+        # whose drawn rows/columns 1..size-1 can reach the canvas (one pixel of slack either way).
+        b = glyph_bounds_array(fonts[f], g)
+        sc = size / fonts[f].units_per_em
+        with np.errstate(invalid="ignore"):
+            left = np.floor(b[:, 0] * sc) - 1
+            top = np.floor(-b[:, 3] * sc) - 1
+            w = np.maximum(2, np.ceil(b[:, 2] * sc) + 1 - left)
+            hh = np.maximum(2, np.ceil(-b[:, 1] * sc) + 1 - top)
+            x0, y0 = n[sel] + left, m[sel] + top
+            vis = np.isfinite(b[:, 0]) & (x0 + w > -1) & (x0 < W + 1) & (y0 + hh > -1) & (y0 < H + 1)
+        s = np.full(g.size, -1, np.int64)
+        if vis.any():
+            s[vis] = atlas.slots(fonts[f], g[vis])
+        slot[sel] = s
+    keep = np.flatnonzero(slot >= 0)
+    sl = slot[keep]
+    inst = np.empty((keep.size, 5), np.int64)
+    inst[:, 0] = sl
+    inst[:, 1] = n[keep] + atlas.left[sl]
+    inst[:, 2] = m[keep] + atlas.top[sl]
+    inst[:, 3] = h[keep]
+    inst[:, 4] = v[keep]
+    return _Prepared(atlas, inst, rebuild, extra_bytes)
 
 
 def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
@@ -115,6 +258,8 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     rasterized together in one kernel call per font; each instance is then
     drawn with the shift-table window, so one raster serves every 1/N px
     offset. Overlapping glyphs combine as source-over of their coverages.
+    Glyphs that do not touch the canvas are skipped. Every call asks ``cache``
+    (a private atlas per call, unlike render_text's shared ones).
 
     >>> from glyphmask.font import default_font
     >>> f = default_font()
@@ -129,14 +274,16 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
         fonts = list(dict.fromkeys(g[0] for g in glyphs))
         index = {f: k for k, f in enumerate(fonts)}
         _prepare(fonts, [index[g[0]] for g in glyphs], [g[1] for g in glyphs], [g[2] for g in glyphs],
-                 [g[3] for g in glyphs], size, samples, cache, dx, dy).draw(cov, samples)
+                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples), dx, dy,
+                 width, height).draw(cov, samples)
     return cov
 
 
 # -- render_text / text_coverage -------------------------------------------------------
 
-#: Prepared draws of recent layouts (the warm path: no glyph lookups, no Python per glyph).
-_RUNS = LRUCache("text-runs", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+#: Prepared draws of recent layouts (a repeated layout skips culling and the atlas look-up).
+_RUNS = LRUCache("text-runs", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
+                 max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
 def _check_int(name, v, lo, hi, none_ok=False):
@@ -173,9 +320,18 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
         if W * H > config.MAX_TEXT_PIXELS:
             raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
                              "px allowed; pass max_width to wrap, or a smaller size")
-        g = lay.glyphs
-        prep = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples,
-                        default_cache() if cache is None else cache, dx, dy)
+        cache = default_cache() if cache is None else cache
+
+        def prepare():
+            atlas, akey = _shared_atlas(cache, lay.size, samples)
+            g = lay.glyphs
+            p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
+                         prepare, lay.nbytes)
+            if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
+                atlas.stored_bytes = atlas.nbytes
+                _ATLASES.put(akey, atlas)
+            return p
+        prep = prepare()
         _RUNS.put(key, (lay, W, H, prep))
     return prep, W, H
 
@@ -219,26 +375,51 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
     return cov
 
 
+#: Shading tables by colour pair, gamma, blending space and sample count (small; a few per application).
+_LUTS = LRUCache("text-shading-tables", max_entries=256)
+
+
+def _lut32(fg, bg, inv_gamma, linear, samples) -> np.ndarray:
+    key = (fg, bg, inv_gamma, linear, samples)
+    lut = _LUTS.get(key)
+    if lut is None:
+        lut = shade_lut(np.array(fg), np.array(bg), inv_gamma, linear, samples)
+        lut = np.ascontiguousarray(lut.view(np.uint32)[:, 0])
+        _LUTS.put(key, lut)
+    return lut
+
+
 class _Plan:
     """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table."""
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples")
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes")
 
     def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
         self.prep, self.W, self.H, self.samples = prep, W, H, samples
-        self.fg, self.bg, self.inv_gamma, self.linear = fg, bg, inv_gamma, linear
-        self.lut32 = np.ascontiguousarray(shade_lut(fg, bg, inv_gamma, linear, samples).view(np.uint32)[:, 0])
+        self.fg, self.bg, self.inv_gamma, self.linear = np.array(fg), np.array(bg), inv_gamma, linear
+        self.lut32 = _lut32(fg, bg, inv_gamma, linear, samples)
+        self.nbytes = prep.nbytes + 400
 
     def render(self) -> Image:
-        out = np.empty((self.H, self.W, 4), np.uint8)
-        out.view(np.uint32).fill(self.lut32[0])  # background everywhere; the draw paints the glyphs
+        out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
         self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
         return Image(out)
 
 
 #: Plans of recent render_text calls, keyed by their raw arguments (the warm path skips validation,
-#: layout and glyph lookups: what is left is the window draw and the shading pass).
-_PLANS = LRUCache("text-plans", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+#: layout and glyph lookups: what is left is the one draw-and-shade kernel call).
+_PLANS = LRUCache("text-plans", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
+                  max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+
+
+def text_cache_info() -> dict:
+    """Counters and sizes of render_text's caches: {'plans', 'runs', 'atlases'} (see shaping.cache_info)."""
+    return {"plans": cache_info(_PLANS), "runs": cache_info(_RUNS), "atlases": cache_info(_ATLASES)}
+
+
+def clear_text_caches() -> None:
+    for c in (_PLANS, _RUNS, _ATLASES, _LUTS):
+        clear_cache(c)
 
 
 def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
@@ -284,7 +465,7 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         if linear:
             fg = (*map(srgb_to_linear, fg[:3]), fg[3])
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-        plan = _Plan(prep, W, H, np.array(fg), np.array(bg), inv_gamma, bool(linear), samples)
+        plan = _Plan(prep, W, H, fg, bg, inv_gamma, bool(linear), samples)
         if key is not None:
             _PLANS.put(key, plan)
     return plan.render()

@@ -53,10 +53,11 @@ def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pe
 
     The draw loops combine overlapping glyphs as a + b (1 - a). With ``paint``
     a pixel's first touch writes its colour from the table (its coverage is
-    n / levels); later touches queue it here, so the blend stays out of the
-    loop. The per-pixel step is written out in both loops: as a called helper
-    (even inlined by numba) it measured 5x slower. The last write of a pixel
-    is the one for its final coverage, as if shaded after drawing.
+    n / levels); its second touch queues it here (once: later touches find it
+    queued), so the blend stays out of the loop. The per-pixel step is written
+    out in both loops: as a called helper (even inlined by numba) it measured
+    5x slower. The last write of a pixel is the one for its final coverage, as
+    if shaded after drawing.
     """
     W = cov.shape[1]
     for q in range(npend):
@@ -74,11 +75,27 @@ def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pe
 
 
 @jit
-def _pending_capacity(mw, mh, inst):
+def _pending_capacity(mw, mh, inst, H, W):
+    """Room for the queue of blended pixels: the instances' footprints clipped to the canvas, at most
+    the canvas (a pixel is queued once), so scratch scales with the image, not with the glyphs."""
     cap = 0
     for k in range(inst.shape[0]):
-        cap += (mw[inst[k, 0]] - 1) * (mh[inst[k, 0]] - 1)
+        g, x0, y0 = inst[k, 0], inst[k, 1], inst[k, 2]
+        du = min(mw[g], W - x0) - max(1, -x0)
+        dv = min(mh[g], H - y0) - max(1, -y0)
+        if du > 0 and dv > 0:
+            cap += du * dv
+            if cap >= H * W:
+                return H * W
     return max(cap, 1)
+
+
+@jit
+def _fill(out32, value):
+    H, W = out32.shape
+    for i in range(H):
+        for j in range(W):
+            out32[i, j] = value
 
 
 @jit
@@ -100,17 +117,22 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
 
 
 @jit
-def draw_packed16(packed, mask_off, mw, mh, inst, table, cov, paint, fg, bg, inv_gamma, linear, lut32, out, out32):
+def draw_packed16(packed, mask_off, mw, mh, inst, table, cov, paint, fill, fg, bg, inv_gamma, linear, lut32, out,
+                  out32):
     """Draw glyph instances from pack_windows16's words into float32 ``cov`` (H, W).
 
     inst: int64 (K, 5) rows of (glyph, x, y, h, v): glyph indexes mask_off/mw/mh,
     (x, y) is the output pixel of the cached texel (0, 0), (h, v) the offset in
     sixteenths; ``table`` is window_tables16's. Footprints are clipped to ``cov``.
-    With ``paint`` the pixels are shaded into ``out`` as they are drawn (see _paint_pending).
+    With ``paint`` the pixels are shaded into ``out`` as they are drawn (see
+    _paint_pending), after filling it with the background (lut32[0]) when ``fill``.
     """
     H, W = cov.shape
     inv = np.float32(1.0 / 16.0)
-    pending = np.empty(_pending_capacity(mw, mh, inst) if paint else 1, np.int64)
+    if paint and fill:
+        _fill(out32, lut32[0])
+    pending = np.empty(_pending_capacity(mw, mh, inst, H, W) if paint else 1, np.int64)
+    queued = np.zeros((H, W) if paint else (1, 1), np.uint8)
     npend = 0
     for k in range(inst.shape[0]):
         g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
@@ -131,18 +153,23 @@ def draw_packed16(packed, mask_off, mw, mh, inst, table, cov, paint, fg, bg, inv
                             out32[i, j] = lut32[n]
                     else:
                         cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
-                        if paint:
+                        if paint and not queued[i, j]:
+                            queued[i, j] = 1
                             pending[npend] = i * W + j
                             npend += 1
     _paint_pending(cov, 16, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
 
 
 @jit
-def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov, paint, fg, bg, inv_gamma, linear, lut32, out, out32):
+def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov, paint, fill, fg, bg, inv_gamma, linear, lut32, out,
+                   out32):
     """The 64-sample form of draw_packed16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
     H, W = cov.shape
     inv = np.float32(1.0 / 64.0)
-    pending = np.empty(_pending_capacity(mw, mh, inst) if paint else 1, np.int64)
+    if paint and fill:
+        _fill(out32, lut32[0])
+    pending = np.empty(_pending_capacity(mw, mh, inst, H, W) if paint else 1, np.int64)
+    queued = np.zeros((H, W) if paint else (1, 1), np.uint8)
     npend = 0
     full = np.uint64(0xFFFFFFFFFFFFFFFF)
     for k in range(inst.shape[0]):
@@ -167,7 +194,8 @@ def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov, paint, fg, bg, in
                             out32[i, j] = lut32[n]
                     else:
                         cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
-                        if paint:
+                        if paint and not queued[i, j]:
+                            queued[i, j] = 1
                             pending[npend] = i * W + j
                             npend += 1
     _paint_pending(cov, 64, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
