@@ -317,22 +317,87 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
 
 
 @jit
-def _place(xadv, yadv, xoff, yoff, cluster, starts, ends, x0, base, size, ls, advv, out_x, out_y):
-    """Pen positions of every line's glyphs (visual order), each line from its own x0 and baseline.
+def _pairwise_sum(a, lo, n):
+    """a[lo:lo + n].sum() exactly as numpy adds float64 (pairwise, blocks of 8 up to 128)."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+        r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+        i, m = 8, n - n % 8
+        while i < m:
+            r0 += a[lo + i]
+            r1 += a[lo + i + 1]
+            r2 += a[lo + i + 2]
+            r3 += a[lo + i + 3]
+            r4 += a[lo + i + 4]
+            r5 += a[lo + i + 5]
+            r6 += a[lo + i + 6]
+            r7 += a[lo + i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[lo + i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
 
-    Letter spacing follows the visually last glyph of each cluster. The sums run in
-    the order numpy's cumsum takes, so positions do not depend on how lines are batched.
+
+@jit
+def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, boxes, scales, out, widths, x0, ink):
+    """All lines at once: widths, alignment, pen positions, the output rows and the ink box.
+
+    g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
+    paragraph; line li draws g[vis[starts[li]:ends[li]]] left to right. Letter spacing
+    follows the visually last glyph of each cluster. Sums run as numpy's cumsum and sum
+    do, so the numbers do not depend on how lines are batched. boxes[r] is row r's ink box
+    in font units (inf where empty), scales[font] px per unit.
     """
+    n = vis.size
+    advv = np.empty(n)
+    container = max_width
     for li in range(starts.size):
+        for k in range(starts[li], ends[li]):
+            r = vis[k]
+            c = g[r].cluster + coff[r]
+            last = k == ends[li] - 1 or g[vis[k + 1]].cluster + coff[vis[k + 1]] != c
+            advv[k] = g[r].x_advance * size + ls * (1.0 if last else 0.0)
+        widths[li] = _pairwise_sum(advv, starts[li], ends[li] - starts[li])
+        if max_width < 0.0 and (li == 0 or widths[li] > container):
+            container = widths[li]
+    if max_width < 0.0 and starts.size == 0:
+        container = 0.0
+    ink[0], ink[1], ink[2], ink[3] = np.inf, np.inf, -np.inf, -np.inf
+    for li in range(starts.size):
+        if align == 0:
+            x0[li] = ox
+        else:
+            x0[li] = ox + (container - widths[li]) / (2.0 if align == 1 else 1.0)
         penx, peny = 0.0, 0.0
         for k in range(starts[li], ends[li]):
-            end_of_cluster = k == ends[li] - 1 or cluster[k + 1] != cluster[k]
-            a = xadv[k] * size + ls * (1.0 if end_of_cluster else 0.0)
-            advv[k] = a
-            out_x[k] = (x0[li] + penx) + xoff[k] * size
-            out_y[k] = (base[li] - peny) - yoff[k] * size
-            penx += a
-            peny += yadv[k] * size
+            r = vis[k]
+            gr = g[r]
+            x = (x0[li] + penx) + gr.x_offset * size
+            y = (base[li] - peny) - gr.y_offset * size
+            o = out[k]
+            o.font = gr.font
+            o.gid = gr.gid
+            o.x = x
+            o.y = y
+            o.cluster = gr.cluster + coff[r]
+            o.line = li
+            sc = scales[gr.font]
+            ink[0] = min(ink[0], x + boxes[r, 0] * sc)
+            ink[2] = max(ink[2], x + boxes[r, 2] * sc)
+            ink[1] = min(ink[1], y - boxes[r, 3] * sc)
+            ink[3] = max(ink[3], y - boxes[r, 1] * sc)
+            penx += advv[k]
+            peny += gr.y_advance * size
 
 
 def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats, direction, language, script):
@@ -372,51 +437,41 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         shaped.append((g, pstart))
         goff += len(g)
 
-    # All lines at once: glyphs in visual order, then widths, alignment and pen positions.
+    # All lines at once (one compiled pass): widths, alignment, pen positions, rows, ink box.
     allg = shaped[0][0] if len(shaped) == 1 else np.concatenate([g for g, _ in shaped])
     vis = order[0] if len(order) == 1 else np.concatenate(order)
-    gv = allg[vis]
-    cl = gv["cluster"]
-    if len(shaped) > 1:
-        cl = cl + np.repeat(np.array([p for _, p in shaped], np.int32),
-                            [len(g) for g, _ in shaped])[vis]
+    coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
     counts = np.array([len(o) for o in order], np.int64)
     ends = np.cumsum(counts)
     starts = ends - counts
-    advv = np.empty(len(gv))
-    x = np.empty(len(gv))
-    y = np.empty(len(gv))
     nl = len(order)
-    # Widths first (alignment needs them): one sum per line, as numpy sums (pairwise).
-    _place(gv["x_advance"], gv["y_advance"], gv["x_offset"], gv["y_offset"], cl, starts, ends,
-           np.zeros(nl), np.zeros(nl), size, ls, advv, x, y)
-    widths = [float(advv[a:b].sum()) for a, b in zip(starts.tolist(), ends.tolist())]
-    container = max_width if max_width is not None else max(widths, default=0.0)
-    if align == "left":
-        x0 = [ox] * nl
-    else:
-        div = 2.0 if align == "center" else 1.0
-        x0 = [ox + (container - wd) / div for wd in widths]
     base = [oy + i * spacing for i in range(nl)]
-    _place(gv["x_advance"], gv["y_advance"], gv["x_offset"], gv["y_offset"], cl, starts, ends,
-           np.array(x0), np.array(base), size, ls, advv, x, y)
-
-    out = np.empty(len(gv), dtype=LAYOUT_DTYPE)
-    out["font"] = gv["font"]
-    out["gid"] = gv["gid"]
-    out["x"] = x
-    out["y"] = y
-    out["cluster"] = cl
-    out["line"] = np.repeat(np.arange(nl, dtype=np.int32), counts)
+    boxes = _boxes(allg, fonts)
+    out = np.empty(len(vis), dtype=LAYOUT_DTYPE)
+    widths, x0, ink = np.empty(nl), np.empty(nl), np.empty(4)
+    _place(allg, vis, coff, starts, ends, _ALIGNS.index(align), ox, -1.0 if max_width is None else max_width,
+           np.array(base), size, ls, boxes, np.array([size / f.units_per_em for f in fonts]), out, widths, x0, ink)
     out.setflags(write=False)
+    widths, x0 = widths.tolist(), x0.tolist()
     lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1)
                   for i, ((a, b), k0, k1) in enumerate(zip(spans, starts.tolist(), ends.tolist())))
-
-    ink = _ink_bounds(out, fonts, size)
     first, last = lines[0], lines[-1]
     adv_bounds = (min(x0), first.baseline - primary.ascender * s,
                   max(a + w for a, w in zip(x0, widths)), last.baseline - primary.descender * s)
-    return Layout(text, size, fonts, out, lines, ink, adv_bounds, tuple(sorted(missing)), (ox, oy), spacing)
+    return Layout(text, size, fonts, out, lines, None if ink[0] == math.inf else tuple(ink.tolist()), adv_bounds,
+                  tuple(sorted(missing)), (ox, oy), spacing)
+
+
+def _boxes(g: np.ndarray, fonts: tuple) -> np.ndarray:
+    """Ink box (font units, glyph_bounds_array) of every shaped glyph."""
+    if len(fonts) == 1 or not len(g):
+        return glyph_bounds_array(fonts[0], g["gid"].astype(np.int64))
+    out = np.empty((len(g), 4))
+    fi = g["font"]
+    for f in np.unique(fi).tolist():
+        sel = fi == f
+        out[sel] = glyph_bounds_array(fonts[f], g["gid"][sel].astype(np.int64))
+    return out
 
 
 def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
@@ -439,25 +494,3 @@ def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
         idx = np.arange(starts[j], ends[j])
         parts.append(idx[::-1] if levels[j] & 1 else idx)
     return np.concatenate(parts)
-
-
-def _ink_bounds(glyphs: np.ndarray, fonts: tuple, size: float):
-    """(x0, y0, x1, y1) of the glyphs' scaled tight boxes at their pens, or None when none has ink."""
-    if not len(glyphs):
-        return None
-    fi = glyphs["font"]
-    x0 = y0 = math.inf
-    x1 = y1 = -math.inf
-    for f in (range(len(fonts)) if len(fonts) > 1 else (0,)):
-        sel = (fi == f) if len(fonts) > 1 else slice(None)
-        g = glyphs[sel]
-        if not len(g):
-            continue
-        b = glyph_bounds_array(fonts[f], g["gid"])
-        sc = size / fonts[f].units_per_em
-        x, y = g["x"], g["y"]
-        x0 = min(x0, float((x + b[:, 0] * sc).min()))
-        x1 = max(x1, float((x + b[:, 2] * sc).max()))
-        y0 = min(y0, float((y - b[:, 3] * sc).min()))
-        y1 = max(y1, float((y - b[:, 1] * sc).max()))
-    return None if x0 == math.inf else (x0, y0, x1, y1)

@@ -23,7 +23,7 @@ from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .image import Image, srgb_to_linear
 from .kernels.composite import shade_lut
-from .kernels.window import draw_packed16, draw_windows64, pack_windows16, window_tables16
+from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
 from .layout import glyph_bounds_array, layout_text
 from .lru import LRUCache
 from .samples import check_samples, pattern
@@ -40,18 +40,6 @@ def _table16() -> np.ndarray:
         p = pattern(16)
         _TABLE16 = window_tables16(p.ht, p.vt)
     return _TABLE16
-
-
-def _split(coords: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Pen coordinates -> (integer pixels, offsets in 1/n px), rounding half up and carrying at n.
-
-    Rounding to the nearest 1/n loses nothing: every sample sits at (k + 0.5) / n,
-    so the rounded offset selects the same samples as the exact one.
-    """
-    i = np.floor(coords)
-    k = np.floor((coords - i) * n + 0.5)
-    carry = k == n
-    return (i + carry).astype(np.int64), np.where(carry, 0, k).astype(np.int64)
 
 
 # Placeholders for draws that only compute coverage (numba wants typed arguments).
@@ -90,23 +78,23 @@ class _Atlas:
     def nbytes(self) -> int:
         return int(self.data.nbytes + 5 * self.off.nbytes + sum(t.nbytes for t in self.tables.values())) + 256
 
-    def slots(self, font, gids: np.ndarray) -> np.ndarray:
-        """Slot of each of ``gids`` (int64 array) of ``font``; the missing ones fetched in one get_many."""
+    def table(self, font) -> np.ndarray:
+        """int32 slot per glyph id of ``font`` (-1: not in the atlas)."""
         table = self.tables.get(font)
         if table is None:
             with self.lock:
                 table = self.tables.setdefault(font, np.full(font.num_glyphs, -1, np.int32))
-        sl = table[gids]
-        if (sl < 0).any():
-            with self.lock:
-                need = np.unique(gids[table[gids] < 0])
-                if need.size:
-                    self._append(font, table, need, self.cache.get_many(font, need.tolist(), self.size,
-                                                                        self.samples))
-            sl = table[gids]
-        return sl
+        return table
 
-    def _append(self, font, table, gids, rasters) -> None:
+    def fetch(self, font, gids: np.ndarray) -> None:
+        """Bring ``gids`` of ``font`` into the atlas: the missing ones from one get_many (one raster batch)."""
+        table = self.table(font)
+        with self.lock:
+            need = np.unique(gids[table[gids] < 0])
+            if need.size:
+                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples))
+
+    def _append(self, table, gids, rasters) -> None:
         k = len(rasters)
         mw = np.array([e.width for e in rasters], np.int64)
         mh = np.array([e.height for e in rasters], np.int64)
@@ -212,41 +200,41 @@ class _Prepared:
 def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None,
              extra_bytes=0) -> _Prepared:
     """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
-    with its pen at (xs[k] + dx, ys[k] + dy). Glyphs outside the canvas are never looked up or rasterized."""
-    font_index = np.asarray(font_index, np.int64)
+    with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized."""
+    fi = np.asarray(font_index, np.int64)
     gids = np.asarray(gids, np.int64)
-    n, h = _split(np.asarray(xs, np.float64) + dx, samples)
-    m, v = _split(np.asarray(ys, np.float64) + dy, samples)
-    slot = np.full(gids.size, -1, np.int64)
-    used = np.flatnonzero(np.bincount(font_index, minlength=1)) if gids.size else np.zeros(0, np.int64)
-    for f in used.tolist():
-        cancel.check()
-        sel = slice(None) if used.size == 1 else font_index == f
-        g = gids[sel]
-        # The mask image of each glyph (cache.glyph_placement, vectorised) at its pen: keep the ones
-        # whose drawn rows/columns 1..size-1 can reach the canvas (one pixel of slack either way).
-        b = glyph_bounds_array(fonts[f], g)
-        sc = size / fonts[f].units_per_em
-        with np.errstate(invalid="ignore"):
-            left = np.floor(b[:, 0] * sc) - 1
-            top = np.floor(-b[:, 3] * sc) - 1
-            w = np.maximum(2, np.ceil(b[:, 2] * sc) + 1 - left)
-            hh = np.maximum(2, np.ceil(-b[:, 1] * sc) + 1 - top)
-            x0, y0 = n[sel] + left, m[sel] + top
-            vis = np.isfinite(b[:, 0]) & (x0 + w > -1) & (x0 < W + 1) & (y0 + hh > -1) & (y0 < H + 1)
-        s = np.full(g.size, -1, np.int64)
-        if vis.any():
-            s[vis] = atlas.slots(fonts[f], g[vis])
-        slot[sel] = s
-    keep = np.flatnonzero(slot >= 0)
-    sl = slot[keep]
-    inst = np.empty((keep.size, 5), np.int64)
-    inst[:, 0] = sl
-    inst[:, 1] = n[keep] + atlas.left[sl]
-    inst[:, 2] = m[keep] + atlas.top[sl]
-    inst[:, 3] = h[keep]
-    inst[:, 4] = v[keep]
-    return _Prepared(atlas, inst, rebuild, extra_bytes)
+    xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
+    single = len(fonts) == 1 or not gids.size or (fi == fi[0]).all()
+    boxes = np.empty((gids.size, 4))
+    slots = np.empty(gids.size, np.int32)
+    used = [int(fi[0])] if single and gids.size else np.unique(fi).tolist()
+    sel_of = {}
+
+    def gather():
+        for f in used:
+            sel = sel_of.setdefault(f, slice(None) if single else fi == f)
+            slots[sel] = atlas.table(fonts[f])[gids[sel]]
+
+    for f in used:
+        sel = sel_of.setdefault(f, slice(None) if single else fi == f)
+        boxes[sel] = glyph_bounds_array(fonts[f], gids[sel])
+    gather()
+    scales = np.array([size / f.units_per_em for f in fonts])
+    inst = np.empty((gids.size, 5), np.int64)
+    need = np.zeros(gids.size, np.bool_)
+    m, flagged = instance_rows(fi, gids, xs, ys, float(dx), float(dy), samples, boxes, scales, slots, W, H,
+                            atlas.left, atlas.top, inst, need)
+    if flagged:   # glyphs new to the atlas: one raster batch per font, then the rows again
+        for f in used:
+            cancel.check()
+            sel = sel_of[f]
+            g = gids[sel][need[sel]]
+            if g.size:
+                atlas.fetch(fonts[f], g)
+        gather()
+        m, flagged = instance_rows(fi, gids, xs, ys, float(dx), float(dy), samples, boxes, scales, slots, W, H,
+                                atlas.left, atlas.top, inst, need)
+    return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
 
 
 def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,

@@ -20,7 +20,7 @@ import numpy as np
 from ._jit import jit
 from .composite import _shade_px
 
-__all__ = ["popcount64", "window_tables16", "pack_windows16", "draw_packed16", "draw_windows64"]
+__all__ = ["popcount64", "window_tables16", "pack_windows16", "instance_rows", "draw_packed16", "draw_windows64"]
 
 _M1, _M2, _M4, _H01 = (np.uint64(0x5555555555555555), np.uint64(0x3333333333333333),
                        np.uint64(0x0F0F0F0F0F0F0F0F), np.uint64(0x0101010101010101))
@@ -114,6 +114,57 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
                 packed[lo + u] = (np.uint64(masks[up + u - 1]) | (np.uint64(masks[up + u]) << np.uint64(16))
                                   | (np.uint64(masks[lo + u - 1]) << np.uint64(32))
                                   | (np.uint64(masks[lo + u]) << np.uint64(48)))
+
+
+@jit
+def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, scales, slots, W, H, left, top, inst, need):
+    """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
+
+    The pen (xs + dx, ys + dy) splits into whole pixels and 1/N px offsets, rounding half
+    up and carrying at N: every sample sits at (k + 0.5) / N, so the rounded offset
+    selects the same samples as the exact one.
+    the mask image is cache.glyph_placement's, from the ink box in font units (boxes,
+    inf when empty: nothing drawn) and px per unit scales[fi]. A glyph counts as on the
+    canvas when its drawn rows/columns 1..size-1 may reach it (a pixel of slack either
+    way). Visible glyphs without a slot (slots < 0) are flagged in ``need``, not drawn.
+    Returns (rows written, glyphs flagged).
+    """
+    m = 0
+    flagged = 0
+    for k in range(gids.size):
+        if not boxes[k, 0] < np.inf:
+            continue
+        sc = scales[fi[k]]
+        cx = xs[k] + dx
+        ix = np.floor(cx)
+        hx = np.floor((cx - ix) * N + 0.5)
+        if hx == N:
+            ix += 1.0
+            hx = 0.0
+        cy = ys[k] + dy
+        iy = np.floor(cy)
+        vy = np.floor((cy - iy) * N + 0.5)
+        if vy == N:
+            iy += 1.0
+            vy = 0.0
+        lf = np.floor(boxes[k, 0] * sc) - 1.0
+        tp = np.floor(-boxes[k, 3] * sc) - 1.0
+        w = max(2.0, np.ceil(boxes[k, 2] * sc) + 1.0 - lf)
+        h = max(2.0, np.ceil(-boxes[k, 1] * sc) + 1.0 - tp)
+        x0, y0 = ix + lf, iy + tp
+        if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
+            s = slots[k]
+            if s < 0:
+                need[k] = True
+                flagged += 1
+                continue
+            inst[m, 0] = s
+            inst[m, 1] = np.int64(ix) + left[s]
+            inst[m, 2] = np.int64(iy) + top[s]
+            inst[m, 3] = np.int64(hx)
+            inst[m, 4] = np.int64(vy)
+            m += 1
+    return m, flagged
 
 
 @jit
