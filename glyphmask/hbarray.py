@@ -21,6 +21,8 @@ import weakref
 import numpy as np
 import uharfbuzz
 
+from .fonttables import FontTable
+
 __all__ = ["shape_run", "ShapingFailed"]
 
 _lib = ctypes.CDLL(uharfbuzz._harfbuzz.__file__)
@@ -98,18 +100,7 @@ def _tag(s: str) -> int:
     return _tag_from_string(b, len(b))
 
 
-_fonts: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-_fonts_lock = threading.Lock()
-
-
-def _hb_font(font) -> int:
-    h = _fonts.get(font)   # fonts are equal when their bytes and location are: they shape alike
-    if h is None:
-        with _fonts_lock:
-            h = _fonts.get(font)
-            if h is None:
-                h = _fonts[font] = _HbFont(font)
-    return h.ptr
+_hb_fonts = FontTable(_HbFont)
 
 
 class _Buffer:
@@ -175,7 +166,7 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
         if lang is None:
             lang = _languages[language] = _language_from_string(language.encode("ascii"), -1)
         _buffer_set_language(buf, lang)
-    _shape(_hb_font(font), buf, ctypes.cast(_feature_array(feats), _P) if feats else None, len(feats))
+    _shape(_hb_fonts(font).ptr, buf, ctypes.cast(_feature_array(feats), _P) if feats else None, len(feats))
     if not _buffer_allocation_successful(buf):
         raise ShapingFailed("HarfBuzz stopped (operation or memory limit)")
     n = b.n

@@ -15,16 +15,16 @@ True
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
-import threading
-import weakref
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from . import cancel, config
+from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
 from .shaping import (cache_info, check_direction, check_features, check_fonts, check_language, check_script,
@@ -46,6 +46,7 @@ _CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=con
 _ALIGNS = ("left", "center", "right")
 # Line separators, as str.splitlines knows them; "\r\n" counts once.
 _NEWLINE = re.compile(r"\r\n|[\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
+_SEPARATORS = frozenset("\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029")
 # Breaking spaces (no-break spaces U+00A0, U+2007, U+202F are deliberately absent).
 _SPACES = frozenset(" \t\u1680\u2000\u2001\u2002\u2003\u2004\u2005\u2006\u2008\u2009\u200a\u205f\u3000")
 _HYPHENS = frozenset("-\u00ad\u2010\u2012\u2013")
@@ -134,8 +135,7 @@ def clear_layout_cache() -> None:
 
 # -- per-glyph ink boxes as arrays ------------------------------------------------------
 
-_BOUNDS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-_BOUNDS_LOCK = threading.Lock()
+_BOUNDS = FontTable(lambda font: np.full((font.num_glyphs, 4), np.nan))
 
 
 def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
@@ -144,12 +144,7 @@ def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
     An empty glyph reads (inf, inf, -inf, -inf), so min/max over a layout skip it.
     Boxes are Font.glyph_bounds, fetched once per glyph id.
     """
-    table = _BOUNDS.get(font)
-    if table is None:
-        with _BOUNDS_LOCK:
-            table = _BOUNDS.get(font)
-            if table is None:
-                table = _BOUNDS[font] = np.full((font.num_glyphs, 4), np.nan)
+    table = _BOUNDS(font)
     b = table[gids]
     unknown = np.isnan(b[:, 0])
     if unknown.any():
@@ -355,8 +350,9 @@ def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, box
     g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
     paragraph; line li draws g[vis[starts[li]:ends[li]]] left to right. Letter spacing
     follows the visually last glyph of each cluster. Sums run as numpy's cumsum and sum
-    do, so the numbers do not depend on how lines are batched. boxes[r] is row r's ink box
-    in font units (inf where empty), scales[font] px per unit.
+    do, so the numbers do not depend on how lines are batched. boxes[font] is that font's
+    table of ink boxes by glyph id (glyph_bounds_array's: inf where empty, NaN where not yet
+    read), scales[font] px per unit. Returns how many glyphs met a NaN box (0: ``ink`` is right).
     """
     n = vis.size
     advv = np.empty(n)
@@ -373,6 +369,7 @@ def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, box
     if max_width < 0.0 and starts.size == 0:
         container = 0.0
     ink[0], ink[1], ink[2], ink[3] = np.inf, np.inf, -np.inf, -np.inf
+    unknown = 0
     for li in range(starts.size):
         if align == 0:
             x0[li] = ox
@@ -392,12 +389,17 @@ def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, box
             o.cluster = gr.cluster + coff[r]
             o.line = li
             sc = scales[gr.font]
-            ink[0] = min(ink[0], x + boxes[r, 0] * sc)
-            ink[2] = max(ink[2], x + boxes[r, 2] * sc)
-            ink[1] = min(ink[1], y - boxes[r, 3] * sc)
-            ink[3] = max(ink[3], y - boxes[r, 1] * sc)
+            b = boxes[gr.font][gr.gid]
+            if b[0] != b[0]:
+                unknown += 1
+            else:
+                ink[0] = min(ink[0], x + b[0] * sc)
+                ink[2] = max(ink[2], x + b[2] * sc)
+                ink[1] = min(ink[1], y - b[3] * sc)
+                ink[3] = max(ink[3], y - b[1] * sc)
             penx += advv[k]
             peny += gr.y_advance * size
+    return unknown
 
 
 def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats, direction, language, script):
@@ -406,11 +408,12 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     spacing = primary.line_spacing * s * line_height
     ox, oy = origin if origin is not None else (0.0, primary.ascender * s)
 
-    # Paragraphs: [start, end) ranges between line separators.
+    # Paragraphs: [start, end) ranges between line separators (str.splitlines knows the same ones).
     paras, pos = [], 0
-    for m in _NEWLINE.finditer(text):
-        paras.append((pos, m.start()))
-        pos = m.end()
+    if len(text.splitlines()) > 1 or (text and text[-1] in _SEPARATORS):
+        for m in _NEWLINE.finditer(text):
+            paras.append((pos, m.start()))
+            pos = m.end()
     paras.append((pos, len(text)))
 
     missing: set[int] = set()
@@ -431,47 +434,42 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
             ranges = _wrap(ptext, cl, g["x_advance"] * size + ls * cend, max_width)
         for a, b in ranges:
             b = _rstrip_spaces(ptext, a, b)
-            g0, g1 = np.searchsorted(cl, (a, b)).tolist()
+            g0, g1 = (0, len(g)) if a == 0 and b == len(ptext) else cl.searchsorted((a, b)).tolist()
             order.append(_visual(g, sh.runs, g0, g1) + goff)
             spans.append((pstart + a, pstart + b))
         shaped.append((g, pstart))
         goff += len(g)
 
     # All lines at once (one compiled pass): widths, alignment, pen positions, rows, ink box.
-    allg = shaped[0][0] if len(shaped) == 1 else np.concatenate([g for g, _ in shaped])
+    if len(shaped) == 1:
+        allg, coff = shaped[0][0], np.zeros(len(shaped[0][0]), np.int32)
+    else:
+        allg = np.concatenate([g for g, _ in shaped])
+        coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
     vis = order[0] if len(order) == 1 else np.concatenate(order)
-    coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
-    counts = np.array([len(o) for o in order], np.int64)
-    ends = np.cumsum(counts)
-    starts = ends - counts
     nl = len(order)
+    counts = [len(o) for o in order]
+    ends = list(itertools.accumulate(counts))
+    starts = [e - c for e, c in zip(ends, counts)]
     base = [oy + i * spacing for i in range(nl)]
-    boxes = _boxes(allg, fonts)
     out = np.empty(len(vis), dtype=LAYOUT_DTYPE)
     widths, x0, ink = np.empty(nl), np.empty(nl), np.empty(4)
-    _place(allg, vis, coff, starts, ends, _ALIGNS.index(align), ox, -1.0 if max_width is None else max_width,
-           np.array(base), size, ls, boxes, np.array([size / f.units_per_em for f in fonts]), out, widths, x0, ink)
+    args = (allg, vis, coff, np.array(starts, np.int64), np.array(ends, np.int64), _ALIGNS.index(align), ox,
+            -1.0 if max_width is None else max_width, np.array(base), size, ls, tuple(_BOUNDS(f) for f in fonts),
+            np.array([size / f.units_per_em for f in fonts]), out, widths, x0, ink)
+    if _place(*args):   # glyphs whose ink box was never read: read them, place again
+        for f in np.unique(allg["font"]).tolist():
+            glyph_bounds_array(fonts[f], allg["gid"][allg["font"] == f].astype(np.int64))
+        _place(*args)
     out.setflags(write=False)
     widths, x0 = widths.tolist(), x0.tolist()
     lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1)
-                  for i, ((a, b), k0, k1) in enumerate(zip(spans, starts.tolist(), ends.tolist())))
+                  for i, ((a, b), k0, k1) in enumerate(zip(spans, starts, ends)))
     first, last = lines[0], lines[-1]
     adv_bounds = (min(x0), first.baseline - primary.ascender * s,
                   max(a + w for a, w in zip(x0, widths)), last.baseline - primary.descender * s)
     return Layout(text, size, fonts, out, lines, None if ink[0] == math.inf else tuple(ink.tolist()), adv_bounds,
                   tuple(sorted(missing)), (ox, oy), spacing)
-
-
-def _boxes(g: np.ndarray, fonts: tuple) -> np.ndarray:
-    """Ink box (font units, glyph_bounds_array) of every shaped glyph."""
-    if len(fonts) == 1 or not len(g):
-        return glyph_bounds_array(fonts[0], g["gid"].astype(np.int64))
-    out = np.empty((len(g), 4))
-    fi = g["font"]
-    for f in np.unique(fi).tolist():
-        sel = fi == f
-        out[sel] = glyph_bounds_array(fonts[f], g["gid"][sel].astype(np.int64))
-    return out
 
 
 def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
@@ -482,6 +480,8 @@ def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
     """
     if g1 <= g0:
         return np.zeros(0, dtype=np.int64)
+    if len(runs) == 1 and not runs[0].level & 1:
+        return np.arange(g0, g1)   # one left-to-right run
     r = g["run"][g0:g1]
     if r[0] == r[-1] and not (runs[int(r[0])].level & 1):
         return np.arange(g0, g1)   # common case: one left-to-right run

@@ -33,6 +33,7 @@ from fontTools import unicodedata as ftud
 from . import cancel, config
 from .font import Font, FontError, default_font, resolve_font
 from .hbarray import ShapingFailed, shape_run
+from .kernels._jit import jit
 from .lru import LRUCache
 
 __all__ = [
@@ -370,15 +371,25 @@ def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run) -> np.n
     except ShapingFailed as e:
         raise FontError(f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
                         "(its GSUB/GPOS/morx tables are hostile or corrupt)") from None
-    if run.direction == "rtl":   # HarfBuzz returns visual order; keep logical (clusters ascending)
-        infos, pos = infos[::-1], pos[::-1]
     g = np.empty(len(infos), GLYPH_DTYPE)
-    g["gid"] = infos[:, 0]
-    g["cluster"] = infos[:, 2]
-    inv = 1.0 / font.units_per_em
-    for k, name in enumerate(("x_advance", "y_advance", "x_offset", "y_offset")):
-        np.multiply(pos[:, k], inv, out=g[name], casting="unsafe")
+    _glyph_rows(infos, pos, 1.0 / font.units_per_em, run.direction == "rtl", g)
     return g
+
+
+@jit
+def _glyph_rows(infos, pos, inv, reverse, g):
+    """HarfBuzz rows -> GLYPH_DTYPE (em units); reversed for a right-to-left run, whose glyphs
+    HarfBuzz returns in visual order, so that they are stored in logical order (clusters ascending)."""
+    n = infos.shape[0]
+    for k in range(n):
+        r = n - 1 - k if reverse else k
+        o = g[k]
+        o.gid = infos[r, 0]
+        o.cluster = infos[r, 2]
+        o.x_advance = pos[r, 0] * inv
+        o.y_advance = pos[r, 1] * inv
+        o.x_offset = pos[r, 2] * inv
+        o.y_offset = pos[r, 3] * inv
 
 
 def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:

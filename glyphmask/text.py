@@ -21,10 +21,11 @@ import numpy as np
 from . import cancel, config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
+from .fonttables import FontTable
 from .image import Image, srgb_to_linear
 from .kernels.composite import shade_lut
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
-from .layout import glyph_bounds_array, layout_text
+from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_text
 from .lru import LRUCache
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
@@ -62,7 +63,7 @@ class _Atlas:
 
     def __init__(self, cache: GlyphCache, size: float, samples: int):
         self.cache, self.size, self.samples = cache, size, samples
-        self.tables: dict = {}          # Font -> int32 slot per glyph id, -1 = not here
+        self.tables = FontTable(lambda font: np.full(font.num_glyphs, -1, np.int32))   # slot per glyph id
         self.n = 0
         self.used = 0
         self.off = np.zeros(16, np.int64)
@@ -80,11 +81,7 @@ class _Atlas:
 
     def table(self, font) -> np.ndarray:
         """int32 slot per glyph id of ``font`` (-1: not in the atlas)."""
-        table = self.tables.get(font)
-        if table is None:
-            with self.lock:
-                table = self.tables.setdefault(font, np.full(font.num_glyphs, -1, np.int32))
-        return table
+        return self.tables(font)
 
     def fetch(self, font, gids: np.ndarray) -> None:
         """Bring ``gids`` of ``font`` into the atlas: the missing ones from one get_many (one raster batch)."""
@@ -201,39 +198,27 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
              extra_bytes=0) -> _Prepared:
     """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
     with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized."""
-    fi = np.asarray(font_index, np.int64)
-    gids = np.asarray(gids, np.int64)
+    fi = np.asarray(font_index)
+    gids = np.asarray(gids)
     xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
-    single = len(fonts) == 1 or not gids.size or (fi == fi[0]).all()
-    boxes = np.empty((gids.size, 4))
-    slots = np.empty(gids.size, np.int32)
-    used = [int(fi[0])] if single and gids.size else np.unique(fi).tolist()
-    sel_of = {}
-
-    def gather():
-        for f in used:
-            sel = sel_of.setdefault(f, slice(None) if single else fi == f)
-            slots[sel] = atlas.table(fonts[f])[gids[sel]]
-
-    for f in used:
-        sel = sel_of.setdefault(f, slice(None) if single else fi == f)
-        boxes[sel] = glyph_bounds_array(fonts[f], gids[sel])
-    gather()
+    boxes = tuple(_bounds_table(f) for f in fonts)
     scales = np.array([size / f.units_per_em for f in fonts])
     inst = np.empty((gids.size, 5), np.int64)
     need = np.zeros(gids.size, np.bool_)
-    m, flagged = instance_rows(fi, gids, xs, ys, float(dx), float(dy), samples, boxes, scales, slots, W, H,
-                            atlas.left, atlas.top, inst, need)
-    if flagged:   # glyphs new to the atlas: one raster batch per font, then the rows again
-        for f in used:
+    args = (fi, gids, xs, ys, float(dx), float(dy), samples, boxes)
+    m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top,
+                               inst, need)
+    while flagged:   # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
+        for f in np.unique(fi[need]).tolist():
             cancel.check()
-            sel = sel_of[f]
-            g = gids[sel][need[sel]]
-            if g.size:
+            g = gids[need & (fi == f)].astype(np.int64)
+            if np.isnan(boxes[f][g, 0]).any():
+                glyph_bounds_array(fonts[f], g)   # whether they touch the canvas is known on the next pass
+            else:
                 atlas.fetch(fonts[f], g)
-        gather()
-        m, flagged = instance_rows(fi, gids, xs, ys, float(dx), float(dy), samples, boxes, scales, slots, W, H,
-                                atlas.left, atlas.top, inst, need)
+        need[:] = False
+        m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left,
+                                   atlas.top, inst, need)
     return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
 
 
@@ -289,8 +274,11 @@ def _check_gamma(gamma) -> float:
 
 
 def _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
-              features, direction, language, script, fallback, samples, cache):
-    """Validate, lay out and prepare the draw of ``text``: (prepared draw, canvas width, height)."""
+              features, direction, language, script, fallback, samples, cache, keep=True):
+    """Validate, lay out and prepare the draw of ``text``: (prepared draw, canvas width, height).
+
+    With ``keep`` the draw is kept in _RUNS for the next call with this layout (render_text keeps
+    its own plan instead)."""
     samples = check_samples(samples)
     side = config.MAX_TEXT_SIDE
     width = _check_int("width", width, 1, side, none_ok=True)
@@ -320,7 +308,8 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
                 _ATLASES.put(akey, atlas)
             return p
         prep = prepare()
-        _RUNS.put(key, (lay, W, H, prep))
+        if keep:
+            _RUNS.put(key, (lay, W, H, prep))
     return prep, W, H
 
 
@@ -361,6 +350,21 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
     if inv_gamma != 1.0:
         np.power(cov, inv_gamma, out=cov)
     return cov
+
+
+_COLORS = LRUCache("text-colors", max_entries=1024)
+
+
+def _parse_color(value, field):
+    """parse_color, remembered for hashable values (a new string in a known colour parses nothing)."""
+    try:
+        c = _COLORS.get((value, field))
+    except TypeError:
+        return parse_color(value, field)
+    if c is None:
+        c = parse_color(value, field)
+        _COLORS.put((value, field), c)
+    return c
 
 
 #: Shading tables by colour pair, gamma, blending space and sample count (small; a few per application).
@@ -406,7 +410,7 @@ def text_cache_info() -> dict:
 
 
 def clear_text_caches() -> None:
-    for c in (_PLANS, _RUNS, _ATLASES, _LUTS):
+    for c in (_PLANS, _RUNS, _ATLASES, _LUTS, _COLORS):
         clear_cache(c)
 
 
@@ -445,11 +449,11 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         key, plan = None, None
     if plan is None:
         inv_gamma = 1.0 / _check_gamma(gamma)
-        fg = parse_color(color, "color")
-        bg = (0.0, 0.0, 0.0, 0.0) if background is None else parse_color(background, "background")
+        fg = _parse_color(color, "color")
+        bg = (0.0, 0.0, 0.0, 0.0) if background is None else _parse_color(background, "background")
         prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
                                letter_spacing, padding, features, direction, language, script, fallback, samples,
-                               cache)
+                               cache, keep=False)
         if linear:
             fg = (*map(srgb_to_linear, fg[:3]), fg[3])
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])

@@ -117,24 +117,30 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
 
 
 @jit
-def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, scales, slots, W, H, left, top, inst, need):
+def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, inst, need):
     """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
 
-    The pen (xs + dx, ys + dy) splits into whole pixels and 1/N px offsets, rounding half
-    up and carrying at N: every sample sits at (k + 0.5) / N, so the rounded offset
-    selects the same samples as the exact one.
-    the mask image is cache.glyph_placement's, from the ink box in font units (boxes,
-    inf when empty: nothing drawn) and px per unit scales[fi]. A glyph counts as on the
-    canvas when its drawn rows/columns 1..size-1 may reach it (a pixel of slack either
-    way). Visible glyphs without a slot (slots < 0) are flagged in ``need``, not drawn.
-    Returns (rows written, glyphs flagged).
+    Glyph k is gids[k] of font fi[k]. The pen (xs + dx, ys + dy) splits into whole
+    pixels and 1/N px offsets, rounding half up and carrying at N: every sample sits at
+    (k + 0.5) / N, so the rounded offset selects the same samples as the exact one.
+    The mask image is cache.glyph_placement's, from the ink box in font units
+    (boxes[font][gid]: inf when empty, nothing drawn) at scales[font] px per unit. A
+    glyph counts as on the canvas when its drawn rows/columns 1..size-1 may reach it (a
+    pixel of slack either way); one without a slot yet (slots[font][gid] < 0) or without
+    a box read (NaN) is flagged in ``need`` instead. Returns (rows written, glyphs flagged).
     """
     m = 0
     flagged = 0
     for k in range(gids.size):
-        if not boxes[k, 0] < np.inf:
+        f, gid = fi[k], gids[k]
+        b = boxes[f][gid]
+        if b[0] != b[0]:
+            need[k] = True
+            flagged += 1
             continue
-        sc = scales[fi[k]]
+        if not b[0] < np.inf:
+            continue
+        sc = scales[f]
         cx = xs[k] + dx
         ix = np.floor(cx)
         hx = np.floor((cx - ix) * N + 0.5)
@@ -147,13 +153,13 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, scales, slots, W, H, left,
         if vy == N:
             iy += 1.0
             vy = 0.0
-        lf = np.floor(boxes[k, 0] * sc) - 1.0
-        tp = np.floor(-boxes[k, 3] * sc) - 1.0
-        w = max(2.0, np.ceil(boxes[k, 2] * sc) + 1.0 - lf)
-        h = max(2.0, np.ceil(-boxes[k, 1] * sc) + 1.0 - tp)
+        lf = np.floor(b[0] * sc) - 1.0
+        tp = np.floor(-b[3] * sc) - 1.0
+        w = max(2.0, np.ceil(b[2] * sc) + 1.0 - lf)
+        h = max(2.0, np.ceil(-b[1] * sc) + 1.0 - tp)
         x0, y0 = ix + lf, iy + tp
         if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
-            s = slots[k]
+            s = slots[f][gid]
             if s < 0:
                 need[k] = True
                 flagged += 1
