@@ -412,52 +412,38 @@ def new_string_entries(font, path, with_skia):
 
 
 def new_string_split(font, reps: int) -> dict:
-    """Where a new line's time goes: shaping, layout, glyph lookup, draw + shade, each on its own (medians, s).
+    """Where a new line's time goes, stage by stage on the same new string (medians of single calls, s).
 
-    Each stage is timed on strings no cache has seen (glyphmask internals; read-only use).
+    Shaping (shape_checked, a miss); layout (layout_text: its shaping now a hit); glyph lookup and
+    instance rows (text._prepared: its layout a hit); shading plan + draw + shade into the RGBA
+    array (_Plan(...).render()); and render_text of another new string, whole. glyphmask internals,
+    read-only use; the same calls exist before and after issue 11.
     """
     from glyphmask import shaping as S, text as T
     from glyphmask.layout import layout_text
 
     fresh = _counter_strings(NEW_BASE, 11, 5)  # not the strings new_string_entries draws
     fonts = S.check_fonts(font, ())
-    stages = {"shaping": [], "layout (without shaping)": [], "lookup + instance rows": [], "draw + shade": [],
-              "render_text total": []}
+    fg, bg = (0.0, 0.0, 0.0, 1.0), (1.0, 1.0, 1.0, 1.0)
+    stages = {k: [] for k in ("shaping", "layout", "lookup + instance rows", "plan + draw + shade",
+                              "render_text total")}
+    lay_kw = dict(origin=ORIGIN)
     for _ in range(reps * 20):
         s = fresh()
         t0 = time.perf_counter()
         S.shape_checked(s, fonts, (), None, None, None)
         t1 = time.perf_counter()
-        s2 = fresh()
+        layout_text(s, font, SIZE, **lay_kw)
         t2 = time.perf_counter()
-        lay = layout_text(s2, font, SIZE, origin=ORIGIN)
+        prep, W, H = T._prepared(s, font, SIZE, WIDTH, HEIGHT, ORIGIN, None, "left", 1.0, 0.0, 0, None, None, None,
+                                 None, (), 16, None)
         t3 = time.perf_counter()
-        S.shape_checked(s2, fonts, (), None, None, None)  # (a hit: subtract nothing, layout already shaped)
-        plan = T._new_plan(lay, RT_KW) if hasattr(T, "_new_plan") else None
+        T._Plan(prep, W, H, fg, bg, 1.0, False, 16).render()
         t4 = time.perf_counter()
-        if plan is None:
-            g = lay.glyphs
-            W, H, dx, dy = T._canvas(lay, WIDTH, HEIGHT, 0, False)
-            prep = T._prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, 16, T.default_cache(), dx, dy)
-            t5 = time.perf_counter()
-            p = T._Plan(prep, W, H, np.array((0.0, 0, 0, 1)), np.array((1.0, 1, 1, 1)), 1.0, False, 16)
-            t6 = time.perf_counter()
-            p.render()
-            t7 = time.perf_counter()
-            draw = t7 - t6
-        else:
-            t5 = time.perf_counter()
-            T._render_plan(plan)
-            t7 = time.perf_counter()
-            draw = t7 - t5
-        t8 = time.perf_counter()
         glyphmask.render_text(fresh(), font, **RT_KW)
-        t9 = time.perf_counter()
-        stages["shaping"].append(t1 - t0)
-        stages["layout (without shaping)"].append((t3 - t2) - (t1 - t0))
-        stages["lookup + instance rows"].append(t5 - t4)
-        stages["draw + shade"].append(draw)
-        stages["render_text total"].append(t9 - t8)
+        t5 = time.perf_counter()
+        for k, dt in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+            stages[k].append(dt)
     return {k: common.summarize(v) for k, v in stages.items()}
 
 

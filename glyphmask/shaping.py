@@ -363,8 +363,9 @@ class _Context(NamedTuple):
     feats: tuple
 
 
-def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run) -> np.ndarray:
-    """Glyphs of ctx.text[start:end] shaped with ``font``, logical order (clusters ascending), font field unset."""
+def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run, k: int, ri: int) -> tuple[np.ndarray, int]:
+    """Glyphs of ctx.text[start:end] shaped with fonts[k] = ``font`` as run ``ri``, in logical order
+    (clusters ascending), and how many are glyph 0."""
     try:
         infos, pos = shape_run(font, ctx.utf32, len(ctx.text), start, end, run.direction,
                                None if run.script in _WEAK_SCRIPTS else run.script, ctx.language, ctx.feats)
@@ -372,24 +373,29 @@ def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run) -> np.n
         raise FontError(f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
                         "(its GSUB/GPOS/morx tables are hostile or corrupt)") from None
     g = np.empty(len(infos), GLYPH_DTYPE)
-    _glyph_rows(infos, pos, 1.0 / font.units_per_em, run.direction == "rtl", g)
-    return g
+    return g, _glyph_rows(infos, pos, 1.0 / font.units_per_em, run.direction == "rtl", k, ri, g)
 
 
 @jit
-def _glyph_rows(infos, pos, inv, reverse, g):
+def _glyph_rows(infos, pos, inv, reverse, font, run, g):
     """HarfBuzz rows -> GLYPH_DTYPE (em units); reversed for a right-to-left run, whose glyphs
-    HarfBuzz returns in visual order, so that they are stored in logical order (clusters ascending)."""
+    HarfBuzz returns in visual order, so that they are stored in logical order (clusters ascending).
+    Returns the number of glyph-0 rows (clusters the font lacks)."""
     n = infos.shape[0]
+    missing = 0
     for k in range(n):
         r = n - 1 - k if reverse else k
         o = g[k]
+        o.font = font
+        o.run = run
         o.gid = infos[r, 0]
+        missing += infos[r, 0] == 0
         o.cluster = infos[r, 2]
         o.x_advance = pos[r, 0] * inv
         o.y_advance = pos[r, 1] * inv
         o.x_offset = pos[r, 2] * inv
         o.y_offset = pos[r, 3] * inv
+    return missing
 
 
 def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
@@ -411,13 +417,12 @@ def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
     return spans
 
 
-def _resolve(fonts, k, ctx: _Context, start, end, run, missing) -> np.ndarray:
+def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarray:
     """Glyphs for text[start:end], fonts[k:] tried in order for the clusters each lacks."""
-    g = _hb_shape(fonts[k], ctx, start, end, run)
-    g["font"] = k
-    spans = _bad_spans(g, end)
-    if not spans:
+    g, bad = _hb_shape(fonts[k], ctx, start, end, run, k, ri)
+    if not bad:
         return g
+    spans = _bad_spans(g, end)
     last = k + 1 >= len(fonts)
     if last:
         # No font left: the primary's .notdef stands in; report the code points.
@@ -430,10 +435,9 @@ def _resolve(fonts, k, ctx: _Context, start, end, run, missing) -> np.ndarray:
         i0, i1 = np.searchsorted(cl, (a, b)).tolist()
         parts.append(g[i:i0])
         if last:
-            sub = _hb_shape(fonts[0], ctx, a, b, run)
-            sub["font"] = 0
+            sub, _ = _hb_shape(fonts[0], ctx, a, b, run, 0, ri)
         else:
-            sub = _resolve(fonts, k + 1, ctx, a, b, run, missing)
+            sub = _resolve(fonts, k + 1, ctx, a, b, run, ri, missing)
         parts.append(sub)
         i = i1
     parts.append(g[i:])
@@ -477,7 +481,7 @@ def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedTe
     if text.isascii() and direction != "rtl":
         # Fast path: ASCII is left-to-right, one run (Latin, or common if no letters).
         base, lv = 0, np.zeros(len(text), np.uint8)
-        sc = script or ("Latn" if any(c.isalpha() for c in text) else "Zyyy")
+        sc = script or ("Latn" if text.upper() != text.lower() else "Zyyy")   # ASCII: letters change case
         runs = [Run(0, len(text), 0, sc, "ltr")] if text else []
     else:
         base = _base_level(text, direction)
@@ -488,8 +492,7 @@ def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedTe
     missing: set[int] = set()
     parts = []
     for ri, run in enumerate(runs):
-        g = _resolve(fonts, 0, ctx, run.start, run.end, run, missing)
-        g["run"] = ri
+        g = _resolve(fonts, 0, ctx, run.start, run.end, run, ri, missing)
         parts.append(g)
         if ri & 15 == 15:
             cancel.check()

@@ -74,14 +74,22 @@ class _Atlas:
         self.data = np.zeros(1024, np.uint64)
         self.lock = threading.Lock()
         self.stored_bytes = -1   # nbytes when last stored in _ATLASES
+        self._count()
 
     @property
     def nbytes(self) -> int:
-        return int(self.data.nbytes + 5 * self.off.nbytes + sum(t.nbytes for t in self.tables.values())) + 256
+        return self._nbytes
+
+    def _count(self) -> None:
+        self._nbytes = int(self.data.nbytes + 5 * self.off.nbytes + sum(t.nbytes for t in self.tables.values())) + 256
 
     def table(self, font) -> np.ndarray:
         """int32 slot per glyph id of ``font`` (-1: not in the atlas)."""
-        return self.tables(font)
+        n = len(self.tables)
+        t = self.tables(font)
+        if len(self.tables) != n:
+            self._count()
+        return t
 
     def fetch(self, font, gids: np.ndarray) -> None:
         """Bring ``gids`` of ``font`` into the atlas: the missing ones from one get_many (one raster batch)."""
@@ -120,6 +128,7 @@ class _Atlas:
         self.top[n0:n1] = [e.top for e in rasters]
         self.data, self.used, self.n = data, self.used + total, n1
         table[gids] = np.arange(n0, n1, dtype=np.int32)   # last: readers see complete slots only
+        self._count()
 
 
 #: Shared atlases, by (glyph cache token, size, samples); bounded by bytes (an atlas is re-stored as it grows).
@@ -371,14 +380,16 @@ def _parse_color(value, field):
 _LUTS = LRUCache("text-shading-tables", max_entries=256)
 
 
-def _lut32(fg, bg, inv_gamma, linear, samples) -> np.ndarray:
+def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
+    """(fg array, bg array, uint32 pixel per coverage level k / samples) for the draw kernels."""
     key = (fg, bg, inv_gamma, linear, samples)
-    lut = _LUTS.get(key)
-    if lut is None:
-        lut = shade_lut(np.array(fg), np.array(bg), inv_gamma, linear, samples)
-        lut = np.ascontiguousarray(lut.view(np.uint32)[:, 0])
-        _LUTS.put(key, lut)
-    return lut
+    hit = _LUTS.get(key)
+    if hit is None:
+        f, b = np.array(fg), np.array(bg)
+        lut = np.ascontiguousarray(shade_lut(f, b, inv_gamma, linear, samples).view(np.uint32)[:, 0])
+        hit = (f, b, lut)
+        _LUTS.put(key, hit)
+    return hit
 
 
 class _Plan:
@@ -388,8 +399,8 @@ class _Plan:
 
     def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
         self.prep, self.W, self.H, self.samples = prep, W, H, samples
-        self.fg, self.bg, self.inv_gamma, self.linear = np.array(fg), np.array(bg), inv_gamma, linear
-        self.lut32 = _lut32(fg, bg, inv_gamma, linear, samples)
+        self.inv_gamma, self.linear = inv_gamma, linear
+        self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
         self.nbytes = prep.nbytes + 400
 
     def render(self) -> Image:
