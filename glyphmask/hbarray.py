@@ -109,6 +109,7 @@ class _Buffer:
     def __init__(self):
         self.ptr = _buffer_create()
         self.n = _U(0)
+        self.nref = ctypes.byref(self.n)
         weakref.finalize(self, _buffer_destroy, self.ptr)
 
 
@@ -136,10 +137,10 @@ def _feature_array(feats: tuple):
 
 
 def _copy(addr: int, n: int, dtype) -> np.ndarray:
-    out = np.empty((n, 5), dtype)
-    if n:
-        ctypes.memmove(out.ctypes.data, addr, n * 20)
-    return out
+    """n rows of 5 32-bit words at ``addr``, copied out of HarfBuzz's buffer (read-only)."""
+    if not n:
+        return np.zeros((0, 5), dtype)
+    return np.frombuffer(ctypes.string_at(addr, n * 20), dtype).reshape(n, 5)
 
 
 def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction: str, script: str | None,
@@ -169,7 +170,6 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
     _shape(_hb_fonts(font).ptr, buf, ctypes.cast(_feature_array(feats), _P) if feats else None, len(feats))
     if not _buffer_allocation_successful(buf):
         raise ShapingFailed("HarfBuzz stopped (operation or memory limit)")
-    n = b.n
-    infos = _copy(_buffer_get_glyph_infos(buf, ctypes.byref(n)), n.value, np.uint32)
-    pos = _copy(_buffer_get_glyph_positions(buf, ctypes.byref(n)), n.value, np.int32)
+    infos = _copy(_buffer_get_glyph_infos(buf, b.nref), b.n.value, np.uint32)
+    pos = _copy(_buffer_get_glyph_positions(buf, b.nref), b.n.value, np.int32)
     return infos, pos
