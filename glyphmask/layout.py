@@ -239,7 +239,7 @@ def _wrap(ptext: str, cl: np.ndarray, w: np.ndarray, max_width: float) -> list[t
     bpos = np.concatenate(([0], opp, [n_chars])).astype(np.int64)
     nonspace = np.flatnonzero(~np.isin(np.frombuffer(ptext.encode("utf-32-le"), np.uint32), _SPACE_CP))
     j = np.searchsorted(nonspace, bpos) - 1
-    rs = np.where(j >= 0, nonspace[np.maximum(j, 0)] + 1, 0)
+    rs = np.where(j >= 0, nonspace[np.maximum(j, 0)] + 1, 0) if nonspace.size else np.zeros_like(bpos)
     starts = _greedy_breaks(bpos, cw[np.searchsorted(cl, bpos)], rs, cw[np.searchsorted(cl, rs)],
                             max_width + 1e-9)
     sp = bpos[starts].tolist()

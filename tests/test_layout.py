@@ -2,7 +2,10 @@
 
 import math
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask.font import Font, default_font, font_dir, resolve_font
 from glyphmask.layout import Layout, clear_layout_cache, layout_cache_info, layout_text
@@ -213,3 +216,113 @@ def test_bad_text_and_size_limit_message():
     with pytest.raises(ValueError, match=r"size: got 0, expected .*> 0 and <= 2048"):
         layout_text("a", size=0)
     assert layout_text("a", size=2048).size == 2048
+
+
+# -- arrays instead of per-glyph Python (issue 11): the scalar rules they replaced, as references ---------
+
+_REF_SPACES = frozenset(" \t\u1680\u2000\u2001\u2002\u2003\u2004\u2005\u2006\u2008\u2009\u200a\u205f\u3000")
+
+
+def _ref_is_cjk(c):
+    o = ord(c)
+    return (0x2E80 <= o <= 0x9FFF and o != 0x3000) or 0xF900 <= o <= 0xFAFF or 0xFF00 <= o <= 0xFFEF \
+        or 0x20000 <= o <= 0x3FFFF
+
+
+def _ref_break_opportunities(t):
+    """The character-by-character rules layout used before it went to arrays."""
+    from glyphmask.layout import _HYPHENS, _NO_END, _NO_START
+    out = []
+    for k in range(1, len(t)):
+        p, c = t[k - 1], t[k]
+        if c in _REF_SPACES:
+            continue
+        if p in _REF_SPACES or p == "\u200b":
+            out.append(k)
+        elif p in _HYPHENS:
+            if k >= 2 and t[k - 2].isalnum() and c.isalnum():
+                out.append(k)
+        elif (_ref_is_cjk(p) or _ref_is_cjk(c)) and c not in _NO_START and p not in _NO_END:
+            out.append(k)
+    return out
+
+
+def _ref_wrap(ptext, cl, w, max_width):
+    cw = np.concatenate(([0.0], np.cumsum(w)))
+
+    def width(a, b):
+        return float(cw[np.searchsorted(cl, b)] - cw[np.searchsorted(cl, a)])
+
+    def rstrip(a, b):
+        while b > a and ptext[b - 1] in _REF_SPACES:
+            b -= 1
+        return b
+    starts = set(cl.tolist())
+    bounds = [0] + [k for k in _ref_break_opportunities(ptext) if k in starts] + [len(ptext)]
+    ranges, la = [], 0
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if a > la and width(la, rstrip(la, b)) > max_width + 1e-9:
+            ranges.append((la, a))
+            la = a
+    ranges.append((la, len(ptext)))
+    return ranges
+
+
+_ALPHABET = "ab -\u00ad\u2010x1 \u3000\u4e2d\u6587\u3002\uff08\u300c\u3041\u200b\t\u2003\u0628"
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet=_ALPHABET, max_size=40))
+def test_break_opportunities_match_the_scalar_rules(t):
+    from glyphmask.layout import _break_opportunities
+    assert _break_opportunities(t).tolist() == _ref_break_opportunities(t)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet=_ALPHABET, min_size=1, max_size=60), st.floats(5, 200), st.floats(-3, 3))
+def test_greedy_wrap_matches_the_scalar_loop(t, max_width, ls):
+    from glyphmask.layout import _wrap
+    g = shape(t, DEJAVU).glyphs
+    cl = g["cluster"]
+    cend = np.ones(len(g), dtype=bool)
+    cend[:-1] = cl[1:] != cl[:-1]
+    w = g["x_advance"] * 16 + ls * cend
+    assert _wrap(t, cl, w, max_width) == _ref_wrap(t, cl, w, max_width)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1e6, 1e6), max_size=700))
+def test_line_widths_sum_as_numpy_does(xs):
+    from glyphmask.layout import _pairwise_sum
+    a = np.array(xs, np.float64)
+    assert _pairwise_sum(a, 0, a.size) == a.sum()
+
+
+def test_layout_cache_keys_and_reports_the_variations_asked_for():
+    inter = font_dir() / "InterVariable.ttf"
+    a, b = Font(inter, variations={"wght": 400}), Font(inter, variations={"wght": 400.001})
+    assert a.location == b.location                       # the same normalized location (F2Dot14)
+    la, lb = layout_text("same place", a, 20), layout_text("same place", b, 20)
+    assert la.fonts[0].variations["wght"] == 400 and lb.fonts[0].variations["wght"] == 400.001
+    assert np.array_equal(la.glyphs, lb.glyphs)
+
+
+def test_layout_cache_bounded_by_bytes():
+    import glyphmask.layout as L
+    old = L._CACHE.max_bytes
+    L._CACHE.resize(max_bytes=100_000, max_entries=L._CACHE.max_entries)
+    try:
+        for i in range(200):
+            layout_text(f"bounded layout {i} " * 10, size=12)
+        info = layout_cache_info()
+        assert 0 < info["bytes"] <= 100_000 and info["entries"] < 200 and info["evictions"] > 0
+    finally:
+        L._CACHE.resize(max_bytes=old, max_entries=L._CACHE.max_entries)
+
+
+def test_cancelled_layout_stops():
+    from glyphmask.cancel import CancelToken, Cancelled
+    t = CancelToken()
+    t.cancel()
+    with t, pytest.raises(Cancelled):
+        layout_text("paragraph\n" * 50 + "never laid out before", size=12)

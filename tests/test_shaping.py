@@ -1,6 +1,7 @@
 """Shaping: kerning, ligatures, complex scripts, bidi runs, fallback, features, cache."""
 
 import threading
+import unicodedata
 
 import pytest
 
@@ -181,3 +182,135 @@ def test_bad_arguments(kwargs, field):
 def test_bad_text():
     with pytest.raises(ValueError, match="text"):
         shape(b"abc", DEJAVU)
+
+
+# -- arrays straight from HarfBuzz (issue 11) -----------------------------------------------------
+
+@pytest.mark.parametrize("text, font, kw", [
+    ("The quick brown fox AV fi 0123", DEJAVU, {}),
+    ("The quick brown fox AV fi 0123", DEJAVU, {"features": {"liga": False, "kern": False}}),
+    (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {}),
+    ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
+    ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
+])
+def test_glyphs_are_those_uharfbuzz_gives(text, font, kw):
+    import uharfbuzz as hb
+    s = shape(text, font, **kw)
+    assert len(s.runs) == 1
+    buf = hb.Buffer()
+    buf.add_str(text)
+    buf.guess_segment_properties()
+    buf.direction = s.runs[0].direction
+    buf.script = s.runs[0].script
+    if "language" in kw:
+        buf.language = kw["language"]
+    hb.shape(font.hb_font, buf, {t: int(v) for t, v in kw.get("features", {}).items()})
+    infos, pos = buf.glyph_infos, buf.glyph_positions
+    if s.runs[0].direction == "rtl":
+        infos, pos = infos[::-1], pos[::-1]
+    inv = 1.0 / font.units_per_em   # stored in em, as font units x (1 / units per em)
+    assert gids(s) == [i.codepoint for i in infos]
+    assert s.glyphs["cluster"].tolist() == [i.cluster for i in infos]
+    for field in ("x_advance", "y_advance", "x_offset", "y_offset"):
+        assert s.glyphs[field].tolist() == [getattr(p, field) * inv for p in pos], field
+
+
+def test_shaping_cache_is_the_lru_class_bounded_by_bytes():
+    import glyphmask.shaping as S
+    from glyphmask.lru import LRUCache, all_caches
+    assert getattr(S, "LRUCache", LRUCache) is LRUCache and type(S._CACHE) is LRUCache   # no LRU of its own
+    assert "shaping" in [c.name for c in all_caches()]
+    old = S._CACHE.max_bytes
+    S._CACHE.resize(max_bytes=60_000, max_entries=S._CACHE.max_entries)
+    try:
+        for i in range(300):
+            shape(f"bounded by bytes {i} " * 8, DEJAVU)
+        info = shaping_cache_info()
+        assert 0 < info["bytes"] <= 60_000 and info["entries"] < 300 and info["evictions"] > 0
+        assert info["max_bytes"] == 60_000
+    finally:
+        S._CACHE.resize(max_bytes=old, max_entries=S._CACHE.max_entries)
+
+
+def test_cancelled_shaping_stops():
+    from glyphmask.cancel import CancelToken, Cancelled
+    t = CancelToken()
+    t.cancel()
+    text = " ".join(f"abc \u0628\u064a\u062a {i}" for i in range(40))   # 80 runs: checked every 16
+    with t, pytest.raises(Cancelled):
+        shape(text, DEJAVU, fallback=[ARABIC])
+
+
+# -- run itemization (issue 15, defect 2) -----------------------------------------------------------
+
+def _font_with_uvs(base: str, pairs: dict) -> Font:
+    """A copy of a bundled font whose cmap has a format 14 subtable: {(base cp, selector): glyph name}."""
+    import io
+    from fontTools.ttLib import TTFont
+    from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
+    tt = TTFont(str(font_dir() / base))
+    sub = CmapSubtable.newSubtable(14)
+    sub.platformID, sub.platEncID, sub.language = 0, 5, 0xFF
+    sub.cmap, sub.uvsDict = {}, {}
+    for (cp, vs), name in pairs.items():
+        sub.uvsDict.setdefault(vs, []).append((cp, name))
+    tt["cmap"].tables.append(sub)
+    out = io.BytesIO()
+    tt.save(out)
+    return Font(out.getvalue())
+
+
+def test_variation_selector_stays_with_its_base_cmap14():
+    f = _font_with_uvs("DejaVuSans.ttf", {(0x2269, 0xFE00): "A"})   # U+2269 U+FE00 -> the glyph of "A"
+    assert f.glyph_id("\u2269") not in (0, f.glyph_id("A"))
+    for text in ("\u2269\uFE00", "x \u2269\uFE00 y", "x\u0301 \u2269\uFE00 \u05d0"):
+        s = shape(text, f)
+        k = text.index("\u2269")
+        at = [int(g) for g, c in zip(s.glyphs["gid"], s.glyphs["cluster"]) if c == k]
+        assert at == [f.glyph_id("A")], text            # the selector chose the variant, in one cluster
+        run = next(r for r in s.runs if r.start <= k < r.end)
+        assert run.end >= k + 2                           # base and selector in one run
+    assert gids(shape("\u2269", f)) == [f.glyph_id("\u2269")]   # without the selector: the default glyph
+
+
+@pytest.mark.parametrize("text, joined", [
+    ("12\u0301", "12\u0301"),                            # a mark after a common character: one run
+    ("abc \u0628\u200d", "\u0628\u200d"),                # ZWJ after an RTL letter at the end of LTR text
+    ("\u05d0\u05b8 abc\u0301", "\u05d0\u05b8"),          # Hebrew letter + point, Latin letter + mark
+    ("x\u200c\u0915\u094d\u200d\u0937", "\u0915\u094d\u200d"),
+])
+def test_inherited_characters_join_the_run_before_them(text, joined):
+    s = shape(text, DEJAVU, fallback=[ARABIC, DEVA])
+    i = text.index(joined)
+    assert any(r.start <= i and r.end >= i + len(joined) for r in s.runs), s.runs
+    for r in s.runs:                                      # no run starts with an inherited character
+        assert unicodedata.category(text[r.start]) not in ("Mn", "Me") and text[r.start] not in "\u200c\u200d\ufe00"
+
+
+def test_zwj_after_arabic_letter_gives_the_joining_form():
+    beh = "\u0628"
+    isolated = gids(shape(beh, ARABIC))[0]
+    s = shape("abc " + beh + "\u200d", ARABIC, fallback=[DEJAVU])
+    k = [int(c) for c in s.glyphs["cluster"]].index(4)
+    assert int(s.glyphs["font"][k]) == 0 and int(s.glyphs["gid"][k]) != isolated   # the initial form
+
+
+# -- hostile shaping tables (issue 15, defect 4) ---------------------------------------------------
+
+def test_hostile_gsub_raises_font_error_not_memory_error():
+    import io
+    from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
+    from fontTools.ttLib import TTFont
+    from glyphmask.font import FontError
+    tt = TTFont(str(font_dir() / "DejaVuSans.ttf"))
+    lookups = "".join(f"lookup D{i} {{ sub a by a a; }} D{i};\n" for i in range(24))   # 2^24 glyphs from one
+    uses = "".join(f"  lookup D{i};\n" for i in range(24))
+    addOpenTypeFeaturesFromString(tt, f"languagesystem DFLT dflt;\nlanguagesystem latn dflt;\n{lookups}"
+                                      f"feature ccmp {{\n{uses}}} ccmp;\n")
+    out = io.BytesIO()
+    tt.save(out)
+    bomb = Font(out.getvalue())
+    with pytest.raises(FontError) as e:
+        shape("a", bomb)
+    assert bomb.family in str(e.value) and "HarfBuzz" in str(e.value)
+    assert gids(shape("b", bomb)) == [bomb.glyph_id("b")]   # text the tables do not touch still shapes

@@ -124,3 +124,99 @@ def test_one_pass_painting_equals_coverage_then_shading(kw, samples):
     got = render_text("Wavy, overlap AVA", **args, **kw).array
     diff = np.abs(got.astype(int) - expected.astype(int))
     assert diff.max() <= 1 and (diff > 0).mean() < 0.01  # float32 vs float64 rounding at .5 boundaries
+
+
+# -- cost bounded by the canvas, not by the glyph instances (issue 14, class 2) ---------------------------
+
+_RSS_SCRIPT = r"""
+import resource, sys
+from glyphmask import render_text
+from glyphmask.font import default_font
+f = default_font()
+for s in (16, 64):   # compile and warm every kernel first: the bound is on the render, not on numba
+    render_text("AW", size=30, samples=s, width=8, height=8, letter_spacing=-20.0)
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+if sys.argv[1] == "distinct":   # 150 distinct glyphs at 1024 px, 64 samples, on a 1 x 1 image
+    cps = [c for c in range(0x21, 0x4FF) if f.glyph_id(c) and chr(c).isalnum()][:150]
+    assert len(cps) == 150
+    render_text("".join(map(chr, cps)), size=1024, samples=64, width=1, height=1)
+else:                           # 1,500 glyphs stacked on one spot
+    adv = f.advance(f.glyph_id("W")) * 300 / f.units_per_em
+    render_text("W" * 1500, size=300, letter_spacing=-adv, width=200, height=200, origin=(0.0, 230.0))
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) // 1024)
+"""
+
+
+@pytest.mark.parametrize("case, bound_mb", [
+    ("distinct", 120),   # no glyph touches the pixel: none is rasterized (all of them: ~2.5 GB)
+    ("stacked", 60),     # blended-pixel queue <= canvas (40,000 px); by instances it was 790 MB
+])
+def test_text_memory_bounded_by_the_canvas(case, bound_mb):
+    import os
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, case], capture_output=True, text=True, timeout=300,
+                       env=os.environ.copy())
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert int(r.stdout.split()[-1]) < bound_mb
+
+
+def test_only_glyphs_touching_the_canvas_are_rasterized():
+    text = "culling: only what the canvas shows"
+    kw = dict(size=24, origin=(-60.3, 20.7), background="#fff")
+    full = render_text(text, **kw, width=500, height=30, cache=gm.GlyphCache()).array
+    cache = gm.GlyphCache()
+    part = render_text(text, **kw, width=90, height=30, cache=cache).array
+    assert np.array_equal(part, full[:, :90])                     # the same pixels, bit for bit
+    lay = gm.layout_text(text, size=24, origin=(-60.3, 20.7))
+    xs = lay.glyphs["x"]
+    near = set(lay.glyphs["gid"][(xs > -30) & (xs < 95)].tolist())   # pens near the 90 px: may touch it
+    assert cache.stats().misses <= len(near) < len(set(lay.glyphs["gid"].tolist()))
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+def test_heavily_stacked_glyphs_paint_as_coverage_then_shading(samples):
+    from naive import shade
+    from glyphmask.color import parse_color
+    args = dict(size=21.0, width=40, height=30, origin=(3.2, 23.6), samples=samples, letter_spacing=-12.7)
+    expected = shade(text_coverage("W" * 300 + "ok", **args), parse_color("#123"), parse_color("#fed"), 1.0, False)
+    got = render_text("W" * 300 + "ok", color="#123", background="#fed", **args).array
+    diff = np.abs(got.astype(int) - expected.astype(int))
+    assert diff.max() <= 1 and (diff > 0).mean() < 0.01
+
+
+def test_text_caches_bounded_by_bytes_and_registered():
+    from glyphmask import text as T
+    from glyphmask.lru import LRUCache, all_caches
+    names = {c.name for c in all_caches()}
+    assert {"shaping", "layout", "text-plans", "text-runs", "text-atlas"} <= names
+    assert all(type(c) is LRUCache for c in (T._PLANS, T._RUNS, T._ATLASES))
+    old = T._PLANS.max_bytes
+    T._PLANS.resize(max_bytes=20_000, max_entries=T._PLANS.max_entries)
+    try:
+        for i in range(100):
+            render_text(f"plan {i} " * 20, size=10)
+        info = T.text_cache_info()["plans"]
+        assert 0 < info["bytes"] <= 20_000 and info["entries"] < 100
+    finally:
+        T._PLANS.resize(max_bytes=old, max_entries=T._PLANS.max_entries)
+    assert T.text_cache_info()["atlases"]["bytes"] <= T._ATLASES.max_bytes
+
+
+def test_cancelled_render_stops_between_draw_batches(monkeypatch):
+    from glyphmask import config
+    from glyphmask.cancel import CancelToken, Cancelled
+    monkeypatch.setattr(config, "TEXT_DRAW_BATCH", 8)
+    calls = []
+    t = CancelToken()
+    real = gm.cancel.check
+
+    def check():   # cancel once the draw has started its batches
+        calls.append(1)
+        if len(calls) == 3:
+            t.cancel()
+        real()
+    monkeypatch.setattr(gm.cancel, "check", check)
+    with t, pytest.raises(Cancelled):
+        render_text("x" * 100 + " never drawn before", size=12, width=400, height=20)
+    assert len(calls) >= 3
