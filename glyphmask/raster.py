@@ -10,10 +10,10 @@ from . import config
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
 from .kernels.fill import fill_evenodd, fill_nonzero
-from .path import IDENTITY, Path, _check_matrix, as_path
+from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
-__all__ = ["fill_masks", "coverage", "fill", "fill_batch", "FILL_RULES", "QUALITIES"]
+__all__ = ["fill_masks", "coverage", "fill", "fill_batch", "fill_packed", "FILL_RULES", "QUALITIES"]
 
 FILL_RULES = ("nonzero", "evenodd")
 QUALITIES = ("mask16", "mask64", "area")
@@ -71,28 +71,125 @@ def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -
                      f"and within +-{config.MAX_COORDINATE:g} after the transform")
 
 
-def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndarray, np.ndarray]:
-    """Validate and flatten many paths: (segments (M, 4), offsets (G + 1,))."""
+def _check_transforms(transforms, n: int) -> np.ndarray:
+    """Float64 (n, 6) affine matrices; None means identity for all (or, as an entry, for that path)."""
+    if transforms is None:
+        return np.tile(np.array(IDENTITY), (n, 1))
+    try:
+        mats = np.array(transforms, dtype=np.float64).reshape(n, 6)
+        ok = bool(np.isfinite(mats).all())
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        mats = np.array([_check_matrix(IDENTITY if t is None else t) for t in transforms], np.float64).reshape(n, 6)
+    return mats
+
+
+def _check_packed(verbs, verb_off, points, point_off, n: int):
+    """Contiguous typed copies (or views) of packed outlines, checked for consistency with each other.
+
+    Each path g is verbs[verb_off[g]:verb_off[g + 1]] with its points
+    points[point_off[g]:point_off[g + 1]]; the checks are Path's (verb codes,
+    point counts, a leading MOVE), so the kernels never index out of range.
+    """
+    verbs = np.ascontiguousarray(verbs).reshape(-1)
+    if verbs.dtype != np.uint8:
+        if verbs.size and not (np.issubdtype(verbs.dtype, np.integer) and 0 <= verbs.min() and verbs.max() <= CLOSE):
+            raise ValueError(f"verbs: got {verbs.dtype} values {verbs[:8].tolist()!r:.60}, expected codes 0..4")
+        verbs = verbs.astype(np.uint8)
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"points: got shape {points.shape}, expected (P, 2)")
+    offs = []
+    for name, off, total in (("verb_off", verb_off, verbs.size), ("point_off", point_off, len(points))):
+        a = np.asarray(off)
+        if a.shape != (n + 1,) or not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(f"{name}: got {a.dtype} shape {a.shape}, expected {n + 1} integer offsets (one per path + 1)")
+        a = np.ascontiguousarray(a, dtype=np.int64)
+        if a[0] != 0 or a[-1] != total or (n and (np.diff(a) < 0).any()):
+            raise ValueError(f"{name}: expected non-decreasing offsets from 0 to {total}, got {a.tolist()!r:.80}")
+        offs.append(a)
+    verb_off, point_off = offs
+    if verbs.size and int(verbs.max()) > CLOSE:
+        raise ValueError(f"verbs: got code {int(verbs.max())}, expected 0..4 (MOVE LINE QUAD CUBIC CLOSE)")
+    need = np.zeros(verbs.size + 1, np.int64)
+    np.cumsum(VERB_POINTS[verbs], out=need[1:])
+    need = np.diff(need[verb_off])
+    have = np.diff(point_off)
+    starts = verb_off[:-1] < verb_off[1:]
+    first = verbs[np.minimum(verb_off[:-1], max(verbs.size - 1, 0))] if verbs.size else np.zeros(n, np.uint8)
+    bad = (need != have) | (starts & (first != MOVE))
+    if bad.any():
+        g = int(np.argmax(bad))
+        if starts[g] and first[g] != MOVE:
+            raise ValueError(f"verbs: path {g} starts with code {int(first[g])}; a path must start with MOVE (0)")
+        raise ValueError(f"points: path {g}'s verbs need {int(need[g])} points, got {int(have[g])}")
+    return verbs, verb_off, points, point_off
+
+
+def _flatten_checked(verbs, verb_off, points, point_off, mats) -> tuple[np.ndarray, np.ndarray]:
+    _check_points(points, point_off, mats)
+    return flatten_batch(verbs, verb_off, points, point_off, mats)
+
+
+def _pack(paths: Sequence):
+    """Concatenated verbs, points and their offsets of many paths (any form as_path takes)."""
     ps = [p if type(p) is Path else as_path(p) for p in paths]
     n = len(ps)
-    if transforms is None:
-        mats = np.tile(np.array(IDENTITY), (n, 1))
-    else:
-        try:
-            mats = np.array(transforms, dtype=np.float64).reshape(n, 6)
-            ok = np.isfinite(mats).all()
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            mats = np.array([_check_matrix(IDENTITY if t is None else t) for t in transforms], np.float64)
     verb_off = np.zeros(n + 1, np.int64)
     point_off = np.zeros(n + 1, np.int64)
     np.cumsum([p.verbs.size for p in ps], out=verb_off[1:])
     np.cumsum([len(p.points) for p in ps], out=point_off[1:])
     verbs = np.concatenate([p.verbs for p in ps]) if n else np.zeros(0, np.uint8)
     points = np.concatenate([p.points for p in ps]) if n else np.zeros((0, 2))
-    _check_points(points, point_off, mats)
-    return flatten_batch(verbs, verb_off, points, point_off, mats)
+    return verbs, verb_off, points, point_off
+
+
+def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndarray, np.ndarray]:
+    """Validate and flatten many paths: (segments (M, 4), offsets (G + 1,))."""
+    verbs, verb_off, points, point_off = _pack(paths)
+    return _flatten_checked(verbs, verb_off, points, point_off, _check_transforms(transforms, len(paths)))
+
+
+def _fill_flat(segs, seg_off, widths, heights, fill_rule, quality):
+    out_off = np.zeros(len(widths) + 1, np.int64)
+    out_off[1:] = np.cumsum(widths * heights)
+    if quality == "area":
+        flat = np.zeros(out_off[-1], np.float32)
+        area_coverage(segs, seg_off, heights, widths, out_off, flat, fill_rule == "evenodd")
+    else:
+        pat = pattern(16 if quality == "mask16" else 64)
+        flat = np.zeros(out_off[-1], pat.dtype)
+        kernel = fill_nonzero if fill_rule == "nonzero" else fill_evenodd
+        kernel(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
+    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
+
+
+def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero",
+                samples: int = 16) -> list[np.ndarray]:
+    """Sample masks of many packed outlines in one call (the glyph cache's entry; no Path objects).
+
+    Path g is verbs[verb_off[g]:verb_off[g + 1]] (uint8, MOVE=0 LINE=1 QUAD=2
+    CUBIC=3 CLOSE=4) with points[point_off[g]:point_off[g + 1]] (float64
+    (P, 2)); ``sizes`` is (n, 2) ints (width, height) and ``transforms``
+    float64 (n, 6) affine (a, b, c, d, e, f) or None. Returns one (height,
+    width) mask array per path: uint16 (16 samples) or uint64 (64), as
+    ``fill_masks`` would.
+
+    >>> m = fill_packed([0, 1, 1, 4], [0, 4], [(0, 0), (2, 0), (0, 2)], [0, 3], [(2, 2)], None)
+    >>> m[0].tolist()
+    [[65535, 383], [383, 0]]
+    """
+    _check_choice("fill_rule", fill_rule, FILL_RULES)
+    check_samples(samples)
+    n = len(sizes)
+    widths, heights = _check_sizes(sizes)
+    mats = _check_transforms(transforms, n) if transforms is None or len(transforms) == n else None
+    if mats is None:
+        raise ValueError(f"transforms: expected one per path ({n}), got {len(transforms)}")
+    packed = _check_packed(verbs, verb_off, points, point_off, n)
+    segs, seg_off = _flatten_checked(*packed, mats)
+    return _fill_flat(segs, seg_off, widths, heights, fill_rule, "mask16" if samples == 16 else "mask64")
 
 
 def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms: Sequence | None = None,
@@ -112,18 +209,9 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
         raise ValueError(f"sizes/transforms: expected one per path ({len(paths)}), got "
                          f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
     widths, heights = _check_sizes(sizes)
-    segs, seg_off = _flatten_many(paths, transforms)
-    out_off = np.zeros(len(widths) + 1, np.int64)
-    out_off[1:] = np.cumsum(widths * heights)
-    if quality == "area":
-        flat = np.zeros(out_off[-1], np.float32)
-        area_coverage(segs, seg_off, heights, widths, out_off, flat, fill_rule == "evenodd")
-    else:
-        pat = pattern(16 if quality == "mask16" else 64)
-        flat = np.zeros(out_off[-1], pat.dtype)
-        kernel = fill_nonzero if fill_rule == "nonzero" else fill_evenodd
-        kernel(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
-    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
+    mats = _check_transforms(transforms, len(paths))
+    segs, seg_off = _flatten_checked(*_pack(paths), mats)
+    return _fill_flat(segs, seg_off, widths, heights, fill_rule, quality)
 
 
 def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16,

@@ -174,3 +174,42 @@ def test_batch_equals_single_calls():
         batch = gm.fill_batch(paths, sizes, fill_rule=rule)
         for p, (w, h), m in zip(paths, sizes, batch):
             np.testing.assert_array_equal(m, gm.fill_masks(p, w, h, fill_rule=rule))
+
+
+def _packed(paths):
+    ps = [gm.Path.from_svg(p) if isinstance(p, str) else gm.Path.from_polygons(p) for p in paths]
+    verb_off = np.cumsum([0] + [p.verbs.size for p in ps])
+    point_off = np.cumsum([0] + [len(p.points) for p in ps])
+    return (np.concatenate([p.verbs for p in ps]), verb_off, np.concatenate([p.points for p in ps]).reshape(-1, 2),
+            point_off)
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("rule", ["nonzero", "evenodd"])
+def test_fill_packed_equals_fill_batch(rule, samples):
+    paths = ["M1 1 L9 2 L5 8 Z", "M0 0 H3 V3 H0 Z M1 1 V2 H2 V1 Z", "M2 0 Q 8 4 2 8 Z", "M1 1 C 9 0 0 9 8 8"]
+    sizes = np.array([(10, 9), (4, 4), (9, 9), (10, 10)])
+    mats = np.array([(1, 0, 0, 1, 0, 0), (1, 0.2, 0, 1, 0.25, 0), (-1, 0, 0, 1, 9, 0.5), (0.5, 0, 0, 0.7, 1, 1)], float)
+    got = gm.raster.fill_packed(*_packed(paths), sizes, mats, fill_rule=rule, samples=samples)
+    want = gm.fill_batch(paths, sizes.tolist(), transforms=mats.tolist(), fill_rule=rule,
+                         quality=f"mask{samples}")
+    assert [m.dtype for m in got] == [np.dtype(np.uint16 if samples == 16 else np.uint64)] * 4
+    for a, b in zip(got, want):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("change,match", [
+    (lambda v, vo, p, po: (v[1:], vo - np.r_[0, 1, 1], p[1:], po - np.r_[0, 1, 1]), r"verbs: path 0 starts with code 1"),
+    (lambda v, vo, p, po: (np.r_[v[:-1], 7], vo, p, po), r"verbs: got int64 values .*expected codes 0\.\.4"),
+    (lambda v, vo, p, po: (v, vo + np.r_[0, 0, 1], p, po), r"verb_off: expected non-decreasing offsets from 0 to 8, got \[0, 4, 9\]"),
+    (lambda v, vo, p, po: (v, vo[::-1], p, po), r"verb_off: expected non-decreasing"),
+    (lambda v, vo, p, po: (v, vo, p, po[:2]), r"point_off: got int64 shape \(2,\), expected 3 integer offsets"),
+    (lambda v, vo, p, po: (v, vo, p[:-1], po - np.r_[0, 0, 1]), r"points: path 1's verbs need 3 points, got 2"),
+    (lambda v, vo, p, po: (v, vo, p.ravel(), po), r"points: got shape \(12,\), expected \(P, 2\)"),
+    (lambda v, vo, p, po: (v, vo.astype(float), p, po), r"verb_off: got float64"),
+    (lambda v, vo, p, po: (v, vo, np.where(p == 3, np.inf, p), po), r"paths\[1\]: point 2 is \(1\.0, inf\)"),
+])
+def test_fill_packed_rejects_inconsistent_arrays(change, match):
+    v, vo, p, po = _packed([[[(0, 0), (4, 0), (0, 4)]], [[(1, 1), (4, 1), (1, 3)]]])
+    with pytest.raises(ValueError, match=match):
+        gm.raster.fill_packed(*change(v.astype(np.int64), vo, p, po), [(5, 5), (5, 5)], None)
