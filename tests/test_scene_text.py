@@ -75,3 +75,28 @@ def test_text_item_against_resvg_placement():
         assert np.nonzero(a)[0][[0, -1]].tolist() == np.nonzero(b)[0][[0, -1]].tolist()
         best = max(range(-2, 3), key=lambda k: float(np.dot(np.roll(a, k), b)))
         assert best == 0
+
+
+def test_text_items_take_fonts_from_the_resolver_passed_in(tmp_path):
+    """A service's own font set: names it knows resolve, its default serves items without a font."""
+    own = {"house": gm.resolve_font("cantarell")}
+
+    def fonts(name):
+        if name is None:
+            return own["house"]
+        if name not in own:
+            raise ValueError(f"font: got {name!r}, expected one of 'house'")
+        return own[name]
+
+    named = Scene.from_json(scene({"type": "text", "text": "x", "font": "house"}), fonts=fonts)
+    default = Scene.from_json(scene({"type": "text", "text": "x"}), fonts=fonts)
+    assert named.font_files() == default.font_files() == [own["house"].path]
+    assert 'font-family="Cantarell"' in default.to_svg()
+    with pytest.raises(SceneError, match=r"items\[0\]\.font: font: got 'DejaVuSans', expected one of 'house'"):
+        Scene.from_json(scene({"type": "text", "text": "x", "font": "DejaVuSans"}), fonts=fonts)
+    # render_scene takes the resolver for unloaded scenes; the library default stays DejaVu Sans
+    a = render_scene(scene({"type": "text", "text": "Hi", "size": 30, "at": [2, 40]}), fonts=fonts).array
+    b = render_scene(scene({"type": "text", "text": "Hi", "size": 30, "at": [2, 40], "font": "cantarell"})).array
+    c = render_scene(scene({"type": "text", "text": "Hi", "size": 30, "at": [2, 40]})).array
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert Scene.from_json(scene({"type": "text", "text": "x"})).font_files()[0].endswith("DejaVuSans.ttf")

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from . import config
+from .. import config
 
 __all__ = ["CAPS", "JOINS", "stroke_polygons", "disc_points"]
 

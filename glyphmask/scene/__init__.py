@@ -1,0 +1,65 @@
+"""Scenes: the JSON scene model, validation, SVG export, and render_scene over half-plane masks and tiles.
+
+The package's modules are the pipeline's stages, in order::
+
+    validate.py    the checking vocabulary (SceneError naming the field)
+    items.py       item types: JSON form, validation, what each draws
+    model.py       Scene: the canvas and its items; load_scene
+    stroke.py      lines and polylines -> convex pieces
+    primitives.py  SceneBuilder: shapes as snapped edge rows and mask windows
+    tiles.py       binning into tiles and shading (glyphmask.kernels.tiles / halfplane)
+    render.py      render_scene: items -> primitives -> tiles -> the composited image; the CLI
+    svg.py         the equivalent SVG document
+
+A scene is a canvas and a list of items drawn in order::
+
+    {"width": W, "height": H,              # 1..16384 px
+     "background": "#fff",                 # optional, default transparent
+     "samples": 16 | 64,                   # optional, default 16
+     "compositing": "source-over" | "samples",   # optional, default "source-over"
+     "edge_masks": "table" | "exact",      # optional, default config.SCENE_EDGE_MASKS
+     "items": [...]}
+
+Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
+#rgb, #rgba, #rrggbb, #rrggbbaa or [r, g, b(, a)]):
+
+- ``{"type": "triangle", "points": [[x, y], [x, y], [x, y]], "color": ...}``
+- ``{"type": "mesh", "vertices": [[x, y], ...], "triangles": [[i, j, k], ...],
+  "colors": [one per triangle] or "color": ...}``; a single-colour mesh is
+  one shape (the union of its triangles), so it shows no seams even in
+  source-over.
+- ``{"type": "line", "from": [x, y], "to": [x, y], "width": w, "cap": "butt"|"square"|"round", "color": ...}``
+- ``{"type": "polyline", "points": [...], "width": w, "join": "miter"|"bevel"|"round",
+  "miter_limit": 4, "cap": ..., "closed": false, "color": ...}``
+- ``{"type": "path", "d": "<SVG path data>", "fill_rule": "nonzero"|"evenodd", "color": ...}``
+- ``{"type": "text", "text": "...", "font": "DejaVuSans", "size": 16, "at": [x, y], "color": ...,
+  "max_width": w, "align": "left"|"center"|"right", "line_height": 1.0, "letter_spacing": 0}``:
+  ``at`` is the pen position of the first baseline; ``font`` a name for the scene's font resolver
+  (``fonts=`` of load_scene / render_scene; by default the bundled fonts by file stem or family, see
+  ``glyphmask fonts``); all but ``text`` are optional (the resolver's default font, 16 px, at [0, size]).
+
+Strokes narrower than 1 px are drawn 1 px wide with the colour's alpha
+scaled by the width, as Skia and tiny-skia draw hairlines. Keys starting
+with "_" are ignored (comments, metadata); any other unknown key is an error.
+Every error is a SceneError (a ValueError) naming the item and field, e.g.
+``items[3].points[1]: expected two finite numbers, got [1.0, NaN]``.
+
+Compositing "source-over" composites each item's coverage (popcount / N
+times alpha) in order in sRGB values, like tiny-skia and SVG; "samples" keeps
+a colour per sample and resolves each pixel at the end, so shapes sharing an
+edge leave no background seam.
+"""
+
+from .items import ITEM_TYPES, Item, Line, Mesh, PathItem, Polyline, TextItem, Triangle, default_fonts, register_item_type
+from .model import Scene, load_scene
+from .primitives import SceneBuilder, snap
+from .render import add_scene_subcommand, render_scene, scene_command
+from .tiles import Stats, polygon_masks, triangle_masks
+from .validate import COMPOSITING, EDGE_MASKS, SceneError
+
+__all__ = [
+    "Scene", "SceneError", "Stats", "Item", "Triangle", "Mesh", "Line", "Polyline", "PathItem", "TextItem",
+    "SceneBuilder", "render_scene", "load_scene", "register_item_type", "ITEM_TYPES", "default_fonts",
+    "polygon_masks", "triangle_masks", "snap", "EDGE_MASKS", "COMPOSITING", "scene_command",
+    "add_scene_subcommand",
+]

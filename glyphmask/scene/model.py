@@ -1,0 +1,133 @@
+"""The scene: a canvas and items drawn in order; loading (validation) and writing back (JSON, SVG)."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .. import config
+from ..image import Image
+from . import validate as check
+from .items import ITEM_TYPES, TextItem, _color_json
+from .validate import COMPOSITING, EDGE_MASKS, SceneError
+
+__all__ = ["Scene", "load_scene"]
+
+
+@dataclass
+class Scene:
+    """A canvas and items drawn in order. Load with Scene.from_json (dict, JSON text or file path).
+
+    >>> s = Scene.from_json({"width": 4, "height": 4, "items": [
+    ...     {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]], "color": "#000"}]})
+    >>> s.render().array[0, 0].tolist(), s.render().array[3, 3].tolist()
+    ([0, 0, 0, 255], [0, 0, 0, 0])
+    """
+
+    width: int
+    height: int
+    items: list = field(default_factory=list)
+    background: tuple | None = None
+    samples: int = 16
+    compositing: str = "source-over"
+    edge_masks: str | None = None
+
+    @classmethod
+    def from_json(cls, data, *, fonts: Callable | None = None) -> "Scene":
+        """A Scene from a dict, JSON text, bytes, or a path to a JSON file.
+
+        ``fonts`` resolves text items' font names (name or None -> Font, ValueError for unknown names);
+        default glyphmask.scene.default_fonts (the bundled fonts, DejaVu Sans for None).
+        """
+        if isinstance(data, Scene):
+            return data
+        if isinstance(data, (bytes, bytearray)):
+            data = data.decode("utf-8")
+        if isinstance(data, os.PathLike) or (isinstance(data, str) and not data.lstrip().startswith("{")):
+            with open(data, "r", encoding="utf-8") as f:
+                data = f.read()
+        if isinstance(data, str):
+            try:
+                data = json.loads(data)
+            except json.JSONDecodeError as e:
+                raise SceneError(f"scene: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
+        if not isinstance(data, dict):
+            check.fail("scene", f"expected a JSON object, got {check.show(data)}")
+        check.check_keys(data, "scene", ("width", "height", "background", "samples", "compositing", "edge_masks", "items"))
+        for key in ("width", "height"):
+            if key not in data:
+                check.fail(key, f"missing (an integer in 1..{config.SCENE_MAX_SIDE})")
+        w = check.integer(data["width"], "width", 1, config.SCENE_MAX_SIDE)
+        h = check.integer(data["height"], "height", 1, config.SCENE_MAX_SIDE)
+        bg = None if data.get("background") is None else check.color(data["background"], "background")
+        samples = data.get("samples", 16)
+        if samples not in config.SAMPLE_COUNTS or isinstance(samples, bool):
+            check.fail("samples", f"expected one of {', '.join(map(str, config.SAMPLE_COUNTS))}, got {check.show(samples)}")
+        comp = check.choice(data.get("compositing", "source-over"), "compositing", COMPOSITING)
+        em = data.get("edge_masks")
+        if em is not None:
+            check.choice(em, "edge_masks", EDGE_MASKS)
+        raw = data.get("items", [])
+        if not isinstance(raw, list):
+            check.fail("items", f"expected a list of items, got {check.show(raw)}")
+        items = [_load_item(d, f"items[{k}]", fonts) for k, d in enumerate(raw)]
+        scene = cls(w, h, items, bg, int(samples), comp, em)
+        scene.check_limits()
+        return scene
+
+    def check_limits(self) -> None:
+        count = sum(it.triangle_count() for it in self.items)
+        if count > config.SCENE_MAX_TRIANGLES:
+            check.fail("items", f"{count} triangles, at most {config.SCENE_MAX_TRIANGLES:,} are allowed")
+
+    def to_json(self) -> dict:
+        out: dict = {"width": self.width, "height": self.height}
+        if self.background is not None:
+            out["background"] = _color_json(self.background)
+        out.update(samples=self.samples, compositing=self.compositing)
+        if self.edge_masks is not None:
+            out["edge_masks"] = self.edge_masks
+        out["items"] = [it.to_json() for it in self.items]
+        return out
+
+    def font_files(self) -> list[str]:
+        """Font files the text items use (for an SVG renderer: resvg's font_files)."""
+        return sorted({it.font_file() for it in self.items if isinstance(it, TextItem)})
+
+    def to_svg(self) -> str:
+        """The equivalent SVG (glyphmask.scene.svg): width, height and viewBox equal the pixel size (identity
+        transform), coordinates written as the float32 values a float32 renderer reads back.
+
+        >>> import numpy as np
+        >>> from glyphmask.scene import Triangle
+        >>> print(Scene(2, 2, [Triangle(np.array([[0., 0], [2, 0], [0, 2]]), (1., 0, 0, .5))]).to_svg())
+        <svg xmlns="http://www.w3.org/2000/svg" width="2" height="2" viewBox="0 0 2 2">
+        <path d="M0 0L2 0L0 2Z" fill="#ff0000" fill-opacity="0.5"/>
+        </svg>
+        """
+        from .svg import scene_svg
+
+        return scene_svg(self)
+
+    def render(self, **options) -> Image:
+        from .render import render_scene
+
+        return render_scene(self, **options)
+
+
+def _load_item(d, where: str, fonts):
+    if not isinstance(d, dict):
+        check.fail(where, f"expected an object with a 'type', got {check.show(d)}")
+    kind = d.get("type")
+    if kind not in ITEM_TYPES:
+        check.fail(f"{where}.type", f"expected one of {', '.join(map(repr, sorted(ITEM_TYPES)))}, got {check.show(kind)}")
+    cls = ITEM_TYPES[kind]
+    return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
+
+
+def load_scene(scene, *, fonts: Callable | None = None) -> Scene:
+    """A Scene from a Scene, dict, JSON text or file path (validated); ``fonts`` as for Scene.from_json."""
+    return Scene.from_json(scene, fonts=fonts)
+

@@ -1,0 +1,100 @@
+"""Rendering a scene: items (in order) -> the builder's primitives -> tiles -> the composited image; the CLI.
+
+``glyphmask scene`` (add_scene_subcommand / scene_command) is the thin command
+line over render_scene.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from typing import Callable
+
+import numpy as np
+
+from .. import config
+from ..image import Canvas, Image
+from . import validate as check
+from .items import Triangle
+from .model import load_scene
+from .primitives import SceneBuilder
+from .tiles import Stats, check_render_options, run
+from .validate import COMPOSITING, EDGE_MASKS
+
+__all__ = ["render_scene", "add_scene_subcommand", "scene_command"]
+
+
+def _emit_triangles(builder: SceneBuilder, items: list) -> None:
+    builder.triangles(np.array([it.points for it in items]), colors=np.array([it.color for it in items]))
+
+
+def render_scene(scene, *, edge_masks: str | None = None, compositing: str | None = None, samples: int | None = None,
+                 tiling: bool = True, tile: int | None = None, stats: Stats | None = None,
+                 fonts: Callable | None = None) -> Image:
+    """Render a scene (Scene, dict, JSON text or file path) to an RGBA Image.
+
+    Keywords override the scene's fields; ``tiling=False`` turns off tile and
+    pixel skipping (for measurement); ``stats`` (a Stats) receives the work
+    counters; ``fonts`` resolves text items' fonts when the scene is not yet
+    loaded (see Scene.from_json).
+
+    >>> img = render_scene({"width": 3, "height": 1, "background": "#fff", "items": [
+    ...     {"type": "line", "from": [0, 0.5], "to": [3, 0.5], "width": 0.5, "color": "#000"}]})
+    >>> img.array[0, 1].tolist()   # a hairline: 1 px wide at half alpha
+    [128, 128, 128, 255]
+    """
+    sc = load_scene(scene, fonts=fonts)
+    check_render_options(edge_masks, samples, compositing)
+    n = samples or sc.samples
+    comp = compositing or sc.compositing
+    mode = edge_masks or sc.edge_masks or config.SCENE_EDGE_MASKS
+    tile = check.integer(tile, "tile", 1, 4096) if tile is not None else config.SCENE_TILE
+    bg = sc.background
+    if bg is not None:  # back to parse_color's input form: 0..255 channels, alpha as a float
+        bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
+    canvas = Canvas(sc.width, sc.height, background=bg)
+    builder = SceneBuilder(sc.width, sc.height, n)
+    batch: list = []  # consecutive triangle items go to the builder as one batch (one shape each)
+    for it in sc.items:
+        if type(it) is Triangle:
+            batch.append(it)
+            continue
+        if batch:
+            _emit_triangles(builder, batch)
+            batch = []
+        it.emit(builder)
+    if batch:
+        _emit_triangles(builder, batch)
+    run(builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp)
+    return canvas.to_image()
+
+
+def add_scene_subcommand(subparsers) -> None:
+    """Add ``glyphmask scene SCENE.json -o OUT.png`` to an argparse subparsers object."""
+    s = subparsers.add_parser("scene", help="render a JSON scene (triangles, meshes, lines, paths) to PNG")
+    s.add_argument("scene", help="scene JSON file, or - to read stdin")
+    s.add_argument("-o", "--output", required=True, help="output image (.png or .webp)")
+    s.add_argument("--edge-masks", choices=EDGE_MASKS, default=None, help="override the scene's edge_masks")
+    s.add_argument("--compositing", choices=COMPOSITING, default=None, help="override the scene's compositing")
+    s.add_argument("--samples", type=int, choices=config.SAMPLE_COUNTS, default=None, help="override the scene's samples")
+    s.add_argument("--svg", default=None, help="also write the equivalent SVG here")
+    s.add_argument("--stats", action="store_true", help="print the work counters as JSON on stdout")
+    s.set_defaults(run=scene_command)
+
+
+def scene_command(args) -> int:
+    """Run ``glyphmask scene``: args.scene (path or -), args.output; optional edge_masks, compositing, samples,
+    svg, stats. Bad input raises ValueError (the CLI prints it and exits 2)."""
+    src = sys.stdin.read() if args.scene == "-" else args.scene
+    sc = load_scene(os.fspath(src) if not isinstance(src, str) else src)
+    stats = Stats()
+    img = render_scene(sc, edge_masks=getattr(args, "edge_masks", None), compositing=getattr(args, "compositing", None),
+                       samples=getattr(args, "samples", None), stats=stats)
+    img.save(args.output)
+    if getattr(args, "svg", None):
+        with open(args.svg, "w", encoding="utf-8") as f:
+            f.write(sc.to_svg() + "\n")
+    if getattr(args, "stats", False):
+        print(json.dumps(stats.as_dict()))
+    return 0

@@ -1,0 +1,111 @@
+"""SVG export: a scene as the equivalent SVG document (what the golden references render with resvg).
+
+Width, height and viewBox equal the pixel size (identity transform);
+coordinates are written as the float32 values a float32 renderer reads back.
+Built-in item types are written here (by type name); a registered item type
+provides its own ``svg(fmt)``.
+"""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from .primitives import snap
+
+__all__ = ["scene_svg", "item_svg", "f32"]
+
+
+def f32(v: float) -> str:
+    """The shortest decimal that reads back as float32(v): what tiny-skia will use."""
+    return np.format_float_positional(np.float32(v), unique=True, trim="-")
+
+
+def _paint(rgba, kind: str = "fill") -> str:
+    r, g, b, a = (min(max(c, 0.0), 1.0) for c in rgba)
+    text = f'{kind}="#{round(r * 255):02x}{round(g * 255):02x}{round(b * 255):02x}"'
+    if a < 1.0:
+        text += f' {kind}-opacity="{float(format(a, ".6g"))!r}"'
+    return text
+
+
+def _stroke_paint(rgba, width, cap, join=None, miter_limit=None) -> str:
+    text = f'fill="none" {_paint(rgba, "stroke")} stroke-width="{float(format(width, ".9g"))!r}"'
+    text += f' stroke-linecap="{cap}"'
+    if join is not None:
+        text += f' stroke-linejoin="{join}"'
+        if join == "miter":
+            text += f' stroke-miterlimit="{float(format(miter_limit, ".9g"))!r}"'
+    return text
+
+
+def _tri_path(tri: np.ndarray, fmt) -> str:
+    (x0, y0), (x1, y1), (x2, y2) = tri
+    if (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) < 0:  # one orientation, so nonzero = union
+        (x1, y1), (x2, y2) = (x2, y2), (x1, y1)
+    return f"M{fmt(x0)} {fmt(y0)}L{fmt(x1)} {fmt(y1)}L{fmt(x2)} {fmt(y2)}Z"
+
+
+def _triangle(it, fmt) -> str:
+    return f'<path d="{_tri_path(snap(it.points), fmt)}" {_paint(it.color)}/>'
+
+
+def _mesh(it, fmt) -> str:
+    tris = snap(it.vertices)[it.triangles]
+    if it.colors is None:
+        return f'<path d="{"".join(_tri_path(t, fmt) for t in tris)}" {_paint(it.color)}/>'
+    return "\n".join(f'<path d="{_tri_path(t, fmt)}" {_paint(c)}/>' for t, c in zip(tris, it.colors.tolist()))
+
+
+def _line(it, fmt) -> str:
+    (x1, y1), (x2, y2) = it.start, it.end
+    return (f'<line x1="{fmt(x1)}" y1="{fmt(y1)}" x2="{fmt(x2)}" y2="{fmt(y2)}" '
+            f'{_stroke_paint(it.color, it.width, it.cap)}/>')
+
+
+def _polyline(it, fmt) -> str:
+    pts = " ".join(f"{fmt(x)},{fmt(y)}" for x, y in it.points.tolist())
+    tag = "polygon" if it.closed else "polyline"
+    return f'<{tag} points="{pts}" {_stroke_paint(it.color, it.width, it.cap, it.join, it.miter_limit)}/>'
+
+
+def _path(it, fmt) -> str:
+    d = it.d.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+    return f'<path d="{d}" fill-rule="{it.fill_rule}" {_paint(it.color)}/>'
+
+
+def _text(it, fmt) -> str:
+    """``<text>`` with one ``<tspan>`` per laid-out line at glyphmask's line positions, so an SVG renderer
+    shapes and rasterizes the same lines itself."""
+    lay = it.layout()
+    spans = []
+    for line in lay.lines:
+        chunk = lay.text[line.start:line.end]
+        if chunk:
+            spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{escape(chunk)}</tspan>')
+    extra = f' letter-spacing="{fmt(it.letter_spacing)}"' if it.letter_spacing else ""
+    return (f'<text font-family="{escape(it.font_obj.family)}" font-size="{fmt(it.size)}"{extra} '
+            f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>')
+
+
+_WRITERS = {"triangle": _triangle, "mesh": _mesh, "line": _line, "polyline": _polyline, "path": _path,
+            "text": _text}
+
+
+def item_svg(item, fmt=f32) -> str:
+    """SVG elements for one built-in item (by its type name)."""
+    return _WRITERS[item.type](item, fmt)
+
+
+def scene_svg(scene) -> str:
+    """The SVG document of a Scene (see Scene.to_svg)."""
+    lines = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{scene.width}" height="{scene.height}" '
+             f'viewBox="0 0 {scene.width} {scene.height}">']
+    if scene.compositing == "samples":
+        lines.append("<!-- compositing: samples (per-sample resolve); SVG composites shapes source-over -->")
+    if scene.background is not None:
+        lines.append(f'<rect width="{scene.width}" height="{scene.height}" {_paint(scene.background)}/>')
+    lines += [it.svg(f32) for it in scene.items]
+    lines.append("</svg>")
+    return "\n".join(lines)

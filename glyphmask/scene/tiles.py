@@ -1,0 +1,147 @@
+"""Binning and shading: a builder's primitives -> tile entries -> masks -> the canvas (or a union of masks).
+
+The kernels are glyphmask.kernels.tiles and glyphmask.kernels.halfplane; this
+module sets them up (edge table, tile lists, scratch) and exposes the mask
+entry points polygon_masks and triangle_masks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .. import config
+from ..kernels.halfplane import build_table
+from ..kernels.tiles import STAT_NAMES, bin_prims, render_over, render_samples, render_union
+from ..samples import pattern
+from .primitives import SceneBuilder
+from . import validate as check
+from .validate import COMPOSITING, EDGE_MASKS
+
+__all__ = ["Stats", "run", "check_render_options", "polygon_masks", "triangle_masks"]
+
+
+@lru_cache(maxsize=None)
+def _table(samples: int, angles: int, distances: int):
+    p = pattern(samples)
+    t, R, inv_dd = build_table(p.positions, np.uint64, angles, distances)  # uint64 for both: one kernel build
+    t.setflags(write=False)
+    return t, R, inv_dd
+
+
+@dataclass
+class Stats:
+    """Work counters of one render (accumulated over renders that share the object).
+
+    tiles_total: tiles on the canvas; tiles_visited: tiles with any entry;
+    entries: (primitive, tile) pairs the conservative test kept; entries_full:
+    those with the tile fully inside; pixels_evaluated / pixels_full:
+    (primitive, pixel) pairs that needed per-sample work / took the full mask;
+    items_culled: (shape, tile) pairs skipped behind opaque samples ("samples"
+    compositing); prims_empty: primitives off the canvas or of zero area;
+    samples_shaded: per-sample colour updates; table_exact: ambiguous table
+    samples evaluated exactly.
+
+    >>> s = Stats(); s.tiles_total
+    0
+    """
+
+    tiles_total: int = 0
+    tiles_visited: int = 0
+    entries: int = 0
+    entries_full: int = 0
+    pixels_evaluated: int = 0
+    pixels_full: int = 0
+    items_culled: int = 0
+    prims_empty: int = 0
+    samples_shaded: int = 0
+    table_exact: int = 0
+
+    def add(self, counts: np.ndarray) -> None:
+        for name, v in zip(STAT_NAMES, counts.tolist()):
+            setattr(self, name, getattr(self, name) + int(v))
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def run(builder: SceneBuilder, *, edge_masks: str, tiling: bool, tile: int, stats: Stats | None,
+         canvas: np.ndarray | None = None, compositing: str = "source-over",
+         union_out: np.ndarray | None = None) -> None:
+    """Bin and shade the builder's shapes into ``canvas`` (H, W, 4) float32 or ``union_out`` (H, W) uint64."""
+    W, H, n = builder.width, builder.height, builder.samples
+    T = int(tile)
+    a = builder.build(config.HALFPLANE_TABLE_ANGLES)
+    counts = np.zeros(len(STAT_NAMES), np.int64)
+    ntiles = ((W + T - 1) // T) * ((H + T - 1) // T)
+    counts[0] = ntiles
+    tile_start = np.zeros(ntiles + 1, np.int64)
+    dummy_p, dummy_f = np.zeros(1, np.int64), np.zeros(1, np.bool_)
+    bin_prims(W, H, T, a["prim_kind"], a["prim_e0"], a["prim_e1"], a["bbox"], a["edges"], tiling, tile_start,
+              dummy_p, dummy_f, False, counts)
+    np.cumsum(tile_start, out=tile_start)
+    entry_prim = np.zeros(max(int(tile_start[-1]), 1), np.int64)
+    entry_full = np.zeros(len(entry_prim), np.bool_)
+    bin_prims(W, H, T, a["prim_kind"], a["prim_e0"], a["prim_e1"], a["bbox"], a["edges"], tiling, tile_start,
+              entry_prim, entry_full, True, counts)
+    p = builder.pattern
+    ox = np.ascontiguousarray(p.positions[:, 0] - 0.5)
+    oy = np.ascontiguousarray(p.positions[:, 1] - 0.5)
+    table, R, inv_dd = _table(n, config.HALFPLANE_TABLE_ANGLES, config.HALFPLANE_TABLE_DISTANCES)
+    use_table = edge_masks == "table"
+    kb = np.zeros((a["max_edges"], n), np.float64)
+    part = np.zeros(a["max_edges"], np.int64)
+    if tile_start[-1] > 0:
+        if union_out is not None:
+            render_union(W, H, T, tile_start, entry_prim, entry_full, a["prim_kind"], a["prim_e0"], a["prim_e1"],
+                         a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], ox, oy, use_table, table,
+                         R, inv_dd, tiling, union_out, counts, kb, part)
+        else:
+            kernel = render_samples if compositing == "samples" else render_over
+            kernel(W, H, T, tile_start, entry_prim, entry_full, a["prim_shape"], a["prim_kind"], a["prim_e0"],
+                   a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], a["shape_rgba"],
+                   ox, oy, use_table, table, R, inv_dd, tiling, canvas, counts, kb, part)
+    if stats is not None:
+        stats.add(counts)
+
+
+def check_render_options(edge_masks, samples=None, compositing=None):
+    if edge_masks is not None:
+        check.choice(edge_masks, "edge_masks", EDGE_MASKS)
+    if samples is not None and samples not in config.SAMPLE_COUNTS:
+        check.fail("samples", f"expected one of {', '.join(map(str, config.SAMPLE_COUNTS))}, got {check.show(samples)}")
+    if compositing is not None:
+        check.choice(compositing, "compositing", COMPOSITING)
+
+
+def polygon_masks(polygons, width: int, height: int, *, samples: int = 16, edge_masks: str | None = None,
+                  tiling: bool = True, tile: int | None = None, stats: Stats | None = None) -> np.ndarray:
+    """Sample masks (height, width) of the union of convex polygons, by half-plane masks.
+
+    Bit b of pixel (i, j) is set when sample b lies inside a polygon (after
+    vertex snapping); a sample on an edge belongs to the side on its right
+    (+x), below a horizontal edge, as in ``fill_masks``.
+
+    >>> polygon_masks([[(0, 0), (2, 0), (2, 1), (0, 1)]], 3, 1).tolist()
+    [[65535, 65535, 0]]
+    """
+    check_render_options(edge_masks, samples)
+    b = SceneBuilder(check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
+                     check.integer(height, "height", 1, config.SCENE_MAX_SIDE), samples)
+    b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)])
+    out = np.zeros((b.height, b.width), np.uint64)
+    run(b, edge_masks=edge_masks or config.SCENE_EDGE_MASKS, tiling=tiling, tile=tile or config.SCENE_TILE,
+         stats=stats, union_out=out)
+    return out.astype(b.pattern.dtype)
+
+
+def triangle_masks(points, width: int, height: int, **options) -> np.ndarray:
+    """Sample masks (height, width) of one triangle; options as for polygon_masks.
+
+    >>> int(triangle_masks([(0, 0), (1, 0), (0, 1)], 1, 1)[0, 0]).bit_count()  # half the pixel
+    8
+    """
+    return polygon_masks([check.points(points, "points", exact_len=3)], width, height, **options)
