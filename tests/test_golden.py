@@ -23,7 +23,7 @@ def test_suite_is_complete():
     assert set(man["cases"]) == {c.id for c in CASES}
     assert man["tiny_skia"] and man["resvg_py"]
     for c in CASES:  # every case's files are the ones the manifest hashed (update was run after edits)
-        assert man["cases"][c.id] == golden._case_hash(c), f"{c.id}: files changed since 'glyphmask golden update'"
+        assert man["cases"][c.id] == golden.case_hash(c), f"{c.id}: files changed since 'glyphmask golden update'"
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
@@ -38,9 +38,9 @@ def test_references_are_what_resvg_renders():
     changed = []
     for c in CASES:
         scene, _ = golden.load_case(c)
-        new = golden._decode_png(golden.render_reference(scene.to_svg(), scene.font_files()))
+        new = golden.decode_png(golden.render_reference(scene.to_svg(), scene.font_files()))
         with open(c.file("png"), "rb") as f:
-            old = golden._decode_png(f.read())
+            old = golden.decode_png(f.read())
         with open(c.file("svg"), encoding="utf-8") as f:
             assert f.read() == scene.to_svg() + "\n", f"{c.id}: committed SVG is stale"
         if old.shape != new.shape or not np.array_equal(old, new):

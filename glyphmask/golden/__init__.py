@@ -1,0 +1,64 @@
+"""Golden images: scene cases beside tiny-skia references (through resvg-py), checked against glyphmask.
+
+One module per job: ``cases`` (folder layout, discovery, tolerances), ``reference`` (resvg-py references,
+``update``, the manifest), ``exact`` (the exact area reference), ``compare`` (figures and ``check``),
+``report`` (triptychs, summary, HTML) and ``cli`` (``glyphmask golden update|check``).
+
+A golden folder holds one sub-folder per topic and, per case, three files::
+
+    golden/<topic>/<case>.json   the scene (glyphmask.scene format)
+    golden/<topic>/<case>.svg    Scene.to_svg() of it, what the reference was rendered from
+    golden/<topic>/<case>.png    the reference: resvg (tiny-skia) rendering of the SVG
+    golden/manifest.json         resvg-py / resvg / tiny-skia versions, a sha256 per case
+
+``update`` (re)writes the .svg and .png of cases through resvg-py and never
+overwrites a reference whose pixels change unless ``force``; ``check`` renders
+every case with glyphmask and compares in premultiplied RGBA with two criteria:
+
+(a) agreement with tiny-skia: the largest per-pixel difference (max over the
+    four premultiplied channels, in 1/255 levels) is at most the topic's ``max_diff``;
+(b) accuracy: against the exact area reference (each item's exact area
+    coverage composited in float), glyphmask's mean error over active pixels is
+    at most ``ratio`` x tiny-skia's + ``margin``.
+
+Active pixels are those where the reference, glyphmask or the exact image
+differ from the bare background. A case may restrict itself to criterion (b)
+(where glyphmask is deliberately different) or carry its own exact reference
+path, in a ``"_golden"`` object of its JSON (keys starting with "_" are
+ignored by the scene loader)::
+
+    "_golden": {"criteria": ["b"], "why": "hairline: ...",
+                "reference": {"d": "M0 0 ...", "fill_rule": "nonzero"}}
+
+The tolerances and their derivation are in golden/README.md. A project can
+keep its own goldens with the same tool: ``update(root="my-goldens")``,
+``check(root="my-goldens")``.
+
+>>> import tempfile, json, os
+>>> root = tempfile.mkdtemp()
+>>> os.mkdir(os.path.join(root, "demo"))
+>>> with open(os.path.join(root, "demo", "square.json"), "w") as f:
+...     json.dump({"width": 8, "height": 8, "items": [{"type": "path", "d": "M2 2H6V6H2Z"}]}, f)
+>>> [c.id for c in discover(root)]
+['demo/square']
+>>> img = exact_image(load_case(discover(root)[0])[0])
+>>> img[3, 3].tolist(), img[0, 0].tolist()
+([0.0, 0.0, 0.0, 255.0], [0.0, 0.0, 0.0, 0.0])
+"""
+
+from .cases import DEFAULT_TOLERANCE, TOLERANCES, Case, GoldenError, Tolerance, default_root, discover, load_case, \
+    tolerance_for
+from .cli import add_golden_subcommands, golden_check_command, golden_update_command
+from .compare import CaseResult, check, check_case, compare, premultiply
+from .exact import exact_image, premultiply_color
+from .reference import KNOWN_RESVG, UpdateResult, case_hash, decode_png, manifest, render_reference, resvg_versions, \
+    update
+from .report import CheckResult, triptych, write_report, write_triptych
+
+__all__ = [
+    "Case", "CaseResult", "CheckResult", "UpdateResult", "Tolerance", "TOLERANCES", "DEFAULT_TOLERANCE",
+    "GoldenError", "default_root", "discover", "load_case", "render_reference", "exact_image", "premultiply",
+    "compare", "check_case", "check", "update", "manifest", "golden_update_command", "golden_check_command",
+    "add_golden_subcommands", "tolerance_for", "KNOWN_RESVG", "resvg_versions", "decode_png", "case_hash",
+    "premultiply_color", "triptych", "write_triptych", "write_report",
+]
