@@ -2,7 +2,8 @@
 
 One module per job: ``cases`` (folder layout, discovery, tolerances), ``reference`` (resvg-py references,
 ``update``, the manifest), ``exact`` (the exact area reference), ``compare`` (figures and ``check``),
-``report`` (triptychs, summary, HTML) and ``cli`` (``glyphmask golden update|check``).
+``report`` (triptychs, summary, HTML) and ``cli`` (``glyphmask golden update|check``); ``plugin`` is the
+pytest plugin for a project's own golden images (the ``golden_image`` fixture, ``--golden-update``).
 
 A golden folder holds one sub-folder per topic and, per case, three files::
 
@@ -49,7 +50,8 @@ keep its own goldens with the same tool: ``update(root="my-goldens")``,
 from .cases import DEFAULT_TOLERANCE, TOLERANCES, Case, GoldenError, Tolerance, default_root, discover, load_case, \
     tolerance_for
 from .cli import add_golden_subcommands, golden_check_command, golden_update_command
-from .compare import CaseResult, check, check_case, compare, premultiply
+from .compare import CaseResult, ImageComparison, ImageTolerance, check, check_case, compare, compare_images, \
+    premultiply
 from .exact import exact_image, premultiply_color
 from .reference import KNOWN_RESVG, UpdateResult, case_hash, decode_png, manifest, render_reference, resvg_versions, \
     update
@@ -60,5 +62,6 @@ __all__ = [
     "GoldenError", "default_root", "discover", "load_case", "render_reference", "exact_image", "premultiply",
     "compare", "check_case", "check", "update", "manifest", "golden_update_command", "golden_check_command",
     "add_golden_subcommands", "tolerance_for", "KNOWN_RESVG", "resvg_versions", "decode_png", "case_hash",
-    "premultiply_color", "triptych", "write_triptych", "write_report",
+    "premultiply_color", "triptych", "write_triptych", "write_report", "ImageTolerance", "ImageComparison",
+    "compare_images",
 ]

@@ -13,7 +13,8 @@ from .exact import exact_image, premultiply_color
 from .reference import decode_png
 from .report import CheckResult, write_report, write_triptych
 
-__all__ = ["premultiply", "compare", "CaseResult", "check_case", "check"]
+__all__ = ["premultiply", "compare", "CaseResult", "check_case", "check", "ImageTolerance", "ImageComparison",
+           "compare_images"]
 
 
 def premultiply(rgba: np.ndarray) -> np.ndarray:
@@ -74,6 +75,92 @@ def compare(expected: np.ndarray, actual: np.ndarray, exact: np.ndarray | None, 
                    err_tiny_skia=float(et[active].mean()) if n else 0.0,
                    max_err_glyphmask=float(eg.max()), max_err_tiny_skia=float(et.max()))
     return out
+
+
+@dataclass(frozen=True)
+class ImageTolerance:
+    """Limits for comparing an image with its stored golden image (levels of 1/255, premultiplied RGBA, the
+    largest of the four channels per pixel), as the pytest plugin's ``golden_image`` applies them.
+
+    max_diff: no pixel may differ by more. 32 = two samples of a 16-sample pixel (255/16 = 15.9 levels each):
+    a last-bit floating-point difference that flips the sample nearest an edge, on the two edges of a corner
+    pixel, passes; moving an edge by 1/4 px flips about four samples per edge pixel (64 levels) and fails.
+    mean_diff: the mean difference over active pixels (those not of the image's background, its most common
+    colour) may not exceed it. 1.0 lets a few flipped samples through but fails a colour, gamma or alpha
+    change of 2 levels or more over the drawing, which max_diff alone would let pass.
+
+    >>> ImageTolerance(), ImageTolerance.of(0)
+    (ImageTolerance(max_diff=32.0, mean_diff=1.0), ImageTolerance(max_diff=0.0, mean_diff=0.0))
+    """
+
+    max_diff: float = 32.0
+    mean_diff: float = 1.0
+
+    def __post_init__(self):
+        for name in ("max_diff", "mean_diff"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v <= 255:
+                raise GoldenError(f"tolerance.{name}: got {v!r}, expected a number in 0..255 (levels of 1/255)")
+            object.__setattr__(self, name, float(v))
+
+    @classmethod
+    def of(cls, tolerance) -> "ImageTolerance":
+        """None -> the defaults; a number -> that max_diff (and a mean_diff no larger); an ImageTolerance as is."""
+        if tolerance is None:
+            return cls()
+        if isinstance(tolerance, cls):
+            return tolerance
+        if isinstance(tolerance, (int, float)) and not isinstance(tolerance, bool):
+            return cls(max_diff=tolerance, mean_diff=min(float(tolerance), cls.mean_diff))
+        raise GoldenError(f"tolerance: got {tolerance!r}, expected None, a number of levels or an ImageTolerance")
+
+
+@dataclass
+class ImageComparison:
+    """The figures of ``compare_images`` and what failed (empty ``problems``: within the tolerance)."""
+
+    max_diff: float
+    mean_diff: float
+    active_pixels: int
+    over: int                 # pixels differing by more than max_diff
+    worst: tuple              # (x, y) of the largest difference
+    diff: np.ndarray          # (H, W) per-pixel difference in levels
+    problems: list
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def compare_images(expected: np.ndarray, actual: np.ndarray, tolerance=None) -> ImageComparison:
+    """Compare two straight uint8 RGBA images of the same size under ``tolerance`` (see ImageTolerance).
+
+    >>> e = np.zeros((4, 8, 4), np.uint8); e[:, :4] = 255; a = e.copy(); a[0, 0, 3] = 239  # one sample of 16
+    >>> r = compare_images(e, a); r.ok, r.max_diff, r.mean_diff, r.active_pixels
+    (True, 16.0, 1.0, 16)
+    >>> compare_images(e, a, tolerance=8).problems
+    ['max difference 16.0 levels at (x=0, y=0) > 8; 1 pixels over']
+    """
+    tol = ImageTolerance.of(tolerance)
+    if expected.shape != actual.shape:
+        raise GoldenError(f"image: got {actual.shape[1]}x{actual.shape[0]}, expected "
+                          f"{expected.shape[1]}x{expected.shape[0]} (the stored image's size)")
+    pe, pa = premultiply(expected), premultiply(actual)
+    colours, counts = np.unique(expected.reshape(-1, 4), axis=0, return_counts=True)
+    background = premultiply(colours[np.argmax(counts)])
+    fig = compare(pe, pa, None, background)
+    diff = fig["diff"]
+    y, x = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    over = int((diff > tol.max_diff).sum())
+    problems = []
+    if fig["max_diff"] > tol.max_diff:
+        problems.append(f"max difference {fig['max_diff']:.1f} levels at (x={x}, y={y}) > {tol.max_diff:g}; "
+                        f"{over} pixels over")
+    if fig["mean_diff"] > tol.mean_diff:
+        problems.append(f"mean difference {fig['mean_diff']:.2f} > {tol.mean_diff:g} over "
+                        f"{fig['active_pixels']} active pixels")
+    return ImageComparison(fig["max_diff"], fig["mean_diff"], fig["active_pixels"], over, (int(x), int(y)), diff,
+                           problems)
 
 
 def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
