@@ -22,9 +22,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import config
+from . import bidi, config
 from .shaping import (LRUCache, check_direction, check_features, check_fonts, check_language,
-                      check_script, shape_checked, visual_order)
+                      check_script, shape_checked)
 
 __all__ = ["layout_text", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "MAX_SIZE",
            "layout_cache_info", "clear_layout_cache"]
@@ -277,7 +277,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         for a, b in ranges:
             b = _rstrip_spaces(ptext, a, b)
             g0, g1 = int(np.searchsorted(cl, a)), int(np.searchsorted(cl, b))
-            vis = _visual(g, sh.runs, g0, g1)
+            vis = _visual(g, sh, text[pstart + a:pstart + b], a, g0, g1)
             pending.append((pstart + a, pstart + b, vis, g, pstart))
 
     # Widths (visual order: letter spacing after the visually last glyph of each cluster).
@@ -321,26 +321,20 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
                   (ox, oy), spacing)
 
 
-def _visual(g: np.ndarray, runs: tuple, g0: int, g1: int) -> np.ndarray:
-    """Indices of glyphs g0..g1 (logical order) in left-to-right drawing order.
+def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarray:
+    """Indices of glyphs g0..g1 (logical order) of one line in left-to-right drawing order.
 
-    Glyphs are grouped by run; runs are reordered by rule L2 of the bidi
-    algorithm and right-to-left runs reversed (giving HarfBuzz's visual order back).
+    ``line`` is the line's text as given (tabs are segment separators), from index ``a`` of the
+    shaped paragraph ``sh``. Rule L1 of the bidi algorithm gives its separators and trailing
+    whitespace the paragraph level, then rule L2 reorders the glyphs by their clusters' levels
+    (a right-to-left run's glyphs are in logical order: reversing them gives HarfBuzz's visual order).
     """
     if g1 <= g0:
         return np.zeros(0, dtype=np.int64)
-    r = g["run"][g0:g1]
-    if r[0] == r[-1] and not (runs[int(r[0])].level & 1):
-        return np.arange(g0, g1)   # common case: one left-to-right run
-    cut = np.flatnonzero(r[1:] != r[:-1]) + 1
-    starts = np.concatenate(([0], cut)) + g0
-    ends = np.concatenate((cut, [g1 - g0])) + g0
-    levels = [runs[int(g["run"][a])].level for a in starts]
-    parts = []
-    for j in visual_order(levels):
-        idx = np.arange(starts[j], ends[j])
-        parts.append(idx[::-1] if levels[j] & 1 else idx)
-    return np.concatenate(parts)
+    if all(r.level == 0 for r in sh.runs):
+        return np.arange(g0, g1)   # common case: a left-to-right paragraph
+    lv = bidi.line_levels(sh.levels[a:a + len(line)], bidi.classes(line), sh.base_level)
+    return g0 + bidi.reorder(lv[g["cluster"][g0:g1] - a])
 
 
 def _ink_bounds(glyphs: np.ndarray, fonts: tuple, size: float):

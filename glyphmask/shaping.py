@@ -1,8 +1,7 @@
 """Shaping: text -> glyph ids and positions with HarfBuzz, runs, font fallback and an LRU cache.
 
-Text is split into runs of one bidi level and one script (a simplified
-Unicode bidi algorithm: rules W1-W7, N1-N2, I1-I2 and L2; no explicit
-embeddings, isolates or bracket pairs), each run is shaped by uharfbuzz with
+Text is split into runs of one bidi level (the Unicode bidi algorithm, UAX #9,
+in glyphmask.bidi) and one script, each run is shaped by uharfbuzz with
 the full paragraph as context, and clusters the primary font cannot map
 (glyph 0) are reshaped with the first fallback font that covers them.
 
@@ -22,7 +21,6 @@ from __future__ import annotations
 
 import re
 import threading
-import unicodedata
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Mapping, NamedTuple, Sequence
@@ -31,7 +29,7 @@ import numpy as np
 import uharfbuzz as hb
 from fontTools import unicodedata as ftud
 
-from . import config
+from . import bidi, config
 from .font import Font, default_font, resolve_font
 
 __all__ = [
@@ -208,91 +206,13 @@ def clear_shaping_cache() -> None:
 
 # -- bidi levels and runs -----------------------------------------------------------
 
-_NEUTRAL = frozenset(("B", "S", "WS", "ON", "BN"))
-_EXPLICIT = frozenset(("LRE", "RLE", "LRO", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI"))
-
-
 def _bidi_levels(text: str, base: int) -> list[int]:
-    """Embedding level per character: UAX #9 weak, neutral and implicit rules, one paragraph.
-
-    Explicit embeddings/overrides/isolates are treated as neutrals and bracket
-    pairs (N0) are not matched: enough for LTR text with RTL runs and the reverse.
-    """
-    n = len(text)
-    t = [unicodedata.bidirectional(c) or "L" for c in text]
-    t = ["ON" if x in _EXPLICIT else x for x in t]
-    sos = "R" if base & 1 else "L"
-    prev = sos
-    for i in range(n):           # W1: NSM takes the type of the previous character
-        if t[i] == "NSM":
-            t[i] = prev
-        prev = t[i]
-    strong = sos
-    for i in range(n):           # W2: EN after AL is AN; W3: AL -> R
-        x = t[i]
-        if x in ("L", "R", "AL"):
-            strong = x
-        elif x == "EN" and strong == "AL":
-            t[i] = "AN"
-    t = ["R" if x == "AL" else x for x in t]
-    for i in range(1, n - 1):    # W4: single separator between numbers
-        if t[i] == "ES" and t[i - 1] == "EN" and t[i + 1] == "EN":
-            t[i] = "EN"
-        elif t[i] == "CS" and t[i - 1] == t[i + 1] and t[i - 1] in ("EN", "AN"):
-            t[i] = t[i - 1]
-    i = 0
-    while i < n:                 # W5: terminators next to European numbers
-        if t[i] == "ET":
-            j = i
-            while j < n and t[j] == "ET":
-                j += 1
-            if (i > 0 and t[i - 1] == "EN") or (j < n and t[j] == "EN"):
-                for k in range(i, j):
-                    t[k] = "EN"
-            i = j
-        else:
-            i += 1
-    t = ["ON" if x in ("ES", "ET", "CS") else x for x in t]   # W6
-    strong = sos
-    for i in range(n):           # W7: EN after L (or sos L) is L
-        x = t[i]
-        if x in ("L", "R"):
-            strong = x
-        elif x == "EN" and strong == "L":
-            t[i] = "L"
-    i = 0
-    while i < n:                 # N1, N2: neutrals between equal directions take it
-        if t[i] in _NEUTRAL:
-            j = i
-            while j < n and t[j] in _NEUTRAL:
-                j += 1
-            before = sos if i == 0 else ("R" if t[i - 1] in ("R", "EN", "AN") else "L")
-            after = sos if j == n else ("R" if t[j] in ("R", "EN", "AN") else "L")
-            d = before if before == after else sos
-            for k in range(i, j):
-                t[k] = d
-            i = j
-        else:
-            i += 1
-    levels = []
-    for x in t:                  # I1, I2
-        if base & 1:
-            levels.append(base + 1 if x in ("L", "EN", "AN") else base)
-        else:
-            levels.append(base + 1 if x == "R" else base + 2 if x in ("AN", "EN") else base)
-    return levels
+    """Embedding level per character: UAX #9 rules P1-I2 (glyphmask.bidi); L1 and L2 are per line."""
+    return bidi.paragraph_levels(text, base)[0].tolist()
 
 
 def _base_level(text: str, direction: str | None) -> int:
-    if direction is not None:
-        return 1 if direction == "rtl" else 0
-    for c in text:               # P2, P3: the first strong character decides
-        b = unicodedata.bidirectional(c)
-        if b == "L":
-            return 0
-        if b in ("R", "AL"):
-            return 1
-    return 0
+    return bidi.paragraph_level(text, direction)
 
 
 _WEAK_SCRIPTS = ("Zyyy", "Zinh", "Zzzz")
@@ -336,23 +256,7 @@ def visual_order(levels: Sequence[int]) -> list[int]:
     >>> visual_order([0, 1, 1, 0])
     [0, 2, 1, 3]
     """
-    order = list(range(len(levels)))
-    if not order:
-        return order
-    hi = max(levels)
-    lowest_odd = min((lv for lv in levels if lv & 1), default=hi + 1)
-    for lv in range(hi, lowest_odd - 1, -1):
-        i = 0
-        while i < len(order):
-            if levels[order[i]] >= lv:
-                j = i
-                while j < len(order) and levels[order[j]] >= lv:
-                    j += 1
-                order[i:j] = order[i:j][::-1]
-                i = j
-            else:
-                i += 1
-    return order
+    return bidi.reorder(levels).tolist()
 
 
 # -- shaping -------------------------------------------------------------------------

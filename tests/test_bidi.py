@@ -13,6 +13,9 @@ import pytest
 
 from glyphmask import bidi
 from glyphmask.bidi import CLASS_NAMES
+from glyphmask.font import default_font
+from glyphmask.layout import layout_text
+from glyphmask.shaping import shape
 
 DATA = Path(__file__).parent / "data"
 CODE = {name: i for i, name in enumerate(CLASS_NAMES)}
@@ -131,3 +134,100 @@ def test_bidi_character_test_txt():
     count, bad, nbad = cases.run(bid, btype)
     assert count > 90_000
     assert nbad == 0, f"{nbad} of {count} failed, e.g.\n" + "\n".join(bad)
+
+
+# -- the API and what layout makes of it ----------------------------------------------------
+
+HEB = "\u05e9\u05dc\u05d5\u05dd"         # שלום
+
+
+def _line_clusters(lay):
+    return [lay.glyphs["cluster"][l.glyph_start:l.glyph_end].tolist() for l in lay.lines]
+
+
+def test_brackets_pair_in_rtl_paragraph_and_are_mirrored():
+    # The case: FriBidi shows "def (abc) שלום"; without N0 it was "abc) def (שלום".
+    text = HEB + " (abc) def"
+    levels, base = bidi.paragraph_levels(text)
+    assert base == 1 and levels.tolist() == [1, 1, 1, 1, 1, 1, 2, 2, 2, 1, 1, 2, 2, 2]
+    lay = layout_text(text, size=20)
+    assert _line_clusters(lay) == [[11, 12, 13, 10, 9, 6, 7, 8, 5, 4, 3, 2, 1, 0]]
+    font = default_font()
+    names = [font.glyph_name(int(g)) for g in lay.glyphs["gid"]]
+    # HarfBuzz mirrors in right-to-left runs: the logical ")" (cluster 9) draws as "(".
+    assert names[4] == "parenleft" and names[8] == "parenright"
+    xs = lay.glyphs["x"].tolist()
+    assert xs == sorted(xs)
+
+
+def test_reordering_is_per_line_after_wrapping():
+    first = "\u05d0\u05d1\u05d2 abc"
+    text = first + " def \u05d3\u05d4\u05d5"        # RTL paragraph: אבג abc def דהו
+    width = layout_text(first, size=20).lines[0].width + 1
+    lay = layout_text(text, size=20, max_width=width)
+    assert [text[l.start:l.end] for l in lay.lines] == [first, "def \u05d3\u05d4\u05d5"]
+    # Each line on its own: its first logical word at its right end.
+    assert _line_clusters(lay) == [[4, 5, 6, 3, 2, 1, 0], [14, 13, 12, 11, 8, 9, 10]]
+
+
+def test_trailing_whitespace_and_tabs_take_the_paragraph_level():
+    # L1: a tab is a segment separator; in an RTL paragraph the segments run right to left.
+    lay = layout_text("abc\tdef", size=20, direction="rtl")
+    assert _line_clusters(lay) == [[4, 5, 6, 3, 0, 1, 2]]
+    # L1 at a line end: a figure space (WS, no break) ending a line of an LTR paragraph takes
+    # level 0 there, though between two Hebrew words it resolved to 1: it is drawn last.
+    text = "abc \u05d0\u05d1\u05d2\u2007 \u05d3\u05d4\u05d5"
+    assert bidi.paragraph_levels(text)[0][7] == 1
+    width = layout_text("abc \u05d0\u05d1\u05d2\u2007", size=20).lines[0].width + 1
+    lay = layout_text(text, size=20, max_width=width)
+    assert _line_clusters(lay) == [[0, 1, 2, 3, 6, 5, 4, 7], [11, 10, 9]]
+    lv = bidi.line_levels([1, 1, 2, 2, 1, 1], bidi.classes("\u05d0 a\u2069\t "), 1)
+    assert lv.tolist() == [1, 1, 2, 1, 1, 1]
+
+
+def test_explicit_isolates_and_numbers():
+    # An RLI ... PDI isolate keeps its content from reordering with the text around it.
+    text = "a \u2067\u05d0 1\u2069 b"
+    levels, base = bidi.paragraph_levels(text)
+    assert base == 0 and levels.tolist() == [0, 0, 0, 1, 1, 2, 0, 0, 0]
+    assert bidi.paragraph_level("\u2067\u05d0\u2069 b") == 0          # P2 skips isolates
+    assert bidi.paragraph_level("\u05d0 b") == 1 and bidi.paragraph_level("123") == 0
+    assert shape(text, default_font()).levels.tolist() == levels.tolist()
+
+
+def test_pure_ltr_skips_the_algorithm():
+    for text in ("plain ASCII", "Caf\u00e9 na\u00efve \u2014 50 \u20ac", "\u4e2d\u6587 \u0939\u093f\u0928\u094d\u0926\u0940"):
+        assert bidi.is_trivial(text)
+        levels, base = bidi.paragraph_levels(text)
+        assert base == 0 and not levels.any() and levels.size == len(text)
+    for text in ("\u05d0", "\u0661", "a\u202eb", "a\u2068b"):      # R, AN, RLO, FSI
+        assert not bidi.is_trivial(text)
+    # The trivial answer is the algorithm's answer.
+    t = "Caf\u00e9 \u2014 50 \u20ac"
+    assert bidi.resolve(bidi.classes(t), 0)[0].tolist() == [0] * len(t)
+
+
+def test_deep_nesting_and_odd_input_stay_bounded():
+    levels, _ = bidi.paragraph_levels("\u202b" * 300 + "a" + "\u202c" * 300)      # RLE x 300
+    assert levels.max() <= bidi.MAX_DEPTH + 1
+    levels, _ = bidi.paragraph_levels("\u2068" * 5000 + "\u05d0")                   # FSI x 5000
+    assert levels.max() <= bidi.MAX_DEPTH + 1
+    assert bidi.paragraph_levels("(" * 200 + "\u05d0" + ")" * 200)[0].size == 401  # > 63 open brackets
+    assert bidi.paragraph_levels("\ud800\u05d0")[0].tolist() == [0, 1]             # lone surrogate: L
+    for base in (None, 0, 1):
+        lv, para = bidi.paragraph_levels("", base)
+        assert lv.size == 0 and para == (base or 0)
+    assert bidi.paragraph_levels("\u05d0\nabc")[0].tolist() == [1, 1, 0, 0, 0]     # P1: own levels
+
+
+@pytest.mark.parametrize("call,field", [
+    (lambda: bidi.resolve([0, 99]), "cls"),
+    (lambda: bidi.resolve([[0]]), "cls"),
+    (lambda: bidi.paragraph_levels("a", base=2), "base"),
+    (lambda: bidi.resolve([0], bracket_ids=[0, 0]), "bracket_ids"),
+    (lambda: bidi.line_levels([0, 0], [0], 0), "levels"),
+    (lambda: bidi.reorder([[0]]), "levels"),
+])
+def test_bad_input_names_the_field(call, field):
+    with pytest.raises(ValueError, match=field):
+        call()
