@@ -62,9 +62,13 @@ SCENE_MAX_TRIANGLES = 1_000_000
 #: stay far from float64 overflow.
 SCENE_MAX_COORDINATE = 1e30
 
-#: Round caps and joins are regular polygons whose sagitta (distance between the arc
-#: and its chords) is at most this many pixels.
-STROKE_TOLERANCE = 1.0 / 64.0
+#: Scene rendering runs in chunks of whole tile rows of about this many (primitive, tile) entries;
+#: glyphmask.cancel.check() runs between chunks, so a cancelled render stops within one.
+SCENE_CHUNK_ENTRIES = 16384
+
+#: Path and text items' sample masks are produced per band of tile rows, the band sized so that
+#: all mask items together hold at most this many bytes of masks (at least one tile row).
+SCENE_MASK_BAND_BYTES = 32 * 1024 * 1024
 
 #: Miter joins longer than this multiple of the half width become bevels (SVG default).
 STROKE_MITER_LIMIT = 4.0

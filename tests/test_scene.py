@@ -98,7 +98,7 @@ def test_triangle_limit():
     verts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     tris = np.zeros((n, 3), np.int64)
     tris[:, 1], tris[:, 2] = 1, 2
-    with pytest.raises(SceneError, match=r"items: 1000001 triangles, at most 1,000,000 are allowed"):
+    with pytest.raises(SceneError, match=r"items: 1000001 primitives \(triangles, stroke pieces, path points, characters\), at most 1,000,000 are allowed"):
         Scene.from_json({"width": 8, "height": 8, "items": [{"type": "mesh", "vertices": verts, "triangles": tris}]})
 
 

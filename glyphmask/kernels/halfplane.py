@@ -1,4 +1,5 @@
-"""Half-plane masks: edges -> per-pixel sample masks (exact evaluation or Hough table), convex polygons, tiles.
+"""Half-plane masks: edges -> per-pixel sample masks (exact evaluation or Hough table), convex polygons, tiles;
+and disc masks (round caps and joins) by one distance test per sample.
 
 An edge u -> v of a convex polygon gives, per pixel, the mask of samples on
 the polygon's side; the polygon's mask is the AND of its edges' masks.
@@ -49,6 +50,7 @@ from .window import popcount64
 __all__ = [
     "EDGE_FIELDS", "AX", "AY", "DX", "DY", "FLIP", "HORIZ", "INVL", "ROW", "SLACK", "HALF",
     "TABLE_EPS", "build_table", "setup_polygons", "classify", "raster_prim", "put_pixel", "popcount64",
+    "SAMPLE_RADIUS", "setup_discs", "classify_disc", "raster_disc",
 ]
 
 EDGE_FIELDS = 10
@@ -429,6 +431,103 @@ def raster_prim(edges, e0, e1, r0, r1, c0, c1, out, oy0, ox0, ox, oy, use_table,
                 stats[4] += 1
             else:
                 stats[5] += 1
+            if m != np.uint64(0):
+                if direct:
+                    put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
+                else:
+                    out[i - oy0, j - ox0] |= m
+
+
+# -- discs: round caps and joins ---------------------------------------------------
+#
+# A disc primitive keeps its centre and radius in one edge row (AX, AY, DX; DY = the padding below).
+# Sample b of pixel (i, j) is inside when (j + 0.5 + ox_b - cx)^2 + (i + 0.5 + oy_b - cy)^2 < r^2: one
+# distance test per sample. Pixel and tile shortcuts compare the centre distance against r -+ (the
+# pixel's sample radius + a padding larger than the rounding of the distances), so they agree with the
+# per-sample test.
+
+#: Largest distance of a sample from its pixel centre, for every pattern (the pixel's half diagonal).
+SAMPLE_RADIUS = math.sqrt(2.0) / 2.0
+
+
+@jit
+def setup_discs(cx, cy, r, W, H, edges, first, bbox):
+    """Disc k -> edges[first + k] (centre, radius, padding) and its clipped pixel box bbox[k] (empty for r <= 0)."""
+    for k in range(len(cx)):
+        e = edges[first + k]
+        e[AX] = cx[k]
+        e[AY] = cy[k]
+        e[DX] = r[k]
+        # relative rounding of centre differences and squares, far above the few roundings involved
+        e[DY] = (abs(cx[k]) + abs(cy[k]) + r[k] + W + H) * 1e-12 + 1e-9
+        bbox[k, 0] = 0
+        bbox[k, 1] = 0
+        bbox[k, 2] = 0
+        bbox[k, 3] = 0
+        if not (r[k] > 0.0):
+            continue
+        bbox[k, 0] = max(int(math.floor(max(cy[k] - r[k], -1.0))), 0)
+        bbox[k, 1] = min(int(math.ceil(min(cy[k] + r[k], H + 1.0))), H)
+        bbox[k, 2] = max(int(math.floor(max(cx[k] - r[k], -1.0))), 0)
+        bbox[k, 3] = min(int(math.ceil(min(cx[k] + r[k], W + 1.0))), W)
+
+
+@jit_inline
+def classify_disc(edges, e, r0, r1, c0, c1):
+    """+1 when disc e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some."""
+    cx, cy, r, pad = edges[e, AX], edges[e, AY], edges[e, DX], edges[e, DY]
+    nx = min(max(cx, c0), c1) - cx  # nearest point of the box
+    ny = min(max(cy, r0), r1) - cy
+    if math.sqrt(nx * nx + ny * ny) > r + pad:
+        return -1
+    fx = max(abs(c0 - cx), abs(c1 - cx))  # farthest corner
+    fy = max(abs(r0 - cy), abs(r1 - cy))
+    if math.sqrt(fx * fx + fy * fy) < r - pad:
+        return 1
+    return 0
+
+
+@jit_inline
+def raster_disc(edges, e, r0, r1, c0, c1, out, oy0, ox0, ox, oy, stats, canvas, direct, rgba):
+    """OR disc e's masks into out[i - oy0, j - ox0] over a pixel box (``direct``: composite, as raster_prim).
+
+    Per row, the columns whose centres are within r - SAMPLE_RADIUS - pad are full (a span), those
+    beyond r + SAMPLE_RADIUS + pad are empty; the rest test each sample.
+    """
+    n = len(ox)
+    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    cx, cy, r, pad = edges[e, AX], edges[e, AY], edges[e, DX], edges[e, DY]
+    r_in = r - SAMPLE_RADIUS - pad
+    r_out = r + SAMPLE_RADIUS + pad
+    rr = r * r
+    for i in range(r0, r1):
+        dy = i + 0.5 - cy
+        if abs(dy) >= r_out:
+            continue
+        w = math.sqrt(r_out * r_out - dy * dy)
+        lo = max(c0, int(math.floor(cx - w - 0.5)))
+        hi = min(c1, int(math.ceil(cx + w - 0.5)) + 1)
+        flo, fhi = hi, hi
+        if abs(dy) < r_in:
+            wi = math.sqrt(r_in * r_in - dy * dy)
+            flo = max(lo, int(math.ceil(cx - wi - 0.5)))
+            fhi = min(hi, int(math.floor(cx + wi - 0.5)) + 1)
+            if flo < fhi:
+                _put_span(out, oy0, ox0, canvas, direct, rgba, i, flo, fhi, full)
+                stats[5] += fhi - flo
+            else:
+                flo, fhi = hi, hi
+        for j in range(lo, hi):
+            if flo <= j < fhi:
+                continue
+            px = j + 0.5 - cx
+            m = np.uint64(0)
+            for b in range(n):
+                sx = px + ox[b]
+                sy = dy + oy[b]
+                if sx * sx + sy * sy < rr:
+                    m |= np.uint64(1) << np.uint64(b)
+            stats[4] += 1
             if m != np.uint64(0):
                 if direct:
                     put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)

@@ -1,8 +1,8 @@
 """Tile binning and shading: primitives -> tiles (conservative tests) -> masks -> composited pixels.
 
 A scene is a list of shapes drawn in order; each shape is the union (OR of
-masks) of primitives: convex polygons (edge rows, see halfplane) or mask
-windows (path fills). Primitives are binned into T x T tiles with the
+masks) of primitives: convex polygons (edge rows, see halfplane), discs
+(one row: centre and radius) or mask windows (path fills). Primitives are binned into T x T tiles with the
 conservative tile test, so a tile no primitive reaches costs nothing and a
 tile inside a primitive takes its full mask. Each tile is then shaded on its
 own, its entries already in drawing order:
@@ -18,14 +18,14 @@ Stats (int64 array, STAT_NAMES order) count the work done and skipped.
 import numpy as np
 
 from ._jit import jit
-from .halfplane import classify, jit_inline, popcount64, put_pixel, raster_prim
+from .halfplane import classify, classify_disc, jit_inline, popcount64, put_pixel, raster_disc, raster_prim
 
-__all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "bin_prims", "render_over", "render_samples",
+__all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "KIND_DISC", "bin_prims", "render_over", "render_samples",
            "render_union"]
 
 STAT_NAMES = ("tiles_total", "tiles_visited", "entries", "entries_full", "pixels_evaluated", "pixels_full",
               "items_culled", "prims_empty", "samples_shaded", "table_exact")
-KIND_POLYGON, KIND_MASK = 0, 1
+KIND_POLYGON, KIND_MASK, KIND_DISC = 0, 1, 2
 
 
 @jit
@@ -51,7 +51,12 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
                 x0 = max(c0, tx * T)
                 x1 = min(c1, tx * T + T)
                 full = False
-                if skip and prim_kind[p] == KIND_POLYGON:
+                if skip and prim_kind[p] == KIND_DISC:
+                    c = classify_disc(edges, prim_e0[p], y0, y1, x0, x1)
+                    if c < 0:
+                        continue
+                    full = c > 0
+                elif skip and prim_kind[p] == KIND_POLYGON:
                     inside = 0
                     out = False
                     for e in range(prim_e0[p], prim_e1[p]):
@@ -89,6 +94,8 @@ def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, pr
                     put_pixel(canvas, i, j, 1.0, rgba)
                 else:
                     buf[i - oy0, j - ox0] = fm
+    elif prim_kind[p] == KIND_DISC:
+        raster_disc(edges, prim_e0[p], r0, r1, c0, c1, buf, oy0, ox0, ox, oy, stats, canvas, direct, rgba)
     elif prim_kind[p] == KIND_MASK:
         top, left, w = prim_win[p, 0], prim_win[p, 1], prim_win[p, 3]
         base = prim_moff[p]
@@ -102,13 +109,13 @@ def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, pr
 
 
 @jit
-def render_union(W, H, T, tile_start, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox, prim_moff,
+def render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox, prim_moff,
                  prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, out, stats, kb, part):
-    """out (H, W) uint64 |= the masks of every binned primitive."""
+    """out (H, W) uint64 |= the masks of every primitive binned to tiles [t0, t1)."""
     ntx = (W + T - 1) // T
     dummy = np.zeros((1, 1, 4), np.float32)
     rgba = np.zeros(5)
-    for t in range(len(tile_start) - 1):
+    for t in range(t0, t1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
             continue
@@ -150,16 +157,17 @@ def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
 
 
 @jit
-def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
+def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
                 prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
                 canvas, stats, kb, part):
-    """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas."""
+    """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas
+    (tiles [t0, t1)). Shapes before the last opaque one covering the whole tile are hidden: skipped."""
     n = len(ox)
     ntx = (W + T - 1) // T
     buf = np.zeros((T, T), np.uint64)
     rgba = np.zeros(5)
     rgba[4] = 1.0 / n
-    for t in range(len(tile_start) - 1):
+    for t in range(t0, t1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
             continue
@@ -167,6 +175,21 @@ def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_ki
         ty0 = (t // ntx) * T
         tx0 = (t % ntx) * T
         k = s0
+        if skip:  # the last opaque shape covering the whole tile hides everything before it
+            ty1, tx1 = min(ty0 + T, H), min(tx0 + T, W)
+            for kk in range(s1 - 1, s0 - 1, -1):
+                p = entry_prim[kk]
+                if (entry_full[kk] and shape_rgba[prim_shape[p], 3] >= 1.0 and bbox[p, 0] <= ty0
+                        and bbox[p, 1] >= ty1 and bbox[p, 2] <= tx0 and bbox[p, 3] >= tx1):
+                    s = prim_shape[p]
+                    while kk > s0 and prim_shape[entry_prim[kk - 1]] == s:
+                        kk -= 1
+                    while k < kk:  # count the hidden shapes
+                        s = prim_shape[entry_prim[k]]
+                        while k < kk and prim_shape[entry_prim[k]] == s:
+                            k += 1
+                        stats[6] += 1
+                    break
         while k < s1:
             s = prim_shape[entry_prim[k]]
             k2, gr0, gr1, gc0, gc1 = _group(k, s1, 1, entry_prim, prim_shape, bbox, ty0, tx0, T)
@@ -176,12 +199,13 @@ def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_ki
                 p = entry_prim[k]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                if prim_kind[p] != KIND_POLYGON:
+                direct = prim_kind[p] != KIND_MASK
+                if not direct:
                     buf[:] = 0
                 _raster_entry(p, entry_full[k], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
                               prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                              kb, part, stats, canvas, prim_kind[p] == KIND_POLYGON, rgba)
-                if prim_kind[p] != KIND_POLYGON:
+                              kb, part, stats, canvas, direct, rgba)
+                if not direct:
                     _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba)
             elif a > 0.0:
                 for i in range(gr0, gr1):
@@ -199,10 +223,11 @@ def render_over(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_ki
 
 
 @jit
-def render_samples(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
-                   prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
+def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1,
+                   bbox, prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
                    canvas, stats, kb, part):
-    """Per-sample colours, front to back; opaque samples are final and fully opaque tiles cull what is behind.
+    """Per-sample colours, front to back (tiles [t0, t1)); opaque samples are final and fully opaque tiles
+    cull what is behind.
 
     The canvas holds the (premultiplied) background on entry; each touched
     pixel becomes the mean over its samples of (sample colour, then background
@@ -217,7 +242,7 @@ def render_samples(W, H, T, tile_start, entry_prim, entry_full, prim_shape, prim
     acc = np.zeros((T, T, n, 4), np.float32)
     dummy = np.zeros((1, 1, 4), np.float32)
     rgba = np.zeros(5)
-    for t in range(len(tile_start) - 1):
+    for t in range(t0, t1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
             continue

@@ -50,7 +50,8 @@ a colour per sample and resolves each pixel at the end, so shapes sharing an
 edge leave no background seam.
 """
 
-from .items import ITEM_TYPES, Item, Line, Mesh, PathItem, Polyline, TextItem, Triangle, default_fonts, register_item_type
+from .items import (ITEM_TYPES, Item, Line, Lines, Mesh, PathItem, Polyline, TextItem, Triangle, Triangles, default_fonts,
+                    register_item_type)
 from .model import Scene, load_scene
 from .primitives import SceneBuilder, snap
 from .render import add_scene_subcommand, render_scene, scene_command
@@ -58,7 +59,8 @@ from .tiles import Stats, polygon_masks, triangle_masks
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [
-    "Scene", "SceneError", "Stats", "Item", "Triangle", "Mesh", "Line", "Polyline", "PathItem", "TextItem",
+    "Scene", "SceneError", "Stats", "Item", "Triangle", "Triangles", "Mesh", "Line", "Lines", "Polyline", "PathItem",
+    "TextItem",
     "SceneBuilder", "render_scene", "load_scene", "register_item_type", "ITEM_TYPES", "default_fonts",
     "polygon_masks", "triangle_masks", "snap", "EDGE_MASKS", "COMPOSITING", "scene_command",
     "add_scene_subcommand",

@@ -1,9 +1,17 @@
 """Scene items: the item types, their JSON form and validation, and how each draws into the builder.
 
-Each item is one shape of the scene (drawn in order). ``from_json`` checks
+Each item is one shape of the scene (drawn in order; the batch items
+"triangles" and "lines" are one shape per primitive). ``from_json`` checks
 every field (SceneError naming it), ``emit`` draws into a
 glyphmask.scene.primitives.SceneBuilder, ``to_json`` writes the JSON form
-back, ``svg`` the equivalent SVG (glyphmask.scene.svg).
+back, ``svg`` the equivalent SVG (glyphmask.scene.svg), ``cost`` counts the
+primitives it emits (the scene's limit) and ``bounds`` its pixel box (the
+work estimate).
+
+Runs of many small items (consecutive "triangle" or "line" items) are loaded,
+bounded and drawn in bulk: ``from_json_many`` checks a run with whole-array
+operations (falling back to the per-item checks, and their messages, when
+anything is wrong), ``emit_many`` draws it as one block of primitives.
 """
 
 from __future__ import annotations
@@ -19,10 +27,11 @@ from .. import config
 from ..path import Path
 from . import validate as check
 from .primitives import SceneBuilder
-from .stroke import CAPS, JOINS, stroke_polygons
+from ..kernels.tiles import KIND_DISC, KIND_POLYGON
+from .stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from .validate import LIMIT, SceneError
 
-__all__ = ["Item", "Triangle", "Mesh", "Line", "Polyline", "PathItem", "TextItem", "ITEM_TYPES",
+__all__ = ["Item", "Triangle", "Triangles", "Mesh", "Line", "Lines", "Polyline", "PathItem", "TextItem", "ITEM_TYPES",
            "register_item_type", "default_fonts"]
 
 #: Item type name -> class.
@@ -35,8 +44,9 @@ def register_item_type(name: str, cls: type) -> type:
     ``cls`` provides ``from_json(data: dict, where: str) -> item`` (raise
     SceneError naming ``where + ".field"``), and items provide ``to_json()
     -> dict``, ``svg(fmt) -> str`` (SVG elements; ``fmt(v)`` formats a
-    coordinate), ``triangle_count() -> int`` and ``emit(builder:
-    SceneBuilder) -> None`` (draw into the builder).
+    coordinate), ``emit(builder: SceneBuilder) -> None`` (draw into the
+    builder) and optionally ``cost() -> int`` (primitives, default
+    ``triangle_count()``) and ``bounds()`` (x0, y0, x1, y1 or None).
 
     >>> register_item_type("triangle", Triangle) is Triangle
     True
@@ -52,6 +62,14 @@ class Item:
 
     def triangle_count(self) -> int:
         return 0
+
+    def cost(self) -> int:
+        """Primitives this item draws (what the scene's SCENE_MAX_TRIANGLES limit counts)."""
+        return max(self.triangle_count(), 1)
+
+    def bounds(self):
+        """(x0, y0, x1, y1) in px that the item may touch, or None when unknown (the whole canvas)."""
+        return None
 
     def emit(self, builder: SceneBuilder) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -73,6 +91,34 @@ def _color_json(rgba) -> Any:
     return [vals[0], vals[1], vals[2], float(rgba[3])]
 
 
+def _colors_json(rgba: np.ndarray) -> list:
+    return [_color_json(c) for c in rgba.tolist()]
+
+
+def _box(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(N, 4) boxes x0, y0, x1, y1 from per-primitive minima and maxima (N, 2)."""
+    return np.concatenate([lo, hi], axis=1)
+
+
+def _batch_colors(d: dict, where: str, count: int) -> np.ndarray:
+    if "colors" in d and "color" in d:
+        check.fail(where, "give either 'colors' (one per primitive) or 'color', not both")
+    if "colors" in d:
+        return check.colors(d["colors"], f"{where}.colors", count)
+    return np.tile(np.array(check.color(d.get("color", "#000"), f"{where}.color")), (count, 1))
+
+
+def _triangle_points(v, where: str) -> np.ndarray:
+    """(T, 3, 2) triangles from nested lists or an array; errors name the triangle and point."""
+    if not isinstance(v, (list, tuple, np.ndarray)):
+        check.fail(where, f"expected a list of triangles ([[x, y], [x, y], [x, y]]), got {check.show(v)}")
+    a = check.numbers_fast(v, (len(v), 3, 2))
+    if a is not None:
+        return a
+    return np.array([check.points(t, f"{where}[{k}]", exact_len=3) for k, t in enumerate(v)],
+                    np.float64).reshape(-1, 3, 2)
+
+
 @dataclass
 class Triangle(Item):
     """A filled triangle.
@@ -84,23 +130,86 @@ class Triangle(Item):
     points: np.ndarray
     color: tuple = (0.0, 0.0, 0.0, 1.0)
     type: ClassVar[str] = "triangle"
+    _KEYS: ClassVar[frozenset] = frozenset(("type", "points", "color"))
 
     @classmethod
     def from_json(cls, d: dict, where: str) -> "Triangle":
         check.check_keys(d, where, ("type", "points", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (three [x, y] points)")
-        return cls(check.points(d["points"], f"{where}.points", exact_len=3), check.color(d.get("color", "#000"), f"{where}.color"))
+        return cls(check.points(d["points"], f"{where}.points", exact_len=3),
+                   check.color(d.get("color", "#000"), f"{where}.color"))
+
+    @classmethod
+    def from_json_many(cls, ds: list, first: int) -> list:
+        """Items ``first``, ``first + 1``, ... of the scene, all "triangle" dicts, checked in bulk."""
+        n = len(ds)
+        pts = cols = None
+        if check.keys_fast(ds, cls._KEYS) and all("points" in d for d in ds):
+            pts = check.numbers_fast([d["points"] for d in ds], (n, 3, 2))
+            cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
+        if pts is None or cols is None:  # something is wrong: the per-item checks name it
+            return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
+        return [cls(p, c) for p, c in zip(pts, map(tuple, cols.tolist()))]
 
     def triangle_count(self) -> int:
         return 1
 
+    def bounds(self):
+        return (*self.points.min(axis=0).tolist(), *self.points.max(axis=0).tolist())
+
+    @staticmethod
+    def bounds_many(items: list) -> np.ndarray:
+        pts = np.array([it.points for it in items], np.float64)
+        return _box(pts.min(axis=1), pts.max(axis=1))
+
     def emit(self, builder: SceneBuilder) -> None:
         builder.triangles(self.points[None], color=self.color)
+
+    @staticmethod
+    def emit_many(items: list, builder: SceneBuilder) -> None:
+        builder.triangles(np.array([it.points for it in items], np.float64),
+                          colors=np.array([it.color for it in items], np.float64))
 
     def to_json(self) -> dict:
         return {"type": "triangle", "points": self.points.tolist(), "color": _color_json(self.color)}
 
+
+@dataclass
+class Triangles(Item):
+    """Many filled triangles in one item: ``points`` (T, 3, 2), ``colors`` (T, 4) straight RGBA in 0..1.
+
+    Each triangle is its own shape, as the same triangles given as "triangle"
+    items: ``{"type": "triangles", "points": [[[x, y], [x, y], [x, y]], ...],
+    "colors": [...] (one per triangle) or "color": c}``; a Python caller may pass
+    numpy arrays for points and colours.
+    """
+
+    points: np.ndarray
+    colors: np.ndarray
+    type: ClassVar[str] = "triangles"
+
+    @classmethod
+    def from_json(cls, d: dict, where: str) -> "Triangles":
+        check.check_keys(d, where, ("type", "points", "colors", "color"))
+        if "points" not in d:
+            check.fail(f"{where}.points", "missing (a list of triangles)")
+        pts = _triangle_points(d["points"], f"{where}.points")
+        return cls(pts, _batch_colors(d, where, len(pts)))
+
+    def triangle_count(self) -> int:
+        return len(self.points)
+
+    def bounds(self):
+        if not len(self.points):
+            return None
+        return (*self.points.min(axis=(0, 1)).tolist(), *self.points.max(axis=(0, 1)).tolist())
+
+    def emit(self, builder: SceneBuilder) -> None:
+        builder.triangles(self.points, colors=self.colors)
+
+    def to_json(self) -> dict:
+        return {"type": "triangles", "points": self.points.tolist(), "colors": _colors_json(self.colors)}
 
 
 @dataclass
@@ -130,24 +239,59 @@ class Mesh(Item):
     def triangle_count(self) -> int:
         return len(self.triangles)
 
+    def bounds(self):
+        if not len(self.triangles):
+            return None
+        used = self.vertices[np.unique(self.triangles)]
+        return (*used.min(axis=0).tolist(), *used.max(axis=0).tolist())
+
     def emit(self, builder: SceneBuilder) -> None:
         builder.triangles(self.vertices[self.triangles], colors=self.colors, color=self.color)
 
     def to_json(self) -> dict:
         out = {"type": "mesh", "vertices": self.vertices.tolist(), "triangles": self.triangles.tolist()}
         if self.colors is not None:
-            out["colors"] = [_color_json(c) for c in self.colors.tolist()]
+            out["colors"] = _colors_json(self.colors)
         else:
             out["color"] = _color_json(self.color)
         return out
 
 
+def _emit_segments(builder: SceneBuilder, p0: np.ndarray, p1: np.ndarray, widths: np.ndarray, caps: np.ndarray,
+                   rgba: np.ndarray) -> None:
+    """Segments (one shape each) as mask-core primitives: a quad (four half-planes; square caps extend it),
+    plus two discs for round caps. Hairlines are 1 px wide at alpha times width."""
+    widths, alpha = hairline(widths, rgba[:, 3])
+    keep = (alpha > 0) & (widths > 0)
+    if not keep.all():
+        p0, p1, widths, caps, rgba = p0[keep], p1[keep], widths[keep], caps[keep], rgba[keep]
+        alpha = alpha[keep]
+    n = len(p0)
+    if not n:
+        return
+    rgba = np.concatenate([rgba[:, :3], alpha[:, None]], axis=1)
+    half = 0.5 * widths
+    quads = segment_quads(p0, p1, half, caps == 1)
+    rnd = caps == 2
+    count = 1 + 2 * rnd.astype(np.int64)  # primitives per segment
+    start = np.zeros(n, np.int64)
+    np.cumsum(count[:-1], out=start[1:])
+    kinds = np.full(int(count.sum()), KIND_DISC, np.int64)
+    kinds[start] = KIND_POLYGON
+    discs = np.zeros((0, 3))
+    if rnd.any():
+        ends = np.stack([p0[rnd], p1[rnd]], axis=1).reshape(-1, 2)
+        discs = np.concatenate([ends, np.repeat(half[rnd], 2)[:, None]], axis=1)
+    builder.prims(kinds, np.repeat(np.arange(n), count), quads.reshape(-1, 2), np.full(n, 4), discs, rgba)
 
-def _hairline(width: float, color: tuple) -> tuple[float, tuple]:
-    """Widths below 1 px: 1 px wide, alpha scaled by the width (Skia and tiny-skia hairlines)."""
-    if width < 1.0:
-        return 1.0, (color[0], color[1], color[2], color[3] * width)
-    return width, color
+
+def _segment_boxes(p0, p1, widths, caps) -> np.ndarray:
+    # the stroke lies within half the (hairline-widened) width of the segment; square corners reach sqrt(2) times it
+    r = (0.5 * np.maximum(widths, 1.0) * np.where(caps == 1, math.sqrt(2.0), 1.0))[:, None]
+    return _box(np.minimum(p0, p1) - r, np.maximum(p0, p1) + r)
+
+
+_CAP_CODE = {c: k for k, c in enumerate(CAPS)}
 
 
 @dataclass
@@ -160,6 +304,7 @@ class Line(Item):
     cap: str = "butt"
     color: tuple = (0.0, 0.0, 0.0, 1.0)
     type: ClassVar[str] = "line"
+    _KEYS: ClassVar[frozenset] = frozenset(("type", "from", "to", "width", "cap", "color"))
 
     @classmethod
     def from_json(cls, d: dict, where: str) -> "Line":
@@ -169,17 +314,117 @@ class Line(Item):
                 check.fail(f"{where}.{key}", "missing ([x, y])")
         return cls(check.point(d["from"], f"{where}.from"), check.point(d["to"], f"{where}.to"),
                    check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT),
-                   check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS), check.color(d.get("color", "#000"), f"{where}.color"))
+                   check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS),
+                   check.color(d.get("color", "#000"), f"{where}.color"))
+
+    @classmethod
+    def from_json_many(cls, ds: list, first: int) -> list:
+        """Items ``first``, ``first + 1``, ... of the scene, all "line" dicts, checked in bulk."""
+        n = len(ds)
+        ends = widths = cols = None
+        if check.keys_fast(ds, cls._KEYS) and all("from" in d and "to" in d for d in ds):
+            ends = check.numbers_fast([(d["from"], d["to"]) for d in ds], (n, 2, 2))
+            widths = check.numbers_fast([d.get("width", 1.0) for d in ds], (n,))
+            caps = [d.get("cap", "butt") for d in ds]
+            cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
+            if widths is not None and not (np.all(widths >= 0) and set(caps) <= set(CAPS)):
+                widths = None
+        if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
+            return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
+        e = ends.tolist()
+        return [cls(tuple(a), tuple(b), w, c, col)
+                for (a, b), w, c, col in zip(e, widths.tolist(), caps, map(tuple, cols.tolist()))]
+
+    def cost(self) -> int:
+        return 3 if self.cap == "round" else 1
+
+    def bounds(self):
+        return tuple(Line.bounds_many([self])[0].tolist())
+
+    @staticmethod
+    def _arrays(items: list):
+        ends = np.array([(it.start, it.end) for it in items], np.float64).reshape(-1, 2, 2)
+        widths = np.array([it.width for it in items], np.float64)
+        caps = np.array([_CAP_CODE[it.cap] for it in items], np.int64)
+        return ends[:, 0], ends[:, 1], widths, caps
+
+    @staticmethod
+    def bounds_many(items: list) -> np.ndarray:
+        return _segment_boxes(*Line._arrays(items))
 
     def emit(self, builder: SceneBuilder) -> None:
-        width, color = _hairline(self.width, self.color)
-        if color[3] > 0:
-            builder.polygons(color, stroke_polygons([self.start, self.end], width, cap=self.cap))
+        Line.emit_many([self], builder)
+
+    @staticmethod
+    def emit_many(items: list, builder: SceneBuilder) -> None:
+        p0, p1, widths, caps = Line._arrays(items)
+        _emit_segments(builder, p0, p1, widths, caps, np.array([it.color for it in items], np.float64))
 
     def to_json(self) -> dict:
         return {"type": "line", "from": list(self.start), "to": list(self.end), "width": self.width, "cap": self.cap,
                 "color": _color_json(self.color)}
 
+
+@dataclass
+class Lines(Item):
+    """Many straight strokes in one item: ``segments`` (N, 2, 2) end points, ``widths`` (N,), ``colors`` (N, 4)
+    straight RGBA in 0..1, one ``cap`` for all.
+
+    Each segment is its own shape, as the same segments given as "line" items:
+    ``{"type": "lines", "segments": [[[x0, y0], [x1, y1]], ...], "width": w or
+    "widths": [...], "colors": [...] or "color": c, "cap": "butt"}``; a Python
+    caller may pass numpy arrays.
+    """
+
+    segments: np.ndarray
+    widths: np.ndarray
+    colors: np.ndarray
+    cap: str = "butt"
+    type: ClassVar[str] = "lines"
+
+    @classmethod
+    def from_json(cls, d: dict, where: str) -> "Lines":
+        check.check_keys(d, where, ("type", "segments", "width", "widths", "cap", "colors", "color"))
+        segs = d.get("segments")
+        if not isinstance(segs, (list, tuple, np.ndarray)):
+            check.fail(f"{where}.segments", f"expected a list of segments ([[x0, y0], [x1, y1]]), got {check.show(segs)}")
+        n = len(segs)
+        a = check.numbers_fast(segs, (n, 2, 2))
+        if a is None:
+            a = np.array([check.points(s, f"{where}.segments[{k}]", exact_len=2) for k, s in enumerate(segs)],
+                         np.float64).reshape(-1, 2, 2)
+        if "width" in d and "widths" in d:
+            check.fail(where, "give either 'widths' (one per segment) or 'width', not both")
+        if "widths" in d:
+            v = d["widths"]
+            w = check.numbers_fast(v, (n,)) if isinstance(v, (list, tuple, np.ndarray)) and len(v) == n else None
+            if w is None or not np.all(w >= 0):
+                if not isinstance(v, (list, tuple, np.ndarray)) or len(v) != n:
+                    check.fail(f"{where}.widths", f"expected {n} widths (one per segment), got {check.show(v)}")
+                w = np.array([check.number(x, f"{where}.widths[{k}]", 0.0, LIMIT) for k, x in enumerate(v)])
+        else:
+            w = np.full(n, check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT))
+        cap = check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS)
+        return cls(a, w, _batch_colors(d, where, n), cap)
+
+    def cost(self) -> int:
+        return len(self.segments) * (3 if self.cap == "round" else 1)
+
+    def _caps(self) -> np.ndarray:
+        return np.full(len(self.segments), _CAP_CODE[self.cap], np.int64)
+
+    def bounds(self):
+        if not len(self.segments):
+            return None
+        b = _segment_boxes(self.segments[:, 0], self.segments[:, 1], self.widths, self._caps())
+        return (*b[:, :2].min(axis=0).tolist(), *b[:, 2:].max(axis=0).tolist())
+
+    def emit(self, builder: SceneBuilder) -> None:
+        _emit_segments(builder, self.segments[:, 0], self.segments[:, 1], self.widths, self._caps(), self.colors)
+
+    def to_json(self) -> dict:
+        return {"type": "lines", "segments": self.segments.tolist(), "widths": self.widths.tolist(),
+                "cap": self.cap, "colors": _colors_json(self.colors)}
 
 
 @dataclass
@@ -208,17 +453,25 @@ class Polyline(Item):
                    check.number(d.get("miter_limit", config.STROKE_MITER_LIMIT), f"{where}.miter_limit", 1.0, 1e6),
                    check.color(d.get("color", "#000"), f"{where}.color"))
 
+    def cost(self) -> int:
+        return 2 * len(self.points) + 2  # a quad per segment, a join per vertex, two caps
+
+    def bounds(self):
+        # miter tips reach at most miter_limit half widths from their vertex, square corners sqrt(2)
+        r = 0.5 * max(self.width, 1.0) * max(self.miter_limit if self.join == "miter" else 1.0, math.sqrt(2.0))
+        return (*(self.points.min(axis=0) - r).tolist(), *(self.points.max(axis=0) + r).tolist())
+
     def emit(self, builder: SceneBuilder) -> None:
-        width, color = _hairline(self.width, self.color)
-        if color[3] > 0:
-            builder.polygons(color, stroke_polygons(self.points, width, cap=self.cap, join=self.join,
-                                                    closed=self.closed, miter_limit=self.miter_limit))
+        widths, alpha = hairline([self.width], [self.color[3]])
+        if alpha[0] > 0:
+            polys, discs = stroke_pieces(self.points, float(widths[0]), cap=self.cap, join=self.join,
+                                         closed=self.closed, miter_limit=self.miter_limit)
+            builder.polygons((*self.color[:3], float(alpha[0])), polys, discs)
 
     def to_json(self) -> dict:
         return {"type": "polyline", "points": self.points.tolist(), "width": self.width, "join": self.join,
                 "cap": self.cap, "closed": self.closed, "miter_limit": self.miter_limit,
                 "color": _color_json(self.color)}
-
 
 
 @dataclass
@@ -253,7 +506,14 @@ class PathItem(Item):
         return cls(d["d"], check.choice(d.get("fill_rule", "nonzero"), f"{where}.fill_rule", ("nonzero", "evenodd")),
                    check.color(d.get("color", "#000"), f"{where}.color"), path)
 
+    def cost(self) -> int:
+        return max(len(self.path.points), 1)
+
+    def bounds(self):
+        return self.path.bounds()
+
     def emit(self, builder: SceneBuilder) -> None:
+        """Masks of the visible part, produced a band of rows at a time (fill_masks over the band)."""
         from ..raster import fill_masks
 
         bounds = self.path.bounds()
@@ -265,9 +525,13 @@ class PathItem(Item):
         bottom = min(int(math.ceil(min(y1, builder.height + 1.0))), builder.height)
         if right <= left or bottom <= top:
             return
-        masks = fill_masks(self.path, right - left, bottom - top, fill_rule=self.fill_rule, samples=builder.samples,
-                           transform=(1, 0, 0, 1, -left, -top))
-        builder.masks(self.color, masks, top, left)
+        path, rule, n = self.path, self.fill_rule, builder.samples
+
+        def band(r0, r1):
+            return fill_masks(path, right - left, r1 - r0, fill_rule=rule, samples=n,
+                              transform=(1, 0, 0, 1, -left, -r0))
+
+        builder.mask_source(self.color, top, left, bottom - top, right - left, band)
 
     def to_json(self) -> dict:
         return {"type": "path", "d": self.d, "fill_rule": self.fill_rule, "color": _color_json(self.color)}
@@ -353,6 +617,12 @@ class TextItem(Item):
         return layout_text(self.text, self.font_obj, self.size, origin=self._origin(), max_width=self.max_width,
                            align=self.align, line_height=self.line_height, letter_spacing=self.letter_spacing)
 
+    def cost(self) -> int:
+        return max(len(self.text), 1)
+
+    def bounds(self):
+        return self.layout().ink_bounds
+
     def font_file(self) -> str:
         return self.font_obj.path
 
@@ -367,9 +637,13 @@ class TextItem(Item):
         right, bottom = min(math.ceil(x1) + 1, builder.width), min(math.ceil(y1) + 1, builder.height)
         if right <= left or bottom <= top:
             return
-        cov = glyphs_coverage(lay.glyph_list(), lay.size, right - left, bottom - top, samples=builder.samples,
-                              dx=-left, dy=-top)
-        builder.coverage(self.color, cov, top, left)
+        glyphs, size, n = lay.glyph_list(), lay.size, builder.samples
+
+        def band(r0, r1):
+            cov = glyphs_coverage(glyphs, size, right - left, r1 - r0, samples=n, dx=-left, dy=-r0)
+            return builder.coverage_masks(cov)
+
+        builder.mask_source(self.color, top, left, bottom - top, right - left, band)
 
     def to_json(self) -> dict:
         out = {"type": "text", "text": self.text}
@@ -390,5 +664,5 @@ class TextItem(Item):
         return out
 
 
-for _cls in (Triangle, Mesh, Line, Polyline, PathItem, TextItem):
+for _cls in (Triangle, Triangles, Mesh, Line, Lines, Polyline, PathItem, TextItem):
     register_item_type(_cls.type, _cls)

@@ -7,13 +7,15 @@ import os
 from dataclasses import dataclass, field
 from typing import Callable
 
+import numpy as np
+
 from .. import config
 from ..image import Image
 from . import validate as check
-from .items import ITEM_TYPES, TextItem, _color_json
+from .items import ITEM_TYPES, TextItem, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
-__all__ = ["Scene", "load_scene"]
+__all__ = ["Scene", "load_scene", "item_runs"]
 
 
 @dataclass
@@ -53,6 +55,8 @@ class Scene:
                 data = json.loads(data)
             except json.JSONDecodeError as e:
                 raise SceneError(f"scene: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
+            except RecursionError:
+                raise SceneError("scene: invalid JSON: nested too deeply") from None
         if not isinstance(data, dict):
             check.fail("scene", f"expected a JSON object, got {check.show(data)}")
         check.check_keys(data, "scene", ("width", "height", "background", "samples", "compositing", "edge_masks", "items"))
@@ -72,15 +76,39 @@ class Scene:
         raw = data.get("items", [])
         if not isinstance(raw, list):
             check.fail("items", f"expected a list of items, got {check.show(raw)}")
-        items = [_load_item(d, f"items[{k}]", fonts) for k, d in enumerate(raw)]
+        items = _load_items(raw, fonts)
         scene = cls(w, h, items, bg, int(samples), comp, em)
         scene.check_limits()
         return scene
 
     def check_limits(self) -> None:
-        count = sum(it.triangle_count() for it in self.items)
+        """Every item counts its real cost (primitives: triangles, stroke pieces, path points, characters)."""
+        count = sum(it.cost() if hasattr(it, "cost") else max(it.triangle_count(), 1) for it in self.items)
         if count > config.SCENE_MAX_TRIANGLES:
-            check.fail("items", f"{count} triangles, at most {config.SCENE_MAX_TRIANGLES:,} are allowed")
+            check.fail("items", f"{count} primitives (triangles, stroke pieces, path points, characters), "
+                                f"at most {config.SCENE_MAX_TRIANGLES:,} are allowed")
+
+    def work_estimate(self) -> int:
+        """About the work of rendering, without rendering: the sum over items of the pixel area of each
+        item's bounds (per primitive for batch items) clipped to the canvas, times the samples per pixel.
+
+        Items with unknown bounds count the whole canvas. Cheap (no rasterization; text items lay out).
+
+        >>> Scene(100, 100, [Triangle(np.array([[-50., 0], [50, 0], [0, 10]]))]).work_estimate()  # 50 x 10 px
+        8000
+        """
+        W, H = self.width, self.height
+        total = 0.0
+        for many, run in item_runs(self.items):
+            if many is not None:
+                b = many.bounds_many(run)
+            else:
+                bb = run[0].bounds() if hasattr(run[0], "bounds") else None
+                b = np.array([[0, 0, W, H] if bb is None else bb], np.float64).reshape(1, 4)
+            w = np.clip(np.ceil(np.minimum(b[:, 2], W)) - np.floor(np.maximum(b[:, 0], 0)), 0, None)
+            h = np.clip(np.ceil(np.minimum(b[:, 3], H)) - np.floor(np.maximum(b[:, 1], 0)), 0, None)
+            total += float(np.sum(w * h))
+        return int(total) * self.samples
 
     def to_json(self) -> dict:
         out: dict = {"width": self.width, "height": self.height}
@@ -121,10 +149,49 @@ def _load_item(d, where: str, fonts):
     if not isinstance(d, dict):
         check.fail(where, f"expected an object with a 'type', got {check.show(d)}")
     kind = d.get("type")
-    if kind not in ITEM_TYPES:
-        check.fail(f"{where}.type", f"expected one of {', '.join(map(repr, sorted(ITEM_TYPES)))}, got {check.show(kind)}")
+    if not isinstance(kind, str) or kind not in ITEM_TYPES:
+        check.fail(f"{where}.type", f"expected one of {', '.join(map(repr, sorted(ITEM_TYPES)))}, "
+                                    f"got {check.show(kind)}")
     cls = ITEM_TYPES[kind]
     return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
+
+
+def _load_items(raw: list, fonts) -> list:
+    """Items in order; runs of consecutive dicts of a type with ``from_json_many`` are checked in bulk."""
+    items: list = []
+    k, n = 0, len(raw)
+    while k < n:
+        d = raw[k]
+        kind = d.get("type") if isinstance(d, dict) else None
+        cls = ITEM_TYPES.get(kind) if isinstance(kind, str) else None
+        many = getattr(cls, "from_json_many", None)
+        if many is None:
+            items.append(_load_item(d, f"items[{k}]", fonts))
+            k += 1
+            continue
+        end = k + 1
+        while end < n and isinstance(raw[end], dict) and raw[end].get("type") == kind:
+            end += 1
+        items += many(raw[k:end], k)
+        k = end
+    return items
+
+
+def item_runs(items: list):
+    """(cls, run) for runs of consecutive items of one class with bulk methods (emit_many, bounds_many);
+    (None, [item]) for every other item."""
+    k, n = 0, len(items)
+    while k < n:
+        cls = type(items[k])
+        if not hasattr(cls, "emit_many"):
+            yield None, [items[k]]
+            k += 1
+            continue
+        end = k + 1
+        while end < n and type(items[end]) is cls:
+            end += 1
+        yield cls, items[k:end]
+        k = end
 
 
 def load_scene(scene, *, fonts: Callable | None = None) -> Scene:

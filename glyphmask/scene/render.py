@@ -11,22 +11,15 @@ import os
 import sys
 from typing import Callable
 
-import numpy as np
-
-from .. import config
+from .. import cancel, config
 from ..image import Canvas, Image
 from . import validate as check
-from .items import Triangle
-from .model import load_scene
+from .model import item_runs, load_scene
 from .primitives import SceneBuilder
 from .tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["render_scene", "add_scene_subcommand", "scene_command"]
-
-
-def _emit_triangles(builder: SceneBuilder, items: list) -> None:
-    builder.triangles(np.array([it.points for it in items]), colors=np.array([it.color for it in items]))
 
 
 def render_scene(scene, *, edge_masks: str | None = None, compositing: str | None = None, samples: int | None = None,
@@ -55,17 +48,12 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
         bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
     canvas = Canvas(sc.width, sc.height, background=bg)
     builder = SceneBuilder(sc.width, sc.height, n)
-    batch: list = []  # consecutive triangle items go to the builder as one batch (one shape each)
-    for it in sc.items:
-        if type(it) is Triangle:
-            batch.append(it)
-            continue
-        if batch:
-            _emit_triangles(builder, batch)
-            batch = []
-        it.emit(builder)
-    if batch:
-        _emit_triangles(builder, batch)
+    for many, items in item_runs(sc.items):  # runs of small items go to the builder as one block
+        cancel.check()
+        if many is not None:
+            many.emit_many(items, builder)
+        else:
+            items[0].emit(builder)
     run(builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp)
     return canvas.to_image()
 

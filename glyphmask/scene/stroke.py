@@ -1,9 +1,14 @@
-"""Stroke geometry: lines and polylines -> convex polygons (segment quads, caps, joins) whose union is the stroke.
+"""Stroke geometry: segments and polylines -> mask-core primitives (quads, join polygons, discs) whose union
+is the stroke.
 
-Every piece is convex, so the half-plane route rasterizes it as the AND of
-its edges, and the stroke is the OR of its pieces' masks: overlaps at joins
-are covered once, as in one filled outline. Round caps and joins are regular
-polygons whose sagitta is at most ``tolerance`` px.
+A segment of width w is an oriented rectangle (four half-planes); square caps
+extend it by w / 2 at each end; round caps and round joins are discs (one
+distance test per sample, glyphmask.kernels.halfplane), not polygons, so
+their cost does not grow with the width. Miter and bevel joins are the
+convex wedge between two segments' outer corners (and the miter tip). All
+pieces of one stroke are one shape (the OR of their masks), so overlaps at
+joins and caps are covered once, as in one filled outline. Every piece is O(1)
+primitives whatever the width: a polyline of n points gives at most 2n + 2.
 """
 
 from __future__ import annotations
@@ -14,79 +19,91 @@ import numpy as np
 
 from .. import config
 
-__all__ = ["CAPS", "JOINS", "stroke_polygons", "disc_points"]
+__all__ = ["CAPS", "JOINS", "segment_quads", "stroke_pieces", "hairline"]
 
 CAPS = ("butt", "square", "round")
 JOINS = ("miter", "bevel", "round")
 
 
-def disc_points(cx: float, cy: float, r: float, tolerance: float = config.STROKE_TOLERANCE) -> np.ndarray:
-    """A regular polygon inscribed in the circle, sagitta r (1 - cos(pi / n)) <= tolerance.
+def hairline(widths, alpha):
+    """Widths below 1 px: drawn 1 px wide with the alpha scaled by the width (Skia's and tiny-skia's
+    hairline model), so a 0.25 px line is a 1 px line at a quarter of its alpha.
 
-    >>> len(disc_points(0, 0, 1.0, 1 / 64))
-    18
+    >>> hairline(np.array([0.25, 3.0]), np.array([1.0, 0.5]))
+    (array([1., 3.]), array([0.25, 0.5 ]))
     """
-    n = 8
-    if r > tolerance:
-        n = max(n, math.ceil(math.pi / math.acos(1.0 - tolerance / r)))
-    n = min(n, 4096)
-    t = np.arange(n) * (2.0 * math.pi / n)
-    return np.stack([cx + r * np.cos(t), cy + r * np.sin(t)], axis=1)
+    widths = np.asarray(widths, np.float64)
+    thin = widths < 1.0
+    return np.where(thin, 1.0, widths), np.where(thin, np.asarray(alpha, np.float64) * widths, alpha)
 
 
-def stroke_polygons(points, width: float, *, cap: str = "butt", join: str = "miter", closed: bool = False,
-                    miter_limit: float = config.STROKE_MITER_LIMIT,
-                    tolerance: float = config.STROKE_TOLERANCE) -> list[np.ndarray]:
-    """Convex polygons (each (K, 2) float64) whose union is the stroke of the polyline ``points``.
+def segment_quads(p0: np.ndarray, p1: np.ndarray, half: np.ndarray, square: np.ndarray | bool = False) -> np.ndarray:
+    """(N, 4, 2) oriented rectangles of the segments p0 -> p1 (N, 2) with half widths ``half`` (N,).
+
+    ``square`` (bool or (N,)) extends both ends by the half width. A zero-length
+    segment has direction +x: its square cap is the axis-aligned square, its
+    butt quad has zero area (draws nothing), as SVG draws dots.
+
+    >>> segment_quads(np.array([[0., 0]]), np.array([[4., 0]]), np.array([1.]))[0].tolist()
+    [[0.0, 1.0], [4.0, 1.0], [4.0, -1.0], [0.0, -1.0]]
+    """
+    d = p1 - p0
+    length = np.hypot(d[:, 0], d[:, 1])
+    zero = ~(length > 0)
+    safe = np.where(zero, 1.0, length)
+    u = np.where(zero[:, None], np.array([1.0, 0.0]), d / safe[:, None])
+    ext = (u * half[:, None]) * np.asarray(square, bool).reshape(-1, 1)
+    a, b = p0 - ext, p1 + ext
+    n = np.stack([-u[:, 1], u[:, 0]], axis=1) * half[:, None]
+    return np.stack([a + n, b + n, b - n, a - n], axis=1)
+
+
+def stroke_pieces(points, width: float, *, cap: str = "butt", join: str = "miter", closed: bool = False,
+                  miter_limit: float = config.STROKE_MITER_LIMIT) -> tuple[list[np.ndarray], np.ndarray]:
+    """(convex polygons, discs (K, 3) of cx, cy, r) whose union is the stroke of the polyline ``points``.
 
     ``width`` is the full stroke width (callers widen hairlines to 1 px first).
 
-    >>> [p.tolist() for p in stroke_polygons([(0, 0), (4, 0)], 2)]
-    [[[0.0, 1.0], [4.0, 1.0], [4.0, -1.0], [0.0, -1.0]]]
+    >>> polys, discs = stroke_pieces([(0, 0), (4, 0)], 2, cap="round")
+    >>> [p.tolist() for p in polys], discs.tolist()
+    ([[[0.0, 1.0], [4.0, 1.0], [4.0, -1.0], [0.0, -1.0]]], [[0.0, 0.0, 1.0], [4.0, 0.0, 1.0]])
     """
     pts = np.asarray(points, np.float64).reshape(-1, 2)
     h = 0.5 * float(width)
-    if h <= 0 or not len(pts):
-        return []
+    no_discs = np.zeros((0, 3))
+    if not h > 0 or not len(pts):
+        return [], no_discs
     keep = np.ones(len(pts), bool)
     keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)  # drop repeated points: zero-length segments
     pts = pts[keep]
     if closed and len(pts) > 2 and np.array_equal(pts[0], pts[-1]):
         pts = pts[:-1]
     if len(pts) == 1:  # a dot: only square and round caps draw it (SVG)
-        x, y = pts[0]
         if cap == "square":
-            return [np.array([[x - h, y - h], [x + h, y - h], [x + h, y + h], [x - h, y + h]])]
-        return [disc_points(x, y, h, tolerance)] if cap == "round" else []
+            return [segment_quads(pts, pts, np.array([h]), True)[0]], no_discs
+        return [], (np.array([[pts[0, 0], pts[0, 1], h]]) if cap == "round" else no_discs)
     closed = closed and len(pts) > 2
-    segs = list(zip(pts, np.roll(pts, -1, axis=0))) if closed else list(zip(pts[:-1], pts[1:]))
-    dirs = []
-    out: list[np.ndarray] = []
-    for k, (p, q) in enumerate(segs):
-        d = q - p
-        length = math.hypot(d[0], d[1])
-        u = d / length
-        n = np.array([-u[1], u[0]]) * h
-        a, b = p.copy(), q.copy()
-        if not closed and cap == "square":
-            if k == 0:
-                a = a - u * h
-            if k == len(segs) - 1:
-                b = b + u * h
-        out.append(np.array([a + n, b + n, b - n, a - n]))
-        dirs.append(u)
+    a, b = (pts, np.roll(pts, -1, axis=0)) if closed else (pts[:-1], pts[1:])
+    nseg = len(a)
+    quads = segment_quads(a, b, np.full(nseg, h))
+    d = b - a
+    dirs = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    if not closed and cap == "square":  # extend the outer ends only
+        quads[0, [0, 3]] -= dirs[0] * h
+        quads[-1, [1, 2]] += dirs[-1] * h
+    polys: list[np.ndarray] = list(quads)
+    discs: list[tuple] = []
     if not closed and cap == "round":
-        out.append(disc_points(pts[0, 0], pts[0, 1], h, tolerance))
-        out.append(disc_points(pts[-1, 0], pts[-1, 1], h, tolerance))
+        discs += [(pts[0, 0], pts[0, 1], h), (pts[-1, 0], pts[-1, 1], h)]
     # joins between segment k - 1 and k at its start vertex
-    for k in range(0 if closed else 1, len(segs)):
-        v = segs[k][0]
+    for k in range(0 if closed else 1, nseg):
+        v = a[k]
+        if join == "round":
+            discs.append((v[0], v[1], h))
+            continue
         u1, u2 = dirs[k - 1], dirs[k]
         cross = u1[0] * u2[1] - u1[1] * u2[0]
         dot = u1[0] * u2[0] + u1[1] * u2[1]
-        if join == "round":
-            out.append(disc_points(v[0], v[1], h, tolerance))
-            continue
         if abs(cross) < 1e-12 and dot > 0:  # straight on: the quads already meet
             continue
         s = -1.0 if cross > 0 else 1.0  # the outer side is away from the turn
@@ -96,7 +113,7 @@ def stroke_polygons(points, width: float, *, cap: str = "butt", join: str = "mit
         cos_phi = float(n1 @ n2)  # angle between the normals; miter length / width = 1 / cos(phi / 2)
         if join == "miter" and 1.0 + cos_phi >= 2.0 / (miter_limit * miter_limit):
             tip = v + (n1 + n2) * (h / (1.0 + cos_phi))
-            out.append(np.array([v, p1, tip, p2]))
+            polys.append(np.array([v, p1, tip, p2]))
         else:
-            out.append(np.array([v, p1, p2]))
-    return out
+            polys.append(np.array([v, p1, p2]))
+    return polys, (np.array(discs, np.float64).reshape(-1, 3) if discs else no_discs)

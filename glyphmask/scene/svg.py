@@ -58,10 +58,22 @@ def _mesh(it, fmt) -> str:
     return "\n".join(f'<path d="{_tri_path(t, fmt)}" {_paint(c)}/>' for t, c in zip(tris, it.colors.tolist()))
 
 
-def _line(it, fmt) -> str:
-    (x1, y1), (x2, y2) = it.start, it.end
+def _triangles(it, fmt) -> str:
+    return "\n".join(f'<path d="{_tri_path(t, fmt)}" {_paint(c)}/>' for t, c in zip(snap(it.points), it.colors.tolist()))
+
+
+def _line_element(x1, y1, x2, y2, rgba, width, cap, fmt) -> str:
     return (f'<line x1="{fmt(x1)}" y1="{fmt(y1)}" x2="{fmt(x2)}" y2="{fmt(y2)}" '
-            f'{_stroke_paint(it.color, it.width, it.cap)}/>')
+            f'{_stroke_paint(rgba, width, cap)}/>')
+
+
+def _lines(it, fmt) -> str:
+    return "\n".join(_line_element(*s[0], *s[1], c, w, it.cap, fmt)
+                     for s, w, c in zip(it.segments.tolist(), it.widths.tolist(), it.colors.tolist()))
+
+
+def _line(it, fmt) -> str:
+    return _line_element(*it.start, *it.end, it.color, it.width, it.cap, fmt)
 
 
 def _polyline(it, fmt) -> str:
@@ -89,8 +101,8 @@ def _text(it, fmt) -> str:
             f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>')
 
 
-_WRITERS = {"triangle": _triangle, "mesh": _mesh, "line": _line, "polyline": _polyline, "path": _path,
-            "text": _text}
+_WRITERS = {"triangle": _triangle, "triangles": _triangles, "mesh": _mesh, "line": _line, "lines": _lines,
+            "polyline": _polyline, "path": _path, "text": _text}
 
 
 def item_svg(item, fmt=f32) -> str:

@@ -17,7 +17,8 @@ from .. import config
 from ..kernels.halfplane import build_table
 from ..kernels.tiles import STAT_NAMES, bin_prims, render_over, render_samples, render_union
 from ..samples import pattern
-from .primitives import SceneBuilder
+from .. import cancel
+from .primitives import SceneBuilder, mask_band
 from . import validate as check
 from .validate import COMPOSITING, EDGE_MASKS
 
@@ -95,17 +96,42 @@ def run(builder: SceneBuilder, *, edge_masks: str, tiling: bool, tile: int, stat
     kb = np.zeros((a["max_edges"], n), np.float64)
     part = np.zeros(a["max_edges"], np.int64)
     if tile_start[-1] > 0:
-        if union_out is not None:
-            render_union(W, H, T, tile_start, entry_prim, entry_full, a["prim_kind"], a["prim_e0"], a["prim_e1"],
-                         a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], ox, oy, use_table, table,
-                         R, inv_dd, tiling, union_out, counts, kb, part)
-        else:
-            kernel = render_samples if compositing == "samples" else render_over
-            kernel(W, H, T, tile_start, entry_prim, entry_full, a["prim_shape"], a["prim_kind"], a["prim_e0"],
-                   a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], a["shape_rgba"],
-                   ox, oy, use_table, table, R, inv_dd, tiling, canvas, counts, kb, part)
+        ntx = (W + T - 1) // T
+        kernel = render_samples if compositing == "samples" else render_over
+        for t0, t1 in _chunks(tile_start, ntx, T, a):
+            cancel.check()  # between tile rows: a cancelled render stops here
+            if a["mask_prims"]:
+                mask_band(a, (t0 // ntx) * T, (t1 // ntx) * T)
+            if union_out is not None:
+                render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, a["prim_kind"], a["prim_e0"],
+                             a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], ox, oy,
+                             use_table, table, R, inv_dd, tiling, union_out, counts, kb, part)
+            else:
+                kernel(W, H, T, t0, t1, tile_start, entry_prim, entry_full, a["prim_shape"], a["prim_kind"],
+                       a["prim_e0"], a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"],
+                       a["shape_rgba"], ox, oy, use_table, table, R, inv_dd, tiling, canvas, counts, kb, part)
+        a["masks"] = None
     if stats is not None:
         stats.add(counts)
+
+
+def _chunks(tile_start: np.ndarray, ntx: int, T: int, a: dict):
+    """Tile ranges [t0, t1) of whole tile rows, each about config.SCENE_CHUNK_ENTRIES entries (the unit between
+    cancellation checks) and, with mask primitives, at most config.SCENE_MASK_BAND_BYTES of band masks."""
+    nrows = (len(tile_start) - 1) // ntx
+    row_entries = np.diff(tile_start[::ntx])
+    max_rows = nrows
+    if a["mask_prims"]:
+        row_bytes = 8 * T * sum(int(a["prim_win"][p, 3]) for p, _ in a["mask_prims"])
+        max_rows = max(1, config.SCENE_MASK_BAND_BYTES // max(row_bytes, 1))
+    r = 0
+    while r < nrows:
+        r1, acc = r, 0
+        while r1 < nrows and r1 - r < max_rows and (acc < config.SCENE_CHUNK_ENTRIES or r1 == r):
+            acc += int(row_entries[r1])
+            r1 += 1
+        yield r * ntx, r1 * ntx
+        r = r1
 
 
 def check_render_options(edge_masks, samples=None, compositing=None):

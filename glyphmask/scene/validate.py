@@ -7,14 +7,16 @@ from __future__ import annotations
 
 import json
 import math
+from itertools import chain
 
 import numpy as np
 
 from .. import config
 from ..color import parse_color
 
-__all__ = ["SceneError", "EDGE_MASKS", "COMPOSITING", "LIMIT", "show", "fail", "is_number", "point", "points",
-           "number", "integer", "choice", "boolean", "color", "colors", "check_keys", "indices"]
+__all__ = ["SceneError", "EDGE_MASKS", "COMPOSITING", "LIMIT", "show", "fail", "is_number", "finite", "point",
+           "points", "number", "integer", "choice", "boolean", "color", "colors", "check_keys", "indices",
+           "numbers_fast", "colors_fast", "keys_fast"]
 
 EDGE_MASKS = ("table", "exact")
 COMPOSITING = ("source-over", "samples")
@@ -31,6 +33,8 @@ def show(value, limit: int = 80) -> str:
         text = json.dumps(value, allow_nan=True, default=repr)
     except (TypeError, ValueError):
         text = repr(value)
+    except RecursionError:
+        text = f"a {type(value).__name__} nested too deeply"
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
@@ -42,10 +46,20 @@ def is_number(v) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
 
 
+def finite(v) -> float | None:
+    """float(v) when v is a finite number (not a bool), else None (integers beyond float range included)."""
+    if not is_number(v):
+        return None
+    try:
+        f = float(v)
+    except OverflowError:
+        return None
+    return f if math.isfinite(f) else None
+
+
 def point(v, where: str) -> tuple[float, float]:
-    if (isinstance(v, (list, tuple, np.ndarray)) and len(v) == 2 and all(is_number(c) for c in v)
-            and all(math.isfinite(float(c)) for c in v)):
-        x, y = float(v[0]), float(v[1])
+    if isinstance(v, (list, tuple, np.ndarray)) and len(v) == 2 and None not in (xy := (finite(v[0]), finite(v[1]))):
+        x, y = xy
         if abs(x) <= LIMIT and abs(y) <= LIMIT:
             return x, y
         fail(where, f"expected two finite numbers within +-{LIMIT:g}, got {show(v)}")
@@ -62,11 +76,8 @@ def points(v, where: str, min_len: int = 0, exact_len: int | None = None) -> np.
     if n < min_len:
         fail(where, f"expected at least {min_len} points, got {n}")
     if n > 64:
-        try:
-            a = np.asarray(v, dtype=np.float64)
-        except (TypeError, ValueError):
-            a = None
-        if a is not None and a.shape == (n, 2) and np.all(np.abs(a) <= LIMIT):  # NaN fails <=
+        a = numbers_fast(v, (n, 2))
+        if a is not None:
             return a
     out = np.empty((n, 2), np.float64)
     for k, p in enumerate(v):
@@ -75,9 +86,10 @@ def points(v, where: str, min_len: int = 0, exact_len: int | None = None) -> np.
 
 
 def number(v, where: str, lo: float, hi: float) -> float:
-    if not is_number(v) or not math.isfinite(float(v)) or not lo <= float(v) <= hi:
+    f = finite(v)
+    if f is None or not lo <= f <= hi:
         fail(where, f"expected a finite number in {lo:g}..{hi:g}, got {show(v)}")
-    return float(v)
+    return f
 
 
 def integer(v, where: str, lo: int, hi: int) -> int:
@@ -103,30 +115,101 @@ def color(v, where: str) -> tuple[float, float, float, float]:
         return parse_color(v, where)
     except ValueError as e:
         raise SceneError(str(e)) from None
+    except OverflowError:  # an integer channel beyond float range
+        fail(where, f"got {show(v)}, expected #rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels")
 
 
 def colors(v, where: str, count: int) -> np.ndarray:
-    """(count, 4) straight RGBA in 0..1; '#rrggbb' / '#rrggbbaa' lists of one length take a fast path."""
-    if not isinstance(v, (list, tuple)):
+    """(count, 4) straight RGBA in 0..1 from a list of colours or an array (see colors_fast)."""
+    if not isinstance(v, (list, tuple, np.ndarray)):
         fail(where, f"expected a list of {count} colours (one per triangle), got {show(v)}")
     if len(v) != count:
         fail(where, f"expected {count} colours (one per triangle), got {len(v)}")
-    if count > 64 and all(isinstance(c, str) for c in v):
-        lens = {len(c) for c in v}
-        if len(lens) == 1 and lens <= {7, 9}:
-            width = lens.pop()
-            try:
-                raw = "".join(v).encode("ascii")
-                chars = np.frombuffer(raw, np.uint8).reshape(count, width)
-                if np.all(chars[:, 0] == ord("#")):
-                    hexes = bytes(chars[:, 1:]).decode("ascii")
-                    vals = np.frombuffer(bytes.fromhex(hexes), np.uint8).reshape(count, -1)
-                    out = np.ones((count, 4), np.float64)
-                    out[:, :vals.shape[1]] = vals / 255.0
-                    return out
-            except ValueError:
-                pass  # a bad digit somewhere: the slow path names it
+    out = colors_fast(v, count)
+    if out is not None:
+        return out
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
     return np.array([color(c, f"{where}[{k}]") for k, c in enumerate(v)], np.float64).reshape(count, 4)
+
+
+_NUMBER_TYPES = frozenset({int, float, np.float64, np.float32, np.int64, np.int32, np.int16, np.int8, np.uint8,
+                           np.uint16, np.uint32, np.uint64})
+
+
+def numbers_fast(v, shape: tuple) -> np.ndarray | None:
+    """v (nested lists or an array) as a float64 array of ``shape`` when every entry is a finite number (no
+    bools, no strings) within +-LIMIT; None otherwise, and the caller's per-item checks name the problem."""
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind not in "iuf" or v.shape != shape:
+            return None
+        a = v.astype(np.float64)
+    else:
+        try:
+            a = np.array(v, np.float64)
+            if a.shape != shape:
+                return None
+            flat = v
+            for _ in range(len(shape) - 1):
+                flat = chain.from_iterable(flat)
+            if not set(map(type, flat)) <= _NUMBER_TYPES:
+                return None
+        except (TypeError, ValueError, OverflowError, RecursionError):
+            return None
+    return a if np.all(np.abs(a) <= LIMIT) else None  # NaN fails <=
+
+
+def colors_fast(v, count: int) -> np.ndarray | None:
+    """(count, 4) straight RGBA from ``count`` colours in one form, or None (per-colour checks then name the bad one).
+
+    Forms: '#rrggbb' or '#rrggbbaa' strings of one length; [r, g, b(, a)] lists with the meaning parse_color
+    gives them (channels 0..255; alpha an integer 0..255 or a float 0..1); an integer array (count, 3|4) of
+    0..255 channels; a float array (count, 3|4) read as its lists are (r, g, b 0..255, alpha 0..1).
+    """
+    try:
+        if isinstance(v, np.ndarray):
+            if v.dtype.kind not in "iuf" or v.ndim != 2 or v.shape[0] != count or v.shape[1] not in (3, 4):
+                return None
+            a = v.astype(np.float64)
+            alpha_int = np.full(count, v.dtype.kind in "iu")
+        elif count and all(isinstance(c, str) for c in v):
+            lens = {len(c) for c in v}
+            if len(lens) != 1 or not lens <= {7, 9}:
+                return None
+            width = lens.pop()
+            chars = np.frombuffer("".join(v).encode("ascii"), np.uint8).reshape(count, width)
+            if not np.all(chars[:, 0] == ord("#")):
+                return None
+            vals = np.frombuffer(bytes.fromhex(bytes(chars[:, 1:]).decode("ascii")), np.uint8).reshape(count, -1)
+            out = np.ones((count, 4), np.float64)
+            out[:, :vals.shape[1]] = vals / 255.0
+            return out
+        else:
+            a = np.array(v, np.float64)
+            if a.ndim != 2 or a.shape[0] != count or a.shape[1] not in (3, 4):
+                return None
+            if not set(map(type, chain.from_iterable(v))) <= {int, float}:
+                return None
+            alpha_int = np.array([type(c[-1]) is int for c in v], bool) if a.shape[1] == 4 else None
+    except (TypeError, ValueError, OverflowError, UnicodeEncodeError, RecursionError):
+        return None
+    rgb = a[:, :3]
+    if not (np.all((rgb >= 0) & (rgb <= 255)) and np.all(rgb == np.floor(rgb))):
+        return None
+    out = np.ones((count, 4), np.float64)
+    out[:, :3] = rgb / 255.0
+    if a.shape[1] == 4:
+        al = a[:, 3]
+        ok = np.where(alpha_int, (al >= 0) & (al <= 255) & (al == np.floor(al)), (al >= 0) & (al <= 1))
+        if not np.all(ok):
+            return None
+        out[:, 3] = np.where(alpha_int, al / 255.0, al)
+    return out
+
+
+def keys_fast(dicts, allowed: frozenset) -> bool:
+    """True when every dict's keys are in ``allowed`` (keys starting with "_" take the per-item path)."""
+    return all(allowed.issuperset(d) for d in dicts)
 
 
 def check_keys(d: dict, where: str, allowed) -> None:
