@@ -209,3 +209,13 @@ def shade(cov, fg, bg, gamma=1.0, linear=False):
         out[..., ch] = np.where(a > 0, np.floor(v * 255.0 + 0.5), 0)
     out[..., 3] = np.where(a > 0, np.floor(np.minimum(a, 1.0) * 255.0 + 0.5), 0)
     return out
+
+
+def disc_samples(cx: float, cy: float, r: float, width: int, height: int, samples: int = 16) -> np.ndarray:
+    """Per-sample disc test, bool (height, width, samples): (px + ox)^2 + (py + oy)^2 < r^2 with px, py the
+    pixel centre minus the centre and o the sample's offset from the pixel centre (the kernel's arithmetic)."""
+    o = pattern(samples).positions - 0.5
+    jj, ii = np.meshgrid(np.arange(width), np.arange(height))
+    sx = (jj + 0.5 - cx)[:, :, None] + o[None, None, :, 0]
+    sy = (ii + 0.5 - cy)[:, :, None] + o[None, None, :, 1]
+    return sx * sx + sy * sy < r * r

@@ -191,3 +191,41 @@ def test_tile_culling_is_visible_in_stats():
     small = Stats()
     triangle_masks([(3, 3), (5, 3), (3, 5)], 256, 256, stats=small)
     assert small.tiles_visited == 1 and small.tiles_total == 256
+
+
+# -- discs (round caps and joins) and far coordinates ---------------------------------------
+
+disc = st.tuples(st.floats(-6, 26, allow_nan=False), st.floats(-6, 22, allow_nan=False),
+                 st.one_of(st.floats(0.01, 3.0), st.floats(3.0, 40.0), st.integers(1, 64).map(lambda k: k / 8)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(disc, st.sampled_from([16, 64]), st.booleans())
+def test_disc_masks_match_the_per_sample_twin(d, samples, tiling):
+    from glyphmask.scene import snap
+    from naive import disc_samples, masks_from_inside
+
+    cx, cy, r = snap(np.array(d)).tolist()
+    got = polygon_masks([], W, H, discs=[d], samples=samples, tiling=tiling)
+    want = masks_from_inside(disc_samples(cx, cy, r, W, H, samples)).astype(got.dtype)
+    np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("mode", MODES)
+def test_far_coordinates_give_the_right_pixels(samples, mode):
+    full = (1 << samples) - 1
+    # a band from y = -1e18 to 1e18, x in [-5, 3.5): columns 0..2 full, column 3 half, the rest empty
+    band = polygon_masks([[(-5, -1e18), (3.5, -1e18), (3.5, 1e18), (-5, 1e18)]], 8, 6, samples=samples,
+                         edge_masks=mode)
+    assert (band[:, :3] == full).all() and (band[:, 4:] == 0).all()
+    assert {int(m).bit_count() for m in band[:, 3]} == {samples // 2}
+    # a triangle with vertices at +-1e30 fills the canvas; one with a far edge at y = 2.5 fills rows 0..1
+    big = polygon_masks([[(-1e30, -1e30), (1e30, -1e30), (0, 1e30)]], 8, 6, samples=samples, edge_masks=mode)
+    assert (big == full).all()
+    half = polygon_masks([[(1e30, 2.5), (-1e30, 2.5), (-1e30, -1e29)]], 8, 6, samples=samples, edge_masks=mode)
+    assert (half[:2] == full).all() and (half[3:] == 0).all()
+    assert {int(m).bit_count() for m in half[2]} == {samples // 2}
+    # a disc of radius 1e15 whose edge crosses the canvas at x = 4: the left half is inside
+    d = polygon_masks([], 8, 6, discs=[(4.0 - 1e15, 3.0, 1e15)], samples=samples, edge_masks=mode)
+    assert (d[:, :3] == full).all() and (d[:, 5:] == 0).all()

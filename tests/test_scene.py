@@ -308,3 +308,210 @@ def test_scene_command(tmp_path, capsys):
     bad.write_text('{"width": 4, "height": 4, "items": [{"type": "line", "from": [0, 0], "to": [1, NaN]}]}')
     with pytest.raises(ValueError, match=r"items\[0\]\.to: expected two finite numbers, got \[1, NaN\]"):
         scene_command(argparse.Namespace(scene=str(bad), output=str(out)))
+
+
+# -- bulk ingestion and batch items ----------------------------------------------------
+
+def _random_items(n, seed=3):
+    rng = np.random.default_rng(seed)
+    items = []
+    for k in range(n):
+        c = rng.uniform(0, 32, 2)
+        col = (["#%02x%02x%02x" % tuple(rng.integers(0, 256, 3))] if k % 3 == 0 else
+               [[int(v) for v in rng.integers(0, 256, 3)] + [float(rng.uniform(0.3, 1))]])[0]
+        if k % 2:
+            p = (c + rng.uniform(-6, 6, (3, 2))).tolist()
+            items.append({"type": "triangle", "points": p, "color": col})
+        else:
+            items.append({"type": "line", "from": c.tolist(), "to": (c + rng.uniform(-9, 9, 2)).tolist(),
+                          "width": float(rng.uniform(0.2, 4)), "cap": ["butt", "square", "round"][k % 3],
+                          "color": col})
+    return items
+
+
+def test_bulk_loading_equals_the_per_item_checks():
+    from glyphmask.scene import ITEM_TYPES
+
+    tris = [it for it in _random_items(400) if it["type"] == "triangle"]
+    lines = [it for it in _random_items(400) if it["type"] == "line"]
+    for group in (tris, lines):
+        bulk = Scene.from_json(scene(group)).items
+        one = [ITEM_TYPES[d["type"]].from_json(d, f"items[{k}]") for k, d in enumerate(group)]
+        assert [it.to_json() for it in bulk] == [it.to_json() for it in one]
+
+
+@pytest.mark.parametrize("k,field,value,match", [
+    (150, "points", [[0, 0], [1, True], [2, 0]], r"items\[150\]\.points\[1\]: expected two finite numbers"),
+    (151, "points", [[0, 0], [1, float("nan")], [2, 0]], r"items\[151\]\.points\[1\]: expected two finite"),
+    (152, "points", [[0, 0], [1, 10**400], [2, 0]], r"items\[152\]\.points\[1\]: expected two finite numbers"),
+    (153, "points", [[0, 0], [1, 1e31], [2, 0]], r"items\[153\]\.points\[1\]: expected two finite numbers within"),
+    (154, "color", [10**400, 0, 0], r"items\[154\]\.color: got"),
+    (155, "color", "#12345g", r"items\[155\]\.color: got '#12345g'"),
+    (156, "colour", "#fff", r"items\[156\]: unknown field 'colour'"),
+    (157, "from", "x", r"items\[157\]\.from: expected two finite numbers"),
+    (158, "width", 10**400, r"items\[158\]\.width: expected a finite number"),
+    (159, "width", -1, r"items\[159\]\.width: expected a finite number in 0\.\.1e\+30, got -1"),
+    (160, "cap", "flat", r"items\[160\]\.cap: expected one of"),
+])
+def test_bulk_loading_names_the_first_bad_item_and_field(k, field, value, match):
+    items = [dict(it) for it in _random_items(300)]
+    want_type = "line" if field in ("from", "width", "cap") else None
+    if want_type and items[k]["type"] != want_type or not want_type and field == "points" and items[k]["type"] != "triangle":
+        items[k] = dict(items[k - 1])  # same type as the neighbour, so the field applies
+    items[k][field] = value
+    items[k + 20]["color"] = "bad"  # a later error is not the one reported
+    with pytest.raises(SceneError, match=match):
+        Scene.from_json(scene(items))
+
+
+def test_batch_items_draw_as_the_same_single_items():
+    singles = _random_items(300)
+    tris = [d for d in singles if d["type"] == "triangle"]
+    lines = [d for d in singles if d["type"] == "line" and d["cap"] == "round"]
+    from glyphmask.color import parse_color
+
+    rgba = [parse_color(d["color"]) for d in tris]
+    col = np.array([[round(c[0] * 255), round(c[1] * 255), round(c[2] * 255), c[3]] for c in rgba])
+    batch_t = {"type": "triangles", "points": np.array([d["points"] for d in tris]), "colors": col}
+    json_t = {"type": "triangles", "points": [d["points"] for d in tris], "colors": [d["color"] for d in tris]}
+    batch_l = {"type": "lines", "segments": [[d["from"], d["to"]] for d in lines], "cap": "round",
+               "widths": np.array([d["width"] for d in lines]), "colors": [d["color"] for d in lines]}
+    for mode in ("source-over", "samples"):
+        for samples in (16, 64):
+            kw = dict(compositing=mode, samples=samples, background="#fff")
+            ref = render_scene(scene(tris + lines, **kw)).array
+            for items in ([batch_t, batch_l], [json_t, batch_l]):
+                np.testing.assert_array_equal(render_scene(scene(items, **kw)).array, ref)
+    sc = Scene.from_json(scene([batch_t, batch_l]))
+    again = Scene.from_json(json.loads(json.dumps(sc.to_json())))
+    np.testing.assert_array_equal(render_scene(again).array, render_scene(sc).array)
+    assert sc.to_svg().count("<line") == len(lines) and sc.to_svg().count("<path") == len(tris)
+    one = {"type": "lines", "segments": [[[2, 2], [20, 2]]], "width": 2, "color": "#f00"}
+    assert alpha(render_scene(scene([one])))[1:3, 2:20].min() == 255
+
+
+@pytest.mark.parametrize("item,match", [
+    ({"type": "triangles", "points": [[[0, 0], [1, 0]]]}, r"items\[0\]\.points\[0\]: expected 3 points, got 2"),
+    ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": ["#fff", "#000"]},
+     r"items\[0\]\.colors: expected 1 colours"),
+    ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": [[0.5, 0, 0, 1.0]]},
+     r"items\[0\]\.colors\[0\]: got \[0\.5"),
+    ({"type": "lines", "segments": [[[0, 0], [1, "a"]]]}, r"items\[0\]\.segments\[0\]\[1\]: expected two finite"),
+    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [1, 2]}, r"items\[0\]\.widths: expected 1 widths"),
+    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [-1]}, r"items\[0\]\.widths\[0\]: expected a finite"),
+    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "width": 1, "widths": [1]}, r"items\[0\]: give either"),
+    ({"type": "lines", "segments": 7}, r"items\[0\]\.segments: expected a list of segments"),
+])
+def test_batch_item_validation(item, match):
+    with pytest.raises(SceneError, match=match):
+        Scene.from_json(scene([item]))
+
+
+# -- reliability: overflow, nesting, huge strokes, cancellation, limits by cost, work estimate ------------
+
+@pytest.mark.parametrize("data,match", [
+    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": 10**400}]), r"items\[0\]\.width"),
+    (scene([{"type": "polyline", "points": [[0, 0], [10**400, 1]]}]), r"items\[0\]\.points\[1\]"),
+    (scene([{"type": "mesh", "vertices": [[0, 0]] * 70 + [[10**400, 0]], "triangles": [[0, 1, 2]]}]),
+     r"items\[0\]\.vertices\[70\]"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1, 0], [0, 1]], "color": [0, 0, 0, 10**400]}]),
+     r"items\[0\]\.color"),
+    (scene([{"type": "text", "text": "x", "size": 10**400}]), r"items\[0\]\.size"),
+    (scene([], background=[10**400, 0, 0]), r"background"),
+    (scene([], w=10**400), r"width: expected an integer in 1\.\.16384"),
+    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "miter_limit": 10**400}]), r"items\[0\]\.miter_limit"),
+    ('{"width": ' + "[" * 100_000 + "]" * 100_000 + "}", r"scene: invalid JSON: nested too deeply"),
+    ('{"width": 4, "height": 4, "items": [' + "[" * 100_000 + "]" * 100_000 + "]}", r"scene: invalid JSON"),
+])
+def test_bad_numbers_and_nesting_are_scene_errors(data, match):
+    with pytest.raises(SceneError, match=match):
+        Scene.from_json(data)
+
+
+def test_deep_nesting_in_a_dict_is_a_scene_error():
+    deep = []
+    for _ in range(5000):
+        deep = [deep]
+    with pytest.raises(SceneError, match=r"items\[0\]\.points: expected 3 points, got 1"):
+        Scene.from_json(scene([{"type": "triangle", "points": deep}]))
+
+
+def test_huge_round_caps_and_joins_are_discs():
+    # width 3e14 used to divide by zero; a 1e6 px polyline with round joins is O(points), not 4096-gons
+    cap = {"type": "line", "from": [-1e14, 12], "to": [-1e14 + 1, 12], "width": 3e14, "cap": "round"}
+    assert alpha(render_scene(scene([cap]))).min() == 255
+    pts = [[k % 7 * 5.0, (k * 3) % 11 * 3.0] for k in range(1000)]
+    sc = Scene.from_json(scene([{"type": "polyline", "points": pts, "width": 1e6, "join": "round",
+                                 "cap": "round", "color": "#0008"}]))
+    assert alpha(render_scene(sc)).tolist() == [[136] * 32] * 24  # one shape: covered once
+    assert sc.items[0].cost() == 2002
+
+
+def test_limits_count_primitives_of_every_item(monkeypatch):
+    monkeypatch.setattr(config, "SCENE_MAX_TRIANGLES", 100)
+    ok = {"type": "polyline", "points": [[0, 0], [1, 1]] * 12, "width": 1}  # 24 points: 50 primitives
+    Scene.from_json(scene([ok]))
+    with pytest.raises(SceneError, match=r"items: 102 primitives"):
+        Scene.from_json(scene([ok, ok, {"type": "line", "from": [0, 0], "to": [1, 1]}, {"type": "text", "text": "x"}]))
+    with pytest.raises(SceneError, match=r"items: 101 primitives"):
+        Scene.from_json(scene([{"type": "path", "d": "M0 0" + " L1 1" * 100}]))
+
+
+def test_a_cancelled_render_stops():
+    from glyphmask.cancel import CancelToken, Cancelled
+
+    token = CancelToken()
+    token.cancel()
+    with token, pytest.raises(Cancelled):
+        render_scene(scene(RECT_TRIS))
+    render_scene(scene(RECT_TRIS))  # no token active: renders
+
+
+def test_work_estimate_is_covered_pixels_times_samples():
+    tri = {"type": "triangle", "points": [[-10, 2], [10, 2], [0, 6]]}  # 10 x 4 px on the canvas
+    assert Scene.from_json(scene([tri])).work_estimate() == 40 * 16
+    assert Scene.from_json(scene([tri] * 3, samples=64)).work_estimate() == 3 * 40 * 64
+    line = {"type": "line", "from": [4, 4], "to": [8, 4], "width": 2}  # the segment's box grown by 1: [3, 9] x [3, 5]
+    batch = {"type": "lines", "segments": [[[4, 4], [8, 4]]] * 5, "width": 2}
+    assert Scene.from_json(scene([line])).work_estimate() == 12 * 16
+    assert Scene.from_json(scene([line] * 5)).work_estimate() == 5 * 12 * 16
+    assert Scene.from_json(scene([batch])).work_estimate() == 12 * 16  # the batch's union box
+    far = {"type": "path", "d": "M 100 100 h 5 v 5 Z"}
+    assert Scene.from_json(scene([far, {"type": "text", "text": ""}])).work_estimate() == 0
+    big = {"type": "mesh", "vertices": [[-1e6, -1e6], [1e6, -1e6], [0, 1e6]], "triangles": [[0, 1, 2]]}
+    assert Scene.from_json(scene([big])).work_estimate() == 32 * 24 * 16
+
+
+MEMORY_SCRIPT = r"""
+import json, resource, sys
+import glyphmask
+from glyphmask.scene import render_scene
+kind = sys.argv[1]
+if kind == "paths":
+    d = "M -10 -10 H 5000 V 5000 H -10 Z"
+    sc = {"width": 4096, "height": 4096, "samples": 64, "items": [{"type": "path", "d": d, "color": "#0001"}] * 8}
+else:
+    pts = [[(k * 37) % 512 + 0.25, (k * 91) % 512 + 0.25] for k in range(1300)]
+    sc = {"width": 512, "height": 512, "items": [{"type": "polyline", "points": pts, "width": 1e6, "join": "round"}]}
+    assert 20_000 < len(json.dumps(sc)) < 26_000
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+img = render_scene(sc)
+print(json.dumps({"before": before, "peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+"""
+
+
+@pytest.mark.parametrize("kind,bound_mb", [("paths", 300), ("polyline", 60)])
+def test_scene_memory_is_bounded_by_the_canvas(kind, bound_mb, tmp_path):
+    """Peak RSS growth of a render, in a fresh process: 8 canvas-sized paths at 4096^2 and 64 samples
+    (the canvas is 4096^2 x 16 B float32 RGBA = 256 MiB, its image 64 MiB: masks are produced per band),
+    and a 23 KB polyline of width 1e6 with round joins (discs: O(points))."""
+    import os
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, kind], capture_output=True, text=True, timeout=300,
+                         env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    canvas_mb = 0 if kind == "polyline" else (4096 * 4096 * 16 + 4096 * 4096 * 4) / 2**20
+    assert (r["peak"] - r["before"]) / 1024 < canvas_mb + bound_mb

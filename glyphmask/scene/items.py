@@ -621,7 +621,8 @@ class TextItem(Item):
         return max(len(self.text), 1)
 
     def bounds(self):
-        return self.layout().ink_bounds
+        ink = self.layout().ink_bounds
+        return (0.0, 0.0, 0.0, 0.0) if ink is None else ink  # no ink: no work
 
     def font_file(self) -> str:
         return self.font_obj.path

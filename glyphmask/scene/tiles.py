@@ -143,13 +143,15 @@ def check_render_options(edge_masks, samples=None, compositing=None):
         check.choice(compositing, "compositing", COMPOSITING)
 
 
-def polygon_masks(polygons, width: int, height: int, *, samples: int = 16, edge_masks: str | None = None,
+def polygon_masks(polygons, width: int, height: int, *, discs=None, samples: int = 16, edge_masks: str | None = None,
                   tiling: bool = True, tile: int | None = None, stats: Stats | None = None) -> np.ndarray:
-    """Sample masks (height, width) of the union of convex polygons, by half-plane masks.
+    """Sample masks (height, width) of the union of convex polygons (and ``discs``, rows cx, cy, r), by
+    half-plane and disc masks.
 
     Bit b of pixel (i, j) is set when sample b lies inside a polygon (after
     vertex snapping); a sample on an edge belongs to the side on its right
-    (+x), below a horizontal edge, as in ``fill_masks``.
+    (+x), below a horizontal edge, as in ``fill_masks``. A sample is inside a
+    disc when its distance from the (snapped) centre is below the radius.
 
     >>> polygon_masks([[(0, 0), (2, 0), (2, 1), (0, 1)]], 3, 1).tolist()
     [[65535, 65535, 0]]
@@ -157,10 +159,11 @@ def polygon_masks(polygons, width: int, height: int, *, samples: int = 16, edge_
     check_render_options(edge_masks, samples)
     b = SceneBuilder(check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
                      check.integer(height, "height", 1, config.SCENE_MAX_SIDE), samples)
-    b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)])
+    d = None if discs is None else np.asarray(discs, np.float64).reshape(-1, 3)
+    b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)], d)
     out = np.zeros((b.height, b.width), np.uint64)
     run(b, edge_masks=edge_masks or config.SCENE_EDGE_MASKS, tiling=tiling, tile=tile or config.SCENE_TILE,
-         stats=stats, union_out=out)
+        stats=stats, union_out=out)
     return out.astype(b.pattern.dtype)
 
 
