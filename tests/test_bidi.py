@@ -30,30 +30,37 @@ def _lines(name):
                 yield line
 
 
+BASES = (-1, 0, 1)   # bit k of a case's bitset: paragraph level auto (P2/P3), 0 (LTR), 1 (RTL)
+
+
 @numba.njit(cache=True, nogil=True)
-def _run_cases(t0, bid, btype, start, base, want_para, want_levels, want_order):
-    """Case i is characters start[i]:start[i + 1]: rules P1-I2, then L1 and L2 on one line (the
-    whole paragraph), as glyphmask.bidi.resolve, line_levels and reorder do. want_levels is X where
-    the file says 'x'; want_order lists the characters that are not removed. Returns per case
-    0 (pass), 1 (paragraph level), 2 (levels) or 3 (order)."""
-    status = np.zeros(base.size, np.int64)
+def _run_cases(t0, bid, btype, start, bits, want_para, want_levels, want_order):
+    """Case i is characters start[i]:start[i + 1], run under each paragraph level its bitset names:
+    rules P1-I2, then L1 and L2 on one line (the whole paragraph), as glyphmask.bidi.resolve,
+    line_levels and reorder do. want_levels is X where the file says 'x'; want_order lists the
+    characters that are not removed. Returns per case and level 0 (pass or not asked for),
+    1 (wrong paragraph level), 2 (levels) or 3 (order)."""
+    status = np.zeros((bits.size, 3), np.int64)
     o = 0
-    for i in range(base.size):
+    for i in range(bits.size):
         a, b = start[i], start[i + 1]
-        lev = np.zeros(b - a, np.uint8)
-        para = bidi._resolve(t0[a:b], bid[a:b], btype[a:b], base[i], lev)
-        bidi._line_l1(t0[a:b], lev, para)
-        if want_para[i] >= 0 and para != want_para[i]:
-            status[i] = 1
-        for j in range(a, b):
-            w = want_levels[j]
-            if bidi._removed(t0[j]) != (w == X) or (w != X and lev[j - a] != w):
-                status[i] = 2
         kept = np.flatnonzero(want_levels[a:b] != X)
-        order = kept[bidi._reorder(lev[kept])]
-        for j in range(kept.size):
-            if order[j] != want_order[o + j] and status[i] == 0:
-                status[i] = 3
+        for k in range(3):
+            if not bits[i] & (1 << k):
+                continue
+            lev = np.zeros(b - a, np.uint8)
+            para = bidi._resolve(t0[a:b], bid[a:b], btype[a:b], BASES[k], lev)
+            bidi._line_l1(t0[a:b], lev, para)
+            if want_para[i] >= 0 and para != want_para[i]:
+                status[i, k] = 1
+            for j in range(a, b):
+                w = want_levels[j]
+                if bidi._removed(t0[j]) != (w == X) or (w != X and lev[j - a] != w):
+                    status[i, k] = 2
+            order = kept[bidi._reorder(lev[kept])]
+            for j in range(kept.size):
+                if order[j] != want_order[o + j] and status[i, k] == 0:
+                    status[i, k] = 3
         o += kept.size
     return status
 
@@ -62,28 +69,32 @@ class _Cases:
     """Flat arrays of many cases, for _run_cases."""
 
     def __init__(self):
-        self.cls, self.start, self.base, self.para, self.levels, self.order, self.label = [], [0], [], [], [], [], []
+        self.cls, self.start, self.bits, self.para, self.levels, self.order, self.label = [], [0], [], [], [], [], []
 
-    def add(self, cls, base, para, levels, order, label):
+    def add(self, cls, bits, para, levels, order, label):
         self.cls += cls
         self.start.append(len(self.cls))
-        self.base.append(base)
+        self.bits.append(bits)
         self.para.append(para)
         self.levels += levels
         self.order += order
         self.label.append(label)
 
     def run(self, bid=None, btype=None):
+        """(number of case-level pairs run, up to 10 failure messages, number of failures)."""
         t0 = np.array(self.cls, np.uint8)
         n = t0.size
         bid = np.zeros(n, np.int64) if bid is None else bid
         btype = np.zeros(n, np.uint8) if btype is None else btype
-        status = _run_cases(t0, bid, btype, np.array(self.start, np.int64), np.array(self.base, np.int64),
+        bits = np.array(self.bits, np.int64)
+        status = _run_cases(t0, bid, btype, np.array(self.start, np.int64), bits,
                             np.array(self.para, np.int64), np.array(self.levels, np.uint8),
                             np.array(self.order, np.int64))
-        bad = np.flatnonzero(status)
+        count = int(sum(((bits >> k) & 1).sum() for k in range(3)))
         what = {1: "paragraph level", 2: "levels", 3: "order"}
-        return len(self.base), [f"{self.label[i]}: wrong {what[int(status[i])]}" for i in bad[:10].tolist()], bad.size
+        bad = np.argwhere(status)
+        return count, [f"{self.label[i]}, paragraph {BASES[k]}: wrong {what[int(status[i, k])]}"
+                       for i, k in bad[:10].tolist()], len(bad)
 
 
 def _levels(field):
@@ -108,10 +119,7 @@ def test_bidi_test_txt():
             want_order = [int(x) for x in line[9:].split()]
         elif not line.startswith("@"):
             seq, bits = line.split(";")
-            cls = [CODE[c] for c in seq.split()]
-            for bit, base in ((1, -1), (2, 0), (4, 1)):
-                if int(bits, 16) & bit:
-                    cases.add(cls, base, -1, want_levels, want_order, f"{seq}; paragraph {base}")
+            cases.add([CODE[c] for c in seq.split()], int(bits, 16), -1, want_levels, want_order, seq)
     count, bad, nbad = cases.run()
     assert count > 770_000
     assert nbad == 0, f"{nbad} of {count} failed, e.g.\n" + "\n".join(bad)
@@ -125,7 +133,7 @@ def test_bidi_character_test_txt():
         points, direction, para, levels, order = line.split(";")
         cp = [int(c, 16) for c in points.split()]
         cps += cp
-        cases.add([0] * len(cp), (0, 1, -1)[int(direction)], int(para), _levels(levels),
+        cases.add([0] * len(cp), (2, 4, 1)[int(direction)], int(para), _levels(levels),
                   [int(x) for x in order.split()], f"{points}; {direction}")
     cp = np.array(cps, np.int64)
     t0, bid, btype = np.empty(cp.size, np.uint8), np.empty(cp.size, np.int64), np.empty(cp.size, np.uint8)
