@@ -43,7 +43,9 @@ CLASS_NAMES = _data.CLASS_NAMES
 # Class codes (the order of CLASS_NAMES); numba folds these module constants.
 (L, R, AL, EN, ES, ET, AN, CS, NSM, BN, B, S, WS, ON,
  LRE, LRO, RLE, RLO, PDF, LRI, RLI, FSI, PDI) = range(23)
-assert CLASS_NAMES[PDI] == "PDI" and len(CLASS_NAMES) == 23
+if CLASS_NAMES != ("L", "R", "AL", "EN", "ES", "ET", "AN", "CS", "NSM", "BN", "B", "S", "WS", "ON",
+                   "LRE", "LRO", "RLE", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI"):
+    raise ImportError("glyphmask/_bidi_data.py: class order differs from glyphmask.bidi's codes; regenerate it")
 
 MAX_DEPTH = 125           # BD2: deepest explicit embedding level
 MAX_BRACKET_PAIRS = 63    # BD16: depth of the bracket stack
@@ -501,9 +503,27 @@ def _reorder(lev):
 
 # -- API ----------------------------------------------------------------------------------
 
+def _check_text(text) -> None:
+    if not isinstance(text, str):
+        raise ValueError(f"text: got {type(text).__name__}, expected str")
+
+
 def _codepoints(text: str) -> np.ndarray:
+    _check_text(text)
     # surrogatepass: a lone surrogate (class L) is not an encoding error here.
     return np.frombuffer(text.encode("utf-32-le", "surrogatepass"), np.uint32).astype(np.int64)
+
+
+def _small_ints(name: str, value, hi: int) -> np.ndarray:
+    """``value`` as a 1-D uint8 array of integers 0..hi, or a ValueError naming ``name``."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.ndim != 1 or (a.size and (a.dtype.kind not in "iub" or a.min() < 0 or a.max() > hi)):
+        got = f"shape {a.shape}, dtype {a.dtype}" if a is not None else type(value).__name__
+        raise ValueError(f"{name}: got {got}, expected a 1-D sequence of integers 0..{hi}")
+    return np.ascontiguousarray(a, dtype=np.uint8)
 
 
 def _check_base(base):
@@ -527,6 +547,7 @@ def classes(text: str) -> np.ndarray:
 def is_trivial(text: str) -> bool:
     """True when ``text`` has no R, AL or AN character and no explicit formatting character:
     in a left-to-right paragraph all its levels are 0 and the algorithm has nothing to do."""
+    _check_text(text)
     return text.isascii() or _NONTRIVIAL.search(text) is None
 
 
@@ -547,15 +568,14 @@ def resolve(cls, base=None, bracket_ids=None, bracket_types=None) -> tuple[np.nd
     a pair matches when the ids are equal) enable rule N0; without them no character is a
     bracket (as in BidiTest.txt). L1 and L2 are per line: :func:`line_levels`, :func:`reorder`.
     """
-    t0 = np.ascontiguousarray(cls, dtype=np.uint8)
+    t0 = _small_ints("cls", cls, len(CLASS_NAMES) - 1)
     n = t0.size
-    if t0.ndim != 1 or (n and t0.max() >= len(CLASS_NAMES)):
-        raise ValueError(f"cls: got an array of shape {t0.shape} with values up to {t0.max() if n else 0}, "
-                         f"expected a 1-D array of class codes 0..{len(CLASS_NAMES) - 1}")
-    bid = np.zeros(n, np.int64) if bracket_ids is None else np.ascontiguousarray(bracket_ids, dtype=np.int64)
-    bt = np.zeros(n, np.uint8) if bracket_types is None else np.ascontiguousarray(bracket_types, dtype=np.uint8)
-    if bid.shape != t0.shape or bt.shape != t0.shape:
-        raise ValueError(f"bracket_ids, bracket_types: got shapes {bid.shape}, {bt.shape}, expected {t0.shape}")
+    bid = np.zeros(n, np.int64) if bracket_ids is None else np.asarray(bracket_ids)
+    bt = np.zeros(n, np.uint8) if bracket_types is None else _small_ints("bracket_types", bracket_types, 2)
+    if bid.shape != t0.shape or bid.dtype.kind not in "iu" or bt.shape != t0.shape:
+        raise ValueError(f"bracket_ids, bracket_types: got shapes {bid.shape}, {bt.shape}, "
+                         f"expected integer arrays of the shape of cls, {t0.shape}")
+    bid = np.ascontiguousarray(bid, dtype=np.int64)
     lev = np.zeros(n, np.uint8)
     para = _resolve(t0, bid, bt, _check_base(base), lev)
     return lev, (int(para) if n else max(_check_base(base), 0))
@@ -584,20 +604,21 @@ def line_levels(levels, cls, base: int) -> np.ndarray:
     """Rule L1 for one line: a copy of its ``levels`` in which segment and paragraph separators,
     the whitespace and isolate formatting characters before them, and those at the end of the
     line take the paragraph level ``base``. ``cls``: the line's classes (:func:`classes`)."""
-    lev = np.array(levels, dtype=np.uint8)
-    t0 = np.ascontiguousarray(cls, dtype=np.uint8)
-    if lev.shape != t0.shape or lev.ndim != 1:
-        raise ValueError(f"levels, cls: got shapes {lev.shape}, {t0.shape}, expected two equal 1-D shapes")
-    _line_l1(t0, lev, int(base))
+    lev = _small_ints("levels", levels, MAX_DEPTH + 1).copy()
+    t0 = _small_ints("cls", cls, len(CLASS_NAMES) - 1)
+    if lev.shape != t0.shape:
+        raise ValueError(f"levels, cls: got shapes {lev.shape}, {t0.shape}, expected equal shapes")
+    base = _check_base(base)
+    if base < 0:
+        raise ValueError("base: got None, expected the paragraph level, 0 or 1")
+    _line_l1(t0, lev, base)
     return lev
 
 
 def reorder(levels: Sequence[int]) -> np.ndarray:
     """Rule L2: indices of the items (characters, glyphs, runs) of one line in left-to-right
     display order, given their levels after L1."""
-    lev = np.asarray(levels, dtype=np.int64)
-    if lev.ndim != 1:
-        raise ValueError(f"levels: got shape {lev.shape}, expected a 1-D sequence")
+    lev = _small_ints("levels", levels, MAX_DEPTH + 1)
     if lev.size == 0 or not lev.any():
         return np.arange(lev.size)
     return _reorder(lev)

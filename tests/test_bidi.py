@@ -235,6 +235,12 @@ def test_deep_nesting_and_odd_input_stay_bounded():
     (lambda: bidi.resolve([0], bracket_ids=[0, 0]), "bracket_ids"),
     (lambda: bidi.line_levels([0, 0], [0], 0), "levels"),
     (lambda: bidi.reorder([[0]]), "levels"),
+    (lambda: bidi.resolve([-1]), "cls"),
+    (lambda: bidi.reorder([10 ** 9]), "levels"),       # would be a billion passes of L2
+    (lambda: bidi.reorder(["a"]), "levels"),
+    (lambda: bidi.line_levels([0], [0], None), "base"),
+    (lambda: bidi.paragraph_levels(b"abc"), "text"),
+    (lambda: bidi.paragraph_level(None), "text"),
 ])
 def test_bad_input_names_the_field(call, field):
     with pytest.raises(ValueError, match=field):
