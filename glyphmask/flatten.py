@@ -22,22 +22,21 @@ __all__ = ["flatten", "flatten_batch"]
 @jit
 def _quad_count(x0, y0, x1, y1, x2, y2, tol, max_seg):
     d = math.hypot(x0 - 2.0 * x1 + x2, y0 - 2.0 * y1 + y2)
-    n = math.ceil(math.sqrt(d / (4.0 * tol)))
-    return max(1, min(max_seg, int(min(n, 1e9))))
+    return max(1, int(math.ceil(min(math.sqrt(d / (4.0 * tol)), float(max_seg)))))
 
 
 @jit
 def _cubic_count(x0, y0, x1, y1, x2, y2, x3, y3, tol, max_seg):
     d = max(math.hypot(x0 - 2.0 * x1 + x2, y0 - 2.0 * y1 + y2),
             math.hypot(x1 - 2.0 * x2 + x3, y1 - 2.0 * y2 + y3))
-    n = math.ceil(math.sqrt(3.0 * d / (4.0 * tol)))
-    return max(1, min(max_seg, int(min(n, 1e9))))
+    return max(1, int(math.ceil(min(math.sqrt(3.0 * d / (4.0 * tol)), float(max_seg)))))
 
 
 @jit
-def _walk(verbs, points, m, tol, max_seg, out, emit):
-    """Walk one path; count its segments (emit=False) or write them into ``out``. Returns the count."""
+def _walk(verbs, points, m, tol, max_seg, out):
+    """Walk one path, writing its segments into ``out`` as far as they fit. Returns the count (all of them)."""
     a, b, c, d, e, f = m[0], m[1], m[2], m[3], m[4], m[5]
+    cap = out.shape[0]
     n_out = 0
     ip = 0
     cx = cy = sx = sy = 0.0
@@ -45,7 +44,7 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
     for v in verbs:
         if v == 0 or v == 4:  # MOVE or CLOSE: close the open contour back to its start
             if have and (cx != sx or cy != sy):
-                if emit:
+                if n_out < cap:
                     out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = cx, cy, sx, sy
                 n_out += 1
             if v == 0:
@@ -60,7 +59,7 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
             px, py = points[ip, 0], points[ip, 1]
             ip += 1
             nx, ny = a * px + c * py + e, b * px + d * py + f
-            if emit:
+            if n_out < cap:
                 out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = cx, cy, nx, ny
             n_out += 1
             cx, cy = nx, ny
@@ -81,7 +80,7 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
                 y3 = b * points[ip + 2, 0] + d * points[ip + 2, 1] + f
                 n = _cubic_count(cx, cy, x1, y1, x2, y2, x3, y3, tol, max_seg)
                 ip += 3
-            if emit:
+            if n_out + n <= cap:
                 px, py = cx, cy
                 for k in range(1, n):
                     t = k / n
@@ -97,7 +96,7 @@ def _walk(verbs, points, m, tol, max_seg, out, emit):
             n_out += n
             cx, cy = x3, y3
     if have and (cx != sx or cy != sy):
-        if emit:
+        if n_out < cap:
             out[n_out, 0], out[n_out, 1], out[n_out, 2], out[n_out, 3] = cx, cy, sx, sy
         n_out += 1
     return n_out
@@ -110,12 +109,12 @@ def _flatten_batch(verbs, verb_off, points, point_off, mats, tol, max_seg):
     dummy = np.zeros((0, 4), np.float64)
     for g in range(g_count):
         n = _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]],
-                  mats[g], tol, max_seg, dummy, False)
+                  mats[g], tol, max_seg, dummy)
         seg_off[g + 1] = seg_off[g] + n
     segs = np.empty((seg_off[g_count], 4), np.float64)
     for g in range(g_count):
         _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]],
-              mats[g], tol, max_seg, segs[seg_off[g]:seg_off[g + 1]], True)
+              mats[g], tol, max_seg, segs[seg_off[g]:seg_off[g + 1]])
     return segs, seg_off
 
 

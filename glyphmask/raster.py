@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from typing import Sequence
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy as np
 from . import config
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
-from .kernels.fill import fill_evenodd, fill_nonzero
+from .kernels.fill import fill_evenodd, fill_nonzero, fill_paths
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
@@ -165,6 +166,76 @@ def _fill_flat(segs, seg_off, widths, heights, fill_rule, quality):
     return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
 
 
+class _Scratch(threading.local):
+    """Per-thread work arrays of the fused kernel, grown on demand and kept while small.
+
+    Allocated zeroed; the kernel leaves the winding deltas zero again after every shape.
+    """
+
+    #: Bytes of scratch a thread keeps between calls; larger work arrays are dropped after the call.
+    KEEP_BYTES = 1 << 20
+
+    def __init__(self):
+        self.info = np.zeros(3, np.int64)
+        self.cols = np.zeros(64, np.int64)
+        self.arrays = {}
+
+    def get(self, name, size, dtype, shape_tail=()):
+        a = self.arrays.get(name)
+        if a is None or a.shape[0] < size or a.dtype != dtype:
+            a = np.zeros((max(size, 2 * (0 if a is None else a.shape[0])), *shape_tail), dtype)
+            if a.nbytes <= self.KEEP_BYTES:
+                self.arrays[name] = a
+        return a
+
+
+_scratch = _Scratch()
+#: Winding-delta words (4 per pixel) the non-zero fill keeps at once: as many bytes as the old counters.
+_DELTA_BYTES = 4 * config.NONZERO_COUNTERS
+
+
+def _masks(verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int) -> list:
+    """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
+    pat = pattern(samples)
+    n = widths.size
+    out_off = np.zeros(n + 1, np.int64)
+    np.cumsum(widths * heights, out=out_off[1:])
+    flat = np.zeros(out_off[-1], pat.dtype)
+    if n:
+        sc = _scratch
+        hmax, wmax = int(heights.max()), int(widths.max())
+        rows = sc.get("rows", 2 * hmax, np.int64)
+        rowcount = sc.get("rowcount", hmax * samples + 1, np.int64)
+        words = 4 if evenodd else min(4 * int((widths * heights).max()),
+                                      max(4 * wmax, _DELTA_BYTES // np.dtype(pat.dtype).itemsize))
+        delta = sc.get(f"delta{samples}", words, pat.dtype)
+        segs = sc.get("segs", 64 * n, np.float64, (4,))
+        info, g = sc.info, 0
+        tol, max_seg, max_coord = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
+        while True:
+            fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, pat.sub_bit,
+                       pat.sub_xoff, pat.sub_prefix, evenodd, tol, max_seg, max_coord, g, segs, delta, rows[:hmax], rows[hmax:],
+                       rowcount, sc.cols, info)
+            status, g = int(info[0]), int(info[1])
+            if status == 0:
+                break
+            if status == 1:
+                _check_points(points, point_off, mats)  # raises, naming the point
+                raise AssertionError("fill_paths reported a bad point that _check_points accepts")
+            if status == 2:
+                segs = sc.get("segs", int(info[2]), np.float64, (4,))
+                continue
+            # status 3: a non-zero shape with more than 15 edges on a sample row: today's counters.
+            one = slice(g, g + 1)
+            s, so = flatten_batch(verbs[verb_off[g]:verb_off[g + 1]], np.array([0, verb_off[g + 1] - verb_off[g]]),
+                                  points[point_off[g]:point_off[g + 1]],
+                                  np.array([0, point_off[g + 1] - point_off[g]]), mats[one])
+            fill_nonzero(s, so, heights[one], widths[one], np.zeros(1, np.int64),
+                         flat[out_off[g]:out_off[g + 1]], pat.sub_bit, pat.sub_xoff)
+            g += 1
+    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
+
+
 def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero",
                 samples: int = 16) -> list[np.ndarray]:
     """Sample masks of many packed outlines in one call (the glyph cache's entry; no Path objects).
@@ -188,8 +259,7 @@ def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_r
     if mats is None:
         raise ValueError(f"transforms: expected one per path ({n}), got {len(transforms)}")
     packed = _check_packed(verbs, verb_off, points, point_off, n)
-    segs, seg_off = _flatten_checked(*packed, mats)
-    return _fill_flat(segs, seg_off, widths, heights, fill_rule, "mask16" if samples == 16 else "mask64")
+    return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples)
 
 
 def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms: Sequence | None = None,
@@ -210,6 +280,8 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
                          f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
+    if quality != "area":
+        return _masks(*_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64)
     segs, seg_off = _flatten_checked(*_pack(paths), mats)
     return _fill_flat(segs, seg_off, widths, heights, fill_rule, quality)
 

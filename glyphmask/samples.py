@@ -43,6 +43,7 @@ class Pattern:
         sub_bit: mask dtype (N,), the one bit whose sample lies on sub-scanline j.
         sub_index: int64 (N,), that bit's index.
         sub_xoff: float64 (N,), its x offset inside the pixel.
+        sub_prefix: mask dtype (N + 1,), the bits of sub-scanlines 0..j-1 (j = 0..N).
         ht: mask dtype (N,), HT[h]: bits with X(b) >= N - h (taken from the left texel).
         vt: mask dtype (N,), VT[v]: bits with Y(b) >= N - v (taken from the upper texel).
         full: the mask with every bit set.
@@ -57,6 +58,7 @@ class Pattern:
     sub_bit: np.ndarray
     sub_index: np.ndarray
     sub_xoff: np.ndarray
+    sub_prefix: np.ndarray
     ht: np.ndarray
     vt: np.ndarray
     full: np.integer
@@ -106,6 +108,7 @@ def pattern(samples: int = 16) -> Pattern:
         sub_bit=_frozen(sub_bit),
         sub_index=_frozen(sub_index.astype(np.int64)),
         sub_xoff=_frozen(positions[sub_index, 0].copy()),
+        sub_prefix=_frozen(np.concatenate([[dtype(0)], np.bitwise_or.accumulate(sub_bit)]).astype(dtype)),
         ht=_frozen(ht),
         vt=_frozen(vt),
         full=full,

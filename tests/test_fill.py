@@ -1,6 +1,7 @@
 """Edge-flag fill kernels against the per-sample winding-number twin, bit for bit."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -213,3 +214,123 @@ def test_fill_packed_rejects_inconsistent_arrays(change, match):
     v, vo, p, po = _packed([[[(0, 0), (4, 0), (0, 4)]], [[(1, 1), (4, 1), (1, 3)]]])
     with pytest.raises(ValueError, match=match):
         gm.raster.fill_packed(*change(v.astype(np.int64), vo, p, po), [(5, 5), (5, 5)], None)
+
+
+# -- the row kernels (fill_paths, through fill_batch) against today's kernels, bit for bit -------------
+
+from glyphmask.flatten import flatten_batch  # noqa: E402
+from glyphmask.kernels.fill import WIND_LIMIT, fill_evenodd, fill_nonzero  # noqa: E402
+from glyphmask.samples import pattern  # noqa: E402
+
+DEJAVU = Path(__file__).resolve().parent.parent / "fonts" / "DejaVuSans.ttf"
+
+
+def reference_masks(paths, sizes, mats, rule, samples):
+    """The edge-flag kernels kept as the reference: flatten_batch, then fill_nonzero / fill_evenodd."""
+    v, vo, p, po = gm.raster._pack(paths)
+    segs, seg_off = flatten_batch(v, vo, p, po, np.asarray(mats, np.float64))
+    w = np.array([s[0] for s in sizes], np.int64)
+    h = np.array([s[1] for s in sizes], np.int64)
+    off = np.zeros(len(sizes) + 1, np.int64)
+    off[1:] = np.cumsum(w * h)
+    pat = pattern(samples)
+    flat = np.zeros(off[-1], pat.dtype)
+    (fill_nonzero if rule == "nonzero" else fill_evenodd)(segs, seg_off, h, w, off, flat, pat.sub_bit, pat.sub_xoff)
+    return [flat[off[g]:off[g + 1]].reshape(h[g], w[g]) for g in range(len(sizes))]
+
+
+def assert_same_as_reference(paths, sizes, mats):
+    for rule in ("nonzero", "evenodd"):
+        for samples in (16, 64):
+            got = gm.fill_batch(paths, sizes, transforms=mats, fill_rule=rule, quality=f"mask{samples}")
+            want = reference_masks(paths, sizes, mats, rule, samples)
+            for g, (a, b) in enumerate(zip(got, want)):
+                assert np.array_equal(a, b), f"path {g}, {rule}, {samples} samples: {np.argwhere(a != b)[:4]}"
+
+
+@pytest.fixture(scope="module")
+def dejavu_ascii():
+    from fontTools.ttLib import TTFont
+    font = TTFont(str(DEJAVU))
+    gs, cmap = font.getGlyphSet(), font.getBestCmap()
+    out = []
+    for c in range(33, 127):
+        pen = gm.PathPen(gs)
+        gs[cmap[c]].draw(pen)
+        out.append(pen.path)
+    return out, font["head"].unitsPerEm
+
+
+@pytest.mark.parametrize("size", [12, 16, 24, 48])
+def test_row_kernels_equal_reference_on_dejavu_ascii(dejavu_ascii, size):
+    paths, upem = dejavu_ascii
+    s = size / upem
+    sizes, mats = [], []
+    for k, p in enumerate(paths):
+        x0, y0, x1, y1 = p.bounds()
+        ox, oy = (k % 8) / 8, (k % 5) / 5  # fractional pen positions too
+        left, top = math.floor(x0 * s + ox) - 1, math.floor(-y1 * s + oy) - 1
+        sizes.append((math.ceil(x1 * s + ox) + 1 - left, math.ceil(-y0 * s + oy) + 1 - top))
+        mats.append((s, 0.0, 0.0, -s, ox - left, oy - top))
+    assert_same_as_reference(paths, sizes, mats)
+
+
+def test_row_kernels_equal_reference_on_random_self_intersecting_polygons():
+    rng = np.random.default_rng(10)
+    paths, sizes = [], []
+    for _ in range(400):
+        w, h = int(rng.integers(1, 40)), int(rng.integers(1, 40))
+        polys = [rng.integers(-6 * 64, (max(w, h) + 6) * 64, (int(rng.integers(3, 14)), 2)) / 64
+                 for _ in range(int(rng.integers(1, 4)))]
+        paths.append(gm.Path.from_polygons(polys))
+        sizes.append((w, h))
+    assert_same_as_reference(paths, sizes, [(1, 0, 0, 1, 0, 0)] * len(paths))
+
+
+def spiral(turns, cx=12.0, cy=10.0, r=9.0, n=7):
+    """A polygon winding ``turns`` times around (cx, cy): winding numbers up to ``turns``."""
+    t = np.arange(turns * n) * 2 * np.pi / n + 0.1
+    rad = r * (0.4 + 0.6 * np.arange(turns * n) / (turns * n))
+    return np.stack([cx + rad * np.cos(t), cy + rad * np.sin(t)], axis=1)
+
+
+@pytest.mark.parametrize("turns", [WIND_LIMIT // 2 - 1, WIND_LIMIT // 2, WIND_LIMIT // 2 + 1, 9, 16, 40])
+def test_row_kernels_equal_reference_at_and_above_the_winding_bound(turns):
+    # A sample row through the centre meets about 2 x turns edges: below, at and above WIND_LIMIT.
+    paths = [gm.Path.from_polygons([spiral(turns)]), gm.Path.from_polygons([spiral(turns)[::-1], spiral(2)]),
+             gm.Path.from_polygons([star(12, 10, 11, 2 * turns + 1, turns)])]
+    assert_same_as_reference(paths, [(W, H)] * 3, [(1, 0, 0, 1, 0, 0), (1, 0.3, -0.2, 1, 0.5, 0), (1, 0, 0, 1, 0, 0)])
+    for rule in ("nonzero", "evenodd"):
+        np.testing.assert_array_equal(gm.fill_masks(paths[0], W, H, fill_rule=rule),
+                                      expected(paths[0], 16, rule))
+
+
+@pytest.mark.parametrize("far", [1e15, 1e18, 1e100, 1e300])
+def test_row_kernels_huge_coordinates(far):
+    polys = [[(-far, 5.5), (far / 1e3, 6.25), (12.3, 18.7)], [(3, -far), (3.5, -far), (9.25, far), (8, far)],
+             [(-far, -far), (far, -far * 0.5), (far * 0.25, far)]]
+    paths = [gm.Path.from_polygons([p]) for p in polys]
+    assert_same_as_reference(paths, [(W, H)] * 3, [(1, 0, 0, 1, 0, 0)] * 3)
+    for path in paths:
+        for rule in ("nonzero", "evenodd"):
+            for samples in (16, 64):
+                np.testing.assert_array_equal(gm.fill_masks(path, W, H, fill_rule=rule, samples=samples),
+                                              expected(path, samples, rule))
+
+
+@pytest.mark.parametrize("quality", ["mask16", "mask64", "area"])
+def test_bands_spanning_1e300_fill_their_rows_and_columns(quality):
+    # ceil(y * N - 0.5) of such y overflowed int64 and dropped the edge; the kernels now clamp first.
+    rows = gm.fill([[(-1e300, 4), (1e300, 4), (1e300, 8), (-1e300, 8)]], W, H, quality=quality)
+    cols = gm.fill([[(5, -1e300), (9, -1e300), (9, 1e300), (5, 1e300)]], W, H, quality=quality)
+    tall = gm.fill([[(2, -1e18), (4, -1e18), (4, 1e18), (2, 1e18)]], W, H, quality=quality)
+    assert (rows[4:8] == 1).all() and not rows[:4].any() and not rows[8:].any()
+    assert (cols[:, 5:9] == 1).all() and not cols[:, :5].any() and not cols[:, 9:].any()
+    assert (tall[:, 2:4] == 1).all() and tall.sum() == 2 * H
+
+
+@pytest.mark.parametrize("quality", ["mask16", "mask64", "area"])
+def test_curves_spanning_1e300(quality):
+    # A curve's segment count came from ceil(sqrt(...)) converted to int64 before clamping.
+    band = gm.fill("M -1e300 4 Q 0 4 1e300 4 L 1e300 8 C 1e299 8 -1e299 8 -1e300 8 Z", W, H, quality=quality)
+    assert (band[4:8] == 1).all() and not band[:4].any() and not band[8:].any()

@@ -125,8 +125,9 @@ def area_coverage(segs, seg_off, heights, widths, out_off, out, evenodd):
             x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
             if y0 == y1 or max(y0, y1) <= 0.0 or min(y0, y1) >= H:
                 continue
-            ylo = min(ylo, int(max(math.floor(min(y0, y1)), 0.0)))
-            yhi = max(yhi, int(min(math.ceil(max(y0, y1)), float(H))))
+            # Clamped before floor/ceil convert to int64 (|y| up to 1e300 would overflow it).
+            ylo = min(ylo, int(math.floor(max(min(y0, y1), 0.0))))
+            yhi = max(yhi, int(math.ceil(min(max(y0, y1), float(H)))))
             _segment(acc, stride, W, H, x0, y0, x1, y1)
         base = out_off[g]
         for r in range(ylo, yhi):

@@ -29,12 +29,15 @@ at out[mask_off[g]:], row-major.
 
 import math
 
+import numba
 import numpy as np
+from numba.extending import overload
 
 from .. import config
+from ..flatten import _walk
 from ._jit import jit
 
-__all__ = ["fill_evenodd", "fill_nonzero", "MAX_SLOPE"]
+__all__ = ["fill_evenodd", "fill_nonzero", "fill_paths", "MAX_SLOPE", "WIND_LIMIT"]
 
 #: Slopes are clamped to this magnitude so (y - ya) * slope is never 0 * inf.
 MAX_SLOPE = 1e300
@@ -45,10 +48,14 @@ NONZERO_COUNTERS = config.NONZERO_COUNTERS
 
 @jit
 def _edge_rows(ya, yb, N, H):
-    """First and one-past-last sample row (canvas-clamped) with ya <= (k + 0.5) / N < yb."""
-    k0 = min(max(math.ceil(ya * N - 0.5), 0.0), float(H * N))
-    k1 = min(max(math.ceil(yb * N - 0.5), 0.0), float(H * N))
-    return int(k0), int(k1)
+    """First and one-past-last sample row (canvas-clamped) with ya <= (k + 0.5) / N < yb.
+
+    Clamped in floating point before ceil converts to int64, so |y| up to 1e300 cannot overflow.
+    """
+    top = float(H * N)
+    k0 = math.ceil(min(max(ya * N - 0.5, -1.0), top))
+    k1 = math.ceil(min(max(yb * N - 0.5, -1.0), top))
+    return max(k0, 0), max(k1, 0)
 
 
 @jit
@@ -84,8 +91,8 @@ def _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols):
 @jit
 def _span(xa, xb, W):
     """Columns [lo, hi] the edge's flags can land in (column 0 for crossings left of the canvas)."""
-    lo = min(max(math.floor(min(xa, xb)), 0.0), W - 1.0)
-    hi = min(max(math.ceil(max(xa, xb)), 0.0), W - 1.0)
+    lo = math.floor(min(max(min(xa, xb), 0.0), W - 1.0))
+    hi = math.ceil(min(max(max(xa, xb), 0.0), W - 1.0))
     return int(lo), int(hi)
 
 
@@ -237,3 +244,281 @@ def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
                 if acc != zero:
                     for p in range(r0 + rmax[row] + 1, r0 + W):
                         out[p] = acc
+
+
+# -- row kernels ---------------------------------------------------------------------------------------
+#
+# The same crossings and flags as above, deposited a pixel row at a time. Per edge and pixel row, the
+# columns of the row's (up to N) crossings are computed in one branch-free loop (each from the very
+# expression ``_crossings`` uses, so ties are decided identically); when they span at most SPAN_WORDS
+# columns (steep edges: the common case) each column's flag mask is gathered with one more
+# branch-free loop and applied once, instead of one read-modify-write of the same pixel per
+# crossing. (Columns are not monotone along an edge: each sample row has its own x offset.) A vertical edge flags the same columns on every row: its two masks are computed once.
+#
+# Non-zero keeps winding deltas modulo 16 bit-sliced: four planes per pixel (plane b holds bit b of
+# every sample's 4-bit counter), added with ripple-carry logic. That is exact while no sample row
+# meets more than 15 edges (|winding| <= 15, so 0 mod 16 means 0); ``_wind_bound_ok`` checks it per
+# shape and the caller sends a shape above it to ``fill_nonzero``.
+#
+# These kernels are compiled without numba's reference counting (NRT): nothing in them allocates,
+# the caller passes every scratch array, and array views cost no atomic increments in the loops.
+
+jit_nofree = numba.njit(nogil=True, cache=True, _nrt=False, error_model="numpy")
+
+#: Columns one gather pass handles; a row whose crossings spread wider walks them in runs.
+SPAN_WORDS = 4
+#: Non-zero counters are 4 bits: exact up to this many edges on one sample row.
+WIND_LIMIT = 15
+
+
+def _lanes(sub_bit):
+    """The sample count N of a pattern, as a compile-time constant (so lane loops have fixed length)."""
+    return sub_bit.size
+
+
+@overload(_lanes, jit_options={"cache": True})
+def _lanes_const(sub_bit):
+    n = sub_bit.dtype.bitwidth
+    return lambda sub_bit: n
+
+
+@jit_nofree
+def _put(out, delta, idx, m, d, evenodd):
+    """Apply one column's flag mask: XOR (even-odd) or add d = +-1 to its samples' counters mod 16."""
+    if evenodd:
+        out[idx] ^= m
+        return
+    q = 4 * idx
+    c = m
+    if d > 0:  # increment: carry ripples up the planes
+        for b in range(3):
+            t = delta[q + b] & c
+            delta[q + b] ^= c
+            c = t
+        delta[q + 3] ^= c
+    else:  # decrement: borrow ripples up
+        for b in range(3):
+            t = ~delta[q + b] & c
+            delta[q + b] ^= c
+            c = t
+        delta[q + 3] ^= c
+
+
+@jit_nofree
+def _runs(out, delta, cols, j0, j1, rb, W, sub_bit, d, evenodd):
+    """Deposit lanes j0..j1-1 of a row whose columns spread wide: one mask per run of equal column."""
+    prev = cols[j0]
+    m = sub_bit[0] ^ sub_bit[0]
+    for j in range(j0, j1):
+        p = cols[j]
+        if p != prev:
+            if prev < W:
+                _put(out, delta, rb + prev, m, d, evenodd)
+            m ^= m
+            prev = p
+        m |= sub_bit[j]
+    if prev < W:
+        _put(out, delta, rb + prev, m, d, evenodd)
+
+
+@jit_nofree
+def _wind_bound_ok(segs, n_seg, H, N, rowcount):
+    """True when no sample row of the canvas meets more than WIND_LIMIT edges.
+
+    First per pixel row (cheap, usually enough), then per sample row for the rows above the limit.
+    """
+    if n_seg <= WIND_LIMIT:
+        return True
+    rowcount[:H * N + 1] = 0
+    for e in range(n_seg):
+        y0, y1 = segs[e, 1], segs[e, 3]
+        if y0 == y1:
+            continue
+        k0, k1 = _edge_rows(min(y0, y1), max(y0, y1), N, H)
+        if k0 < k1:
+            rowcount[k0] += 1
+            rowcount[k1] -= 1
+    run = 0
+    for k in range(H * N):
+        run += rowcount[k]
+        if run > WIND_LIMIT:
+            return False
+    return True
+
+
+@jit_nofree
+def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, delta, rmin, rmax, cols):
+    """Fill one shape (segments segs[:n_seg]) into out[base:base + H * W]; ``out`` there must be zero.
+
+    Non-zero shapes are processed in bands of rows whose deltas fit ``delta`` (4 words per pixel).
+    """
+    N = _lanes(sub_bit)
+    zero = sub_bit[0] ^ sub_bit[0]
+    inv_n = 1.0 / N
+    wf = float(W)
+    band = H if evenodd else max(1, min(H, delta.size // (4 * W)))
+    for b0 in range(0, H, band):
+        b1 = min(H, b0 + band)
+        rmin[:b1 - b0] = W
+        rmax[:b1 - b0] = -1
+        for e in range(n_seg):
+            x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
+            if y0 == y1:
+                continue
+            if y0 < y1:
+                xa, ya, xb, yb, d = x0, y0, x1, y1, 1
+            else:
+                xa, ya, xb, yb, d = x1, y1, x0, y0, -1
+            k0, k1 = _edge_rows(ya, yb, N, H)
+            k0, k1 = max(k0, b0 * N), min(k1, b1 * N)
+            if k0 >= k1:
+                continue
+            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
+            vertical = xa == xb
+            vlo = 0
+            vm_lo = zero
+            if vertical:  # the same column per sample row on every pixel row
+                xi = min(max(xa, -1.0), wf + 1.0)
+                for j in range(N):
+                    cols[j] = max(int(math.ceil(xi - sub_xoff[j])), 0)
+                vlo = cols[0]
+                for j in range(N):
+                    vlo = min(vlo, cols[j])
+                for j in range(N):
+                    vm_lo |= sub_bit[j] if cols[j] == vlo else zero
+            for r in range(k0 // N, (k1 - 1) // N + 1):
+                j0 = max(k0 - r * N, 0)
+                j1 = min(k1 - r * N, N)
+                rowm = prefix[j1] & ~prefix[j0]  # this edge's sample rows within pixel row r
+                rb = base + r * W if evenodd else (r - b0) * W
+                rr = r - b0
+                if vertical:
+                    mlo = rowm & vm_lo
+                    mhi = rowm & ~vm_lo
+                    if mlo != zero and vlo < W:
+                        _put(out, delta, rb + vlo, mlo, d, evenodd)
+                    if mhi != zero and vlo + 1 < W:
+                        _put(out, delta, rb + vlo + 1, mhi, d, evenodd)
+                    rmin[rr] = min(rmin[rr], min(vlo, W - 1))
+                    rmax[rr] = max(rmax[rr], min(vlo + 1, W - 1))
+                    continue
+                # All N lanes, branch-free (it vectorises); lanes outside [j0, j1) are computed too,
+                # kept out of the column range, and masked off by rowm. Clamping xi to [-1, W + 1]
+                # changes no lane of an edge inside the canvas (and is the clamp for the others).
+                yr = float(r * N) + 0.5
+                if N == 16:
+                    for j in range(sub_bit.size):
+                        xi = xa + ((yr + j) * inv_n - ya) * slope
+                        xi = min(max(xi, -1.0), wf + 1.0)
+                        cols[j] = max(int(math.ceil(xi - sub_xoff[j])), 0)
+                    # ceil(xi) is monotone along the edge and each column is ceil(xi) or one less,
+                    # so the end crossings bound every crossing of the row to within one column.
+                    pa, pb = cols[j0], cols[j1 - 1]
+                    plo = max(min(pa, pb) - 1, 0)
+                    phi = max(pa, pb) + 1
+                    top = min(phi, W - 1)
+                    if phi - plo < 4:  # one 64-bit word: four columns of 16 flag bits
+                        word = np.uint64(0)
+                        for j in range(sub_bit.size):  # a run-time trip count: LLVM vectorises it
+                            # Lanes off the edge may lie outside the window: the unsigned clamp keeps
+                            # their shift in range, and rowm masks their bits off below.
+                            sh = min(np.uint64(cols[j] - plo), np.uint64(3)) << np.uint64(4)
+                            word |= np.uint64(sub_bit[j]) << sh
+                        word &= np.uint64(rowm) * np.uint64(0x0001000100010001)
+                        for c in range(top - plo + 1):
+                            m = (word >> np.uint64(16 * c)) & np.uint64(0xFFFF)
+                            if m != 0:
+                                _put(out, delta, rb + plo + c, m, d, evenodd)
+                    else:
+                        _runs(out, delta, cols, j0, j1, rb, W, sub_bit, d, evenodd)
+                else:
+                    plo = W + 2
+                    phi = -1
+                    for j in range(N):
+                        xi = xa + ((yr + j) * inv_n - ya) * slope
+                        xi = min(max(xi, -1.0), wf + 1.0)
+                        p = max(int(math.ceil(xi - sub_xoff[j])), 0)
+                        cols[j] = p
+                        live = j0 <= j and j < j1
+                        plo = min(plo, p if live else W + 2)
+                        phi = max(phi, p if live else -1)
+                    top = min(phi, W - 1)
+                    if phi - plo < SPAN_WORDS:
+                        for c in range(plo, top + 1):
+                            m = zero
+                            for j in range(N):
+                                m |= sub_bit[j] if cols[j] == c else zero
+                            m &= rowm
+                            if m != zero:
+                                _put(out, delta, rb + c, m, d, evenodd)
+                    else:  # a shallow edge: walk its crossings in runs of equal column
+                        _runs(out, delta, cols, j0, j1, rb, W, sub_bit, d, evenodd)
+                rmin[rr] = min(rmin[rr], plo)
+                rmax[rr] = max(rmax[rr], top)
+        for rr in range(b1 - b0):
+            if rmax[rr] < 0:
+                continue
+            r0 = base + (b0 + rr) * W
+            if evenodd:
+                acc = zero
+                for p in range(r0 + rmin[rr], r0 + rmax[rr] + 1):
+                    acc ^= out[p]
+                    out[p] = acc
+            else:
+                a0 = a1 = a2 = a3 = zero
+                q = rr * W
+                for p in range(rmin[rr], rmax[rr] + 1):
+                    i = 4 * (q + p)
+                    d0, d1, d2, d3 = delta[i], delta[i + 1], delta[i + 2], delta[i + 3]
+                    delta[i] = delta[i + 1] = delta[i + 2] = delta[i + 3] = zero
+                    c = a0 & d0
+                    a0 ^= d0
+                    t = a1 ^ d1
+                    n1 = t ^ c
+                    c = (a1 & d1) | (c & t)
+                    a1 = n1
+                    t = a2 ^ d2
+                    n2 = t ^ c
+                    c = (a2 & d2) | (c & t)
+                    a2 = n2
+                    a3 ^= d3 ^ c
+                    out[r0 + p] = a0 | a1 | a2 | a3
+                acc = a0 | a1 | a2 | a3
+            if acc != zero:
+                for p in range(r0 + rmax[rr] + 1, r0 + W):
+                    out[p] = acc
+    return True
+
+
+@jit_nofree
+def fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, mask_off, out, sub_bit, sub_xoff,
+               sub_prefix, evenodd, tol, max_seg, max_coord, g_start, segs, delta, rmin, rmax, rowcount, cols, info):
+    """Validate, transform, flatten and fill paths g_start.. in one call; masks into ``out`` (zeroed).
+
+    Each path's points are checked (finite, within +-max_coord after its matrix), flattened into
+    ``segs`` and filled there. Stops early, with info = (status, path): 1 a bad point (the caller
+    names it), 2 ``segs`` too small (info[2] = segments needed), 3 a non-zero shape over WIND_LIMIT
+    (the caller fills it with ``fill_nonzero`` and resumes after it). info[0] = 0: all done.
+    """
+    N = sub_bit.size
+    for g in range(g_start, widths.size):
+        info[1] = g
+        a, b, c, d, e, f = mats[g, 0], mats[g, 1], mats[g, 2], mats[g, 3], mats[g, 4], mats[g, 5]
+        for i in range(point_off[g], point_off[g + 1]):
+            x, y = points[i, 0], points[i, 1]
+            tx, ty = a * x + c * y + e, b * x + d * y + f
+            if not (abs(tx) <= max_coord and abs(ty) <= max_coord):
+                info[0] = 1
+                return
+        n = _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]], mats[g], tol,
+                  max_seg, segs)
+        if n > segs.shape[0]:
+            info[0] = 2
+            info[2] = n
+            return
+        H, W = heights[g], widths[g]
+        if not evenodd and not _wind_bound_ok(segs, n, H, N, rowcount):
+            info[0] = 3
+            return
+        _fill_one(segs, n, H, W, out, mask_off[g], sub_bit, sub_xoff, sub_prefix, evenodd, delta, rmin, rmax, cols)
+    info[0] = 0
