@@ -17,10 +17,13 @@ from .samples import check_samples, pattern
 __all__ = ["fill_masks", "coverage", "fill", "fill_batch", "fill_packed", "FILL_RULES", "QUALITIES"]
 
 FILL_RULES = ("nonzero", "evenodd")
+_MAX_SIDE = config.MAX_CANVAS_SIDE
 QUALITIES = ("mask16", "mask64", "area")
 
 
 def _check_size(width, height) -> tuple[int, int]:
+    if type(width) is int and type(height) is int and 1 <= width <= _MAX_SIDE and 1 <= height <= _MAX_SIDE:
+        return width, height
     for name, v in (("width", width), ("height", height)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= config.MAX_CANVAS_SIDE:
             raise ValueError(f"{name}: got {v!r}, expected an integer in 1..{config.MAX_CANVAS_SIDE}")
@@ -152,17 +155,11 @@ def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndar
     return _flatten_checked(verbs, verb_off, points, point_off, _check_transforms(transforms, len(paths)))
 
 
-def _fill_flat(segs, seg_off, widths, heights, fill_rule, quality):
+def _area(segs, seg_off, widths, heights, evenodd: bool) -> list:
     out_off = np.zeros(len(widths) + 1, np.int64)
     out_off[1:] = np.cumsum(widths * heights)
-    if quality == "area":
-        flat = np.zeros(out_off[-1], np.float32)
-        area_coverage(segs, seg_off, heights, widths, out_off, flat, fill_rule == "evenodd")
-    else:
-        pat = pattern(16 if quality == "mask16" else 64)
-        flat = np.zeros(out_off[-1], pat.dtype)
-        kernel = fill_nonzero if fill_rule == "nonzero" else fill_evenodd
-        kernel(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
+    flat = np.zeros(out_off[-1], np.float32)
+    area_coverage(segs, seg_off, heights, widths, out_off, flat, evenodd)
     return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
 
 
@@ -179,6 +176,12 @@ class _Scratch(threading.local):
         self.info = np.zeros(3, np.int64)
         self.cols = np.zeros(64, np.int64)
         self.arrays = {}
+        # One path (fill_masks): its offsets, size and matrix, written in place.
+        self.verb_off, self.point_off, self.mask_off = (np.zeros(2, np.int64) for _ in range(3))
+        self.width, self.height = np.zeros(1, np.int64), np.zeros(1, np.int64)
+        self.mat1 = np.zeros((1, 6), np.float64)
+        self.work = None
+        self.fits = (-1, -1, -1, -1)
 
     def get(self, name, size, dtype, shape_tail=()):
         a = self.arrays.get(name)
@@ -188,52 +191,100 @@ class _Scratch(threading.local):
                 self.arrays[name] = a
         return a
 
+    def for_shapes(self, hmax: int, wmax: int, pxmax: int, samples: int, evenodd: bool):
+        """(rmin, rmax, rowcount, delta) for shapes up to hmax rows, wmax columns and pxmax pixels."""
+        words = 4 if evenodd else min(4 * pxmax, max(4 * wmax, _DELTA_BYTES // (samples // 8)))
+        fh, fw, fs, fe = self.fits
+        if hmax <= fh and words <= fw and samples == fs and evenodd >= fe:
+            return self.work
+        rows = self.get("rows", 2 * hmax, np.int64)
+        work = (rows[:len(rows) // 2], rows[len(rows) // 2:], self.get("rowcount", hmax * samples + 1, np.int64),
+                self.get(f"delta{samples}", words, pattern(samples).dtype))
+        if all(a is self.arrays.get(k) for a, k in zip(work[2:], ("rowcount", f"delta{samples}"))):
+            self.work, self.fits = work, (len(rows) // 2, len(work[3]), samples, evenodd)
+        return work
+
 
 _scratch = _Scratch()
 #: Winding-delta words (4 per pixel) the non-zero fill keeps at once: as many bytes as the old counters.
 _DELTA_BYTES = 4 * config.NONZERO_COUNTERS
+_TOL, _MAX_SEG, _MAX_COORD = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
 
 
-def _masks(verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int) -> list:
-    """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
+def _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd: bool, samples: int,
+         hmax: int, wmax: int, pxmax: int, transforms) -> None:
+    """The fused kernel over all paths, handling what it hands back (errors, more scratch, the bound)."""
     pat = pattern(samples)
+    sc = _scratch
+    rmin, rmax, rowcount, delta = sc.for_shapes(hmax, wmax, pxmax, samples, evenodd)
+    segs = sc.arrays.get("segs")
+    if segs is None:
+        segs = sc.get("segs", 4096, np.float64, (4,))
+    info, g = sc.info, 0
+    while True:
+        fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, pat.sub_bit,
+                   pat.sub_xoff, pat.sub_prefix, evenodd, _TOL, _MAX_SEG, _MAX_COORD, g, segs, delta, rmin, rmax,
+                   rowcount, sc.cols, info)
+        status, g = int(info[0]), int(info[1])
+        if status == 0:
+            return
+        if status == 1:
+            _check_points(points, point_off, mats)  # raises, naming the point
+            raise AssertionError("fill_paths reported a bad point that _check_points accepts")
+        if status == 4:
+            _check_matrix(transforms[g] if transforms is not None else mats[g])  # raises
+            raise AssertionError("fill_paths reported a bad matrix that _check_matrix accepts")
+        if status == 2:
+            segs = sc.get("segs", int(info[2]), np.float64, (4,))
+            continue
+        # status 3: a non-zero shape with more than WIND_LIMIT edges on a sample row: today's counters.
+        one = slice(g, g + 1)
+        s, so = flatten_batch(verbs[verb_off[g]:verb_off[g + 1]], np.array([0, verb_off[g + 1] - verb_off[g]]),
+                              points[point_off[g]:point_off[g + 1]],
+                              np.array([0, point_off[g + 1] - point_off[g]]), mats[one])
+        fill_nonzero(s, so, heights[one], widths[one], np.zeros(1, np.int64),
+                     flat[out_off[g]:out_off[g + 1]], pat.sub_bit, pat.sub_xoff)
+        g += 1
+
+
+def _masks(verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int,
+           transforms=None) -> list:
+    """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
     n = widths.size
+    px = widths * heights
     out_off = np.zeros(n + 1, np.int64)
-    np.cumsum(widths * heights, out=out_off[1:])
-    flat = np.zeros(out_off[-1], pat.dtype)
+    np.cumsum(px, out=out_off[1:])
+    flat = np.zeros(int(out_off[-1]), pattern(samples).dtype)
     if n:
-        sc = _scratch
-        hmax, wmax = int(heights.max()), int(widths.max())
-        rows = sc.get("rows", 2 * hmax, np.int64)
-        rowcount = sc.get("rowcount", hmax * samples + 1, np.int64)
-        words = 4 if evenodd else min(4 * int((widths * heights).max()),
-                                      max(4 * wmax, _DELTA_BYTES // np.dtype(pat.dtype).itemsize))
-        delta = sc.get(f"delta{samples}", words, pat.dtype)
-        segs = sc.get("segs", 64 * n, np.float64, (4,))
-        info, g = sc.info, 0
-        tol, max_seg, max_coord = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
-        while True:
-            fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, pat.sub_bit,
-                       pat.sub_xoff, pat.sub_prefix, evenodd, tol, max_seg, max_coord, g, segs, delta, rows[:hmax], rows[hmax:],
-                       rowcount, sc.cols, info)
-            status, g = int(info[0]), int(info[1])
-            if status == 0:
-                break
-            if status == 1:
-                _check_points(points, point_off, mats)  # raises, naming the point
-                raise AssertionError("fill_paths reported a bad point that _check_points accepts")
-            if status == 2:
-                segs = sc.get("segs", int(info[2]), np.float64, (4,))
-                continue
-            # status 3: a non-zero shape with more than 15 edges on a sample row: today's counters.
-            one = slice(g, g + 1)
-            s, so = flatten_batch(verbs[verb_off[g]:verb_off[g + 1]], np.array([0, verb_off[g + 1] - verb_off[g]]),
-                                  points[point_off[g]:point_off[g + 1]],
-                                  np.array([0, point_off[g + 1] - point_off[g]]), mats[one])
-            fill_nonzero(s, so, heights[one], widths[one], np.zeros(1, np.int64),
-                         flat[out_off[g]:out_off[g + 1]], pat.sub_bit, pat.sub_xoff)
-            g += 1
-    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
+        _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd, samples,
+             int(heights.max()), int(widths.max()), int(px.max()), transforms)
+    return [flat[a:b].reshape(h, w) for a, b, w, h in zip(out_off[:-1].tolist(), out_off[1:].tolist(),
+                                                          widths.tolist(), heights.tolist())]
+
+
+def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples: int) -> np.ndarray:
+    """One path's masks: the fused kernel with offsets, size and matrix written into per-thread arrays."""
+    sc = _scratch
+    mats = sc.mat1
+    if transform is None:
+        mats[0] = IDENTITY
+    else:
+        try:
+            if isinstance(transform, str) or len(transform) != 6:
+                raise TypeError
+            mats[0] = transform  # finiteness is checked in the kernel
+        except (TypeError, ValueError):
+            mats[0] = _check_matrix(transform)  # raises for what it cannot take
+    px = width * height
+    sc.verb_off[1] = path.verbs.size
+    sc.point_off[1] = len(path.points)
+    sc.mask_off[1] = px
+    sc.width[0] = width
+    sc.height[0] = height
+    flat = np.zeros(px, np.uint16 if samples == 16 else np.uint64)
+    _run(path.verbs, sc.verb_off, path.points, sc.point_off, mats, sc.width, sc.height, sc.mask_off, flat, evenodd,
+         samples, height, width, px, (transform,))
+    return flat.reshape(height, width)
 
 
 def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero",
@@ -281,9 +332,10 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
     if quality != "area":
-        return _masks(*_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64)
+        return _masks(*_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64,
+                      transforms)
     segs, seg_off = _flatten_checked(*_pack(paths), mats)
-    return _fill_flat(segs, seg_off, widths, heights, fill_rule, quality)
+    return _area(segs, seg_off, widths, heights, fill_rule == "evenodd")
 
 
 def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16,
@@ -298,9 +350,11 @@ def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", sam
     >>> fill_masks("M0 0 H1 V1 H0 Z", 2, 1).tolist()
     [[65535, 0]]
     """
-    check_samples(samples)
-    return fill_batch([path], [(width, height)], transforms=[transform], fill_rule=fill_rule,
-                      quality="mask16" if samples == 16 else "mask64")[0]
+    samples = check_samples(samples)
+    _check_choice("fill_rule", fill_rule, FILL_RULES)
+    width, height = _check_size(width, height)
+    return _mask(path if type(path) is Path else as_path(path), width, height, transform, fill_rule == "evenodd",
+                 samples)
 
 
 def coverage(masks: np.ndarray) -> np.ndarray:
@@ -327,5 +381,7 @@ def fill(path, width: int, height: int, *, fill_rule: str = "nonzero", quality: 
     [[1.0, 1.0, 0.0, 0.0]]
     """
     _check_choice("quality", quality, QUALITIES)
-    out = fill_batch([path], [(width, height)], transforms=[transform], fill_rule=fill_rule, quality=quality)[0]
-    return out if quality == "area" else coverage(out)
+    if quality == "area":
+        return fill_batch([path], [(width, height)], transforms=[transform], fill_rule=fill_rule, quality=quality)[0]
+    return coverage(fill_masks(path, width, height, fill_rule=fill_rule, samples=16 if quality == "mask16" else 64,
+                               transform=transform))

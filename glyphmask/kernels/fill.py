@@ -498,12 +498,16 @@ def fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, mask_o
     Each path's points are checked (finite, within +-max_coord after its matrix), flattened into
     ``segs`` and filled there. Stops early, with info = (status, path): 1 a bad point (the caller
     names it), 2 ``segs`` too small (info[2] = segments needed), 3 a non-zero shape over WIND_LIMIT
-    (the caller fills it with ``fill_nonzero`` and resumes after it). info[0] = 0: all done.
+    (the caller fills it with ``fill_nonzero`` and resumes after it), 4 a non-finite matrix.
+    info[0] = 0: all done.
     """
     N = sub_bit.size
     for g in range(g_start, widths.size):
         info[1] = g
         a, b, c, d, e, f = mats[g, 0], mats[g, 1], mats[g, 2], mats[g, 3], mats[g, 4], mats[g, 5]
+        if not (abs(a) + abs(b) + abs(c) + abs(d) + abs(e) + abs(f) < math.inf):
+            info[0] = 4
+            return
         for i in range(point_off[g], point_off[g + 1]):
             x, y = points[i, 0], points[i, 1]
             tx, ty = a * x + c * y + e, b * x + d * y + f
