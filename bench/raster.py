@@ -528,6 +528,7 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=T
         for q in QUALITIES:
             entries.append(common.Entry((size, q), lambda q=q, whs=whs, tfs=tfs:
                                         glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q), n))
+        entries += outline_entries(paths, whs, tfs, size)
         ft = FreeTypePeer(font_path, size)
         keep.append(ft)
         entries.append(common.Entry((size, "freetype"), ft.timed(gids, ft.render_flags), n))
@@ -541,6 +542,63 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=T
             keep.append(b2)
             entries.append(common.Entry((size, "blend2d"), b2.timed(), n))
     return entries, keep
+
+
+#: From-parsed-outline cases beside fill_batch: one fill_masks call per glyph, and the fused kernel alone.
+OUTLINE_CASES = ("fill_masks16", "kernel16", "kernel64")
+#: Issue 10's targets (ratio of medians against FreeType load+render at TARGET_SIZE, non-zero).
+OUTLINE_TARGETS = {"mask16": 2.0, "fill_masks16": 3.0, "mask64": 4.0, "kernel16": 1.0, "kernel64": 2.0}
+
+
+def packed_arrays(paths, tfs):
+    """verbs, verb_off, points, point_off, mats: the packed form fill_packed and the fused kernel take."""
+    n = len(paths)
+    verb_off = np.zeros(n + 1, np.int64)
+    point_off = np.zeros(n + 1, np.int64)
+    verb_off[1:] = np.cumsum([p.verbs.size for p in paths])
+    point_off[1:] = np.cumsum([len(p.points) for p in paths])
+    return (np.concatenate([p.verbs for p in paths]), verb_off, np.concatenate([p.points for p in paths]), point_off,
+            np.array(tfs, np.float64))
+
+
+def fused_kernel(paths, whs, tfs, samples):
+    """The fused numba call alone on prebuilt packed arrays: validation, flattening and fill, masks allocated."""
+    verbs, verb_off, points, point_off, mats = packed_arrays(paths, tfs)
+    widths = np.array([w for w, _ in whs], np.int64)
+    heights = np.array([h for _, h in whs], np.int64)
+    out_off = np.zeros(len(paths) + 1, np.int64)
+    out_off[1:] = np.cumsum(widths * heights)
+    dims = int(heights.max()), int(widths.max()), int((widths * heights).max())
+    dtype = np.uint16 if samples == 16 else np.uint64
+
+    def run():
+        flat = np.zeros(out_off[-1], dtype)
+        gm_raster._run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, False, samples,
+                       *dims, None)
+    return run
+
+
+def outline_entries(paths, whs, tfs, size):
+    """Entries for OUTLINE_CASES at one size (keys (size, case))."""
+    n = len(paths)
+    each = list(zip(paths, whs, tfs))
+
+    def masks_each():
+        for p, (w, h), t in each:
+            glyphmask.fill_masks(p, w, h, transform=t)
+    return [common.Entry((size, "fill_masks16"), masks_each, n),
+            *(common.Entry((size, f"kernel{s}"), fused_kernel(paths, whs, tfs, s), n) for s in (16, 64))]
+
+
+def outline_targets(ratios) -> list[dict]:
+    out = []
+    for case, lim in OUTLINE_TARGETS.items():
+        r = ratios.get((TARGET_SIZE, case))
+        if r is not None:
+            out.append({"what": f"{PEER_LABEL[case]} vs FreeType load+render at {TARGET_SIZE} px (issue 10)",
+                        "measured": f"{r['ratio']:.2f}x", "target": f"<= {lim}x", "met": bool(r["ratio"] <= lim),
+                        "value": r["ratio"], "limit": lim})
+    return out
 
 
 def _point_validation(paths, tfs, points, point_off, mats):
@@ -593,12 +651,14 @@ def profile_entries(glyphs, upem, sizes):
                 def kern(segs=segs, seg_off=seg_off, heights=heights, widths=widths, out_off=out_off):
                     flat = np.zeros(out_off[-1], np.float32)
                     area_coverage(segs, seg_off, heights, widths, out_off, flat, False)
-            else:
+            else:  # the fused kernel (validation + flattening + fill); today's edge-flag kernel as reference
                 pat = pattern(16 if q == "mask16" else 64)
 
-                def kern(segs=segs, seg_off=seg_off, heights=heights, widths=widths, out_off=out_off, pat=pat):
+                def ref(segs=segs, seg_off=seg_off, heights=heights, widths=widths, out_off=out_off, pat=pat):
                     flat = np.zeros(out_off[-1], pat.dtype)
                     fill_nonzero(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
+                entries.append(common.Entry((size, f"{q} reference kernel"), ref, n))
+                kern = fused_kernel(paths, whs, tfs, pat.samples)
             entries.append(common.Entry((size, f"{q} kernel"), kern, n))
     return entries, meta
 
@@ -606,6 +666,8 @@ def profile_entries(glyphs, upem, sizes):
 # -- report -------------------------------------------------------------------------------------------
 
 PEER_LABEL = {"mask16": "glyphmask mask16", "mask64": "glyphmask mask64", "area": "glyphmask area",
+              "fill_masks16": "glyphmask fill_masks per glyph, mask16", "kernel16": "glyphmask fused kernel mask16",
+              "kernel64": "glyphmask fused kernel mask64",
               "freetype": "FreeType load+render", "freetype-load": "FreeType load only", "skia": "Skia drawPath",
               "blend2d": "Blend2D fill_path", "tiny-skia": "tiny-skia (resvg)"}
 #: Peers of the time-against-error plots (tiny-skia: error only; its time is mostly SVG parsing).
@@ -672,7 +734,7 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
     lines.append("")
     rows = []
     for size in sizes:
-        for peer in (*QUALITIES, "freetype", "freetype-load", "skia", "blend2d", "tiny-skia"):
+        for peer in (*QUALITIES, *OUTLINE_CASES, "freetype", "freetype-load", "skia", "blend2d", "tiny-skia"):
             t = timing.get((size, peer))
             r = ratios.get((size, peer))
             e0 = errors.get((size, 0), {}).get(peer)
@@ -706,7 +768,7 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
                      "per pixel, origin " + f"{o1}): " + "; ".join(
                          f"{s} px mean {c['mean']:.2e} max {c['max']:.2e}" for s, c in sorted(crosscheck.items())))
     lines.append("")
-    lines.append("Targets (issue 2):")
+    lines.append("Targets (issues 2 and 10):")
     for t in targets:
         lines.append(f"- {t['what']}: measured {t['measured']}, target {t['target']} -> "
                      f"**{'met' if t['met'] else 'not met'}**")
@@ -729,14 +791,23 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
                 full = p[f"fill_batch {q}"]
                 kern = p[f"{q} kernel"]
                 flat = p["flatten_batch kernel"]
+                ref = p.get(f"{q} reference kernel")
+                if ref is None:  # area: Python front end (validation included), flatten kernel, fill kernel
+                    front, fill, check = full - flat - kern, kern, p.get("validate points (Python)", math.nan)
+                else:  # fused kernel: validation and flattening happen inside it
+                    front, fill, check = full - kern, kern - flat, math.nan
                 prow.append([size, q, f"{prof_meta[size]['segments_per_glyph']:.0f}",
                              f"{prof_meta[size]['pixels_per_glyph']:.0f}", common.fmt_us(full),
-                             common.fmt_us(flat), common.fmt_us(kern), common.fmt_us(full - flat - kern),
-                             common.fmt_us(p.get("validate points (Python)", math.nan)),
-                             f"{100 * (full - flat - kern) / full:.0f}%"])
+                             common.fmt_us(flat), common.fmt_us(fill), "n/a" if ref is None else common.fmt_us(ref),
+                             common.fmt_us(front), common.fmt_us(check), f"{100 * front / full:.0f}%"])
         lines.append(common.markdown_table(
-            ["px", "quality", "segs/glyph", "px/glyph", "fill_batch", "flatten kernel", "fill kernel",
-             "Python front end", "of which point validation", "front end share"], prow, "rlrrrrrrrr"))
+            ["px", "quality", "segs/glyph", "px/glyph", "fill_batch", "flatten kernel",
+             "fill kernel (+ in-kernel validation)", "reference fill kernel", "Python front end",
+             "of which Python point validation", "front end share"], prow, "rlrrrrrrrrr"))
+        lines.append("")
+        lines.append("mask16/mask64: fill kernel = fused kernel (one numba call: point validation, flattening, fill) "
+                     "minus the standalone flatten kernel; reference = today's edge-flag kernel (fill_nonzero) on "
+                     "prebuilt segments. area: flatten and fill are separate kernels after Python validation.")
     return "\n".join(lines)
 
 
@@ -822,6 +893,7 @@ def main(argv=None) -> int:
             r = ratios[(TARGET_SIZE, q)]["ratio"]
             targets.append({"what": f"{q} time per glyph vs FreeType at {TARGET_SIZE} px", "measured": f"{r:.2f}x",
                             "target": f"<= {lim}x", "met": bool(r <= lim), "value": r, "limit": lim})
+        targets += outline_targets(ratios)
         if with_tiny:
             for oi in range(len(ORIGINS)):
                 e16 = errors[(TARGET_SIZE, oi)]["mask16"]["mean"]

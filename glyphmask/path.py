@@ -35,6 +35,37 @@ def _check_matrix(matrix) -> tuple[float, ...]:
     return m
 
 
+def _verb_array(verbs) -> np.ndarray:
+    """uint8 verb codes, or ValueError naming what was wrong (never a numpy overflow or index error)."""
+    if isinstance(verbs, np.ndarray) and verbs.dtype == np.uint8 and verbs.ndim == 1:
+        v = np.ascontiguousarray(verbs)
+        bad = v.size and int(v.max()) > CLOSE
+    else:
+        try:
+            v = np.asarray(verbs)
+        except (TypeError, ValueError, OverflowError):
+            v = np.asarray([], object)
+        if v.size == 0 and v.dtype != object:
+            return np.zeros(0, np.uint8)
+        bad = v.dtype.kind not in "iu" or int(v.min()) < MOVE or int(v.max()) > CLOSE
+        v = v.reshape(-1)
+    if bad:
+        shown = np.asarray(verbs, dtype=object).reshape(-1)[:8].tolist() if np.ndim(verbs) else verbs
+        raise ValueError(f"verbs: got {shown!r:.80}, expected integer codes 0..4 (MOVE LINE QUAD CUBIC CLOSE)")
+    return v.astype(np.uint8).reshape(-1)
+
+
+def _point_array(points) -> np.ndarray:
+    """float64 (P, 2) points, or ValueError naming what was wrong."""
+    try:
+        p = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"points: got {points!r:.80}, expected an (P, 2) array of numbers") from None
+    if p.size % 2 or (p.ndim == 2 and p.shape[1] != 2) or p.ndim > 2:
+        raise ValueError(f"points: got shape {p.shape}, expected (P, 2)")
+    return np.ascontiguousarray(p).reshape(-1, 2)
+
+
 class Path:
     """A vector outline: contours of lines, quadratic and cubic Bezier curves.
 
@@ -48,11 +79,9 @@ class Path:
     __slots__ = ("verbs", "points")
 
     def __init__(self, verbs=(), points=()):
-        self.verbs = np.ascontiguousarray(verbs, dtype=np.uint8).reshape(-1)
-        self.points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        self.verbs = _verb_array(verbs)
+        self.points = _point_array(points)
         need = int(VERB_POINTS[self.verbs].sum()) if self.verbs.size else 0
-        if self.verbs.size and int(self.verbs.max()) > CLOSE:
-            raise ValueError(f"verbs: got code {int(self.verbs.max())}, expected 0..4 (MOVE LINE QUAD CUBIC CLOSE)")
         if need != len(self.points):
             raise ValueError(f"points: verbs need {need} points, got {len(self.points)}")
         if self.verbs.size and self.verbs[0] != MOVE:
@@ -214,7 +243,13 @@ class _SvgParser:
 
     def error(self, what: str, pos: int | None = None):
         pos = self.i if pos is None else pos
-        tok = self.d[pos:pos + 12].split()[0] if self.d[pos:].strip() else "end of data"
+        snippet = self.d[pos:pos + 12]
+        if not snippet:
+            tok = "end of data"
+        elif snippet[0].isspace():  # a space SVG does not separate with (Unicode spaces)
+            tok = snippet
+        else:
+            tok = snippet.split()[0]
         raise ValueError(f"path data: {what} at position {pos} (near {tok!r})")
 
     def skip(self):
@@ -315,7 +350,13 @@ class _SvgParser:
                 rx, ry, rot = self.number(), self.number(), self.number()
                 large, sweep = self.flag(), self.flag()
                 p = (self.number() + ox, self.number() + oy)
-                for c1, c2, q in _arc_to_cubics(cur, p, rx, ry, rot, large, sweep):
+                if not (math.isfinite(p[0]) and math.isfinite(p[1])):
+                    self.error("arc end point out of range", cmd_pos)
+                try:
+                    cubics = _arc_to_cubics(cur, p, rx, ry, rot, large, sweep)
+                except ValueError:
+                    self.error(f"arc out of range (radii {rx!r}, {ry!r}, to {p[0]!r}, {p[1]!r})", cmd_pos)
+                for c1, c2, q in cubics:
                     self.emit(CUBIC, c1, c2, q)
                 if not self.verbs or self.verbs[-1] != CUBIC or self.pts[-1] != p:
                     self.emit(LINE, p)  # degenerate arc: a straight line, per SVG
@@ -329,54 +370,74 @@ def _reflect(ctrl, about):
 
 
 def _arc_to_cubics(p0, p1, rx, ry, phi_deg, large, sweep):
-    """SVG endpoint arc -> cubic Beziers, each spanning at most 90 degrees (SVG 1.1 F.6)."""
+    """SVG endpoint arc -> cubic Beziers, each spanning at most 90 degrees (SVG 1.1 F.6).
+
+    Computed in units of S = the largest of the half chord and the radii, so no square overflows
+    or underflows for any finite input, and with points taken relative to p0 (cos(t) - cos(t1) as a
+    product of sines), so an arc whose radius dwarfs its chord stays accurate instead of cancelling.
+    Raises ValueError when the arc cannot be represented (it would reach beyond finite coordinates).
+    """
     (x0, y0), (x1, y1) = p0, p1
     rx, ry = abs(rx), abs(ry)
     if (x0, y0) == (x1, y1) or rx == 0 or ry == 0:
         return []
     phi = math.radians(phi_deg % 360.0)
     cp, sp = math.cos(phi), math.sin(phi)
-    dx, dy = (x0 - x1) / 2, (y0 - y1) / 2
+    dx, dy = x0 / 2 - x1 / 2, y0 / 2 - y1 / 2
+    S = max(abs(dx), abs(dy), rx, ry)
+    dx, dy, rx, ry = dx / S, dy / S, rx / S, ry / S
+    if rx == 0 or ry == 0:  # radii negligible against the chord: scaled up they have no shape
+        return []
     x1p, y1p = cp * dx + sp * dy, -sp * dx + cp * dy
-    lam = (x1p / rx) ** 2 + (y1p / ry) ** 2
+    lam = math.hypot(x1p / rx, y1p / ry)
+    if not math.isfinite(lam):
+        return []
     if lam > 1:  # radii too small: scale up (F.6.6)
-        s = math.sqrt(lam)
-        rx, ry = rx * s, ry * s
+        rx, ry = rx * lam, ry * lam
     num = rx * rx * ry * ry - rx * rx * y1p * y1p - ry * ry * x1p * x1p
     den = rx * rx * y1p * y1p + ry * ry * x1p * x1p
-    coef = math.sqrt(max(0.0, num / den)) if den else 0.0
+    if den == 0:  # the chord vanishes against the radii: the small arc is the chord itself
+        if large:
+            raise ValueError("arc out of range")
+        return []
+    coef = math.sqrt(max(0.0, num / den))
     if large == sweep:
         coef = -coef
     cxp, cyp = coef * rx * y1p / ry, -coef * ry * x1p / rx
-    cx, cy = cp * cxp - sp * cyp + (x0 + x1) / 2, sp * cxp + cp * cyp + (y0 + y1) / 2
 
     def angle(ux, uy, vx, vy):
         return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
 
     t1 = angle(1, 0, (x1p - cxp) / rx, (y1p - cyp) / ry)
     dt = angle((x1p - cxp) / rx, (y1p - cyp) / ry, (-x1p - cxp) / rx, (-y1p - cyp) / ry)
+    if not (math.isfinite(t1) and math.isfinite(dt)):
+        raise ValueError("arc out of range")
     if not sweep and dt > 0:
         dt -= 2 * math.pi
     elif sweep and dt < 0:
         dt += 2 * math.pi
+    if large and abs(dt) < math.pi * (1 - 1e-9):  # a large arc the angles could not resolve
+        raise ValueError("arc out of range")
     n = max(1, math.ceil(abs(dt) / (math.pi / 2) - 1e-9))
     step = dt / n
     k = 4.0 / 3.0 * math.tan(step / 4)
 
-    def point(t):
-        ct, st = math.cos(t), math.sin(t)
-        return (cx + rx * cp * ct - ry * sp * st, cy + rx * sp * ct + ry * cp * st)
+    def point(u):  # p0 + (ellipse point at t1 + u) - (ellipse point at t1)
+        h = math.sin(u / 2)
+        dc, ds = -2 * math.sin(t1 + u / 2) * h, 2 * math.cos(t1 + u / 2) * h
+        return (x0 + S * (rx * cp * dc - ry * sp * ds), y0 + S * (rx * sp * dc + ry * cp * ds))
 
-    def deriv(t):
-        ct, st = math.cos(t), math.sin(t)
-        return (-rx * cp * st - ry * sp * ct, -rx * sp * st + ry * cp * ct)
+    def deriv(u):
+        ct, st = math.cos(t1 + u), math.sin(t1 + u)
+        return (S * (-rx * cp * st - ry * sp * ct), S * (-rx * sp * st + ry * cp * ct))
 
     out = []
     for i in range(n):
-        a, b = t1 + i * step, t1 + (i + 1) * step
-        pa, pb = point(a), point(b)
-        da, db = deriv(a), deriv(b)
+        pa, pb = point(i * step), point((i + 1) * step)
+        da, db = deriv(i * step), deriv((i + 1) * step)
         c1 = (pa[0] + k * da[0], pa[1] + k * da[1])
         c2 = (pb[0] - k * db[0], pb[1] - k * db[1])
         out.append((c1, c2, pb if i < n - 1 else (x1, y1)))
+    if not all(math.isfinite(v) for c in out for q in c for v in q):
+        raise ValueError("arc out of range")
     return out

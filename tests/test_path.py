@@ -129,3 +129,55 @@ def test_flattening_stays_within_tolerance_and_adapts(scale):
         assert dist <= config.FLATTEN_TOLERANCE * 1.01
     if scale == 100:
         assert len(segs) > 3 * len(flatten(gm.Path.from_svg(d).scaled(0.1)))
+
+
+def test_unicode_spaces_in_path_data_are_reported_not_an_index_error():
+    d = "M0 0 L1 1" + "\u2003" * 20 + "Z"
+    with pytest.raises(ValueError, match=r"path data: unexpected character at position 9 \(near '\\u2003"):
+        gm.Path.from_svg(d)
+
+
+@pytest.mark.parametrize("d,match", [
+    ("M0 0 A 1 1 0 0 1 1e308 1e308 a 1e308 1e308 0 0 1 1e308 1e308", r"arc end point out of range at position 29"),
+    ("M0 0 A 1e150 1e150 0 1 1 5 5", r"arc out of range \(radii 1e\+150, 1e\+150, to 5\.0, 5\.0\) at position 5"),
+    ("M0 0 A 1e-300 1e300 0 1 1 1e300 1 L 3 3", None),
+])
+def test_extreme_arcs_give_a_path_or_a_named_error(d, match):
+    if match is None:
+        p = gm.Path.from_svg(d)
+        assert np.isfinite(p.points).all()
+        return
+    with pytest.raises(ValueError, match=match):
+        gm.Path.from_svg(d)
+
+
+@pytest.mark.parametrize("r", [1e3, 1e12, 1e150, 1e300])
+def test_arc_with_a_huge_radius_is_its_chord(r):
+    # The small arc of a circle of radius r through (0, 0) and (8, 6) bulges by 12.5 / r: nothing at these r.
+    p = gm.Path.from_svg(f"M0 0 A {r} {r} 0 0 1 8 6 Z")
+    assert np.isfinite(p.points).all()
+    mid = p.points[1:-1] if p.verbs[1] == CUBIC else np.zeros((0, 2))  # control points (or a line): on the chord
+    assert p.points[-1].tolist() == [8, 6]
+    assert np.abs(mid[:, 0] * 6 - mid[:, 1] * 8).max(initial=0) <= 10 * (4 / 3) * 12.5 / r * 1.01 + 1e-9  # 10 x distance
+    # A big, not huge, arc is still an arc: its control points stay off the chord.
+    q = gm.Path.from_svg("M0 0 A 5 5 0 0 1 8 6").points[1:3]
+    assert np.abs(q[:, 0] * 6 - q[:, 1] * 8).max() > 1
+
+
+@pytest.mark.parametrize("verbs,points,match", [
+    ([7], [(0, 0)], r"verbs: got \[7\], expected integer codes 0\.\.4"),
+    ([-1], [(0, 0)], r"verbs: got \[-1\]"),
+    ([0, 256], [(0, 0)], r"verbs: got \[0, 256\]"),
+    ([0.5], [(0, 0)], r"verbs: got \[0\.5\]"),
+    ([10 ** 400], [(0, 0)], r"verbs: got \[1000"),
+    (["a"], [(0, 0)], r"verbs: got \['a'\]"),
+    (np.array([0, 9], np.uint8), [(0, 0)], r"verbs: got \[0, 9\]"),
+    ([0], "abc", r"points: got 'abc', expected an \(P, 2\) array of numbers"),
+    ([0], [[1, 2, 3]], r"points: got shape \(1, 3\), expected \(P, 2\)"),
+    ([0], [[10 ** 400, 0]], r"points: got"),
+    ([0, 1], [(0, 0)], r"points: verbs need 2 points, got 1"),
+    ([1], [(0, 0)], r"verbs: a path must start with MOVE"),
+])
+def test_path_arrays_are_validated_with_named_errors(verbs, points, match):
+    with pytest.raises(ValueError, match=match):
+        gm.Path(verbs, points)
