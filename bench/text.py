@@ -318,6 +318,16 @@ def cold_entries(font, path):
 NEW_BASE = "The quick brown fox jumps over the lazy dog "  # + an 11-digit counter: 55 characters
 MEASURE_BASE = "Sphinx of black quartz, judge my vow; pack my box with "  # + counter: 70 characters
 PARA_WIDTH = 600
+#: Targets (issue 11): (glyphmask entry, peer entry, largest ratio glyphmask / peer, what).
+NEW_TARGETS = [
+    ("glyphmask render_text (new line)", "pillow text (new line)", 1 / 3, "new line / Pillow (3x faster)"),
+    ("glyphmask render_text (new line)", "skia MakeFromString+drawTextBlob+read (new line)", 1.5,
+     "new line / Skia unshaped (within 1.5x)"),
+    ("glyphmask layout_text().ink_bounds (new 70 chars)", "pillow getbbox (new 70 chars)", 1.0,
+     "new 70-char measure / Pillow getbbox"),
+    ("glyphmask render_text (2,000-char paragraph)",
+     "pillow getlength wrap + multiline_text (2,000-char paragraph)", 1 / 3, "paragraph / Pillow (aim: 3x faster)"),
+]
 
 
 def _counter_strings(base: str, digits: int, first: int = 1):
@@ -453,20 +463,21 @@ def profile_entries(font):
     from glyphmask import text as T
 
     glyphmask.render_text(LINE, font, **RT_KW)
-    key, plan = next(reversed(T._PLANS._d.items()))  # the call above moved its plan to the LRU's end
+    key, (plan, _) = next(reversed(T._PLANS._d.items()))  # the call above moved its plan to the LRU's end
     assert plan.samples == 16 and (plan.W, plan.H) == (WIDTH, HEIGHT)
     prep, H, W = plan.prep, plan.H, plan.W
+    atlas = prep.atlas
     out = np.empty((H, W, 4), np.uint8)
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, 16)
     noop = numba.njit(nogil=True)(lambda *a: 0)
-    args = (prep.masks, prep.off, prep.mw, prep.mh, prep.inst, T._table16(), cov, True, plan.fg, plan.bg,
+    args = (atlas.data, atlas.off, atlas.mw, atlas.mh, prep.inst, T._table16(), cov, True, True, plan.fg, plan.bg,
             plan.inv_gamma, plan.linear, plan.lut32, out, out.view(np.uint32).reshape(H, W))
     noop(*args)
     g = prep.inst[:, 0]
-    win_px = int(((prep.mw[g] - 1) * (prep.mh[g] - 1)).sum())
+    win_px = int(((atlas.mw[g] - 1) * (atlas.mh[g] - 1)).sum())
     frac = int(((cov * 16) != np.floor(cov * 16)).sum())
-    meta = {"instances": int(len(prep.inst)), "distinct_rasters": int(len(prep.mw)), "window_pixels": win_px,
+    meta = {"instances": int(len(prep.inst)), "distinct_rasters": int(len(np.unique(g))), "window_pixels": win_px,
             "canvas_pixels": H * W, "inked_pixels": int((cov > 0).sum()), "blended_pixels": frac}
 
     def empty_fill():
@@ -481,10 +492,10 @@ def profile_entries(font):
         common.Entry("_PLANS.get(key) (lock + OrderedDict)", lambda: T._PLANS.get(key)),
         common.Entry("hash(key) (the 22-field argument tuple)", lambda: hash(key)),
         common.Entry("_Plan.render", plan.render),
-        common.Entry("np.empty (32, 600, 4) + fill background", empty_fill),
+        common.Entry("(for scale: np.empty (32, 600, 4) + numpy fill)", empty_fill),
         common.Entry("np.zeros((32, 600), float32)", lambda: np.zeros((H, W), np.float32)),
-        common.Entry("np.zeros + draw_packed16 painting", zeros_paint),
-        common.Entry("numba dispatch: no-op with the draw's 15 arguments", lambda: noop(*args)),
+        common.Entry("np.zeros + draw_packed16 (fills the background, draws, shades)", zeros_paint),
+        common.Entry("numba dispatch: no-op with the draw's 16 arguments", lambda: noop(*args)),
         common.Entry("Image(out)", lambda: glyphmask.Image(out)),
     ]
     return entries, meta
@@ -665,6 +676,14 @@ def new_string_report(new, raw, split, meta, with_skia) -> str:
              f"characters of words and numbers, wrapped to {PARA_WIDTH} px ({meta['paragraph_lines']} lines), "
              f"canvas {meta['paragraph_canvas'][0]}x{meta['paragraph_canvas'][1]}: glyphmask render_text(max_width=600) "
              "vs Pillow greedy word wrap with getlength + ImageDraw.multiline_text + np.asarray.")
+    L.append("")
+    L.append("Targets (issue 11), ratios of medians in this run:")
+    L.append("")
+    for gm, peer, limit, what in NEW_TARGETS:
+        if peer in raw:
+            r = common.paired_ratios(raw[gm], raw[peer])["ratio"]
+            L.append(f"- {what}: measured {r:.2f}x ({1 / r:.1f}x faster), target <= {limit:.2f}x -> "
+                     f"**{'met' if r <= limit else 'not met'}**")
     L.append("")
     L.append("Split of a new line (glyphmask, medians of single calls, us):")
     L.append("")
