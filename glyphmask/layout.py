@@ -178,12 +178,6 @@ def _check_origin(origin):
 
 # -- line breaking --------------------------------------------------------------------
 
-def _is_cjk(c: str) -> bool:
-    o = ord(c)
-    return (0x2E80 <= o <= 0x9FFF and o != 0x3000) or 0xF900 <= o <= 0xFAFF or 0xFF00 <= o <= 0xFFEF \
-        or 0x20000 <= o <= 0x3FFFF
-
-
 def _cjk_mask(cp: np.ndarray) -> np.ndarray:
     return (((cp >= 0x2E80) & (cp <= 0x9FFF) & (cp != 0x3000)) | ((cp >= 0xF900) & (cp <= 0xFAFF))
             | ((cp >= 0xFF00) & (cp <= 0xFFEF)) | ((cp >= 0x20000) & (cp <= 0x3FFFF)))
@@ -300,8 +294,9 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
     fonts = check_fonts(font, fallback)
     # Fonts by the variation values asked for, not only the location they normalize to: the
     # Layout hands back these fonts, and their .variations must be what the caller gave.
-    key = (text, tuple((f.key, *f.variations.values()) for f in fonts), size, origin, max_width, align,
-           line_height, letter_spacing, feats, direction, language, script)
+    fkeys = tuple((f.key, *f.variations.values()) if f.variations else f.key for f in fonts)
+    key = (text, fkeys, size, origin, max_width, align, line_height, letter_spacing, feats, direction, language,
+           script)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit

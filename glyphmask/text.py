@@ -190,10 +190,10 @@ class _Prepared:
             self._atlas, self.inst = fresh._atlas, inst
         data, off, mw, mh = a.data, a.off, a.mw, a.mh
         step = config.TEXT_DRAW_BATCH
-        for k in range(0, max(len(inst), 1), step):   # one call unless the text is huge; cancellable between
+        for k in range(0, len(inst), step) if len(inst) > step else (0,):   # cancellable between batches
             if k:
                 cancel.check()
-            part = inst[k:k + step]
+            part = inst[k:k + step] if k or len(inst) > step else inst
             if samples == 16:
                 draw_packed16(data, off, mw, mh, part, _table16(), cov, paint, k == 0, fg, bg, inv_gamma, linear,
                               lut32, out, out32)
