@@ -34,6 +34,13 @@
    glyph rasterized), against Pillow on the same strings.
 4. Profile of glyphmask's warm path (the memo hit in glyphmask.text._PLANS):
    each component of _Plan.render timed on its own.
+5. New strings with warm glyphs (issue 11; --new-only runs just this): a new
+   55-character line (a counter in it) vs Pillow ImageDraw.text (raqm) and
+   Skia TextBlob.MakeFromString + drawTextBlob (no shaping), each ending in a
+   600x32 RGBA numpy array; layout_text(...).ink_bounds of a new 70-character
+   string vs ImageFont.getbbox; a new 2,000-character paragraph wrapped to
+   600 px vs Pillow's getlength word wrap + multiline_text; and the split of a
+   new line (shaping, layout, look-up, draw + shade), medians of single calls.
 
 Writes results_text.json and results_text.md (common.write_results, stem
 "results_text", so it sits beside raster.py's results.json without
