@@ -8,6 +8,8 @@ import sys
 
 import numpy as np
 
+from .warmup import add_warmup_subcommand, compile_progress, warmup_command
+
 __all__ = ["main"]
 
 
@@ -156,6 +158,7 @@ def _build_parser() -> argparse.ArgumentParser:
     from .scene import add_scene_subcommand
 
     add_scene_subcommand(sub)
+    add_warmup_subcommand(sub)
     from .golden import add_golden_subcommands
 
     add_golden_subcommands(sub)
@@ -175,7 +178,10 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input)."""
     try:
         args = _build_parser().parse_args(argv)
-        return int(args.run(args) or 0)
+        if args.run is warmup_command:  # reports its own progress
+            return int(args.run(args) or 0)
+        with compile_progress():  # first run only: say that (and what) numba is compiling
+            return int(args.run(args) or 0)
     except _UsageError as e:
         print(str(e), file=sys.stderr)
         return 2

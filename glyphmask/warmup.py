@@ -1,0 +1,272 @@
+"""No silent waits: say when numba compiles kernels (first run only) and compile them all ahead of time.
+
+numba compiles a kernel the first time it is called with new argument types and caches the machine code in
+``$NUMBA_CACHE_DIR``; later runs load it in milliseconds. ``compile_progress`` listens to numba's
+"numba:compile" event, which fires only on a cache miss: on a warm cache it prints nothing; on a cold one it
+says so once and then names each kernel as it compiles. ``warmup`` drives the public entry points (fill at
+every quality and fill rule, fill_masks, render_text and text_coverage with their compositing options,
+Canvas, render_scene with every item type, sample count, edge-mask mode and compositing, polygon_masks) so that whatever kernels
+those use at the time are compiled, without a list of kernel names to keep in step.
+
+>>> import io
+>>> with compile_progress(io.StringIO()) as p:
+...     _ = fill_step(16)  # cached (or compiled, reported to the stream)
+>>> p.compiled >= 0
+True
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from contextlib import contextmanager
+
+__all__ = ["CompileProgress", "compile_progress", "cache_dir", "warmup", "STEPS", "fill_step", "text_step",
+           "scene_step", "warmup_command", "add_warmup_subcommand"]
+
+
+def cache_dir() -> str:
+    """The folder numba caches compiled kernels in (``$NUMBA_CACHE_DIR``, set by glyphmask when unset)."""
+    return os.environ.get("NUMBA_CACHE_DIR", "")
+
+
+class CompileProgress:
+    """Counts and reports numba compilations (cache misses) while installed; see ``compile_progress``.
+
+    One line per kernel, begun when it starts compiling (so a long compile shows what it waits for) and
+    ended with its time. Only outermost compilations count (a kernel compiles the helpers it calls inside its
+    own). ``compiled``: how many; ``seconds``: their total time; ``names``: in order.
+    """
+
+    def __init__(self, stream=None, label: str = "glyphmask", announce: bool = True):
+        self.stream = stream if stream is not None else sys.stderr
+        self.label = label
+        self.compiled = 0
+        self.seconds = 0.0
+        self.names: list[str] = []
+        self._depth = 0
+        self._start = 0.0
+        self._said = not announce
+
+    def _write(self, text: str) -> None:
+        try:
+            self.stream.write(text)
+            self.stream.flush()
+        except (OSError, ValueError):  # a closed or broken stream must not break a render
+            pass
+
+    def start(self, name: str) -> None:
+        self._depth += 1
+        if self._depth > 1:
+            return
+        if not self._said:
+            self._said = True
+            self._write(f"{self.label}: compiling kernels (first run only; numba caches them in {cache_dir()}; "
+                        "'glyphmask warmup' does this ahead of time)\n")
+        self._start = time.perf_counter()
+        self._write(f"  [{self.compiled + 1}] compiling {name} ... ")
+
+    def end(self, name: str) -> None:
+        self._depth -= 1
+        if self._depth > 0:
+            return
+        dt = time.perf_counter() - self._start
+        self.compiled += 1
+        self.seconds += dt
+        self.names.append(name)
+        self._write(f"{dt:.1f} s\n")
+
+    def summary(self) -> None:
+        """If anything compiled, print the total."""
+        if self.compiled:
+            self._write(f"{self.label}: compiled {self.compiled} kernels in {self.seconds:.1f} s; "
+                        "later runs load them from the cache\n")
+
+
+def _kernel_name(data) -> str:
+    disp = data.get("dispatcher") if isinstance(data, dict) else None
+    fn = getattr(disp, "py_func", None)
+    if fn is None:
+        return "kernel"
+    mod = fn.__module__.removeprefix("glyphmask.")
+    return f"{mod}.{fn.__qualname__}"
+
+
+@contextmanager
+def compile_progress(stream=None, label: str = "glyphmask", *, announce: bool = True, summary: bool = True):
+    """Report numba compilations to ``stream`` (default stderr) while the block runs; yields the
+    CompileProgress. Silent when every kernel comes from the cache. ``announce``: say once, before the
+    first kernel, that this is the first run's compilation; ``summary``: the total at the end."""
+    from numba.core import event
+
+    progress = CompileProgress(stream, label, announce)
+
+    class _Listener(event.Listener):
+        def on_start(self, ev):
+            progress.start(_kernel_name(ev.data))
+
+        def on_end(self, ev):
+            progress.end(_kernel_name(ev.data))
+
+    listener = _Listener()
+    event.register("numba:compile", listener)
+    try:
+        yield progress
+    finally:
+        event.unregister("numba:compile", listener)
+        if summary:
+            progress.summary()
+
+
+# -- what warmup runs: the public entry points, every option that selects other kernels ----------------------
+
+_PATH = "M1 1 L13 2 Q15 8 9 13 C6 15 2 12 3 8 Z M5 5 L9 5 L7 9 Z"  # lines, quadratics, cubics, a hole
+
+
+def fill_step(samples: int) -> int:
+    """fill at the quality of ``samples`` and exact area, both fill rules; fill_masks; coverage."""
+    from .raster import FILL_RULES, coverage, fill, fill_masks
+
+    n = 0
+    for rule in FILL_RULES:
+        for quality in (f"mask{samples}", "area"):
+            fill(_PATH, 16, 16, fill_rule=rule, quality=quality)
+            fill(_PATH, 16, 16, fill_rule=rule, quality=quality, transform=(0.5, 0.1, -0.1, 0.5, 2.25, 1.5))
+            n += 2
+        coverage(fill_masks(_PATH, 16, 16, fill_rule=rule, samples=samples))
+        n += 1
+    return n
+
+
+def text_step(samples: int) -> int:
+    """render_text and text_coverage: every bundled font, colour/background/gamma/linear/wrap options; Canvas."""
+    from .font import list_fonts
+    from .image import Canvas
+    from .text import render_text, text_coverage
+
+    n = 0
+    for f in list_fonts():
+        render_text("Hamburgefonstiv", f.name, 14.3, samples=samples)
+        n += 1
+    for background in (None, "#ffffff"):
+        for linear in (False, True):
+            for gamma in (1.0, 1.6):
+                render_text("Hello, world\nfi ffl 0123", None, 17.5, color="#1a4d80c0", background=background,
+                            linear=linear, gamma=gamma, samples=samples, max_width=60, align="center",
+                            padding=2, letter_spacing=0.5)
+                n += 1
+    text_coverage("Wq", None, 300, samples=samples)  # large glyphs
+    cov = text_coverage("Hello", None, 16, samples=samples)
+    for linear in (False, True):  # coverage composited by the caller (Canvas)
+        canvas = Canvas(cov.shape[1], cov.shape[0], "#fff", linear=linear)
+        canvas.draw_coverage(cov, "#204080c0")
+        canvas.to_image()
+    return n + 4
+
+
+def scene_step(samples: int) -> int:
+    """render_scene: every item type, opaque and translucent, every edge-mask mode and compositing;
+    polygon_masks."""
+    from .scene import COMPOSITING, EDGE_MASKS, polygon_masks, render_scene
+
+    items = [
+        {"type": "triangle", "points": [[1.3, 1.1], [30.7, 4.2], [6.5, 27.9]], "color": "#c03020"},
+        {"type": "triangle", "points": [[40, 2], [60, 30], [34, 30]], "color": "#2060c080"},
+        {"type": "mesh", "vertices": [[2, 34], [30, 34], [30, 60], [2, 60]], "triangles": [[0, 1, 2], [0, 2, 3]],
+         "colors": ["#208040", "#80204080"]},
+        {"type": "mesh", "vertices": [[34, 34], [62, 34], [48, 60]], "triangles": [[0, 1, 2]], "color": "#0008"},
+        {"type": "line", "from": [2, 62], "to": [62, 40], "width": 2.5, "cap": "round", "color": "#000"},
+        {"type": "line", "from": [2, 3], "to": [60, 8], "width": 0.5, "cap": "butt", "color": "#fff8"},
+        {"type": "polyline", "points": [[5, 20], [20, 10], [35, 22], [50, 12]], "width": 3, "join": "round",
+         "cap": "square", "color": "#804000"},
+        {"type": "polyline", "points": [[10, 40], [30, 50], [50, 40]], "width": 2, "join": "miter", "closed": True,
+         "color": "#00000080"},
+        {"type": "path", "d": _PATH, "fill_rule": "evenodd", "color": "#30a0a0"},
+        {"type": "text", "text": "Scene text", "size": 13, "at": [4, 54], "color": "#202020"},
+    ]
+    n = 0
+    for edge_masks in EDGE_MASKS:
+        for compositing in COMPOSITING:
+            for background in (None, "#f0f0f0"):
+                scene = {"width": 64, "height": 64, "samples": samples, "edge_masks": edge_masks,
+                         "compositing": compositing, "items": items}
+                if background:
+                    scene["background"] = background
+                render_scene(scene)
+                n += 1
+    render_scene({"width": 64, "height": 64, "samples": samples, "items": items}, tiling=False)
+    for edge_masks in EDGE_MASKS:  # the masks alone (union of convex polygons)
+        polygon_masks([[(1.5, 1.25), (14.5, 3.0), (4.0, 13.75)], [(8, 8), (15, 9), (15, 15), (9, 14)]], 16, 16,
+                      samples=samples, edge_masks=edge_masks)
+    return n + 1 + len(EDGE_MASKS)
+
+
+#: (name, function of the sample count): what ``warmup`` runs, in order.
+STEPS = (("fill", fill_step), ("text", text_step), ("scene", scene_step))
+
+
+def warmup(samples=None, steps=None, stream=None) -> dict:
+    """Compile (or load from the cache) every kernel the fill, text and scene paths use.
+
+    ``samples``: sample counts (default config.SAMPLE_COUNTS); ``steps``: names from STEPS (default all).
+    Reports each step and each kernel compiled to ``stream`` (default stderr); returns
+    {"compiled": kernels compiled, "seconds": wall time, "steps": [(step, samples, compiled, seconds)]}.
+    """
+    from . import config
+
+    samples = tuple(samples) if samples else tuple(config.SAMPLE_COUNTS)
+    names = [s for s, _ in STEPS]
+    steps = tuple(steps) if steps else tuple(names)
+    for s in samples:
+        if s not in config.SAMPLE_COUNTS:
+            raise ValueError(f"samples: got {s!r}, expected one of {list(config.SAMPLE_COUNTS)}")
+    for s in steps:
+        if s not in names:
+            raise ValueError(f"steps: got {s!r}, expected some of {names}")
+    out = stream if stream is not None else sys.stderr
+    out.write(f"glyphmask warmup: {', '.join(steps)} at {' and '.join(map(str, samples))} samples "
+              f"(numba cache: {cache_dir()})\n")
+    out.flush()
+    t0 = time.perf_counter()
+    report = []
+    with compile_progress(out, "glyphmask warmup", announce=False, summary=False) as progress:
+        for name, fn in STEPS:
+            if name not in steps:
+                continue
+            for s in samples:
+                before, t = progress.compiled, time.perf_counter()
+                fn(s)
+                k, dt = progress.compiled - before, time.perf_counter() - t
+                report.append((name, s, k, dt))
+                out.write(f"  {name} {s} samples: " + (f"compiled {k} kernels in {dt:.1f} s\n" if k else
+                                                        f"nothing to compile ({dt:.2f} s)\n"))
+                out.flush()
+    total = time.perf_counter() - t0
+    if progress.compiled:
+        out.write(f"glyphmask warmup: compiled {progress.compiled} kernels in {total:.1f} s; later runs load "
+                  "them from the cache\n")
+    else:
+        out.write(f"glyphmask warmup: nothing to compile, every kernel is in the cache ({total:.1f} s)\n")
+    out.flush()
+    return {"compiled": progress.compiled, "seconds": total, "steps": report}
+
+
+# -- command line ------------------------------------------------------------------------------------------
+
+def warmup_command(args) -> int:
+    """``glyphmask warmup [--samples N ...] [--only STEP ...]``."""
+    warmup(args.samples, args.only)
+    return 0
+
+
+def add_warmup_subcommand(subparsers) -> None:
+    """Add ``glyphmask warmup`` to an argparse subparsers object."""
+    from . import config
+
+    w = subparsers.add_parser("warmup", help="compile every kernel ahead of time (into numba's cache)")
+    w.add_argument("--samples", type=int, nargs="+", choices=list(config.SAMPLE_COUNTS), default=None,
+                   help="sample counts to compile for (default: all)")
+    w.add_argument("--only", nargs="+", choices=[s for s, _ in STEPS], default=None,
+                   help="only these paths (default: fill, text and scene)")
+    w.set_defaults(run=warmup_command)

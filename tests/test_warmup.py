@@ -1,0 +1,88 @@
+"""No silent waits: the CLI says when numba compiles (first run only); glyphmask warmup compiles ahead of time."""
+
+import io
+import os
+import subprocess
+import sys
+
+import numba
+import numpy as np
+
+from glyphmask.warmup import compile_progress
+
+
+def glyphmask(*argv, cache_dir=None):
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache_dir)
+    r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, env=env,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    return r.stderr
+
+
+def test_compile_progress_reports_cache_misses_only():
+    @numba.njit(cache=False)
+    def inner(x):
+        return x * 2
+
+    @numba.njit(cache=False)
+    def outer(a):
+        s = 0.0
+        for v in a:
+            s += inner(v)
+        return s
+
+    out = io.StringIO()
+    with compile_progress(out, "demo") as p:
+        assert outer(np.arange(3.0)) == 6.0
+    text = out.getvalue()
+    assert p.compiled == 1 and p.names == ["test_warmup.test_compile_progress_reports_cache_misses_only.<locals>.outer"]
+    assert text.startswith("demo: compiling kernels (first run only; numba caches them in ")
+    assert "[1] compiling test_warmup.test_compile_progress" in text and "demo: compiled 1 kernels in " in text
+    assert "inner" not in text  # compiled inside outer's compilation: one line, not two
+    out = io.StringIO()
+    with compile_progress(out) as p:  # compiled already: nothing to say
+        outer(np.arange(4.0))
+    assert p.compiled == 0 and out.getvalue() == ""
+
+
+def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
+    # A fresh cache folder, the fill path at 64 samples only (the whole warmup compiles for about a minute;
+    # test_full_warmup covers it on the suite's shared cache).
+    cache = tmp_path / "numba-cache"
+    png = str(tmp_path / "x.png")
+    err = glyphmask("fill", "M 2 2 L 14 3 L 6 13 Z", "--size", "16x16", "--quality", "mask64", "-o", png,
+                    cache_dir=cache)
+    assert err.startswith(f"glyphmask: compiling kernels (first run only; numba caches them in {cache}")
+    assert "compiling kernels.fill.fill_nonzero ... " in err and "glyphmask: compiled " in err
+
+    err = glyphmask("warmup", "--only", "fill", "--samples", "64", cache_dir=cache)
+    lines = err.splitlines()
+    assert lines[0] == f"glyphmask warmup: fill at 64 samples (numba cache: {cache})"
+    assert any(ln.startswith("  [1] compiling kernels.") and ln.endswith(" s") for ln in lines), err
+    assert any(ln.startswith("  fill 64 samples: compiled ") for ln in lines), err
+    assert lines[-1].startswith("glyphmask warmup: compiled ")
+
+    err = glyphmask("warmup", "--only", "fill", "--samples", "64", cache_dir=cache)
+    assert "compiling" not in err and err.splitlines()[-1].startswith("glyphmask warmup: nothing to compile")
+    # everything the fill command reaches is now cached: it runs silently
+    assert glyphmask("fill", "M 1 1 L 15 2 L 8 15 Z", "--size", "16x16", "--quality", "mask64", "--fill-rule",
+                     "evenodd", "-o", png, cache_dir=cache) == ""
+
+
+def test_full_warmup_then_nothing_to_compile(tmp_path):
+    # The suite's own cache folder (inherited NUMBA_CACHE_DIR): the earlier tests compiled most kernels into it,
+    # so this costs little, and whatever it compiles the later tests load.
+    err = glyphmask("warmup")
+    for step in ("fill", "text", "scene"):
+        for n in (16, 64):
+            assert f"  {step} {n} samples: " in err, err
+    err = glyphmask("warmup")
+    assert "compiling" not in err, f"kernels compiled again although cached (not cacheable?):\n{err}"
+    assert err.splitlines()[-1].startswith("glyphmask warmup: nothing to compile, every kernel is in the cache")
+    # the CLI's text and scene paths are among what warmup compiled: they run silently
+    assert glyphmask("text", "Warm up", "--samples", "64", "--background", "#fff", "-o", str(tmp_path / "t.png")) == ""
+    (tmp_path / "s.json").write_text('{"width": 24, "height": 24, "items": [{"type": "line", "from": [2, 2], '
+                                     '"to": [20, 18], "width": 3, "cap": "round"}]}')
+    assert glyphmask("scene", str(tmp_path / "s.json"), "-o", str(tmp_path / "s.png")) == ""
