@@ -4,8 +4,8 @@ numba compiles a kernel the first time it is called with new argument types and 
 ``$NUMBA_CACHE_DIR``; later runs load it in milliseconds. ``compile_progress`` listens to numba's
 "numba:compile" event, which fires only on a cache miss: on a warm cache it prints nothing; on a cold one it
 says so once and then names each kernel as it compiles. ``warmup`` drives the public entry points (fill at
-every quality and fill rule, fill_masks, render_text and text_coverage with their compositing options,
-Canvas, render_scene with every item type, sample count, edge-mask mode and compositing, polygon_masks) so that whatever kernels
+every quality and fill rule, fill_masks, render_text and text_coverage with their compositing options and
+mixed-direction text, Canvas, render_scene with every item type, sample count, edge-mask mode and compositing, polygon_masks) so that whatever kernels
 those use at the time are compiled, without a list of kernel names to keep in step.
 
 >>> import io
@@ -140,7 +140,8 @@ def fill_step(samples: int) -> int:
 
 
 def text_step(samples: int) -> int:
-    """render_text and text_coverage: every bundled font, colour/background/gamma/linear/wrap options; Canvas."""
+    """render_text and text_coverage: every bundled font, colour/background/gamma/linear/wrap options,
+    mixed-direction and complex-script text with fallback fonts; Canvas."""
     from .font import list_fonts
     from .image import Canvas
     from .text import render_text, text_coverage
@@ -156,6 +157,12 @@ def text_step(samples: int) -> int:
                             linear=linear, gamma=gamma, samples=samples, max_width=60, align="center",
                             padding=2, letter_spacing=0.5)
                 n += 1
+    # mixed directions (the bidi algorithm's kernels), an explicit direction, fallback fonts, complex scripts
+    render_text("Hello مرحبا (123) שלום!\nنص ثانٍ", None, 16, fallback=["NotoSansArabic-Regular"],
+                max_width=90, samples=samples)
+    render_text("\u2067abc\u2069 \u202bdef\u202c", None, 16, direction="rtl", samples=samples)
+    render_text("नमस्ते", "NotoSansDevanagari-Regular", 16, samples=samples)
+    n += 3
     text_coverage("Wq", None, 300, samples=samples)  # large glyphs
     cov = text_coverage("Hello", None, 16, samples=samples)
     for linear in (False, True):  # coverage composited by the caller (Canvas)
