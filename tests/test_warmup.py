@@ -55,7 +55,7 @@ def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
     err = glyphmask("fill", "M 2 2 L 14 3 L 6 13 Z", "--size", "16x16", "--quality", "mask64", "-o", png,
                     cache_dir=cache)
     assert err.startswith(f"glyphmask: compiling kernels (first run only; numba caches them in {cache}")
-    assert "compiling kernels.fill.fill_nonzero ... " in err and "glyphmask: compiled " in err
+    assert "  [1] compiling kernels." in err and "glyphmask: compiled " in err  # names whatever fill uses today
 
     err = glyphmask("warmup", "--only", "fill", "--samples", "64", cache_dir=cache)
     lines = err.splitlines()
