@@ -113,3 +113,21 @@ TEXT_ATLAS_CACHE_BYTES = CACHE_MEMORY_BYTES // 8
 
 #: Glyph instances per window-kernel call of one text draw: a cancelled render stops between calls.
 TEXT_DRAW_BATCH = 4096
+
+# -- image encoding ------------------------------------------------------------------
+
+#: zlib (level, strategy) of palette PNGs (every text render), PNG filter none (the spec's advice for
+#: palettes). Measured by bench/service.py --encode on 289 text renders (4-96 px, four colourings): level 3
+#: takes 0.58x level 6's time for 1.11x its bytes; level 1 0.52x for 1.25x; "rle" 0.43x, but it cannot
+#: match a row against the row above, so large glyphs with vertical stems come out larger than Pillow's
+#: RGBA PNG (16,401 px images 1.1-1.3x), where level 3 stays smaller above PNG_SMALL_PIXELS.
+PNG_PALETTE_ZLIB = (3, "default")
+
+#: Images of at most this many pixels are also encoded as truecolour and the smaller PNG is kept:
+#: a palette's PLTE and tRNS chunks (up to 1 KiB) can outweigh what it saves on a few hundred pixels
+#: (palette PNGs were larger than Pillow's up to 720 px in the corpus above, never beyond).
+PNG_SMALL_PIXELS = 2048
+
+#: zlib level of truecolour PNGs (images with more than 256 colours), encoded by Pillow with its
+#: adaptive filters. 6 is Pillow's default, so such a response is never larger than Pillow's PNG.
+PNG_TRUECOLOR_LEVEL = 6

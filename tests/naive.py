@@ -219,3 +219,29 @@ def disc_samples(cx: float, cy: float, r: float, width: int, height: int, sample
     sx = (jj + 0.5 - cx)[:, :, None] + o[None, None, :, 0]
     sy = (ii + 0.5 - cy)[:, :, None] + o[None, None, :, 1]
     return sx * sx + sy * sy < r * r
+
+
+# ---------------------------------------------------------------------------
+# PNG palette twin
+
+
+def palette_scanlines(px: np.ndarray):
+    """(palette in order of first appearance, (H, W + 1) filter-0 index scanlines), or None past 256 colours."""
+    flat = px.ravel()
+    values, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
+    if len(values) > 256:
+        return None
+    order = np.argsort(first)              # by first appearance
+    rank = np.empty(len(values), np.int64)
+    rank[order] = np.arange(len(values))
+    raw = np.zeros((px.shape[0], px.shape[1] + 1), np.uint8)
+    raw[:, 1:] = rank[inverse].reshape(px.shape)
+    return values[order], raw
+
+
+def pack_scanlines(raw: np.ndarray, bits: int) -> np.ndarray:
+    """8-bit index scanlines -> ``bits`` per pixel, high bits first, rows padded with zeros."""
+    idx = raw[:, 1:].astype(np.uint8)
+    bitplanes = np.unpackbits(idx[..., None], axis=2)[..., 8 - bits:]       # (H, W, bits), MSB first
+    packed = np.packbits(bitplanes.reshape(idx.shape[0], -1), axis=1)
+    return np.concatenate([raw[:, :1], packed], axis=1)
