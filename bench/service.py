@@ -1,19 +1,28 @@
 """Service load benchmark: GET /v1/text on a real uvicorn server against a Pillow ImageDraw baseline.
 
 Both servers run under uvicorn with the same settings (one worker, no access
-log) on 127.0.0.1, one at a time; a minimal keep-alive HTTP/1.1 client
-(asyncio streams: cheaper than httpx, so it measures the server more than
-itself) sends a 16 px line at concurrency 1, 8 and 32 for a fixed time per
-cell. "cached" repeats one URL (result-cache hit); "uncached" sends a new
-text every request (result-cache miss; the glyphs themselves stay cached,
-as they would in a real service). The client shares the machine's cores
-with the server, so absolute figures are lower than on separate machines.
+log) on 127.0.0.1, side by side; the cells (server x cached/uncached x
+concurrency) run in interleaved rounds and each figure is the median over the
+rounds, so load changes on the shared machine hit both servers alike. A
+minimal keep-alive HTTP/1.1 client (asyncio streams on uvloop where installed:
+cheaper than httpx, so it measures the server more than itself) sends a 16 px
+line at concurrency 1, 8 and 32 for a fixed time per cell. "cached" repeats
+one URL (result-cache hit); "uncached" sends a new text every request
+(result-cache miss; the glyphs themselves stay cached, as they would in a
+real service). The client shares the machine's cores with the server, so
+absolute figures are lower than on separate machines.
 
-    python bench/service.py [--quick] [--out DIR] [--seconds 3] [--concurrency 1 8 32]
+    python bench/service.py [--quick] [--out DIR] [--seconds 3] [--rounds 3] [--concurrency 1 8 32]
+                            [--workers 1 2] [--split] [--encode]
 
---quick: 1 s cells at concurrency 1 and 8 (explicit --seconds / --concurrency
-still win). Writes results.json (machine, settings, one row per cell) and
-results.md (the table) into --out (default bench/out/service).
+--quick: 1 s cells, 2 rounds, concurrency 1 and 8 (explicit options still
+win). --workers: also measure glyphmask with N worker processes (uncached
+and cached, per N). --split: the per-request time split of an uncached
+request (parse, layout, raster, encode in-process; framework = the
+server's c=1 median latency minus those). --encode: PNG bytes and time per
+zlib setting on a corpus of text renders. Writes results.json (machine,
+settings, one row per cell) and results.md (the tables) into --out
+(default bench/out/service).
 """
 
 from __future__ import annotations
@@ -80,7 +89,7 @@ def _free_port() -> int:
 def _start(kind: str, port: int, shim: str) -> subprocess.Popen:
     common = ["--host", "127.0.0.1", "--port", str(port), "--no-access-log", "--log-level", "warning"]
     if kind == "glyphmask":
-        argv = [sys.executable, "-m", "uvicorn", "service.app:app", *common]
+        argv = [sys.executable, "-m", "uvicorn", "glyphmask.service.app:app", *common]
     else:
         argv = [sys.executable, "-m", "uvicorn", "--factory", "service_pillow_baseline:pillow_app", *common]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), shim]))

@@ -166,7 +166,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     add_bench_subcommands(sub)
     try:
-        from service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
+        from .service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
     except ImportError:  # the service package is not installed alongside
         pass
     else:

@@ -1,4 +1,4 @@
-"""glyphmask HTTP service: a thin FastAPI shell over the library (``uvicorn service.app:app``)."""
+"""glyphmask HTTP service: a thin FastAPI shell over the library (``uvicorn glyphmask.service.app:app``)."""
 
 __all__ = ["create_app", "Settings", "serve_command", "run"]
 

@@ -1,6 +1,6 @@
 """HTTP service: FastAPI routes that translate requests into glyphmask renders, and errors into JSON.
 
-Run with ``uvicorn service.app:app`` (or ``glyphmask serve``); build variants
+Run with ``uvicorn glyphmask.service.app:app`` (or ``glyphmask serve``); build variants
 with ``create_app(Settings(...))``. Every error answers
 ``{"error": "<code>", "detail": "<what was wrong and what is allowed>"}``.
 """

@@ -1,6 +1,6 @@
 """Service engine: served fonts by name, request normalisation, limits, ETags and the result cache.
 
-The HTTP layer (service.app) hands plain values here and gets bytes back;
+The HTTP layer (glyphmask.service.app) hands plain values here and gets bytes back;
 everything that is not HTTP (which font a name means, what a request may
 cost, what the cache key is) lives here, so it is testable without a server.
 """

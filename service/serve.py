@@ -9,7 +9,7 @@ __all__ = ["run", "serve_command", "add_serve_subcommand"]
 
 def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
         log_level: str = "info") -> int:
-    """Serve ``service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
+    """Serve ``glyphmask.service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
     try:
         import uvicorn
     except ImportError:
@@ -24,7 +24,7 @@ def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str 
         raise ValueError(f"--port: got {port!r}, expected 0..65535")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"--workers: got {workers!r}, expected an integer >= 1")
-    uvicorn.run("service.app:app", host=host, port=port, workers=workers, log_level=log_level,
+    uvicorn.run("glyphmask.service.app:app", host=host, port=port, workers=workers, log_level=log_level,
                 access_log=False)  # /metrics counts requests; a log line each would cost more than a cached render
     return 0
 
@@ -44,11 +44,11 @@ def add_serve_subcommand(subparsers) -> None:
     s.set_defaults(run=serve_command)
 
 
-if __name__ == "__main__":  # python -m service.serve [--host ...]: the same command before cli.py wires it
+if __name__ == "__main__":  # python -m glyphmask.service.serve [--host ...]: the same command before cli.py wires it
     import argparse
     import sys
 
-    p = argparse.ArgumentParser(prog="python -m service.serve")
+    p = argparse.ArgumentParser(prog="python -m glyphmask.service.serve")
     add_serve_subcommand(p.add_subparsers(dest="command", required=False))
     a = p.parse_args(["serve", *sys.argv[1:]])
     sys.exit(serve_command(a))

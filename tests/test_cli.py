@@ -48,7 +48,7 @@ def test_text_command_writes_image(tmp_path):
     out = tmp_path / "hello.png"
     assert main(["text", "Hello\\nworld", "--size", "20", "--background", "#ffffff", "--padding", "2",
                  "--features", "liga=0,kern", "-o", str(out)]) == 0
-    a = np.asarray(Image.open(out))
+    a = np.asarray(Image.open(out).convert("RGBA"))  # PNGs are palette or truecolour by content
     assert a.shape[2] == 4 and a.shape[0] > 2 * 20 and a[:, :, 0].min() < 50
 
 
@@ -84,7 +84,7 @@ def test_text_variations_and_fallback(tmp_path):
     light = tmp_path / "l.png"
     assert main(["text", "Bold क", "--font", "InterVariable", "--variations", "Thin",
                  "--fallback", "NotoSansDevanagari-Regular", "-o", str(light)]) == 0
-    ink = lambda p: (np.asarray(Image.open(p))[:, :, 3] / 255).sum()  # noqa: E731
+    ink = lambda p: (np.asarray(Image.open(p).convert("RGBA"))[:, :, 3] / 255).sum()  # noqa: E731
     assert ink(out) > 1.5 * ink(light)
 
 
@@ -96,7 +96,7 @@ def test_scene_command(tmp_path):
         {"type": "text", "text": "Hi", "size": 12, "at": [4, 26], "color": "#00f"}]}))
     out, svg = tmp_path / "s.png", tmp_path / "s.svg"
     assert main(["scene", str(sc), "-o", str(out), "--svg", str(svg), "--edge-masks", "exact"]) == 0
-    a = np.asarray(Image.open(out))
+    a = np.asarray(Image.open(out).convert("RGBA"))  # PNGs are palette or truecolour by content
     assert a.shape == (30, 40, 4) and tuple(a[10, 20, :3]) == (255, 0, 0)
     assert svg.read_text().startswith("<svg")
 

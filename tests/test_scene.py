@@ -300,7 +300,7 @@ def test_scene_command(tmp_path, capsys):
     assert args.run(args) == 0
     from PIL import Image as PILImage
 
-    png = np.asarray(PILImage.open(out))
+    png = np.asarray(PILImage.open(out).convert("RGBA"))
     assert png.shape == (24, 32, 4) and png[10, 15].tolist() == [204, 0, 0, 255]
     assert svg.read_text().startswith("<svg")
     assert json.loads(capsys.readouterr().out)["tiles_visited"] > 0

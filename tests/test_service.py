@@ -16,10 +16,10 @@ from fastapi.testclient import TestClient  # noqa: E402
 from PIL import Image as PILImage  # noqa: E402
 
 import glyphmask  # noqa: E402
-from service import engine as engine_module  # noqa: E402
-from service.app import create_app  # noqa: E402
-from service.engine import ResultCache  # noqa: E402
-from service.settings import Settings  # noqa: E402
+from glyphmask.service import engine as engine_module  # noqa: E402
+from glyphmask.service.app import create_app  # noqa: E402
+from glyphmask.service.engine import ResultCache  # noqa: E402
+from glyphmask.service.settings import Settings  # noqa: E402
 
 __all__: list[str] = []
 
@@ -55,7 +55,8 @@ def error(r, status: int, code: str) -> str:
 
 
 def decode(r) -> PILImage.Image:
-    return PILImage.open(io.BytesIO(r.content))
+    """The image of a response, as RGBA (PNGs are palette or truecolour by content: the pixels are the same)."""
+    return PILImage.open(io.BytesIO(r.content)).convert("RGBA")
 
 
 def metric(client, name: str, **labels) -> float:
@@ -95,7 +96,7 @@ def test_get_text_png_matches_the_library(client):
     lib = glyphmask.render_text("Hello", "DejaVuSans", 24, color="#1a1a1a", background="#ffffff", padding=2,
                                 fallback=[f.path for f in glyphmask.list_fonts() if f.name != "DejaVuSans"])
     img = decode(r)
-    assert img.size == (lib.width, lib.height) and img.mode == "RGBA"
+    assert img.size == (lib.width, lib.height)
     assert (np.asarray(img) == lib.array).all()
 
 
@@ -492,3 +493,26 @@ if schemathesis is not None:
 else:  # pragma: no cover
     def test_fuzz_no_5xx():
         pytest.skip("schemathesis is not installed (pip install -e '.[test,service]')")
+
+
+# -- packaging -------------------------------------------------------------------------
+
+def test_service_installs_inside_the_library():
+    """No top-level `service` package is installed (it would collide with other projects): glyphmask.service."""
+    import subprocess
+    import sys
+
+    code = ("import importlib.util, glyphmask.service.app as a; "
+            "print(importlib.util.find_spec('service') is None, a.__name__)")
+    out = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "glyphmask.service.app"]
+
+
+@pytest.mark.parametrize("module", ["engine", "metrics", "settings", "app", "serve"])
+def test_service_doctests(module):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(f"glyphmask.service.{module}")
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0

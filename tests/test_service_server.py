@@ -39,7 +39,7 @@ def _cli_has_serve() -> bool:
 def server_argv(port: int) -> list[str]:
     if _cli_has_serve():
         return [sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1", "--port", str(port)]
-    return [sys.executable, "-m", "uvicorn", "service.app:app", "--host", "127.0.0.1", "--port", str(port),
+    return [sys.executable, "-m", "uvicorn", "glyphmask.service.app:app", "--host", "127.0.0.1", "--port", str(port),
             "--no-access-log"]
 
 
