@@ -1,356 +1,567 @@
-"""HTTP service: FastAPI routes that translate requests into glyphmask renders, and errors into JSON.
+"""HTTP service: the render endpoints as plain ASGI in front of a FastAPI app for the rest.
 
-Run with ``uvicorn glyphmask.service.app:app`` (or ``glyphmask serve``); build variants
-with ``create_app(Settings(...))``. Every error answers
+Run with ``uvicorn glyphmask.service.app:app`` (or ``glyphmask serve``); build
+variants with ``create_app(Settings(...))``. Every error answers
 ``{"error": "<code>", "detail": "<what was wrong and what is allowed>"}``.
+
+GET/HEAD/POST /v1/text and POST /v1/scene are answered by :class:`GlyphmaskApp`
+itself, before FastAPI's routing and request models: the fields are parsed and
+validated once (by the engine for text, by the library's loader for scenes),
+and a conditional or cached request costs a hash and a dictionary lookup.
+FastAPI serves the fonts list, health, metrics, the playground and the OpenAPI
+document (which describes the render endpoints too).
 """
 
 from __future__ import annotations
 
+import asyncio
+import collections
 import logging
 import threading
 import time
-from contextlib import asynccontextmanager
+from concurrent.futures import ThreadPoolExecutor
 from importlib import resources
-from typing import Annotated, Any, Literal
+from typing import Any, Callable
 
-import anyio
-import anyio.to_thread
-from fastapi import FastAPI, Query, Request
+from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import HTMLResponse, JSONResponse, PlainTextResponse, Response
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from fastapi.responses import HTMLResponse, JSONResponse, PlainTextResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.requests import Request
 
 import glyphmask
+from glyphmask.cancel import CancelToken, Cancelled
 
-from .engine import Engine, ServiceError
+from .engine import MEDIA_TYPES, TEXT_FIELDS, Engine, ServiceError, parse_json, parse_text_json, parse_text_query
 from .metrics import Metrics
 from .settings import Settings
 
-__all__ = ["create_app", "app", "TextQuery", "TextBody", "SceneBody"]
+__all__ = ["create_app", "app", "GlyphmaskApp", "RenderPool"]
 
 log = logging.getLogger("glyphmask.service")
 
 #: GET images are pure functions of their URL (the ETag covers the library version and font bytes).
 IMMUTABLE = "public, max-age=31536000, immutable"
 
-
-# -- request models ------------------------------------------------------------------
-# Types and choices only: numeric limits come from Settings at run time and are checked by the engine.
-
-Number = Annotated[float, Field(allow_inf_nan=False)]
-Short = Annotated[str, Field(max_length=200)]
-
-
-class TextQuery(BaseModel):
-    """Fields of GET /v1/text (query parameters) and POST /v1/text (JSON)."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    text: str = Field(description="the text; \\n starts a new line; at most 10,000 characters by default")
-    font: Short | None = Field(None, description="a served font's name or family (GET /v1/fonts)")
-    size: Number = Field(16.0, description="pixels per em, 1..1024 by default")
-    color: Short = Field("#000000", description="CSS hex colour #rgb, #rgba, #rrggbb or #rrggbbaa")
-    background: Short | None = Field(None, description="CSS hex colour; default transparent")
-    width: int | None = Field(None, description="canvas width, px (default: ink box plus padding)")
-    height: int | None = Field(None, description="canvas height, px (default: ink box plus padding)")
-    max_width: Number | None = Field(None, description="wrap lines at this width, px")
-    align: Literal["left", "center", "right"] = "left"
-    line_height: Number = Field(1.0, description="multiple of the font's line spacing")
-    letter_spacing: Number = Field(0.0, description="px added after each character")
-    padding: int = Field(0, description="px around the ink box")
-    features: Short | None = Field(None, description="OpenType features, e.g. liga=0,tnum")
-    variations: Short | None = Field(None, description="axis values (wght=700) or a named instance (Bold)")
-    direction: Literal["ltr", "rtl"] | None = None
-    language: Short | None = Field(None, description="BCP 47 tag, e.g. ar")
-    samples: int = Field(16, description="samples per pixel: 16 or 64", json_schema_extra={"enum": [16, 64]})
-    gamma: Number = Field(1.0, description="coverage gamma, 0.1..10; > 1 thickens")
-    linear: bool = Field(False, description="blend in linear light instead of sRGB values")
-    format: Literal["png", "webp"] = "png"
-
-    @field_validator("samples")
-    @classmethod
-    def _samples(cls, v: int) -> int:
-        if v not in (16, 64):
-            raise ValueError("expected 16 or 64")
-        return v
-
-
-class TextBody(TextQuery):
-    """POST /v1/text: as the query, with features and variations also as JSON objects."""
-
-    features: Short | dict[str, bool | int] | None = Field(None, description='e.g. {"liga": false}')
-    variations: Short | dict[str, Number] | None = Field(None, description='e.g. {"wght": 700} or "Bold"')
-
-
-class SceneBody(BaseModel):
-    """POST /v1/scene: a scene as the scenes format defines it; items are validated by the library."""
-
-    model_config = ConfigDict(extra="allow")  # unknown keys reach the library, which names them
-
-    width: int
-    height: int
-    background: Short | list[Number] | None = None
-    samples: int | None = None
-    compositing: Short | None = None
-    edge_masks: Short | None = None
-    items: list[dict[str, Any]] = Field(default_factory=list)
-
-
-# -- errors --------------------------------------------------------------------------
-
 _CODES = {400: "bad_request", 404: "not_found", 405: "method_not_allowed", 406: "not_acceptable",
-          413: "body_too_large", 415: "unsupported_media_type", 422: "invalid_field", 503: "unavailable"}
+          408: "request_timeout", 413: "body_too_large", 415: "unsupported_media_type", 422: "invalid_field",
+          503: "unavailable"}
+
+#: The render endpoints this module answers itself, with their methods.
+RENDER_ROUTES = {"/v1/text": ("GET", "HEAD", "POST"), "/v1/scene": ("POST",)}
 
 
-def _error(status: int, code: str, detail: str, headers=None) -> JSONResponse:
-    return JSONResponse({"error": code, "detail": detail}, status_code=status, headers=headers)
+def _json_body(code: str, detail: str) -> bytes:
+    import json
+
+    return json.dumps({"error": code, "detail": detail}, ensure_ascii=False).encode()
 
 
-def _where(loc) -> str:
-    parts = [str(p) for p in loc if p not in ("query", "body")]
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if p.isdigit() else (f".{p}" if out else p)
-    return out or (str(loc[0]) if loc else "request")
+class _ClientGone(Exception):
+    """The client disconnected while its request waited: nothing to answer."""
 
 
-def _validation_detail(exc: RequestValidationError) -> tuple[str, str]:
-    errors = exc.errors()
-    if any(e.get("type") == "json_invalid" for e in errors):
-        return "invalid_json", "body: not valid JSON (" + "; ".join(
-            str(e.get("ctx", {}).get("error", e.get("msg"))) for e in errors) + ")"
-    msgs = []
-    for e in errors[:10]:
-        value = e.get("input")
-        shown = "" if e.get("type") == "missing" else f" (got {str(value)[:60]!r})"
-        msgs.append(f"{_where(e.get('loc', ()))}: {e.get('msg')}{shown}")
-    return "invalid_field", "; ".join(msgs)
+# -- renders: a bounded pool whose slots are held by running renders ---------------------------------------
 
+class RenderPool:
+    """At most ``threads`` renders run at once, each under a CancelToken with the request's deadline.
 
-class BodyTooLarge(StarletteHTTPException):
-    """Raised from receive(): FastAPI re-raises HTTPExceptions met while reading the body."""
+    A slot is taken before a render is submitted and given back by the render
+    thread when it ends, not when the request gives up, so abandoned renders
+    still count until the library's next ``cancel.check()`` stops them. A
+    request that times out or loses its client cancels its token; its result,
+    if it still comes, is dropped by the caller (never cached).
+    """
 
-    def __init__(self, limit: int):
-        super().__init__(413, f"body: more than {limit} bytes; at most {limit} are accepted")
+    def __init__(self, threads: int):
+        self.threads = threads
+        self._executor = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="glyphmask-render")
+        self._slots = _Slots(threads)
+        self._lock = threading.Lock()
+        self.running = 0      # renders executing now (what the slots count)
+        self.cancelled = 0    # renders that ended by cancellation
 
+    async def run(self, fn: Callable, deadline: float, receive=None):
+        """``fn()`` in a render thread; TimeoutError at ``deadline`` (loop time), _ClientGone on disconnect."""
+        loop = asyncio.get_running_loop()
+        try:
+            await asyncio.wait_for(self._slots.acquire(), max(0.0, deadline - loop.time()))
+        except asyncio.TimeoutError:
+            raise TimeoutError from None
+        token = CancelToken(time.monotonic() + max(0.0, deadline - loop.time()))
+        fut = loop.create_future()
 
-class _BodyLimit:
-    """Refuse bodies over the limit: by Content-Length up front, or while a chunked body streams in."""
+        def finish(result, error):
+            if not fut.done():
+                fut.set_exception(error) if error is not None else fut.set_result(result)
 
-    def __init__(self, app, limit: int):
-        self.app, self.limit = app, limit
-
-    async def __call__(self, scope, receive, send):
-        if scope["type"] != "http":
-            return await self.app(scope, receive, send)
-        for k, v in scope.get("headers", ()):
-            if k == b"content-length":
-                if not v.isdigit() or int(v) > self.limit:
-                    detail = f"body: {v.decode('latin-1')[:20]} bytes; at most {self.limit} are accepted"
-                    return await _error(413, "body_too_large", detail)(scope, receive, send)
-        seen = 0
-
-        async def limited():
-            nonlocal seen
-            msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.limit:
-                    raise BodyTooLarge(self.limit)
-            return msg
-
-        await self.app(scope, limited, send)
-
-
-class _Observe:
-    """Count every answer by route template (not raw path: bounded label values) and time it."""
-
-    def __init__(self, app, metrics: Metrics):
-        self.app, self.metrics = app, metrics
-
-    async def __call__(self, scope, receive, send):
-        if scope["type"] != "http":
-            return await self.app(scope, receive, send)
-        t0 = time.perf_counter()
-        status = 500
-
-        async def watch(msg):
-            nonlocal status
-            if msg["type"] == "http.response.start":
-                status = msg["status"]
-            await send(msg)
+        def job():
+            with self._lock:
+                self.running += 1
+            result = error = None
+            try:
+                with token:
+                    result = fn()
+            except BaseException as e:  # delivered to the awaiting request (if it still waits)
+                error = e
+                if isinstance(e, Cancelled):
+                    with self._lock:
+                        self.cancelled += 1
+            finally:
+                with self._lock:
+                    self.running -= 1
+                self._slots.release()  # by the thread, as it ends: the slot counts the running render
+                try:
+                    loop.call_soon_threadsafe(finish, result, error)
+                except RuntimeError:  # the request's loop is gone (a test client's): nobody waits
+                    pass
 
         try:
-            await self.app(scope, receive, watch)
+            self._executor.submit(job)
+        except BaseException:
+            self._slots.release()
+            raise
+        waits = {fut}
+        gone = asyncio.ensure_future(_disconnected(receive)) if receive is not None else None
+        if gone is not None:
+            waits.add(gone)
+        try:
+            done, _ = await asyncio.wait(waits, timeout=max(0.0, deadline - loop.time()),
+                                         return_when=asyncio.FIRST_COMPLETED)
+        except BaseException:
+            token.cancel()
+            raise
         finally:
-            route = getattr(scope.get("route"), "path", None) or "unmatched"
-            self.metrics.observe(route, scope["method"], status, time.perf_counter() - t0)
+            if gone is not None:
+                gone.cancel()
+        if fut in done:
+            return fut.result()
+        token.cancel()
+        fut.add_done_callback(lambda f: f.exception())  # retrieved: no "never retrieved" warning
+        if gone is not None and gone in done:
+            raise _ClientGone
+        raise TimeoutError
 
 
-# -- the app -------------------------------------------------------------------------
+class _Slots:
+    """A counting semaphore that any thread may release and any event loop may wait on."""
 
-def _playground() -> str:
-    return resources.files(__package__).joinpath("playground.html").read_text(encoding="utf-8")
+    def __init__(self, n: int):
+        self.free = n
+        self._lock = threading.Lock()
+        self._waiters: collections.deque = collections.deque()
+
+    async def acquire(self) -> None:
+        loop = asyncio.get_running_loop()
+        with self._lock:
+            if self.free > 0 and not self._waiters:
+                self.free -= 1
+                return
+            fut = loop.create_future()
+            self._waiters.append((loop, fut))
+        try:
+            await fut
+        except BaseException:
+            with self._lock:
+                if (loop, fut) in self._waiters:
+                    self._waiters.remove((loop, fut))
+                    raise
+            if fut.done() and not fut.cancelled():
+                self.release()  # granted as we gave up: pass it on
+            raise
+
+    def release(self) -> None:
+        with self._lock:
+            while self._waiters:
+                loop, fut = self._waiters.popleft()
+                try:
+                    loop.call_soon_threadsafe(self._grant, fut)
+                    return
+                except RuntimeError:  # that waiter's loop is closed
+                    continue
+            self.free += 1
+
+    def _grant(self, fut) -> None:
+        if fut.done():  # cancelled meanwhile: the slot goes to the next waiter
+            self.release()
+        else:
+            fut.set_result(None)
+
+
+async def _disconnected(receive) -> None:
+    while True:
+        msg = await receive()
+        if msg["type"] == "http.disconnect":
+            return
+
+
+# -- the app -------------------------------------------------------------------------------------------
+
+class GlyphmaskApp(FastAPI):
+    """FastAPI plus the render endpoints, HEAD for every GET route, bounded metrics and no unhandled 500."""
+
+    def __init__(self, settings: Settings, **kw):
+        super().__init__(**kw)
+        self.settings = settings
+        self.metrics = Metrics()
+        self.engine: Engine | None = None
+        self.pool = RenderPool(settings.threads)
+        self._start_lock = threading.Lock()
+
+    # -- start-up ----------------------------------------------------------------------------------------
+
+    def start(self) -> Engine:
+        """Load fonts and warm the kernels once (the lifespan calls it; a client without one too)."""
+        with self._start_lock:
+            if self.engine is None:
+                t0 = time.perf_counter()
+                engine = Engine(self.settings)
+                engine.warm_up()
+                self.engine = engine
+                log.info("glyphmask service ready: %d fonts, warm-up %.2fs", len(engine.fonts.fonts),
+                         time.perf_counter() - t0)
+            return self.engine
+
+    async def get_engine(self) -> Engine:
+        e = self.engine
+        return e if e is not None else await asyncio.get_running_loop().run_in_executor(None, self.start)
+
+    # -- ASGI entry --------------------------------------------------------------------------------------
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            return await super().__call__(scope, receive, send)
+        t0 = time.perf_counter()
+        state = {"status": 500, "started": False, "ended": False}
+        head = scope["method"] == "HEAD"
+
+        async def watch(msg):
+            if msg["type"] == "http.response.start":
+                state["status"], state["started"] = msg["status"], True
+            elif msg["type"] == "http.response.body":
+                if not msg.get("more_body", False):
+                    state["ended"] = True
+                if head:  # same headers as GET, no body
+                    msg = {"type": "http.response.body", "body": b"", "more_body": msg.get("more_body", False)}
+            await send(msg)
+
+        path = scope["path"]
+        route = path if path in RENDER_ROUTES else None
+        try:
+            if route is not None:
+                await self._render_route(scope, receive, watch)
+            else:
+                if head:
+                    scope = dict(scope, method="GET")  # every GET route answers HEAD; watch drops the body
+                await super().__call__(scope, receive, watch)
+                r = scope.get("route")
+                route = getattr(r, "path", None) or "unmatched"
+        except _ClientGone:
+            state["status"] = 499  # nginx's "client closed request": counted, nothing sent
+        except Exception:
+            log.exception("unhandled error on %s %s", scope["method"], path)
+            if state["started"]:
+                if not state["ended"]:
+                    raise  # a half-sent answer: the server must close this connection
+            else:
+                # Answered here and not re-raised, so the server keeps the connection for the next request.
+                await _send(watch, 500, _json_body("internal_error",
+                                                   "internal error (logged on the server); please report it"),
+                            {"content-type": "application/json"})
+        finally:
+            self.metrics.observe(route or "unmatched", scope["method"], state["status"], time.perf_counter() - t0)
+
+    # -- render endpoints --------------------------------------------------------------------------------
+
+    async def _render_route(self, scope, receive, send) -> None:
+        method, path = scope["method"], scope["path"]
+        loop = asyncio.get_running_loop()
+        try:
+            if method not in RENDER_ROUTES[path]:
+                allow = ", ".join(RENDER_ROUTES[path])
+                raise _HTTPError(405, "method_not_allowed", f"{method} {path}: method not allowed; allowed: {allow}",
+                                 {"allow": allow})
+            engine = self.engine or await self.get_engine()
+            deadline = loop.time() + self.settings.render_timeout  # waiting for a slot counts, start-up does not
+            if path == "/v1/text":
+                if method == "POST":
+                    body = await self._body(scope, receive)
+                    fields = parse_text_json(parse_json(body))
+                else:
+                    fields = parse_text_query(scope["query_string"])
+                await self._text(engine, fields, scope, receive, send, deadline, get=method != "POST")
+            else:
+                body = await self._body(scope, receive)
+                await self._scene(engine, body, scope, receive, send, deadline)
+        except ServiceError as e:
+            await _send(send, e.status, _json_body(e.code, e.detail), {"content-type": "application/json",
+                                                                       **getattr(e, "headers", {})})
+        except TimeoutError:
+            self.metrics.inc("glyphmask_render_timeouts_total")
+            t = self.settings.render_timeout
+            await _send(send, 503, _json_body("render_timeout", f"render: took longer than the {t:g} s allowed; "
+                                              "ask for a smaller image or fewer items"),
+                        {"content-type": "application/json", "retry-after": "1"})
+
+    async def _body(self, scope, receive) -> bytes:
+        limit = self.settings.max_body_bytes
+        for k, v in scope.get("headers", ()):
+            if k == b"content-length" and (not v.isdigit() or int(v) > limit):
+                raise _HTTPError(413, "body_too_large",
+                                 f"body: {v.decode('latin-1')[:20]} bytes; at most {limit} are accepted")
+        chunks, seen = [], 0
+        loop = asyncio.get_running_loop()
+        end = loop.time() + self.settings.body_timeout
+        while True:
+            try:
+                msg = await asyncio.wait_for(receive(), max(0.0, end - loop.time()))
+            except asyncio.TimeoutError:
+                raise _HTTPError(408, "request_timeout", f"body: not received within {self.settings.body_timeout:g} "
+                                 "s") from None
+            if msg["type"] == "http.disconnect":
+                raise _ClientGone
+            chunk = msg.get("body", b"")
+            seen += len(chunk)
+            if seen > limit:
+                raise _HTTPError(413, "body_too_large", f"body: more than {limit} bytes; at most {limit} are accepted")
+            chunks.append(chunk)
+            if not msg.get("more_body", False):
+                return b"".join(chunks)
+
+    async def _work(self, fn, deadline, receive, inline: bool):
+        """Run ``fn`` on the loop when it is known to be cheap, else in the render pool."""
+        if inline:
+            return fn()
+        return await self.pool.run(fn, deadline, receive)
+
+    async def _text(self, engine: Engine, fields: dict, scope, receive, send, deadline, get: bool) -> None:
+        p = engine.prepare_text(fields)
+        etag = p.etag
+        headers = {"etag": etag, "cache-control": IMMUTABLE if get else "no-store"}
+        if get and _matches(_header(scope, b"if-none-match"), etag):
+            self.metrics.inc("glyphmask_not_modified_total")
+            return await _send(send, 304, b"", headers)
+        body = engine.results.get(etag)
+        if body is None and scope["method"] == "HEAD":
+            # Answered before rendering: the headers a GET would send, less Content-Length (RFC 9110 9.3.2).
+            return await _send(send, 200, None, {**headers, "content-type": MEDIA_TYPES[p.fmt],
+                                                 "x-glyphmask-cache": "miss"})
+        cached = body is not None
+        if not cached:
+            inline = p.variations is None and p.work <= self.settings.inline_work
+            body = await self._work(lambda: engine.render_text(p), deadline, receive, inline)
+            engine.results.put(etag, body)  # only an answered render reaches here: abandoned ones are dropped
+            self.metrics.inc("glyphmask_renders_total")
+        await _send(send, 200, body, {**headers, "content-type": MEDIA_TYPES[p.fmt],
+                                      "x-glyphmask-cache": "hit" if cached else "miss"})
+
+    async def _scene(self, engine: Engine, body: bytes, scope, receive, send, deadline) -> None:
+        fmt = _query_format(scope["query_string"])
+        big = len(body) > self.settings.offload_bytes
+        etag = (await self.pool.run(lambda: engine.scene_etag(body, fmt), deadline, receive) if big
+                else engine.scene_etag(body, fmt))
+        headers = {"etag": etag, "cache-control": "no-store", "content-type": MEDIA_TYPES[fmt]}
+        out = engine.results.get(etag)
+        if out is not None:
+            return await _send(send, 200, out, {**headers, "x-glyphmask-cache": "hit"})
+        if big:  # parse, validate and render in one trip off the loop
+            out = await self.pool.run(lambda: engine.render_scene(engine.load_scene(parse_json(body)), fmt),
+                                      deadline, receive)
+        else:
+            scene = engine.load_scene(parse_json(body))
+            out = await self.pool.run(lambda: engine.render_scene(scene, fmt), deadline, receive)
+        engine.results.put(etag, out)
+        self.metrics.inc("glyphmask_renders_total")
+        await _send(send, 200, out, {**headers, "x-glyphmask-cache": "miss"})
+
+
+class _HTTPError(ServiceError):
+    def __init__(self, status, code, detail, headers=None):
+        super().__init__(status, code, detail)
+        self.headers = headers or {}
+
+
+def _header(scope, name: bytes) -> str | None:
+    for k, v in scope.get("headers", ()):
+        if k == name:
+            return v.decode("latin-1")
+    return None
 
 
 def _matches(if_none_match: str | None, etag: str) -> bool:
     if not if_none_match:
         return False
-    tags = [t.strip().removeprefix("W/") for t in if_none_match.split(",")]
-    return "*" in tags or etag in tags
+    return any(t.strip().removeprefix("W/") in (etag, "*") for t in if_none_match.split(","))
 
 
-def create_app(settings: Settings | None = None) -> FastAPI:
+def _query_format(qs: bytes) -> str:
+    import urllib.parse
+
+    fmt = "png"
+    for k, v in urllib.parse.parse_qsl(qs.decode("latin-1"), keep_blank_values=True):
+        if k != "format":
+            raise ServiceError(422, "invalid_field", f"{k[:40]}: unknown query parameter; allowed: format")
+        fmt = v
+    if fmt not in MEDIA_TYPES:
+        raise ServiceError(422, "invalid_field", f"format: got {fmt[:40]!r}, expected 'png' or 'webp'")
+    return fmt
+
+
+async def _send(send, status: int, body: bytes | None, headers: dict) -> None:
+    """One complete answer; ``body`` None: headers only (HEAD answered before rendering)."""
+    raw = [(k.encode("latin-1"), v.encode("latin-1")) for k, v in headers.items()]
+    if body is not None:
+        raw.append((b"content-length", str(len(body)).encode()))
+    await send({"type": "http.response.start", "status": status, "headers": raw})
+    await send({"type": "http.response.body", "body": body or b""})
+
+
+# -- OpenAPI: the render endpoints, described from the engine's field table -------------------------------
+
+def _field_schema(f) -> dict:
+    base = {"str": {"type": "string"}, "number": {"type": "number"}, "int": {"type": "integer"},
+            "bool": {"type": "boolean"}, "pairs": {"type": "string"}}
+    if f.kind == "choice":
+        schema = {"enum": list(f.choices), "type": "integer" if isinstance(f.choices[0], int) else "string"}
+    else:
+        schema = dict(base[f.kind])
+    if f.default is not None:
+        schema["default"] = f.default
+    if f.name == "text":
+        schema["minLength"] = 0
+    return schema
+
+
+def _render_paths() -> dict:
+    image = {"200": {"description": "the image", "content": {"image/png": {}, "image/webp": {}}},
+             "422": {"description": "an invalid field (JSON error body)"},
+             "503": {"description": "the render took longer than allowed"}}
+    params = [{"name": f.name, "in": "query", "required": f.name == "text", "description": f.description,
+               "schema": _field_schema(f)} for f in TEXT_FIELDS]
+    props = {f.name: {**_field_schema(f), "description": f.description} for f in TEXT_FIELDS}
+    for name in ("features", "variations"):
+        props[name] = {"anyOf": [{"type": "string"}, {"type": "object"}], "description": props[name]["description"]}
+    text_body = {"type": "object", "properties": props, "required": ["text"], "additionalProperties": False}
+    scene_body = {"type": "object", "required": ["width", "height"], "description": "a scene in the scene format",
+                  "properties": {"width": {"type": "integer"}, "height": {"type": "integer"},
+                                 "items": {"type": "array", "items": {"type": "object"}}}}
+    return {
+        "/v1/text": {
+            "get": {"summary": "Render text (cacheable URL)", "operationId": "get_text", "parameters": params,
+                    "responses": {**image, "304": {"description": "not modified"}}},
+            "post": {"summary": "Render text (JSON body)", "operationId": "post_text",
+                     "requestBody": {"required": True, "content": {"application/json": {"schema": text_body}}},
+                     "responses": image}},
+        "/v1/scene": {
+            "post": {"summary": "Render a scene (triangles, meshes, lines, paths, text)", "operationId": "post_scene",
+                     "parameters": [{"name": "format", "in": "query", "required": False,
+                                     "schema": {"enum": ["png", "webp"], "type": "string", "default": "png"}}],
+                     "requestBody": {"required": True, "content": {"application/json": {"schema": scene_body}}},
+                     "responses": image}},
+    }
+
+
+def _playground() -> str:
+    return resources.files(__package__).joinpath("playground.html").read_text(encoding="utf-8")
+
+
+def create_app(settings: Settings | None = None) -> GlyphmaskApp:
     """The service for ``settings`` (default: Settings.from_env()); fonts load and kernels warm at start-up."""
-    settings = Settings.from_env() if settings is None else settings
-    metrics = Metrics()
-    state: dict[str, Any] = {"engine": None}
-    start_lock = threading.Lock()
+    from contextlib import asynccontextmanager
 
-    def start() -> Engine:
-        # Idempotent: the lifespan calls it; a client that skipped the lifespan (TestClient without `with`) too.
-        with start_lock:
-            if state["engine"] is None:
-                t0 = time.perf_counter()
-                engine = Engine(settings)
-                engine.warm_up()
-                state["engine"] = engine
-                log.info("glyphmask service ready: %d fonts, warm-up %.2fs", len(engine.fonts.fonts),
-                         time.perf_counter() - t0)
-            return state["engine"]
+    settings = Settings.from_env() if settings is None else settings
 
     @asynccontextmanager
-    async def lifespan(app: FastAPI):
-        await anyio.to_thread.run_sync(start)
-        state["limiter"] = anyio.CapacityLimiter(settings.threads)
-        yield
+    async def lifespan(a):
+        await asyncio.get_running_loop().run_in_executor(None, a.start)
+        yield  # the render pool outlives a lifespan: idle threads end with the process
 
-    app = FastAPI(title="glyphmask", version=glyphmask.__version__, lifespan=lifespan,
-                  docs_url=None, redoc_url=None,  # the stock docs pages load assets from a CDN
-                  description="Text and scene rendering over coverage bitmasks.")
-    app.state.settings, app.state.metrics = settings, metrics
+    app = GlyphmaskApp(settings, title="glyphmask", version=glyphmask.__version__, lifespan=lifespan,
+                       docs_url=None, redoc_url=None,  # the stock docs pages load assets from a CDN
+                       description="Text and scene rendering over coverage bitmasks.")
+    app.state.settings, app.state.metrics = settings, app.metrics
 
-    async def engine() -> Engine:
-        e = state["engine"]
-        return e if e is not None else await anyio.to_thread.run_sync(start)
+    def openapi() -> dict:
+        if app.openapi_schema is None:
+            schema = FastAPI.openapi(app)
+            schema["paths"] = {**_render_paths(), **schema.get("paths", {})}
+            app.openapi_schema = schema
+        return app.openapi_schema
 
-    async def off_loop(fn, *args):
-        """Run a render in a worker thread within the time limit (numba kernels release the GIL)."""
-        limiter = state.get("limiter")
-        if limiter is None:
-            limiter = state["limiter"] = anyio.CapacityLimiter(settings.threads)
-        try:
-            with anyio.fail_after(settings.render_timeout):
-                return await anyio.to_thread.run_sync(fn, *args, limiter=limiter, abandon_on_cancel=True)
-        except TimeoutError:
-            metrics.inc("glyphmask_render_timeouts_total")
-            raise ServiceError(503, "render_timeout",
-                               f"render: took longer than the {settings.render_timeout:g} s allowed; "
-                               "ask for a smaller image or fewer items") from None
-
-    def image(r, get: bool) -> Response:
-        if not r.cached:
-            metrics.inc("glyphmask_renders_total")
-        headers = {"ETag": r.etag, "X-Glyphmask-Cache": "hit" if r.cached else "miss",
-                   "Cache-Control": IMMUTABLE if get else "no-store"}
-        return Response(r.body, media_type=r.media_type, headers=headers)
-
-    async def text(fields: dict, request: Request, get: bool) -> Response:
-        eng = await engine()
-        # Normalising is cheap unless a new variation instance must be loaded: then it goes off the loop too.
-        prepared = (await off_loop(eng.prepare_text, fields) if fields.get("variations")
-                    else eng.prepare_text(fields))
-        etag = prepared[0]
-        if get and _matches(request.headers.get("if-none-match"), etag):
-            metrics.inc("glyphmask_not_modified_total")
-            return Response(status_code=304, headers={"ETag": etag, "Cache-Control": IMMUTABLE})
-        hit = eng.cached(prepared)  # a dictionary lookup: answered on the loop, no thread hop
-        return image(hit if hit is not None else await off_loop(eng.render_text, prepared), get)
+    app.openapi = openapi  # type: ignore[method-assign]
 
     @app.exception_handler(ServiceError)
     async def _service_error(request: Request, exc: ServiceError):
-        return _error(exc.status, exc.code, exc.detail)
+        return JSONResponse({"error": exc.code, "detail": exc.detail}, status_code=exc.status)
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError):
-        code, detail = _validation_detail(exc)
-        return _error(422, code, detail)
+        return JSONResponse({"error": "invalid_field", "detail": "; ".join(
+            f"{'.'.join(str(p) for p in e.get('loc', ()) if p != 'query')}: {e.get('msg')}" for e in exc.errors()[:10])},
+            status_code=422)
 
     @app.exception_handler(StarletteHTTPException)
     async def _http_error(request: Request, exc: StarletteHTTPException):
         detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
-        if exc.status_code == 400 and "parsing the body" in detail:  # FastAPI's answer to undecodable bytes
-            return _error(422, "invalid_json", "body: not valid JSON (expected a UTF-8 JSON object)")
         if exc.status_code == 404 and detail == "Not Found":
             detail = f"{request.url.path}: no such endpoint; see /openapi.json"
         elif exc.status_code == 405:
             allow = (getattr(exc, "headers", None) or {}).get("Allow", "")
             detail = f"{request.method} {request.url.path}: method not allowed; allowed: {allow}"
-        return _error(exc.status_code, _CODES.get(exc.status_code, "error"), detail, getattr(exc, "headers", None))
-
-    @app.exception_handler(Exception)
-    async def _internal(request: Request, exc: Exception):
-        log.exception("unhandled error on %s %s", request.method, request.url.path)
-        return _error(500, "internal_error", "internal error (logged on the server); please report it")
-
-    @app.get("/v1/text", summary="Render text (cacheable URL)",
-             responses={200: {"content": {"image/png": {}, "image/webp": {}}}, 304: {"description": "not modified"}})
-    async def get_text(request: Request, q: Annotated[TextQuery, Query()]) -> Response:
-        return await text(q.model_dump(), request, get=True)
-
-    @app.post("/v1/text", summary="Render text (JSON body)",
-              responses={200: {"content": {"image/png": {}, "image/webp": {}}}})
-    async def post_text(request: Request, body: TextBody) -> Response:
-        return await text(body.model_dump(), request, get=False)
-
-    @app.post("/v1/scene", summary="Render a scene (triangles, meshes, lines, paths)",
-              responses={200: {"content": {"image/png": {}, "image/webp": {}}}})
-    async def post_scene(body: SceneBody, format: Literal["png", "webp"] = "png") -> Response:
-        eng = await engine()
-        return image(await off_loop(eng.render_scene, body.model_dump(exclude_none=True), format), False)
+        return JSONResponse({"error": _CODES.get(exc.status_code, "error"), "detail": detail},
+                            status_code=exc.status_code, headers=getattr(exc, "headers", None))
 
     @app.get("/v1/fonts", summary="Fonts served")
     async def fonts() -> dict:
-        eng = await engine()
+        eng = await app.get_engine()
         return {"default": eng.fonts.default.name, "fonts": [f.describe() for f in eng.fonts.fonts]}
 
     @app.get("/healthz", summary="Liveness and readiness")
     async def healthz() -> dict:
-        eng = state["engine"]
+        eng = app.engine
         if eng is None:
             raise ServiceError(503, "starting", "the service is loading fonts and compiling kernels")
         return {"status": "ok", "version": glyphmask.__version__, "fonts": len(eng.fonts.fonts)}
 
     @app.get("/metrics", summary="Prometheus metrics", response_class=PlainTextResponse)
     async def metrics_text() -> PlainTextResponse:
-        values = {}
-        eng = state["engine"]
-        if eng is not None:
-            g, r = eng.glyph_cache.stats(), eng.results.stats()
-            values = {
-                "glyphmask_glyph_cache_hits_total": ("counter", "Glyph rasters found in the cache.", g.hits),
-                "glyphmask_glyph_cache_misses_total": ("counter", "Glyph rasters rasterized.", g.misses),
-                "glyphmask_glyph_cache_bytes": ("gauge", "Bytes of cached glyph rasters.", g.bytes),
-                "glyphmask_glyph_cache_entries": ("gauge", "Cached glyph rasters.", g.entries),
-                "glyphmask_glyph_cache_evictions_total": ("counter", "Glyph rasters evicted.", g.evictions),
-                "glyphmask_result_cache_hits_total": ("counter", "Images answered from the result cache.", r["hits"]),
-                "glyphmask_result_cache_misses_total": ("counter", "Result cache lookups that missed.", r["misses"]),
-                "glyphmask_result_cache_bytes": ("gauge", "Bytes of cached encoded images.", r["bytes"]),
-                "glyphmask_result_cache_entries": ("gauge", "Cached encoded images.", r["entries"]),
-                "glyphmask_result_cache_evictions_total": ("counter", "Encoded images evicted.", r["evictions"]),
-            }
-        return PlainTextResponse(metrics.render(values), media_type="text/plain; version=0.0.4; charset=utf-8")
+        return PlainTextResponse(app.metrics.render(_gauges(app)), media_type="text/plain; version=0.0.4; charset=utf-8")
 
     @app.get("/", summary="Playground", response_class=HTMLResponse, include_in_schema=False)
     async def playground() -> HTMLResponse:
         return HTMLResponse(_playground())
 
-    # Outermost first in the stack: _Observe sees every answer, the 413s of _BodyLimit included.
-    app.add_middleware(_BodyLimit, limit=settings.max_body_bytes)
-    app.add_middleware(_Observe, metrics=metrics)
     return app
+
+
+def _gauges(app: GlyphmaskApp) -> dict[str, Any]:
+    """Point-in-time values: every cache of the process, the budget they share, renders running."""
+    values: dict[str, Any] = {
+        "glyphmask_renders_running": ("gauge", "Renders executing now (what the render limit counts).",
+                                      app.pool.running),
+        "glyphmask_renders_cancelled_total": ("counter", "Renders stopped by their cancel token.", app.pool.cancelled),
+        "glyphmask_cache_memory_budget_bytes": ("gauge", "The one byte budget all caches share.",
+                                                app.settings.cache_memory_bytes),
+    }
+    eng = app.engine
+    if eng is None:
+        return values
+    rows = eng.cache_stats()
+    for metric, col, kind, help_ in (("hits_total", 1, "counter", "Lookups answered from the cache."),
+                                     ("misses_total", 2, "counter", "Lookups that missed."),
+                                     ("evictions_total", 3, "counter", "Entries evicted."),
+                                     ("entries", 4, "gauge", "Entries held."),
+                                     ("bytes", 5, "gauge", "Bytes held (estimated when stored)."),
+                                     ("max_bytes", 6, "gauge", "Byte bound.")):
+        values[f"glyphmask_cache_{metric}"] = (kind, help_, {("cache", r[0]): r[col] for r in rows})
+    values["glyphmask_cache_memory_bytes"] = ("gauge", "Bytes held by all caches together.", sum(r[5] for r in rows))
+    # The two caches every dashboard asks for, under their long-standing names.
+    for name, key in (("glyph", "glyphs"), ("result", "service.results")):
+        row = next(r for r in rows if r[0] == key)
+        for metric, col, kind in (("hits_total", 1, "counter"), ("misses_total", 2, "counter"),
+                                  ("evictions_total", 3, "counter"), ("entries", 4, "gauge"), ("bytes", 5, "gauge")):
+            values[f"glyphmask_{name}_cache_{metric}"] = (kind, f"{name} cache {metric}.", row[col])
+    return values
 
 
 app = create_app()

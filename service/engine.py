@@ -1,8 +1,10 @@
-"""Service engine: served fonts by name, request normalisation, limits, ETags and the result cache.
+"""Service engine: request fields parsed once, served fonts, work estimates, ETags, caches and renders.
 
-The HTTP layer (glyphmask.service.app) hands plain values here and gets bytes back;
-everything that is not HTTP (which font a name means, what a request may
-cost, what the cache key is) lives here, so it is testable without a server.
+The HTTP layer (glyphmask.service.app) hands raw query strings and bodies here
+and gets bytes back; everything that is not HTTP (what a field may be, which
+font a name means, what a request may cost, what the cache key is) lives here,
+so it is testable without a server. Every refusal is a :class:`ServiceError`
+with a status, a code and a detail that names the field.
 """
 
 from __future__ import annotations
@@ -11,21 +13,22 @@ import hashlib
 import json
 import logging
 import math
-import threading
 import unicodedata
-from collections import OrderedDict
+import urllib.parse
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import glyphmask
 from glyphmask import Font, GlyphCache, layout_text, parse_color, render_text
 from glyphmask.font import FONT_SUFFIXES
+from glyphmask.lru import LRUCache, all_caches
 from glyphmask.shaping import check_features
 
 from .settings import Settings
 
-__all__ = ["ServiceError", "ResultCache", "FontSet", "ServedFont", "Engine", "Rendered", "MEDIA_TYPES"]
+__all__ = ["ServiceError", "FontSet", "ServedFont", "Engine", "PreparedText", "MEDIA_TYPES", "TEXT_FIELDS",
+           "parse_text_query", "parse_text_json", "parse_json", "text_work", "scene_work"]
 
 log = logging.getLogger("glyphmask.service")
 
@@ -44,64 +47,152 @@ def _invalid(detail: str) -> ServiceError:
     return ServiceError(422, "invalid_field", detail)
 
 
-# -- result cache ----------------------------------------------------------------
-
-class ResultCache:
-    """Thread-safe LRU of encoded images bounded by total bytes.
-
-    >>> c = ResultCache(10)
-    >>> c.put("a", b"123456"); c.put("b", b"7890"); c.put("c", b"x")
-    >>> c.get("a") is None, c.get("b"), c.stats()["bytes"]
-    (True, b'7890', 5)
-    """
-
-    def __init__(self, max_bytes: int):
-        self.max_bytes = int(max_bytes)
-        self._d: OrderedDict[str, bytes] = OrderedDict()
-        self._bytes = 0
-        self._lock = threading.Lock()
-        self.hits = self.misses = self.evictions = 0
-
-    def get(self, key: str) -> bytes | None:
-        with self._lock:
-            v = self._d.get(key)
-            if v is None:
-                self.misses += 1
-                return None
-            self._d.move_to_end(key)
-            self.hits += 1
-            return v
-
-    def peek(self, key: str) -> bytes | None:
-        """Like get, but a miss is not counted (the caller will get() again where it renders)."""
-        with self._lock:
-            v = self._d.get(key)
-            if v is not None:
-                self._d.move_to_end(key)
-                self.hits += 1
-            return v
-
-    def put(self, key: str, value: bytes) -> None:
-        if len(value) > self.max_bytes:
-            return  # would evict everything else and still not fit
-        with self._lock:
-            old = self._d.pop(key, None)
-            if old is not None:
-                self._bytes -= len(old)
-            self._d[key] = value
-            self._bytes += len(value)
-            while self._bytes > self.max_bytes:
-                _, v = self._d.popitem(last=False)
-                self._bytes -= len(v)
-                self.evictions += 1
-
-    def stats(self) -> dict:
-        with self._lock:
-            return {"hits": self.hits, "misses": self.misses, "entries": len(self._d), "bytes": self._bytes,
-                    "evictions": self.evictions, "max_bytes": self.max_bytes}
+def _show(v, limit: int = 60) -> str:
+    s = repr(v)
+    return s if len(s) <= limit else s[:limit] + "..."
 
 
-# -- fonts -----------------------------------------------------------------------
+# -- text fields: one table for parsing, validation ranges live in Settings ------------------------------
+
+@dataclass(frozen=True)
+class TextField:
+    name: str
+    kind: str             # "str", "number", "int", "bool", "choice", "pairs"
+    default: Any
+    description: str
+    choices: tuple = ()
+
+
+TEXT_FIELDS: tuple[TextField, ...] = (
+    TextField("text", "str", None, "the text; \\n starts a new line; at most 10,000 characters by default"),
+    TextField("font", "str", None, "a served font's name or family (GET /v1/fonts); default: the service's"),
+    TextField("size", "number", 16.0, "pixels per em, 1..1024 by default"),
+    TextField("color", "str", "#000000", "CSS hex colour #rgb, #rgba, #rrggbb or #rrggbbaa"),
+    TextField("background", "str", None, "CSS hex colour; default transparent"),
+    TextField("width", "int", None, "canvas width, px (default: ink box plus padding)"),
+    TextField("height", "int", None, "canvas height, px (default: ink box plus padding)"),
+    TextField("max_width", "number", None, "wrap lines at this width, px"),
+    TextField("align", "choice", "left", "line alignment", ("left", "center", "right")),
+    TextField("line_height", "number", 1.0, "multiple of the font's line spacing"),
+    TextField("letter_spacing", "number", 0.0, "px added after each character"),
+    TextField("padding", "int", 0, "px around the ink box"),
+    TextField("features", "pairs", None, "OpenType features, e.g. liga=0,tnum (POST: also an object)"),
+    TextField("variations", "pairs", None, "axis values (wght=700) or a named instance (Bold); POST: also an object"),
+    TextField("direction", "choice", None, "text direction (default: from the script)", ("ltr", "rtl")),
+    TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
+    TextField("samples", "choice", 16, "samples per pixel", (16, 64)),
+    TextField("gamma", "number", 1.0, "coverage gamma, 0.1..10; > 1 thickens"),
+    TextField("linear", "bool", False, "blend in linear light instead of sRGB values"),
+    TextField("format", "choice", "png", "image format", ("png", "webp")),
+)
+_BY_NAME = {f.name: f for f in TEXT_FIELDS}
+_MAX_STR = 200  # every string field but text
+_TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
+
+
+def _unknown(name: str) -> ServiceError:
+    return _invalid(f"{name[:40]}: unknown field; allowed: {', '.join(_BY_NAME)}")
+
+
+def _from_string(f: TextField, raw: str):
+    """A query-string value -> the field's type (ranges are checked later, with the JSON values)."""
+    if f.kind in ("str", "pairs"):
+        return raw
+    if f.kind == "bool":
+        v = raw.strip().lower()
+        if v not in _TRUE + _FALSE:
+            raise _invalid(f"{f.name}: got {_show(raw)}, expected true or false")
+        return v in _TRUE
+    if f.kind == "choice" and not isinstance(f.choices[0], int):
+        return raw
+    try:
+        return int(raw) if f.kind == "int" or f.kind == "choice" else float(raw)
+    except ValueError:
+        kind = "an integer" if f.kind in ("int", "choice") else "a number"
+        raise _invalid(f"{f.name}: got {_show(raw)}, expected {kind}") from None
+
+
+def _check_type(f: TextField, v):
+    """A JSON value of the field's type (None: the default), else 422 naming the field."""
+    if v is None:
+        return f.default
+    ok = {"str": lambda: isinstance(v, str),
+          "number": lambda: isinstance(v, (int, float)) and not isinstance(v, bool),
+          "int": lambda: isinstance(v, int) and not isinstance(v, bool),
+          "bool": lambda: isinstance(v, bool),
+          "choice": lambda: not isinstance(v, bool) and v in f.choices,
+          "pairs": lambda: isinstance(v, (str, dict))}[f.kind]()
+    if not ok:
+        expected = {"str": "a string", "number": "a number", "int": "an integer", "bool": "true or false",
+                    "choice": "one of " + ", ".join(map(repr, f.choices)),
+                    "pairs": "a string like TAG=VALUE,... or an object"}[f.kind]
+        raise _invalid(f"{f.name}: got {_show(v)}, expected {expected}")
+    if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
+        raise _invalid(f"{f.name}: {len(v)} characters, at most {_MAX_STR} are allowed")
+    if f.kind == "number":
+        if not math.isfinite(v):
+            raise _invalid(f"{f.name}: got {_show(v)}, expected a finite number")
+        return float(v)
+    return v
+
+
+def parse_text_query(query_string: bytes | str) -> dict:
+    """GET /v1/text's query string -> typed fields (the last of repeated names wins)."""
+    if isinstance(query_string, bytes):
+        query_string = query_string.decode("latin-1")
+    try:
+        pairs = urllib.parse.parse_qsl(query_string, keep_blank_values=True, strict_parsing=False,
+                                       errors="strict", max_num_fields=len(TEXT_FIELDS) * 2)
+    except ValueError as e:  # too many fields, or bytes that are not UTF-8
+        raise _invalid(f"query: {e}") from None
+    fields = {}
+    for name, raw in pairs:
+        f = _BY_NAME.get(name)
+        if f is None:
+            raise _unknown(name)
+        fields[name] = None if raw == "" and f.name != "text" else _from_string(f, raw)
+    return fields
+
+
+def parse_text_json(body) -> dict:
+    """POST /v1/text's decoded JSON -> fields."""
+    if not isinstance(body, dict):
+        raise _invalid(f"body: got {_show(body)}, expected a JSON object of text fields")
+    for name in body:
+        if name not in _BY_NAME:
+            raise _unknown(str(name))
+    return dict(body)
+
+
+def _no_constant(name: str):
+    raise ValueError(f"body: {name} is not a JSON number; expected a finite number")
+
+
+def _bounded_int(text: str) -> int:
+    # Integers beyond float range would overflow every float conversion downstream: refuse them here.
+    if len(text.lstrip("-")) > 308:
+        raise ValueError(f"body: the integer {text[:20]}... has {len(text)} digits; numbers must be within "
+                         "+-1e308")
+    return int(text)
+
+
+def parse_json(body: bytes):
+    """A request body -> JSON value; 422 for bad UTF-8, bad JSON, NaN/Infinity, numbers beyond +-1e308,
+    or nesting deeper than the decoder's stack."""
+    try:
+        return json.loads(body, parse_constant=_no_constant, parse_int=_bounded_int)
+    except json.JSONDecodeError as e:
+        raise ServiceError(422, "invalid_json", f"body: not valid JSON ({e.msg} at line {e.lineno} column "
+                           f"{e.colno})") from None
+    except UnicodeDecodeError:
+        raise ServiceError(422, "invalid_json", "body: not valid JSON (expected UTF-8 text)") from None
+    except RecursionError:
+        raise ServiceError(422, "invalid_json", "body: JSON nested too deeply") from None
+    except ValueError as e:  # parse_constant / parse_int
+        raise ServiceError(422, "invalid_json", str(e)) from None
+
+
+# -- fonts -----------------------------------------------------------------------------------------------
 
 def _norm(s: str) -> str:
     """Name matching as the library does it: ignore case, spaces, hyphens and underscores."""
@@ -129,9 +220,13 @@ class ServedFont:
 
 
 class FontSet:
-    """The fonts of one folder, loaded once; looked up by file stem or family name, never by path."""
+    """The fonts of one folder, loaded once; looked up by file stem or family name, never by path.
 
-    def __init__(self, folder: str, default: str):
+    Font instances at variation locations are kept in ``variants`` (an LRUCache bounded by bytes, each
+    instance counted at twice its file size: the parsed tables and outlines it holds).
+    """
+
+    def __init__(self, folder: str, default: str, variant_bytes: int):
         self.folder = Path(folder)
         fonts = []
         if self.folder.is_dir():
@@ -150,11 +245,12 @@ class FontSet:
         self._by_family: dict[str, ServedFont] = {}
         for f in sorted(fonts, key=lambda f: _norm(f.style) not in ("regular", "book")):
             self._by_family.setdefault(_norm(f.family), f)
-        self.default = self.find(default) if self._lookup(default) else fonts[0]
+        self.default = self._lookup(default) or fonts[0]
         # What every text render may depend on (fallback fonts included): part of each ETag.
         self.digest = hashlib.blake2b("".join(f.digest for f in fonts).encode(), digest_size=8).hexdigest()
-        self._variants: OrderedDict = OrderedDict()
-        self._lock = threading.Lock()
+        sizes = {f.path: 2 * Path(f.path).stat().st_size for f in fonts}
+        self.variants = LRUCache("service.font_variants", max_bytes=variant_bytes,
+                                 sizeof=lambda f: sizes.get(str(getattr(f, "path", "")), 1 << 20))
 
     def _lookup(self, name: str) -> ServedFont | None:
         key = _norm(name)
@@ -169,25 +265,29 @@ class FontSet:
                                f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)")
         return f
 
-    def variant(self, served: ServedFont, variations) -> Font:
-        """The font at a variation location; instances are kept (a small LRU) so their glyph caches are reused."""
-        if not variations:
-            return served.font
-        key = (served.name, json.dumps(variations, sort_keys=True))
-        with self._lock:
-            f = self._variants.get(key)
-            if f is not None:
-                self._variants.move_to_end(key)
-                return f
-        f = Font(served.path, variations=variations)  # ValueError names "variations" on bad input
-        with self._lock:
-            self._variants[key] = f
-            while len(self._variants) > 64:
-                self._variants.popitem(last=False)
+    def resolver(self, name: str | None) -> Font:
+        """Scene text items' fonts (glyphmask's ``fonts=`` resolver): served names only; None: the default."""
+        return self.find(name).font
+
+    def variant_key(self, served: ServedFont, variations) -> tuple | None:
+        return None if not variations else (served.name, json.dumps(variations, sort_keys=True))
+
+    def variant(self, served: ServedFont, variations) -> Font | None:
+        """The font at a variation location if already loaded (or needs none), else None."""
+        key = self.variant_key(served, variations)
+        return served.font if key is None else self.variants.get(key)
+
+    def load_variant(self, served: ServedFont, variations) -> Font:
+        """Load (file read and instancing: slow, call off the event loop) and keep a variation instance."""
+        f = self.variant(served, variations)
+        if f is None:
+            try:
+                f = Font(served.path, variations=variations)
+            except ValueError as e:  # names "variations" on bad input
+                raise _invalid(str(e)) from None
+            self.variants.put(self.variant_key(served, variations), f)
         return f
 
-
-# -- request normalisation ---------------------------------------------------------
 
 def _pairs(value, field: str) -> dict | str:
     """"liga=0,tnum" -> {"liga": 0, "tnum": 1}; a mapping passes through."""
@@ -203,10 +303,13 @@ def _pairs(value, field: str) -> dict | str:
             out[tag.strip()] = 0
         else:
             try:
-                out[tag.strip()] = int(v) if field == "features" else float(v)
+                x = int(v) if field == "features" else float(v)
             except ValueError:
+                x = None
+            if x is None or (isinstance(x, float) and not math.isfinite(x)):
                 raise _invalid(f"{field}: got {item!r}, expected TAG=NUMBER pairs separated by commas, "
-                               f"e.g. {'liga=0,tnum' if field == 'features' else 'wght=700'}") from None
+                               f"e.g. {'liga=0,tnum' if field == 'features' else 'wght=700'}")
+            out[tag.strip()] = x
     return out
 
 
@@ -216,15 +319,11 @@ def _variations(value):
         return None
     if isinstance(value, str) and "=" not in value:
         return value.strip()
-    return _pairs(value, "variations")
-
-
-@dataclass(frozen=True)
-class Rendered:
-    body: bytes
-    media_type: str
-    etag: str
-    cached: bool
+    out = _pairs(value, "variations")
+    for tag, v in out.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise _invalid(f"variations: {tag!s:.20}: got {_show(v)}, expected a finite number")
+    return out
 
 
 def _etag(*parts) -> str:
@@ -232,94 +331,169 @@ def _etag(*parts) -> str:
     return '"' + hashlib.blake2b(raw.encode(), digest_size=16).hexdigest() + '"'
 
 
+# -- work estimates: what a request may cost, known before any of it is done ------------------------------
+
+def text_work(text: str, size: float, samples: int, width: int | None, height: int | None) -> int:
+    """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
+    each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
+
+    >>> text_work("abca", 10, 16, None, None)       # 3 rasters x 100 px x 16 + 4 draws x 100 px
+    5200
+    """
+    area = size * size
+    canvas = width * height if width is not None and height is not None else None
+    if canvas is not None:
+        area = min(area, canvas)
+    glyphs = len(set(text) - {"\n", " "})
+    return int(glyphs * area * samples + len(text) * area + (canvas or 0))
+
+
+def scene_work(scene) -> int:
+    """Sample-pixels a scene may touch: the library's estimate where it has one, else each item's bounds
+    clipped to the canvas (the whole canvas for items without points), plus the canvas, times samples."""
+    estimate = getattr(scene, "work_estimate", None)
+    if callable(estimate):
+        return int(estimate())
+    import numpy as np
+
+    W, H, n = scene.width, scene.height, scene.samples
+    total = W * H
+    for it in scene.items:
+        pts = None
+        for attr in ("points", "vertices"):
+            v = getattr(it, attr, None)
+            if isinstance(v, np.ndarray) and v.size:
+                pts = v.reshape(-1, 2)
+                break
+        if pts is None:
+            total += W * H
+            continue
+        pad = float(getattr(it, "width", 0.0) or 0.0)
+        x0, y0 = np.clip(pts.min(axis=0) - pad, 0, (W, H))
+        x1, y1 = np.clip(pts.max(axis=0) + pad, 0, (W, H))
+        total += int(math.ceil(x1 - x0) * math.ceil(y1 - y0)) + 1
+    return int(total * n)
+
+
+# -- the engine ------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PreparedText:
+    """A validated text request: its ETag, render_text keywords, format, work estimate and font loading."""
+
+    etag: str
+    kw: dict
+    fmt: str
+    work: int
+    served: ServedFont
+    variations: Any  # not None while the variation instance still has to be loaded (kw["font"] is None)
+
+
+#: Shares of the one cache budget (Settings.cache_memory_bytes). The library's own caches (shaping,
+#: layouts, text plans: whatever glyphmask.lru.all_caches() lists besides these) share what is left.
+CACHE_SHARES = {"results": 0.25, "glyphs": 0.25, "font_variants": 0.125}
+
+
 class Engine:
     """Renders text and scenes within the settings' limits, through the result and glyph caches."""
 
     def __init__(self, settings: Settings):
         self.settings = settings
-        self.fonts = FontSet(settings.fonts, settings.default_font)
-        self.glyph_cache = GlyphCache(settings.glyph_cache_bytes)
-        self.results = ResultCache(settings.result_cache_bytes)
+        budget = settings.cache_memory_bytes
+        self.results = LRUCache("service.results", max_bytes=int(budget * CACHE_SHARES["results"]), sizeof=len)
+        self.glyph_cache = GlyphCache(int(budget * CACHE_SHARES["glyphs"]))
+        self.fonts = FontSet(settings.fonts, settings.default_font, int(budget * CACHE_SHARES["font_variants"]))
+        self._fit_library_caches(budget - sum(int(budget * s) for s in CACHE_SHARES.values()))
+
+    def _fit_library_caches(self, rest: int) -> None:
+        """Resize the library's byte-bounded caches to share ``rest`` in proportion to their own bounds."""
+        ours = {"service.results", "service.font_variants"}
+        others = [c for c in all_caches() if c.name not in ours and c.max_bytes]
+        total = sum(c.max_bytes for c in others)
+        for c in others:
+            c.resize(max_bytes=int(rest * c.max_bytes / total), max_entries=c.max_entries)
+
+    def cache_stats(self) -> list[tuple[str, int, int, int, int, int, int]]:
+        """(name, hits, misses, evictions, entries, bytes, max_bytes) of every cache of the process."""
+        g = self.glyph_cache.stats()
+        rows = [("glyphs", g.hits, g.misses, g.evictions, g.entries, g.bytes, g.max_bytes)]
+        for c in all_caches():
+            s = c.stats()
+            rows.append((s.name, s.hits, s.misses, s.evictions, s.entries, s.bytes, s.max_bytes or 0))
+        return rows
 
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) every kernel a request can reach, before serving."""
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
-                self._render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
+                self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
         items = [{"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
                  {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
                  {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
                  {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 0.5, "join": "round"},
-                 {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"}]
+                 {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"},
+                 {"type": "text", "text": "a", "size": 4}]
         try:  # every kernel variant a scene can select: samples x compositing x edge masks
             for samples in (16, 64):
                 for comp in ("source-over", "samples"):
                     for em in ("table", "exact"):
-                        self.render_scene({"width": 4, "height": 4, "samples": samples, "compositing": comp,
-                                           "edge_masks": em, "items": items}, "png", use_cache=False)
+                        scene = self.load_scene({"width": 4, "height": 4, "samples": samples, "compositing": comp,
+                                                 "edge_masks": em, "items": items})
+                        self.render_scene(scene, "png")
         except ServiceError as e:
             log.warning("scene warm-up failed, /v1/scene may be slow or unavailable: %s", e.detail)
 
-    # -- text --------------------------------------------------------------------
+    # -- text --------------------------------------------------------------------------------------------
 
-    def prepare_text(self, fields: Mapping[str, Any]) -> tuple[str, dict, str]:
-        """(etag, render_text keywords, format) for validated request fields; raises ServiceError."""
+    def prepare_text(self, fields: Mapping[str, Any]) -> PreparedText:
+        """Validate typed fields (from parse_text_query / parse_text_json) once: ETag, keywords, work."""
         s = self.settings
-        text = fields.get("text")
-        if not isinstance(text, str):
+        v = {f.name: _check_type(f, fields.get(f.name)) for f in TEXT_FIELDS}
+        text = v["text"]
+        if text is None:
             raise _invalid("text: missing, expected a string")
         if len(text) > s.max_text_chars:
             raise _invalid(f"text: {len(text)} characters, at most {s.max_text_chars} are allowed")
-        size = 16.0 if fields.get("size") is None else fields["size"]
-        if not isinstance(size, (int, float)) or isinstance(size, bool) or not s.min_size <= size <= s.max_size:
-            raise _invalid(f"size: got {size!r}, expected a number of px per em in {s.min_size:g}..{s.max_size:g}")
+        size = v["size"]
+        if not s.min_size <= size <= s.max_size:
+            raise _invalid(f"size: got {size:g}, expected a number of px per em in {s.min_size:g}..{s.max_size:g}")
         for name in ("width", "height"):
-            v = fields.get(name)
-            if v is not None and not 1 <= v <= s.max_side:
-                raise _invalid(f"{name}: got {v!r}, expected an integer in 1..{s.max_side} (px)")
-        if fields.get("width") and fields.get("height") and fields["width"] * fields["height"] > s.max_pixels:
-            raise _invalid(f"width x height: {fields['width']}x{fields['height']} px, at most {s.max_pixels} px allowed")
-        padding = fields.get("padding", 0) or 0
-        if not 0 <= padding <= s.max_side:
-            raise _invalid(f"padding: got {padding!r}, expected an integer in 0..{s.max_side} (px)")
-        fmt = fields.get("format") or "png"
-        if fmt not in MEDIA_TYPES:
-            raise _invalid(f"format: got {fmt!r}, expected 'png' or 'webp'")
-        served = self.fonts.find(fields.get("font"))
-        try:
-            variations = _variations(fields.get("variations"))
-            font = self.fonts.variant(served, variations)
-            color = fields.get("color") or "#000000"
-            bg = fields.get("background")
-            background = None if bg in (None, "") else bg
-            # Parsed only for the cache key ("#000" and "#000000ff" are one image); the renderer gets the text.
-            rgba = parse_color(color, "color"), None if background is None else parse_color(background, "background")
-        except ValueError as e:
-            raise _invalid(str(e)) from None
-        def get(name, default):
-            v = fields.get(name)
-            return default if v is None else v
-
-        features = fields.get("features")
-        kw = dict(font=font, size=float(size), color=color, background=background,
-                  width=fields.get("width"), height=fields.get("height"), max_width=fields.get("max_width"),
-                  align=fields.get("align") or "left", line_height=float(get("line_height", 1.0)),
-                  letter_spacing=float(get("letter_spacing", 0.0)), padding=int(padding),
-                  features=None if features in (None, "", {}) else _pairs(features, "features"),
-                  direction=fields.get("direction") or None, language=fields.get("language") or None,
-                  samples=int(get("samples", 16)), gamma=float(get("gamma", 1.0)),
-                  linear=bool(get("linear", False)),
-                  fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
+            if v[name] is not None and not 1 <= v[name] <= s.max_side:
+                raise _invalid(f"{name}: got {v[name]}, expected an integer in 1..{s.max_side} (px)")
+        if v["width"] and v["height"] and v["width"] * v["height"] > s.max_pixels:
+            raise _invalid(f"width x height: {v['width']}x{v['height']} px, at most {s.max_pixels} px allowed")
+        if not 0 <= v["padding"] <= s.max_side:
+            raise _invalid(f"padding: got {v['padding']}, expected an integer in 0..{s.max_side} (px)")
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
-        kw_text = unicodedata.normalize("NFC", text)
-        key = {k: v for k, v in kw.items() if k not in ("font", "fallback")}
+        text = unicodedata.normalize("NFC", text)
+        work = text_work(text, size, v["samples"], v["width"], v["height"])
+        if work > s.max_work:
+            raise ServiceError(422, "over_budget", f"text x size x samples: about {work:.3g} sample-pixels of "
+                               f"work, at most {s.max_work:.3g} are allowed (shorter text, a smaller size, "
+                               "16 samples, or a width and height that clip it)")
+        served = self.fonts.find(v["font"])
         try:
-            key["features"] = check_features(kw["features"])  # {"liga": False} and "liga=0" are one request
+            variations = _variations(v["variations"])
+            features = None if v["features"] in (None, "", {}) else _pairs(v["features"], "features")
+            feature_key = check_features(features)  # {"liga": False} and "liga=0" are one request
+            fg = parse_color(v["color"], "color")
+            background = v["background"] or None
+            bg = None if background is None else parse_color(background, "background")
         except ValueError as e:
             raise _invalid(str(e)) from None
-        key.update(color=rgba[0], background=rgba[1], text=kw_text, font=served.name, location=font.location, fonts=self.fonts.digest,
-                   fallback=s.fallback, format=fmt)
-        return _etag("text", key), {"text": kw_text, **kw}, fmt
+        font = self.fonts.variant(served, variations)
+        kw = dict(text=text, font=font, size=size, color=v["color"], background=background, width=v["width"],
+                  height=v["height"], max_width=v["max_width"], align=v["align"], line_height=v["line_height"],
+                  letter_spacing=v["letter_spacing"], padding=v["padding"], features=features,
+                  direction=v["direction"], language=v["language"] or None, samples=v["samples"],
+                  gamma=v["gamma"], linear=v["linear"],
+                  fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
+        # The key: what decides the pixels, normalised ("#000" and "#000000ff" are one image).
+        key = {k: kw[k] for k in kw if k not in ("font", "fallback", "color", "background", "text")}
+        key.update(features=feature_key, text=text, color=fg, background=bg, font=served.name, variations=variations,
+                   fonts=self.fonts.digest, fallback=s.fallback, format=v["format"])
+        return PreparedText(_etag("text", key), kw, v["format"], work, served,
+                            variations if font is None else None)
 
     def _check_output(self, width: int, height: int, what: str) -> None:
         s = self.settings
@@ -342,78 +516,60 @@ class Engine:
         h = kw["height"] or math.ceil(y1) - math.floor(y0) + 2 * pad
         self._check_output(int(w), int(h), "width x height")
 
-    def _render_text(self, prepared) -> bytes:
-        _, kw, fmt = prepared
+    def render_text(self, p: PreparedText) -> bytes:
+        """The encoded image of a prepared request (not cached here: the caller caches what it answers)."""
+        kw = p.kw
+        if p.variations is not None:
+            kw = dict(kw, font=self.fonts.load_variant(p.served, p.variations))
         try:
             self._precheck_text(kw)
             img = render_text(cache=self.glyph_cache, **kw)
             self._check_output(img.width, img.height, "width x height")
-            return img.encode(fmt)
+            return img.encode(p.fmt)
         except ValueError as e:
             raise _invalid(str(e)) from None
 
-    def cached(self, prepared) -> Rendered | None:
-        """The cached answer to a prepared text request, or None (the miss is counted when it renders)."""
-        etag, _, fmt = prepared
-        body = self.results.peek(etag)
-        return None if body is None else Rendered(body, MEDIA_TYPES[fmt], etag, True)
+    # -- scenes -------------------------------------------------------------------------------------------
 
-    def render_text(self, prepared) -> Rendered:
-        """Render (or fetch) a prepared text request; runs in a worker thread."""
-        etag, _, fmt = prepared
-        body = self.results.get(etag)
-        if body is not None:
-            return Rendered(body, MEDIA_TYPES[fmt], etag, True)
-        body = self._render_text(prepared)
-        self.results.put(etag, body)
-        return Rendered(body, MEDIA_TYPES[fmt], etag, False)
+    def scene_etag(self, body: bytes, fmt: str) -> str:
+        """The ETag of a scene body: a hash of its bytes as sent (nothing re-serialised), format and fonts."""
+        h = hashlib.blake2b(body, digest_size=16)
+        h.update(f"\0{glyphmask.__version__}\0{fmt}\0{self.fonts.digest}".encode())
+        return '"' + h.hexdigest() + '"'
 
-    # -- scenes -------------------------------------------------------------------
-
-    def _check_scene(self, scene: dict) -> None:
+    def load_scene(self, data):
+        """Validate a scene once, by the library's loader (with the served fonts), then the service's limits."""
         s = self.settings
-        items = scene.get("items", [])
-        if isinstance(items, list) and len(items) > s.max_scene_items:
-            raise _invalid(f"items: {len(items)} items, at most {s.max_scene_items} are allowed")
-        w, h = scene.get("width"), scene.get("height")
-        if all(isinstance(v, int) and not isinstance(v, bool) for v in (w, h)) and w >= 1 and h >= 1:
-            self._check_output(w, h, "width x height")
-        for k, it in enumerate(items if isinstance(items, list) else ()):
-            # Text items name fonts: only served names may reach the library, never a path.
-            if isinstance(it, dict) and it.get("type") == "text" and it.get("font") is not None:
-                if not isinstance(it["font"], str):
-                    raise _invalid(f"items[{k}].font: got {it['font']!r}, expected a served font name")
-                # The library resolves scene fonts by name in GLYPHMASK_FONTS (the served folder under
-                # `glyphmask serve`); hand it the canonical file stem, which that lookup matches first.
-                it["font"] = self.fonts.find(it["font"]).name
-
-    def render_scene(self, scene: dict, fmt: str = "png", *, use_cache: bool = True) -> Rendered:
-        """Validate limits, then render (or fetch) a scene dict; runs in a worker thread."""
-        if fmt not in MEDIA_TYPES:
-            raise _invalid(f"format: got {fmt!r}, expected 'png' or 'webp'")
-        if not isinstance(scene, dict):
-            raise _invalid("scene: expected a JSON object")
-        self._check_scene(scene)
-        etag = _etag("scene", scene, self.fonts.digest, fmt)
-        body = self.results.get(etag) if use_cache else None
-        if body is not None:
-            return Rendered(body, MEDIA_TYPES[fmt], etag, True)
-        render_scene = _scene_renderer()
+        if not isinstance(data, dict):  # the loader also reads JSON text and file paths: only objects reach it
+            raise _invalid(f"scene: got {_show(data)}, expected a JSON object")
+        if isinstance(data.get("items"), list) and len(data["items"]) > s.max_scene_items:
+            raise _invalid(f"items: {len(data['items'])} items, at most {s.max_scene_items} are allowed")
+        load = _scene_loader()
         try:
-            img = render_scene(scene)
-            body = img.encode(fmt)
+            scene = load(data, fonts=self.fonts.resolver)
         except ValueError as e:
             raise _invalid(str(e)) from None
-        if use_cache:
-            self.results.put(etag, body)
-        return Rendered(body, MEDIA_TYPES[fmt], etag, False)
+        self._check_output(scene.width, scene.height, "width x height")
+        work = scene_work(scene)
+        if work > s.max_work:
+            raise ServiceError(422, "over_budget", f"items: about {work:.3g} sample-pixels of work (items x "
+                               f"covered area x samples), at most {s.max_work:.3g} are allowed")
+        return scene
+
+    def render_scene(self, scene, fmt: str) -> bytes:
+        from glyphmask.scene import render_scene
+
+        try:
+            return render_scene(scene).encode(fmt)
+        except ValueError as e:
+            raise _invalid(str(e)) from None
 
 
-def _scene_renderer():
+def _scene_loader() -> Callable:
     # Imported lazily: the service starts (and serves text) even where scenes are missing or broken.
     try:
-        from glyphmask.scene import render_scene
+        from glyphmask.scene import load_scene
     except Exception as e:  # ImportError, or an error inside a module being written
         raise ServiceError(503, "scenes_unavailable",
                            f"scene rendering is not available in this build ({type(e).__name__})") from None
-    return render_scene
+    return load_scene

@@ -1,7 +1,9 @@
 """Service metrics: request counters and latency histograms, written in the Prometheus text format.
 
-Hand-written (no prometheus_client dependency); one registry per app, per
-process (with --workers N each worker reports its own counts).
+Hand-written (no prometheus_client dependency); one registry per app. Label
+values are bounded by construction: routes are templates ("unmatched" for
+anything else), methods are the standard ones ("other" for any other token),
+statuses are what the app sends.
 
 >>> m = Metrics()
 >>> m.observe("/healthz", "GET", 200, 0.002)
@@ -15,7 +17,10 @@ import bisect
 import threading
 from collections import defaultdict
 
-__all__ = ["Metrics", "BUCKETS"]
+__all__ = ["Metrics", "BUCKETS", "METHODS"]
+
+#: HTTP methods counted under their own name; any other token is counted as "other".
+METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "DELETE", "PATCH", "OPTIONS", "TRACE", "CONNECT"})
 
 #: Latency histogram bucket bounds, seconds (a cached image is well under a millisecond).
 BUCKETS = (0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0)
@@ -40,7 +45,7 @@ class Metrics:
 
     def observe(self, route: str, method: str, status: int, seconds: float) -> None:
         with self._lock:
-            self._requests[(route, method, str(status))] += 1
+            self._requests[(route, method if method in METHODS else "other", str(status))] += 1
             h = self._hist.get(route)
             if h is None:
                 h = self._hist[route] = [[0] * (len(BUCKETS) + 1), 0.0, 0]
@@ -53,7 +58,7 @@ class Metrics:
             self.counters[name] += n
 
     def render(self, values: dict) -> str:
-        """The exposition text; ``values`` maps metric name -> (type, help, number)."""
+        """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
         out = ["# HELP glyphmask_http_requests_total HTTP requests by route template, method and status.",
                "# TYPE glyphmask_http_requests_total counter"]
         with self._lock:
@@ -71,7 +76,11 @@ class Metrics:
                 out.append(f"glyphmask_http_request_duration_seconds_count{_labels(route=route)} {n}")
             counters = dict(self.counters)
         for name, (kind, help_, value) in sorted(values.items()):
-            out += [f"# HELP {name} {help_}", f"# TYPE {name} {kind}", f"{name} {value}"]
+            out += [f"# HELP {name} {help_}", f"# TYPE {name} {kind}"]
+            if isinstance(value, dict):  # {(label, value): number}
+                out += [f"{name}{_labels(**{k: v})} {n}" for (k, v), n in sorted(value.items())]
+            else:
+                out.append(f"{name} {value}")
         for name, value in sorted(counters.items()):
             out += [f"# TYPE {name} counter", f"{name} {value}"]
         return "\n".join(out) + "\n"

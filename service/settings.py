@@ -8,16 +8,22 @@ variable                              default                      meaning
 GLYPHMASK_FONTS                       the bundled fonts            folder of the fonts served (by name)
 GLYPHMASK_DEFAULT_FONT                DejaVuSans                   font used when a request names none
 GLYPHMASK_FALLBACK                    1                            1: other served fonts fill missing glyphs
-GLYPHMASK_RESULT_CACHE_BYTES          67108864 (64 MiB)            encoded images kept (LRU by bytes)
-GLYPHMASK_GLYPH_CACHE_BYTES           67108864 (64 MiB)            glyph rasters kept (LRU by bytes)
+GLYPHMASK_CACHE_MEMORY_BYTES          268435456 (256 MiB)          all caches together (results 1/4, glyphs 1/4,
+                                                                   font variants 1/8, library caches the rest)
 GLYPHMASK_MAX_TEXT_CHARS              10000                        longest text
 GLYPHMASK_MIN_SIZE / _MAX_SIZE        1 / 1024                     font size range, px per em
 GLYPHMASK_MAX_SIDE                    4096                         widest / tallest output, px
 GLYPHMASK_MAX_PIXELS                  16777216 (16 Mpx)            largest output area
 GLYPHMASK_MAX_SCENE_ITEMS             100000                       most items in one scene
 GLYPHMASK_MAX_BODY_BYTES              8388608 (8 MiB)              largest request body
-GLYPHMASK_RENDER_TIMEOUT              10                           seconds one render may take (then 503)
-GLYPHMASK_RENDER_THREADS              0 (= 2 x CPU cores)          renders running at once
+GLYPHMASK_MAX_WORK                    2147483648                   most sample-pixels one request may cost (422)
+GLYPHMASK_RENDER_TIMEOUT              10                           seconds a request may wait and render (503)
+GLYPHMASK_RENDER_THREADS              0 (= CPU cores)              renders running at once
+GLYPHMASK_INLINE_WORK                 0                            renders estimated below this many sample-
+                                                                   pixels run on the event loop (no thread hop)
+GLYPHMASK_OFFLOAD_BYTES               65536                        bodies larger than this are parsed, hashed
+                                                                   and validated in a render thread
+GLYPHMASK_BODY_TIMEOUT                30                           seconds a client may take to send a body (408)
 ====================================  ===========================  ====================================
 
 >>> Settings.from_env({"GLYPHMASK_MAX_SIDE": "512", "GLYPHMASK_FALLBACK": "0"}).max_side
@@ -29,6 +35,8 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass, field
+
+from glyphmask import config
 
 __all__ = ["Settings", "ENV_PREFIX"]
 
@@ -49,8 +57,7 @@ class Settings:
     fonts: str = field(default_factory=_default_fonts)
     default_font: str = "DejaVuSans"
     fallback: bool = True
-    result_cache_bytes: int = 64 * 1024 * 1024
-    glyph_cache_bytes: int = 64 * 1024 * 1024
+    cache_memory_bytes: int = config.CACHE_MEMORY_BYTES
     max_text_chars: int = 10_000
     min_size: float = 1.0
     max_size: float = 1024.0
@@ -58,8 +65,12 @@ class Settings:
     max_pixels: int = 16 * 1024 * 1024
     max_scene_items: int = 100_000
     max_body_bytes: int = 8 * 1024 * 1024
+    max_work: int = 2 ** 31
     render_timeout: float = 10.0
     render_threads: int = 0
+    inline_work: int = 0
+    offload_bytes: int = 64 * 1024
+    body_timeout: float = 30.0
 
     @classmethod
     def from_env(cls, environ=None, **overrides) -> "Settings":
@@ -79,7 +90,8 @@ class Settings:
 
     @property
     def threads(self) -> int:
-        return self.render_threads or 2 * (os.cpu_count() or 1)
+        # One per core: renders are CPU-bound (numba releases the GIL), more threads only queue inside.
+        return self.render_threads or (os.cpu_count() or 1)
 
 
 def _parse(name: str, kind: str, raw: str):

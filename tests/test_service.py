@@ -18,7 +18,6 @@ from PIL import Image as PILImage  # noqa: E402
 import glyphmask  # noqa: E402
 from glyphmask.service import engine as engine_module  # noqa: E402
 from glyphmask.service.app import create_app  # noqa: E402
-from glyphmask.service.engine import ResultCache  # noqa: E402
 from glyphmask.service.settings import Settings  # noqa: E402
 
 __all__: list[str] = []
@@ -38,7 +37,7 @@ def client():
 def tight():
     """An app with small limits: the limits are settings, not constants."""
     s = Settings(max_text_chars=20, min_size=4, max_size=64, max_side=200, max_pixels=10_000,
-                 max_scene_items=3, max_body_bytes=2_000, result_cache_bytes=4_000)
+                 max_scene_items=3, max_body_bytes=2_000, cache_memory_bytes=16_000)  # results: 4,000 B
     with TestClient(create_app(s)) as c:
         yield c
 
@@ -238,16 +237,6 @@ def test_result_cache_is_bounded_by_bytes(tight):
     assert metric(tight, "glyphmask_result_cache_evictions_total") > 0
 
 
-def test_result_cache_unit():
-    c = ResultCache(10)
-    c.put("big", b"x" * 11)  # larger than the whole budget: not kept, nothing evicted
-    c.put("a", b"12345")
-    c.put("b", b"12345")
-    assert c.get("a") == b"12345"  # a is now the most recent
-    c.put("c", b"1")
-    assert c.get("b") is None and c.get("a") and c.get("c") and c.stats()["bytes"] == 6
-
-
 # -- limits -----------------------------------------------------------------------------
 
 def test_default_limits(client):
@@ -388,7 +377,10 @@ def test_unknown_font_is_404_and_paths_never_reach_the_filesystem(client, monkey
         d = error(client.get("/v1/text", params={"text": "a", "font": name}), 404, "unknown_font")
         assert "available:" in d and "DejaVuSans" in d
     scene = {"width": 8, "height": 8, "items": [{"type": "text", "text": "a", "font": "/etc/passwd"}]}
+    assert error(client.post("/v1/scene", json=scene), 422, "invalid_field").startswith("items[0].font")
+    scene["items"][0]["font"] = "Comic Sans"
     error(client.post("/v1/scene", json=scene), 404, "unknown_font")
+    assert error(client.post("/v1/scene", json="fonts/DejaVuSans.ttf"), 422, "invalid_field").startswith("scene")
     assert not [p for p in opened if "passwd" in p or p.endswith(".ttf")]
 
 
@@ -411,7 +403,7 @@ def test_scenes_unavailable_is_503(client, monkeypatch):
     def missing():
         raise engine_module.ServiceError(503, "scenes_unavailable", "scene rendering is not available")
 
-    monkeypatch.setattr(engine_module, "_scene_renderer", missing)
+    monkeypatch.setattr(engine_module, "_scene_loader", missing)
     error(client.post("/v1/scene", json=dict(TRI, width=15)), 503, "scenes_unavailable")
 
 
@@ -516,3 +508,83 @@ def test_service_doctests(module):
     mod = importlib.import_module(f"glyphmask.service.{module}")
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
+
+
+# -- HEAD, method labels, work budget, render pool ------------------------------------------
+
+def test_head_answers_every_get_route(client):
+    q = {"text": "head me", "size": 19}
+    renders = metric(client, "glyphmask_renders_total")
+    h = client.head("/v1/text", params=q)  # uncached: answered before rendering, no Content-Length
+    assert h.status_code == 200 and h.content == b"" and h.headers["x-glyphmask-cache"] == "miss"
+    assert metric(client, "glyphmask_renders_total") == renders
+    g = client.get("/v1/text", params=q)
+    assert h.headers["etag"] == g.headers["etag"] and h.headers["content-type"] == g.headers["content-type"]
+    h2 = client.head("/v1/text", params=q)  # cached: every header a GET sends
+    assert h2.content == b"" and h2.headers["content-length"] == str(len(g.content))
+    assert client.head("/v1/text", params=q, headers={"If-None-Match": g.headers["etag"]}).status_code == 304
+    for path in ("/healthz", "/v1/fonts", "/metrics", "/"):
+        r, get = client.head(path), client.get(path)
+        assert r.status_code == 200 and r.content == b"", path
+        assert r.headers["content-type"] == get.headers["content-type"], path
+
+
+def test_metrics_method_label_is_bounded(client):
+    for k in range(5):
+        client.request(f"BREW{k}", "/v1/text")
+    text = client.get("/metrics").text
+    assert "BREW" not in text and 'method="other"' in text
+
+
+def test_work_over_budget_is_refused_before_rendering(client):
+    renders = metric(client, "glyphmask_renders_total")
+    text = "".join(chr(0x41 + k % 58) for k in range(400))
+    d = error(client.get("/v1/text", params={"text": text, "size": 1024, "samples": 64}), 422, "over_budget")
+    assert "sample-pixels" in d
+    assert metric(client, "glyphmask_renders_total") == renders
+    # The same text clipped to a small canvas is cheap, and allowed.
+    assert client.get("/v1/text", params={"text": text[:40], "size": 1024, "samples": 64, "width": 64,
+                                          "height": 64}).status_code == 200
+
+
+def test_render_pool_counts_running_renders_and_cancels_them():
+    import asyncio
+    import threading
+    import time
+
+    from glyphmask import cancel
+    from glyphmask.service.app import RenderPool
+
+    pool = RenderPool(1)
+    started, stopped = threading.Event(), threading.Event()
+
+    def slow():  # a render that checks its token between units of work, as the library's stages do
+        started.set()
+        try:
+            while True:
+                cancel.check()
+                time.sleep(0.005)
+        finally:
+            stopped.set()
+
+    async def scenario():
+        loop = asyncio.get_running_loop()
+        with pytest.raises(TimeoutError):
+            await pool.run(slow, loop.time() + 0.2)
+        assert started.is_set()
+        # The request gave up; the render holds its slot until its next check() stops it.
+        assert stopped.wait(2) and pool.cancelled == 1
+        for _ in range(100):
+            if pool.running == 0:
+                break
+            await asyncio.sleep(0.01)
+        assert pool.running == 0
+        assert await pool.run(lambda: 42, loop.time() + 2) == 42  # the slot came back
+
+    asyncio.run(scenario())
+
+
+def test_timed_out_render_is_not_cached():
+    with TestClient(create_app(Settings(render_timeout=1e-6))) as c:
+        error(c.get("/v1/text", params={"text": "abandoned"}), 503, "render_timeout")
+        assert metric(c, "glyphmask_result_cache_entries") == 0
