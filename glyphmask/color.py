@@ -10,22 +10,32 @@ __all__ = ["parse_color"]
 _HEX = re.compile(r"#([0-9a-fA-F]{3,4}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})")
 
 
+def _show(value) -> str:
+    s = repr(value)
+    return s if len(s) <= 80 else s[:77] + "..."
+
+
 def parse_color(value, field: str = "color") -> tuple[float, float, float, float]:
     """Parse ``value`` into straight-alpha (r, g, b, a), each in 0..1.
 
-    Accepts #rgb, #rgba, #rrggbb, #rrggbbaa, or a tuple (r, g, b[, a]) of
-    0..255 integers, where alpha may also be a float in 0..1.
+    One rule for alpha, whatever the form: in a hex string it is two (or
+    one) hex digits like the other channels (``#ff000080``); in a tuple or
+    list ``(r, g, b[, a])`` the channels are integers 0..255 and alpha is a
+    number in 0..1, so ``1`` and ``1.0`` are both opaque (a JSON client cannot
+    tell them apart). Alpha 0..255 is written only in hex.
 
     >>> parse_color("#f80")
     (1.0, 0.5333333333333333, 0.0, 1.0)
-    >>> parse_color((0, 0, 255, 0.5))
-    (0.0, 0.0, 1.0, 0.5)
+    >>> parse_color((0, 0, 255, 0.5)) == parse_color("#0000ff80")[:3] + (0.5,)
+    True
+    >>> parse_color([255, 0, 0, 1])
+    (1.0, 0.0, 0.0, 1.0)
     """
-    allowed = "expected #rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels"
+    allowed = "expected #rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels and alpha in 0..1"
     if isinstance(value, str):
         m = _HEX.fullmatch(value.strip())
         if not m:
-            raise ValueError(f"{field}: got {value!r}, {allowed}")
+            raise ValueError(f"{field}: got {_show(value)}, {allowed}")
         h = m.group(1)
         if len(h) <= 4:
             h = "".join(ch * 2 for ch in h)
@@ -34,15 +44,16 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
     if isinstance(value, (tuple, list)) and len(value) in (3, 4):
         out = []
         for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"{field}: got {value!r}, {allowed}")
-            if i < 3 or isinstance(v, int):
-                if not 0 <= v <= 255 or (i < 3 and v != int(v)):
-                    raise ValueError(f"{field}: got {value!r}, {allowed}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (isinstance(v, float) and not math.isfinite(v)):
+                raise ValueError(f"{field}: got {_show(value)}, {allowed}")
+            if i < 3:
+                if not 0 <= v <= 255 or v != int(v):
+                    raise ValueError(f"{field}: got {_show(value)}, {allowed}")
                 out.append(v / 255.0)
-            else:  # float alpha in 0..1
-                if not 0.0 <= v <= 1.0:
-                    raise ValueError(f"{field}: got {value!r}, alpha as a float must be in 0..1")
+            else:
+                if not 0 <= v <= 1:
+                    raise ValueError(f"{field}: got {_show(value)}, alpha must be a number in 0..1 "
+                                     "(0..255 only in hex: #rrggbbaa)")
                 out.append(float(v))
         return tuple(out + [1.0] * (4 - len(out)))  # type: ignore[return-value]
-    raise ValueError(f"{field}: got {value!r}, {allowed}")
+    raise ValueError(f"{field}: got {_show(value)}, {allowed}")

@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import logging
+import os
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -135,6 +136,8 @@ class RenderPool:
             if gone is not None:
                 gone.cancel()
         if fut in done:
+            if isinstance(fut.exception(), Cancelled):  # its own deadline stopped it: the request's timeout
+                raise TimeoutError
             return fut.result()
         token.cancel()
         fut.add_done_callback(lambda f: f.exception())  # retrieved: no "never retrieved" warning
@@ -203,7 +206,7 @@ class GlyphmaskApp(FastAPI):
     def __init__(self, settings: Settings, **kw):
         super().__init__(**kw)
         self.settings = settings
-        self.metrics = Metrics()
+        self.metrics = Metrics(os.environ.get("GLYPHMASK_METRICS_DIR") or None, lambda: _gauges(self))
         self.engine: Engine | None = None
         self.pool = RenderPool(settings.threads)
         self._start_lock = threading.Lock()
@@ -525,7 +528,7 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
 
     @app.get("/metrics", summary="Prometheus metrics", response_class=PlainTextResponse)
     async def metrics_text() -> PlainTextResponse:
-        return PlainTextResponse(app.metrics.render(_gauges(app)), media_type="text/plain; version=0.0.4; charset=utf-8")
+        return PlainTextResponse(app.metrics.render_all(), media_type="text/plain; version=0.0.4; charset=utf-8")
 
     @app.get("/", summary="Playground", response_class=HTMLResponse, include_in_schema=False)
     async def playground() -> HTMLResponse:

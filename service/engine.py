@@ -130,9 +130,13 @@ def _check_type(f: TextField, v):
     if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
         raise _invalid(f"{f.name}: {len(v)} characters, at most {_MAX_STR} are allowed")
     if f.kind == "number":
-        if not math.isfinite(v):
+        try:
+            x = float(v)
+        except OverflowError:  # an integer beyond float range
+            x = math.inf
+        if not math.isfinite(x):
             raise _invalid(f"{f.name}: got {_show(v)}, expected a finite number")
-        return float(v)
+        return x
     return v
 
 

@@ -5,6 +5,11 @@ values are bounded by construction: routes are templates ("unmatched" for
 anything else), methods are the standard ones ("other" for any other token),
 statuses are what the app sends.
 
+Several worker processes (``glyphmask serve --workers N``) share a folder
+(``GLYPHMASK_METRICS_DIR``): each writes a snapshot of its counters there once
+a second and whenever it answers /metrics, which sums every live worker's
+latest snapshot with its own live counts.
+
 >>> m = Metrics()
 >>> m.observe("/healthz", "GET", 200, 0.002)
 >>> 'glyphmask_http_requests_total{route="/healthz",method="GET",status="200"} 1' in m.render({})
@@ -14,8 +19,13 @@ True
 from __future__ import annotations
 
 import bisect
+import json
+import os
 import threading
+import time
 from collections import defaultdict
+from pathlib import Path
+from typing import Callable
 
 __all__ = ["Metrics", "BUCKETS", "METHODS"]
 
@@ -37,11 +47,55 @@ def _escape(v: str) -> str:
 class Metrics:
     """Thread-safe counters; ``render(gauges)`` adds point-in-time values (cache sizes) read by the caller."""
 
-    def __init__(self):
+    def __init__(self, shared_dir: str | None = None, values: Callable[[], dict] | None = None):
         self._lock = threading.Lock()
         self._requests: dict[tuple, int] = defaultdict(int)
         self._hist: dict[str, list] = {}
         self.counters: dict[str, int] = defaultdict(int)
+        self._values = values or dict
+        self.shared = Path(shared_dir) if shared_dir else None
+        if self.shared is not None:
+            threading.Thread(target=self._publish_forever, name="glyphmask-metrics", daemon=True).start()
+
+    # -- sharing between worker processes -------------------------------------------------------
+
+    def snapshot(self) -> dict:
+        with self._lock:
+            return {"requests": [[*k, n] for k, n in self._requests.items()],
+                    "hist": {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
+                    "counters": dict(self.counters),
+                    "values": {k: [kind, h, [[list(l), n] for l, n in v.items()] if isinstance(v, dict) else v]
+                               for k, (kind, h, v) in self._values().items()}}
+
+    def publish(self) -> None:
+        if self.shared is None:
+            return
+        path = self.shared / f"{os.getpid()}.json"
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(self.snapshot()))
+        os.replace(tmp, path)  # readers see a whole snapshot or the previous one
+
+    def _publish_forever(self) -> None:
+        while True:
+            try:
+                self.publish()
+            except Exception:  # a full disk must not stop the worker; the next second tries again
+                pass
+            time.sleep(1.0)
+
+    def peers(self) -> list[dict]:
+        """The latest snapshots of the other live workers."""
+        out = []
+        for f in (self.shared.glob("*.json") if self.shared is not None else ()):
+            try:
+                pid = int(f.stem)
+                if pid == os.getpid():
+                    continue
+                os.kill(pid, 0)  # alive? (a worker that died leaves its file behind)
+                out.append(json.loads(f.read_text()))
+            except (ValueError, OSError):
+                continue
+        return out
 
     def observe(self, route: str, method: str, status: int, seconds: float) -> None:
         with self._lock:
@@ -57,24 +111,50 @@ class Metrics:
         with self._lock:
             self.counters[name] += n
 
-    def render(self, values: dict) -> str:
+    def render_all(self) -> str:
+        """This worker's counts plus every other live worker's (see the module docstring)."""
+        self.publish()
+        return self.render(self._values(), self.peers())
+
+    def render(self, values: dict, peers: list[dict] = ()) -> str:
         """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
         out = ["# HELP glyphmask_http_requests_total HTTP requests by route template, method and status.",
                "# TYPE glyphmask_http_requests_total counter"]
         with self._lock:
-            for (route, method, status), n in sorted(self._requests.items()):
-                out.append(f"glyphmask_http_requests_total{_labels(route=route, method=method, status=status)} {n}")
-            out += ["# HELP glyphmask_http_request_duration_seconds Request latency, first byte of the answer.",
-                    "# TYPE glyphmask_http_request_duration_seconds histogram"]
-            for route, (counts, total, n) in sorted(self._hist.items()):
-                acc = 0
-                for bound, c in zip((*BUCKETS, float("inf")), counts):
-                    acc += c
-                    le = "+Inf" if bound == float("inf") else repr(bound)
-                    out.append(f"glyphmask_http_request_duration_seconds_bucket{_labels(route=route, le=le)} {acc}")
-                out.append(f"glyphmask_http_request_duration_seconds_sum{_labels(route=route)} {total:.6f}")
-                out.append(f"glyphmask_http_request_duration_seconds_count{_labels(route=route)} {n}")
-            counters = dict(self.counters)
+            requests, hists, counters = dict(self._requests), {r: [list(c), t, n] for r, (c, t, n) in
+                                                                self._hist.items()}, dict(self.counters)
+        values = dict(values)
+        for p in peers:  # sum the other workers in
+            for route, method, status, n in p.get("requests", ()):
+                requests[(route, method, status)] = requests.get((route, method, status), 0) + n
+            for route, (c, t, n) in p.get("hist", {}).items():
+                h = hists.setdefault(route, [[0] * (len(BUCKETS) + 1), 0.0, 0])
+                h[0] = [a + b for a, b in zip(h[0], c)]
+                h[1] += t
+                h[2] += n
+            for name, n in p.get("counters", {}).items():
+                counters[name] = counters.get(name, 0) + n
+            for name, (kind, help_, v) in p.get("values", {}).items():
+                mine = values.get(name, (kind, help_, {} if isinstance(v, list) else 0))[2]
+                if isinstance(v, list):
+                    merged = dict(mine) if isinstance(mine, dict) else {}
+                    for label, n in v:
+                        merged[tuple(label)] = merged.get(tuple(label), 0) + n
+                    values[name] = (kind, help_, merged)
+                elif not isinstance(mine, dict):
+                    values[name] = (kind, help_, mine + v)
+        for (route, method, status), n in sorted(requests.items()):
+            out.append(f"glyphmask_http_requests_total{_labels(route=route, method=method, status=status)} {n}")
+        out += ["# HELP glyphmask_http_request_duration_seconds Request latency, first byte of the answer.",
+                "# TYPE glyphmask_http_request_duration_seconds histogram"]
+        for route, (counts, total, n) in sorted(hists.items()):
+            acc = 0
+            for bound, c in zip((*BUCKETS, float("inf")), counts):
+                acc += c
+                le = "+Inf" if bound == float("inf") else repr(bound)
+                out.append(f"glyphmask_http_request_duration_seconds_bucket{_labels(route=route, le=le)} {acc}")
+            out.append(f"glyphmask_http_request_duration_seconds_sum{_labels(route=route)} {total:.6f}")
+            out.append(f"glyphmask_http_request_duration_seconds_count{_labels(route=route)} {n}")
         for name, (kind, help_, value) in sorted(values.items()):
             out += [f"# HELP {name} {help_}", f"# TYPE {name} {kind}"]
             if isinstance(value, dict):  # {(label, value): number}

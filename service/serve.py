@@ -1,10 +1,43 @@
-"""The ``glyphmask serve`` command: run the service under uvicorn."""
+"""The ``glyphmask serve`` command: run the service under uvicorn (uvloop and httptools where installed).
+
+Server-side timeouts and limits (the body read timeout and every per-request
+budget live in the app, see settings.py):
+
+- idle keep-alive connections close after ``KEEP_ALIVE_S`` seconds;
+- at most ``MAX_CONNECTIONS`` connections at once per worker (503 beyond);
+- malformed HTTP gets a JSON 400 (``{"error": "bad_request", ...}``) instead of uvicorn's plain text.
+
+uvicorn has no timeout for a client that sends its request line and headers
+slowly: behind the internet, run a proxy that buffers requests (nginx:
+``client_header_timeout``, ``client_body_timeout``, ``proxy_request_buffering on``).
+"""
 
 from __future__ import annotations
 
+import json
 import os
 
-__all__ = ["run", "serve_command", "add_serve_subcommand"]
+__all__ = ["run", "serve_command", "add_serve_subcommand", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
+
+KEEP_ALIVE_S = 5
+MAX_CONNECTIONS = 1000
+
+
+def _bad_request(msg: str) -> bytes:
+    body = json.dumps({"error": "bad_request", "detail": f"request: {msg} (malformed HTTP)"}).encode()
+    return (b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/json\r\nconnection: close\r\n"
+            b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+
+
+try:  # uvicorn's httptools protocol, answering malformed requests in the service's JSON error form
+    from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+
+    class JSONErrorHttpTools(HttpToolsProtocol):
+        def send_400_response(self, msg: str) -> None:
+            self.transport.write(_bad_request(msg))
+            self.transport.close()
+except ImportError:  # no httptools (or no uvicorn): uvicorn's own protocol and its plain-text 400
+    JSONErrorHttpTools = None  # type: ignore[assignment,misc]
 
 
 def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
@@ -24,8 +57,14 @@ def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str 
         raise ValueError(f"--port: got {port!r}, expected 0..65535")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"--workers: got {workers!r}, expected an integer >= 1")
+    if workers > 1:  # every worker reads and writes its counters there, so /metrics reports all of them
+        import tempfile
+
+        os.environ.setdefault("GLYPHMASK_METRICS_DIR", tempfile.mkdtemp(prefix="glyphmask-metrics-"))
     uvicorn.run("glyphmask.service.app:app", host=host, port=port, workers=workers, log_level=log_level,
-                access_log=False)  # /metrics counts requests; a log line each would cost more than a cached render
+                access_log=False,  # /metrics counts requests; a log line each would cost more than a cached render
+                http=JSONErrorHttpTools or "auto", timeout_keep_alive=KEEP_ALIVE_S,
+                limit_concurrency=MAX_CONNECTIONS)
     return 0
 
 

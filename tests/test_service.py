@@ -392,7 +392,9 @@ def test_not_found_and_method_not_allowed(client):
 
 def test_internal_errors_are_json_without_a_trace(monkeypatch):
     app = create_app(Settings())
-    with TestClient(app, raise_server_exceptions=False) as c:
+    # raise_server_exceptions=True: the app answers the 500 itself and does not re-raise, which is what keeps
+    # uvicorn from closing the connection (it closes it when the app raises after answering).
+    with TestClient(app, raise_server_exceptions=True) as c:
         monkeypatch.setattr(engine_module.Engine, "render_text", lambda self, p: 1 / 0)
         d = error(c.get("/v1/text", params={"text": "boom"}), 500, "internal_error")
         assert "ZeroDivision" not in d

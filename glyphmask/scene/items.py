@@ -327,7 +327,8 @@ class Line(Item):
             widths = check.numbers_fast([d.get("width", 1.0) for d in ds], (n,))
             caps = [d.get("cap", "butt") for d in ds]
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
-            if widths is not None and not (np.all(widths >= 0) and set(caps) <= set(CAPS)):
+            if widths is not None and not (np.all(widths >= 0) and all(type(c) is str for c in caps)
+                                           and set(caps) <= set(CAPS)):  # unhashable caps: the per-item checks
                 widths = None
         if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]

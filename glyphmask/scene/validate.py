@@ -163,8 +163,8 @@ def colors_fast(v, count: int) -> np.ndarray | None:
     """(count, 4) straight RGBA from ``count`` colours in one form, or None (per-colour checks then name the bad one).
 
     Forms: '#rrggbb' or '#rrggbbaa' strings of one length; [r, g, b(, a)] lists with the meaning parse_color
-    gives them (channels 0..255; alpha an integer 0..255 or a float 0..1); an integer array (count, 3|4) of
-    0..255 channels; a float array (count, 3|4) read as its lists are (r, g, b 0..255, alpha 0..1).
+    gives them (channels 0..255, alpha a number in 0..1); an integer array (count, 3|4) of 0..255 channels
+    (its dtype says so: alpha too); a float array (count, 3|4) read as its lists are.
     """
     try:
         if isinstance(v, np.ndarray):
@@ -190,7 +190,7 @@ def colors_fast(v, count: int) -> np.ndarray | None:
                 return None
             if not set(map(type, chain.from_iterable(v))) <= {int, float}:
                 return None
-            alpha_int = np.array([type(c[-1]) is int for c in v], bool) if a.shape[1] == 4 else None
+            alpha_int = np.zeros(count, bool)  # in lists alpha is 0..1 whatever its type (color.parse_color)
     except (TypeError, ValueError, OverflowError, UnicodeEncodeError, RecursionError):
         return None
     rgb = a[:, :3]

@@ -1,0 +1,291 @@
+"""Soak: a real `glyphmask serve` under mixed valid, hostile and slow requests for a bounded time.
+
+Asserts no 500 ever, the server's memory below a stated budget at the end, no render still running once
+every request has ended, and a cheap (cached) request's p99 latency bounded while heavy renders run.
+Also: malformed HTTP answered with JSON, HEAD on a real server, slow bodies timed out, disconnects cancel.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import random
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.parse
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+
+__all__: list[str] = []
+
+ROOT = Path(__file__).resolve().parents[1]
+SOAK_SECONDS = float(os.environ.get("GLYPHMASK_SOAK_SECONDS", "30"))
+CACHE_BUDGET = 64 << 20
+#: RSS growth allowed over the warmed-up server: the cache budget, plus what running renders and the
+#: allocator's retained pages hold (two heavy 1024^2 scenes: canvases, masks, encoders).
+RSS_SLACK = 160 << 20
+CHEAP_P99_S = 1.0  # a cached GET while heavy renders run (the heavy ones take ~0.2-2 s each on 2 shared cores)
+
+ENV = {"GLYPHMASK_CACHE_MEMORY_BYTES": str(CACHE_BUDGET), "GLYPHMASK_RENDER_TIMEOUT": "3",
+       "GLYPHMASK_BODY_TIMEOUT": "1.5", "GLYPHMASK_MAX_BODY_BYTES": str(2 << 20)}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _rss(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) * 1024
+    raise RuntimeError("no VmRSS")
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = _free_port()
+    env = dict(os.environ, **ENV, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+    proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1", "--port", str(port)],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 180
+    try:
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"server exited ({proc.returncode}):\n{proc.stdout.read().decode(errors='replace')}")
+            try:
+                status, _, _ = asyncio.run(request(port, "GET", "/healthz"))
+                if status == 200:
+                    break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail("server did not answer /healthz within 180 s")
+            time.sleep(0.1)
+        yield port, proc
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def _encode(method: str, path: str, body: bytes | None = None, headers: dict | None = None) -> bytes:
+    head = f"{method} {path} HTTP/1.1\r\nHost: soak\r\n"
+    for k, v in (headers or {}).items():
+        head += f"{k}: {v}\r\n"
+    if body is not None:
+        head += f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n"
+    return head.encode() + b"\r\n" + (body or b"")
+
+
+async def read_response(reader, method: str = "GET") -> tuple[int, dict, bytes]:
+    head = await reader.readuntil(b"\r\n\r\n")
+    lines = head.decode("latin-1").split("\r\n")
+    headers = {k.lower(): v for k, v in (line.split(": ", 1) for line in lines[1:] if ": " in line)}
+    n = 0 if method == "HEAD" else int(headers.get("content-length", 0))
+    return int(lines[0].split()[1]), headers, await reader.readexactly(n)
+
+
+async def request(port: int, method: str, path: str, body: bytes | None = None, headers=None):
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    try:
+        writer.write(_encode(method, path, body, headers))
+        return await asyncio.wait_for(read_response(reader, method), 30)
+    finally:
+        writer.close()
+
+
+def metric(port: int, name: str) -> float:
+    _, _, body = asyncio.run(request(port, "GET", "/metrics"))
+    total = 0.0
+    for line in body.decode().splitlines():
+        if line.startswith(name + " ") or line.startswith(name + "{"):
+            total += float(line.rsplit(" ", 1)[1])
+    return total
+
+
+def text_path(text: str, **q) -> str:
+    return "/v1/text?" + urllib.parse.urlencode({"text": text, **q})
+
+
+def heavy_scene(k: int) -> bytes:
+    rng = random.Random(k)
+    items = [{"type": "triangle", "points": [[rng.uniform(-50, 0), rng.uniform(-50, 0)], [1100, rng.uniform(0, 200)],
+                                             [rng.uniform(0, 300), 1100]],
+              "color": f"#{rng.randrange(1 << 24):06x}80"} for _ in range(30)]
+    return json.dumps({"width": 1024, "height": 1024, "samples": 16, "items": items}).encode()
+
+
+HOSTILE = [
+    ("POST", "/v1/scene", b"[" * 100_000 + b"]" * 100_000),
+    ("POST", "/v1/scene", b'{"width": 4, "height": 4, "background": [' + b"9" * 400 + b', 0, 0]}'),
+    ("POST", "/v1/scene", b'{"width": 1e999, "height": 4}'),
+    ("POST", "/v1/scene", b'"fonts/DejaVuSans.ttf"'),
+    ("POST", "/v1/scene", json.dumps({"width": 4096, "height": 4096, "samples": 64, "items": [
+        {"type": "triangle", "points": [[-1e6, -1e6], [1e6, 0], [0, 1e6]]}] * 50}).encode()),  # over budget
+    ("POST", "/v1/text", b'{"text": "a", "size": 1e400}'),
+    ("GET", text_path("x" * 5000 + "".join(map(chr, range(0x4e00, 0x4e00 + 300))), size=1024, samples=64), None),
+    ("GET", text_path("a", size="nan"), None),
+    ("GET", text_path("a", color="#12345"), None),
+    ("BREW", "/v1/text", None),
+    ("GET", "/v1/text?" + "&".join(f"f{k}=1" for k in range(200)), None),
+]
+
+
+async def _slow_body(port: int) -> int:
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    try:
+        writer.write(b"POST /v1/scene HTTP/1.1\r\nHost: s\r\nContent-Type: application/json\r\nContent-Length: 500\r\n\r\n{")
+        await writer.drain()
+        status, _, _ = await asyncio.wait_for(read_response(reader), 10)  # the body never comes: 408
+        return status
+    finally:
+        writer.close()
+
+
+async def _abandon(port: int, k: int) -> None:
+    """Send a heavy scene and go away before the answer."""
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    writer.write(_encode("POST", "/v1/scene", heavy_scene(10_000 + k)))
+    await writer.drain()
+    await asyncio.sleep(0.05)
+    writer.close()
+
+
+async def soak(port: int, seconds: float) -> dict:
+    stop = time.perf_counter() + seconds
+    statuses: dict[int, int] = {}
+    cheap: list[float] = []
+    hot = text_path("Cached line while heavy renders run", size=16)
+    await request(port, "GET", hot)
+
+    def count(s):
+        statuses[s] = statuses.get(s, 0) + 1
+
+    async def cheap_client():
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        try:
+            while time.perf_counter() < stop:
+                t = time.perf_counter()
+                writer.write(_encode("GET", hot))
+                s, _, _ = await read_response(reader)
+                cheap.append(time.perf_counter() - t)
+                count(s)
+                await asyncio.sleep(0.01)
+        finally:
+            writer.close()
+
+    async def mixed_client(seed: int):
+        rng = random.Random(seed)
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        k = 0
+        try:
+            while time.perf_counter() < stop:
+                k += 1
+                r = rng.random()
+                if r < 0.15:
+                    method, path, body = "POST", "/v1/scene", heavy_scene(seed * 1000 + k)
+                elif r < 0.35:
+                    method, path, body = rng.choice(HOSTILE)
+                elif r < 0.4:
+                    count(await _slow_body(port))
+                    continue
+                elif r < 0.45:
+                    await _abandon(port, seed * 1000 + k)
+                    continue
+                else:
+                    method, path, body = "GET", text_path(f"uncached {seed}-{k} quick brown fox", size=rng.choice(
+                        [12, 16, 24, 48])), None
+                writer.write(_encode(method, path, body))
+                s, h, _ = await asyncio.wait_for(read_response(reader, method), 30)
+                count(s)
+                if h.get("connection") == "close":  # the server may end a connection; the next request opens one
+                    writer.close()
+                    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        finally:
+            writer.close()
+
+    await asyncio.gather(cheap_client(), *(mixed_client(s) for s in range(4)))
+    cheap.sort()
+    return {"statuses": statuses, "cheap_p99": cheap[int(0.99 * (len(cheap) - 1))], "cheap_n": len(cheap)}
+
+
+def test_soak(server):
+    port, proc = server
+    asyncio.run(request(port, "GET", text_path("warm", size=16)))
+    rss0 = _rss(proc.pid)
+    result = asyncio.run(soak(port, SOAK_SECONDS))
+    print(f"\nsoak {SOAK_SECONDS:g} s: {result}, rss {rss0 >> 20} -> {_rss(proc.pid) >> 20} MiB")
+    assert 500 not in result["statuses"], result
+    assert set(result["statuses"]) <= {200, 400, 404, 405, 408, 413, 422, 503}, result  # 400: a made-up method
+    assert result["statuses"].get(200, 0) > 100, result
+    assert result["cheap_p99"] < CHEAP_P99_S, result
+    # Every render has ended (or been cancelled) once its request did: nothing runs on afterwards.
+    deadline = time.monotonic() + 5
+    while metric(port, "glyphmask_renders_running") and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert metric(port, "glyphmask_renders_running") == 0
+    assert metric(port, "glyphmask_cache_memory_bytes") <= CACHE_BUDGET
+    assert _rss(proc.pid) < rss0 + CACHE_BUDGET + RSS_SLACK, (rss0 >> 20, _rss(proc.pid) >> 20)
+
+
+def test_disconnect_cancels_the_render(server):
+    port, _ = server
+    before = metric(port, "glyphmask_renders_cancelled_total")
+    asyncio.run(_abandon(port, 99_999))
+    deadline = time.monotonic() + 10
+    while metric(port, "glyphmask_renders_cancelled_total") == before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert metric(port, "glyphmask_renders_cancelled_total") > before
+
+
+def test_malformed_http_is_a_json_400(server):
+    port, _ = server
+
+    async def go():
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        writer.write(b"GET /v1/text HTTP/1.1\r\nHost: x\r\nBad Header Line\r\n\r\n")
+        try:
+            return await asyncio.wait_for(read_response(reader), 10)
+        finally:
+            writer.close()
+
+    status, headers, body = asyncio.run(go())
+    assert status == 400 and headers["content-type"] == "application/json"
+    assert json.loads(body)["error"] == "bad_request"
+
+
+def test_keep_alive_survives_errors_and_head_on_a_real_server(server):
+    port, _ = server
+
+    async def go():
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        out = []
+        try:
+            for method, path, body in [("GET", text_path("a", size="big"), None), ("POST", "/v1/scene", b"{"),
+                                       ("HEAD", text_path("head on a real server"), None),
+                                       ("GET", text_path("head on a real server"), None),
+                                       ("HEAD", text_path("head on a real server"), None),
+                                       ("HEAD", "/healthz", None), ("GET", "/healthz", None)]:
+                writer.write(_encode(method, path, body))
+                out.append(await asyncio.wait_for(read_response(reader, method), 30))
+        finally:
+            writer.close()
+        return out
+
+    r = asyncio.run(go())  # one connection throughout: errors did not close it
+    assert [s for s, _, _ in r] == [422, 422, 200, 200, 200, 200, 200]
+    (_, h0, b0), (_, h1, b1), (_, h2, b2) = r[2:5]
+    assert b0 == b2 == b"" and h0["etag"] == h1["etag"] == h2["etag"]
+    assert h2["content-length"] == str(len(b1)) and h2["content-type"] == h1["content-type"] == "image/png"
