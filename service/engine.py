@@ -404,10 +404,11 @@ class Engine:
     def __init__(self, settings: Settings):
         self.settings = settings
         budget = settings.cache_memory_bytes
-        self.results = LRUCache("service.results", max_bytes=int(budget * CACHE_SHARES["results"]), sizeof=len)
+        results = min(settings.result_cache_bytes or int(budget * CACHE_SHARES["results"]), budget)
+        self.results = LRUCache("service.results", max_bytes=results, sizeof=len)
         self.glyph_cache = GlyphCache(int(budget * CACHE_SHARES["glyphs"]))
         self.fonts = FontSet(settings.fonts, settings.default_font, int(budget * CACHE_SHARES["font_variants"]))
-        self._fit_library_caches(budget - sum(int(budget * s) for s in CACHE_SHARES.values()))
+        self._fit_library_caches(budget - results - sum(int(budget * CACHE_SHARES[k]) for k in ("glyphs", "font_variants")))
 
     def _fit_library_caches(self, rest: int) -> None:
         """Resize the library's byte-bounded caches to share ``rest`` in proportion to their own bounds."""
@@ -415,7 +416,7 @@ class Engine:
         others = [c for c in all_caches() if c.name not in ours and c.max_bytes]
         total = sum(c.max_bytes for c in others)
         for c in others:
-            c.resize(max_bytes=int(rest * c.max_bytes / total), max_entries=c.max_entries)
+            c.resize(max_bytes=max(0, int(rest * c.max_bytes / total)), max_entries=c.max_entries)
 
     def cache_stats(self) -> list[tuple[str, int, int, int, int, int, int]]:
         """(name, hits, misses, evictions, entries, bytes, max_bytes) of every cache of the process."""

@@ -10,6 +10,7 @@ GLYPHMASK_DEFAULT_FONT                DejaVuSans                   font used whe
 GLYPHMASK_FALLBACK                    1                            1: other served fonts fill missing glyphs
 GLYPHMASK_CACHE_MEMORY_BYTES          268435456 (256 MiB)          all caches together (results 1/4, glyphs 1/4,
                                                                    font variants 1/8, library caches the rest)
+GLYPHMASK_RESULT_CACHE_BYTES          0 (= 1/4 of the budget)      encoded images kept (within the budget)
 GLYPHMASK_MAX_TEXT_CHARS              10000                        longest text
 GLYPHMASK_MIN_SIZE / _MAX_SIZE        1 / 1024                     font size range, px per em
 GLYPHMASK_MAX_SIDE                    4096                         widest / tallest output, px
@@ -58,6 +59,7 @@ class Settings:
     default_font: str = "DejaVuSans"
     fallback: bool = True
     cache_memory_bytes: int = config.CACHE_MEMORY_BYTES
+    result_cache_bytes: int = 0
     max_text_chars: int = 10_000
     min_size: float = 1.0
     max_size: float = 1024.0

@@ -37,7 +37,7 @@ def client():
 def tight():
     """An app with small limits: the limits are settings, not constants."""
     s = Settings(max_text_chars=20, min_size=4, max_size=64, max_side=200, max_pixels=10_000,
-                 max_scene_items=3, max_body_bytes=2_000, cache_memory_bytes=16_000)  # results: 4,000 B
+                 max_scene_items=3, max_body_bytes=2_000, result_cache_bytes=4_000)
     with TestClient(create_app(s)) as c:
         yield c
 
