@@ -2,6 +2,7 @@
 
 import io
 import os
+import re
 import subprocess
 import sys
 
@@ -9,6 +10,8 @@ import numba
 import numpy as np
 
 from glyphmask.warmup import compile_progress
+
+KERNEL_LINE = re.compile(r"^  \[1\] compiling [\w.]+ \.\.\. \d+\.\d s$", re.M)  # one kernel, then its time
 
 
 def glyphmask(*argv, cache_dir=None):
@@ -55,12 +58,12 @@ def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
     err = glyphmask("fill", "M 2 2 L 14 3 L 6 13 Z", "--size", "16x16", "--quality", "mask64", "-o", png,
                     cache_dir=cache)
     assert err.startswith(f"glyphmask: compiling kernels (first run only; numba caches them in {cache}")
-    assert "  [1] compiling kernels." in err and "glyphmask: compiled " in err  # names whatever fill uses today
+    assert KERNEL_LINE.search(err) and "glyphmask: compiled " in err  # names whatever kernels fill uses today
 
     err = glyphmask("warmup", "--only", "fill", "--samples", "64", cache_dir=cache)
     lines = err.splitlines()
     assert lines[0] == f"glyphmask warmup: fill at 64 samples (numba cache: {cache})"
-    assert any(ln.startswith("  [1] compiling kernels.") and ln.endswith(" s") for ln in lines), err
+    assert KERNEL_LINE.search(err), err
     assert any(ln.startswith("  fill 64 samples: compiled ") for ln in lines), err
     assert lines[-1].startswith("glyphmask warmup: compiled ")
 
