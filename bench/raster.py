@@ -811,6 +811,137 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
     return "\n".join(lines)
 
 
+# -- cold glyphs and font open (outline reader) ----------------------------------------------------
+
+PANGRAM = "The quick brown fox jumps over the lazy dog"
+#: (label, file, variations for glyphmask, design coordinates for FreeType) of the cold-glyph case.
+COLD_FONTS = (("DejaVu Sans", "DejaVuSans.ttf", None, None),
+              ("Inter wght=650", "InterVariable.ttf", {"wght": 650}, (650,)),
+              ("Cantarell (CFF)", "Cantarell-Regular.otf", None, None))
+COLD_SIZES = (12, 16, 24, 48)
+COLD_TARGETS = {"DejaVu Sans": 1.5, "Inter wght=650": 3.0, "Cantarell (CFF)": 3.0}
+OPEN_TARGET = 10.0
+
+
+class _Pool:
+    """Objects made ahead of time, one per timed call, so each call sees a fresh one and making it is not timed."""
+
+    def __init__(self, make, n):
+        self.items = [make() for _ in range(n)]
+
+    def pop(self):
+        return self.items.pop()
+
+
+def _outline_read(font, gids):
+    """What the cache asks a fresh Font for before rasterizing: outlines and ink bounds of ``gids``."""
+    if hasattr(font, "glyph_outlines"):
+        return font.glyph_outlines(gids)
+    return [(font.glyph_path(g), font.glyph_bounds(g)) for g in gids]
+
+
+def cold_entries(sizes, reps, warmup=2):
+    """Per (font, size): fresh Font + fresh GlyphCache get_many vs a fresh FreeType face's load+render.
+
+    Each timed call takes a Font (or face) opened beforehand and never used, so the outline
+    reading, placement and raster of every glyph are inside the timing, the font open is not.
+    """
+    import freetype
+
+    from glyphmask.cache import GlyphCache
+
+    fonts_dir = REPO / "fonts"
+    entries = []
+    calls = warmup + reps
+    for label, file, var, coords in COLD_FONTS:
+        path = fonts_dir / file
+        probe = glyphmask.Font(path, variations=var)
+        gids = list(dict.fromkeys(probe.glyph_id(c) for c in PANGRAM))
+        n = len(gids)
+
+        def make_face(path=path, coords=coords, size=None):
+            face = freetype.Face(str(path))
+            if coords:
+                face.set_var_design_coords(coords)
+            face.set_char_size(size * 64, size * 64, 72, 72)
+            return face
+        for size in sizes:
+            gm = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
+            ft = _Pool(lambda size=size, mk=make_face: mk(size=size), calls)
+            flags = freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER
+
+            def run_gm(pool=gm, gids=gids, size=size):
+                GlyphCache().get_many(pool.pop(), gids, float(size), 16)
+
+            def run_ft(pool=ft, gids=gids):
+                face = pool.pop()
+                for g in gids:
+                    face.load_glyph(g, flags)
+            entries.append(common.Entry((label, size, "glyphmask"), run_gm, n, number=1))
+            entries.append(common.Entry((label, size, "freetype"), run_ft, n, number=1))
+        rd = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
+        entries.append(common.Entry((label, 16, "outline read"), lambda pool=rd, gids=gids: _outline_read(pool.pop(), gids),
+                                    n, number=1))
+    return entries
+
+
+def open_entries(reps, warmup=2):
+    """Font(path) vs freetype.Face(path) for every bundled font (file bytes in the OS cache)."""
+    import freetype
+
+    entries = []
+    for path in sorted((REPO / "fonts").glob("*.[ot]tf")):
+        entries.append(common.Entry((path.stem, "glyphmask"), lambda p=path: glyphmask.Font(p), 1))
+        entries.append(common.Entry((path.stem, "freetype"), lambda p=str(path): freetype.Face(p), 1))
+    return entries
+
+
+def run_cold(reps, sizes=COLD_SIZES, progress=True):
+    """Cold-glyph and font-open timings: (data for results.json, markdown section)."""
+    prog = (lambda what: (lambda r, n: print(f"\r  {what} rep {r}/{n}", end="", flush=True))) if progress else \
+        (lambda what: None)
+    raw = common.run_interleaved(cold_entries(sizes, reps), reps=reps, warmup=2, progress=prog("cold glyphs"))
+    print()
+    oraw = common.run_interleaved(open_entries(reps), reps=reps, warmup=2, min_sample_s=0.005,
+                                  progress=prog("font open"))
+    print()
+    cold, opened, targets = {}, {}, []
+    lines = ["## Cold glyphs (fresh Font and GlyphCache, get_many of a pangram's glyphs, 16 samples)", "",
+             "| font | size | glyphmask us/glyph | FreeType load+render us/glyph | ratio |", "|---|---|---|---|---|"]
+    for label, *_ in COLD_FONTS:
+        for size in sizes:
+            g, f = raw[(label, size, "glyphmask")], raw[(label, size, "freetype")]
+            r = common.paired_ratios(g, f)["ratio"]
+            cold[f"{label}/{size}px"] = {"glyphmask": common.summarize(g), "freetype": common.summarize(f), "ratio": r}
+            lines.append(f"| {label} | {size} | {common.summarize(g)['median'] * 1e6:.2f} | "
+                         f"{common.summarize(f)['median'] * 1e6:.2f} | {r:.2f}x |")
+            if size == 16:
+                lim = COLD_TARGETS[label]
+                targets.append({"what": f"cold glyph {label} at 16 px vs FreeType", "measured": f"{r:.2f}x",
+                                "target": f"<= {lim}x", "met": bool(r <= lim), "value": r, "limit": lim})
+    lines += ["", "Split at 16 px: outline read (fresh Font: outlines and bounds of the glyphs) and the rest "
+              "(placement and raster) of the cold get_many.", "",
+              "| font | outline read us/glyph | rest us/glyph |", "|---|---|---|"]
+    for label, *_ in COLD_FONTS:
+        rd = common.summarize(raw[(label, 16, "outline read")])["median"]
+        tot = common.summarize(raw[(label, 16, "glyphmask")])["median"]
+        cold[f"{label}/16px"]["outline_read"] = rd
+        lines.append(f"| {label} | {rd * 1e6:.2f} | {(tot - rd) * 1e6:.2f} |")
+    lines += ["", "## Font open (Font(path) vs freetype.Face(path))", "",
+              "| font | glyphmask ms | FreeType ms | ratio |", "|---|---|---|---|"]
+    for stem in sorted({k[0] for k in oraw}):
+        g, f = oraw[(stem, "glyphmask")], oraw[(stem, "freetype")]
+        r = common.paired_ratios(g, f)["ratio"]
+        opened[stem] = {"glyphmask": common.summarize(g), "freetype": common.summarize(f), "ratio": r}
+        lines.append(f"| {stem} | {common.summarize(g)['median'] * 1e3:.3f} | "
+                     f"{common.summarize(f)['median'] * 1e3:.3f} | {r:.1f}x |")
+        targets.append({"what": f"font open {stem} vs freetype.Face", "measured": f"{r:.1f}x",
+                        "target": f"<= {OPEN_TARGET}x", "met": bool(r <= OPEN_TARGET), "value": r,
+                        "limit": OPEN_TARGET})
+    return {"cold_glyph_s_per_glyph": cold, "font_open_s": opened, "cold_targets": targets,
+            "raw_cold": raw, "raw_open": oraw}, "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench raster", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer sizes and repetitions (under ~30 s)")
@@ -825,7 +956,14 @@ def main(argv=None) -> int:
     ap.add_argument("--no-profile", action="store_true", help="leave out the fill_batch profile")
     ap.add_argument("--no-sweep", action="store_true", help="leave out the swept-edge levels")
     ap.add_argument("--no-plots", action="store_true", help="write no PNG plots (no matplotlib needed)")
+    ap.add_argument("--cold-only", action="store_true", help="only the cold-glyph and font-open cases")
     args = ap.parse_args(argv)
+    if args.cold_only:
+        data, md = run_cold(args.reps or (5 if args.quick else 21))
+        jp, mp = common.write_results(args.out, {"machine": common.machine_info(["glyphmask", "numpy", "numba"]),
+                                                  **data}, md, stem="cold")
+        print(md)
+        return 0
 
     t_start = time.perf_counter()
     font_path = Path(args.font) if args.font else next((p for p in FONT_CANDIDATES if p.exists()), None)

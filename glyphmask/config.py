@@ -131,3 +131,20 @@ PNG_SMALL_PIXELS = 2048
 #: zlib level of truecolour PNGs (images with more than 256 colours), encoded by Pillow with its
 #: adaptive filters. 6 is Pillow's default, so such a response is never larger than Pillow's PNG.
 PNG_TRUECOLOR_LEVEL = 6
+
+# -- outline reader (glyf/gvar and CFF/CFF2 kernels): work per glyph bounded by these ---------------
+
+#: Points of one decomposed glyph outline (after components and implied on-curve points).
+#: The largest glyph of the bundled fonts has about 1,500; a TrueType glyph holds at most 65,535.
+MAX_OUTLINE_POINTS = 262_144
+#: Contours of one decomposed glyph outline.
+MAX_OUTLINE_CONTOURS = 32_768
+#: Nesting of composite glyphs (a component of a component ...), as HarfBuzz bounds it.
+MAX_COMPOSITE_DEPTH = 16
+#: Components visited while decomposing one glyph (each instance counts, so a tree that doubles
+#: at every level is refused after this many, not after 2^depth).
+MAX_COMPOSITE_COMPONENTS = 4096
+#: Charstring operators executed for one CFF/CFF2 glyph (subroutine bodies count each time).
+MAX_CHARSTRING_OPERATIONS = 100_000
+#: Subroutine call depth of a charstring (the CFF spec's limit is 10).
+MAX_SUBR_DEPTH = 10
