@@ -2,10 +2,15 @@
 
 A :class:`Font` wraps one face of a TrueType (glyf), OpenType CFF or CFF2 file,
 a TTC collection member, or a WOFF/WOFF2 file, optionally at a point of its
-variation design space. Outlines come from fontTools' glyph set through the pen
-protocol into :class:`glyphmask.path.Path`, parsed once per glyph and kept in
-font units (y up, untransformed). Pixel placement is the caller's job:
-font point (u, v) lands at (px + u*s, py - v*s), s = size / units_per_em.
+variation design space. Opening reads the table directory and the few small
+tables every use needs (head, maxp, hhea, OS/2); everything else (cmap, glyph
+names, name strings, outlines) is read on first use, and a corrupt table
+raises FontError there. Outlines are read by glyphmask.outline straight from
+the table bytes into packed arrays, many glyphs per kernel call, once per glyph,
+and kept in font units (y up, untransformed); the sfnt version decides which
+outlines a font has ('OTTO': CFF/CFF2, else glyf), as FreeType and HarfBuzz
+do. Pixel placement is the caller's job: font point (u, v) lands at
+(px + u*s, py - v*s), s = size / units_per_em.
 
 >>> f = default_font()
 >>> f.family, f.units_per_em
@@ -28,9 +33,10 @@ from functools import lru_cache
 from pathlib import Path as FsPath
 from typing import Mapping, NamedTuple
 
-from fontTools.pens.boundsPen import BoundsPen
-from fontTools.ttLib import TTFont, TTLibError
+import numpy as np
+from fontTools.ttLib import TTFont
 
+from . import outline as _outline
 from .path import Path, PathPen
 
 __all__ = [
@@ -43,10 +49,32 @@ FONT_SUFFIXES = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2")
 #: The bundled default font (file name in :func:`font_dir`).
 DEFAULT_FONT_FILE = "DejaVuSans.ttf"
 
-# Tables decoded at construction, so corrupt or truncated data fails here with a
-# FontError instead of later, deep inside fontTools, in the middle of a render.
+# Tables a usable font must have (checked in the table directory when it is opened).
 _REQUIRED = ("head", "maxp", "hhea", "hmtx", "cmap")
-_OPTIONAL = ("OS/2", "name", "post", "fvar", "avar", "HVAR", "loca", "glyf", "gvar", "STAT")
+
+# Content hashes of font files by (path, size, mtime, inode, device): reopening a file
+# does not hash it again (Font.identity is a hash of the bytes).
+_HASHES: dict = {}
+_HASHES_LOCK = threading.Lock()
+
+
+def _content_hash(data: bytes, stat) -> str:
+    key = None if stat is None else (stat.st_size, stat.st_mtime_ns, stat.st_ino, stat.st_dev)
+    if key is not None:
+        with _HASHES_LOCK:
+            h = _HASHES.get(key)
+        if h is not None:
+            return h
+    h = hashlib.blake2b(data, digest_size=12).hexdigest()
+    if key is not None:
+        with _HASHES_LOCK:
+            if len(_HASHES) > 1024:
+                _HASHES.clear()
+            _HASHES[key] = h
+    return h
+
+
+_UNSET = object()
 
 
 class FontError(ValueError):
@@ -131,6 +159,7 @@ class Font:
     """
 
     def __init__(self, source, *, index: int = 0, variations=None):
+        stat = None
         if isinstance(source, (bytes, bytearray, memoryview)):
             data = bytes(source)
             self.path: str | None = None
@@ -139,10 +168,12 @@ class Font:
             p = os.fspath(source)
             if not isinstance(p, str):
                 p = os.fsdecode(p)
-            if not os.path.isfile(p):
-                raise FileNotFoundError(errno.ENOENT, "font file not found", p)
-            with open(p, "rb") as fh:
-                data = fh.read()
+            try:
+                with open(p, "rb") as fh:
+                    stat = os.fstat(fh.fileno())
+                    data = fh.read()
+            except (FileNotFoundError, IsADirectoryError):
+                raise FileNotFoundError(errno.ENOENT, "font file not found", p) from None
             self.path = os.path.abspath(p)
             label = p
         else:
@@ -152,13 +183,17 @@ class Font:
         self._label = label
         self._lock = threading.RLock()
         self._paths: dict[int, Path] = {}
-        self._bounds: dict[int, tuple | None] = {}
+        self._outlines: dict[int, tuple] = {}   # gid -> (verbs, points, bounds) views into packed batches
         self._advances: dict[int, float] = {}
+        self._lazy: dict[str, object] = {}
         self._hb = None
-        self._identity = (hashlib.blake2b(data, digest_size=12).hexdigest(), index)
-        self._tt, self._sfnt = self._load(data, index, label)
+        self._identity = (_content_hash(data, stat), index)
+        self._index = index
+        self._sfnt, self._dir_offset = self._load(data, index, label)
         try:
             self._read_metadata()
+        except FontError:
+            raise
         except Exception as e:
             raise FontError(f"{label}: corrupt font metadata ({type(e).__name__}: {e})"[:400]) from None
         self._set_location(variations)
@@ -167,7 +202,7 @@ class Font:
 
     @staticmethod
     def _load(data: bytes, index: int, label: str):
-        """Parse and validate; return (TTFont, plain sfnt bytes for HarfBuzz)."""
+        """Check the container and table directory; return (plain sfnt bytes, directory offset)."""
         sig = data[:4]
         if len(data) < 12:
             raise FontError(f"{label}: not a font, or truncated: only {len(data)} bytes")
@@ -179,12 +214,15 @@ class Font:
                 raise ValueError(f"index: got {index}, expected 0..{n - 1} (faces in this collection)")
             if len(data) < 12 + 4 * n:
                 raise FontError(f"{label}: truncated font collection header")
-            _check_sfnt_directory(data, struct.unpack_from(">L", data, 12 + 4 * index)[0], label)
-        elif sig in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
+            off = struct.unpack_from(">L", data, 12 + 4 * index)[0]
+            _check_sfnt_directory(data, off, label)
+            return data, off
+        if sig in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
             if index != 0:
                 raise ValueError(f"index: got {index}, expected 0 (not a font collection)")
             _check_sfnt_directory(data, 0, label)
-        elif sig in (b"wOFF", b"wOF2"):
+            return data, 0
+        if sig in (b"wOFF", b"wOF2"):
             if index != 0:
                 raise ValueError(f"index: got {index}, expected 0 (not a font collection)")
             if sig == b"wOF2":
@@ -192,76 +230,77 @@ class Font:
                     import brotli  # noqa: F401  (fontTools needs it for WOFF2)
                 except ImportError:
                     raise FontError(f"{label}: WOFF2 needs the 'brotli' package (pip install brotli)") from None
-        else:
-            raise FontError(f"{label}: not a font file (unknown signature {sig!r})")
-        try:
-            tt = TTFont(io.BytesIO(data), fontNumber=index if sig == b"ttcf" else -1, lazy=True)
-            for tag in _REQUIRED:
-                if tag not in tt:
-                    raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
-                tt[tag]
-            for tag in _OPTIONAL:
-                if tag in tt:
-                    tt[tag]
-            if not any(t in tt for t in ("glyf", "CFF ", "CFF2")):
-                raise FontError(f"{label}: font has no outlines (no glyf, CFF or CFF2 table)")
-            if "glyf" in tt and "loca" not in tt:
-                raise FontError(f"{label}: not a usable font: glyf table without loca")
-            if tt["head"].unitsPerEm <= 0 or not (16 <= tt["head"].unitsPerEm <= 16384):
-                raise FontError(f"{label}: unitsPerEm {tt['head'].unitsPerEm} outside 16..16384")
-            # CFF: decompile the charstring index now (glyph bodies stay lazy).
-            for tag in ("CFF ", "CFF2"):
-                if tag in tt:
-                    tt[tag].cff.topDictIndex[0].CharStrings
-            tt.getGlyphOrder()
-            tt.getBestCmap()
-            if sig in (b"wOFF", b"wOF2"):
-                # HarfBuzz reads sfnt only: re-serialise the decompressed tables.
+            try:
+                # HarfBuzz and the outline reader read sfnt only: re-serialise the decompressed tables.
                 buf = io.BytesIO()
                 raw = TTFont(io.BytesIO(data), lazy=True)
                 raw.flavor = None
                 raw.save(buf, reorderTables=False)
-                sfnt = buf.getvalue()
-            else:
-                sfnt = data
-        except FontError:
-            raise
-        except (MemoryError, RecursionError):
-            raise FontError(f"{label}: corrupt font (parsing exhausted memory or recursion)") from None
-        except Exception as e:  # fontTools raises many types on bad data: make it one clear error
-            raise FontError(f"{label}: corrupt or unsupported font ({type(e).__name__}: {e})"[:400]) from None
-        return tt, sfnt
+            except (MemoryError, RecursionError):
+                raise FontError(f"{label}: corrupt font (parsing exhausted memory or recursion)") from None
+            except Exception as e:
+                raise FontError(f"{label}: corrupt or unsupported font ({type(e).__name__}: {e})"[:400]) from None
+            sfnt = buf.getvalue()
+            _check_sfnt_directory(sfnt, 0, label)
+            return sfnt, 0
+        raise FontError(f"{label}: not a font file (unknown signature {sig!r})")
+
+    def _table(self, tag: str, size: int) -> bytes:
+        """Raw bytes of a table that must hold at least ``size`` bytes."""
+        off, n = self._tables[tag]
+        if n < size:
+            raise FontError(f"{self._label}: table {tag!r} too short ({n} bytes, expected at least {size})")
+        return self._sfnt[off:off + n]
 
     def _read_metadata(self) -> None:
-        tt = self._tt
-        self.units_per_em = int(tt["head"].unitsPerEm)
-        self.num_glyphs = len(tt.getGlyphOrder())
-        self._glyph_order = tt.getGlyphOrder()
-        self._name_to_gid = {n: i for i, n in enumerate(self._glyph_order)}
-        cmap = tt.getBestCmap() or {}
-        self._cmap = {cp: self._name_to_gid.get(name, 0) for cp, name in cmap.items()}
-        hhea, os2 = tt["hhea"], tt.get("OS/2")
+        label = self._label
+        self._tables = _outline.sfnt_tables(self._sfnt, self._dir_offset)
+        for tag in _REQUIRED:
+            if tag not in self._tables:
+                raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
+        version = self._sfnt[self._dir_offset:self._dir_offset + 4]
+        have = [t for t in ("glyf", "CFF ", "CFF2") if t in self._tables]
+        if not have:
+            raise FontError(f"{label}: font has no outlines (no glyf, CFF or CFF2 table)")
+        # The sfnt version decides the outline format ('OTTO' = CFF/CFF2), as FreeType and HarfBuzz do.
+        cff = [t for t in ("CFF ", "CFF2") if t in self._tables]
+        if version == b"OTTO":
+            self._outline_tag = cff[0] if cff else "glyf"
+        else:
+            self._outline_tag = "glyf" if "glyf" in self._tables else cff[0]
+        if self._outline_tag == "glyf" and "loca" not in self._tables:
+            raise FontError(f"{label}: not a usable font: glyf table without loca")
+        upem = struct.unpack_from(">H", self._table("head", 54), 18)[0]
+        if not (16 <= upem <= 16384):
+            raise FontError(f"{label}: unitsPerEm {upem} outside 16..16384")
+        self.units_per_em = int(upem)
+        self.num_glyphs = int(struct.unpack_from(">H", self._table("maxp", 6), 4)[0])
+        if self.num_glyphs == 0:
+            raise FontError(f"{label}: maxp numGlyphs is 0")
+        hhea = self._table("hhea", 36)
+        h_asc, h_desc, h_gap = struct.unpack_from(">hhh", hhea, 4)
+        os2 = None
+        if "OS/2" in self._tables:
+            b = self._table("OS/2", 78)
+            os2 = (struct.unpack_from(">H", b, 62)[0],) + struct.unpack_from(">hhh", b, 68)
         # USE_TYPO_METRICS (fsSelection bit 7) says the typo values are the real ones;
         # otherwise hhea, as HarfBuzz, FreeType and browsers on macOS/Linux use.
-        if os2 is not None and (os2.fsSelection & (1 << 7)):
-            asc, desc, gap = os2.sTypoAscender, os2.sTypoDescender, os2.sTypoLineGap
-        elif hhea.ascent or hhea.descent:
-            asc, desc, gap = hhea.ascent, hhea.descent, hhea.lineGap
+        if os2 is not None and (os2[0] & (1 << 7)):
+            asc, desc, gap = os2[1:]
+        elif h_asc or h_desc:
+            asc, desc, gap = h_asc, h_desc, h_gap
         elif os2 is not None:
-            asc, desc, gap = os2.sTypoAscender, os2.sTypoDescender, os2.sTypoLineGap
+            asc, desc, gap = os2[1:]
         else:
             asc, desc, gap = self.units_per_em * 0.8, -self.units_per_em * 0.2, 0
         self.ascender = float(asc)
         self.descender = float(-abs(desc))   # negative: below the baseline
         self.line_gap = float(max(gap, 0))
-        name = tt.get("name")
-        fam = name.getBestFamilyName() if name is not None else None
-        sub = name.getBestSubFamilyName() if name is not None else None
-        self.family = fam or (FsPath(self.path).stem if self.path else "Unknown")
-        self._default_style = sub or "Regular"
         axes, instances = [], []
-        if "fvar" in tt:
-            fvar = tt["fvar"]
+        if "fvar" in self._tables:
+            tt = self._tt
+            fvar = self._decoded("fvar")
+            name = self._decoded("name") if "name" in tt else None
             for a in fvar.axes:
                 an = name.getDebugName(a.axisNameID) if name is not None else None
                 axes.append(Axis(a.axisTag, float(a.minValue), float(a.defaultValue), float(a.maxValue), an or a.axisTag))
@@ -272,6 +311,101 @@ class Font:
                                                {k: float(v) for k, v in inst.coordinates.items()}, ps))
         self.axes: tuple[Axis, ...] = tuple(axes)
         self.named_instances: tuple[NamedInstance, ...] = tuple(instances)
+
+    # -- lazily read parts (each read once; a corrupt table raises FontError on first use) --------
+
+    def _once(self, key: str, make):
+        v = self._lazy.get(key, _UNSET)
+        if v is _UNSET:
+            with self._lock:
+                v = self._lazy.get(key, _UNSET)
+                if v is _UNSET:
+                    try:
+                        v = make()
+                    except FontError:
+                        raise
+                    except (MemoryError, RecursionError):
+                        raise FontError(f"{self._label}: corrupt font ({key}: parsing exhausted memory "
+                                        f"or recursion)") from None
+                    except Exception as e:  # fontTools raises many types on bad data: make it one clear error
+                        raise FontError(f"{self._label}: corrupt or unsupported font ({key}: "
+                                        f"{type(e).__name__}: {e})"[:400]) from None
+                    self._lazy[key] = v
+        return v
+
+    @property
+    def _tt(self) -> TTFont:
+        """fontTools' lazy view of the face (metadata, fallbacks and tests)."""
+        return self._once("sfnt", lambda: TTFont(io.BytesIO(self._sfnt), lazy=True,
+                                                 fontNumber=self._index if self._sfnt[:4] == b"ttcf" else -1))
+
+    def _decoded(self, tag: str):
+        return self._once(f"table {tag!r}", lambda: self._tt[tag])
+
+    @property
+    def family(self) -> str:
+        """Family name (name table: typographic family, else family), or the file stem."""
+        return self._names[0]
+
+    @property
+    def _default_style(self) -> str:
+        return self._names[1]
+
+    @property
+    def _names(self) -> tuple[str, str]:
+        def make():
+            name = self._decoded("name") if "name" in self._tables else None
+            fam = name.getBestFamilyName() if name is not None else None
+            sub = name.getBestSubFamilyName() if name is not None else None
+            return (fam or (FsPath(self.path).stem if self.path else "Unknown"), sub or "Regular")
+        return self._once("names", make)
+
+    @property
+    def style(self) -> str:
+        """Subfamily name; at a variation location the named instance there, if any."""
+        loc = self.location
+        if not loc:
+            return self._default_style
+        return next((i.name for i in self.named_instances if all(
+            abs(self.variations[t] - v) < 1e-6 for t, v in i.coordinates.items() if t in self.variations)),
+            self._default_style)
+
+    @property
+    def _glyph_order(self) -> list[str]:
+        def make():
+            order = self._tt.getGlyphOrder()
+            if len(order) != self.num_glyphs:
+                raise FontError(f"{self._label}: glyph order has {len(order)} names, maxp says {self.num_glyphs}")
+            return order
+        return self._once("glyph order", make)
+
+    @property
+    def _cmap(self) -> dict[int, int]:
+        def make():
+            cmap = self._tt.getBestCmap() or {}
+            to_gid = {n: i for i, n in enumerate(self._glyph_order)}
+            return {cp: to_gid.get(name, 0) for cp, name in cmap.items()}
+        return self._once("cmap", make)
+
+    @property
+    def _glyphset(self):
+        """fontTools' glyph set at this location (the reference the outline reader matches)."""
+        def make():
+            return self._tt.getGlyphSet(location=dict(self.location) or None, normalized=True,
+                                        preferCFF=self._outline_tag != "glyf")
+        return self._once("glyph set", make)
+
+    @property
+    def _reader(self):
+        def make():
+            if self._outline_tag == "glyf":
+                try:
+                    return _outline.GlyfReader(self._sfnt, self._tables, self.num_glyphs,
+                                               tuple(a.tag for a in self.axes))
+                except _outline.OutlineError as e:
+                    raise FontError(f"{self._label}: {e}") from None
+            return _outline.PenReader(lambda: self._glyphset, lambda: self._glyph_order, self._lock)
+        return self._once("outline reader", make)
 
     def _set_location(self, variations) -> None:
         axes = {a.tag: a for a in self.axes}
@@ -295,6 +429,8 @@ class Font:
                 raise ValueError(f"variations: got {dict(variations)!r}, but {self.family} is not a variable font (no axes)")
             user = {}
             for tag, value in variations.items():
+                if isinstance(tag, str) and 1 <= len(tag) < 4:
+                    tag = tag.ljust(4)  # "M1" is the axis "M1  " (OpenType, CSS font-variation-settings)
                 if tag not in axes:
                     have = ", ".join(f"{a.tag} {a.min:g}..{a.max:g}" for a in self.axes)
                     raise ValueError(f"variations: unknown axis {tag!r} in {self.family}; axes: {have}")
@@ -325,19 +461,7 @@ class Font:
             self._norm = {}
         self._hb = f
         self.location: tuple = tuple(sorted((t, v) for t, v in self._norm.items() if v != 0.0))
-        loc = dict(self.location)
-        # Glyph set at the location; fontTools applies gvar/CFF2 blends and HVAR.
-        try:
-            self._glyphset = self._tt.getGlyphSet(location=loc or None, normalized=True)
-        except Exception as e:
-            raise FontError(f"{self._label}: corrupt outline tables ({type(e).__name__}: {e})"[:400]) from None
-        self._hmtx = self._tt["hmtx"].metrics
-        self._use_hmtx = not loc
-        self.style = self._default_style
-        if loc:
-            self.style = next((i.name for i in self.named_instances if all(
-                abs(self.variations[t] - v) < 1e-6 for t, v in i.coordinates.items() if t in self.variations)),
-                self._default_style)
+        self._coords = np.array([self._norm[a.tag] for a in self.axes], np.float64)
 
     # -- identity ----------------------------------------------------------
 
@@ -401,8 +525,76 @@ class Font:
             raise ValueError(f"gid: got {g}, expected 0..{self.num_glyphs - 1} ({self.family})")
         return g
 
+    def _check_gids(self, gids) -> np.ndarray:
+        try:
+            a = np.asarray(gids)
+            ok = a.ndim == 1 and (a.dtype.kind in "iu" or a.size == 0)
+        except (TypeError, ValueError):
+            ok = False
+        if ok and (a.size == 0 or (int(a.min()) >= 0 and int(a.max()) < self.num_glyphs)):
+            return a.astype(np.int64, copy=False)
+        for g in (gids if not isinstance(gids, (str, bytes)) else [gids]):
+            self._check_gid(g)  # raises for the first bad one
+        raise ValueError(f"gids: got {gids!r:.80}, expected a sequence of integer glyph ids")
+
+    def _read_outlines(self, gids) -> None:
+        """Read the outlines of ``gids`` not read yet, in one reader call, into the per-glyph store."""
+        todo = [g for g in dict.fromkeys(gids) if g not in self._outlines]
+        if not todo:
+            return
+        with self._lock:
+            todo = [g for g in todo if g not in self._outlines]
+            if not todo:
+                return
+            try:
+                pk = self._reader.read(np.array(todo, np.int64), self._coords, lambda g: self._name_or_gid(g))
+            except _outline.OutlineError as e:
+                # Read the others so one bad glyph does not make its batch unreadable, then raise for it.
+                if len(todo) > 1:
+                    for g in todo:
+                        try:
+                            self._read_outlines([g])
+                        except FontError:
+                            pass
+                raise FontError(f"{self._label}: {e}"[:400]) from None
+            vo, po, bounds = pk.verb_off.tolist(), pk.point_off.tolist(), pk.bounds.tolist()
+            for i, g in enumerate(todo):
+                b = bounds[i]
+                self._outlines[g] = (pk.verbs[vo[i]:vo[i + 1]], pk.points[po[i]:po[i + 1]],
+                                     None if b[0] != b[0] else tuple(b))
+
+    def _name_or_gid(self, gid: int) -> str:
+        try:
+            return self._glyph_order[gid]
+        except FontError:
+            return f"glyph{gid}"
+
+    def glyph_outlines(self, gids) -> _outline.Packed:
+        """Outlines of many glyphs packed for the rasterizer (see glyphmask.outline.Packed), font units, y up.
+
+        Glyphs not read yet are read in one kernel call; a corrupt or oversized glyph raises FontError.
+
+        >>> f = default_font()
+        >>> pk = f.glyph_outlines([f.glyph_id("A"), f.glyph_id(" ")])
+        >>> pk.verb_off.tolist(), pk.bounds[1].tolist()
+        ([0, 13, 13], [nan, nan, nan, nan])
+        """
+        gl = self._check_gids(gids).tolist()
+        self._read_outlines(gl)
+        store = self._outlines
+        ent = [store[g] for g in gl]
+        n = len(ent)
+        verb_off = np.zeros(n + 1, np.int64)
+        point_off = np.zeros(n + 1, np.int64)
+        np.cumsum([e[0].size for e in ent], out=verb_off[1:])
+        np.cumsum([e[1].shape[0] for e in ent], out=point_off[1:])
+        verbs = np.concatenate([e[0] for e in ent]) if n else np.zeros(0, np.uint8)
+        points = np.concatenate([e[1] for e in ent]) if n else np.zeros((0, 2))
+        bounds = np.array([e[2] or (np.nan,) * 4 for e in ent], np.float64).reshape(n, 4)
+        return _outline.Packed(verbs, verb_off, points, point_off, bounds)
+
     def glyph_path(self, gid: int) -> Path:
-        """The outline of glyph ``gid`` in font units (y up, pen at the origin), parsed once.
+        """The outline of glyph ``gid`` in font units (y up, pen at the origin), read once.
 
         Components are decomposed; the returned Path is shared: do not modify its arrays.
         """
@@ -410,52 +602,28 @@ class Font:
         if p is not None:
             return p
         g = self._check_gid(gid)
-        with self._lock:  # fontTools glyph sets keep drawing state: one drawer at a time
-            p = self._paths.get(g)
-            if p is None:
-                name = self._glyph_order[g]
-                pen = PathPen(self._glyphset)
-                try:
-                    self._glyphset[name].draw(pen)
-                    p = pen.path
-                except Exception as e:
-                    raise FontError(f"{self._label}: glyph {g} ({name!r}) is corrupt "
-                                    f"({type(e).__name__}: {e})"[:400]) from None
-                p.verbs.setflags(write=False)
-                p.points.setflags(write=False)
-                self._paths[g] = p
+        self._read_outlines([g])
+        verbs, points, _ = self._outlines[g]
+        p = Path(verbs, points)
+        self._paths[g] = p
         return p
 
     def glyph_bounds(self, gid: int) -> tuple | None:
         """Tight (xmin, ymin, xmax, ymax) of the outline in font units, or None for an empty glyph."""
-        if gid in self._bounds:
-            return self._bounds[gid]
-        path = self.glyph_path(gid)
-        b = None
-        if len(path.points):
-            pen = BoundsPen(None)
-            _replay(path, pen)
-            b = tuple(float(v) for v in pen.bounds) if pen.bounds else None
-        self._bounds[int(gid)] = b
-        return b
+        e = self._outlines.get(gid)
+        if e is None:
+            g = self._check_gid(gid)
+            self._read_outlines([g])
+            e = self._outlines[g]
+        return e[2]
 
     def advance(self, gid: int) -> float:
-        """Horizontal advance of glyph ``gid`` in font units, at this font's location."""
+        """Horizontal advance of glyph ``gid`` in font units, at this font's location (HarfBuzz's, rounded)."""
         a = self._advances.get(gid)
         if a is not None:
             return a
         g = self._check_gid(gid)
-        name = self._glyph_order[g]
-        if self._use_hmtx:
-            a = float(self._hmtx[name][0])
-        else:
-            with self._lock:
-                try:
-                    # HarfBuzz rounds varied advances to whole units; match it.
-                    a = float(math.floor(self._glyphset[name].width + 0.5))
-                except Exception as e:
-                    raise FontError(f"{self._label}: metrics of glyph {g} ({name!r}) are corrupt "
-                                    f"({type(e).__name__}: {e})"[:400]) from None
+        a = float(self._hb.get_glyph_h_advance(g))
         self._advances[g] = a
         return a
 
@@ -474,28 +642,6 @@ class _ReadOnly(Mapping):
 
     def __len__(self):
         return len(self._d)
-
-
-def _replay(path: Path, pen) -> None:
-    """Draw a Path into a fontTools pen (used for exact bounds)."""
-    pts = path.points.tolist()
-    i = 0
-    open_ = False
-    for v in path.verbs.tolist():
-        if v == 0:
-            if open_:
-                pen.closePath()
-            pen.moveTo(pts[i]); i += 1; open_ = True
-        elif v == 1:
-            pen.lineTo(pts[i]); i += 1
-        elif v == 2:
-            pen.qCurveTo(pts[i], pts[i + 1]); i += 2
-        elif v == 3:
-            pen.curveTo(pts[i], pts[i + 1], pts[i + 2]); i += 3
-        else:
-            pen.closePath(); open_ = False
-    if open_:
-        pen.closePath()
 
 
 # -- bundled fonts -------------------------------------------------------------

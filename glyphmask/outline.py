@@ -23,8 +23,9 @@ import numpy as np
 
 from . import config
 from .kernels.glyf import STATUS, glyf_outlines, outline_bounds
+from .path import PathPen
 
-__all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "limits", "pack_paths"]
+__all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "PenReader", "limits", "pack_paths"]
 
 
 class OutlineError(ValueError):
@@ -141,6 +142,56 @@ class GlyfReader:
         out = glyf_outlines(self.glyf, self.loca, self.lsb, gids, self.gvar, self.gv_off, self.shared,
                             coords if varied else np.zeros(self.shared.shape[1]), varied, limits())
         return finish(*out, gids, names)
+
+
+class PenReader:
+    """Any outlines fontTools' glyph set can draw, through the pen protocol (Python per segment).
+
+    The reference and the fallback for outline kinds no kernel reads; each glyph's
+    drawing stops with OutlineError once it passes config.MAX_OUTLINE_POINTS.
+    """
+
+    kind = "pen"
+
+    def __init__(self, glyphset, order, lock):
+        self._glyphset, self._order, self._lock = glyphset, order, lock
+
+    def read(self, gids: np.ndarray, coords: np.ndarray, names) -> Packed:
+        gs, order = self._glyphset(), self._order()
+        paths = []
+        with self._lock:  # fontTools glyph sets keep drawing state: one drawer at a time
+            for g in gids.tolist():
+                pen = _BoundedPen(gs)
+                try:
+                    gs[order[g]].draw(pen)
+                except OutlineError:
+                    raise
+                except (RecursionError, MemoryError):
+                    raise OutlineError(f"glyph {g} ({order[g]!r}): outline nests too deep") from None
+                except Exception as e:
+                    raise OutlineError(f"glyph {g} ({order[g]!r}) is corrupt ({type(e).__name__}: {e})") from None
+                paths.append(pen.path)
+        return finish(*pack_paths(paths), np.zeros(len(paths), np.int64), gids, names)
+
+
+class _BoundedPen(PathPen):
+    """PathPen that refuses an outline past config.MAX_OUTLINE_POINTS instead of growing without bound."""
+
+    def _check(self):
+        if len(self._points) > config.MAX_OUTLINE_POINTS:
+            raise OutlineError(f"decomposed outline has more than {config.MAX_OUTLINE_POINTS} points")
+
+    def _lineTo(self, pt):
+        self._check()
+        super()._lineTo(pt)
+
+    def _qCurveToOne(self, pt1, pt2):
+        self._check()
+        super()._qCurveToOne(pt1, pt2)
+
+    def _curveToOne(self, pt1, pt2, pt3):
+        self._check()
+        super()._curveToOne(pt1, pt2, pt3)
 
 
 def pack_paths(paths) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
