@@ -3,20 +3,25 @@
 A glyph is rasterized once with its pen on an integer pixel, into a mask image
 with a one-pixel zero border, and then drawn at any 1/N px offset in x and y
 by the window kernel (kernels/window.py). No raster per subpixel phase.
+
+A miss batch is one outline gather and one fill call: the Font keeps every
+outline it has read packed (per font and location, read once by
+glyphmask.outline), placements are computed on arrays, and
+raster.fill_packed flattens and fills all the missing glyphs at once.
 """
 
 from __future__ import annotations
 
 import math
 import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import NamedTuple, Sequence
 
 import numpy as np
 
 from . import config
-from .raster import fill_batch
+from .lru import LRUCache
+from .raster import fill_packed
 from .samples import check_samples
 
 __all__ = ["GlyphKey", "CachedGlyph", "GlyphCache", "CacheStats", "default_cache", "glyph_placement"]
@@ -76,8 +81,23 @@ def glyph_placement(bounds, scale: float) -> tuple[int, int, int, int]:
     return left, top, max(2, right - left), max(2, bottom - top)
 
 
+def _placements(bounds: np.ndarray, scale: float) -> np.ndarray:
+    """glyph_placement for many font-unit bounds (n, 4) (NaN rows: empty glyphs): int64 (n, 4)."""
+    with np.errstate(invalid="ignore"):
+        left = np.floor(bounds[:, 0] * scale) - 1
+        top = np.floor(-bounds[:, 3] * scale) - 1
+        right = np.ceil(bounds[:, 2] * scale) + 1
+        bottom = np.ceil(-bounds[:, 1] * scale) + 1
+    out = np.stack([left, top, np.maximum(2, right - left), np.maximum(2, bottom - top)], axis=1)
+    out[np.isnan(bounds[:, 0])] = (0, 0, 2, 2)
+    return out.astype(np.int64)
+
+
 class GlyphCache:
     """Thread-safe LRU of glyph rasters bounded by bytes (default ``config.GLYPH_CACHE_BYTES``).
+
+    Entries live in one :class:`glyphmask.lru.LRUCache` (``name`` registers it for
+    ``lru.all_caches()``; the process-wide cache is "glyphs").
 
     >>> from glyphmask.font import default_font
     >>> cache = GlyphCache(max_bytes=1 << 20)
@@ -87,77 +107,64 @@ class GlyphCache:
     (dtype('uint16'), 1)
     """
 
-    def __init__(self, max_bytes: int | None = None):
+    def __init__(self, max_bytes: int | None = None, *, name: str | None = None):
         max_bytes = config.GLYPH_CACHE_BYTES if max_bytes is None else max_bytes
         if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 0:
             raise ValueError(f"max_bytes: got {max_bytes!r}, expected an integer >= 0")
         self.max_bytes = max_bytes
-        self._lock = threading.Lock()
-        self._entries: OrderedDict[GlyphKey, CachedGlyph] = OrderedDict()
-        self._bytes = 0
-        self._hits = self._misses = self._evictions = 0
+        self._lru = LRUCache(name or f"glyphs@{id(self):x}", max_bytes=max_bytes, sizeof=_entry_bytes)
 
     def stats(self) -> CacheStats:
-        with self._lock:
-            return CacheStats(self._hits, self._misses, len(self._entries), self._bytes, self._evictions,
-                              self.max_bytes)
+        st = self._lru.stats()
+        return CacheStats(st.hits, st.misses, st.entries, st.bytes, st.evictions, self.max_bytes)
 
     def clear(self) -> None:
-        with self._lock:
-            self._entries.clear()
-            self._bytes = 0
+        self._lru.clear()
 
     def __len__(self) -> int:
-        return len(self._entries)
+        return len(self._lru)
 
     def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16) -> list[CachedGlyph]:
         """Rasters for ``gids`` of ``font`` at ``size`` px per em; all misses rasterized in one kernel call."""
         samples = check_samples(samples)
-        keys = [GlyphKey(font.identity, int(g), float(size), font.location, samples) for g in gids]
+        ident, loc, size = font.identity, font.location, float(size)
+        keys = [GlyphKey(ident, int(g), size, loc, samples) for g in gids]
         found: dict[GlyphKey, CachedGlyph] = {}
-        with self._lock:
-            for k in keys:
-                if k in found:
-                    continue
-                e = self._entries.get(k)
-                if e is not None:
-                    self._entries.move_to_end(k)
-                    found[k] = e
-                    self._hits += 1
-        missing = [k for k in dict.fromkeys(keys) if k not in found]
+        missing = []
+        get = self._lru.get
+        for k in keys:
+            if k in found:
+                continue
+            e = get(k)
+            if e is None:
+                found[k] = None
+                missing.append(k)
+            else:
+                found[k] = e
         if missing:
-            found.update(zip(missing, self._rasterize(font, missing, size, samples)))
-            with self._lock:
-                self._misses += len(missing)
-                for k in missing:
-                    self._insert(k, found[k])
+            for k, e in zip(missing, self._rasterize(font, missing, size, samples)):
+                found[k] = e
+                self._lru.put(k, e)
         return [found[k] for k in keys]
 
     def _rasterize(self, font, keys, size, samples) -> list[CachedGlyph]:
         s = size / font.units_per_em
-        paths, sizes, mats, places = [], [], [], []
-        for k in keys:
-            left, top, w, h = glyph_placement(font.glyph_bounds(k.gid), s)
-            paths.append(font.glyph_path(k.gid))
-            sizes.append((w, h))
-            mats.append((s, 0.0, 0.0, -s, -left, -top))  # font units (y up) -> mask image (y down)
-            places.append((left, top, w, h))
-        masks = fill_batch(paths, sizes, transforms=mats, quality="mask16" if samples == 16 else "mask64")
+        pk = font.glyph_outlines([k.gid for k in keys])
+        place = _placements(pk.bounds, s)
+        mats = np.zeros((len(keys), 6))
+        mats[:, 0] = s
+        mats[:, 3] = -s
+        mats[:, 4:6] = -place[:, :2]  # font units (y up) -> mask image (y down)
+        masks = fill_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats, samples=samples)
         out = []
-        for m, (left, top, w, h) in zip(masks, places):
+        for m, (left, top, w, h) in zip(masks, place.tolist()):
             m.setflags(write=False)
             out.append(CachedGlyph(m, left, top, w, h))
         return out
 
-    def _insert(self, key: GlyphKey, entry: CachedGlyph) -> None:
-        if key in self._entries:
-            return
-        self._entries[key] = entry
-        self._bytes += entry.nbytes
-        while self._bytes > self.max_bytes and self._entries:
-            _, old = self._entries.popitem(last=False)
-            self._bytes -= old.nbytes
-            self._evictions += 1
+
+def _entry_bytes(entry: CachedGlyph) -> int:
+    return entry.nbytes
 
 
 _default: GlyphCache | None = None
@@ -169,5 +176,5 @@ def default_cache() -> GlyphCache:
     global _default
     with _default_lock:
         if _default is None:
-            _default = GlyphCache()
+            _default = GlyphCache(name="glyphs")
         return _default
