@@ -29,6 +29,7 @@ import math
 import os
 import struct
 import threading
+import weakref
 from functools import lru_cache
 from pathlib import Path as FsPath
 from typing import Mapping, NamedTuple
@@ -56,6 +57,8 @@ _REQUIRED = ("head", "maxp", "hhea", "hmtx", "cmap")
 # does not hash it again (Font.identity is a hash of the bytes).
 _HASHES: dict = {}
 _HASHES_LOCK = threading.Lock()
+# Outline readers hold only parsed, immutable table arrays: fonts of the same bytes share one.
+_READERS: "weakref.WeakValueDictionary" = weakref.WeakValueDictionary()
 
 
 def _content_hash(data: bytes, stat) -> str:
@@ -398,6 +401,15 @@ class Font:
     @property
     def _reader(self):
         def make():
+            key = (self._identity, self._outline_tag)
+            r = _READERS.get(key)
+            if r is None:
+                r = make_reader()
+                if r.shareable:
+                    _READERS[key] = r
+            return r
+
+        def make_reader():
             if self._outline_tag == "glyf":
                 try:
                     return _outline.GlyfReader(self._sfnt, self._tables, self.num_glyphs,
@@ -537,17 +549,21 @@ class Font:
             self._check_gid(g)  # raises for the first bad one
         raise ValueError(f"gids: got {gids!r:.80}, expected a sequence of integer glyph ids")
 
-    def _read_outlines(self, gids) -> None:
-        """Read the outlines of ``gids`` not read yet, in one reader call, into the per-glyph store."""
-        todo = [g for g in dict.fromkeys(gids) if g not in self._outlines]
+    def _read_outlines(self, gids) -> _outline.Packed | None:
+        """Read the outlines of ``gids`` not read yet, in one reader call, into the per-glyph store.
+
+        Returns the reader's packed result when it is exactly ``gids`` (all new and distinct), else None.
+        """
+        store = self._outlines
+        todo = [g for g in dict.fromkeys(gids) if g not in store]
         if not todo:
-            return
+            return None
         with self._lock:
-            todo = [g for g in todo if g not in self._outlines]
+            todo = [g for g in todo if g not in store]
             if not todo:
-                return
+                return None
             try:
-                pk = self._reader.read(np.array(todo, np.int64), self._coords, lambda g: self._name_or_gid(g))
+                pk = self._reader.read(np.array(todo, np.int64), self._coords, self._name_or_gid)
             except _outline.OutlineError as e:
                 # Read the others so one bad glyph does not make its batch unreadable, then raise for it.
                 if len(todo) > 1:
@@ -558,10 +574,11 @@ class Font:
                             pass
                 raise FontError(f"{self._label}: {e}"[:400]) from None
             vo, po, bounds = pk.verb_off.tolist(), pk.point_off.tolist(), pk.bounds.tolist()
+            verbs, points = pk.verbs, pk.points
             for i, g in enumerate(todo):
                 b = bounds[i]
-                self._outlines[g] = (pk.verbs[vo[i]:vo[i + 1]], pk.points[po[i]:po[i + 1]],
-                                     None if b[0] != b[0] else tuple(b))
+                store[g] = (verbs[vo[i]:vo[i + 1]], points[po[i]:po[i + 1]], None if b[0] != b[0] else tuple(b))
+        return pk if len(todo) == len(gids) else None
 
     def _name_or_gid(self, gid: int) -> str:
         try:
@@ -580,7 +597,9 @@ class Font:
         ([0, 13, 13], [nan, nan, nan, nan])
         """
         gl = self._check_gids(gids).tolist()
-        self._read_outlines(gl)
+        pk = self._read_outlines(gl)
+        if pk is not None:
+            return pk
         store = self._outlines
         ent = [store[g] for g in gl]
         n = len(ent)

@@ -86,6 +86,7 @@ class GlyfReader:
     """TrueType outlines (glyf, loca, hmtx left side bearings, gvar) read by kernels/glyf.py."""
 
     kind = "glyf"
+    shareable = True   # immutable parsed tables: fonts of the same bytes may share this reader
 
     def __init__(self, data: bytes, tables: dict, num_glyphs: int, axis_tags: tuple):
         if "loca" not in tables:
@@ -152,6 +153,7 @@ class PenReader:
     """
 
     kind = "pen"
+    shareable = False  # draws through one font's glyph set
 
     def __init__(self, glyphset, order, lock):
         self._glyphset, self._order, self._lock = glyphset, order, lock

@@ -1,0 +1,268 @@
+"""The outline reader: fontTools' glyph set is the oracle (point for point, at several locations);
+hostile fonts (exponential composites and subroutines, huge contours) end fast with bounded memory;
+corrupt glyph bytes give FontError, never a crash; the sfnt version decides glyf vs CFF."""
+
+import io
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from fontTools.fontBuilder import FontBuilder
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.t2CharStringPen import T2CharStringPen
+from fontTools.pens.ttGlyphPen import TTGlyphPen
+from fontTools.ttLib import TTFont
+from fontTools.ttLib.tables._g_l_y_f import Glyph, GlyphComponent
+
+from glyphmask import config
+from glyphmask.font import Font, FontError, font_dir
+from glyphmask.path import PathPen
+
+FONTS = font_dir()
+INTER = FONTS / "InterVariable.ttf"
+
+
+def _reference(font: Font, gid: int):
+    """(verbs, points, BoundsPen bounds) as fontTools' glyph set draws glyph ``gid`` of ``font``."""
+    gs = font._glyphset
+    name = font.glyph_name(gid)
+    pen = PathPen(gs)
+    gs[name].draw(pen)
+    bp = BoundsPen(gs)
+    gs[name].draw(bp)
+    return pen.path, bp.bounds
+
+
+def _assert_matches_fonttools(font: Font, gids):
+    pk = font.glyph_outlines(gids)
+    for i, g in enumerate(gids):
+        ref, bounds = _reference(font, g)
+        verbs = pk.verbs[pk.verb_off[i]:pk.verb_off[i + 1]]
+        pts = pk.points[pk.point_off[i]:pk.point_off[i + 1]]
+        assert np.array_equal(verbs, ref.verbs), (font, g)
+        assert np.array_equal(pts, ref.points), (font, g)
+        if bounds is None:
+            assert np.isnan(pk.bounds[i]).all() and font.glyph_bounds(g) is None
+        else:
+            assert tuple(pk.bounds[i]) == tuple(float(v) for v in bounds), (font, g)
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in FONTS.glob("*.[ot]tf")))
+def test_every_glyph_of_every_bundled_font_matches_fonttools(name):
+    font = Font(FONTS / name)
+    _assert_matches_fonttools(font, list(range(font.num_glyphs)))
+
+
+@pytest.mark.parametrize("wght", [100, 250, 650, 900])
+def test_variable_font_locations_match_fonttools(wght):
+    font = Font(INTER, variations={"wght": wght})
+    assert font.location
+    _assert_matches_fonttools(font, list(range(0, font.num_glyphs, 3 if wght != 650 else 1)))
+
+
+def test_batches_in_any_order_give_the_same_outlines():
+    a, b = Font(INTER, variations={"wght": 777}), Font(INTER, variations={"wght": 777})
+    gids = list(range(400))
+    pa = a.glyph_outlines(gids)
+    rng = np.random.default_rng(5)
+    for g in rng.permutation(400)[:50]:
+        b.glyph_path(int(g))
+    pb = b.glyph_outlines(gids)
+    for x, y in zip(pa, pb):
+        assert np.array_equal(x, y, equal_nan=True)
+
+
+# -- hostile and corrupt fonts -------------------------------------------------------------------
+
+def _square(x0=0, y0=0, s=100):
+    pen = TTGlyphPen(None)
+    pen.moveTo((x0, y0)); pen.lineTo((x0, y0 + s)); pen.lineTo((x0 + s, y0 + s)); pen.lineTo((x0 + s, y0))
+    pen.closePath()
+    return pen.glyph()
+
+
+def _ttf(glyphs: dict, order=None, version=b"\x00\x01\x00\x00") -> bytes:
+    order = order or [".notdef"] + [n for n in glyphs if n != ".notdef"]
+    fb = FontBuilder(1000, isTTF=True)
+    fb.setupGlyphOrder(order)
+    fb.setupCharacterMap({0x41 + i: n for i, n in enumerate(order[1:])})
+    glyphs = {".notdef": _square(), **glyphs}
+    fb.setupGlyf(glyphs, validateGlyphFormat=False)
+    fb.setupHorizontalMetrics({n: (600, 0) for n in order})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupOS2()
+    fb.setupPost()
+    fb.setupNameTable({"familyName": "Hostile", "styleName": "Regular"})
+    buf = io.BytesIO()
+    fb.font.save(buf, reorderTables=False)
+    return buf.getvalue()
+
+
+def _doubling_composite(levels: int) -> bytes:
+    glyphs = {"c0": _square()}
+    for k in range(1, levels + 1):
+        g = Glyph()
+        g.numberOfContours = -1
+        g.components = []
+        for dx in (0, 1):
+            c = GlyphComponent()
+            c.glyphName, c.x, c.y, c.flags = f"c{k - 1}", dx, 0, 0
+            g.components.append(c)
+        glyphs[f"c{k}"] = g
+    return _ttf(glyphs)
+
+
+def _long_contour(n: int) -> bytes:
+    pen = TTGlyphPen(None)
+    pen.moveTo((0, 0))
+    for i in range(1, n):
+        pen.lineTo((i % 1000, (i // 1000) * 3 + (i % 2)))
+    pen.closePath()
+    return _ttf({"long": pen.glyph()})
+
+
+def _cff_subr_bomb(depth: int) -> bytes:
+    """A CFF font whose glyph calls subr 0, and subr k calls subr k+1 twice (2^depth calls)."""
+    fb = FontBuilder(1000, isTTF=False)
+    fb.setupGlyphOrder([".notdef", "bomb"])
+    fb.setupCharacterMap({0x41: "bomb"})
+    pen = T2CharStringPen(600, None)
+    pen.moveTo((0, 0)); pen.lineTo((0, 100)); pen.lineTo((100, 0)); pen.closePath()
+    fb.setupCFF("Bomb", {"FullName": "Bomb"}, {".notdef": pen.getCharString(), "bomb": pen.getCharString()}, {})
+    fb.setupHorizontalMetrics({".notdef": (600, 0), "bomb": (600, 0)})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupOS2()
+    fb.setupPost()
+    fb.setupNameTable({"familyName": "Bomb", "styleName": "Regular"})
+    from fontTools.misc.psCharStrings import T2CharString
+    top = fb.font["CFF "].cff.topDictIndex[0]
+    priv = top.Private
+    from fontTools.cffLib import SubrsIndex
+    subrs = SubrsIndex()
+    bias = 107 if depth + 1 < 1240 else 1131
+    for k in range(depth):
+        subrs.append(T2CharString(program=[k + 1 - bias, "callsubr", k + 1 - bias, "callsubr", "return"]))
+    subrs.append(T2CharString(program=[10, 10, "rlineto", "return"]))
+    priv.Subrs = subrs
+    cs = top.CharStrings
+    cs["bomb"] = T2CharString(program=[600, 0, 0, "rmoveto", -bias, "callsubr", "endchar"], private=priv)
+    cs["bomb"].private = priv
+    for name in cs.keys():
+        cs[name].private = priv
+        cs[name].globalSubrs = fb.font["CFF "].cff.GlobalSubrs
+    buf = io.BytesIO()
+    fb.font.save(buf)
+    return buf.getvalue()
+
+
+_PROBE = textwrap.dedent("""
+    import json, resource, sys, time
+    from glyphmask.font import Font, FontError, default_font
+    default_font().glyph_outlines([36, 37])        # kernels compiled or loaded before measuring
+    f = Font(sys.argv[1])
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t = time.perf_counter()
+    try:
+        pk = f.glyph_outlines([f.num_glyphs - 1])
+        result = {"points": int(pk.points.shape[0]), "verbs": int(pk.verbs.size)}
+    except FontError as e:
+        result = {"error": str(e)}
+    result["seconds"] = time.perf_counter() - t
+    result["rss_growth_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
+    print(json.dumps(result))
+""")
+
+
+def _probe(tmp_path, data: bytes) -> dict:
+    p = tmp_path / "hostile.font"
+    p.write_bytes(data)
+    out = subprocess.run([sys.executable, "-c", _PROBE, str(p)], capture_output=True, text=True, timeout=300,
+                         env={**os.environ})
+    assert out.returncode == 0, out.stderr[-2000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_composite_that_doubles_24_times_is_refused_fast(tmp_path):
+    r = _probe(tmp_path, _doubling_composite(24))
+    assert "too many components" in r["error"] and "c24" in r["error"]
+    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
+
+
+def test_composite_within_the_bounds_is_decomposed_exactly():
+    f = Font(_doubling_composite(8))
+    gid = f.num_glyphs - 1
+    _assert_matches_fonttools(f, [gid])
+    assert f.glyph_outlines([gid]).verbs.size == 2 ** 8 * 5
+
+
+def test_cff_subroutines_that_call_the_next_twice_are_refused_fast(tmp_path):
+    r = _probe(tmp_path, _cff_subr_bomb(30))
+    assert "error" in r and ("operations" in r["error"] or "points" in r["error"] or "deep" in r["error"])
+    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
+
+
+def test_60000_point_contour_reads_in_linear_time(tmp_path):
+    r = _probe(tmp_path, _long_contour(60_000))
+    assert r.get("points") == 60_000 and r["verbs"] == 60_001
+    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
+
+
+def test_outline_bounds_are_configured():
+    assert config.MAX_OUTLINE_POINTS >= 65_535 and config.MAX_COMPOSITE_COMPONENTS < 2 ** 24
+    assert 1 <= config.MAX_COMPOSITE_DEPTH <= 64 and config.MAX_SUBR_DEPTH >= 10
+
+
+def test_corrupt_outline_tables_give_font_errors_never_a_crash():
+    """Flipped bytes inside glyf, loca and gvar of a variable subset: FontError or an outline, nothing else."""
+    from fontTools import subset
+    tt = TTFont(INTER)
+    sub = subset.Subsetter(subset.Options(notdef_outline=True))
+    sub.populate(text="Aäo%&")
+    sub.subset(tt)
+    buf = io.BytesIO()
+    tt.save(buf)
+    data = buf.getvalue()
+    tables = {t: (tt.reader.tables[t].offset, tt.reader.tables[t].length) for t in ("glyf", "loca", "gvar")} \
+        if hasattr(tt, "reader") and tt.reader else None
+    tables = tables or {t: v for t, v in _directory(data).items() if t in ("glyf", "loca", "gvar")}
+    rng = np.random.default_rng(11)
+    outcomes = {"ok": 0, "error": 0}
+    for _ in range(150):
+        b = bytearray(data)
+        for _ in range(int(rng.integers(1, 8))):
+            tag = ("glyf", "loca", "gvar")[int(rng.integers(3))]
+            off, n = tables[tag]
+            b[off + int(rng.integers(n))] = int(rng.integers(256))
+        for wght in (400, 720):
+            try:
+                f = Font(bytes(b), variations={"wght": wght})
+                for g in range(f.num_glyphs):
+                    f.glyph_outlines([g])
+                outcomes["ok"] += 1
+            except FontError:
+                outcomes["error"] += 1
+    assert outcomes["error"] > 0 and outcomes["ok"] > 0
+
+
+def _directory(data: bytes) -> dict:
+    from glyphmask.outline import sfnt_tables
+    return sfnt_tables(data)
+
+
+def test_a_bad_glyph_does_not_spoil_its_batch():
+    data = bytearray(_ttf({"a": _square(), "b": _square(10, 10, 50)}))
+    tt = TTFont(io.BytesIO(bytes(data)))
+    off, _ = _directory(bytes(data))["glyf"]
+    loca = tt["loca"]
+    start = off + loca[1]  # glyph "a": claim 200 contours it does not have
+    data[start:start + 2] = (200).to_bytes(2, "big")
+    f = Font(bytes(data))
+    with pytest.raises(FontError, match=r"glyph 1 \('a'\): corrupt glyph data"):
+        f.glyph_outlines([1, 2])
+    assert f.glyph_bounds(2) == (10.0, 10.0, 60.0, 60.0)
+    with pytest.raises(FontError):
+        f.glyph_path(1)
