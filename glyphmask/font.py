@@ -401,12 +401,11 @@ class Font:
     @property
     def _reader(self):
         def make():
-            key = (self._identity, self._outline_tag)
+            key = (self._identity, self._outline_tag, self.location)
             r = _READERS.get(key)
             if r is None:
                 r = make_reader()
-                if r.shareable:
-                    _READERS[key] = r
+                _READERS[key] = r
             return r
 
         def make_reader():
@@ -416,7 +415,11 @@ class Font:
                                                tuple(a.tag for a in self.axes))
                 except _outline.OutlineError as e:
                     raise FontError(f"{self._label}: {e}") from None
-            return _outline.PenReader(lambda: self._glyphset, lambda: self._glyph_order, self._lock)
+            try:
+                return _outline.CffReader(self._sfnt, self._tables, self._outline_tag, self.num_glyphs,
+                                          tuple(a.tag for a in self.axes), self._coords)
+            except _outline.OutlineError as e:
+                raise FontError(f"{self._label}: {e}") from None
         return self._once("outline reader", make)
 
     def _set_location(self, variations) -> None:
@@ -563,7 +566,7 @@ class Font:
             if not todo:
                 return None
             try:
-                pk = self._reader.read(np.array(todo, np.int64), self._coords, self._name_or_gid)
+                pk = self._reader.read(np.array(todo, np.int64), self._coords, self._name_or_gid, self._pen_reader)
             except _outline.OutlineError as e:
                 # Read the others so one bad glyph does not make its batch unreadable, then raise for it.
                 if len(todo) > 1:
@@ -579,6 +582,10 @@ class Font:
                 b = bounds[i]
                 store[g] = (verbs[vo[i]:vo[i + 1]], points[po[i]:po[i + 1]], None if b[0] != b[0] else tuple(b))
         return pk if len(todo) == len(gids) else None
+
+    def _pen_reader(self) -> _outline.PenReader:
+        """fontTools' drawing, for the rare outline features the kernels leave to it (CFF seac)."""
+        return _outline.PenReader(lambda: self._glyphset, lambda: self._glyph_order, self._lock)
 
     def _name_or_gid(self, gid: int) -> str:
         try:

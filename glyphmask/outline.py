@@ -22,10 +22,11 @@ from typing import NamedTuple
 import numpy as np
 
 from . import config
+from .kernels.cff import SEAC, cff_outlines
 from .kernels.glyf import STATUS, glyf_outlines, outline_bounds
-from .path import PathPen
+from .path import Path, PathPen
 
-__all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "PenReader", "limits", "pack_paths"]
+__all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "CffReader", "PenReader", "limits", "pack_paths"]
 
 
 class OutlineError(ValueError):
@@ -86,7 +87,6 @@ class GlyfReader:
     """TrueType outlines (glyf, loca, hmtx left side bearings, gvar) read by kernels/glyf.py."""
 
     kind = "glyf"
-    shareable = True   # immutable parsed tables: fonts of the same bytes may share this reader
 
     def __init__(self, data: bytes, tables: dict, num_glyphs: int, axis_tags: tuple):
         if "loca" not in tables:
@@ -138,11 +138,232 @@ class GlyfReader:
                        .reshape(n_shared, axes) / 16384.0)
         self.gvar = gv
 
-    def read(self, gids: np.ndarray, coords: np.ndarray, names) -> Packed:
+    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
         varied = bool(coords.size and np.any(coords != 0) and self.gvar.size)
         out = glyf_outlines(self.glyf, self.loca, self.lsb, gids, self.gvar, self.gv_off, self.shared,
                             coords if varied else np.zeros(self.shared.shape[1]), varied, limits())
         return finish(*out, gids, names)
+
+
+def _index(buf: np.ndarray, pos: int, cff2: bool, what: str) -> tuple[np.ndarray, int]:
+    """A CFF INDEX at ``pos``: (absolute offsets of its count + 1 entries, position after it)."""
+    hdr = 4 if cff2 else 2
+    if pos < 0 or pos + hdr > buf.size:
+        raise OutlineError(f"{what}: INDEX at byte {pos} lies outside the table ({buf.size} bytes)")
+    count = int.from_bytes(bytes(buf[pos:pos + hdr]), "big")
+    if count == 0:
+        return np.full(1, pos + hdr, np.int64), pos + hdr
+    if pos + hdr + 1 > buf.size:
+        raise OutlineError(f"{what}: INDEX header cut off")
+    osz = int(buf[pos + hdr])
+    if not 1 <= osz <= 4:
+        raise OutlineError(f"{what}: INDEX offSize: got {osz}, expected 1..4")
+    start = pos + hdr + 1
+    stop = start + (count + 1) * osz
+    if stop > buf.size:
+        raise OutlineError(f"{what}: INDEX of {count} entries needs bytes up to {stop}, table has {buf.size}")
+    raw = np.asarray(buf[start:stop], np.int64).reshape(count + 1, osz)
+    offs = (raw << (8 * np.arange(osz - 1, -1, -1))).sum(axis=1) + (stop - 1)
+    if np.any(np.diff(offs) < 0) or offs[0] != stop or offs[-1] > buf.size:
+        raise OutlineError(f"{what}: INDEX offsets out of order or past the table")
+    return offs, int(offs[-1])
+
+
+def _dict(buf: np.ndarray, start: int, end: int, what: str) -> dict[int, list[float]]:
+    """A CFF DICT: operator (12 x as 1200 + x) -> operands."""
+    if start < 0 or end > buf.size or end < start:
+        raise OutlineError(f"{what}: DICT at {start}..{end} lies outside the table")
+    b = bytes(buf[start:end])
+    out, ops, i = {}, [], 0
+    try:
+        while i < len(b):
+            b0 = b[i]
+            i += 1
+            if b0 <= 21:
+                op = b0
+                if b0 == 12:
+                    op, i = 1200 + b[i], i + 1
+                out[op], ops = ops, []
+            elif b0 == 28:
+                ops.append(struct.unpack_from(">h", b, i)[0]); i += 2
+            elif b0 == 29:
+                ops.append(struct.unpack_from(">l", b, i)[0]); i += 4
+            elif b0 == 30:  # real number: nibbles up to 0xf (the value is not needed, only skipped)
+                while not (b[i] & 0x0F == 0x0F or b[i] >> 4 == 0x0F):
+                    i += 1
+                i += 1
+                ops.append(0.0)
+            elif 32 <= b0 <= 246:
+                ops.append(b0 - 139)
+            elif 247 <= b0 <= 250:
+                ops.append((b0 - 247) * 256 + b[i] + 108); i += 1
+            elif 251 <= b0 <= 254:
+                ops.append(-(b0 - 251) * 256 - b[i] - 108); i += 1
+            else:
+                raise OutlineError(f"{what}: DICT byte {b0} is reserved")
+    except (IndexError, struct.error):
+        raise OutlineError(f"{what}: DICT cut off") from None
+    return out
+
+
+def _op(d: dict, op: int, n: int, what: str, default=None) -> list:
+    v = d.get(op, default)
+    if v is None or len(v) < n:
+        raise OutlineError(f"{what}: DICT operator {op} needs {n} operand(s), got {v!r}")
+    return v
+
+
+class CffReader:
+    """CFF and CFF2 outlines read by kernels/cff.py (charstrings, subroutines, FDSelect, blends)."""
+
+    kind = "cff"
+
+    def __init__(self, data: bytes, tables: dict, tag: str, num_glyphs: int, axis_tags: tuple, coords):
+        self.cff = buf = _u8(data, tables[tag])
+        self.cff2 = cff2 = tag == "CFF2"
+        if buf.size < 5:
+            raise OutlineError(f"{tag}: header cut off")
+        hdr = int(buf[2])
+        if cff2:
+            top_len = struct.unpack_from(">H", buf, 3)[0]
+            top = _dict(buf, hdr, hdr + top_len, "CFF2 Top DICT")
+            self.gs_off, _ = _index(buf, hdr + top_len, True, "CFF2 global subrs")
+        else:
+            _, p = _index(buf, hdr, False, "CFF names")
+            tops, p = _index(buf, p, False, "CFF Top DICTs")
+            if tops.size < 2:
+                raise OutlineError("CFF: no Top DICT")
+            top = _dict(buf, int(tops[0]), int(tops[1]), "CFF Top DICT")
+            _, p = _index(buf, p, False, "CFF strings")
+            self.gs_off, _ = _index(buf, p, False, "CFF global subrs")
+            if top.get(1206, [2])[0] != 2:
+                raise OutlineError(f"CFF CharstringType: got {top[1206][0]}, expected 2")
+        self.cs_off, _ = _index(buf, int(_op(top, 17, 1, "Top DICT CharStrings")[0]), cff2, "CharStrings")
+        if self.cs_off.size - 1 != num_glyphs:
+            raise OutlineError(f"CharStrings: {self.cs_off.size - 1} glyphs, maxp says {num_glyphs}")
+        # Font dicts: CFF2 and CID-keyed CFF have an FDArray (and FDSelect); a plain CFF has one Private.
+        if 1236 in top:
+            fds, _ = _index(buf, int(top[1236][0]), cff2, "FDArray")
+            privs = [_op(_dict(buf, int(fds[k]), int(fds[k + 1]), "Font DICT"), 18, 2, "Font DICT Private")
+                     for k in range(fds.size - 1)]
+        else:
+            privs = [_op(top, 18, 2, "Top DICT Private")]
+        if not privs:
+            raise OutlineError("FDArray is empty")
+        ls, base, count, vsi = [], [], [], []
+        for size, off in privs:
+            off, size = int(off), int(size)
+            pd = _dict(buf, off, off + size, "Private DICT")
+            base.append(sum(a.size for a in ls))
+            if 19 in pd:
+                offs, _ = _index(buf, off + int(pd[19][0]), cff2, "local subrs")
+            else:
+                offs = np.zeros(1, np.int64)
+            ls.append(offs)
+            count.append(offs.size - 1)
+            vsi.append(int(pd.get(22, [0])[0]))
+        self.ls_off = np.concatenate(ls)
+        self.ls_base, self.ls_count = np.array(base, np.int64), np.array(count, np.int64)
+        self.fd_vsindex = np.array(vsi, np.int64)
+        self.fd_of = self._fd_select(buf, top, num_glyphs, len(privs), cff2)
+        self.scalars, self.nregions = np.zeros((1, 1)), np.zeros(1, np.int64)
+        if cff2 and 24 in top:
+            self.scalars, self.nregions = _blend_scalars(buf, int(top[24][0]), len(axis_tags), coords)
+
+    @staticmethod
+    def _fd_select(buf, top, ng, nfd, cff2) -> np.ndarray:
+        if 1237 not in top:
+            if nfd != 1:
+                raise OutlineError(f"FDArray has {nfd} font dicts but there is no FDSelect")
+            return np.zeros(ng, np.int64)
+        p = int(top[1237][0])
+        if p < 0 or p >= buf.size:
+            raise OutlineError("FDSelect lies outside the table")
+        fmt = int(buf[p])
+        if fmt == 0:
+            fd = _be(buf, ">u1", ng, p + 1, "FDSelect")
+        elif fmt in (3, 4):
+            w = 2 if fmt == 3 else 4
+            nr = int(_be(buf, f">u{w}", 1, p + 1, "FDSelect")[0])
+            rec = np.dtype([("first", f">u{w}"), ("fd", ">u1" if fmt == 3 else ">u2")])
+            q = p + 1 + w
+            if q + nr * rec.itemsize + w > buf.size:
+                raise OutlineError("FDSelect ranges cut off")
+            r = np.frombuffer(buf, rec, nr, q)
+            sentinel = int(_be(buf, f">u{w}", 1, q + nr * rec.itemsize, "FDSelect")[0])
+            firsts = np.append(r["first"].astype(np.int64), sentinel)
+            if nr == 0 or firsts[0] != 0 or np.any(np.diff(firsts) <= 0) or sentinel < ng:
+                raise OutlineError("FDSelect ranges do not cover the glyphs in order")
+            fd = np.repeat(r["fd"].astype(np.int64), np.diff(firsts))[:ng]
+        else:
+            raise OutlineError(f"FDSelect format: got {fmt}, expected 0, 3 or 4")
+        if fd.size and int(fd.max()) >= nfd:
+            raise OutlineError(f"FDSelect: font dict {int(fd.max())} of {nfd}")
+        return np.ascontiguousarray(fd, np.int64)
+
+    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
+        verbs, verb_off, points, point_off, status = cff_outlines(
+            self.cff, self.cs_off, self.gs_off, self.ls_off, self.ls_base, self.ls_count, self.fd_of,
+            self.fd_vsindex, self.scalars, self.nregions, self.cff2, gids, limits())
+        seac = np.flatnonzero(status == SEAC)
+        if seac.size and fallback is not None:  # endchar's accent composition: fontTools draws it (deprecated)
+            pen = fallback().read(gids[seac], coords, names)
+            parts = []
+            for i in range(gids.size):
+                src, j = (pen, int(np.searchsorted(seac, i))) if status[i] == SEAC else (None, i)
+                if src is None:
+                    parts.append(Path(verbs[verb_off[i]:verb_off[i + 1]], points[point_off[i]:point_off[i + 1]]))
+                else:
+                    parts.append(Path(src.verbs[src.verb_off[j]:src.verb_off[j + 1]],
+                                      src.points[src.point_off[j]:src.point_off[j + 1]]))
+            status[seac] = 0
+            verbs, verb_off, points, point_off = pack_paths(parts)
+        return finish(verbs, verb_off, points, point_off, status, gids, names)
+
+
+def _blend_scalars(buf: np.ndarray, off: int, axes: int, coords) -> tuple[np.ndarray, np.ndarray]:
+    """CFF2 VariationStore: per vsindex, the scalar of each of its regions at ``coords``."""
+    base = off + 2  # a 16-bit length precedes the ItemVariationStore
+    if base + 8 > buf.size:
+        raise OutlineError("CFF2 VariationStore cut off")
+    _, region_off, n_data = struct.unpack_from(">HLH", buf, base)
+    data_offs = _be(buf, ">u4", n_data, base + 8, "CFF2 VariationStore")
+    n_axes, n_regions = (int(v) for v in _be(buf, ">u2", 2, base + region_off, "CFF2 regions"))
+    if n_axes != axes:
+        raise OutlineError(f"CFF2 VariationStore axisCount: got {n_axes}, expected {axes} (the fvar axes)")
+    reg = _be(buf, ">i2", n_regions * n_axes * 3, base + region_off + 4, "CFF2 regions")
+    reg = reg.reshape(n_regions, n_axes, 3) / 16384.0
+    loc = np.zeros(axes) if coords is None or not len(coords) else np.asarray(coords, np.float64)
+    region_scalar = np.array([_support_scalar(loc, reg[r]) for r in range(n_regions)])
+    counts, rows = [], []
+    for d in data_offs.tolist():
+        _, _, n = (int(v) for v in _be(buf, ">u2", 3, base + d, "CFF2 ItemVariationData"))
+        idx = _be(buf, ">u2", n, base + d + 6, "CFF2 ItemVariationData")
+        if n and int(idx.max()) >= n_regions:
+            raise OutlineError("CFF2 ItemVariationData names a region that does not exist")
+        counts.append(n)
+        rows.append(region_scalar[idx])
+    width = max(counts, default=0)
+    scalars = np.zeros((max(len(rows), 1), max(width, 1)))
+    for k, r in enumerate(rows):
+        scalars[k, :r.size] = r
+    return scalars, np.array(counts or [0], np.int64)
+
+
+def _support_scalar(loc: np.ndarray, region: np.ndarray) -> float:
+    """fontTools' supportScalar (OpenType rules) of one region (axes, 3) at normalized ``loc``."""
+    s = 1.0
+    for a in range(region.shape[0]):
+        lo, peak, hi = region[a]
+        if peak == 0.0 or lo > peak or peak > hi or (lo < 0.0 and hi > 0.0):
+            continue
+        v = loc[a]
+        if v == peak:
+            continue
+        if v <= lo or hi <= v:
+            return 0.0
+        s *= (v - lo) / (peak - lo) if v < peak else (v - hi) / (peak - hi)
+    return s
 
 
 class PenReader:
@@ -153,12 +374,11 @@ class PenReader:
     """
 
     kind = "pen"
-    shareable = False  # draws through one font's glyph set
 
     def __init__(self, glyphset, order, lock):
         self._glyphset, self._order, self._lock = glyphset, order, lock
 
-    def read(self, gids: np.ndarray, coords: np.ndarray, names) -> Packed:
+    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
         gs, order = self._glyphset(), self._order()
         paths = []
         with self._lock:  # fontTools glyph sets keep drawing state: one drawer at a time

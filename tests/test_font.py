@@ -297,3 +297,72 @@ def test_public_names_exist():
     for mod in (glyphmask.font, glyphmask.shaping, glyphmask.layout):
         assert mod.__all__ and all(hasattr(mod, n) for n in mod.__all__)
         assert mod.__doc__.splitlines()[0].endswith(".")
+
+
+def _glyf_and_cff_font(version: bytes) -> bytes:
+    """One font with both outline tables: glyf draws a square, CFF a triangle; sfnt version ``version``."""
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    order = [".notdef", "A"]
+
+    def common(fb):
+        fb.setupGlyphOrder(order)
+        fb.setupCharacterMap({0x41: "A"})
+        fb.setupHorizontalMetrics({n: (600, 0) for n in order})
+        fb.setupHorizontalHeader(ascent=800, descent=-200)
+        fb.setupOS2()
+        fb.setupPost()
+        fb.setupNameTable({"familyName": "Both", "styleName": "Regular"})
+
+    tt = FontBuilder(1000, isTTF=True)
+    common(tt)
+    pen = TTGlyphPen(None)
+    pen.moveTo((0, 0)); pen.lineTo((0, 500)); pen.lineTo((500, 500)); pen.lineTo((500, 0)); pen.closePath()
+    sq = pen.glyph()
+    tt.setupGlyf({".notdef": sq, "A": sq})
+    cff = FontBuilder(1000, isTTF=False)
+    common(cff)
+    t2 = T2CharStringPen(600, None)
+    t2.moveTo((0, 0)); t2.lineTo((250, 700)); t2.lineTo((500, 0)); t2.closePath()
+    cff.setupCFF("Both", {"FullName": "Both"}, {".notdef": t2.getCharString(), "A": t2.getCharString()}, {})
+    font = tt.font
+    font["CFF "] = cff.font["CFF "]
+    font.sfntVersion = version
+    return _font_bytes(font)
+
+
+@pytest.mark.parametrize("version,ymax", [(b"\x00\x01\x00\x00", 500.0), (b"true", 500.0), (b"OTTO", 700.0)])
+def test_sfnt_version_decides_glyf_or_cff(version, ymax):
+    data = _glyf_and_cff_font(version)
+    tt = TTFont(io.BytesIO(data))
+    assert "glyf" in tt and "CFF " in tt and tt.sfntVersion == version.decode("latin-1")
+    f = Font(data)
+    gid = f.glyph_id("A")
+    assert f.glyph_bounds(gid)[3] == ymax
+    assert (CUBIC in f.glyph_path(gid).verbs or ymax == 700.0) or QUAD not in f.glyph_path(gid).verbs
+    assert len(f.glyph_path(gid).points) == (4 if ymax == 500.0 else 3)
+
+
+def test_short_axis_tags_are_padded_with_spaces():
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    fb = FontBuilder(1000, isTTF=True)
+    fb.setupGlyphOrder([".notdef"])
+    fb.setupCharacterMap({})
+    pen = TTGlyphPen(None)
+    pen.moveTo((0, 0)); pen.lineTo((0, 500)); pen.lineTo((500, 0)); pen.closePath()
+    fb.setupGlyf({".notdef": pen.glyph()})
+    fb.setupHorizontalMetrics({".notdef": (600, 0)})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupOS2()
+    fb.setupPost()
+    fb.setupNameTable({"familyName": "Axes", "styleName": "Regular"})
+    fb.setupFvar([("M1  ", 0, 0, 100, "Mine"), ("wght", 100, 400, 900, "Weight")], [])
+    f = Font(_font_bytes(fb.font), variations={"M1": 50, "wght": 700})
+    assert f.variations == {"M1  ": 50.0, "wght": 700.0}
+    assert dict(f.location) == pytest.approx({"M1  ": 0.5, "wght": 0.6}, abs=1e-4)
+    with pytest.raises(ValueError, match="unknown axis 'M2  '"):
+        Font(_font_bytes(fb.font), variations={"M2": 1})

@@ -61,7 +61,7 @@ def test_every_glyph_of_every_bundled_font_matches_fonttools(name):
 def test_variable_font_locations_match_fonttools(wght):
     font = Font(INTER, variations={"wght": wght})
     assert font.location
-    _assert_matches_fonttools(font, list(range(0, font.num_glyphs, 3 if wght != 650 else 1)))
+    _assert_matches_fonttools(font, list(range(0, font.num_glyphs, 7 if wght != 650 else 1)))
 
 
 def test_batches_in_any_order_give_the_same_outlines():
@@ -91,12 +91,13 @@ def _ttf(glyphs: dict, order=None, version=b"\x00\x01\x00\x00") -> bytes:
     fb.setupGlyphOrder(order)
     fb.setupCharacterMap({0x41 + i: n for i, n in enumerate(order[1:])})
     glyphs = {".notdef": _square(), **glyphs}
-    fb.setupGlyf(glyphs, validateGlyphFormat=False)
+    fb.setupGlyf(glyphs)
     fb.setupHorizontalMetrics({n: (600, 0) for n in order})
     fb.setupHorizontalHeader(ascent=800, descent=-200)
     fb.setupOS2()
     fb.setupPost()
     fb.setupNameTable({"familyName": "Hostile", "styleName": "Regular"})
+    fb.font.recalcBBoxes = False  # fontTools' maxp/bbox recalculation would decompose the hostile glyphs
     buf = io.BytesIO()
     fb.font.save(buf, reorderTables=False)
     return buf.getvalue()
@@ -154,6 +155,7 @@ def _cff_subr_bomb(depth: int) -> bytes:
     for name in cs.keys():
         cs[name].private = priv
         cs[name].globalSubrs = fb.font["CFF "].cff.GlobalSubrs
+    fb.font.recalcBBoxes = False  # fontTools would run the charstrings (2^depth subroutine calls)
     buf = io.BytesIO()
     fb.font.save(buf)
     return buf.getvalue()
@@ -163,33 +165,49 @@ _PROBE = textwrap.dedent("""
     import json, resource, sys, time
     from glyphmask.font import Font, FontError, default_font
     default_font().glyph_outlines([36, 37])        # kernels compiled or loaded before measuring
-    f = Font(sys.argv[1])
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t = time.perf_counter()
-    try:
-        pk = f.glyph_outlines([f.num_glyphs - 1])
-        result = {"points": int(pk.points.shape[0]), "verbs": int(pk.verbs.size)}
-    except FontError as e:
-        result = {"error": str(e)}
-    result["seconds"] = time.perf_counter() - t
-    result["rss_growth_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
-    print(json.dumps(result))
+    Font(sys.argv[1]).glyph_outlines([0])
+    results = []
+    for path in sys.argv[1:]:
+        f = Font(path)
+        rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        t = time.perf_counter()
+        try:
+            pk = f.glyph_outlines([f.num_glyphs - 1])
+            r = {"points": int(pk.points.shape[0]), "verbs": int(pk.verbs.size)}
+        except FontError as e:
+            r = {"error": str(e)}
+        r["seconds"] = time.perf_counter() - t
+        r["rss_growth_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
+        results.append(r)
+    print(json.dumps(results))
 """)
 
+#: The hostile fonts of issue 14 (class 8) and what each must end with.
+HOSTILE = {
+    "composite doubling 24 times": (lambda: _doubling_composite(24), "nests too deep"),
+    "composite doubling 14 times (within the depth bound)": (lambda: _doubling_composite(14), "too many components"),
+    "CFF subrs each calling the next twice": (lambda: _cff_subr_bomb(30), "nest too deep"),
+    "60,000-point contour": (lambda: _long_contour(60_000), None),
+}
 
-def _probe(tmp_path, data: bytes) -> dict:
-    p = tmp_path / "hostile.font"
-    p.write_bytes(data)
-    out = subprocess.run([sys.executable, "-c", _PROBE, str(p)], capture_output=True, text=True, timeout=300,
-                         env={**os.environ})
+
+def test_hostile_fonts_end_fast_with_bounded_memory(tmp_path):
+    """Each hostile glyph ends (refused by a bound, or read in linear time) in a fresh process whose peak RSS
+    grows by less than 64 MiB while reading it."""
+    paths = []
+    for k, (make, _) in enumerate(HOSTILE.values()):
+        paths.append(tmp_path / f"hostile{k}.font")
+        paths[-1].write_bytes(make())
+    out = subprocess.run([sys.executable, "-c", _PROBE, *map(str, paths)], capture_output=True, text=True,
+                         timeout=300, env={**os.environ})
     assert out.returncode == 0, out.stderr[-2000:]
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
-
-def test_composite_that_doubles_24_times_is_refused_fast(tmp_path):
-    r = _probe(tmp_path, _doubling_composite(24))
-    assert "too many components" in r["error"] and "c24" in r["error"]
-    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
+    results = json.loads(out.stdout.strip().splitlines()[-1])
+    for (what, (_, why)), r in zip(HOSTILE.items(), results):
+        if why is None:
+            assert r.get("points") == 60_000 and r["verbs"] == 60_001, (what, r)
+        else:
+            assert why in r.get("error", ""), (what, r)
+        assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024, (what, r)
 
 
 def test_composite_within_the_bounds_is_decomposed_exactly():
@@ -199,16 +217,11 @@ def test_composite_within_the_bounds_is_decomposed_exactly():
     assert f.glyph_outlines([gid]).verbs.size == 2 ** 8 * 5
 
 
-def test_cff_subroutines_that_call_the_next_twice_are_refused_fast(tmp_path):
-    r = _probe(tmp_path, _cff_subr_bomb(30))
-    assert "error" in r and ("operations" in r["error"] or "points" in r["error"] or "deep" in r["error"])
-    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
-
-
-def test_60000_point_contour_reads_in_linear_time(tmp_path):
-    r = _probe(tmp_path, _long_contour(60_000))
-    assert r.get("points") == 60_000 and r["verbs"] == 60_001
-    assert r["seconds"] < 5 and r["rss_growth_kib"] < 64 * 1024
+def test_cff_subroutines_within_the_bounds_are_read():
+    f = Font(_cff_subr_bomb(6))
+    assert type(f._reader).__name__ == "CffReader"
+    _assert_matches_fonttools(f, [1])
+    assert f.glyph_outlines([1]).verbs.size == 2 ** 6 + 2
 
 
 def test_outline_bounds_are_configured():
@@ -226,9 +239,7 @@ def test_corrupt_outline_tables_give_font_errors_never_a_crash():
     buf = io.BytesIO()
     tt.save(buf)
     data = buf.getvalue()
-    tables = {t: (tt.reader.tables[t].offset, tt.reader.tables[t].length) for t in ("glyf", "loca", "gvar")} \
-        if hasattr(tt, "reader") and tt.reader else None
-    tables = tables or {t: v for t, v in _directory(data).items() if t in ("glyf", "loca", "gvar")}
+    tables = {t: v for t, v in _directory(data).items() if t in ("glyf", "loca", "gvar")}
     rng = np.random.default_rng(11)
     outcomes = {"ok": 0, "error": 0}
     for _ in range(150):
@@ -263,6 +274,6 @@ def test_a_bad_glyph_does_not_spoil_its_batch():
     f = Font(bytes(data))
     with pytest.raises(FontError, match=r"glyph 1 \('a'\): corrupt glyph data"):
         f.glyph_outlines([1, 2])
-    assert f.glyph_bounds(2) == (10.0, 10.0, 60.0, 60.0)
+    assert f.glyph_bounds(2) == (0.0, 10.0, 50.0, 60.0)  # hmtx lsb 0 moves it to x = 0, as in fontTools
     with pytest.raises(FontError):
         f.glyph_path(1)

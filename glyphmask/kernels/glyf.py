@@ -41,6 +41,7 @@ STATUS = {
     10: "charstring runs too many operations",
     11: "charstring subroutines nest too deep",
     12: "corrupt charstring",
+    13: "seac accent composition (needs the fontTools fallback)",
 }
 #: Order of the ``limits`` array the kernels take.
 LIMIT_FIELDS = ("points", "contours", "depth", "components", "operations", "subr_depth")
