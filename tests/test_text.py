@@ -220,3 +220,22 @@ def test_cancelled_render_stops_between_draw_batches(monkeypatch):
     with t, pytest.raises(Cancelled):
         render_text("x" * 100 + " never drawn before", size=12, width=400, height=20)
     assert len(calls) >= 3
+
+
+def test_threads_share_atlases_and_draw_identically():
+    import threading
+    texts = [f"thread {i} shares the atlas: {'xyzw'[i % 4] * (i % 7)} AV" for i in range(24)]
+    cache = gm.GlyphCache()
+    ref = [render_text(t, size=17, background="#fff", cache=gm.GlyphCache()).array for t in texts]
+    out = {}
+
+    def work(k):
+        out[k] = [render_text(t, size=17, background="#fff", cache=cache).array for t in texts[k::3] + texts]
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(3):
+        assert all(np.array_equal(a, b) for a, b in zip(out[k], [ref[i] for i in range(k, 24, 3)] + ref))

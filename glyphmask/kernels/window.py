@@ -126,8 +126,9 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
     The mask image is cache.glyph_placement's, from the ink box in font units
     (boxes[font][gid]: inf when empty, nothing drawn) at scales[font] px per unit. A
     glyph counts as on the canvas when its drawn rows/columns 1..size-1 may reach it (a
-    pixel of slack either way); one without a slot yet (slots[font][gid] < 0) or without
-    a box read (NaN) is flagged in ``need`` instead. Returns (rows written, glyphs flagged).
+    pixel of slack either way); one without a slot yet (slots[font][gid] < 0, or a slot
+    newer than ``left``/``top``) or without a box read (NaN) is flagged in ``need`` instead.
+    Returns (rows written, glyphs flagged).
     """
     m = 0
     flagged = 0
@@ -160,7 +161,7 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
         x0, y0 = ix + lf, iy + tp
         if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
             s = slots[f][gid]
-            if s < 0:
+            if s < 0 or s >= left.size:   # not there, or appended by another thread after left/top were read
                 need[k] = True
                 flagged += 1
                 continue
