@@ -135,6 +135,70 @@ def _check_sfnt_directory(data: bytes, offset: int, label: str) -> None:
                             f"file has {len(data)}")
 
 
+def _fvar_header(b: bytes, label: str):
+    axes_off, _, n_axes, axis_size, n_inst, inst_size = struct.unpack_from(">HHHHHH", b, 4)
+    if axis_size < 20 or inst_size < 4 + 4 * n_axes or axes_off + n_axes * axis_size + n_inst * inst_size > len(b):
+        raise FontError(f"{label}: corrupt fvar table ({n_axes} axes of {axis_size} bytes, {n_inst} instances "
+                        f"of {inst_size} bytes at {axes_off}, table of {len(b)} bytes)")
+    return axes_off, n_axes, axis_size, n_inst, inst_size
+
+
+def _fvar_axes(b: bytes, label: str):
+    """(tag, min, default, max, nameID) per fvar axis (16.16 values as fontTools converts them)."""
+    off, n, size, _, _ = _fvar_header(b, label)
+    for k in range(n):
+        tag, lo, default, hi, _, name_id = struct.unpack_from(">4slllHH", b, off + k * size)
+        yield tag.decode("latin-1"), lo / 65536, default / 65536, hi / 65536, name_id
+
+
+def _fvar_instances(b: bytes, label: str):
+    """(subfamilyNameID, coordinates, postScriptNameID or 0xFFFF) per named instance."""
+    off, n, size, m, isize = _fvar_header(b, label)
+    base = off + n * size
+    for k in range(m):
+        p = base + k * isize
+        sub_id = struct.unpack_from(">H", b, p)[0]
+        coords = [v / 65536 for v in struct.unpack_from(f">{n}l", b, p + 4)]
+        ps_id = struct.unpack_from(">H", b, p + 4 + 4 * n)[0] if isize >= 6 + 4 * n else 0xFFFF
+        yield sub_id, coords, ps_id
+
+
+class _DebugNames:
+    """fontTools' name.getDebugName(nameID) from the raw name table, decoding only the records asked for."""
+
+    def __init__(self, data: bytes, where):
+        self._recs = []
+        if where is None:
+            return
+        off, n = where
+        b = data[off:off + n]
+        if len(b) < 6:
+            return
+        count, strings = struct.unpack_from(">HH", b, 2)
+        count = min(count, (len(b) - 6) // 12)
+        self._b, self._strings = b, strings
+        self._recs = [struct.unpack_from(">HHHHHH", b, 6 + 12 * k) for k in range(count)]
+
+    def get(self, name_id: int) -> str | None:
+        from fontTools.ttLib.tables._n_a_m_e import NameRecord
+
+        some = None
+        for plat, enc, lang, nid, length, off in self._recs:
+            if nid != name_id:
+                continue
+            rec = NameRecord()
+            rec.platformID, rec.platEncID, rec.langID, rec.nameID = plat, enc, lang, nid
+            rec.string = self._b[self._strings + off:self._strings + off + length]
+            try:
+                text = rec.toUnicode()
+            except UnicodeDecodeError:
+                continue
+            some = text
+            if (plat, lang) in ((1, 0), (3, 0x409)):
+                return text
+        return some
+
+
 class Font:
     """One font face, at one variation location, with cached outlines and advances.
 
@@ -301,17 +365,13 @@ class Font:
         self.line_gap = float(max(gap, 0))
         axes, instances = [], []
         if "fvar" in self._tables:
-            tt = self._tt
-            fvar = self._decoded("fvar")
-            name = self._decoded("name") if "name" in tt else None
-            for a in fvar.axes:
-                an = name.getDebugName(a.axisNameID) if name is not None else None
-                axes.append(Axis(a.axisTag, float(a.minValue), float(a.defaultValue), float(a.maxValue), an or a.axisTag))
-            for inst in fvar.instances:
-                iname = name.getDebugName(inst.subfamilyNameID) if name is not None else None
-                ps = name.getDebugName(inst.postscriptNameID) if (name is not None and inst.postscriptNameID != 0xFFFF) else None
-                instances.append(NamedInstance(iname or f"instance {len(instances)}",
-                                               {k: float(v) for k, v in inst.coordinates.items()}, ps))
+            names = _DebugNames(self._sfnt, self._tables.get("name"))
+            for tag, lo, default, hi, name_id in _fvar_axes(self._table("fvar", 16), label):
+                axes.append(Axis(tag, lo, default, hi, names.get(name_id) or tag))
+            for sub_id, coords, ps_id in _fvar_instances(self._table("fvar", 16), label):
+                ps = names.get(ps_id) if ps_id != 0xFFFF else None
+                instances.append(NamedInstance(names.get(sub_id) or f"instance {len(instances)}",
+                                               {a.tag: v for a, v in zip(axes, coords)}, ps))
         self.axes: tuple[Axis, ...] = tuple(axes)
         self.named_instances: tuple[NamedInstance, ...] = tuple(instances)
 
