@@ -146,3 +146,42 @@ def test_threads_render_identical_coverage():
 def test_bad_cache_budget():
     with pytest.raises(ValueError, match="max_bytes: got -1"):
         GlyphCache(max_bytes=-1)
+
+
+class _CountingReader:
+    """Delegates to a font's outline reader and counts the batches it reads."""
+
+    def __init__(self, reader):
+        self.reader, self.calls, self.glyphs = reader, 0, 0
+
+    def read(self, gids, *args):
+        self.calls += 1
+        self.glyphs += len(gids)
+        return self.reader.read(gids, *args)
+
+
+def test_a_miss_batch_reads_outlines_once_and_a_new_size_only_rasterizes():
+    from glyphmask.font import Font
+
+    f = Font(FONT.path)
+    counting = _CountingReader(f._reader)
+    f._lazy["outline reader"] = counting
+    gids = [f.glyph_id(c) for c in "Hamburgefonstiv"]
+    cache = GlyphCache()
+    first = cache.get_many(f, gids, 16.0)
+    assert (counting.calls, counting.glyphs) == (1, len(set(gids)))     # one kernel call for the whole batch
+    cache.get_many(f, gids, 23.5)
+    cache.get_many(f, gids, 16.0, samples=64)
+    assert counting.calls == 1                                          # outlines kept packed per font
+    ref = GlyphCache().get_many(Font(FONT.path), gids, 16.0)
+    assert all(np.array_equal(a.masks, b.masks) and (a.left, a.top) == (b.left, b.top) for a, b in zip(first, ref))
+
+
+def test_glyph_cache_is_one_lru_cache_in_the_registry():
+    from glyphmask.cache import default_cache
+    from glyphmask.lru import all_caches
+
+    assert any(c is default_cache()._lru for c in all_caches()) and default_cache()._lru.name == "glyphs"
+    cache = GlyphCache(max_bytes=1 << 20)
+    cache.get_many(FONT, [FONT.glyph_id("a")], 12.0)
+    assert cache._lru.stats().bytes == cache.stats().bytes > 0
