@@ -824,13 +824,17 @@ OPEN_TARGET = 10.0
 
 
 class _Pool:
-    """Objects made ahead of time, one per timed call, so each call sees a fresh one and making it is not timed."""
+    """Objects made ahead of time, one per timed call, so each call sees a fresh one; making it is not timed,
+    and neither is freeing it (used ones are kept until the pool goes)."""
 
     def __init__(self, make, n):
         self.items = [make() for _ in range(n)]
+        self.used = []
 
     def pop(self):
-        return self.items.pop()
+        item = self.items.pop()
+        self.used.append(item)
+        return item
 
 
 def _outline_read(font, gids):
@@ -844,7 +848,9 @@ def cold_entries(sizes, reps, warmup=2):
     """Per (font, size): fresh Font + fresh GlyphCache get_many vs a fresh FreeType face's load+render.
 
     Each timed call takes a Font (or face) opened beforehand and never used, so the outline
-    reading, placement and raster of every glyph are inside the timing, the font open is not.
+    reading, placement and raster of every glyph are inside the timing, the font open is not. No other
+    Font of the file is alive, so the outline tables are parsed inside the timing too (as FreeType parses
+    loca and hmtx when its face is opened, outside it).
     """
     import freetype
 
@@ -857,6 +863,7 @@ def cold_entries(sizes, reps, warmup=2):
         path = fonts_dir / file
         probe = glyphmask.Font(path, variations=var)
         gids = list(dict.fromkeys(probe.glyph_id(c) for c in PANGRAM))
+        del probe
         n = len(gids)
 
         def make_face(path=path, coords=coords, size=None):

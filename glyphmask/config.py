@@ -148,3 +148,6 @@ MAX_COMPOSITE_COMPONENTS = 4096
 MAX_CHARSTRING_OPERATIONS = 100_000
 #: Subroutine call depth of a charstring (the CFF spec's limit is 10).
 MAX_SUBR_DEPTH = 10
+#: Bytes of recently opened font files kept (with their content hash), so reopening a file
+#: costs neither a read nor a hash (a share of CACHE_MEMORY_BYTES).
+FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16

@@ -37,7 +37,9 @@ from typing import Mapping, NamedTuple
 import numpy as np
 from fontTools.ttLib import TTFont
 
+from . import config
 from . import outline as _outline
+from .lru import LRUCache
 from .path import Path, PathPen
 
 __all__ = [
@@ -53,28 +55,31 @@ DEFAULT_FONT_FILE = "DejaVuSans.ttf"
 # Tables a usable font must have (checked in the table directory when it is opened).
 _REQUIRED = ("head", "maxp", "hhea", "hmtx", "cmap")
 
-# Content hashes of font files by (path, size, mtime, inode, device): reopening a file
-# does not hash it again (Font.identity is a hash of the bytes).
-_HASHES: dict = {}
-_HASHES_LOCK = threading.Lock()
+# Font files read recently, by (size, mtime, inode, device): reopening one neither reads nor hashes it
+# again (Font.identity is a hash of the bytes), bounded by bytes like every cache.
+_FILES = LRUCache("font files", max_bytes=config.FONT_FILE_CACHE_BYTES, sizeof=lambda v: len(v[0]) + 128)
+
+
+def _read_font_file(path: str) -> tuple[bytes, str]:
+    """(bytes, content hash) of a font file."""
+    try:
+        st = os.stat(path)
+        key = (st.st_size, st.st_mtime_ns, st.st_ino, st.st_dev)
+        hit = _FILES.get(key)
+        if hit is not None:
+            return hit
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
+        raise FileNotFoundError(errno.ENOENT, "font file not found", path) from None
+    v = (data, hashlib.blake2b(data, digest_size=12).hexdigest())
+    if len(data) == st.st_size:
+        _FILES.put(key, v)
+    return v
+
+
 # Outline readers hold only parsed, immutable table arrays: fonts of the same bytes share one.
 _READERS: "weakref.WeakValueDictionary" = weakref.WeakValueDictionary()
-
-
-def _content_hash(data: bytes, stat) -> str:
-    key = None if stat is None else (stat.st_size, stat.st_mtime_ns, stat.st_ino, stat.st_dev)
-    if key is not None:
-        with _HASHES_LOCK:
-            h = _HASHES.get(key)
-        if h is not None:
-            return h
-    h = hashlib.blake2b(data, digest_size=12).hexdigest()
-    if key is not None:
-        with _HASHES_LOCK:
-            if len(_HASHES) > 1024:
-                _HASHES.clear()
-            _HASHES[key] = h
-    return h
 
 
 _UNSET = object()
@@ -226,21 +231,16 @@ class Font:
     """
 
     def __init__(self, source, *, index: int = 0, variations=None):
-        stat = None
         if isinstance(source, (bytes, bytearray, memoryview)):
             data = bytes(source)
+            digest = hashlib.blake2b(data, digest_size=12).hexdigest()
             self.path: str | None = None
             label = "<bytes>"
         elif isinstance(source, (str, os.PathLike)):
             p = os.fspath(source)
             if not isinstance(p, str):
                 p = os.fsdecode(p)
-            try:
-                with open(p, "rb") as fh:
-                    stat = os.fstat(fh.fileno())
-                    data = fh.read()
-            except (FileNotFoundError, IsADirectoryError):
-                raise FileNotFoundError(errno.ENOENT, "font file not found", p) from None
+            data, digest = _read_font_file(p)
             self.path = os.path.abspath(p)
             label = p
         else:
@@ -254,7 +254,7 @@ class Font:
         self._advances: dict[int, float] = {}
         self._lazy: dict[str, object] = {}
         self._hb = None
-        self._identity = (_content_hash(data, stat), index)
+        self._identity = (digest, index)
         self._index = index
         self._sfnt, self._dir_offset = self._load(data, index, label)
         try:

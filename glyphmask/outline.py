@@ -162,8 +162,12 @@ def _index(buf: np.ndarray, pos: int, cff2: bool, what: str) -> tuple[np.ndarray
     stop = start + (count + 1) * osz
     if stop > buf.size:
         raise OutlineError(f"{what}: INDEX of {count} entries needs bytes up to {stop}, table has {buf.size}")
-    raw = np.asarray(buf[start:stop], np.int64).reshape(count + 1, osz)
-    offs = (raw << (8 * np.arange(osz - 1, -1, -1))).sum(axis=1) + (stop - 1)
+    if osz == 3:
+        raw = np.asarray(buf[start:stop], np.int64).reshape(count + 1, 3)
+        offs = (raw[:, 0] << 16) | (raw[:, 1] << 8) | raw[:, 2]
+    else:
+        offs = np.frombuffer(buf, (">u1", ">u2", None, ">u4")[osz - 1], count + 1, start).astype(np.int64)
+    offs += stop - 1
     if np.any(np.diff(offs) < 0) or offs[0] != stop or offs[-1] > buf.size:
         raise OutlineError(f"{what}: INDEX offsets out of order or past the table")
     return offs, int(offs[-1])
