@@ -33,6 +33,7 @@ from starlette.requests import Request
 import glyphmask
 from glyphmask.cancel import CancelToken, Cancelled
 
+from .docs import add_docs
 from .engine import MEDIA_TYPES, TEXT_FIELDS, Engine, ServiceError, parse_json, parse_text_json, parse_text_query
 from .metrics import Metrics
 from .settings import Settings
@@ -534,6 +535,7 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
     async def playground() -> HTMLResponse:
         return HTMLResponse(_playground())
 
+    add_docs(app)  # GET /docs, self-contained (FastAPI's loads Swagger UI from a CDN)
     return app
 
 

@@ -185,7 +185,9 @@ def test_playground(client):
 def test_openapi_and_no_cdn_docs(client):
     spec = client.get("/openapi.json").json()
     assert {"/v1/text", "/v1/scene", "/v1/fonts", "/healthz", "/metrics"} <= set(spec["paths"])
-    assert client.get("/docs").status_code == 404
+    docs = client.get("/docs")  # service/docs.py: generated from the spec, self-contained
+    assert docs.status_code == 200 and "/v1/scene" in docs.text and "SceneBody" in docs.text
+    assert not re.search(r"""(src|href)=["']?(https?:)?//""", docs.text) and "<script" not in docs.text
 
 
 # -- caching -------------------------------------------------------------------------
