@@ -105,6 +105,8 @@ def _operation(path: str, method: str, op: dict[str, Any], schemas: dict[str, An
             schema = content.get("schema", {})
             out.append(f"<h3>Request body <code>{escape(media)}</code>: {_type(schema)}</h3>")
             target = schemas.get(_ref_name(schema["$ref"]), {}) if "$ref" in schema else schema
+            if target.get("description"):
+                out.append(f"<p>{escape(target['description'])}</p>")
             out.append(_properties(target))
     rows = "".join(
         f"<tr><td><code>{escape(code)}</code></td><td>{escape(r.get('description', ''))}</td>"
@@ -130,7 +132,7 @@ def docs_html(spec: dict[str, Any]) -> str:
             f"<body><h1>{title}</h1><p>{escape(info.get('description', ''))}</p>"
             '<p>OpenAPI document: <a href="/openapi.json">/openapi.json</a> (OpenAPI '
             f"{escape(str(spec.get('openapi', '')))}) · <a href=\"/\">playground</a></p>"
-            f"<h2>Endpoints</h2>{''.join(ops)}<h2>Schemas</h2>{models}</body></html>")
+            f"<h2>Endpoints</h2>{''.join(ops)}{'<h2>Schemas</h2>' + models if models else ''}</body></html>")
 
 
 def add_docs(app: FastAPI) -> None:

@@ -239,7 +239,8 @@ def test_docs_page_lists_endpoints_offline(server, browser, shots):
     ops = browser.execute_script("return [...document.querySelectorAll('.op summary')].map(s => s.innerText)")
     listed = {" ".join(o.split()[:2]) for o in ops}
     assert {"GET /v1/text", "POST /v1/text", "POST /v1/scene", "GET /v1/fonts", "GET /healthz"} <= listed, ops
-    text = browser.find_element("tag name", "body").text
-    assert "max_width" in text and "SceneBody" in text, text  # parameters and request bodies are described
+    scene = browser.find_element("id", "post-/v1/scene").text
+    assert "format" in scene and "Request body" in scene and "width" in scene, scene  # parameters, body fields
+    assert "max_width" in browser.find_element("id", "get-/v1/text").text
     browser.save_screenshot(str(shots / "docs.png"))
     assert_only_local(browser, min_requests=1)

@@ -186,7 +186,7 @@ def test_openapi_and_no_cdn_docs(client):
     spec = client.get("/openapi.json").json()
     assert {"/v1/text", "/v1/scene", "/v1/fonts", "/healthz", "/metrics"} <= set(spec["paths"])
     docs = client.get("/docs")  # service/docs.py: generated from the spec, self-contained
-    assert docs.status_code == 200 and "/v1/scene" in docs.text and "SceneBody" in docs.text
+    assert docs.status_code == 200 and all(p in docs.text for p in spec["paths"]) and "max_width" in docs.text
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", docs.text) and "<script" not in docs.text
 
 
