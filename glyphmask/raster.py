@@ -32,6 +32,10 @@ def _check_size(width, height) -> tuple[int, int]:
 
 def _check_sizes(sizes) -> tuple[np.ndarray, np.ndarray]:
     """(widths, heights) int64 arrays; a bad entry gets _check_size's message."""
+    if isinstance(sizes, np.ndarray) and sizes.dtype.kind in "iu" and sizes.ndim == 2 and sizes.shape[1] == 2:
+        a = sizes.astype(np.int64)
+        if ((a >= 1) & (a <= _MAX_SIDE)).all():
+            return np.ascontiguousarray(a[:, 0]), np.ascontiguousarray(a[:, 1])
     try:
         a = np.asarray(sizes, dtype=np.int64).reshape(-1, 2)
         ok = len(a) == len(sizes) and all(type(v) is int or isinstance(v, np.integer) for wh in sizes for v in wh)
@@ -140,13 +144,15 @@ def _pack(paths: Sequence):
     """Concatenated verbs, points and their offsets of many paths (any form as_path takes)."""
     ps = [p if type(p) is Path else as_path(p) for p in paths]
     n = len(ps)
+    if not n:
+        return np.zeros(0, np.uint8), np.zeros(1, np.int64), np.zeros((0, 2)), np.zeros(1, np.int64)
+    vs = [p.verbs for p in ps]
+    pts = [p.points for p in ps]
     verb_off = np.zeros(n + 1, np.int64)
     point_off = np.zeros(n + 1, np.int64)
-    np.cumsum([p.verbs.size for p in ps], out=verb_off[1:])
-    np.cumsum([len(p.points) for p in ps], out=point_off[1:])
-    verbs = np.concatenate([p.verbs for p in ps]) if n else np.zeros(0, np.uint8)
-    points = np.concatenate([p.points for p in ps]) if n else np.zeros((0, 2))
-    return verbs, verb_off, points, point_off
+    np.cumsum(np.fromiter(map(len, vs), np.int64, n), out=verb_off[1:])
+    np.cumsum(np.fromiter(map(len, pts), np.int64, n), out=point_off[1:])
+    return np.concatenate(vs), verb_off, np.concatenate(pts), point_off
 
 
 def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndarray, np.ndarray]:

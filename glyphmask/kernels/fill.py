@@ -249,11 +249,16 @@ def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
 # -- row kernels ---------------------------------------------------------------------------------------
 #
 # The same crossings and flags as above, deposited a pixel row at a time. Per edge and pixel row, the
-# columns of the row's (up to N) crossings are computed in one branch-free loop (each from the very
-# expression ``_crossings`` uses, so ties are decided identically); when they span at most SPAN_WORDS
-# columns (steep edges: the common case) each column's flag mask is gathered with one more
-# branch-free loop and applied once, instead of one read-modify-write of the same pixel per
-# crossing. (Columns are not monotone along an edge: each sample row has its own x offset.) A vertical edge flags the same columns on every row: its two masks are computed once.
+# columns of all N lanes (sample rows) are computed in one fixed-length, branch-free loop, each from
+# the very expression ``_crossings`` uses, so ties are decided identically; lanes the edge does not
+# cross are computed too and masked off by the row's lane mask. Columns are not monotone along an
+# edge (each sample row has its own x offset) but each is ceil(xi) or one less, and ceil(xi) is
+# monotone, so the two end crossings bound the row's columns. With 16 samples, when they fit in four
+# columns, the flags are gathered into one 64-bit word (four columns of 16 bits) and applied once per
+# pixel instead of one read-modify-write of the same pixel per crossing; with 64 samples each
+# column's mask is gathered by one more branch-free pass; wider rows (shallow edges) walk their
+# crossings in runs of equal column. A vertical edge flags the same columns on every row: its two
+# masks are computed once, and each row costs O(1).
 #
 # Non-zero keeps winding deltas modulo 16 bit-sliced: four planes per pixel (plane b holds bit b of
 # every sample's 4-bit counter), added with ripple-carry logic. That is exact while no sample row
@@ -265,7 +270,7 @@ def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
 
 jit_nofree = numba.njit(nogil=True, cache=True, _nrt=False, error_model="numpy")
 
-#: Columns one gather pass handles; a row whose crossings spread wider walks them in runs.
+#: Columns one gather handles (a 64-bit word holds four 16-sample columns); wider rows walk runs.
 SPAN_WORDS = 4
 #: Non-zero counters are 4 bits: exact up to this many edges on one sample row.
 WIND_LIMIT = 15
@@ -323,10 +328,7 @@ def _runs(out, delta, cols, j0, j1, rb, W, sub_bit, d, evenodd):
 
 @jit_nofree
 def _wind_bound_ok(segs, n_seg, H, N, rowcount):
-    """True when no sample row of the canvas meets more than WIND_LIMIT edges.
-
-    First per pixel row (cheap, usually enough), then per sample row for the rows above the limit.
-    """
+    """True when no sample row of the canvas meets more than WIND_LIMIT edges (a difference array)."""
     if n_seg <= WIND_LIMIT:
         return True
     rowcount[:H * N + 1] = 0
@@ -417,7 +419,7 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
                     plo = max(min(pa, pb) - 1, 0)
                     phi = max(pa, pb) + 1
                     top = min(phi, W - 1)
-                    if phi - plo < 4:  # one 64-bit word: four columns of 16 flag bits
+                    if phi - plo < SPAN_WORDS:  # one 64-bit word: four columns of 16 flag bits
                         word = np.uint64(0)
                         for j in range(sub_bit.size):  # a run-time trip count: LLVM vectorises it
                             # Lanes off the edge may lie outside the window: the unsigned clamp keeps
