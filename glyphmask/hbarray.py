@@ -15,6 +15,7 @@ Fonts get their own hb_font_t, built from the same bytes, face index, scale
 from __future__ import annotations
 
 import ctypes
+import functools
 import threading
 import weakref
 
@@ -23,12 +24,11 @@ import uharfbuzz
 
 from .fonttables import FontTable
 
-__all__ = ["shape_run", "ShapingFailed"]
+__all__ = ["shape_run", "shape_run_uharfbuzz", "ShapingFailed", "NATIVE"]
 
-_lib = ctypes.CDLL(uharfbuzz._harfbuzz.__file__)
 _P = ctypes.c_void_p
 _U = ctypes.c_uint
-for _name, _res, _args in (
+_SIGNATURES = (
         ("hb_blob_create", _P, (ctypes.c_char_p, _U, ctypes.c_int, _P, _P)),
         ("hb_blob_destroy", None, (_P,)),
         ("hb_face_create", _P, (_P, _U)),
@@ -51,10 +51,26 @@ for _name, _res, _args in (
         ("hb_shape", None, (_P, _P, _P, _U)),
         ("hb_script_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)),
         ("hb_language_from_string", _P, (ctypes.c_char_p, ctypes.c_int)),
-        ("hb_tag_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int))):
-    _f = getattr(_lib, _name)
-    _f.restype, _f.argtypes = _res, _args
-    globals()["_" + _name[3:]] = _f
+        ("hb_tag_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)))
+
+
+def _bind() -> bool:
+    """Bind the hb_* functions from uharfbuzz's extension module; False where it does not export them
+    (another build or version of uharfbuzz), and shaping then goes through uharfbuzz's own API."""
+    try:
+        lib = ctypes.CDLL(uharfbuzz._harfbuzz.__file__)
+        found = {name: getattr(lib, name) for name, _, _ in _SIGNATURES}
+    except (OSError, AttributeError):
+        return False
+    for name, res, args in _SIGNATURES:
+        f = found[name]
+        f.restype, f.argtypes = res, args
+        globals()["_" + name[3:]] = f
+    return True
+
+
+#: Whether runs are shaped through ctypes (fast path) or uharfbuzz.shape (same HarfBuzz, slower).
+NATIVE = _bind()
 
 _DIRECTIONS = {"ltr": 4, "rtl": 5}   # HB_DIRECTION_LTR, HB_DIRECTION_RTL
 _READONLY = 1                        # HB_MEMORY_MODE_READONLY
@@ -122,18 +138,21 @@ def _thread_buffer() -> _Buffer:
         b = _tls.buffer = _Buffer()
     return b
 
-_scripts: dict = {}
-_languages: dict = {}
-_features: dict = {}
+# Scripts, languages and feature lists come from callers (the service's clients): bounded caches.
+@functools.lru_cache(maxsize=256)
+def _script(script: str) -> int:
+    return _script_from_string(script.encode("ascii"), 4)
 
 
+@functools.lru_cache(maxsize=256)
+def _language(language: str):
+    return _language_from_string(language.encode("ascii"), -1)
+
+
+@functools.lru_cache(maxsize=256)
 def _feature_array(feats: tuple):
-    """(tag, value) pairs -> a cached hb_feature_t array applying each to the whole run (as uharfbuzz does)."""
-    a = _features.get(feats)
-    if a is None:
-        a = (_Feature * max(1, len(feats)))(*[_Feature(_tag(t), v, 0, 0xFFFFFFFF) for t, v in feats])
-        _features[feats] = a
-    return a
+    """(tag, value) pairs -> an hb_feature_t array applying each to the whole run (as uharfbuzz does)."""
+    return (_Feature * max(1, len(feats)))(*[_Feature(_tag(t), v, 0, 0xFFFFFFFF) for t, v in feats])
 
 
 def _copy(addr: int, n: int, dtype) -> np.ndarray:
@@ -151,6 +170,8 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
     int32 (n, 5) rows (x_advance, y_advance, x_offset, y_offset, -) in HarfBuzz's (visual) order,
     font units. Raises ShapingFailed where HarfBuzz gave up.
     """
+    if not NATIVE:
+        return shape_run_uharfbuzz(font, utf32, n_chars, start, end, direction, script, language, feats)
     b = _thread_buffer()
     buf = b.ptr
     _buffer_clear_contents(buf)
@@ -158,18 +179,34 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
     _buffer_guess_segment_properties(buf)
     _buffer_set_direction(buf, _DIRECTIONS[direction])
     if script is not None:
-        s = _scripts.get(script)
-        if s is None:
-            s = _scripts[script] = _script_from_string(script.encode("ascii"), 4)
-        _buffer_set_script(buf, s)
+        _buffer_set_script(buf, _script(script))
     if language is not None:
-        lang = _languages.get(language)
-        if lang is None:
-            lang = _languages[language] = _language_from_string(language.encode("ascii"), -1)
-        _buffer_set_language(buf, lang)
-    _shape(_hb_fonts(font).ptr, buf, ctypes.cast(_feature_array(feats), _P) if feats else None, len(feats))
+        _buffer_set_language(buf, _language(language))
+    fa = _feature_array(feats) if feats else None  # held here: the LRU may drop it meanwhile
+    _shape(_hb_fonts(font).ptr, buf, None if fa is None else ctypes.cast(fa, _P), len(feats))
     if not _buffer_allocation_successful(buf):
         raise ShapingFailed("HarfBuzz stopped (operation or memory limit)")
     infos = _copy(_buffer_get_glyph_infos(buf, b.nref), b.n.value, np.uint32)
     pos = _copy(_buffer_get_glyph_positions(buf, b.nref), b.n.value, np.int32)
+    return infos, pos
+
+
+def shape_run_uharfbuzz(font, utf32: bytes, n_chars: int, start: int, end: int, direction: str,
+                        script: str | None, language: str | None, feats: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`shape_run` through uharfbuzz's Python API (the fallback, and the tests' reference)."""
+    buf = uharfbuzz.Buffer()
+    buf.add_codepoints(np.frombuffer(utf32, "<u4", n_chars).tolist(), start, end - start)
+    buf.guess_segment_properties()
+    buf.direction = direction
+    if script is not None:
+        buf.script = script
+    if language is not None:
+        buf.language = language
+    try:
+        uharfbuzz.shape(font.hb_font, buf, dict(feats))
+    except MemoryError as e:  # uharfbuzz's report of a failed shape
+        raise ShapingFailed("HarfBuzz stopped (operation or memory limit)") from e
+    infos = np.array([(i.codepoint, i.flags, i.cluster, 0, 0) for i in buf.glyph_infos], np.uint32).reshape(-1, 5)
+    pos = np.array([(p.x_advance, p.y_advance, p.x_offset, p.y_offset, 0) for p in buf.glyph_positions],
+                   np.int32).reshape(-1, 5)
     return infos, pos

@@ -3,6 +3,7 @@
 import threading
 import unicodedata
 
+import numpy as np
 import pytest
 
 from glyphmask.font import Font, default_font, font_dir, resolve_font
@@ -314,3 +315,38 @@ def test_hostile_gsub_raises_font_error_not_memory_error():
         shape("a", bomb)
     assert bomb.family in str(e.value) and "HarfBuzz" in str(e.value)
     assert gids(shape("b", bomb)) == [bomb.glyph_id("b")]   # text the tables do not touch still shapes
+
+
+@pytest.mark.parametrize("text, font, kw", [
+    ("The quick brown fox AV fi 0123", DEJAVU, {"feats": (("liga", 0), ("kern", 0))}),
+    (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {"direction": "rtl", "script": "Arab"}),
+    ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
+    ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
+])
+def test_fallback_shaper_equals_the_ctypes_path(text, font, kw):
+    """Where uharfbuzz's library does not export hb_* (hbarray.NATIVE false), runs go through
+    uharfbuzz.shape: same rows as the ctypes path, context included (a run inside a longer text)."""
+    from glyphmask import hbarray
+    ctx = "(" + text + ")"
+    utf32 = ctx.encode("utf-32-le")
+    args = (font, utf32, len(ctx), 1, len(ctx) - 1, kw.get("direction", "ltr"), kw.get("script"),
+            kw.get("language"), kw.get("feats", ()))
+    a = hbarray.shape_run_uharfbuzz(*args)
+    assert len(a[0]) > 0
+    if hbarray.NATIVE:
+        b = hbarray.shape_run(*args)
+        assert np.array_equal(a[0][:, [0, 2]], b[0][:, [0, 2]]) and np.array_equal(a[1][:, :4], b[1][:, :4])
+
+
+def test_shape_through_the_fallback_matches(monkeypatch):
+    from glyphmask import hbarray
+    from glyphmask.shaping import clear_shaping_cache
+    text = "Fallback AV fi " + BEH_YEH_TEH
+    clear_shaping_cache()
+    native = shape(text, DEJAVU, fallback=[ARABIC]).glyphs.copy()
+    monkeypatch.setattr(hbarray, "NATIVE", False)
+    clear_shaping_cache()
+    try:
+        assert np.array_equal(shape(text, DEJAVU, fallback=[ARABIC]).glyphs, native)
+    finally:
+        clear_shaping_cache()
