@@ -114,7 +114,9 @@ class Metrics:
     def render_all(self) -> str:
         """This worker's counts plus every other live worker's (see the module docstring)."""
         self.publish()
-        return self.render(self._values(), self.peers())
+        peers = self.peers()
+        values = {**self._values(), "glyphmask_workers": ("gauge", "Worker processes counted here.", 1 + len(peers))}
+        return self.render(values, peers)
 
     def render(self, values: dict, peers: list[dict] = ()) -> str:
         """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
@@ -135,6 +137,8 @@ class Metrics:
             for name, n in p.get("counters", {}).items():
                 counters[name] = counters.get(name, 0) + n
             for name, (kind, help_, v) in p.get("values", {}).items():
+                if name == "glyphmask_workers":
+                    continue
                 mine = values.get(name, (kind, help_, {} if isinstance(v, list) else 0))[2]
                 if isinstance(v, list):
                     merged = dict(mine) if isinstance(mine, dict) else {}

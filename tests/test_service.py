@@ -592,3 +592,22 @@ def test_timed_out_render_is_not_cached():
     with TestClient(create_app(Settings(render_timeout=1e-6))) as c:
         error(c.get("/v1/text", params={"text": "abandoned"}), 503, "render_timeout")
         assert metric(c, "glyphmask_result_cache_entries") == 0
+
+
+def test_scene_text_items_use_the_served_fonts(tmp_path):
+    """A service started with Settings(fonts=DIR): scene text items name DIR's fonts, and one without a font
+    gets the service's default font (not the library's DejaVu Sans)."""
+    import shutil
+
+    shutil.copy(glyphmask.font_dir() / "Cantarell-Regular.otf", tmp_path / "House.otf")
+    item = {"type": "text", "text": "Hg", "size": 20, "at": [2, 22]}
+    scene = {"width": 48, "height": 30, "background": "#fff", "items": [dict(item, font="House")]}
+    with TestClient(create_app(Settings(fonts=str(tmp_path)))) as c:
+        named = c.post("/v1/scene", json=scene)
+        assert named.status_code == 200, named.text
+        default = c.post("/v1/scene", json=dict(scene, items=[item]))
+        assert default.status_code == 200 and default.content == named.content
+        error(c.post("/v1/scene", json=dict(scene, items=[dict(item, font="DejaVuSans")])), 404, "unknown_font")
+    lib = glyphmask.scene.render_scene(dict(scene, items=[dict(item, font="Cantarell")]))
+    assert (np.asarray(decode(named)) == lib.array).all()
+    assert not (glyphmask.scene.render_scene(dict(scene, items=[item])).array == lib.array).all()  # DejaVu differs

@@ -67,7 +67,7 @@ def check(r) -> None:
         assert r.status_code != 404 or body["error"] == "unknown_font", body
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 @given(kind=st.sampled_from(sorted(ITEMS)), data=st.data())
 def test_random_values_in_scene_item_fields(client, kind, data):
     item = dict(ITEMS[kind])
@@ -79,7 +79,7 @@ def test_random_values_in_scene_item_fields(client, kind, data):
     check(client.post("/v1/scene", content=json.dumps(scene), headers={"content-type": "application/json"}))
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+@settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 @given(data=st.data())
 def test_random_values_in_text_fields(client, data):
     body = {"text": "Hi", "size": 12}

@@ -289,3 +289,91 @@ def test_keep_alive_survives_errors_and_head_on_a_real_server(server):
     (_, h0, b0), (_, h1, b1), (_, h2, b2) = r[2:5]
     assert b0 == b2 == b"" and h0["etag"] == h1["etag"] == h2["etag"]
     assert h2["content-length"] == str(len(b1)) and h2["content-type"] == h1["content-type"] == "image/png"
+
+
+def big_scene(k: int, nbytes: int) -> bytes:
+    """A scene of about ``nbytes`` of JSON: tiny triangles (cheap to render, costly to parse and validate)."""
+    rng = random.Random(k)
+    n = nbytes // 60
+    items = [{"type": "triangle", "points": [[x, y], [x + 1.5, y], [x, y + 1.5]]}
+             for x, y in ((rng.randrange(500), rng.randrange(500)) for _ in range(n))]
+    return json.dumps({"width": 512, "height": 512, "items": items}).encode()
+
+
+def test_cached_get_stays_fast_while_big_scenes_are_posted(server):
+    """Large bodies are parsed, hashed and validated off the event loop: a cached GET does not wait for them."""
+    port, _ = server
+    hot = text_path("cached while big bodies are parsed", size=16)
+    asyncio.run(request(port, "GET", hot))
+    bodies = [big_scene(k, 600_000) for k in range(3)]
+
+    async def go():
+        lat = []
+        done = asyncio.Event()
+
+        async def poster(body):
+            s, _, _ = await request(port, "POST", "/v1/scene", body)
+            return s
+
+        async def getter():
+            reader, writer = await asyncio.open_connection("127.0.0.1", port)
+            try:
+                while not done.is_set():
+                    t = time.perf_counter()
+                    writer.write(_encode("GET", hot))
+                    await read_response(reader)
+                    lat.append(time.perf_counter() - t)
+                    await asyncio.sleep(0.005)
+            finally:
+                writer.close()
+
+        g = asyncio.ensure_future(getter())
+        statuses = await asyncio.gather(*(poster(b) for b in bodies))
+        done.set()
+        await g
+        return statuses, sorted(lat)
+
+    statuses, lat = asyncio.run(go())
+    print(f"\nbig bodies {statuses}; cached GET during them: n={len(lat)}, median {lat[len(lat) // 2] * 1e3:.1f} ms, "
+          f"max {lat[-1] * 1e3:.1f} ms")
+    assert all(s in (200, 422, 503) for s in statuses), statuses
+    assert len(lat) > 10 and lat[-1] < CHEAP_P99_S, lat[-5:]
+
+
+def test_metrics_sum_all_workers(tmp_path):
+    port = _free_port()
+    env = dict(os.environ, GLYPHMASK_METRICS_DIR=str(tmp_path),
+               PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+    proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
+                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 180
+        while True:  # both workers up and publishing, and the socket answering
+            assert proc.poll() is None and time.monotonic() < deadline, "workers did not start"
+            try:
+                if len(list(tmp_path.glob("*.json"))) >= 2 and asyncio.run(request(port, "GET", "/healthz"))[0] == 200:
+                    break
+            except OSError:
+                pass
+            time.sleep(0.2)
+        n = 120
+
+        async def load():
+            for k in range(n):  # a new connection each: the kernel spreads them over the workers
+                s, _, _ = await request(port, "GET", text_path(f"w{k % 7}", size=12))
+                assert s == 200
+
+        asyncio.run(load())
+        time.sleep(1.5)  # the other worker's next snapshot
+        _, _, body = asyncio.run(request(port, "GET", "/metrics"))
+        text = body.decode()
+        served = sum(float(line.rsplit(" ", 1)[1]) for line in text.splitlines()
+                     if line.startswith('glyphmask_http_requests_total{route="/v1/text"'))
+        assert "glyphmask_workers 2" in text and served == n, (served, n)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
