@@ -21,7 +21,8 @@ GLYPHMASK_MAX_WORK                    2147483648                   most sample-p
 GLYPHMASK_RENDER_TIMEOUT              10                           seconds a request may wait and render (503)
 GLYPHMASK_RENDER_THREADS              0 (= CPU cores)              renders running at once
 GLYPHMASK_INLINE_WORK                 0                            renders estimated below this many sample-
-                                                                   pixels run on the event loop (no thread hop)
+                                                                   pixels run on the event loop (no thread hop;
+                                                                   measured slower for 16 px lines: README)
 GLYPHMASK_OFFLOAD_BYTES               65536                        bodies larger than this are parsed, hashed
                                                                    and validated in a render thread
 GLYPHMASK_BODY_TIMEOUT                30                           seconds a client may take to send a body (408)
