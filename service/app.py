@@ -561,7 +561,7 @@ def _gauges(app: GlyphmaskApp) -> dict[str, Any]:
         values[f"glyphmask_cache_{metric}"] = (kind, help_, {("cache", r[0]): r[col] for r in rows})
     values["glyphmask_cache_memory_bytes"] = ("gauge", "Bytes held by all caches together.", sum(r[5] for r in rows))
     # The two caches every dashboard asks for, under their long-standing names.
-    for name, key in (("glyph", "glyphs"), ("result", "service.results")):
+    for name, key in (("glyph", "service.glyphs"), ("result", "service.results")):
         row = next(r for r in rows if r[0] == key)
         for metric, col, kind in (("hits_total", 1, "counter"), ("misses_total", 2, "counter"),
                                   ("evictions_total", 3, "counter"), ("entries", 4, "gauge"), ("bytes", 5, "gauge")):

@@ -406,13 +406,13 @@ class Engine:
         budget = settings.cache_memory_bytes
         results = min(settings.result_cache_bytes or int(budget * CACHE_SHARES["results"]), budget)
         self.results = LRUCache("service.results", max_bytes=results, sizeof=len)
-        self.glyph_cache = GlyphCache(int(budget * CACHE_SHARES["glyphs"]))
+        self.glyph_cache = GlyphCache(int(budget * CACHE_SHARES["glyphs"]), name="service.glyphs")
         self.fonts = FontSet(settings.fonts, settings.default_font, int(budget * CACHE_SHARES["font_variants"]))
         self._fit_library_caches(budget - results - sum(int(budget * CACHE_SHARES[k]) for k in ("glyphs", "font_variants")))
 
     def _fit_library_caches(self, rest: int) -> None:
         """Resize the library's byte-bounded caches to share ``rest`` in proportion to their own bounds."""
-        ours = {"service.results", "service.font_variants"}
+        ours = {"service.results", "service.font_variants", "service.glyphs"}
         others = [c for c in all_caches() if c.name not in ours and c.max_bytes]
         total = sum(c.max_bytes for c in others)
         for c in others:
@@ -420,11 +420,13 @@ class Engine:
 
     def cache_stats(self) -> list[tuple[str, int, int, int, int, int, int]]:
         """(name, hits, misses, evictions, entries, bytes, max_bytes) of every cache of the process."""
-        g = self.glyph_cache.stats()
-        rows = [("glyphs", g.hits, g.misses, g.evictions, g.entries, g.bytes, g.max_bytes)]
-        for c in all_caches():
+        # This engine's own caches from its objects (several apps in one process share registry names);
+        # the library's from the registry.
+        ours = [self.results, self.glyph_cache._lru, self.fonts.variants]
+        rows = []
+        for c in ours + [c for c in all_caches() if not c.name.startswith("service.")]:
             s = c.stats()
-            rows.append((s.name, s.hits, s.misses, s.evictions, s.entries, s.bytes, s.max_bytes or 0))
+            rows.append((c.name, s.hits, s.misses, s.evictions, s.entries, s.bytes, s.max_bytes or 0))
         return rows
 
     def warm_up(self) -> None:
