@@ -85,8 +85,10 @@ def _variations(text: str):
 
 def _cmd_text(args) -> int:
     from .font import Font, resolve_font
+    from .image import format_for_path
     from .text import render_text
 
+    format_for_path(args.output)  # a bad extension is refused before anything renders or compiles
     text = sys.stdin.read() if args.text == "-" else args.text.replace("\\n", "\n")
     font = resolve_font(args.font)
     if args.variations is not None:

@@ -128,9 +128,7 @@ class Image:
     def encode(self, format: str = "png", **options) -> bytes:
         """Encode as PNG (see :func:`encode_png`; Pillow's encoder where ``options`` are given) or WebP
         (lossless unless ``quality`` is given)."""
-        fmt = format.lower() if isinstance(format, str) else format
-        if fmt not in ("png", "webp"):
-            raise ValueError(f"format: got {format!r}, expected 'png' or 'webp'")
+        fmt = check_format(format)
         if fmt == "png" and not options:
             return encode_png(self.array)
         buf = io.BytesIO()
@@ -144,9 +142,22 @@ class Image:
 
     def save(self, path) -> None:
         """Write to ``path``; the format follows the extension (.png or .webp)."""
-        ext = os.path.splitext(str(path))[1].lower().lstrip(".") or "png"
+        data = self.encode(format_for_path(path))  # checked before the file is opened
         with open(path, "wb") as f:
-            f.write(self.encode(ext))
+            f.write(data)
+
+
+def check_format(format) -> str:
+    """'png' or 'webp' (any case); ValueError naming the field otherwise."""
+    fmt = format.lower() if isinstance(format, str) else format
+    if fmt not in ("png", "webp"):
+        raise ValueError(f"format: got {format!r}, expected 'png' or 'webp'")
+    return fmt
+
+
+def format_for_path(path) -> str:
+    """The image format a file name asks for (by its extension; none means PNG), checked."""
+    return check_format(os.path.splitext(str(path))[1].lower().lstrip(".") or "png")
 
 
 class Canvas:

@@ -41,7 +41,19 @@ def test_fill_scale_quality_rule_invert(tmp_path):
 def test_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2
-    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    # On a cold numba cache the first-run compile report may come first (glyphmask.warmup); the error is
+    # then still one line, the last.
+    lines = [ln for ln in r.stderr.strip().splitlines()
+             if not ln.startswith(("glyphmask: compiling kernels", "glyphmask: compiled ", "  ["))]
+    assert len(lines) == 1 and needle in lines[0] and r.stderr.rstrip().endswith(lines[0]), r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "x.gif").exists()  # nothing written for refused input
+
+
+def test_bad_output_format_is_refused_before_rendering(tmp_path, capsys):
+    assert main(["text", "x" * 5000, "--size", "1000", "-o", str(tmp_path / "x.gif")]) == 2
+    assert "format: got 'gif', expected 'png' or 'webp'" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
 
 
 def test_text_command_writes_image(tmp_path):
@@ -74,7 +86,19 @@ def test_fonts_lists_bundled_fonts(capsys):
 def test_text_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
-    assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    # On a cold numba cache the first-run compile report may come first (glyphmask.warmup); the error is
+    # then still one line, the last.
+    lines = [ln for ln in r.stderr.strip().splitlines()
+             if not ln.startswith(("glyphmask: compiling kernels", "glyphmask: compiled ", "  ["))]
+    assert len(lines) == 1 and needle in lines[0] and r.stderr.rstrip().endswith(lines[0]), r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "x.gif").exists()  # nothing written for refused input
+
+
+def test_bad_output_format_is_refused_before_rendering(tmp_path, capsys):
+    assert main(["text", "x" * 5000, "--size", "1000", "-o", str(tmp_path / "x.gif")]) == 2
+    assert "format: got 'gif', expected 'png' or 'webp'" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
 
 
 def test_text_variations_and_fallback(tmp_path):
