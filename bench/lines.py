@@ -13,8 +13,10 @@ other cap / colour pairs and 1k hairlines.
 Peers, side by side in one process, interleaved repetitions (for rep: for
 case: for peer), medians (see bench/README.md):
 - glyphmask render_scene of a prebuilt Scene of "line" items, edge_masks
-  "exact" and "table" (includes stroking to polygons, edge setup, binning,
-  shading and the straight-alpha RGBA8 image);
+  "exact" and "table" (includes stroking to quads and discs, edge setup,
+  binning, shading and the straight-alpha RGBA8 image); "gm-dict": the same
+  from the JSON-like dict of "line" items (loading and validation included);
+  "gm-batch": from one "lines" batch item of numpy arrays;
 - Skia (skia-python): canvas.drawLine per line with a prebuilt anti-aliased
   stroke Paint of the same width and cap, then surface.toarray(); widths
   below 1 px are passed as they are: Skia then draws an anti-aliased hairline
@@ -37,7 +39,7 @@ no compositing model in it. A line's coverage is the exact area
 its stroke outline, one convex polygon built from the unsnapped end points:
 the quad for butt caps, the quad extended by half the width for square caps,
 the capsule for round caps (two half circles sampled with sagitta <= 1e-4
-px; glyphmask's own round caps use 1/64 px, which counts in its error). Widths
+px; glyphmask's own round caps are exact discs). Widths
 below 1 px use the hairline model: a 1 px wide outline with the alpha
 multiplied by the width; for hairline cases the error against the true
 width (a w px wide outline, unscaled alpha) is reported as well. Also
@@ -74,7 +76,7 @@ LENGTHS = (4.0, 64.0)
 WIDTHS = (1.0, 4.0)
 HAIR_WIDTHS = (0.25, 1.0)
 REF_TOLERANCE = 1e-4
-PEERS = ("gm-exact", "gm-table", "skia", "tiny-skia")
+PEERS = ("gm-exact", "gm-table", "gm-dict", "gm-batch", "skia", "tiny-skia")
 
 
 # -- cases ------------------------------------------------------------------------------
@@ -154,6 +156,25 @@ def spaced_lines(case: dict, count: int, seed: int):
         P0[k], P1[k], W[k] = a, b, w
         k += 1
     return P0[:k], P1[:k], W[:k], _colours(rng, k, case["translucent"])
+
+
+def json_color(rgba) -> list:
+    """A straight RGBA (0..1) colour as JSON gives it: 0..255 channels, alpha a float in 0..1."""
+    return [round(rgba[0] * 255), round(rgba[1] * 255), round(rgba[2] * 255), float(rgba[3])]
+
+
+def line_dicts(P0, P1, W, rgba, cap: str) -> dict:
+    """The scene as the JSON-like data a service client or Python user passes: one "line" dict per segment."""
+    items = [{"type": "line", "from": a, "to": b, "width": w, "cap": cap, "color": json_color(c)}
+             for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist())]
+    return {"width": SIZE, "height": SIZE, "items": items}
+
+
+def line_batch(P0, P1, W, rgba, cap: str) -> dict:
+    """The scene as one "lines" batch item of numpy arrays."""
+    cols = np.concatenate([np.round(rgba[:, :3] * 255), rgba[:, 3:]], axis=1)
+    return {"width": SIZE, "height": SIZE, "items": [{"type": "lines", "segments": np.stack([P0, P1], axis=1),
+                                                      "widths": W, "cap": cap, "colors": cols}]}
 
 
 def build_scene(P0, P1, W, rgba, cap: str) -> Scene:
@@ -276,8 +297,11 @@ def peer_runners(P0, P1, W, rgba, cap, sc: Scene, args, failures: list) -> dict:
     """{peer: (timed fn, fn -> straight RGBA8 image or None)}."""
     out = {}
     for mode in ("exact", "table"):
-        fn = (lambda m=mode: render_scene(sc, edge_masks=m))
-        out[f"gm-{mode}"] = (fn, lambda fn=fn: fn().array)
+        fn = (lambda m=mode: render_scene(sc, edge_masks=m).array)
+        out[f"gm-{mode}"] = (fn, fn)
+    d, b = line_dicts(P0, P1, W, rgba, cap), line_batch(P0, P1, W, rgba, cap)
+    out["gm-dict"] = (lambda: render_scene(d).array,) * 2  # loading (validation) included
+    out["gm-batch"] = (lambda: render_scene(b).array,) * 2
     if not args.no_skia:
         try:
             fn = skia_lines(P0, P1, W, rgba, cap)
@@ -335,6 +359,8 @@ def main(argv=None) -> int:
         sref = reference(S0, S1, SW, srgba, cap)
         tref = reference(S0, S1, SW, srgba, cap, hairline_model=False) if case["hairline"] else None
         for peer, (_, image) in peer_runners(S0, S1, SW, srgba, cap, ssc, args, failures).items():
+            if peer in ("gm-dict", "gm-batch"):  # the same image as gm-exact: timed, not re-measured
+                continue
             img = image()
             if img is None:
                 continue

@@ -15,7 +15,10 @@ case: for peer), medians (see bench/README.md):
 - glyphmask render_scene of a prebuilt Scene (includes building edges,
   binning, shading and the straight-alpha RGBA8 image), edge_masks "table" and
   "exact", with tile / pixel skipping and without (tiling=False: every pixel of
-  every bounding box evaluates every edge at every sample);
+  every bounding box evaluates every edge at every sample); "gm-dict": the
+  same from the JSON-like dict of "triangle" items a client passes (loading and
+  validation included); "gm-batch": from one "triangles" batch item of numpy
+  arrays (random-triangle cases);
 - Skia (skia-python): one prebuilt skia.Path per triangle, drawPath with an
   anti-aliased paint, then surface.toarray(); and one drawVertices call
   (triangle soup with per-vertex colours; Skia does not anti-alias vertices);
@@ -224,6 +227,23 @@ def tiny_skia(svg: str):
     return run, image
 
 
+def json_colors(rgba: np.ndarray) -> list:
+    """Straight RGBA (0..1) as JSON gives it: [r, g, b] 0..255 and alpha a float in 0..1."""
+    return [[round(c[0] * 255), round(c[1] * 255), round(c[2] * 255), float(c[3])] for c in rgba.tolist()]
+
+
+def scene_dict(tris, rgba, W, H) -> dict:
+    """The scene as the JSON-like data a service client or Python user passes: one "triangle" dict each."""
+    return {"width": W, "height": H, "items": [{"type": "triangle", "points": t, "color": c}
+                                               for t, c in zip(tris.tolist(), json_colors(rgba))]}
+
+
+def scene_batch(tris, rgba, W, H) -> dict:
+    """The scene as one "triangles" batch item of numpy arrays."""
+    cols = np.concatenate([np.round(rgba[:, :3] * 255), rgba[:, 3:]], axis=1)
+    return {"width": W, "height": H, "items": [{"type": "triangles", "points": tris, "colors": cols}]}
+
+
 def build_scene(tris, rgba, W, H, mesh=None) -> Scene:
     if mesh is not None:
         V, T, cols = mesh
@@ -276,6 +296,12 @@ def main(argv=None) -> int:
                 img = render_scene(sc, edge_masks=mode, tiling=tiling, stats=st)
                 errors[(name, key)] = error(premultiplied(img.array), ref)
                 stats_rows[(name, key)] = st.as_dict()
+        if mesh is None and not sixty_four:
+            d, b = scene_dict(tris, rgba, size, size), scene_batch(tris, rgba, size, size)
+            peers["gm-dict"] = lambda d=d: render_scene(d)
+            peers["gm-batch"] = lambda b=b: render_scene(b)
+            errors[(name, "gm-dict")] = error(premultiplied(render_scene(d).array), ref)
+            errors[(name, "gm-batch")] = error(premultiplied(render_scene(b).array), ref)
         if not args.no_skia and not sixty_four:
             try:
                 run = skia_paths(tris, rgba, size, size)
@@ -327,8 +353,8 @@ def main(argv=None) -> int:
     summary = {k: common.summarize(v) for k, v in results.items()}
 
     # tables
-    peer_order = ["gm-table", "gm-exact", "gm-table-notile", "gm-exact-notile", "skia-path", "skia-vertices",
-                  "tiny-skia"]
+    peer_order = ["gm-table", "gm-exact", "gm-dict", "gm-batch", "gm-table-notile", "gm-exact-notile", "skia-path",
+                  "skia-vertices", "tiny-skia"]
     rows = []
     for name, _, _ in cases:
         base = summary.get((name.replace("-64s", ""), "skia-path"))

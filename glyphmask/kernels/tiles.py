@@ -147,6 +147,17 @@ def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
 
 
 @jit_inline
+def _covering(k, k2, step, entry_prim, entry_full, bbox, r0, r1, c0, c1):
+    """The first entry of the run k..k2 (direction step) whose primitive fully covers the box, or -1."""
+    while k != k2:
+        p = entry_prim[k]
+        if entry_full[k] and bbox[p, 0] <= r0 and bbox[p, 1] >= r1 and bbox[p, 2] <= c0 and bbox[p, 3] >= c1:
+            return k
+        k += step
+    return -1
+
+
+@jit_inline
 def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
     """Source-over of the masks in buf over a pixel box: coverage popcount / N times the colour."""
     for i in range(r0, r1):
@@ -163,6 +174,7 @@ def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape,
     """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas
     (tiles [t0, t1)). Shapes before the last opaque one covering the whole tile are hidden: skipped."""
     n = len(ox)
+    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
     ntx = (W + T - 1) // T
     buf = np.zeros((T, T), np.uint64)
     rgba = np.zeros(5)
@@ -208,10 +220,14 @@ def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape,
                 if not direct:
                     _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba)
             elif a > 0.0:
+                fm = np.uint64(0) if _covering(k, k2, 1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
                 for i in range(gr0, gr1):
                     for j in range(gc0, gc1):
-                        buf[i - ty0, j - tx0] = 0
+                        buf[i - ty0, j - tx0] = fm
                 for kk in range(k, k2):
+                    if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
+                        stats[5] += (gr1 - gr0) * (gc1 - gc0)
+                        break
                     p = entry_prim[kk]
                     r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                     c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
@@ -276,10 +292,14 @@ def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_sha
                     stats[6] += 1
                 k = k2
                 continue
+            fm = np.uint64(0) if _covering(k, k2, -1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
             for i in range(gr0, gr1):
                 for j in range(gc0, gc1):
-                    buf[i - ty0, j - tx0] = 0
+                    buf[i - ty0, j - tx0] = fm
             for kk in range(k, k2, -1):
+                if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
+                    stats[5] += (gr1 - gr0) * (gc1 - gc0)
+                    break
                 p = entry_prim[kk]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)

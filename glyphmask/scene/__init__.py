@@ -5,8 +5,8 @@ The package's modules are the pipeline's stages, in order::
     validate.py    the checking vocabulary (SceneError naming the field)
     items.py       item types: JSON form, validation, what each draws
     model.py       Scene: the canvas and its items; load_scene
-    stroke.py      lines and polylines -> convex pieces
-    primitives.py  SceneBuilder: shapes as snapped edge rows and mask windows
+    stroke.py      lines and polylines -> quads, join polygons and discs
+    primitives.py  SceneBuilder: shapes as snapped edge rows, discs and mask windows
     tiles.py       binning into tiles and shading (glyphmask.kernels.tiles / halfplane)
     render.py      render_scene: items -> primitives -> tiles -> the composited image; the CLI
     svg.py         the equivalent SVG document
@@ -24,11 +24,15 @@ Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
 #rgb, #rgba, #rrggbb, #rrggbbaa or [r, g, b(, a)]):
 
 - ``{"type": "triangle", "points": [[x, y], [x, y], [x, y]], "color": ...}``
+- ``{"type": "triangles", "points": [[[x, y], [x, y], [x, y]], ...], "colors": [one per triangle] or
+  "color": ...}``: many triangles in one item, each its own shape (as "triangle" items)
 - ``{"type": "mesh", "vertices": [[x, y], ...], "triangles": [[i, j, k], ...],
   "colors": [one per triangle] or "color": ...}``; a single-colour mesh is
   one shape (the union of its triangles), so it shows no seams even in
   source-over.
 - ``{"type": "line", "from": [x, y], "to": [x, y], "width": w, "cap": "butt"|"square"|"round", "color": ...}``
+- ``{"type": "lines", "segments": [[[x0, y0], [x1, y1]], ...], "widths": [one per segment] or "width": w,
+  "cap": ..., "colors": [one per segment] or "color": ...}``: many segments, each its own shape (as "line" items)
 - ``{"type": "polyline", "points": [...], "width": w, "join": "miter"|"bevel"|"round",
   "miter_limit": 4, "cap": ..., "closed": false, "color": ...}``
 - ``{"type": "path", "d": "<SVG path data>", "fill_rule": "nonzero"|"evenodd", "color": ...}``
@@ -38,8 +42,19 @@ Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
   (``fonts=`` of load_scene / render_scene; by default the bundled fonts by file stem or family, see
   ``glyphmask fonts``); all but ``text`` are optional (the resolver's default font, 16 px, at [0, size]).
 
-Strokes narrower than 1 px are drawn 1 px wide with the colour's alpha
-scaled by the width, as Skia and tiny-skia draw hairlines. Keys starting
+Python callers may pass numpy arrays wherever a list of points, indices,
+widths or colours goes. A colour array is read as its lists would be: an
+integer array holds 0..255 channels (alpha too), a float array 0..255 r, g, b
+and alpha in 0..1.
+
+Lines are primitives of the mask core: a segment is an oriented rectangle
+(four half-planes), square caps extend it, round caps and round joins are
+discs (one distance test per sample), miter and bevel joins convex wedges;
+a stroke's pieces are one shape, so no pixel is covered twice. Strokes
+narrower than 1 px are drawn 1 px wide with the colour's alpha scaled by the
+width, as Skia and tiny-skia draw hairlines: a 0.25 px line is a 1 px line at
+a quarter of its alpha (the same ink as the exact 0.25 px area, spread over
+the 1 px band). Keys starting
 with "_" are ignored (comments, metadata); any other unknown key is an error.
 Every error is a SceneError (a ValueError) naming the item and field, e.g.
 ``items[3].points[1]: expected two finite numbers, got [1.0, NaN]``.
@@ -48,6 +63,15 @@ Compositing "source-over" composites each item's coverage (popcount / N
 times alpha) in order in sRGB values, like tiny-skia and SVG; "samples" keeps
 a colour per sample and resolves each pixel at the end, so shapes sharing an
 edge leave no background seam.
+
+Cost. Runs of consecutive "triangle" or "line" items are validated in bulk
+(whole-array checks; any problem falls back to the per-item checks, so the
+message is the same); every item counts its primitives against
+config.SCENE_MAX_TRIANGLES; ``Scene.work_estimate()`` gives covered pixels x
+samples from the items' bounds without rendering. Rendering runs in chunks of
+tile rows with glyphmask.cancel.check() between them, and path and text masks
+are produced per band of rows (config.SCENE_MASK_BAND_BYTES), so memory is the
+canvas plus a band, whatever the number of items.
 """
 
 from .items import (ITEM_TYPES, Item, Line, Lines, Mesh, PathItem, Polyline, TextItem, Triangle, Triangles, default_fonts,
