@@ -17,6 +17,7 @@ anything is wrong), ``emit_many`` draws it as one block of primitives.
 from __future__ import annotations
 
 import math
+import operator
 import os
 from dataclasses import dataclass, field
 from typing import Any, Callable, ClassVar
@@ -108,6 +109,37 @@ def _batch_colors(d: dict, where: str, count: int) -> np.ndarray:
     return np.tile(np.array(check.color(d.get("color", "#000"), f"{where}.color")), (count, 1))
 
 
+class _Run:
+    """Arrays shared by the items one bulk load made (consecutive, in order), so drawing them gathers nothing.
+
+    The items are frozen dataclasses and their arrays views of these, so the arrays stay what the items
+    say; ``arrays(items)`` returns them only for exactly those items in that order (else None).
+    """
+
+    def __init__(self, items: tuple, arrays: tuple):
+        self.items, self._arrays = items, arrays
+
+    @staticmethod
+    def make(cls, fields: list, arrays: tuple) -> list:
+        """Items of ``cls`` with the given field dicts, sharing one _Run of ``arrays`` (bypassing __init__:
+        the values are checked already)."""
+        new = object.__new__
+        items = [new(cls) for _ in fields]
+        for it, f in zip(items, fields):
+            it.__dict__.update(f)
+        run = _Run(tuple(items), arrays)
+        for it in items:
+            it.__dict__["_run"] = run
+        return items
+
+    @staticmethod
+    def arrays(items: list):
+        run = items[0].__dict__.get("_run")
+        if run is None or len(run.items) != len(items) or not all(map(operator.is_, items, run.items)):
+            return None
+        return run._arrays
+
+
 def _triangle_points(v, where: str) -> np.ndarray:
     """(T, 3, 2) triangles from nested lists or an array; errors name the triangle and point."""
     if not isinstance(v, (list, tuple, np.ndarray)):
@@ -119,7 +151,7 @@ def _triangle_points(v, where: str) -> np.ndarray:
                     np.float64).reshape(-1, 3, 2)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Triangle(Item):
     """A filled triangle.
 
@@ -150,7 +182,8 @@ class Triangle(Item):
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
         if pts is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        return [cls(p, c) for p, c in zip(pts, map(tuple, cols.tolist()))]
+        return _Run.make(cls, [{"points": p, "color": c} for p, c in zip(pts, map(tuple, cols.tolist()))],
+                         (pts, cols))
 
     def triangle_count(self) -> int:
         return 1
@@ -159,8 +192,16 @@ class Triangle(Item):
         return (*self.points.min(axis=0).tolist(), *self.points.max(axis=0).tolist())
 
     @staticmethod
+    def _arrays(items: list):
+        arrays = _Run.arrays(items)
+        if arrays is None:
+            arrays = (np.array([it.points for it in items], np.float64),
+                      np.array([it.color for it in items], np.float64))
+        return arrays
+
+    @staticmethod
     def bounds_many(items: list) -> np.ndarray:
-        pts = np.array([it.points for it in items], np.float64)
+        pts = Triangle._arrays(items)[0]
         return _box(pts.min(axis=1), pts.max(axis=1))
 
     def emit(self, builder: SceneBuilder) -> None:
@@ -168,8 +209,8 @@ class Triangle(Item):
 
     @staticmethod
     def emit_many(items: list, builder: SceneBuilder) -> None:
-        builder.triangles(np.array([it.points for it in items], np.float64),
-                          colors=np.array([it.color for it in items], np.float64))
+        pts, cols = Triangle._arrays(items)
+        builder.triangles(pts, colors=cols)
 
     def to_json(self) -> dict:
         return {"type": "triangle", "points": self.points.tolist(), "color": _color_json(self.color)}
@@ -294,7 +335,7 @@ def _segment_boxes(p0, p1, widths, caps) -> np.ndarray:
 _CAP_CODE = {c: k for k, c in enumerate(CAPS)}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Line(Item):
     """A straight stroke from ``start`` to ``end`` (JSON "from", "to")."""
 
@@ -332,9 +373,10 @@ class Line(Item):
                 widths = None
         if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        e = ends.tolist()
-        return [cls(tuple(a), tuple(b), w, c, col)
-                for (a, b), w, c, col in zip(e, widths.tolist(), caps, map(tuple, cols.tolist()))]
+        fields = [{"start": tuple(a), "end": tuple(b), "width": w, "cap": c, "color": col}
+                  for (a, b), w, c, col in zip(ends.tolist(), widths.tolist(), caps, map(tuple, cols.tolist()))]
+        codes = np.array([_CAP_CODE[c] for c in caps], np.int64)
+        return _Run.make(cls, fields, (ends[:, 0], ends[:, 1], widths, codes, cols))
 
     def cost(self) -> int:
         return 3 if self.cap == "round" else 1
@@ -344,22 +386,25 @@ class Line(Item):
 
     @staticmethod
     def _arrays(items: list):
-        ends = np.array([(it.start, it.end) for it in items], np.float64).reshape(-1, 2, 2)
-        widths = np.array([it.width for it in items], np.float64)
-        caps = np.array([_CAP_CODE[it.cap] for it in items], np.int64)
-        return ends[:, 0], ends[:, 1], widths, caps
+        """(p0, p1, widths, cap codes, colours) of the items."""
+        arrays = _Run.arrays(items)
+        if arrays is None:
+            ends = np.array([(it.start, it.end) for it in items], np.float64).reshape(-1, 2, 2)
+            arrays = (ends[:, 0], ends[:, 1], np.array([it.width for it in items], np.float64),
+                      np.array([_CAP_CODE[it.cap] for it in items], np.int64),
+                      np.array([it.color for it in items], np.float64))
+        return arrays
 
     @staticmethod
     def bounds_many(items: list) -> np.ndarray:
-        return _segment_boxes(*Line._arrays(items))
+        return _segment_boxes(*Line._arrays(items)[:4])
 
     def emit(self, builder: SceneBuilder) -> None:
         Line.emit_many([self], builder)
 
     @staticmethod
     def emit_many(items: list, builder: SceneBuilder) -> None:
-        p0, p1, widths, caps = Line._arrays(items)
-        _emit_segments(builder, p0, p1, widths, caps, np.array([it.color for it in items], np.float64))
+        _emit_segments(builder, *Line._arrays(items))
 
     def to_json(self) -> dict:
         return {"type": "line", "from": list(self.start), "to": list(self.end), "width": self.width, "cap": self.cap,

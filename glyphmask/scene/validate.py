@@ -137,6 +137,16 @@ _NUMBER_TYPES = frozenset({int, float, np.float64, np.float32, np.int64, np.int3
                            np.uint16, np.uint32, np.uint64})
 
 
+def _flat(v, shape: tuple):
+    """The numbers of nested sequences v of ``shape`` as one flat list, or None when v is not of that shape."""
+    flat = v
+    for k in range(1, len(shape)):
+        if set(map(len, flat)) != {shape[k]}:
+            return None
+        flat = list(chain.from_iterable(flat))
+    return flat
+
+
 def numbers_fast(v, shape: tuple) -> np.ndarray | None:
     """v (nested lists or an array) as a float64 array of ``shape`` when every entry is a finite number (no
     bools, no strings) within +-LIMIT; None otherwise, and the caller's per-item checks name the problem."""
@@ -146,14 +156,12 @@ def numbers_fast(v, shape: tuple) -> np.ndarray | None:
         a = v.astype(np.float64)
     else:
         try:
-            a = np.array(v, np.float64)
-            if a.shape != shape:
+            if len(v) != shape[0]:
                 return None
-            flat = v
-            for _ in range(len(shape) - 1):
-                flat = chain.from_iterable(flat)
-            if not set(map(type, flat)) <= _NUMBER_TYPES:
+            flat = _flat(v, shape)
+            if flat is None or not set(map(type, flat)) <= _NUMBER_TYPES:
                 return None
+            a = np.array(flat, np.float64).reshape(shape)
         except (TypeError, ValueError, OverflowError, RecursionError):
             return None
     return a if np.all(np.abs(a) <= LIMIT) else None  # NaN fails <=
@@ -185,11 +193,14 @@ def colors_fast(v, count: int) -> np.ndarray | None:
             out[:, :vals.shape[1]] = vals / 255.0
             return out
         else:
-            a = np.array(v, np.float64)
-            if a.ndim != 2 or a.shape[0] != count or a.shape[1] not in (3, 4):
+            lens = set(map(len, v))
+            if len(v) != count or len(lens) != 1 or not lens <= {3, 4}:
                 return None
-            if not set(map(type, chain.from_iterable(v))) <= {int, float}:
+            flat = list(chain.from_iterable(v))
+            if not set(map(type, flat)) <= {int, float}:
                 return None
+            width = lens.pop()
+            a = np.array(flat, np.float64).reshape(count, width)
             alpha_int = np.zeros(count, bool)  # in lists alpha is 0..1 whatever its type (color.parse_color)
     except (TypeError, ValueError, OverflowError, UnicodeEncodeError, RecursionError):
         return None
