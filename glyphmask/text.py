@@ -175,6 +175,11 @@ class _Prepared:
     def atlas(self) -> _Atlas | None:
         return self._atlas()
 
+    def pin(self, atlas: _Atlas) -> None:
+        """Hold ``atlas`` strongly (it is in no cache) and count its bytes as this draw's."""
+        self._atlas = lambda a=atlas: a
+        self.nbytes += atlas.nbytes
+
     def draw(self, cov: np.ndarray, samples: int, plan=None, out=None) -> None:
         """Coverage into ``cov``; with a _Plan and ``out``, fill the background and shade as it draws."""
         if plan is None:
@@ -185,9 +190,10 @@ class _Prepared:
             out32 = out.view(np.uint32).reshape(out.shape[:2])
         a, inst = self.atlas, self.inst
         if a is None:   # evicted: look the glyphs up again (a strong reference for this draw)
-            fresh = self.rebuild()
-            a, inst = fresh.atlas, fresh.inst
-            self._atlas, self.inst = fresh._atlas, inst
+            fresh, a = self.rebuild()
+            inst = fresh.inst
+            if isinstance(fresh._atlas, weakref.ref):   # keep the new rows; never a pinned atlas (uncounted here)
+                self._atlas, self.inst = fresh._atlas, inst
         data, off, mw, mh = a.data, a.off, a.mw, a.mh
         step = config.TEXT_DRAW_BATCH
         for k in range(0, len(inst), step) if len(inst) > step else (0,):   # cancellable between batches
@@ -315,8 +321,10 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
             if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
                 atlas.stored_bytes = atlas.nbytes
                 _ATLASES.put(akey, atlas)
-            return p
-        prep = prepare()
+            if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
+                p.pin(atlas)
+            return p, atlas
+        prep, _ = prepare()
         if keep:
             _RUNS.put(key, (lay, W, H, prep))
     return prep, W, H

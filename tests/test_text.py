@@ -203,6 +203,22 @@ def test_text_caches_bounded_by_bytes_and_registered():
     assert T.text_cache_info()["atlases"]["bytes"] <= T._ATLASES.max_bytes
 
 
+def test_atlas_larger_than_its_cache_bound_still_draws():
+    """An atlas the text-atlas cache cannot hold is held by the draw itself (regression: AttributeError)."""
+    from glyphmask import text as T
+    want = render_text("Atlas over its bound", size=40, color="#123456").array.copy()
+    old = T._ATLASES.max_bytes
+    T.clear_text_caches()
+    T._ATLASES.resize(max_bytes=1000, max_entries=T._ATLASES.max_entries)
+    try:
+        for _ in range(2):   # the second call replays the stored run, whose atlas is pinned to it
+            got = render_text("Atlas over its bound", size=40, color="#123456").array
+            assert np.array_equal(got, want)
+        assert len(T._ATLASES) == 0
+    finally:
+        T._ATLASES.resize(max_bytes=old, max_entries=T._ATLASES.max_entries)
+
+
 def test_cancelled_render_stops_between_draw_batches(monkeypatch):
     from glyphmask import config
     from glyphmask.cancel import CancelToken, Cancelled
