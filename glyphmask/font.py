@@ -40,7 +40,7 @@ from fontTools.ttLib import TTFont
 from . import config
 from . import outline as _outline
 from .lru import LRUCache
-from .path import Path, PathPen
+from .path import Path
 
 __all__ = [
     "FontError", "Font", "Axis", "NamedInstance", "FontInfo",
