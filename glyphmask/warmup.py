@@ -5,8 +5,9 @@ numba compiles a kernel the first time it is called with new argument types and 
 "numba:compile" event, which fires only on a cache miss: on a warm cache it prints nothing; on a cold one it
 says so once and then names each kernel as it compiles. ``warmup`` drives the public entry points (fill at
 every quality and fill rule, fill_masks, render_text and text_coverage with their compositing options and
-mixed-direction text, Canvas, render_scene with every item type, sample count, edge-mask mode and compositing, polygon_masks) so that whatever kernels
-those use at the time are compiled, without a list of kernel names to keep in step.
+mixed-direction text, Canvas, render_scene with every item type, sample count, edge-mask mode and
+compositing, polygon_masks) so that whatever kernels those use at the time are compiled, without a list of
+kernel names to keep in step.
 
 >>> import io
 >>> with compile_progress(io.StringIO()) as p:
@@ -190,6 +191,10 @@ def scene_step(samples: int) -> int:
         {"type": "polyline", "points": [[10, 40], [30, 50], [50, 40]], "width": 2, "join": "miter", "closed": True,
          "color": "#00000080"},
         {"type": "path", "d": _PATH, "fill_rule": "evenodd", "color": "#30a0a0"},
+        {"type": "triangles", "points": [[[2, 2], [10, 3], [4, 12]], [[12, 12], [20, 14], [14, 22]]],
+         "colors": ["#f00", "#0000ff80"]},
+        {"type": "lines", "segments": [[[2, 40], [30, 50]], [[5, 60], [60, 58]]], "widths": [1.5, 4], "cap": "round",
+         "color": "#0a0"},
         {"type": "text", "text": "Scene text", "size": 13, "at": [4, 54], "color": "#202020"},
     ]
     n = 0
