@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .warmup import add_warmup_subcommand, compile_progress, warmup_command
+from .warmup import add_warmup_subcommand, compile_progress, reports_compiles, warmup_command
 
 __all__ = ["main"]
 
@@ -181,6 +181,8 @@ def main(argv=None) -> int:
     try:
         args = _build_parser().parse_args(argv)
         if args.run is warmup_command:  # reports its own progress
+            return int(args.run(args) or 0)
+        if not reports_compiles(args.command):
             return int(args.run(args) or 0)
         with compile_progress():  # first run only: say that (and what) numba is compiling
             return int(args.run(args) or 0)

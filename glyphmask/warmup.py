@@ -23,8 +23,19 @@ import sys
 import time
 from contextlib import contextmanager
 
-__all__ = ["CompileProgress", "compile_progress", "cache_dir", "warmup", "STEPS", "fill_step", "text_step",
+__all__ = ["CompileProgress", "compile_progress", "reports_compiles", "cache_dir", "warmup", "STEPS", "fill_step", "text_step",
            "scene_step", "warmup_command", "add_warmup_subcommand"]
+
+
+def reports_compiles(command: str | None = None) -> bool:
+    """Whether the command line reports compilations: on a terminal, and always for ``serve`` (its stderr is a
+    log); ``GLYPHMASK_COMPILE_PROGRESS=1`` or ``0`` decides instead. Off elsewhere, so scripts reading stderr
+    see only errors (bad input stays one line)."""
+    env = os.environ.get("GLYPHMASK_COMPILE_PROGRESS", "").strip()
+    if env in ("0", "1"):
+        return env == "1"
+    isatty = getattr(sys.stderr, "isatty", None)
+    return command == "serve" or bool(isatty and isatty())
 
 
 def cache_dir() -> str:

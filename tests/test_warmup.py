@@ -9,13 +9,13 @@ import sys
 import numba
 import numpy as np
 
-from glyphmask.warmup import compile_progress
+from glyphmask.warmup import compile_progress, reports_compiles
 
 KERNEL_LINE = re.compile(r"^  \[1\] compiling [\w.]+ \.\.\. \d+\.\d s$", re.M)  # one kernel, then its time
 
 
 def glyphmask(*argv, cache_dir=None):
-    env = dict(os.environ)
+    env = dict(os.environ, GLYPHMASK_COMPILE_PROGRESS="1")  # stderr is a pipe here, not a terminal
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = str(cache_dir)
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, env=env,
@@ -48,6 +48,16 @@ def test_compile_progress_reports_cache_misses_only():
     with compile_progress(out) as p:  # compiled already: nothing to say
         outer(np.arange(4.0))
     assert p.compiled == 0 and out.getvalue() == ""
+
+
+def test_reports_compiles_on_a_terminal_for_serve_or_when_asked(monkeypatch):
+    monkeypatch.delenv("GLYPHMASK_COMPILE_PROGRESS", raising=False)
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # not a terminal
+    assert reports_compiles("serve") and not reports_compiles("text")
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    assert reports_compiles("text")
+    monkeypatch.setenv("GLYPHMASK_COMPILE_PROGRESS", "0")
+    assert not reports_compiles("serve") and not reports_compiles("text")
 
 
 def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
