@@ -169,8 +169,9 @@ def _build_parser() -> argparse.ArgumentParser:
     add_bench_subcommands(sub)
     try:
         from .service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
-    except ImportError:  # the service package is not installed alongside
-        pass
+    except ModuleNotFoundError as e:  # only the service package itself missing hides 'serve'
+        if e.name not in ("glyphmask.service", "glyphmask.service.serve"):
+            raise
     else:
         add_serve_subcommand(sub)
     return p

@@ -88,8 +88,8 @@ class ShapedText:
 
 # -- argument checks (shared with layout) ----------------------------------------
 
-_TAG = re.compile(r"^[\x20-\x7e]{1,4}$")
-_LANG = re.compile(r"^[A-Za-z]{2,8}(?:[-_][A-Za-z0-9]{1,8})*$")
+_TAG = re.compile(r"[\x20-\x7e]{1,4}\Z")   # \Z, not $: no trailing newline slips through (match anchors the start)
+_LANG = re.compile(r"[A-Za-z]{2,8}(?:[-_][A-Za-z0-9]{1,8})*\Z")
 
 
 def check_features(features) -> tuple:

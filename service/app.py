@@ -368,12 +368,10 @@ class GlyphmaskApp(FastAPI):
         out = engine.results.get(etag)
         if out is not None:
             return await _send(send, 200, out, {**headers, "x-glyphmask-cache": "hit"})
-        if big:  # parse, validate and render in one trip off the loop
-            out = await self.pool.run(lambda: engine.render_scene(engine.load_scene(parse_json(body)), fmt),
-                                      deadline, receive)
-        else:
-            scene = engine.load_scene(parse_json(body))
-            out = await self.pool.run(lambda: engine.render_scene(scene, fmt), deadline, receive)
+        # Parse, validate and render in one trip off the loop, whatever the body's size: a small body can
+        # still hold text items whose layout takes milliseconds.
+        out = await self.pool.run(lambda: engine.render_scene(engine.load_scene(parse_json(body)), fmt),
+                                  deadline, receive)
         engine.results.put(etag, out)
         self.metrics.inc("glyphmask_renders_total")
         await _send(send, 200, out, {**headers, "x-glyphmask-cache": "miss"})

@@ -353,30 +353,8 @@ def text_work(text: str, size: float, samples: int, width: int | None, height: i
 
 
 def scene_work(scene) -> int:
-    """Sample-pixels a scene may touch: the library's estimate where it has one, else each item's bounds
-    clipped to the canvas (the whole canvas for items without points), plus the canvas, times samples."""
-    estimate = getattr(scene, "work_estimate", None)
-    if callable(estimate):
-        return int(estimate())
-    import numpy as np
-
-    W, H, n = scene.width, scene.height, scene.samples
-    total = W * H
-    for it in scene.items:
-        pts = None
-        for attr in ("points", "vertices"):
-            v = getattr(it, attr, None)
-            if isinstance(v, np.ndarray) and v.size:
-                pts = v.reshape(-1, 2)
-                break
-        if pts is None:
-            total += W * H
-            continue
-        pad = float(getattr(it, "width", 0.0) or 0.0)
-        x0, y0 = np.clip(pts.min(axis=0) - pad, 0, (W, H))
-        x1, y1 = np.clip(pts.max(axis=0) + pad, 0, (W, H))
-        total += int(math.ceil(x1 - x0) * math.ceil(y1 - y0)) + 1
-    return int(total * n)
+    """Sample-pixels a scene may touch (the library's estimate, :meth:`glyphmask.Scene.work_estimate`)."""
+    return int(scene.work_estimate())
 
 
 # -- the engine ------------------------------------------------------------------------------------------

@@ -350,3 +350,13 @@ def test_shape_through_the_fallback_matches(monkeypatch):
         assert np.array_equal(shape(text, DEJAVU, fallback=[ARABIC]).glyphs, native)
     finally:
         clear_shaping_cache()
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"features": {"liga\n": 1}}, "features"),
+    ({"language": "en\n"}, "language"),
+])
+def test_trailing_newline_is_not_a_valid_tag(kwargs, field):
+    with pytest.raises(ValueError) as e:
+        shape("abc", DEJAVU, **kwargs)
+    assert str(e.value).startswith(field)
