@@ -223,7 +223,9 @@ async def soak(port: int, seconds: float) -> dict:
 
 def test_soak(server):
     port, proc = server
-    asyncio.run(request(port, "GET", text_path("warm", size=16)))
+    # A short run of the same mix first: kernels the mix needs are compiled (or loaded from numba's cache)
+    # and the allocator's pools filled, so the bound below is on steady-state growth, not on start-up.
+    asyncio.run(soak(port, min(3.0, SOAK_SECONDS)))
     rss0 = _rss(proc.pid)
     result = asyncio.run(soak(port, SOAK_SECONDS))
     print(f"\nsoak {SOAK_SECONDS:g} s: {result}, rss {rss0 >> 20} -> {_rss(proc.pid) >> 20} MiB")
