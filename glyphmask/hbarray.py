@@ -17,6 +17,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import threading
+import types
 import weakref
 
 import numpy as np
@@ -54,6 +55,10 @@ _SIGNATURES = (
         ("hb_tag_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)))
 
 
+#: The bound functions, by name without the hb_ prefix (empty where _bind failed).
+_hb = types.SimpleNamespace()
+
+
 def _bind() -> bool:
     """Bind the hb_* functions from uharfbuzz's extension module; False where it does not export them
     (another build or version of uharfbuzz), and shaping then goes through uharfbuzz's own API."""
@@ -65,7 +70,7 @@ def _bind() -> bool:
     for name, res, args in _SIGNATURES:
         f = found[name]
         f.restype, f.argtypes = res, args
-        globals()["_" + name[3:]] = f
+        setattr(_hb, name[3:], f)
     return True
 
 
@@ -93,27 +98,27 @@ class _HbFont:
 
     def __init__(self, font):
         self._data = font.sfnt_data
-        self._blob = _blob_create(self._data, len(self._data), _READONLY, None, None)
-        self._face = _face_create(self._blob, font.identity[1])
-        self.ptr = _font_create(self._face)
+        self._blob = _hb.blob_create(self._data, len(self._data), _READONLY, None, None)
+        self._face = _hb.face_create(self._blob, font.identity[1])
+        self.ptr = _hb.font_create(self._face)
         upem = int(font.units_per_em)
-        _font_set_scale(self.ptr, upem, upem)
+        _hb.font_set_scale(self.ptr, upem, upem)
         if font.axes:
             items = list(font.variations.items())
             arr = (_Variation * len(items))(*[_Variation(_tag(t), v) for t, v in items])
-            _font_set_variations(self.ptr, ctypes.cast(arr, _P), len(items))
+            _hb.font_set_variations(self.ptr, ctypes.cast(arr, _P), len(items))
         weakref.finalize(self, _destroy_font, self.ptr, self._face, self._blob)
 
 
 def _destroy_font(font, face, blob) -> None:
-    _font_destroy(font)
-    _face_destroy(face)
-    _blob_destroy(blob)
+    _hb.font_destroy(font)
+    _hb.face_destroy(face)
+    _hb.blob_destroy(blob)
 
 
 def _tag(s: str) -> int:
     b = s.encode("ascii")
-    return _tag_from_string(b, len(b))
+    return _hb.tag_from_string(b, len(b))
 
 
 _hb_fonts = FontTable(_HbFont)
@@ -123,10 +128,10 @@ class _Buffer:
     """An hb_buffer_t, cleared and reused for every run of one thread."""
 
     def __init__(self):
-        self.ptr = _buffer_create()
+        self.ptr = _hb.buffer_create()
         self.n = _U(0)
         self.nref = ctypes.byref(self.n)
-        weakref.finalize(self, _buffer_destroy, self.ptr)
+        weakref.finalize(self, _hb.buffer_destroy, self.ptr)
 
 
 _tls = threading.local()
@@ -141,12 +146,12 @@ def _thread_buffer() -> _Buffer:
 # Scripts, languages and feature lists come from callers (the service's clients): bounded caches.
 @functools.lru_cache(maxsize=256)
 def _script(script: str) -> int:
-    return _script_from_string(script.encode("ascii"), 4)
+    return _hb.script_from_string(script.encode("ascii"), 4)
 
 
 @functools.lru_cache(maxsize=256)
 def _language(language: str):
-    return _language_from_string(language.encode("ascii"), -1)
+    return _hb.language_from_string(language.encode("ascii"), -1)
 
 
 @functools.lru_cache(maxsize=256)
@@ -174,20 +179,20 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
         return shape_run_uharfbuzz(font, utf32, n_chars, start, end, direction, script, language, feats)
     b = _thread_buffer()
     buf = b.ptr
-    _buffer_clear_contents(buf)
-    _buffer_add_utf32(buf, utf32, n_chars, start, end - start)
-    _buffer_guess_segment_properties(buf)
-    _buffer_set_direction(buf, _DIRECTIONS[direction])
+    _hb.buffer_clear_contents(buf)
+    _hb.buffer_add_utf32(buf, utf32, n_chars, start, end - start)
+    _hb.buffer_guess_segment_properties(buf)
+    _hb.buffer_set_direction(buf, _DIRECTIONS[direction])
     if script is not None:
-        _buffer_set_script(buf, _script(script))
+        _hb.buffer_set_script(buf, _script(script))
     if language is not None:
-        _buffer_set_language(buf, _language(language))
+        _hb.buffer_set_language(buf, _language(language))
     fa = _feature_array(feats) if feats else None  # held here: the LRU may drop it meanwhile
-    _shape(_hb_fonts(font).ptr, buf, None if fa is None else ctypes.cast(fa, _P), len(feats))
-    if not _buffer_allocation_successful(buf):
+    _hb.shape(_hb_fonts(font).ptr, buf, None if fa is None else ctypes.cast(fa, _P), len(feats))
+    if not _hb.buffer_allocation_successful(buf):
         raise ShapingFailed("HarfBuzz stopped (operation or memory limit)")
-    infos = _copy(_buffer_get_glyph_infos(buf, b.nref), b.n.value, np.uint32)
-    pos = _copy(_buffer_get_glyph_positions(buf, b.nref), b.n.value, np.int32)
+    infos = _copy(_hb.buffer_get_glyph_infos(buf, b.nref), b.n.value, np.uint32)
+    pos = _copy(_hb.buffer_get_glyph_positions(buf, b.nref), b.n.value, np.int32)
     return infos, pos
 
 

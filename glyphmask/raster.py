@@ -10,7 +10,7 @@ import numpy as np
 from . import config
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
-from .kernels.fill import fill_evenodd, fill_nonzero, fill_paths
+from .kernels.fill import fill_nonzero, fill_paths
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 

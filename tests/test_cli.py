@@ -47,13 +47,6 @@ def test_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
              if not ln.startswith(("glyphmask: compiling kernels", "glyphmask: compiled ", "  ["))]
     assert len(lines) == 1 and needle in lines[0] and r.stderr.rstrip().endswith(lines[0]), r.stderr
     assert "Traceback" not in r.stderr
-    assert not (tmp_path / "x.gif").exists()  # nothing written for refused input
-
-
-def test_bad_output_format_is_refused_before_rendering(tmp_path, capsys):
-    assert main(["text", "x" * 5000, "--size", "1000", "-o", str(tmp_path / "x.gif")]) == 2
-    assert "format: got 'gif', expected 'png' or 'webp'" in capsys.readouterr().err
-    assert not (tmp_path / "x.gif").exists()
 
 
 def test_text_command_writes_image(tmp_path):

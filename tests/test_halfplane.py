@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from glyphmask import config
 from glyphmask.kernels.halfplane import build_table
 from glyphmask.samples import pattern
 from glyphmask.scene import Stats, polygon_masks, triangle_masks

@@ -1,6 +1,5 @@
 """Paths: SVG path data, polygons, the fontTools pen, transforms; flattening tolerance."""
 
-import math
 
 import numpy as np
 import pytest
