@@ -228,3 +228,17 @@ def test_far_coordinates_give_the_right_pixels(samples, mode):
     # a disc of radius 1e15 whose edge crosses the canvas at x = 4: the left half is inside
     d = polygon_masks([], 8, 6, discs=[(4.0 - 1e15, 3.0, 1e15)], samples=samples, edge_masks=mode)
     assert (d[:, :3] == full).all() and (d[:, 5:] == 0).all()
+
+
+@pytest.mark.parametrize("disc, field", [
+    ((1.0, 2.0), "discs[0]"),                       # not three numbers
+    ((float("nan"), 2.0, 1.0), "discs[0]"),         # NaN centre
+    ((1.0, 2.0, -1.0), "discs[0][2]"),              # negative radius
+    ((1e308, 2.0, 1.0), "discs[0]"),                # beyond the scene coordinate limit
+    ((1.0, 2.0, 1e308), "discs[0][2]"),
+])
+def test_bad_discs_name_the_field(disc, field):
+    from glyphmask.scene import SceneError
+    with pytest.raises(SceneError) as e:
+        polygon_masks([], 8, 6, discs=[disc])
+    assert str(e.value).startswith(field)

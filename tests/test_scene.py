@@ -482,6 +482,18 @@ def test_work_estimate_is_covered_pixels_times_samples():
     assert Scene.from_json(scene([big])).work_estimate() == 32 * 24 * 16
 
 
+
+def test_work_estimate_counts_whole_glyph_rasters_of_text():
+    """A glyph touching the canvas is rasterized whole: 2048 px glyphs over a 32 x 24 canvas are costed
+    by their rasters (about size^2 x samples each), not by the few visible pixels."""
+    one = {"type": "text", "text": "W", "size": 2048, "at": [0, 20]}
+    e1 = Scene.from_json(scene([one])).work_estimate()
+    assert e1 >= 2048 ** 2 * 16
+    e62 = Scene.from_json(scene([one] * 62)).work_estimate()
+    assert e62 >= 62 * 2048 ** 2 * 16   # per item (an upper bound: the glyph cache may share rasters)
+    off = {"type": "text", "text": "W", "size": 2048, "at": [1e6, 20]}   # far off the canvas: not rasterized
+    assert Scene.from_json(scene([off])).work_estimate() < 2048 ** 2
+
 MEMORY_SCRIPT = r"""
 import json, resource, sys
 import glyphmask

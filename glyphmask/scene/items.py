@@ -670,6 +670,14 @@ class TextItem(Item):
         ink = self.layout().ink_bounds
         return (0.0, 0.0, 0.0, 0.0) if ink is None else ink  # no ink: no work
 
+    def raster_work(self, width: int, height: int, samples: int) -> int:
+        """Sample-pixels of the glyph rasters drawing this item makes: each distinct glyph whose em box
+        can touch the canvas is rasterized whole (about size^2 px), however little of it is visible."""
+        g, s = self.layout().glyphs, self.size
+        near = (g["x"] > -2 * s) & (g["x"] < width + s) & (g["y"] > -s) & (g["y"] < height + 2 * s)
+        distinct = len(np.unique(g["font"][near].astype(np.uint64) << 32 | g["gid"][near]))
+        return int(distinct * math.ceil(s + 2) ** 2 * samples)
+
     def font_file(self) -> str:
         return self.font_obj.path
 

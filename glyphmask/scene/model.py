@@ -92,7 +92,8 @@ class Scene:
         """About the work of rendering, without rendering: the sum over items of the pixel area of each
         item's bounds (per primitive for batch items) clipped to the canvas, times the samples per pixel.
 
-        Items with unknown bounds count the whole canvas. Cheap (no rasterization; text items lay out).
+        Items with unknown bounds count the whole canvas; text items add their glyph rasters (see
+        TextItem.raster_work). Cheap (no rasterization; text items lay out).
 
         >>> Scene(100, 100, [Triangle(np.array([[-50., 0], [50, 0], [0, 10]]))]).work_estimate()  # 50 x 10 px
         8000
@@ -108,7 +109,9 @@ class Scene:
             w = np.clip(np.ceil(np.minimum(b[:, 2], W)) - np.floor(np.maximum(b[:, 0], 0)), 0, None)
             h = np.clip(np.ceil(np.minimum(b[:, 3], H)) - np.floor(np.maximum(b[:, 1], 0)), 0, None)
             total += float(np.sum(w * h))
-        return int(total) * self.samples
+        # Text items also rasterize their glyphs whole, visible or not (bounded per glyph, not by the canvas).
+        rasters = sum(it.raster_work(W, H, self.samples) for it in self.items if hasattr(it, "raster_work"))
+        return int(total) * self.samples + rasters
 
     def to_json(self) -> dict:
         out: dict = {"width": self.width, "height": self.height}

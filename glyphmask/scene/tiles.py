@@ -159,12 +159,21 @@ def polygon_masks(polygons, width: int, height: int, *, discs=None, samples: int
     check_render_options(edge_masks, samples)
     b = SceneBuilder(check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
                      check.integer(height, "height", 1, config.SCENE_MAX_SIDE), samples)
-    d = None if discs is None else np.asarray(discs, np.float64).reshape(-1, 3)
+    d = None if discs is None else np.array([_disc(r, f"discs[{k}]") for k, r in enumerate(discs)],
+                                             np.float64).reshape(-1, 3)
     b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)], d)
     out = np.zeros((b.height, b.width), np.uint64)
     run(b, edge_masks=edge_masks or config.SCENE_EDGE_MASKS, tiling=tiling, tile=tile or config.SCENE_TILE,
         stats=stats, union_out=out)
     return out.astype(b.pattern.dtype)
+
+
+def _disc(row, where: str) -> tuple[float, float, float]:
+    """One (cx, cy, r) row of polygon_masks' discs, checked like scene points and widths."""
+    if isinstance(row, (str, bytes)) or not hasattr(row, "__len__") or len(row) != 3:
+        check.fail(where, f"expected [cx, cy, r], got {check.show(row)}")
+    cx, cy = check.point(row[:2], where)
+    return cx, cy, check.number(row[2], f"{where}[2]", 0.0, check.LIMIT)
 
 
 def triangle_masks(points, width: int, height: int, **options) -> np.ndarray:
