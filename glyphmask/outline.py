@@ -311,6 +311,7 @@ class CffReader:
             self.fd_vsindex, self.scalars, self.nregions, self.cff2, gids, limits())
         seac = np.flatnonzero(status == SEAC)
         if seac.size and fallback is not None:  # endchar's accent composition: fontTools draws it (deprecated)
+            self._check_seac_components(names)
             pen = fallback().read(gids[seac], coords, names)
             parts = []
             for i in range(gids.size):
@@ -323,6 +324,26 @@ class CffReader:
             status[seac] = 0
             verbs, verb_off, points, point_off = pack_paths(parts)
         return finish(verbs, verb_off, points, point_off, status, gids, names)
+
+
+    def _check_seac_components(self, names) -> None:
+        """Before fontTools (whose interpreter has no operation or depth limits) draws a seac glyph, every
+        glyph it could compose (a StandardEncoding name) must read within this reader's bounds, once per font."""
+        bad = getattr(self, "_seac_bad", None)
+        if bad is None:
+            from fontTools.encodings.StandardEncoding import StandardEncoding
+
+            std = set(StandardEncoding) - {".notdef"}
+            cand = np.array([g for g in range(self.cs_off.size - 1) if names(g) in std], np.int64)
+            status = cff_outlines(self.cff, self.cs_off, self.gs_off, self.ls_off, self.ls_base, self.ls_count,
+                                  self.fd_of, self.fd_vsindex, self.scalars, self.nregions, self.cff2, cand,
+                                  limits())[4]
+            i = np.flatnonzero(status)  # a component that is itself seac is refused too (no nesting)
+            bad = self._seac_bad = "" if not i.size else (
+                f"glyph {int(cand[i[0]])} ({names(int(cand[i[0]]))!r}), which seac accents may compose: "
+                f"{STATUS.get(int(status[i[0]]), 'unreadable')}")
+        if bad:
+            raise OutlineError(bad)
 
 
 def _blend_scalars(buf: np.ndarray, off: int, axes: int, coords) -> tuple[np.ndarray, np.ndarray]:

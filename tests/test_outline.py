@@ -126,15 +126,18 @@ def _long_contour(n: int) -> bytes:
     return _ttf({"long": pen.glyph()})
 
 
-def _cff_subr_bomb(depth: int) -> bytes:
-    """A CFF font whose glyph calls subr 0, and subr k calls subr k+1 twice (2^depth calls)."""
+def _cff_subr_bomb(depth: int, seac: bool = False) -> bytes:
+    """A CFF font whose glyph calls subr 0, and subr k calls subr k+1 twice (2^depth calls). With ``seac``
+    the bomb is glyph 'A' and the last glyph, 'Aacute', composes it with 'acute' by endchar's seac."""
+    bomb = "A" if seac else "bomb"
+    order = [".notdef", bomb] + (["acute", "Aacute"] if seac else [])
     fb = FontBuilder(1000, isTTF=False)
-    fb.setupGlyphOrder([".notdef", "bomb"])
-    fb.setupCharacterMap({0x41: "bomb"})
+    fb.setupGlyphOrder(order)
+    fb.setupCharacterMap({0x41: bomb})
     pen = T2CharStringPen(600, None)
     pen.moveTo((0, 0)); pen.lineTo((0, 100)); pen.lineTo((100, 0)); pen.closePath()
-    fb.setupCFF("Bomb", {"FullName": "Bomb"}, {".notdef": pen.getCharString(), "bomb": pen.getCharString()}, {})
-    fb.setupHorizontalMetrics({".notdef": (600, 0), "bomb": (600, 0)})
+    fb.setupCFF("Bomb", {"FullName": "Bomb"}, {n: pen.getCharString() for n in order}, {})
+    fb.setupHorizontalMetrics({n: (600, 0) for n in order})
     fb.setupHorizontalHeader(ascent=800, descent=-200)
     fb.setupOS2()
     fb.setupPost()
@@ -147,11 +150,13 @@ def _cff_subr_bomb(depth: int) -> bytes:
     bias = 107 if depth + 1 < 1240 else 1131
     for k in range(depth):
         subrs.append(T2CharString(program=[k + 1 - bias, "callsubr", k + 1 - bias, "callsubr", "return"]))
-    subrs.append(T2CharString(program=[10, 10, "rlineto", "return"]))
+    # The leaf draws; under seac it draws nothing, so no point bound can stop an unbounded interpreter.
+    subrs.append(T2CharString(program=["return"] if seac else [10, 10, "rlineto", "return"]))
     priv.Subrs = subrs
     cs = top.CharStrings
-    cs["bomb"] = T2CharString(program=[600, 0, 0, "rmoveto", -bias, "callsubr", "endchar"], private=priv)
-    cs["bomb"].private = priv
+    cs[bomb] = T2CharString(program=[600, 0, 0, "rmoveto", -bias, "callsubr", "endchar"], private=priv)
+    if seac:  # adx ady bchar achar endchar: 'A' (65) with 'acute' (194) in StandardEncoding
+        cs["Aacute"] = T2CharString(program=[600, 0, 0, 65, 194, "endchar"], private=priv)
     for name in cs.keys():
         cs[name].private = priv
         cs[name].globalSubrs = fb.font["CFF "].cff.GlobalSubrs
@@ -187,6 +192,8 @@ HOSTILE = {
     "composite doubling 24 times": (lambda: _doubling_composite(24), "nests too deep"),
     "composite doubling 14 times (within the depth bound)": (lambda: _doubling_composite(14), "too many components"),
     "CFF subrs each calling the next twice": (lambda: _cff_subr_bomb(30), "nest too deep"),
+    "CFF seac composing that bomb (fontTools would draw it)": (lambda: _cff_subr_bomb(30, seac=True),
+                                                               "which seac accents may compose"),
     "60,000-point contour": (lambda: _long_contour(60_000), None),
 }
 
@@ -222,6 +229,11 @@ def test_cff_subroutines_within_the_bounds_are_read():
     assert type(f._reader).__name__ == "CffReader"
     _assert_matches_fonttools(f, [1])
     assert f.glyph_outlines([1]).verbs.size == 2 ** 6 + 2
+
+
+def test_seac_within_the_bounds_is_drawn_by_fonttools():
+    f = Font(_cff_subr_bomb(4, seac=True))
+    _assert_matches_fonttools(f, [f.num_glyphs - 1])
 
 
 def test_outline_bounds_are_configured():
