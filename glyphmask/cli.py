@@ -147,7 +147,8 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
     t.add_argument("--padding", type=int, default=0, help="px around the ink box")
     t.add_argument("--features", type=_features, default=None, help="OpenType features, e.g. liga=0,tnum")
-    t.add_argument("--direction", choices=["ltr", "rtl", "ttb", "btt"], default=None)
+    t.add_argument("--direction", choices=["ltr", "rtl"], default=None,
+                   help="base direction (default: from the text); vertical text is not supported")
     t.add_argument("--language", default=None, help="BCP 47 language tag, e.g. ar")
     t.add_argument("--samples", type=int, choices=[16, 64], default=16)
     t.add_argument("--gamma", type=float, default=1.0, help="coverage gamma; > 1 thickens (default 1)")

@@ -75,6 +75,7 @@ def test_fonts_lists_bundled_fonts(capsys):
     (["text", "x", "--size", "0", "-o", "x.png"], "size: got 0"),
     (["text", "x", "--features", "liga=maybe", "-o", "x.png"], "expected TAG"),
     (["text", "x", "-o", "x.gif"], "format: got 'gif'"),
+    (["text", "x", "--direction", "ttb", "-o", "x.png"], "invalid choice: 'ttb'"),
 ])
 def test_text_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
