@@ -5,23 +5,18 @@ from __future__ import annotations
 import asyncio
 import hashlib
 import json
-import os
-import signal
-import socket
-import subprocess
 import sys
 import time
 import urllib.parse
-from pathlib import Path
 
 import pytest
+from live_server import running_server
 
 httpx = pytest.importorskip("httpx", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
 pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
 
 __all__: list[str] = []
 
-ROOT = Path(__file__).resolve().parents[1]
 REQUESTS, CONCURRENCY = 2000, 32
 
 
@@ -43,39 +38,10 @@ def server_argv(port: int) -> list[str]:
             "--no-access-log"]
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def server():
-    port = free_port()
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    proc = subprocess.Popen(server_argv(port), cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 180  # a fresh machine compiles the numba kernels first
-    try:
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"server exited ({proc.returncode}):\n{proc.stdout.read().decode(errors='replace')}")
-            try:
-                if httpx.get(base + "/healthz", timeout=1).status_code == 200:
-                    break
-            except httpx.TransportError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail("server did not answer /healthz within 180 s")
-            time.sleep(0.1)
-        yield base
-    finally:
-        proc.send_signal(signal.SIGINT)  # uvicorn's graceful shutdown
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    with running_server(argv=server_argv) as (port, _):
+        yield f"http://127.0.0.1:{port}"
 
 
 def workload() -> list[tuple[str, str, dict]]:

@@ -12,7 +12,6 @@ import json
 import os
 import random
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -20,6 +19,7 @@ import urllib.parse
 from pathlib import Path
 
 import pytest
+from live_server import free_port, running_server
 
 pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
 
@@ -37,12 +37,6 @@ ENV = {"GLYPHMASK_CACHE_MEMORY_BYTES": str(CACHE_BUDGET), "GLYPHMASK_RENDER_TIME
        "GLYPHMASK_BODY_TIMEOUT": "1.5", "GLYPHMASK_MAX_BODY_BYTES": str(2 << 20)}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _rss(pid: int) -> int:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
@@ -52,32 +46,8 @@ def _rss(pid: int) -> int:
 
 @pytest.fixture(scope="module")
 def server():
-    port = _free_port()
-    env = dict(os.environ, **ENV, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1", "--port", str(port)],
-                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.monotonic() + 180
-    try:
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"server exited ({proc.returncode}):\n{proc.stdout.read().decode(errors='replace')}")
-            try:
-                status, _, _ = asyncio.run(request(port, "GET", "/healthz"))
-                if status == 200:
-                    break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail("server did not answer /healthz within 180 s")
-            time.sleep(0.1)
+    with running_server(ENV) as (port, proc):
         yield port, proc
-    finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
 
 
 def _encode(method: str, path: str, body: bytes | None = None, headers: dict | None = None) -> bytes:
@@ -343,7 +313,7 @@ def test_cached_get_stays_fast_while_big_scenes_are_posted(server):
 
 
 def test_metrics_sum_all_workers(tmp_path):
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ, GLYPHMASK_METRICS_DIR=str(tmp_path),
                PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
     proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
