@@ -115,35 +115,33 @@ def _decode_simple(b, s, e, nc, X, Y, F, ENDS):
         for _ in range(r):
             F[i] = f
             i += 1
-    v = 0
-    for i in range(n):
-        f = F[i]
-        if f & _XSHORT:
-            if p >= e:
-                return X, Y, F, ENDS, 0, 1
-            v += np.int64(b[p]) if f & _XSAME else -np.int64(b[p])
-            p += 1
-        elif not f & _XSAME:
-            if p + 2 > e:
-                return X, Y, F, ENDS, 0, 1
-            v += _i16(b, p)
-            p += 2
-        X[i] = v
-    v = 0
-    for i in range(n):
-        f = F[i]
-        if f & _YSHORT:
-            if p >= e:
-                return X, Y, F, ENDS, 0, 1
-            v += np.int64(b[p]) if f & _YSAME else -np.int64(b[p])
-            p += 1
-        elif not f & _YSAME:
-            if p + 2 > e:
-                return X, Y, F, ENDS, 0, 1
-            v += _i16(b, p)
-            p += 2
-        Y[i] = v
+    p = _coords(b, p, e, F, n, _XSHORT, _XSAME, X)
+    if p >= 0:
+        p = _coords(b, p, e, F, n, _YSHORT, _YSAME, Y)
+    if p < 0:
+        return X, Y, F, ENDS, 0, 1
     return X, Y, F, ENDS, n, 0
+
+
+@jit
+def _coords(b, p, e, F, n, short, same, out):
+    """One coordinate array of a simple glyph (x or y, by its flag bits): deltas summed into ``out``.
+    Returns the byte position after it, or -1 where the data is cut off."""
+    v = 0
+    for i in range(n):
+        f = F[i]
+        if f & short:
+            if p >= e:
+                return -1
+            v += np.int64(b[p]) if f & same else -np.int64(b[p])
+            p += 1
+        elif not f & same:
+            if p + 2 > e:
+                return -1
+            v += _i16(b, p)
+            p += 2
+        out[i] = v
+    return p
 
 
 @jit
