@@ -11,21 +11,18 @@ import asyncio
 import json
 import os
 import random
-import signal
-import subprocess
 import sys
 import time
 import urllib.parse
 from pathlib import Path
 
 import pytest
-from live_server import free_port, running_server
+from live_server import running_server
 
 pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
 
 __all__: list[str] = []
 
-ROOT = Path(__file__).resolve().parents[1]
 SOAK_SECONDS = float(os.environ.get("GLYPHMASK_SOAK_SECONDS", "30"))
 CACHE_BUDGET = 64 << 20
 #: RSS growth allowed over the warmed-up server: the cache budget, plus what running renders and the
@@ -313,20 +310,11 @@ def test_cached_get_stays_fast_while_big_scenes_are_posted(server):
 
 
 def test_metrics_sum_all_workers(tmp_path):
-    port = free_port()
-    env = dict(os.environ, GLYPHMASK_METRICS_DIR=str(tmp_path),
-               PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
-                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        deadline = time.monotonic() + 180
-        while True:  # both workers up and publishing, and the socket answering
+    argv = lambda port: [sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"]  # noqa: E731
+    with running_server({"GLYPHMASK_METRICS_DIR": str(tmp_path)}, argv) as (port, proc):
+        deadline = time.monotonic() + 60
+        while len(list(tmp_path.glob("*.json"))) < 2:  # both workers up and publishing
             assert proc.poll() is None and time.monotonic() < deadline, "workers did not start"
-            try:
-                if len(list(tmp_path.glob("*.json"))) >= 2 and asyncio.run(request(port, "GET", "/healthz"))[0] == 200:
-                    break
-            except OSError:
-                pass
             time.sleep(0.2)
         n = 120
 
@@ -342,10 +330,3 @@ def test_metrics_sum_all_workers(tmp_path):
         served = sum(float(line.rsplit(" ", 1)[1]) for line in text.splitlines()
                      if line.startswith('glyphmask_http_requests_total{route="/v1/text"'))
         assert "glyphmask_workers 2" in text and served == n, (served, n)
-    finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
