@@ -243,12 +243,7 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                     else:
                         x += 0
                         y += st[a0]
-                    verbs = _grow1(verbs, nv + 1)
-                    pts = _grow2(pts, npt + 1)
-                    verbs[nv] = 0
-                    pts[npt, 0], pts[npt, 1] = x, y
-                    nv += 1
-                    npt += 1
+                    verbs, pts, nv, npt = _move(verbs, pts, nv, npt, x, y)
                     saw_move = True
                     ncont += 1
                     sp = 0
@@ -291,12 +286,7 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                     if nargs == 0:  # draws nothing (and starts no contour)
                         continue
                     if not saw_move:  # a segment before any move starts a contour at the current point
-                        verbs = _grow1(verbs, nv + 1)
-                        pts = _grow2(pts, npt + 1)
-                        verbs[nv] = 0
-                        pts[npt, 0], pts[npt, 1] = x, y
-                        nv += 1
-                        npt += 1
+                        verbs, pts, nv, npt = _move(verbs, pts, nv, npt, x, y)
                         saw_move = True
                         ncont += 1
                     verbs = _grow1(verbs, nv + nargs + 2)
@@ -421,6 +411,16 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
         verb_off[gi + 1] = nv
         point_off[gi + 1] = npt
     return verbs[:nv].copy(), verb_off, pts[:npt].copy(), point_off, status
+
+
+@jit
+def _move(verbs, pts, nv, npt, x, y):
+    """A MOVE to (x, y), growing the buffers: returns (verbs, pts, nv, npt)."""
+    verbs = _grow1(verbs, nv + 1)
+    pts = _grow2(pts, npt + 1)
+    verbs[nv] = 0
+    pts[npt, 0], pts[npt, 1] = x, y
+    return verbs, pts, nv + 1, npt + 1
 
 
 @jit
