@@ -55,3 +55,4 @@ def running_server(env: dict | None = None, argv=None, start_timeout: float = 18
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+        proc.stdout.close()

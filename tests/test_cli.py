@@ -60,7 +60,8 @@ def test_text_command_writes_image(tmp_path):
 def test_text_command_font_by_name_and_64_samples(tmp_path):
     out = tmp_path / "c.webp"
     assert main(["text", "Cantarell", "--font", "cantarell", "--samples", "64", "-o", str(out)]) == 0
-    assert Image.open(out).format == "WEBP"
+    with Image.open(out) as im:
+        assert im.format == "WEBP"
 
 
 def test_fonts_lists_bundled_fonts(capsys):

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import io
 import re
-import warnings
 
 import numpy as np
 import pytest
 
-warnings.filterwarnings("ignore", message=".*httpx.*")
-fastapi = pytest.importorskip("fastapi", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+fastapi = pytest.importorskip("fastapi", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")
 
 from fastapi.testclient import TestClient  # noqa: E402
 from PIL import Image as PILImage  # noqa: E402

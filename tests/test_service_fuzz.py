@@ -4,14 +4,12 @@ the answer is an image or a JSON error naming the field (422; 404 for a font tha
 from __future__ import annotations
 
 import json
-import warnings
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-warnings.filterwarnings("ignore", message=".*httpx.*")
-pytest.importorskip("fastapi", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+pytest.importorskip("fastapi", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")
 
 from fastapi.testclient import TestClient  # noqa: E402
 

@@ -12,8 +12,8 @@ import urllib.parse
 import pytest
 from live_server import running_server
 
-httpx = pytest.importorskip("httpx", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
-pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+httpx = pytest.importorskip("httpx2", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")
+pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")
 
 __all__: list[str] = []
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 from live_server import running_server
 
-pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx) is not installed")
+pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")
 
 __all__: list[str] = []
 
