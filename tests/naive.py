@@ -245,3 +245,22 @@ def pack_scanlines(raw: np.ndarray, bits: int) -> np.ndarray:
     bitplanes = np.unpackbits(idx[..., None], axis=2)[..., 8 - bits:]       # (H, W, bits), MSB first
     packed = np.packbits(bitplanes.reshape(idx.shape[0], -1), axis=1)
     return np.concatenate([raw[:, :1], packed], axis=1)
+
+
+# ---------------------------------------------------------------------------
+# Window-draw twin (kernels/window.py)
+
+
+def window_counts(masks: np.ndarray, x0: int, y0: int, h: int, v: int, width: int, height: int,
+                  samples: int) -> np.ndarray:
+    """int (height, width): samples of a cached mask image drawn with texel (0, 0) at pixel (x0, y0), shifted
+    right by h / samples px and down by v / samples px: each set sample moves with the image and is counted in
+    the output pixel it lands in (no shift tables; the canvas clips)."""
+    pos = pattern(samples).positions
+    r, c, b = np.nonzero(unpack_masks(masks, samples))
+    j = x0 + np.floor(c + pos[b, 0] + h / samples).astype(np.int64)   # exact: all terms are multiples of 2^-7
+    i = y0 + np.floor(r + pos[b, 1] + v / samples).astype(np.int64)
+    keep = (i >= 0) & (i < height) & (j >= 0) & (j < width)
+    out = np.zeros((height, width), np.int64)
+    np.add.at(out, (i[keep], j[keep]), 1)
+    return out
