@@ -438,6 +438,7 @@ def new_string_split(font, reps: int) -> dict:
     """
     from glyphmask import shaping as S, text as T
     from glyphmask.layout import layout_text
+    from glyphmask.options import TextOptions
 
     fresh = _counter_strings(NEW_BASE, 11, 5)  # not the strings new_string_entries draws
     fonts = S.check_fonts(font, ())
@@ -445,6 +446,7 @@ def new_string_split(font, reps: int) -> dict:
     stages = {k: [] for k in ("shaping", "layout", "lookup + instance rows", "plan + draw + shade",
                               "render_text total")}
     lay_kw = dict(origin=ORIGIN)
+    opts = TextOptions(font=font, size=SIZE, width=WIDTH, height=HEIGHT, origin=ORIGIN)
     for _ in range(reps * 20):
         s = fresh()
         t0 = time.perf_counter()
@@ -452,8 +454,7 @@ def new_string_split(font, reps: int) -> dict:
         t1 = time.perf_counter()
         layout_text(s, font, SIZE, **lay_kw)
         t2 = time.perf_counter()
-        prep, W, H = T._prepared(s, font, SIZE, WIDTH, HEIGHT, ORIGIN, None, "left", 1.0, 0.0, 0, None, None, None,
-                                 None, (), 16, None)
+        prep, W, H = T._prepared(s, opts, None)
         t3 = time.perf_counter()
         T._Plan(prep, W, H, fg, bg, 1.0, False, 16).render()
         t4 = time.perf_counter()
@@ -497,7 +498,7 @@ def profile_entries(font):
     entries = [
         common.Entry("render_text (memo hit), total", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
         common.Entry("_PLANS.get(key) (lock + OrderedDict)", lambda: T._PLANS.get(key)),
-        common.Entry("hash(key) (the 22-field argument tuple)", lambda: hash(key)),
+        common.Entry("hash(key) (the raw argument tuple)", lambda: hash(key)),
         common.Entry("_Plan.render", plan.render),
         common.Entry("(for scale: np.empty (32, 600, 4) + numpy fill)", empty_fill),
         common.Entry("np.zeros((32, 600), float32)", lambda: np.zeros((H, W), np.float32)),

@@ -84,6 +84,9 @@ SHAPING_CACHE_ENTRIES = 4096
 #: Prepared draws (layout + rasters + instance rows) kept for repeated render_text calls.
 TEXT_RUN_CACHE_ENTRIES = 256
 
+#: TextOptions kept by the raw keyword arguments that built them (glyphmask.options; small objects).
+TEXT_OPTIONS_CACHE_ENTRIES = 1024
+
 #: Largest side and pixel count of a render_text image.
 MAX_TEXT_SIDE = 16384
 MAX_TEXT_PIXELS = 64 * 1024 * 1024

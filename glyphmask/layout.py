@@ -27,14 +27,11 @@ from . import bidi, cancel, config
 from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
-from .shaping import (cache_info, check_direction, check_features, check_fonts, check_language, check_script,
-                      clear_cache, shape_checked)
+from .options import _UNSET, ALIGNS as _ALIGNS, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
+from .shaping import cache_info, clear_cache, shape_checked
 
-__all__ = ["layout_text", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "MAX_SIZE",
+__all__ = ["layout_text", "layout_options", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "MAX_SIZE",
            "layout_cache_info", "clear_layout_cache", "glyph_bounds_array"]
-
-#: Largest accepted size, pixels per em.
-MAX_SIZE = 2048.0
 
 #: Per positioned glyph: index into Layout.fonts, glyph id, pen position (px, y
 #: down), cluster (index into Layout.text of its first character), line index.
@@ -43,7 +40,6 @@ LAYOUT_DTYPE = np.dtype([("font", np.uint16), ("gid", np.uint32), ("x", np.float
 
 _CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=config.LAYOUT_CACHE_ENTRIES)
 
-_ALIGNS = ("left", "center", "right")
 # Line separators, as str.splitlines knows them; "\r\n" counts once.
 _NEWLINE = re.compile(r"\r\n|[\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
 _SEPARATORS = frozenset("\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029")
@@ -155,27 +151,6 @@ def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
     return b
 
 
-# -- argument checks ------------------------------------------------------------------
-
-def _number(name, value, *, lo=-math.inf, hi=math.inf, lo_open=False, allowed=None) -> float:
-    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
-    v = float(value) if ok else math.nan
-    if not ok or not math.isfinite(v) or v > hi or v < lo or (lo_open and v == lo):
-        raise ValueError(f"{name}: got {value!r}, expected {allowed}")
-    return v
-
-
-def _check_origin(origin):
-    if origin is None:
-        return None
-    try:
-        x, y = origin
-    except (TypeError, ValueError):
-        raise ValueError(f"origin: got {origin!r}, expected None or (x, y) in px") from None
-    return (_number("origin[0]", x, allowed="a finite number (px)"),
-            _number("origin[1]", y, allowed="a finite number (px)"))
-
-
 # -- line breaking --------------------------------------------------------------------
 
 def _cjk_mask(cp: np.ndarray) -> np.ndarray:
@@ -248,9 +223,10 @@ def _rstrip_spaces(t: str, a: int, b: int) -> int:
 
 # -- layout ---------------------------------------------------------------------------
 
-def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_width=None, align: str = "left",
-                line_height: float = 1.0, letter_spacing: float = 0.0, features=None, direction=None,
-                language=None, script=None, fallback=()) -> Layout:
+_LAYOUT_FIELDS = frozenset(TextOptions.fields(LAYOUT))
+
+
+def layout_text(text, font=_UNSET, size=_UNSET, *, options=None, **kw) -> Layout:
     """Shape and lay out ``text``: explicit newlines, wrapping, alignment, spacing.
 
     - ``font``: a Font, a path or a bundled font name (None: DejaVu Sans); ``fallback``:
@@ -269,39 +245,29 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
     - ``features``, ``direction``, ``language``, ``script``: as for
       :func:`glyphmask.shaping.shape`; ``direction`` is the paragraph direction.
       Tabs are laid out as spaces.
+    - ``options``: a :class:`glyphmask.options.TextOptions` (its layout fields are
+      used); keywords given beside it override its fields.
 
     >>> lay = layout_text("AV", size=32, letter_spacing=2)
     >>> round(lay.lines[0].width, 4)   # kerned advances + 2 clusters x 2 px
     45.7344
     """
+    return layout_options(text, options_for("layout_text", _LAYOUT_FIELDS, font, size, options, kw))
+
+
+keyword_signature(layout_text, (LAYOUT,))
+
+
+def layout_options(text: str, opts: TextOptions) -> Layout:
+    """:func:`layout_text` of checked options; layouts are cached by (text, ``opts.layout_key``)."""
     if not isinstance(text, str):
         raise ValueError(f"text: got {type(text).__name__}, expected str")
-    size = _number("size", size, lo=0.0, hi=MAX_SIZE, lo_open=True,
-                   allowed=f"a number of pixels per em, > 0 and <= {MAX_SIZE:g}")
-    origin = _check_origin(origin)
-    if max_width is not None:
-        max_width = _number("max_width", max_width, lo=0.0, lo_open=True, allowed="None or a number of px > 0")
-    if align not in _ALIGNS:
-        raise ValueError(f"align: got {align!r}, expected one of 'left', 'center', 'right'")
-    line_height = _number("line_height", line_height, lo=0.0, hi=100.0, lo_open=True,
-                          allowed="a multiple of the font's line spacing, > 0 and <= 100")
-    letter_spacing = _number("letter_spacing", letter_spacing, lo=-10000.0, hi=10000.0,
-                             allowed="a number of px, -10000..10000")
-    feats = check_features(features)
-    direction = check_direction(direction)
-    language = check_language(language)
-    script = check_script(script)
-    fonts = check_fonts(font, fallback)
-    # Fonts by the variation values asked for, not only the location they normalize to: the
-    # Layout hands back these fonts, and their .variations must be what the caller gave.
-    fkeys = tuple((f.key, *f.variations.values()) if f.variations else f.key for f in fonts)
-    key = (text, fkeys, size, origin, max_width, align, line_height, letter_spacing, feats, direction, language,
-           script)
+    key = (text, opts.layout_key)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    lay = _layout(text, fonts, size, origin, max_width, align, line_height, letter_spacing,
-                  feats, direction, language, script)
+    lay = _layout(text, opts.fonts, opts.size, opts.origin, opts.max_width, opts.align, opts.line_height,
+                  opts.letter_spacing, opts.features, opts.direction, opts.language, opts.script)
     _CACHE.put(key, lay)
     return lay
 

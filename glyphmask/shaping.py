@@ -36,7 +36,7 @@ from .lru import LRUCache
 __all__ = [
     "shape", "ShapedText", "Run", "GLYPH_DTYPE",
     "shaping_cache_info", "clear_shaping_cache",
-    "check_features", "check_fonts", "shape_checked", "check_direction", "check_language", "check_script", "visual_order",
+    "check_features", "check_font", "check_fallback", "check_fonts", "shape_checked", "check_direction", "check_language", "check_script", "visual_order",
 ]
 
 #: Per glyph: index into ShapedText.fonts, glyph id, cluster (index into the text
@@ -93,9 +93,13 @@ _LANG = re.compile(r"[A-Za-z]{2,8}(?:[-_][A-Za-z0-9]{1,8})*\Z")
 
 
 def check_features(features) -> tuple:
-    """{"liga": False, "tnum": True, "salt": 2} -> sorted tuple of (tag, int); None -> ()."""
+    """{"liga": False, "tnum": True, "salt": 2} -> sorted tuple of (tag, int); None -> ().
+
+    The sorted tuple itself is accepted too (what this returns checks again unchanged)."""
     if features is None:
         return ()
+    if isinstance(features, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in features):
+        features = dict(features)
     if not isinstance(features, Mapping):
         raise ValueError(f"features: got {type(features).__name__}, expected a dict of "
                          f"OpenType tag -> bool or int, e.g. {{'liga': False}}")
@@ -135,12 +139,16 @@ def check_script(script) -> str | None:
     raise ValueError(f"script: got {script!r}, expected None (guess) or an ISO 15924 code such as 'Arab' or 'Latn'")
 
 
-def check_fonts(font, fallback) -> tuple:
-    """(primary, *fallbacks) as Font objects; None -> the default font."""
-    primary = default_font() if font is None else resolve_font(font)
+def check_font(font) -> Font:
+    """A Font from a Font, a path or a font name (see resolve_font); None -> the default font."""
+    return default_font() if font is None else resolve_font(font)
+
+
+def check_fallback(fallback) -> tuple:
+    """Fallback fonts as a tuple of Font objects (one font or a sequence of them; None -> ())."""
     if fallback is None:
-        fallback = ()
-    elif isinstance(fallback, (Font, str)) or hasattr(fallback, "__fspath__"):
+        return ()
+    if isinstance(fallback, (Font, str)) or hasattr(fallback, "__fspath__"):
         fallback = (fallback,)
     try:
         items = list(fallback)
@@ -154,7 +162,12 @@ def check_fonts(font, fallback) -> tuple:
             if type(e) is not ValueError:
                 raise
             raise ValueError(f"fallback[{i}]: {e}") from None
-    return (primary, *fb)
+    return tuple(fb)
+
+
+def check_fonts(font, fallback) -> tuple:
+    """(primary, *fallbacks) as Font objects; None -> the default font."""
+    return (check_font(font), *check_fallback(fallback))
 
 
 # -- cache ----------------------------------------------------------------------

@@ -11,6 +11,7 @@ numpy and drawn, shaded and written into the uint8 output by one kernel call.
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
 import threading
@@ -20,13 +21,14 @@ import numpy as np
 
 from . import cancel, config
 from .cache import GlyphCache, default_cache
-from .color import parse_color
 from .fonttables import FontTable
 from .image import Image, srgb_to_linear
 from .kernels.composite import shade_lut
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
-from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_text
+from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options
 from .lru import LRUCache
+from .options import _MEMO as _OPTIONS_MEMO, _UNSET, CANVAS, COVERAGE, LAYOUT, TextOptions, keyword_signature, \
+    options_for
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
@@ -274,40 +276,24 @@ _RUNS = LRUCache("text-runs", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
                  max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
-def _check_int(name, v, lo, hi, none_ok=False):
-    if v is None and none_ok:
-        return None
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
-        raise ValueError(f"{name}: got {v!r}, expected {'None or ' if none_ok else ''}an integer in {lo}..{hi}")
-    return int(v)
+_COVERAGE_FIELDS = frozenset(TextOptions.fields(LAYOUT, CANVAS, COVERAGE))
+_RENDER_FIELDS = frozenset(TextOptions.fields())
+_CACHE_PARAM = (inspect.Parameter("cache", inspect.Parameter.KEYWORD_ONLY, default=None),)
 
 
-def _check_gamma(gamma) -> float:
-    if isinstance(gamma, bool) or not isinstance(gamma, (int, float)) or not 0.1 <= gamma <= 10.0:
-        raise ValueError(f"gamma: got {gamma!r}, expected a number in 0.1..10 (1 = linear coverage)")
-    return float(gamma)
-
-
-def _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
-              features, direction, language, script, fallback, samples, cache, keep=True):
-    """Validate, lay out and prepare the draw of ``text``: (prepared draw, canvas width, height).
+def _prepared(text, opts: TextOptions, cache, keep=True):
+    """Lay out and prepare the draw of ``text`` with checked options: (prepared draw, canvas width, height).
 
     With ``keep`` the draw is kept in _RUNS for the next call with this layout (render_text keeps
     its own plan instead)."""
-    samples = check_samples(samples)
-    side = config.MAX_TEXT_SIDE
-    width = _check_int("width", width, 1, side, none_ok=True)
-    height = _check_int("height", height, 1, side, none_ok=True)
-    padding = _check_int("padding", padding, 0, side)
-    lay = layout_text(text, font, size, origin=origin, max_width=max_width, align=align, line_height=line_height,
-                      letter_spacing=letter_spacing, features=features, direction=direction, language=language,
-                      script=script, fallback=fallback)
+    lay = layout_options(text, opts)
+    samples, width, height, padding = opts.samples, opts.width, opts.height, opts.padding
     key = (id(lay), samples, width, height, padding, id(cache))
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
         _, W, H, prep = hit
     else:
-        W, H, dx, dy = _canvas(lay, width, height, padding, origin is None)
+        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None)
         if W * H > config.MAX_TEXT_PIXELS:
             raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
                              "px allowed; pass max_width to wrap, or a smaller size")
@@ -349,39 +335,25 @@ def _canvas(lay, width, height, padding, default_origin):
     return W, H, d, d
 
 
-def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, height=None, origin=None,
-                  max_width=None, align="left", line_height=1.0, letter_spacing=0.0, padding=0, features=None,
-                  direction=None, language=None, script=None, fallback=(), samples=16, gamma=1.0,
-                  cache: GlyphCache | None = None) -> np.ndarray:
-    """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`.
+def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
+                  **kw) -> np.ndarray:
+    """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`
+    but the colours (the layout, canvas and coverage fields of TextOptions).
 
     >>> cov = text_coverage("Hi", size=20)
     >>> cov.dtype, cov.max()
     (dtype('float32'), np.float32(1.0))
     """
-    inv_gamma = 1.0 / _check_gamma(gamma)
-    prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
-                           padding, features, direction, language, script, fallback, samples, cache)
+    opts = options_for("text_coverage", _COVERAGE_FIELDS, font, size, options, kw)
+    prep, W, H = _prepared(text, opts, cache)
     cov = np.zeros((H, W), np.float32)
-    prep.draw(cov, samples)
-    if inv_gamma != 1.0:
-        np.power(cov, inv_gamma, out=cov)
+    prep.draw(cov, opts.samples)
+    if opts.gamma != 1.0:
+        np.power(cov, 1.0 / opts.gamma, out=cov)
     return cov
 
 
-_COLORS = LRUCache("text-colors", max_entries=1024)
-
-
-def _parse_color(value, field):
-    """parse_color, remembered for hashable values (a new string in a known colour parses nothing)."""
-    try:
-        c = _COLORS.get((value, field))
-    except TypeError:
-        return parse_color(value, field)
-    if c is None:
-        c = parse_color(value, field)
-        _COLORS.put((value, field), c)
-    return c
+keyword_signature(text_coverage, (LAYOUT, CANVAS, COVERAGE), _CACHE_PARAM)
 
 
 #: Shading tables by colour pair, gamma, blending space and sample count (small; a few per application).
@@ -429,14 +401,12 @@ def text_cache_info() -> dict:
 
 
 def clear_text_caches() -> None:
-    for c in (_PLANS, _RUNS, _ATLASES, _LUTS, _COLORS):
+    for c in (_PLANS, _RUNS, _ATLASES, _LUTS, _OPTIONS_MEMO):
         clear_cache(c)
 
 
-def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
-                height=None, origin=None, max_width=None, align="left", line_height=1.0, letter_spacing=0.0,
-                padding=0, features=None, direction=None, language=None, script=None, fallback=(), samples=16,
-                gamma=1.0, linear=False, cache: GlyphCache | None = None) -> Image:
+def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
+                **kw) -> Image:
     """Render ``text`` to an RGBA Image (straight alpha).
 
     - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
@@ -452,31 +422,36 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
     - ``samples``: 16 or 64 per pixel; glyphs are positioned to 1/16 (1/64) px.
     - ``gamma``: coverage is raised to 1/gamma before blending; above 1 thickens
       strokes (useful for light text on dark backgrounds), below 1 thins them.
+    - ``options``: a :class:`glyphmask.options.TextOptions` holding any of the above;
+      keywords given beside it override its fields.
 
-    Repeated calls with the same arguments replay a cached plan.
+    Repeated calls replay a cached plan, found by the call's arguments as given
+    (text, font, size, options, keywords; no option is checked again) or, where
+    one is unhashable (a features dict), by (text, TextOptions).
 
     >>> img = render_text("Hello", size=24, color="#1a1a1a", background="#ffffff", padding=2)
     >>> img.height, img.array[0, 0].tolist()
     (23, [255, 255, 255, 255])
     """
-    key = (text, font, size, color, background, width, height, origin, max_width, align, line_height,
-           letter_spacing, padding, tuple(sorted(features.items())) if isinstance(features, dict) else features,
-           direction, language, script, tuple(fallback), samples, gamma, linear, id(cache))
     try:
+        key = (text, font, size, options, id(cache), *kw, *kw.values())
         plan = _PLANS.get(key)
-    except TypeError:  # an unhashable argument (a list origin, say): no memo, same result
+    except TypeError:  # an unhashable argument: the options are the key
         key, plan = None, None
     if plan is None:
-        inv_gamma = 1.0 / _check_gamma(gamma)
-        fg = _parse_color(color, "color")
-        bg = (0.0, 0.0, 0.0, 0.0) if background is None else _parse_color(background, "background")
-        prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
-                               letter_spacing, padding, features, direction, language, script, fallback, samples,
-                               cache, keep=False)
-        if linear:
-            fg = (*map(srgb_to_linear, fg[:3]), fg[3])
-            bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-        plan = _Plan(prep, W, H, fg, bg, inv_gamma, bool(linear), samples)
-        if key is not None:
+        opts = options_for("render_text", _RENDER_FIELDS, font, size, options, kw)
+        if key is None:
+            key = (text, opts, id(cache))
+            plan = _PLANS.get(key)
+        if plan is None:
+            prep, W, H = _prepared(text, opts, cache, keep=False)
+            fg, bg = opts.color, (0.0, 0.0, 0.0, 0.0) if opts.background is None else opts.background
+            if opts.linear:
+                fg = (*map(srgb_to_linear, fg[:3]), fg[3])
+                bg = (*map(srgb_to_linear, bg[:3]), bg[3])
+            plan = _Plan(prep, W, H, tuple(fg), tuple(bg), 1.0 / opts.gamma, opts.linear, opts.samples)
             _PLANS.put(key, plan)
     return plan.render()
+
+
+keyword_signature(render_text, (), _CACHE_PARAM)

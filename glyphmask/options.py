@@ -1,0 +1,281 @@
+"""Text options: one frozen, hashable object for everything layout_text, text_coverage and render_text take.
+
+``TextOptions(size=24, features={"liga": False}, color="#336")`` checks every
+field once, in its constructor, and keeps it normalised: fonts resolved to
+Font objects, features as a sorted tuple of (tag, int), colours as (r, g, b, a)
+floats in 0..1, numbers as floats, origin as a float pair. Equal options are
+equal (and equal-hashing) keys: ``font="DejaVuSans"`` and ``font="dejavu
+sans"`` name one Font, ``"#000"`` and ``"#000000ff"`` one colour.
+
+Why fonts are resolved, not kept as given: a name, a path and a Font for one
+face then make one key, a bad name fails where the options are made, and
+every stage after this gets Font objects. Resolving costs a look-up only where
+options are built, and the keyword functions keep built options by their raw
+arguments (see :func:`options_for`), so a warm call resolves nothing.
+Variations are not a field: instancing a variable font reads and instances
+tables (milliseconds), so it stays with font loading (``Font(path,
+variations=...)``, the service's variant cache); the Font carries its
+variations and the options' key includes them.
+
+The functions keep their keywords (``render_text("Hi", size=24)``) and also
+take ``options=TextOptions(...)``; keywords given beside ``options`` override
+its fields. Each function accepts the keywords of its groups: layout_text
+``layout``; text_coverage ``layout``, ``canvas`` and ``coverage``; render_text
+all of them. A full TextOptions may be passed to any of them: each reads its
+part (``layout_key`` is the layout's cache key).
+
+Adding a field is one line in the class below plus its check, e.g.::
+
+    anchor: str = _opt("la", LAYOUT, _anchor)     # _anchor(value) -> normalised value, raises ArgumentError
+
+The check receives the value as given and returns it normalised (raising
+glyphmask.check's "field: got X, expected Y"); it must also accept its own
+output. The field is then a keyword of every function of its group, a key of
+its caches, and part of ``TextOptions.fields(group)`` (the CLI and service
+read that to know what exists).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from . import check, config
+from .color import parse_color
+from .font import Font
+from .lru import LRUCache
+from .samples import check_samples
+from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
+
+__all__ = ["TextOptions", "options_for", "MAX_SIZE", "LAYOUT", "CANVAS", "COVERAGE", "PAINT", "ALIGNS"]
+
+#: Largest accepted size, pixels per em.
+MAX_SIZE = 2048.0
+ALIGNS = ("left", "center", "right")
+
+#: Field groups: what each stage reads (layout_text: LAYOUT; text_coverage: + CANVAS, COVERAGE; render_text: all).
+LAYOUT, CANVAS, COVERAGE, PAINT = "layout", "canvas", "coverage", "paint"
+
+
+# -- checks: value as given -> normalised value (idempotent) ---------------------------------------
+
+def _size(v):
+    return check.number(v, "size", 0.0, MAX_SIZE, lo_open=True,
+                        expected=f"a number of pixels per em, > 0 and <= {MAX_SIZE:g}")
+
+
+def _origin(v):
+    if v is None:
+        return None
+    x, y = check.pair(v, "origin", expected="None or (x, y) in px")
+    return (check.number(x, "origin[0]", expected="a finite number (px)"),
+            check.number(y, "origin[1]", expected="a finite number (px)"))
+
+
+def _max_width(v):
+    return None if v is None else check.number(v, "max_width", 0.0, lo_open=True,
+                                               expected="None or a number of px > 0")
+
+
+def _align(v):
+    return check.choice(v, "align", ALIGNS)
+
+
+def _line_height(v):
+    return check.number(v, "line_height", 0.0, 100.0, lo_open=True,
+                        expected="a multiple of the font's line spacing, > 0 and <= 100")
+
+
+def _letter_spacing(v):
+    return check.number(v, "letter_spacing", -10000.0, 10000.0, expected="a number of px, -10000..10000")
+
+
+def _side(name):
+    return lambda v: check.integer(v, name, 1, config.MAX_TEXT_SIDE, none_ok=True)
+
+
+def _padding(v):
+    return check.integer(v, "padding", 0, config.MAX_TEXT_SIDE)
+
+
+def _gamma(v):
+    return check.number(v, "gamma", 0.1, 10.0, expected="a number in 0.1..10 (1 = linear coverage)")
+
+
+def _color(name, none_ok=False):
+    def parse(v):
+        if v is None and none_ok:
+            return None
+        if isinstance(v, _RGBA):   # already parsed (the check must accept its own output)
+            return v
+        return _RGBA(parse_color(v, name))
+    return parse
+
+
+class _RGBA(tuple):
+    """A parsed colour: (r, g, b, a) floats in 0..1 (a tuple; marked so a second check passes it through)."""
+
+    __slots__ = ()
+
+
+def _linear(v):
+    return check.boolean(v, "linear")
+
+
+def _font_key(f):
+    # Fonts by the variation values asked for, not only the location they normalise to: a Layout hands
+    # back these fonts, and their .variations must be what the caller gave.
+    return (f.key, *f.variations.values()) if f.variations else f.key
+
+
+def _opt(default, group: str, chk: Callable, key: Callable | None = None):
+    """A field: its default, group, check (value -> normalised value) and key (value -> hashable part)."""
+    return field(default=default, metadata={"group": group, "check": chk, "key": key})
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class TextOptions:
+    """Every option of layout_text / text_coverage / render_text, checked and normalised once.
+
+    >>> a = TextOptions(size=20, features={"tnum": True, "liga": False}, color="#000")
+    >>> a.features, a.color
+    ((('liga', 0), ('tnum', 1)), (0.0, 0.0, 0.0, 1.0))
+    >>> a == TextOptions(font="dejavu sans", size=20.0, features={"liga": 0, "tnum": 1}, color="#000000ff")
+    True
+    >>> a.replace(size=21).size
+    21.0
+    """
+
+    # layout: shaping and line layout (layout_text's cache key)
+    size: float = _opt(16.0, LAYOUT, _size)
+    origin: tuple | None = _opt(None, LAYOUT, _origin)
+    max_width: float | None = _opt(None, LAYOUT, _max_width)
+    align: str = _opt("left", LAYOUT, _align)
+    line_height: float = _opt(1.0, LAYOUT, _line_height)
+    letter_spacing: float = _opt(0.0, LAYOUT, _letter_spacing)
+    features: tuple = _opt(None, LAYOUT, check_features)
+    direction: str | None = _opt(None, LAYOUT, check_direction)
+    language: str | None = _opt(None, LAYOUT, check_language)
+    script: str | None = _opt(None, LAYOUT, check_script)
+    font: Any = _opt(None, LAYOUT, check_font, _font_key)
+    fallback: tuple = _opt((), LAYOUT, check_fallback, lambda fb: tuple(map(_font_key, fb)))
+    # canvas: the image's size and the layout's place on it
+    width: int | None = _opt(None, CANVAS, _side("width"))
+    height: int | None = _opt(None, CANVAS, _side("height"))
+    padding: int = _opt(0, CANVAS, _padding)
+    samples: int = _opt(16, CANVAS, check_samples)
+    # coverage
+    gamma: float = _opt(1.0, COVERAGE, _gamma)
+    # paint: colours and blending
+    color: tuple = _opt("#000000", PAINT, _color("color"))
+    background: tuple | None = _opt(None, PAINT, _color("background", none_ok=True))
+    linear: bool = _opt(False, PAINT, _linear)
+
+    def __post_init__(self):
+        for f in _FIELDS:
+            object.__setattr__(self, f.name, f.metadata["check"](getattr(self, f.name)))
+        self._rekey()
+
+    def _rekey(self) -> None:
+        vals = tuple(k(getattr(self, n)) if k else getattr(self, n) for n, k in _KEYS)
+        object.__setattr__(self, "_key", vals)
+        object.__setattr__(self, "_hash", hash(vals))
+        object.__setattr__(self, "layout_key", vals[:_N_LAYOUT])
+
+    def __eq__(self, other):
+        return self is other or (type(other) is type(self) and self._key == other._key)
+
+    def __hash__(self):
+        return self._hash
+
+    @classmethod
+    def of(cls, **kwargs) -> "TextOptions":
+        """TextOptions(**kwargs); kept for symmetry with :meth:`replace`."""
+        return cls(**kwargs)
+
+    def replace(self, **changes) -> "TextOptions":
+        """A copy with ``changes`` checked (the other fields are already normalised)."""
+        if not changes:
+            return self
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        for name, value in changes.items():
+            f = _BY_NAME.get(name)
+            if f is None:
+                raise TypeError(f"TextOptions.replace() got an unexpected keyword argument {name!r}")
+            object.__setattr__(new, name, f.metadata["check"](value))
+        new._rekey()
+        return new
+
+    @property
+    def fonts(self) -> tuple:
+        """(font, *fallback): the Font objects shaping tries, in order."""
+        return (self.font, *self.fallback)
+
+    @staticmethod
+    def fields(*groups: str) -> tuple[str, ...]:
+        """Names of the fields of ``groups`` (all fields when none is given), in declaration order."""
+        return tuple(f.name for f in _FIELDS if not groups or f.metadata["group"] in groups)
+
+
+_FIELDS = tuple(f for f in dataclasses.fields(TextOptions) if "check" in f.metadata)
+_BY_NAME = {f.name: f for f in _FIELDS}
+# Layout fields first in the key, so its prefix is the layout's cache key.
+_FIELDS = tuple(sorted(_FIELDS, key=lambda f: f.metadata["group"] != LAYOUT))
+_KEYS = tuple((f.name, f.metadata["key"]) for f in _FIELDS)
+_N_LAYOUT = sum(f.metadata["group"] == LAYOUT for f in _FIELDS)
+
+
+# -- keyword calls -> TextOptions ------------------------------------------------------------------
+
+#: TextOptions by the raw arguments that built them (a warm keyword call builds and checks nothing).
+_MEMO = LRUCache("text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES)
+_UNSET = object()   # font / size not passed (so options=... keeps its own)
+
+
+def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> TextOptions:
+    """The TextOptions of a call ``fn(text, font, size, options=options, **kw)``: ``options`` (default:
+    all defaults) with ``font``, ``size`` and ``kw`` overriding it; ``kw`` limited to ``allowed`` names.
+    Remembered by the raw arguments while they are hashable."""
+    try:
+        # A Font by identity: Fonts compare by location, but a Layout reports the variations asked for
+        # (the memo holds the Font, so its id is not reused while the entry lives).
+        key = (fn, id(font) if type(font) is Font else font, size, options, *kw, *kw.values())
+        hit = _MEMO.get(key)
+    except TypeError:   # an unhashable argument (a features dict, a list origin): build, no memo
+        key = hit = None
+    if hit is not None:
+        return hit
+    for name in kw:
+        if name not in allowed:
+            raise TypeError(f"{fn}() got an unexpected keyword argument {name!r}")
+    if options is not None and not isinstance(options, TextOptions):
+        check.fail("options", options, "None or a TextOptions")
+    changes = dict(kw)
+    if font is not _UNSET:
+        changes["font"] = font
+    if size is not _UNSET:
+        changes["size"] = size
+    if options is None:
+        opts = TextOptions(**changes)
+    else:
+        opts = options.replace(**changes)
+    if key is not None:
+        _MEMO.put(key, opts)
+    return opts
+
+
+def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspect.Parameter, ...] = ()) -> None:
+    """Give ``fn(text, font=_UNSET, size=_UNSET, *, options=None, **kw)`` the signature it accepts
+    (``help()`` and IDEs list every keyword with its default)."""
+    P = inspect.Parameter
+    params = [P("text", P.POSITIONAL_OR_KEYWORD, annotation=str),
+              P("font", P.POSITIONAL_OR_KEYWORD, default=None),
+              P("size", P.POSITIONAL_OR_KEYWORD, default=16.0, annotation=float),
+              P("options", P.KEYWORD_ONLY, default=None)]
+    defaults = {f.name: f.default for f in dataclasses.fields(TextOptions)}
+    params += [P(n, P.KEYWORD_ONLY, default=defaults[n]) for n in TextOptions.fields(*groups)
+               if n not in ("font", "size")]
+    fn.__signature__ = inspect.Signature(params + list(extra))
