@@ -184,12 +184,9 @@ def split(n: int = 400) -> dict:
         t0 = time.perf_counter()
         p = eng.prepare_text(E.parse_text_query(qs))
         t1 = time.perf_counter()
-        kw = dict(p.kw)
-        lay_kw = {k2: kw[k2] for k2 in ("max_width", "align", "line_height", "letter_spacing", "features",
-                                         "direction", "language", "fallback")}
-        layout_text(kw["text"], kw["font"], kw["size"], **lay_kw)
+        layout_text(p.text, options=p.options)
         t2 = time.perf_counter()
-        img = render_text(cache=eng.glyph_cache, **kw)
+        img = render_text(p.text, options=p.options, cache=eng.glyph_cache)
         t3 = time.perf_counter()
         img.encode("png")
         t4 = time.perf_counter()

@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 
+from .options import parse_features, parse_variations
 from .warmup import add_warmup_subcommand, compile_progress, reports_compiles, warmup_command
 
 __all__ = ["main"]
@@ -52,40 +53,22 @@ def _cmd_fill(args) -> int:
     return 0
 
 
-def _features(text: str) -> dict:
-    """"liga=0,tnum" -> {"liga": False, "tnum": True}; values 0/1/on/off/true/false or an integer."""
-    out = {}
-    for item in filter(None, (t.strip() for t in text.split(","))):
-        tag, _, val = item.partition("=")
-        v = val.strip().lower()
-        if v in ("", "1", "on", "true"):
-            out[tag.strip()] = True
-        elif v in ("0", "off", "false"):
-            out[tag.strip()] = False
-        elif v.isdigit():
-            out[tag.strip()] = int(v)
-        else:
-            raise argparse.ArgumentTypeError(f"got {item!r}, expected TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum")
-    return out
-
-
-def _variations(text: str):
-    """"wght=700,wdth=90" -> {"wght": 700.0, "wdth": 90.0}; anything else is a named instance ("Bold")."""
-    if "=" not in text:
-        return text
-    out = {}
-    for item in filter(None, (t.strip() for t in text.split(","))):
-        tag, _, val = item.partition("=")
+def _flag(parse):
+    """An argparse type from one of glyphmask.options' parsers (its message without the field's name:
+    argparse names the flag)."""
+    def run(text: str):
         try:
-            out[tag.strip()] = float(val)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"got {item!r}, expected TAG=NUMBER, e.g. wght=700") from None
-    return out
+            return parse(text)
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e).partition(": ")[2]) from None
+    run.__name__ = parse.__name__
+    return run
 
 
 def _cmd_text(args) -> int:
     from .font import Font, resolve_font
     from .image import format_for_path
+    from .options import TextOptions
     from .text import render_text
 
     format_for_path(args.output)  # a bad extension is refused before anything renders or compiles
@@ -93,13 +76,13 @@ def _cmd_text(args) -> int:
     font = resolve_font(args.font)
     if args.variations is not None:
         font = Font(font.path if font.path else font.sfnt_data, variations=args.variations)
-    fallback = [resolve_font(n) for n in args.fallback.split(",") if n.strip()] if args.fallback else ()
-    img = render_text(text, font, args.size, fallback=fallback, color=args.color, background=args.background,
-                      width=args.width, height=args.height, max_width=args.max_width, align=args.align,
-                      line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
-                      features=args.features, direction=args.direction, language=args.language,
-                      samples=args.samples, gamma=args.gamma, linear=args.linear)
-    img.save(args.output)
+    fallback = [n for n in args.fallback.split(",") if n.strip()] if args.fallback else ()
+    opts = TextOptions(font=font, size=args.size, fallback=fallback, color=args.color, background=args.background,
+                       width=args.width, height=args.height, max_width=args.max_width, align=args.align,
+                       line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
+                       features=args.features, direction=args.direction, language=args.language,
+                       samples=args.samples, gamma=args.gamma, linear=args.linear)
+    render_text(text, options=opts).save(args.output)
     return 0
 
 
@@ -133,7 +116,7 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("text", help="the text (\\n for a new line), or - to read stdin")
     t.add_argument("-o", "--output", required=True, help="output file (.png or .webp)")
     t.add_argument("--font", default=None, help="bundled font name (see 'glyphmask fonts') or a font file path")
-    t.add_argument("--variations", type=_variations, default=None,
+    t.add_argument("--variations", type=_flag(parse_variations), default=None,
                    help="variable font location, e.g. wght=700, or a named instance such as Bold")
     t.add_argument("--fallback", default=None, help="comma-separated fonts for characters --font lacks")
     t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
@@ -146,7 +129,7 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--line-height", type=float, default=1.0, help="multiple of the font's line spacing")
     t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
     t.add_argument("--padding", type=int, default=0, help="px around the ink box")
-    t.add_argument("--features", type=_features, default=None, help="OpenType features, e.g. liga=0,tnum")
+    t.add_argument("--features", type=_flag(parse_features), default=None, help="OpenType features, e.g. liga=0,tnum")
     t.add_argument("--direction", choices=["ltr", "rtl"], default=None,
                    help="base direction (default: from the text); vertical text is not supported")
     t.add_argument("--language", default=None, help="BCP 47 language tag, e.g. ar")

@@ -44,7 +44,7 @@ from .path import Path
 
 __all__ = [
     "FontError", "Font", "Axis", "NamedInstance", "FontInfo",
-    "default_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES",
+    "default_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES", "FontIndex", "norm_name",
 ]
 
 #: File suffixes considered fonts by :func:`list_fonts` and :func:`resolve_font`.
@@ -115,9 +115,42 @@ class FontInfo(NamedTuple):
     axes: tuple        # tuple of Axis; empty for static fonts
 
 
-def _norm_name(s: str) -> str:
-    """Case, space, hyphen and underscore insensitive form used for name matching."""
+def norm_name(s: str) -> str:
+    """The one form font names are matched in: case, spaces, hyphens and underscores ignored.
+
+    >>> norm_name("Noto Sans-Arabic_Regular")
+    'notosansarabicregular'
+    """
     return "".join(ch for ch in s.casefold() if ch not in " -_")
+
+
+_norm_name = norm_name
+
+
+class FontIndex:
+    """The one font look-up by name: faces (objects with ``name``, the file stem, ``family`` and
+    ``style``, as FontInfo) by normalised file stem, then by family preferring the regular style.
+
+    Used by :func:`resolve_font` (the bundled fonts) and the service (the fonts it serves).
+
+    >>> idx = FontIndex(list_fonts())
+    >>> idx.find("dejavu-sans").name, idx.find("NotoSansArabic-Regular").family, idx.find("nope")
+    ('DejaVuSans', 'Noto Sans Arabic', None)
+    """
+
+    def __init__(self, faces):
+        self.faces = list(faces)
+        self.by_stem: dict = {}
+        self.by_family: dict = {}
+        for f in self.faces:
+            self.by_stem.setdefault(norm_name(f.name), f)
+        for f in sorted(self.faces, key=lambda f: norm_name(f.style) not in ("regular", "book")):
+            self.by_family.setdefault(norm_name(f.family), f)
+
+    def find(self, name: str):
+        """The face ``name`` names (a stem beats a family), or None."""
+        key = norm_name(name)
+        return self.by_stem.get(key) or self.by_family.get(key)
 
 
 def _check_sfnt_directory(data: bytes, offset: int, label: str) -> None:
@@ -805,6 +838,11 @@ def list_fonts() -> list[FontInfo]:
     return out
 
 
+@lru_cache(maxsize=4)
+def _bundled_index(infos: tuple) -> FontIndex:
+    return FontIndex(infos)
+
+
 @lru_cache(maxsize=64)
 def _open_cached(path: str, mtime: float) -> Font:
     return Font(path)
@@ -842,16 +880,13 @@ def resolve_font(name_or_path) -> Font:
             raise FileNotFoundError(errno.ENOENT, "font file not found", s)
         p = os.path.abspath(s)
         return _open_cached(p, os.stat(p).st_mtime)
-    want = _norm_name(s)
-    files = _font_files(font_dir())
-    for p in files:
-        if _norm_name(p.stem) == want:
+    want = norm_name(s)
+    for p in _font_files(font_dir()):   # a stem is found among file names before any font is opened
+        if norm_name(p.stem) == want:
             return _open_cached(str(p), p.stat().st_mtime)
     infos = list_fonts()
-    fam = [i for i in infos if _norm_name(i.family) == want]
-    if fam:
-        # Prefer the regular face when several files share a family.
-        fam.sort(key=lambda i: _norm_name(i.style) not in ("regular", "book"))
-        return _open_cached(fam[0].path, os.stat(fam[0].path).st_mtime)
+    face = _bundled_index(tuple(infos)).find(s)
+    if face is not None:
+        return _open_cached(face.path, os.stat(face.path).st_mtime)
     names = ", ".join(i.name for i in infos) or f"none found in {font_dir()}"
     raise ValueError(f"font: {s!r} is neither a font file nor a bundled font; bundled: {names}")

@@ -39,8 +39,9 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from . import check, config
 from .color import parse_color
@@ -49,7 +50,8 @@ from .lru import LRUCache
 from .samples import check_samples
 from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
 
-__all__ = ["TextOptions", "options_for", "MAX_SIZE", "LAYOUT", "CANVAS", "COVERAGE", "PAINT", "ALIGNS"]
+__all__ = ["TextOptions", "options_for", "parse_features", "parse_variations", "MAX_SIZE", "LAYOUT", "CANVAS",
+           "COVERAGE", "PAINT", "ALIGNS"]
 
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
@@ -279,3 +281,72 @@ def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspec
     params += [P(n, P.KEYWORD_ONLY, default=defaults[n]) for n in TextOptions.fields(*groups)
                if n not in ("font", "size")]
     fn.__signature__ = inspect.Signature(params + list(extra))
+
+
+# -- the string forms of features and variations (the CLI's flags, the service's query fields) ------
+
+_ON, _OFF = ("", "1", "on", "true"), ("0", "off", "false")
+_FEATURES_FORM = "TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum"
+_VARIATIONS_FORM = "TAG=NUMBER pairs, e.g. wght=700,wdth=80, or a named instance such as Bold"
+
+
+def parse_features(value) -> dict:
+    """``"liga=0,tnum,salt=2"`` -> {"liga": 0, "tnum": 1, "salt": 2}; a mapping passes through; None, "" -> {}.
+
+    Values: nothing, 1, on, true (on); 0, off, false (off); or an integer. Tags and values are
+    checked by TextOptions (check_features).
+
+    >>> parse_features("liga=0, tnum,salt=2")
+    {'liga': 0, 'tnum': 1, 'salt': 2}
+    >>> parse_features("liga=maybe")
+    Traceback (most recent call last):
+    ...
+    glyphmask.check.ArgumentError: features: got 'liga=maybe', expected TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum
+    """
+    if value is None:
+        return {}
+    if isinstance(value, Mapping):
+        return dict(value)
+    if not isinstance(value, str):
+        check.fail("features", value, f"a string {_FEATURES_FORM}, or a dict")
+    out = {}
+    for item in filter(None, (t.strip() for t in value.split(","))):
+        tag, _, val = item.partition("=")
+        v = val.strip().lower()
+        if v in _ON or v in _OFF:
+            out[tag.strip()] = int(v in _ON)
+        elif v.isdigit() and v.isascii():
+            out[tag.strip()] = int(v)
+        else:
+            check.fail("features", item, _FEATURES_FORM)
+    return out
+
+
+def parse_variations(value) -> dict | str | None:
+    """``"wght=700,wdth=80"`` -> {"wght": 700.0, "wdth": 80.0}; text without ``=`` is a named instance
+    ("Bold"); a mapping of finite numbers passes through; None, "", {} -> None. What Font(variations=) takes.
+
+    >>> parse_variations("wght=700, wdth=80"), parse_variations(" Bold ")
+    ({'wght': 700.0, 'wdth': 80.0}, 'Bold')
+    """
+    if value is None or value == "" or value == {}:
+        return None
+    if isinstance(value, str):
+        if "=" not in value:
+            return value.strip()
+        out = {}
+        for item in filter(None, (t.strip() for t in value.split(","))):
+            tag, _, val = item.partition("=")
+            try:
+                x = float(val)
+            except ValueError:
+                x = math.nan
+            if not math.isfinite(x):
+                check.fail("variations", item, _VARIATIONS_FORM)
+            out[tag.strip()] = x
+        return out
+    if not isinstance(value, Mapping):
+        check.fail("variations", value, f"a string of {_VARIATIONS_FORM}, or a dict")
+    for tag, v in value.items():
+        check.number(v, f"variations[{str(tag)[:20]!r}]", expected="a finite number")
+    return dict(value)

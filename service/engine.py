@@ -20,10 +20,10 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import glyphmask
-from glyphmask import Font, GlyphCache, layout_text, parse_color, render_text
-from glyphmask.font import FONT_SUFFIXES
+from glyphmask import Font, GlyphCache, layout_text, render_text
+from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.lru import LRUCache, all_caches
-from glyphmask.shaping import check_features
+from glyphmask.options import TextOptions, parse_features, parse_variations
 
 from .settings import Settings
 
@@ -198,11 +198,6 @@ def parse_json(body: bytes):
 
 # -- fonts -----------------------------------------------------------------------------------------------
 
-def _norm(s: str) -> str:
-    """Name matching as the library does it: ignore case, spaces, hyphens and underscores."""
-    return "".join(ch for ch in s.casefold() if ch not in " -_")
-
-
 @dataclass(frozen=True)
 class ServedFont:
     name: str          # file stem: the name clients use
@@ -245,25 +240,18 @@ class FontSet:
         if not fonts:
             raise RuntimeError(f"no usable fonts in {self.folder} (set GLYPHMASK_FONTS to a folder of fonts)")
         self.fonts = fonts
-        self._by_stem = {_norm(f.name): f for f in fonts}
-        self._by_family: dict[str, ServedFont] = {}
-        for f in sorted(fonts, key=lambda f: _norm(f.style) not in ("regular", "book")):
-            self._by_family.setdefault(_norm(f.family), f)
-        self.default = self._lookup(default) or fonts[0]
+        self._index = FontIndex(fonts)   # the library's look-up: stem, then family preferring regular
+        self.default = self._index.find(default) or fonts[0]
         # What every text render may depend on (fallback fonts included): part of each ETag.
         self.digest = hashlib.blake2b("".join(f.digest for f in fonts).encode(), digest_size=8).hexdigest()
         sizes = {f.path: 2 * Path(f.path).stat().st_size for f in fonts}
         self.variants = LRUCache("service.font_variants", max_bytes=variant_bytes,
                                  sizeof=lambda f: sizes.get(str(getattr(f, "path", "")), 1 << 20))
 
-    def _lookup(self, name: str) -> ServedFont | None:
-        key = _norm(name)
-        return self._by_stem.get(key) or self._by_family.get(key)
-
     def find(self, name: str | None) -> ServedFont:
         if name is None or name == "":
             return self.default
-        f = self._lookup(name) if isinstance(name, str) else None
+        f = self._index.find(name) if isinstance(name, str) else None
         if f is None:
             raise ServiceError(404, "unknown_font", f"font: {str(name)[:100]!r} is not served; "
                                f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)")
@@ -291,43 +279,6 @@ class FontSet:
                 raise _invalid(str(e)) from None
             self.variants.put(self.variant_key(served, variations), f)
         return f
-
-
-def _pairs(value, field: str) -> dict | str:
-    """"liga=0,tnum" -> {"liga": 0, "tnum": 1}; a mapping passes through."""
-    if isinstance(value, Mapping):
-        return dict(value)
-    out: dict[str, Any] = {}
-    for item in filter(None, (t.strip() for t in str(value).split(","))):
-        tag, sep, val = item.partition("=")
-        v = val.strip().lower()
-        if not sep or v in ("1", "on", "true"):
-            out[tag.strip()] = 1 if field == "features" else v
-        elif v in ("0", "off", "false"):
-            out[tag.strip()] = 0
-        else:
-            try:
-                x = int(v) if field == "features" else float(v)
-            except ValueError:
-                x = None
-            if x is None or (isinstance(x, float) and not math.isfinite(x)):
-                raise _invalid(f"{field}: got {item!r}, expected TAG=NUMBER pairs separated by commas, "
-                               f"e.g. {'liga=0,tnum' if field == 'features' else 'wght=700'}")
-            out[tag.strip()] = x
-    return out
-
-
-def _variations(value):
-    """None, a named instance ("Bold"), "wght=700,..." or a dict -> what Font(variations=) accepts."""
-    if value is None or value == "" or value == {}:
-        return None
-    if isinstance(value, str) and "=" not in value:
-        return value.strip()
-    out = _pairs(value, "variations")
-    for tag, v in out.items():
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise _invalid(f"variations: {tag!s:.20}: got {_show(v)}, expected a finite number")
-    return out
 
 
 def _etag(*parts) -> str:
@@ -361,14 +312,15 @@ def scene_work(scene) -> int:
 
 @dataclass(frozen=True)
 class PreparedText:
-    """A validated text request: its ETag, render_text keywords, format, work estimate and font loading."""
+    """A validated text request: its ETag, text, TextOptions, format, work estimate and font loading."""
 
     etag: str
-    kw: dict
+    text: str
+    options: TextOptions
     fmt: str
     work: int
     served: ServedFont
-    variations: Any  # not None while the variation instance still has to be loaded (kw["font"] is None)
+    variations: Any  # not None while the variation instance still has to be loaded (options has the base font)
 
 
 #: Shares of the one cache budget (Settings.cache_memory_bytes). The library's own caches (shaping,
@@ -458,26 +410,23 @@ class Engine:
                                "16 samples, or a width and height that clip it)")
         served = self.fonts.find(v["font"])
         try:
-            variations = _variations(v["variations"])
-            features = None if v["features"] in (None, "", {}) else _pairs(v["features"], "features")
-            feature_key = check_features(features)  # {"liga": False} and "liga=0" are one request
-            fg = parse_color(v["color"], "color")
-            background = v["background"] or None
-            bg = None if background is None else parse_color(background, "background")
+            variations = parse_variations(v["variations"])
+            font = self.fonts.variant(served, variations)
+            opts = TextOptions(
+                font=served.font if font is None else font, size=size, color=v["color"],
+                background=v["background"] or None, width=v["width"], height=v["height"], max_width=v["max_width"],
+                align=v["align"], line_height=v["line_height"], letter_spacing=v["letter_spacing"],
+                padding=v["padding"], features=parse_features(v["features"]), direction=v["direction"],
+                language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
+                fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
         except ValueError as e:
             raise _invalid(str(e)) from None
-        font = self.fonts.variant(served, variations)
-        kw = dict(text=text, font=font, size=size, color=v["color"], background=background, width=v["width"],
-                  height=v["height"], max_width=v["max_width"], align=v["align"], line_height=v["line_height"],
-                  letter_spacing=v["letter_spacing"], padding=v["padding"], features=features,
-                  direction=v["direction"], language=v["language"] or None, samples=v["samples"],
-                  gamma=v["gamma"], linear=v["linear"],
-                  fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
-        # The key: what decides the pixels, normalised ("#000" and "#000000ff" are one image).
-        key = {k: kw[k] for k in kw if k not in ("font", "fallback", "color", "background", "text")}
-        key.update(features=feature_key, text=text, color=fg, background=bg, font=served.name, variations=variations,
-                   fonts=self.fonts.digest, fallback=s.fallback, format=v["format"])
-        return PreparedText(_etag("text", key), kw, v["format"], work, served,
+        # The key: what decides the pixels, normalised ("#000" and "#000000ff", {"liga": False} and "liga=0"
+        # are one image); fonts by served name, variations and the served set's digest.
+        key = {k: getattr(opts, k) for k in TextOptions.fields() if k not in ("font", "fallback")}
+        key.update(text=text, font=served.name, variations=variations, fonts=self.fonts.digest,
+                   fallback=s.fallback, format=v["format"])
+        return PreparedText(_etag("text", key), text, opts, v["format"], work, served,
                             variations if font is None else None)
 
     def _check_output(self, width: int, height: int, what: str) -> None:
@@ -486,29 +435,25 @@ class Engine:
             raise _invalid(f"{what}: the image would be {width}x{height} px; at most {s.max_side} px per side and "
                            f"{s.max_pixels} px in all are allowed (pass max_width to wrap, or a smaller size)")
 
-    def _precheck_text(self, kw: dict) -> None:
+    def _precheck_text(self, text: str, opts: TextOptions) -> None:
         """Refuse oversized output from the layout alone, before any pixel is allocated."""
-        if kw["width"] is not None and kw["height"] is not None:
+        if opts.width is not None and opts.height is not None:
             return  # checked with the fields
-        lay = layout_text(kw["text"], kw["font"], kw["size"], max_width=kw["max_width"], align=kw["align"],
-                          line_height=kw["line_height"], letter_spacing=kw["letter_spacing"],
-                          features=kw["features"], direction=kw["direction"], language=kw["language"],
-                          fallback=kw["fallback"])
-        x0, y0, x1, y1 = lay.ink_bounds or lay.bounds
-        pad = kw["padding"]
+        x0, y0, x1, y1 = (lay := layout_text(text, options=opts)).ink_bounds or lay.bounds
+        pad = opts.padding
         # The ink box plus padding, as render_text sizes its canvas (within a pixel).
-        w = kw["width"] or math.ceil(x1) - math.floor(x0) + 2 * pad
-        h = kw["height"] or math.ceil(y1) - math.floor(y0) + 2 * pad
+        w = opts.width or math.ceil(x1) - math.floor(x0) + 2 * pad
+        h = opts.height or math.ceil(y1) - math.floor(y0) + 2 * pad
         self._check_output(int(w), int(h), "width x height")
 
     def render_text(self, p: PreparedText) -> bytes:
         """The encoded image of a prepared request (not cached here: the caller caches what it answers)."""
-        kw = p.kw
+        opts = p.options
         if p.variations is not None:
-            kw = dict(kw, font=self.fonts.load_variant(p.served, p.variations))
+            opts = opts.replace(font=self.fonts.load_variant(p.served, p.variations))
         try:
-            self._precheck_text(kw)
-            img = render_text(cache=self.glyph_cache, **kw)
+            self._precheck_text(p.text, opts)
+            img = render_text(p.text, options=opts, cache=self.glyph_cache)
             self._check_output(img.width, img.height, "width x height")
             return img.encode(p.fmt)
         except ValueError as e:

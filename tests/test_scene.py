@@ -60,30 +60,30 @@ def test_every_item_type_renders_from_json_text_and_file(tmp_path):
 @pytest.mark.parametrize("bad, message", [
     ({"width": 8, "height": 8, "items": [{"type": "line", "from": [0, 0], "to": [1, 1]}] * 3 + [
         {"type": "triangle", "points": [[0, 0], [1.0, float("nan")], [2, 2]]}]},
-     "items[3].points[1]: expected two finite numbers, got [1.0, NaN]"),
-    (scene([{"type": "line", "from": [0, 0], "to": [float("inf"), 1]}]), "items[0].to: expected two finite numbers"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: expected 3 points, got 2"),
+     "items[3].points[1]: got [1.0, NaN], expected two finite numbers"),
+    (scene([{"type": "line", "from": [0, 0], "to": [float("inf"), 1]}]), "items[0].to: got [Infinity, 1], expected two finite numbers"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: got 2 points, expected 3 points"),
     (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "red"}]), "items[0].color: got 'red'"),
-    (scene([{"type": "circle"}]), "items[0].type: expected one of"),
-    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]), "items[0].cap: expected one of"),
-    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]), "items[0].width: expected a finite"),
+    (scene([{"type": "circle"}]), "items[0].type: got \"circle\", expected one of"),
+    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]), "items[0].cap: got \"flat\", expected one of"),
+    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]), "items[0].width: got -1, expected a finite"),
     (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "join": "mitre"}]), "items[0].join:"),
-    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "closed": 1}]), "items[0].closed: expected true"),
+    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "closed": 1}]), "items[0].closed: got 1, expected true"),
     (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 3]]}]),
-     "items[0].triangles[0]: expected three vertex indices in 0..2, got [0, 1, 3]"),
+     "items[0].triangles[0]: got [0, 1, 3], expected three vertex indices in 0..2"),
     (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 2]], "colors": ["#f00", 3]}]),
-     "items[0].colors: expected 1 colours"),
+     "items[0].colors: got 2 colours, expected 1 (one per triangle)"),
     (scene([{"type": "path", "d": "M0 0 L 5"}]), "items[0].d: path data:"),
-    (scene([{"type": "path", "d": "M0 0 L 1e31 0 L 0 1 Z"}]), "items[0].d: point 1"),
+    (scene([{"type": "path", "d": "M0 0 L 1e31 0 L 0 1 Z"}]), "items[0].d: got point 1 at [1e+31, 0.0], expected coordinates within"),
     (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "colour": "#f00"}]),
-     "items[0]: unknown field 'colour'"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1e31, 1], [2, 0]]}]), "items[0].points[1]: expected two finite"),
-    ({"width": 0, "height": 8}, "width: expected an integer in 1..16384, got 0"),
-    ({"width": 8, "height": 16385}, "height: expected an integer in 1..16384, got 16385"),
-    ({"width": 8.0, "height": 8}, "width: expected an integer"),
-    ({"width": 8, "height": 8, "samples": 32}, "samples: expected one of 16, 64, got 32"),
-    ({"width": 8, "height": 8, "compositing": "multiply"}, "compositing: expected one of"),
-    ({"width": 8, "height": 8, "edge_masks": "lut"}, "edge_masks: expected one of"),
+     "items[0]: got unknown field 'colour', expected one of the fields"),
+    (scene([{"type": "triangle", "points": [[0, 0], [1e31, 1], [2, 0]]}]), "items[0].points[1]: got [1e+31, 1], expected two finite"),
+    ({"width": 0, "height": 8}, "width: got 0, expected an integer in 1..16384"),
+    ({"width": 8, "height": 16385}, "height: got 16385, expected an integer in 1..16384"),
+    ({"width": 8.0, "height": 8}, "width: got 8.0, expected an integer"),
+    ({"width": 8, "height": 8, "samples": 32}, "samples: got 32, expected one of 16, 64"),
+    ({"width": 8, "height": 8, "compositing": "multiply"}, "compositing: got \"multiply\", expected one of"),
+    ({"width": 8, "height": 8, "edge_masks": "lut"}, "edge_masks: got \"lut\", expected one of"),
     ("{not json", "scene: invalid JSON at line 1"),
 ])
 def test_validation_names_item_and_field(bad, message):
@@ -109,7 +109,7 @@ def test_large_mesh_fast_paths_validate_too():
     cols = ["#%06x" % v for v in rng.integers(0, 1 << 24, 400)]
     Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris, "colors": cols}]))
     verts[123] = [1.0, float("nan")]
-    with pytest.raises(SceneError, match=r"items\[0\]\.vertices\[123\]: expected two finite numbers, got \[1.0, NaN\]"):
+    with pytest.raises(SceneError, match=r"items\[0\]\.vertices\[123\]: got \[1.0, NaN\], expected two finite numbers"):
         Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris}]))
     verts[123] = [1.0, 2.0]
     cols[77] = "#12345g"
@@ -306,7 +306,7 @@ def test_scene_command(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["tiles_visited"] > 0
     bad = tmp_path / "bad.json"
     bad.write_text('{"width": 4, "height": 4, "items": [{"type": "line", "from": [0, 0], "to": [1, NaN]}]}')
-    with pytest.raises(ValueError, match=r"items\[0\]\.to: expected two finite numbers, got \[1, NaN\]"):
+    with pytest.raises(ValueError, match=r"items\[0\]\.to: got \[1, NaN\], expected two finite numbers"):
         scene_command(argparse.Namespace(scene=str(bad), output=str(out)))
 
 
@@ -341,17 +341,17 @@ def test_bulk_loading_equals_the_per_item_checks():
 
 
 @pytest.mark.parametrize("k,field,value,match", [
-    (150, "points", [[0, 0], [1, True], [2, 0]], r"items\[150\]\.points\[1\]: expected two finite numbers"),
-    (151, "points", [[0, 0], [1, float("nan")], [2, 0]], r"items\[151\]\.points\[1\]: expected two finite"),
-    (152, "points", [[0, 0], [1, 10**400], [2, 0]], r"items\[152\]\.points\[1\]: expected two finite numbers"),
-    (153, "points", [[0, 0], [1, 1e31], [2, 0]], r"items\[153\]\.points\[1\]: expected two finite numbers within"),
+    (150, "points", [[0, 0], [1, True], [2, 0]], r"items\[150\]\.points\[1\]: got \[1, true\], expected two finite numbers"),
+    (151, "points", [[0, 0], [1, float("nan")], [2, 0]], r"items\[151\]\.points\[1\]: got \[1, NaN\], expected two finite"),
+    (152, "points", [[0, 0], [1, 10**400], [2, 0]], r"items\[152\]\.points\[1\]: got \[1, 1000.*, expected two finite numbers"),
+    (153, "points", [[0, 0], [1, 1e31], [2, 0]], r"items\[153\]\.points\[1\]: got \[1, 1e\+31\], expected two finite numbers within"),
     (154, "color", [10**400, 0, 0], r"items\[154\]\.color: got"),
     (155, "color", "#12345g", r"items\[155\]\.color: got '#12345g'"),
-    (156, "colour", "#fff", r"items\[156\]: unknown field 'colour'"),
-    (157, "from", "x", r"items\[157\]\.from: expected two finite numbers"),
-    (158, "width", 10**400, r"items\[158\]\.width: expected a finite number"),
-    (159, "width", -1, r"items\[159\]\.width: expected a finite number in 0\.\.1e\+30, got -1"),
-    (160, "cap", "flat", r"items\[160\]\.cap: expected one of"),
+    (156, "colour", "#fff", r"items\[156\]: got unknown field 'colour', expected one of the fields"),
+    (157, "from", "x", r"items\[157\]\.from: got \"x\", expected two finite numbers"),
+    (158, "width", 10**400, r"items\[158\]\.width: got 1000.*, expected a finite number"),
+    (159, "width", -1, r"items\[159\]\.width: got -1, expected a finite number in 0\.\.1e\+30"),
+    (160, "cap", "flat", r"items\[160\]\.cap: got \"flat\", expected one of"),
 ])
 def test_bulk_loading_names_the_first_bad_item_and_field(k, field, value, match):
     items = [dict(it) for it in _random_items(300)]
@@ -391,16 +391,16 @@ def test_batch_items_draw_as_the_same_single_items():
 
 
 @pytest.mark.parametrize("item,match", [
-    ({"type": "triangles", "points": [[[0, 0], [1, 0]]]}, r"items\[0\]\.points\[0\]: expected 3 points, got 2"),
+    ({"type": "triangles", "points": [[[0, 0], [1, 0]]]}, r"items\[0\]\.points\[0\]: got 2 points, expected 3 points"),
     ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": ["#fff", "#000"]},
-     r"items\[0\]\.colors: expected 1 colours"),
+     r"items\[0\]\.colors: got 2 colours, expected 1 \(one per triangle\)"),
     ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": [[0.5, 0, 0, 1.0]]},
      r"items\[0\]\.colors\[0\]: got \[0\.5"),
-    ({"type": "lines", "segments": [[[0, 0], [1, "a"]]]}, r"items\[0\]\.segments\[0\]\[1\]: expected two finite"),
-    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [1, 2]}, r"items\[0\]\.widths: expected 1 widths"),
-    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [-1]}, r"items\[0\]\.widths\[0\]: expected a finite"),
+    ({"type": "lines", "segments": [[[0, 0], [1, "a"]]]}, r"items\[0\]\.segments\[0\]\[1\]: got \[1, \"a\"\], expected two finite"),
+    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [1, 2]}, r"items\[0\]\.widths: got \[1, 2\], expected 1 widths"),
+    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [-1]}, r"items\[0\]\.widths\[0\]: got -1, expected a finite"),
     ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "width": 1, "widths": [1]}, r"items\[0\]: give either"),
-    ({"type": "lines", "segments": 7}, r"items\[0\]\.segments: expected a list of segments"),
+    ({"type": "lines", "segments": 7}, r"items\[0\]\.segments: got 7, expected a list of segments"),
 ])
 def test_batch_item_validation(item, match):
     with pytest.raises(SceneError, match=match):
@@ -418,7 +418,7 @@ def test_batch_item_validation(item, match):
      r"items\[0\]\.color"),
     (scene([{"type": "text", "text": "x", "size": 10**400}]), r"items\[0\]\.size"),
     (scene([], background=[10**400, 0, 0]), r"background"),
-    (scene([], w=10**400), r"width: expected an integer in 1\.\.16384"),
+    (scene([], w=10**400), r"width: got 1000.*, expected an integer in 1\.\.16384"),
     (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "miter_limit": 10**400}]), r"items\[0\]\.miter_limit"),
     ('{"width": ' + "[" * 100_000 + "]" * 100_000 + "}", r"scene: invalid JSON: nested too deeply"),
     ('{"width": 4, "height": 4, "items": [' + "[" * 100_000 + "]" * 100_000 + "]}", r"scene: invalid JSON"),
@@ -432,7 +432,7 @@ def test_deep_nesting_in_a_dict_is_a_scene_error():
     deep = []
     for _ in range(5000):
         deep = [deep]
-    with pytest.raises(SceneError, match=r"items\[0\]\.points: expected 3 points, got 1"):
+    with pytest.raises(SceneError, match=r"items\[0\]\.points: got 1 points, expected 3 points"):
         Scene.from_json(scene([{"type": "triangle", "points": deep}]))
 
 

@@ -45,9 +45,9 @@ def test_text_item_svg_escapes_markup():
 
 
 @pytest.mark.parametrize("item,match", [
-    ({"type": "text"}, r"items\[0\]\.text: expected a string"),
+    ({"type": "text"}, r"items\[0\]\.text: got null, expected a string"),
     ({"type": "text", "text": "x", "font": "NoSuchFont"}, r"items\[0\]\.font: font: 'NoSuchFont' is neither"),
-    ({"type": "text", "text": "x", "font": "/etc/passwd"}, r"items\[0\]\.font: expected a bundled font name"),
+    ({"type": "text", "text": "x", "font": "/etc/passwd"}, r"items\[0\]\.font: got \"/etc/passwd\", expected a bundled font name"),
     ({"type": "text", "text": "x", "size": 0}, r"items\[0\]\.size"),
     ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
     ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),

@@ -57,7 +57,7 @@ a quarter of its alpha (the same ink as the exact 0.25 px area, spread over
 the 1 px band). Keys starting
 with "_" are ignored (comments, metadata); any other unknown key is an error.
 Every error is a SceneError (a ValueError) naming the item and field, e.g.
-``items[3].points[1]: expected two finite numbers, got [1.0, NaN]``.
+``items[3].points[1]: got [1.0, NaN], expected two finite numbers``.
 
 Compositing "source-over" composites each item's coverage (popcount / N
 times alpha) in order in sRGB values, like tiny-skia and SVG; "samples" keeps

@@ -25,6 +25,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from .. import config
+from ..check import ArgumentError
 from ..path import Path
 from . import validate as check
 from .primitives import SceneBuilder
@@ -143,7 +144,7 @@ class _Run:
 def _triangle_points(v, where: str) -> np.ndarray:
     """(T, 3, 2) triangles from nested lists or an array; errors name the triangle and point."""
     if not isinstance(v, (list, tuple, np.ndarray)):
-        check.fail(where, f"expected a list of triangles ([[x, y], [x, y], [x, y]]), got {check.show(v)}")
+        check.bad(where, v, "a list of triangles ([[x, y], [x, y], [x, y]])")
     a = check.numbers_fast(v, (len(v), 3, 2))
     if a is not None:
         return a
@@ -433,7 +434,7 @@ class Lines(Item):
         check.check_keys(d, where, ("type", "segments", "width", "widths", "cap", "colors", "color"))
         segs = d.get("segments")
         if not isinstance(segs, (list, tuple, np.ndarray)):
-            check.fail(f"{where}.segments", f"expected a list of segments ([[x0, y0], [x1, y1]]), got {check.show(segs)}")
+            check.bad(f"{where}.segments", segs, "a list of segments ([[x0, y0], [x1, y1]])")
         n = len(segs)
         a = check.numbers_fast(segs, (n, 2, 2))
         if a is None:
@@ -446,7 +447,7 @@ class Lines(Item):
             w = check.numbers_fast(v, (n,)) if isinstance(v, (list, tuple, np.ndarray)) and len(v) == n else None
             if w is None or not np.all(w >= 0):
                 if not isinstance(v, (list, tuple, np.ndarray)) or len(v) != n:
-                    check.fail(f"{where}.widths", f"expected {n} widths (one per segment), got {check.show(v)}")
+                    check.bad(f"{where}.widths", v, f"{n} widths (one per segment)")
                 w = np.array([check.number(x, f"{where}.widths[{k}]", 0.0, LIMIT) for k, x in enumerate(v)])
         else:
             w = np.full(n, check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT))
@@ -538,7 +539,7 @@ class PathItem(Item):
     def from_json(cls, d: dict, where: str) -> "PathItem":
         check.check_keys(d, where, ("type", "d", "fill_rule", "color"))
         if not isinstance(d.get("d"), str):
-            check.fail(f"{where}.d", f"expected SVG path data (a string), got {check.show(d.get('d'))}")
+            check.bad(f"{where}.d", d.get('d'), "SVG path data (a string)")
         try:
             path = Path.from_svg(d["d"])
         except ValueError as e:
@@ -547,8 +548,8 @@ class PathItem(Item):
             big = ~(np.abs(path.points) <= LIMIT).all(axis=1)
             if big.any():
                 k = int(np.argmax(big))
-                check.fail(f"{where}.d", f"point {k} is {check.show(path.points[k].tolist())}, expected coordinates "
-                                    f"within +-{LIMIT:g}")
+                check.bad(f"{where}.d", path.points[k].tolist(), f"coordinates within +-{LIMIT:g}",
+                          got=f"point {k} at {check.show(path.points[k].tolist())}")
         return cls(d["d"], check.choice(d.get("fill_rule", "nonzero"), f"{where}.fill_rule", ("nonzero", "evenodd")),
                    check.color(d.get("color", "#000"), f"{where}.color"), path)
 
@@ -590,9 +591,9 @@ def default_fonts(name: str | None):
     Scenes take any callable of this shape as ``fonts=`` (name or None -> Font,
     ValueError for names it does not know), so a service can serve its own set.
     """
-    from ..font import default_font, resolve_font
+    from ..shaping import check_font
 
-    return default_font() if name is None else resolve_font(name)
+    return check_font(name)
 
 
 @dataclass
@@ -617,51 +618,47 @@ class TextItem(Item):
     line_height: float = 1.0
     letter_spacing: float = 0.0
     font_obj: Any = field(default=None, repr=False, compare=False)
+    #: The layout options (glyphmask.options.TextOptions), checked and built once from the fields above.
+    options: Any = field(default=None, init=False, repr=False, compare=False)
     type: ClassVar[str] = "text"
     uses_fonts: ClassVar[bool] = True  # from_json takes the scene's ``fonts`` resolver
 
     def __post_init__(self):
+        from ..options import TextOptions
+
         if self.font_obj is None:
             self.font_obj = default_fonts(self.font)
+        opts = TextOptions(font=self.font_obj, size=self.size, max_width=self.max_width, align=self.align,
+                           line_height=self.line_height, letter_spacing=self.letter_spacing)
+        # The pen of the first baseline: ``at``, else one em down (the top of the em box at y = 0).
+        self.options = opts.replace(origin=self.at if self.at is not None else (0.0, opts.size))
+        self.size, self.max_width = opts.size, opts.max_width
+        self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
 
     @classmethod
     def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> "TextItem":
-        from ..layout import MAX_SIZE
-
         check.check_keys(d, where, ("type", "text", "font", "size", "at", "color", "max_width", "align",
                                     "line_height", "letter_spacing"))
-        text = d.get("text")
-        if not isinstance(text, str) or len(text) > config.SCENE_MAX_TEXT:
-            check.fail(f"{where}.text", f"expected a string of at most {config.SCENE_MAX_TEXT} characters, "
-                                        f"got {check.show(text)}")
+        text = check.text(d.get("text"), f"{where}.text", max_len=config.SCENE_MAX_TEXT)
         font = d.get("font")
         if font is not None and (not isinstance(font, str) or os.sep in font or "/" in font):
-            check.fail(f"{where}.font", f"expected a bundled font name (see 'glyphmask fonts'), "
-                                        f"got {check.show(font)}")
+            check.bad(f"{where}.font", font, "a bundled font name (see 'glyphmask fonts')")
         try:
             font_obj = (fonts or default_fonts)(font)
         except (ValueError, FileNotFoundError) as e:
             raise SceneError(f"{where}.font: {e}") from None
-        size = check.number(d.get("size", 16.0), f"{where}.size", 0.0, MAX_SIZE)
-        if size <= 0:
-            check.fail(f"{where}.size", f"expected a number of px per em in (0, {MAX_SIZE:g}], got {check.show(size)}")
         at = None if d.get("at") is None else check.point(d["at"], f"{where}.at")
-        mw = d.get("max_width")
-        mw = None if mw is None else check.number(mw, f"{where}.max_width", 1e-9, LIMIT)
-        return cls(text, font, size, at, check.color(d.get("color", "#000"), f"{where}.color"), mw,
-                   check.choice(d.get("align", "left"), f"{where}.align", ("left", "center", "right")),
-                   check.number(d.get("line_height", 1.0), f"{where}.line_height", 1e-9, 100.0),
-                   check.number(d.get("letter_spacing", 0.0), f"{where}.letter_spacing", -10000.0, 10000.0),
-                   font_obj)
-
-    def _origin(self) -> tuple:
-        return self.at if self.at is not None else (0.0, self.size)
+        color = check.color(d.get("color", "#000"), f"{where}.color")
+        try:  # the layout fields are TextOptions' (its checks, its messages, under this item's name)
+            return cls(text, font, d.get("size", 16.0), at, color, d.get("max_width"), d.get("align", "left"),
+                       d.get("line_height", 1.0), d.get("letter_spacing", 0.0), font_obj)
+        except ArgumentError as e:
+            raise SceneError(f"{where}.{e}") from None
 
     def layout(self):
-        from ..layout import layout_text
+        from ..layout import layout_options
 
-        return layout_text(self.text, self.font_obj, self.size, origin=self._origin(), max_width=self.max_width,
-                           align=self.align, line_height=self.line_height, letter_spacing=self.letter_spacing)
+        return layout_options(self.text, self.options)
 
     def cost(self) -> int:
         return max(len(self.text), 1)

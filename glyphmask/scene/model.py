@@ -58,7 +58,7 @@ class Scene:
             except RecursionError:
                 raise SceneError("scene: invalid JSON: nested too deeply") from None
         if not isinstance(data, dict):
-            check.fail("scene", f"expected a JSON object, got {check.show(data)}")
+            check.bad("scene", data, "a JSON object")
         check.check_keys(data, "scene", ("width", "height", "background", "samples", "compositing", "edge_masks", "items"))
         for key in ("width", "height"):
             if key not in data:
@@ -68,14 +68,14 @@ class Scene:
         bg = None if data.get("background") is None else check.color(data["background"], "background")
         samples = data.get("samples", 16)
         if samples not in config.SAMPLE_COUNTS or isinstance(samples, bool):
-            check.fail("samples", f"expected one of {', '.join(map(str, config.SAMPLE_COUNTS))}, got {check.show(samples)}")
+            check.bad("samples", samples, f"one of {', '.join(map(str, config.SAMPLE_COUNTS))}")
         comp = check.choice(data.get("compositing", "source-over"), "compositing", COMPOSITING)
         em = data.get("edge_masks")
         if em is not None:
             check.choice(em, "edge_masks", EDGE_MASKS)
         raw = data.get("items", [])
         if not isinstance(raw, list):
-            check.fail("items", f"expected a list of items, got {check.show(raw)}")
+            check.bad("items", raw, "a list of items")
         items = _load_items(raw, fonts)
         scene = cls(w, h, items, bg, int(samples), comp, em)
         scene.check_limits()
@@ -150,11 +150,10 @@ class Scene:
 
 def _load_item(d, where: str, fonts):
     if not isinstance(d, dict):
-        check.fail(where, f"expected an object with a 'type', got {check.show(d)}")
+        check.bad(where, d, "an object with a 'type'")
     kind = d.get("type")
     if not isinstance(kind, str) or kind not in ITEM_TYPES:
-        check.fail(f"{where}.type", f"expected one of {', '.join(map(repr, sorted(ITEM_TYPES)))}, "
-                                    f"got {check.show(kind)}")
+        check.bad(f"{where}.type", kind, f"one of {', '.join(map(repr, sorted(ITEM_TYPES)))}")
     cls = ITEM_TYPES[kind]
     return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
 

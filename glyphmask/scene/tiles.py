@@ -138,7 +138,7 @@ def check_render_options(edge_masks, samples=None, compositing=None):
     if edge_masks is not None:
         check.choice(edge_masks, "edge_masks", EDGE_MASKS)
     if samples is not None and samples not in config.SAMPLE_COUNTS:
-        check.fail("samples", f"expected one of {', '.join(map(str, config.SAMPLE_COUNTS))}, got {check.show(samples)}")
+        check.bad("samples", samples, f"one of {', '.join(map(str, config.SAMPLE_COUNTS))}")
     if compositing is not None:
         check.choice(compositing, "compositing", COMPOSITING)
 
@@ -171,7 +171,7 @@ def polygon_masks(polygons, width: int, height: int, *, discs=None, samples: int
 def _disc(row, where: str) -> tuple[float, float, float]:
     """One (cx, cy, r) row of polygon_masks' discs, checked like scene points and widths."""
     if isinstance(row, (str, bytes)) or not hasattr(row, "__len__") or len(row) != 3:
-        check.fail(where, f"expected [cx, cy, r], got {check.show(row)}")
+        check.bad(where, row, "[cx, cy, r]")
     cx, cy = check.point(row[:2], where)
     return cx, cy, check.number(row[2], f"{where}[2]", 0.0, check.LIMIT)
 

@@ -1,30 +1,27 @@
-"""Scene validation vocabulary: every check raises SceneError naming the field, the value and what is allowed.
+"""Scene validation: glyphmask.check's vocabulary raising SceneError, values spelled as JSON spells them.
 
-Messages read ``items[3].points[1]: expected two finite numbers, got [1.0, NaN]``.
+Messages read ``items[3].points[1]: got [1.0, NaN], expected two finite numbers``.
 """
 
 from __future__ import annotations
 
 import json
-import math
+from functools import partial
 from itertools import chain
 
 import numpy as np
 
-from .. import config
+from .. import check as _check, config
+from ..check import finite, is_number
 from ..color import parse_color
 
-__all__ = ["SceneError", "EDGE_MASKS", "COMPOSITING", "LIMIT", "show", "fail", "is_number", "finite", "point",
-           "points", "number", "integer", "choice", "boolean", "color", "colors", "check_keys", "indices",
-           "numbers_fast", "colors_fast", "keys_fast"]
+__all__ = ["SceneError", "EDGE_MASKS", "COMPOSITING", "LIMIT", "show", "fail", "bad", "is_number", "finite",
+           "point", "points", "number", "integer", "choice", "boolean", "text", "color", "colors", "check_keys",
+           "indices", "numbers_fast", "colors_fast", "keys_fast"]
 
 EDGE_MASKS = ("table", "exact")
 COMPOSITING = ("source-over", "samples")
 LIMIT = config.SCENE_MAX_COORDINATE
-
-
-class SceneError(ValueError):
-    """Invalid scene input; the message names the field, the value and what is allowed."""
 
 
 def show(value, limit: int = 80) -> str:
@@ -38,23 +35,28 @@ def show(value, limit: int = 80) -> str:
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
+class SceneError(_check.ArgumentError):
+    """Invalid scene input; the message names the field, the value and what is allowed."""
+
+    show = staticmethod(show)
+
+
 def fail(where: str, message: str):
+    """Raise SceneError("where: message") for what is not a value against a domain (a missing field)."""
     raise SceneError(f"{where}: {message}")
 
 
-def is_number(v) -> bool:
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+def bad(where: str, value, expected: str, *, got: str | None = None):
+    """Raise SceneError("where: got <value as JSON>, expected <expected>")."""
+    _check.fail(where, value, expected, SceneError, got=got)
 
 
-def finite(v) -> float | None:
-    """float(v) when v is a finite number (not a bool), else None (integers beyond float range included)."""
-    if not is_number(v):
-        return None
-    try:
-        f = float(v)
-    except OverflowError:
-        return None
-    return f if math.isfinite(f) else None
+# The vocabulary, raising SceneError (value first, then the field's name).
+number = partial(_check.number, error=SceneError)
+integer = partial(_check.integer, error=SceneError)
+choice = partial(_check.choice, error=SceneError)
+boolean = partial(_check.boolean, expected="true or false", error=SceneError)
+text = partial(_check.text, error=SceneError)
 
 
 def point(v, where: str) -> tuple[float, float]:
@@ -62,19 +64,19 @@ def point(v, where: str) -> tuple[float, float]:
         x, y = xy
         if abs(x) <= LIMIT and abs(y) <= LIMIT:
             return x, y
-        fail(where, f"expected two finite numbers within +-{LIMIT:g}, got {show(v)}")
-    fail(where, f"expected two finite numbers, got {show(v)}")
+        bad(where, v, f"two finite numbers within +-{LIMIT:g}")
+    bad(where, v, "two finite numbers")
 
 
 def points(v, where: str, min_len: int = 0, exact_len: int | None = None) -> np.ndarray:
     """An (N, 2) float64 array; errors name the first bad point. Large inputs take a numpy fast path."""
     if not isinstance(v, (list, tuple, np.ndarray)):
-        fail(where, f"expected a list of [x, y] points, got {show(v)}")
+        bad(where, v, "a list of [x, y] points")
     n = len(v)
     if exact_len is not None and n != exact_len:
-        fail(where, f"expected {exact_len} points, got {n}")
+        bad(where, v, f"{exact_len} points", got=f"{n} points")
     if n < min_len:
-        fail(where, f"expected at least {min_len} points, got {n}")
+        bad(where, v, f"at least {min_len} points", got=f"{n} points")
     if n > 64:
         a = numbers_fast(v, (n, 2))
         if a is not None:
@@ -85,46 +87,21 @@ def points(v, where: str, min_len: int = 0, exact_len: int | None = None) -> np.
     return out
 
 
-def number(v, where: str, lo: float, hi: float) -> float:
-    f = finite(v)
-    if f is None or not lo <= f <= hi:
-        fail(where, f"expected a finite number in {lo:g}..{hi:g}, got {show(v)}")
-    return f
-
-
-def integer(v, where: str, lo: int, hi: int) -> int:
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
-        fail(where, f"expected an integer in {lo}..{hi}, got {show(v)}")
-    return int(v)
-
-
-def choice(v, where: str, allowed) -> str:
-    if v not in allowed:
-        fail(where, f"expected one of {', '.join(map(repr, allowed))}, got {show(v)}")
-    return v
-
-
-def boolean(v, where: str) -> bool:
-    if not isinstance(v, bool):
-        fail(where, f"expected true or false, got {show(v)}")
-    return v
-
-
 def color(v, where: str) -> tuple[float, float, float, float]:
     try:
         return parse_color(v, where)
     except ValueError as e:
         raise SceneError(str(e)) from None
     except OverflowError:  # an integer channel beyond float range
-        fail(where, f"got {show(v)}, expected #rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels")
+        bad(where, v, "#rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels")
 
 
 def colors(v, where: str, count: int) -> np.ndarray:
     """(count, 4) straight RGBA in 0..1 from a list of colours or an array (see colors_fast)."""
     if not isinstance(v, (list, tuple, np.ndarray)):
-        fail(where, f"expected a list of {count} colours (one per triangle), got {show(v)}")
+        bad(where, v, f"a list of {count} colours (one per triangle)")
     if len(v) != count:
-        fail(where, f"expected {count} colours (one per triangle), got {len(v)}")
+        bad(where, v, f"{count} (one per triangle)", got=f"{len(v)} colours")
     out = colors_fast(v, count)
     if out is not None:
         return out
@@ -226,13 +203,13 @@ def keys_fast(dicts, allowed: frozenset) -> bool:
 def check_keys(d: dict, where: str, allowed) -> None:
     for key in d:
         if key not in allowed and not (isinstance(key, str) and key.startswith("_")):
-            fail(where, f"unknown field {key!r}, expected one of {', '.join(map(repr, allowed))}")
+            bad(where, key, f"one of the fields {', '.join(map(repr, allowed))}", got=f"unknown field {key!r}")
 
 
 
 def indices(v, where: str, nverts: int) -> np.ndarray:
     if not isinstance(v, (list, tuple, np.ndarray)):
-        fail(where, f"expected a list of [i, j, k] vertex indices, got {show(v)}")
+        bad(where, v, "a list of [i, j, k] vertex indices")
     a = None
     if len(v) > 64:
         try:
@@ -244,6 +221,6 @@ def indices(v, where: str, nverts: int) -> np.ndarray:
             if (not isinstance(t, (list, tuple, np.ndarray)) or len(t) != 3
                     or not all(isinstance(i, (int, np.integer)) and not isinstance(i, (bool, np.bool_))
                                and 0 <= i < nverts for i in t)):
-                fail(f"{where}[{k}]", f"expected three vertex indices in 0..{nverts - 1}, got {show(t)}")
+                bad(f"{where}[{k}]", t, f"three vertex indices in 0..{nverts - 1}")
         a = np.asarray(v, np.int64).reshape(-1, 3)
     return a.astype(np.int64)
