@@ -21,7 +21,7 @@ from typing import NoReturn
 
 import numpy as np
 
-__all__ = ["ArgumentError", "fail", "show", "is_number", "finite", "number", "integer", "choice", "boolean",
+__all__ = ["ArgumentError", "message", "fail", "show", "is_number", "finite", "number", "integer", "choice", "boolean",
            "text", "pair"]
 
 
@@ -42,11 +42,15 @@ class ArgumentError(ValueError):
         self.field = field
 
 
+def message(field: str, value, expected: str, *, got: str | None = None, spell=show) -> str:
+    """``field: got <value>, expected <expected>``, the one form; ``got`` replaces the shown value (a type
+    name, a length) where the value itself says less; ``spell`` shows the value (default :func:`show`)."""
+    return f"{field}: got {spell(value) if got is None else got}, expected {expected}"
+
+
 def fail(field: str, value, expected: str, error: type = ArgumentError, *, got: str | None = None) -> NoReturn:
-    """Raise ``error("field: got <value>, expected <expected>")``; ``got`` replaces the shown value
-    (a type name, a length) where the value itself says less."""
-    shown = error.show(value) if got is None and hasattr(error, "show") else (show(value) if got is None else got)
-    raise error(f"{field}: got {shown}, expected {expected}")
+    """Raise ``error(message(field, value, expected))``, the value spelled by ``error.show``."""
+    raise error(message(field, value, expected, got=got, spell=getattr(error, "show", show)))
 
 
 def is_number(v) -> bool:

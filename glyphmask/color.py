@@ -5,14 +5,11 @@ from __future__ import annotations
 import math
 import re
 
+from .check import fail
+
 __all__ = ["parse_color"]
 
 _HEX = re.compile(r"#([0-9a-fA-F]{3,4}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})")
-
-
-def _show(value) -> str:
-    s = repr(value)
-    return s if len(s) <= 80 else s[:77] + "..."
 
 
 def parse_color(value, field: str = "color") -> tuple[float, float, float, float]:
@@ -31,11 +28,11 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
     >>> parse_color([255, 0, 0, 1])
     (1.0, 0.0, 0.0, 1.0)
     """
-    allowed = "expected #rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels and alpha in 0..1"
+    allowed = "#rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels and alpha in 0..1"
     if isinstance(value, str):
         m = _HEX.fullmatch(value.strip())
         if not m:
-            raise ValueError(f"{field}: got {_show(value)}, {allowed}")
+            fail(field, value, allowed)
         h = m.group(1)
         if len(h) <= 4:
             h = "".join(ch * 2 for ch in h)
@@ -45,15 +42,14 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
         out = []
         for i, v in enumerate(value):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or (isinstance(v, float) and not math.isfinite(v)):
-                raise ValueError(f"{field}: got {_show(value)}, {allowed}")
+                fail(field, value, allowed)
             if i < 3:
                 if not 0 <= v <= 255 or v != int(v):
-                    raise ValueError(f"{field}: got {_show(value)}, {allowed}")
+                    fail(field, value, allowed)
                 out.append(v / 255.0)
             else:
                 if not 0 <= v <= 1:
-                    raise ValueError(f"{field}: got {_show(value)}, alpha must be a number in 0..1 "
-                                     "(0..255 only in hex: #rrggbbaa)")
+                    fail(field, value, "alpha in 0..1 (0..255 only in hex: #rrggbbaa)")
                 out.append(float(v))
         return tuple(out + [1.0] * (4 - len(out)))  # type: ignore[return-value]
-    raise ValueError(f"{field}: got {_show(value)}, {allowed}")
+    fail(field, value, allowed)

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import bidi, cancel, config
+from . import bidi, cancel, check, config
 from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
@@ -261,7 +261,7 @@ keyword_signature(layout_text, (LAYOUT,))
 def layout_options(text: str, opts: TextOptions) -> Layout:
     """:func:`layout_text` of checked options; layouts are cached by (text, ``opts.layout_key``)."""
     if not isinstance(text, str):
-        raise ValueError(f"text: got {type(text).__name__}, expected str")
+        check.fail("text", text, "str", got=type(text).__name__)
     key = (text, opts.layout_key)
     hit = _CACHE.get(key)
     if hit is not None:

@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import config
+from . import check, config
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
 from .kernels.fill import fill_nonzero, fill_paths
@@ -24,10 +24,7 @@ QUALITIES = ("mask16", "mask64", "area")
 def _check_size(width, height) -> tuple[int, int]:
     if type(width) is int and type(height) is int and 1 <= width <= _MAX_SIDE and 1 <= height <= _MAX_SIDE:
         return width, height
-    for name, v in (("width", width), ("height", height)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= config.MAX_CANVAS_SIDE:
-            raise ValueError(f"{name}: got {v!r}, expected an integer in 1..{config.MAX_CANVAS_SIDE}")
-    return int(width), int(height)
+    return check.integer(width, "width", 1, _MAX_SIDE), check.integer(height, "height", 1, _MAX_SIDE)
 
 
 def _check_sizes(sizes) -> tuple[np.ndarray, np.ndarray]:
@@ -45,13 +42,7 @@ def _check_sizes(sizes) -> tuple[np.ndarray, np.ndarray]:
         return np.ascontiguousarray(a[:, 0]), np.ascontiguousarray(a[:, 1])
     for wh in sizes:
         _check_size(*wh)  # raises for the first bad one
-    raise ValueError(f"sizes: expected (width, height) pairs, got {sizes!r:.80}")
-
-
-def _check_choice(name, value, allowed):
-    if value not in allowed:
-        raise ValueError(f"{name}: got {value!r}, expected one of {', '.join(map(repr, allowed))}")
-    return value
+    check.fail("sizes", sizes, "(width, height) pairs")
 
 
 def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -> None:
@@ -72,11 +63,12 @@ def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -
         return
     i = int(np.argmin(ok))
     g = int(np.searchsorted(point_off, i, side="right") - 1)
-    where = f"path: point {i - point_off[g]}" if len(point_off) == 2 else f"paths[{g}]: point {i - point_off[g]}"
+    where, k = ("path" if len(point_off) == 2 else f"paths[{g}]"), i - point_off[g]
     if not np.isfinite(points[i]).all():
-        raise ValueError(f"{where} is ({float(points[i, 0])!r}, {float(points[i, 1])!r}); coordinates must be finite")
-    raise ValueError(f"{where} maps to ({float(tx[i])!r}, {float(ty[i])!r}); coordinates must be finite "
-                     f"and within +-{config.MAX_COORDINATE:g} after the transform")
+        check.fail(where, None, "finite coordinates",
+                   got=f"point {k} at ({float(points[i, 0])!r}, {float(points[i, 1])!r})")
+    check.fail(where, None, f"coordinates within +-{config.MAX_COORDINATE:g} after the transform",
+               got=f"point {k} mapped to ({float(tx[i])!r}, {float(ty[i])!r})")
 
 
 def _check_transforms(transforms, n: int) -> np.ndarray:
@@ -115,7 +107,7 @@ def _check_packed(verbs, verb_off, points, point_off, n: int):
             raise ValueError(f"{name}: got {a.dtype} shape {a.shape}, expected {n + 1} integer offsets (one per path + 1)")
         a = np.ascontiguousarray(a, dtype=np.int64)
         if a[0] != 0 or a[-1] != total or (n and (np.diff(a) < 0).any()):
-            raise ValueError(f"{name}: expected non-decreasing offsets from 0 to {total}, got {a.tolist()!r:.80}")
+            check.fail(name, a.tolist(), f"non-decreasing offsets from 0 to {total}")
         offs.append(a)
     verb_off, point_off = offs
     if verbs.size and int(verbs.max()) > CLOSE:
@@ -130,8 +122,8 @@ def _check_packed(verbs, verb_off, points, point_off, n: int):
     if bad.any():
         g = int(np.argmax(bad))
         if starts[g] and first[g] != MOVE:
-            raise ValueError(f"verbs: path {g} starts with code {int(first[g])}; a path must start with MOVE (0)")
-        raise ValueError(f"points: path {g}'s verbs need {int(need[g])} points, got {int(have[g])}")
+            check.fail("verbs", None, "MOVE (0) first in every path", got=f"path {g} starting with code {int(first[g])}")
+        check.fail("points", None, f"the {int(need[g])} points its verbs need", got=f"{int(have[g])} for path {g}")
     return verbs, verb_off, points, point_off
 
 
@@ -308,13 +300,13 @@ def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_r
     >>> m[0].tolist()
     [[65535, 383], [383, 0]]
     """
-    _check_choice("fill_rule", fill_rule, FILL_RULES)
+    check.choice(fill_rule, "fill_rule", FILL_RULES)
     check_samples(samples)
     n = len(sizes)
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, n) if transforms is None or len(transforms) == n else None
     if mats is None:
-        raise ValueError(f"transforms: expected one per path ({n}), got {len(transforms)}")
+        check.fail("transforms", transforms, f"one per path ({n})", got=str(len(transforms)))
     packed = _check_packed(verbs, verb_off, points, point_off, n)
     return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples)
 
@@ -330,11 +322,11 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
     >>> [m.shape for m in fill_batch(["M0 0 H4 V4 Z", "M1 1 H2 V3 Z"], [(4, 4), (3, 3)])]
     [(4, 4), (3, 3)]
     """
-    _check_choice("fill_rule", fill_rule, FILL_RULES)
-    _check_choice("quality", quality, QUALITIES)
+    check.choice(fill_rule, "fill_rule", FILL_RULES)
+    check.choice(quality, "quality", QUALITIES)
     if len(sizes) != len(paths) or (transforms is not None and len(transforms) != len(paths)):
-        raise ValueError(f"sizes/transforms: expected one per path ({len(paths)}), got "
-                         f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
+        check.fail("sizes/transforms", sizes, f"one per path ({len(paths)})",
+                   got=f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
     if quality != "area":
@@ -357,7 +349,7 @@ def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", sam
     [[65535, 0]]
     """
     samples = check_samples(samples)
-    _check_choice("fill_rule", fill_rule, FILL_RULES)
+    check.choice(fill_rule, "fill_rule", FILL_RULES)
     width, height = _check_size(width, height)
     return _mask(path if type(path) is Path else as_path(path), width, height, transform, fill_rule == "evenodd",
                  samples)
@@ -386,7 +378,7 @@ def fill(path, width: int, height: int, *, fill_rule: str = "nonzero", quality: 
     >>> fill("M0 0 H2 V1 H0 Z", 4, 1, quality="area").tolist()
     [[1.0, 1.0, 0.0, 0.0]]
     """
-    _check_choice("quality", quality, QUALITIES)
+    check.choice(quality, "quality", QUALITIES)
     if quality == "area":
         return fill_batch([path], [(width, height)], transforms=[transform], fill_rule=fill_rule, quality=quality)[0]
     return coverage(fill_masks(path, width, height, fill_rule=fill_rule, samples=16 if quality == "mask16" else 64,

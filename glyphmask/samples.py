@@ -19,6 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .check import choice
 from .config import SAMPLE_COUNTS
 
 __all__ = ["Pattern", "pattern", "sample_positions", "check_samples"]
@@ -26,9 +27,7 @@ __all__ = ["Pattern", "pattern", "sample_positions", "check_samples"]
 
 def check_samples(samples) -> int:
     """Return ``samples`` as an int, or raise ValueError saying what is allowed."""
-    if isinstance(samples, bool) or samples not in SAMPLE_COUNTS:
-        raise ValueError(f"samples: got {samples!r}, expected one of {', '.join(map(str, SAMPLE_COUNTS))}")
-    return int(samples)
+    return int(choice(samples, "samples", SAMPLE_COUNTS, expected=f"one of {', '.join(map(str, SAMPLE_COUNTS))}"))
 
 
 @dataclass(frozen=True, eq=False)

@@ -27,7 +27,7 @@ from typing import Mapping, NamedTuple, Sequence
 import numpy as np
 from fontTools import unicodedata as ftud
 
-from . import bidi, cancel, config
+from . import bidi, cancel, check, config
 from .font import Font, FontError, default_font, resolve_font
 from .hbarray import ShapingFailed, shape_run
 from .kernels._jit import jit
@@ -101,16 +101,16 @@ def check_features(features) -> tuple:
     if isinstance(features, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in features):
         features = dict(features)
     if not isinstance(features, Mapping):
-        raise ValueError(f"features: got {type(features).__name__}, expected a dict of "
-                         f"OpenType tag -> bool or int, e.g. {{'liga': False}}")
+        check.fail("features", features, "a dict of OpenType tag -> bool or int, e.g. {'liga': False}",
+                   got=type(features).__name__)
     out = []
     for tag, value in features.items():
         if not isinstance(tag, str) or not _TAG.match(tag):
-            raise ValueError(f"features: got tag {tag!r}, expected 1-4 printable ASCII characters, e.g. 'kern'")
+            check.fail("features", tag, "1-4 printable ASCII characters, e.g. 'kern'", got=f"tag {check.show(tag)}")
         if isinstance(value, bool):
             value = int(value)
         elif not isinstance(value, int) or not 0 <= value <= 0xFFFF:
-            raise ValueError(f"features[{tag!r}]: got {value!r}, expected True, False or an integer 0..65535")
+            check.fail(f"features[{tag!r}]", value, "True, False or an integer 0..65535")
         out.append((tag, value))
     return tuple(sorted(out))
 
@@ -120,7 +120,7 @@ def check_direction(direction) -> str | None:
         return None
     if isinstance(direction, str) and direction.lower() in ("ltr", "rtl"):
         return direction.lower()
-    raise ValueError(f"direction: got {direction!r}, expected None (guess), 'ltr' or 'rtl'")
+    check.fail("direction", direction, "None (guess), 'ltr' or 'rtl'")
 
 
 def check_language(language) -> str | None:
@@ -128,7 +128,7 @@ def check_language(language) -> str | None:
         return None
     if isinstance(language, str) and _LANG.match(language):
         return language
-    raise ValueError(f"language: got {language!r}, expected None (guess) or a BCP 47 tag such as 'ar' or 'en-US'")
+    check.fail("language", language, "None (guess) or a BCP 47 tag such as 'ar' or 'en-US'")
 
 
 def check_script(script) -> str | None:
@@ -136,7 +136,7 @@ def check_script(script) -> str | None:
         return None
     if isinstance(script, str) and len(script) == 4 and script.isascii() and script.isalpha():
         return script.title()
-    raise ValueError(f"script: got {script!r}, expected None (guess) or an ISO 15924 code such as 'Arab' or 'Latn'")
+    check.fail("script", script, "None (guess) or an ISO 15924 code such as 'Arab' or 'Latn'")
 
 
 def check_font(font) -> Font:
@@ -153,7 +153,7 @@ def check_fallback(fallback) -> tuple:
     try:
         items = list(fallback)
     except TypeError:
-        raise ValueError(f"fallback: got {type(fallback).__name__}, expected a sequence of fonts") from None
+        check.fail("fallback", fallback, "a sequence of fonts", got=type(fallback).__name__)
     fb = []
     for i, f in enumerate(items):
         try:
@@ -377,7 +377,7 @@ def shape(text: str, font=None, *, fallback=(), features=None, direction=None,
     [(0, 4, 'ltr'), (4, 9, 'rtl')]
     """
     if not isinstance(text, str):
-        raise ValueError(f"text: got {type(text).__name__}, expected str")
+        check.fail("text", text, "str", got=type(text).__name__)
     return shape_checked(text, check_fonts(font, fallback), check_features(features),
                          check_direction(direction), check_language(language), check_script(script))
 

@@ -19,7 +19,7 @@ import weakref
 
 import numpy as np
 
-from . import cancel, config
+from . import cancel, check, config
 from .cache import GlyphCache, default_cache
 from .fonttables import FontTable
 from .image import Image, srgb_to_linear
@@ -295,8 +295,8 @@ def _prepared(text, opts: TextOptions, cache, keep=True):
     else:
         W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None)
         if W * H > config.MAX_TEXT_PIXELS:
-            raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
-                             "px allowed; pass max_width to wrap, or a smaller size")
+            check.fail("width x height", None, f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to "
+                       "wrap, or a smaller size)", got=f"{W}x{H} px")
         cache = default_cache() if cache is None else cache
 
         def prepare():

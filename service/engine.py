@@ -9,6 +9,7 @@ with a status, a code and a detail that names the field.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -20,10 +21,10 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import glyphmask
-from glyphmask import Font, GlyphCache, layout_text, render_text
+from glyphmask import Font, GlyphCache, check, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.lru import LRUCache, all_caches
-from glyphmask.options import TextOptions, parse_features, parse_variations
+from glyphmask.options import ALIGNS, TextOptions, parse_features, parse_variations
 
 from .settings import Settings
 
@@ -47,9 +48,13 @@ def _invalid(detail: str) -> ServiceError:
     return ServiceError(422, "invalid_field", detail)
 
 
-def _show(v, limit: int = 60) -> str:
-    s = repr(v)
-    return s if len(s) <= limit else s[:limit] + "..."
+def _show(v) -> str:
+    return check.show(v, 60)
+
+
+def _bad(field: str, value, expected: str, *, got: str | None = None, code: str = "invalid_field") -> ServiceError:
+    """422 with the library's one message form: ``field: got X, expected Y``."""
+    return ServiceError(422, code, check.message(field, value, expected, got=got, spell=_show))
 
 
 # -- text fields: one table for parsing, validation ranges live in Settings ------------------------------
@@ -63,26 +68,28 @@ class TextField:
     choices: tuple = ()
 
 
+_D = {f.name: f.default for f in dataclasses.fields(TextOptions)}   # the library's defaults are the service's
+
 TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("text", "str", None, "the text; \\n starts a new line; at most 10,000 characters by default"),
     TextField("font", "str", None, "a served font's name or family (GET /v1/fonts); default: the service's"),
-    TextField("size", "number", 16.0, "pixels per em, 1..1024 by default"),
-    TextField("color", "str", "#000000", "CSS hex colour #rgb, #rgba, #rrggbb or #rrggbbaa"),
-    TextField("background", "str", None, "CSS hex colour; default transparent"),
-    TextField("width", "int", None, "canvas width, px (default: ink box plus padding)"),
-    TextField("height", "int", None, "canvas height, px (default: ink box plus padding)"),
-    TextField("max_width", "number", None, "wrap lines at this width, px"),
-    TextField("align", "choice", "left", "line alignment", ("left", "center", "right")),
-    TextField("line_height", "number", 1.0, "multiple of the font's line spacing"),
-    TextField("letter_spacing", "number", 0.0, "px added after each character"),
-    TextField("padding", "int", 0, "px around the ink box"),
+    TextField("size", "number", _D["size"], "pixels per em, 1..1024 by default"),
+    TextField("color", "str", _D["color"], "CSS hex colour #rgb, #rgba, #rrggbb or #rrggbbaa"),
+    TextField("background", "str", _D["background"], "CSS hex colour; default transparent"),
+    TextField("width", "int", _D["width"], "canvas width, px (default: ink box plus padding)"),
+    TextField("height", "int", _D["height"], "canvas height, px (default: ink box plus padding)"),
+    TextField("max_width", "number", _D["max_width"], "wrap lines at this width, px"),
+    TextField("align", "choice", _D["align"], "line alignment", ALIGNS),
+    TextField("line_height", "number", _D["line_height"], "multiple of the font's line spacing"),
+    TextField("letter_spacing", "number", _D["letter_spacing"], "px added after each character"),
+    TextField("padding", "int", _D["padding"], "px around the ink box"),
     TextField("features", "pairs", None, "OpenType features, e.g. liga=0,tnum (POST: also an object)"),
     TextField("variations", "pairs", None, "axis values (wght=700) or a named instance (Bold); POST: also an object"),
-    TextField("direction", "choice", None, "text direction (default: from the script)", ("ltr", "rtl")),
+    TextField("direction", "choice", _D["direction"], "text direction (default: from the script)", ("ltr", "rtl")),
     TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
-    TextField("samples", "choice", 16, "samples per pixel", (16, 64)),
-    TextField("gamma", "number", 1.0, "coverage gamma, 0.1..10; > 1 thickens"),
-    TextField("linear", "bool", False, "blend in linear light instead of sRGB values"),
+    TextField("samples", "choice", _D["samples"], "samples per pixel", (16, 64)),
+    TextField("gamma", "number", _D["gamma"], "coverage gamma, 0.1..10; > 1 thickens"),
+    TextField("linear", "bool", _D["linear"], "blend in linear light instead of sRGB values"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
@@ -91,7 +98,7 @@ _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
 
 def _unknown(name: str) -> ServiceError:
-    return _invalid(f"{name[:40]}: unknown field; allowed: {', '.join(_BY_NAME)}")
+    return _bad(name[:40], None, f"one of the fields {', '.join(_BY_NAME)}", got="an unknown field")
 
 
 def _from_string(f: TextField, raw: str):
@@ -101,7 +108,7 @@ def _from_string(f: TextField, raw: str):
     if f.kind == "bool":
         v = raw.strip().lower()
         if v not in _TRUE + _FALSE:
-            raise _invalid(f"{f.name}: got {_show(raw)}, expected true or false")
+            raise _bad(f.name, raw, "true or false")
         return v in _TRUE
     if f.kind == "choice" and not isinstance(f.choices[0], int):
         return raw
@@ -109,7 +116,7 @@ def _from_string(f: TextField, raw: str):
         return int(raw) if f.kind == "int" or f.kind == "choice" else float(raw)
     except ValueError:
         kind = "an integer" if f.kind in ("int", "choice") else "a number"
-        raise _invalid(f"{f.name}: got {_show(raw)}, expected {kind}") from None
+        raise _bad(f.name, raw, kind) from None
 
 
 def _check_type(f: TextField, v):
@@ -126,16 +133,16 @@ def _check_type(f: TextField, v):
         expected = {"str": "a string", "number": "a number", "int": "an integer", "bool": "true or false",
                     "choice": "one of " + ", ".join(map(repr, f.choices)),
                     "pairs": "a string like TAG=VALUE,... or an object"}[f.kind]
-        raise _invalid(f"{f.name}: got {_show(v)}, expected {expected}")
+        raise _bad(f.name, v, expected)
     if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
-        raise _invalid(f"{f.name}: {len(v)} characters, at most {_MAX_STR} are allowed")
+        raise _bad(f.name, v, f"at most {_MAX_STR}", got=f"{len(v)} characters")
     if f.kind == "number":
         try:
             x = float(v)
         except OverflowError:  # an integer beyond float range
             x = math.inf
         if not math.isfinite(x):
-            raise _invalid(f"{f.name}: got {_show(v)}, expected a finite number")
+            raise _bad(f.name, v, "a finite number")
         return x
     return v
 
@@ -161,7 +168,7 @@ def parse_text_query(query_string: bytes | str) -> dict:
 def parse_text_json(body) -> dict:
     """POST /v1/text's decoded JSON -> fields."""
     if not isinstance(body, dict):
-        raise _invalid(f"body: got {_show(body)}, expected a JSON object of text fields")
+        raise _bad("body", body, "a JSON object of text fields")
     for name in body:
         if name not in _BY_NAME:
             raise _unknown(str(name))
@@ -169,14 +176,13 @@ def parse_text_json(body) -> dict:
 
 
 def _no_constant(name: str):
-    raise ValueError(f"body: {name} is not a JSON number; expected a finite number")
+    check.fail("body", None, "a finite number (JSON has no NaN or Infinity)", got=name)
 
 
 def _bounded_int(text: str) -> int:
     # Integers beyond float range would overflow every float conversion downstream: refuse them here.
     if len(text.lstrip("-")) > 308:
-        raise ValueError(f"body: the integer {text[:20]}... has {len(text)} digits; numbers must be within "
-                         "+-1e308")
+        check.fail("body", None, "numbers within +-1e308", got=f"the integer {text[:20]}... of {len(text)} digits")
     return int(text)
 
 
@@ -388,26 +394,26 @@ class Engine:
         v = {f.name: _check_type(f, fields.get(f.name)) for f in TEXT_FIELDS}
         text = v["text"]
         if text is None:
-            raise _invalid("text: missing, expected a string")
+            raise _bad("text", None, "a string", got="nothing")
         if len(text) > s.max_text_chars:
-            raise _invalid(f"text: {len(text)} characters, at most {s.max_text_chars} are allowed")
+            raise _bad("text", text, f"at most {s.max_text_chars}", got=f"{len(text)} characters")
         size = v["size"]
         if not s.min_size <= size <= s.max_size:
-            raise _invalid(f"size: got {size:g}, expected a number of px per em in {s.min_size:g}..{s.max_size:g}")
+            raise _bad("size", size, f"a number of px per em in {s.min_size:g}..{s.max_size:g}", got=f"{size:g}")
         for name in ("width", "height"):
             if v[name] is not None and not 1 <= v[name] <= s.max_side:
-                raise _invalid(f"{name}: got {v[name]}, expected an integer in 1..{s.max_side} (px)")
+                raise _bad(name, v[name], f"an integer in 1..{s.max_side} (px)")
         if v["width"] and v["height"] and v["width"] * v["height"] > s.max_pixels:
-            raise _invalid(f"width x height: {v['width']}x{v['height']} px, at most {s.max_pixels} px allowed")
+            raise _bad("width x height", None, f"at most {s.max_pixels} px in all", got=f"{v['width']}x{v['height']} px")
         if not 0 <= v["padding"] <= s.max_side:
-            raise _invalid(f"padding: got {v['padding']}, expected an integer in 0..{s.max_side} (px)")
+            raise _bad("padding", v["padding"], f"an integer in 0..{s.max_side} (px)")
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
         text = unicodedata.normalize("NFC", text)
         work = text_work(text, size, v["samples"], v["width"], v["height"])
         if work > s.max_work:
-            raise ServiceError(422, "over_budget", f"text x size x samples: about {work:.3g} sample-pixels of "
-                               f"work, at most {s.max_work:.3g} are allowed (shorter text, a smaller size, "
-                               "16 samples, or a width and height that clip it)")
+            raise _bad("text x size x samples", None, f"at most {s.max_work:.3g} (shorter text, a smaller size, "
+                       "16 samples, or a width and height that clip it)",
+                       got=f"about {work:.3g} sample-pixels of work", code="over_budget")
         served = self.fonts.find(v["font"])
         try:
             variations = parse_variations(v["variations"])
@@ -432,8 +438,8 @@ class Engine:
     def _check_output(self, width: int, height: int, what: str) -> None:
         s = self.settings
         if width > s.max_side or height > s.max_side or width * height > s.max_pixels:
-            raise _invalid(f"{what}: the image would be {width}x{height} px; at most {s.max_side} px per side and "
-                           f"{s.max_pixels} px in all are allowed (pass max_width to wrap, or a smaller size)")
+            raise _bad(what, None, f"at most {s.max_side} px per side and {s.max_pixels} px in all (pass max_width "
+                       "to wrap, or a smaller size)", got=f"a {width}x{height} px image")
 
     def _precheck_text(self, text: str, opts: TextOptions) -> None:
         """Refuse oversized output from the layout alone, before any pixel is allocated."""
@@ -471,9 +477,9 @@ class Engine:
         """Validate a scene once, by the library's loader (with the served fonts), then the service's limits."""
         s = self.settings
         if not isinstance(data, dict):  # the loader also reads JSON text and file paths: only objects reach it
-            raise _invalid(f"scene: got {_show(data)}, expected a JSON object")
+            raise _bad("scene", data, "a JSON object")
         if isinstance(data.get("items"), list) and len(data["items"]) > s.max_scene_items:
-            raise _invalid(f"items: {len(data['items'])} items, at most {s.max_scene_items} are allowed")
+            raise _bad("items", None, f"at most {s.max_scene_items}", got=f"{len(data['items'])} items")
         load = _scene_loader()
         try:
             scene = load(data, fonts=self.fonts.resolver)
@@ -482,8 +488,8 @@ class Engine:
         self._check_output(scene.width, scene.height, "width x height")
         work = scene_work(scene)
         if work > s.max_work:
-            raise ServiceError(422, "over_budget", f"items: about {work:.3g} sample-pixels of work (items x "
-                               f"covered area x samples), at most {s.max_work:.3g} are allowed")
+            raise _bad("items", None, f"at most {s.max_work:.3g}", code="over_budget",
+                       got=f"about {work:.3g} sample-pixels of work (items x covered area x samples)")
         return scene
 
     def render_scene(self, scene, fmt: str) -> bytes:

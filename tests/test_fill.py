@@ -123,12 +123,12 @@ def test_huge_polygon_is_fast():
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
 def test_non_finite_points_rejected_with_the_point(bad):
-    with pytest.raises(ValueError, match=r"point 2 is .*finite"):
+    with pytest.raises(ValueError, match=r"got point 2 at .*expected finite coordinates"):
         gm.fill_masks([[(0, 0), (4, 0), (bad, 4)]], 8, 8)
 
 
 def test_transform_overflow_rejected():
-    with pytest.raises(ValueError, match="point 1 maps to"):
+    with pytest.raises(ValueError, match="got point 1 mapped to"):
         gm.fill_masks([[(0, 0), (1e200, 0), (0, 1)]], 8, 8, transform=(1e200, 0, 0, 1, 0, 0))
 
 
@@ -200,15 +200,15 @@ def test_fill_packed_equals_fill_batch(rule, samples):
 
 
 @pytest.mark.parametrize("change,match", [
-    (lambda v, vo, p, po: (v[1:], vo - np.r_[0, 1, 1], p[1:], po - np.r_[0, 1, 1]), r"verbs: path 0 starts with code 1"),
+    (lambda v, vo, p, po: (v[1:], vo - np.r_[0, 1, 1], p[1:], po - np.r_[0, 1, 1]), r"verbs: got path 0 starting with code 1, expected MOVE \(0\) first"),
     (lambda v, vo, p, po: (np.r_[v[:-1], 7], vo, p, po), r"verbs: got int64 values .*expected codes 0\.\.4"),
-    (lambda v, vo, p, po: (v, vo + np.r_[0, 0, 1], p, po), r"verb_off: expected non-decreasing offsets from 0 to 8, got \[0, 4, 9\]"),
-    (lambda v, vo, p, po: (v, vo[::-1], p, po), r"verb_off: expected non-decreasing"),
+    (lambda v, vo, p, po: (v, vo + np.r_[0, 0, 1], p, po), r"verb_off: got \[0, 4, 9\], expected non-decreasing offsets from 0 to 8"),
+    (lambda v, vo, p, po: (v, vo[::-1], p, po), r"verb_off: got \[8, 4, 0\], expected non-decreasing"),
     (lambda v, vo, p, po: (v, vo, p, po[:2]), r"point_off: got int64 shape \(2,\), expected 3 integer offsets"),
-    (lambda v, vo, p, po: (v, vo, p[:-1], po - np.r_[0, 0, 1]), r"points: path 1's verbs need 3 points, got 2"),
+    (lambda v, vo, p, po: (v, vo, p[:-1], po - np.r_[0, 0, 1]), r"points: got 2 for path 1, expected the 3 points its verbs need"),
     (lambda v, vo, p, po: (v, vo, p.ravel(), po), r"points: got shape \(12,\), expected \(P, 2\)"),
     (lambda v, vo, p, po: (v, vo.astype(float), p, po), r"verb_off: got float64"),
-    (lambda v, vo, p, po: (v, vo, np.where(p == 3, np.inf, p), po), r"paths\[1\]: point 2 is \(1\.0, inf\)"),
+    (lambda v, vo, p, po: (v, vo, np.where(p == 3, np.inf, p), po), r"paths\[1\]: got point 2 at \(1\.0, inf\), expected finite coordinates"),
 ])
 def test_fill_packed_rejects_inconsistent_arrays(change, match):
     v, vo, p, po = _packed([[[(0, 0), (4, 0), (0, 4)]], [[(1, 1), (4, 1), (1, 3)]]])

@@ -143,8 +143,8 @@ def test_nan_and_inf_are_rejected_with_the_message(value, shown):
         with pytest.raises(SceneError) as e:
             render_scene({"width": 8, "height": 8, "items": [item]})
         want = f"[1.0, {shown}]" if not where.endswith("from") else f"[{shown}, 1.0]"
-        assert str(e.value) == f"{where}: expected two finite numbers, got {want}"
-    with pytest.raises(SceneError, match=r"items\[0\]\.width: expected a finite number"):
+        assert str(e.value) == f"{where}: got {want}, expected two finite numbers"
+    with pytest.raises(SceneError, match=rf"items\[0\]\.width: got {shown}, expected a finite number"):
         render_scene({"width": 8, "height": 8, "items": [{"type": "line", "from": [0, 0], "to": [1, 1], "width": value}]})
 
 

@@ -101,7 +101,7 @@ def test_bad_arguments(kwargs, match):
 
 
 def test_too_large_output_rejected():
-    with pytest.raises(ValueError, match=r"more than the .* px allowed"):
+    with pytest.raises(ValueError, match=r"width x height: got \d+x\d+ px, expected at most \d+ px in all"):
         render_text("W" * 2000, size=2000)
 
 
