@@ -11,6 +11,7 @@ from .color import parse_color
 from .font import Font, FontError, default_font, font_dir, list_fonts, resolve_font
 from .image import Canvas, Image
 from .layout import Layout, layout_text
+from .options import TextOptions
 from .path import Path, PathPen
 from .raster import coverage, fill, fill_batch, fill_masks
 from .samples import sample_positions
@@ -47,5 +48,6 @@ __all__ = [
     "Stats",
     "shape",
     "text_coverage",
+    "TextOptions",
     "__version__",
 ]

@@ -30,9 +30,13 @@ Adding a field is one line in the class below plus its check, e.g.::
 
 The check receives the value as given and returns it normalised (raising
 glyphmask.check's "field: got X, expected Y"); it must also accept its own
-output. The field is then a keyword of every function of its group, a key of
-its caches, and part of ``TextOptions.fields(group)`` (the CLI and service
-read that to know what exists).
+output. The field is then a keyword of every function that takes its group,
+part of the options' equality and hash (render_text's plans), of
+``layout_key`` (the layout cache) for a LAYOUT field and of ``canvas_key``
+(text.py's prepared draws) for a CANVAS field, and listed by
+``TextOptions.fields(group)``. Then read it where it acts (text.py, layout.py)
+and, where it should be settable there, add it to the CLI's flags and the
+service's TEXT_FIELDS (their defaults come from here).
 """
 
 from __future__ import annotations
@@ -185,6 +189,7 @@ class TextOptions:
         object.__setattr__(self, "_key", vals)
         object.__setattr__(self, "_hash", hash(vals))
         object.__setattr__(self, "layout_key", vals[:_N_LAYOUT])
+        object.__setattr__(self, "canvas_key", tuple(vals[i] for i in _CANVAS_AT))
 
     def __eq__(self, other):
         return self is other or (type(other) is type(self) and self._key == other._key)
@@ -228,6 +233,7 @@ _BY_NAME = {f.name: f for f in _FIELDS}
 _FIELDS = tuple(sorted(_FIELDS, key=lambda f: f.metadata["group"] != LAYOUT))
 _KEYS = tuple((f.name, f.metadata["key"]) for f in _FIELDS)
 _N_LAYOUT = sum(f.metadata["group"] == LAYOUT for f in _FIELDS)
+_CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CANVAS)
 
 
 # -- keyword calls -> TextOptions ------------------------------------------------------------------

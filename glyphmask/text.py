@@ -288,7 +288,7 @@ def _prepared(text, opts: TextOptions, cache, keep=True):
     its own plan instead)."""
     lay = layout_options(text, opts)
     samples, width, height, padding = opts.samples, opts.width, opts.height, opts.padding
-    key = (id(lay), samples, width, height, padding, id(cache))
+    key = (id(lay), opts.canvas_key, id(cache))
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
         _, W, H, prep = hit
