@@ -49,7 +49,7 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
                 out.append(v / 255.0)
             else:
                 if not 0 <= v <= 1:
-                    fail(field, value, "alpha in 0..1 (0..255 only in hex: #rrggbbaa)")
+                    fail(field, value, "alpha as a number in 0..1 (0..255 only in hex: #rrggbbaa)")
                 out.append(float(v))
         return tuple(out + [1.0] * (4 - len(out)))  # type: ignore[return-value]
     fail(field, value, allowed)

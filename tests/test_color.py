@@ -75,7 +75,7 @@ def test_alpha_outside_0_to_1_says_where_0_to_255_goes(alpha):
     if math.isinf(alpha):   # not a finite number at all: the general message
         assert str(e.value) == f"items[3].color: got {(10, 20, 30, alpha)!r}, {ALLOWED}"
     else:
-        assert str(e.value) == (f"items[3].color: got {(10, 20, 30, alpha)!r}, alpha must be a number in 0..1 "
+        assert str(e.value) == (f"items[3].color: got {(10, 20, 30, alpha)!r}, expected alpha as a number in 0..1 "
                                 "(0..255 only in hex: #rrggbbaa)")
 
 
