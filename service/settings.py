@@ -38,7 +38,7 @@ import dataclasses
 import os
 from dataclasses import dataclass, field
 
-from glyphmask import config
+from glyphmask import check, config
 
 __all__ = ["Settings", "ENV_PREFIX"]
 
@@ -110,4 +110,5 @@ def _parse(name: str, kind: str, raw: str):
             return float(raw)
         return raw
     except ValueError:
-        raise ValueError(f"{ENV_PREFIX}{name.upper()}: got {raw!r}, expected {'a boolean' if kind == 'bool' else 'an ' + kind if kind == 'int' else 'a number'}") from None
+        expected = {"bool": "a boolean (1, 0, true, false, yes, no, on, off)", "int": "an int"}.get(kind, "a number")
+        raise check.ArgumentError(check.message(ENV_PREFIX + name.upper(), raw, expected)) from None

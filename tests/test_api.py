@@ -15,5 +15,5 @@ def test_all_is_the_curated_list():
         "Canvas", "Font", "FontError", "GlyphCache", "Image", "Layout", "Path", "PathPen", "coverage",
         "default_font", "fill", "fill_batch", "fill_masks", "font_dir", "layout_text", "list_fonts",
         "parse_color", "render_scene", "render_text", "resolve_font", "sample_positions", "Scene", "SceneError",
-        "Stats", "shape", "text_coverage",
+        "Stats", "shape", "text_coverage", "TextOptions",
         "__version__"}
