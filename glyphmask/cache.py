@@ -1,4 +1,4 @@
-"""Subpixel glyph cache: one mask raster per (font, glyph, size, location, samples), LRU by bytes.
+"""Subpixel glyph cache: one mask raster per (font, glyph, size, location, samples, stroke), LRU by bytes.
 
 A glyph is rasterized once with its pen on an integer pixel, into a mask image
 with a one-pixel zero border, and then drawn at any 1/N px offset in x and y
@@ -8,6 +8,11 @@ A miss batch is one outline gather and one fill call: the Font keeps every
 outline it has read packed (per font and location, read once by
 glyphmask.outline), placements are computed on arrays, and
 raster.fill_packed flattens and fills all the missing glyphs at once.
+
+A stroked glyph (outline text, stroke width quantised to 1/64 px) is an
+entry of its own: its fill OR its outline swept by a disc
+(glyphmask.glyphstroke), in a mask image grown by the stroke on every side,
+so it too serves every subpixel offset through the same window kernel.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from . import config
+from .glyphstroke import STROKE_STEPS, stroke_grow, sweep_packed
 from .lru import LRUCache
 from .raster import fill_packed
 from .samples import check_samples
@@ -35,6 +41,7 @@ class GlyphKey(NamedTuple):
     size: float
     location: tuple  # Font.location (normalized variation coordinates)
     samples: int
+    stroke: int = 0  # stroke width in 1/64 px (glyphstroke.stroke_units); 0: the plain fill
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,11 +131,15 @@ class GlyphCache:
     def __len__(self) -> int:
         return len(self._lru)
 
-    def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16) -> list[CachedGlyph]:
-        """Rasters for ``gids`` of ``font`` at ``size`` px per em; all misses rasterized in one kernel call."""
+    def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16, stroke: int = 0
+                 ) -> list[CachedGlyph]:
+        """Rasters for ``gids`` of ``font`` at ``size`` px per em; all misses rasterized in one kernel call.
+
+        ``stroke`` > 0: the glyphs grown by stroke / 64 px (glyphstroke.stroke_units), round joins.
+        """
         samples = check_samples(samples)
-        ident, loc, size = font.identity, font.location, float(size)
-        keys = [GlyphKey(ident, int(g), size, loc, samples) for g in gids]
+        ident, loc, size, stroke = font.identity, font.location, float(size), int(stroke)
+        keys = [GlyphKey(ident, int(g), size, loc, samples, stroke) for g in gids]
         found: dict[GlyphKey, CachedGlyph] = {}
         missing = []
         get = self._lru.get
@@ -142,20 +153,29 @@ class GlyphCache:
             else:
                 found[k] = e
         if missing:
-            for k, e in zip(missing, self._rasterize(font, missing, size, samples)):
+            for k, e in zip(missing, self._rasterize(font, missing, size, samples, stroke)):
                 found[k] = e
                 self._lru.put(k, e)
         return [found[k] for k in keys]
 
-    def _rasterize(self, font, keys, size, samples) -> list[CachedGlyph]:
+    def _rasterize(self, font, keys, size, samples, stroke=0) -> list[CachedGlyph]:
         s = size / font.units_per_em
         pk = font.glyph_outlines([k.gid for k in keys])
         place = _placements(pk.bounds, s)
+        if stroke:   # the ink grows by the stroke on every side (empty glyphs stay empty)
+            g = stroke_grow(stroke)
+            ink = ~np.isnan(pk.bounds[:, 0])
+            place[ink, :2] -= g
+            place[ink, 2:] += 2 * g
         mats = np.zeros((len(keys), 6))
         mats[:, 0] = s
         mats[:, 3] = -s
         mats[:, 4:6] = -place[:, :2]  # font units (y up) -> mask image (y down)
         masks = fill_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats, samples=samples)
+        if stroke:
+            swept = sweep_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats,
+                                 stroke / STROKE_STEPS, samples)
+            masks = [np.bitwise_or(m, w, out=m) for m, w in zip(masks, swept)]
         out = []
         for m, (left, top, w, h) in zip(masks, place.tolist()):
             m.setflags(write=False)

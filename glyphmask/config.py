@@ -84,6 +84,13 @@ SHAPING_CACHE_ENTRIES = 4096
 #: Prepared draws (layout + rasters + instance rows) kept for repeated render_text calls.
 TEXT_RUN_CACHE_ENTRIES = 256
 
+#: Outline text (stroke_width, Pillow's meaning: the glyph grown by this many px, round joins): the largest
+#: accepted width, and the stacked canvas one miss batch of stroked glyphs is swept on (glyphmask.glyphstroke:
+#: at most this many pixels, 8 bytes each, and rows, which keeps every vertex within HALFPLANE_NEAR).
+MAX_STROKE_WIDTH = 256.0
+STROKE_BATCH_PIXELS = 4 * 1024 * 1024
+STROKE_BATCH_ROWS = 16384
+
 #: Largest side and pixel count of a render_text image.
 MAX_TEXT_SIDE = 16384
 MAX_TEXT_PIXELS = 64 * 1024 * 1024

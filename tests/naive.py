@@ -264,3 +264,28 @@ def window_counts(masks: np.ndarray, x0: int, y0: int, h: int, v: int, width: in
     out = np.zeros((height, width), np.int64)
     np.add.at(out, (i[keep], j[keep]), 1)
     return out
+
+# ---------------------------------------------------------------------------
+# Outline text twin (stroke_width)
+
+
+def outline_distance(segs: np.ndarray, width: int, height: int, samples: int = 16) -> np.ndarray:
+    """float (height, width, samples): each sample's distance to the nearest segment (x0, y0, x1, y1 rows)."""
+    pos = pattern(samples).positions
+    jj, ii = np.meshgrid(np.arange(width), np.arange(height))
+    sx = jj[:, :, None] + pos[None, None, :, 0]
+    sy = ii[:, :, None] + pos[None, None, :, 1]
+    best = np.full(sx.shape, np.inf)
+    for x0, y0, x1, y1 in np.asarray(segs, np.float64).reshape(-1, 4):
+        dx, dy = x1 - x0, y1 - y0
+        ll = dx * dx + dy * dy
+        t = np.clip(((sx - x0) * dx + (sy - y0) * dy) / ll, 0.0, 1.0) if ll > 0 else 0.0
+        best = np.minimum(best, np.hypot(sx - (x0 + t * dx), sy - (y0 + t * dy)))
+    return best
+
+
+def stroked_samples(segs: np.ndarray, width: int, height: int, radius: float, samples: int = 16):
+    """(inside, distance): a stroked glyph's samples, bool (height, width, samples), and each sample's distance
+    to the outline. A sample is inside when it is inside the outline (non-zero) or closer than ``radius`` to it."""
+    d = outline_distance(segs, width, height, samples)
+    return inside_samples(segs, width, height, samples, "nonzero") | (d < radius), d

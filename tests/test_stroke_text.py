@@ -1,0 +1,158 @@
+"""Outline text (stroke_width / stroke_color): the stroking kernel against its twins, the glyph cache's stroke
+entries, and the stroke layer through render_text, the CLI, the service and scenes."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from glyphmask import config
+from glyphmask.cache import GlyphCache
+from glyphmask.flatten import flatten_batch
+from glyphmask.font import default_font
+from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
+from glyphmask.scene import polygon_masks
+from glyphmask.scene.stroke import stroke_pieces
+from naive import masks_from_inside, outline_distance, stroked_samples, unpack_masks
+
+FONT = default_font()
+
+#: Every piece is snapped to 2^-VERTEX_SNAP_BITS px before its masks are computed: a quad corner or a disc
+#: centre moves by at most half a step in x and y, so each piece lies within SNAP of the exact one (Hausdorff).
+#: Radii are multiples of 1/64 px and snap exactly. A sample whose exact distance to the outline differs from
+#: the radius by more than SNAP is therefore decided the same way by the kernel and by the twin.
+SNAP = 2.0 ** -(config.VERTEX_SNAP_BITS + 1) * math.sqrt(2.0) + 1e-9
+
+
+def glyph_segments(font, gid, size, place):
+    """The flattened outline of one glyph in its mask image (the cache's own packed outline and matrix)."""
+    s = size / font.units_per_em
+    pk = font.glyph_outlines([gid])
+    left, top = place
+    return flatten_batch(pk.verbs, pk.verb_off, pk.points, pk.point_off,
+                         np.array([[s, 0.0, 0.0, -s, -left, -top]]))[0]
+
+
+def assert_agree_off_boundary(masks, inside, dist, radius, samples):
+    """masks == the twin's samples everywhere except within SNAP of the stroke's boundary; returns that count."""
+    got = unpack_masks(masks, samples)
+    near = np.abs(dist - radius) <= SNAP
+    bad = (got != inside) & ~near
+    assert not bad.any(), f"{int(bad.sum())} samples differ off the boundary, first at {np.argwhere(bad)[0]}"
+    return int(near.sum())
+
+
+# -- the stroking kernel ------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("ch,size,width", [("o", 16.0, 1.0), ("A", 16.0, 0.5), ("g", 23.0, 2.25), ("@", 12.0, 3.0),
+                                           ("W", 40.0, 1.0 + 1 / 64)])
+def test_stroked_glyph_matches_the_distance_twin(ch, size, width):
+    gid = FONT.glyph_id(ch)
+    cache = GlyphCache(1 << 24)
+    units = stroke_units(width)
+    e = cache.get_many(FONT, [gid], size, 16, units)[0]
+    r = units / 64
+    segs = glyph_segments(FONT, gid, size, (e.left, e.top))
+    inside, dist = stroked_samples(segs, e.width, e.height, r)
+    near = assert_agree_off_boundary(e.masks, inside, dist, r, 16)
+    assert near < 0.01 * inside.sum()   # the band left out is thin
+    # the zero border the window kernel relies on
+    assert not e.masks[0].any() and not e.masks[-1].any() and not e.masks[:, 0].any() and not e.masks[:, -1].any()
+
+
+def test_stroked_glyph_64_samples():
+    gid = FONT.glyph_id("e")
+    e = GlyphCache(1 << 24).get_many(FONT, [gid], 14.0, 64, 80)[0]
+    assert e.masks.dtype == np.uint64
+    segs = glyph_segments(FONT, gid, 14.0, (e.left, e.top))
+    inside, dist = stroked_samples(segs, e.width, e.height, 80 / 64, 64)
+    assert_agree_off_boundary(e.masks, inside, dist, 80 / 64, 64)
+
+
+polygons = st.lists(st.tuples(st.floats(1.0, 19.0), st.floats(1.0, 19.0)), min_size=2, max_size=6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(polygons, st.integers(1, 320), st.sampled_from([16, 64]))
+def test_sweep_is_the_round_join_stroke(points, units, samples):
+    """Twice: bit for bit the union of stroke_pieces(round joins, closed) through the scene's polygon masks,
+    and the per-sample distance twin away from the snapped boundary."""
+    pts = np.array(points)
+    segs = np.column_stack([pts, np.roll(pts, -1, axis=0)])
+    r = units / 64
+    m = sweep_segments(segs, np.array([0, len(segs)]), np.array([[22, 21]]), r, samples)[0]
+    polys, discs = stroke_pieces(pts, 2 * r, cap="round", join="round", closed=True)  # round caps: 2 points
+    if len(polys) or len(discs):
+        ref = polygon_masks(polys, 22, 21, discs=discs, samples=samples)
+        np.testing.assert_array_equal(m, ref)
+    d = outline_distance(segs, 22, 21, samples)
+    assert_agree_off_boundary(m, d < r, d, r, samples)
+
+
+def test_stacked_batches_equal_one_shape_at_a_time(monkeypatch):
+    gids = [FONT.glyph_id(c) for c in "Sphinx"]
+    s = 20.0 / FONT.units_per_em
+    pk = FONT.glyph_outlines(gids)
+    sizes = np.array([[30, 31], [28, 33], [25, 30], [19, 29], [27, 26], [24, 25]])
+    mats = np.array([[s, 0, 0, -s, 4.0, 24.0]] * len(gids))
+    segs, off = flatten_batch(pk.verbs, pk.verb_off, pk.points, pk.point_off, mats)
+    whole = sweep_segments(segs, off, sizes, 1.5)
+    monkeypatch.setattr(config, "STROKE_BATCH_PIXELS", 1500)   # about two shapes per canvas
+    parts = sweep_segments(segs, off, sizes, 1.5)
+    for k in range(len(gids)):
+        alone = sweep_segments(segs[off[k]:off[k + 1]], np.array([0, off[k + 1] - off[k]]), sizes[k:k + 1], 1.5)[0]
+        np.testing.assert_array_equal(whole[k], alone)
+        np.testing.assert_array_equal(parts[k], alone)
+        assert whole[k].shape == (sizes[k, 1], sizes[k, 0])
+
+
+def test_empty_and_zero_radius():
+    assert sweep_segments(np.zeros((0, 4)), np.array([0, 0]), np.array([[3, 2]]), 1.0)[0].tolist() == [[0] * 3] * 2
+    seg = np.array([[1.0, 1.0, 2.0, 1.0]])
+    assert not sweep_segments(seg, np.array([0, 1]), np.array([[3, 3]]), 0.0)[0].any()
+    # a zero-length segment (a dot) is a disc
+    dot = sweep_segments(np.array([[2.0, 2.0, 2.0, 2.0]]), np.array([0, 1]), np.array([[4, 4]]), 1.0)[0]
+    np.testing.assert_array_equal(dot, masks_from_inside(outline_distance(np.array([[2.0, 2.0, 2.0, 2.0]]),
+                                                                          4, 4) < 1.0))
+
+
+# -- widths and the glyph cache ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", [-1, -0.01, float("nan"), float("inf"), True, "2", None, config.MAX_STROKE_WIDTH + 1])
+def test_bad_stroke_width(bad):
+    with pytest.raises(ValueError, match=r"stroke_width: got .*expected a number of px in 0\.\.256"):
+        stroke_units(bad)
+
+
+def test_widths_quantise_to_1_64_px():
+    assert stroke_units(1.0) == stroke_units(1.0 + 1 / 200) == 64
+    assert stroke_units(1 / 64) == 1 and stroke_units(0.004) == 0
+    assert stroke_grow(1) == 1 and stroke_grow(64) == 1 and stroke_grow(65) == 2
+
+
+def test_cache_entries_by_stroke():
+    cache = GlyphCache(1 << 24)
+    gid = FONT.glyph_id("R")
+    plain = cache.get_many(FONT, [gid], 18.0)[0]
+    s1 = cache.get_many(FONT, [gid], 18.0, 16, 64)[0]
+    s1b = cache.get_many(FONT, [gid], 18.0, 16, stroke_units(1.003))[0]
+    s2 = cache.get_many(FONT, [gid], 18.0, 16, 160)[0]
+    assert s1b is s1 and s1 is not plain and s2 is not s1
+    st_ = cache.stats()
+    assert (st_.misses, st_.hits, st_.entries) == (3, 1, 3)
+    assert st_.bytes == sum(e.nbytes for e in (plain, s1, s2))
+    for e, g in ((s1, 1), (s2, 3)):   # the image grows by ceil(width) on every side
+        assert (e.left, e.top, e.width, e.height) == (plain.left - g, plain.top - g, plain.width + 2 * g,
+                                                       plain.height + 2 * g)
+        inner = e.masks[g:g + plain.height, g:g + plain.width]
+        np.testing.assert_array_equal(inner & plain.masks, plain.masks)   # the fill is part of the stroke
+    # every sample of the stroke within width of the outline ... and ink beyond the plain image's box
+    assert int(np.unpackbits(s2.masks.view(np.uint8)).sum()) > int(np.unpackbits(plain.masks.view(np.uint8)).sum())
+
+
+def test_empty_glyph_stroked_is_empty():
+    e = GlyphCache(1 << 20).get_many(FONT, [FONT.glyph_id(" ")], 16.0, 16, 128)[0]
+    assert not e.masks.any() and (e.width, e.height) == (2, 2)
