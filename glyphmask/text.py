@@ -7,6 +7,10 @@ kernel reads, with a glyph id -> slot table per font. Only glyphs missing from
 the atlas go to the glyph cache, and only glyphs whose footprint touches the
 canvas are looked up (or rasterized) at all. The instance rows are built with
 numpy and drawn, shaded and written into the uint8 output by one kernel call.
+
+Outline text (stroke_width, Pillow's meaning) is a second layer: the stroked
+rasters (glyph cache entries of their own, one atlas per stroke width) drawn
+in the stroke colour, then the plain glyphs on top, source-over.
 """
 
 from __future__ import annotations
@@ -22,8 +26,9 @@ from . import cancel, config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
 from .fonttables import FontTable
+from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, srgb_to_linear
-from .kernels.composite import shade_lut
+from .kernels.composite import over_coverage, shade_lut, to_straight_rgba8
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_text
 from .lru import LRUCache
@@ -53,7 +58,7 @@ _NO_OUT32 = np.zeros((1, 1), np.uint32)
 # -- the glyph atlas ---------------------------------------------------------------------
 
 class _Atlas:
-    """Rasters of one (glyph cache, size, samples), packed end to end for the window kernels; append-only.
+    """Rasters of one (glyph cache, size, samples, stroke), packed end to end for the window kernels; append-only.
 
     ``data`` holds, per slot, pack_windows16's words (16 samples) or the uint64
     masks (64 samples); ``off``, ``mw``, ``mh``, ``left``, ``top`` describe the
@@ -61,8 +66,8 @@ class _Atlas:
     draw that read them keeps a consistent view while another thread appends.
     """
 
-    def __init__(self, cache: GlyphCache, size: float, samples: int):
-        self.cache, self.size, self.samples = cache, size, samples
+    def __init__(self, cache: GlyphCache, size: float, samples: int, stroke: int = 0):
+        self.cache, self.size, self.samples, self.stroke = cache, size, samples, stroke
         self.tables = FontTable(lambda font: np.full(font.num_glyphs, -1, np.int32))   # slot per glyph id
         self.n = 0
         self.used = 0
@@ -97,7 +102,8 @@ class _Atlas:
         with self.lock:
             need = np.unique(gids[table[gids] < 0])
             if need.size:
-                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples))
+                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples,
+                                                              self.stroke))
 
     def _append(self, table, gids, rasters) -> None:
         k = len(rasters)
@@ -131,26 +137,26 @@ class _Atlas:
         self._count()
 
 
-#: Shared atlases, by (glyph cache token, size, samples); bounded by bytes (an atlas is re-stored as it grows).
+#: Shared atlases, by (glyph cache token, size, samples, stroke); bounded by bytes (an atlas is re-stored as it grows).
 _ATLASES = LRUCache("text-atlas", max_bytes=config.TEXT_ATLAS_CACHE_BYTES)
 _TOKENS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _TOKEN_COUNTER = itertools.count()
 _ATLAS_LOCK = threading.Lock()
 
 
-def _shared_atlas(cache: GlyphCache, size: float, samples: int) -> tuple[_Atlas, tuple]:
-    """The shared atlas of (cache, size, samples) and its key in _ATLASES."""
+def _shared_atlas(cache: GlyphCache, size: float, samples: int, stroke: int = 0) -> tuple[_Atlas, tuple]:
+    """The shared atlas of (cache, size, samples, stroke) and its key in _ATLASES."""
     token = _TOKENS.get(cache)
     if token is None:
         with _ATLAS_LOCK:
             token = _TOKENS.setdefault(cache, next(_TOKEN_COUNTER))
-    key = (token, size, samples)
+    key = (token, size, samples, stroke)
     atlas = _ATLASES.get(key)
     if atlas is None:
         with _ATLAS_LOCK:
             atlas = _ATLASES.peek(key)
             if atlas is None:
-                atlas = _Atlas(cache, size, samples)
+                atlas = _Atlas(cache, size, samples, stroke)
                 _ATLASES.put(key, atlas)
     return atlas, key
 
@@ -221,8 +227,9 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
     inst = np.empty((gids.size, 5), np.int64)
     need = np.zeros(gids.size, np.bool_)
     args = (fi, gids, xs, ys, float(dx), float(dy), samples, boxes)
+    grow = float(stroke_grow(atlas.stroke))
     m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top,
-                               inst, need)
+                               inst, need, grow)
     while flagged:   # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
         for f in np.unique(fi[need]).tolist():
             cancel.check()
@@ -233,12 +240,13 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
                 atlas.fetch(fonts[f], g)
         need[:] = False
         m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left,
-                                   atlas.top, inst, need)
+                                   atlas.top, inst, need, grow)
     return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
 
 
 def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
-                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0) -> np.ndarray:
+                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0,
+                    stroke_width: float = 0.0) -> np.ndarray:
     """Coverage (height, width) float32 of positioned glyphs, drawn through the subpixel glyph cache.
 
     ``glyphs`` is a sequence of (font, glyph id, x, y): the pen position in
@@ -248,6 +256,7 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     offset. Overlapping glyphs combine as source-over of their coverages.
     Glyphs that do not touch the canvas are skipped. Every call asks ``cache``
     (a private atlas per call, unlike render_text's shared ones).
+    ``stroke_width`` > 0: the glyphs grown by that many px (outline text).
 
     >>> from glyphmask.font import default_font
     >>> f = default_font()
@@ -256,13 +265,14 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     18.25
     """
     samples = check_samples(samples)
+    stroke = stroke_units(stroke_width)
     cache = default_cache() if cache is None else cache
     cov = np.zeros((height, width), np.float32)
     if len(glyphs):
         fonts = list(dict.fromkeys(g[0] for g in glyphs))
         index = {f: k for k, f in enumerate(fonts)}
         _prepare(fonts, [index[g[0]] for g in glyphs], [g[1] for g in glyphs], [g[2] for g in glyphs],
-                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples), dx, dy,
+                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples, stroke), dx, dy,
                  width, height).draw(cov, samples)
     return cov
 
@@ -289,11 +299,12 @@ def _check_gamma(gamma) -> float:
 
 
 def _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
-              features, direction, language, script, fallback, samples, cache, keep=True):
-    """Validate, lay out and prepare the draw of ``text``: (prepared draw, canvas width, height).
+              features, direction, language, script, fallback, samples, cache, keep=True, strokes=(0,)):
+    """Validate, lay out and prepare the draw of ``text``: (prepared draw per stroke, canvas width, height).
 
-    With ``keep`` the draw is kept in _RUNS for the next call with this layout (render_text keeps
-    its own plan instead)."""
+    ``strokes``: the layers' stroke widths in 1/64 px (0: the plain glyphs); the canvas fits the
+    widest. With ``keep`` the draws are kept in _RUNS for the next call with this layout (render_text
+    keeps its own plan instead)."""
     samples = check_samples(samples)
     side = config.MAX_TEXT_SIDE
     width = _check_int("width", width, 1, side, none_ok=True)
@@ -302,43 +313,45 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
     lay = layout_text(text, font, size, origin=origin, max_width=max_width, align=align, line_height=line_height,
                       letter_spacing=letter_spacing, features=features, direction=direction, language=language,
                       script=script, fallback=fallback)
-    key = (id(lay), samples, width, height, padding, id(cache))
+    key = (id(lay), samples, width, height, padding, id(cache), strokes)
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
-        _, W, H, prep = hit
+        _, W, H, preps = hit
     else:
-        W, H, dx, dy = _canvas(lay, width, height, padding, origin is None)
+        W, H, dx, dy = _canvas(lay, width, height, padding, origin is None, max(strokes) / STROKE_STEPS)
         if W * H > config.MAX_TEXT_PIXELS:
             raise ValueError(f"width x height: the text needs {W}x{H} px, more than the {config.MAX_TEXT_PIXELS} "
                              "px allowed; pass max_width to wrap, or a smaller size")
         cache = default_cache() if cache is None else cache
 
-        def prepare():
-            atlas, akey = _shared_atlas(cache, lay.size, samples)
+        def prepare(stroke):
+            atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
             g = lay.glyphs
             p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
-                         prepare, lay.nbytes)
+                         lambda: prepare(stroke), lay.nbytes)
             if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
                 atlas.stored_bytes = atlas.nbytes
                 _ATLASES.put(akey, atlas)
             if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
                 p.pin(atlas)
             return p, atlas
-        prep, _ = prepare()
+        preps = tuple(prepare(stroke)[0] for stroke in strokes)
         if keep:
-            _RUNS.put(key, (lay, W, H, prep))
-    return prep, W, H
+            _RUNS.put(key, (lay, W, H, preps))
+    return preps, W, H
 
 
-def _canvas(lay, width, height, padding, default_origin):
+def _canvas(lay, width, height, padding, default_origin, grow=0.0):
     """Canvas size and the integer shift of the layout onto it.
 
     Without a size, the canvas is the ink box (the advance box for text with
-    no ink) plus ``padding``, and the layout moves by whole pixels so its
-    subpixel positions are kept. With a size, positions stay as laid out
-    (shifted by ``padding`` when the origin is the default one).
+    no ink) grown by ``grow`` px (the stroke width) plus ``padding``, and the
+    layout moves by whole pixels so its subpixel positions are kept. With a
+    size, positions stay as laid out (shifted by ``padding`` when the origin
+    is the default one).
     """
-    x0, y0, x1, y1 = lay.ink_bounds or lay.bounds
+    ink = lay.ink_bounds
+    x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - grow, ink[1] - grow, ink[2] + grow, ink[3] + grow)
     if width is None and height is None:
         dx, dy = padding - math.floor(x0), padding - math.floor(y0)
         return (max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
@@ -352,16 +365,20 @@ def _canvas(lay, width, height, padding, default_origin):
 def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, height=None, origin=None,
                   max_width=None, align="left", line_height=1.0, letter_spacing=0.0, padding=0, features=None,
                   direction=None, language=None, script=None, fallback=(), samples=16, gamma=1.0,
-                  cache: GlyphCache | None = None) -> np.ndarray:
+                  cache: GlyphCache | None = None, stroke_width=0.0) -> np.ndarray:
     """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`.
+
+    With ``stroke_width`` it is the coverage of the stroked glyphs (fill and stroke together: all the
+    ink of the text, the image grown by the width).
 
     >>> cov = text_coverage("Hi", size=20)
     >>> cov.dtype, cov.max()
     (dtype('float32'), np.float32(1.0))
     """
     inv_gamma = 1.0 / _check_gamma(gamma)
-    prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing,
-                           padding, features, direction, language, script, fallback, samples, cache)
+    (prep,), W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
+                              letter_spacing, padding, features, direction, language, script, fallback, samples,
+                              cache, strokes=(stroke_units(stroke_width),))
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, samples)
     if inv_gamma != 1.0:
@@ -401,19 +418,35 @@ def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
 
 
 class _Plan:
-    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table."""
+    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table.
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes")
+    ``under``: outline text in two colours, the stroke layer's (prepared draw, colour) drawn under ``prep``.
+    """
 
-    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
-        self.prep, self.W, self.H, self.samples = prep, W, H, samples
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "under")
+
+    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, under=None):
+        self.prep, self.W, self.H, self.samples, self.under = prep, W, H, samples, under
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
-        self.nbytes = prep.nbytes + 400
+        self.nbytes = prep.nbytes + 400 + (under[0].nbytes if under else 0)
 
     def render(self) -> Image:
         out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
-        self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
+        if self.under is None:
+            self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
+            return Image(out)
+        # two layers: stroke colour, then fill colour, source-over a premultiplied canvas in the blending space
+        bg = self.bg
+        canvas = np.empty((self.H, self.W, 4), np.float32)
+        canvas[...] = (bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3])
+        for prep, rgba in (self.under, (self.prep, self.fg)):
+            cov = np.zeros((self.H, self.W), np.float32)
+            prep.draw(cov, self.samples)
+            if self.inv_gamma != 1.0:
+                np.power(cov, self.inv_gamma, out=cov)
+            over_coverage(canvas, cov, 0, 0, *(float(v) for v in rgba))
+        to_straight_rgba8(canvas, self.linear, out)
         return Image(out)
 
 
@@ -436,7 +469,8 @@ def clear_text_caches() -> None:
 def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", background=None, width=None,
                 height=None, origin=None, max_width=None, align="left", line_height=1.0, letter_spacing=0.0,
                 padding=0, features=None, direction=None, language=None, script=None, fallback=(), samples=16,
-                gamma=1.0, linear=False, cache: GlyphCache | None = None) -> Image:
+                gamma=1.0, linear=False, cache: GlyphCache | None = None, stroke_width=0.0,
+                stroke_color=None) -> Image:
     """Render ``text`` to an RGBA Image (straight alpha).
 
     - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
@@ -452,6 +486,11 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
     - ``samples``: 16 or 64 per pixel; glyphs are positioned to 1/16 (1/64) px.
     - ``gamma``: coverage is raised to 1/gamma before blending; above 1 thickens
       strokes (useful for light text on dark backgrounds), below 1 thins them.
+    - ``stroke_width``, ``stroke_color``: outline text as Pillow's ImageDraw.text
+      draws it (stroke_width, stroke_fill): the glyphs grown by stroke_width px
+      (0..256, to 1/64 px) with round joins, drawn in stroke_color (None: ``color``)
+      under the glyphs in ``color``; with both colours equal only the grown glyphs
+      are drawn. The image grows by the width on every side.
 
     Repeated calls with the same arguments replay a cached plan.
 
@@ -461,7 +500,8 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
     """
     key = (text, font, size, color, background, width, height, origin, max_width, align, line_height,
            letter_spacing, padding, tuple(sorted(features.items())) if isinstance(features, dict) else features,
-           direction, language, script, tuple(fallback), samples, gamma, linear, id(cache))
+           direction, language, script, tuple(fallback), samples, gamma, linear, id(cache), stroke_width,
+           stroke_color)
     try:
         plan = _PLANS.get(key)
     except TypeError:  # an unhashable argument (a list origin, say): no memo, same result
@@ -470,13 +510,17 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         inv_gamma = 1.0 / _check_gamma(gamma)
         fg = _parse_color(color, "color")
         bg = (0.0, 0.0, 0.0, 0.0) if background is None else _parse_color(background, "background")
-        prep, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
-                               letter_spacing, padding, features, direction, language, script, fallback, samples,
-                               cache, keep=False)
+        stroke = stroke_units(stroke_width)
+        sc = fg if stroke_color is None or not stroke else _parse_color(stroke_color, "stroke_color")
+        strokes = (stroke,) if sc == fg else (stroke, 0)   # one colour: the stroked glyphs hold the fill (Pillow)
+        preps, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
+                                letter_spacing, padding, features, direction, language, script, fallback, samples,
+                                cache, keep=False, strokes=strokes)
         if linear:
-            fg = (*map(srgb_to_linear, fg[:3]), fg[3])
+            fg, sc = ((*map(srgb_to_linear, c[:3]), c[3]) for c in (fg, sc))
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-        plan = _Plan(prep, W, H, fg, bg, inv_gamma, bool(linear), samples)
+        under = (preps[0], sc) if len(preps) == 2 else None
+        plan = _Plan(preps[-1], W, H, fg, bg, inv_gamma, bool(linear), samples, under)
         if key is not None:
             _PLANS.put(key, plan)
     return plan.render()

@@ -117,7 +117,7 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
 
 
 @jit
-def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, inst, need):
+def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, inst, need, grow):
     """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
 
     Glyph k is gids[k] of font fi[k]. The pen (xs + dx, ys + dy) splits into whole
@@ -128,6 +128,7 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
     glyph counts as on the canvas when its drawn rows/columns 1..size-1 may reach it (a
     pixel of slack either way); one without a slot yet (slots[font][gid] < 0, or a slot
     newer than ``left``/``top``) or without a box read (NaN) is flagged in ``need`` instead.
+    ``grow``: whole pixels the atlas' images add on every side (stroked glyphs; 0 for plain ones).
     Returns (rows written, glyphs flagged).
     """
     m = 0
@@ -154,10 +155,10 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
         if vy == N:
             iy += 1.0
             vy = 0.0
-        lf = np.floor(b[0] * sc) - 1.0
-        tp = np.floor(-b[3] * sc) - 1.0
-        w = max(2.0, np.ceil(b[2] * sc) + 1.0 - lf)
-        h = max(2.0, np.ceil(-b[1] * sc) + 1.0 - tp)
+        lf = np.floor(b[0] * sc) - 1.0 - grow
+        tp = np.floor(-b[3] * sc) - 1.0 - grow
+        w = max(2.0, np.ceil(b[2] * sc) + 1.0 + grow - lf)
+        h = max(2.0, np.ceil(-b[1] * sc) + 1.0 + grow - tp)
         x0, y0 = ix + lf, iy + tp
         if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
             s = slots[f][gid]
