@@ -289,3 +289,34 @@ def stroked_samples(segs: np.ndarray, width: int, height: int, radius: float, sa
     to the outline. A sample is inside when it is inside the outline (non-zero) or closer than ``radius`` to it."""
     d = outline_distance(segs, width, height, samples)
     return inside_samples(segs, width, height, samples, "nonzero") | (d < radius), d
+
+
+def shade_layers(layers, bg, gamma=1.0, linear=False):
+    """Layers of (coverage, colour) source-over ``bg`` in order (outline text: stroke, then fill), straight-alpha
+    uint8 RGBA: the blend per pixel in numpy, float64, premultiplied, in linear light when ``linear``."""
+    def lin(v):
+        return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
+
+    def space(c):
+        c = [float(v) for v in c]
+        return [lin(v) for v in c[:3]] + [c[3]] if linear else c
+
+    b = space(bg)
+    shape = np.shape(layers[0][0])
+    acc = np.empty(shape + (4,))
+    acc[...] = [b[0] * b[3], b[1] * b[3], b[2] * b[3], b[3]]
+    for cov, color in layers:
+        c = np.asarray(cov, np.float64)
+        c = np.where(c > 0, c ** (1.0 / gamma), 0.0)[..., None]
+        f = space(color)
+        acc = np.array([f[0] * f[3], f[1] * f[3], f[2] * f[3], f[3]]) * c + acc * (1.0 - f[3] * c)
+    a = acc[..., 3]
+    out = np.zeros(shape + (4,), np.uint8)
+    safe = np.where(a > 0, a, 1.0)
+    for ch in range(3):
+        v = np.clip(acc[..., ch] / safe, 0.0, 1.0)
+        if linear:
+            v = np.where(v <= 0.0031308, 12.92 * v, 1.055 * v ** (1 / 2.4) - 0.055)
+        out[..., ch] = np.where(a > 0, np.floor(v * 255.0 + 0.5), 0)
+    out[..., 3] = np.where(a > 0, np.floor(np.minimum(a, 1.0) * 255.0 + 0.5), 0)
+    return out

@@ -7,14 +7,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from glyphmask import config
+from glyphmask import config, render_text, text_coverage
 from glyphmask.cache import GlyphCache
+from glyphmask.color import parse_color
+from glyphmask.layout import layout_text
+from glyphmask.samples import pattern
+from glyphmask.text import glyphs_coverage
 from glyphmask.flatten import flatten_batch
 from glyphmask.font import default_font
 from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
 from glyphmask.scene import polygon_masks
 from glyphmask.scene.stroke import stroke_pieces
-from naive import masks_from_inside, outline_distance, stroked_samples, unpack_masks
+from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks
 
 FONT = default_font()
 
@@ -156,3 +160,153 @@ def test_cache_entries_by_stroke():
 def test_empty_glyph_stroked_is_empty():
     e = GlyphCache(1 << 20).get_many(FONT, [FONT.glyph_id(" ")], 16.0, 16, 128)[0]
     assert not e.masks.any() and (e.width, e.height) == (2, 2)
+
+
+# -- drawing stroked rasters: placement, offsets, culling -------------------------------------------------
+
+
+def binned_counts(e, px, py, width, height, samples=16):
+    """Per output pixel, the set samples of cached entry ``e`` with its pen at (px, py), binned where they land."""
+    pos = pattern(samples).positions
+    r, c, b = np.nonzero(unpack_masks(e.masks, samples))
+    qx = px + e.left + c + pos[b, 0]
+    qy = py + e.top + r + pos[b, 1]
+    counts = np.zeros((height, width), np.int64)
+    ok = (qx >= 0) & (qx < width) & (qy >= 0) & (qy < height)
+    np.add.at(counts, (np.floor(qy[ok]).astype(int), np.floor(qx[ok]).astype(int)), 1)
+    return counts
+
+
+@pytest.mark.parametrize("h,v", [(0, 0), (3, 11), (8, 8), (15, 1), (9, 14)])
+def test_stroked_glyph_at_subpixel_offsets(h, v):
+    cache = GlyphCache(1 << 24)
+    gid = FONT.glyph_id("S")
+    e = cache.get_many(FONT, [gid], 16.0, 16, 128)[0]
+    px, py = 4 + h / 16, 18 + v / 16
+    cov = glyphs_coverage([(FONT, gid, px, py)], 16.0, 24, 26, cache=cache, stroke_width=2.0)
+    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), binned_counts(e, px, py, 24, 26))
+
+
+def test_stroke_reaching_the_canvas_is_drawn():
+    """A glyph whose fill lies off the canvas but whose stroke reaches it (the cull grows by the stroke)."""
+    gid = FONT.glyph_id("l")
+    full = glyphs_coverage([(FONT, gid, 10.0, 20.0)], 20.0, 30, 30, stroke_width=5.0)
+    right = np.nonzero(full.any(axis=0))[0].max()
+    x = -(right - 10) + 0.5   # the stroke's last column lands in canvas column 0 ...
+    clipped = glyphs_coverage([(FONT, gid, x, 20.0)], 20.0, 6, 30, stroke_width=5.0)
+    plain = glyphs_coverage([(FONT, gid, x, 20.0)], 20.0, 6, 30)
+    assert not plain.any() and clipped[:, 0].any()   # ... where the fill does not reach
+    np.testing.assert_array_equal(clipped, glyphs_coverage([(FONT, gid, x + 10, 20.0)], 20.0, 16, 30,
+                                                           stroke_width=5.0)[:, 10:])
+
+
+# -- render_text / text_coverage ----------------------------------------------------------------------
+
+
+ARGS = dict(size=21.0, width=150, height=34, origin=(6.3, 25.6))
+
+
+@pytest.mark.parametrize("kw", [dict(), dict(gamma=1.8), dict(linear=True), dict(samples=64)])
+def test_two_colours_are_stroke_then_fill(kw):
+    text = "Wavy, AVA fj"
+    img = render_text(text, **ARGS, color="#fff8", stroke_width=1.75, stroke_color="#c02010", background="#123",
+                      **kw)
+    samples = kw.get("samples", 16)
+    stroke = text_coverage(text, **ARGS, stroke_width=1.75, samples=samples)
+    fill = text_coverage(text, **ARGS, samples=samples)
+    expected = shade_layers([(stroke, parse_color("#c02010")), (fill, parse_color("#fff8"))], parse_color("#123"),
+                            kw.get("gamma", 1.0), kw.get("linear", False))
+    assert np.abs(img.array.astype(int) - expected).max() <= 1
+    assert (stroke >= fill).all()   # the stroked glyphs hold the plain ones
+
+
+def test_one_colour_is_the_stroked_glyphs_only():
+    a = render_text("Hi there", size=30, color="#2468", stroke_width=2.5, background="#fff")
+    b = render_text("Hi there", size=30, color="#2468", stroke_width=2.5, stroke_color="#22446688", background="#fff")
+    np.testing.assert_array_equal(a.array, b.array)
+    cov = text_coverage("Hi there", size=30, stroke_width=2.5)
+    assert np.abs(a.array.astype(int) - shade(cov, parse_color("#2468"), parse_color("#fff"))).max() <= 1
+
+
+def test_zero_width_is_plain_text():
+    a = render_text("plain", size=18, color="#000", stroke_width=0, stroke_color="#f00")
+    np.testing.assert_array_equal(a.array, render_text("plain", size=18, color="#000").array)
+    np.testing.assert_array_equal(text_coverage("plain", stroke_width=0.0), text_coverage("plain"))
+
+
+@pytest.mark.parametrize("width", [1.0, 2.3, 7.0])
+def test_the_image_grows_by_the_width(width):
+    lay = layout_text("Grow", None, 24.0)
+    x0, y0, x1, y1 = lay.ink_bounds
+    cov = text_coverage("Grow", size=24, stroke_width=width, padding=1)
+    r = stroke_units(width) / 64
+    assert cov.shape == (math.ceil(y1 + r) - math.floor(y0 - r) + 2, math.ceil(x1 + r) - math.floor(x0 - r) + 2)
+    assert cov[0].max() == 0 and cov[:, 0].max() == 0 and cov[-1].max() == 0 and cov[:, -1].max() == 0
+    assert cov[1].max() > 0 and cov[:, 1].max() > 0 and cov[-2].max() > 0 and cov[:, -2].max() > 0
+
+
+def test_plans_differ_by_stroke():
+    a = render_text("memo", stroke_width=1, stroke_color="#f00", background="#fff")
+    b = render_text("memo", stroke_width=1, stroke_color="#00f", background="#fff")
+    c = render_text("memo", stroke_width=2, stroke_color="#00f", background="#fff")
+    assert (a.array != b.array).any() and a.array.shape == b.array.shape and c.array.shape != b.array.shape
+    np.testing.assert_array_equal(render_text("memo", stroke_width=1, stroke_color="#f00", background="#fff").array,
+                                  a.array)
+
+
+@pytest.mark.parametrize("kw,msg", [(dict(stroke_width=-2), "stroke_width: got -2"),
+                                    (dict(stroke_width="3"), "stroke_width: got '3'"),
+                                    (dict(stroke_width=1e9), "stroke_width: got 1000000000.0"),
+                                    (dict(stroke_width=1, stroke_color="#ggg"), "stroke_color")])
+def test_bad_stroke_arguments(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        render_text("x", **kw)
+    if "stroke_color" not in kw:
+        with pytest.raises(ValueError, match=msg):
+            text_coverage("x", **kw)
+
+
+# -- against Pillow (FreeType's stroker) ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("size", [16, 32, 64])
+def test_ink_area_and_box_match_pillow(size):
+    """Pillow's ImageDraw.text(stroke_width=w, stroke_fill) with the same font, size and pen, stroke and fill
+    in one colour (all the ink), against text_coverage(stroke_width=w).
+
+    The renderers differ before any stroke: Pillow hints the outlines (stems and heights snap to pixels)
+    and uses exact-area coverage, glyphmask draws the unhinted outline with 16 samples. That difference
+    is measured on the plain text (d0). The stroke adds FreeType's own: its stroker offsets the outline
+    in 26.6 fixed point (1/64 px along a perimeter P, estimated as the added area / w) and approximates
+    arcs by Beziers, where glyphmask sweeps the flattened outline (1/128 px) with exact discs. So
+    |area - Pillow's| <= |d0| + P / 64 + 1, and each side of the ink box within 1 px of Pillow's.
+    """
+    from PIL import Image as PILImage, ImageDraw, ImageFont
+
+    text = "Hamburgefonstiv"
+    pf = ImageFont.truetype(str(FONT.path), size)
+    W, H, origin = size * 10, size * 2, (20.0, size * 1.4)
+
+    def pillow(w):
+        im = PILImage.new("L", (W, H), 0)
+        ImageDraw.Draw(im).text(origin, text, font=pf, fill=255, anchor="ls", stroke_width=w, stroke_fill=255)
+        return np.asarray(im) / 255.0
+
+    def ours(w):
+        return text_coverage(text, size=size, width=W, height=H, origin=origin, stroke_width=w)
+
+    def box(a):
+        ys, xs = np.nonzero(a > 0)
+        return np.array([xs.min(), ys.min(), xs.max() + 1, ys.max() + 1])
+
+    d0 = ours(0).sum() - pillow(0).sum()
+    for w in (1, 2, 3.5):
+        a, p = ours(w), pillow(w)
+        perimeter = (a.sum() - ours(0).sum()) / w
+        assert abs(a.sum() - p.sum()) <= abs(d0) + perimeter / 64 + 1, (w, a.sum(), p.sum(), d0)
+        assert np.abs(box(a) - box(p)).max() <= 1, (w, box(a), box(p))
+        # and no ink beyond the layout's ink box grown by the width (what the canvas is sized for)
+        x0, y0, x1, y1 = layout_text(text, None, size, origin=origin).ink_bounds
+        bx0, by0, bx1, by1 = box(a)
+        assert bx0 >= math.floor(x0 - w) and by0 >= math.floor(y0 - w), (box(a), x0, y0)
+        assert bx1 <= math.ceil(x1 + w) and by1 <= math.ceil(y1 + w), (box(a), x1, y1)
