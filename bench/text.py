@@ -41,6 +41,14 @@
    string vs ImageFont.getbbox; a new 2,000-character paragraph wrapped to
    600 px vs Pillow's getlength word wrap + multiline_text; and the split of a
    new line (shaping, layout, look-up, draw + shade), medians of single calls.
+6. Outline text (issue 17.2; --stroke-only runs just this): stroked vs plain.
+   Cold glyphs: GlyphCache().get_many of the 95 ASCII glyphs at 16 px (a
+   fresh cache per call, outlines read beforehand), plain and with strokes of
+   1 and 2 px; warm line: render_text of the line (memo hit) plain, stroked
+   in one colour (one layer) and in two (a red 1 px stroke under black), and
+   a new string (a counter in it) with warm glyphs, plain and stroked; Pillow
+   ImageDraw.text with and without stroke_width=1 (Pillow caches nothing, so
+   each of its calls strokes every glyph again).
 
 Writes results_text.json and results_text.md (common.write_results, stem
 "results_text", so it sits beside raster.py's results.json without
@@ -699,6 +707,72 @@ def new_string_report(new, raw, split, meta, with_skia) -> str:
     return "\n".join(L)
 
 
+STROKE_COLORS = dict(color="#000000", stroke_color="#d02010")
+
+
+def stroke_entries(font, path):
+    """Section 6: (cold glyph entries, warm line entries)."""
+    gids = [font.glyph_id(c) for c in CHARS]
+    font.glyph_outlines(gids)
+    n = len(gids)
+    cold = [common.Entry(f"get_many mask16{'' if not w else f' stroke {w} px'}",
+                         lambda w=w: glyphmask.GlyphCache().get_many(font, gids, float(SIZE), 16, 64 * w), n)
+            for w in (0, 1, 2)]
+    pil = PillowPeer(path)
+    counter = itertools.count(1)
+
+    def fresh():
+        return f"{LINE[:-10]}{next(counter):010d}"
+
+    def pillow(width):
+        def run():
+            im = pil.Image.new("RGBA", (WIDTH, HEIGHT), (255, 255, 255, 255))
+            pil.ImageDraw.Draw(im).text(ORIGIN, LINE, font=pil.font, fill=(0, 0, 0, 255), anchor="ls",
+                                        stroke_width=width, stroke_fill=(208, 32, 16, 255))
+            return im
+        return run
+
+    warm = [common.Entry("render_text plain", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
+            common.Entry("render_text stroke 1 px, one colour",
+                         lambda: glyphmask.render_text(LINE, font, stroke_width=1, **RT_KW)),
+            common.Entry("render_text stroke 1 px, two colours",
+                         lambda: glyphmask.render_text(LINE, font, stroke_width=1, **STROKE_COLORS, **RT_KW)),
+            common.Entry("render_text new string plain", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
+            common.Entry("render_text new string stroke 1 px, two colours",
+                         lambda: glyphmask.render_text(fresh(), font, stroke_width=1, **STROKE_COLORS, **RT_KW)),
+            common.Entry("pillow text plain", pillow(0)),
+            common.Entry("pillow text stroke 1 px, two colours", pillow(1))]
+    return cold, warm
+
+
+def run_stroke(font, path, reps, min_sample, prog):
+    cold, warm = stroke_entries(font, path)
+    raw = common.run_interleaved(cold, reps=reps, warmup=2, min_sample_s=min_sample, progress=prog("stroked glyphs"))
+    print()
+    raw.update(common.run_interleaved(warm, reps=reps, warmup=3, min_sample_s=min_sample,
+                                      progress=prog("stroked line")))
+    print()
+    summary = {k: common.summarize(v) for k, v in raw.items()}
+    L = ["## Outline text: stroked vs plain", ""]
+    rows = []
+    for base, keys, unit in (("get_many mask16", [e.key for e in cold], "us/glyph"),
+                             ("render_text plain", [e.key for e in warm[:3]], "us"),
+                             ("render_text new string plain", [e.key for e in warm[3:5]], "us"),
+                             ("pillow text plain", [e.key for e in warm[5:]], "us")):
+        for k in keys:
+            r = None if k == base else common.paired_ratios(raw[k], raw[base])["ratio"]
+            rows.append([k, unit, common.fmt_us(summary[k]["median"]),
+                         f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}",
+                         "" if r is None else f"{r:.2f}x"])
+    L.append(common.markdown_table(["case", "unit", "median", "min-max", "vs plain"], rows, "llrrr"))
+    L.append("")
+    L.append(f"DejaVu Sans {SIZE} px; line \"{LINE}\" on {WIDTH}x{HEIGHT}, pen at {ORIGIN}, on white. Cold: a fresh "
+             "GlyphCache per call, all 95 printable ASCII glyphs missing (one raster batch). Warm: the repeated call "
+             "(plan memo) and a new string with every glyph rasterized; two colours = a #d02010 stroke under "
+             "black. Ratios: medians, each against the plain case of its group, in one interleaved run.")
+    return summary, raw, "\n".join(L)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench text", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (under ~30 s)")
@@ -707,6 +781,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-skia", action="store_true", help="leave out skia-python")
     ap.add_argument("--no-profile", action="store_true", help="leave out the warm-path profile")
     ap.add_argument("--new-only", action="store_true", help="only the new-string cases and their split")
+    ap.add_argument("--stroke-only", action="store_true", help="only outline text: stroked vs plain (section 6)")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -740,6 +815,15 @@ def main(argv=None) -> int:
         common.write_results(out_dir, {"machine": info, "config": cfg, "new_string_s": new,
                                        "new_string_split_s": split, "raw": {"new": new_raw}}, md,
                              stem="results_text_new")
+        print(md)
+        return 0
+
+    if args.stroke_only:
+        stroke, stroke_raw, stroke_md = run_stroke(font, path, reps, min_sample, prog)
+        info["loadavg_end"] = list(os.getloadavg())
+        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + stroke_md
+        common.write_results(out_dir, {"machine": info, "config": cfg, "stroke_s": stroke, "raw": {"stroke": stroke_raw}},
+                             md, stem="results_text_stroke")
         print(md)
         return 0
 
@@ -782,6 +866,9 @@ def main(argv=None) -> int:
     # 5. New strings with warm glyphs.
     new, new_raw, split, new_md = run_new(font, path, with_skia, reps, min_sample, prog)
 
+    # 6. Outline text.
+    stroke, stroke_raw, stroke_md = run_stroke(font, path, reps, min_sample, prog)
+
     png, ink = compare_png(out_dir, font, positioned, path, with_skia)
 
     targets = []
@@ -805,13 +892,15 @@ def main(argv=None) -> int:
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
     md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) + "\n\n" + new_md
+    md += "\n\n" + stroke_md
     md += (f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
            f"{first_call_s * 1e3:.2f} ms.")
     data = {"machine": info, "config": cfg, "warm_line_s": warm, "uncached_s_per_glyph": unc["summary"],
             "cold_line_s": cold["summary"], "first_call_in_process_s": first_call_s, "targets": targets,
             "profile_s": prof, "profile_meta": prof_meta, "ink_boxes": ink,
-            "new_string_s": new, "new_string_split_s": split,
-            "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw}}
+            "new_string_s": new, "new_string_split_s": split, "stroke_s": stroke,
+            "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw,
+                    "stroke": stroke_raw}}
     jp, mp = common.write_results(out_dir, data, md, stem="results_text")
     print()
     print(md)

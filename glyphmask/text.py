@@ -28,7 +28,8 @@ from .color import parse_color
 from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, srgb_to_linear
-from .kernels.composite import over_coverage, shade_lut, to_straight_rgba8
+from .kernels.composite import shade_lut
+from .kernels.layers import shade_fill_over
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_text
 from .lru import LRUCache
@@ -420,33 +421,34 @@ def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
 class _Plan:
     """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table.
 
-    ``under``: outline text in two colours, the stroke layer's (prepared draw, colour) drawn under ``prep``.
+    ``over``: outline text in two colours, the fill layer's (prepared draw, colour array) drawn over ``prep``
+    (the stroke layer, shaded in ``fg``).
     """
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "under")
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over")
 
-    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, under=None):
-        self.prep, self.W, self.H, self.samples, self.under = prep, W, H, samples, under
+    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None):
+        self.prep, self.W, self.H, self.samples = prep, W, H, samples
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
-        self.nbytes = prep.nbytes + 400 + (under[0].nbytes if under else 0)
+        self.over = None
+        if over is not None:   # the fill's table over the full stroke colour (fg over bg at coverage 1)
+            a_s, k_s = fg[3], bg[3] * (1.0 - fg[3])
+            a = a_s + k_s
+            full = (0.0, 0.0, 0.0, 0.0) if a <= 0 else (*((fg[c] * a_s + bg[c] * k_s) / a for c in range(3)), a)
+            self.over = (over[0],) + _shading(over[1], full, inv_gamma, linear, samples)[::2]
+        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0)
 
     def render(self) -> Image:
         out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
-        if self.under is None:
-            self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
-            return Image(out)
-        # two layers: stroke colour, then fill colour, source-over a premultiplied canvas in the blending space
-        bg = self.bg
-        canvas = np.empty((self.H, self.W, 4), np.float32)
-        canvas[...] = (bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3])
-        for prep, rgba in (self.under, (self.prep, self.fg)):
-            cov = np.zeros((self.H, self.W), np.float32)
-            prep.draw(cov, self.samples)
-            if self.inv_gamma != 1.0:
-                np.power(cov, self.inv_gamma, out=cov)
-            over_coverage(canvas, cov, 0, 0, *(float(v) for v in rgba))
-        to_straight_rgba8(canvas, self.linear, out)
+        cov = np.zeros((self.H, self.W), np.float32)
+        self.prep.draw(cov, self.samples, self, out)
+        if self.over is not None:   # the fill layer over the stroke layer: its pixels shaded from both coverages
+            prep, fg, lut32 = self.over
+            cov_f = np.zeros((self.H, self.W), np.float32)
+            prep.draw(cov_f, self.samples)
+            shade_fill_over(cov_f, cov, fg, self.fg, self.bg, self.inv_gamma, self.linear, self.samples, lut32, out,
+                            out.view(np.uint32).reshape(out.shape[:2]))
         return Image(out)
 
 
@@ -519,8 +521,8 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         if linear:
             fg, sc = ((*map(srgb_to_linear, c[:3]), c[3]) for c in (fg, sc))
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-        under = (preps[0], sc) if len(preps) == 2 else None
-        plan = _Plan(preps[-1], W, H, fg, bg, inv_gamma, bool(linear), samples, under)
+        over = (preps[1], fg) if len(preps) == 2 else None
+        plan = _Plan(preps[0], W, H, sc, bg, inv_gamma, bool(linear), samples, over)
         if key is not None:
             _PLANS.put(key, plan)
     return plan.render()
