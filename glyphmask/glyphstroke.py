@@ -78,7 +78,7 @@ def sweep_segments(segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, rad
     start = 0
     while start < len(sizes):
         # one band per shape: rows [y0[k], y0[k] + h[k]) of the stacked canvas
-        stop, px, rows, width = start, 0, 0, 0
+        stop, rows, width = start, 0, 0
         while stop < len(sizes) and (stop == start or (
                 max(width, sizes[stop, 0]) * (rows + sizes[stop, 1]) <= config.STROKE_BATCH_PIXELS
                 and rows + sizes[stop, 1] <= config.STROKE_BATCH_ROWS)):
