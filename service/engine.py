@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import glyphmask
-from glyphmask import Font, GlyphCache, layout_text, parse_color, render_text
+from glyphmask import Font, GlyphCache, config, layout_text, parse_color, render_text
 from glyphmask.font import FONT_SUFFIXES
 from glyphmask.lru import LRUCache, all_caches
 from glyphmask.shaping import check_features
@@ -83,6 +83,9 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("samples", "choice", 16, "samples per pixel", (16, 64)),
     TextField("gamma", "number", 1.0, "coverage gamma, 0.1..10; > 1 thickens"),
     TextField("linear", "bool", False, "blend in linear light instead of sRGB values"),
+    TextField("stroke_width", "number", 0.0, "outline text: the glyphs grown by this many px (0..256, to 1/64 px), "
+                                             "round joins, drawn under the fill (Pillow's stroke_width)"),
+    TextField("stroke_color", "str", None, "CSS hex colour of the outline (default: color)"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
@@ -337,19 +340,33 @@ def _etag(*parts) -> str:
 
 # -- work estimates: what a request may cost, known before any of it is done ------------------------------
 
-def text_work(text: str, size: float, samples: int, width: int | None, height: int | None) -> int:
+#: A stroked glyph's raster costs about this many times a plain one of its (grown) size: the sweep's quads
+#: and discs overlap near the outline (bench/text.py section 6: 8-10x at 16 px, 1-2 px strokes).
+STROKE_WORK = 10
+
+
+def text_work(text: str, size: float, samples: int, width: int | None, height: int | None,
+              stroke_width: float = 0.0) -> int:
     """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
     each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
+    Outline text: glyphs grown by the stroke on every side, each raster STROKE_WORK times dearer, plus the
+    plain layer drawn over it.
 
     >>> text_work("abca", 10, 16, None, None)       # 3 rasters x 100 px x 16 + 4 draws x 100 px
     5200
+    >>> text_work("abca", 10, 16, None, None, 1.0)  # + 3 stroked rasters x 144 px x 16 x 10 + 4 draws x 144 px
+    74896
     """
     area = size * size
+    grown = (size + 2 * stroke_width) ** 2
     canvas = width * height if width is not None and height is not None else None
     if canvas is not None:
-        area = min(area, canvas)
+        area, grown = min(area, canvas), min(grown, canvas)
     glyphs = len(set(text) - {"\n", " "})
-    return int(glyphs * area * samples + len(text) * area + (canvas or 0))
+    work = glyphs * area * samples + len(text) * area + (canvas or 0)
+    if stroke_width > 0:
+        work += glyphs * grown * samples * STROKE_WORK + len(text) * grown
+    return int(work)
 
 
 def scene_work(scene) -> int:
@@ -412,6 +429,8 @@ class Engine:
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
                 self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
+            self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "stroke_width": 1,
+                                                "stroke_color": "#f00"}))
         items = [{"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
                  {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
                  {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
@@ -451,7 +470,10 @@ class Engine:
             raise _invalid(f"padding: got {v['padding']}, expected an integer in 0..{s.max_side} (px)")
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
         text = unicodedata.normalize("NFC", text)
-        work = text_work(text, size, v["samples"], v["width"], v["height"])
+        if not 0 <= v["stroke_width"] <= config.MAX_STROKE_WIDTH:
+            raise _invalid(f"stroke_width: got {v['stroke_width']:g}, expected a number of px in "
+                           f"0..{config.MAX_STROKE_WIDTH:g}")
+        work = text_work(text, size, v["samples"], v["width"], v["height"], v["stroke_width"])
         if work > s.max_work:
             raise ServiceError(422, "over_budget", f"text x size x samples: about {work:.3g} sample-pixels of "
                                f"work, at most {s.max_work:.3g} are allowed (shorter text, a smaller size, "
@@ -464,6 +486,8 @@ class Engine:
             fg = parse_color(v["color"], "color")
             background = v["background"] or None
             bg = None if background is None else parse_color(background, "background")
+            stroke_color = v["stroke_color"] or None
+            sc = None if stroke_color is None else parse_color(stroke_color, "stroke_color")
         except ValueError as e:
             raise _invalid(str(e)) from None
         font = self.fonts.variant(served, variations)
@@ -471,11 +495,12 @@ class Engine:
                   height=v["height"], max_width=v["max_width"], align=v["align"], line_height=v["line_height"],
                   letter_spacing=v["letter_spacing"], padding=v["padding"], features=features,
                   direction=v["direction"], language=v["language"] or None, samples=v["samples"],
-                  gamma=v["gamma"], linear=v["linear"],
+                  gamma=v["gamma"], linear=v["linear"], stroke_width=v["stroke_width"], stroke_color=stroke_color,
                   fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
         # The key: what decides the pixels, normalised ("#000" and "#000000ff" are one image).
-        key = {k: kw[k] for k in kw if k not in ("font", "fallback", "color", "background", "text")}
-        key.update(features=feature_key, text=text, color=fg, background=bg, font=served.name, variations=variations,
+        key = {k: kw[k] for k in kw if k not in ("font", "fallback", "color", "background", "text", "stroke_color")}
+        key.update(features=feature_key, text=text, color=fg, background=bg, stroke_color=sc, font=served.name,
+                   variations=variations,
                    fonts=self.fonts.digest, fallback=s.fallback, format=v["format"])
         return PreparedText(_etag("text", key), kw, v["format"], work, served,
                             variations if font is None else None)
@@ -494,7 +519,8 @@ class Engine:
                           line_height=kw["line_height"], letter_spacing=kw["letter_spacing"],
                           features=kw["features"], direction=kw["direction"], language=kw["language"],
                           fallback=kw["fallback"])
-        x0, y0, x1, y1 = lay.ink_bounds or lay.bounds
+        ink, r = lay.ink_bounds, kw["stroke_width"]
+        x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - r, ink[1] - r, ink[2] + r, ink[3] + r)
         pad = kw["padding"]
         # The ink box plus padding, as render_text sizes its canvas (within a pixel).
         w = kw["width"] or math.ceil(x1) - math.floor(x0) + 2 * pad

@@ -2,6 +2,7 @@
 entries, and the stroke layer through render_text, the CLI, the service and scenes."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ from glyphmask.scene.stroke import stroke_pieces
 from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks
 
 FONT = default_font()
+warnings.filterwarnings("ignore", message=".*httpx.*")
 
 #: Every piece is snapped to 2^-VERTEX_SNAP_BITS px before its masks are computed: a quad corner or a disc
 #: centre moves by at most half a step in x and y, so each piece lies within SNAP of the exact one (Hausdorff).
@@ -310,3 +312,77 @@ def test_ink_area_and_box_match_pillow(size):
         bx0, by0, bx1, by1 = box(a)
         assert bx0 >= math.floor(x0 - w) and by0 >= math.floor(y0 - w), (box(a), x0, y0)
         assert bx1 <= math.ceil(x1 + w) and by1 <= math.ceil(y1 + w), (box(a), x1, y1)
+
+
+# -- CLI, service ------------------------------------------------------------------------------------------
+
+
+def test_cli_stroke_options(tmp_path):
+    from PIL import Image as PILImage
+
+    from glyphmask.cli import main
+
+    out = tmp_path / "o.png"
+    assert main(["text", "Outline", "--size", "30", "--color", "#fff", "--stroke-width", "2.5",
+                 "--stroke-color", "#c02010", "--background", "#000", "-o", str(out)]) == 0
+    want = render_text("Outline", size=30, color="#fff", stroke_width=2.5, stroke_color="#c02010", background="#000")
+    np.testing.assert_array_equal(np.asarray(PILImage.open(out).convert("RGBA")), want.array)
+
+
+@pytest.mark.parametrize("argv,needle", [(["--stroke-width", "-1"], "stroke_width: got -1.0"),
+                                         (["--stroke-width", "2", "--stroke-color", "red"], "stroke_color: got 'red'"),
+                                         (["--stroke-width", "x"], "invalid float value: 'x'")])
+def test_cli_bad_stroke_is_one_line_and_exit_2(argv, needle, tmp_path, capsys):
+    from glyphmask.cli import main
+
+    assert main(["text", "x", "-o", str(tmp_path / "x.png"), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and "\n" not in err
+
+
+@pytest.fixture(scope="module")
+def client():
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from glyphmask.service.app import create_app
+    from glyphmask.service.settings import Settings
+
+    with TestClient(create_app(Settings())) as c:
+        yield c
+
+
+def _decode(r):
+    import io
+
+    from PIL import Image as PILImage
+
+    assert r.status_code == 200, r.text
+    return np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA"))
+
+
+def test_service_stroke_fields(client):
+    q = {"text": "Served", "size": 26, "color": "#ffffff", "background": "#102030", "stroke_width": 1.5,
+         "stroke_color": "#e0a000"}
+    got = _decode(client.get("/v1/text", params=q))
+    want = render_text("Served", size=26, color="#ffffff", background="#102030", stroke_width=1.5,
+                       stroke_color="#e0a000", cache=GlyphCache(1 << 22))
+    np.testing.assert_array_equal(got, want.array)
+    post = client.post("/v1/text", json=q)
+    assert post.content == client.get("/v1/text", params=q).content
+    # the colour is normalised in the ETag: "#e0a000" and "#e0a000ff" are one image; another colour is another
+    e1 = client.get("/v1/text", params=q).headers["etag"]
+    assert client.get("/v1/text", params={**q, "stroke_color": "#e0a000ff"}).headers["etag"] == e1
+    assert client.get("/v1/text", params={**q, "stroke_color": "#00a0e0"}).headers["etag"] != e1
+    plain = _decode(client.get("/v1/text", params={k: v for k, v in q.items() if not k.startswith("stroke")}))
+    assert plain.shape[0] + 4 <= got.shape[0]   # grown by 1.5 px on every side (pixel rounding)
+
+
+@pytest.mark.parametrize("extra,needle", [({"stroke_width": -1}, "stroke_width: got -1"),
+                                          ({"stroke_width": 1e6}, "stroke_width: got 1e+06"),
+                                          ({"stroke_width": "wide"}, "stroke_width: got 'wide'"),
+                                          ({"stroke_width": 1, "stroke_color": "#12"}, "stroke_color")])
+def test_service_bad_stroke_fields(client, extra, needle):
+    for r in (client.get("/v1/text", params={"text": "x", **extra}), client.post("/v1/text", json={"text": "x", **extra})):
+        assert r.status_code == 422, r.text
+        assert needle in r.json()["detail"], r.json()
