@@ -88,6 +88,9 @@ TEXT_RUN_CACHE_ENTRIES = 256
 #: accepted width, and the stacked canvas one miss batch of stroked glyphs is swept on (glyphmask.glyphstroke:
 #: at most this many pixels, 8 bytes each, and rows, which keeps every vertex within HALFPLANE_NEAR).
 MAX_STROKE_WIDTH = 256.0
+#: Work estimates (service budget, scene raster_work) count a stroked glyph raster as this many plain ones of its
+#: grown size: the sweep's quads and discs overlap near the outline (bench/text.py section 6: 8-10x at 16 px).
+STROKE_WORK = 10
 STROKE_BATCH_PIXELS = 4 * 1024 * 1024
 STROKE_BATCH_ROWS = 16384
 

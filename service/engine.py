@@ -340,17 +340,12 @@ def _etag(*parts) -> str:
 
 # -- work estimates: what a request may cost, known before any of it is done ------------------------------
 
-#: A stroked glyph's raster costs about this many times a plain one of its (grown) size: the sweep's quads
-#: and discs overlap near the outline (bench/text.py section 6: 8-10x at 16 px, 1-2 px strokes).
-STROKE_WORK = 10
-
-
 def text_work(text: str, size: float, samples: int, width: int | None, height: int | None,
               stroke_width: float = 0.0) -> int:
     """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
     each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
-    Outline text: glyphs grown by the stroke on every side, each raster STROKE_WORK times dearer, plus the
-    plain layer drawn over it.
+    Outline text: glyphs grown by the stroke on every side, each raster config.STROKE_WORK times dearer, plus
+    the plain layer drawn over it.
 
     >>> text_work("abca", 10, 16, None, None)       # 3 rasters x 100 px x 16 + 4 draws x 100 px
     5200
@@ -365,7 +360,7 @@ def text_work(text: str, size: float, samples: int, width: int | None, height: i
     glyphs = len(set(text) - {"\n", " "})
     work = glyphs * area * samples + len(text) * area + (canvas or 0)
     if stroke_width > 0:
-        work += glyphs * grown * samples * STROKE_WORK + len(text) * grown
+        work += glyphs * grown * samples * config.STROKE_WORK + len(text) * grown
     return int(work)
 
 

@@ -386,3 +386,57 @@ def test_service_bad_stroke_fields(client, extra, needle):
     for r in (client.get("/v1/text", params={"text": "x", **extra}), client.post("/v1/text", json={"text": "x", **extra})):
         assert r.status_code == 422, r.text
         assert needle in r.json()["detail"], r.json()
+
+
+# -- scene text items -------------------------------------------------------------------------------------
+
+
+STROKED_ITEM = {"type": "text", "text": "Scene Wg", "size": 27, "at": [5.25, 31.5], "color": "#fff",
+                "stroke_width": 2.25, "stroke_color": "#204080"}
+
+
+def test_scene_text_item_stroke_matches_render_text():
+    """Within 8 levels: a scene item's coverage becomes sample masks of round(coverage x 16) samples, and where
+    neighbouring glyphs' strokes overlap (a + b (1 - a)) that is not a multiple of 1/16: half a step is 255 / 32."""
+    from glyphmask.scene import load_scene, render_scene
+
+    sc = load_scene({"width": 140, "height": 44, "background": "#f0e0d0", "items": [STROKED_ITEM]})
+    got = render_scene(sc).array.astype(int)
+    want = render_text("Scene Wg", size=27, origin=(5.25, 31.5), width=140, height=44, color="#fff",
+                       stroke_width=2.25, stroke_color="#204080", background="#f0e0d0").array.astype(int)
+    assert np.abs(got - want).max() <= 8 and np.abs(got - want).mean() < 0.05
+    one = dict(STROKED_ITEM, stroke_color=None)
+    got1 = render_scene(load_scene({"width": 140, "height": 44, "items": [one]})).array
+    want1 = render_text("Scene Wg", size=27, origin=(5.25, 31.5), width=140, height=44, color="#fff",
+                        stroke_width=2.25).array
+    assert np.abs(got1.astype(int) - want1.astype(int)).max() <= 8
+
+
+def test_scene_text_item_stroke_json_svg_and_bounds():
+    from glyphmask.scene import load_scene
+
+    sc = load_scene({"width": 140, "height": 44, "items": [STROKED_ITEM]})
+    it = sc.items[0]
+    assert it.stroke_width == 2.25 and it.stroke_color == pytest.approx((0x20 / 255, 0x40 / 255, 0x80 / 255, 1.0))
+    js = it.to_json()
+    assert js["stroke_width"] == 2.25 and js["stroke_color"] == "#204080"
+    assert load_scene({"width": 140, "height": 44, "items": [js]}).items[0] == it
+    svg = sc.to_svg()
+    assert 'stroke="#204080" stroke-width="4.5" stroke-linejoin="round" paint-order="stroke"' in svg
+    ink = it.layout().ink_bounds
+    assert it.bounds() == pytest.approx((ink[0] - 2.25, ink[1] - 2.25, ink[2] + 2.25, ink[3] + 2.25))
+    plain = load_scene({"width": 140, "height": 44, "items": [dict(STROKED_ITEM, stroke_width=0)]}).items[0]
+    assert it.raster_work(140, 44, 16) > 5 * plain.raster_work(140, 44, 16)
+    assert "stroke" not in plain.svg(str) and "stroke_width" not in plain.to_json()
+
+
+@pytest.mark.parametrize("extra,needle", [({"stroke_width": -1}, "items[0].stroke_width: "),
+                                          ({"stroke_width": "2"}, "items[0].stroke_width: "),
+                                          ({"stroke_width": 1e9}, "items[0].stroke_width: "),
+                                          ({"stroke_color": "#12"}, "items[0].stroke_color")])
+def test_scene_text_item_bad_stroke(extra, needle):
+    from glyphmask.scene import SceneError, load_scene
+
+    with pytest.raises(SceneError) as e:
+        load_scene({"width": 10, "height": 10, "items": [dict(STROKED_ITEM, **extra)]})
+    assert needle in str(e.value)

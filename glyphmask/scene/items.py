@@ -605,6 +605,11 @@ class TextItem(Item):
     resolved to. ``to_svg`` writes ``<text>`` with one ``<tspan>`` per laid-out
     line, at glyphmask's line positions, so an SVG renderer shapes and
     rasterizes the same lines itself.
+
+    Outline text: ``stroke_width`` > 0 draws the glyphs grown by that many px
+    (round joins) in ``stroke_color`` (None: ``color``) as a shape of its own,
+    then the plain glyphs over it (one shape when the colours are equal), as
+    render_text does.
     """
 
     text: str
@@ -617,6 +622,8 @@ class TextItem(Item):
     line_height: float = 1.0
     letter_spacing: float = 0.0
     font_obj: Any = field(default=None, repr=False, compare=False)
+    stroke_width: float = 0.0
+    stroke_color: tuple | None = None
     type: ClassVar[str] = "text"
     uses_fonts: ClassVar[bool] = True  # from_json takes the scene's ``fonts`` resolver
 
@@ -629,7 +636,7 @@ class TextItem(Item):
         from ..layout import MAX_SIZE
 
         check.check_keys(d, where, ("type", "text", "font", "size", "at", "color", "max_width", "align",
-                                    "line_height", "letter_spacing"))
+                                    "line_height", "letter_spacing", "stroke_width", "stroke_color"))
         text = d.get("text")
         if not isinstance(text, str) or len(text) > config.SCENE_MAX_TEXT:
             check.fail(f"{where}.text", f"expected a string of at most {config.SCENE_MAX_TEXT} characters, "
@@ -652,7 +659,8 @@ class TextItem(Item):
                    check.choice(d.get("align", "left"), f"{where}.align", ("left", "center", "right")),
                    check.number(d.get("line_height", 1.0), f"{where}.line_height", 1e-9, 100.0),
                    check.number(d.get("letter_spacing", 0.0), f"{where}.letter_spacing", -10000.0, 10000.0),
-                   font_obj)
+                   font_obj, _stroke_width(d.get("stroke_width", 0.0), f"{where}.stroke_width"),
+                   None if d.get("stroke_color") is None else check.color(d["stroke_color"], f"{where}.stroke_color"))
 
     def _origin(self) -> tuple:
         return self.at if self.at is not None else (0.0, self.size)
@@ -667,16 +675,20 @@ class TextItem(Item):
         return max(len(self.text), 1)
 
     def bounds(self):
-        ink = self.layout().ink_bounds
-        return (0.0, 0.0, 0.0, 0.0) if ink is None else ink  # no ink: no work
+        ink, r = self.layout().ink_bounds, self.stroke_width
+        return (0.0, 0.0, 0.0, 0.0) if ink is None else (ink[0] - r, ink[1] - r, ink[2] + r, ink[3] + r)
 
     def raster_work(self, width: int, height: int, samples: int) -> int:
         """Sample-pixels of the glyph rasters drawing this item makes: each distinct glyph whose em box
-        can touch the canvas is rasterized whole (about size^2 px), however little of it is visible."""
-        g, s = self.layout().glyphs, self.size
-        near = (g["x"] > -2 * s) & (g["x"] < width + s) & (g["y"] > -s) & (g["y"] < height + 2 * s)
+        can touch the canvas is rasterized whole (about size^2 px), however little of it is visible;
+        a stroked glyph grows by the width on every side and costs config.STROKE_WORK plain rasters."""
+        g, s, r = self.layout().glyphs, self.size, self.stroke_width
+        near = (g["x"] > -2 * s - r) & (g["x"] < width + s + r) & (g["y"] > -s - r) & (g["y"] < height + 2 * s + r)
         distinct = len(np.unique(g["font"][near].astype(np.uint64) << 32 | g["gid"][near]))
-        return int(distinct * math.ceil(s + 2) ** 2 * samples)
+        work = distinct * math.ceil(s + 2) ** 2 * samples
+        if r > 0:
+            work += distinct * math.ceil(s + 2 + 2 * r) ** 2 * samples * config.STROKE_WORK
+        return int(work)
 
     def font_file(self) -> str:
         return self.font_obj.path
@@ -685,20 +697,28 @@ class TextItem(Item):
         from ..text import glyphs_coverage
 
         lay = self.layout()
-        if self.color[3] <= 0 or lay.ink_bounds is None:
+        if lay.ink_bounds is None:
             return
-        x0, y0, x1, y1 = lay.ink_bounds
+        x0, y0, x1, y1 = self.bounds()
         left, top = max(math.floor(x0) - 1, 0), max(math.floor(y0) - 1, 0)
         right, bottom = min(math.ceil(x1) + 1, builder.width), min(math.ceil(y1) + 1, builder.height)
         if right <= left or bottom <= top:
             return
         glyphs, size, n = lay.glyph_list(), lay.size, builder.samples
+        stroke = self.color if self.stroke_color is None else self.stroke_color
+        layers = [(self.color, 0.0)]   # (colour, stroke width): the stroke layer under the fill, as render_text
+        if self.stroke_width > 0:
+            layers = [(stroke, self.stroke_width)] + ([] if stroke == self.color else layers)
+        for color, width in layers:
+            if color[3] <= 0:
+                continue
 
-        def band(r0, r1):
-            cov = glyphs_coverage(glyphs, size, right - left, r1 - r0, samples=n, dx=-left, dy=-r0)
-            return builder.coverage_masks(cov)
+            def band(r0, r1, width=width):
+                cov = glyphs_coverage(glyphs, size, right - left, r1 - r0, samples=n, dx=-left, dy=-r0,
+                                      stroke_width=width)
+                return builder.coverage_masks(cov)
 
-        builder.mask_source(self.color, top, left, bottom - top, right - left, band)
+            builder.mask_source(color, top, left, bottom - top, right - left, band)
 
     def to_json(self) -> dict:
         out = {"type": "text", "text": self.text}
@@ -716,7 +736,19 @@ class TextItem(Item):
             out["line_height"] = self.line_height
         if self.letter_spacing:
             out["letter_spacing"] = self.letter_spacing
+        if self.stroke_width:
+            out["stroke_width"] = self.stroke_width
+        if self.stroke_color is not None:
+            out["stroke_color"] = _color_json(self.stroke_color)
         return out
+
+
+def _stroke_width(v, where: str) -> float:
+    """A text item's stroke width, quantised to 1/64 px as the glyph cache keeps it."""
+    from ..glyphstroke import STROKE_STEPS, stroke_units
+
+    w = check.number(v, where, 0.0, config.MAX_STROKE_WIDTH)
+    return stroke_units(w, where) / STROKE_STEPS
 
 
 for _cls in (Triangle, Triangles, Mesh, Line, Lines, Polyline, PathItem, TextItem):

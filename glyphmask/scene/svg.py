@@ -97,6 +97,10 @@ def _text(it, fmt) -> str:
         if chunk:
             spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{escape(chunk)}</tspan>')
     extra = f' letter-spacing="{fmt(it.letter_spacing)}"' if it.letter_spacing else ""
+    if it.stroke_width > 0:   # SVG strokes both sides of the outline: twice the width, under the fill
+        sc = it.color if it.stroke_color is None else it.stroke_color
+        extra += (f' {_paint(sc, "stroke")} stroke-width="{fmt(2 * it.stroke_width)}" stroke-linejoin="round"'
+                  ' paint-order="stroke"')
     return (f'<text font-family="{escape(it.font_obj.family)}" font-size="{fmt(it.size)}"{extra} '
             f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>')
 
