@@ -265,6 +265,7 @@ def window_counts(masks: np.ndarray, x0: int, y0: int, h: int, v: int, width: in
     np.add.at(out, (i[keep], j[keep]), 1)
     return out
 
+
 # ---------------------------------------------------------------------------
 # Outline text twin (stroke_width)
 

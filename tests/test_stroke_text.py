@@ -2,7 +2,6 @@
 entries, and the stroke layer through render_text, the CLI, the service and scenes."""
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -12,17 +11,16 @@ from glyphmask import config, render_text, text_coverage
 from glyphmask.cache import GlyphCache
 from glyphmask.color import parse_color
 from glyphmask.layout import layout_text
-from glyphmask.samples import pattern
 from glyphmask.text import glyphs_coverage
 from glyphmask.flatten import flatten_batch
 from glyphmask.font import default_font
 from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
 from glyphmask.scene import polygon_masks
 from glyphmask.scene.stroke import stroke_pieces
-from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks
+from naive import (masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks,
+                   window_counts)
 
 FONT = default_font()
-warnings.filterwarnings("ignore", message=".*httpx.*")
 
 #: Every piece is snapped to 2^-VERTEX_SNAP_BITS px before its masks are computed: a quad corner or a disc
 #: centre moves by at most half a step in x and y, so each piece lies within SNAP of the exact one (Hausdorff).
@@ -167,26 +165,14 @@ def test_empty_glyph_stroked_is_empty():
 # -- drawing stroked rasters: placement, offsets, culling -------------------------------------------------
 
 
-def binned_counts(e, px, py, width, height, samples=16):
-    """Per output pixel, the set samples of cached entry ``e`` with its pen at (px, py), binned where they land."""
-    pos = pattern(samples).positions
-    r, c, b = np.nonzero(unpack_masks(e.masks, samples))
-    qx = px + e.left + c + pos[b, 0]
-    qy = py + e.top + r + pos[b, 1]
-    counts = np.zeros((height, width), np.int64)
-    ok = (qx >= 0) & (qx < width) & (qy >= 0) & (qy < height)
-    np.add.at(counts, (np.floor(qy[ok]).astype(int), np.floor(qx[ok]).astype(int)), 1)
-    return counts
-
-
 @pytest.mark.parametrize("h,v", [(0, 0), (3, 11), (8, 8), (15, 1), (9, 14)])
 def test_stroked_glyph_at_subpixel_offsets(h, v):
     cache = GlyphCache(1 << 24)
     gid = FONT.glyph_id("S")
     e = cache.get_many(FONT, [gid], 16.0, 16, 128)[0]
-    px, py = 4 + h / 16, 18 + v / 16
-    cov = glyphs_coverage([(FONT, gid, px, py)], 16.0, 24, 26, cache=cache, stroke_width=2.0)
-    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), binned_counts(e, px, py, 24, 26))
+    cov = glyphs_coverage([(FONT, gid, 4 + h / 16, 18 + v / 16)], 16.0, 24, 26, cache=cache, stroke_width=2.0)
+    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), window_counts(e.masks, 4 + e.left, 18 + e.top, h, v,
+                                                                               24, 26, 16))
 
 
 def test_stroke_reaching_the_canvas_is_drawn():

@@ -145,14 +145,14 @@ def test_packed_words_hold_the_four_texels():
                         assert int(popcount64(words[s, u] & table[h * 16 + v])) == want
 
 
-def rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top):
+def rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, grow=0.0):
     """instance_rows as text._prepare calls it: (rows, need flags)."""
     inst = np.full((len(gids), 5), -99, np.int64)
     need = np.zeros(len(gids), np.bool_)
     m, flagged = instance_rows(np.asarray(fi, np.int64), np.asarray(gids, np.int64), np.asarray(xs, np.float64),
                                np.asarray(ys, np.float64), float(dx), float(dy), N, boxes, slots,
                                np.asarray(scales, np.float64), W, H, np.asarray(left, np.int64),
-                               np.asarray(top, np.int64), inst, need)
+                               np.asarray(top, np.int64), inst, need, float(grow))
     assert flagged == need.sum()
     return inst[:m], need
 
@@ -181,10 +181,11 @@ def test_instance_rows_split_pens_round_half_up_and_carry(N):
         assert inst[k].tolist() == [0, ix - 2, iy + 5, hx, vy], k
 
 
-@pytest.mark.parametrize("N", [16, 64])
-def test_instance_rows_keep_every_glyph_that_reaches_the_canvas(N):
+@pytest.mark.parametrize("N,grow", [(16, 0), (64, 0), (16, 3)])
+def test_instance_rows_keep_every_glyph_that_reaches_the_canvas(N, grow):
     """No glyph whose drawn pixels (image rows and columns 1..size-1) touch the canvas is dropped; none a
-    pixel and more away is kept. Images are glyph_placement's for the box and scale."""
+    pixel and more away is kept. Images are glyph_placement's for the box and scale, grown by ``grow`` px on
+    every side (stroked glyphs)."""
     rng = np.random.default_rng(N + 1)
     W, H = 30, 20
     n = 600
@@ -192,16 +193,17 @@ def test_instance_rows_keep_every_glyph_that_reaches_the_canvas(N):
     boxes = (np.column_stack([x[:, 0], y[:, 0], x[:, 1], y[:, 1]]),)   # (xmin, ymin, xmax, ymax) font units
     scale = 0.02
     slots = (np.arange(40, dtype=np.int32),)
-    left = np.array([glyph_placement(b, scale)[0] for b in boxes[0]])
-    top = np.array([glyph_placement(b, scale)[1] for b in boxes[0]])
+    left = np.array([glyph_placement(b, scale)[0] - grow for b in boxes[0]])
+    top = np.array([glyph_placement(b, scale)[1] - grow for b in boxes[0]])
     gids = rng.integers(0, 40, n)
     xs, ys = rng.uniform(-30, W + 30, n), rng.uniform(-30, H + 30, n)
-    inst, need = rows(np.zeros(n), gids, xs, ys, 0.0, 0.0, N, boxes, slots, [scale], W, H, left, top)
+    inst, need = rows(np.zeros(n), gids, xs, ys, 0.0, 0.0, N, boxes, slots, [scale], W, H, left, top, grow)
     assert not need.any()
     kept = {(int(r[1]), int(r[2]), int(r[3]), int(r[4])) for r in inst}
     for k in range(n):
         (ix, hx), (iy, vy) = split(xs[k], N), split(ys[k], N)
         lf, tp, w, h = glyph_placement(boxes[0][gids[k]], scale)
+        lf, tp, w, h = lf - grow, tp - grow, w + 2 * grow, h + 2 * grow
         x0, y0 = ix + lf, iy + tp
         touches = x0 + w - 1 > 0 and x0 + 1 < W and y0 + h - 1 > 0 and y0 + 1 < H
         far = x0 + w < -1 or x0 > W + 1 or y0 + h < -1 or y0 > H + 1
