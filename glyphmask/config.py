@@ -161,3 +161,18 @@ MAX_SUBR_DEPTH = 10
 #: Bytes of recently opened font files kept (with their content hash), so reopening a file
 #: costs neither a read nor a hash (a share of CACHE_MEMORY_BYTES).
 FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
+
+# -- colour glyphs (glyphmask.colorglyphs, glyphmask.paint) --
+#: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.
+COLOR_MAX_PAINTS = 4096
+#: Nesting depth of one COLR v1 paint graph.
+COLOR_MAX_DEPTH = 32
+#: Pixels of one decoded bitmap glyph (CBDT/sbix PNG), before scaling.
+COLOR_MAX_BITMAP_PIXELS = 1024 * 1024
+#: Pixels of one colour glyph's raster (an emoji at about 1000 px per em); larger ones are drawn from their outline.
+COLOR_MAX_RASTER_PIXELS = 1024 * 1024
+#: Paint work of one colour glyph: raster pixels x paint nodes (the numpy passes it costs).
+COLOR_MAX_WORK = 64 * 1024 * 1024
+#: Parsed colour glyphs (paint trees, PNG bytes) and painted colour rasters (premultiplied RGBA8).
+COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
+COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16

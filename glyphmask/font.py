@@ -327,11 +327,13 @@ class Font:
                 raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
         version = self._sfnt[self._dir_offset:self._dir_offset + 4]
         have = [t for t in ("glyf", "CFF ", "CFF2") if t in self._tables]
-        if not have:
+        if not have and not ("CBDT" in self._tables or "sbix" in self._tables):
             raise FontError(f"{label}: font has no outlines (no glyf, CFF or CFF2 table)")
         # The sfnt version decides the outline format ('OTTO' = CFF/CFF2), as FreeType and HarfBuzz do.
         cff = [t for t in ("CFF ", "CFF2") if t in self._tables]
-        if version == b"OTTO":
+        if not have:   # a bitmap-only colour font (CBDT Noto Color Emoji): every outline is empty
+            self._outline_tag = None
+        elif version == b"OTTO":
             self._outline_tag = cff[0] if cff else "glyf"
         else:
             self._outline_tag = "glyf" if "glyf" in self._tables else cff[0]
@@ -469,6 +471,8 @@ class Font:
             return r
 
         def make_reader():
+            if self._outline_tag is None:
+                return _outline.NoOutlines()
             if self._outline_tag == "glyf":
                 try:
                     return _outline.GlyfReader(self._sfnt, self._tables, self.num_glyphs,

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import bidi, cancel, config
+from .colorglyphs import classify, ink_box
 from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
@@ -108,6 +109,12 @@ class Layout:
         """Memory held (the layout cache's size of this entry; fonts are shared, not counted)."""
         return int(self.glyphs.nbytes) + 4 * len(self.text) + 120 * len(self.lines) + 600
 
+    @property
+    def undrawable(self) -> tuple:
+        """The glyphs glyphmask cannot draw in colour (colorglyphs.Undrawable: index, font, gid, cluster,
+        reason, and whether its monochrome outline is drawn instead); empty when every glyph draws."""
+        return classify(self)[1]
+
     def glyph_list(self) -> list[PositionedGlyph]:
         """The glyphs as (font, gid, x, y) tuples."""
         fonts = self.fonts
@@ -142,14 +149,14 @@ def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
     """(n, 4) float64 tight boxes (xmin, ymin, xmax, ymax) in font units of ``gids``, from one table per font.
 
     An empty glyph reads (inf, inf, -inf, -inf), so min/max over a layout skip it.
-    Boxes are Font.glyph_bounds, fetched once per glyph id.
+    Boxes are colorglyphs.ink_box (Font.glyph_bounds, grown by a colour glyph's box), fetched once per glyph id.
     """
     table = _BOUNDS(font)
     b = table[gids]
     unknown = np.isnan(b[:, 0])
     if unknown.any():
         for g in np.unique(gids[unknown]).tolist():
-            v = font.glyph_bounds(g)
+            v = ink_box(font, g)   # the outline's box, grown by a colour glyph's
             table[g] = (math.inf, math.inf, -math.inf, -math.inf) if v is None else v
         b = table[gids]
     return b

@@ -421,6 +421,17 @@ class PenReader:
         return finish(*pack_paths(paths), np.zeros(len(paths), np.int64), gids, names)
 
 
+class NoOutlines:
+    """The reader of a font without outline tables (bitmap colour glyphs only): every glyph is empty."""
+
+    kind = "none"
+
+    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
+        n = len(gids)
+        return finish(np.zeros(0, np.uint8), np.zeros(n + 1, np.int64), np.zeros((0, 2)), np.zeros(n + 1, np.int64),
+                      np.zeros(n, np.int64), gids, names)
+
+
 class _BoundedPen(PathPen):
     """PathPen that refuses an outline past config.MAX_OUTLINE_POINTS instead of growing without bound."""
 

@@ -25,14 +25,16 @@ import numpy as np
 from . import cancel, config
 from .cache import GlyphCache, default_cache
 from .color import parse_color
+from .colorglyphs import classify
 from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, srgb_to_linear
-from .kernels.composite import shade_lut
+from .kernels.composite import over_premul_rgba8, shade_lut
 from .kernels.layers import shade_fill_over
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_text
 from .lru import LRUCache
+from .paint import PHASES, paint_glyph
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
@@ -171,12 +173,13 @@ class _Prepared:
     ``rebuild`` prepares the draw again when it is gone.
     """
 
-    __slots__ = ("_atlas", "inst", "rebuild", "nbytes")
+    __slots__ = ("_atlas", "inst", "rebuild", "nbytes", "color")
 
     def __init__(self, atlas: _Atlas, inst: np.ndarray, rebuild=None, extra_bytes: int = 0):
         self._atlas = weakref.ref(atlas) if rebuild is not None else (lambda a=atlas: a)
         self.inst, self.rebuild = inst, rebuild
         self.nbytes = int(inst.nbytes) + extra_bytes + 200
+        self.color: tuple = ()   # colour glyphs, drawn apart: (font, gid, x, y) with the pen on the canvas
 
     @property
     def atlas(self) -> _Atlas | None:
@@ -300,7 +303,7 @@ def _check_gamma(gamma) -> float:
 
 
 def _prepared(text, font, size, width, height, origin, max_width, align, line_height, letter_spacing, padding,
-              features, direction, language, script, fallback, samples, cache, keep=True, strokes=(0,)):
+              features, direction, language, script, fallback, samples, cache, keep=True, strokes=(0,), palette=0):
     """Validate, lay out and prepare the draw of ``text``: (prepared draw per stroke, canvas width, height).
 
     ``strokes``: the layers' stroke widths in 1/64 px (0: the plain glyphs); the canvas fits the
@@ -314,7 +317,8 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
     lay = layout_text(text, font, size, origin=origin, max_width=max_width, align=align, line_height=line_height,
                       letter_spacing=letter_spacing, features=features, direction=direction, language=language,
                       script=script, fallback=fallback)
-    key = (id(lay), samples, width, height, padding, id(cache), strokes)
+    palette = _check_int("palette", palette, 0, 0xFFFE)
+    key = (id(lay), samples, width, height, padding, id(cache), strokes, palette)
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
         _, W, H, preps = hit
@@ -325,11 +329,17 @@ def _prepared(text, font, size, width, height, origin, max_width, align, line_he
                              "px allowed; pass max_width to wrap, or a smaller size")
         cache = default_cache() if cache is None else cache
 
+        colour = classify(lay, palette)[0]   # colour glyphs are painted apart (see _Plan), never stroked
+
         def prepare(stroke):
             atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
-            g = lay.glyphs
+            g = lay.glyphs if colour is None else lay.glyphs[~colour]
             p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
                          lambda: prepare(stroke), lay.nbytes)
+            if colour is not None:
+                c = lay.glyphs[colour]
+                p.color = tuple((lay.fonts[f], gid, x + dx, y + dy) for f, gid, x, y in
+                                zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist()))
             if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
                 atlas.stored_bytes = atlas.nbytes
                 _ATLASES.put(akey, atlas)
@@ -366,7 +376,7 @@ def _canvas(lay, width, height, padding, default_origin, grow=0.0):
 def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, height=None, origin=None,
                   max_width=None, align="left", line_height=1.0, letter_spacing=0.0, padding=0, features=None,
                   direction=None, language=None, script=None, fallback=(), samples=16, gamma=1.0,
-                  cache: GlyphCache | None = None, stroke_width=0.0) -> np.ndarray:
+                  cache: GlyphCache | None = None, stroke_width=0.0, palette=0) -> np.ndarray:
     """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`.
 
     With ``stroke_width`` it is the coverage of the stroked glyphs (fill and stroke together: all the
@@ -379,9 +389,15 @@ def text_coverage(text: str, font=None, size: float = 16.0, *, width=None, heigh
     inv_gamma = 1.0 / _check_gamma(gamma)
     (prep,), W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
                               letter_spacing, padding, features, direction, language, script, fallback, samples,
-                              cache, strokes=(stroke_units(stroke_width),))
+                              cache, strokes=(stroke_units(stroke_width),), palette=palette)
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, samples)
+    for r, top, left in _color_rasters(prep, size, palette, (0.0, 0.0, 0.0, 1.0), samples, W, H):
+        h, w = r.shape[:2]   # a colour glyph's coverage is its alpha, over the rest as glyphs overlap
+        t0, l0 = max(top, 0), max(left, 0)
+        a = r[t0 - top:min(h, H - top), l0 - left:min(w, W - left), 3] * np.float32(1 / 255)
+        dst = cov[t0:t0 + a.shape[0], l0:l0 + a.shape[1]]
+        dst += a * (1.0 - dst)
     if inv_gamma != 1.0:
         np.power(cov, inv_gamma, out=cov)
     return cov
@@ -418,16 +434,34 @@ def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
     return hit
 
 
+def _color_rasters(prep, size, palette, fg, samples, W, H) -> list:
+    """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas."""
+    out = []
+    for font, gid, x, y in prep.color:
+        qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES   # the 1/16 px grid of the mono glyphs
+        ix, iy = math.floor(qx), math.floor(qy)
+        r = paint_glyph(font, gid, size, dx=qx - ix, dy=qy - iy, palette=palette, foreground=fg, samples=samples)
+        if r is None:
+            continue
+        top, left = iy + r.top, ix + r.left
+        h, w = r.rgba.shape[:2]
+        if top < H and left < W and top + h > 0 and left + w > 0:
+            out.append((r.rgba, top, left))
+    return out
+
+
 class _Plan:
-    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table.
+    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table,
+    and the colour glyphs' rasters (composited after the monochrome glyphs).
 
     ``over``: outline text in two colours, the fill layer's (prepared draw, colour array) drawn over ``prep``
     (the stroke layer, shaded in ``fg``).
     """
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over")
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over", "color")
 
-    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None):
+    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None, size=0.0, palette=0,
+                 text_fg=None):
         self.prep, self.W, self.H, self.samples = prep, W, H, samples
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
@@ -437,7 +471,9 @@ class _Plan:
             a = a_s + k_s
             full = (0.0, 0.0, 0.0, 0.0) if a <= 0 else (*((fg[c] * a_s + bg[c] * k_s) / a for c in range(3)), a)
             self.over = (over[0],) + _shading(over[1], full, inv_gamma, linear, samples)[::2]
-        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0)
+        self.color = _color_rasters(prep, size, palette, text_fg or fg, samples, W, H) if prep.color else ()
+        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0) + sum(r.nbytes + 64 for r, _, _ in
+                                                                                 self.color)
 
     def render(self) -> Image:
         out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
@@ -449,6 +485,8 @@ class _Plan:
             prep.draw(cov_f, self.samples)
             shade_fill_over(cov_f, cov, fg, self.fg, self.bg, self.inv_gamma, self.linear, self.samples, lut32, out,
                             out.view(np.uint32).reshape(out.shape[:2]))
+        for rgba, top, left in self.color:
+            over_premul_rgba8(out, rgba, top, left, self.linear)
         return Image(out)
 
 
@@ -472,7 +510,7 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
                 height=None, origin=None, max_width=None, align="left", line_height=1.0, letter_spacing=0.0,
                 padding=0, features=None, direction=None, language=None, script=None, fallback=(), samples=16,
                 gamma=1.0, linear=False, cache: GlyphCache | None = None, stroke_width=0.0,
-                stroke_color=None) -> Image:
+                stroke_color=None, palette=0) -> Image:
     """Render ``text`` to an RGBA Image (straight alpha).
 
     - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
@@ -493,6 +531,11 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
       (0..256, to 1/64 px) with round joins, drawn in stroke_color (None: ``color``)
       under the glyphs in ``color``; with both colours equal only the grown glyphs
       are drawn. The image grows by the width on every side.
+    - ``palette``: the CPAL palette of colour fonts (one a font lacks reads as 0);
+      colour glyphs (COLR v0/v1, CBDT, sbix) are drawn in their colours over the
+      rest, palette entry 0xFFFF in ``color``, and not stroked. A colour glyph
+      glyphmask cannot draw is listed in ``layout_text(...).undrawable`` and drawn
+      from its outline.
 
     Repeated calls with the same arguments replay a cached plan.
 
@@ -503,7 +546,7 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
     key = (text, font, size, color, background, width, height, origin, max_width, align, line_height,
            letter_spacing, padding, tuple(sorted(features.items())) if isinstance(features, dict) else features,
            direction, language, script, tuple(fallback), samples, gamma, linear, id(cache), stroke_width,
-           stroke_color)
+           stroke_color, palette)
     try:
         plan = _PLANS.get(key)
     except TypeError:  # an unhashable argument (a list origin, say): no memo, same result
@@ -517,12 +560,13 @@ def render_text(text: str, font=None, size: float = 16.0, *, color="#000000", ba
         strokes = (stroke,) if sc == fg else (stroke, 0)   # one colour: the stroked glyphs hold the fill (Pillow)
         preps, W, H = _prepared(text, font, size, width, height, origin, max_width, align, line_height,
                                 letter_spacing, padding, features, direction, language, script, fallback, samples,
-                                cache, keep=False, strokes=strokes)
+                                cache, keep=False, strokes=strokes, palette=palette)
+        text_fg = fg
         if linear:
             fg, sc = ((*map(srgb_to_linear, c[:3]), c[3]) for c in (fg, sc))
             bg = (*map(srgb_to_linear, bg[:3]), bg[3])
         over = (preps[1], fg) if len(preps) == 2 else None
-        plan = _Plan(preps[0], W, H, sc, bg, inv_gamma, bool(linear), samples, over)
+        plan = _Plan(preps[0], W, H, sc, bg, inv_gamma, bool(linear), samples, over, float(size), palette, text_fg)
         if key is not None:
             _PLANS.put(key, plan)
     return plan.render()

@@ -4,7 +4,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["over_coverage", "to_straight_rgba8", "shade_lut"]
+__all__ = ["over_coverage", "to_straight_rgba8", "shade_lut", "over_premul_rgba8"]
 
 
 @jit
@@ -84,3 +84,45 @@ def shade_lut(fg, bg, inv_gamma, linear, levels):
             c = c ** inv_gamma
         _shade_px(c, fg, bg, linear, lut, 0, k)
     return lut[0]
+
+
+@jit
+def _decode(v):
+    return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
+
+
+@jit
+def _encode(v):
+    return 12.92 * v if v <= 0.0031308 else 1.055 * v ** (1.0 / 2.4) - 0.055
+
+
+@jit
+def over_premul_rgba8(out, src, top, left, linear):
+    """Premultiplied RGBA8 ``src`` source-over straight RGBA8 ``out`` at (top, left), in place, clipped.
+
+    The colour glyphs' draw (glyphmask.paint rasters onto render_text's image).
+    Both hold sRGB values; with ``linear`` the blend is done in linear light.
+    """
+    H, W = out.shape[0], out.shape[1]
+    h, w = src.shape[0], src.shape[1]
+    for i in range(max(0, -top), min(h, H - top)):
+        for j in range(max(0, -left), min(w, W - left)):
+            sa8 = src[i, j, 3]
+            if sa8 == 0:
+                continue
+            px = out[top + i, left + j]
+            sa = sa8 / 255.0
+            da = px[3] / 255.0
+            k = da * (1.0 - sa)
+            a = sa + k
+            for c in range(3):
+                s = src[i, j, c] / 255.0
+                d = px[c] / 255.0
+                if linear:
+                    s = _decode(min(s / sa, 1.0)) * sa
+                    d = _decode(d)
+                v = (s + d * k) / a
+                if linear:
+                    v = _encode(v)
+                px[c] = np.uint8(int(min(max(v, 0.0), 1.0) * 255.0 + 0.5))
+            px[3] = np.uint8(int(min(a, 1.0) * 255.0 + 0.5))
