@@ -8,7 +8,7 @@
 from . import _env  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from .cache import GlyphCache
 from .color import parse_color
-from .font import Font, FontError, default_font, font_dir, list_fonts, resolve_font
+from .font import Font, FontError, default_font, emoji_font, font_dir, list_fonts, resolve_font
 from .image import Canvas, Image
 from .layout import Layout, layout_text
 from .path import Path, PathPen
@@ -31,6 +31,7 @@ __all__ = [
     "PathPen",
     "coverage",
     "default_font",
+    "emoji_font",
     "fill",
     "fill_batch",
     "fill_masks",

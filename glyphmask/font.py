@@ -44,7 +44,7 @@ from .path import Path
 
 __all__ = [
     "FontError", "Font", "Axis", "NamedInstance", "FontInfo",
-    "default_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES",
+    "default_font", "emoji_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES",
 ]
 
 #: File suffixes considered fonts by :func:`list_fonts` and :func:`resolve_font`.
@@ -780,6 +780,19 @@ def default_font() -> Font:
     True
     """
     return _default_font_cached(str(font_dir()))
+
+
+#: The bundled colour emoji font (Noto Color Emoji, COLR v1): the documented emoji fallback.
+EMOJI_FONT = "NotoColorEmoji.woff2"
+
+
+def emoji_font() -> Font:
+    """The bundled Noto Color Emoji (COLR v1), for ``fallback=[emoji_font()]``; loaded once per font directory.
+
+    >>> emoji_font().family, emoji_font() is emoji_font()
+    ('Noto Color Emoji', True)
+    """
+    return _open_cached(str(font_dir() / EMOJI_FONT), 0.0)
 
 
 def _font_files(directory: FsPath) -> list[FsPath]:

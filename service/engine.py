@@ -253,6 +253,7 @@ class FontSet:
         for f in sorted(fonts, key=lambda f: _norm(f.style) not in ("regular", "book")):
             self._by_family.setdefault(_norm(f.family), f)
         self.default = self._lookup(default) or fonts[0]
+        self._chains: dict[tuple, tuple] = {}   # fallback chains, one per served font (a handful)
         # What every text render may depend on (fallback fonts included): part of each ETag.
         self.digest = hashlib.blake2b("".join(f.digest for f in fonts).encode(), digest_size=8).hexdigest()
         sizes = {f.path: 2 * Path(f.path).stat().st_size for f in fonts}
@@ -271,6 +272,18 @@ class FontSet:
             raise ServiceError(404, "unknown_font", f"font: {str(name)[:100]!r} is not served; "
                                f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)")
         return f
+
+    def fallback(self, served: ServedFont, emoji: str) -> tuple:
+        """The fallback chain of ``served``: the emoji font first (it has colour emoji that text fonts may
+        also map in black), then the other served fonts in folder order."""
+        key = (served.name, emoji)
+        chain = self._chains.get(key)
+        if chain is None:
+            first = self._lookup(emoji) if emoji else None
+            rest = [f for f in self.fonts if f is not served and f is not first]
+            chain = tuple(f.font for f in ([first] if first is not None and first is not served else []) + rest)
+            self._chains[key] = chain
+        return chain
 
     def resolver(self, name: str | None) -> Font:
         """Scene text items' fonts (glyphmask's ``fonts=`` resolver): served names only; None: the default."""
@@ -491,7 +504,7 @@ class Engine:
                   letter_spacing=v["letter_spacing"], padding=v["padding"], features=features,
                   direction=v["direction"], language=v["language"] or None, samples=v["samples"],
                   gamma=v["gamma"], linear=v["linear"], stroke_width=v["stroke_width"], stroke_color=stroke_color,
-                  fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
+                  fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
         # The key: what decides the pixels, normalised ("#000" and "#000000ff" are one image).
         key = {k: kw[k] for k in kw if k not in ("font", "fallback", "color", "background", "text", "stroke_color")}
         key.update(features=feature_key, text=text, color=fg, background=bg, stroke_color=sc, font=served.name,

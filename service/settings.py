@@ -8,6 +8,8 @@ variable                              default                      meaning
 GLYPHMASK_FONTS                       the bundled fonts            folder of the fonts served (by name)
 GLYPHMASK_DEFAULT_FONT                DejaVuSans                   font used when a request names none
 GLYPHMASK_FALLBACK                    1                            1: other served fonts fill missing glyphs
+GLYPHMASK_EMOJI_FONT                  NotoColorEmoji               served font tried first among the fallbacks
+                                                                   (colour emoji); empty: folder order only
 GLYPHMASK_CACHE_MEMORY_BYTES          268435456 (256 MiB)          all caches together (results 1/4, glyphs 1/4,
                                                                    font variants 1/8, library caches the rest)
 GLYPHMASK_RESULT_CACHE_BYTES          0 (= 1/4 of the budget)      encoded images kept (within the budget)
@@ -59,6 +61,7 @@ class Settings:
     fonts: str = field(default_factory=_default_fonts)
     default_font: str = "DejaVuSans"
     fallback: bool = True
+    emoji_font: str = "NotoColorEmoji"
     cache_memory_bytes: int = config.CACHE_MEMORY_BYTES
     result_cache_bytes: int = 0
     max_text_chars: int = 10_000

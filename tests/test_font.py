@@ -57,7 +57,7 @@ def test_bundled_fonts_and_licenses():
     assert total < 10 * 2**20
     readme = (FONTS / "README.md").read_text()
     for p in FONTS.iterdir():
-        if p.suffix in (".ttf", ".otf"):
+        if p.suffix in (".ttf", ".otf", ".woff2"):
             assert p.name in readme
     assert len(list(FONTS.glob("*LICENSE*"))) >= 4
 
