@@ -28,7 +28,7 @@ from fontTools.ttLib.tables import otTables as ot
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
 UPEM = 1000
-EPOCH = 0x7C259DC0   # 2023-01-01 in the font epoch (1904), so rebuilds are byte-identical
+EPOCH = 3755376000   # 2023-01-01 in the font epoch (seconds since 1904), so rebuilds are byte-identical
 
 
 def _rect(x0, y0, x1, y1):
@@ -86,7 +86,9 @@ def _builder(family: str, color_glyphs: dict, outlines: dict) -> FontBuilder:
     fb.setupGlyf(glyphs)
     fb.setupHorizontalMetrics({n: (1000, getattr(glyphs[n], "xMin", 0) or 0) for n in order})
     fb.setupHorizontalHeader(ascent=800, descent=-200)
-    fb.setupNameTable({"familyName": family, "styleName": "Regular"})
+    ps = family.replace(" ", "") + "-Regular"
+    fb.setupNameTable({"familyName": family, "styleName": "Regular", "fullName": family, "psName": ps,
+                       "uniqueFontIdentifier": ps, "version": "Version 1.000"})
     fb.setupOS2(sTypoAscender=800, sTypoDescender=-200, usWinAscent=800, usWinDescent=200)
     fb.setupPost()
     fb.updateHead(created=EPOCH, modified=EPOCH)
@@ -95,6 +97,7 @@ def _builder(family: str, color_glyphs: dict, outlines: dict) -> FontBuilder:
 
 def _save(fb_or_font, name: str) -> None:
     font = fb_or_font.font if isinstance(fb_or_font, FontBuilder) else fb_or_font
+    font.recalcTimestamp = False   # keep head.modified at EPOCH: rebuilds are byte-identical
     buf = io.BytesIO()
     font.save(buf)
     (DATA / name).write_bytes(buf.getvalue())
@@ -103,9 +106,10 @@ def _save(fb_or_font, name: str) -> None:
 
 # -- COLR v0 -----------------------------------------------------------------------------
 
-# Palette entries: 0 red, 1 blue at half alpha, 2 green; palette 1 swaps in other hues.
+# Palette entries: 0 red, 1 blue at half alpha, 2 green, 3 yellow; palette 1 other hues, all opaque (so that
+# renderers interpolating gradients unpremultiplied, as Skia does by default, agree with the spec's premultiplied).
 PALETTES = [[(1.0, 0.0, 0.0, 1.0), (0.0, 0.0, 1.0, 0.5), (0.0, 0.6, 0.0, 1.0), (1.0, 0.8, 0.0, 1.0)],
-            [(0.0, 0.0, 0.0, 1.0), (1.0, 0.5, 0.0, 0.5), (0.5, 0.0, 0.5, 1.0), (0.0, 0.8, 0.8, 1.0)]]
+            [(0.1, 0.1, 0.4, 1.0), (1.0, 0.5, 0.0, 1.0), (0.5, 0.0, 0.5, 1.0), (0.0, 0.8, 0.8, 1.0)]]
 FG = 0xFFFF
 
 
