@@ -66,12 +66,11 @@ def paint_glyph(font, gid: int, size: float, *, dx: float = 0.0, dy: float = 0.0
     (r, g, b, a) of palette entry 0xFFFF (the text colour). Raises ColorGlyphError
     where the glyph is over a bound or cannot be read.
 
-    >>> import os
-    >>> from glyphmask.font import Font
-    >>> f = Font(os.path.join(os.path.dirname(__file__), "..", "tests", "data", "colr0.ttf"))
-    >>> r = paint_glyph(f, f.glyph_id("A"), 20.0)
-    >>> r.rgba.shape, r.rgba[r.rgba.shape[0] - 2, 2].tolist()   # bottom left: the red square, opaque
-    ((17, 17, 4), [255, 0, 0, 255])
+    >>> from glyphmask.font import emoji_font
+    >>> f = emoji_font()
+    >>> r = paint_glyph(f, f.glyph_id("😀"), 20.0)
+    >>> r.rgba.shape, (r.left, r.top), r.rgba[11, 11].tolist()   # the face's yellow, opaque, premultiplied
+    ((22, 23, 4), (1, -18), [253, 224, 48, 255])
     """
     fx, fy = _phase(dx), _phase(dy)
     fg = tuple(float(c) for c in foreground)
