@@ -50,6 +50,14 @@
    ImageDraw.text with and without stroke_width=1 (Pillow caches nothing, so
    each of its calls strokes every glyph again).
 
+7. Colour emoji vs monochrome glyphs (--color-only runs just this): render_text
+   of 12 emoji at 32 px (Noto Color Emoji COLR v1, the bundled emoji font, as
+   the fallback of DejaVu Sans; and the CBDT test font's two emoji, Noto's
+   109 ppem PNGs, repeated) against 12 DejaVu letters at 32 px, each on a
+   480x48 canvas: warm (the same string: the plan replays, colour rasters
+   composited) and cold (a new string each call, a fresh glyph cache and the
+   colour caches emptied: every glyph read, painted or rasterized).
+
 Writes results_text.json and results_text.md (common.write_results, stem
 "results_text", so it sits beside raster.py's results.json without
 clobbering it) and text_compare.png (the left 200 px of each peer's line,
@@ -773,6 +781,64 @@ def run_stroke(font, path, reps, min_sample, prog):
     return summary, raw, "\n".join(L)
 
 
+EMOJI = "🍎👍🌈🔥🎉🚀🍕⚽🎸💡🌵🐝"   # none in DejaVu Sans (it has a monochrome 😀 and 🐱)
+MONO = "Hamburgefont"
+CBDT_EMOJI = "🍎" * 12
+COLOR_KW = dict(size=32, width=480, height=48, origin=(4, 38), background="#ffffff")
+
+
+def color_entries(font):
+    """Section 6: (entries, meta). Colour glyphs come from the fallback font, so the primary, its digits
+    (the cold calls' counters) and the canvas are the same for every entry."""
+    from glyphmask import colorglyphs, paint
+
+    emoji = glyphmask.emoji_font()
+    cbdt = glyphmask.Font(str(HERE.parent / "tests" / "data" / "cbdt.ttf"))   # a source checkout's test font
+    counter = itertools.count(1)
+
+    def warm(text, primary, fb):
+        return lambda: glyphmask.render_text(text, primary, fallback=fb, **COLOR_KW)
+
+    def cold(text, primary, fb):
+        def run():
+            paint._RASTERS.clear()
+            colorglyphs._GLYPHS.clear()
+            return glyphmask.render_text(f"{next(counter):06d}{text}", primary, fallback=fb,
+                                         cache=glyphmask.GlyphCache(), **COLOR_KW)
+        return run
+
+    entries = [common.Entry("mono warm (12 DejaVu letters)", warm(MONO, font, ())),
+               common.Entry("emoji warm (12 COLRv1)", warm(EMOJI, font, (emoji,))),
+               common.Entry("emoji warm (12 CBDT)", warm(CBDT_EMOJI, cbdt, (font,))),
+               common.Entry("mono cold (12 DejaVu letters)", cold(MONO, font, ())),
+               common.Entry("emoji cold (12 COLRv1)", cold(EMOJI, font, (emoji,))),
+               common.Entry("emoji cold (12 CBDT)", cold(CBDT_EMOJI, cbdt, (font,)))]
+    lay = glyphmask.layout_text(EMOJI, font, 32, fallback=(emoji,))
+    paints = [colorglyphs.color_glyph(emoji, int(g)).paints for g in lay.glyphs["gid"]]
+    return entries, {"paints_per_emoji": paints, "undrawable": len(lay.undrawable)}
+
+
+def run_color(font, reps, min_sample, prog):
+    entries, meta = color_entries(font)
+    raw = common.run_interleaved(entries, reps=reps, warmup=2, min_sample_s=min_sample, progress=prog("colour"))
+    print()
+    summary = {k: common.summarize(v) for k, v in raw.items()}
+    rows = []
+    for kind in ("warm", "cold"):
+        base = f"mono {kind} (12 DejaVu letters)"
+        for k in (base, f"emoji {kind} (12 COLRv1)", f"emoji {kind} (12 CBDT)"):
+            r = None if k == base else common.paired_ratios(raw[k], raw[base])["ratio"]
+            rows.append(_row(k, summary[k], [r]))
+    L = ["## Colour emoji vs monochrome glyphs (us per render_text call)", "",
+         common.markdown_table(["case", "us", "min-max", "/ mono, same state"], rows), "",
+         f"12 glyphs at 32 px on a 480x48 canvas, DejaVu Sans primary (the cold calls' 6-digit counter), the "
+         f"colour glyphs from its fallback: Noto Color Emoji COLR v1 ({EMOJI}; paints per emoji "
+         f"{meta['paints_per_emoji']}) and the CBDT test font's apple (a 136x128 PNG at 109 ppem, resampled to "
+         "32 px; DejaVu the fallback for the digits). Warm: the same string (the cached plan: the monochrome draw plus one composite per colour "
+         "raster). Cold: a new string each call with a fresh glyph cache and the colour caches emptied."]
+    return summary, raw, meta, "\n".join(L)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench text", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (under ~30 s)")
@@ -782,6 +848,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-profile", action="store_true", help="leave out the warm-path profile")
     ap.add_argument("--new-only", action="store_true", help="only the new-string cases and their split")
     ap.add_argument("--stroke-only", action="store_true", help="only outline text: stroked vs plain (section 6)")
+    ap.add_argument("--color-only", action="store_true", help="only colour emoji vs monochrome glyphs (section 7)")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -815,6 +882,15 @@ def main(argv=None) -> int:
         common.write_results(out_dir, {"machine": info, "config": cfg, "new_string_s": new,
                                        "new_string_split_s": split, "raw": {"new": new_raw}}, md,
                              stem="results_text_new")
+        print(md)
+        return 0
+
+    if args.color_only:
+        col, col_raw, col_meta, col_md = run_color(font, reps, min_sample, prog)
+        info["loadavg_end"] = list(os.getloadavg())
+        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + col_md
+        common.write_results(out_dir, {"machine": info, "config": cfg, "color_s": col, "color_meta": col_meta,
+                                       "raw": {"color": col_raw}}, md, stem="results_text_color")
         print(md)
         return 0
 
@@ -869,6 +945,9 @@ def main(argv=None) -> int:
     # 6. Outline text.
     stroke, stroke_raw, stroke_md = run_stroke(font, path, reps, min_sample, prog)
 
+    # 7. Colour emoji vs monochrome.
+    col, col_raw, col_meta, col_md = run_color(font, reps, min_sample, prog)
+
     png, ink = compare_png(out_dir, font, positioned, path, with_skia)
 
     targets = []
@@ -892,15 +971,16 @@ def main(argv=None) -> int:
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
     md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) + "\n\n" + new_md
-    md += "\n\n" + stroke_md
+    md += "\n\n" + stroke_md + "\n\n" + col_md
     md += (f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
            f"{first_call_s * 1e3:.2f} ms.")
     data = {"machine": info, "config": cfg, "warm_line_s": warm, "uncached_s_per_glyph": unc["summary"],
             "cold_line_s": cold["summary"], "first_call_in_process_s": first_call_s, "targets": targets,
             "profile_s": prof, "profile_meta": prof_meta, "ink_boxes": ink,
-            "new_string_s": new, "new_string_split_s": split, "stroke_s": stroke,
+            "new_string_s": new, "new_string_split_s": split, "stroke_s": stroke, "color_s": col,
+            "color_meta": col_meta,
             "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw,
-                    "stroke": stroke_raw}}
+                    "stroke": stroke_raw, "color": col_raw}}
     jp, mp = common.write_results(out_dir, data, md, stem="results_text")
     print()
     print(md)

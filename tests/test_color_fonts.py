@@ -52,3 +52,310 @@ def test_undrawable_glyph_is_reported_and_drawn_from_its_outline(colr1, sbix):
     lay = layout_text("P", sbix, 40)
     assert [(u.gid, u.cluster) for u in lay.undrawable] == [(sbix.glyph_id("P"), 0)]
     assert "'pdf '" in lay.undrawable[0].reason
+
+
+# -- against an independent renderer: blackrenderer (Skia) ---------------------------------------
+#
+# Tolerances. Coverage: glyphmask counts 16 samples per pixel, so an edge pixel's alpha is off its exact area
+# by up to about one step (1/16 = 16 levels) and on average by a third of one; Skia's anti-aliased clip of
+# curved outlines (blackrenderer paints a glyph as a clip path) covers about 2% less of a curved shape than
+# its area (measured: the ellipse of "translate_scale" at 40 px, 380 px^2 for 386.9 exact, 387.6 here). So
+# over pixels that are partial in either image the mean alpha difference is at most two steps (32 levels),
+# and the total ink (the sum of alpha) agrees within 3%. Colour: where both images are opaque, both evaluate
+# gradients at pixel centres from the same 8-bit palette entries, so they differ by rounding (1-2 levels)
+# except on the pixels an inner edge (one layer's outline over another) crosses, which carry the coverage
+# difference above, and the pixels whose centre falls on a repeating gradient's wrap (a jump from the last
+# stop's colour to the first's, where float rounding picks either side): the median is at most 2 levels
+# and 90% of the opaque pixels are within 10.
+
+def _blackrenderer(font_path, name, size, left, top, w, h, palette, fg, dx=0.0, dy=0.0):
+    skia = pytest.importorskip("skia")
+    br_font = pytest.importorskip("blackrenderer.font")
+    from blackrenderer.backends.skia import SkiaPixelSurface
+
+    bf = br_font.BlackRendererFont(str(font_path))
+    surface = SkiaPixelSurface()
+    with surface.canvas((left, -(top + h), left + w, -top)) as canvas:   # y up: the raster's box
+        canvas.translate(dx, -dy)
+        canvas.scale(size / bf.unitsPerEm)
+        bf.drawGlyph(name, canvas, palette=bf.getPalette(palette), textColor=fg)
+    return surface._image.toarray(colorType=skia.ColorType.kRGBA_8888_ColorType,
+                                  alphaType=skia.AlphaType.kPremul_AlphaType).astype(int)
+
+
+def _agree(ours: np.ndarray, ref: np.ndarray, what: str) -> None:
+    a = ours.astype(int)
+    oa, ra = a[..., 3], ref[..., 3]
+    assert abs(int(oa.sum()) - int(ra.sum())) <= 0.03 * max(int(ra.sum()), 255 * 4), what
+    edge = ((oa > 0) & (oa < 255)) | ((ra > 0) & (ra < 255))
+    if edge.any():
+        assert np.abs(oa - ra)[edge].mean() <= 32, what
+    full = (oa == 255) & (ra == 255)
+    if full.any():
+        dc = np.abs(a[..., :3] - ref[..., :3]).max(axis=-1)[full]
+        assert np.median(dc) <= 2 and np.percentile(dc, 90) <= 10, (what, np.median(dc), np.percentile(dc, 90))
+
+
+def _colour_gids(font):
+    from glyphmask.colorglyphs import ColorGlyphError, color_glyph, color_table
+
+    out = []
+    for g in np.flatnonzero(color_table(font)).tolist():
+        try:
+            color_glyph(font, g)
+        except ColorGlyphError:
+            continue
+        out.append(g)
+    return out
+
+
+@pytest.mark.parametrize("size, phase", [(40.0, (0.0, 0.0)), (37.5, (0.25, 0.5))])
+@pytest.mark.parametrize("name", ["colr0", "colr1"])
+def test_colr_glyphs_match_blackrenderer(name, size, phase):
+    from glyphmask.paint import paint_glyph
+
+    path = DATA / f"{name}.ttf"
+    font = Font(path)
+    fg = (0.2, 0.4, 0.6, 1.0)
+    gids = _colour_gids(font)
+    assert len(gids) == (2 if name == "colr0" else 21)
+    for g in gids:
+        r = paint_glyph(font, g, size, dx=phase[0], dy=phase[1], palette=1, foreground=fg)
+        h, w = r.rgba.shape[:2]
+        ref = _blackrenderer(path, font.glyph_name(g), size, r.left, r.top, w, h, 1, fg, *phase)
+        _agree(r.rgba, ref, f"{name} {font.glyph_name(g)} at {size} px")
+
+
+def test_noto_color_emoji_matches_blackrenderer(tmp_path):
+    from glyphmask.font import emoji_font
+    from glyphmask.paint import paint_glyph
+
+    font = emoji_font()
+    sfnt = tmp_path / "noto.ttf"          # HarfBuzz (blackrenderer's outlines) reads sfnt, not WOFF2
+    sfnt.write_bytes(font.sfnt_data)
+    for ch in "😀🍎👍🌈🔥":
+        g = font.glyph_id(ch)
+        r = paint_glyph(font, g, 48.0)
+        h, w = r.rgba.shape[:2]
+        _agree(r.rgba, _blackrenderer(sfnt, font.glyph_name(g), 48.0, r.left, r.top, w, h, 0, (0, 0, 0, 1)), ch)
+
+
+# -- against resvg: the same gradients written as SVG ----------------------------------------------
+
+def _svg_gradient(node, s, left, top):
+    """An SVG paint server for a colorglyphs linear/radial node (font units, y up) on the raster grid."""
+    def px(p):
+        return f"{p[0] * s - left:.6f}", f"{-p[1] * s - top:.6f}"
+    stops = "".join(f'<stop offset="{o}" stop-color="rgb({c[0] * 255:.3f},{c[1] * 255:.3f},{c[2] * 255:.3f})" '
+                    f'stop-opacity="{c[3]}"/>' for o, c in node[1])
+    spread = {"pad": "pad", "repeat": "repeat", "reflect": "reflect"}[node[2]]
+    if node[0] == "linear":
+        (x1, y1), (x2, y2) = px(node[3]), px(node[4])
+        return (f'<linearGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" x1="{x1}" '
+                f'y1="{y1}" x2="{x2}" y2="{y2}">{stops}</linearGradient>')
+    (fx, fy), (cx, cy) = px(node[3]), px(node[5])
+    return (f'<radialGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" cx="{cx}" cy="{cy}" '
+            f'r="{node[6] * s:.6f}" fx="{fx}" fy="{fy}" fr="{node[4] * s:.6f}">{stops}</radialGradient>')
+
+
+@pytest.mark.parametrize("char", "bcdef")   # linear pad, repeat, reflect (skewed p2), radial pad, radial repeat
+def test_gradients_match_resvg(colr1, char):
+    """Each gradient glyph's fill against resvg drawing the same gradient over the whole raster: equal within
+    2 levels of rounding (both evaluate at pixel centres) plus one level per unit of colour change per pixel
+    (tiny-skia's pipeline carries positions in lower precision), on every pixel the square fully covers."""
+    resvg_py = pytest.importorskip("resvg_py")
+    from PIL import Image as PILImage
+    import io
+
+    from glyphmask.colorglyphs import color_glyph
+    from glyphmask.paint import paint_glyph
+
+    g = colr1.glyph_id(char)
+    node = color_glyph(colr1, g, 1).paint[2]     # ("glyph", square, gradient)
+    size = 40.0
+    r = paint_glyph(colr1, g, size, palette=1)
+    h, w = r.rgba.shape[:2]
+    svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}"><defs>'
+           f'{_svg_gradient(node, size / colr1.units_per_em, r.left, r.top)}</defs>'
+           f'<rect width="{w}" height="{h}" fill="url(#g)"/></svg>')
+    ref = np.asarray(PILImage.open(io.BytesIO(bytes(resvg_py.svg_to_bytes(svg_string=svg)))).convert("RGBA"))
+    ours = r.rgba.astype(int)
+    full = ours[..., 3] == 255
+    assert full.sum() > 0.6 * w * h
+    diff = np.abs(ours[..., :3] - ref[..., :3].astype(int)).max(axis=-1)
+    slope = np.zeros_like(diff)
+    slope[:, 1:] = np.maximum(slope[:, 1:], np.abs(np.diff(ref[..., :3].astype(int), axis=1)).max(axis=-1))
+    slope[1:, :] = np.maximum(slope[1:, :], np.abs(np.diff(ref[..., :3].astype(int), axis=0)).max(axis=-1))
+    assert (diff[full] <= 2 + slope[full]).mean() >= 0.99, np.percentile(diff[full], 99)
+
+
+def test_gradient_interpolates_premultiplied(colr1):
+    """The spec interpolates colour stops premultiplied: between opaque yellow and half-transparent blue the
+    midpoint is (0.5, 0.4, 0.25, 0.75) premultiplied, not the straight average (0.375, 0.3, 0.375, 0.75)."""
+    from glyphmask.paint import paint_glyph
+
+    size = 40.0   # the square spans x 4..36 px; the gradient p0 = 300, p3 = 700 units: 12..28 px
+    r = paint_glyph(colr1, colr1.glyph_id("b"), size, palette=0)
+    row = r.rgba[16].astype(float) / 255          # an interior row
+    col = round(0.75 * 16 + 12 - r.left - 0.5)    # the pixel whose centre is at t = 0.75
+    x = r.left + col + 0.5
+    t = (x - 12.0) / 16.0
+    assert abs(t - 0.75) < 0.04
+    u = (t - 0.5) / 0.5                            # between stop 0.5 (yellow) and 1 (blue, alpha 0.5)
+    want = (1 - u) * np.array([1.0, 0.8, 0.0, 1.0]) + u * np.array([0.0, 0.0, 128 / 255 * 1.0, 128 / 255])
+    assert np.abs(row[col] - want).max() <= 1.5 / 255
+
+
+# -- bitmaps ------------------------------------------------------------------------------------
+
+def test_cbdt_and_sbix_draw_alike(sbix):
+    """The same PNG in a CBDT strike and an sbix strike (tools/gen_color_fonts.py) paints the same raster."""
+    from glyphmask.paint import paint_glyph
+
+    cbdt = Font(DATA / "cbdt.ttf")
+    for ch in "😀🍎":
+        a = paint_glyph(cbdt, cbdt.glyph_id(ch), 23.0, dx=0.375, dy=0.5)
+        b = paint_glyph(sbix, sbix.glyph_id(ch), 23.0, dx=0.375, dy=0.5)
+        assert (a.left, a.top) == (b.left, b.top) and np.array_equal(a.rgba, b.rgba)
+    d = paint_glyph(sbix, sbix.glyph_id("D"), 23.0)    # 'dupe': the apple's bitmap
+    assert np.array_equal(d.rgba, paint_glyph(sbix, sbix.glyph_id("🍎"), 23.0).rgba)
+
+
+@pytest.mark.parametrize("size", [12.0, 27.25, 80.0, 200.0])
+def test_bitmap_scaling_keeps_area_and_position(size):
+    """Resampling preserves the image's total alpha (area scales by k^2, k = size / 109 ppem) within 1.5%, and
+    the raster covers the bitmap's scaled box at the pen's subpixel position."""
+    from PIL import Image as PILImage
+    import io
+
+    from glyphmask.colorglyphs import color_glyph
+    from glyphmask.paint import paint_glyph
+
+    cbdt = Font(DATA / "cbdt.ttf")
+    g = cbdt.glyph_id("😀")
+    bm = color_glyph(cbdt, g, size=size).bitmap
+    src = np.asarray(PILImage.open(io.BytesIO(bm.png)).convert("RGBA"))[..., 3].astype(float).sum()
+    k = size / bm.ppem
+    r = paint_glyph(cbdt, g, size, dx=0.25)
+    assert abs(r.rgba[..., 3].astype(float).sum() - src * k * k) <= 0.015 * src * k * k
+    assert r.left == int(np.floor(0.25 + bm.x0 * k)) and r.top == int(np.floor(bm.y0 * k))
+    assert r.rgba.shape[1] == int(np.ceil(0.25 + (bm.x0 + bm.width) * k)) - r.left
+    assert (r.rgba[..., :3] <= r.rgba[..., 3:]).all()     # premultiplied: Lanczos overshoot clamped
+
+
+def test_bitmap_only_font_opens_and_draws():
+    cbdt = Font(DATA / "cbdt.ttf")        # CBDT/CBLC and no glyf: every outline is empty
+    assert cbdt.glyph_bounds(cbdt.glyph_id("😀")) is None
+    img = render_text("😀", cbdt, 30, background="#ffffff").array
+    assert img.shape[1] >= 30 and ((img[..., 0] > 200) & (img[..., 2] < 100)).sum() > 100   # yellow face
+    assert layout_text("😀", cbdt, 30).ink_bounds is not None
+
+
+# -- palettes, foreground, options ---------------------------------------------------------------
+
+def test_palette_choice(colr0):
+    a = render_text("A", colr0, 30, palette=0).array
+    b = render_text("A", colr0, 30, palette=1).array
+    assert not np.array_equal(a, b)
+    assert np.array_equal(render_text("A", colr0, 30, palette=7).array, a)   # a palette the font lacks: 0, as CSS
+    with pytest.raises(ValueError, match="palette: got -1"):
+        render_text("A", colr0, 30, palette=-1)
+
+
+def test_foreground_is_the_text_colour(colr1):
+    img = render_text("u", colr1, 40, color="#2040a0", background="#ffffff").array   # triangle, text colour x 0.5
+    h, w = img.shape[:2]
+    px = img[h * 2 // 3, w // 2].astype(int)
+    want = np.rint(0.5 * np.array([0x20, 0x40, 0xA0]) + 0.5 * 255).astype(int)
+    assert np.abs(px[:3] - want).max() <= 1 and px[3] == 255
+
+
+def test_linear_blending_and_coverage(colr0):
+    from glyphmask import text_coverage
+
+    srgb = render_text("A", colr0, 31, background="#ffffff").array
+    lin = render_text("A", colr0, 31, background="#ffffff", linear=True).array
+    assert srgb.shape == lin.shape and not np.array_equal(srgb, lin)   # the square's partial edge pixels
+    opaque = (srgb[..., 0] == 255) & (srgb[..., 1] == 0)                # the red square's corners
+    assert opaque.any() and (lin[opaque][:, :3] == (255, 0, 0)).all()
+    cov = text_coverage("A", colr0, 31)
+    assert cov.shape == srgb.shape[:2] and cov.mean() > 0.9   # the colour square's alpha; its outline (a triangle) ~0.5
+
+
+# -- bounds -----------------------------------------------------------------------------------
+
+def test_work_bounds_name_the_glyph(colr1, monkeypatch):
+    from glyphmask import colorglyphs, config
+    from glyphmask.colorglyphs import ColorGlyphError
+    from glyphmask.font import FontError
+
+    monkeypatch.setattr(config, "COLOR_MAX_PAINTS", 4)
+    colorglyphs._GLYPHS.clear()
+    with pytest.raises(ColorGlyphError, match=r"colour glyph 'colr_glyph' \(gid \d+\): more than 4 paints") as e:
+        colorglyphs.color_glyph(colr1, colr1.glyph_id("s"))
+    assert isinstance(e.value, FontError) and isinstance(e.value, ValueError)
+    monkeypatch.setattr(config, "COLOR_MAX_PAINTS", 4096)
+    monkeypatch.setattr(config, "COLOR_MAX_RASTER_PIXELS", 400)
+    colorglyphs._GLYPHS.clear()
+    lay = layout_text("a", colr1, 40)     # 33 x 33 px: over 400 pixels, drawn from its outline (a triangle)
+    assert len(lay.undrawable) == 1 and "COLOR_MAX_RASTER_PIXELS" in lay.undrawable[0].reason
+    img = render_text("a", colr1, 40, color="#000000", background="#ffffff").array
+    assert (img[..., 0] < 50).sum() > 200 and ((img[..., 0] > 200) & (img[..., 1] < 50)).sum() == 0
+    colorglyphs._GLYPHS.clear()
+
+
+def test_caches_are_bounded_by_bytes(colr1):
+    from glyphmask.colorglyphs import _GLYPHS
+    from glyphmask.paint import _RASTERS, paint_glyph
+
+    for g in _colour_gids(colr1):
+        paint_glyph(colr1, g, 30.0)
+    for c in (_GLYPHS, _RASTERS):
+        st = c.stats()
+        assert st.max_bytes and 0 < st.bytes <= st.max_bytes
+
+
+# -- composite modes ------------------------------------------------------------------------------
+
+def test_composite_modes():
+    from glyphmask.colorglyphs import COMPOSITE_MODES
+    from glyphmask.paint import composite
+
+    rng = np.random.default_rng(5)
+    a = rng.uniform(0, 1, (64, 1))
+    s = np.concatenate([rng.uniform(0, 1, (64, 3)) * a, a], axis=1)
+    b = rng.uniform(0, 1, (64, 1))
+    d = np.concatenate([rng.uniform(0, 1, (64, 3)) * b, b], axis=1)
+    for mode in COMPOSITE_MODES:
+        out = composite(mode, s, d)
+        assert out.shape == s.shape and (out >= -1e-9).all() and (out[:, :3] <= out[:, 3:] + 1e-9).all(), mode
+    np.testing.assert_allclose(composite("src_over", s, d), s + d * (1 - s[:, 3:]))
+    np.testing.assert_allclose(composite("dest_in", s, d), d * s[:, 3:])
+    white = np.ones_like(d)
+    np.testing.assert_allclose(composite("multiply", s, white), composite("src_over", s, white))   # B(s, 1) = s
+    np.testing.assert_allclose(composite("screen", s, np.array([[0, 0, 0, 1.0]])), composite("src_over", s,
+                               np.array([[0, 0, 0, 1.0]])))
+    grey = np.array([[0.5, 0.5, 0.5, 1.0]])
+    np.testing.assert_allclose(composite("luminosity", grey, grey), grey)
+    blend_alpha = s[:, 3:] + d[:, 3:] - s[:, 3:] * d[:, 3:]
+    for mode in ("multiply", "overlay", "hue", "luminosity", "soft_light", "color_burn"):
+        np.testing.assert_allclose(composite(mode, s, d)[:, 3:], blend_alpha)
+
+
+# -- the service: the emoji font is the first fallback ------------------------------------------
+
+def test_service_draws_emoji_in_colour():
+    pytest.importorskip("fastapi")
+    import io
+
+    from fastapi.testclient import TestClient
+    from PIL import Image as PILImage
+
+    from glyphmask.service.app import create_app
+    from glyphmask.service.settings import Settings
+
+    with TestClient(create_app(Settings())) as c:
+        r = c.get("/v1/text", params={"text": "ok 🍎", "size": 32, "background": "#ffffff"})
+    assert r.status_code == 200
+    img = np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA")).astype(int)
+    assert ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).sum() > 50     # the red apple
