@@ -87,6 +87,16 @@ TEXT_RUN_CACHE_ENTRIES = 256
 #: TextOptions kept by the raw keyword arguments that built them (glyphmask.options; small objects).
 TEXT_OPTIONS_CACHE_ENTRIES = 1024
 
+#: Outline text (stroke_width, Pillow's meaning: the glyph grown by this many px, round joins): the largest
+#: accepted width, and the stacked canvas one miss batch of stroked glyphs is swept on (glyphmask.glyphstroke:
+#: at most this many pixels, 8 bytes each, and rows, which keeps every vertex within HALFPLANE_NEAR).
+MAX_STROKE_WIDTH = 256.0
+#: Work estimates (service budget, scene raster_work) count a stroked glyph raster as this many plain ones of its
+#: grown size: the sweep's quads and discs overlap near the outline (bench/text.py section 6: 8-10x at 16 px).
+STROKE_WORK = 10
+STROKE_BATCH_PIXELS = 4 * 1024 * 1024
+STROKE_BATCH_ROWS = 16384
+
 #: Largest side and pixel count of a render_text image.
 MAX_TEXT_SIDE = 16384
 MAX_TEXT_PIXELS = 64 * 1024 * 1024
@@ -154,3 +164,18 @@ MAX_SUBR_DEPTH = 10
 #: Bytes of recently opened font files kept (with their content hash), so reopening a file
 #: costs neither a read nor a hash (a share of CACHE_MEMORY_BYTES).
 FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
+
+# -- colour glyphs (glyphmask.colorglyphs, glyphmask.paint) --
+#: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.
+COLOR_MAX_PAINTS = 4096
+#: Nesting depth of one COLR v1 paint graph.
+COLOR_MAX_DEPTH = 32
+#: Pixels of one decoded bitmap glyph (CBDT/sbix PNG), before scaling.
+COLOR_MAX_BITMAP_PIXELS = 1024 * 1024
+#: Pixels of one colour glyph's raster (an emoji at about 1000 px per em); larger ones are drawn from their outline.
+COLOR_MAX_RASTER_PIXELS = 1024 * 1024
+#: Paint work of one colour glyph: raster pixels x paint nodes (the numpy passes it costs).
+COLOR_MAX_WORK = 64 * 1024 * 1024
+#: Parsed colour glyphs (paint trees, PNG bytes) and painted colour rasters (premultiplied RGBA8).
+COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
+COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16

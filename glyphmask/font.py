@@ -44,7 +44,8 @@ from .path import Path
 
 __all__ = [
     "FontError", "Font", "Axis", "NamedInstance", "FontInfo",
-    "default_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES", "FontIndex", "norm_name",
+    "default_font", "emoji_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES", "FontIndex",
+    "norm_name",
 ]
 
 #: File suffixes considered fonts by :func:`list_fonts` and :func:`resolve_font`.
@@ -360,11 +361,13 @@ class Font:
                 raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
         version = self._sfnt[self._dir_offset:self._dir_offset + 4]
         have = [t for t in ("glyf", "CFF ", "CFF2") if t in self._tables]
-        if not have:
+        if not have and not ("CBDT" in self._tables or "sbix" in self._tables):
             raise FontError(f"{label}: font has no outlines (no glyf, CFF or CFF2 table)")
         # The sfnt version decides the outline format ('OTTO' = CFF/CFF2), as FreeType and HarfBuzz do.
         cff = [t for t in ("CFF ", "CFF2") if t in self._tables]
-        if version == b"OTTO":
+        if not have:   # a bitmap-only colour font (CBDT Noto Color Emoji): every outline is empty
+            self._outline_tag = None
+        elif version == b"OTTO":
             self._outline_tag = cff[0] if cff else "glyf"
         else:
             self._outline_tag = "glyf" if "glyf" in self._tables else cff[0]
@@ -502,6 +505,8 @@ class Font:
             return r
 
         def make_reader():
+            if self._outline_tag is None:
+                return _outline.NoOutlines()
             if self._outline_tag == "glyf":
                 try:
                     return _outline.GlyfReader(self._sfnt, self._tables, self.num_glyphs,
@@ -809,6 +814,19 @@ def default_font() -> Font:
     True
     """
     return _default_font_cached(str(font_dir()))
+
+
+#: The bundled colour emoji font (Noto Color Emoji, COLR v1): the documented emoji fallback.
+EMOJI_FONT = "NotoColorEmoji.woff2"
+
+
+def emoji_font() -> Font:
+    """The bundled Noto Color Emoji (COLR v1), for ``fallback=[emoji_font()]``; loaded once per font directory.
+
+    >>> emoji_font().family, emoji_font() is emoji_font()
+    ('Noto Color Emoji', True)
+    """
+    return _open_cached(str(font_dir() / EMOJI_FONT), 0.0)
 
 
 def _font_files(directory: FsPath) -> list[FsPath]:

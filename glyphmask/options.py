@@ -50,6 +50,7 @@ from typing import Any, Callable, Mapping
 from . import check, config
 from .color import parse_color
 from .font import Font
+from .glyphstroke import STROKE_STEPS, stroke_units
 from .lru import LRUCache
 from .samples import check_samples
 from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
@@ -130,6 +131,14 @@ def _linear(v):
     return check.boolean(v, "linear")
 
 
+def _stroke_width(v):
+    return stroke_units(v) / STROKE_STEPS   # quantised: widths one glyph-cache entry serves are one key
+
+
+def _palette(v):
+    return check.integer(v, "palette", 0, 0xFFFE)
+
+
 def _font_key(f):
     # Fonts by the variation values asked for, not only the location they normalise to: a Layout hands
     # back these fonts, and their .variations must be what the caller gave.
@@ -172,12 +181,15 @@ class TextOptions:
     height: int | None = _opt(None, CANVAS, _side("height"))
     padding: int = _opt(0, CANVAS, _padding)
     samples: int = _opt(16, CANVAS, check_samples)
+    stroke_width: float = _opt(0.0, CANVAS, _stroke_width)      # outline text: glyphs grown by this many px
+    palette: int = _opt(0, CANVAS, _palette)                    # CPAL palette of colour fonts
     # coverage
     gamma: float = _opt(1.0, COVERAGE, _gamma)
     # paint: colours and blending
     color: tuple = _opt("#000000", PAINT, _color("color"))
     background: tuple | None = _opt(None, PAINT, _color("background", none_ok=True))
     linear: bool = _opt(False, PAINT, _linear)
+    stroke_color: tuple | None = _opt(None, PAINT, _color("stroke_color", none_ok=True))   # None: color
 
     def __post_init__(self):
         for f in _FIELDS:

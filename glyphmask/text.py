@@ -7,6 +7,10 @@ kernel reads, with a glyph id -> slot table per font. Only glyphs missing from
 the atlas go to the glyph cache, and only glyphs whose footprint touches the
 canvas are looked up (or rasterized) at all. The instance rows are built with
 numpy and drawn, shaded and written into the uint8 output by one kernel call.
+
+Outline text (stroke_width, Pillow's meaning) is a second layer: the stroked
+rasters (glyph cache entries of their own, one atlas per stroke width) drawn
+in the stroke colour, then the plain glyphs on top, source-over.
 """
 
 from __future__ import annotations
@@ -21,14 +25,18 @@ import numpy as np
 
 from . import cancel, check, config
 from .cache import GlyphCache, default_cache
+from .colorglyphs import classify
 from .fonttables import FontTable
+from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, srgb_to_linear
-from .kernels.composite import shade_lut
+from .kernels.composite import over_premul_rgba8, shade_lut
+from .kernels.layers import shade_fill_over
 from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options
 from .lru import LRUCache
 from .options import _MEMO as _OPTIONS_MEMO, _UNSET, CANVAS, COVERAGE, LAYOUT, TextOptions, keyword_signature, \
     options_for
+from .paint import PHASES, paint_glyph
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
@@ -55,7 +63,7 @@ _NO_OUT32 = np.zeros((1, 1), np.uint32)
 # -- the glyph atlas ---------------------------------------------------------------------
 
 class _Atlas:
-    """Rasters of one (glyph cache, size, samples), packed end to end for the window kernels; append-only.
+    """Rasters of one (glyph cache, size, samples, stroke), packed end to end for the window kernels; append-only.
 
     ``data`` holds, per slot, pack_windows16's words (16 samples) or the uint64
     masks (64 samples); ``off``, ``mw``, ``mh``, ``left``, ``top`` describe the
@@ -63,8 +71,8 @@ class _Atlas:
     draw that read them keeps a consistent view while another thread appends.
     """
 
-    def __init__(self, cache: GlyphCache, size: float, samples: int):
-        self.cache, self.size, self.samples = cache, size, samples
+    def __init__(self, cache: GlyphCache, size: float, samples: int, stroke: int = 0):
+        self.cache, self.size, self.samples, self.stroke = cache, size, samples, stroke
         self.tables = FontTable(lambda font: np.full(font.num_glyphs, -1, np.int32))   # slot per glyph id
         self.n = 0
         self.used = 0
@@ -99,7 +107,8 @@ class _Atlas:
         with self.lock:
             need = np.unique(gids[table[gids] < 0])
             if need.size:
-                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples))
+                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples,
+                                                              self.stroke))
 
     def _append(self, table, gids, rasters) -> None:
         k = len(rasters)
@@ -133,26 +142,26 @@ class _Atlas:
         self._count()
 
 
-#: Shared atlases, by (glyph cache token, size, samples); bounded by bytes (an atlas is re-stored as it grows).
+#: Shared atlases, by (glyph cache token, size, samples, stroke); bounded by bytes (an atlas is re-stored as it grows).
 _ATLASES = LRUCache("text-atlas", max_bytes=config.TEXT_ATLAS_CACHE_BYTES)
 _TOKENS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 _TOKEN_COUNTER = itertools.count()
 _ATLAS_LOCK = threading.Lock()
 
 
-def _shared_atlas(cache: GlyphCache, size: float, samples: int) -> tuple[_Atlas, tuple]:
-    """The shared atlas of (cache, size, samples) and its key in _ATLASES."""
+def _shared_atlas(cache: GlyphCache, size: float, samples: int, stroke: int = 0) -> tuple[_Atlas, tuple]:
+    """The shared atlas of (cache, size, samples, stroke) and its key in _ATLASES."""
     token = _TOKENS.get(cache)
     if token is None:
         with _ATLAS_LOCK:
             token = _TOKENS.setdefault(cache, next(_TOKEN_COUNTER))
-    key = (token, size, samples)
+    key = (token, size, samples, stroke)
     atlas = _ATLASES.get(key)
     if atlas is None:
         with _ATLAS_LOCK:
             atlas = _ATLASES.peek(key)
             if atlas is None:
-                atlas = _Atlas(cache, size, samples)
+                atlas = _Atlas(cache, size, samples, stroke)
                 _ATLASES.put(key, atlas)
     return atlas, key
 
@@ -166,12 +175,13 @@ class _Prepared:
     ``rebuild`` prepares the draw again when it is gone.
     """
 
-    __slots__ = ("_atlas", "inst", "rebuild", "nbytes")
+    __slots__ = ("_atlas", "inst", "rebuild", "nbytes", "color")
 
     def __init__(self, atlas: _Atlas, inst: np.ndarray, rebuild=None, extra_bytes: int = 0):
         self._atlas = weakref.ref(atlas) if rebuild is not None else (lambda a=atlas: a)
         self.inst, self.rebuild = inst, rebuild
         self.nbytes = int(inst.nbytes) + extra_bytes + 200
+        self.color: tuple = ()   # colour glyphs, drawn apart: (font, gid, x, y) with the pen on the canvas
 
     @property
     def atlas(self) -> _Atlas | None:
@@ -223,8 +233,9 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
     inst = np.empty((gids.size, 5), np.int64)
     need = np.zeros(gids.size, np.bool_)
     args = (fi, gids, xs, ys, float(dx), float(dy), samples, boxes)
+    grow = float(stroke_grow(atlas.stroke))
     m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top,
-                               inst, need)
+                               inst, need, grow)
     while flagged:   # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
         for f in np.unique(fi[need]).tolist():
             cancel.check()
@@ -235,12 +246,13 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
                 atlas.fetch(fonts[f], g)
         need[:] = False
         m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left,
-                                   atlas.top, inst, need)
+                                   atlas.top, inst, need, grow)
     return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
 
 
 def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
-                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0) -> np.ndarray:
+                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0,
+                    stroke_width: float = 0.0) -> np.ndarray:
     """Coverage (height, width) float32 of positioned glyphs, drawn through the subpixel glyph cache.
 
     ``glyphs`` is a sequence of (font, glyph id, x, y): the pen position in
@@ -250,6 +262,7 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     offset. Overlapping glyphs combine as source-over of their coverages.
     Glyphs that do not touch the canvas are skipped. Every call asks ``cache``
     (a private atlas per call, unlike render_text's shared ones).
+    ``stroke_width`` > 0: the glyphs grown by that many px (outline text).
 
     >>> from glyphmask.font import default_font
     >>> f = default_font()
@@ -258,13 +271,14 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     18.25
     """
     samples = check_samples(samples)
+    stroke = stroke_units(stroke_width)
     cache = default_cache() if cache is None else cache
     cov = np.zeros((height, width), np.float32)
     if len(glyphs):
         fonts = list(dict.fromkeys(g[0] for g in glyphs))
         index = {f: k for k, f in enumerate(fonts)}
         _prepare(fonts, [index[g[0]] for g in glyphs], [g[1] for g in glyphs], [g[2] for g in glyphs],
-                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples), dx, dy,
+                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples, stroke), dx, dy,
                  width, height).draw(cov, samples)
     return cov
 
@@ -281,50 +295,60 @@ _RENDER_FIELDS = frozenset(TextOptions.fields())
 _CACHE_PARAM = (inspect.Parameter("cache", inspect.Parameter.KEYWORD_ONLY, default=None),)
 
 
-def _prepared(text, opts: TextOptions, cache, keep=True):
-    """Lay out and prepare the draw of ``text`` with checked options: (prepared draw, canvas width, height).
+def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
+    """Lay out and prepare the draw of ``text`` with checked options: (prepared draw per stroke, canvas width,
+    height).
 
-    With ``keep`` the draw is kept in _RUNS for the next call with this layout (render_text keeps
-    its own plan instead)."""
+    ``strokes``: the layers' stroke widths in 1/64 px (0: the plain glyphs); the canvas fits the
+    widest. With ``keep`` the draws are kept in _RUNS for the next call with this layout (render_text
+    keeps its own plan instead)."""
     lay = layout_options(text, opts)
-    samples, width, height, padding = opts.samples, opts.width, opts.height, opts.padding
-    key = (id(lay), opts.canvas_key, id(cache))
+    samples, width, height, padding, palette = opts.samples, opts.width, opts.height, opts.padding, opts.palette
+    key = (id(lay), opts.canvas_key, id(cache), strokes)
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
-        _, W, H, prep = hit
+        _, W, H, preps = hit
     else:
-        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None)
+        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS)
         if W * H > config.MAX_TEXT_PIXELS:
             check.fail("width x height", None, f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to "
                        "wrap, or a smaller size)", got=f"{W}x{H} px")
         cache = default_cache() if cache is None else cache
 
-        def prepare():
-            atlas, akey = _shared_atlas(cache, lay.size, samples)
-            g = lay.glyphs
+        colour = classify(lay, palette)[0]   # colour glyphs are painted apart (see _Plan), never stroked
+
+        def prepare(stroke):
+            atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
+            g = lay.glyphs if colour is None else lay.glyphs[~colour]
             p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
-                         prepare, lay.nbytes)
+                         lambda: prepare(stroke), lay.nbytes)
+            if colour is not None:
+                c = lay.glyphs[colour]
+                p.color = tuple((lay.fonts[f], gid, x + dx, y + dy) for f, gid, x, y in
+                                zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist()))
             if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
                 atlas.stored_bytes = atlas.nbytes
                 _ATLASES.put(akey, atlas)
             if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
                 p.pin(atlas)
             return p, atlas
-        prep, _ = prepare()
+        preps = tuple(prepare(stroke)[0] for stroke in strokes)
         if keep:
-            _RUNS.put(key, (lay, W, H, prep))
-    return prep, W, H
+            _RUNS.put(key, (lay, W, H, preps))
+    return preps, W, H
 
 
-def _canvas(lay, width, height, padding, default_origin):
+def _canvas(lay, width, height, padding, default_origin, grow=0.0):
     """Canvas size and the integer shift of the layout onto it.
 
     Without a size, the canvas is the ink box (the advance box for text with
-    no ink) plus ``padding``, and the layout moves by whole pixels so its
-    subpixel positions are kept. With a size, positions stay as laid out
-    (shifted by ``padding`` when the origin is the default one).
+    no ink) grown by ``grow`` px (the stroke width) plus ``padding``, and the
+    layout moves by whole pixels so its subpixel positions are kept. With a
+    size, positions stay as laid out (shifted by ``padding`` when the origin
+    is the default one).
     """
-    x0, y0, x1, y1 = lay.ink_bounds or lay.bounds
+    ink = lay.ink_bounds
+    x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - grow, ink[1] - grow, ink[2] + grow, ink[3] + grow)
     if width is None and height is None:
         dx, dy = padding - math.floor(x0), padding - math.floor(y0)
         return (max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
@@ -340,14 +364,24 @@ def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: G
     """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`
     but the colours (the layout, canvas and coverage fields of TextOptions).
 
+    With ``stroke_width`` it is the coverage of the stroked glyphs (fill and stroke together: all the
+    ink of the text, the image grown by the width).
+
     >>> cov = text_coverage("Hi", size=20)
     >>> cov.dtype, cov.max()
     (dtype('float32'), np.float32(1.0))
     """
     opts = options_for("text_coverage", _COVERAGE_FIELDS, font, size, options, kw)
-    prep, W, H = _prepared(text, opts, cache)
+    samples = opts.samples
+    (prep,), W, H = _prepared(text, opts, cache, strokes=(stroke_units(opts.stroke_width),))
     cov = np.zeros((H, W), np.float32)
-    prep.draw(cov, opts.samples)
+    prep.draw(cov, samples)
+    for r, top, left in _color_rasters(prep, opts.size, opts.palette, (0.0, 0.0, 0.0, 1.0), samples, W, H):
+        h, w = r.shape[:2]   # a colour glyph's coverage is its alpha, over the rest as glyphs overlap
+        t0, l0 = max(top, 0), max(left, 0)
+        a = r[t0 - top:min(h, H - top), l0 - left:min(w, W - left), 3] * np.float32(1 / 255)
+        dst = cov[t0:t0 + a.shape[0], l0:l0 + a.shape[1]]
+        dst += a * (1.0 - dst)
     if opts.gamma != 1.0:
         np.power(cov, 1.0 / opts.gamma, out=cov)
     return cov
@@ -372,20 +406,59 @@ def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
     return hit
 
 
+def _color_rasters(prep, size, palette, fg, samples, W, H) -> list:
+    """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas."""
+    out = []
+    for font, gid, x, y in prep.color:
+        qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES   # the 1/16 px grid of the mono glyphs
+        ix, iy = math.floor(qx), math.floor(qy)
+        r = paint_glyph(font, gid, size, dx=qx - ix, dy=qy - iy, palette=palette, foreground=fg, samples=samples)
+        if r is None:
+            continue
+        top, left = iy + r.top, ix + r.left
+        h, w = r.rgba.shape[:2]
+        if top < H and left < W and top + h > 0 and left + w > 0:
+            out.append((r.rgba, top, left))
+    return out
+
+
 class _Plan:
-    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table."""
+    """Everything a repeated render_text call needs: the prepared draw, canvas size, colours, shading table,
+    and the colour glyphs' rasters (composited after the monochrome glyphs).
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes")
+    ``over``: outline text in two colours, the fill layer's (prepared draw, colour array) drawn over ``prep``
+    (the stroke layer, shaded in ``fg``).
+    """
 
-    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples):
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over", "color")
+
+    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None, size=0.0, palette=0,
+                 text_fg=None):
         self.prep, self.W, self.H, self.samples = prep, W, H, samples
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
-        self.nbytes = prep.nbytes + 400
+        self.over = None
+        if over is not None:   # the fill's table over the full stroke colour (fg over bg at coverage 1)
+            a_s, k_s = fg[3], bg[3] * (1.0 - fg[3])
+            a = a_s + k_s
+            full = (0.0, 0.0, 0.0, 0.0) if a <= 0 else (*((fg[c] * a_s + bg[c] * k_s) / a for c in range(3)), a)
+            self.over = (over[0],) + _shading(over[1], full, inv_gamma, linear, samples)[::2]
+        self.color = _color_rasters(prep, size, palette, text_fg or fg, samples, W, H) if prep.color else ()
+        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0) + sum(r.nbytes + 64 for r, _, _ in
+                                                                                 self.color)
 
     def render(self) -> Image:
         out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
-        self.prep.draw(np.zeros((self.H, self.W), np.float32), self.samples, self, out)
+        cov = np.zeros((self.H, self.W), np.float32)
+        self.prep.draw(cov, self.samples, self, out)
+        if self.over is not None:   # the fill layer over the stroke layer: its pixels shaded from both coverages
+            prep, fg, lut32 = self.over
+            cov_f = np.zeros((self.H, self.W), np.float32)
+            prep.draw(cov_f, self.samples)
+            shade_fill_over(cov_f, cov, fg, self.fg, self.bg, self.inv_gamma, self.linear, self.samples, lut32, out,
+                            out.view(np.uint32).reshape(out.shape[:2]))
+        for rgba, top, left in self.color:
+            over_premul_rgba8(out, rgba, top, left, self.linear)
         return Image(out)
 
 
@@ -422,6 +495,16 @@ def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: Gly
     - ``samples``: 16 or 64 per pixel; glyphs are positioned to 1/16 (1/64) px.
     - ``gamma``: coverage is raised to 1/gamma before blending; above 1 thickens
       strokes (useful for light text on dark backgrounds), below 1 thins them.
+    - ``stroke_width``, ``stroke_color``: outline text as Pillow's ImageDraw.text
+      draws it (stroke_width, stroke_fill): the glyphs grown by stroke_width px
+      (0..256, to 1/64 px) with round joins, drawn in stroke_color (None: ``color``)
+      under the glyphs in ``color``; with both colours equal only the grown glyphs
+      are drawn. The image grows by the width on every side.
+    - ``palette``: the CPAL palette of colour fonts (one a font lacks reads as 0);
+      colour glyphs (COLR v0/v1, CBDT, sbix) are drawn in their colours over the
+      rest, palette entry 0xFFFF in ``color``, and not stroked. A colour glyph
+      glyphmask cannot draw is listed in ``layout_text(...).undrawable`` and drawn
+      from its outline.
     - ``options``: a :class:`glyphmask.options.TextOptions` holding any of the above;
       keywords given beside it override its fields.
 
@@ -444,14 +527,25 @@ def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: Gly
             key = (text, opts, id(cache))
             plan = _PLANS.get(key)
         if plan is None:
-            prep, W, H = _prepared(text, opts, cache, keep=False)
-            fg, bg = opts.color, (0.0, 0.0, 0.0, 0.0) if opts.background is None else opts.background
-            if opts.linear:
-                fg = (*map(srgb_to_linear, fg[:3]), fg[3])
-                bg = (*map(srgb_to_linear, bg[:3]), bg[3])
-            plan = _Plan(prep, W, H, tuple(fg), tuple(bg), 1.0 / opts.gamma, opts.linear, opts.samples)
+            plan = _plan(text, opts, cache)
             _PLANS.put(key, plan)
     return plan.render()
 
 
 keyword_signature(render_text, (), _CACHE_PARAM)
+
+
+def _plan(text, opts: TextOptions, cache) -> _Plan:
+    fg = opts.color
+    bg = (0.0, 0.0, 0.0, 0.0) if opts.background is None else opts.background
+    stroke = stroke_units(opts.stroke_width)
+    sc = fg if opts.stroke_color is None or not stroke else opts.stroke_color
+    strokes = (stroke,) if sc == fg else (stroke, 0)   # one colour: the stroked glyphs hold the fill (Pillow)
+    preps, W, H = _prepared(text, opts, cache, keep=False, strokes=strokes)
+    text_fg = fg
+    if opts.linear:
+        fg, sc = ((*map(srgb_to_linear, c[:3]), c[3]) for c in (fg, sc))
+        bg = (*map(srgb_to_linear, bg[:3]), bg[3])
+    over = (preps[1], tuple(fg)) if len(preps) == 2 else None
+    return _Plan(preps[0], W, H, tuple(sc), tuple(bg), 1.0 / opts.gamma, opts.linear, opts.samples, over, opts.size,
+                 opts.palette, tuple(text_fg))

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import glyphmask
-from glyphmask import Font, GlyphCache, check, layout_text, render_text
+from glyphmask import Font, GlyphCache, check, config, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.lru import LRUCache, all_caches
 from glyphmask.options import ALIGNS, TextOptions, parse_features, parse_variations
@@ -90,6 +90,10 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("samples", "choice", _D["samples"], "samples per pixel", (16, 64)),
     TextField("gamma", "number", _D["gamma"], "coverage gamma, 0.1..10; > 1 thickens"),
     TextField("linear", "bool", _D["linear"], "blend in linear light instead of sRGB values"),
+    TextField("stroke_width", "number", _D["stroke_width"], "outline text: the glyphs grown by this many px "
+                                                           "(0..256, to 1/64 px), round joins, drawn under the fill "
+                                                           "(Pillow's stroke_width)"),
+    TextField("stroke_color", "str", _D["stroke_color"], "CSS hex colour of the outline (default: color)"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
@@ -248,6 +252,7 @@ class FontSet:
         self.fonts = fonts
         self._index = FontIndex(fonts)   # the library's look-up: stem, then family preferring regular
         self.default = self._index.find(default) or fonts[0]
+        self._chains: dict[tuple, tuple] = {}   # fallback chains, one per served font (a handful)
         # What every text render may depend on (fallback fonts included): part of each ETag.
         self.digest = hashlib.blake2b("".join(f.digest for f in fonts).encode(), digest_size=8).hexdigest()
         sizes = {f.path: 2 * Path(f.path).stat().st_size for f in fonts}
@@ -262,6 +267,18 @@ class FontSet:
             raise ServiceError(404, "unknown_font", f"font: {str(name)[:100]!r} is not served; "
                                f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)")
         return f
+
+    def fallback(self, served: ServedFont, emoji: str) -> tuple:
+        """The fallback chain of ``served``: the emoji font first (it has colour emoji that text fonts may
+        also map in black), then the other served fonts in folder order."""
+        key = (served.name, emoji)
+        chain = self._chains.get(key)
+        if chain is None:
+            first = self._index.find(emoji) if emoji else None
+            rest = [f for f in self.fonts if f is not served and f is not first]
+            chain = tuple(f.font for f in ([first] if first is not None and first is not served else []) + rest)
+            self._chains[key] = chain
+        return chain
 
     def resolver(self, name: str | None) -> Font:
         """Scene text items' fonts (glyphmask's ``fonts=`` resolver): served names only; None: the default."""
@@ -294,19 +311,28 @@ def _etag(*parts) -> str:
 
 # -- work estimates: what a request may cost, known before any of it is done ------------------------------
 
-def text_work(text: str, size: float, samples: int, width: int | None, height: int | None) -> int:
+def text_work(text: str, size: float, samples: int, width: int | None, height: int | None,
+              stroke_width: float = 0.0) -> int:
     """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
     each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
+    Outline text: glyphs grown by the stroke on every side, each raster config.STROKE_WORK times dearer, plus
+    the plain layer drawn over it.
 
     >>> text_work("abca", 10, 16, None, None)       # 3 rasters x 100 px x 16 + 4 draws x 100 px
     5200
+    >>> text_work("abca", 10, 16, None, None, 1.0)  # + 3 stroked rasters x 144 px x 16 x 10 + 4 draws x 144 px
+    74896
     """
     area = size * size
+    grown = (size + 2 * stroke_width) ** 2
     canvas = width * height if width is not None and height is not None else None
     if canvas is not None:
-        area = min(area, canvas)
+        area, grown = min(area, canvas), min(grown, canvas)
     glyphs = len(set(text) - {"\n", " "})
-    return int(glyphs * area * samples + len(text) * area + (canvas or 0))
+    work = glyphs * area * samples + len(text) * area + (canvas or 0)
+    if stroke_width > 0:
+        work += glyphs * grown * samples * config.STROKE_WORK + len(text) * grown
+    return int(work)
 
 
 def scene_work(scene) -> int:
@@ -370,6 +396,8 @@ class Engine:
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
                 self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
+            self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "stroke_width": 1,
+                                                "stroke_color": "#f00"}))
         items = [{"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
                  {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
                  {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
@@ -409,7 +437,10 @@ class Engine:
             raise _bad("padding", v["padding"], f"an integer in 0..{s.max_side} (px)")
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
         text = unicodedata.normalize("NFC", text)
-        work = text_work(text, size, v["samples"], v["width"], v["height"])
+        if not 0 <= v["stroke_width"] <= config.MAX_STROKE_WIDTH:
+            raise _bad("stroke_width", v["stroke_width"], f"a number of px in 0..{config.MAX_STROKE_WIDTH:g}",
+                       got=f"{v['stroke_width']:g}")
+        work = text_work(text, size, v["samples"], v["width"], v["height"], v["stroke_width"])
         if work > s.max_work:
             raise _bad("text x size x samples", None, f"at most {s.max_work:.3g} (shorter text, a smaller size, "
                        "16 samples, or a width and height that clip it)",
@@ -424,7 +455,8 @@ class Engine:
                 align=v["align"], line_height=v["line_height"], letter_spacing=v["letter_spacing"],
                 padding=v["padding"], features=parse_features(v["features"]), direction=v["direction"],
                 language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
-                fallback=tuple(f.font for f in self.fonts.fonts if f is not served) if s.fallback else ())
+                stroke_width=v["stroke_width"], stroke_color=v["stroke_color"] or None,
+                fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
         except ValueError as e:
             raise _invalid(str(e)) from None
         # The key: what decides the pixels, normalised ("#000" and "#000000ff", {"liga": False} and "liga=0"
@@ -445,7 +477,8 @@ class Engine:
         """Refuse oversized output from the layout alone, before any pixel is allocated."""
         if opts.width is not None and opts.height is not None:
             return  # checked with the fields
-        x0, y0, x1, y1 = (lay := layout_text(text, options=opts)).ink_bounds or lay.bounds
+        ink, r = (lay := layout_text(text, options=opts)).ink_bounds, opts.stroke_width
+        x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - r, ink[1] - r, ink[2] + r, ink[3] + r)
         pad = opts.padding
         # The ink box plus padding, as render_text sizes its canvas (within a pixel).
         w = opts.width or math.ceil(x1) - math.floor(x0) + 2 * pad
