@@ -251,7 +251,8 @@ _CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CA
 # -- keyword calls -> TextOptions ------------------------------------------------------------------
 
 #: TextOptions by the raw arguments that built them (a warm keyword call builds and checks nothing).
-_MEMO = LRUCache("text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES)
+_MEMO = LRUCache("text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES,
+                 sizeof=lambda opts: 96 * len(_FIELDS) + 512)   # the fields and key tuples; Fonts are shared
 _UNSET = object()   # font / size not passed (so options=... keeps its own)
 
 
