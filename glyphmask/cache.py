@@ -121,6 +121,11 @@ class GlyphCache:
         self.max_bytes = max_bytes
         self._lru = LRUCache(name or f"glyphs@{id(self):x}", max_bytes=max_bytes, sizeof=_entry_bytes)
 
+    @property
+    def lru(self) -> LRUCache:
+        """The registered LRUCache holding the entries: its name, counters and bound as every cache reports them."""
+        return self._lru
+
     def stats(self) -> CacheStats:
         st = self._lru.stats()
         return CacheStats(st.hits, st.misses, st.entries, st.bytes, st.evictions, self.max_bytes)

@@ -425,7 +425,7 @@ class Engine:
         """(name, hits, misses, evictions, entries, bytes, max_bytes) of every cache of the process."""
         # This engine's own caches from its objects (several apps in one process share registry names);
         # the library's from the registry.
-        ours = [self.results, self.glyph_cache._lru, self.fonts.variants]
+        ours = [self.results, self.glyph_cache.lru, self.fonts.variants]
         rows = []
         for c in ours + [c for c in all_caches() if not c.name.startswith("service.")]:
             s = c.stats()
