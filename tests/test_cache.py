@@ -181,7 +181,8 @@ def test_glyph_cache_is_one_lru_cache_in_the_registry():
     from glyphmask.cache import default_cache
     from glyphmask.lru import all_caches
 
-    assert any(c is default_cache().lru for c in all_caches()) and default_cache().lru.name == "glyphs"
+    lru = default_cache().lru   # created first: all_caches() lists the live caches
+    assert any(c is lru for c in all_caches()) and lru.name == "glyphs"
     cache = GlyphCache(max_bytes=1 << 20)
     cache.get_many(FONT, [FONT.glyph_id("a")], 12.0)
     assert cache.lru.stats().bytes == cache.stats().bytes > 0
