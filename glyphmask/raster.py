@@ -207,7 +207,10 @@ class _Scratch(threading.local):
         work = (rows[:len(rows) // 2], rows[len(rows) // 2:], self.get("rowcount", hmax * samples + 1, np.int64),
                 self.get(f"delta{samples}", words, pattern(samples).dtype))
         if all(a is self.arrays.get(k) for a, k in zip(work[2:], ("rowcount", f"delta{samples}"))):
-            self.work, self.fits = work, (len(rows) // 2, len(work[3]), samples, evenodd)
+            # Rows this work serves: the row bounds and the per-sample-row counts (kept arrays may be longer
+            # than asked, each from its own history: rowcount from a call at another sample count).
+            rows_ok = min(len(rows) // 2, (len(work[2]) - 1) // samples)
+            self.work, self.fits = work, (rows_ok, len(work[3]), samples, evenodd)
         return work
 
 

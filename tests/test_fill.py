@@ -334,3 +334,28 @@ def test_curves_spanning_1e300(quality):
     # A curve's segment count came from ceil(sqrt(...)) converted to int64 before clamping.
     band = gm.fill("M -1e300 4 Q 0 4 1e300 4 L 1e300 8 C 1e299 8 -1e299 8 -1e300 8 Z", W, H, quality=quality)
     assert (band[4:8] == 1).all() and not band[:4].any() and not band[8:].any()
+
+
+def test_kept_scratch_serves_only_the_rows_it_has():
+    """A thread's scratch kept from earlier batches (row bounds from a tall 16-sample shape, per-sample-row
+    counts sized at 16 samples) is not reused for a 64-sample batch with more sample rows than it counts: the
+    winding-bound pass wrote past the end of its count array there (found by the bounds-checked CI run)."""
+    import threading
+
+    def star(w, h, n=40):   # more than WIND_LIMIT edges, so the per-sample-row count runs
+        t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+        r = np.where(np.arange(n) % 2, 0.5, 0.25)
+        return gm.Path.from_polygons([np.stack([w / 2 + w * r * np.cos(t), h / 2 + h * r * np.sin(t)], 1)])
+
+    got = []
+
+    def run():   # a fresh thread: fresh scratch, then the sequence that left too short a count array
+        gm.fill_batch([star(200, 200)], [(200, 200)], quality="mask16")
+        gm.fill_batch([star(1000, 10)], [(1000, 10)], quality="mask64")
+        got.append(gm.fill_batch([star(150, 60)], [(150, 60)], quality="mask64")[0])
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join()
+    path = star(150, 60)
+    np.testing.assert_array_equal(got[0], expected(path, 64, "nonzero", 150, 60))
