@@ -168,8 +168,9 @@ def _cff_subr_bomb(depth: int, seac: bool = False) -> bytes:
 
 _PROBE = textwrap.dedent("""
     import json, resource, sys, time
-    from glyphmask.font import Font, FontError, default_font
-    default_font().glyph_outlines([36, 37])        # kernels compiled or loaded before measuring
+    from glyphmask.font import Font, FontError, default_font, font_dir
+    default_font().glyph_outlines([36, 37])        # kernels compiled or loaded before measuring: glyf,
+    Font(font_dir() / "Cantarell-Regular.otf").glyph_outlines([1])   # CFF (a fresh numba cache compiles here)
     Font(sys.argv[1]).glyph_outlines([0])
     results = []
     for path in sys.argv[1:]:
@@ -289,3 +290,23 @@ def test_a_bad_glyph_does_not_spoil_its_batch():
     assert f.glyph_bounds(2) == (0.0, 10.0, 50.0, 60.0)  # hmtx lsb 0 moves it to x = 0, as in fontTools
     with pytest.raises(FontError):
         f.glyph_path(1)
+
+
+def test_region_scalars_are_fonttools_support_scalar():
+    """The per-axis region rule the gvar kernel and the CFF2 blend scalars share equals fontTools' supportScalar
+    (OpenType rules) exactly, on grid values where every branch is taken (peaks, bounds, zero, ties)."""
+    from fontTools.varLib.models import supportScalar
+
+    from glyphmask.outline import _support_scalar
+
+    rng = np.random.default_rng(0)
+    grid = np.array([-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0, 0.3, -0.6])
+    for _ in range(3000):
+        axes = int(rng.integers(1, 4))
+        region = rng.choice(grid, (axes, 3))
+        loc = rng.choice(grid, axes)
+        if rng.random() < 0.5:   # mostly well-formed regions (lo <= peak <= hi)
+            region.sort(axis=1)
+        want = supportScalar({a: float(loc[a]) for a in range(axes)},
+                             {a: tuple(map(float, region[a])) for a in range(axes)})
+        assert _support_scalar(loc, region) == want, (loc, region)
