@@ -59,6 +59,21 @@ def _edge_rows(ya, yb, N, H):
 
 
 @jit
+def _edge_band(x0, y0, x1, y1, N, H, b0, b1):
+    """Segment (x0, y0) -> (x1, y1) ordered top to bottom, with the sample rows of pixel rows [b0, b1) it
+    crosses: (xa, ya, xb, yb, d, k0, k1), d = +1 for a downward segment and -1 for an upward one; k0 >= k1
+    when it crosses none there (a horizontal segment crosses none)."""
+    if y0 < y1:
+        xa, ya, xb, yb, d = x0, y0, x1, y1, 1
+    else:
+        xa, ya, xb, yb, d = x1, y1, x0, y0, -1
+    if y0 == y1:
+        return xa, ya, xb, yb, d, 0, 0
+    k0, k1 = _edge_rows(ya, yb, N, H)
+    return xa, ya, xb, yb, d, max(k0, b0 * N), min(k1, b1 * N)
+
+
+@jit
 def _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols):
     """Flag columns of the edge's crossings with sample rows k0..k1-1 into ``cols`` (W where none).
 
@@ -127,14 +142,7 @@ def fill_evenodd(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
         rmin[:H] = W
         rmax[:H] = -1
         for e in range(seg_off[g], seg_off[g + 1]):
-            x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
-            if y0 == y1:
-                continue
-            if y0 < y1:
-                xa, ya, xb, yb = x0, y0, x1, y1
-            else:
-                xa, ya, xb, yb = x1, y1, x0, y0
-            k0, k1 = _edge_rows(ya, yb, N, H)
+            xa, ya, xb, yb, _, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, 0, H)
             if k0 >= k1:
                 continue
             _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols)
@@ -192,15 +200,7 @@ def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
             rmin[:] = W
             rmax[:] = -1
             for e in range(seg_off[g], seg_off[g + 1]):
-                x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
-                if y0 == y1:
-                    continue
-                if y0 < y1:
-                    xa, ya, xb, yb, d = x0, y0, x1, y1, 1
-                else:
-                    xa, ya, xb, yb, d = x1, y1, x0, y0, -1
-                k0, k1 = _edge_rows(ya, yb, N, H)
-                k0, k1 = max(k0, b0 * N), min(k1, b1 * N)
+                xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, b0, b1)
                 if k0 >= k1:
                     continue
                 _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols)
@@ -364,15 +364,7 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
         rmin[:b1 - b0] = W
         rmax[:b1 - b0] = -1
         for e in range(n_seg):
-            x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
-            if y0 == y1:
-                continue
-            if y0 < y1:
-                xa, ya, xb, yb, d = x0, y0, x1, y1, 1
-            else:
-                xa, ya, xb, yb, d = x1, y1, x0, y0, -1
-            k0, k1 = _edge_rows(ya, yb, N, H)
-            k0, k1 = max(k0, b0 * N), min(k1, b1 * N)
+            xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, b0, b1)
             if k0 >= k1:
                 continue
             slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
