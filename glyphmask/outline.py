@@ -23,7 +23,7 @@ import numpy as np
 
 from . import config
 from .kernels.cff import SEAC, cff_outlines
-from .kernels.glyf import STATUS, glyf_outlines, outline_bounds
+from .kernels.glyf import STATUS, _axis_scalar, glyf_outlines, outline_bounds
 from .path import Path, PathPen
 
 __all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "CffReader", "PenReader", "limits", "pack_paths"]
@@ -376,18 +376,14 @@ def _blend_scalars(buf: np.ndarray, off: int, axes: int, coords) -> tuple[np.nda
 
 
 def _support_scalar(loc: np.ndarray, region: np.ndarray) -> float:
-    """fontTools' supportScalar (OpenType rules) of one region (axes, 3) at normalized ``loc``."""
+    """fontTools' supportScalar (OpenType rules) of one region (axes, 3) at normalized ``loc``: the gvar
+    kernel's per-axis rule, run as Python (a few regions per font location; nothing to compile)."""
     s = 1.0
     for a in range(region.shape[0]):
-        lo, peak, hi = region[a]
-        if peak == 0.0 or lo > peak or peak > hi or (lo < 0.0 and hi > 0.0):
-            continue
-        v = loc[a]
-        if v == peak:
-            continue
-        if v <= lo or hi <= v:
+        f = _axis_scalar.py_func(*map(float, region[a]), float(loc[a]))
+        if f == 0.0:
             return 0.0
-        s *= (v - lo) / (peak - lo) if v < peak else (v - hi) / (peak - hi)
+        s *= f
     return s
 
 

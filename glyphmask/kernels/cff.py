@@ -19,7 +19,7 @@ drawn by the caller's fallback.
 import numpy as np
 
 from ._jit import jit
-from .glyf import _grow1, _grow2
+from .glyf import _buffers, _end_glyph, _grow1, _grow2
 
 __all__ = ["cff_outlines", "SEAC"]
 
@@ -53,11 +53,7 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
     n = gids.size
     ng = cs_off.size - 1
     n_g = gs_off.size - 1
-    verbs = np.empty(4096, np.uint8)
-    pts = np.empty((4096, 2), np.float64)
-    verb_off = np.zeros(n + 1, np.int64)
-    point_off = np.zeros(n + 1, np.int64)
-    status = np.zeros(n, np.int64)
+    verbs, pts, verb_off, point_off, status = _buffers(n)
     st = np.empty(_STACK + 1, np.float64)
     ret_pos = np.empty(max_depth + 1, np.int64)
     ret_end = np.empty(max_depth + 1, np.int64)
@@ -405,11 +401,7 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                 verbs = _grow1(verbs, nv + 1)
                 verbs[nv] = 4
                 nv += 1
-        if err:
-            status[gi] = err
-            nv, npt = v0, p0
-        verb_off[gi + 1] = nv
-        point_off[gi + 1] = npt
+        nv, npt = _end_glyph(err, gi, nv, npt, v0, p0, status, verb_off, point_off)
     return verbs[:nv].copy(), verb_off, pts[:npt].copy(), point_off, status
 
 

@@ -68,6 +68,38 @@ def _grow2(a, need):
 
 
 @jit
+def _buffers(n):
+    """The growing outputs of an outline reader for n glyphs: (verbs, pts, verb_off, point_off, status)."""
+    return (np.empty(4096, np.uint8), np.empty((4096, 2), np.float64), np.zeros(n + 1, np.int64),
+            np.zeros(n + 1, np.int64), np.zeros(n, np.int64))
+
+
+@jit
+def _end_glyph(err, gi, nv, npt, v0, p0, status, verb_off, point_off):
+    """Close glyph gi, begun at (v0, p0): a failed one (err != 0) records its status and drops what it
+    emitted. Returns the (nv, npt) the next glyph starts from."""
+    if err:
+        status[gi] = err
+        nv, npt = v0, p0
+    verb_off[gi + 1] = nv
+    point_off[gi + 1] = npt
+    return nv, npt
+
+
+@jit
+def _axis_scalar(lo, peak, hi, v):
+    """fontTools' supportScalar factor of one axis of a region (lo, peak, hi) at normalized v: 1 where the axis
+    does not restrict the region, 0 outside it (the region's scalar is the product over its axes)."""
+    if peak == 0.0 or lo > peak or peak > hi or (lo < 0.0 and hi > 0.0) or v == peak:
+        return 1.0
+    if v <= lo or hi <= v:
+        return 0.0
+    if v < peak:
+        return (v - lo) / (peak - lo)
+    return (v - hi) / (peak - hi)
+
+
+@jit
 def _u16(b, p):
     return (np.int64(b[p]) << 8) | np.int64(b[p + 1])
 
@@ -165,17 +197,10 @@ def _scalar(gv, p, axes, coords, shared, flags):
             hi = _i16(gv, q + 2 * axes + 2 * a) / 16384.0
         else:
             lo, hi = min(peak, 0.0), max(peak, 0.0)
-        if peak == 0.0 or lo > peak or peak > hi or (lo < 0.0 and hi > 0.0):
-            continue
-        v = coords[a]
-        if v == peak:
-            continue
-        if v <= lo or hi <= v:
+        f = _axis_scalar(lo, peak, hi, coords[a])
+        if f == 0.0:
             return 0.0
-        if v < peak:
-            s *= (v - lo) / (peak - lo)
-        else:
-            s *= (v - hi) / (peak - hi)
+        s *= f
     return s
 
 
@@ -482,11 +507,7 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
     n = gids.size
     axes = coords.size
     max_pts, max_cont, max_depth, max_comp = limits[0], limits[1], limits[2], limits[3]
-    verbs = np.empty(4096, np.uint8)
-    pts = np.empty((4096, 2), np.float64)
-    verb_off = np.zeros(n + 1, np.int64)
-    point_off = np.zeros(n + 1, np.int64)
-    status = np.zeros(n, np.int64)
+    verbs, pts, verb_off, point_off, status = _buffers(n)
     X = np.empty(256, np.float64)
     Y = np.empty(256, np.float64)
     F = np.empty(256, np.uint8)
@@ -688,11 +709,7 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
             cur = CG[i]
             cur_m = CM[i]
             cur_ident = False
-        if err:
-            status[gi] = err
-            nv, npt = v0, p0
-        verb_off[gi + 1] = nv
-        point_off[gi + 1] = npt
+        nv, npt = _end_glyph(err, gi, nv, npt, v0, p0, status, verb_off, point_off)
     return verbs[:nv].copy(), verb_off, pts[:npt].copy(), point_off, status
 
 
