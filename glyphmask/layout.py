@@ -1,8 +1,9 @@
 """Layout: shaped text -> lines, wrapping, alignment and positioned glyphs in pixels.
 
-Coordinates are pixels, y down. A glyph's (x, y) is its pen position (the
-baseline origin); font point (u, v) of that glyph lands at
-(x + u*s, y - v*s) with s = size / units_per_em of the glyph's font.
+Coordinates are pixels, y down. A glyph's (x, y) is where its origin is drawn
+(its pen position on the baseline plus HarfBuzz's offset; pen, advance and
+offset are columns beside it, see LAYOUT_DTYPE); font point (u, v) of that glyph
+lands at (x + u*s, y - v*s) with s = size / units_per_em of the glyph's font.
 
 >>> lay = layout_text("Hello world", size=20, max_width=60)
 >>> [lay.text[l.start:l.end] for l in lay.lines]
@@ -37,10 +38,16 @@ __all__ = ["layout_text", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
 
-#: Per positioned glyph: index into Layout.fonts, glyph id, pen position (px, y
-#: down), cluster (index into Layout.text of its first character), line index.
+#: Per positioned glyph, in px at the layout's size: index into Layout.fonts, glyph id, where the glyph's
+#: origin is drawn (x, y: y down, the pen position plus HarfBuzz's offset), cluster (index into Layout.text of
+#: its first character), line index; the pen position before the offset (pen_x, pen_y); and HarfBuzz's
+#: advance and offset of the glyph as it gave them (y up, scaled to px; letter spacing not included):
+#: x = pen_x + x_offset, y = pen_y - y_offset, and the next glyph's pen is (pen_x + x_advance [+ letter
+#: spacing after a cluster's visually last glyph], pen_y - y_advance).
 LAYOUT_DTYPE = np.dtype([("font", np.uint16), ("gid", np.uint32), ("x", np.float64), ("y", np.float64),
-                         ("cluster", np.int32), ("line", np.int32)])
+                         ("cluster", np.int32), ("line", np.int32), ("pen_x", np.float64), ("pen_y", np.float64),
+                         ("x_advance", np.float64), ("y_advance", np.float64), ("x_offset", np.float64),
+                         ("y_offset", np.float64)])
 
 _CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=config.LAYOUT_CACHE_ENTRIES)
 
@@ -61,22 +68,52 @@ _NO_END_CP = np.array(sorted(map(ord, _NO_END)), np.uint32)
 
 
 class Line(NamedTuple):
-    """One laid-out line. [start, end) indexes Layout.text (trailing spaces excluded)."""
+    """One laid-out line. [start, end) indexes Layout.text (trailing spaces excluded).
+
+    Three widths, px: ``width`` (= ``visible_width``), the advance width of the drawn glyphs, trailing
+    spaces excluded (what wrapping and alignment use); ``advance_width``, the same plus the trailing spaces
+    the line broke after ([end, end_with_spaces) of the text: their glyphs are not drawn or in
+    Layout.glyphs); ``ink_width``, the x extent of the glyph outlines' ink (``ink_bounds``). Letter spacing
+    is included in both advance widths.
+    """
     index: int
     start: int
     end: int
     baseline: float       # y of the baseline, px
     x: float              # left edge of the line's advance box, px
-    width: float          # advance width (letter spacing included), px
+    width: float          # advance width without trailing spaces (letter spacing included), px
     glyph_start: int      # this line's glyphs are Layout.glyphs[glyph_start:glyph_end]
     glyph_end: int
+    advance_width: float  # advance width with the trailing spaces (letter spacing included), px
+    end_with_spaces: int  # end of the line's text with its trailing spaces (the next line's start)
+    ink_bounds: tuple | None   # (x0, y0, x1, y1) px of this line's ink, None when it has none
+
+    @property
+    def visible_width(self) -> float:
+        """The advance width of the drawn glyphs (trailing spaces excluded): ``width``."""
+        return self.width
+
+    @property
+    def ink_width(self) -> float:
+        """x extent of the line's ink, px (0.0 without ink)."""
+        b = self.ink_bounds
+        return 0.0 if b is None else b[2] - b[0]
 
 
 class PositionedGlyph(NamedTuple):
+    """One glyph of a Layout (see LAYOUT_DTYPE for the fields' meaning)."""
     font: object          # glyphmask.font.Font
     gid: int
     x: float
     y: float
+    cluster: int
+    line: int
+    pen_x: float
+    pen_y: float
+    x_advance: float
+    y_advance: float
+    x_offset: float
+    y_offset: float
 
 
 @dataclass(frozen=True)
@@ -107,7 +144,7 @@ class Layout:
     @property
     def nbytes(self) -> int:
         """Memory held (the layout cache's size of this entry; fonts are shared, not counted)."""
-        return int(self.glyphs.nbytes) + 4 * len(self.text) + 120 * len(self.lines) + 600
+        return int(self.glyphs.nbytes) + 4 * len(self.text) + 200 * len(self.lines) + 600
 
     @property
     def undrawable(self) -> tuple:
@@ -116,11 +153,9 @@ class Layout:
         return classify(self)[1]
 
     def glyph_list(self) -> list[PositionedGlyph]:
-        """The glyphs as (font, gid, x, y) tuples."""
+        """The glyphs as PositionedGlyph records (font, gid, x, y, then the other LAYOUT_DTYPE fields)."""
         fonts = self.fonts
-        return [PositionedGlyph(fonts[f], int(g), float(x), float(y))
-                for f, g, x, y in zip(self.glyphs["font"].tolist(), self.glyphs["gid"].tolist(),
-                                      self.glyphs["x"].tolist(), self.glyphs["y"].tolist())]
+        return [PositionedGlyph(fonts[r[0]], *r[1:]) for r in self.glyphs.tolist()]
 
     @property
     def width(self) -> float:
@@ -267,7 +302,8 @@ def layout_text(text: str, font=None, size: float = 16.0, *, origin=None, max_wi
       (0, ascender): the first line's ascender at y = 0, so ink starts near the top.
     - ``max_width``: wrap lines at break opportunities (spaces, hyphens, between CJK
       characters) so none is wider, in px; a single word wider than it overflows on
-      its own line. Trailing spaces of every line are dropped and not measured.
+      its own line. Trailing spaces of every line are not drawn and not in
+      ``Line.width`` (``Line.advance_width`` includes them).
     - ``align``: "left", "center" or "right", within ``max_width`` when given, else
       within the widest line, starting at origin x.
     - ``line_height``: multiple of the primary font's line spacing
@@ -346,15 +382,18 @@ def _pairwise_sum(a, lo, n):
 
 
 @jit
-def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, boxes, scales, out, widths, x0, ink):
-    """All lines at once: widths, alignment, pen positions, the output rows and the ink box.
+def _place(g, vis, coff, starts, ends, tstart, tend, align, ox, max_width, base, size, ls, boxes, scales, out,
+           widths, adv_widths, x0, ink):
+    """All lines at once: widths, alignment, pen positions, the output rows and the lines' ink boxes.
 
     g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
-    paragraph; line li draws g[vis[starts[li]:ends[li]]] left to right. Letter spacing
+    paragraph; line li draws g[vis[starts[li]:ends[li]]] left to right, and g[tstart[li]:tend[li]]
+    are its trailing spaces (logical order; measured in adv_widths, not drawn). Letter spacing
     follows the visually last glyph of each cluster. Sums run as numpy's cumsum and sum
     do, so the numbers do not depend on how lines are batched. boxes[font] is that font's
     table of ink boxes by glyph id (glyph_bounds_array's: inf where empty, NaN where not yet
-    read), scales[font] px per unit. Returns how many glyphs met a NaN box (0: ``ink`` is right).
+    read), scales[font] px per unit; ink[li] gets line li's ink box (inf, inf, -inf, -inf when
+    it has none). Returns how many glyphs met a NaN box (0: ``ink`` is right).
     """
     n = vis.size
     advv = np.empty(n)
@@ -366,23 +405,30 @@ def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, box
             last = k == ends[li] - 1 or g[vis[k + 1]].cluster + coff[vis[k + 1]] != c
             advv[k] = g[r].x_advance * size + ls * (1.0 if last else 0.0)
         widths[li] = _pairwise_sum(advv, starts[li], ends[li] - starts[li])
+        tw = 0.0
+        for r in range(tstart[li], tend[li]):
+            last = r == tend[li] - 1 or g[r + 1].cluster != g[r].cluster
+            tw += g[r].x_advance * size + ls * (1.0 if last else 0.0)
+        adv_widths[li] = widths[li] + tw
         if max_width < 0.0 and (li == 0 or widths[li] > container):
             container = widths[li]
     if max_width < 0.0 and starts.size == 0:
         container = 0.0
-    ink[0], ink[1], ink[2], ink[3] = np.inf, np.inf, -np.inf, -np.inf
     unknown = 0
     for li in range(starts.size):
         if align == 0:
             x0[li] = ox
         else:
             x0[li] = ox + (container - widths[li]) / (2.0 if align == 1 else 1.0)
+        ink[li, 0], ink[li, 1], ink[li, 2], ink[li, 3] = np.inf, np.inf, -np.inf, -np.inf
         penx, peny = 0.0, 0.0
         for k in range(starts[li], ends[li]):
             r = vis[k]
             gr = g[r]
-            x = (x0[li] + penx) + gr.x_offset * size
-            y = (base[li] - peny) - gr.y_offset * size
+            px = x0[li] + penx
+            py = base[li] - peny
+            x = px + gr.x_offset * size
+            y = py - gr.y_offset * size
             o = out[k]
             o.font = gr.font
             o.gid = gr.gid
@@ -390,15 +436,21 @@ def _place(g, vis, coff, starts, ends, align, ox, max_width, base, size, ls, box
             o.y = y
             o.cluster = gr.cluster + coff[r]
             o.line = li
+            o.pen_x = px
+            o.pen_y = py
+            o.x_advance = gr.x_advance * size
+            o.y_advance = gr.y_advance * size
+            o.x_offset = gr.x_offset * size
+            o.y_offset = gr.y_offset * size
             sc = scales[gr.font]
             b = boxes[gr.font][gr.gid]
             if b[0] != b[0]:
                 unknown += 1
             else:
-                ink[0] = min(ink[0], x + b[0] * sc)
-                ink[2] = max(ink[2], x + b[2] * sc)
-                ink[1] = min(ink[1], y - b[3] * sc)
-                ink[3] = max(ink[3], y - b[1] * sc)
+                ink[li, 0] = min(ink[li, 0], x + b[0] * sc)
+                ink[li, 2] = max(ink[li, 2], x + b[2] * sc)
+                ink[li, 1] = min(ink[li, 1], y - b[3] * sc)
+                ink[li, 3] = max(ink[li, 3], y - b[1] * sc)
             penx += advv[k]
             peny += gr.y_advance * size
     return unknown
@@ -419,7 +471,8 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     paras.append((pos, len(text)))
 
     missing: set[int] = set()
-    spans, order, shaped = [], [], []   # per line: (start, end); its glyphs' indices into all shaped glyphs
+    # per line: (start, end, end with spaces); its glyphs' indices into all shaped glyphs; its trailing spaces'
+    spans, order, shaped, trailing = [], [], [], []
     goff = 0
     for pstart, pend in paras:
         cancel.check()
@@ -435,14 +488,19 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
             cend[:-1] = cl[1:] != cl[:-1]
             ranges = _wrap(ptext, cl, g["x_advance"] * size + ls * cend, max_width)
         for a, b in ranges:
-            b = _rstrip_spaces(ptext, a, b)
-            g0, g1 = (0, len(g)) if a == 0 and b == len(ptext) else cl.searchsorted((a, b)).tolist()
-            order.append(_visual(g, sh, text[pstart + a:pstart + b], a, g0, g1) + goff)
-            spans.append((pstart + a, pstart + b))
+            bs = _rstrip_spaces(ptext, a, b)
+            if a == 0 and b == len(ptext) and bs == b:
+                g0 = 0
+                g1 = t1 = len(g)
+            else:
+                g0, g1, t1 = cl.searchsorted((a, bs, b)).tolist()
+            order.append(_visual(g, sh, text[pstart + a:pstart + bs], a, g0, g1) + goff)
+            spans.append((pstart + a, pstart + bs, pstart + b))
+            trailing.append((goff + g1, goff + t1))
         shaped.append((g, pstart))
         goff += len(g)
 
-    # All lines at once (one compiled pass): widths, alignment, pen positions, rows, ink box.
+    # All lines at once (one compiled pass): widths, alignment, pen positions, rows, ink boxes.
     if len(shaped) == 1:
         allg, coff = shaped[0][0], np.zeros(len(shaped[0][0]), np.int32)
     else:
@@ -454,24 +512,31 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     ends = list(itertools.accumulate(counts))
     starts = [e - c for e, c in zip(ends, counts)]
     base = [oy + i * spacing for i in range(nl)]
+    tr = np.array(trailing, np.int64).reshape(nl, 2)
     out = np.empty(len(vis), dtype=LAYOUT_DTYPE)
-    widths, x0, ink = np.empty(nl), np.empty(nl), np.empty(4)
-    args = (allg, vis, coff, np.array(starts, np.int64), np.array(ends, np.int64), _ALIGNS.index(align), ox,
-            -1.0 if max_width is None else max_width, np.array(base), size, ls, tuple(_BOUNDS(f) for f in fonts),
-            np.array([size / f.units_per_em for f in fonts]), out, widths, x0, ink)
+    widths, adv_widths, x0, ink = np.empty(nl), np.empty(nl), np.empty(nl), np.empty((nl, 4))
+    args = (allg, vis, coff, np.array(starts, np.int64), np.array(ends, np.int64), tr[:, 0], tr[:, 1],
+            _ALIGNS.index(align), ox, -1.0 if max_width is None else max_width, np.array(base), size, ls,
+            tuple(_BOUNDS(f) for f in fonts), np.array([size / f.units_per_em for f in fonts]), out, widths,
+            adv_widths, x0, ink)
     if _place(*args):   # glyphs whose ink box was never read: read them, place again
         for f in np.unique(allg["font"]).tolist():
             glyph_bounds_array(fonts[f], allg["gid"][allg["font"] == f].astype(np.int64))
         _place(*args)
     out.setflags(write=False)
-    widths, x0 = widths.tolist(), x0.tolist()
-    lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1)
-                  for i, ((a, b), k0, k1) in enumerate(zip(spans, starts, ends)))
+    inked = ink[:, 0] != math.inf
+    line_ink = [tuple(b) if k else None for b, k in zip(ink.tolist(), inked.tolist())]
+    widths, adv_widths, x0 = widths.tolist(), adv_widths.tolist(), x0.tolist()
+    lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1, adv_widths[i], e, line_ink[i])
+                  for i, ((a, b, e), k0, k1) in enumerate(zip(spans, starts, ends)))
     first, last = lines[0], lines[-1]
     adv_bounds = (min(x0), first.baseline - primary.ascender * s,
                   max(a + w for a, w in zip(x0, widths)), last.baseline - primary.descender * s)
-    return Layout(text, size, fonts, out, lines, None if ink[0] == math.inf else tuple(ink.tolist()), adv_bounds,
-                  tuple(sorted(missing)), (ox, oy), spacing)
+    ink_bounds = None
+    if inked.any():
+        ib = ink[inked]
+        ink_bounds = (float(ib[:, 0].min()), float(ib[:, 1].min()), float(ib[:, 2].max()), float(ib[:, 3].max()))
+    return Layout(text, size, fonts, out, lines, ink_bounds, adv_bounds, tuple(sorted(missing)), (ox, oy), spacing)
 
 
 def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarray:

@@ -326,3 +326,54 @@ def test_cancelled_layout_stops():
     t.cancel()
     with t, pytest.raises(Cancelled):
         layout_text("paragraph\n" * 50 + "never laid out before", size=12)
+
+
+# -- the layout API that tools need: HarfBuzz's advances and offsets per glyph, three widths per line --------
+
+def test_glyphs_carry_harfbuzz_advances_offsets_and_the_pen():
+    lay = layout_text("AVo", size=32, letter_spacing=1.5, origin=(3, 40))
+    sh = shape("AVo", DEJAVU).glyphs
+    g = lay.glyphs
+    assert g["x_advance"].tolist() == (sh["x_advance"] * 32).tolist()     # HarfBuzz's (kerned), no spacing
+    assert g["y_advance"].tolist() == g["y_offset"].tolist() == g["x_offset"].tolist() == [0, 0, 0]
+    assert g["pen_x"].tolist() == pytest.approx([3, 3 + g["x_advance"][0] + 1.5,
+                                                3 + g["x_advance"][:2].sum() + 3])
+    assert g["pen_x"].tolist() == g["x"].tolist() and set(g["pen_y"].tolist()) == {40.0}
+    assert lay.lines[0].width == pytest.approx(g["x_advance"].sum() + 3 * 1.5)
+    rec = lay.glyph_list()[2]
+    assert (rec.font, rec.gid, rec.x, rec.cluster, rec.line, rec.x_advance) == (
+        DEJAVU, DEJAVU.glyph_id("o"), g["x"][2], 2, 0, g["x_advance"][2])
+
+
+def test_mark_offsets_move_the_glyph_from_its_pen():
+    deva = resolve_font("NotoSansDevanagari-Regular")
+    text = "\u0915\u093f\u0930\u094d\u0915\u0947"      # marks and a reph: HarfBuzz gives offsets
+    lay = layout_text(text, deva, size=40, origin=(5, 50))
+    g = lay.glyphs
+    assert np.any(g["x_offset"] != 0) or np.any(g["y_offset"] != 0)
+    assert g["x"].tolist() == (g["pen_x"] + g["x_offset"]).tolist()
+    assert g["y"].tolist() == (g["pen_y"] - g["y_offset"]).tolist()    # HarfBuzz's offsets are y up
+    sh = shape(text, deva).glyphs
+    assert sorted(g["x_offset"].tolist()) == sorted((sh["x_offset"] * 40).tolist())
+    np.testing.assert_allclose(np.diff(g["pen_x"]), g["x_advance"][:-1], rtol=0, atol=1e-9)
+
+
+def test_line_widths_with_and_without_trailing_spaces_and_ink():
+    text = "ab   cd  "
+    lay = layout_text(text, size=16, max_width=natural_width("ab  c") - 1, letter_spacing=0.5)
+    first, last = lay.lines
+    assert line_texts(lay) == ["ab", "cd"] and (first.end, first.end_with_spaces, last.end_with_spaces) == (2, 5, 9)
+    assert first.width == first.visible_width == pytest.approx(natural_width("ab") + 2 * 0.5)
+    assert first.advance_width == pytest.approx(natural_width("ab   ") + 5 * 0.5)
+    assert last.advance_width == pytest.approx(natural_width("cd  ") + 4 * 0.5) and last.advance_width > last.width
+    x0, y0, x1, y1 = first.ink_bounds
+    assert first.ink_width == x1 - x0 and 0 < x0 < 2 and x1 < first.width
+    assert lay.ink_bounds == (min(first.ink_bounds[0], last.ink_bounds[0]), first.ink_bounds[1],
+                              max(first.ink_bounds[2], last.ink_bounds[2]), last.ink_bounds[3])
+    blank = layout_text("a\n   \n\u0628 ", size=16, fallback=[ARABIC]).lines
+    assert blank[1].ink_bounds is None and blank[1].ink_width == 0.0 and blank[1].width == 0.0
+    assert blank[1].advance_width == pytest.approx(natural_width("   "))
+    assert blank[2].advance_width == pytest.approx(blank[2].width + natural_width(" "))   # RTL line, trailing space
+    one = layout_text("no wrap", size=16).lines[0]
+    assert one.advance_width == one.width and one.end_with_spaces == one.end == 7
+
