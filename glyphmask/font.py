@@ -43,7 +43,7 @@ from .lru import LRUCache
 from .path import Path
 
 __all__ = [
-    "FontError", "Font", "Axis", "NamedInstance", "FontInfo",
+    "FontError", "Font", "Axis", "NamedInstance", "FontInfo", "VerticalMetrics", "FontMetrics", "GlyphPoints",
     "default_font", "emoji_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES",
 ]
 
@@ -103,6 +103,42 @@ class NamedInstance(NamedTuple):
     name: str
     coordinates: dict
     postscript_name: str | None
+
+
+class VerticalMetrics(NamedTuple):
+    """One source's line metrics, font units, y up: the descender is negative below the baseline."""
+    ascender: float
+    descender: float
+    line_gap: float
+
+
+class FontMetrics(NamedTuple):
+    """A font's line metrics from each source (:attr:`Font.metrics`), font units, values as stored.
+
+    ``hhea``: the hhea ascender, descender, lineGap. ``typo``: OS/2 sTypoAscender, sTypoDescender,
+    sTypoLineGap (None without an OS/2 table). ``win``: OS/2 usWinAscent and usWinDescent as
+    (ascent, -descent, 0.0), so that it reads like the others (OS/2 stores the descent positive and has no
+    win line gap; None without OS/2). ``use_typo_metrics``: OS/2 fsSelection bit 7. ``source``: which one
+    glyphmask's line spacing uses: "typo" when USE_TYPO_METRICS is set, else "hhea", else (hhea ascender
+    and descender both 0) "typo", else "default" (0.8 / -0.2 em). ``used``: the values taken from it, as
+    :attr:`Font.ascender`, :attr:`Font.descender` (made negative) and :attr:`Font.line_gap` (at least 0);
+    ``line_spacing`` = ascender - descender + line gap of ``used``, baseline to baseline at line_height 1.
+    """
+    units_per_em: int
+    hhea: VerticalMetrics
+    typo: VerticalMetrics | None
+    win: VerticalMetrics | None
+    use_typo_metrics: bool
+    source: str
+    used: VerticalMetrics
+    line_spacing: float
+
+
+class GlyphPoints(NamedTuple):
+    """A TrueType glyph's points in the font's own order (:meth:`Font.glyph_points`), font units, y up."""
+    coordinates: np.ndarray   # (N, 2) float64
+    flags: np.ndarray         # (N,) uint8: 0x01 on-curve, 0x40 overlap, 0x80 cubic (fontTools' keepFlags)
+    end_points: np.ndarray    # (C,) int64: the index of each contour's last point
 
 
 class FontInfo(NamedTuple):
@@ -347,24 +383,31 @@ class Font:
         if self.num_glyphs == 0:
             raise FontError(f"{label}: maxp numGlyphs is 0")
         hhea = self._table("hhea", 36)
-        h_asc, h_desc, h_gap = struct.unpack_from(">hhh", hhea, 4)
-        os2 = None
+        h = VerticalMetrics(*(float(v) for v in struct.unpack_from(">hhh", hhea, 4)))
+        typo = win = None
+        use_typo = False
         if "OS/2" in self._tables:
             b = self._table("OS/2", 78)
-            os2 = (struct.unpack_from(">H", b, 62)[0],) + struct.unpack_from(">hhh", b, 68)
+            use_typo = bool(struct.unpack_from(">H", b, 62)[0] & (1 << 7))
+            typo = VerticalMetrics(*(float(v) for v in struct.unpack_from(">hhh", b, 68)))
+            w_asc, w_desc = struct.unpack_from(">HH", b, 74)
+            win = VerticalMetrics(float(w_asc), -float(w_desc), 0.0)
         # USE_TYPO_METRICS (fsSelection bit 7) says the typo values are the real ones;
         # otherwise hhea, as HarfBuzz, FreeType and browsers on macOS/Linux use.
-        if os2 is not None and (os2[0] & (1 << 7)):
-            asc, desc, gap = os2[1:]
-        elif h_asc or h_desc:
-            asc, desc, gap = h_asc, h_desc, h_gap
-        elif os2 is not None:
-            asc, desc, gap = os2[1:]
+        if typo is not None and use_typo:
+            source, (asc, desc, gap) = "typo", typo
+        elif h.ascender or h.descender:
+            source, (asc, desc, gap) = "hhea", h
+        elif typo is not None:
+            source, (asc, desc, gap) = "typo", typo
         else:
-            asc, desc, gap = self.units_per_em * 0.8, -self.units_per_em * 0.2, 0
+            source, (asc, desc, gap) = "default", (self.units_per_em * 0.8, -self.units_per_em * 0.2, 0.0)
         self.ascender = float(asc)
         self.descender = float(-abs(desc))   # negative: below the baseline
         self.line_gap = float(max(gap, 0))
+        used = VerticalMetrics(self.ascender, self.descender, self.line_gap)
+        self.metrics = FontMetrics(self.units_per_em, h, typo, win, use_typo, source, used,
+                                   self.ascender - self.descender + self.line_gap)
         axes, instances = [], []
         if "fvar" in self._tables:
             names = _DebugNames(self._sfnt, self._tables.get("name"))
@@ -594,7 +637,52 @@ class Font:
         return self._cmap.get(cp, 0)
 
     def glyph_name(self, gid: int) -> str:
+        """The glyph's name in fontTools' glyph order (see :meth:`glyph_name_source` for where it comes from)."""
         return self._glyph_order[self._check_gid(gid)]
+
+    def glyph_name_source(self, gid: int) -> str:
+        """Where :meth:`glyph_name` comes from: "post" (the font's post table, format 1 or 2), "cff" (the
+        font's CFF charset) or "generated" (made up by fontTools: from the cmap and the Adobe Glyph List
+        (``uni0041``, ``A``), as ``glyph00012``, or a duplicate name renamed ``a.1``; so for post format 3,
+        CID-keyed CFF and CFF2 fonts without post names). fontTools takes the names from ``CFF `` when the
+        font has that table, else from post, as glyphmask does for every name it shows.
+        """
+        return self._name_sources[self._check_gid(gid)]
+
+    @property
+    def _name_sources(self) -> tuple[str, ...]:
+        def make():
+            order = self._glyph_order   # first: fontTools decides where names come from while building it
+            n = self.num_glyphs
+            if "CFF " in self._tables:
+                top = self._decoded("CFF ").cff.topDictIndex[0]
+                return ("generated" if hasattr(top, "ROS") else "cff",) * n   # CID fonts: "cid00012"
+            post = self._decoded("post") if "post" in self._tables else None
+            fmt = getattr(post, "formatType", None)
+            if fmt == 2.0 or (fmt == 1.0 and n <= 258):   # format 1 beyond 258 glyphs: fontTools uses the cmap
+                renamed = getattr(post, "mapping", {})      # fontTools' name -> the post name it replaced
+                return tuple("generated" if name in renamed else "post" for name in order)
+            return ("generated",) * n
+        return self._once("glyph name sources", make)
+
+    def glyph_points(self, gid: int) -> GlyphPoints:
+        """A TrueType glyph's points as the glyf table has them: coordinates, on/off-curve flags and contour
+        end points in the font's own point order, components decomposed depth first (each transformed, then
+        moved by its offset), gvar deltas (with IUP) applied at this font's location; what fontTools'
+        ``glyph.getCoordinates(glyf)`` returns. The drawn outline (:meth:`glyph_path`) is the same points,
+        moved by lsb - xMin at the top level as fontTools' glyph set and FreeType do (0 in most fonts).
+
+        A CFF or CFF2 font has no TrueType points: ValueError (its curves are in :meth:`glyph_path`).
+        """
+        g = self._check_gid(gid)
+        if self._outline_tag != "glyf":
+            raise ValueError(f"gid: {self.family} has {self._outline_tag.strip()} outlines, which have no TrueType "
+                             "points and flags; glyph_path(gid) gives their curves")
+        try:
+            xy, flags, ends = self._reader.points(g, self._coords)
+        except _outline.OutlineError as e:
+            raise FontError(f"{self._label}: {e}"[:400]) from None
+        return GlyphPoints(xy, flags, ends)
 
     def _check_gid(self, gid) -> int:
         if isinstance(gid, bool) or not hasattr(gid, "__index__"):

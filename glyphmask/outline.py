@@ -23,7 +23,7 @@ import numpy as np
 
 from . import config
 from .kernels.cff import SEAC, cff_outlines
-from .kernels.glyf import STATUS, _axis_scalar, glyf_outlines, outline_bounds
+from .kernels.glyf import STATUS, _apply_gvar, _axis_scalar, _decode_simple, glyf_outlines, outline_bounds
 from .path import Path, PathPen
 
 __all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "CffReader", "PenReader", "limits", "pack_paths"]
@@ -143,6 +143,117 @@ class GlyfReader:
         out = glyf_outlines(self.glyf, self.loca, self.lsb, gids, self.gvar, self.gv_off, self.shared,
                             coords if varied else np.zeros(self.shared.shape[1]), varied, limits())
         return finish(*out, gids, names)
+
+    def points(self, gid: int, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One glyph's points in the glyf table's order: (coordinates (N, 2) float64, flags (N,) uint8 masked
+        to on-curve/overlap/cubic, contour end points (C,) int64), composites decomposed as glyf_outlines
+        does (each component transformed, then moved by its unscaled offset), gvar deltas applied at
+        ``coords``, no phantom-point shift (fontTools' glyph.getCoordinates). Same bounds as the outlines.
+
+        Not a hot path (tools compare outlines point for point): composites are walked here, each simple
+        glyph is decoded, and each glyph's deltas added, by the outline kernel's own helpers.
+        """
+        varied = bool(coords.size and np.any(coords != 0) and self.gvar.size)
+        lim = limits()
+        max_pts, max_cont, max_depth, max_comp = (int(v) for v in lim[:4])
+        glyf, loca, ng = self.glyf, self.loca, self.loca.size - 1
+        xy, flags, ends = [], [], []
+        total = {"points": 0, "contours": 0, "components": 0}
+        scratch = [np.empty(n, np.float64) for n in (64,) * 4] + [np.empty(64, np.bool_), np.empty(64, np.int64),
+                                                                  np.empty(128, np.float64)]
+
+        def fail(code: int):
+            raise OutlineError(f"glyph {gid}: {STATUS[code]}")
+
+        def deltas(g, X, Y, ENDS, nc, npts, composite):
+            gvs, gve = (int(self.gv_off[g]), int(self.gv_off[g + 1])) if varied and g + 1 < self.gv_off.size else (0, 0)
+            if gve <= gvs:
+                return
+            if gve > self.gvar.size:
+                fail(9)
+            *_, ok = _apply_gvar(self.gvar, gvs, gve, coords.size, coords, self.shared, npts, X, Y, ENDS, nc,
+                                 composite, *scratch)
+            if not ok:
+                fail(9)
+
+        def visit(g: int, m: tuple, depth: int) -> None:
+            if not 0 <= g < ng:
+                fail(8)
+            s, e = int(loca[g]), int(loca[g + 1])
+            if s < 0 or e < s or e > glyf.size or 0 < e - s < 10:
+                fail(1)
+            if e == s:
+                return
+            nc = struct.unpack_from(">h", glyf, s)[0]
+            if nc > 0:
+                X, Y, F, ENDS, cnt, err = _decode_simple(glyf, s, e, nc, np.empty(64), np.empty(64),
+                                                         np.empty(64, np.uint8), np.empty(16, np.int64))
+                if err:
+                    fail(1)
+                total["points"] += cnt
+                total["contours"] += nc
+                if total["points"] > max_pts:
+                    fail(2)
+                if total["contours"] > max_cont:
+                    fail(3)
+                X[cnt:cnt + 4] = 0.0
+                Y[cnt:cnt + 4] = 0.0
+                deltas(g, X, Y, ENDS, nc, cnt + 4, False)
+                x, y = X[:cnt], Y[:cnt]
+                xx, xy_, yx, yy, dx, dy = m
+                xy.append(np.stack([xx * x + yx * y + dx, xy_ * x + yy * y + dy], axis=1))
+                flags.append(F[:cnt] & 0xC1)
+                ends.append(ENDS[:nc] + (total["points"] - cnt))
+            elif nc < 0:
+                if depth >= max_depth:
+                    fail(4)
+                comps, p, more = [], s + 10, True
+                try:
+                    while more:
+                        fl, cg = struct.unpack_from(">HH", glyf, p)
+                        p += 4
+                        if not fl & 2:
+                            fail(6)
+                        if fl & 1:
+                            dx, dy = struct.unpack_from(">hh", glyf, p)
+                            p += 4
+                        else:
+                            dx, dy = struct.unpack_from(">bb", glyf, p)
+                            p += 2
+                        t = (1.0, 0.0, 0.0, 1.0)
+                        if fl & 0x8:
+                            v = struct.unpack_from(">h", glyf, p)[0] / 16384.0
+                            t, p = (v, 0.0, 0.0, v), p + 2
+                        elif fl & 0x40:
+                            a, d = (v / 16384.0 for v in struct.unpack_from(">hh", glyf, p))
+                            t, p = (a, 0.0, 0.0, d), p + 4
+                        elif fl & 0x80:
+                            t, p = tuple(v / 16384.0 for v in struct.unpack_from(">hhhh", glyf, p)), p + 8
+                        if p > e:
+                            fail(1)
+                        comps.append((cg, t, float(dx), float(dy)))
+                        total["components"] += 1
+                        if total["components"] > max_comp:
+                            fail(5)
+                        more = bool(fl & 0x20)
+                except struct.error:
+                    fail(1)
+                k = len(comps)
+                X = np.zeros(k + 4)
+                Y = np.zeros(k + 4)
+                X[:k] = [c[2] for c in comps]
+                Y[:k] = [c[3] for c in comps]
+                deltas(g, X, Y, np.zeros(1, np.int64), 0, k + 4, True)
+                a2, b2, c2, d2, e2, f2 = m
+                for (cg, (a1, b1, c1, d1), _, _), e1, f1 in zip(comps, X[:k].tolist(), Y[:k].tolist()):
+                    # parent.transform(child), as glyf_outlines composes them
+                    visit(cg, (a1 * a2 + b1 * c2, a1 * b2 + b1 * d2, c1 * a2 + d1 * c2, c1 * b2 + d1 * d2,
+                               a2 * e1 + c2 * f1 + e2, b2 * e1 + d2 * f1 + f2), depth + 1)
+
+        visit(int(gid), (1.0, 0.0, 0.0, 1.0, 0.0, 0.0), 0)
+        if not xy:
+            return np.zeros((0, 2)), np.zeros(0, np.uint8), np.zeros(0, np.int64)
+        return np.concatenate(xy), np.concatenate(flags).astype(np.uint8), np.concatenate(ends).astype(np.int64)
 
 
 def _index(buf: np.ndarray, pos: int, cff2: bool, what: str) -> tuple[np.ndarray, int]:

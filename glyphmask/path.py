@@ -1,4 +1,4 @@
-"""Paths: outlines as verbs and points, from SVG path data, polygons or the fontTools pen protocol.
+"""Paths: outlines as verbs and points, from SVG path data, polygons or the fontTools pen protocol (both ways).
 
 A Path is two arrays: ``verbs`` (uint8, one per drawing command) and
 ``points`` (float64, shape (P, 2)). MOVE and LINE take one point, QUAD two
@@ -154,6 +154,48 @@ class Path:
     def pen(self) -> "PathPen":
         """A fontTools pen that appends to a new path: ``glyph.draw(pen); pen.path``."""
         return PathPen()
+
+    def draw(self, pen) -> None:
+        """Replay this path into any fontTools pen (moveTo, lineTo, qCurveTo, curveTo, closePath, endPath).
+
+        A contour ends with closePath where the path has CLOSE, else with endPath (an open contour, still
+        filled as closed); a segment right after CLOSE starts a new contour at the closed one's start
+        point, as SVG and the fill have it. Points are tuples of floats. ``path.draw(PathPen())`` gives the
+        same path back (where no segment follows a CLOSE directly).
+
+        >>> from fontTools.pens.recordingPen import RecordingPen
+        >>> pen = RecordingPen()
+        >>> Path.from_svg("M0 0 Q5 5 10 0 Z").draw(pen)
+        >>> pen.value
+        [('moveTo', ((0.0, 0.0),)), ('qCurveTo', ((5.0, 5.0), (10.0, 0.0))), ('closePath', ())]
+        """
+        pts = [tuple(p) for p in self.points.tolist()]
+        i, open_, start = 0, False, None
+        for v in self.verbs.tolist():
+            if v == MOVE:
+                if open_:
+                    pen.endPath()
+                start = pts[i]
+                pen.moveTo(start)
+                i, open_ = i + 1, True
+                continue
+            if v == CLOSE:
+                if open_:  # a second CLOSE in a row has no contour left to close
+                    pen.closePath()
+                    open_ = False
+                continue
+            if not open_:
+                pen.moveTo(start)
+                open_ = True
+            if v == LINE:
+                pen.lineTo(pts[i])
+            elif v == QUAD:
+                pen.qCurveTo(pts[i], pts[i + 1])
+            else:
+                pen.curveTo(pts[i], pts[i + 1], pts[i + 2])
+            i += (1, 1, 2, 3)[v]
+        if open_:
+            pen.endPath()
 
     def to_svg(self, precision: int = 6) -> str:
         """SVG path data for this path (absolute commands)."""

@@ -366,3 +366,140 @@ def test_short_axis_tags_are_padded_with_spaces():
     assert dict(f.location) == pytest.approx({"M1  ": 0.5, "wght": 0.6}, abs=1e-4)
     with pytest.raises(ValueError, match="unknown axis 'M2  '"):
         Font(_font_bytes(fb.font), variations={"M2": 1})
+
+
+# -- the font API that tools need: metrics from each source, glyph name sources, TrueType points ----------
+
+def test_metrics_from_each_source_and_the_one_used():
+    tt = TTFont(FONTS / "DejaVuSans.ttf")
+    hhea, os2 = tt["hhea"], tt["OS/2"]
+    m = default_font().metrics
+    assert m.hhea == (hhea.ascent, hhea.descent, hhea.lineGap) == (1901, -483, 0)
+    assert m.typo == (os2.sTypoAscender, os2.sTypoDescender, os2.sTypoLineGap) == (1556, -492, 410)
+    assert m.win == (os2.usWinAscent, -os2.usWinDescent, 0)
+    assert (m.use_typo_metrics, m.source, m.units_per_em) == (False, "hhea", 2048)
+    assert m.used == m.hhea and m.line_spacing == default_font().line_spacing == 2384
+    inter = Font(INTER).metrics            # USE_TYPO_METRICS set: the typo values are used
+    assert inter.use_typo_metrics and inter.source == "typo" and inter.used == inter.typo
+
+
+def _with_tables(path, **changes) -> bytes:
+    tt = TTFont(path)
+    for what, value in changes.items():
+        table, field = what.split("__")
+        table = {"OS2": "OS/2"}.get(table, table)
+        if value is None:
+            del tt[table]
+        else:
+            setattr(tt[table], field, value)
+    return _font_bytes(tt)
+
+
+def test_metrics_fall_back_in_order_typo_then_default():
+    data = _with_tables(FONTS / "DejaVuSans.ttf", hhea__ascent=0, hhea__descent=0)
+    m = Font(data).metrics
+    assert m.source == "typo" and m.used == (1556, -492, 410) and Font(data).ascender == 1556
+    data = _with_tables(FONTS / "DejaVuSans.ttf", hhea__ascent=0, hhea__descent=0, OS2__x=None)
+    f = Font(data)
+    assert f.metrics.typo is None and f.metrics.win is None and f.metrics.source == "default"
+    assert f.metrics.used == (0.8 * 2048, -0.2 * 2048, 0) == (f.ascender, f.descender, f.line_gap)
+    # a used descender stored positive is made negative; the source record keeps the stored value
+    f = Font(_with_tables(FONTS / "DejaVuSans.ttf", hhea__descent=483))
+    assert f.metrics.hhea.descender == 483 and f.metrics.used.descender == f.descender == -483
+
+
+def _post_format_2_with_duplicate(path, gid: int) -> bytes:
+    """The font with glyph ``gid``'s post name index replaced by glyph gid - 1's: a duplicate name."""
+    data = bytearray(Font(path).sfnt_data)
+    tt = TTFont(io.BytesIO(bytes(data)))
+    off = next(e.offset for t, e in tt.reader.tables.items() if t == "post")
+    base = off + 32 + 2    # header, numGlyphs, then one uint16 name index per glyph
+    data[base + 2 * gid:base + 2 * gid + 2] = data[base + 2 * gid - 2:base + 2 * gid]
+    return bytes(data)
+
+
+def test_glyph_name_sources():
+    f = default_font()
+    a = f.glyph_id("A")
+    assert (f.glyph_name(a), f.glyph_name_source(a)) == ("A", "post")
+    assert {f.glyph_name_source(g) for g in range(f.num_glyphs)} == {"post"}
+    c = Font(CANTARELL)
+    assert (c.glyph_name(c.glyph_id("a")), c.glyph_name_source(c.glyph_id("a"))) == ("a", "cff")
+    # post format 3 keeps no names: fontTools makes them up from the cmap and the Adobe Glyph List
+    g3 = Font(_with_tables(FONTS / "DejaVuSans.ttf", post__formatType=3.0))
+    assert {g3.glyph_name_source(g) for g in range(g3.num_glyphs)} == {"generated"}
+    assert g3.glyph_name(a) == "A" and g3.glyph_name(g3.glyph_id("\u0416")) in ("uni0416", "afii10024")
+    # a duplicate post name: fontTools renames the second one (a made-up name), the rest stay the font's
+    dup = Font(_post_format_2_with_duplicate(FONTS / "DejaVuSans.ttf", a + 1))
+    assert dup.glyph_name(a + 1) != f.glyph_name(a + 1) and dup.glyph_name(a + 1).startswith("A")
+    assert (dup.glyph_name_source(a + 1), dup.glyph_name_source(a), dup.glyph_name_source(a + 2)) == (
+        "generated", "post", "post")
+    # CFF2 has no charset: the names come from post (format 3 here), made up
+    from fontTools.cffLib.CFFToCFF2 import convertCFFToCFF2
+    tt = TTFont(io.BytesIO(_subset(CANTARELL)))
+    convertCFFToCFF2(tt)
+    cff2 = Font(_font_bytes(tt))
+    assert cff2.glyph_name_source(1) == "generated"
+    with pytest.raises(ValueError, match="gid: got 6253, expected 0..6252"):
+        f.glyph_name_source(6253)
+
+
+class _Varied(dict):
+    """A glyf table stand-in whose glyphs are fontTools' glyph-set instances at a location (gvar applied),
+    so that glyph.getCoordinates(table) flattens composites from varied components as well."""
+
+    def __init__(self, glyphset):
+        super().__init__()
+        self.glyphset = glyphset
+
+    def __missing__(self, name):
+        g = self[name] = self.glyphset[name]._getGlyphAndOffset()[0]
+        return g
+
+
+def _assert_points_match_fonttools(font: Font, path):
+    tt = TTFont(path)
+    glyf = tt["glyf"]
+    table = _Varied(tt.getGlyphSet(location=dict(font.location), normalized=True)) if font.location else glyf
+    order = tt.getGlyphOrder()
+    composites = 0
+    for gid in range(font.num_glyphs):
+        p = font.glyph_points(gid)
+        g = table[order[gid]]
+        coords, ends, flags = g.getCoordinates(table)
+        composites += g.isComposite()
+        ref = np.array(coords.array, np.float64).reshape(-1, 2)
+        assert np.array_equal(p.coordinates, ref), (path.name, gid, order[gid])
+        assert p.flags.tolist() == list(flags) and p.end_points.tolist() == list(ends), (path.name, gid)
+    return composites
+
+
+@pytest.mark.parametrize("name", ["DejaVuSans.ttf", "InterVariable.ttf", "NotoSansArabic-Regular.ttf",
+                                  "NotoSansDevanagari-Regular.ttf"])
+def test_glyph_points_match_fonttools_on_every_glyph(name):
+    composites = _assert_points_match_fonttools(Font(FONTS / name), FONTS / name)
+    assert composites > 0 or name.startswith("NotoSansDev")
+
+
+@pytest.mark.parametrize("wght", [100, 650])
+def test_glyph_points_at_a_variation_location(wght):
+    f = Font(INTER, variations={"wght": wght})
+    assert _assert_points_match_fonttools(f, INTER) > 1000
+    a = f.glyph_id("a")
+    assert not np.array_equal(f.glyph_points(a).coordinates, Font(INTER).glyph_points(a).coordinates)
+
+
+def test_glyph_points_are_the_drawn_outline_and_cff_has_none():
+    f = default_font()
+    gid = f.glyph_id("o")
+    p = f.glyph_points(gid)
+    assert p.coordinates.dtype == np.float64 and p.flags.dtype == np.uint8 and p.end_points.dtype == np.int64
+    assert len(p.end_points) == 2 and p.end_points[-1] == len(p.coordinates) - 1
+    on = p.coordinates[(p.flags & 1) == 1]
+    path_pts = {tuple(q) for q in f.glyph_path(gid).points.tolist()}
+    assert {tuple(q) for q in on.tolist()} <= path_pts     # on-curve points are path points (lsb == xMin)
+    assert f.glyph_points(f.glyph_id(" ")).coordinates.shape == (0, 2)
+    with pytest.raises(ValueError, match="gid: Cantarell has CFF outlines, which have no TrueType points"):
+        Font(CANTARELL).glyph_points(1)
+    with pytest.raises(ValueError, match="gid: got -1"):
+        f.glyph_points(-1)

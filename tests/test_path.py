@@ -180,3 +180,40 @@ def test_arc_with_a_huge_radius_is_its_chord(r):
 def test_path_arrays_are_validated_with_named_errors(verbs, points, match):
     with pytest.raises(ValueError, match=match):
         gm.Path(verbs, points)
+
+
+@pytest.mark.parametrize("d", ["M1 2 L3 4 Q5 6 7 8 C1 2 3 4 5 6 Z", "M0 0 L4 0 L0 4 Z M10 10 L14 10 L10 14",
+                               "M0 0 L1 1 M2 2 L3 3 Z", "M0 0 Z", ""])
+def test_draw_round_trips_through_path_pen(d):
+    p = gm.Path.from_svg(d)
+    pen = gm.PathPen()
+    p.draw(pen)
+    assert pen.path == p
+
+
+def test_draw_replays_every_glyph_into_fonttools_pens():
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.boundsPen import BoundsPen
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.pens.transformPen import TransformPen
+
+    for font in (gm.default_font(), gm.Font(gm.font_dir() / "Cantarell-Regular.otf")):   # quadratics, cubics
+        gs = font._glyphset
+        for ch in "aogQ@&%":
+            gid = font.glyph_id(ch)
+            path = font.glyph_path(gid)
+            pen = gm.PathPen()
+            path.draw(pen)
+            assert pen.path == path
+            mine, theirs = AreaPen(), AreaPen()
+            path.draw(mine)
+            gs[font.glyph_name(gid)].draw(theirs)
+            assert mine.value == pytest.approx(theirs.value, rel=1e-12)
+            bp = BoundsPen(None)
+            path.draw(bp)
+            assert bp.bounds == font.glyph_bounds(gid)
+    rec = RecordingPen()
+    gm.Path.from_svg("M0 0 L2 0 L2 2 Z L5 5 M7 7 C8 8 9 8 10 7").draw(TransformPen(rec, (2, 0, 0, 2, 1, 1)))
+    assert rec.value == [("moveTo", ((1, 1),)), ("lineTo", ((5, 1),)), ("lineTo", ((5, 5),)), ("closePath", ()),
+                         ("moveTo", ((1, 1),)), ("lineTo", ((11, 11),)), ("endPath", ()),   # after Z: from the start
+                         ("moveTo", ((15, 15),)), ("curveTo", ((17, 17), (19, 17), (21, 15))), ("endPath", ())]
