@@ -83,6 +83,12 @@ def _variations(text: str):
     return out
 
 
+def _direction(text: str) -> str:
+    if text.lower() not in ("ltr", "rtl"):
+        raise argparse.ArgumentTypeError(f"got {text!r}, expected ltr or rtl (vertical text is not supported)")
+    return text.lower()
+
+
 def _cmd_text(args) -> int:
     from .font import Font, resolve_font
     from .image import format_for_path
@@ -148,7 +154,7 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
     t.add_argument("--padding", type=int, default=0, help="px around the ink box")
     t.add_argument("--features", type=_features, default=None, help="OpenType features, e.g. liga=0,tnum")
-    t.add_argument("--direction", choices=["ltr", "rtl"], default=None,
+    t.add_argument("--direction", type=_direction, default=None, metavar="{ltr,rtl}",
                    help="base direction (default: from the text); vertical text is not supported")
     t.add_argument("--language", default=None, help="BCP 47 language tag, e.g. ar")
     t.add_argument("--samples", type=int, choices=[16, 64], default=16)

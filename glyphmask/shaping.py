@@ -116,7 +116,8 @@ def check_direction(direction) -> str | None:
         return None
     if isinstance(direction, str) and direction.lower() in ("ltr", "rtl"):
         return direction.lower()
-    raise ValueError(f"direction: got {direction!r}, expected None (guess), 'ltr' or 'rtl'")
+    raise ValueError(f"direction: got {direction!r}, expected None (guess), 'ltr' or 'rtl' "
+                     "(vertical text is not supported)")
 
 
 def check_language(language) -> str | None:

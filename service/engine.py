@@ -61,6 +61,7 @@ class TextField:
     default: Any
     description: str
     choices: tuple = ()
+    note: str = ""        # said after "expected ..." when a value is refused
 
 
 TEXT_FIELDS: tuple[TextField, ...] = (
@@ -78,7 +79,8 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("padding", "int", 0, "px around the ink box"),
     TextField("features", "pairs", None, "OpenType features, e.g. liga=0,tnum (POST: also an object)"),
     TextField("variations", "pairs", None, "axis values (wght=700) or a named instance (Bold); POST: also an object"),
-    TextField("direction", "choice", None, "text direction (default: from the script)", ("ltr", "rtl")),
+    TextField("direction", "choice", None, "base direction, ltr or rtl (default: from the text); vertical text "
+              "is not supported", ("ltr", "rtl"), "vertical text is not supported"),
     TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
     TextField("samples", "choice", 16, "samples per pixel", (16, 64)),
     TextField("gamma", "number", 1.0, "coverage gamma, 0.1..10; > 1 thickens"),
@@ -129,7 +131,7 @@ def _check_type(f: TextField, v):
         expected = {"str": "a string", "number": "a number", "int": "an integer", "bool": "true or false",
                     "choice": "one of " + ", ".join(map(repr, f.choices)),
                     "pairs": "a string like TAG=VALUE,... or an object"}[f.kind]
-        raise _invalid(f"{f.name}: got {_show(v)}, expected {expected}")
+        raise _invalid(f"{f.name}: got {_show(v)}, expected {expected}" + (f" ({f.note})" if f.note else ""))
     if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
         raise _invalid(f"{f.name}: {len(v)} characters, at most {_MAX_STR} are allowed")
     if f.kind == "number":

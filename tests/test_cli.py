@@ -76,7 +76,8 @@ def test_fonts_lists_bundled_fonts(capsys):
     (["text", "x", "--size", "0", "-o", "x.png"], "size: got 0"),
     (["text", "x", "--features", "liga=maybe", "-o", "x.png"], "expected TAG"),
     (["text", "x", "-o", "x.gif"], "format: got 'gif'"),
-    (["text", "x", "--direction", "ttb", "-o", "x.png"], "invalid choice: 'ttb'"),
+    (["text", "x", "--direction", "ttb", "-o", "x.png"],
+     "--direction: got 'ttb', expected ltr or rtl (vertical text is not supported)"),
 ])
 def test_text_bad_input_is_one_line_and_exit_2(argv, needle, tmp_path):
     r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, cwd=tmp_path)
@@ -127,3 +128,9 @@ def test_scene_bad_item_is_one_line(tmp_path):
                        text=True, cwd=tmp_path)
     assert r.returncode == 2 and r.stderr.startswith("glyphmask: error: items[0].points")
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_text_help_offers_horizontal_directions_only():
+    r = subprocess.run([sys.executable, "-m", "glyphmask", "text", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and "--direction {ltr,rtl}" in r.stdout
+    assert "ttb" not in r.stdout and "vertical text is not supported" in " ".join(r.stdout.split())

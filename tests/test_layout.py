@@ -377,3 +377,14 @@ def test_line_widths_with_and_without_trailing_spaces_and_ink():
     one = layout_text("no wrap", size=16).lines[0]
     assert one.advance_width == one.width and one.end_with_spaces == one.end == 7
 
+
+@pytest.mark.parametrize("direction", ["ttb", "btt", "TTB"])
+def test_vertical_text_is_refused_everywhere_saying_so(direction):
+    from glyphmask.text import render_text, text_coverage
+
+    want = (f"direction: got {direction!r}, expected None (guess), 'ltr' or 'rtl' (vertical text is not "
+            "supported)")
+    for call in (layout_text, shape, render_text, text_coverage):
+        with pytest.raises(ValueError) as e:
+            call("abc", direction=direction)
+        assert str(e.value) == want, call

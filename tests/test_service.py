@@ -332,6 +332,16 @@ def test_invalid_text_fields_are_422(client, params, field):
     assert d.startswith(field), d
 
 
+def test_vertical_text_is_refused_saying_so(client):
+    want = "direction: got 'ttb', expected one of 'ltr', 'rtl' (vertical text is not supported)"
+    assert error(client.get("/v1/text", params={"text": "a", "direction": "ttb"}), 422, "invalid_field") == want
+    assert error(client.post("/v1/text", json={"text": "a", "direction": "ttb"}), 422, "invalid_field") == want
+    spec = client.get("/openapi.json").json()
+    (param,) = [p for p in spec["paths"]["/v1/text"]["get"]["parameters"] if p["name"] == "direction"]
+    assert param["schema"]["enum"] == ["ltr", "rtl"] and "vertical text is not supported" in param["description"]
+    assert client.get("/v1/text", params={"text": "a", "direction": "rtl"}).status_code == 200
+
+
 def test_invalid_post_bodies(client):
     error(client.post("/v1/text", json={"text": 5}), 422, "invalid_field")
     error(client.post("/v1/text", json={"text": "a", "features": {"liga": 1.5}}), 422, "invalid_field")
