@@ -16,7 +16,6 @@ True
 
 from __future__ import annotations
 
-import itertools
 import math
 import re
 from dataclasses import dataclass
@@ -39,15 +38,14 @@ __all__ = ["layout_text", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "
 MAX_SIZE = 2048.0
 
 #: Per positioned glyph, in px at the layout's size: index into Layout.fonts, glyph id, where the glyph's
-#: origin is drawn (x, y: y down, the pen position plus HarfBuzz's offset), cluster (index into Layout.text of
-#: its first character), line index; the pen position before the offset (pen_x, pen_y); and HarfBuzz's
-#: advance and offset of the glyph as it gave them (y up, scaled to px; letter spacing not included):
-#: x = pen_x + x_offset, y = pen_y - y_offset, and the next glyph's pen is (pen_x + x_advance [+ letter
-#: spacing after a cluster's visually last glyph], pen_y - y_advance).
+#: origin is drawn (x, y: y down; the pen position plus HarfBuzz's offset), cluster (index into Layout.text of
+#: its first character), line index, and HarfBuzz's advance and offset of the glyph as it gave them (y up,
+#: scaled to px; letter spacing not included). The pen position is (x - x_offset, y + y_offset); the next
+#: glyph's pen is that plus (x_advance [+ letter spacing after a cluster's visually last glyph], -y_advance).
+#: (The pen is not a column of its own: every column costs the first write of fresh memory per glyph.)
 LAYOUT_DTYPE = np.dtype([("font", np.uint16), ("gid", np.uint32), ("x", np.float64), ("y", np.float64),
-                         ("cluster", np.int32), ("line", np.int32), ("pen_x", np.float64), ("pen_y", np.float64),
-                         ("x_advance", np.float64), ("y_advance", np.float64), ("x_offset", np.float64),
-                         ("y_offset", np.float64)])
+                         ("cluster", np.int32), ("line", np.int32), ("x_advance", np.float64),
+                         ("y_advance", np.float64), ("x_offset", np.float64), ("y_offset", np.float64)])
 
 _CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=config.LAYOUT_CACHE_ENTRIES)
 
@@ -108,8 +106,6 @@ class PositionedGlyph(NamedTuple):
     y: float
     cluster: int
     line: int
-    pen_x: float
-    pen_y: float
     x_advance: float
     y_advance: float
     x_offset: float
@@ -382,53 +378,53 @@ def _pairwise_sum(a, lo, n):
 
 
 @jit
-def _place(g, vis, coff, starts, ends, tstart, tend, align, ox, max_width, base, size, ls, boxes, scales, out,
-           widths, adv_widths, x0, ink):
+def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scales, out, res, ink):
     """All lines at once: widths, alignment, pen positions, the output rows and the lines' ink boxes.
 
     g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
-    paragraph; line li draws g[vis[starts[li]:ends[li]]] left to right, and g[tstart[li]:tend[li]]
-    are its trailing spaces (logical order; measured in adv_widths, not drawn). Letter spacing
-    follows the visually last glyph of each cluster. Sums run as numpy's cumsum and sum
-    do, so the numbers do not depend on how lines are batched. boxes[font] is that font's
-    table of ink boxes by glyph id (glyph_bounds_array's: inf where empty, NaN where not yet
-    read), scales[font] px per unit; ink[li] gets line li's ink box (inf, inf, -inf, -inf when
-    it has none). Returns how many glyphs met a NaN box (0: ``ink`` is right).
+    paragraph; line li draws g[vis[rng[li, 0]:rng[li, 1]]] left to right, and g[rng[li, 2]:rng[li, 3]]
+    are its trailing spaces (logical order; measured, not drawn). Letter spacing follows the
+    visually last glyph of each cluster. Sums run as numpy's cumsum and sum do, so the numbers
+    do not depend on how lines are batched. boxes[font] is that font's table of ink boxes by
+    glyph id (glyph_bounds_array's: inf where empty, NaN where not yet read), scales[font] px per
+    unit. res[li] gets line li's (width, advance width with trailing spaces, x, ink box x0, y0, x1,
+    y1) and ``ink`` all lines' ink box (inf, inf, -inf, -inf where there is none). Returns how many
+    glyphs met a NaN box (0: the ink boxes are right).
     """
     n = vis.size
+    nl = rng.shape[0]
     advv = np.empty(n)
     container = max_width
-    for li in range(starts.size):
-        for k in range(starts[li], ends[li]):
+    for li in range(nl):
+        k0, k1 = rng[li, 0], rng[li, 1]
+        for k in range(k0, k1):
             r = vis[k]
             c = g[r].cluster + coff[r]
-            last = k == ends[li] - 1 or g[vis[k + 1]].cluster + coff[vis[k + 1]] != c
+            last = k == k1 - 1 or g[vis[k + 1]].cluster + coff[vis[k + 1]] != c
             advv[k] = g[r].x_advance * size + ls * (1.0 if last else 0.0)
-        widths[li] = _pairwise_sum(advv, starts[li], ends[li] - starts[li])
+        w = _pairwise_sum(advv, k0, k1 - k0)
         tw = 0.0
-        for r in range(tstart[li], tend[li]):
-            last = r == tend[li] - 1 or g[r + 1].cluster != g[r].cluster
+        for r in range(rng[li, 2], rng[li, 3]):
+            last = r == rng[li, 3] - 1 or g[r + 1].cluster != g[r].cluster
             tw += g[r].x_advance * size + ls * (1.0 if last else 0.0)
-        adv_widths[li] = widths[li] + tw
-        if max_width < 0.0 and (li == 0 or widths[li] > container):
-            container = widths[li]
-    if max_width < 0.0 and starts.size == 0:
+        res[li, 0] = w
+        res[li, 1] = w + tw
+        if max_width < 0.0 and (li == 0 or w > container):
+            container = w
+    if max_width < 0.0 and nl == 0:
         container = 0.0
     unknown = 0
-    for li in range(starts.size):
-        if align == 0:
-            x0[li] = ox
-        else:
-            x0[li] = ox + (container - widths[li]) / (2.0 if align == 1 else 1.0)
-        ink[li, 0], ink[li, 1], ink[li, 2], ink[li, 3] = np.inf, np.inf, -np.inf, -np.inf
+    ink[0], ink[1], ink[2], ink[3] = np.inf, np.inf, -np.inf, -np.inf
+    for li in range(nl):
+        x0 = ox if align == 0 else ox + (container - res[li, 0]) / (2.0 if align == 1 else 1.0)
+        res[li, 2] = x0
+        i0, i1, i2, i3 = np.inf, np.inf, -np.inf, -np.inf   # the line's ink box, kept in registers
         penx, peny = 0.0, 0.0
-        for k in range(starts[li], ends[li]):
+        for k in range(rng[li, 0], rng[li, 1]):
             r = vis[k]
             gr = g[r]
-            px = x0[li] + penx
-            py = base[li] - peny
-            x = px + gr.x_offset * size
-            y = py - gr.y_offset * size
+            x = (x0 + penx) + gr.x_offset * size
+            y = (base[li] - peny) - gr.y_offset * size
             o = out[k]
             o.font = gr.font
             o.gid = gr.gid
@@ -436,8 +432,6 @@ def _place(g, vis, coff, starts, ends, tstart, tend, align, ox, max_width, base,
             o.y = y
             o.cluster = gr.cluster + coff[r]
             o.line = li
-            o.pen_x = px
-            o.pen_y = py
             o.x_advance = gr.x_advance * size
             o.y_advance = gr.y_advance * size
             o.x_offset = gr.x_offset * size
@@ -447,12 +441,15 @@ def _place(g, vis, coff, starts, ends, tstart, tend, align, ox, max_width, base,
             if b[0] != b[0]:
                 unknown += 1
             else:
-                ink[li, 0] = min(ink[li, 0], x + b[0] * sc)
-                ink[li, 2] = max(ink[li, 2], x + b[2] * sc)
-                ink[li, 1] = min(ink[li, 1], y - b[3] * sc)
-                ink[li, 3] = max(ink[li, 3], y - b[1] * sc)
+                i0 = min(i0, x + b[0] * sc)
+                i2 = max(i2, x + b[2] * sc)
+                i1 = min(i1, y - b[3] * sc)
+                i3 = max(i3, y - b[1] * sc)
             penx += advv[k]
             peny += gr.y_advance * size
+        res[li, 3], res[li, 4], res[li, 5], res[li, 6] = i0, i1, i2, i3
+        ink[0], ink[1] = min(ink[0], i0), min(ink[1], i1)
+        ink[2], ink[3] = max(ink[2], i2), max(ink[3], i3)
     return unknown
 
 
@@ -508,35 +505,28 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
     vis = order[0] if len(order) == 1 else np.concatenate(order)
     nl = len(order)
-    counts = [len(o) for o in order]
-    ends = list(itertools.accumulate(counts))
-    starts = [e - c for e, c in zip(ends, counts)]
+    rows, k1 = [], 0   # per line: its glyphs' range in vis, its trailing spaces' range in allg
+    for o, (t0, t1) in zip(order, trailing):
+        k0, k1 = k1, k1 + len(o)
+        rows.append((k0, k1, t0, t1))
     base = [oy + i * spacing for i in range(nl)]
-    tr = np.array(trailing, np.int64).reshape(nl, 2)
     out = np.empty(len(vis), dtype=LAYOUT_DTYPE)
-    widths, adv_widths, x0, ink = np.empty(nl), np.empty(nl), np.empty(nl), np.empty((nl, 4))
-    args = (allg, vis, coff, np.array(starts, np.int64), np.array(ends, np.int64), tr[:, 0], tr[:, 1],
-            _ALIGNS.index(align), ox, -1.0 if max_width is None else max_width, np.array(base), size, ls,
-            tuple(_BOUNDS(f) for f in fonts), np.array([size / f.units_per_em for f in fonts]), out, widths,
-            adv_widths, x0, ink)
+    res, ink = np.empty((nl, 7)), np.empty(4)
+    args = (allg, vis, coff, np.array(rows, np.int64), _ALIGNS.index(align), ox,
+            -1.0 if max_width is None else max_width, np.array(base), size, ls, tuple(_BOUNDS(f) for f in fonts),
+            np.array([size / f.units_per_em for f in fonts]), out, res, ink)
     if _place(*args):   # glyphs whose ink box was never read: read them, place again
         for f in np.unique(allg["font"]).tolist():
             glyph_bounds_array(fonts[f], allg["gid"][allg["font"] == f].astype(np.int64))
         _place(*args)
     out.setflags(write=False)
-    inked = ink[:, 0] != math.inf
-    line_ink = [tuple(b) if k else None for b, k in zip(ink.tolist(), inked.tolist())]
-    widths, adv_widths, x0 = widths.tolist(), adv_widths.tolist(), x0.tolist()
-    lines = tuple(Line(i, a, b, base[i], x0[i], widths[i], k0, k1, adv_widths[i], e, line_ink[i])
-                  for i, ((a, b, e), k0, k1) in enumerate(zip(spans, starts, ends)))
+    lines = tuple(Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)
+                  for i, ((a, b, e), (k0, k1, _, _), r) in enumerate(zip(spans, rows, res.tolist())))
     first, last = lines[0], lines[-1]
-    adv_bounds = (min(x0), first.baseline - primary.ascender * s,
-                  max(a + w for a, w in zip(x0, widths)), last.baseline - primary.descender * s)
-    ink_bounds = None
-    if inked.any():
-        ib = ink[inked]
-        ink_bounds = (float(ib[:, 0].min()), float(ib[:, 1].min()), float(ib[:, 2].max()), float(ib[:, 3].max()))
-    return Layout(text, size, fonts, out, lines, ink_bounds, adv_bounds, tuple(sorted(missing)), (ox, oy), spacing)
+    adv_bounds = (min(ln.x for ln in lines), first.baseline - primary.ascender * s,
+                  max(ln.x + ln.width for ln in lines), last.baseline - primary.descender * s)
+    return Layout(text, size, fonts, out, lines, None if ink[0] == math.inf else tuple(ink.tolist()), adv_bounds,
+                  tuple(sorted(missing)), (ox, oy), spacing)
 
 
 def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarray:

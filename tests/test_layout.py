@@ -336,9 +336,8 @@ def test_glyphs_carry_harfbuzz_advances_offsets_and_the_pen():
     g = lay.glyphs
     assert g["x_advance"].tolist() == (sh["x_advance"] * 32).tolist()     # HarfBuzz's (kerned), no spacing
     assert g["y_advance"].tolist() == g["y_offset"].tolist() == g["x_offset"].tolist() == [0, 0, 0]
-    assert g["pen_x"].tolist() == pytest.approx([3, 3 + g["x_advance"][0] + 1.5,
-                                                3 + g["x_advance"][:2].sum() + 3])
-    assert g["pen_x"].tolist() == g["x"].tolist() and set(g["pen_y"].tolist()) == {40.0}
+    assert g["x"].tolist() == pytest.approx([3, 3 + g["x_advance"][0] + 1.5, 3 + g["x_advance"][:2].sum() + 3])
+    assert set(g["y"].tolist()) == {40.0}
     assert lay.lines[0].width == pytest.approx(g["x_advance"].sum() + 3 * 1.5)
     rec = lay.glyph_list()[2]
     assert (rec.font, rec.gid, rec.x, rec.cluster, rec.line, rec.x_advance) == (
@@ -351,11 +350,13 @@ def test_mark_offsets_move_the_glyph_from_its_pen():
     lay = layout_text(text, deva, size=40, origin=(5, 50))
     g = lay.glyphs
     assert np.any(g["x_offset"] != 0) or np.any(g["y_offset"] != 0)
-    assert g["x"].tolist() == (g["pen_x"] + g["x_offset"]).tolist()
-    assert g["y"].tolist() == (g["pen_y"] - g["y_offset"]).tolist()    # HarfBuzz's offsets are y up
+    pen_x, pen_y = g["x"] - g["x_offset"], g["y"] + g["y_offset"]       # HarfBuzz's offsets are y up
     sh = shape(text, deva).glyphs
     assert sorted(g["x_offset"].tolist()) == sorted((sh["x_offset"] * 40).tolist())
-    np.testing.assert_allclose(np.diff(g["pen_x"]), g["x_advance"][:-1], rtol=0, atol=1e-9)
+    assert sorted(g["y_offset"].tolist()) == sorted((sh["y_offset"] * 40).tolist())
+    np.testing.assert_allclose(np.diff(pen_x), g["x_advance"][:-1], rtol=0, atol=1e-9)   # pens advance by x_advance
+    np.testing.assert_allclose(pen_x[0], 5, atol=1e-12)
+    np.testing.assert_allclose(pen_y, 50, atol=1e-12)
 
 
 def test_line_widths_with_and_without_trailing_spaces_and_ink():
