@@ -10,14 +10,24 @@ budget live in the app, see settings.py):
 uvicorn has no timeout for a client that sends its request line and headers
 slowly: behind the internet, run a proxy that buffers requests (nginx:
 ``client_header_timeout``, ``client_body_timeout``, ``proxy_request_buffering on``).
+
+Kernels: every worker loads the fonts and warms the kernels before it serves
+(``Engine.warm_up``). With one worker that happens in this process, where the
+command line reports any compilation (first run only, glyphmask.warmup). With
+``--workers N`` the workers are new processes that would each compile the same
+kernels at once, silently; so first one child process warms them, reporting
+its compilations, and the workers then load them from numba's cache.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import subprocess
+import sys
 
-__all__ = ["run", "serve_command", "add_serve_subcommand", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
+__all__ = ["run", "serve_command", "add_serve_subcommand", "warm_kernels", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
 
 KEEP_ALIVE_S = 5
 MAX_CONNECTIONS = 1000
@@ -38,6 +48,28 @@ try:  # uvicorn's httptools protocol, answering malformed requests in the servic
             self.transport.close()
 except ImportError:  # no httptools (or no uvicorn): uvicorn's own protocol and its plain-text 400
     JSONErrorHttpTools = None  # type: ignore[assignment,misc]
+
+
+def warm_kernels() -> None:
+    """What each worker's start-up does (fonts from the environment's settings, ``Engine.warm_up``), reporting
+    compilations on stderr as ``glyphmask serve`` does (first run only; see glyphmask.warmup)."""
+    from glyphmask.warmup import compile_progress, reports_compiles
+
+    from .engine import Engine
+    from .settings import Settings
+
+    with compile_progress(label="glyphmask serve") if reports_compiles("serve") else contextlib.nullcontext():
+        Engine(Settings.from_env()).warm_up()
+
+
+def _warm_before_workers(workers: int) -> None:
+    """Compile the kernels once, in a child process (so that this supervisor does not keep them in memory),
+    before ``workers`` processes start and load them from the cache."""
+    r = subprocess.run([sys.executable, "-c", f"from {__package__}.serve import warm_kernels; warm_kernels()"],
+                       env=dict(os.environ))
+    if r.returncode:
+        print(f"glyphmask serve: warming the kernels before {workers} workers failed (exit status {r.returncode}); "
+              "each worker compiles what it needs", file=sys.stderr, flush=True)
 
 
 def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
@@ -61,6 +93,7 @@ def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str 
         import tempfile
 
         os.environ.setdefault("GLYPHMASK_METRICS_DIR", tempfile.mkdtemp(prefix="glyphmask-metrics-"))
+        _warm_before_workers(workers)
     uvicorn.run("glyphmask.service.app:app", host=host, port=port, workers=workers, log_level=log_level,
                 access_log=False,  # /metrics counts requests; a log line each would cost more than a cached render
                 http=JSONErrorHttpTools or "auto", timeout_keep_alive=KEEP_ALIVE_S,

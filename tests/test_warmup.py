@@ -1,15 +1,21 @@
-"""No silent waits: the CLI says when numba compiles (first run only); glyphmask warmup compiles ahead of time."""
+"""No silent waits: the CLI and serve (also with workers) say when numba compiles (first run only); glyphmask
+warmup compiles ahead of time."""
 
 import io
 import os
 import re
+import shutil
+import signal
 import subprocess
 import sys
+import time
+import urllib.request
 
 import numba
 import numpy as np
+from live_server import ROOT, free_port
 
-from glyphmask.warmup import compile_progress, reports_compiles
+from glyphmask.warmup import cache_dir, compile_progress, reports_compiles
 
 KERNEL_LINE = re.compile(r"^  \[1\] compiling [\w.]+ \.\.\. \d+\.\d s$", re.M)  # one kernel, then its time
 
@@ -99,3 +105,41 @@ def test_full_warmup_then_nothing_to_compile(tmp_path):
     (tmp_path / "s.json").write_text('{"width": 24, "height": 24, "items": [{"type": "line", "from": [2, 2], '
                                      '"to": [20, 18], "width": 3, "cap": "round"}]}')
     assert glyphmask("scene", str(tmp_path / "s.json"), "-o", str(tmp_path / "s.png")) == ""
+
+
+def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
+    # The suite's cache, less one kernel every worker's warm-up reaches (layout._place): that kernel must be
+    # compiled, reported, once, before the workers start (each worker used to compile it again, silently).
+    cache = tmp_path / "numba-cache"
+    shutil.copytree(cache_dir(), cache)
+    dropped = list(cache.glob("*/layout._place-*"))
+    for p in dropped:
+        p.unlink()
+    port, log = free_port(), tmp_path / "serve.log"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), GLYPHMASK_COMPILE_PROGRESS="1")
+    with open(log, "wb") as fh:   # a file, not a pipe: nothing blocks or is lost before it is read
+        proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
+                                cwd=ROOT, env=env, stdout=fh, stderr=subprocess.STDOUT)
+        try:
+            deadline = time.monotonic() + 400   # a cold cache compiles everything first
+            while True:
+                assert proc.poll() is None and time.monotonic() < deadline, log.read_text()
+                try:
+                    with urllib.request.urlopen(f"http://127.0.0.1:{port}/v1/text?text=warm", timeout=5) as r:
+                        assert r.status == 200
+                        break
+                except OSError:
+                    time.sleep(0.2)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+    out = log.read_text(errors="replace")
+    before, after = out.split("Started parent process", 1)   # uvicorn's line as it starts the workers
+    assert before.count("glyphmask serve: compiling kernels (first run only; numba caches them in") == 1, out
+    assert re.search(r"^  \[\d+\] compiling layout\._place \.\.\. \d+\.\d s$", before, re.M), out
+    assert "glyphmask serve: compiled " in before
+    assert "compiling" not in after, out                      # the workers loaded the kernels from the cache
