@@ -123,6 +123,7 @@ class FontMetrics(NamedTuple):
     and descender both 0) "typo", else "default" (0.8 / -0.2 em). ``used``: the values taken from it, as
     :attr:`Font.ascender`, :attr:`Font.descender` (made negative) and :attr:`Font.line_gap` (at least 0);
     ``line_spacing`` = ascender - descender + line gap of ``used``, baseline to baseline at line_height 1.
+    The values are the default instance's at every variation location (MVAR is not applied).
     """
     units_per_em: int
     hhea: VerticalMetrics
@@ -676,8 +677,8 @@ class Font:
         """
         g = self._check_gid(gid)
         if self._outline_tag != "glyf":
-            raise ValueError(f"gid: {self.family} has {self._outline_tag.strip()} outlines, which have no TrueType "
-                             "points and flags; glyph_path(gid) gives their curves")
+            raise ValueError(f"gid: got {g}, but {self.family} has {self._outline_tag.strip()} outlines, which have "
+                             "no TrueType points and flags; glyph_path(gid) gives their curves")
         try:
             xy, flags, ends = self._reader.points(g, self._coords)
         except _outline.OutlineError as e:

@@ -1,9 +1,9 @@
 """Layout: shaped text -> lines, wrapping, alignment and positioned glyphs in pixels.
 
 Coordinates are pixels, y down. A glyph's (x, y) is where its origin is drawn
-(its pen position on the baseline plus HarfBuzz's offset; pen, advance and
-offset are columns beside it, see LAYOUT_DTYPE); font point (u, v) of that glyph
-lands at (x + u*s, y - v*s) with s = size / units_per_em of the glyph's font.
+(its pen position on the baseline plus HarfBuzz's offset; the advance and offset
+are columns beside it, see LAYOUT_DTYPE); font point (u, v) of that glyph lands
+at (x + u*s, y - v*s) with s = size / units_per_em of the glyph's font.
 
 >>> lay = layout_text("Hello world", size=20, max_width=60)
 >>> [lay.text[l.start:l.end] for l in lay.lines]

@@ -499,7 +499,7 @@ def test_glyph_points_are_the_drawn_outline_and_cff_has_none():
     path_pts = {tuple(q) for q in f.glyph_path(gid).points.tolist()}
     assert {tuple(q) for q in on.tolist()} <= path_pts     # on-curve points are path points (lsb == xMin)
     assert f.glyph_points(f.glyph_id(" ")).coordinates.shape == (0, 2)
-    with pytest.raises(ValueError, match="gid: Cantarell has CFF outlines, which have no TrueType points"):
+    with pytest.raises(ValueError, match="gid: got 1, but Cantarell has CFF outlines, which have no TrueType points"):
         Font(CANTARELL).glyph_points(1)
     with pytest.raises(ValueError, match="gid: got -1"):
         f.glyph_points(-1)
