@@ -120,7 +120,7 @@ def check_direction(direction) -> str | None:
         return None
     if isinstance(direction, str) and direction.lower() in ("ltr", "rtl"):
         return direction.lower()
-    check.fail("direction", direction, "None (guess), 'ltr' or 'rtl'")
+    check.fail("direction", direction, "None (guess), 'ltr' or 'rtl' (vertical text is not supported)")
 
 
 def check_language(language) -> str | None:

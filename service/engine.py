@@ -66,6 +66,7 @@ class TextField:
     default: Any
     description: str
     choices: tuple = ()
+    note: str = ""        # said after "expected ..." when a value is refused
 
 
 _D = {f.name: f.default for f in dataclasses.fields(TextOptions)}   # the library's defaults are the service's
@@ -85,7 +86,8 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("padding", "int", _D["padding"], "px around the ink box"),
     TextField("features", "pairs", None, "OpenType features, e.g. liga=0,tnum (POST: also an object)"),
     TextField("variations", "pairs", None, "axis values (wght=700) or a named instance (Bold); POST: also an object"),
-    TextField("direction", "choice", _D["direction"], "text direction (default: from the script)", ("ltr", "rtl")),
+    TextField("direction", "choice", _D["direction"], "base direction, ltr or rtl (default: from the text); vertical text "
+              "is not supported", ("ltr", "rtl"), "vertical text is not supported"),
     TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
     TextField("samples", "choice", _D["samples"], "samples per pixel", (16, 64)),
     TextField("gamma", "number", _D["gamma"], "coverage gamma, 0.1..10; > 1 thickens"),
@@ -137,7 +139,7 @@ def _check_type(f: TextField, v):
         expected = {"str": "a string", "number": "a number", "int": "an integer", "bool": "true or false",
                     "choice": "one of " + ", ".join(map(repr, f.choices)),
                     "pairs": "a string like TAG=VALUE,... or an object"}[f.kind]
-        raise _bad(f.name, v, expected)
+        raise _bad(f.name, v, expected + (f" ({f.note})" if f.note else ""))
     if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
         raise _bad(f.name, v, f"at most {_MAX_STR}", got=f"{len(v)} characters")
     if f.kind == "number":
