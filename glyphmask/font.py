@@ -636,7 +636,10 @@ class Font:
         return isinstance(other, Font) and self.key == other.key
 
     def __hash__(self) -> int:
-        return hash(self.key)
+        h = self.__dict__.get("_key_hash")   # the key is fixed at open; Fonts are hashed in every cache key
+        if h is None:
+            h = self.__dict__["_key_hash"] = hash(self.key)
+        return h
 
     def __repr__(self) -> str:
         loc = "".join(f" {t}={v:g}" for t, v in self.variations.items())

@@ -55,7 +55,7 @@ from .lru import LRUCache
 from .samples import check_samples
 from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
 
-__all__ = ["TextOptions", "options_for", "parse_features", "parse_variations", "MAX_SIZE", "LAYOUT", "CANVAS",
+__all__ = ["TextOptions", "text_options", "options_for", "parse_features", "parse_variations", "MAX_SIZE", "LAYOUT", "CANVAS",
            "COVERAGE", "PAINT", "ALIGNS"]
 
 #: Largest accepted size, pixels per em.
@@ -192,16 +192,16 @@ class TextOptions:
     stroke_color: tuple | None = _opt(None, PAINT, _color("stroke_color", none_ok=True))   # None: color
 
     def __post_init__(self):
-        for f in _FIELDS:
-            object.__setattr__(self, f.name, f.metadata["check"](getattr(self, f.name)))
+        d = self.__dict__   # frozen to users; filled here once (faster than object.__setattr__ per field)
+        for name, chk in _CHECKS:
+            d[name] = chk(d[name])
         self._rekey()
 
     def _rekey(self) -> None:
-        vals = tuple(k(getattr(self, n)) if k else getattr(self, n) for n, k in _KEYS)
-        object.__setattr__(self, "_key", vals)
-        object.__setattr__(self, "_hash", hash(vals))
-        object.__setattr__(self, "layout_key", vals[:_N_LAYOUT])
-        object.__setattr__(self, "canvas_key", tuple(vals[i] for i in _CANVAS_AT))
+        d = self.__dict__
+        vals = tuple([k(d[n]) if k else d[n] for n, k in _KEYS])
+        d["_key"], d["_hash"] = vals, hash(vals)
+        d["layout_key"], d["canvas_key"] = vals[:_N_LAYOUT], tuple([vals[i] for i in _CANVAS_AT])
 
     def __eq__(self, other):
         return self is other or (type(other) is type(self) and self._key == other._key)
@@ -224,7 +224,7 @@ class TextOptions:
             f = _BY_NAME.get(name)
             if f is None:
                 raise TypeError(f"TextOptions.replace() got an unexpected keyword argument {name!r}")
-            object.__setattr__(new, name, f.metadata["check"](value))
+            new.__dict__[name] = f.metadata["check"](value)
         new._rekey()
         return new
 
@@ -244,6 +244,7 @@ _BY_NAME = {f.name: f for f in _FIELDS}
 # Layout fields first in the key, so its prefix is the layout's cache key.
 _FIELDS = tuple(sorted(_FIELDS, key=lambda f: f.metadata["group"] != LAYOUT))
 _KEYS = tuple((f.name, f.metadata["key"]) for f in _FIELDS)
+_CHECKS = tuple((f.name, f.metadata["check"]) for f in _FIELDS)
 _N_LAYOUT = sum(f.metadata["group"] == LAYOUT for f in _FIELDS)
 _CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CANVAS)
 
@@ -254,6 +255,7 @@ _CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CA
 _MEMO = LRUCache("text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES,
                  sizeof=lambda opts: 96 * len(_FIELDS) + 512)   # the fields and key tuples; Fonts are shared
 _UNSET = object()   # font / size not passed (so options=... keeps its own)
+_ALL_FIELDS = frozenset(TextOptions.fields())
 
 
 def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> TextOptions:
@@ -286,6 +288,16 @@ def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> T
     if key is not None:
         _MEMO.put(key, opts)
     return opts
+
+
+def text_options(**kw) -> TextOptions:
+    """``TextOptions(**kw)``, remembered by the raw keywords while they are hashable (a service building
+    the same options for every request checks them once).
+
+    >>> text_options(size=12) is text_options(size=12)
+    True
+    """
+    return options_for("TextOptions", _ALL_FIELDS, _UNSET, _UNSET, None, kw)
 
 
 def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspect.Parameter, ...] = ()) -> None:

@@ -24,7 +24,7 @@ import glyphmask
 from glyphmask import Font, GlyphCache, check, config, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.lru import LRUCache, all_caches
-from glyphmask.options import ALIGNS, TextOptions, parse_features, parse_variations
+from glyphmask.options import ALIGNS, TextOptions, parse_features, parse_variations, text_options
 
 from .settings import Settings
 
@@ -99,6 +99,7 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
+_KEY_FIELDS = tuple(n for n in TextOptions.fields() if n not in ("font", "fallback"))   # in ETags (fonts by name)
 _MAX_STR = 200  # every string field but text
 _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
@@ -451,11 +452,11 @@ class Engine:
         try:
             variations = parse_variations(v["variations"])
             font = self.fonts.variant(served, variations)
-            opts = TextOptions(
+            opts = text_options(   # checked once per distinct set of fields, not per request
                 font=served.font if font is None else font, size=size, color=v["color"],
                 background=v["background"] or None, width=v["width"], height=v["height"], max_width=v["max_width"],
                 align=v["align"], line_height=v["line_height"], letter_spacing=v["letter_spacing"],
-                padding=v["padding"], features=parse_features(v["features"]), direction=v["direction"],
+                padding=v["padding"], features=tuple(parse_features(v["features"]).items()), direction=v["direction"],
                 language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
                 stroke_width=v["stroke_width"], stroke_color=v["stroke_color"] or None,
                 fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
@@ -463,7 +464,7 @@ class Engine:
             raise _invalid(str(e)) from None
         # The key: what decides the pixels, normalised ("#000" and "#000000ff", {"liga": False} and "liga=0"
         # are one image); fonts by served name, variations and the served set's digest.
-        key = {k: getattr(opts, k) for k in TextOptions.fields() if k not in ("font", "fallback")}
+        key = {k: getattr(opts, k) for k in _KEY_FIELDS}
         key.update(text=text, font=served.name, variations=variations, fonts=self.fonts.digest,
                    fallback=s.fallback, format=v["format"])
         return PreparedText(_etag("text", key), text, opts, v["format"], work, served,
