@@ -297,7 +297,7 @@ def text_options(**kw) -> TextOptions:
     >>> text_options(size=12) is text_options(size=12)
     True
     """
-    return options_for("TextOptions", _ALL_FIELDS, _UNSET, _UNSET, None, kw)
+    return options_for("TextOptions", _ALL_FIELDS, kw.pop("font", _UNSET), _UNSET, None, kw)
 
 
 def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspect.Parameter, ...] = ()) -> None:

@@ -630,15 +630,15 @@ class TextItem(Item):
     uses_fonts: ClassVar[bool] = True  # from_json takes the scene's ``fonts`` resolver
 
     def __post_init__(self):
-        from ..options import TextOptions
+        from ..options import text_options
 
         if self.font_obj is None:
             self.font_obj = default_fonts(self.font)
-        opts = TextOptions(font=self.font_obj, size=self.size, max_width=self.max_width, align=self.align,
-                           line_height=self.line_height, letter_spacing=self.letter_spacing,
-                           stroke_width=self.stroke_width)
         # The pen of the first baseline: ``at``, else one em down (the top of the em box at y = 0).
-        self.options = opts.replace(origin=self.at if self.at is not None else (0.0, opts.size))
+        self.options = opts = text_options(
+            font=self.font_obj, size=self.size, origin=self.at if self.at is not None else (0.0, self.size),
+            max_width=self.max_width, align=self.align, line_height=self.line_height,
+            letter_spacing=self.letter_spacing, stroke_width=self.stroke_width)
         self.size, self.max_width, self.stroke_width = opts.size, opts.max_width, opts.stroke_width
         self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
 
