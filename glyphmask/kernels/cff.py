@@ -289,25 +289,14 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                     pts = _grow2(pts, npt + 2 * nargs + 6)
                     if op == 5:
                         for i in range(0, nargs, 2):
-                            x += st[i]
-                            y += st[i + 1]
-                            verbs[nv] = 1
-                            pts[npt, 0], pts[npt, 1] = x, y
-                            nv += 1
-                            npt += 1
+                            x, y, nv, npt = _line(st[i], st[i + 1], x, y, verbs, nv, pts, npt)
                     elif op == 6 or op == 7:
                         horiz = op == 6
                         for i in range(nargs):
                             if horiz:
-                                x += st[i]
-                                y += 0
+                                x, y, nv, npt = _line(st[i], 0.0, x, y, verbs, nv, pts, npt)
                             else:
-                                x += 0
-                                y += st[i]
-                            verbs[nv] = 1
-                            pts[npt, 0], pts[npt, 1] = x, y
-                            nv += 1
-                            npt += 1
+                                x, y, nv, npt = _line(0.0, st[i], x, y, verbs, nv, pts, npt)
                             horiz = not horiz
                     else:
                         # every curve op as a list of 6-tuples in a scratch area at the stack's top
@@ -319,20 +308,10 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                                                        st[i + 5], x, y, verbs, nv, pts, npt)
                                 i += 6
                             if op == 24:
-                                x += st[i]
-                                y += st[i + 1]
-                                verbs[nv] = 1
-                                pts[npt, 0], pts[npt, 1] = x, y
-                                nv += 1
-                                npt += 1
+                                x, y, nv, npt = _line(st[i], st[i + 1], x, y, verbs, nv, pts, npt)
                         elif op == 25:
                             while i < nargs - 6:
-                                x += st[i]
-                                y += st[i + 1]
-                                verbs[nv] = 1
-                                pts[npt, 0], pts[npt, 1] = x, y
-                                nv += 1
-                                npt += 1
+                                x, y, nv, npt = _line(st[i], st[i + 1], x, y, verbs, nv, pts, npt)
                                 i += 2
                             x, y, nv, npt = _curve(st[i], st[i + 1], st[i + 2], st[i + 3], st[i + 4], st[i + 5],
                                                    x, y, verbs, nv, pts, npt)
@@ -413,6 +392,16 @@ def _move(verbs, pts, nv, npt, x, y):
     verbs[nv] = 0
     pts[npt, 0], pts[npt, 1] = x, y
     return verbs, pts, nv + 1, npt + 1
+
+
+@jit
+def _line(dx, dy, x, y, verbs, nv, pts, npt):
+    """One relative line (capacity reserved by the caller): returns the new (x, y, nv, npt)."""
+    x += dx
+    y += dy
+    verbs[nv] = 1
+    pts[npt, 0], pts[npt, 1] = x, y
+    return x, y, nv + 1, npt + 1
 
 
 @jit
