@@ -136,7 +136,8 @@ class Layout:
     @property
     def nbytes(self) -> int:
         """Memory held (the layout cache's size of this entry; fonts are shared, not counted)."""
-        return int(self.glyphs.nbytes) + 4 * len(self.text) + 200 * len(self.lines) + 600
+        # 560 per line: a Line with its numbers and ink box (sys.getsizeof, measured)
+        return int(self.glyphs.nbytes) + 4 * len(self.text) + 560 * len(self.lines) + 600
 
     @property
     def undrawable(self) -> tuple:
