@@ -503,3 +503,16 @@ def test_glyph_points_are_the_drawn_outline_and_cff_has_none():
         Font(CANTARELL).glyph_points(1)
     with pytest.raises(ValueError, match="gid: got -1"):
         f.glyph_points(-1)
+
+
+def test_glyph_points_keep_the_outline_bounds():
+    from test_outline import _doubling_composite
+
+    f = Font(_doubling_composite(8))
+    p = f.glyph_points(f.num_glyphs - 1)
+    assert len(p.coordinates) == 2 ** 8 * 4 and len(p.end_points) == 2 ** 8
+    assert p.coordinates[:, 0].max() == 8 + p.coordinates[:4, 0].max()   # offsets 0/1 at each of 8 levels
+    for levels, why in ((24, "nests too deep"), (14, "too many components")):
+        f = Font(_doubling_composite(levels))
+        with pytest.raises(FontError, match=why):
+            f.glyph_points(f.num_glyphs - 1)
