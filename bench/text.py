@@ -495,8 +495,8 @@ def profile_entries(font):
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, 16)
     noop = numba.njit(nogil=True)(lambda *a: 0)
-    args = (atlas.data, atlas.off, atlas.mw, atlas.mh, prep.inst, T._table16(), cov, True, True, plan.fg, plan.bg,
-            plan.inv_gamma, plan.linear, plan.lut32, out, out.view(np.uint32).reshape(H, W))
+    paint = (True, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut32, out, out.view(np.uint32).reshape(H, W))
+    args = (atlas.data, atlas.off, atlas.mw, atlas.mh, prep.inst, T._tables(16), cov, paint)
     noop(*args)
     g = prep.inst[:, 0]
     win_px = int(((atlas.mw[g] - 1) * (atlas.mh[g] - 1)).sum())
@@ -509,7 +509,7 @@ def profile_entries(font):
         o.view(np.uint32).fill(plan.lut32[0])
 
     def zeros_paint():
-        prep.draw(np.zeros((H, W), np.float32), 16, plan, out)
+        prep.draw(np.zeros((H, W), np.float32), 16, T.SHADE, paint)
 
     entries = [
         common.Entry("render_text (memo hit), total", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
@@ -518,8 +518,8 @@ def profile_entries(font):
         common.Entry("_Plan.render", plan.render),
         common.Entry("(for scale: np.empty (32, 600, 4) + numpy fill)", empty_fill),
         common.Entry("np.zeros((32, 600), float32)", lambda: np.zeros((H, W), np.float32)),
-        common.Entry("np.zeros + draw_packed16 (fills the background, draws, shades)", zeros_paint),
-        common.Entry("numba dispatch: no-op with the draw's 16 arguments", lambda: noop(*args)),
+        common.Entry("np.zeros + window kernel (SHADE: fills the background, draws, shades)", zeros_paint),
+        common.Entry("numba dispatch: no-op with the draw's 8 arguments (one a tuple of 8)", lambda: noop(*args)),
         common.Entry("Image(out)", lambda: glyphmask.Image(out)),
     ]
     return entries, meta

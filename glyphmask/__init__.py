@@ -9,15 +9,15 @@ from . import _env  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from .cache import GlyphCache
 from .color import parse_color
 from .font import Font, FontError, default_font, emoji_font, font_dir, list_fonts, resolve_font
-from .image import Canvas, Image
+from .image import Canvas, Image, composite_layer
 from .layout import Layout, layout_text
 from .options import TextOptions
 from .path import Path, PathPen
 from .raster import coverage, fill, fill_batch, fill_masks
 from .samples import sample_positions
-from .scene import Scene, SceneError, Stats, render_scene
+from .scene import Scene, SceneError, Stats, draw_scene, render_scene
 from .shaping import shape
-from .text import render_text, text_coverage
+from .text import draw_text, render_text, text_coverage
 
 __version__ = "0.1.0"
 
@@ -30,8 +30,11 @@ __all__ = [
     "Layout",
     "Path",
     "PathPen",
+    "composite_layer",
     "coverage",
     "default_font",
+    "draw_scene",
+    "draw_text",
     "emoji_font",
     "fill",
     "fill_batch",

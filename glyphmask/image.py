@@ -1,4 +1,5 @@
-"""Images: the RGBA result type, and the canvas that composites coverage into it."""
+"""Images: the RGBA result type, the canvas that composites coverage into it, and the images drawn into in place
+(draw targets: numpy RGBA/RGB arrays, Pillow images) with the layer compositing they share."""
 
 from __future__ import annotations
 
@@ -11,10 +12,10 @@ import numpy as np
 
 from . import config
 from .color import parse_color
-from .kernels.composite import over_coverage, to_straight_rgba8
+from .kernels.composite import decode_table, over_coverage, over_layer, srgb_to_linear, to_straight_rgba8
 from .kernels.png import pack_scanlines, palette_scanlines
 
-__all__ = ["Image", "Canvas", "srgb_to_linear", "encode_png"]
+__all__ = ["Image", "Canvas", "Target", "composite_layer", "srgb_to_linear", "encode_png"]
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _STRATEGIES = {"default": zlib.Z_DEFAULT_STRATEGY, "rle": zlib.Z_RLE, "filtered": zlib.Z_FILTERED}
@@ -89,25 +90,28 @@ def _palette_png(raw, palette, n, W, H) -> bytes:
                      _chunk(b"IDAT", idat), _chunk(b"IEND", b"")))
 
 
-def srgb_to_linear(v: float) -> float:
-    return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
-
-
 class Image:
     """An RGBA image: a (height, width, 4) uint8 array of straight (not premultiplied) alpha.
 
+    ``origin`` is where the image sits: the pixel position (x, y), in this
+    image, of the point it was placed by. For render_text that is the text's
+    anchor point (the pen origin of the first baseline unless an ``anchor`` is
+    given), so a cropped render keeps its placement: drawn with its top-left
+    at P - origin, the anchor lands on P. Scenes and plain arrays: (0, 0).
+
     >>> img = Image(np.zeros((2, 3, 4), np.uint8))
-    >>> img.width, img.height, img.to_png()[:4]
-    (3, 2, b'\\x89PNG')
+    >>> img.width, img.height, img.origin, img.to_png()[:4]
+    (3, 2, (0.0, 0.0), b'\\x89PNG')
     """
 
-    __slots__ = ("array",)
+    __slots__ = ("array", "origin")
 
-    def __init__(self, array: np.ndarray):
+    def __init__(self, array: np.ndarray, origin=(0.0, 0.0)):
         array = np.asarray(array)
         if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] != 4:
             raise ValueError(f"array: expected a (height, width, 4) uint8 array, got {array.dtype} {array.shape}")
         self.array = array
+        self.origin = (float(origin[0]), float(origin[1]))
 
     @property
     def width(self) -> int:
@@ -119,6 +123,11 @@ class Image:
 
     def __repr__(self) -> str:
         return f"Image({self.width}x{self.height})"
+
+    def composite(self, layer: np.ndarray, top: int = 0, left: int = 0, *, linear: bool = False) -> None:
+        """Source-over of a premultiplied RGBA ``layer`` onto this image at (top, left), in place (see
+        :func:`composite_layer`)."""
+        composite_layer(self.array, layer, top, left, linear=linear)
 
     def to_pil(self):
         from PIL import Image as PILImage
@@ -188,9 +197,112 @@ class Canvas:
     def draw_coverage(self, cov: np.ndarray, color, top: int = 0, left: int = 0) -> None:
         """Composite ``color`` with per-pixel ``cov`` (float32 in 0..1), source-over, at (top, left)."""
         r, g, b, a = self._space(parse_color(color))
-        over_coverage(self.data, np.ascontiguousarray(cov, np.float32), int(top), int(left), r, g, b, a)
+        over_coverage(self.data, np.ascontiguousarray(cov, np.float32), int(top), int(left),
+                      np.array([r * a, g * a, b * a, a]))
 
     def to_image(self) -> Image:
         out = np.empty(self.data.shape, np.uint8)
         to_straight_rgba8(self.data, self.linear, out)
         return Image(out)
+
+
+# -- drawing into existing images -----------------------------------------------------------------------
+
+_TARGET_MODES = ("RGBA", "RGB", "L")
+
+
+class Target:
+    """An image drawn into in place: a numpy uint8 (H, W, 4) RGBA or (H, W, 3) RGB array (straight alpha), a
+    glyphmask Image, or a Pillow image in mode RGBA, RGB or L. Bad targets raise ValueError naming ``field``.
+
+    ``region(x0, y0, x1, y1)`` gives the uint8 array a kernel composites into and the offset of the box in
+    it: for arrays the array itself (no copy); for Pillow images a copy of the box only (L as RGB), written
+    back by ``commit``. Work is bounded by the box, never the whole image.
+
+    >>> t = Target(np.zeros((4, 5, 3), np.uint8))
+    >>> t.width, t.height, t.channels
+    (5, 4, 3)
+    """
+
+    def __init__(self, target, field: str = "target"):
+        self.field = field
+        self.pil = None
+        if isinstance(target, Image):
+            target = target.array
+        if isinstance(target, np.ndarray):
+            if target.dtype != np.uint8 or target.ndim != 3 or target.shape[2] not in (3, 4):
+                raise ValueError(f"{field}: got a {target.dtype} array of shape {target.shape}, expected a uint8 "
+                                 "(height, width, 4) RGBA or (height, width, 3) RGB array")
+            if not target.flags.writeable:
+                raise ValueError(f"{field}: got a read-only array, expected a writeable one (it is drawn into in "
+                                 "place; pass a copy)")
+            self.array = target
+            self.height, self.width, self.channels = target.shape
+            return
+        mode = getattr(target, "mode", None)
+        if mode is None or not hasattr(target, "paste") or not hasattr(target, "crop"):
+            raise ValueError(f"{field}: got {type(target).__name__}, expected a numpy uint8 RGBA/RGB array, a "
+                             "glyphmask Image or a Pillow image")
+        if mode not in _TARGET_MODES:
+            raise ValueError(f"{field}: got a Pillow image in mode {mode!r}, expected one of "
+                             f"{', '.join(_TARGET_MODES)}")
+        if getattr(target, "readonly", 0):
+            target.load()
+        self.pil = target
+        self.array = None
+        self.width, self.height = target.size
+        self.channels = {"RGBA": 4, "RGB": 3, "L": 3}[mode]
+
+    def clip(self, x0: int, y0: int, x1: int, y1: int):
+        """The box [x0, x1) x [y0, y1) clipped to the image, or None when nothing of it is inside."""
+        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, self.width), min(y1, self.height)
+        return (x0, y0, x1, y1) if x0 < x1 and y0 < y1 else None
+
+    def region(self, box):
+        """(array, top, left): where box (a clip() result) is drawn, and its offset in that array."""
+        x0, y0, x1, y1 = box
+        if self.pil is None:
+            return self.array, y0, x0
+        crop = self.pil.crop(box)
+        if crop.mode == "L":
+            crop = crop.convert("RGB")
+        return np.array(crop), 0, 0
+
+    def commit(self, box, array) -> None:
+        """Write a Pillow target's drawn box back (arrays were drawn in place)."""
+        if self.pil is None:
+            return
+        from PIL import Image as PILImage
+
+        im = PILImage.fromarray(array, "RGBA" if array.shape[2] == 4 else "RGB")
+        self.pil.paste(im.convert(self.pil.mode) if self.pil.mode == "L" else im, box[:2])
+
+
+def composite_layer(target, layer: np.ndarray, top: int = 0, left: int = 0, *, linear: bool = False):
+    """Source-over of a premultiplied RGBA ``layer`` (h, w, 4), float in 0..1 or uint8, onto ``target`` (a
+    Target's kinds: numpy RGBA/RGB, Image, Pillow RGBA/RGB/L) with its top-left at pixel (top, left), in
+    place; clipped to the target. ``layer`` is in the blending space: sRGB values, or linear light when
+    ``linear`` (the target's pixels are decoded, the result encoded back). Returns the target.
+
+    This is how extra layers (a stroke under the fill, colour glyphs) reach an image: kernels.composite's
+    over_layer, the one blend that writes uint8 pixels.
+
+    >>> img = Image(np.zeros((1, 2, 4), np.uint8))
+    >>> _ = composite_layer(img, np.array([[[0.5, 0.0, 0.0, 0.5]]], np.float32), 0, 1)
+    >>> img.array[0].tolist()
+    [[0, 0, 0, 0], [255, 0, 0, 128]]
+    """
+    t = Target(target)
+    layer = np.asarray(layer)
+    if layer.ndim != 3 or layer.shape[2] != 4 or layer.dtype not in (np.float32, np.float64, np.uint8):
+        raise ValueError(f"layer: got a {layer.dtype} array of shape {layer.shape}, expected (height, width, 4) "
+                         "premultiplied RGBA, float32/float64 in 0..1 or uint8")
+    top, left = int(top), int(left)
+    box = t.clip(left, top, left + layer.shape[1], top + layer.shape[0])
+    if box is not None:
+        arr, oy, ox = t.region(box)
+        part = layer[box[1] - top:box[3] - top, box[0] - left:box[2] - left]
+        over_layer(arr, np.ascontiguousarray(part), oy, ox, bool(linear), decode_table(linear),
+                   1.0 / 255.0 if part.dtype == np.uint8 else 1.0)
+        t.commit(box, arr)
+    return target

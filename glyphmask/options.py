@@ -56,11 +56,13 @@ from .samples import check_samples
 from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
 
 __all__ = ["TextOptions", "options_for", "parse_features", "parse_variations", "MAX_SIZE", "LAYOUT", "CANVAS",
-           "COVERAGE", "PAINT", "ALIGNS"]
+           "COVERAGE", "PAINT", "ALIGNS", "ANCHOR_X", "ANCHOR_Y"]
 
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
 ALIGNS = ("left", "center", "right")
+#: Pillow's text anchors: a horizontal letter, then a vertical one (glyphmask.text.anchor_point).
+ANCHOR_X, ANCHOR_Y = "lmr", "atmsbd"
 
 #: Field groups: what each stage reads (layout_text: LAYOUT; text_coverage: + CANVAS, COVERAGE; render_text: all).
 LAYOUT, CANVAS, COVERAGE, PAINT = "layout", "canvas", "coverage", "paint"
@@ -135,6 +137,14 @@ def _stroke_width(v):
     return stroke_units(v) / STROKE_STEPS   # quantised: widths one glyph-cache entry serves are one key
 
 
+def _anchor(v):
+    if v is None or (isinstance(v, str) and len(v) == 2 and v[0] in ANCHOR_X and v[1] in ANCHOR_Y):
+        return v
+    check.fail("anchor", v, "None or two letters as Pillow's anchors: horizontal l (left), m (middle) or r "
+               "(right), then vertical a (ascender), t (top), m (middle), s (baseline), b (bottom) or d "
+               "(descender), e.g. 'la'")
+
+
 def _palette(v):
     return check.integer(v, "palette", 0, 0xFFFE)
 
@@ -183,6 +193,8 @@ class TextOptions:
     samples: int = _opt(16, CANVAS, check_samples)
     stroke_width: float = _opt(0.0, CANVAS, _stroke_width)      # outline text: glyphs grown by this many px
     palette: int = _opt(0, CANVAS, _palette)                    # CPAL palette of colour fonts
+    anchor: str | None = _opt(None, CANVAS, _anchor)            # the point of the text origin places (None:
+                                                                # the first baseline's pen; draw_text: "la")
     # coverage
     gamma: float = _opt(1.0, COVERAGE, _gamma)
     # paint: colours and blending

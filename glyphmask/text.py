@@ -28,36 +28,33 @@ from .cache import GlyphCache, default_cache
 from .colorglyphs import classify
 from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
-from .image import Image, srgb_to_linear
-from .kernels.composite import over_premul_rgba8, shade_lut
+from .image import Image, Target, srgb_to_linear
+from .kernels.composite import decode_table, over_premul_rgba8, shade_lut
 from .kernels.layers import shade_fill_over
-from .kernels.window import draw_packed16, draw_windows64, instance_rows, pack_windows16, window_tables16
+from .kernels.window import (COVERAGE, OVER, SHADE, instance_rows, pack_windows16, window_kernel,
+                             window_tables16, window_tables64)
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options
 from .lru import LRUCache
-from .options import _MEMO as _OPTIONS_MEMO, _UNSET, CANVAS, COVERAGE, LAYOUT, TextOptions, keyword_signature, \
-    options_for
+from .options import _MEMO as _OPTIONS_MEMO, _UNSET, ANCHOR_X, ANCHOR_Y, CANVAS, LAYOUT, TextOptions, \
+    keyword_signature, options_for
+from .options import COVERAGE as COVERAGE_FIELDS
 from .paint import PHASES, paint_glyph
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
-__all__ = ["render_text", "text_coverage", "glyphs_coverage", "text_cache_info", "clear_text_caches"]
+__all__ = ["render_text", "draw_text", "text_coverage", "glyphs_coverage", "anchor_point", "ANCHOR_X", "ANCHOR_Y",
+           "text_cache_info", "clear_text_caches"]
 
-_TABLE16 = None
-
-
-def _table16() -> np.ndarray:
-    global _TABLE16
-    if _TABLE16 is None:
-        p = pattern(16)
-        _TABLE16 = window_tables16(p.ht, p.vt)
-    return _TABLE16
+_TABLES: dict = {}
 
 
-# Placeholders for draws that only compute coverage (numba wants typed arguments).
-_NO_RGB = np.zeros(4)
-_NO_LUT = np.zeros(1, np.uint32)
-_NO_OUT = np.zeros((1, 1, 4), np.uint8)
-_NO_OUT32 = np.zeros((1, 1), np.uint32)
+def _tables(samples: int) -> np.ndarray:
+    """The window kernel's shift tables for ``samples`` (built once)."""
+    t = _TABLES.get(samples)
+    if t is None:
+        p = pattern(samples)
+        t = _TABLES[samples] = (window_tables16 if samples == 16 else window_tables64)(p.ht, p.vt)
+    return t
 
 
 # -- the glyph atlas ---------------------------------------------------------------------
@@ -192,14 +189,10 @@ class _Prepared:
         self._atlas = lambda a=atlas: a
         self.nbytes += atlas.nbytes
 
-    def draw(self, cov: np.ndarray, samples: int, plan=None, out=None) -> None:
-        """Coverage into ``cov``; with a _Plan and ``out``, fill the background and shade as it draws."""
-        if plan is None:
-            paint, fg, bg, inv_gamma, linear, lut32, out, out32 = False, _NO_RGB, _NO_RGB, 1.0, False, \
-                _NO_LUT, _NO_OUT, _NO_OUT32
-        else:
-            paint, fg, bg, inv_gamma, linear, lut32 = True, plan.fg, plan.bg, plan.inv_gamma, plan.linear, plan.lut32
-            out32 = out.view(np.uint32).reshape(out.shape[:2])
+    def draw(self, cov: np.ndarray, samples: int, paint: int = COVERAGE, args: tuple = ()) -> None:
+        """Coverage into ``cov`` through the window kernel variant ``paint`` with its ``args`` (see
+        kernels.window.window_kernel); of a batched draw, only the first batch fills (SHADE) and only the
+        last composites (OVER)."""
         a, inst = self.atlas, self.inst
         if a is None:   # evicted: look the glyphs up again (a strong reference for this draw)
             fresh, a = self.rebuild()
@@ -207,18 +200,20 @@ class _Prepared:
             if isinstance(fresh._atlas, weakref.ref):   # keep the new rows; never a pinned atlas (uncounted here)
                 self._atlas, self.inst = fresh._atlas, inst
         data, off, mw, mh = a.data, a.off, a.mw, a.mh
+        kernel, tables = window_kernel(samples, paint), _tables(samples)
         step = config.TEXT_DRAW_BATCH
-        for k in range(0, len(inst), step) if len(inst) > step else (0,):   # cancellable between batches
+        if len(inst) <= step:
+            kernel(data, off, mw, mh, inst, tables, cov, args)
+            return
+        for k in range(0, len(inst), step):   # cancellable between batches
             if k:
                 cancel.check()
-            part = inst[k:k + step] if k or len(inst) > step else inst
-            if samples == 16:
-                draw_packed16(data, off, mw, mh, part, _table16(), cov, paint, k == 0, fg, bg, inv_gamma, linear,
-                              lut32, out, out32)
-            else:
-                p = pattern(64)
-                draw_windows64(data, off, mw, mh, part, p.ht, p.vt, cov, paint, k == 0, fg, bg, inv_gamma, linear,
-                               lut32, out, out32)
+            part_args = args
+            if paint == SHADE:
+                part_args = (k == 0,) + args[1:]
+            elif paint == OVER:
+                part_args = (k + step >= len(inst),) + args[1:]
+            kernel(data, off, mw, mh, inst[k:k + step], tables, cov, part_args)
 
 
 def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None,
@@ -290,56 +285,105 @@ _RUNS = LRUCache("text-runs", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
                  max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
-_COVERAGE_FIELDS = frozenset(TextOptions.fields(LAYOUT, CANVAS, COVERAGE))
+_COVERAGE_FIELDS = frozenset(TextOptions.fields(LAYOUT, CANVAS, COVERAGE_FIELDS))
 _RENDER_FIELDS = frozenset(TextOptions.fields())
 _CACHE_PARAM = (inspect.Parameter("cache", inspect.Parameter.KEYWORD_ONLY, default=None),)
 
 
 def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
     """Lay out and prepare the draw of ``text`` with checked options: (prepared draw per stroke, canvas width,
-    height).
+    height, the anchor point in the image).
 
     ``strokes``: the layers' stroke widths in 1/64 px (0: the plain glyphs); the canvas fits the
-    widest. With ``keep`` the draws are kept in _RUNS for the next call with this layout (render_text
-    keeps its own plan instead)."""
+    widest. ``opts.anchor``: the point of the text ``opts.origin`` refers to (None: the layout's
+    origin, the first baseline). With ``keep`` the draws are kept in _RUNS for the next call with
+    this layout (render_text keeps its own plan instead)."""
     lay = layout_options(text, opts)
-    samples, width, height, padding, palette = opts.samples, opts.width, opts.height, opts.padding, opts.palette
+    width, height, padding, anchor = opts.width, opts.height, opts.padding, opts.anchor
     key = (id(lay), opts.canvas_key, id(cache), strokes)
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
-        _, W, H, preps = hit
+        _, W, H, preps, at = hit
     else:
-        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS)
+        # With an anchor, its point goes to origin; without one, origin is the layout's (the first baseline).
+        ax, ay = anchor_point(lay, anchor) if anchor is not None else lay.origin
+        sx, sy = (lay.origin[0] - ax, lay.origin[1] - ay) if anchor is not None and opts.origin is not None \
+            else (0.0, 0.0)
+        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS, sx,
+                               sy)
         if W * H > config.MAX_TEXT_PIXELS:
             check.fail("width x height", None, f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to "
                        "wrap, or a smaller size)", got=f"{W}x{H} px")
-        cache = default_cache() if cache is None else cache
-
-        colour = classify(lay, palette)[0]   # colour glyphs are painted apart (see _Plan), never stroked
-
-        def prepare(stroke):
-            atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
-            g = lay.glyphs if colour is None else lay.glyphs[~colour]
-            p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
-                         lambda: prepare(stroke), lay.nbytes)
-            if colour is not None:
-                c = lay.glyphs[colour]
-                p.color = tuple((lay.fonts[f], gid, x + dx, y + dy) for f, gid, x, y in
-                                zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist()))
-            if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
-                atlas.stored_bytes = atlas.nbytes
-                _ATLASES.put(akey, atlas)
-            if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
-                p.pin(atlas)
-            return p, atlas
-        preps = tuple(prepare(stroke)[0] for stroke in strokes)
+        colour = classify(lay, opts.palette)[0]   # colour glyphs are painted apart (see _Plan), never stroked
+        preps = tuple(_prepare_layout(lay, opts.samples, cache, stroke, dx, dy, W, H, colour) for stroke in strokes)
+        at = (ax + dx, ay + dy)
         if keep:
-            _RUNS.put(key, (lay, W, H, preps))
-    return preps, W, H
+            _RUNS.put(key, (lay, W, H, preps, at))
+    return preps, W, H, at
 
 
-def _canvas(lay, width, height, padding, default_origin, grow=0.0):
-    """Canvas size and the integer shift of the layout onto it.
+def _prepare_layout(lay, samples, cache, stroke, dx, dy, W, H, colour=None) -> _Prepared:
+    """The draw of a layout's glyphs (stroked by ``stroke``/64 px) shifted by (dx, dy) onto a W x H canvas,
+    through the shared atlas of (cache, size, samples, stroke); it prepares itself again when that atlas is
+    evicted. ``colour``: the glyphs painted apart (colorglyphs.classify's mask; None: none), listed in the
+    draw's ``color`` with their pens on the canvas."""
+    cache = default_cache() if cache is None else cache
+
+    def prepare():
+        atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
+        g = lay.glyphs if colour is None else lay.glyphs[~colour]
+        p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
+                     prepare, lay.nbytes)
+        if colour is not None:
+            c = lay.glyphs[colour]
+            p.color = tuple((lay.fonts[f], gid, x + dx, y + dy) for f, gid, x, y in
+                            zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist()))
+        if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
+            atlas.stored_bytes = atlas.nbytes
+            _ATLASES.put(akey, atlas)
+        if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
+            p.pin(atlas)
+        return p, atlas
+    return prepare()[0]
+
+
+# -- anchors ---------------------------------------------------------------------------------
+
+def anchor_point(lay, anchor: str) -> tuple[float, float]:
+    """The point (x, y) of a laid-out text that ``anchor`` names, in the layout's pixels (Pillow's meaning).
+
+    Horizontal, over the advance box (Layout.bounds: the widest line): l its
+    left, r its right (the advanced origin of the last glyph), m the middle.
+    Vertical: a the first line's ascender, s its baseline, d the last line's
+    descender (font metrics, unrounded), m midway between a and d; t and b the
+    top and bottom of the ink (the baseline when nothing has ink). Pillow
+    accepts t and b on single lines only; here they are the whole text's ink.
+
+    >>> lay = layout_text("Hello", size=20)
+    >>> x, y = anchor_point(lay, "ls"); (x, y) == lay.origin
+    True
+    """
+    x0, y0, x1, y1 = lay.bounds
+    h, v = anchor[0], anchor[1]
+    x = x0 if h == "l" else x1 if h == "r" else 0.5 * (x0 + x1)
+    ink = lay.ink_bounds
+    if v == "a":
+        y = y0
+    elif v == "d":
+        y = y1
+    elif v == "m":
+        y = 0.5 * (y0 + y1)
+    elif v == "s":
+        y = lay.lines[0].baseline
+    elif v == "t":
+        y = ink[1] if ink is not None else lay.lines[0].baseline
+    else:
+        y = ink[3] if ink is not None else lay.lines[-1].baseline
+    return float(x), float(y)
+
+
+def _canvas(lay, width, height, padding, default_origin, grow=0.0, sx=0.0, sy=0.0):
+    """Canvas size and the shift of the layout onto it (the layout first moved by (sx, sy): an anchor).
 
     Without a size, the canvas is the ink box (the advance box for text with
     no ink) grown by ``grow`` px (the stroke width) plus ``padding``, and the
@@ -349,14 +393,15 @@ def _canvas(lay, width, height, padding, default_origin, grow=0.0):
     """
     ink = lay.ink_bounds
     x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - grow, ink[1] - grow, ink[2] + grow, ink[3] + grow)
+    x0, y0, x1, y1 = x0 + sx, y0 + sy, x1 + sx, y1 + sy
     if width is None and height is None:
         dx, dy = padding - math.floor(x0), padding - math.floor(y0)
         return (max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
-                max(1, math.ceil(y1) - math.floor(y0) + 2 * padding), dx, dy)
+                max(1, math.ceil(y1) - math.floor(y0) + 2 * padding), dx + sx, dy + sy)
     d = padding if default_origin else 0
     W = width if width is not None else max(1, math.ceil(x1 + d) + padding)
     H = height if height is not None else max(1, math.ceil(y1 + d) + padding)
-    return W, H, d, d
+    return W, H, d + sx, d + sy
 
 
 def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
@@ -373,7 +418,7 @@ def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: G
     """
     opts = options_for("text_coverage", _COVERAGE_FIELDS, font, size, options, kw)
     samples = opts.samples
-    (prep,), W, H = _prepared(text, opts, cache, strokes=(stroke_units(opts.stroke_width),))
+    (prep,), W, H, _ = _prepared(text, opts, cache, strokes=(stroke_units(opts.stroke_width),))
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, samples)
     for r, top, left in _color_rasters(prep, opts.size, opts.palette, (0.0, 0.0, 0.0, 1.0), samples, W, H):
@@ -387,7 +432,7 @@ def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: G
     return cov
 
 
-keyword_signature(text_coverage, (LAYOUT, CANVAS, COVERAGE), _CACHE_PARAM)
+keyword_signature(text_coverage, (LAYOUT, CANVAS, COVERAGE_FIELDS), _CACHE_PARAM)
 
 
 #: Shading tables by colour pair, gamma, blending space and sample count (small; a few per application).
@@ -430,11 +475,12 @@ class _Plan:
     (the stroke layer, shaded in ``fg``).
     """
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over", "color")
+    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over", "color",
+                 "at")
 
     def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None, size=0.0, palette=0,
-                 text_fg=None):
-        self.prep, self.W, self.H, self.samples = prep, W, H, samples
+                 text_fg=None, at=(0.0, 0.0)):
+        self.prep, self.W, self.H, self.samples, self.at = prep, W, H, samples, at
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
         self.over = None
@@ -450,7 +496,8 @@ class _Plan:
     def render(self) -> Image:
         out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
         cov = np.zeros((self.H, self.W), np.float32)
-        self.prep.draw(cov, self.samples, self, out)
+        self.prep.draw(cov, self.samples, SHADE, (True, self.fg, self.bg, self.inv_gamma, self.linear, self.lut32,
+                                                  out, out.view(np.uint32).reshape(self.H, self.W)))
         if self.over is not None:   # the fill layer over the stroke layer: its pixels shaded from both coverages
             prep, fg, lut32 = self.over
             cov_f = np.zeros((self.H, self.W), np.float32)
@@ -459,7 +506,7 @@ class _Plan:
                             out.view(np.uint32).reshape(out.shape[:2]))
         for rgba, top, left in self.color:
             over_premul_rgba8(out, rgba, top, left, self.linear)
-        return Image(out)
+        return Image(out, self.at)
 
 
 #: Plans of recent render_text calls, keyed by their raw arguments (the warm path skips validation,
@@ -485,8 +532,13 @@ def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: Gly
     - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
       ``fallback``: fonts tried in order for characters ``font`` lacks.
     - ``size``: pixels per em (0 < size <= 2048); ``origin``: pen position of the first
-      baseline (px, y down). Without ``width``/``height`` the image is the ink box
-      plus ``padding``.
+      baseline (px, y down), or with ``anchor`` the position of the anchor point.
+      Without ``width``/``height`` the image is the ink box plus ``padding``.
+    - ``anchor``: Pillow's text anchors ("la", "mm", "rs", ...: see :func:`anchor_point`).
+      The image's ``origin`` attribute is the pixel position of the anchor point in
+      the image (of the first baseline's pen origin without an anchor), so a cropped
+      render keeps its placement: pasted with its top-left at P - img.origin, the
+      anchor lands on P (as draw_text(target, P, ..., anchor=...) draws it).
     - ``max_width``, ``align``, ``line_height``, ``letter_spacing``, ``features``,
       ``direction``, ``language``, ``script``: layout and shaping, see ``layout_text``.
     - ``color``/``background``: CSS hex or (r, g, b[, a]) tuples; background None is
@@ -541,11 +593,111 @@ def _plan(text, opts: TextOptions, cache) -> _Plan:
     stroke = stroke_units(opts.stroke_width)
     sc = fg if opts.stroke_color is None or not stroke else opts.stroke_color
     strokes = (stroke,) if sc == fg else (stroke, 0)   # one colour: the stroked glyphs hold the fill (Pillow)
-    preps, W, H = _prepared(text, opts, cache, keep=False, strokes=strokes)
+    preps, W, H, at = _prepared(text, opts, cache, keep=False, strokes=strokes)
     text_fg = fg
     if opts.linear:
-        fg, sc = ((*map(srgb_to_linear, c[:3]), c[3]) for c in (fg, sc))
-        bg = (*map(srgb_to_linear, bg[:3]), bg[3])
+        fg, sc, bg = _linear(fg), _linear(sc), _linear(bg)
     over = (preps[1], tuple(fg)) if len(preps) == 2 else None
     return _Plan(preps[0], W, H, tuple(sc), tuple(bg), 1.0 / opts.gamma, opts.linear, opts.samples, over, opts.size,
-                 opts.palette, tuple(text_fg))
+                 opts.palette, tuple(text_fg), at)
+
+
+def _linear(rgba) -> tuple:
+    """A straight colour's channels in linear light (alpha unchanged)."""
+    return (*map(srgb_to_linear, rgba[:3]), rgba[3])
+
+
+def _check_xy(xy) -> tuple[float, float]:
+    try:
+        x, y = xy
+        x, y = float(x), float(y)
+    except (TypeError, ValueError):
+        check.fail("xy", xy, "(x, y) in px")
+    if not (math.isfinite(x) and math.isfinite(y)) or isinstance(xy[0], bool) or isinstance(xy[1], bool):
+        check.fail("xy", xy, "(x, y) finite numbers, px")
+    return x, y
+
+
+#: What draw_text reads of TextOptions: render_text's fields but the canvas (the target is the canvas: no
+#: origin, size or padding) and the background (the target's pixels are the background).
+_NOT_DRAWN = frozenset({"origin", "width", "height", "padding", "background"})
+_DRAW_FIELDS = frozenset(TextOptions.fields()) - _NOT_DRAWN
+
+
+def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
+              **kw):
+    """Draw ``text`` into an existing image, in place, with its ``anchor`` point at ``xy``; returns ``target``.
+
+    - ``target``: a numpy uint8 (H, W, 4) RGBA or (H, W, 3) RGB array (straight
+      alpha, written in place: it must be writeable), a glyphmask Image, or a
+      Pillow image in mode RGBA, RGB or L.
+    - ``xy``: where the anchor point goes, px (x right, y down; subpixel
+      positions are kept to 1/samples px). ``anchor``: Pillow's text anchors,
+      default (None) "la" as in Pillow's ImageDraw.text (see :func:`anchor_point`).
+    - The other options are render_text's but the canvas and the background
+      (``origin``, ``width``, ``height``, ``padding``, ``background`` are not read,
+      also from ``options``): the colour is composited source-over onto the
+      pixels there, in sRGB values or in linear light (``linear``), coverage
+      raised to 1/``gamma``. Outline text (``stroke_width``, ``stroke_color``): the
+      stroked glyphs composited first, then the glyphs in ``color`` over them
+      (each layer rounded to uint8 once). Colour glyphs (``palette``) are
+      composited over the rest, as render_text does.
+
+    Text outside the target costs nothing: only the glyphs whose ink reaches it
+    are looked up or rasterized, and only the box of ink inside it is drawn.
+    The pixels equal render_text's coverage composited over the target (tests:
+    bit for bit against the naive twin; within one level against compositing
+    render_text's rounded uint8 output).
+
+    >>> im = np.full((20, 60, 3), 255, np.uint8)
+    >>> _ = draw_text(im, (30, 10), "Hi", size=14, anchor="mm")
+    >>> int(im.min()), im[0, 0].tolist()
+    (0, [255, 255, 255])
+    """
+    t = Target(target)
+    x, y = _check_xy(xy)
+    opts = options_for("draw_text", _DRAW_FIELDS, font, size, options, kw)
+    if opts.origin is not None:   # a full TextOptions may be passed: draw_text reads its part
+        opts = opts.replace(origin=None)
+    fg = opts.color
+    stroke = stroke_units(opts.stroke_width)
+    sc = fg if opts.stroke_color is None or not stroke else opts.stroke_color
+    layers = ((stroke, sc),) if sc == fg else ((stroke, sc), (0, fg))   # as render_text: one colour, one layer
+    lay = layout_options(text, opts)
+    ax, ay = anchor_point(lay, opts.anchor or "la")
+    dx, dy = x - ax, y - ay
+    ink = lay.ink_bounds
+    if ink is None:
+        return target
+    m = 2 + math.ceil(stroke / STROKE_STEPS)   # masks reach a pixel past the ink (and stroke); one more of slack
+    box = t.clip(math.floor(ink[0] + dx) - m, math.floor(ink[1] + dy) - m, math.ceil(ink[2] + dx) + m,
+                 math.ceil(ink[3] + dy) + m)
+    if box is None:   # nothing of the text is inside: no glyph looked up, no pixel touched
+        return target
+    bw, bh = box[2] - box[0], box[3] - box[1]
+    if bw * bh > config.MAX_TEXT_PIXELS:
+        check.fail("target", None, f"at most {config.MAX_TEXT_PIXELS} px of it covered by the text (pass max_width "
+                   "to wrap, or a smaller size)", got=f"{bw}x{bh} px")
+    arr, top, left = t.region(box)
+    colour = classify(lay, opts.palette)[0]   # painted apart, over the rest, never stroked (as render_text)
+    dec, inv_gamma = decode_table(opts.linear), 1.0 / opts.gamma
+    for k, c in layers:
+        prep = _prepare_layout(lay, opts.samples, cache, k, dx - box[0], dy - box[1], bw, bh, colour)
+        prep.draw(np.zeros((bh, bw), np.float32), opts.samples, OVER,
+                  (True, np.array(_linear(c) if opts.linear else c), inv_gamma, opts.linear, dec, arr, top, left))
+    for rgba, t0, l0 in _color_rasters(prep, opts.size, opts.palette, fg, opts.samples, bw, bh):
+        over_premul_rgba8(arr, rgba, top + t0, left + l0, opts.linear)
+    t.commit(box, arr)
+    return target
+
+
+def _draw_signature() -> None:
+    """draw_text's signature: (target, xy, text, font, size, *, options, the fields it reads, cache)."""
+    P = inspect.Parameter
+    keyword_signature(draw_text, (), _CACHE_PARAM)
+    params = [p for p in inspect.signature(draw_text).parameters.values() if p.name not in _NOT_DRAWN]
+    draw_text.__signature__ = inspect.Signature([P("target", P.POSITIONAL_OR_KEYWORD),
+                                                 P("xy", P.POSITIONAL_OR_KEYWORD)] + params)
+
+
+_draw_signature()

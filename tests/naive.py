@@ -321,3 +321,67 @@ def shade_layers(layers, bg, gamma=1.0, linear=False):
         out[..., ch] = np.where(a > 0, np.floor(v * 255.0 + 0.5), 0)
     out[..., 3] = np.where(a > 0, np.floor(np.minimum(a, 1.0) * 255.0 + 0.5), 0)
     return out
+
+
+# ---------------------------------------------------------------------------
+# Drawing into images twin (kernels/composite.py over_coverage8 / over_layer; text.draw_text)
+
+
+def _encode(v):
+    return np.where(v <= 0.0031308, 12.92 * v, 1.055 * np.maximum(v, 0.0) ** (1 / 2.4) - 0.055)
+
+
+def _decode(v):
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def over_premultiplied(dst: np.ndarray, src: np.ndarray, linear: bool = False) -> np.ndarray:
+    """Source-over of premultiplied float RGBA ``src`` (H, W, 4) onto the straight uint8 RGBA/RGB image
+    ``dst`` (same H, W), per pixel in numpy: a = sa + da (1 - sa), colour = (src + d da (1 - sa)) / a, stored
+    half up; RGB images are opaque. Pixels with sa = 0 are left alone. Returns a new array."""
+    out = dst.copy()
+    d = dst.astype(np.float64) / 255.0
+    if linear:
+        d[..., :3] = _decode(d[..., :3])
+    da = d[..., 3] if dst.shape[2] == 4 else np.ones(dst.shape[:2])
+    sa = src[..., 3].astype(np.float64)
+    k = da * (1.0 - sa)
+    a = sa + k
+    safe = np.where(a > 0, a, 1.0)
+    touch = sa > 0
+    for ch in range(3):
+        v = (src[..., ch].astype(np.float64) + d[..., ch] * k) * (1.0 / safe)
+        if linear:
+            v = _encode(v)
+        v = np.where(a > 0, np.floor(np.clip(v, 0.0, 1.0) * 255.0 + 0.5), 0)
+        out[..., ch] = np.where(touch, v, dst[..., ch])
+    if dst.shape[2] == 4:
+        out[..., 3] = np.where(touch, np.where(a > 0, np.floor(np.minimum(a, 1.0) * 255.0 + 0.5), 0), dst[..., 3])
+    return out
+
+
+def over_color(dst: np.ndarray, cov: np.ndarray, fg, gamma: float = 1.0, linear: bool = False) -> np.ndarray:
+    """Straight colour fg (0..1, sRGB values) at coverage ``cov`` (raised to 1/gamma) over ``dst``: the
+    source fg * sa, sa = fg alpha * coverage, through over_premultiplied."""
+    fg = np.array(fg, np.float64)
+    if linear:
+        fg[:3] = _decode(fg[:3])
+    c = np.asarray(cov, np.float64)
+    c = np.where(c > 0, c ** (1.0 / gamma), 0.0)
+    sa = fg[3] * c
+    src = np.stack([fg[0] * sa, fg[1] * sa, fg[2] * sa, sa], axis=-1)
+    return over_premultiplied(dst, src, linear)
+
+
+def over_straight8(dst: np.ndarray, img: np.ndarray, top: int = 0, left: int = 0) -> np.ndarray:
+    """A straight uint8 RGBA image ``img`` composited source-over onto ``dst`` at (top, left) (clipped), in
+    sRGB values: what a user does with render_text's output. Returns a new array."""
+    src = np.zeros(dst.shape[:2] + (4,))
+    H, W = dst.shape[:2]
+    h, w = img.shape[:2]
+    i0, j0, i1, j1 = max(0, top), max(0, left), min(H, top + h), min(W, left + w)
+    if i0 < i1 and j0 < j1:
+        part = img[i0 - top:i1 - top, j0 - left:j1 - left].astype(np.float64) / 255.0
+        src[i0:i1, j0:j1, :3] = part[..., :3] * part[..., 3:]
+        src[i0:i1, j0:j1, 3] = part[..., 3]
+    return over_premultiplied(dst, src)

@@ -20,6 +20,12 @@ from naive import shade
 HALF = F(1, 2)
 
 
+def premul(c) -> np.ndarray:
+    """A straight colour (r, g, b, a) as over_coverage takes it: premultiplied, float64."""
+    r, g, b, a = map(float, c)
+    return np.array([r * a, g * a, b * a, a])
+
+
 def byte(v: F) -> int:
     """The channel byte of an exact value in 0..1: half up."""
     return math.floor(min(max(v, F(0)), F(1)) * 255 + HALF)
@@ -143,7 +149,7 @@ def test_canvas_source_over_equals_exact_within_float32():
     canvas = np.zeros((H, W, 4), np.float32)
     canvas[:] = [float(bgc[0] * bgc[3]), float(bgc[1] * bgc[3]), float(bgc[2] * bgc[3]), float(bgc[3])]
     for c, cov in layers:
-        over_coverage(canvas, cov, 0, 0, *map(float, c))
+        over_coverage(canvas, cov, 0, 0, premul(c))
     out = np.empty((H, W, 4), np.uint8)
     to_straight_rgba8(canvas, False, out)
     for i in range(H):
@@ -177,9 +183,9 @@ def test_over_coverage_clips_to_the_canvas(top, left):
     rng = np.random.default_rng(abs(top * 31 + left))
     cov = rng.random((4, 5)).astype(np.float32)
     canvas = np.zeros((6, 7, 4), np.float32)
-    over_coverage(canvas, cov, top, left, 0.2, 0.4, 0.6, 0.5)
+    over_coverage(canvas, cov, top, left, premul((0.2, 0.4, 0.6, 0.5)))
     big = np.zeros((6 + 2 * 9, 7 + 2 * 20, 4), np.float32)   # the same draw on a canvas with room around it
-    over_coverage(big, cov, top + 9, left + 20, 0.2, 0.4, 0.6, 0.5)
+    over_coverage(big, cov, top + 9, left + 20, premul((0.2, 0.4, 0.6, 0.5)))
     np.testing.assert_array_equal(canvas, big[9:15, 20:27])
 
 

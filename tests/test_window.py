@@ -12,14 +12,10 @@ import pytest
 
 from glyphmask.cache import glyph_placement
 from glyphmask.kernels.composite import shade_lut
-from glyphmask.kernels.window import (draw_packed16, draw_windows64, instance_rows, pack_windows16, popcount64,
-                                      window_tables16)
+from glyphmask.kernels.window import (COVERAGE, OVER, SHADE, instance_rows, pack_windows16, popcount64, window_kernel,
+                                      window_tables16, window_tables64)
 from glyphmask.samples import pattern
 from naive import shade, window_counts
-
-NO_RGB, NO_LUT = np.zeros(4), np.zeros(1, np.uint32)
-NO_OUT, NO_OUT32 = np.zeros((1, 1, 4), np.uint8), np.zeros((1, 1), np.uint32)
-
 
 def random_image(rng, h, w, samples, density=0.5):
     """A cached mask image: random samples inside a one-pixel zero border (as the glyph cache stores them)."""
@@ -30,30 +26,34 @@ def random_image(rng, h, w, samples, density=0.5):
     return np.bitwise_or.reduce(np.where(bits, weights, np.uint64(0)), axis=2).astype(p.dtype)
 
 
-def draw(images, inst, W, H, samples, paint=None):
-    """Coverage (H, W) float32 of instance rows (image index, x, y, h, v) over ``images``; with ``paint`` =
-    (fg, bg) also the uint8 RGBA picture the one-pass painter writes (background filled first)."""
+def atlas(images, samples):
+    """(data, off, mw, mh, tables): cached mask images packed end to end as the window kernel reads them."""
     p = pattern(samples)
     mw = np.array([m.shape[1] for m in images], np.int64)
     mh = np.array([m.shape[0] for m in images], np.int64)
     off = np.concatenate(([0], np.cumsum(mw * mh)[:-1])).astype(np.int64)
     flat = np.concatenate([m.reshape(-1) for m in images])
+    if samples == 16:
+        data = np.zeros(flat.size, np.uint64)
+        pack_windows16(flat, off, mw, mh, data)
+        return data, off, mw, mh, window_tables16(p.ht, p.vt)
+    return flat.astype(np.uint64), off, mw, mh, window_tables64(p.ht, p.vt)
+
+
+def draw(images, inst, W, H, samples, paint=None):
+    """Coverage (H, W) float32 of instance rows (image index, x, y, h, v) over ``images``; with ``paint`` =
+    (fg, bg) also the uint8 RGBA picture the one-pass painter writes (background filled first)."""
+    data, off, mw, mh, tables = atlas(images, samples)
     inst = np.ascontiguousarray(inst, np.int64).reshape(-1, 5)
     cov = np.zeros((H, W), np.float32)
     if paint is None:
-        args = (False, False, NO_RGB, NO_RGB, 1.0, False, NO_LUT, NO_OUT, NO_OUT32)
-        out = None
+        variant, args, out = COVERAGE, (), None
     else:
         fg, bg = np.array(paint[0], np.float64), np.array(paint[1], np.float64)
         lut32 = np.ascontiguousarray(shade_lut(fg, bg, 1.0, False, samples).view(np.uint32)[:, 0])
         out = np.empty((H, W, 4), np.uint8)
-        args = (True, True, fg, bg, 1.0, False, lut32, out, out.view(np.uint32).reshape(H, W))
-    if samples == 16:
-        packed = np.zeros(flat.size, np.uint64)
-        pack_windows16(flat, off, mw, mh, packed)
-        draw_packed16(packed, off, mw, mh, inst, window_tables16(p.ht, p.vt), cov, *args)
-    else:
-        draw_windows64(flat.astype(np.uint64), off, mw, mh, inst, p.ht, p.vt, cov, *args)
+        variant, args = SHADE, (True, fg, bg, 1.0, False, lut32, out, out.view(np.uint32).reshape(H, W))
+    window_kernel(samples, variant)(data, off, mw, mh, inst, tables, cov, args)
     return cov if paint is None else (cov, out)
 
 
@@ -227,3 +227,46 @@ def test_instance_rows_flag_what_is_not_there_yet():
     inst, need = rows(np.zeros(7), gids, xs, [15] * 7, 0, 0, 16, boxes, slots, [0.02], 20, 20, [0, 0], [0, 0])
     assert need.tolist() == [False, True, False, True, True, False, True]
     assert inst[:, 0].tolist() == [0]
+
+
+# -- the kernel variants (window_kernel's factory) --------------------------------------------------------
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("channels", [3, 4])
+def test_over_variant_composites_the_final_coverage(samples, channels):
+    """OVER draws the same coverage as COVERAGE and then composites it once, from the final coverage of each
+    pixel (overlapping glyphs combine as a + b (1 - a) first), onto the uint8 target: the naive twin's pixels,
+    bit for bit. Batches (one call per batch) composite only after the last."""
+    from glyphmask.kernels.composite import decode_table
+    from naive import over_color
+    rng = np.random.default_rng(samples + channels)
+    images = [random_image(rng, 6, 8, samples), random_image(rng, 9, 5, samples, 0.8)]
+    inst = [(0, 2, 1, 3, 5), (1, 4, 2, 0, 0), (0, 5, 3, samples - 1, 1), (1, -2, -3, 7, 2), (0, 12, 9, 1, 1)]
+    W, H = 16, 12
+    cov = draw(images, inst, W, H, samples)
+    target = rng.integers(0, 256, (H, W, channels), dtype=np.uint8)
+    fg = (0.2, 0.7, 0.4, 0.8)
+    expected = over_color(target, cov, fg)
+    data, off, mw, mh, tables = atlas(images, samples)
+    rows_ = np.array(inst, np.int64)
+    kernel = window_kernel(samples, OVER)
+    for batches in ((rows_,), (rows_[:2], rows_[2:4], rows_[4:])):
+        got, c = target.copy(), np.zeros((H, W), np.float32)
+        for k, part in enumerate(batches):
+            kernel(data, off, mw, mh, part, tables, c, (k == len(batches) - 1, np.array(fg), 1.0, False,
+                                                        decode_table(False), got, 0, 0))
+        np.testing.assert_array_equal(c, cov)
+        np.testing.assert_array_equal(got, expected)
+
+
+def test_kernel_variants_are_built_once_and_cacheable():
+    """One kernel per (samples, variant); its closure holds ints only, so numba's on-disk cache key (which
+    pickles the closure) is the same in every process: a dispatcher or array in it would recompile the kernel
+    on every run."""
+    for samples in (16, 64):
+        for variant in (COVERAGE, SHADE, OVER):
+            k = window_kernel(samples, variant)
+            assert window_kernel(samples, variant) is k
+            assert all(type(c.cell_contents) is int for c in k.py_func.__closure__)
+    with pytest.raises(ValueError, match="window_kernel: got samples=8"):
+        window_kernel(8, SHADE)

@@ -42,15 +42,16 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from numba.extending import overload
 
-from ._jit import jit_inline
+from ._jit import jit, jit_inline
+from .composite import over_premul
 from .window import popcount64
 
 __all__ = [
     "EDGE_FIELDS", "AX", "AY", "DX", "DY", "FLIP", "HORIZ", "INVL", "ROW", "SLACK", "HALF",
-    "TABLE_EPS", "build_table", "setup_polygons", "classify", "raster_prim", "put_pixel", "popcount64",
-    "SAMPLE_RADIUS", "setup_discs", "classify_disc", "raster_disc",
+    "TABLE_EPS", "build_table", "setup_polygons", "classify", "popcount64", "write_span", "write_pixel",
+    "raster_prim", "SAMPLE_RADIUS", "setup_discs", "classify_disc", "raster_disc",
 ]
 
 EDGE_FIELDS = 10
@@ -325,119 +326,6 @@ def _row_spans(edges, e, cy, lo, hi, flo, fhi):
     return lo, hi, flo, fhi
 
 
-@jit_inline
-def put_pixel(canvas, i, j, c, rgba):
-    """Source-over of colour rgba (premultiplied r, g, b, then a) at coverage c onto canvas[i, j]."""
-    f = 1.0 - rgba[3] * c
-    canvas[i, j, 0] = rgba[0] * c + canvas[i, j, 0] * f
-    canvas[i, j, 1] = rgba[1] * c + canvas[i, j, 1] * f
-    canvas[i, j, 2] = rgba[2] * c + canvas[i, j, 2] * f
-    canvas[i, j, 3] = rgba[3] * c + canvas[i, j, 3] * f
-
-
-@jit_inline
-def _put_span(out, oy0, ox0, canvas, direct, rgba, i, j0, j1, full):
-    if direct:
-        for j in range(j0, j1):
-            put_pixel(canvas, i, j, 1.0, rgba)
-    else:
-        for j in range(j0, j1):
-            out[i - oy0, j - ox0] = full
-
-
-@jit
-def raster_prim(edges, e0, e1, r0, r1, c0, c1, out, oy0, ox0, ox, oy, use_table, table, R, inv_dd,
-                skip, kb, part, stats, canvas, direct, rgba):
-    """OR the mask of the convex polygon with edges [e0, e1) into out[i - oy0, j - ox0] over a pixel box.
-
-    With ``direct``, composite it instead straight onto ``canvas`` (H, W, 4)
-    premultiplied, source-over, colour rgba = (r*a, g*a, b*a, a, 1/N): the
-    fused path for a shape made of one polygon, with no mask buffer.
-
-    With ``skip``, edges holding the whole box are dropped first and pixels
-    fully inside an edge take its full mask without per-sample work; without
-    it (the benchmark's baseline) every edge is evaluated at every sample.
-    ``kb`` (edges, N) and ``part`` (edges,) are scratch. stats[4] counts
-    pixels evaluated, stats[5] pixels found fully inside.
-    """
-    n = len(ox)
-    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
-    np_ = 0
-    for e in range(e0, e1):
-        if skip:
-            c = classify(edges, e, r0, r1, c0, c1)
-            if c < 0:
-                return
-            if c > 0:
-                continue
-        part[np_] = e
-        dx, dy = edges[e, DX], edges[e, DY]
-        for b in range(n):
-            kb[np_, b] = dx * oy[b] - dy * ox[b]
-        np_ += 1
-    if np_ == 0:  # the whole box is inside
-        for i in range(r0, r1):
-            _put_span(out, oy0, ox0, canvas, direct, rgba, i, c0, c1, full)
-        stats[5] += (r1 - r0) * (c1 - c0)
-        return
-    for i in range(r0, r1):
-        cy = i + 0.5
-        lo, hi, flo, fhi = c0, c1, c1, c1
-        if skip:
-            flo = c0  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
-            for q in range(np_):
-                e = part[q]
-                lo, hi, flo, fhi = _row_spans(edges, e, cy, lo, hi, flo, fhi)
-                if lo >= hi:
-                    break
-            if lo >= hi:
-                continue
-            flo, fhi = max(flo, lo), min(fhi, hi)
-            if flo < fhi:
-                _put_span(out, oy0, ox0, canvas, direct, rgba, i, flo, fhi, full)
-                stats[5] += fhi - flo
-            else:
-                flo, fhi = hi, hi
-        for j in range(lo, hi):
-            if j == flo:
-                continue
-            if flo < j < fhi:
-                continue
-            cx = j + 0.5
-            m = full
-            evaluated = False
-            for q in range(np_):
-                e = part[q]
-                ec = edges[e, DX] * (cy - edges[e, AY]) - edges[e, DY] * (cx - edges[e, AX])
-                half = edges[e, HALF]
-                if skip and ec > half:
-                    cm = full
-                elif skip and ec < -half:
-                    cm = np.uint64(0)
-                else:
-                    evaluated = True
-                    horiz = edges[e, HORIZ] != 0.0
-                    tr = int(edges[e, ROW])
-                    if use_table and tr >= 0:
-                        cm = _table_bits(ec, kb, q, n, horiz, edges[e, INVL], tr, table, R, inv_dd, stats)
-                    else:
-                        cm = _exact_bits(ec, kb, q, n, horiz)
-                if edges[e, FLIP] != 0.0:
-                    cm = ~cm & full
-                m &= cm
-                if m == np.uint64(0):
-                    break
-            if evaluated:
-                stats[4] += 1
-            else:
-                stats[5] += 1
-            if m != np.uint64(0):
-                if direct:
-                    put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
-                else:
-                    out[i - oy0, j - ox0] |= m
-
-
 # -- discs: round caps and joins ---------------------------------------------------
 #
 # A disc primitive keeps its centre and radius in one edge row (AX, AY, DX; DY = the padding below).
@@ -487,9 +375,146 @@ def classify_disc(edges, e, r0, r1, c0, c1):
     return 0
 
 
+# -- how the rasterizers write: by the type of their destination --------------------------------------
+#
+# The rasterizers below are written once and write their masks through write_span / write_pixel, whose
+# implementation numba picks by the destination's type when it compiles (and inlines) each caller:
+#
+# - a 2-D uint64 mask buffer (MASK): pixel (i, j) ORs its mask into dst[i - oy0, j - ox0]; ``paint`` is ();
+# - a 3-D premultiplied float canvas (OVER): the mask's coverage popcount / N composites colour ``paint``
+#   = (r a, g a, b a, a, 1/N) source-over onto dst[i, j] (composite.over_premul): the fused path for a
+#   shape made of one primitive, with no mask buffer (oy0, ox0 unused).
+#
+# So each variant is its own specialised loop, with no flag tested per pixel and no placeholder arrays.
+# (Closures from a factory, as kernels/window.py builds its kernels, cannot be inlined by numba.)
+
+
+def write_span(dst, oy0, ox0, paint, i, j0, j1, full):
+    """Pixels [j0, j1) of row i fully covered (``full``: the all-samples mask). Compiled code only."""
+    raise NotImplementedError("numba-compiled callers only")
+
+
+def write_pixel(dst, oy0, ox0, paint, i, j, m):
+    """Pixel (i, j) with sample mask m (not zero). Compiled code only."""
+    raise NotImplementedError("numba-compiled callers only")
+
+
+@overload(write_span, inline="always")
+def _write_span(dst, oy0, ox0, paint, i, j0, j1, full):
+    if dst.ndim == 3:
+        def over(dst, oy0, ox0, paint, i, j0, j1, full):
+            for j in range(j0, j1):
+                over_premul(dst, i, j, 1.0, paint)
+        return over
+
+    def mask(dst, oy0, ox0, paint, i, j0, j1, full):
+        for j in range(j0, j1):
+            dst[i - oy0, j - ox0] = full
+    return mask
+
+
+@overload(write_pixel, inline="always")
+def _write_pixel(dst, oy0, ox0, paint, i, j, m):
+    if dst.ndim == 3:
+        def over(dst, oy0, ox0, paint, i, j, m):
+            over_premul(dst, i, j, popcount64(m) * paint[4], paint)
+        return over
+
+    def mask(dst, oy0, ox0, paint, i, j, m):
+        dst[i - oy0, j - ox0] |= m
+    return mask
+
+
+@jit
+def raster_prim(edges, e0, e1, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table, R, inv_dd,
+                skip, kb, part, stats, paint):
+    """The convex polygon with edges [e0, e1) over a pixel box, written to ``dst`` (see write_pixel).
+
+    With ``skip``, edges holding the whole box are dropped first and pixels
+    fully inside an edge take its full mask without per-sample work; without
+    it (the benchmark's baseline) every edge is evaluated at every sample.
+    ``kb`` (edges, N) and ``part`` (edges,) are scratch. stats[4] counts
+    pixels evaluated, stats[5] pixels found fully inside.
+    """
+    n = len(ox)
+    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    np_ = 0
+    for e in range(e0, e1):
+        if skip:
+            c = classify(edges, e, r0, r1, c0, c1)
+            if c < 0:
+                return
+            if c > 0:
+                continue
+        part[np_] = e
+        dx, dy = edges[e, DX], edges[e, DY]
+        for b in range(n):
+            kb[np_, b] = dx * oy[b] - dy * ox[b]
+        np_ += 1
+    if np_ == 0:  # the whole box is inside
+        for i in range(r0, r1):
+            write_span(dst, oy0, ox0, paint, i, c0, c1, full)
+        stats[5] += (r1 - r0) * (c1 - c0)
+        return
+    for i in range(r0, r1):
+        cy = i + 0.5
+        lo, hi, flo, fhi = c0, c1, c1, c1
+        if skip:
+            flo = c0  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
+            for q in range(np_):
+                e = part[q]
+                lo, hi, flo, fhi = _row_spans(edges, e, cy, lo, hi, flo, fhi)
+                if lo >= hi:
+                    break
+            if lo >= hi:
+                continue
+            flo, fhi = max(flo, lo), min(fhi, hi)
+            if flo < fhi:
+                write_span(dst, oy0, ox0, paint, i, flo, fhi, full)
+                stats[5] += fhi - flo
+            else:
+                flo, fhi = hi, hi
+        for j in range(lo, hi):
+            if j == flo:
+                continue
+            if flo < j < fhi:
+                continue
+            cx = j + 0.5
+            m = full
+            evaluated = False
+            for q in range(np_):
+                e = part[q]
+                ec = edges[e, DX] * (cy - edges[e, AY]) - edges[e, DY] * (cx - edges[e, AX])
+                half = edges[e, HALF]
+                if skip and ec > half:
+                    cm = full
+                elif skip and ec < -half:
+                    cm = np.uint64(0)
+                else:
+                    evaluated = True
+                    horiz = edges[e, HORIZ] != 0.0
+                    tr = int(edges[e, ROW])
+                    if use_table and tr >= 0:
+                        cm = _table_bits(ec, kb, q, n, horiz, edges[e, INVL], tr, table, R, inv_dd, stats)
+                    else:
+                        cm = _exact_bits(ec, kb, q, n, horiz)
+                if edges[e, FLIP] != 0.0:
+                    cm = ~cm & full
+                m &= cm
+                if m == np.uint64(0):
+                    break
+            if evaluated:
+                stats[4] += 1
+            else:
+                stats[5] += 1
+            if m != np.uint64(0):
+                write_pixel(dst, oy0, ox0, paint, i, j, m)
+
+
+
 @jit_inline
-def raster_disc(edges, e, r0, r1, c0, c1, out, oy0, ox0, ox, oy, stats, canvas, direct, rgba):
-    """OR disc e's masks into out[i - oy0, j - ox0] over a pixel box (``direct``: composite, as raster_prim).
+def raster_disc(edges, e, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint):
+    """Disc e over a pixel box, written to ``dst`` (see write_pixel).
 
     Per row, the columns whose centres are within r - SAMPLE_RADIUS - pad are full (a span), those
     beyond r + SAMPLE_RADIUS + pad are empty; the rest test each sample.
@@ -513,7 +538,7 @@ def raster_disc(edges, e, r0, r1, c0, c1, out, oy0, ox0, ox, oy, stats, canvas, 
             flo = max(lo, int(math.ceil(cx - wi - 0.5)))
             fhi = min(hi, int(math.floor(cx + wi - 0.5)) + 1)
             if flo < fhi:
-                _put_span(out, oy0, ox0, canvas, direct, rgba, i, flo, fhi, full)
+                write_span(dst, oy0, ox0, paint, i, flo, fhi, full)
                 stats[5] += fhi - flo
             else:
                 flo, fhi = hi, hi
@@ -529,7 +554,4 @@ def raster_disc(edges, e, r0, r1, c0, c1, out, oy0, ox0, ox, oy, stats, canvas, 
                     m |= np.uint64(1) << np.uint64(b)
             stats[4] += 1
             if m != np.uint64(0):
-                if direct:
-                    put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
-                else:
-                    out[i - oy0, j - ox0] |= m
+                write_pixel(dst, oy0, ox0, paint, i, j, m)

@@ -17,8 +17,9 @@ Stats (int64 array, STAT_NAMES order) count the work done and skipped.
 
 import numpy as np
 
-from ._jit import jit
-from .halfplane import classify, classify_disc, jit_inline, popcount64, put_pixel, raster_disc, raster_prim
+from ._jit import jit, jit_inline
+from .composite import over_premul
+from .halfplane import classify, classify_disc, popcount64, raster_disc, raster_prim, write_pixel, write_span
 
 __all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "KIND_DISC", "bin_prims", "render_over", "render_samples",
            "render_union"]
@@ -82,30 +83,29 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
 
 
 @jit_inline
-def _raster_entry(p, full, r0, r1, c0, c1, buf, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win,
-                  edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, canvas, direct, rgba):
-    """OR primitive p's masks over the pixel box into buf[i - oy0, j - ox0] (``direct``: composite instead)."""
+def _raster_entry(p, full, r0, r1, c0, c1, dst, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win, edges,
+                  masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, paint):
+    """Primitive p over the pixel box [r0, r1) x [c0, c1) (``full``: it covers the box), written to ``dst``: a
+    mask buffer at (oy0, ox0), or the canvas in colour ``paint`` (halfplane.write_pixel)."""
     n = len(ox)
     if full:
         fm = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
         for i in range(r0, r1):
-            for j in range(c0, c1):
-                if direct:
-                    put_pixel(canvas, i, j, 1.0, rgba)
-                else:
-                    buf[i - oy0, j - ox0] = fm
+            write_span(dst, oy0, ox0, paint, i, c0, c1, fm)
     elif prim_kind[p] == KIND_DISC:
-        raster_disc(edges, prim_e0[p], r0, r1, c0, c1, buf, oy0, ox0, ox, oy, stats, canvas, direct, rgba)
+        raster_disc(edges, prim_e0[p], r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint)
     elif prim_kind[p] == KIND_MASK:
         top, left, w = prim_win[p, 0], prim_win[p, 1], prim_win[p, 3]
         base = prim_moff[p]
         for i in range(r0, r1):
             o = base + (i - top) * w - left
             for j in range(c0, c1):
-                buf[i - oy0, j - ox0] |= np.uint64(masks[o + j])
+                m = np.uint64(masks[o + j])
+                if m != np.uint64(0):
+                    write_pixel(dst, oy0, ox0, paint, i, j, m)
     else:
-        raster_prim(edges, prim_e0[p], prim_e1[p], r0, r1, c0, c1, buf, oy0, ox0, ox, oy, use_table, table,
-                    R, inv_dd, skip, kb, part, stats, canvas, direct, rgba)
+        raster_prim(edges, prim_e0[p], prim_e1[p], r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table,
+                    R, inv_dd, skip, kb, part, stats, paint)
 
 
 @jit
@@ -113,8 +113,6 @@ def render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_kind,
                  prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, out, stats, kb, part):
     """out (H, W) uint64 |= the masks of every primitive binned to tiles [t0, t1)."""
     ntx = (W + T - 1) // T
-    dummy = np.zeros((1, 1, 4), np.float32)
-    rgba = np.zeros(5)
     for t in range(t0, t1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
@@ -127,8 +125,7 @@ def render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_kind,
             r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
             c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
             _raster_entry(p, entry_full[k], r0, r1, c0, c1, out, 0, 0, prim_kind, prim_e0, prim_e1, prim_moff,
-                          prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats,
-                          dummy, False, rgba)
+                        prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, ())
 
 
 @jit_inline
@@ -158,13 +155,35 @@ def _covering(k, k2, step, entry_prim, entry_full, bbox, r0, r1, c0, c1):
 
 
 @jit_inline
+def _group_masks(k, k2, step, gbox, ty0, tx0, buf, full, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox,
+                 prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats):
+    """buf over the group box gbox = (r0, r1, c0, c1) = the union of the masks of entries k..k2 (direction
+    step) of one shape. (Under 30 arguments: CPython passes more as *args, which numba cannot inline.)"""
+    gr0, gr1, gc0, gc1 = gbox
+    fm = np.uint64(0) if _covering(k, k2, step, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
+    for i in range(gr0, gr1):
+        for j in range(gc0, gc1):
+            buf[i - ty0, j - tx0] = fm
+    if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
+        stats[5] += (gr1 - gr0) * (gc1 - gc0)
+        return
+    T = buf.shape[0]
+    for kk in range(k, k2, step):
+        p = entry_prim[kk]
+        r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+        c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+        _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1, prim_moff,
+                    prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, ())
+
+
+@jit_inline
 def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
     """Source-over of the masks in buf over a pixel box: coverage popcount / N times the colour."""
     for i in range(r0, r1):
         for j in range(c0, c1):
             m = buf[i - ty0, j - tx0]
             if m != np.uint64(0):
-                put_pixel(canvas, i, j, popcount64(m) * rgba[4], rgba)
+                over_premul(canvas, i, j, popcount64(m) * rgba[4], rgba)
 
 
 @jit
@@ -211,29 +230,13 @@ def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape,
                 p = entry_prim[k]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                direct = prim_kind[p] != KIND_MASK
-                if not direct:
-                    buf[:] = 0
-                _raster_entry(p, entry_full[k], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
-                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                              kb, part, stats, canvas, direct, rgba)
-                if not direct:
-                    _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba)
+                _raster_entry(p, entry_full[k], r0, r1, c0, c1, canvas, 0, 0, prim_kind, prim_e0, prim_e1,
+                            prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
+                            kb, part, stats, rgba)
             elif a > 0.0:
-                fm = np.uint64(0) if _covering(k, k2, 1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
-                for i in range(gr0, gr1):
-                    for j in range(gc0, gc1):
-                        buf[i - ty0, j - tx0] = fm
-                for kk in range(k, k2):
-                    if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
-                        stats[5] += (gr1 - gr0) * (gc1 - gc0)
-                        break
-                    p = entry_prim[kk]
-                    r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
-                    c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                    _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
-                                  prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                                  kb, part, stats, canvas, False, rgba)
+                _group_masks(k, k2, 1, (gr0, gr1, gc0, gc1), ty0, tx0, buf, full, entry_prim, entry_full, prim_kind,
+                             prim_e0, prim_e1, bbox, prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R,
+                             inv_dd, skip, kb, part, stats)
                 _composite_buf(buf, ty0, tx0, gr0, gr1, gc0, gc1, canvas, rgba)
             k = k2
 
@@ -256,8 +259,6 @@ def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_sha
     buf = np.zeros((T, T), np.uint64)
     done = np.zeros((T, T), np.uint64)
     acc = np.zeros((T, T, n, 4), np.float32)
-    dummy = np.zeros((1, 1, 4), np.float32)
-    rgba = np.zeros(5)
     for t in range(t0, t1):
         s0, s1 = tile_start[t], tile_start[t + 1]
         if s0 == s1:
@@ -292,20 +293,9 @@ def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_sha
                     stats[6] += 1
                 k = k2
                 continue
-            fm = np.uint64(0) if _covering(k, k2, -1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
-            for i in range(gr0, gr1):
-                for j in range(gc0, gc1):
-                    buf[i - ty0, j - tx0] = fm
-            for kk in range(k, k2, -1):
-                if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
-                    stats[5] += (gr1 - gr0) * (gc1 - gc0)
-                    break
-                p = entry_prim[kk]
-                r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
-                c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
-                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                              kb, part, stats, dummy, False, rgba)
+            _group_masks(k, k2, -1, (gr0, gr1, gc0, gc1), ty0, tx0, buf, full, entry_prim, entry_full, prim_kind,
+                         prim_e0, prim_e1, bbox, prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R,
+                         inv_dd, skip, kb, part, stats)
             pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
             opaque = a >= 1.0
             for i in range(gr0, gr1):

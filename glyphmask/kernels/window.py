@@ -15,12 +15,19 @@ one-pixel zero border: footprint rows and columns 1..size-1 are all that can
 be non-zero, and their four texels are always in range (no bounds checks).
 """
 
+import functools
+
 import numpy as np
 
-from ._jit import jit
-from .composite import _shade_px
+from ._jit import jit, jit_inline
+from .composite import over_coverage8, shade_px
 
-__all__ = ["popcount64", "window_tables16", "pack_windows16", "instance_rows", "draw_packed16", "draw_windows64"]
+__all__ = ["popcount64", "window_tables16", "window_tables64", "pack_windows16", "instance_rows", "window_kernel",
+           "COVERAGE", "SHADE", "OVER"]
+
+#: Variants of the draw kernel (window_kernel's ``paint``): coverage only; shaded into a fresh RGBA image
+#: (from a table of the colour at each coverage level); composited onto an existing uint8 image.
+COVERAGE, SHADE, OVER = 0, 1, 2
 
 _M1, _M2, _M4, _H01 = (np.uint64(0x5555555555555555), np.uint64(0x3333333333333333),
                        np.uint64(0x0F0F0F0F0F0F0F0F), np.uint64(0x0101010101010101))
@@ -47,17 +54,21 @@ def window_tables16(ht: np.ndarray, vt: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(k.reshape(-1))
 
 
+def window_tables64(ht: np.ndarray, vt: np.ndarray) -> np.ndarray:
+    """The 64-sample form: rows (HT, VT) as one uint64 (2, 64) array (four popcounts per pixel)."""
+    return np.ascontiguousarray(np.stack([ht, vt]).astype(np.uint64))
+
+
 @jit
 def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend):
     """Shade queued pixels from their final coverage, as one glyph's pixels are: table or blend.
 
-    The draw loops combine overlapping glyphs as a + b (1 - a). With ``paint``
-    a pixel's first touch writes its colour from the table (its coverage is
-    n / levels); its second touch queues it here (once: later touches find it
-    queued), so the blend stays out of the loop. The per-pixel step is written
-    out in both loops: as a called helper (even inlined by numba) it measured
-    5x slower. The last write of a pixel is the one for its final coverage, as
-    if shaded after drawing.
+    The draw loop combines overlapping glyphs as a + b (1 - a). In the SHADE
+    variant a pixel's first touch writes its colour from the table (its
+    coverage is n / levels); its second touch queues it here (once: later
+    touches find it queued), so the blend stays out of the loop. The last
+    write of a pixel is the one for its final coverage, as if shaded after
+    drawing.
     """
     W = cov.shape[1]
     for q in range(npend):
@@ -71,7 +82,7 @@ def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pe
             cc = np.float64(c)
             if inv_gamma != 1.0:
                 cc = cc ** inv_gamma
-            _shade_px(cc, fg, bg, linear, out, i, j)
+            shade_px(cc, fg, bg, linear, out, i, j)
 
 
 @jit
@@ -116,6 +127,17 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
                                   | (np.uint64(masks[lo + u]) << np.uint64(48)))
 
 
+@jit_inline
+def _quantise(c, N):
+    """Pen coordinate c -> (whole pixel, offset in 1/N px): rounded half up, carried into the pixel at N."""
+    i = np.floor(c)
+    h = np.floor((c - i) * N + 0.5)
+    if h == N:
+        i += 1.0
+        h = 0.0
+    return i, h
+
+
 @jit
 def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, inst, need, grow):
     """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
@@ -143,18 +165,8 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
         if not b[0] < np.inf:
             continue
         sc = scales[f]
-        cx = xs[k] + dx
-        ix = np.floor(cx)
-        hx = np.floor((cx - ix) * N + 0.5)
-        if hx == N:
-            ix += 1.0
-            hx = 0.0
-        cy = ys[k] + dy
-        iy = np.floor(cy)
-        vy = np.floor((cy - iy) * N + 0.5)
-        if vy == N:
-            iy += 1.0
-            vy = 0.0
+        ix, hx = _quantise(xs[k] + dx, N)
+        iy, vy = _quantise(ys[k] + dy, N)
         lf = np.floor(b[0] * sc) - 1.0 - grow
         tp = np.floor(-b[3] * sc) - 1.0 - grow
         w = max(2.0, np.ceil(b[2] * sc) + 1.0 + grow - lf)
@@ -175,86 +187,89 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
     return m, flagged
 
 
-@jit
-def draw_packed16(packed, mask_off, mw, mh, inst, table, cov, paint, fill, fg, bg, inv_gamma, linear, lut32, out,
-                  out32):
-    """Draw glyph instances from pack_windows16's words into float32 ``cov`` (H, W).
+@functools.cache
+def window_kernel(samples: int, paint: int):
+    """The draw kernel for ``samples`` (16 or 64) and variant ``paint`` (COVERAGE, SHADE or OVER), built once.
 
-    inst: int64 (K, 5) rows of (glyph, x, y, h, v): glyph indexes mask_off/mw/mh,
-    (x, y) is the output pixel of the cached texel (0, 0), (h, v) the offset in
-    sixteenths; ``table`` is window_tables16's. Footprints are clipped to ``cov``.
-    With ``paint`` the pixels are shaded into ``out`` as they are drawn (see
-    _paint_pending), after filling it with the background (lut32[0]) when ``fill``.
+    ``draw(data, off, mw, mh, inst, tables, cov, args)`` draws glyph instances
+    into float32 ``cov`` (H, W): inst rows (glyph, x, y, h, v) index
+    off/mw/mh, (x, y) is the output pixel of the cached texel (0, 0), (h, v)
+    the offset in 1/samples px; footprints are clipped to ``cov``. With 16
+    samples ``data`` holds pack_windows16's words and ``tables`` is
+    window_tables16's (one AND and one popcount per pixel); with 64 it holds
+    the uint64 masks and ``tables`` is window_tables64's (four). ``args``:
+
+    - COVERAGE: ``()``;
+    - SHADE: ``(fill, fg, bg, inv_gamma, linear, lut32, out, out32)``: pixels are
+      shaded into ``out`` (uint8 RGBA, ``out32`` its uint32 view) as they are
+      drawn (see _paint_pending), after filling it with lut32[0] when ``fill``;
+    - OVER: ``(last, fg, inv_gamma, linear, dec, target, top, left)``: after the
+      last batch (``last``) the coverage is composited onto the uint8 RGBA/RGB
+      ``target`` at (top, left) (composite.over_coverage8).
+
+    The variant and sample count are closure constants: numba compiles one
+    specialised loop per kernel (no flags tested per pixel, no placeholder
+    arrays), and caches it on disk (ints only in the closure keep its cache key
+    stable across processes).
     """
-    H, W = cov.shape
-    inv = np.float32(1.0 / 16.0)
-    if paint and fill:
-        _fill(out32, lut32[0])
-    pending = np.empty(_pending_capacity(mw, mh, inst, H, W) if paint else 1, np.int64)
-    queued = np.zeros((H, W) if paint else (1, 1), np.uint8)
-    npend = 0
-    for k in range(inst.shape[0]):
-        g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
-        base, w, hh = mask_off[g], mw[g], mh[g]
-        key = table[h * 16 + v]
-        s0, s1 = max(1, -y0), min(hh, H - y0)
-        u0, u1 = max(1, -x0), min(w, W - x0)
-        for s in range(s0, s1):
-            row = base + s * w
-            for u in range(u0, u1):
-                n = popcount64(packed[row + u] & key)
-                if n:
-                    i, j = y0 + s, x0 + u
-                    a = cov[i, j]
-                    if a == 0.0:
-                        cov[i, j] = np.float32(n) * inv
-                        if paint:
-                            out32[i, j] = lut32[n]
-                    else:
-                        cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
-                        if paint and not queued[i, j]:
-                            queued[i, j] = 1
-                            pending[npend] = i * W + j
-                            npend += 1
-    _paint_pending(cov, 16, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
+    if samples not in (16, 64) or paint not in (COVERAGE, SHADE, OVER):
+        raise ValueError(f"window_kernel: got samples={samples!r}, paint={paint!r}, expected 16 or 64 and a variant")
+    N, mode = samples, paint
 
-
-@jit
-def draw_windows64(masks, mask_off, mw, mh, inst, ht, vt, cov, paint, fill, fg, bg, inv_gamma, linear, lut32, out,
-                   out32):
-    """The 64-sample form of draw_packed16: uint64 masks, offsets in 1/64 px, four popcounts per pixel."""
-    H, W = cov.shape
-    inv = np.float32(1.0 / 64.0)
-    if paint and fill:
-        _fill(out32, lut32[0])
-    pending = np.empty(_pending_capacity(mw, mh, inst, H, W) if paint else 1, np.int64)
-    queued = np.zeros((H, W) if paint else (1, 1), np.uint8)
-    npend = 0
-    full = np.uint64(0xFFFFFFFFFFFFFFFF)
-    for k in range(inst.shape[0]):
-        g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
-        base, w, hh = mask_off[g], mw[g], mh[g]
-        hl, vu = ht[h], vt[v]
-        hr, vd = hl ^ full, vu ^ full
-        s0, s1 = max(1, -y0), min(hh, H - y0)
-        u0, u1 = max(1, -x0), min(w, W - x0)
-        for s in range(s0, s1):
-            up = base + (s - 1) * w
-            lo = base + s * w
-            for u in range(u0, u1):
-                n = (popcount64(masks[up + u - 1] & hl & vu) + popcount64(masks[up + u] & hr & vu)
-                     + popcount64(masks[lo + u - 1] & hl & vd) + popcount64(masks[lo + u] & hr & vd))
-                if n:
-                    i, j = y0 + s, x0 + u
-                    a = cov[i, j]
-                    if a == 0.0:
-                        cov[i, j] = np.float32(n) * inv
-                        if paint:
-                            out32[i, j] = lut32[n]
+    @jit
+    def draw(data, off, mw, mh, inst, tables, cov, args):
+        H, W = cov.shape
+        inv = np.float32(1.0 / N)
+        npend = 0
+        shading = False
+        if mode == SHADE:
+            fill, fg, bg, inv_gamma, linear, lut32, out, out32 = args
+            if fill:
+                _fill(out32, lut32[0])
+            pending = np.empty(_pending_capacity(mw, mh, inst, H, W), np.int64)
+            queued = np.zeros((H, W), np.uint8)
+            # Tested per pixel at run time although always true: with the closure constant alone, LLVM
+            # compiled this loop 10-20% slower (measured on the warm draws, same machine, interleaved).
+            shading = lut32.size > 0
+        full = np.uint64(0xFFFFFFFFFFFFFFFF)
+        for k in range(inst.shape[0]):
+            g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
+            base, w, hh = off[g], mw[g], mh[g]
+            if N == 16:
+                key = tables[h * 16 + v]
+            else:
+                hl, vu = tables[0, h], tables[1, v]
+                hr, vd = hl ^ full, vu ^ full
+            s0, s1 = max(1, -y0), min(hh, H - y0)
+            u0, u1 = max(1, -x0), min(w, W - x0)
+            for s in range(s0, s1):
+                lo = base + s * w
+                up = lo - w
+                for u in range(u0, u1):
+                    if N == 16:
+                        n = popcount64(data[lo + u] & key)
                     else:
-                        cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
-                        if paint and not queued[i, j]:
-                            queued[i, j] = 1
-                            pending[npend] = i * W + j
-                            npend += 1
-    _paint_pending(cov, 64, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
+                        n = (popcount64(data[up + u - 1] & hl & vu) + popcount64(data[up + u] & hr & vu)
+                             + popcount64(data[lo + u - 1] & hl & vd) + popcount64(data[lo + u] & hr & vd))
+                    if n:
+                        i, j = y0 + s, x0 + u
+                        a = cov[i, j]
+                        if a == 0.0:
+                            cov[i, j] = np.float32(n) * inv
+                            if mode == SHADE and shading:
+                                out32[i, j] = lut32[n]
+                        else:
+                            cov[i, j] = a + (np.float32(n) * inv) * (np.float32(1.0) - a)
+                            if mode == SHADE and shading:
+                                if not queued[i, j]:
+                                    queued[i, j] = 1
+                                    pending[npend] = i * W + j
+                                    npend += 1
+        if mode == SHADE:
+            _paint_pending(cov, N, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
+        if mode == OVER:
+            last, fg, inv_gamma, linear, dec, target, top, left = args
+            if last:
+                over_coverage8(target, cov, top, left, fg, inv_gamma, linear, dec)
+
+    return draw

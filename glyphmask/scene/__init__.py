@@ -8,7 +8,8 @@ The package's modules are the pipeline's stages, in order::
     stroke.py      lines and polylines -> quads, join polygons and discs
     primitives.py  SceneBuilder: shapes as snapped edge rows, discs and mask windows
     tiles.py       binning into tiles and shading (glyphmask.kernels.tiles / halfplane)
-    render.py      render_scene: items -> primitives -> tiles -> the composited image; the CLI
+    render.py      render_scene / draw_scene: items -> primitives -> tiles -> the composited image (or one
+                   drawn into); the CLI
     svg.py         the equivalent SVG document
 
 A scene is a canvas and a list of items drawn in order::
@@ -78,14 +79,14 @@ from .items import (ITEM_TYPES, Item, Line, Lines, Mesh, PathItem, Polyline, Tex
                     register_item_type)
 from .model import Scene, load_scene
 from .primitives import SceneBuilder, snap
-from .render import add_scene_subcommand, render_scene, scene_command
+from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
 from .tiles import Stats, polygon_masks, triangle_masks
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [
     "Scene", "SceneError", "Stats", "Item", "Triangle", "Triangles", "Mesh", "Line", "Lines", "Polyline", "PathItem",
     "TextItem",
-    "SceneBuilder", "render_scene", "load_scene", "register_item_type", "ITEM_TYPES", "default_fonts",
+    "SceneBuilder", "render_scene", "draw_scene", "load_scene", "register_item_type", "ITEM_TYPES", "default_fonts",
     "polygon_masks", "triangle_masks", "snap", "EDGE_MASKS", "COMPOSITING", "scene_command",
     "add_scene_subcommand",
 ]

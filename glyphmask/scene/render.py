@@ -11,15 +11,17 @@ import os
 import sys
 from typing import Callable
 
+import numpy as np
+
 from .. import cancel, config
-from ..image import Canvas, Image
+from ..image import Canvas, Image, composite_layer
 from . import validate as check
 from .model import item_runs, load_scene
 from .primitives import SceneBuilder
 from .tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
-__all__ = ["render_scene", "add_scene_subcommand", "scene_command"]
+__all__ = ["render_scene", "draw_scene", "add_scene_subcommand", "scene_command"]
 
 
 def render_scene(scene, *, edge_masks: str | None = None, compositing: str | None = None, samples: int | None = None,
@@ -30,13 +32,44 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
     Keywords override the scene's fields; ``tiling=False`` turns off tile and
     pixel skipping (for measurement); ``stats`` (a Stats) receives the work
     counters; ``fonts`` resolves text items' fonts when the scene is not yet
-    loaded (see Scene.from_json).
+    loaded (see Scene.from_json). The image's ``origin`` is (0, 0): scene
+    coordinates are its pixels.
 
     >>> img = render_scene({"width": 3, "height": 1, "background": "#fff", "items": [
     ...     {"type": "line", "from": [0, 0.5], "to": [3, 0.5], "width": 0.5, "color": "#000"}]})
     >>> img.array[0, 1].tolist()   # a hairline: 1 px wide at half alpha
     [128, 128, 128, 255]
     """
+    return _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts).to_image()
+
+
+def draw_scene(target, scene, xy=(0, 0), *, edge_masks: str | None = None, compositing: str | None = None,
+               samples: int | None = None, tile: int | None = None, stats: Stats | None = None,
+               fonts: Callable | None = None):
+    """Draw a scene into an existing image, in place: scene point (0, 0) at pixel ``xy`` (integers) of
+    ``target`` (a numpy uint8 RGBA/RGB array, a glyphmask Image or a Pillow RGBA/RGB/L image, as for
+    draw_text); returns ``target``.
+
+    The scene (its background too, when it has one) is rendered as for
+    render_scene and composited source-over onto the target through
+    kernels.composite.over_layer; what falls outside the target is clipped.
+
+    >>> import numpy as np
+    >>> im = np.full((2, 4, 3), 255, np.uint8)
+    >>> _ = draw_scene(im, {"width": 2, "height": 2, "items": [
+    ...     {"type": "triangle", "points": [[0, 0], [2, 0], [0, 2]], "color": "#000"}]}, (1, 0))
+    >>> im[0].tolist()
+    [[255, 255, 255], [0, 0, 0], [128, 128, 128], [255, 255, 255]]
+    """
+    if (not isinstance(xy, (tuple, list)) or len(xy) != 2
+            or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in xy)):
+        check.fail("xy", f"expected (x, y) integer pixels, got {check.show(xy)}")
+    canvas = _render(scene, edge_masks, compositing, samples, True, tile, stats, fonts)
+    return composite_layer(target, canvas.data, int(xy[1]), int(xy[0]), linear=canvas.linear)
+
+
+def _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts) -> Canvas:
+    """The scene composited into a premultiplied Canvas."""
     sc = load_scene(scene, fonts=fonts)
     check_render_options(edge_masks, samples, compositing)
     n = samples or sc.samples
@@ -55,7 +88,7 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
         else:
             items[0].emit(builder)
     run(builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp)
-    return canvas.to_image()
+    return canvas
 
 
 def add_scene_subcommand(subparsers) -> None:
