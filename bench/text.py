@@ -49,7 +49,6 @@
    a new string (a counter in it) with warm glyphs, plain and stroked; Pillow
    ImageDraw.text with and without stroke_width=1 (Pillow caches nothing, so
    each of its calls strokes every glyph again).
-
 7. Colour emoji vs monochrome glyphs (--color-only runs just this): render_text
    of 12 emoji at 32 px (Noto Color Emoji COLR v1, the bundled emoji font, as
    the fallback of DejaVu Sans; and the CBDT test font's two emoji, Noto's
@@ -57,6 +56,9 @@
    480x48 canvas: warm (the same string: the plan replays, colour rasters
    composited) and cold (a new string each call, a fresh glyph cache and the
    colour caches emptied: every glyph read, painted or rasterized).
+8. Drawing into existing images (issue 17.1; --draw-only runs just this): draw_text
+   into a 600x32 RGBA array, a 1920x1080 RGB array and a Pillow image vs render_text of
+   the same string, warm and new, and Pillow's ImageDraw.text into the same image.
 
 Writes results_text.json and results_text.md (common.write_results, stem
 "results_text", so it sits beside raster.py's results.json without
@@ -840,6 +842,58 @@ def run_color(font, reps, min_sample, prog):
     return summary, raw, meta, "\n".join(L)
 
 
+def draw_entries(font, path):
+    """Section 7: draw_text into an existing image vs render_text of the same string (and Pillow's draw)."""
+    counter = itertools.count(1)
+
+    def fresh():
+        return f"{LINE[:-10]}{next(counter):010d}"
+
+    small = np.full((HEIGHT, WIDTH, 4), 255, np.uint8)
+    photo = np.random.default_rng(0).integers(0, 256, (1080, 1920, 3), dtype=np.uint8)
+    pil = PillowPeer(path)
+    pim = pil.Image.fromarray(photo, "RGB")
+    kw = dict(size=SIZE, anchor="ls")
+
+    def pillow_draw():
+        pil.ImageDraw.Draw(pim).text(ORIGIN, LINE, font=pil.font, fill=(0, 0, 0), anchor="ls")
+
+    return [common.Entry("render_text (memo hit)", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
+            common.Entry("draw_text into 600x32 RGBA", lambda: glyphmask.draw_text(small, ORIGIN, LINE, font, **kw)),
+            common.Entry("draw_text into 1920x1080 RGB", lambda: glyphmask.draw_text(photo, ORIGIN, LINE, font, **kw)),
+            common.Entry("draw_text into 1920x1080 Pillow RGB",
+                         lambda: glyphmask.draw_text(pim, ORIGIN, LINE, font, **kw)),
+            common.Entry("pillow ImageDraw.text into 1920x1080 RGB", pillow_draw),
+            common.Entry("render_text new string", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
+            common.Entry("draw_text new string into 1920x1080 RGB",
+                         lambda: glyphmask.draw_text(photo, ORIGIN, fresh(), font, **kw)),
+            common.Entry("draw_text off the image (1920x1080 RGB)",
+                         lambda: glyphmask.draw_text(photo, (-5000, 22), LINE, font, **kw))]
+
+
+def run_draw(font, path, reps, min_sample, prog):
+    entries = draw_entries(font, path)
+    raw = common.run_interleaved(entries, reps=reps, warmup=3, min_sample_s=min_sample, progress=prog("draw"))
+    print()
+    summary = {k: common.summarize(v) for k, v in raw.items()}
+    rows = []
+    for k in raw:
+        base = "render_text new string" if "new string" in k else "render_text (memo hit)"
+        r = common.paired_ratios(raw[k], raw[base])["ratio"]
+        rows.append([k, common.fmt_us(summary[k]["median"]),
+                     f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}", f"{r:.2f}x"])
+    L = ["## Drawing into existing images: draw_text vs render_text", "",
+         common.markdown_table(["case", "us", "min-max", "vs render_text"], rows, "lrrr"), "",
+         f"DejaVu Sans {SIZE} px, line \"{LINE}\", anchor \"ls\" at {ORIGIN} (render_text: {WIDTH}x{HEIGHT} on white, "
+         "the plan memo hit or a new string). draw_text composites black source-over onto the image in place: a "
+         f"{WIDTH}x{HEIGHT} RGBA array, a 1920x1080 RGB array of noise, the same as a Pillow image (a crop of "
+         "the ink box, drawn and pasted back); it has no memo (layout cache hit, glyph look-up and instance rows, "
+         "the coverage of the ink box, the composite). Pillow: ImageDraw.text into the Pillow image. Off the "
+         "image: the layout only. Ratios: medians against the render_text case of the same kind, one "
+         "interleaved run."]
+    return summary, raw, "\n".join(L)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench text", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (under ~30 s)")
@@ -850,6 +904,7 @@ def main(argv=None) -> int:
     ap.add_argument("--new-only", action="store_true", help="only the new-string cases and their split")
     ap.add_argument("--stroke-only", action="store_true", help="only outline text: stroked vs plain (section 6)")
     ap.add_argument("--color-only", action="store_true", help="only colour emoji vs monochrome glyphs (section 7)")
+    ap.add_argument("--draw-only", action="store_true", help="only draw_text into images vs render_text (section 8)")
     args = ap.parse_args(argv)
 
     t_start = time.perf_counter()
@@ -904,6 +959,15 @@ def main(argv=None) -> int:
         print(md)
         return 0
 
+    if args.draw_only:
+        draw, draw_raw, draw_md = run_draw(font, path, reps, min_sample, prog)
+        info["loadavg_end"] = list(os.getloadavg())
+        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + draw_md
+        common.write_results(out_dir, {"machine": info, "config": cfg, "draw_s": draw, "raw": {"draw": draw_raw}},
+                             md, stem="results_text_draw")
+        print(md)
+        return 0
+
     # 3 (first, so its own first call is truly cold for this process's plan memo).
     t0 = time.perf_counter()
     first = glyphmask.render_text("Sphinx of black quartz, judge my vow", font, cache=glyphmask.GlyphCache(), **RT_KW)
@@ -949,6 +1013,9 @@ def main(argv=None) -> int:
     # 7. Colour emoji vs monochrome.
     col, col_raw, col_meta, col_md = run_color(font, reps, min_sample, prog)
 
+    # 8. Drawing into existing images.
+    draw, draw_raw, draw_md = run_draw(font, path, reps, min_sample, prog)
+
     png, ink = compare_png(out_dir, font, positioned, path, with_skia)
 
     targets = []
@@ -972,16 +1039,16 @@ def main(argv=None) -> int:
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
     md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) + "\n\n" + new_md
-    md += "\n\n" + stroke_md + "\n\n" + col_md
+    md += "\n\n" + stroke_md + "\n\n" + col_md + "\n\n" + draw_md
     md += (f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
            f"{first_call_s * 1e3:.2f} ms.")
     data = {"machine": info, "config": cfg, "warm_line_s": warm, "uncached_s_per_glyph": unc["summary"],
             "cold_line_s": cold["summary"], "first_call_in_process_s": first_call_s, "targets": targets,
             "profile_s": prof, "profile_meta": prof_meta, "ink_boxes": ink,
             "new_string_s": new, "new_string_split_s": split, "stroke_s": stroke, "color_s": col,
-            "color_meta": col_meta,
+            "color_meta": col_meta, "draw_s": draw,
             "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw,
-                    "stroke": stroke_raw, "color": col_raw}}
+                    "stroke": stroke_raw, "color": col_raw, "draw": draw_raw}}
     jp, mp = common.write_results(out_dir, data, md, stem="results_text")
     print()
     print(md)

@@ -153,10 +153,12 @@ def fill_step(samples: int) -> int:
 
 def text_step(samples: int) -> int:
     """render_text and text_coverage: every bundled font, colour/background/gamma/linear/wrap options,
-    mixed-direction and complex-script text with fallback fonts; Canvas."""
+    mixed-direction and complex-script text with fallback fonts; Canvas; draw_text and composite_layer."""
+    import numpy as np
+
     from .font import list_fonts
-    from .image import Canvas
-    from .text import render_text, text_coverage
+    from .image import Canvas, composite_layer
+    from .text import draw_text, render_text, text_coverage
 
     n = 0
     for f in list_fonts():
@@ -181,7 +183,12 @@ def text_step(samples: int) -> int:
         canvas = Canvas(cov.shape[1], cov.shape[0], "#fff", linear=linear)
         canvas.draw_coverage(cov, "#204080c0")
         canvas.to_image()
-    return n + 4
+    for channels in (3, 4):  # drawing into images: RGB and RGBA targets, both blending spaces, a layer
+        for linear in (False, True):
+            target = np.zeros((12, 40, channels), np.uint8)
+            draw_text(target, (2, 10), "Hi", None, 12, samples=samples, linear=linear)
+            composite_layer(target, np.zeros((2, 2, 4), np.float32), linear=linear)
+    return n + 8
 
 
 def scene_step(samples: int) -> int:
