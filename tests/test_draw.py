@@ -329,3 +329,18 @@ def test_draw_scene_into_pillow_and_bad_xy():
     with pytest.raises(ValueError, match=r"xy: expected \(x, y\) integer pixels, got"):
         draw_scene(arr, SCENE, (0.5, 1))
     assert render_scene(SCENE).origin == (0.0, 0.0)
+
+
+def test_colour_glyphs_are_drawn_in_their_colours():
+    """Colour glyphs (the bundled COLR v1 emoji font as fallback) composite over the target as render_text
+    composites them over its own image: pasting render_text's output agrees within two levels (both round
+    the monochrome layer, then the colour raster, to uint8)."""
+    from glyphmask import emoji_font
+    kw = dict(size=24, fallback=[emoji_font()], anchor="la")
+    target = np.full((40, 120, 3), 255, np.uint8)
+    img = render_text("A🍎", **kw)
+    draw_text(target, (10 + img.origin[0], 5 + img.origin[1]), "A🍎", **kw)
+    expected = over_straight8(np.full((40, 120, 3), 255, np.uint8), img.array, 5, 10)
+    assert np.abs(target.astype(int) - expected.astype(int)).max() <= 2
+    rgb = target.astype(int)
+    assert (np.abs(rgb[..., 0] - rgb[..., 1]) > 60).any()   # a red apple, not a grey outline
