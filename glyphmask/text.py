@@ -359,6 +359,7 @@ def anchor_point(lay, anchor: str) -> tuple[float, float]:
     top and bottom of the ink (the baseline when nothing has ink). Pillow
     accepts t and b on single lines only; here they are the whole text's ink.
 
+    >>> from glyphmask import layout_text
     >>> lay = layout_text("Hello", size=20)
     >>> x, y = anchor_point(lay, "ls"); (x, y) == lay.origin
     True
