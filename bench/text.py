@@ -950,23 +950,15 @@ def main(argv=None) -> int:
         print(md)
         return 0
 
-    if args.stroke_only:
-        stroke, stroke_raw, stroke_md = run_stroke(font, path, reps, min_sample, prog)
-        info["loadavg_end"] = list(os.getloadavg())
-        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + stroke_md
-        common.write_results(out_dir, {"machine": info, "config": cfg, "stroke_s": stroke, "raw": {"stroke": stroke_raw}},
-                             md, stem="results_text_stroke")
-        print(md)
-        return 0
-
-    if args.draw_only:
-        draw, draw_raw, draw_md = run_draw(font, path, reps, min_sample, prog)
-        info["loadavg_end"] = list(os.getloadavg())
-        md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + draw_md
-        common.write_results(out_dir, {"machine": info, "config": cfg, "draw_s": draw, "raw": {"draw": draw_raw}},
-                             md, stem="results_text_draw")
-        print(md)
-        return 0
+    for only, name, run in ((args.stroke_only, "stroke", run_stroke), (args.draw_only, "draw", run_draw)):
+        if only:   # one section on its own: (summary, raw, markdown)
+            summary, raw, section_md = run(font, path, reps, min_sample, prog)
+            info["loadavg_end"] = list(os.getloadavg())
+            md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + section_md
+            common.write_results(out_dir, {"machine": info, "config": cfg, f"{name}_s": summary, "raw": {name: raw}},
+                                 md, stem=f"results_text_{name}")
+            print(md)
+            return 0
 
     # 3 (first, so its own first call is truly cold for this process's plan memo).
     t0 = time.perf_counter()

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from .options import parse_features, parse_variations
+from .options import ANCHOR_X, ANCHOR_Y, parse_features, parse_variations
 from .warmup import add_warmup_subcommand, compile_progress, reports_compiles, warmup_command
 
 __all__ = ["main"]
@@ -78,6 +78,7 @@ def _cmd_text(args) -> int:
     from .text import render_text
 
     format_for_path(args.output)  # a bad extension is refused before anything renders or compiles
+    origin, anchor = _position(args)
     text = sys.stdin.read() if args.text == "-" else args.text.replace("\\n", "\n")
     font = resolve_font(args.font)
     if args.variations is not None:
@@ -88,9 +89,22 @@ def _cmd_text(args) -> int:
                        line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
                        features=args.features, direction=args.direction, language=args.language,
                        samples=args.samples, gamma=args.gamma, linear=args.linear, stroke_width=args.stroke_width,
-                       stroke_color=args.stroke_color)
+                       stroke_color=args.stroke_color, origin=origin, anchor=anchor)
     render_text(text, options=opts).save(args.output)
     return 0
+
+
+def _position(args):
+    """(origin, anchor) of ``glyphmask text``: --x/--y place the anchor point (default "la", as Pillow's
+    ImageDraw.text) on the canvas; --anchor without them is refused (it would place nothing)."""
+    if (args.x is None) != (args.y is None):
+        raise ValueError(f"--{'y' if args.x is not None else 'x'}: missing, expected --x and --y together "
+                         "(the anchor point's position on the canvas, px)")
+    if args.x is None:
+        if args.anchor is not None:
+            raise ValueError("--anchor: expected with --x and --y (the point the anchor is placed at)")
+        return None, None
+    return (args.x, args.y), args.anchor or "la"
 
 
 def _cmd_fonts(args) -> int:
@@ -131,6 +145,10 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--background", default=None, help="CSS hex colour (default transparent)")
     t.add_argument("--width", type=int, default=None, help="canvas width (default: ink box plus padding)")
     t.add_argument("--height", type=int, default=None, help="canvas height (default: ink box plus padding)")
+    t.add_argument("--x", type=float, default=None, help="x of the anchor point on the canvas, px (with --y)")
+    t.add_argument("--y", type=float, default=None, help="y of the anchor point on the canvas, px (with --x)")
+    t.add_argument("--anchor", choices=[h + v for h in ANCHOR_X for v in ANCHOR_Y], default=None,
+                   help="which point of the text goes to --x/--y, Pillow's anchors (default la)")
     t.add_argument("--max-width", type=float, default=None, help="wrap lines at this width in px")
     t.add_argument("--align", choices=["left", "center", "right"], default="left")
     t.add_argument("--line-height", type=float, default=1.0, help="multiple of the font's line spacing")

@@ -357,7 +357,8 @@ class GlyphmaskApp(FastAPI):
             engine.results.put(etag, body)  # only an answered render reaches here: abandoned ones are dropped
             self.metrics.inc("glyphmask_renders_total")
         await _send(send, 200, body, {**headers, "content-type": MEDIA_TYPES[p.fmt],
-                                      "x-glyphmask-cache": "hit" if cached else "miss"})
+                                      "x-glyphmask-cache": "hit" if cached else "miss",
+                                      "x-glyphmask-origin": body.origin_header()})
 
     async def _scene(self, engine: Engine, body: bytes, scope, receive, send, deadline) -> None:
         fmt = _query_format(scope["query_string"])

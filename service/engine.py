@@ -24,7 +24,7 @@ import glyphmask
 from glyphmask import Font, GlyphCache, check, config, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.lru import LRUCache, all_caches
-from glyphmask.options import ALIGNS, TextOptions, parse_features, parse_variations
+from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_features, parse_variations
 
 from .settings import Settings
 
@@ -96,6 +96,13 @@ TEXT_FIELDS: tuple[TextField, ...] = (
                                                            "(0..256, to 1/64 px), round joins, drawn under the fill "
                                                            "(Pillow's stroke_width)"),
     TextField("stroke_color", "str", _D["stroke_color"], "CSS hex colour of the outline (default: color)"),
+    TextField("anchor", "choice", _D["anchor"], "Pillow's text anchor: horizontal l/m/r then vertical a/t/m/s/b/d "
+                                                "(la, mm, rs, ...), the point of the text placed at x, y; the "
+                                                "response header X-Glyphmask-Origin is its pixel position in the "
+                                                "image", tuple(h + v for h in ANCHOR_X for v in ANCHOR_Y)),
+    TextField("x", "number", None, "x of the anchor point on the canvas, px (with y, width and height; default: "
+                                   "the layout's own placement)"),
+    TextField("y", "number", None, "y of the anchor point on the canvas, px (with x, width and height)"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
@@ -344,6 +351,21 @@ def scene_work(scene) -> int:
 
 # -- the engine ------------------------------------------------------------------------------------------
 
+class RenderedText(bytes):
+    """An encoded text image (the response body, as cached) with ``origin``: the anchor point's pixel position
+    in the image (Image.origin), answered as the X-Glyphmask-Origin header."""
+
+    origin: tuple
+
+    def __new__(cls, data: bytes, origin):
+        self = super().__new__(cls, data)
+        self.origin = (float(origin[0]), float(origin[1]))
+        return self
+
+    def origin_header(self) -> str:
+        return "%r,%r" % tuple(round(c, 6) for c in self.origin)
+
+
 @dataclass(frozen=True)
 class PreparedText:
     """A validated text request: its ETag, text, TextOptions, format, work estimate and font loading."""
@@ -458,6 +480,7 @@ class Engine:
                 padding=v["padding"], features=parse_features(v["features"]), direction=v["direction"],
                 language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
                 stroke_width=v["stroke_width"], stroke_color=v["stroke_color"] or None,
+                origin=self._check_position(v), anchor=v["anchor"],
                 fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
         except ValueError as e:
             raise _invalid(str(e)) from None
@@ -468,6 +491,22 @@ class Engine:
                    fallback=s.fallback, format=v["format"])
         return PreparedText(_etag("text", key), text, opts, v["format"], work, served,
                             variations if font is None else None)
+
+    def _check_position(self, v: dict):
+        """(x, y) of the anchor point on a fixed canvas, or None; 422 naming the field otherwise."""
+        x, y = v["x"], v["y"]
+        if x is None and y is None:
+            return None
+        if x is None or y is None:
+            raise _bad("y" if x is not None else "x", None, "x and y together (the anchor point's position on "
+                       "the canvas, px)", got="nothing")
+        if v["width"] is None or v["height"] is None:
+            raise _bad("x, y", None, "with width and height (a position on a fixed canvas)", got=f"({x:g}, {y:g})")
+        lim = self.settings.max_side
+        for name, c in (("x", x), ("y", y)):
+            if not -lim <= c <= 2 * lim:
+                raise _bad(name, c, f"a number of px in {-lim}..{2 * lim}", got=f"{c:g}")
+        return (x, y)
 
     def _check_output(self, width: int, height: int, what: str) -> None:
         s = self.settings
@@ -487,8 +526,9 @@ class Engine:
         h = opts.height or math.ceil(y1) - math.floor(y0) + 2 * pad
         self._check_output(int(w), int(h), "width x height")
 
-    def render_text(self, p: PreparedText) -> bytes:
-        """The encoded image of a prepared request (not cached here: the caller caches what it answers)."""
+    def render_text(self, p: PreparedText) -> "RenderedText":
+        """The encoded image of a prepared request and where it sits (not cached here: the caller caches what
+        it answers)."""
         opts = p.options
         if p.variations is not None:
             opts = opts.replace(font=self.fonts.load_variant(p.served, p.variations))
@@ -496,7 +536,7 @@ class Engine:
             self._precheck_text(p.text, opts)
             img = render_text(p.text, options=opts, cache=self.glyph_cache)
             self._check_output(img.width, img.height, "width x height")
-            return img.encode(p.fmt)
+            return RenderedText(img.encode(p.fmt), img.origin)
         except ValueError as e:
             raise _invalid(str(e)) from None
 

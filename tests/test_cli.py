@@ -134,3 +134,27 @@ def test_text_help_offers_horizontal_directions_only():
     r = subprocess.run([sys.executable, "-m", "glyphmask", "text", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "--direction {ltr,rtl}" in r.stdout
     assert "ttb" not in r.stdout and "vertical text is not supported" in " ".join(r.stdout.split())
+
+
+def test_text_anchor_on_a_fixed_canvas(tmp_path):
+    """--x/--y place the anchor point (Pillow's "la" by default) on a --width x --height canvas: the library's
+    render_text(origin=, anchor=) pixels."""
+    from glyphmask import render_text
+    out = tmp_path / "a.png"
+    assert main(["text", "Hey", "--size", "20", "--width", "80", "--height", "40", "--x", "40", "--y", "20",
+                 "--anchor", "mm", "--background", "#fff", "-o", str(out)]) == 0
+    want = render_text("Hey", size=20, width=80, height=40, origin=(40.0, 20.0), anchor="mm", background="#fff")
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGBA")), want.array)
+    assert main(["text", "Hey", "--size", "20", "--width", "80", "--height", "40", "--x", "3", "--y", "4",
+                 "-o", str(out)]) == 0
+    la = render_text("Hey", size=20, width=80, height=40, origin=(3.0, 4.0), anchor="la")
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGBA")), la.array)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--x", "3"], "--y: missing, expected --x and --y together"),
+    (["--anchor", "mm"], "--anchor: expected with --x and --y"),
+])
+def test_text_anchor_needs_a_position(argv, needle, tmp_path, capsys):
+    assert main(["text", "x", *argv, "-o", str(tmp_path / "x.png")]) == 2
+    assert needle in capsys.readouterr().err

@@ -619,3 +619,28 @@ def test_scene_text_items_use_the_served_fonts(tmp_path):
     lib = glyphmask.scene.render_scene(dict(scene, items=[dict(item, font="Cantarell")]))
     assert (np.asarray(decode(named)) == lib.array).all()
     assert not (glyphmask.scene.render_scene(dict(scene, items=[item])).array == lib.array).all()  # DejaVu differs
+
+
+def test_text_anchor_and_position_on_a_fixed_canvas(client):
+    """anchor + x, y place the text as the library does; X-Glyphmask-Origin is the anchor point's pixel
+    position in the image (also on a cache hit), for cropped images too."""
+    q = {"text": "Hey", "size": 20, "width": 90, "height": 40, "x": 45, "y": 20.5, "anchor": "mm"}
+    r = client.get("/v1/text", params=q)
+    assert r.status_code == 200 and r.headers["x-glyphmask-origin"] == "45.0,20.5"
+    want = glyphmask.render_text("Hey", size=20, width=90, height=40, origin=(45.0, 20.5), anchor="mm")
+    np.testing.assert_array_equal(np.asarray(decode(r)), want.array)
+    again = client.get("/v1/text", params=q)
+    assert again.headers["x-glyphmask-cache"] == "hit" and again.headers["x-glyphmask-origin"] == "45.0,20.5"
+    crop = client.post("/v1/text", json={"text": "Hey", "size": 20, "anchor": "ls"})
+    x, y = glyphmask.render_text("Hey", size=20, anchor="ls").origin
+    assert crop.headers["x-glyphmask-origin"] == f"{round(x, 6)!r},{round(y, 6)!r}"
+
+
+@pytest.mark.parametrize("q,needle", [
+    ({"anchor": "xx"}, "anchor: got 'xx', expected one of 'la'"),
+    ({"x": 3, "width": 20, "height": 20}, "y: got nothing, expected x and y together"),
+    ({"x": 3, "y": 4}, "x, y: got (3, 4), expected with width and height"),
+    ({"x": 1e9, "y": 4, "width": 20, "height": 20}, "x: got 1e+09, expected a number of px"),
+])
+def test_text_anchor_errors_name_the_field(client, q, needle):
+    assert needle in error(client.get("/v1/text", params={"text": "a", **q}), 422, "invalid_field")

@@ -130,3 +130,13 @@ def test_conditional_get_and_errors_on_a_real_server(server):
     big = httpx.post(server + "/v1/scene", content=b"{" + b" " * (9 << 20) + b"}",
                      headers={"content-type": "application/json"})
     assert big.status_code == 413 and big.json()["error"] == "body_too_large"
+
+
+def test_anchor_placement_header_on_a_real_server(server):
+    """The placement of the image relative to its anchor reaches a client of the real server: a cropped
+    render's X-Glyphmask-Origin, pasted at P - origin, puts the anchor on P."""
+    r = httpx.get(server + "/v1/text", params={"text": "Anchor", "size": 18, "anchor": "mm"})
+    assert r.status_code == 200
+    x, y = map(float, r.headers["x-glyphmask-origin"].split(","))
+    from glyphmask import render_text
+    assert (x, y) == pytest.approx(render_text("Anchor", size=18, anchor="mm").origin, abs=1e-6)
