@@ -293,9 +293,23 @@ def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_sha
                     stats[6] += 1
                 k = k2
                 continue
-            _group_masks(k, k2, -1, (gr0, gr1, gc0, gc1), ty0, tx0, buf, full, entry_prim, entry_full, prim_kind,
-                         prim_e0, prim_e1, bbox, prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R,
-                         inv_dd, skip, kb, part, stats)
+            # The group's union written out here, not through _group_masks as render_over does: through the
+            # helper this kernel measured 5-10% slower (ratio of minima 1.10 over 12 interleaved runs of 10k
+            # triangles), written out 0.97 against the previous kernel.
+            fm = np.uint64(0) if _covering(k, k2, -1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
+            for i in range(gr0, gr1):
+                for j in range(gc0, gc1):
+                    buf[i - ty0, j - tx0] = fm
+            for kk in range(k, k2, -1):
+                if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
+                    stats[5] += (gr1 - gr0) * (gc1 - gc0)
+                    break
+                p = entry_prim[kk]
+                r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
+                c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
+                _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
+                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
+                              kb, part, stats, ())
             pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
             opaque = a >= 1.0
             for i in range(gr0, gr1):
