@@ -48,8 +48,8 @@ def _text_extent(item: dict) -> tuple[int, int]:
 
     it = Scene.from_json({"width": 1, "height": 1, "items": [item]}).items[0]
     lay = it.layout()
-    x1 = max(lay.bounds[2], lay.ink_bounds[2] if lay.ink_bounds else 0)
-    y1 = max(lay.bounds[3], lay.ink_bounds[3] if lay.ink_bounds else 0)
+    x1 = max(lay.bounds[2], lay.ink_bounds[2] + it.stroke_width if lay.ink_bounds else 0)
+    y1 = max(lay.bounds[3], lay.ink_bounds[3] + it.stroke_width if lay.ink_bounds else 0)
     return math.ceil(x1), math.ceil(y1)
 
 
@@ -89,6 +89,20 @@ def text_cases() -> dict:
           "color": "#0044aacc"}], pad=4)
     out["inter-over-shapes"]["items"].insert(0, {"type": "triangle", "points": [[0, 0], [170, 6], [20, 34]],
                                                  "color": "#ff880066"})
+    # Outline text (stroke_width, Pillow's meaning: the glyphs grown by the width, round joins, under the fill).
+    # The SVG strokes the outline twice as wide with paint-order="stroke"; with an opaque fill over it that is
+    # the same picture. Strokes stay above 1 px in SVG terms (tiny-skia draws thinner ones as hairlines).
+    out["dejavusans-stroked"] = _text_scene(
+        [{"type": "text", "text": "Outline 1 px", "size": 16, "at": [3, 19], "color": "#ffffff", "stroke_width": 1,
+          "stroke_color": "#1d2b53"},
+         {"type": "text", "text": "Outline 2.5 px", "size": 24, "at": qp(4.37, 49.61), "color": "#ffd700",
+          "stroke_width": 2.5, "stroke_color": "#000000"}], pad=4, background="#8fa0b0")
+    out["cantarell-stroked-wide"] = _text_scene(
+        [{"type": "text", "text": "Rag&", "font": "Cantarell-Regular", "size": 44, "at": qp(6.25, 46.5),
+          "color": "#7e2553", "stroke_width": 4.5}], pad=6)
+    out["inter-stroked-small"] = _text_scene(
+        [{"type": "text", "text": "Small outlined text 0123", "font": "InterVariable", "size": 11, "at": qp(2.5, 12.25),
+          "color": "#ffffff", "stroke_width": 0.75, "stroke_color": "#000000"}], background="#3a7d44")
     return out
 
 

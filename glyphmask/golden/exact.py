@@ -115,6 +115,53 @@ def _text_coverage(item, width: int, height: int) -> np.ndarray:
     return np.minimum(cov, 1.0)
 
 
+def _stroked_coverage(item, width: int, height: int) -> np.ndarray:
+    """Coverage of a text item's stroked glyphs (outline text: each glyph grown by stroke_width px, round
+    joins), from 4096 samples per pixel: 64-sample masks on an 8x finer grid of each glyph's fill OR its
+    outline (flattened at the fine scale, 1/1024 px) swept by a disc of 8 x stroke_width, the union over all
+    glyphs taken per sample. There is no closed form for the area of a grown outline; the sweep is checked
+    against a per-sample distance twin (tests/test_stroke_text.py), and 4096 samples put an edge pixel within
+    about 1/500 of its area."""
+    from ..flatten import flatten
+    from ..glyphstroke import sweep_segments
+    from ..raster import coverage, fill_batch
+
+    k, r = _SS, item.stroke_width
+    cov = np.zeros((height, width), np.float64)
+    x0, y0, x1, y1 = item.bounds()
+    t0, t1 = max(math.floor(y0) - 1, 0), min(math.ceil(y1) + 1, height)
+    l0, l1 = max(math.floor(x0) - 1, 0), min(math.ceil(x1) + 1, width)
+    if t1 <= t0 or l1 <= l0:
+        return cov
+    inside = np.zeros(((t1 - t0) * k, (l1 - l0) * k), np.uint64)
+    paths, sizes, mats, places = [], [], [], []
+    for g in item.layout().glyph_list():
+        path = g.font.glyph_path(g.gid)
+        b = path.bounds()
+        if b is None:
+            continue
+        s = item.size / g.font.units_per_em
+        gl, gr = max(math.floor(g.x + b[0] * s - r) - 1, l0), min(math.ceil(g.x + b[2] * s + r) + 1, l1)
+        gt, gb = max(math.floor(g.y - b[3] * s - r) - 1, t0), min(math.ceil(g.y - b[1] * s + r) + 1, t1)
+        if gr <= gl or gb <= gt:
+            continue
+        paths.append(path)
+        sizes.append(((gr - gl) * k, (gb - gt) * k))
+        mats.append((s * k, 0.0, 0.0, -s * k, (g.x - gl) * k, (g.y - gt) * k))
+        places.append(((gt - t0) * k, (gl - l0) * k))
+    if not paths:
+        return cov
+    segs = [flatten(p, m) for p, m in zip(paths, mats)]
+    off = np.concatenate(([0], np.cumsum([len(sg) for sg in segs])))
+    swept = sweep_segments(np.concatenate(segs), off, np.array(sizes), r * k, 64)
+    for f, sw, (y, x), (w, h) in zip(fill_batch(paths, sizes, transforms=mats, quality="mask64"), swept, places,
+                                     sizes):
+        inside[y:y + h, x:x + w] |= f | sw
+    fine = coverage(inside).astype(np.float64)
+    cov[t0:t1, l0:l1] = fine.reshape(t1 - t0, k, l1 - l0, k).mean(axis=(1, 3))
+    return cov
+
+
 def _item_coverages(item, width: int, height: int):
     """[(coverage (H, W) float64, premultiplied colour (4,))] of one item's exact geometry, or None."""
     from .. import scene as sc
@@ -137,7 +184,12 @@ def _item_coverages(item, width: int, height: int):
     if isinstance(item, sc.PathItem):
         return [(area(item.path, item.fill_rule), premultiply_color(item.color))]
     if isinstance(item, sc.TextItem):
-        return [(_text_coverage(item, width, height), premultiply_color(item.color))]
+        fill = [(_text_coverage(item, width, height), premultiply_color(item.color))]
+        if item.stroke_width <= 0:
+            return fill
+        stroke = item.color if item.stroke_color is None else item.stroke_color   # under the fill, as drawn
+        return [(_stroked_coverage(item, width, height), premultiply_color(stroke))] + (
+            [] if stroke == item.color else fill)
     return None  # polylines (overlapping pieces) and unknown item types: no exact reference
 
 
