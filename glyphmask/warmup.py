@@ -153,7 +153,8 @@ def fill_step(samples: int) -> int:
 
 def text_step(samples: int) -> int:
     """render_text and text_coverage: every bundled font, colour/background/gamma/linear/wrap options,
-    mixed-direction and complex-script text with fallback fonts; Canvas; draw_text and composite_layer."""
+    mixed-direction and complex-script text with fallback fonts, outline text; Canvas; draw_text and
+    composite_layer."""
     import numpy as np
 
     from .font import list_fonts
@@ -177,6 +178,10 @@ def text_step(samples: int) -> int:
     render_text("\u2067abc\u2069 \u202bdef\u202c", None, 16, direction="rtl", samples=samples)
     render_text("नमस्ते", "NotoSansDevanagari-Regular", 16, samples=samples)
     n += 3
+    # outline text: the stroke sweep (half-plane tile kernels) and the two-colour shading
+    render_text("Outline", None, 15.5, stroke_width=1.25, samples=samples)
+    render_text("Outline", None, 15.5, stroke_width=1.25, stroke_color="#c02010", background="#fff", samples=samples)
+    n += 2
     text_coverage("Wq", None, 300, samples=samples)  # large glyphs
     cov = text_coverage("Hello", None, 16, samples=samples)
     for linear in (False, True):  # coverage composited by the caller (Canvas)
