@@ -91,9 +91,13 @@ TEXT_OPTIONS_CACHE_ENTRIES = 1024
 #: accepted width, and the stacked canvas one miss batch of stroked glyphs is swept on (glyphmask.glyphstroke:
 #: at most this many pixels, 8 bytes each, and rows, which keeps every vertex within HALFPLANE_NEAR).
 MAX_STROKE_WIDTH = 256.0
-#: Work estimates (service budget, scene raster_work) count a stroked glyph raster as this many plain ones of its
-#: grown size: the sweep's quads and discs overlap near the outline (bench/text.py section 6: 8-10x at 16 px).
+#: Work estimates of a stroked glyph raster (glyphstroke.stroke_work: service budget, scene raster_work): this
+#: many plain rasters of its grown size (the sweep's pieces overlap near the outline; bench/text.py section 6:
+#: 8-10x at 16 px), plus its pieces' area: about STROKE_SEGMENTS * sqrt(size) flattened segments (DejaVu's "O":
+#: 240, 472 and 933 at 64, 256 and 1024 px), each a quad and a disc covering about (2w + 1)^2 px (measured:
+#: time grows as segments x w^2, 1.3 s for that "O" at 1024 px with w = 256).
 STROKE_WORK = 10
+STROKE_SEGMENTS = 30
 STROKE_BATCH_PIXELS = 4 * 1024 * 1024
 STROKE_BATCH_ROWS = 16384
 

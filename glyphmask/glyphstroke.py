@@ -21,7 +21,7 @@ from . import config
 from .flatten import flatten_batch
 from .samples import pattern
 
-__all__ = ["STROKE_STEPS", "stroke_units", "stroke_grow", "sweep_segments", "sweep_packed"]
+__all__ = ["STROKE_STEPS", "stroke_units", "stroke_grow", "stroke_work", "sweep_segments", "sweep_packed"]
 
 #: Stroke widths are quantised to 1/STROKE_STEPS px (FreeType's stroker takes 26.6 fixed point, as Pillow passes
 #: it): one glyph-cache entry per quantised width.
@@ -48,6 +48,18 @@ def stroke_grow(units: int) -> int:
     (2, 1, 0)
     """
     return -(-int(units) // STROKE_STEPS)
+
+
+def stroke_work(size: float, width: float, samples: int) -> float:
+    """Sample-pixels one glyph stroked by ``width`` px at ``size`` px per em is counted as (work budgets):
+    config.STROKE_WORK plain rasters of the grown glyph plus the sweep's pieces (see config.STROKE_SEGMENTS).
+
+    >>> stroke_work(16, 1, 16)    # 18^2 x 16 x 10 + 30 x 4 x 3^2 x 16
+    69120.0
+    """
+    grown = (size + 2.0 * width) ** 2
+    pieces = config.STROKE_SEGMENTS * size ** 0.5 * (2.0 * width + 1.0) ** 2
+    return float(samples * (config.STROKE_WORK * grown + pieces))
 
 
 def sweep_segments(segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, radius: float,

@@ -23,6 +23,7 @@ from typing import Any, Callable, Mapping
 import glyphmask
 from glyphmask import Font, GlyphCache, check, config, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
+from glyphmask.glyphstroke import stroke_work
 from glyphmask.lru import LRUCache, all_caches
 from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_features, parse_variations, text_options
 
@@ -325,23 +326,23 @@ def text_work(text: str, size: float, samples: int, width: int | None, height: i
               stroke_width: float = 0.0) -> int:
     """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
     each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
-    Outline text: glyphs grown by the stroke on every side, each raster config.STROKE_WORK times dearer, plus
-    the plain layer drawn over it.
+    Outline text adds each distinct character's stroked raster (glyphstroke.stroke_work: it grows with the
+    width squared) and each instance's draw of the grown glyph.
 
     >>> text_work("abca", 10, 16, None, None)       # 3 rasters x 100 px x 16 + 4 draws x 100 px
     5200
-    >>> text_work("abca", 10, 16, None, None, 1.0)  # + 3 stroked rasters x 144 px x 16 x 10 + 4 draws x 144 px
-    74896
+    >>> text_work("abca", 10, 16, None, None, 1.0)  # + 3 x stroke_work(10, 1, 16) + 4 draws x 144 px
+    115879
     """
     area = size * size
-    grown = (size + 2 * stroke_width) ** 2
     canvas = width * height if width is not None and height is not None else None
     if canvas is not None:
-        area, grown = min(area, canvas), min(grown, canvas)
+        area = min(area, canvas)
     glyphs = len(set(text) - {"\n", " "})
     work = glyphs * area * samples + len(text) * area + (canvas or 0)
-    if stroke_width > 0:
-        work += glyphs * grown * samples * config.STROKE_WORK + len(text) * grown
+    if stroke_width > 0:   # the raster is whole however little is visible; draws are clipped to the canvas
+        grown = (size + 2 * stroke_width) ** 2
+        work += glyphs * stroke_work(size, stroke_width, samples) + len(text) * min(grown, canvas or grown)
     return int(work)
 
 
@@ -467,8 +468,10 @@ class Engine:
                        got=f"{v['stroke_width']:g}")
         work = text_work(text, size, v["samples"], v["width"], v["height"], v["stroke_width"])
         if work > s.max_work:
-            raise _bad("text x size x samples", None, f"at most {s.max_work:.3g} (shorter text, a smaller size, "
-                       "16 samples, or a width and height that clip it)",
+            stroked = v["stroke_width"] > 0
+            raise _bad(f"text x size x samples{' x stroke_width' if stroked else ''}", None,
+                       f"at most {s.max_work:.3g} (shorter text, a smaller size, 16 samples"
+                       f"{', a thinner stroke' if stroked else ''}, or a width and height that clip it)",
                        got=f"about {work:.3g} sample-pixels of work", code="over_budget")
         served = self.fonts.find(v["font"])
         try:

@@ -426,3 +426,14 @@ def test_scene_text_item_bad_stroke(extra, needle):
     with pytest.raises(SceneError) as e:
         load_scene({"width": 10, "height": 10, "items": [dict(STROKED_ITEM, **extra)]})
     assert needle in str(e.value)
+
+
+def test_service_budget_counts_the_stroke(client):
+    """A 256 px stroke around a 1024 px glyph is about 4e9 sample-pixels of sweep (1.3 s measured), over the
+    default budget of 2^31; the same glyph plain, or with a 16 px stroke, is within it."""
+    from glyphmask.service.engine import text_work
+
+    assert text_work("O", 1024, 16, None, None, 256) > 2 ** 31 > text_work("O", 1024, 16, None, None, 16)
+    r = client.get("/v1/text", params={"text": "O", "size": 1024, "stroke_width": 256})
+    assert r.status_code == 422 and r.json()["error"] == "over_budget", r.text
+    assert "text x size x samples x stroke_width" in r.json()["detail"] and "a thinner stroke" in r.json()["detail"]

@@ -679,13 +679,15 @@ class TextItem(Item):
     def raster_work(self, width: int, height: int, samples: int) -> int:
         """Sample-pixels of the glyph rasters drawing this item makes: each distinct glyph whose em box
         can touch the canvas is rasterized whole (about size^2 px), however little of it is visible;
-        a stroked glyph grows by the width on every side and costs config.STROKE_WORK plain rasters."""
+        a stroked glyph adds glyphstroke.stroke_work."""
         g, s, r = self.layout().glyphs, self.size, self.stroke_width
         near = (g["x"] > -2 * s - r) & (g["x"] < width + s + r) & (g["y"] > -s - r) & (g["y"] < height + 2 * s + r)
         distinct = len(np.unique(g["font"][near].astype(np.uint64) << 32 | g["gid"][near]))
         work = distinct * math.ceil(s + 2) ** 2 * samples
         if r > 0:
-            work += distinct * math.ceil(s + 2 + 2 * r) ** 2 * samples * config.STROKE_WORK
+            from ..glyphstroke import stroke_work
+
+            work += distinct * stroke_work(s + 2, r, samples)
         return int(work)
 
     def font_file(self) -> str:
