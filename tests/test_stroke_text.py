@@ -437,3 +437,22 @@ def test_service_budget_counts_the_stroke(client):
     r = client.get("/v1/text", params={"text": "O", "size": 1024, "stroke_width": 256})
     assert r.status_code == 422 and r.json()["error"] == "over_budget", r.text
     assert "text x size x samples x stroke_width" in r.json()["detail"] and "a thinner stroke" in r.json()["detail"]
+
+
+def test_draw_text_stroke_equals_render_text():
+    """draw_text composites each layer into the uint8 target (rounded once per layer); render_text shades both
+    layers from their coverages: within 2 levels (two roundings of half a level, and 8-bit stroke colour)."""
+    from glyphmask import draw_text
+
+    target = np.empty((40, 150, 4), np.uint8)
+    target[...] = (240, 224, 208, 255)
+    draw_text(target, (5.25, 29.5), "Drawn Wg", size=27, anchor="ls", color="#fff", stroke_width=2.25,
+              stroke_color="#204080")
+    want = render_text("Drawn Wg", size=27, origin=(5.25, 29.5), width=150, height=40, color="#fff",
+                       stroke_width=2.25, stroke_color="#204080", background="#f0e0d0").array
+    d = np.abs(target.astype(int) - want.astype(int))
+    assert d.max() <= 2 and (d > 0).mean() < 0.05
+    plain = target.copy()
+    plain[...] = (240, 224, 208, 255)
+    draw_text(plain, (5.25, 29.5), "Drawn Wg", size=27, anchor="ls", color="#fff")
+    assert (plain != target).any()
