@@ -29,8 +29,7 @@ from .colorglyphs import classify
 from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, Target, srgb_to_linear
-from .kernels.composite import decode_table, over_premul_rgba8, shade_lut
-from .kernels.layers import shade_fill_over
+from .kernels.composite import decode_table, over_premul_rgba8, shade_fill_over, shade_lut
 from .kernels.window import (COVERAGE, OVER, SHADE, instance_rows, pack_windows16, window_kernel,
                              window_tables16, window_tables64)
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options

@@ -8,8 +8,9 @@ Two kinds of destination:
   draws into them: ``over_store`` is the one blend that writes such a pixel, from a premultiplied source
   over a straight destination; ``shade_px`` (colour over a background colour, render_text's shading),
   ``over_coverage8`` (a colour at per-pixel coverage, draw_text) and ``over_layer`` (a premultiplied RGBA
-  raster in the blending space: stroke layers, scenes) and ``over_premul_rgba8`` (colour glyphs: a
-  premultiplied RGBA8 raster in sRGB values) all end in it.
+  raster in the blending space: stroke layers, scenes), ``over_premul_rgba8`` (colour glyphs: a
+  premultiplied RGBA8 raster in sRGB values) and ``shade_fill_over`` (outline text: the fill over the
+  stroke over the background, from both coverages) all end in it.
 
 Blending is in the values given: sRGB values by default, linear light when ``linear`` (the colours are then
 linear, destination pixels are decoded through ``decode_table(True)`` and results encoded back to sRGB).
@@ -21,7 +22,7 @@ from ._jit import jit, jit_inline
 
 __all__ = ["srgb_encode", "srgb_decode", "srgb_to_linear", "decode_table", "over_premul", "over_coverage",
            "over_store", "shade_px", "shade_lut", "over_coverage8", "over_layer", "over_premul_rgba8",
-           "to_straight_rgba8"]
+           "shade_fill_over", "to_straight_rgba8"]
 
 
 @jit_inline
@@ -248,3 +249,44 @@ def over_premul_rgba8(out, src, top, left, linear):
             ti, tj = top + i, left + j
             br, bg, bb, ba = _dest(out, ti, tj, dec)
             over_store(s0, s1, s2, sa, br, bg, bb, ba, linear, out, ti, tj)
+
+
+@jit
+def shade_fill_over(cov_f, cov_s, fg, sc, bg, inv_gamma, linear, levels, lut32, out, out32):
+    """Where ``cov_f`` > 0, out = fg at cov_f over (sc at cov_s over bg), from both coverages (outline text).
+
+    ``out`` holds the stroke layer as the window kernel shaded it (sc at cov_s over bg: exact wherever the fill
+    does not reach); pixels the fill touches are shaded again from both coverages, so nothing is rounded twice.
+    Colours are straight (r, g, b, a) in the blending space (linear light when ``linear``); coverages are raised
+    to ``inv_gamma`` first, as one-layer text shades them. Most such pixels lie wholly inside the stroke
+    (cov_s = 1) at a coverage of k / ``levels``: they take lut32[k] (shade_lut of fg over the full stroke
+    colour) instead of the blend; ``out32`` is ``out`` viewed as uint32 pixels.
+    """
+    H, W = cov_f.shape
+    for i in range(H):
+        for j in range(W):
+            cf = np.float64(cov_f[i, j])
+            if cf == 0.0:
+                continue
+            cs = np.float64(cov_s[i, j])
+            if cs == 1.0:
+                t = cf * levels
+                k = int(t)
+                if k == t:
+                    out32[i, j] = lut32[k]
+                    continue
+            if inv_gamma != 1.0:
+                cf = cf ** inv_gamma
+                cs = cs ** inv_gamma
+            # The stroke over the background, kept premultiplied (d0..d2, da), is the destination of the fill.
+            a_s = sc[3] * cs
+            k_s = bg[3] * (1.0 - a_s)
+            da = a_s + k_s
+            sa = fg[3] * cf
+            k = da * (1.0 - sa)
+            a = sa + k
+            # over_store of the fill over the straight stroke-over-background colour (d / da): written with
+            # the premultiplied destination so a transparent one (da = 0) needs no division.
+            f = 1.0 - sa
+            over_store(fg[0] * sa + (sc[0] * a_s + bg[0] * k_s) * f, fg[1] * sa + (sc[1] * a_s + bg[1] * k_s) * f,
+                       fg[2] * sa + (sc[2] * a_s + bg[2] * k_s) * f, a, 0.0, 0.0, 0.0, 0.0, linear, out, i, j)
