@@ -333,8 +333,34 @@ def clipping_cases() -> dict:
     return out
 
 
+# -- colour glyphs (drawn by render_text: golden/README.md, glyphmask.golden.cases.TextCase) -------------
+
+def color_cases() -> dict:
+    """COLR v1 and v0 test fonts (tests/data, tools/gen_color_fonts.py), the bundled Noto Color Emoji and the
+    CBDT test font, at an integer and a fractional pen, black text (resvg paints the foreground black).
+    COLR glyphs whose paints resvg does not draw are left out: sweep gradients (g), composite modes
+    (n-r), the foreground at half alpha (u); repeating gradients (c, f) too, whose wraps are colour jumps
+    a float rounding puts on either side of a pixel centre."""
+    fonts = {"colr1": ("tests/data/colr1.ttf", "abdehijklmst"), "colr0": ("tests/data/colr0.ttf", "AB"),
+             "emoji": ("NotoColorEmoji", "🍎👍🌈🔥🎉🚀"), "cbdt": ("tests/data/cbdt.ttf", "😀🍎")}
+    out = {}
+    for key, (font, text) in fonts.items():
+        for size, at in ((40, (4, 44)), (17, (q(3.25), q(20.5625)))):
+            w = math.ceil(len(text) * size * (1.3 if key in ("emoji", "cbdt") else 1.05)) + 8
+            out[f"{key}-{size}px"] = {"width": w, "height": math.ceil(size * 1.45), "background": "#ffffff",
+                                      "render_text": {"text": text, "font": font, "size": size, "at": list(at),
+                                                      "color": "#000000"},
+                                      "_golden": {"criteria": ["a"], "why": "colour glyphs: no exact reference"}}
+            if key == "cbdt":   # the 109 ppem PNGs shrunk 2.7x and 6.4x: two resampling filters
+                out[f"{key}-{size}px"]["_golden"].update(tolerance={"max_diff": 128}, why=(
+                    "colour glyphs: no exact reference. Bitmap: glyphmask low-passes (Lanczos widened by the "
+                    "reduction), resvg interpolates a few source pixels; at an internal edge of contrast C through "
+                    "a pixel's middle they differ by up to C/2 = 128"))
+    return out
+
+
 TOPICS = {"text": text_cases, "glyphs": glyph_cases, "triangles": triangle_cases, "lines": line_cases,
-          "paths": path_cases, "clipping": clipping_cases}
+          "paths": path_cases, "clipping": clipping_cases, "color": color_cases}
 
 
 def build_cases(root: str = HERE) -> list[str]:

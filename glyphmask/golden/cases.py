@@ -9,8 +9,8 @@ import os
 import sys
 from dataclasses import dataclass
 
-__all__ = ["GoldenError", "Tolerance", "TOLERANCES", "DEFAULT_TOLERANCE", "Case", "default_root", "discover",
-           "load_case", "tolerance_for"]
+__all__ = ["GoldenError", "Tolerance", "TOLERANCES", "DEFAULT_TOLERANCE", "Case", "TextCase", "default_root",
+           "discover", "load_case", "tolerance_for"]
 
 
 class GoldenError(ValueError):
@@ -48,6 +48,11 @@ TOLERANCES = {
     "paths": Tolerance(max_diff=97, ratio=1.4),
     "glyphs": Tolerance(max_diff=97, ratio=2.0),
     "text": Tolerance(max_diff=97, ratio=1.4),
+    # Colour glyphs (TextCase, criterion (a) only): each layer's edges as the glyphs above (2Q + C + 1);
+    # where layers meet, both renderers blend the same two colours, so an inner edge's coverage difference
+    # scales the colour difference by at most 1: the bound is unchanged. Gradients: both evaluate at pixel
+    # centres from the same 8-bit stops (a level or two of rounding, within the bound).
+    "color": Tolerance(max_diff=97, ratio=2.0),
 }
 DEFAULT_TOLERANCE = Tolerance(max_diff=97, ratio=2.0)
 
@@ -99,8 +104,71 @@ def _matches(case: Case, pattern: str) -> bool:
     return "/" not in pattern and (fnmatch.fnmatchcase(case.name, pattern) or fnmatch.fnmatchcase(case.topic, pattern))
 
 
+class TextCase:
+    """A case drawn by ``render_text`` instead of a scene: colour glyphs (COLR, CBDT), which scene items, one
+    colour per shape, do not draw. JSON: {"width", "height", "background", "render_text": {"text", "font",
+    "size", "at": [x, y], "color"}}; "font" is a bundled font name or a path relative to the repository
+    (the golden root's parent). Its SVG is one ``<text>``: resvg shapes and paints the colour glyphs itself
+    (it draws COLR v0/v1 layers, solid fills, linear and radial gradients, transforms and clip boxes, and
+    CBDT bitmaps; not sweep gradients, PaintComposite modes or the foreground colour, so no case uses them).
+    There is no exact reference: criterion (a) only.
+    """
+
+    items = ()   # nothing for the exact reference
+
+    def __init__(self, data: dict, root: str, where: str):
+        from ..color import parse_color
+        from ..font import resolve_font
+
+        try:
+            self.width, self.height = int(data["width"]), int(data["height"])
+            rt = dict(data["render_text"])
+            self.text, self.size = str(rt["text"]), float(rt["size"])
+            self.at = (float(rt["at"][0]), float(rt["at"][1]))
+            self.color = rt.get("color", "#000000")
+            bg = data.get("background")
+            self.background = None if bg is None else parse_color(bg, "background")
+            self._bg = bg
+            name = rt["font"]
+            path = os.path.join(os.path.dirname(os.path.abspath(root)), name)
+            self.font = resolve_font(path if os.path.exists(path) else name)
+        except (KeyError, TypeError, ValueError, IndexError, OSError) as e:
+            raise GoldenError(f"{where}: not a render_text case ({type(e).__name__}: {e})") from None
+
+    def font_files(self) -> list[str]:
+        """The font for resvg, which reads sfnt only: a WOFF/WOFF2 file as its decompressed sfnt in a temp file."""
+        path = self.font.path
+        with open(path, "rb") as f:
+            if f.read(4) not in (b"wOFF", b"wOF2"):
+                return [path]
+        import tempfile
+
+        out = os.path.join(tempfile.gettempdir(), f"glyphmask-golden-{self.font.identity[0]}.ttf")
+        if not os.path.exists(out):
+            tmp = f"{out}.{os.getpid()}"
+            with open(tmp, "wb") as f:
+                f.write(self.font.sfnt_data)
+            os.replace(tmp, out)
+        return [out]
+
+    def to_svg(self) -> str:
+        from xml.sax.saxutils import escape
+
+        W, H = self.width, self.height
+        bg = "" if self._bg is None else f'<rect width="{W}" height="{H}" fill="{self._bg}"/>\n'
+        return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}">\n{bg}'
+                f'<text font-family="{escape(self.font.family)}" font-size="{self.size:g}" x="{self.at[0]:g}" '
+                f'y="{self.at[1]:g}" fill="{self.color}">{escape(self.text)}</text>\n</svg>')
+
+    def render(self):
+        from ..text import render_text
+
+        return render_text(self.text, self.font, self.size, origin=self.at, width=self.width, height=self.height,
+                           color=self.color, background=self._bg)
+
+
 def load_case(case: Case):
-    """(Scene, meta): the case's scene and its "_golden" object ({} when absent)."""
+    """(Scene or TextCase, meta): the case's scene and its "_golden" object ({} when absent)."""
     from ..scene import Scene
 
     try:
@@ -110,7 +178,8 @@ def load_case(case: Case):
         raise GoldenError(f"{case.id}: cannot read the scene ({e})") from None
     meta = data.get("_golden", {}) if isinstance(data, dict) else {}
     try:
-        scene = Scene.from_json(data)
+        scene = TextCase(data, case.root, case.id) if isinstance(data, dict) and "render_text" in data \
+            else Scene.from_json(data)
     except ValueError as e:
         raise GoldenError(f"{case.id}: {e}") from None
     crit = meta.get("criteria", ["a", "b"])

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cases import Case, GoldenError, _progress, default_root, discover, load_case, tolerance_for
+from .cases import Case, GoldenError, TextCase, _progress, default_root, discover, load_case, tolerance_for
 from .exact import exact_image, premultiply_color
 from .reference import decode_png
 from .report import CheckResult, write_report, write_triptych
@@ -197,9 +197,10 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
         res.passed = False
         res.problems.append(f"reference is {ref.shape[1]}x{ref.shape[0]}, scene is {scene.width}x{scene.height}")
         return res
-    actual_rgba = render_scene(scene).array
+    text_case = isinstance(scene, TextCase)   # colour glyphs: drawn by render_text, no exact reference
+    actual_rgba = (scene.render() if text_case else render_scene(scene)).array
     expected, actual = premultiply(ref), premultiply(actual_rgba)
-    exact = exact_image(scene, meta.get("reference"))
+    exact = None if text_case else exact_image(scene, meta.get("reference"))
     bg = (premultiply_color(scene.background) if scene.background is not None else np.zeros(4)) * 255.0
     fig = compare(expected, actual, exact, bg)
     res.max_diff, res.mean_diff, res.active_pixels = fig["max_diff"], fig["mean_diff"], fig["active_pixels"]
