@@ -385,8 +385,29 @@ def _mul(a, b):
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
 
+def _leaves(node, out: set) -> set:
+    """Glyph ids of every PaintGlyph under ``node``."""
+    kind = node[0]
+    if kind == "glyph":
+        out.add(node[1])
+        _leaves(node[2], out)
+    elif kind == "layers":
+        for c in node[1]:
+            _leaves(c, out)
+    elif kind in ("transform", "clip"):
+        _leaves(node[2], out)
+    elif kind == "composite":
+        _leaves(node[2], out)
+        _leaves(node[3], out)
+    return out
+
+
 def _box(font, paint) -> tuple | None:
     """Font-unit box of what ``paint`` can cover: glyph boxes under their transforms, cut by clip boxes."""
+    gids = sorted(_leaves(paint, set()))
+    if gids:
+        font.glyph_outlines(gids)   # every layer's outline in one read (glyph_bounds below then reads nothing)
+
     def walk(node, m):
         kind = node[0]
         if kind == "glyph":
