@@ -37,12 +37,14 @@ from typing import NamedTuple
 import numpy as np
 
 from . import config
+from ._emoji_data import EMOJI_PRESENTATION
 from .fonttables import FontTable
 from .font import FontError
 from .lru import LRUCache
 
 __all__ = ["ColorGlyphError", "Bitmap", "ColorGlyph", "Undrawable", "COMPOSITE_MODES", "color_formats",
-           "color_table", "color_glyph", "color_box", "ink_box", "raster_box", "classify", "palette_count"]
+           "color_table", "color_glyph", "color_box", "ink_box", "raster_box", "classify", "palette_count",
+           "defer_to_color_font"]
 
 #: PaintComposite modes, by their COLR v1 number (all are drawn: Porter-Duff, separable and HSL blends).
 COMPOSITE_MODES = ("clear", "src", "dest", "src_over", "dest_over", "src_in", "dest_in", "src_out", "dest_out",
@@ -589,3 +591,49 @@ def _classify(lay, palette):
                                   lay.fonts[fi[k]].glyph_bounds(int(gids[k])) is not None)
                        for k, reason in sorted(bad))
     return (colour if colour.any() else None), undrawable
+
+
+# -- emoji presentation in font fallback ---------------------------------------------------------
+
+_ANY_COLOR = FontTable(lambda font: bool(_tables(font).has.any()))
+_EP_LO = np.array([a for a, _ in EMOJI_PRESENTATION], np.uint32)
+_EP_HI = np.array([b for _, b in EMOJI_PRESENTATION], np.uint32)
+
+
+def defer_to_color_font(g: np.ndarray, fonts: tuple, k: int, utf32: np.ndarray, end: int) -> int:
+    """Hand emoji to a colour font of the fallback chain: glyphs ``g`` (shaping.GLYPH_DTYPE, clusters
+    ascending, shaped with fonts[k]) of clusters that ask for emoji presentation (their first character has
+    Emoji_Presentation=Yes, UTS #51, or the cluster holds U+FE0F and no U+FE0E) get glyph id 0 when fonts[k]
+    has no colour glyph for them and a later font with colour glyphs maps that first character, so the
+    fallback shapes them with it (DejaVu Sans maps a monochrome U+1F600). ``utf32``: the paragraph's code
+    points. Returns how many glyphs were handed on; ``g`` is changed in place."""
+    later = [f for f in fonts[k + 1:] if _ANY_COLOR(f)]
+    if not later or not len(g):
+        return 0
+    cl = g["cluster"]
+    starts = np.flatnonzero(np.concatenate(([True], cl[1:] != cl[:-1])))
+    first = utf32[cl[starts]]
+    i = np.searchsorted(_EP_LO, first, side="right") - 1
+    want = (i >= 0) & (first <= _EP_HI[np.maximum(i, 0)])
+    vs = np.flatnonzero((utf32 == 0xFE0F) | (utf32 == 0xFE0E))
+    if not want.any() and not vs.size:
+        return 0
+    cend = np.append(cl[starts[1:]], end)
+    mine = color_table(fonts[k])
+    n = 0
+    for s in range(len(starts)):
+        a, b = int(cl[starts[s]]), int(cend[s])
+        sel = vs[(vs >= a) & (vs < b)]
+        wants = bool(want[s])
+        if sel.size:
+            wants = 0xFE0F in utf32[sel] and 0xFE0E not in utf32[sel]
+        if not wants:
+            continue
+        rows = slice(starts[s], starts[s + 1] if s + 1 < len(starts) else len(g))
+        gids = g["gid"][rows]
+        if (gids == 0).any() or mine[gids].any():
+            continue
+        if any(f.glyph_id(int(first[s])) for f in later):
+            g["gid"][rows] = 0
+            n += rows.stop - rows.start
+    return n

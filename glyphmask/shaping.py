@@ -28,6 +28,7 @@ import numpy as np
 from fontTools import unicodedata as ftud
 
 from . import bidi, cancel, check, config
+from .colorglyphs import defer_to_color_font
 from .font import Font, FontError, default_font, resolve_font
 from .hbarray import ShapingFailed, shape_run
 from .kernels._jit import jit
@@ -336,6 +337,8 @@ def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
 def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarray:
     """Glyphs for text[start:end], fonts[k:] tried in order for the clusters each lacks."""
     g, bad = _hb_shape(fonts[k], ctx, start, end, run, k, ri)
+    if k + 1 < len(fonts) and not ctx.text.isascii():   # emoji to a colour font of the chain (UTS #51)
+        bad += defer_to_color_font(g, fonts, k, np.frombuffer(ctx.utf32, np.uint32), end)
     if not bad:
         return g
     spans = _bad_spans(g, end)

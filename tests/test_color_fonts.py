@@ -359,3 +359,23 @@ def test_service_draws_emoji_in_colour():
     assert r.status_code == 200
     img = np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA")).astype(int)
     assert ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).sum() > 50     # the red apple
+
+
+# -- emoji presentation steers fallback (UTS #51) -----------------------------------------------
+
+def test_emoji_presentation_prefers_the_colour_font():
+    """DejaVu Sans maps a monochrome U+1F600 and U+2764; with the emoji font in the chain, U+1F600
+    (Emoji_Presentation=Yes) and U+2764 U+FE0F come from it in colour, U+2764 alone and U+2764 U+FE0E
+    (text presentation) stay DejaVu's."""
+    from glyphmask.font import default_font, emoji_font
+
+    dv, em = default_font(), emoji_font()
+    for text, want in (("😀", em), ("❤\ufe0f", em), ("❤", dv), ("❤\ufe0e", dv), ("a😀b", None)):
+        lay = layout_text(text, dv, 32, fallback=[em])
+        fonts = [lay.fonts[f] for f in lay.glyphs["font"].tolist()]
+        if want is None:
+            assert fonts == [dv, em, dv]
+        else:
+            assert fonts[0] is want, text
+        assert lay.missing == () and lay.undrawable == ()
+    assert [lay.fonts[f] for f in layout_text("😀", dv, 32).glyphs["font"].tolist()] == [dv]   # no colour font
