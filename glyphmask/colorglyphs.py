@@ -170,11 +170,24 @@ def _read_tables(font) -> _Tables:
     return _Tables(tuple(formats), colr, v0, v1, clips, palettes, tuple(strikes), has, names, svg & ~has)
 
 
-_TABLES = FontTable(lambda font: font._once("colour tables", lambda: _read_tables(font)))
+def _load_tables(font) -> tuple:
+    """(tables, None), or (no colour, the FontError's message) for colour tables fontTools cannot read."""
+    try:
+        return font._once("colour tables", lambda: _read_tables(font)), None
+    except FontError as e:
+        none = np.zeros(font.num_glyphs, np.bool_)
+        return _Tables((), None, {}, {}, {}, (), (), none, {}, none), str(e)
+
+
+_TABLES = FontTable(_load_tables)   # read once per Font, a failure too (drawn from outlines, reported)
 
 
 def _tables(font) -> _Tables:
-    return _TABLES(font)
+    """The font's colour tables; FontError where they are corrupt (the API functions raise it)."""
+    t, err = _TABLES(font)
+    if err is not None:
+        raise FontError(err)
+    return t
 
 
 def color_table(font) -> np.ndarray:
@@ -513,7 +526,7 @@ def _png_size(png: bytes, label: str) -> tuple[int, int]:
 def ink_box(font, gid: int) -> tuple | None:
     """Font-unit ink box of glyph ``gid``: its outline's, grown by its colour glyph's box (layout's ink bounds)."""
     b = font.glyph_bounds(gid)
-    if _tables(font).has[gid]:
+    if _TABLES(font)[0].has[gid]:
         try:
             b = _union((b, color_box(font, gid)))
         except ColorGlyphError:
@@ -564,8 +577,9 @@ def classify(lay, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
 
 
 def _classify(lay, palette):
-    tables = [_tables(f) for f in lay.fonts]
-    if not any(t.has.any() or t.svg_only.any() for t in tables):
+    loaded = [_TABLES(f) for f in lay.fonts]
+    tables = [t for t, _ in loaded]
+    if not any(t.has.any() or t.svg_only.any() or err for t, err in loaded):
         return None, ()
     g = lay.glyphs
     fi, gids = g["font"].astype(np.int64), g["gid"].astype(np.int64)
@@ -574,6 +588,10 @@ def _classify(lay, palette):
     for f, t in enumerate(tables):
         sel = fi == f
         if not sel.any():
+            continue
+        if loaded[f][1] is not None:   # unreadable colour tables: every glyph of the font drawn from its outline
+            bad.extend((k, f"colour tables unreadable, outline drawn: {loaded[f][1]}") for k in
+                       np.flatnonzero(sel).tolist())
             continue
         colour[sel] = t.has[gids[sel]]
         for k in np.flatnonzero(sel & ~colour).tolist():
@@ -595,7 +613,7 @@ def _classify(lay, palette):
 
 # -- emoji presentation in font fallback ---------------------------------------------------------
 
-_ANY_COLOR = FontTable(lambda font: bool(_tables(font).has.any()))
+_ANY_COLOR = FontTable(lambda font: bool(_TABLES(font)[0].has.any()))
 _EP_LO = np.array([a for a, _ in EMOJI_PRESENTATION], np.uint32)
 _EP_HI = np.array([b for _, b in EMOJI_PRESENTATION], np.uint32)
 

@@ -379,3 +379,29 @@ def test_emoji_presentation_prefers_the_colour_font():
             assert fonts[0] is want, text
         assert lay.missing == () and lay.undrawable == ()
     assert [lay.fonts[f] for f in layout_text("😀", dv, 32).glyphs["font"].tolist()] == [dv]   # no colour font
+
+
+def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):
+    """A COLR table fontTools cannot read: the layout and render still work, every glyph of the font is
+    listed as undrawable with the reason, and drawn from its outline; the API functions raise FontError."""
+    from fontTools.ttLib import TTFont
+
+    from glyphmask.colorglyphs import color_glyph
+    from glyphmask.font import FontError
+
+    tt = TTFont(DATA / "colr0.ttf")
+    path = tmp_path / "bad.ttf"
+    tt.save(path)
+    data = bytearray(path.read_bytes())
+    tag = data.find(b"COLR", 12)
+    off = int.from_bytes(data[tag + 8:tag + 12], "big")
+    data[off + 2:off + 14] = b"\xff" * 12        # record counts and offsets far past the table
+    path.write_bytes(bytes(data))
+    bad = Font(path)
+    lay = layout_text("AB", bad, 30)
+    assert [u.gid for u in lay.undrawable] == [bad.glyph_id("A"), bad.glyph_id("B")]
+    assert all("colour tables unreadable" in u.reason and u.outline for u in lay.undrawable)
+    img = render_text("AB", bad, 30, color="#000000", background="#ffffff").array   # the two triangles
+    assert (img[..., 0] < 60).sum() > 150 and ((img[..., 0] > 200) & (img[..., 1] < 60)).sum() == 0
+    with pytest.raises(FontError):
+        color_glyph(bad, bad.glyph_id("A"))
