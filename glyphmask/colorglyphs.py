@@ -44,7 +44,7 @@ from .lru import LRUCache
 
 __all__ = ["ColorGlyphError", "Bitmap", "ColorGlyph", "Undrawable", "COMPOSITE_MODES", "color_formats",
            "color_table", "color_glyph", "color_box", "ink_box", "raster_box", "classify", "palette_count",
-           "defer_to_color_font"]
+           "defer_to_color_font", "warm"]
 
 #: PaintComposite modes, by their COLR v1 number (all are drawn: Porter-Duff, separable and HSL blends).
 COMPOSITE_MODES = ("clear", "src", "dest", "src_over", "dest_over", "src_in", "dest_in", "src_out", "dest_out",
@@ -180,6 +180,7 @@ def _load_tables(font) -> tuple:
 
 
 _TABLES = FontTable(_load_tables)   # read once per Font, a failure too (drawn from outlines, reported)
+_NO_TABLES = (_Tables((), None, {}, {}, {}, (), (), np.zeros(0, np.bool_), {}, np.zeros(0, np.bool_)), None)
 
 
 def _tables(font) -> _Tables:
@@ -188,6 +189,19 @@ def _tables(font) -> _Tables:
     if err is not None:
         raise FontError(err)
     return t
+
+
+def warm(font) -> None:
+    """Read ``font``'s colour tables and one glyph (fontTools decodes all of COLR v1's LayerList on first use:
+    1.3 s for Noto Color Emoji's 76,764 paints), so that the first colour glyph of a request costs nothing
+    extra; the service's warm-up calls it for every served colour font."""
+    t = _tables(font)
+    g = np.flatnonzero(t.has)
+    if g.size:
+        try:
+            color_glyph(font, int(g[0]))
+        except ColorGlyphError:
+            pass
 
 
 def color_table(font) -> np.ndarray:
@@ -577,7 +591,8 @@ def classify(lay, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
 
 
 def _classify(lay, palette):
-    loaded = [_TABLES(f) for f in lay.fonts]
+    used = set(np.unique(lay.glyphs["font"]).tolist())   # an unused fallback font's tables are never read
+    loaded = [_TABLES(f) if i in used else _NO_TABLES for i, f in enumerate(lay.fonts)]
     tables = [t for t, _ in loaded]
     if not any(t.has.any() or t.svg_only.any() or err for t, err in loaded):
         return None, ()
@@ -586,9 +601,9 @@ def _classify(lay, palette):
     colour = np.zeros(len(g), np.bool_)
     bad = []
     for f, t in enumerate(tables):
-        sel = fi == f
-        if not sel.any():
+        if f not in used:
             continue
+        sel = fi == f
         if loaded[f][1] is not None:   # unreadable colour tables: every glyph of the font drawn from its outline
             bad.extend((k, f"colour tables unreadable, outline drawn: {loaded[f][1]}") for k in
                        np.flatnonzero(sel).tolist())
@@ -613,7 +628,7 @@ def _classify(lay, palette):
 
 # -- emoji presentation in font fallback ---------------------------------------------------------
 
-_ANY_COLOR = FontTable(lambda font: bool(_TABLES(font)[0].has.any()))
+_BITMAP_OR_COLR = ("COLR", "CBDT", "sbix")
 _EP_LO = np.array([a for a, _ in EMOJI_PRESENTATION], np.uint32)
 _EP_HI = np.array([b for _, b in EMOJI_PRESENTATION], np.uint32)
 
@@ -625,7 +640,7 @@ def defer_to_color_font(g: np.ndarray, fonts: tuple, k: int, utf32: np.ndarray, 
     has no colour glyph for them and a later font with colour glyphs maps that first character, so the
     fallback shapes them with it (DejaVu Sans maps a monochrome U+1F600). ``utf32``: the paragraph's code
     points. Returns how many glyphs were handed on; ``g`` is changed in place."""
-    later = [f for f in fonts[k + 1:] if _ANY_COLOR(f)]
+    later = [f for f in fonts[k + 1:] if any(t in f._tables for t in _BITMAP_OR_COLR)]   # no table read yet
     if not later or not len(g):
         return 0
     cl = g["cluster"]

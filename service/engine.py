@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import glyphmask
-from glyphmask import Font, GlyphCache, check, config, layout_text, render_text
+from glyphmask import Font, FontError, GlyphCache, check, colorglyphs, config, layout_text, render_text
 from glyphmask.font import FONT_SUFFIXES, FontIndex
 from glyphmask.glyphstroke import stroke_work
 from glyphmask.lru import LRUCache, all_caches
@@ -418,7 +418,13 @@ class Engine:
         return rows
 
     def warm_up(self) -> None:
-        """Compile (or load from numba's cache) every kernel a request can reach, before serving."""
+        """Compile (or load from numba's cache) every kernel a request can reach, before serving; read the
+        served colour fonts' tables (Noto Color Emoji: 1.6 s of fontTools, not on a request's path)."""
+        for served in self.fonts.fonts:
+            try:
+                colorglyphs.warm(served.font)
+            except FontError as e:   # its colour glyphs are drawn from outlines (and reported) instead
+                log.warning("font %s: colour tables unreadable: %s", served.name, e)
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
                 self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
