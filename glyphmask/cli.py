@@ -89,7 +89,8 @@ def _cmd_text(args) -> int:
                        line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
                        features=args.features, direction=args.direction, language=args.language,
                        samples=args.samples, gamma=args.gamma, linear=args.linear, stroke_width=args.stroke_width,
-                       stroke_color=args.stroke_color, origin=origin, anchor=anchor)
+                       stroke_color=args.stroke_color, origin=origin, anchor=anchor,
+                       palette=args.palette)
     render_text(text, options=opts).save(args.output)
     return 0
 
@@ -161,6 +162,7 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--samples", type=int, choices=[16, 64], default=16)
     t.add_argument("--gamma", type=float, default=1.0, help="coverage gamma; > 1 thickens (default 1)")
     t.add_argument("--linear", action="store_true", help="blend in linear light instead of sRGB values")
+    t.add_argument("--palette", type=int, default=0, help="CPAL palette of colour fonts (COLR); default 0")
     t.add_argument("--stroke-width", type=float, default=0.0,
                    help="outline text: grow the glyphs by this many px, round joins (Pillow's stroke_width)")
     t.add_argument("--stroke-color", default=None, help="CSS hex colour of the outline (default: --color)")

@@ -104,6 +104,7 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("x", "number", None, "x of the anchor point on the canvas, px (with y, width and height; default: "
                                    "the layout's own placement)"),
     TextField("y", "number", None, "y of the anchor point on the canvas, px (with x, width and height)"),
+    TextField("palette", "int", _D["palette"], "CPAL palette of colour fonts (COLR); one a font lacks reads as 0"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
@@ -490,7 +491,7 @@ class Engine:
                 padding=v["padding"], features=tuple(parse_features(v["features"]).items()), direction=v["direction"],
                 language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
                 stroke_width=v["stroke_width"], stroke_color=v["stroke_color"] or None,
-                origin=self._check_position(v), anchor=v["anchor"],
+                origin=self._check_position(v), anchor=v["anchor"], palette=v["palette"],
                 fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
         except ValueError as e:
             raise _invalid(str(e)) from None

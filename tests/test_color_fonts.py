@@ -405,3 +405,33 @@ def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):
     assert (img[..., 0] < 60).sum() > 150 and ((img[..., 0] > 200) & (img[..., 1] < 60)).sum() == 0
     with pytest.raises(FontError):
         color_glyph(bad, bad.glyph_id("A"))
+
+
+def test_palette_from_the_cli_and_the_service(tmp_path):
+    """--palette and the service's palette field pick the CPAL palette (the service serves a folder with the
+    COLR v0 test font); a palette out of range is refused naming the field."""
+    pytest.importorskip("fastapi")
+    import io
+    import shutil
+
+    from fastapi.testclient import TestClient
+    from PIL import Image as PILImage
+
+    from glyphmask.cli import main as cli_main
+    from glyphmask.service.app import create_app
+    from glyphmask.service.settings import Settings
+
+    want = {p: render_text("A", Font(DATA / "colr0.ttf"), 30, palette=p).array for p in (0, 1)}
+    assert cli_main(["text", "A", "--font", str(DATA / "colr0.ttf"), "--size", "30", "--palette", "1",
+                     "-o", str(tmp_path / "a.png")]) == 0
+    assert np.array_equal(np.asarray(PILImage.open(tmp_path / "a.png").convert("RGBA")), want[1])
+    fonts = tmp_path / "fonts"
+    fonts.mkdir()
+    shutil.copy(DATA / "colr0.ttf", fonts / "colr0.ttf")
+    with TestClient(create_app(Settings(fonts=str(fonts), default_font="colr0"))) as c:
+        for p in (0, 1):
+            r = c.get("/v1/text", params={"text": "A", "size": 30, "palette": p})
+            assert r.status_code == 200
+            assert np.array_equal(np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA")), want[p])
+        r = c.get("/v1/text", params={"text": "A", "size": 30, "palette": -1})
+        assert r.status_code == 422 and "palette" in r.text
