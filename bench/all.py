@@ -54,8 +54,13 @@ DEFAULT_OUT = HERE / "out" / "all"
 DOCS = HERE.parent / "docs" / "bench"
 HEADLINE_PLOTS = ("time_vs_error.png", "cost_vs_size.png")
 #: The JSON each module writes into its --out folder.
-RESULT_FILES = {"raster": "results.json", "text": "results_text.json", "scene": "results.json",
-                "lines": "results.json", "service": "results.json"}
+RESULT_FILES = {
+    "raster": "results.json",
+    "text": "results_text.json",
+    "scene": "results.json",
+    "lines": "results.json",
+    "service": "results.json",
+}
 
 
 class _Tee(io.TextIOBase):
@@ -128,8 +133,14 @@ def load_module(name: str, out_dir: Path) -> dict:
     """A module's results from an earlier run in out_dir/<name> (for --merge-only), or its absence."""
     sub = out_dir / name
     rf = sub / RESULT_FILES[name]
-    rec = {"status": "ok", "rc": 0, "argv": None, "wall_s": 0.0, "message": "loaded from an earlier run",
-           "results": None}
+    rec = {
+        "status": "ok",
+        "rc": 0,
+        "argv": None,
+        "wall_s": 0.0,
+        "message": "loaded from an earlier run",
+        "results": None,
+    }
     if rf.exists():
         rec["results"] = json.loads(rf.read_text(encoding="utf-8"))
         md = rf.with_suffix(".md")
@@ -141,9 +152,16 @@ def load_module(name: str, out_dir: Path) -> dict:
 
 # -- headline figures ---------------------------------------------------------------------------------
 
-RASTER_LABEL = {"mask16": "glyphmask mask16", "mask64": "glyphmask mask64", "area": "glyphmask area",
-                "freetype": "FreeType", "freetype-load": "FreeType (load only)", "skia": "Skia drawPath",
-                "blend2d": "Blend2D fill_path", "tiny-skia": "tiny-skia (resvg)"}
+RASTER_LABEL = {
+    "mask16": "glyphmask mask16",
+    "mask64": "glyphmask mask64",
+    "area": "glyphmask area",
+    "freetype": "FreeType",
+    "freetype-load": "FreeType (load only)",
+    "skia": "Skia drawPath",
+    "blend2d": "Blend2D fill_path",
+    "tiny-skia": "tiny-skia (resvg)",
+}
 SCENE_CASES = ("1k", "10k", "100k", "grid100")
 SCENE_PEERS = ("gm-table", "gm-exact", "skia-path", "skia-vertices", "tiny-skia")
 #: Lines cases drawn in the headline time-against-error figure (those the run measured).
@@ -174,12 +192,17 @@ def raster_headline(r: dict) -> dict:
                 "us_per_glyph": None if t is None else t * 1e6,
                 "vs_freetype": (ratios.get(f"{size}/{peer}") or {}).get("ratio"),
                 "vs_mask16": None if t is None or not gm16 else t / gm16,
-                "mean_err": sum(e["mean"] * e["inked_pixels"] for e in es) / n if n else (0.0 if peer == "area" else None),
+                "mean_err": sum(e["mean"] * e["inked_pixels"] for e in es) / n
+                if n
+                else (0.0 if peer == "area" else None),
                 "max_err": max(e["max"] for e in es) if es else (0.0 if peer == "area" else None),
-                "rmse": math.sqrt(sum(_nan(e.get("rmse")) ** 2 * e["inked_pixels"] for e in es) / n) if n else
-                (0.0 if peer == "area" else None),
-                "edge_levels": (sweep.get(peer) or {}).get("levels") if size == (r.get("swept_edge") or {}).get("size")
-                else None}
+                "rmse": math.sqrt(sum(_nan(e.get("rmse")) ** 2 * e["inked_pixels"] for e in es) / n)
+                if n
+                else (0.0 if peer == "area" else None),
+                "edge_levels": (sweep.get(peer) or {}).get("levels")
+                if size == (r.get("swept_edge") or {}).get("size")
+                else None,
+            }
         out[size] = rows
     return out
 
@@ -195,8 +218,12 @@ def scene_headline(s: dict) -> dict:
             if t is None:
                 continue
             e = errs.get(f"{case}/{peer}") or {}
-            rows[peer] = {"ms": t * 1e3, "vs_skia_path": t / base if base else None, "mean_err": e.get("mean"),
-                          "max_err": e.get("max")}
+            rows[peer] = {
+                "ms": t * 1e3,
+                "vs_skia_path": t / base if base else None,
+                "mean_err": e.get("mean"),
+                "max_err": e.get("max"),
+            }
         out[case] = {"triangles": cases[case].get("triangles"), "canvas": cases[case].get("canvas"), "peers": rows}
     return out
 
@@ -213,22 +240,39 @@ def lines_headline(s: dict) -> dict:
             if t is None:
                 continue
             e, o = errs.get(f"{case}/{peer}") or {}, over.get(f"{case}/{peer}") or {}
-            rows[peer] = {"ms": t * 1e3, "vs_skia": t / base if base else None, "mean_err": e.get("mean"),
-                          "max_err": e.get("max"), "mean_err_overlap": o.get("mean")}
-        out[case] = {"lines": c.get("lines"), "canvas": c.get("canvas"), "cap": c.get("cap"),
-                     "hairline": c.get("hairline"), "translucent": c.get("translucent"), "peers": rows}
+            rows[peer] = {
+                "ms": t * 1e3,
+                "vs_skia": t / base if base else None,
+                "mean_err": e.get("mean"),
+                "max_err": e.get("max"),
+                "mean_err_overlap": o.get("mean"),
+            }
+        out[case] = {
+            "lines": c.get("lines"),
+            "canvas": c.get("canvas"),
+            "cap": c.get("cap"),
+            "hairline": c.get("hairline"),
+            "translucent": c.get("translucent"),
+            "peers": rows,
+        }
     return out
 
 
 def text_headline(t: dict) -> dict:
     warm = t["warm_line_s"]
     base = (warm.get("glyphmask render_text s16") or {}).get("median")
-    out = {"warm_line": {k: {"us": v["median"] * 1e6, "vs_glyphmask_s16": v["median"] / base if base else None}
-                         for k, v in warm.items()}}
+    out = {
+        "warm_line": {
+            k: {"us": v["median"] * 1e6, "vs_glyphmask_s16": v["median"] / base if base else None}
+            for k, v in warm.items()
+        }
+    }
     unc = t.get("uncached_s_per_glyph", {})
     ft = (unc.get("freetype load+render") or {}).get("median")
-    out["uncached_glyphs"] = {k.strip(): {"us_per_glyph": v["median"] * 1e6,
-                                          "vs_freetype": v["median"] / ft if ft else None} for k, v in unc.items()}
+    out["uncached_glyphs"] = {
+        k.strip(): {"us_per_glyph": v["median"] * 1e6, "vs_freetype": v["median"] / ft if ft else None}
+        for k, v in unc.items()
+    }
     return out
 
 
@@ -240,8 +284,13 @@ def service_headline(sv: dict) -> list[dict]:
 def headline(modules: dict) -> dict:
     """The headline figures of every module that produced results."""
     h = {}
-    for name, fn in (("raster", raster_headline), ("text", text_headline), ("scene", scene_headline),
-                     ("lines", lines_headline), ("service", service_headline)):
+    for name, fn in (
+        ("raster", raster_headline),
+        ("text", text_headline),
+        ("scene", scene_headline),
+        ("lines", lines_headline),
+        ("service", service_headline),
+    ):
         res = (modules.get(name) or {}).get("results")
         if res:
             try:
@@ -262,64 +311,138 @@ def _x(v):
 def headline_markdown(h: dict, modules: dict, info: dict) -> str:
     L = ["# glyphmask benchmarks: headline", ""]
     la = info.get("loadavg_1_5_15") or []
-    L.append(f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}; load average "
-             f"{'/'.join(f'{x:.2f}' for x in la)} at start, "
-             f"{'/'.join(f'{x:.2f}' for x in info.get('loadavg_end') or [])} at end (shared machine); "
-             f"git {info.get('git_commit')}; {info.get('time_utc')}. "
-             "Medians of interleaved repetitions, single thread (bench/README.md).")
+    L.append(
+        f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}; load average "
+        f"{'/'.join(f'{x:.2f}' for x in la)} at start, "
+        f"{'/'.join(f'{x:.2f}' for x in info.get('loadavg_end') or [])} at end (shared machine); "
+        f"git {info.get('git_commit')}; {info.get('time_utc')}. "
+        "Medians of interleaved repetitions, single thread (bench/README.md)."
+    )
     L.append("")
-    L.append(common.markdown_table(["module", "status", "wall s", "note"],
-                                   [[n, m["status"], f"{m['wall_s']:.1f}", m.get("message") or ""]
-                                    for n, m in modules.items()], "llrl"))
+    L.append(
+        common.markdown_table(
+            ["module", "status", "wall s", "note"],
+            [[n, m["status"], f"{m['wall_s']:.1f}", m.get("message") or ""] for n, m in modules.items()],
+            "llrl",
+        )
+    )
     r = h.get("raster")
     if r and "error" not in r:
         for size, rows in r.items():
-            L += ["", f"## Glyph raster, DejaVu Sans {size} px (uncached, per glyph; errors vs exact area, pooled over "
-                  "pen origins (0, 0) and (0.3, 0.7))", ""]
+            L += [
+                "",
+                f"## Glyph raster, DejaVu Sans {size} px (uncached, per glyph; errors vs exact area, pooled over "
+                "pen origins (0, 0) and (0.3, 0.7))",
+                "",
+            ]
             has_levels = any(v.get("edge_levels") for v in rows.values())
             hdr = ["peer", "us/glyph", "vs FreeType", "vs mask16", "mean err", "max err", "RMSE"]
-            L.append(common.markdown_table(
-                hdr + (["edge levels"] if has_levels else []),
-                [[RASTER_LABEL[p], _f(v["us_per_glyph"], ".2f"), _x(v["vs_freetype"]),
-                  _x(v["vs_mask16"]),
-                  "ref" if p == "area" else _f(v["mean_err"], ".4f"), "ref" if p == "area" else _f(v["max_err"], ".3f"),
-                  "ref" if p == "area" else _f(v["rmse"], ".4f")] + ([_f(v["edge_levels"], "d")] if has_levels else [])
-                 for p, v in rows.items()], "l" + "r" * (len(hdr) - 1 + has_levels)))
+            L.append(
+                common.markdown_table(
+                    hdr + (["edge levels"] if has_levels else []),
+                    [
+                        [
+                            RASTER_LABEL[p],
+                            _f(v["us_per_glyph"], ".2f"),
+                            _x(v["vs_freetype"]),
+                            _x(v["vs_mask16"]),
+                            "ref" if p == "area" else _f(v["mean_err"], ".4f"),
+                            "ref" if p == "area" else _f(v["max_err"], ".3f"),
+                            "ref" if p == "area" else _f(v["rmse"], ".4f"),
+                        ]
+                        + ([_f(v["edge_levels"], "d")] if has_levels else [])
+                        for p, v in rows.items()
+                    ],
+                    "l" + "r" * (len(hdr) - 1 + has_levels),
+                )
+            )
     t = h.get("text")
     if t and "error" not in t:
         L += ["", "## Warm 54-character text line, 16 px, 600x32", ""]
-        L.append(common.markdown_table(["peer", "us per line", "vs render_text s16"],
-                                       [[k, _f(v["us"], ".1f"), _x(v["vs_glyphmask_s16"])]
-                                        for k, v in t["warm_line"].items()]))
+        L.append(
+            common.markdown_table(
+                ["peer", "us per line", "vs render_text s16"],
+                [[k, _f(v["us"], ".1f"), _x(v["vs_glyphmask_s16"])] for k, v in t["warm_line"].items()],
+            )
+        )
     s = h.get("scene")
     if s and "error" not in s:
-        L += ["", "## Triangle scenes (ms per render; error: mean/max abs premultiplied RGBA vs exact area "
-              "compositing)", ""]
+        L += [
+            "",
+            "## Triangle scenes (ms per render; error: mean/max abs premultiplied RGBA vs exact area compositing)",
+            "",
+        ]
         rows = []
         for case, c in s.items():
             for p, v in c["peers"].items():
-                rows.append([case, c["triangles"], f"{c['canvas']}^2", p, _f(v["ms"], ".2f"),
-                             _x(v["vs_skia_path"]), _f(v["mean_err"], ".4f"), _f(v["max_err"], ".3f")])
-        L.append(common.markdown_table(["case", "triangles", "canvas", "peer", "ms", "vs skia-path", "mean err",
-                                        "max err"], rows, "lrrlrrrr"))
+                rows.append(
+                    [
+                        case,
+                        c["triangles"],
+                        f"{c['canvas']}^2",
+                        p,
+                        _f(v["ms"], ".2f"),
+                        _x(v["vs_skia_path"]),
+                        _f(v["mean_err"], ".4f"),
+                        _f(v["max_err"], ".3f"),
+                    ]
+                )
+        L.append(
+            common.markdown_table(
+                ["case", "triangles", "canvas", "peer", "ms", "vs skia-path", "mean err", "max err"], rows, "lrrlrrrr"
+            )
+        )
     ln = h.get("lines")
     if ln and "error" not in ln:
-        L += ["", "## Line segments on 1024^2, length 4..64 px, width 1..4 px (hair: 0.25..1 px) (ms per render; "
-              "error: mean/max abs premultiplied RGBA vs exact per-line area coverage, spaced non-overlapping "
-              "variant; overlap: the timed scene vs exact coverages composited source-over)", ""]
+        L += [
+            "",
+            "## Line segments on 1024^2, length 4..64 px, width 1..4 px (hair: 0.25..1 px) (ms per render; "
+            "error: mean/max abs premultiplied RGBA vs exact per-line area coverage, spaced non-overlapping "
+            "variant; overlap: the timed scene vs exact coverages composited source-over)",
+            "",
+        ]
         rows = []
         for case, c in ln.items():
             for p, v in c["peers"].items():
-                rows.append([case, c["lines"], p, _f(v["ms"], ".2f"), _x(v["vs_skia"]), _f(v["mean_err"], ".4f"),
-                             _f(v["max_err"], ".3f"), _f(v["mean_err_overlap"], ".4f")])
-        L.append(common.markdown_table(["case", "lines", "peer", "ms", "vs skia", "mean err", "max err",
-                                        "mean err (overlap)"], rows, "lrlrrrrr"))
+                rows.append(
+                    [
+                        case,
+                        c["lines"],
+                        p,
+                        _f(v["ms"], ".2f"),
+                        _x(v["vs_skia"]),
+                        _f(v["mean_err"], ".4f"),
+                        _f(v["max_err"], ".3f"),
+                        _f(v["mean_err_overlap"], ".4f"),
+                    ]
+                )
+        L.append(
+            common.markdown_table(
+                ["case", "lines", "peer", "ms", "vs skia", "mean err", "max err", "mean err (overlap)"],
+                rows,
+                "lrlrrrrr",
+            )
+        )
     sv = h.get("service")
     if sv:
         L += ["", "## Service (GET /v1/text, 16 px line; uvicorn, one worker, client on the same cores)", ""]
-        L.append(common.markdown_table(["server", "request", "concurrency", "req/s", "p50 ms", "p99 ms"],
-                                       [[x["server"], x["request"], x["concurrency"], f"{x['rps']:.0f}",
-                                         f"{x['p50_ms']:.2f}", f"{x['p99_ms']:.2f}"] for x in sv], "llrrrr"))
+        L.append(
+            common.markdown_table(
+                ["server", "request", "concurrency", "req/s", "p50 ms", "p99 ms"],
+                [
+                    [
+                        x["server"],
+                        x["request"],
+                        x["concurrency"],
+                        f"{x['rps']:.0f}",
+                        f"{x['p50_ms']:.2f}",
+                        f"{x['p99_ms']:.2f}",
+                    ]
+                    for x in sv
+                ],
+                "llrrrr",
+            )
+        )
     return "\n".join(L)
 
 
@@ -338,22 +461,51 @@ def write_plots(out_dir: Path, modules: dict, h: dict) -> list[str]:
     for case in SCENE_CASES:
         c = (scene or {}).get(case)
         if c:
-            scene_panels.append((f"scene {case}: {c['triangles']} triangles, {c['canvas']}^2 (ms)",
-                                 [{"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"],
-                                   "glyphmask": p.startswith("gm-")} for p, v in c["peers"].items()]))
+            scene_panels.append(
+                (
+                    f"scene {case}: {c['triangles']} triangles, {c['canvas']}^2 (ms)",
+                    [
+                        {"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"], "glyphmask": p.startswith("gm-")}
+                        for p, v in c["peers"].items()
+                    ],
+                )
+            )
     lines = h.get("lines") if "error" not in (h.get("lines") or {}) else None
-    lines_panels = [(f"lines {case}: {c['lines']} lines (ms)",
-                     [{"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"], "glyphmask": p.startswith("gm-")}
-                      for p, v in c["peers"].items()]) for case, c in (lines or {}).items()]
+    lines_panels = [
+        (
+            f"lines {case}: {c['lines']} lines (ms)",
+            [
+                {"label": p, "time": v["ms"] / 1e3, "error": v["mean_err"], "glyphmask": p.startswith("gm-")}
+                for p, v in c["peers"].items()
+            ],
+        )
+        for case, c in (lines or {}).items()
+    ]
     if panels:
         files.append(str(plot.time_vs_error(out_dir / "time_vs_error_raster.png", panels, time_unit="us")))
     if lines_panels:
-        files.append(str(plot.time_vs_error(out_dir / "time_vs_error_lines.png", lines_panels, time_unit="ms",
-                                            error_label="mean abs error, premultiplied RGBA")))
+        files.append(
+            str(
+                plot.time_vs_error(
+                    out_dir / "time_vs_error_lines.png",
+                    lines_panels,
+                    time_unit="ms",
+                    error_label="mean abs error, premultiplied RGBA",
+                )
+            )
+        )
     if scene_panels:
-        files.append(str(plot.time_vs_error(out_dir / "time_vs_error_scene.png", scene_panels, time_unit="ms",
-                                            error_label="mean abs error, premultiplied RGBA")))
-    lines_head = [p for p in lines_panels if p[0].split(":")[0][len("lines "):] in LINES_PLOT_CASES]
+        files.append(
+            str(
+                plot.time_vs_error(
+                    out_dir / "time_vs_error_scene.png",
+                    scene_panels,
+                    time_unit="ms",
+                    error_label="mean abs error, premultiplied RGBA",
+                )
+            )
+        )
+    lines_head = [p for p in lines_panels if p[0].split(":")[0][len("lines ") :] in LINES_PLOT_CASES]
     if panels or scene_panels or lines_head:
         files.append(str(_combined_time_vs_error(out_dir / "time_vs_error.png", panels, scene_panels, lines_head)))
     cost = []
@@ -402,11 +554,23 @@ def _combined_time_vs_error(path: Path, raster_panels, scene_panels, lines_panel
         tmp.append(plot.time_vs_error(path.with_suffix(".raster.tmp.png"), raster_panels, time_unit="us"))
     if scene_panels:
         keep = [p for p in scene_panels if not p[0].startswith("scene grid")][:3] or scene_panels[:3]
-        tmp.append(plot.time_vs_error(path.with_suffix(".scene.tmp.png"), keep, time_unit="ms",
-                                      error_label="mean abs error, premultiplied RGBA"))
+        tmp.append(
+            plot.time_vs_error(
+                path.with_suffix(".scene.tmp.png"),
+                keep,
+                time_unit="ms",
+                error_label="mean abs error, premultiplied RGBA",
+            )
+        )
     if lines_panels:
-        tmp.append(plot.time_vs_error(path.with_suffix(".lines.tmp.png"), list(lines_panels), time_unit="ms",
-                                      error_label="mean abs error, premultiplied RGBA"))
+        tmp.append(
+            plot.time_vs_error(
+                path.with_suffix(".lines.tmp.png"),
+                list(lines_panels),
+                time_unit="ms",
+                error_label="mean abs error, premultiplied RGBA",
+            )
+        )
     for f in tmp:
         with Image.open(f) as im:
             parts.append(im.convert("RGB"))
@@ -432,14 +596,32 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", choices=list(MODULES), default=None, help="run only these modules")
     ap.add_argument("--docs", default=None, help=f"copy the headline plots and table here (default {DOCS})")
     ap.add_argument("--no-docs", action="store_true", help="copy nothing into docs/")
-    ap.add_argument("--merge-only", action="store_true",
-                    help="run nothing: merge, tabulate and plot the module results already in --out")
+    ap.add_argument(
+        "--merge-only",
+        action="store_true",
+        help="run nothing: merge, tabulate and plot the module results already in --out",
+    )
     args = ap.parse_args(argv)
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    info = common.machine_info(["glyphmask", "numpy", "numba", "fonttools", "uharfbuzz", "freetype-py",
-                                "skia-python", "blend2d-py", "resvg_py", "pillow", "matplotlib", "fastapi", "uvicorn"])
+    info = common.machine_info(
+        [
+            "glyphmask",
+            "numpy",
+            "numba",
+            "fonttools",
+            "uharfbuzz",
+            "freetype-py",
+            "skia-python",
+            "blend2d-py",
+            "resvg_py",
+            "pillow",
+            "matplotlib",
+            "fastapi",
+            "uvicorn",
+        ]
+    )
     prev = out_dir / "results.json"
     prev = json.loads(prev.read_text(encoding="utf-8")) if args.merge_only and prev.exists() else {}
     modules = {}
@@ -462,10 +644,18 @@ def main(argv=None) -> int:
     except ImportError as e:  # matplotlib missing: tables still written
         print(f"plots skipped: {e}", file=sys.stderr)
         plots = []
-    md = md_head + "\n\n" + "\n\n".join(
-        f"<!-- bench {n} -->\n{m.get('markdown') or ''}" for n, m in modules.items() if m.get("markdown"))
-    data = {"machine": info, "quick": prev.get("quick") if args.merge_only else args.quick, "headline": h, "plots": plots,
-            "modules": {n: {k: v for k, v in m.items() if k != "markdown"} for n, m in modules.items()}}
+    md = (
+        md_head
+        + "\n\n"
+        + "\n\n".join(f"<!-- bench {n} -->\n{m.get('markdown') or ''}" for n, m in modules.items() if m.get("markdown"))
+    )
+    data = {
+        "machine": info,
+        "quick": prev.get("quick") if args.merge_only else args.quick,
+        "headline": h,
+        "plots": plots,
+        "modules": {n: {k: v for k, v in m.items() if k != "markdown"} for n, m in modules.items()},
+    }
     jp, mp = common.write_results(out_dir, data, md)
     docs = None if args.no_docs else Path(args.docs) if args.docs else DOCS if DOCS.parent.is_dir() else None
     if docs is not None:
@@ -475,8 +665,11 @@ def main(argv=None) -> int:
                 shutil.copyfile(f, docs / Path(f).name)
         (docs / "headline.md").write_text(md_head.rstrip() + "\n", encoding="utf-8")
     print("\n" + md_head)
-    print(f"\nwrote {jp}, {mp}, {len(plots)} plots into {out_dir}" + (f"; headline copied to {docs}" if docs else "")
-          + f" ({info['wall_s']:.0f} s)")
+    print(
+        f"\nwrote {jp}, {mp}, {len(plots)} plots into {out_dir}"
+        + (f"; headline copied to {docs}" if docs else "")
+        + f" ({info['wall_s']:.0f} s)"
+    )
     return 0 if all(m["status"] == "ok" for m in modules.values()) else 1
 
 

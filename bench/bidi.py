@@ -32,18 +32,23 @@ CASES = {
     # name: (text, what it shows)
     "mixed line": (f"The title is {ARABIC} (2024) in Arabic, page 12.", "LTR paragraph, one Arabic run, numbers"),
     "hebrew brackets": ("\u05e9\u05dc\u05d5\u05dd (abc) def", "the issue's case: RTL paragraph, N0"),
-    "non-ASCII LTR": ("Caf\u00e9 na\u00efve r\u00e9sum\u00e9 \u2014 d\u00e9j\u00e0 vu, 50 \u20ac, stra\u00dfe.",
-                      "no RTL character: fast path"),
-    "mixed paragraph": ((f"The title is {ARABIC} (2024) in Arabic, page 12. " * 40).strip(),
-                        "2,000 characters of the mixed line"),
+    "non-ASCII LTR": (
+        "Caf\u00e9 na\u00efve r\u00e9sum\u00e9 \u2014 d\u00e9j\u00e0 vu, 50 \u20ac, stra\u00dfe.",
+        "no RTL character: fast path",
+    ),
+    "mixed paragraph": (
+        (f"The title is {ARABIC} (2024) in Arabic, page 12. " * 40).strip(),
+        "2,000 characters of the mixed line",
+    ),
 }
 
 
 def load_baseline(root: str):
     """DIR/glyphmask imported as the package gm_baseline (its modules import each other relatively)."""
     pkg = Path(root).resolve() / "glyphmask"
-    spec = importlib.util.spec_from_file_location("gm_baseline", pkg / "__init__.py",
-                                                  submodule_search_locations=[str(pkg)])
+    spec = importlib.util.spec_from_file_location(
+        "gm_baseline", pkg / "__init__.py", submodule_search_locations=[str(pkg)]
+    )
     if spec is None or not (pkg / "shaping.py").exists():
         raise SystemExit(f"--baseline: got {root!r}, expected a checkout with glyphmask/shaping.py")
     mod = importlib.util.module_from_spec(spec)
@@ -56,6 +61,7 @@ def _levels_fn(shaping, text):
     def run():
         base = shaping._base_level(text, None)
         return shaping._bidi_levels(text, base)
+
     return run
 
 
@@ -67,6 +73,7 @@ def _layout_fn(shaping, layout, text, fallback):
         shaping.clear_shaping_cache()
         layout.clear_layout_cache()
         return layout.layout_text(text, font, 16, fallback=fb, max_width=400)
+
     return run
 
 
@@ -83,8 +90,11 @@ def main(argv=None) -> int:
     for case, (text, _) in CASES.items():
         for peer, (shaping, layout) in peers.items():
             entries.append(common.Entry(key=f"levels|{case}|{peer}", fn=_levels_fn(shaping, text)))
-            entries.append(common.Entry(key=f"layout|{case}|{peer}",
-                                        fn=_layout_fn(shaping, layout, text, "NotoSansArabic-Regular")))
+            entries.append(
+                common.Entry(
+                    key=f"layout|{case}|{peer}", fn=_layout_fn(shaping, layout, text, "NotoSansArabic-Regular")
+                )
+            )
     samples = common.run_interleaved(entries, reps=args.reps)
     stats = {k: common.summarize(v) for k, v in samples.items()}
     rows = []
@@ -97,16 +107,30 @@ def main(argv=None) -> int:
                 r = common.paired_ratios(samples[f"{what}|{case}|current"], samples[f"{what}|{case}|baseline"])
                 row.append(common.fmt_ratio(r["ratio"]))
             rows.append(row + [note])
-    headers = ["stage", "case", "chars", *[f"{p} us" for p in peers]] + \
-        (["current / baseline"] if "baseline" in peers else []) + ["note"]
-    md = ("levels: shaping._base_level + _bidi_levels (the paragraph's bidi levels); layout: layout_text of "
-          "the text, caches cleared, max_width 400 px, DejaVu Sans + Noto Sans Arabic at 16 px. "
-          f"Median of {args.reps} interleaved repetitions.\n\n"
-          + common.markdown_table(headers, rows, "llr" + "r" * (len(headers) - 4) + "l"))
+    headers = (
+        ["stage", "case", "chars", *[f"{p} us" for p in peers]]
+        + (["current / baseline"] if "baseline" in peers else [])
+        + ["note"]
+    )
+    md = (
+        "levels: shaping._base_level + _bidi_levels (the paragraph's bidi levels); layout: layout_text of "
+        "the text, caches cleared, max_width 400 px, DejaVu Sans + Noto Sans Arabic at 16 px. "
+        f"Median of {args.reps} interleaved repetitions.\n\n"
+        + common.markdown_table(headers, rows, "llr" + "r" * (len(headers) - 4) + "l")
+    )
     print(md)
-    common.write_results(args.out, {"machine": common.machine_info(["numpy", "numba", "uharfbuzz"]),
-                                    "samples": samples, "stats": stats, "rows": rows, "headers": headers},
-                         md, stem="results_bidi")
+    common.write_results(
+        args.out,
+        {
+            "machine": common.machine_info(["numpy", "numba", "uharfbuzz"]),
+            "samples": samples,
+            "stats": stats,
+            "rows": rows,
+            "headers": headers,
+        },
+        md,
+        stem="results_bidi",
+    )
     return 0
 
 

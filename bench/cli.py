@@ -11,12 +11,14 @@ from . import MODULES
 __all__ = ["MODULES", "add_bench_subcommands", "run", "run_module"]
 
 
-_HELP = {"raster": "glyph rasterization vs FreeType, Skia, Blend2D, tiny-skia: time and error",
-         "text": "a warm 16 px text line vs Skia, Pillow and FreeType bitmaps",
-         "scene": "triangle scenes (1k/10k/100k, grid mesh, canvas sizes) vs Skia and tiny-skia",
-         "lines": "anti-aliased line segments (1k/10k, butt/round caps, hairlines) vs Skia drawLine and tiny-skia",
-         "service": "HTTP service load (uvicorn) vs a Pillow baseline",
-         "all": "run all of them; merged results.json, results.md and plots"}
+_HELP = {
+    "raster": "glyph rasterization vs FreeType, Skia, Blend2D, tiny-skia: time and error",
+    "text": "a warm 16 px text line vs Skia, Pillow and FreeType bitmaps",
+    "scene": "triangle scenes (1k/10k/100k, grid mesh, canvas sizes) vs Skia and tiny-skia",
+    "lines": "anti-aliased line segments (1k/10k, butt/round caps, hairlines) vs Skia drawLine and tiny-skia",
+    "service": "HTTP service load (uvicorn) vs a Pillow baseline",
+    "all": "run all of them; merged results.json, results.md and plots",
+}
 
 
 class _Passthrough(argparse.ArgumentParser):
@@ -55,10 +57,14 @@ def add_bench_subcommands(subparsers) -> None:
     Each leaf sets ``run`` (the glyphmask CLI calls ``args.run(args)``), ``bench_name`` and ``bench_argv``.
     Nothing heavy is imported until a benchmark runs.
     """
-    bench = subparsers.add_parser("bench", help="run the benchmarks (time against error, side by side with peers)",
-                                  description="Benchmarks; each accepts --quick and --out DIR (see its --help).")
-    leaves = bench.add_subparsers(dest="bench_name", required=True, metavar="{" + ",".join((*MODULES, "all")) + "}",
-                                  parser_class=_Passthrough)
+    bench = subparsers.add_parser(
+        "bench",
+        help="run the benchmarks (time against error, side by side with peers)",
+        description="Benchmarks; each accepts --quick and --out DIR (see its --help).",
+    )
+    leaves = bench.add_subparsers(
+        dest="bench_name", required=True, metavar="{" + ",".join((*MODULES, "all")) + "}", parser_class=_Passthrough
+    )
     for name in (*MODULES, "all"):
         leaf = leaves.add_parser(name, help=_HELP.get(name, name), add_help=False)
         leaf.set_defaults(run=run, bench_name=name)

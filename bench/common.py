@@ -79,8 +79,14 @@ def _calibrate(fn: Callable[[], object], min_sample_s: float) -> int:
         number = max(number * 2, int(math.ceil(number * 1.2 * min_sample_s / max(dt, 1e-9))))
 
 
-def run_interleaved(entries: Sequence[Entry], *, reps: int, warmup: int = 2, min_sample_s: float = 0.01,
-                    progress: Callable[[int, int], None] | None = None) -> dict:
+def run_interleaved(
+    entries: Sequence[Entry],
+    *,
+    reps: int,
+    warmup: int = 2,
+    min_sample_s: float = 0.01,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict:
     """Time every entry ``reps`` times, interleaved in the order given; returns {key: [s/item, ...]}.
 
     Order the entries case-major, peer-minor (for case: for peer) to get the
@@ -121,8 +127,7 @@ def summarize(samples: Iterable[float]) -> dict:
     xs = sorted(samples)
     if not xs:
         return {"n": 0, "median": math.nan, "min": math.nan, "max": math.nan, "mean": math.nan}
-    return {"n": len(xs), "median": statistics.median(xs), "min": xs[0], "max": xs[-1],
-            "mean": statistics.fmean(xs)}
+    return {"n": len(xs), "median": statistics.median(xs), "min": xs[0], "max": xs[-1], "mean": statistics.fmean(xs)}
 
 
 def paired_ratios(a: Sequence[float], b: Sequence[float]) -> dict:
@@ -134,10 +139,12 @@ def paired_ratios(a: Sequence[float], b: Sequence[float]) -> dict:
     if not a or not b:
         return {"ratio": math.nan, "per_rep_median": math.nan, "per_rep_min": math.nan, "per_rep_max": math.nan}
     per = [x / y for x, y in zip(a, b) if y > 0]
-    return {"ratio": statistics.median(a) / statistics.median(b),
-            "per_rep_median": statistics.median(per) if per else math.nan,
-            "per_rep_min": min(per) if per else math.nan,
-            "per_rep_max": max(per) if per else math.nan}
+    return {
+        "ratio": statistics.median(a) / statistics.median(b),
+        "per_rep_median": statistics.median(per) if per else math.nan,
+        "per_rep_min": min(per) if per else math.nan,
+        "per_rep_max": max(per) if per else math.nan,
+    }
 
 
 def _cpu_model() -> str:
@@ -217,8 +224,10 @@ def markdown_table(headers: Sequence[str], rows: Iterable[Sequence[object]], ali
 def to_jsonable(obj):
     """Tuples -> lists, non-string dict keys -> strings, NaN/inf -> None, numpy scalars -> Python."""
     if isinstance(obj, dict):
-        return {(k if isinstance(k, str) else "/".join(map(str, k)) if isinstance(k, tuple) else str(k)):
-                to_jsonable(v) for k, v in obj.items()}
+        return {
+            (k if isinstance(k, str) else "/".join(map(str, k)) if isinstance(k, tuple) else str(k)): to_jsonable(v)
+            for k, v in obj.items()
+        }
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
     if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):

@@ -81,13 +81,24 @@ PEERS = ("gm-exact", "gm-table", "gm-dict", "gm-batch", "skia", "tiny-skia")
 
 # -- cases ------------------------------------------------------------------------------
 
+
 def case_list(quick: bool) -> list[dict]:
     """name, lines, cap, translucent, hairline."""
-    spec = [(1000, "butt", False, False), (1000, "round", True, False), (10_000, "butt", False, False),
-            (10_000, "round", True, False), (10_000, "butt", False, True)]
+    spec = [
+        (1000, "butt", False, False),
+        (1000, "round", True, False),
+        (10_000, "butt", False, False),
+        (10_000, "round", True, False),
+        (10_000, "butt", False, True),
+    ]
     if not quick:
-        spec += [(1000, "butt", True, False), (1000, "round", False, False), (10_000, "butt", True, False),
-                 (10_000, "round", False, False), (1000, "butt", False, True)]
+        spec += [
+            (1000, "butt", True, False),
+            (1000, "round", False, False),
+            (10_000, "butt", True, False),
+            (10_000, "round", False, False),
+            (1000, "butt", False, True),
+        ]
     out = []
     for n, cap, alpha, hair in spec:
         name = f"{n // 1000}k-{'hair-' if hair else ''}{cap}-{'alpha' if alpha else 'opaque'}"
@@ -122,19 +133,27 @@ def random_lines(case: dict, seed: int):
 
 def _seg_dist(p0, p1, q0, q1) -> np.ndarray:
     """Distance between segment (p0, p1) (shape (2,)) and each segment (q0[k], q1[k])."""
+
     def point_seg(p, a, b):
         ab = b - a
         t = np.clip(((p - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300), 0, 1)
         return np.hypot(*(a + t[..., None] * ab - p).T)
 
-    d = np.minimum.reduce([point_seg(p0, q0, q1), point_seg(p1, q0, q1),
-                           point_seg(q0, p0[None], p1[None]), point_seg(q1, p0[None], p1[None])])
+    d = np.minimum.reduce(
+        [
+            point_seg(p0, q0, q1),
+            point_seg(p1, q0, q1),
+            point_seg(q0, p0[None], p1[None]),
+            point_seg(q1, p0[None], p1[None]),
+        ]
+    )
 
     def orient(a, b, c):
         return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
 
-    cross = ((orient(p0, p1, q0) > 0) != (orient(p0, p1, q1) > 0)) & \
-            ((orient(q0, q1, p0[None]) > 0) != (orient(q0, q1, p1[None]) > 0))
+    cross = ((orient(p0, p1, q0) > 0) != (orient(p0, p1, q1) > 0)) & (
+        (orient(q0, q1, p0[None]) > 0) != (orient(q0, q1, p1[None]) > 0)
+    )
     return np.where(cross, 0.0, d)
 
 
@@ -165,24 +184,36 @@ def json_color(rgba) -> list:
 
 def line_dicts(P0, P1, W, rgba, cap: str) -> dict:
     """The scene as the JSON-like data a service client or Python user passes: one "line" dict per segment."""
-    items = [{"type": "line", "from": a, "to": b, "width": w, "cap": cap, "color": json_color(c)}
-             for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist())]
+    items = [
+        {"type": "line", "from": a, "to": b, "width": w, "cap": cap, "color": json_color(c)}
+        for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist())
+    ]
     return {"width": SIZE, "height": SIZE, "items": items}
 
 
 def line_batch(P0, P1, W, rgba, cap: str) -> dict:
     """The scene as one "lines" batch item of numpy arrays."""
     cols = np.concatenate([np.round(rgba[:, :3] * 255), rgba[:, 3:]], axis=1)
-    return {"width": SIZE, "height": SIZE, "items": [{"type": "lines", "segments": np.stack([P0, P1], axis=1),
-                                                      "widths": W, "cap": cap, "colors": cols}]}
+    return {
+        "width": SIZE,
+        "height": SIZE,
+        "items": [{"type": "lines", "segments": np.stack([P0, P1], axis=1), "widths": W, "cap": cap, "colors": cols}],
+    }
 
 
 def build_scene(P0, P1, W, rgba, cap: str) -> Scene:
-    return Scene(SIZE, SIZE, [Line(tuple(a), tuple(b), float(w), cap, tuple(c))
-                              for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist())])
+    return Scene(
+        SIZE,
+        SIZE,
+        [
+            Line(tuple(a), tuple(b), float(w), cap, tuple(c))
+            for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist())
+        ],
+    )
 
 
 # -- the exact reference ------------------------------------------------------------------
+
 
 def stroke_outline(p0, p1, width: float, cap: str, tolerance: float = REF_TOLERANCE) -> np.ndarray:
     """The stroke of one segment as one convex polygon (K, 2): quad, extended quad or capsule."""
@@ -243,11 +274,15 @@ def premultiplied(rgba8: np.ndarray) -> np.ndarray:
 def error(img: np.ndarray, ref: np.ndarray) -> dict:
     touched = (img[..., 3] > 0) | (ref[..., 3] > 1e-9)
     d = np.abs(img - ref)[touched]
-    return {"mean": float(d.mean()) if d.size else 0.0, "max": float(d.max()) if d.size else 0.0,
-            "pixels": int(touched.sum())}
+    return {
+        "mean": float(d.mean()) if d.size else 0.0,
+        "max": float(d.max()) if d.size else 0.0,
+        "pixels": int(touched.sum()),
+    }
 
 
 # -- peers --------------------------------------------------------------------------------
+
 
 def skia_lines(P0, P1, W, rgba, cap: str):
     import skia
@@ -256,8 +291,13 @@ def skia_lines(P0, P1, W, rgba, cap: str):
     surface = skia.Surface(SIZE, SIZE)
     calls = []
     for a, b, w, c in zip(P0.tolist(), P1.tolist(), W.tolist(), rgba.tolist()):
-        paint = skia.Paint(AntiAlias=True, Color=skia.Color4f(*c).toColor(), Style=skia.Paint.kStroke_Style,
-                           StrokeWidth=w, StrokeCap=caps[cap])
+        paint = skia.Paint(
+            AntiAlias=True,
+            Color=skia.Color4f(*c).toColor(),
+            Style=skia.Paint.kStroke_Style,
+            StrokeWidth=w,
+            StrokeCap=caps[cap],
+        )
         calls.append((a[0], a[1], b[0], b[1], paint))
 
     def run():
@@ -297,7 +337,7 @@ def peer_runners(P0, P1, W, rgba, cap, sc: Scene, args, failures: list) -> dict:
     """{peer: (timed fn, fn -> straight RGBA8 image or None)}."""
     out = {}
     for mode in ("exact", "table"):
-        fn = (lambda m=mode: render_scene(sc, edge_masks=m).array)
+        fn = lambda m=mode: render_scene(sc, edge_masks=m).array
         out[f"gm-{mode}"] = (fn, fn)
     d, b = line_dicts(P0, P1, W, rgba, cap), line_batch(P0, P1, W, rgba, cap)
     out["gm-dict"] = (lambda: render_scene(d).array,) * 2  # loading (validation) included
@@ -319,9 +359,12 @@ def peer_runners(P0, P1, W, rgba, cap, sc: Scene, args, failures: list) -> dict:
 
 # -- main -----------------------------------------------------------------------------------
 
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="glyphmask bench lines", description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="5 cases (1k/10k, butt/round, opaque/translucent, hairline), 3 reps")
+    ap.add_argument(
+        "--quick", action="store_true", help="5 cases (1k/10k, butt/round, opaque/translucent, hairline), 3 reps"
+    )
     ap.add_argument("--reps", type=int, default=None)
     ap.add_argument("--out", default=str(HERE / "out" / "lines"))
     ap.add_argument("--error-lines", type=int, default=500, help="lines in each spaced error scene (default 500)")
@@ -369,12 +412,19 @@ def main(argv=None) -> int:
             if tref is not None:
                 errors_true[(name, peer)] = error(p, tref)
         case["spaced_lines"] = len(S0)
-        print(f"prepared {name}: {case['lines']} lines ({len(S0)} spaced for the error), peers {', '.join(peers)}",
-              file=sys.stderr)
+        print(
+            f"prepared {name}: {case['lines']} lines ({len(S0)} spaced for the error), peers {', '.join(peers)}",
+            file=sys.stderr,
+        )
 
     # every entry already ran once above (its error image: numba compilation, caches), so one warm-up call is enough
-    results = common.run_interleaved(entries, reps=reps, warmup=1, min_sample_s=0.003 if args.quick else 0.01,
-                                     progress=lambda r, n: print(f"rep {r}/{n}", file=sys.stderr))
+    results = common.run_interleaved(
+        entries,
+        reps=reps,
+        warmup=1,
+        min_sample_s=0.003 if args.quick else 0.01,
+        progress=lambda r, n: print(f"rep {r}/{n}", file=sys.stderr),
+    )
     summary = {k: common.summarize(v) for k, v in results.items()}
     ratios = {}
     for (name, peer), v in results.items():
@@ -391,32 +441,83 @@ def main(argv=None) -> int:
                 continue
             e, eo = errors.get((name, peer), {}), errors_overlap.get((name, peer), {})
             r = ratios.get((name, peer), {}).get("ratio")
-            rows.append([name, case["lines"], peer, f"{s['median'] * 1e3:.2f}", f"{s['min'] * 1e3:.2f}",
-                         f"{s['max'] * 1e3:.2f}", common.fmt_ratio(r), common.fmt_err(e.get("mean")),
-                         common.fmt_err(e.get("max"), 3), common.fmt_err(eo.get("mean")), common.fmt_err(eo.get("max"), 3)])
-    md = ["## Lines benchmark (1024^2, ms per render, medians of interleaved repetitions)", "",
-          "Widths 1..4 px (hair: 0.25..1 px, drawn 1 px wide with alpha x width), length 4..64 px; error: "
-          "premultiplied RGBA vs exact per-line area coverage on a spaced, non-overlapping variant "
-          f"({args.error_lines} lines), and on the timed overlapping scene vs per-line exact coverage "
-          "composited source-over in float64.", "",
-          common.markdown_table(["case", "lines", "peer", "median ms", "min", "max", "vs skia", "mean err",
-                                 "max err", "mean err (overlap)", "max err (overlap)"], rows, "lrlrrrrrrrr"), "",
-          "tiny-skia's time includes SVG parsing and PNG encoding (resvg-py renders SVG to PNG bytes).", ""]
+            rows.append(
+                [
+                    name,
+                    case["lines"],
+                    peer,
+                    f"{s['median'] * 1e3:.2f}",
+                    f"{s['min'] * 1e3:.2f}",
+                    f"{s['max'] * 1e3:.2f}",
+                    common.fmt_ratio(r),
+                    common.fmt_err(e.get("mean")),
+                    common.fmt_err(e.get("max"), 3),
+                    common.fmt_err(eo.get("mean")),
+                    common.fmt_err(eo.get("max"), 3),
+                ]
+            )
+    md = [
+        "## Lines benchmark (1024^2, ms per render, medians of interleaved repetitions)",
+        "",
+        "Widths 1..4 px (hair: 0.25..1 px, drawn 1 px wide with alpha x width), length 4..64 px; error: "
+        "premultiplied RGBA vs exact per-line area coverage on a spaced, non-overlapping variant "
+        f"({args.error_lines} lines), and on the timed overlapping scene vs per-line exact coverage "
+        "composited source-over in float64.",
+        "",
+        common.markdown_table(
+            [
+                "case",
+                "lines",
+                "peer",
+                "median ms",
+                "min",
+                "max",
+                "vs skia",
+                "mean err",
+                "max err",
+                "mean err (overlap)",
+                "max err (overlap)",
+            ],
+            rows,
+            "lrlrrrrrrrr",
+        ),
+        "",
+        "tiny-skia's time includes SVG parsing and PNG encoding (resvg-py renders SVG to PNG bytes).",
+        "",
+    ]
     if errors_true:
         trows = [[k[0], k[1], common.fmt_err(v["mean"]), common.fmt_err(v["max"], 3)] for k, v in errors_true.items()]
-        md += ["### Hairlines against the true width (a w px wide outline, alpha unscaled)", "",
-               common.markdown_table(["case", "peer", "mean err", "max err"], trows), ""]
+        md += [
+            "### Hairlines against the true width (a w px wide outline, alpha unscaled)",
+            "",
+            common.markdown_table(["case", "peer", "mean err", "max err"], trows),
+            "",
+        ]
     if failures:
         md += [f"tiny-skia failures: {len(failures)} (first: {failures[0]})", ""]
     text = "\n".join(md)
     print(text)
-    data = {"machine": common.machine_info(["glyphmask", "numpy", "numba", "skia-python", "resvg_py"]),
-            "config": {"quick": args.quick, "reps": reps, "canvas": SIZE, "lengths": LENGTHS, "widths": WIDTHS,
-                       "hair_widths": HAIR_WIDTHS, "error_lines": args.error_lines,
-                       "reference_round_cap_sagitta": REF_TOLERANCE},
-            "cases": {c["name"]: c for c in cases}, "summary": summary, "samples": results, "ratios_vs_skia": ratios,
-            "errors": errors, "errors_overlap": errors_overlap, "errors_true_width": errors_true,
-            "tiny_skia_failures": failures}
+    data = {
+        "machine": common.machine_info(["glyphmask", "numpy", "numba", "skia-python", "resvg_py"]),
+        "config": {
+            "quick": args.quick,
+            "reps": reps,
+            "canvas": SIZE,
+            "lengths": LENGTHS,
+            "widths": WIDTHS,
+            "hair_widths": HAIR_WIDTHS,
+            "error_lines": args.error_lines,
+            "reference_round_cap_sagitta": REF_TOLERANCE,
+        },
+        "cases": {c["name"]: c for c in cases},
+        "summary": summary,
+        "samples": results,
+        "ratios_vs_skia": ratios,
+        "errors": errors,
+        "errors_overlap": errors_overlap,
+        "errors_true_width": errors_true,
+        "tiny_skia_failures": failures,
+    }
     common.write_results(args.out, data, text)
     return 0
 

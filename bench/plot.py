@@ -20,8 +20,11 @@ def pareto_front(points: Sequence[dict]) -> list[int]:
     front = []
     for i in ok:
         ti, ei = points[i]["time"], points[i]["error"]
-        if not any(points[j]["time"] <= ti and points[j]["error"] <= ei and
-                   (points[j]["time"] < ti or points[j]["error"] < ei) for j in ok if j != i):
+        if not any(
+            points[j]["time"] <= ti and points[j]["error"] <= ei and (points[j]["time"] < ti or points[j]["error"] < ei)
+            for j in ok
+            if j != i
+        ):
             front.append(i)
     return sorted(front, key=lambda i: points[i]["time"])
 
@@ -47,8 +50,14 @@ def _pyplot():
     return plt
 
 
-def time_vs_error(path, panels: Sequence[tuple[str, Sequence[dict]]], *, time_unit: str = "us",
-                  error_label: str = "mean abs alpha error over inked pixels", suptitle: str | None = None) -> Path:
+def time_vs_error(
+    path,
+    panels: Sequence[tuple[str, Sequence[dict]]],
+    *,
+    time_unit: str = "us",
+    error_label: str = "mean abs alpha error over inked pixels",
+    suptitle: str | None = None,
+) -> Path:
     """One log-log panel per (title, points); the Pareto front joined by a dashed step line."""
     plt = _pyplot()
     scale = {"us": 1e6, "ms": 1e3, "s": 1.0}[time_unit]
@@ -61,11 +70,23 @@ def time_vs_error(path, panels: Sequence[tuple[str, Sequence[dict]]], *, time_un
             x, y = p["time"] * scale, p["error"]
             colour = "tab:blue" if p.get("glyphmask") else "tab:gray"
             face = "none" if p.get("reference") else colour
-            ax.scatter([x], [y], s=55 if i in front else 30, marker="o" if p.get("glyphmask") else "s",
-                       facecolors=face, edgecolors=colour, zorder=3)
+            ax.scatter(
+                [x],
+                [y],
+                s=55 if i in front else 30,
+                marker="o" if p.get("glyphmask") else "s",
+                facecolors=face,
+                edgecolors=colour,
+                zorder=3,
+            )
             # Alternate label above/below so labels of near-coincident points stay readable.
-            ax.annotate(p["label"] + (" (ref)" if p.get("reference") else ""), (x, y), xytext=(5, 4 if i % 2 else -10),
-                        textcoords="offset points", fontsize=7.5)
+            ax.annotate(
+                p["label"] + (" (ref)" if p.get("reference") else ""),
+                (x, y),
+                xytext=(5, 4 if i % 2 else -10),
+                textcoords="offset points",
+                fontsize=7.5,
+            )
         if len(front) > 1:
             fx = [pts[i]["time"] * scale for i in front]
             fy = [pts[i]["error"] for i in front]
@@ -102,8 +123,15 @@ def cost_vs_size(path, panels: Sequence[tuple[str, str, str, dict]], *, suptitle
                 continue
             xs.update(x for x, _ in xy)
             gm = label.startswith("glyphmask") or label.startswith("gm-")
-            ax.plot([x for x, _ in xy], [y for _, y in xy], marker="o" if gm else "s", ms=4,
-                    lw=1.6 if gm else 1.0, ls="-" if gm else "--", label=label)
+            ax.plot(
+                [x for x, _ in xy],
+                [y for _, y in xy],
+                marker="o" if gm else "s",
+                ms=4,
+                lw=1.6 if gm else 1.0,
+                ls="-" if gm else "--",
+                label=label,
+            )
         ax.set_xscale("log")
         ax.set_yscale("log")
         if xs:  # the measured sizes as plain tick labels, not 2x10^1

@@ -161,7 +161,7 @@ def _walk_pixels(path: glyphmask.Path, t):
     i = 0
     for v in path.verbs:
         n = {MOVE: 1, LINE: 1, QUAD: 2, CUBIC: 3, CLOSE: 0}[int(v)]
-        yield int(v), pts[i:i + n]
+        yield int(v), pts[i : i + n]
         i += n
 
 
@@ -176,8 +176,10 @@ def svg_document(path: glyphmask.Path, frame: Frame) -> str:
     for v, pts in _walk_pixels(path, frame.transform):
         d.append(cmd[v] + " ".join(f"{_f32(x)} {_f32(y)}" for x, y in pts))
     w, h = frame.width, frame.height
-    return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">'
-            f'<path d="{" ".join(d) or "M0 0"}" fill="#000" fill-rule="nonzero"/></svg>')
+    return (
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">'
+        f'<path d="{" ".join(d) or "M0 0"}" fill="#000" fill-rule="nonzero"/></svg>'
+    )
 
 
 def skia_path(path: glyphmask.Path, frame: Frame):
@@ -236,6 +238,7 @@ class FreeTypePeer:
                 err |= load(face, gid, flags)
             if err:
                 raise RuntimeError(f"FT_Load_Glyph failed ({err})")
+
         return run
 
     def bitmap(self, gid):
@@ -274,12 +277,15 @@ class SkiaPeer:
             for canvas, path in pairs:
                 canvas.clear(0)
                 canvas.drawPath(path, paint)
+
         return run
 
     def images(self):
         self.timed()()
-        return [s.makeImageSnapshot().toarray().reshape(s.height(), s.width()).astype(np.float64) / 255.0
-                for s in self.surfaces]
+        return [
+            s.makeImageSnapshot().toarray().reshape(s.height(), s.width()).astype(np.float64) / 255.0
+            for s in self.surfaces
+        ]
 
 
 def blend2d_path(path: glyphmask.Path, frame: Frame):
@@ -328,6 +334,7 @@ class Blend2DPeer:
             for view, ctx, path in triples:
                 view.fill(0)
                 ctx.fill_path(path)
+
         return run
 
     def alphas(self):
@@ -387,8 +394,8 @@ class ErrAcc:
         x1, y1 = max(ref_left + w1, img_left + w2), max(ref_top + h1, img_top + h2)
         A = np.zeros((y1 - y0, x1 - x0))
         B = np.zeros_like(A)
-        A[ref_top - y0:ref_top - y0 + h1, ref_left - x0:ref_left - x0 + w1] = ref
-        B[img_top - y0:img_top - y0 + h2, img_left - x0:img_left - x0 + w2] = img
+        A[ref_top - y0 : ref_top - y0 + h1, ref_left - x0 : ref_left - x0 + w1] = ref
+        B[img_top - y0 : img_top - y0 + h2, img_left - x0 : img_left - x0 + w2] = img
         ink = (A > INK_EPS) | (B > INK_EPS)
         d = np.abs(A - B)[ink]
         self.glyphs += 1
@@ -399,9 +406,14 @@ class ErrAcc:
             self.max = max(self.max, float(d.max()))
 
     def result(self) -> dict:
-        return {"mean": self.sum / self.n if self.n else math.nan, "max": self.max,
-                "rmse": math.sqrt(self.sumsq / self.n) if self.n else math.nan, "inked_pixels": self.n,
-                "glyphs": self.glyphs, "failed": self.failed}
+        return {
+            "mean": self.sum / self.n if self.n else math.nan,
+            "max": self.max,
+            "rmse": math.sqrt(self.sumsq / self.n) if self.n else math.nan,
+            "inked_pixels": self.n,
+            "glyphs": self.glyphs,
+            "failed": self.failed,
+        }
 
 
 SHIFTS = [(dx, dy) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
@@ -412,8 +424,12 @@ def peer_images(glyphs, frames, origin, ft, *, with_skia=True, with_blend2d=True
     paths = [g.path for g in glyphs]
     whs = [(f.width, f.height) for f in frames]
     tfs = [f.transform for f in frames]
-    out = {"area": [(a.astype(np.float64), f.left, f.top)
-                    for a, f in zip(glyphmask.fill_batch(paths, whs, transforms=tfs, quality="area"), frames)]}
+    out = {
+        "area": [
+            (a.astype(np.float64), f.left, f.top)
+            for a, f in zip(glyphmask.fill_batch(paths, whs, transforms=tfs, quality="area"), frames)
+        ]
+    }
     for q in ("mask16", "mask64"):
         masks = glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q)
         out[q] = [(glyphmask.coverage(m).astype(np.float64), f.left, f.top) for m, f in zip(masks, frames)]
@@ -429,8 +445,9 @@ def peer_images(glyphs, frames, origin, ft, *, with_skia=True, with_blend2d=True
     return out
 
 
-def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_blend2d=True, with_tiny_skia=True,
-                   log=print):
+def measure_errors(
+    glyphs, upem, font_path, sizes, *, with_skia=True, with_blend2d=True, with_tiny_skia=True, log=print
+):
     """errors[(size, origin_index)][peer] = {...}; alignment[(size, origin_index)][peer] = {shift: mean}."""
     errors, alignment = {}, {}
     for size in sizes:
@@ -438,8 +455,15 @@ def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_blend
         for oi, origin in enumerate(ORIGINS):
             origin = quantize_origin(origin)
             frames = make_frames(glyphs, size, origin, upem)
-            peers = peer_images(glyphs, frames, origin, ft, with_skia=with_skia, with_blend2d=with_blend2d,
-                                with_tiny_skia=with_tiny_skia)
+            peers = peer_images(
+                glyphs,
+                frames,
+                origin,
+                ft,
+                with_skia=with_skia,
+                with_blend2d=with_blend2d,
+                with_tiny_skia=with_tiny_skia,
+            )
             ref = [a for a, _, _ in peers.pop("area")]
             errs, align = {}, {}
             for name, imgs in peers.items():
@@ -455,17 +479,21 @@ def measure_errors(glyphs, upem, font_path, sizes, *, with_skia=True, with_blend
                 if shift_acc is not None:
                     means = {s: sa.result()["mean"] for s, sa in shift_acc.items()}
                     best = min(means, key=lambda s: means[s])
-                    align[name] = {"mean_by_shift": {f"{dx:+d},{dy:+d}": m for (dx, dy), m in means.items()},
-                                   "best_shift": list(best), "zero_is_best": best == (0, 0)}
+                    align[name] = {
+                        "mean_by_shift": {f"{dx:+d},{dy:+d}": m for (dx, dy), m in means.items()},
+                        "best_shift": list(best),
+                        "zero_is_best": best == (0, 0),
+                    }
             errors[(size, oi)] = errs
             alignment[(size, oi)] = align
-            log(f"  errors {size:>3} px origin {origin}: " +
-                ", ".join(f"{k} {v['mean']:.4f}/{v['max']:.3f}" for k, v in errs.items()))
+            log(
+                f"  errors {size:>3} px origin {origin}: "
+                + ", ".join(f"{k} {v['mean']:.4f}/{v['max']:.3f}" for k, v in errs.items())
+            )
     return errors, alignment
 
 
-def swept_edge_levels(font_path, upem, size=16, *, steps=64, with_skia=True, with_blend2d=True,
-                      with_tiny_skia=True):
+def swept_edge_levels(font_path, upem, size=16, *, steps=64, with_skia=True, with_blend2d=True, with_tiny_skia=True):
     """Distinct alpha values along one row of the stem of "l" as the pen moves right in 1/steps px steps.
 
     DejaVu Sans "l" is a rectangle (its stem is 1.44 px wide at 16 px), so the row's pixels see its two
@@ -481,14 +509,15 @@ def swept_edge_levels(font_path, upem, size=16, *, steps=64, with_skia=True, wit
     for k in range(steps):
         origin = (k / steps, 0.0)
         frames = make_frames(glyphs, size, origin, upem)
-        imgs = peer_images(glyphs, frames, origin, ft, with_skia=with_skia, with_blend2d=with_blend2d,
-                           with_tiny_skia=with_tiny_skia)
+        imgs = peer_images(
+            glyphs, frames, origin, ft, with_skia=with_skia, with_blend2d=with_blend2d, with_tiny_skia=with_tiny_skia
+        )
         x0, x1 = frames[0].left - 1, frames[0].left + frames[0].width + 1  # the row, with room for shifts
         rows = {}
         for name, ((img, left, top),) in imgs.items():
             row = np.zeros(x1 - x0)
             if img is not None and 0 <= y_mid - top < img.shape[0]:
-                row[left - x0:left - x0 + img.shape[1]] = img[y_mid - top]
+                row[left - x0 : left - x0 + img.shape[1]] = img[y_mid - top]
             rows[name] = row
         for name, row in rows.items():
             values.setdefault(name, set()).update(np.round(row, 6).tolist())
@@ -500,10 +529,15 @@ def area_vs_supersampling(glyphs, upem, size, factor=8):
     """Cross-check of the reference: area mode vs mask64 at factor x resolution (64 factor^2 samples/px)."""
     frames = make_frames(glyphs, size, quantize_origin(ORIGINS[1]), upem)
     paths = [g.path for g in glyphs]
-    ref = glyphmask.fill_batch(paths, [(f.width, f.height) for f in frames],
-                               transforms=[f.transform for f in frames], quality="area")
-    big = glyphmask.fill_batch(paths, [(f.width * factor, f.height * factor) for f in frames],
-                               transforms=[tuple(factor * v for v in f.transform) for f in frames], quality="mask64")
+    ref = glyphmask.fill_batch(
+        paths, [(f.width, f.height) for f in frames], transforms=[f.transform for f in frames], quality="area"
+    )
+    big = glyphmask.fill_batch(
+        paths,
+        [(f.width * factor, f.height * factor) for f in frames],
+        transforms=[tuple(factor * v for v in f.transform) for f in frames],
+        quality="mask64",
+    )
     acc = ErrAcc()
     for r, m, f in zip(ref, big, frames):
         ss = glyphmask.coverage(m).astype(np.float64).reshape(f.height, factor, f.width, factor).mean(axis=(1, 3))
@@ -526,8 +560,13 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=T
         whs = [(f.width, f.height) for f in frames]
         tfs = [f.transform for f in frames]
         for q in QUALITIES:
-            entries.append(common.Entry((size, q), lambda q=q, whs=whs, tfs=tfs:
-                                        glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q), n))
+            entries.append(
+                common.Entry(
+                    (size, q),
+                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q),
+                    n,
+                )
+            )
         entries += outline_entries(paths, whs, tfs, size)
         ft = FreeTypePeer(font_path, size)
         keep.append(ft)
@@ -557,8 +596,13 @@ def packed_arrays(paths, tfs):
     point_off = np.zeros(n + 1, np.int64)
     verb_off[1:] = np.cumsum([p.verbs.size for p in paths])
     point_off[1:] = np.cumsum([len(p.points) for p in paths])
-    return (np.concatenate([p.verbs for p in paths]), verb_off, np.concatenate([p.points for p in paths]), point_off,
-            np.array(tfs, np.float64))
+    return (
+        np.concatenate([p.verbs for p in paths]),
+        verb_off,
+        np.concatenate([p.points for p in paths]),
+        point_off,
+        np.array(tfs, np.float64),
+    )
 
 
 def fused_kernel(paths, whs, tfs, samples):
@@ -573,8 +617,10 @@ def fused_kernel(paths, whs, tfs, samples):
 
     def run():
         flat = np.zeros(out_off[-1], dtype)
-        gm_raster._run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, False, samples,
-                       *dims, None)
+        gm_raster._run(
+            verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, False, samples, *dims, None
+        )
+
     return run
 
 
@@ -586,8 +632,11 @@ def outline_entries(paths, whs, tfs, size):
     def masks_each():
         for p, (w, h), t in each:
             glyphmask.fill_masks(p, w, h, transform=t)
-    return [common.Entry((size, "fill_masks16"), masks_each, n),
-            *(common.Entry((size, f"kernel{s}"), fused_kernel(paths, whs, tfs, s), n) for s in (16, 64))]
+
+    return [
+        common.Entry((size, "fill_masks16"), masks_each, n),
+        *(common.Entry((size, f"kernel{s}"), fused_kernel(paths, whs, tfs, s), n) for s in (16, 64)),
+    ]
 
 
 def outline_targets(ratios) -> list[dict]:
@@ -595,9 +644,16 @@ def outline_targets(ratios) -> list[dict]:
     for case, lim in OUTLINE_TARGETS.items():
         r = ratios.get((TARGET_SIZE, case))
         if r is not None:
-            out.append({"what": f"{PEER_LABEL[case]} vs FreeType load+render at {TARGET_SIZE} px (issue 10)",
-                        "measured": f"{r['ratio']:.2f}x", "target": f"<= {lim}x", "met": bool(r["ratio"] <= lim),
-                        "value": r["ratio"], "limit": lim})
+            out.append(
+                {
+                    "what": f"{PEER_LABEL[case]} vs FreeType load+render at {TARGET_SIZE} px (issue 10)",
+                    "measured": f"{r['ratio']:.2f}x",
+                    "target": f"<= {lim}x",
+                    "met": bool(r["ratio"] <= lim),
+                    "value": r["ratio"],
+                    "limit": lim,
+                }
+            )
     return out
 
 
@@ -609,6 +665,7 @@ def _point_validation(paths, tfs, points, point_off, mats):
         def run():
             for p, m in checked:
                 gm_raster._checked_points(p, m)
+
         return run
     if hasattr(gm_raster, "_check_points"):  # one vectorised check over the batch
         return lambda: gm_raster._check_points(points, point_off, mats)
@@ -640,14 +697,28 @@ def profile_entries(glyphs, upem, sizes):
         validate = _point_validation(paths, tfs, points, point_off, mats)
         if validate is not None:
             entries.append(common.Entry((size, "validate points (Python)"), validate, n))
-        entries.append(common.Entry((size, "_flatten_many (prep + flatten)"),
-                                    lambda tfs=tfs: gm_raster._flatten_many(paths, tfs), n))
-        entries.append(common.Entry((size, "flatten_batch kernel"),
-                                    lambda mats=mats: flatten_batch(verbs, verb_off, points, point_off, mats), n))
+        entries.append(
+            common.Entry(
+                (size, "_flatten_many (prep + flatten)"), lambda tfs=tfs: gm_raster._flatten_many(paths, tfs), n
+            )
+        )
+        entries.append(
+            common.Entry(
+                (size, "flatten_batch kernel"),
+                lambda mats=mats: flatten_batch(verbs, verb_off, points, point_off, mats),
+                n,
+            )
+        )
         for q in QUALITIES:
-            entries.append(common.Entry((size, f"fill_batch {q}"), lambda q=q, whs=whs, tfs=tfs:
-                                        glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q), n))
+            entries.append(
+                common.Entry(
+                    (size, f"fill_batch {q}"),
+                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q),
+                    n,
+                )
+            )
             if q == "area":
+
                 def kern(segs=segs, seg_off=seg_off, heights=heights, widths=widths, out_off=out_off):
                     flat = np.zeros(out_off[-1], np.float32)
                     area_coverage(segs, seg_off, heights, widths, out_off, flat, False)
@@ -657,6 +728,7 @@ def profile_entries(glyphs, upem, sizes):
                 def ref(segs=segs, seg_off=seg_off, heights=heights, widths=widths, out_off=out_off, pat=pat):
                     flat = np.zeros(out_off[-1], pat.dtype)
                     fill_nonzero(segs, seg_off, heights, widths, out_off, flat, pat.sub_bit, pat.sub_xoff)
+
                 entries.append(common.Entry((size, f"{q} reference kernel"), ref, n))
                 kern = fused_kernel(paths, whs, tfs, pat.samples)
             entries.append(common.Entry((size, f"{q} kernel"), kern, n))
@@ -665,11 +737,19 @@ def profile_entries(glyphs, upem, sizes):
 
 # -- report -------------------------------------------------------------------------------------------
 
-PEER_LABEL = {"mask16": "glyphmask mask16", "mask64": "glyphmask mask64", "area": "glyphmask area",
-              "fill_masks16": "glyphmask fill_masks per glyph, mask16", "kernel16": "glyphmask fused kernel mask16",
-              "kernel64": "glyphmask fused kernel mask64",
-              "freetype": "FreeType load+render", "freetype-load": "FreeType load only", "skia": "Skia drawPath",
-              "blend2d": "Blend2D fill_path", "tiny-skia": "tiny-skia (resvg)"}
+PEER_LABEL = {
+    "mask16": "glyphmask mask16",
+    "mask64": "glyphmask mask64",
+    "area": "glyphmask area",
+    "fill_masks16": "glyphmask fill_masks per glyph, mask16",
+    "kernel16": "glyphmask fused kernel mask16",
+    "kernel64": "glyphmask fused kernel mask64",
+    "freetype": "FreeType load+render",
+    "freetype-load": "FreeType load only",
+    "skia": "Skia drawPath",
+    "blend2d": "Blend2D fill_path",
+    "tiny-skia": "tiny-skia (resvg)",
+}
 #: Peers of the time-against-error plots (tiny-skia: error only; its time is mostly SVG parsing).
 PLOT_PEERS = ("mask16", "mask64", "area", "freetype", "skia", "blend2d")
 
@@ -691,10 +771,19 @@ def pareto_points(size, timing, errors, crosscheck=None) -> list[dict]:
         else:
             es = [errors.get((size, oi), {}).get(peer) for oi in range(len(ORIGINS))]
             es = [e for e in es if e and e["inked_pixels"]]
-            err = (sum(e["mean"] * e["inked_pixels"] for e in es) / sum(e["inked_pixels"] for e in es)
-                   if es else math.nan)
-        pts.append({"label": PEER_LABEL[peer].replace(" load+render", ""), "peer": peer, "time": t["median"],
-                    "error": err, "glyphmask": peer in QUALITIES, "reference": peer == "area"})
+            err = (
+                sum(e["mean"] * e["inked_pixels"] for e in es) / sum(e["inked_pixels"] for e in es) if es else math.nan
+            )
+        pts.append(
+            {
+                "label": PEER_LABEL[peer].replace(" load+render", ""),
+                "peer": peer,
+                "time": t["median"],
+                "error": err,
+                "glyphmask": peer in QUALITIES,
+                "reference": peer == "area",
+            }
+        )
     return pts
 
 
@@ -704,33 +793,43 @@ def write_plots(out_dir, sizes, timing, errors, crosscheck, plot_sizes=(16, 48))
     chosen = [s for s in plot_sizes if s in sizes] or list(sizes[:1])
     files = []
     for size in chosen:
-        f = plot.time_vs_error(out_dir / f"time_vs_error_{size}px.png",
-                               [(f"glyph raster, DejaVu Sans {size} px", pareto_points(size, timing, errors,
-                                                                                     crosscheck))],
-                               time_unit="us", suptitle=None)
+        f = plot.time_vs_error(
+            out_dir / f"time_vs_error_{size}px.png",
+            [(f"glyph raster, DejaVu Sans {size} px", pareto_points(size, timing, errors, crosscheck))],
+            time_unit="us",
+            suptitle=None,
+        )
         files.append(str(f))
-    series = {PEER_LABEL[p]: [(s, timing[(s, p)]["median"] * 1e6) for s in sizes if (s, p) in timing]
-              for p in (*QUALITIES, "freetype", "freetype-load", "skia", "blend2d")}
-    f = plot.cost_vs_size(out_dir / "cost_vs_size.png",
-                          [("glyph raster (95 ASCII glyphs, uncached)", "glyph size (px per em)", "us per glyph",
-                            series)])
+    series = {
+        PEER_LABEL[p]: [(s, timing[(s, p)]["median"] * 1e6) for s in sizes if (s, p) in timing]
+        for p in (*QUALITIES, "freetype", "freetype-load", "skia", "blend2d")
+    }
+    f = plot.cost_vs_size(
+        out_dir / "cost_vs_size.png",
+        [("glyph raster (95 ASCII glyphs, uncached)", "glyph size (px per em)", "us per glyph", series)],
+    )
     files.append(str(f))
     return files
 
 
-def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg,
-                 sweep=None, crosscheck=None) -> str:
+def build_report(
+    info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg, sweep=None, crosscheck=None
+) -> str:
     o1 = quantize_origin(ORIGINS[1])
     lines = ["# glyphmask raster benchmark", ""]
-    lines.append(f"{cfg['glyphs']} printable ASCII glyphs of {cfg['font_name']}, unhinted, rasterized from parsed outlines; "
-                 f"{cfg['reps']} interleaved repetitions, medians (min-max over repetitions). "
-                 f"Errors: absolute alpha error over inked pixels against glyphmask's exact area mode, "
-                 f"pen origin (0, 0) and {o1}.")
+    lines.append(
+        f"{cfg['glyphs']} printable ASCII glyphs of {cfg['font_name']}, unhinted, rasterized from parsed outlines; "
+        f"{cfg['reps']} interleaved repetitions, medians (min-max over repetitions). "
+        f"Errors: absolute alpha error over inked pixels against glyphmask's exact area mode, "
+        f"pen origin (0, 0) and {o1}."
+    )
     lines.append("")
-    lines.append(f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}, "
-                 f"load average at start {', '.join(f'{x:.2f}' for x in info['loadavg_1_5_15'] or [])}; "
-                 + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v) +
-                 f", FreeType library {info['freetype_library']}.")
+    lines.append(
+        f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}, "
+        f"load average at start {', '.join(f'{x:.2f}' for x in info['loadavg_1_5_15'] or [])}; "
+        + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v)
+        + f", FreeType library {info['freetype_library']}."
+    )
     lines.append("")
     rows = []
     for size in sizes:
@@ -744,42 +843,85 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
             if peer == "area":
                 err_cells = ["ref"] * 6
             else:
-                err_cells = [cell for e in (e0, e1) for cell in
-                             ((common.fmt_err(e["mean"]), common.fmt_err(e["max"], 3), common.fmt_err(e["rmse"]))
-                              if e else ("n/a",) * 3)]
-            rows.append([size, PEER_LABEL[peer],
-                         common.fmt_us(t["median"]) if t else "n/a",
-                         f"{common.fmt_us(t['min'])}-{common.fmt_us(t['max'])}" if t else "n/a",
-                         common.fmt_ratio(r["ratio"]) if r else "n/a", *err_cells])
-    lines.append(common.markdown_table(
-        ["px", "mode", "us/glyph", "min-max", "vs FreeType", "mean err (0,0)", "max err (0,0)", "RMSE (0,0)",
-         f"mean err {o1}", f"max err {o1}", f"RMSE {o1}"], rows, "rlrrrrrrrrr"))
+                err_cells = [
+                    cell
+                    for e in (e0, e1)
+                    for cell in (
+                        (common.fmt_err(e["mean"]), common.fmt_err(e["max"], 3), common.fmt_err(e["rmse"]))
+                        if e
+                        else ("n/a",) * 3
+                    )
+                ]
+            rows.append(
+                [
+                    size,
+                    PEER_LABEL[peer],
+                    common.fmt_us(t["median"]) if t else "n/a",
+                    f"{common.fmt_us(t['min'])}-{common.fmt_us(t['max'])}" if t else "n/a",
+                    common.fmt_ratio(r["ratio"]) if r else "n/a",
+                    *err_cells,
+                ]
+            )
+    lines.append(
+        common.markdown_table(
+            [
+                "px",
+                "mode",
+                "us/glyph",
+                "min-max",
+                "vs FreeType",
+                "mean err (0,0)",
+                "max err (0,0)",
+                "RMSE (0,0)",
+                f"mean err {o1}",
+                f"max err {o1}",
+                f"RMSE {o1}",
+            ],
+            rows,
+            "rlrrrrrrrrr",
+        )
+    )
     if sweep:
         lines.append("")
-        lines.append(f"Swept edge ({sweep['size']} px \"l\", pen moved right in 1/{sweep['steps']} px steps): "
-                     "distinct alpha levels along one row, and the largest deviation from area along the sweep.")
+        lines.append(
+            f'Swept edge ({sweep["size"]} px "l", pen moved right in 1/{sweep["steps"]} px steps): '
+            "distinct alpha levels along one row, and the largest deviation from area along the sweep."
+        )
         lines.append("")
-        lines.append(common.markdown_table(["mode", "levels", "max dev vs area"],
-                                           [[PEER_LABEL.get(k, k), v["levels"], common.fmt_err(v["max_dev_vs_area"], 3)]
-                                            for k, v in sweep["peers"].items()], "lrr"))
+        lines.append(
+            common.markdown_table(
+                ["mode", "levels", "max dev vs area"],
+                [
+                    [PEER_LABEL.get(k, k), v["levels"], common.fmt_err(v["max_dev_vs_area"], 3)]
+                    for k, v in sweep["peers"].items()
+                ],
+                "lrr",
+            )
+        )
     if crosscheck:
         lines.append("")
-        lines.append("Reference cross-check (area mode vs supersampling with mask64 at 8x resolution, 4096 samples "
-                     "per pixel, origin " + f"{o1}): " + "; ".join(
-                         f"{s} px mean {c['mean']:.2e} max {c['max']:.2e}" for s, c in sorted(crosscheck.items())))
+        lines.append(
+            "Reference cross-check (area mode vs supersampling with mask64 at 8x resolution, 4096 samples "
+            "per pixel, origin "
+            + f"{o1}): "
+            + "; ".join(f"{s} px mean {c['mean']:.2e} max {c['max']:.2e}" for s, c in sorted(crosscheck.items()))
+        )
     lines.append("")
     lines.append("Targets (issues 2 and 10):")
     for t in targets:
-        lines.append(f"- {t['what']}: measured {t['measured']}, target {t['target']} -> "
-                     f"**{'met' if t['met'] else 'not met'}**")
+        lines.append(
+            f"- {t['what']}: measured {t['measured']}, target {t['target']} -> **{'met' if t['met'] else 'not met'}**"
+        )
     lines.append("")
     lines.append("Alignment check (mean error against area at integer shifts of the peer's image; 0,0 must be best):")
     for (size, oi), al in sorted(alignment.items()):
         for peer, a in al.items():
-            lines.append(f"- {size} px, origin {quantize_origin(ORIGINS[oi])}, {peer}: best shift "
-                         f"{a['best_shift']} ({'ok' if a['zero_is_best'] else 'MISALIGNED'}); "
-                         f"0,0 {a['mean_by_shift']['+0,+0']:.4f}, next best "
-                         f"{sorted(v for k, v in a['mean_by_shift'].items() if k != '+0,+0')[0]:.4f}")
+            lines.append(
+                f"- {size} px, origin {quantize_origin(ORIGINS[oi])}, {peer}: best shift "
+                f"{a['best_shift']} ({'ok' if a['zero_is_best'] else 'MISALIGNED'}); "
+                f"0,0 {a['mean_by_shift']['+0,+0']:.4f}, next best "
+                f"{sorted(v for k, v in a['mean_by_shift'].items() if k != '+0,+0')[0]:.4f}"
+            )
     if profile:
         lines.append("")
         lines.append("Profile (us/glyph, medians; kernels timed directly with prebuilt arrays, allocation included):")
@@ -796,18 +938,46 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
                     front, fill, check = full - flat - kern, kern, p.get("validate points (Python)", math.nan)
                 else:  # fused kernel: validation and flattening happen inside it
                     front, fill, check = full - kern, kern - flat, math.nan
-                prow.append([size, q, f"{prof_meta[size]['segments_per_glyph']:.0f}",
-                             f"{prof_meta[size]['pixels_per_glyph']:.0f}", common.fmt_us(full),
-                             common.fmt_us(flat), common.fmt_us(fill), "n/a" if ref is None else common.fmt_us(ref),
-                             common.fmt_us(front), common.fmt_us(check), f"{100 * front / full:.0f}%"])
-        lines.append(common.markdown_table(
-            ["px", "quality", "segs/glyph", "px/glyph", "fill_batch", "flatten kernel",
-             "fill kernel (+ in-kernel validation)", "reference fill kernel", "Python front end",
-             "of which Python point validation", "front end share"], prow, "rlrrrrrrrrr"))
+                prow.append(
+                    [
+                        size,
+                        q,
+                        f"{prof_meta[size]['segments_per_glyph']:.0f}",
+                        f"{prof_meta[size]['pixels_per_glyph']:.0f}",
+                        common.fmt_us(full),
+                        common.fmt_us(flat),
+                        common.fmt_us(fill),
+                        "n/a" if ref is None else common.fmt_us(ref),
+                        common.fmt_us(front),
+                        common.fmt_us(check),
+                        f"{100 * front / full:.0f}%",
+                    ]
+                )
+        lines.append(
+            common.markdown_table(
+                [
+                    "px",
+                    "quality",
+                    "segs/glyph",
+                    "px/glyph",
+                    "fill_batch",
+                    "flatten kernel",
+                    "fill kernel (+ in-kernel validation)",
+                    "reference fill kernel",
+                    "Python front end",
+                    "of which Python point validation",
+                    "front end share",
+                ],
+                prow,
+                "rlrrrrrrrrr",
+            )
+        )
         lines.append("")
-        lines.append("mask16/mask64: fill kernel = fused kernel (one numba call: point validation, flattening, fill) "
-                     "minus the standalone flatten kernel; reference = today's edge-flag kernel (fill_nonzero) on "
-                     "prebuilt segments. area: flatten and fill are separate kernels after Python validation.")
+        lines.append(
+            "mask16/mask64: fill kernel = fused kernel (one numba call: point validation, flattening, fill) "
+            "minus the standalone flatten kernel; reference = today's edge-flag kernel (fill_nonzero) on "
+            "prebuilt segments. area: flatten and fill are separate kernels after Python validation."
+        )
     return "\n".join(lines)
 
 
@@ -815,9 +985,11 @@ def build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_m
 
 PANGRAM = "The quick brown fox jumps over the lazy dog"
 #: (label, file, variations for glyphmask, design coordinates for FreeType) of the cold-glyph case.
-COLD_FONTS = (("DejaVu Sans", "DejaVuSans.ttf", None, None),
-              ("Inter wght=650", "InterVariable.ttf", {"wght": 650}, (650,)),
-              ("Cantarell (CFF)", "Cantarell-Regular.otf", None, None))
+COLD_FONTS = (
+    ("DejaVu Sans", "DejaVuSans.ttf", None, None),
+    ("Inter wght=650", "InterVariable.ttf", {"wght": 650}, (650,)),
+    ("Cantarell (CFF)", "Cantarell-Regular.otf", None, None),
+)
 COLD_SIZES = (12, 16, 24, 48)
 COLD_TARGETS = {"DejaVu Sans": 1.5, "Inter wght=650": 3.0, "Cantarell (CFF)": 3.0}
 OPEN_TARGET = 10.0
@@ -872,6 +1044,7 @@ def cold_entries(sizes, reps, warmup=2):
                 face.set_var_design_coords(coords)
             face.set_char_size(size * 64, size * 64, 72, 72)
             return face
+
         for size in sizes:
             gm = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
             ft = _Pool(lambda size=size, mk=make_face: mk(size=size), calls)
@@ -884,11 +1057,15 @@ def cold_entries(sizes, reps, warmup=2):
                 face = pool.pop()
                 for g in gids:
                     face.load_glyph(g, flags)
+
             entries.append(common.Entry((label, size, "glyphmask"), run_gm, n, number=1))
             entries.append(common.Entry((label, size, "freetype"), run_ft, n, number=1))
         rd = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
-        entries.append(common.Entry((label, 16, "outline read"), lambda pool=rd, gids=gids: _outline_read(pool.pop(), gids),
-                                    n, number=1))
+        entries.append(
+            common.Entry(
+                (label, 16, "outline read"), lambda pool=rd, gids=gids: _outline_read(pool.pop(), gids), n, number=1
+            )
+        )
     return entries
 
 
@@ -905,48 +1082,90 @@ def open_entries(reps, warmup=2):
 
 def run_cold(reps, sizes=COLD_SIZES, progress=True):
     """Cold-glyph and font-open timings: (data for results.json, markdown section)."""
-    prog = (lambda what: (lambda r, n: print(f"\r  {what} rep {r}/{n}", end="", flush=True))) if progress else \
-        (lambda what: None)
+    prog = (
+        (lambda what: lambda r, n: print(f"\r  {what} rep {r}/{n}", end="", flush=True))
+        if progress
+        else (lambda what: None)
+    )
     raw = common.run_interleaved(cold_entries(sizes, reps), reps=reps, warmup=2, progress=prog("cold glyphs"))
     print()
-    oraw = common.run_interleaved(open_entries(reps), reps=reps, warmup=2, min_sample_s=0.005,
-                                  progress=prog("font open"))
+    oraw = common.run_interleaved(
+        open_entries(reps), reps=reps, warmup=2, min_sample_s=0.005, progress=prog("font open")
+    )
     print()
     cold, opened, targets = {}, {}, []
-    lines = ["## Cold glyphs (fresh Font and GlyphCache, get_many of a pangram's glyphs, 16 samples)", "",
-             "| font | size | glyphmask us/glyph | FreeType load+render us/glyph | ratio |", "|---|---|---|---|---|"]
+    lines = [
+        "## Cold glyphs (fresh Font and GlyphCache, get_many of a pangram's glyphs, 16 samples)",
+        "",
+        "| font | size | glyphmask us/glyph | FreeType load+render us/glyph | ratio |",
+        "|---|---|---|---|---|",
+    ]
     for label, *_ in COLD_FONTS:
         for size in sizes:
             g, f = raw[(label, size, "glyphmask")], raw[(label, size, "freetype")]
             r = common.paired_ratios(g, f)["ratio"]
             cold[f"{label}/{size}px"] = {"glyphmask": common.summarize(g), "freetype": common.summarize(f), "ratio": r}
-            lines.append(f"| {label} | {size} | {common.summarize(g)['median'] * 1e6:.2f} | "
-                         f"{common.summarize(f)['median'] * 1e6:.2f} | {r:.2f}x |")
+            lines.append(
+                f"| {label} | {size} | {common.summarize(g)['median'] * 1e6:.2f} | "
+                f"{common.summarize(f)['median'] * 1e6:.2f} | {r:.2f}x |"
+            )
             if size == 16:
                 lim = COLD_TARGETS[label]
-                targets.append({"what": f"cold glyph {label} at 16 px vs FreeType", "measured": f"{r:.2f}x",
-                                "target": f"<= {lim}x", "met": bool(r <= lim), "value": r, "limit": lim})
-    lines += ["", "Split at 16 px: outline read (fresh Font: outlines and bounds of the glyphs) and the rest "
-              "(placement and raster) of the cold get_many.", "",
-              "| font | outline read us/glyph | rest us/glyph |", "|---|---|---|"]
+                targets.append(
+                    {
+                        "what": f"cold glyph {label} at 16 px vs FreeType",
+                        "measured": f"{r:.2f}x",
+                        "target": f"<= {lim}x",
+                        "met": bool(r <= lim),
+                        "value": r,
+                        "limit": lim,
+                    }
+                )
+    lines += [
+        "",
+        "Split at 16 px: outline read (fresh Font: outlines and bounds of the glyphs) and the rest "
+        "(placement and raster) of the cold get_many.",
+        "",
+        "| font | outline read us/glyph | rest us/glyph |",
+        "|---|---|---|",
+    ]
     for label, *_ in COLD_FONTS:
         rd = common.summarize(raw[(label, 16, "outline read")])["median"]
         tot = common.summarize(raw[(label, 16, "glyphmask")])["median"]
         cold[f"{label}/16px"]["outline_read"] = rd
         lines.append(f"| {label} | {rd * 1e6:.2f} | {(tot - rd) * 1e6:.2f} |")
-    lines += ["", "## Font open (Font(path) vs freetype.Face(path))", "",
-              "| font | glyphmask ms | FreeType ms | ratio |", "|---|---|---|---|"]
+    lines += [
+        "",
+        "## Font open (Font(path) vs freetype.Face(path))",
+        "",
+        "| font | glyphmask ms | FreeType ms | ratio |",
+        "|---|---|---|---|",
+    ]
     for stem in sorted({k[0] for k in oraw}):
         g, f = oraw[(stem, "glyphmask")], oraw[(stem, "freetype")]
         r = common.paired_ratios(g, f)["ratio"]
         opened[stem] = {"glyphmask": common.summarize(g), "freetype": common.summarize(f), "ratio": r}
-        lines.append(f"| {stem} | {common.summarize(g)['median'] * 1e3:.3f} | "
-                     f"{common.summarize(f)['median'] * 1e3:.3f} | {r:.1f}x |")
-        targets.append({"what": f"font open {stem} vs freetype.Face", "measured": f"{r:.1f}x",
-                        "target": f"<= {OPEN_TARGET}x", "met": bool(r <= OPEN_TARGET), "value": r,
-                        "limit": OPEN_TARGET})
-    return {"cold_glyph_s_per_glyph": cold, "font_open_s": opened, "cold_targets": targets,
-            "raw_cold": raw, "raw_open": oraw}, "\n".join(lines)
+        lines.append(
+            f"| {stem} | {common.summarize(g)['median'] * 1e3:.3f} | "
+            f"{common.summarize(f)['median'] * 1e3:.3f} | {r:.1f}x |"
+        )
+        targets.append(
+            {
+                "what": f"font open {stem} vs freetype.Face",
+                "measured": f"{r:.1f}x",
+                "target": f"<= {OPEN_TARGET}x",
+                "met": bool(r <= OPEN_TARGET),
+                "value": r,
+                "limit": OPEN_TARGET,
+            }
+        )
+    return {
+        "cold_glyph_s_per_glyph": cold,
+        "font_open_s": opened,
+        "cold_targets": targets,
+        "raw_cold": raw,
+        "raw_open": oraw,
+    }, "\n".join(lines)
 
 
 def main(argv=None) -> int:
@@ -967,8 +1186,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.cold_only:
         data, md = run_cold(args.reps or (5 if args.quick else 21))
-        jp, mp = common.write_results(args.out, {"machine": common.machine_info(["glyphmask", "numpy", "numba"]),
-                                                  **data}, md, stem="cold")
+        jp, mp = common.write_results(
+            args.out, {"machine": common.machine_info(["glyphmask", "numpy", "numba"]), **data}, md, stem="cold"
+        )
         print(md)
         return 0
 
@@ -990,22 +1210,50 @@ def main(argv=None) -> int:
     import freetype
 
     info = common.machine_info(
-        ["glyphmask", "numpy", "numba", "fonttools", "freetype-py", "skia-python", "blend2d-py", "resvg_py",
-         "pillow", "matplotlib"],
-        extra={"freetype_library": ".".join(map(str, freetype.version())),
-               "numba_threading": os.environ.get("NUMBA_NUM_THREADS")})
+        [
+            "glyphmask",
+            "numpy",
+            "numba",
+            "fonttools",
+            "freetype-py",
+            "skia-python",
+            "blend2d-py",
+            "resvg_py",
+            "pillow",
+            "matplotlib",
+        ],
+        extra={
+            "freetype_library": ".".join(map(str, freetype.version())),
+            "numba_threading": os.environ.get("NUMBA_NUM_THREADS"),
+        },
+    )
     glyphs, upem = load_glyphs(font_path, pick_chars(args.glyphs))
-    cfg = {"font": str(font_path), "font_name": font_path.stem, "units_per_em": upem, "sizes": list(sizes),
-           "qualities": list(QUALITIES), "glyphs": len(glyphs), "reps": reps, "min_sample_s": min_sample,
-           "origins": [quantize_origin(o) for o in ORIGINS], "quick": args.quick, "chars": "".join(g.char for g in glyphs),
-           "peers": {"skia": with_skia, "blend2d": with_b2d, "tiny-skia": with_tiny},
-           "freetype_flags": "FT_LOAD_NO_HINTING | FT_LOAD_RENDER (load only: FT_LOAD_NO_HINTING | FT_LOAD_NO_BITMAP)"}
+    cfg = {
+        "font": str(font_path),
+        "font_name": font_path.stem,
+        "units_per_em": upem,
+        "sizes": list(sizes),
+        "qualities": list(QUALITIES),
+        "glyphs": len(glyphs),
+        "reps": reps,
+        "min_sample_s": min_sample,
+        "origins": [quantize_origin(o) for o in ORIGINS],
+        "quick": args.quick,
+        "chars": "".join(g.char for g in glyphs),
+        "peers": {"skia": with_skia, "blend2d": with_b2d, "tiny-skia": with_tiny},
+        "freetype_flags": "FT_LOAD_NO_HINTING | FT_LOAD_RENDER (load only: FT_LOAD_NO_HINTING | FT_LOAD_NO_BITMAP)",
+    }
     print(f"{len(glyphs)} glyphs, sizes {list(sizes)}, {reps} reps; {info['cpu']}, {info['usable_cpus']} CPUs")
 
     # Speed.
     entries, keep = speed_entries(glyphs, upem, font_path, sizes, with_skia, with_b2d)
-    raw = common.run_interleaved(entries, reps=reps, warmup=3, min_sample_s=min_sample,
-                                 progress=lambda r, n: print(f"\r  timing rep {r}/{n}", end="", flush=True))
+    raw = common.run_interleaved(
+        entries,
+        reps=reps,
+        warmup=3,
+        min_sample_s=min_sample,
+        progress=lambda r, n: print(f"\r  timing rep {r}/{n}", end="", flush=True),
+    )
     print()
     timing = {k: common.summarize(v) for k, v in raw.items()}
     ratios = {k: common.paired_ratios(v, raw[(k[0], "freetype")]) for k, v in raw.items()}
@@ -1014,64 +1262,103 @@ def main(argv=None) -> int:
     profile, prof_meta, prof_raw = {}, {}, {}
     if not args.no_profile:
         pentries, prof_meta = profile_entries(glyphs, upem, sizes)
-        prof_raw = common.run_interleaved(pentries, reps=prof_reps, warmup=2, min_sample_s=min_sample,
-                                          progress=lambda r, n: print(f"\r  profile rep {r}/{n}", end="", flush=True))
+        prof_raw = common.run_interleaved(
+            pentries,
+            reps=prof_reps,
+            warmup=2,
+            min_sample_s=min_sample,
+            progress=lambda r, n: print(f"\r  profile rep {r}/{n}", end="", flush=True),
+        )
         print()
         profile = {k: common.summarize(v) for k, v in prof_raw.items()}
 
     # Error.
-    errors, alignment = measure_errors(glyphs, upem, font_path, sizes, with_skia=with_skia, with_blend2d=with_b2d,
-                                       with_tiny_skia=with_tiny)
+    errors, alignment = measure_errors(
+        glyphs, upem, font_path, sizes, with_skia=with_skia, with_blend2d=with_b2d, with_tiny_skia=with_tiny
+    )
     aligned = all(a["zero_is_best"] for al in alignment.values() for a in al.values())
     crosscheck = {s: area_vs_supersampling(glyphs, upem, s) for s in sizes}
     sweep = None
     if not args.no_sweep:
         sweep_size = TARGET_SIZE if TARGET_SIZE in sizes else sizes[0]
-        sweep = {"size": sweep_size, "steps": 64,
-                 "peers": swept_edge_levels(font_path, upem, sweep_size, with_skia=with_skia, with_blend2d=with_b2d,
-                                            with_tiny_skia=with_tiny)}
+        sweep = {
+            "size": sweep_size,
+            "steps": 64,
+            "peers": swept_edge_levels(
+                font_path, upem, sweep_size, with_skia=with_skia, with_blend2d=with_b2d, with_tiny_skia=with_tiny
+            ),
+        }
         print("  swept edge levels: " + ", ".join(f"{k} {v['levels']}" for k, v in sweep["peers"].items()))
 
     targets = []
     if TARGET_SIZE in sizes:
         for q, lim in TARGETS.items():
             r = ratios[(TARGET_SIZE, q)]["ratio"]
-            targets.append({"what": f"{q} time per glyph vs FreeType at {TARGET_SIZE} px", "measured": f"{r:.2f}x",
-                            "target": f"<= {lim}x", "met": bool(r <= lim), "value": r, "limit": lim})
+            targets.append(
+                {
+                    "what": f"{q} time per glyph vs FreeType at {TARGET_SIZE} px",
+                    "measured": f"{r:.2f}x",
+                    "target": f"<= {lim}x",
+                    "met": bool(r <= lim),
+                    "value": r,
+                    "limit": lim,
+                }
+            )
         targets += outline_targets(ratios)
         if with_tiny:
             for oi in range(len(ORIGINS)):
                 e16 = errors[(TARGET_SIZE, oi)]["mask16"]["mean"]
                 ets = errors[(TARGET_SIZE, oi)]["tiny-skia"]["mean"]
-                targets.append({"what": f"mask16 mean error / tiny-skia mean error at {TARGET_SIZE} px, "
-                                        f"origin {quantize_origin(ORIGINS[oi])}",
-                                "measured": f"{e16:.4f} / {ets:.4f} = {e16 / ets:.2f}", "target": "about 0.5 (<= 0.6)",
-                                "met": bool(e16 / ets <= 0.6), "value": e16 / ets, "limit": 0.6})
+                targets.append(
+                    {
+                        "what": f"mask16 mean error / tiny-skia mean error at {TARGET_SIZE} px, "
+                        f"origin {quantize_origin(ORIGINS[oi])}",
+                        "measured": f"{e16:.4f} / {ets:.4f} = {e16 / ets:.2f}",
+                        "target": "about 0.5 (<= 0.6)",
+                        "met": bool(e16 / ets <= 0.6),
+                        "value": e16 / ets,
+                        "limit": 0.6,
+                    }
+                )
 
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
-    md = build_report(info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg, sweep,
-                      crosscheck)
+    md = build_report(
+        info, sizes, timing, ratios, errors, alignment, profile, prof_meta, targets, cfg, sweep, crosscheck
+    )
     plots = [] if args.no_plots else write_plots(args.out, sizes, timing, errors, crosscheck)
     pareto = {f"{s}px": pareto_points(s, timing, errors, crosscheck) for s in sizes}
     for pts in pareto.values():
         front = set(plot.pareto_front(pts))
         for i, pt in enumerate(pts):
             pt["pareto"] = i in front
-    data = {"machine": info, "config": cfg, "timing_s_per_glyph": timing, "ratios_vs_freetype": ratios,
-            "errors": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": e for (s, oi), e in errors.items()},
-            "alignment": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": a for (s, oi), a in alignment.items()},
-            "alignment_ok": aligned, "swept_edge": sweep, "area_vs_supersampling": crosscheck,
-            "time_vs_error": pareto, "plots": plots, "targets": targets, "profile_s_per_glyph": profile, "profile_meta": prof_meta,
-            "raw_samples_s_per_glyph": raw, "raw_profile_samples": prof_raw}
+    data = {
+        "machine": info,
+        "config": cfg,
+        "timing_s_per_glyph": timing,
+        "ratios_vs_freetype": ratios,
+        "errors": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": e for (s, oi), e in errors.items()},
+        "alignment": {f"{s}px/origin{quantize_origin(ORIGINS[oi])}": a for (s, oi), a in alignment.items()},
+        "alignment_ok": aligned,
+        "swept_edge": sweep,
+        "area_vs_supersampling": crosscheck,
+        "time_vs_error": pareto,
+        "plots": plots,
+        "targets": targets,
+        "profile_s_per_glyph": profile,
+        "profile_meta": prof_meta,
+        "raw_samples_s_per_glyph": raw,
+        "raw_profile_samples": prof_raw,
+    }
     jp, mp = common.write_results(args.out, data, md)
     print()
     print(md)
     print()
     print(f"wrote {jp}, {mp}" + "".join(f", {Path(f).name}" for f in plots) + f" ({info['wall_s']:.1f} s)")
     if not aligned:
-        print("ERROR: a peer's image is not aligned with glyphmask's frame (zero shift is not the best)",
-              file=sys.stderr)
+        print(
+            "ERROR: a peer's image is not aligned with glyphmask's frame (zero shift is not the best)", file=sys.stderr
+        )
         return 1
     return 0
 

@@ -61,6 +61,7 @@ HERE = Path(__file__).resolve().parent
 
 # -- cases ----------------------------------------------------------------------------
 
+
 def random_triangles(n: int, size: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """(n, 3, 2) triangles, mixed sizes, and (n, 4) straight RGBA colours with alpha 0.5..1."""
     rng = np.random.default_rng(seed)
@@ -86,6 +87,7 @@ def grid_mesh(cells: int, size: int, seed: int) -> tuple[np.ndarray, np.ndarray,
 
 
 # -- the exact reference ------------------------------------------------------------------
+
 
 @jit
 def _clip_area(px, py, n, x0, y0, x1, y1, bx, by, cx, cy):
@@ -166,6 +168,7 @@ def error(img: np.ndarray, ref: np.ndarray) -> dict:
 
 # -- peers --------------------------------------------------------------------------------
 
+
 def skia_paths(tris, rgba, W, H):
     import skia
 
@@ -234,8 +237,11 @@ def json_colors(rgba: np.ndarray) -> list:
 
 def scene_dict(tris, rgba, W, H) -> dict:
     """The scene as the JSON-like data a service client or Python user passes: one "triangle" dict each."""
-    return {"width": W, "height": H, "items": [{"type": "triangle", "points": t, "color": c}
-                                               for t, c in zip(tris.tolist(), json_colors(rgba))]}
+    return {
+        "width": W,
+        "height": H,
+        "items": [{"type": "triangle", "points": t, "color": c} for t, c in zip(tris.tolist(), json_colors(rgba))],
+    }
 
 
 def scene_batch(tris, rgba, W, H) -> dict:
@@ -252,6 +258,7 @@ def build_scene(tris, rgba, W, H, mesh=None) -> Scene:
 
 
 # -- main -----------------------------------------------------------------------------------
+
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -291,7 +298,7 @@ def main(argv=None) -> int:
                 if not tiling and len(tris) > 20_000:
                     continue  # the untiled baseline takes seconds here; 1k / 10k / grid show the effect
                 key = f"gm-{mode}" + ("" if tiling else "-notile")
-                peers[key] = (lambda m=mode, t=tiling, sc=sc: render_scene(sc, edge_masks=m, tiling=t))
+                peers[key] = lambda m=mode, t=tiling, sc=sc: render_scene(sc, edge_masks=m, tiling=t)
                 st = Stats()
                 img = render_scene(sc, edge_masks=mode, tiling=tiling, stats=st)
                 errors[(name, key)] = error(premultiplied(img.array), ref)
@@ -339,22 +346,37 @@ def main(argv=None) -> int:
                 return fn()
             finally:
                 config.HALFPLANE_TABLE_ANGLES, config.HALFPLANE_TABLE_DISTANCES = old
+
         return run
 
     for res in (64, 1024):
         st = Stats()
         with_table(res, lambda: render_scene(sc10, edge_masks="table", stats=st))()
         stats_rows[("10k", f"gm-table-res{res}")] = st.as_dict()
-        entries.append(common.Entry(("10k", f"gm-table-res{res}"),
-                                    with_table(res, lambda: render_scene(sc10, edge_masks="table"))))
+        entries.append(
+            common.Entry(("10k", f"gm-table-res{res}"), with_table(res, lambda: render_scene(sc10, edge_masks="table")))
+        )
 
-    results = common.run_interleaved(entries, reps=reps, min_sample_s=0.003 if args.quick else 0.01,
-                                     progress=lambda r, n: print(f"rep {r}/{n}", file=sys.stderr))
+    results = common.run_interleaved(
+        entries,
+        reps=reps,
+        min_sample_s=0.003 if args.quick else 0.01,
+        progress=lambda r, n: print(f"rep {r}/{n}", file=sys.stderr),
+    )
     summary = {k: common.summarize(v) for k, v in results.items()}
 
     # tables
-    peer_order = ["gm-table", "gm-exact", "gm-dict", "gm-batch", "gm-table-notile", "gm-exact-notile", "skia-path",
-                  "skia-vertices", "tiny-skia"]
+    peer_order = [
+        "gm-table",
+        "gm-exact",
+        "gm-dict",
+        "gm-batch",
+        "gm-table-notile",
+        "gm-exact-notile",
+        "skia-path",
+        "skia-vertices",
+        "tiny-skia",
+    ]
     rows = []
     for name, _, _ in cases:
         base = summary.get((name.replace("-64s", ""), "skia-path"))
@@ -364,27 +386,77 @@ def main(argv=None) -> int:
                 continue
             e = errors.get((name, peer), {})
             ratio = s["median"] / base["median"] if base else None
-            rows.append([name, info[name]["triangles"], f"{info[name]['canvas']}^2", peer,
-                         f"{s['median'] * 1e3:.2f}", f"{s['min'] * 1e3:.2f}", f"{s['max'] * 1e3:.2f}",
-                         common.fmt_ratio(ratio), common.fmt_err(e.get("mean")), common.fmt_err(e.get("max"), 3)])
-    md = ["## Scene benchmark (ms per render, medians of interleaved repetitions)", "",
-          common.markdown_table(["case", "triangles", "canvas", "peer", "median ms", "min", "max", "vs skia-path",
-                                 "mean err", "max err"], rows, "lrrlrrrrrr"), "",
-          "tiny-skia's time includes SVG parsing and PNG encoding (resvg-py renders SVG to PNG bytes).", ""]
-    sweep = [[k[1], f"{summary[k]['median'] * 1e3:.2f}"] for k in summary if k[0] == "10k" and
-             ("tile" in k[1] or "res" in k[1] or k[1] == "gm-table")]
-    md += ["### 10k triangles: tile size (default 16) and table resolution (default 256 x 256)", "",
-           common.markdown_table(["variant", "median ms"], sweep), ""]
-    srows = [[k[0], k[1]] + [v[f] for f in ("tiles_visited", "entries", "entries_full", "pixels_evaluated",
-                                            "pixels_full", "table_exact")] for k, v in stats_rows.items()]
-    md += ["### Work counters", "", common.markdown_table(
-        ["case", "peer", "tiles visited", "entries", "entries full", "pixels evaluated", "pixels full",
-         "table exact samples"], srows), ""]
+            rows.append(
+                [
+                    name,
+                    info[name]["triangles"],
+                    f"{info[name]['canvas']}^2",
+                    peer,
+                    f"{s['median'] * 1e3:.2f}",
+                    f"{s['min'] * 1e3:.2f}",
+                    f"{s['max'] * 1e3:.2f}",
+                    common.fmt_ratio(ratio),
+                    common.fmt_err(e.get("mean")),
+                    common.fmt_err(e.get("max"), 3),
+                ]
+            )
+    md = [
+        "## Scene benchmark (ms per render, medians of interleaved repetitions)",
+        "",
+        common.markdown_table(
+            ["case", "triangles", "canvas", "peer", "median ms", "min", "max", "vs skia-path", "mean err", "max err"],
+            rows,
+            "lrrlrrrrrr",
+        ),
+        "",
+        "tiny-skia's time includes SVG parsing and PNG encoding (resvg-py renders SVG to PNG bytes).",
+        "",
+    ]
+    sweep = [
+        [k[1], f"{summary[k]['median'] * 1e3:.2f}"]
+        for k in summary
+        if k[0] == "10k" and ("tile" in k[1] or "res" in k[1] or k[1] == "gm-table")
+    ]
+    md += [
+        "### 10k triangles: tile size (default 16) and table resolution (default 256 x 256)",
+        "",
+        common.markdown_table(["variant", "median ms"], sweep),
+        "",
+    ]
+    srows = [
+        [k[0], k[1]]
+        + [v[f] for f in ("tiles_visited", "entries", "entries_full", "pixels_evaluated", "pixels_full", "table_exact")]
+        for k, v in stats_rows.items()
+    ]
+    md += [
+        "### Work counters",
+        "",
+        common.markdown_table(
+            [
+                "case",
+                "peer",
+                "tiles visited",
+                "entries",
+                "entries full",
+                "pixels evaluated",
+                "pixels full",
+                "table exact samples",
+            ],
+            srows,
+        ),
+        "",
+    ]
     text = "\n".join(md)
     print(text)
-    data = {"machine": common.machine_info(["numpy", "numba", "skia-python", "resvg-py"]),
-            "summary": summary, "samples": results, "errors": errors, "stats": stats_rows, "cases": info,
-            "reps": reps}
+    data = {
+        "machine": common.machine_info(["numpy", "numba", "skia-python", "resvg-py"]),
+        "summary": summary,
+        "samples": results,
+        "errors": errors,
+        "stats": stats_rows,
+        "cases": info,
+        "reps": reps,
+    }
     common.write_results(args.out, data, text)
     return 0
 

@@ -91,8 +91,17 @@ def _start(kind: str, port: int, shim: str, workers: int = 1) -> subprocess.Pope
     if kind == "glyphmask":
         argv = [sys.executable, "-m", "glyphmask", "serve", *common, "--workers", str(workers)]
     else:
-        argv = [sys.executable, "-m", "uvicorn", "--factory", "service_pillow_baseline:pillow_app", *common,
-                "--no-access-log", "--log-level", "warning"]
+        argv = [
+            sys.executable,
+            "-m",
+            "uvicorn",
+            "--factory",
+            "service_pillow_baseline:pillow_app",
+            *common,
+            "--no-access-log",
+            "--log-level",
+            "warning",
+        ]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), shim]))
     proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 180
@@ -146,8 +155,9 @@ async def measure(port: int, concurrency: int, cached: bool, seconds: float) -> 
     errors: list = []
     _ROUND[0] += 1
     # A short warm-up so the first connections' set-up is not measured.
-    await asyncio.gather(*(_worker(port, _paths(cached, -1 - w), time.perf_counter() + 0.3, [], [])
-                           for w in range(concurrency)))
+    await asyncio.gather(
+        *(_worker(port, _paths(cached, -1 - w), time.perf_counter() + 0.3, [], []) for w in range(concurrency))
+    )
     t0 = time.perf_counter()
     await asyncio.gather(*(_worker(port, _paths(cached, w), t0 + seconds, lat, errors) for w in range(concurrency)))
     elapsed = time.perf_counter() - t0
@@ -204,18 +214,22 @@ def encode_table(rounds: int = 3) -> list[dict]:
     from glyphmask import config, render_text
     from glyphmask.image import encode_png
 
-    corpus = [render_text(t, size=s, **kw).array
-              for t in ("Hi", "MMM", "The quick brown fox jumps over the lazy dog", "Hamburgefonstiv 0123456789")
-              for s in (8, 16, 24, 48, 96)
-              for kw in ({}, {"background": "#fff"}, {"color": "#369", "background": "#fea"}, {"samples": 64})]
+    corpus = [
+        render_text(t, size=s, **kw).array
+        for t in ("Hi", "MMM", "The quick brown fox jumps over the lazy dog", "Hamburgefonstiv 0123456789")
+        for s in (8, 16, 24, 48, 96)
+        for kw in ({}, {"background": "#fff"}, {"color": "#369", "background": "#fea"}, {"samples": 64})
+    ]
 
     def pillow(a):
         buf = io.BytesIO()
         PILImage.fromarray(a, "RGBA").save(buf, format="PNG")
         return buf.getvalue()
 
-    settings = [("pillow RGBA (level 6)", None)] + [(f"palette, level {lv}, {st}", (lv, st)) for lv, st in
-                                                    ((1, "rle"), (1, "default"), (3, "default"), (6, "default"), (9, "default"))]
+    settings = [("pillow RGBA (level 6)", None)] + [
+        (f"palette, level {lv}, {st}", (lv, st))
+        for lv, st in ((1, "rle"), (1, "default"), (3, "default"), (6, "default"), (9, "default"))
+    ]
     keep = config.PNG_PALETTE_ZLIB
     rows = {name: [0.0, 0, 0] for name, _ in settings}
     ref = [len(pillow(a)) for a in corpus]
@@ -232,8 +246,10 @@ def encode_table(rounds: int = 3) -> list[dict]:
                 rows[name][2] = sum(s > r for s, r in zip(sizes, ref))
     finally:
         config.PNG_PALETTE_ZLIB = keep
-    return [{"encoding": name, "ms": v[0] * 1e3, "bytes": v[1], "larger_than_pillow": v[2], "images": len(corpus)}
-            for name, v in rows.items()]
+    return [
+        {"encoding": name, "ms": v[0] * 1e3, "bytes": v[1], "larger_than_pillow": v[2], "images": len(corpus)}
+        for name, v in rows.items()
+    ]
 
 
 def main(argv=None) -> int:
@@ -259,7 +275,8 @@ def main(argv=None) -> int:
         "import importlib.util, pathlib\n"
         f"_s = importlib.util.spec_from_file_location('_bench_service', {str(Path(__file__).resolve())!r})\n"
         "_m = importlib.util.module_from_spec(_s); _s.loader.exec_module(_m)\n"
-        "pillow_app = _m.pillow_app\n")
+        "pillow_app = _m.pillow_app\n"
+    )
     servers = [(f"glyphmask x{w}" if w != 1 else "glyphmask", "glyphmask", w) for w in args.workers]
     servers.append(("pillow", "pillow", 1))
     procs, ports = [], {}
@@ -267,9 +284,12 @@ def main(argv=None) -> int:
         for name, kind, w in servers:
             ports[name] = _free_port()
             procs.append(_start(kind, ports[name], str(shim), w))
-        cells = [(name, cached, c) for name, kind, _ in servers for cached in ((False, True) if kind == "glyphmask"
-                                                                              else (False,))
-                 for c in args.concurrency]
+        cells = [
+            (name, cached, c)
+            for name, kind, _ in servers
+            for cached in ((False, True) if kind == "glyphmask" else (False,))
+            for c in args.concurrency
+        ]
         samples: dict = {cell: [] for cell in cells}
         for r in range(args.rounds):
             order = cells if r % 2 == 0 else cells[::-1]  # interleaved: alternate the order each round
@@ -286,11 +306,18 @@ def main(argv=None) -> int:
         r = {k: statistics.median(x[k] for x in rs) for k in ("rps", "p50", "p99")}
         r.update(requests=sum(x["requests"] for x in rs), errors=sum(x["errors"] for x in rs))
         rows.append((name, "cached" if cached else "uncached", c, r))
-        print(f"{name:13} {'cached' if cached else 'uncached':8} c={c:<3} {r['rps']:8.0f} req/s  p50 {r['p50']:6.2f} ms"
-              f"  p99 {r['p99']:6.2f} ms  ({r['requests']} requests, {r['errors']} errors)", flush=True)
-    md = [f"## Service (GET /v1/text, 16 px line; uvicorn, client on the same cores; median of {args.rounds} "
-          f"interleaved rounds of {args.seconds:g} s)", "",
-          "| server | request | concurrency | req/s | p50 ms | p99 ms |", "|---|---|---|---|---|---|"]
+        print(
+            f"{name:13} {'cached' if cached else 'uncached':8} c={c:<3} {r['rps']:8.0f} req/s  p50 {r['p50']:6.2f} ms"
+            f"  p99 {r['p99']:6.2f} ms  ({r['requests']} requests, {r['errors']} errors)",
+            flush=True,
+        )
+    md = [
+        f"## Service (GET /v1/text, 16 px line; uvicorn, client on the same cores; median of {args.rounds} "
+        f"interleaved rounds of {args.seconds:g} s)",
+        "",
+        "| server | request | concurrency | req/s | p50 ms | p99 ms |",
+        "|---|---|---|---|---|---|",
+    ]
     for name, mode, c, r in rows:
         md.append(f"| {name} | {mode} | {c} | {r['rps']:.0f} | {r['p50']:.2f} | {r['p99']:.2f} |")
     base = {c: r["rps"] for name, mode, c, r in rows if name == "pillow"}
@@ -304,20 +331,33 @@ def main(argv=None) -> int:
     if args.split:
         sp = split()
         data_extra["split_us"] = sp
-        lat1 = next((r["p50"] * 1e3 for name, mode, c, r in rows if name == "glyphmask" and mode == "uncached"
-                     and c == 1), None)
-        md += ["", "Per-request time of an uncached 16 px line (us, median; framework = the server's c=1 p50 "
-               "latency minus the in-process stages: HTTP parsing, routing, the thread hop, the client):", "",
-               "| parse | layout | raster | encode | framework | total (c=1 p50) |", "|---|---|---|---|---|---|",
-               f"| {sp['parse']:.0f} | {sp['layout']:.0f} | {sp['raster']:.0f} | {sp['encode']:.0f} | "
-               f"{(lat1 - sum(sp.values())) if lat1 else float('nan'):.0f} | {lat1 or float('nan'):.0f} |"]
+        lat1 = next(
+            (r["p50"] * 1e3 for name, mode, c, r in rows if name == "glyphmask" and mode == "uncached" and c == 1), None
+        )
+        md += [
+            "",
+            "Per-request time of an uncached 16 px line (us, median; framework = the server's c=1 p50 "
+            "latency minus the in-process stages: HTTP parsing, routing, the thread hop, the client):",
+            "",
+            "| parse | layout | raster | encode | framework | total (c=1 p50) |",
+            "|---|---|---|---|---|---|",
+            f"| {sp['parse']:.0f} | {sp['layout']:.0f} | {sp['raster']:.0f} | {sp['encode']:.0f} | "
+            f"{(lat1 - sum(sp.values())) if lat1 else float('nan'):.0f} | {lat1 or float('nan'):.0f} |",
+        ]
     if args.encode:
         et = encode_table()
         data_extra["encode"] = et
-        md += ["", "PNG encoding of 80 text renders (8-96 px, four colourings), all images, one round:", "",
-               "| encoding | ms | bytes | larger than Pillow's |", "|---|---|---|---|"]
-        md += [f"| {e['encoding']} | {e['ms']:.1f} | {e['bytes']} | {e['larger_than_pillow']} of {e['images']} |"
-               for e in et]
+        md += [
+            "",
+            "PNG encoding of 80 text renders (8-96 px, four colourings), all images, one round:",
+            "",
+            "| encoding | ms | bytes | larger than Pillow's |",
+            "|---|---|---|---|",
+        ]
+        md += [
+            f"| {e['encoding']} | {e['ms']:.1f} | {e['bytes']} | {e['larger_than_pillow']} of {e['images']} |"
+            for e in et
+        ]
     text = "\n".join(md)
     print("\n" + text)
     try:
@@ -325,12 +365,33 @@ def main(argv=None) -> int:
     except ImportError:  # a script: python bench/service.py
         sys.path.insert(0, str(HERE))
         import common
-    table = [{"server": name, "request": mode, "concurrency": c, "rps": r["rps"], "p50_ms": r["p50"],
-              "p99_ms": r["p99"], "requests": r["requests"], "errors": r["errors"]} for name, mode, c, r in rows]
-    data = {"machine": common.machine_info(["glyphmask", "fastapi", "uvicorn", "pillow", "uvloop", "httptools"]),
-            "config": {"quick": args.quick, "seconds": args.seconds, "rounds": args.rounds,
-                       "concurrency": args.concurrency, "workers": args.workers, "text": TEXT},
-            "table": table, "vs_pillow": ratios, **data_extra}
+    table = [
+        {
+            "server": name,
+            "request": mode,
+            "concurrency": c,
+            "rps": r["rps"],
+            "p50_ms": r["p50"],
+            "p99_ms": r["p99"],
+            "requests": r["requests"],
+            "errors": r["errors"],
+        }
+        for name, mode, c, r in rows
+    ]
+    data = {
+        "machine": common.machine_info(["glyphmask", "fastapi", "uvicorn", "pillow", "uvloop", "httptools"]),
+        "config": {
+            "quick": args.quick,
+            "seconds": args.seconds,
+            "rounds": args.rounds,
+            "concurrency": args.concurrency,
+            "workers": args.workers,
+            "text": TEXT,
+        },
+        "table": table,
+        "vs_pillow": ratios,
+        **data_extra,
+    }
     common.write_results(args.out, data, text)
     return 0
 

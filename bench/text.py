@@ -127,8 +127,9 @@ class SkiaPeer:
         font.setEdging(skia.Font.Edging.kAntiAlias)
         self.font = font
         self.paint = skia.Paint(AntiAlias=True, Color=skia.ColorBLACK)
-        self.info = skia.ImageInfo.Make(WIDTH, HEIGHT, skia.ColorType.kRGBA_8888_ColorType,
-                                        skia.AlphaType.kPremul_AlphaType)
+        self.info = skia.ImageInfo.Make(
+            WIDTH, HEIGHT, skia.ColorType.kRGBA_8888_ColorType, skia.AlphaType.kPremul_AlphaType
+        )
         self.surface = skia.Surface.MakeRaster(self.info)
         self.canvas = self.surface.getCanvas()
         b = skia.TextBlobBuilder()
@@ -137,8 +138,15 @@ class SkiaPeer:
         self.dst = np.empty((HEIGHT, WIDTH, 4), np.uint8)
 
     def fns(self):
-        canvas, blob, paint, font, surface, info, dst = (self.canvas, self.blob, self.paint, self.font,
-                                                         self.surface, self.info, self.dst)
+        canvas, blob, paint, font, surface, info, dst = (
+            self.canvas,
+            self.blob,
+            self.paint,
+            self.font,
+            self.surface,
+            self.info,
+            self.dst,
+        )
         white = self.skia.ColorWHITE
         x, y = ORIGIN
         rb = WIDTH * 4
@@ -163,8 +171,12 @@ class SkiaPeer:
             surface.readPixels(info, dst, rb)
             return dst
 
-        return {"skia blob": blob_, "skia blob+read": blob_read, "skia string": string_,
-                "skia string+read": string_read}
+        return {
+            "skia blob": blob_,
+            "skia blob+read": blob_read,
+            "skia string": string_,
+            "skia string+read": string_read,
+        }
 
     def image(self, which: str = "blob") -> np.ndarray:
         fn = self.fns()["skia blob+read" if which == "blob" else "skia string+read"]
@@ -191,6 +203,7 @@ class PillowPeer:
             im = Image.new("RGBA", (WIDTH, HEIGHT), (255, 255, 255, 255))
             ImageDraw.Draw(im).text(ORIGIN, LINE, font=font, fill=(0, 0, 0, 255), anchor="ls")
             return im
+
         return run
 
 
@@ -231,6 +244,7 @@ class FreeTypeFace:
                 err |= load(face, gid, flags)
             if err:
                 raise RuntimeError(f"FT_Load_Glyph failed ({err})")
+
         return run
 
 
@@ -251,7 +265,7 @@ class FreeTypeBlit:
             h, w = bm.shape
             x0, y0, x1, y1 = max(0, x), max(0, y), min(WIDTH, x + w), min(HEIGHT, y + h)
             if x0 < x1 and y0 < y1:
-                self.ops.append(((slice(y0, y1), slice(x0, x1)), bm[y0 - y:y1 - y, x0 - x:x1 - x]))
+                self.ops.append(((slice(y0, y1), slice(x0, x1)), bm[y0 - y : y1 - y, x0 - x : x1 - x]))
 
     def fn(self):
         ops = self.ops
@@ -265,6 +279,7 @@ class FreeTypeBlit:
                 view = canvas[sl]
                 maximum(view, bm, out=view)
             return canvas
+
         return run
 
 
@@ -274,10 +289,17 @@ class FreeTypeBlit:
 def warm_entries(font, positioned, path, with_skia):
     entries, keep = [], {}
     for s in (16, 64):
-        entries.append(common.Entry(f"glyphmask render_text s{s}", lambda s=s: glyphmask.render_text(
-            LINE, font, samples=s, **RT_KW)))
-    entries.append(common.Entry("glyphmask text_coverage", lambda: glyphmask.text_coverage(
-        LINE, font, size=SIZE, width=WIDTH, height=HEIGHT, origin=ORIGIN)))
+        entries.append(
+            common.Entry(
+                f"glyphmask render_text s{s}", lambda s=s: glyphmask.render_text(LINE, font, samples=s, **RT_KW)
+            )
+        )
+    entries.append(
+        common.Entry(
+            "glyphmask text_coverage",
+            lambda: glyphmask.text_coverage(LINE, font, size=SIZE, width=WIDTH, height=HEIGHT, origin=ORIGIN),
+        )
+    )
     if with_skia:
         sk = SkiaPeer(path, positioned)
         keep["skia"] = sk
@@ -299,9 +321,12 @@ def uncached_entries(font, path):
         font.glyph_bounds(g)
     n = len(gids)
     face = FreeTypeFace(path)
-    entries = [common.Entry(f"glyphmask get_many mask{s}",
-                            lambda s=s: glyphmask.GlyphCache().get_many(font, gids, float(SIZE), s), n)
-               for s in (16, 64)]
+    entries = [
+        common.Entry(
+            f"glyphmask get_many mask{s}", lambda s=s: glyphmask.GlyphCache().get_many(font, gids, float(SIZE), s), n
+        )
+        for s in (16, 64)
+    ]
     # The rasterizer alone, for attribution: fill_batch with the cache's placements prebuilt.
     from glyphmask.cache import glyph_placement
 
@@ -311,8 +336,13 @@ def uncached_entries(font, path):
     whs = [(w, h) for _, _, w, h in places]
     mats = [(sc, 0.0, 0.0, -sc, -left, -top) for left, top, _, _ in places]
     for s in (16, 64):
-        entries.append(common.Entry(f"  of which fill_batch mask{s}", lambda s=s: glyphmask.fill_batch(
-            paths, whs, transforms=mats, quality=f"mask{s}"), n))
+        entries.append(
+            common.Entry(
+                f"  of which fill_batch mask{s}",
+                lambda s=s: glyphmask.fill_batch(paths, whs, transforms=mats, quality=f"mask{s}"),
+                n,
+            )
+        )
     entries.append(common.Entry("freetype load+render", face.loader(gids, face.render_flags), n))
     entries.append(common.Entry("freetype load only", face.loader(gids, face.load_flags), n))
     return entries, face
@@ -335,9 +365,11 @@ def cold_entries(font, path):
     def pillow():
         return pil.draw(fresh())
 
-    return [common.Entry("glyphmask cold, warm glyph cache", warm_cache),
-            common.Entry("glyphmask cold, fresh glyph cache", fresh_cache),
-            common.Entry("pillow (new string)", pillow)]
+    return [
+        common.Entry("glyphmask cold, warm glyph cache", warm_cache),
+        common.Entry("glyphmask cold, fresh glyph cache", fresh_cache),
+        common.Entry("pillow (new string)", pillow),
+    ]
 
 
 NEW_BASE = "The quick brown fox jumps over the lazy dog "  # + an 11-digit counter: 55 characters
@@ -346,12 +378,24 @@ PARA_WIDTH = 600
 #: Targets (issue 11): (glyphmask entry, peer entry, largest ratio glyphmask / peer, what).
 NEW_TARGETS = [
     ("glyphmask render_text (new line)", "pillow text (new line)", 1 / 3, "new line / Pillow (3x faster)"),
-    ("glyphmask render_text (new line)", "skia MakeFromString+drawTextBlob+read (new line)", 1.5,
-     "new line / Skia unshaped (within 1.5x)"),
-    ("glyphmask layout_text().ink_bounds (new 70 chars)", "pillow getbbox (new 70 chars)", 1.0,
-     "new 70-char measure / Pillow getbbox"),
-    ("glyphmask render_text (2,000-char paragraph)",
-     "pillow getlength wrap + multiline_text (2,000-char paragraph)", 1 / 3, "paragraph / Pillow (aim: 3x faster)"),
+    (
+        "glyphmask render_text (new line)",
+        "skia MakeFromString+drawTextBlob+read (new line)",
+        1.5,
+        "new line / Skia unshaped (within 1.5x)",
+    ),
+    (
+        "glyphmask layout_text().ink_bounds (new 70 chars)",
+        "pillow getbbox (new 70 chars)",
+        1.0,
+        "new 70-char measure / Pillow getbbox",
+    ),
+    (
+        "glyphmask render_text (2,000-char paragraph)",
+        "pillow getlength wrap + multiline_text (2,000-char paragraph)",
+        1 / 3,
+        "paragraph / Pillow (aim: 3x faster)",
+    ),
 ]
 
 
@@ -363,8 +407,10 @@ def _counter_strings(base: str, digits: int, first: int = 1):
 
 def paragraph(k: int) -> str:
     """About 2,000 characters of prose, made new by the number k in every sentence."""
-    words = ("lorem ipsum dolor sit amet consectetur adipiscing elit sed do eiusmod tempor incididunt ut labore "
-             "et dolore magna aliqua enim ad minim veniam quis nostrud exercitation ullamco laboris").split()
+    words = (
+        "lorem ipsum dolor sit amet consectetur adipiscing elit sed do eiusmod tempor incididunt ut labore "
+        "et dolore magna aliqua enim ad minim veniam quis nostrud exercitation ullamco laboris"
+    ).split()
     out, i, n = [], 0, 0
     while n < 2000:
         w = words[(i * 7 + k) % len(words)] if i % 12 else f"{k % 100000:05d}."
@@ -397,17 +443,20 @@ def new_string_entries(font, path, with_skia):
     pil_font = ImageFont.truetype(str(path), SIZE)
     fresh = _counter_strings(NEW_BASE, 11)
     assert len(fresh()) == 55
-    line = [common.Entry("glyphmask render_text (new line)",
-                         lambda: glyphmask.render_text(fresh(), font, **RT_KW).array)]
+    line = [
+        common.Entry("glyphmask render_text (new line)", lambda: glyphmask.render_text(fresh(), font, **RT_KW).array)
+    ]
 
     def pillow_line():
         im = Image.new("RGBA", (WIDTH, HEIGHT), (255, 255, 255, 255))
         ImageDraw.Draw(im).text(ORIGIN, fresh(), font=pil_font, fill=(0, 0, 0, 255), anchor="ls")
         return np.asarray(im)
+
     line.append(common.Entry("pillow text (new line)", pillow_line))
     keep = [pil_font]
     if with_skia:
         import skia
+
         sk = SkiaPeer(path, glyphmask.layout_text(LINE, font, SIZE, origin=ORIGIN).glyph_list())
         keep.append(sk)
         canvas, paint, skfont, surface, info, dst = sk.canvas, sk.paint, sk.font, sk.surface, sk.info, sk.dst
@@ -419,31 +468,46 @@ def new_string_entries(font, path, with_skia):
             canvas.drawTextBlob(blob, x, y, paint)
             surface.readPixels(info, dst, rb)
             return dst
+
         line.append(common.Entry("skia MakeFromString+drawTextBlob+read (new line)", skia_line))
 
     measure_fresh = _counter_strings(MEASURE_BASE, 15)
     assert len(measure_fresh()) == 70
-    measure = [common.Entry("glyphmask layout_text().ink_bounds (new 70 chars)",
-                            lambda: glyphmask.layout_text(measure_fresh(), font, SIZE).ink_bounds),
-               common.Entry("pillow getbbox (new 70 chars)", lambda: pil_font.getbbox(measure_fresh()))]
+    measure = [
+        common.Entry(
+            "glyphmask layout_text().ink_bounds (new 70 chars)",
+            lambda: glyphmask.layout_text(measure_fresh(), font, SIZE).ink_bounds,
+        ),
+        common.Entry("pillow getbbox (new 70 chars)", lambda: pil_font.getbbox(measure_fresh())),
+    ]
 
     pk = itertools.count(1)
     lay = glyphmask.layout_text(paragraph(0), font, SIZE, max_width=PARA_WIDTH)
     ph = math.ceil(lay.bounds[3]) + 2 * SIZE  # room for a line more or less than paragraph(0) has
 
     def gm_para():
-        return glyphmask.render_text(paragraph(next(pk)), font, size=SIZE, max_width=PARA_WIDTH, width=PARA_WIDTH,
-                                     height=ph, background="#ffffff").array
+        return glyphmask.render_text(
+            paragraph(next(pk)),
+            font,
+            size=SIZE,
+            max_width=PARA_WIDTH,
+            width=PARA_WIDTH,
+            height=ph,
+            background="#ffffff",
+        ).array
 
     def pillow_para():
         im = Image.new("RGBA", (PARA_WIDTH, ph), (255, 255, 255, 255))
-        ImageDraw.Draw(im).multiline_text((0, 0), pillow_wrap(pil_font, paragraph(next(pk)), PARA_WIDTH),
-                                          font=pil_font, fill=(0, 0, 0, 255))
+        ImageDraw.Draw(im).multiline_text(
+            (0, 0), pillow_wrap(pil_font, paragraph(next(pk)), PARA_WIDTH), font=pil_font, fill=(0, 0, 0, 255)
+        )
         return np.asarray(im)
-    para = [common.Entry("glyphmask render_text (2,000-char paragraph)", gm_para),
-            common.Entry("pillow getlength wrap + multiline_text (2,000-char paragraph)", pillow_para)]
-    return line, measure, para, {"paragraph_canvas": [PARA_WIDTH, ph], "paragraph_lines": len(lay.lines),
-                                 "keep": keep}
+
+    para = [
+        common.Entry("glyphmask render_text (2,000-char paragraph)", gm_para),
+        common.Entry("pillow getlength wrap + multiline_text (2,000-char paragraph)", pillow_para),
+    ]
+    return line, measure, para, {"paragraph_canvas": [PARA_WIDTH, ph], "paragraph_lines": len(lay.lines), "keep": keep}
 
 
 def new_string_split(font, reps: int) -> dict:
@@ -461,8 +525,9 @@ def new_string_split(font, reps: int) -> dict:
     fresh = _counter_strings(NEW_BASE, 11, 5)  # not the strings new_string_entries draws
     fonts = S.check_fonts(font, ())
     fg, bg = (0.0, 0.0, 0.0, 1.0), (1.0, 1.0, 1.0, 1.0)
-    stages = {k: [] for k in ("shaping", "layout", "lookup + instance rows", "plan + draw + shade",
-                              "render_text total")}
+    stages = {
+        k: [] for k in ("shaping", "layout", "lookup + instance rows", "plan + draw + shade", "render_text total")
+    }
     lay_kw = dict(origin=ORIGIN)
     opts = TextOptions(font=font, size=SIZE, width=WIDTH, height=HEIGHT, origin=ORIGIN)
     for _ in range(reps * 20):
@@ -503,8 +568,14 @@ def profile_entries(font):
     g = prep.inst[:, 0]
     win_px = int(((atlas.mw[g] - 1) * (atlas.mh[g] - 1)).sum())
     frac = int(((cov * 16) != np.floor(cov * 16)).sum())
-    meta = {"instances": int(len(prep.inst)), "distinct_rasters": int(len(np.unique(g))), "window_pixels": win_px,
-            "canvas_pixels": H * W, "inked_pixels": int((cov > 0).sum()), "blended_pixels": frac}
+    meta = {
+        "instances": int(len(prep.inst)),
+        "distinct_rasters": int(len(np.unique(g))),
+        "window_pixels": win_px,
+        "canvas_pixels": H * W,
+        "inked_pixels": int((cov > 0).sum()),
+        "blended_pixels": frac,
+    }
 
     def empty_fill():
         o = np.empty((H, W, 4), np.uint8)
@@ -546,18 +617,22 @@ def compare_png(out_dir: Path, font, positioned, path, with_skia) -> tuple[Path,
         cols = d.sum(axis=0)
         if ref_cols is None:
             ref_cols = cols
-        corr = {sh: float(np.corrcoef(ref_cols[8:WIDTH - 8], np.roll(cols, sh)[8:WIDTH - 8])[0, 1])
-                for sh in range(-2, 3)}
+        corr = {
+            sh: float(np.corrcoef(ref_cols[8 : WIDTH - 8], np.roll(cols, sh)[8 : WIDTH - 8])[0, 1])
+            for sh in range(-2, 3)
+        }
         ys, xs = np.nonzero(d > 16)
         if not len(xs):
             ink[name] = None
             continue
-        yy, xx = np.mgrid[0:d.shape[0], 0:d.shape[1]]
-        ink[name] = {"box": [int(xs.min()), int(ys.min()), int(xs.max()), int(ys.max())],
-                     "centroid": [round(float((d * xx).sum() / d.sum()), 2), round(float((d * yy).sum() / d.sum()), 2)],
-                     "mean_darkness": round(float(d.sum() / 255.0), 1),
-                     "best_shift_vs_first": max(corr, key=corr.get),
-                     "column_correlation_at_0": round(corr[0], 3)}
+        yy, xx = np.mgrid[0 : d.shape[0], 0 : d.shape[1]]
+        ink[name] = {
+            "box": [int(xs.min()), int(ys.min()), int(xs.max()), int(ys.max())],
+            "centroid": [round(float((d * xx).sum() / d.sum()), 2), round(float((d * yy).sum() / d.sum()), 2)],
+            "mean_darkness": round(float(d.sum() / 255.0), 1),
+            "best_shift_vs_first": max(corr, key=corr.get),
+            "column_correlation_at_0": round(corr[0], 3),
+        }
     zoom, crop, label_h = 3, 200, 14
     tiles = []
     for name, a in rows:
@@ -581,20 +656,28 @@ def compare_png(out_dir: Path, font, positioned, path, with_skia) -> tuple[Path,
 
 
 def _row(name, t, ratios):
-    return [name, common.fmt_us(t["median"]), f"{common.fmt_us(t['min'])}-{common.fmt_us(t['max'])}",
-            *[common.fmt_ratio(r) for r in ratios]]
+    return [
+        name,
+        common.fmt_us(t["median"]),
+        f"{common.fmt_us(t['min'])}-{common.fmt_us(t['max'])}",
+        *[common.fmt_ratio(r) for r in ratios],
+    ]
 
 
 def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) -> str:
     L = ["# glyphmask text benchmark", ""]
-    L.append(f"\"{LINE}\" ({len(LINE)} characters), {cfg['font_name']} {SIZE} px, {WIDTH}x{HEIGHT} canvas, black on "
-             f"white, pen at {ORIGIN}; {cfg['reps']} interleaved repetitions, medians (min-max over repetitions). "
-             "Ratios are of medians measured in the same run.")
+    L.append(
+        f'"{LINE}" ({len(LINE)} characters), {cfg["font_name"]} {SIZE} px, {WIDTH}x{HEIGHT} canvas, black on '
+        f"white, pen at {ORIGIN}; {cfg['reps']} interleaved repetitions, medians (min-max over repetitions). "
+        "Ratios are of medians measured in the same run."
+    )
     L.append("")
-    L.append(f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}, load average at start "
-             f"{', '.join(f'{x:.2f}' for x in info['loadavg_1_5_15'] or [])}; "
-             + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v)
-             + f", FreeType library {info['freetype_library']}, Pillow layout engine {cfg['pillow_engine']}.")
+    L.append(
+        f"Machine: {info['cpu']}, {info['usable_cpus']} usable CPUs, {info['python']}, load average at start "
+        f"{', '.join(f'{x:.2f}' for x in info['loadavg_1_5_15'] or [])}; "
+        + ", ".join(f"{k} {v}" for k, v in info["packages"].items() if v)
+        + f", FreeType library {info['freetype_library']}, Pillow layout engine {cfg['pillow_engine']}."
+    )
     L.append("")
     L.append("## Warm line (us per line)")
     L.append("")
@@ -602,17 +685,25 @@ def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets,
     gmc = warm_raw["glyphmask text_coverage"]
     rows = []
     for k, t in warm.items():
-        rows.append(_row(k, t, [common.paired_ratios(gm16, warm_raw[k])["ratio"],
-                                common.paired_ratios(gmc, warm_raw[k])["ratio"]]))
-    L.append(common.markdown_table(["peer", "us/line", "min-max", "render_text s16 / peer",
-                                    "text_coverage / peer"], rows))
+        rows.append(
+            _row(
+                k,
+                t,
+                [common.paired_ratios(gm16, warm_raw[k])["ratio"], common.paired_ratios(gmc, warm_raw[k])["ratio"]],
+            )
+        )
+    L.append(
+        common.markdown_table(["peer", "us/line", "min-max", "render_text s16 / peer", "text_coverage / peer"], rows)
+    )
     L.append("")
-    L.append("glyphmask render_text returns a new RGBA array each call and text_coverage a new float32 array; "
-             "\"skia blob\"/\"skia string\" leave the pixels in Skia's surface, \"+read\" copies them into a "
-             "preallocated numpy array (readPixels); Pillow returns a PIL image (no numpy conversion timed); "
-             "\"freetype blit\" is coverage only (uint8), pen positions rounded to whole pixels (no subpixel "
-             "positioning). Skia's blob and FreeType use glyphmask's HarfBuzz layout (kerned); skia drawString "
-             "uses Skia's own advances (no kerning); Pillow lays out itself.")
+    L.append(
+        "glyphmask render_text returns a new RGBA array each call and text_coverage a new float32 array; "
+        '"skia blob"/"skia string" leave the pixels in Skia\'s surface, "+read" copies them into a '
+        "preallocated numpy array (readPixels); Pillow returns a PIL image (no numpy conversion timed); "
+        '"freetype blit" is coverage only (uint8), pen positions rounded to whole pixels (no subpixel '
+        "positioning). Skia's blob and FreeType use glyphmask's HarfBuzz layout (kerned); skia drawString "
+        "uses Skia's own advances (no kerning); Pillow lays out itself."
+    )
     L.append("")
     L.append("## Uncached glyphs (us per glyph, 95 printable ASCII, 16 px)")
     L.append("")
@@ -620,9 +711,11 @@ def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets,
     rows = [_row(k, t, [common.paired_ratios(unc["raw"][k], ft)["ratio"]]) for k, t in unc["summary"].items()]
     L.append(common.markdown_table(["mode", "us/glyph", "min-max", "vs FreeType load+render"], rows))
     L.append("")
-    L.append("glyphmask: a fresh GlyphCache per call, get_many of all 95 ids (outlines parsed in Font beforehand): "
-             "cache keys, placement, one fill_batch kernel call, entries. FreeType: FT_Load_Glyph per glyph "
-             "index, FT_LOAD_NO_HINTING (| FT_LOAD_RENDER).")
+    L.append(
+        "glyphmask: a fresh GlyphCache per call, get_many of all 95 ids (outlines parsed in Font beforehand): "
+        "cache keys, placement, one fill_batch kernel call, entries. FreeType: FT_Load_Glyph per glyph "
+        "index, FT_LOAD_NO_HINTING (| FT_LOAD_RENDER)."
+    )
     L.append("")
     L.append("## Cold first call of a new string (us per line, extra)")
     L.append("")
@@ -630,40 +723,69 @@ def build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets,
     rows = [_row(k, t, [common.paired_ratios(cold["raw"][k], pil)["ratio"]]) for k, t in cold["summary"].items()]
     L.append(common.markdown_table(["case", "us/line", "min-max", "vs Pillow"], rows))
     L.append("")
-    L.append("Each call renders a string never seen before (the digits replaced by a counter): layout, shaping, "
-             "glyph lookups, plan. \"fresh glyph cache\" also rasterizes every glyph of the line.")
+    L.append(
+        "Each call renders a string never seen before (the digits replaced by a counter): layout, shaping, "
+        'glyph lookups, plan. "fresh glyph cache" also rasterizes every glyph of the line.'
+    )
     L.append("")
     L.append("## Targets (issue 3)")
     L.append("")
     for t in targets:
-        L.append(f"- {t['what']}: measured {t['measured']}, target {t['target']} -> "
-                 f"**{'met' if t['met'] else 'not met'}**")
+        L.append(
+            f"- {t['what']}: measured {t['measured']}, target {t['target']} -> **{'met' if t['met'] else 'not met'}**"
+        )
     if prof:
         L.append("")
         L.append("## Where the warm line goes (glyphmask render_text, 16 samples, memo hit)")
         L.append("")
-        L.append(common.markdown_table(["component", "us", "min-max"],
-                                       [[k, common.fmt_us(v["median"]), f"{common.fmt_us(v['min'])}-"
-                                         f"{common.fmt_us(v['max'])}"] for k, v in prof.items()]))
+        L.append(
+            common.markdown_table(
+                ["component", "us", "min-max"],
+                [
+                    [k, common.fmt_us(v["median"]), f"{common.fmt_us(v['min'])}-{common.fmt_us(v['max'])}"]
+                    for k, v in prof.items()
+                ],
+            )
+        )
         L.append("")
         m = prof_meta
-        L.append(f"{m['instances']} glyph instances ({m['distinct_rasters']} distinct rasters), "
-                 f"{m['window_pixels']} window pixels drawn and painted in one pass; {m['inked_pixels']} of "
-                 f"{m['canvas_pixels']} canvas pixels inked, {m['blended_pixels']} not a multiple of 1/16 "
-                 "(blended rather than looked up).")
+        L.append(
+            f"{m['instances']} glyph instances ({m['distinct_rasters']} distinct rasters), "
+            f"{m['window_pixels']} window pixels drawn and painted in one pass; {m['inked_pixels']} of "
+            f"{m['canvas_pixels']} canvas pixels inked, {m['blended_pixels']} not a multiple of 1/16 "
+            "(blended rather than looked up)."
+        )
     if ink:
         L.append("")
-        L.append("Placement check on the full lines behind text_compare.png (box x0, y0, x1, y1 of pixels with "
-                 "darkness > 16/255; darkness-weighted centroid x, y; total ink in pixels):")
+        L.append(
+            "Placement check on the full lines behind text_compare.png (box x0, y0, x1, y1 of pixels with "
+            "darkness > 16/255; darkness-weighted centroid x, y; total ink in pixels):"
+        )
         L.append("")
-        L.append(common.markdown_table(
-            ["peer", "ink box", "centroid", "total ink", "best x shift vs glyphmask", "column correlation at 0"],
-            [[k, v["box"], v["centroid"], v["mean_darkness"], f"{v['best_shift_vs_first']:+d}",
-              v["column_correlation_at_0"]] if v else [k, "none", "", "", "", ""] for k, v in ink.items()],
-            "lrrrrr"))
+        L.append(
+            common.markdown_table(
+                ["peer", "ink box", "centroid", "total ink", "best x shift vs glyphmask", "column correlation at 0"],
+                [
+                    [
+                        k,
+                        v["box"],
+                        v["centroid"],
+                        v["mean_darkness"],
+                        f"{v['best_shift_vs_first']:+d}",
+                        v["column_correlation_at_0"],
+                    ]
+                    if v
+                    else [k, "none", "", "", "", ""]
+                    for k, v in ink.items()
+                ],
+                "lrrrrr",
+            )
+        )
         L.append("")
-        L.append("(Best x shift: the integer roll of the peer's per-column ink that correlates best with glyphmask's, "
-                 "in -2..+2 px; 0 means the same place.)")
+        L.append(
+            "(Best x shift: the integer roll of the peer's per-column ink that correlates best with glyphmask's, "
+            "in -2..+2 px; 0 means the same place.)"
+        )
     return "\n".join(L)
 
 
@@ -681,11 +803,17 @@ def run_new(font, path, with_skia, reps, min_sample, prog):
 
 def new_string_report(new, raw, split, meta, with_skia) -> str:
     L = ["## New strings, warm glyphs (us per call)", ""]
-    groups = [("glyphmask render_text (new line)", ["pillow text (new line)"]
-               + (["skia MakeFromString+drawTextBlob+read (new line)"] if with_skia else [])),
-              ("glyphmask layout_text().ink_bounds (new 70 chars)", ["pillow getbbox (new 70 chars)"]),
-              ("glyphmask render_text (2,000-char paragraph)",
-               ["pillow getlength wrap + multiline_text (2,000-char paragraph)"])]
+    groups = [
+        (
+            "glyphmask render_text (new line)",
+            ["pillow text (new line)"] + (["skia MakeFromString+drawTextBlob+read (new line)"] if with_skia else []),
+        ),
+        ("glyphmask layout_text().ink_bounds (new 70 chars)", ["pillow getbbox (new 70 chars)"]),
+        (
+            "glyphmask render_text (2,000-char paragraph)",
+            ["pillow getlength wrap + multiline_text (2,000-char paragraph)"],
+        ),
+    ]
     rows = []
     for gm, peers in groups:
         rows.append(_row(gm, new[gm], [None]))
@@ -693,28 +821,39 @@ def new_string_report(new, raw, split, meta, with_skia) -> str:
             rows.append(_row(p, new[p], [common.paired_ratios(raw[gm], raw[p])["ratio"]]))
     L.append(common.markdown_table(["case", "us", "min-max", "glyphmask / peer"], rows))
     L.append("")
-    L.append(f"Every call draws or measures a string no cache has seen (a counter in it), with every glyph already "
-             f"rasterized. Line: \"{NEW_BASE}\" + 11 digits (55 characters), 16 px on {WIDTH}x{HEIGHT}, black on "
-             "white, pen at (4, 22); each peer ends in an RGBA numpy array of that size (glyphmask Image.array, "
-             "Pillow Image.new + ImageDraw.text (raqm) + np.asarray, Skia TextBlob.MakeFromString (no shaping) + "
-             "clear + drawTextBlob + readPixels into a preallocated array). Measure: \"" + MEASURE_BASE + "\" + 15 "
-             "digits (70 characters), layout_text(...).ink_bounds vs ImageFont.getbbox. Paragraph: about 2,000 "
-             f"characters of words and numbers, wrapped to {PARA_WIDTH} px ({meta['paragraph_lines']} lines), "
-             f"canvas {meta['paragraph_canvas'][0]}x{meta['paragraph_canvas'][1]}: glyphmask render_text(max_width=600) "
-             "vs Pillow greedy word wrap with getlength + ImageDraw.multiline_text + np.asarray.")
+    L.append(
+        f"Every call draws or measures a string no cache has seen (a counter in it), with every glyph already "
+        f'rasterized. Line: "{NEW_BASE}" + 11 digits (55 characters), 16 px on {WIDTH}x{HEIGHT}, black on '
+        "white, pen at (4, 22); each peer ends in an RGBA numpy array of that size (glyphmask Image.array, "
+        "Pillow Image.new + ImageDraw.text (raqm) + np.asarray, Skia TextBlob.MakeFromString (no shaping) + "
+        'clear + drawTextBlob + readPixels into a preallocated array). Measure: "' + MEASURE_BASE + '" + 15 '
+        "digits (70 characters), layout_text(...).ink_bounds vs ImageFont.getbbox. Paragraph: about 2,000 "
+        f"characters of words and numbers, wrapped to {PARA_WIDTH} px ({meta['paragraph_lines']} lines), "
+        f"canvas {meta['paragraph_canvas'][0]}x{meta['paragraph_canvas'][1]}: glyphmask render_text(max_width=600) "
+        "vs Pillow greedy word wrap with getlength + ImageDraw.multiline_text + np.asarray."
+    )
     L.append("")
     L.append("Targets (issue 11), ratios of medians in this run:")
     L.append("")
     for gm, peer, limit, what in NEW_TARGETS:
         if peer in raw:
             r = common.paired_ratios(raw[gm], raw[peer])["ratio"]
-            L.append(f"- {what}: measured {r:.2f}x ({1 / r:.1f}x faster), target <= {limit:.2f}x -> "
-                     f"**{'met' if r <= limit else 'not met'}**")
+            L.append(
+                f"- {what}: measured {r:.2f}x ({1 / r:.1f}x faster), target <= {limit:.2f}x -> "
+                f"**{'met' if r <= limit else 'not met'}**"
+            )
     L.append("")
     L.append("Split of a new line (glyphmask, medians of single calls, us):")
     L.append("")
-    L.append(common.markdown_table(["stage", "us", "min-max"], [[k, common.fmt_us(v["median"]),
-                                   f"{common.fmt_us(v['min'])}-{common.fmt_us(v['max'])}"] for k, v in split.items()]))
+    L.append(
+        common.markdown_table(
+            ["stage", "us", "min-max"],
+            [
+                [k, common.fmt_us(v["median"]), f"{common.fmt_us(v['min'])}-{common.fmt_us(v['max'])}"]
+                for k, v in split.items()
+            ],
+        )
+    )
     return "\n".join(L)
 
 
@@ -726,9 +865,14 @@ def stroke_entries(font, path):
     gids = [font.glyph_id(c) for c in CHARS]
     font.glyph_outlines(gids)
     n = len(gids)
-    cold = [common.Entry(f"get_many mask16{'' if not w else f' stroke {w} px'}",
-                         lambda w=w: glyphmask.GlyphCache().get_many(font, gids, float(SIZE), 16, 64 * w), n)
-            for w in (0, 1, 2)]
+    cold = [
+        common.Entry(
+            f"get_many mask16{'' if not w else f' stroke {w} px'}",
+            lambda w=w: glyphmask.GlyphCache().get_many(font, gids, float(SIZE), 16, 64 * w),
+            n,
+        )
+        for w in (0, 1, 2)
+    ]
     pil = PillowPeer(path)
     counter = itertools.count(1)
 
@@ -738,21 +882,36 @@ def stroke_entries(font, path):
     def pillow(width):
         def run():
             im = pil.Image.new("RGBA", (WIDTH, HEIGHT), (255, 255, 255, 255))
-            pil.ImageDraw.Draw(im).text(ORIGIN, LINE, font=pil.font, fill=(0, 0, 0, 255), anchor="ls",
-                                        stroke_width=width, stroke_fill=(208, 32, 16, 255))
+            pil.ImageDraw.Draw(im).text(
+                ORIGIN,
+                LINE,
+                font=pil.font,
+                fill=(0, 0, 0, 255),
+                anchor="ls",
+                stroke_width=width,
+                stroke_fill=(208, 32, 16, 255),
+            )
             return im
+
         return run
 
-    warm = [common.Entry("render_text plain", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
-            common.Entry("render_text stroke 1 px, one colour",
-                         lambda: glyphmask.render_text(LINE, font, stroke_width=1, **RT_KW)),
-            common.Entry("render_text stroke 1 px, two colours",
-                         lambda: glyphmask.render_text(LINE, font, stroke_width=1, **STROKE_COLORS, **RT_KW)),
-            common.Entry("render_text new string plain", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
-            common.Entry("render_text new string stroke 1 px, two colours",
-                         lambda: glyphmask.render_text(fresh(), font, stroke_width=1, **STROKE_COLORS, **RT_KW)),
-            common.Entry("pillow text plain", pillow(0)),
-            common.Entry("pillow text stroke 1 px, two colours", pillow(1))]
+    warm = [
+        common.Entry("render_text plain", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
+        common.Entry(
+            "render_text stroke 1 px, one colour", lambda: glyphmask.render_text(LINE, font, stroke_width=1, **RT_KW)
+        ),
+        common.Entry(
+            "render_text stroke 1 px, two colours",
+            lambda: glyphmask.render_text(LINE, font, stroke_width=1, **STROKE_COLORS, **RT_KW),
+        ),
+        common.Entry("render_text new string plain", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
+        common.Entry(
+            "render_text new string stroke 1 px, two colours",
+            lambda: glyphmask.render_text(fresh(), font, stroke_width=1, **STROKE_COLORS, **RT_KW),
+        ),
+        common.Entry("pillow text plain", pillow(0)),
+        common.Entry("pillow text stroke 1 px, two colours", pillow(1)),
+    ]
     return cold, warm
 
 
@@ -760,31 +919,42 @@ def run_stroke(font, path, reps, min_sample, prog):
     cold, warm = stroke_entries(font, path)
     raw = common.run_interleaved(cold, reps=reps, warmup=2, min_sample_s=min_sample, progress=prog("stroked glyphs"))
     print()
-    raw.update(common.run_interleaved(warm, reps=reps, warmup=3, min_sample_s=min_sample,
-                                      progress=prog("stroked line")))
+    raw.update(
+        common.run_interleaved(warm, reps=reps, warmup=3, min_sample_s=min_sample, progress=prog("stroked line"))
+    )
     print()
     summary = {k: common.summarize(v) for k, v in raw.items()}
     L = ["## Outline text: stroked vs plain", ""]
     rows = []
-    for base, keys, unit in (("get_many mask16", [e.key for e in cold], "us/glyph"),
-                             ("render_text plain", [e.key for e in warm[:3]], "us"),
-                             ("render_text new string plain", [e.key for e in warm[3:5]], "us"),
-                             ("pillow text plain", [e.key for e in warm[5:]], "us")):
+    for base, keys, unit in (
+        ("get_many mask16", [e.key for e in cold], "us/glyph"),
+        ("render_text plain", [e.key for e in warm[:3]], "us"),
+        ("render_text new string plain", [e.key for e in warm[3:5]], "us"),
+        ("pillow text plain", [e.key for e in warm[5:]], "us"),
+    ):
         for k in keys:
             r = None if k == base else common.paired_ratios(raw[k], raw[base])["ratio"]
-            rows.append([k, unit, common.fmt_us(summary[k]["median"]),
-                         f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}",
-                         "" if r is None else f"{r:.2f}x"])
+            rows.append(
+                [
+                    k,
+                    unit,
+                    common.fmt_us(summary[k]["median"]),
+                    f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}",
+                    "" if r is None else f"{r:.2f}x",
+                ]
+            )
     L.append(common.markdown_table(["case", "unit", "median", "min-max", "vs plain"], rows, "llrrr"))
     L.append("")
-    L.append(f"DejaVu Sans {SIZE} px; line \"{LINE}\" on {WIDTH}x{HEIGHT}, pen at {ORIGIN}, on white. Cold: a fresh "
-             "GlyphCache per call, all 95 printable ASCII glyphs missing (one raster batch). Warm: the repeated call "
-             "(plan memo) and a new string with every glyph rasterized; two colours = a #d02010 stroke under "
-             "black. Ratios: medians, each against the plain case of its group, in one interleaved run.")
+    L.append(
+        f'DejaVu Sans {SIZE} px; line "{LINE}" on {WIDTH}x{HEIGHT}, pen at {ORIGIN}, on white. Cold: a fresh '
+        "GlyphCache per call, all 95 printable ASCII glyphs missing (one raster batch). Warm: the repeated call "
+        "(plan memo) and a new string with every glyph rasterized; two colours = a #d02010 stroke under "
+        "black. Ratios: medians, each against the plain case of its group, in one interleaved run."
+    )
     return summary, raw, "\n".join(L)
 
 
-EMOJI = "🍎👍🌈🔥🎉🚀🍕⚽🎸💡🌵🐝"   # none in DejaVu Sans (it has a monochrome 😀 and 🐱)
+EMOJI = "🍎👍🌈🔥🎉🚀🍕⚽🎸💡🌵🐝"  # none in DejaVu Sans (it has a monochrome 😀 and 🐱)
 MONO = "Hamburgefont"
 CBDT_EMOJI = "🍎" * 12
 COLOR_KW = dict(size=32, width=480, height=48, origin=(4, 38), background="#ffffff")
@@ -796,7 +966,7 @@ def color_entries(font):
     from glyphmask import colorglyphs, paint
 
     emoji = glyphmask.emoji_font()
-    cbdt = glyphmask.Font(str(HERE.parent / "tests" / "data" / "cbdt.ttf"))   # a source checkout's test font
+    cbdt = glyphmask.Font(str(HERE.parent / "tests" / "data" / "cbdt.ttf"))  # a source checkout's test font
     counter = itertools.count(1)
 
     def warm(text, primary, fb):
@@ -806,16 +976,20 @@ def color_entries(font):
         def run():
             paint._RASTERS.clear()
             colorglyphs._GLYPHS.clear()
-            return glyphmask.render_text(f"{next(counter):06d}{text}", primary, fallback=fb,
-                                         cache=glyphmask.GlyphCache(), **COLOR_KW)
+            return glyphmask.render_text(
+                f"{next(counter):06d}{text}", primary, fallback=fb, cache=glyphmask.GlyphCache(), **COLOR_KW
+            )
+
         return run
 
-    entries = [common.Entry("mono warm (12 DejaVu letters)", warm(MONO, font, ())),
-               common.Entry("emoji warm (12 COLRv1)", warm(EMOJI, font, (emoji,))),
-               common.Entry("emoji warm (12 CBDT)", warm(CBDT_EMOJI, cbdt, (font,))),
-               common.Entry("mono cold (12 DejaVu letters)", cold(MONO, font, ())),
-               common.Entry("emoji cold (12 COLRv1)", cold(EMOJI, font, (emoji,))),
-               common.Entry("emoji cold (12 CBDT)", cold(CBDT_EMOJI, cbdt, (font,)))]
+    entries = [
+        common.Entry("mono warm (12 DejaVu letters)", warm(MONO, font, ())),
+        common.Entry("emoji warm (12 COLRv1)", warm(EMOJI, font, (emoji,))),
+        common.Entry("emoji warm (12 CBDT)", warm(CBDT_EMOJI, cbdt, (font,))),
+        common.Entry("mono cold (12 DejaVu letters)", cold(MONO, font, ())),
+        common.Entry("emoji cold (12 COLRv1)", cold(EMOJI, font, (emoji,))),
+        common.Entry("emoji cold (12 CBDT)", cold(CBDT_EMOJI, cbdt, (font,))),
+    ]
     lay = glyphmask.layout_text(EMOJI, font, 32, fallback=(emoji,))
     paints = [colorglyphs.color_glyph(emoji, int(g)).paints for g in lay.glyphs["gid"]]
     return entries, {"paints_per_emoji": paints, "undrawable": len(lay.undrawable)}
@@ -832,13 +1006,17 @@ def run_color(font, reps, min_sample, prog):
         for k in (base, f"emoji {kind} (12 COLRv1)", f"emoji {kind} (12 CBDT)"):
             r = None if k == base else common.paired_ratios(raw[k], raw[base])["ratio"]
             rows.append(_row(k, summary[k], [r]))
-    L = ["## Colour emoji vs monochrome glyphs (us per render_text call)", "",
-         common.markdown_table(["case", "us", "min-max", "/ mono, same state"], rows), "",
-         f"12 glyphs at 32 px on a 480x48 canvas, DejaVu Sans primary (the cold calls' 6-digit counter), the "
-         f"colour glyphs from its fallback: Noto Color Emoji COLR v1 ({EMOJI}; paints per emoji "
-         f"{meta['paints_per_emoji']}) and the CBDT test font's apple (a 136x128 PNG at 109 ppem, resampled to "
-         "32 px; DejaVu the fallback for the digits). Warm: the same string (the cached plan: the monochrome draw plus one composite per colour "
-         "raster). Cold: a new string each call with a fresh glyph cache and the colour caches emptied."]
+    L = [
+        "## Colour emoji vs monochrome glyphs (us per render_text call)",
+        "",
+        common.markdown_table(["case", "us", "min-max", "/ mono, same state"], rows),
+        "",
+        f"12 glyphs at 32 px on a 480x48 canvas, DejaVu Sans primary (the cold calls' 6-digit counter), the "
+        f"colour glyphs from its fallback: Noto Color Emoji COLR v1 ({EMOJI}; paints per emoji "
+        f"{meta['paints_per_emoji']}) and the CBDT test font's apple (a 136x128 PNG at 109 ppem, resampled to "
+        "32 px; DejaVu the fallback for the digits). Warm: the same string (the cached plan: the monochrome draw plus one composite per colour "
+        "raster). Cold: a new string each call with a fresh glyph cache and the colour caches emptied.",
+    ]
     return summary, raw, meta, "\n".join(L)
 
 
@@ -858,17 +1036,20 @@ def draw_entries(font, path):
     def pillow_draw():
         pil.ImageDraw.Draw(pim).text(ORIGIN, LINE, font=pil.font, fill=(0, 0, 0), anchor="ls")
 
-    return [common.Entry("render_text (memo hit)", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
-            common.Entry("draw_text into 600x32 RGBA", lambda: glyphmask.draw_text(small, ORIGIN, LINE, font, **kw)),
-            common.Entry("draw_text into 1920x1080 RGB", lambda: glyphmask.draw_text(photo, ORIGIN, LINE, font, **kw)),
-            common.Entry("draw_text into 1920x1080 Pillow RGB",
-                         lambda: glyphmask.draw_text(pim, ORIGIN, LINE, font, **kw)),
-            common.Entry("pillow ImageDraw.text into 1920x1080 RGB", pillow_draw),
-            common.Entry("render_text new string", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
-            common.Entry("draw_text new string into 1920x1080 RGB",
-                         lambda: glyphmask.draw_text(photo, ORIGIN, fresh(), font, **kw)),
-            common.Entry("draw_text off the image (1920x1080 RGB)",
-                         lambda: glyphmask.draw_text(photo, (-5000, 22), LINE, font, **kw))]
+    return [
+        common.Entry("render_text (memo hit)", lambda: glyphmask.render_text(LINE, font, **RT_KW)),
+        common.Entry("draw_text into 600x32 RGBA", lambda: glyphmask.draw_text(small, ORIGIN, LINE, font, **kw)),
+        common.Entry("draw_text into 1920x1080 RGB", lambda: glyphmask.draw_text(photo, ORIGIN, LINE, font, **kw)),
+        common.Entry("draw_text into 1920x1080 Pillow RGB", lambda: glyphmask.draw_text(pim, ORIGIN, LINE, font, **kw)),
+        common.Entry("pillow ImageDraw.text into 1920x1080 RGB", pillow_draw),
+        common.Entry("render_text new string", lambda: glyphmask.render_text(fresh(), font, **RT_KW)),
+        common.Entry(
+            "draw_text new string into 1920x1080 RGB", lambda: glyphmask.draw_text(photo, ORIGIN, fresh(), font, **kw)
+        ),
+        common.Entry(
+            "draw_text off the image (1920x1080 RGB)", lambda: glyphmask.draw_text(photo, (-5000, 22), LINE, font, **kw)
+        ),
+    ]
 
 
 def run_draw(font, path, reps, min_sample, prog):
@@ -880,17 +1061,27 @@ def run_draw(font, path, reps, min_sample, prog):
     for k in raw:
         base = "render_text new string" if "new string" in k else "render_text (memo hit)"
         r = common.paired_ratios(raw[k], raw[base])["ratio"]
-        rows.append([k, common.fmt_us(summary[k]["median"]),
-                     f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}", f"{r:.2f}x"])
-    L = ["## Drawing into existing images: draw_text vs render_text", "",
-         common.markdown_table(["case", "us", "min-max", "vs render_text"], rows, "lrrr"), "",
-         f"DejaVu Sans {SIZE} px, line \"{LINE}\", anchor \"ls\" at {ORIGIN} (render_text: {WIDTH}x{HEIGHT} on white, "
-         "the plan memo hit or a new string). draw_text composites black source-over onto the image in place: a "
-         f"{WIDTH}x{HEIGHT} RGBA array, a 1920x1080 RGB array of noise, the same as a Pillow image (a crop of "
-         "the ink box, drawn and pasted back); it has no memo (layout cache hit, glyph look-up and instance rows, "
-         "the coverage of the ink box, the composite). Pillow: ImageDraw.text into the Pillow image. Off the "
-         "image: the layout only. Ratios: medians against the render_text case of the same kind, one "
-         "interleaved run."]
+        rows.append(
+            [
+                k,
+                common.fmt_us(summary[k]["median"]),
+                f"{common.fmt_us(summary[k]['min'])}-{common.fmt_us(summary[k]['max'])}",
+                f"{r:.2f}x",
+            ]
+        )
+    L = [
+        "## Drawing into existing images: draw_text vs render_text",
+        "",
+        common.markdown_table(["case", "us", "min-max", "vs render_text"], rows, "lrrr"),
+        "",
+        f'DejaVu Sans {SIZE} px, line "{LINE}", anchor "ls" at {ORIGIN} (render_text: {WIDTH}x{HEIGHT} on white, '
+        "the plan memo hit or a new string). draw_text composites black source-over onto the image in place: a "
+        f"{WIDTH}x{HEIGHT} RGBA array, a 1920x1080 RGB array of noise, the same as a Pillow image (a crop of "
+        "the ink box, drawn and pasted back); it has no memo (layout cache hit, glyph look-up and instance rows, "
+        "the coverage of the ink box, the composite). Pillow: ImageDraw.text into the Pillow image. Off the "
+        "image: the layout only. Ratios: medians against the render_text case of the same kind, one "
+        "interleaved run.",
+    ]
     return summary, raw, "\n".join(L)
 
 
@@ -917,14 +1108,28 @@ def main(argv=None) -> int:
     with_skia = not args.no_skia and common.peer_available("skia", "skia-python", "Skia")
     import freetype
 
-    info = common.machine_info(["glyphmask", "numpy", "numba", "uharfbuzz", "freetype-py", "skia-python", "pillow"],
-                               extra={"freetype_library": ".".join(map(str, freetype.version())),
-                                      "numba_threading": os.environ.get("NUMBA_NUM_THREADS")})
+    info = common.machine_info(
+        ["glyphmask", "numpy", "numba", "uharfbuzz", "freetype-py", "skia-python", "pillow"],
+        extra={
+            "freetype_library": ".".join(map(str, freetype.version())),
+            "numba_threading": os.environ.get("NUMBA_NUM_THREADS"),
+        },
+    )
     font = glyphmask.Font(str(path))
     positioned = glyphmask.layout_text(LINE, font, SIZE, origin=ORIGIN).glyph_list()
-    cfg = {"font": str(path), "font_name": path.stem, "line": LINE, "size": SIZE, "canvas": [WIDTH, HEIGHT],
-           "origin": list(ORIGIN), "reps": reps, "min_sample_s": min_sample, "quick": args.quick,
-           "pillow_engine": PillowPeer(path).engine, "skia": with_skia}
+    cfg = {
+        "font": str(path),
+        "font_name": path.stem,
+        "line": LINE,
+        "size": SIZE,
+        "canvas": [WIDTH, HEIGHT],
+        "origin": list(ORIGIN),
+        "reps": reps,
+        "min_sample_s": min_sample,
+        "quick": args.quick,
+        "pillow_engine": PillowPeer(path).engine,
+        "skia": with_skia,
+    }
     print(f"{info['cpu']}, {info['usable_cpus']} CPUs, {reps} reps")
     out_dir = Path(args.out)
 
@@ -935,9 +1140,12 @@ def main(argv=None) -> int:
         new, new_raw, split, new_md = run_new(font, path, with_skia, reps, min_sample, prog)
         info["loadavg_end"] = list(os.getloadavg())
         md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + new_md
-        common.write_results(out_dir, {"machine": info, "config": cfg, "new_string_s": new,
-                                       "new_string_split_s": split, "raw": {"new": new_raw}}, md,
-                             stem="results_text_new")
+        common.write_results(
+            out_dir,
+            {"machine": info, "config": cfg, "new_string_s": new, "new_string_split_s": split, "raw": {"new": new_raw}},
+            md,
+            stem="results_text_new",
+        )
         print(md)
         return 0
 
@@ -945,18 +1153,26 @@ def main(argv=None) -> int:
         col, col_raw, col_meta, col_md = run_color(font, reps, min_sample, prog)
         info["loadavg_end"] = list(os.getloadavg())
         md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + col_md
-        common.write_results(out_dir, {"machine": info, "config": cfg, "color_s": col, "color_meta": col_meta,
-                                       "raw": {"color": col_raw}}, md, stem="results_text_color")
+        common.write_results(
+            out_dir,
+            {"machine": info, "config": cfg, "color_s": col, "color_meta": col_meta, "raw": {"color": col_raw}},
+            md,
+            stem="results_text_color",
+        )
         print(md)
         return 0
 
     for only, name, run in ((args.stroke_only, "stroke", run_stroke), (args.draw_only, "draw", run_draw)):
-        if only:   # one section on its own: (summary, raw, markdown)
+        if only:  # one section on its own: (summary, raw, markdown)
             summary, raw, section_md = run(font, path, reps, min_sample, prog)
             info["loadavg_end"] = list(os.getloadavg())
             md = f"Load average {info['loadavg_1_5_15']} -> {info['loadavg_end']}\n\n" + section_md
-            common.write_results(out_dir, {"machine": info, "config": cfg, f"{name}_s": summary, "raw": {name: raw}},
-                                 md, stem=f"results_text_{name}")
+            common.write_results(
+                out_dir,
+                {"machine": info, "config": cfg, f"{name}_s": summary, "raw": {name: raw}},
+                md,
+                stem=f"results_text_{name}",
+            )
             print(md)
             return 0
 
@@ -974,25 +1190,31 @@ def main(argv=None) -> int:
 
     # 2. Uncached glyphs.
     uentries, _face = uncached_entries(font, path)
-    unc_raw = common.run_interleaved(uentries, reps=reps, warmup=3, min_sample_s=min_sample,
-                                     progress=prog("uncached glyphs"))
+    unc_raw = common.run_interleaved(
+        uentries, reps=reps, warmup=3, min_sample_s=min_sample, progress=prog("uncached glyphs")
+    )
     print()
     unc = {"raw": unc_raw, "summary": {k: common.summarize(v) for k, v in unc_raw.items()}}
 
     # 3. Cold first call of new strings.
     centries = cold_entries(font, path)
-    cold_raw = common.run_interleaved(centries, reps=max(5, reps // 2), warmup=2, min_sample_s=min_sample,
-                                      progress=prog("cold calls"))
+    cold_raw = common.run_interleaved(
+        centries, reps=max(5, reps // 2), warmup=2, min_sample_s=min_sample, progress=prog("cold calls")
+    )
     print()
-    cold = {"raw": cold_raw, "summary": {k: common.summarize(v) for k, v in cold_raw.items()},
-            "first_call_in_process_s": first_call_s}
+    cold = {
+        "raw": cold_raw,
+        "summary": {k: common.summarize(v) for k, v in cold_raw.items()},
+        "first_call_in_process_s": first_call_s,
+    }
 
     # 4. Profile.
     prof, prof_meta, prof_raw = {}, {}, {}
     if not args.no_profile:
         pentries, prof_meta = profile_entries(font)
-        prof_raw = common.run_interleaved(pentries, reps=max(5, reps // 2), warmup=3, min_sample_s=min_sample,
-                                          progress=prog("profile"))
+        prof_raw = common.run_interleaved(
+            pentries, reps=max(5, reps // 2), warmup=3, min_sample_s=min_sample, progress=prog("profile")
+        )
         print()
         prof = {k: common.summarize(v) for k, v in prof_raw.items()}
 
@@ -1015,32 +1237,76 @@ def main(argv=None) -> int:
     if with_skia:
         for peer in ("skia blob", "skia blob+read"):
             r = common.paired_ratios(gm16, warm_raw[peer])["ratio"]
-            targets.append({"what": f"warm render_text (16 samples) / {peer}", "measured": f"{r:.2f}x",
-                            "target": f"<= {TARGET_VS_SKIA:g}x", "met": bool(r <= TARGET_VS_SKIA), "value": r,
-                            "limit": TARGET_VS_SKIA})
+            targets.append(
+                {
+                    "what": f"warm render_text (16 samples) / {peer}",
+                    "measured": f"{r:.2f}x",
+                    "target": f"<= {TARGET_VS_SKIA:g}x",
+                    "met": bool(r <= TARGET_VS_SKIA),
+                    "value": r,
+                    "limit": TARGET_VS_SKIA,
+                }
+            )
     r = common.paired_ratios(gm16, warm_raw["pillow"])["ratio"]
-    targets.append({"what": "warm render_text (16 samples) / Pillow", "measured": f"{r:.3f}x ({1 / r:.1f}x faster)",
-                    "target": f"<= {TARGET_VS_PILLOW:g}x (10x faster)", "met": bool(r <= TARGET_VS_PILLOW),
-                    "value": r, "limit": TARGET_VS_PILLOW})
+    targets.append(
+        {
+            "what": "warm render_text (16 samples) / Pillow",
+            "measured": f"{r:.3f}x ({1 / r:.1f}x faster)",
+            "target": f"<= {TARGET_VS_PILLOW:g}x (10x faster)",
+            "met": bool(r <= TARGET_VS_PILLOW),
+            "value": r,
+            "limit": TARGET_VS_PILLOW,
+        }
+    )
     for q in (16, 64):
         r = common.paired_ratios(unc_raw[f"glyphmask get_many mask{q}"], unc_raw["freetype load+render"])["ratio"]
-        targets.append({"what": f"uncached mask{q} per glyph / FreeType load+render", "measured": f"{r:.2f}x",
-                        "target": f"<= {TARGET_VS_FREETYPE:g}x", "met": bool(r <= TARGET_VS_FREETYPE), "value": r,
-                        "limit": TARGET_VS_FREETYPE})
+        targets.append(
+            {
+                "what": f"uncached mask{q} per glyph / FreeType load+render",
+                "measured": f"{r:.2f}x",
+                "target": f"<= {TARGET_VS_FREETYPE:g}x",
+                "met": bool(r <= TARGET_VS_FREETYPE),
+                "value": r,
+                "limit": TARGET_VS_FREETYPE,
+            }
+        )
 
     info["loadavg_end"] = list(os.getloadavg())
     info["wall_s"] = time.perf_counter() - t_start
     md = build_report(info, cfg, warm, warm_raw, unc, cold, prof, prof_meta, targets, ink) + "\n\n" + new_md
     md += "\n\n" + stroke_md + "\n\n" + col_md + "\n\n" + draw_md
-    md += (f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
-           f"{first_call_s * 1e3:.2f} ms.")
-    data = {"machine": info, "config": cfg, "warm_line_s": warm, "uncached_s_per_glyph": unc["summary"],
-            "cold_line_s": cold["summary"], "first_call_in_process_s": first_call_s, "targets": targets,
-            "profile_s": prof, "profile_meta": prof_meta, "ink_boxes": ink,
-            "new_string_s": new, "new_string_split_s": split, "stroke_s": stroke, "color_s": col,
-            "color_meta": col_meta, "draw_s": draw,
-            "raw": {"warm": warm_raw, "uncached": unc_raw, "cold": cold_raw, "profile": prof_raw, "new": new_raw,
-                    "stroke": stroke_raw, "color": col_raw, "draw": draw_raw}}
+    md += (
+        f"\n\nFirst render_text call in this process (new string, fresh glyph cache, includes first-use costs): "
+        f"{first_call_s * 1e3:.2f} ms."
+    )
+    data = {
+        "machine": info,
+        "config": cfg,
+        "warm_line_s": warm,
+        "uncached_s_per_glyph": unc["summary"],
+        "cold_line_s": cold["summary"],
+        "first_call_in_process_s": first_call_s,
+        "targets": targets,
+        "profile_s": prof,
+        "profile_meta": prof_meta,
+        "ink_boxes": ink,
+        "new_string_s": new,
+        "new_string_split_s": split,
+        "stroke_s": stroke,
+        "color_s": col,
+        "color_meta": col_meta,
+        "draw_s": draw,
+        "raw": {
+            "warm": warm_raw,
+            "uncached": unc_raw,
+            "cold": cold_raw,
+            "profile": prof_raw,
+            "new": new_raw,
+            "stroke": stroke_raw,
+            "color": col_raw,
+            "draw": draw_raw,
+        },
+    }
     jp, mp = common.write_results(out_dir, data, md, stem="results_text")
     print()
     print(md)

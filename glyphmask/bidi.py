@@ -34,21 +34,52 @@ import numpy as np
 from . import _bidi_data as _data
 from .kernels._jit import jit
 
-__all__ = ["UNICODE_VERSION", "CLASS_NAMES", "classes", "is_trivial", "paragraph_level",
-           "paragraph_levels", "line_levels", "reorder", "resolve"]
+__all__ = [
+    "UNICODE_VERSION",
+    "CLASS_NAMES",
+    "classes",
+    "is_trivial",
+    "paragraph_level",
+    "paragraph_levels",
+    "line_levels",
+    "reorder",
+    "resolve",
+]
 
 UNICODE_VERSION = _data.UNICODE_VERSION
 CLASS_NAMES = _data.CLASS_NAMES
 
 # Class codes (the order of CLASS_NAMES); numba folds these module constants.
-(L, R, AL, EN, ES, ET, AN, CS, NSM, BN, B, S, WS, ON,
- LRE, LRO, RLE, RLO, PDF, LRI, RLI, FSI, PDI) = range(23)
-if CLASS_NAMES != ("L", "R", "AL", "EN", "ES", "ET", "AN", "CS", "NSM", "BN", "B", "S", "WS", "ON",
-                   "LRE", "LRO", "RLE", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI"):
+(L, R, AL, EN, ES, ET, AN, CS, NSM, BN, B, S, WS, ON, LRE, LRO, RLE, RLO, PDF, LRI, RLI, FSI, PDI) = range(23)
+if CLASS_NAMES != (
+    "L",
+    "R",
+    "AL",
+    "EN",
+    "ES",
+    "ET",
+    "AN",
+    "CS",
+    "NSM",
+    "BN",
+    "B",
+    "S",
+    "WS",
+    "ON",
+    "LRE",
+    "LRO",
+    "RLE",
+    "RLO",
+    "PDF",
+    "LRI",
+    "RLI",
+    "FSI",
+    "PDI",
+):
     raise ImportError("glyphmask/_bidi_data.py: class order differs from glyphmask.bidi's codes; regenerate it")
 
-MAX_DEPTH = 125           # BD2: deepest explicit embedding level
-MAX_BRACKET_PAIRS = 63    # BD16: depth of the bracket stack
+MAX_DEPTH = 125  # BD2: deepest explicit embedding level
+MAX_BRACKET_PAIRS = 63  # BD16: depth of the bracket stack
 
 _STAGE1 = np.frombuffer(zlib.decompress(base64.b64decode(_data.STAGE1)), np.uint16).astype(np.int64)
 _STAGE2 = np.frombuffer(zlib.decompress(base64.b64decode(_data.STAGE2)), np.uint8)
@@ -58,6 +89,7 @@ _NONTRIVIAL = re.compile(_data.NONTRIVIAL)
 
 
 # -- kernels ------------------------------------------------------------------------------
+
 
 @jit
 def _first_strong(t0, match_pdi, a, b):
@@ -70,7 +102,7 @@ def _first_strong(t0, match_pdi, a, b):
         if c == R or c == AL:
             return 1
         if c == LRI or c == RLI or c == FSI:
-            i = match_pdi[i]       # the matching PDI (or the end) is skipped with its content
+            i = match_pdi[i]  # the matching PDI (or the end) is skipped with its content
         i += 1
     return -1
 
@@ -285,7 +317,7 @@ def _paragraph(t0, bid, btype, base, lev):
     # X1-X8: the directional status stack.
     t = t0.copy()
     st_level = np.empty(MAX_DEPTH + 2, np.int64)
-    st_over = np.empty(MAX_DEPTH + 2, np.int64)     # 0 neutral, 1 left-to-right, 2 right-to-left
+    st_over = np.empty(MAX_DEPTH + 2, np.int64)  # 0 neutral, 1 left-to-right, 2 right-to-left
     st_iso = np.empty(MAX_DEPTH + 2, np.bool_)
     st_level[0] = para
     st_over[0] = 0
@@ -298,7 +330,7 @@ def _paragraph(t0, bid, btype, base, lev):
         c = t0[i]
         top = depth - 1
         cur = st_level[top]
-        if c == RLE or c == LRE or c == RLO or c == LRO:            # X2-X5
+        if c == RLE or c == LRE or c == RLO or c == LRO:  # X2-X5
             lev[i] = cur
             new = (cur + 1) | 1 if (c == RLE or c == RLO) else (cur + 2) & ~1
             if new <= MAX_DEPTH and over_iso == 0 and over_emb == 0:
@@ -308,7 +340,7 @@ def _paragraph(t0, bid, btype, base, lev):
                 depth += 1
             elif over_iso == 0:
                 over_emb += 1
-        elif c == RLI or c == LRI or c == FSI:                      # X5a-X5c
+        elif c == RLI or c == LRI or c == FSI:  # X5a-X5c
             lev[i] = cur
             if st_over[top] != 0:
                 t[i] = L if st_over[top] == 1 else R
@@ -325,7 +357,7 @@ def _paragraph(t0, bid, btype, base, lev):
                 depth += 1
             else:
                 over_iso += 1
-        elif c == PDI:                                              # X6a
+        elif c == PDI:  # X6a
             if over_iso > 0:
                 over_iso -= 1
             elif valid_iso > 0:
@@ -338,7 +370,7 @@ def _paragraph(t0, bid, btype, base, lev):
             lev[i] = st_level[top]
             if st_over[top] != 0:
                 t[i] = L if st_over[top] == 1 else R
-        elif c == PDF:                                              # X7
+        elif c == PDF:  # X7
             lev[i] = cur
             if over_iso > 0:
                 pass
@@ -346,11 +378,11 @@ def _paragraph(t0, bid, btype, base, lev):
                 over_emb -= 1
             elif not st_iso[top] and depth >= 2:
                 depth -= 1
-        elif c == B:                                                # X8
+        elif c == B:  # X8
             lev[i] = para
         elif c == BN:
             lev[i] = cur
-        else:                                                       # X6
+        else:  # X6
             lev[i] = cur
             if st_over[top] != 0:
                 t[i] = L if st_over[top] == 1 else R
@@ -359,7 +391,7 @@ def _paragraph(t0, bid, btype, base, lev):
     # (emb: the explicit levels, which sos and eos compare; lev gets the resolved ones).
     emb = lev.copy()
     keep = np.empty(n, np.int64)
-    pos = np.full(n, -1, np.int64)      # index in keep
+    pos = np.full(n, -1, np.int64)  # index in keep
     k = 0
     for i in range(n):
         if not _removed(t0[i]):
@@ -380,7 +412,7 @@ def _paragraph(t0, bid, btype, base, lev):
     for r in range(nr):
         first = keep[run_start[r]]
         if t0[first] == PDI and matched[first]:
-            continue                    # continues the sequence of its initiator
+            continue  # continues the sequence of its initiator
         m = 0
         rr = r
         while True:
@@ -503,6 +535,7 @@ def _reorder(lev):
 
 # -- API ----------------------------------------------------------------------------------
 
+
 def _check_text(text) -> None:
     if not isinstance(text, str):
         raise ValueError(f"text: got {type(text).__name__}, expected str")
@@ -573,8 +606,10 @@ def resolve(cls, base=None, bracket_ids=None, bracket_types=None) -> tuple[np.nd
     bid = np.zeros(n, np.int64) if bracket_ids is None else np.asarray(bracket_ids)
     bt = np.zeros(n, np.uint8) if bracket_types is None else _small_ints("bracket_types", bracket_types, 2)
     if bid.shape != t0.shape or bid.dtype.kind not in "iu" or bt.shape != t0.shape:
-        raise ValueError(f"bracket_ids, bracket_types: got shapes {bid.shape}, {bt.shape}, "
-                         f"expected integer arrays of the shape of cls, {t0.shape}")
+        raise ValueError(
+            f"bracket_ids, bracket_types: got shapes {bid.shape}, {bt.shape}, "
+            f"expected integer arrays of the shape of cls, {t0.shape}"
+        )
     bid = np.ascontiguousarray(bid, dtype=np.int64)
     lev = np.zeros(n, np.uint8)
     para = _resolve(t0, bid, bt, _check_base(base), lev)

@@ -136,8 +136,7 @@ class GlyphCache:
     def __len__(self) -> int:
         return len(self._lru)
 
-    def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16, stroke: int = 0
-                 ) -> list[CachedGlyph]:
+    def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16, stroke: int = 0) -> list[CachedGlyph]:
         """Rasters for ``gids`` of ``font`` at ``size`` px per em; all misses rasterized in one kernel call.
 
         ``stroke`` > 0: the glyphs grown by stroke / 64 px (glyphstroke.stroke_units), round joins.
@@ -167,7 +166,7 @@ class GlyphCache:
         s = size / font.units_per_em
         pk = font.glyph_outlines([k.gid for k in keys])
         place = _placements(pk.bounds, s)
-        if stroke:   # the ink grows by the stroke on every side (empty glyphs stay empty)
+        if stroke:  # the ink grows by the stroke on every side (empty glyphs stay empty)
             g = stroke_grow(stroke)
             ink = ~np.isnan(pk.bounds[:, 0])
             place[ink, :2] -= g
@@ -178,8 +177,9 @@ class GlyphCache:
         mats[:, 4:6] = -place[:, :2]  # font units (y up) -> mask image (y down)
         masks = fill_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats, samples=samples)
         if stroke:
-            swept = sweep_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats,
-                                 stroke / STROKE_STEPS, samples)
+            swept = sweep_packed(
+                pk.verbs, pk.verb_off, pk.points, pk.point_off, place[:, 2:], mats, stroke / STROKE_STEPS, samples
+            )
             masks = [np.bitwise_or(m, w, out=m) for m, w in zip(masks, swept)]
         out = []
         for m, (left, top, w, h) in zip(masks, place.tolist()):

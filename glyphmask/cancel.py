@@ -61,8 +61,11 @@ class CancelToken:
 
     def check(self) -> None:
         if self.cancelled:
-            raise Cancelled("render cancelled" if self.deadline is None or time.monotonic() < self.deadline
-                            else "render cancelled: deadline passed")
+            raise Cancelled(
+                "render cancelled"
+                if self.deadline is None or time.monotonic() < self.deadline
+                else "render cancelled: deadline passed"
+            )
 
     def __enter__(self) -> "CancelToken":
         self._reset.append(_CURRENT.set(self))

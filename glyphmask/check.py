@@ -21,14 +21,26 @@ from typing import NoReturn
 
 import numpy as np
 
-__all__ = ["ArgumentError", "message", "fail", "show", "is_number", "finite", "number", "integer", "choice", "boolean",
-           "text", "pair"]
+__all__ = [
+    "ArgumentError",
+    "message",
+    "fail",
+    "show",
+    "is_number",
+    "finite",
+    "number",
+    "integer",
+    "choice",
+    "boolean",
+    "text",
+    "pair",
+]
 
 
 def show(value, limit: int = 80) -> str:
     """``repr(value)``, cut to ``limit`` characters."""
     s = repr(value)
-    return s if len(s) <= limit else s[:limit - 3] + "..."
+    return s if len(s) <= limit else s[: limit - 3] + "..."
 
 
 class ArgumentError(ValueError):
@@ -69,8 +81,16 @@ def finite(v) -> float | None:
     return f if math.isfinite(f) else None
 
 
-def number(value, field: str, lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
-           expected: str | None = None, error: type = ArgumentError) -> float:
+def number(
+    value,
+    field: str,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    *,
+    lo_open: bool = False,
+    expected: str | None = None,
+    error: type = ArgumentError,
+) -> float:
     """A finite number in lo..hi (above lo with ``lo_open``) as a float."""
     f = finite(value)
     if f is None or not lo <= f <= hi or (lo_open and f == lo):
@@ -78,8 +98,16 @@ def number(value, field: str, lo: float = -math.inf, hi: float = math.inf, *, lo
     return f
 
 
-def integer(value, field: str, lo: int, hi: int, *, none_ok: bool = False, expected: str | None = None,
-            error: type = ArgumentError) -> int | None:
+def integer(
+    value,
+    field: str,
+    lo: int,
+    hi: int,
+    *,
+    none_ok: bool = False,
+    expected: str | None = None,
+    error: type = ArgumentError,
+) -> int | None:
     """An integer in lo..hi (not a bool) as an int; None passes with ``none_ok``."""
     if value is None and none_ok:
         return None
@@ -105,12 +133,14 @@ def boolean(value, field: str, *, expected: str = "True or False", error: type =
     return bool(value)
 
 
-def text(value, field: str, *, max_len: int | None = None, expected: str | None = None,
-         error: type = ArgumentError) -> str:
+def text(
+    value, field: str, *, max_len: int | None = None, expected: str | None = None, error: type = ArgumentError
+) -> str:
     """A str (of at most ``max_len`` characters)."""
     if not isinstance(value, str) or (max_len is not None and len(value) > max_len):
-        fail(field, value, expected or ("str" if max_len is None else f"a string of at most {max_len} characters"),
-             error)
+        fail(
+            field, value, expected or ("str" if max_len is None else f"a string of at most {max_len} characters"), error
+        )
     return value
 
 

@@ -56,11 +56,13 @@ def _cmd_fill(args) -> int:
 def _flag(parse):
     """An argparse type from one of glyphmask.options' parsers (its message without the field's name:
     argparse names the flag)."""
+
     def run(text: str):
         try:
             return parse(text)
         except ValueError as e:
             raise argparse.ArgumentTypeError(str(e).partition(": ")[2]) from None
+
     run.__name__ = parse.__name__
     return run
 
@@ -84,13 +86,31 @@ def _cmd_text(args) -> int:
     if args.variations is not None:
         font = Font(font.path if font.path else font.sfnt_data, variations=args.variations)
     fallback = [n for n in args.fallback.split(",") if n.strip()] if args.fallback else ()
-    opts = TextOptions(font=font, size=args.size, fallback=fallback, color=args.color, background=args.background,
-                       width=args.width, height=args.height, max_width=args.max_width, align=args.align,
-                       line_height=args.line_height, letter_spacing=args.letter_spacing, padding=args.padding,
-                       features=args.features, direction=args.direction, language=args.language,
-                       samples=args.samples, gamma=args.gamma, linear=args.linear, stroke_width=args.stroke_width,
-                       stroke_color=args.stroke_color, origin=origin, anchor=anchor,
-                       palette=args.palette)
+    opts = TextOptions(
+        font=font,
+        size=args.size,
+        fallback=fallback,
+        color=args.color,
+        background=args.background,
+        width=args.width,
+        height=args.height,
+        max_width=args.max_width,
+        align=args.align,
+        line_height=args.line_height,
+        letter_spacing=args.letter_spacing,
+        padding=args.padding,
+        features=args.features,
+        direction=args.direction,
+        language=args.language,
+        samples=args.samples,
+        gamma=args.gamma,
+        linear=args.linear,
+        stroke_width=args.stroke_width,
+        stroke_color=args.stroke_color,
+        origin=origin,
+        anchor=anchor,
+        palette=args.palette,
+    )
     render_text(text, options=opts).save(args.output)
     return 0
 
@@ -99,8 +119,10 @@ def _position(args):
     """(origin, anchor) of ``glyphmask text``: --x/--y place the anchor point (default "la", as Pillow's
     ImageDraw.text) on the canvas; --anchor without them is refused (it would place nothing)."""
     if (args.x is None) != (args.y is None):
-        raise ValueError(f"--{'y' if args.x is not None else 'x'}: missing, expected --x and --y together "
-                         "(the anchor point's position on the canvas, px)")
+        raise ValueError(
+            f"--{'y' if args.x is not None else 'x'}: missing, expected --x and --y together "
+            "(the anchor point's position on the canvas, px)"
+        )
     if args.x is None:
         if args.anchor is not None:
             raise ValueError("--anchor: expected with --x and --y (the point the anchor is placed at)")
@@ -127,8 +149,12 @@ def _build_parser() -> argparse.ArgumentParser:
     f.add_argument("path", help='SVG path data, e.g. "M 10 10 L 54 12 L 30 50 Z", or - to read stdin')
     f.add_argument("--size", type=_size, default=(64, 64), help="canvas WIDTHxHEIGHT in pixels (default 64x64)")
     f.add_argument("-o", "--output", required=True, help="output PNG file")
-    f.add_argument("--quality", choices=["mask16", "mask64", "area"], default="mask16",
-                   help="16 or 64 samples per pixel, or exact area coverage (default mask16)")
+    f.add_argument(
+        "--quality",
+        choices=["mask16", "mask64", "area"],
+        default="mask16",
+        help="16 or 64 samples per pixel, or exact area coverage (default mask16)",
+    )
     f.add_argument("--fill-rule", choices=["nonzero", "evenodd"], default="nonzero")
     f.add_argument("--scale", type=_positive_int, default=1, help="nearest-neighbour enlargement 1..64")
     f.add_argument("--invert", action="store_true", help="black ink on white")
@@ -138,8 +164,12 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("text", help="the text (\\n for a new line), or - to read stdin")
     t.add_argument("-o", "--output", required=True, help="output file (.png or .webp)")
     t.add_argument("--font", default=None, help="bundled font name (see 'glyphmask fonts') or a font file path")
-    t.add_argument("--variations", type=_flag(parse_variations), default=None,
-                   help="variable font location, e.g. wght=700, or a named instance such as Bold")
+    t.add_argument(
+        "--variations",
+        type=_flag(parse_variations),
+        default=None,
+        help="variable font location, e.g. wght=700, or a named instance such as Bold",
+    )
     t.add_argument("--fallback", default=None, help="comma-separated fonts for characters --font lacks")
     t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
     t.add_argument("--color", default="#000000", help="CSS hex colour (default #000000)")
@@ -148,23 +178,36 @@ def _build_parser() -> argparse.ArgumentParser:
     t.add_argument("--height", type=int, default=None, help="canvas height (default: ink box plus padding)")
     t.add_argument("--x", type=float, default=None, help="x of the anchor point on the canvas, px (with --y)")
     t.add_argument("--y", type=float, default=None, help="y of the anchor point on the canvas, px (with --x)")
-    t.add_argument("--anchor", choices=[h + v for h in ANCHOR_X for v in ANCHOR_Y], default=None,
-                   help="which point of the text goes to --x/--y, Pillow's anchors (default la)")
+    t.add_argument(
+        "--anchor",
+        choices=[h + v for h in ANCHOR_X for v in ANCHOR_Y],
+        default=None,
+        help="which point of the text goes to --x/--y, Pillow's anchors (default la)",
+    )
     t.add_argument("--max-width", type=float, default=None, help="wrap lines at this width in px")
     t.add_argument("--align", choices=["left", "center", "right"], default="left")
     t.add_argument("--line-height", type=float, default=1.0, help="multiple of the font's line spacing")
     t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
     t.add_argument("--padding", type=int, default=0, help="px around the ink box")
     t.add_argument("--features", type=_flag(parse_features), default=None, help="OpenType features, e.g. liga=0,tnum")
-    t.add_argument("--direction", type=_direction, default=None, metavar="{ltr,rtl}",
-                   help="base direction (default: from the text); vertical text is not supported")
+    t.add_argument(
+        "--direction",
+        type=_direction,
+        default=None,
+        metavar="{ltr,rtl}",
+        help="base direction (default: from the text); vertical text is not supported",
+    )
     t.add_argument("--language", default=None, help="BCP 47 language tag, e.g. ar")
     t.add_argument("--samples", type=int, choices=[16, 64], default=16)
     t.add_argument("--gamma", type=float, default=1.0, help="coverage gamma; > 1 thickens (default 1)")
     t.add_argument("--linear", action="store_true", help="blend in linear light instead of sRGB values")
     t.add_argument("--palette", type=int, default=0, help="CPAL palette of colour fonts (COLR); default 0")
-    t.add_argument("--stroke-width", type=float, default=0.0,
-                   help="outline text: grow the glyphs by this many px, round joins (Pillow's stroke_width)")
+    t.add_argument(
+        "--stroke-width",
+        type=float,
+        default=0.0,
+        help="outline text: grow the glyphs by this many px, round joins (Pillow's stroke_width)",
+    )
     t.add_argument("--stroke-color", default=None, help="CSS hex colour of the outline (default: --color)")
     t.set_defaults(run=_cmd_text)
 

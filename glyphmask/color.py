@@ -36,12 +36,16 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
         h = m.group(1)
         if len(h) <= 4:
             h = "".join(ch * 2 for ch in h)
-        chans = [int(h[i:i + 2], 16) / 255.0 for i in range(0, len(h), 2)]
+        chans = [int(h[i : i + 2], 16) / 255.0 for i in range(0, len(h), 2)]
         return tuple(chans + [1.0] * (4 - len(chans)))  # type: ignore[return-value]
     if isinstance(value, (tuple, list)) and len(value) in (3, 4):
         out = []
         for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or (isinstance(v, float) and not math.isfinite(v)):
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or (isinstance(v, float) and not math.isfinite(v))
+            ):
                 fail(field, value, allowed)
             if i < 3:
                 if not 0 <= v <= 255 or v != int(v):

@@ -42,15 +42,55 @@ from .fonttables import FontTable
 from .font import FontError
 from .lru import LRUCache
 
-__all__ = ["ColorGlyphError", "Bitmap", "ColorGlyph", "Undrawable", "COMPOSITE_MODES", "color_formats",
-           "color_table", "color_glyph", "color_box", "ink_box", "raster_box", "classify", "palette_count",
-           "defer_to_color_font", "warm"]
+__all__ = [
+    "ColorGlyphError",
+    "Bitmap",
+    "ColorGlyph",
+    "Undrawable",
+    "COMPOSITE_MODES",
+    "color_formats",
+    "color_table",
+    "color_glyph",
+    "color_box",
+    "ink_box",
+    "raster_box",
+    "classify",
+    "palette_count",
+    "defer_to_color_font",
+    "warm",
+]
 
 #: PaintComposite modes, by their COLR v1 number (all are drawn: Porter-Duff, separable and HSL blends).
-COMPOSITE_MODES = ("clear", "src", "dest", "src_over", "dest_over", "src_in", "dest_in", "src_out", "dest_out",
-                   "src_atop", "dest_atop", "xor", "plus", "screen", "overlay", "darken", "lighten", "color_dodge",
-                   "color_burn", "hard_light", "soft_light", "difference", "exclusion", "multiply", "hue",
-                   "saturation", "color", "luminosity")
+COMPOSITE_MODES = (
+    "clear",
+    "src",
+    "dest",
+    "src_over",
+    "dest_over",
+    "src_in",
+    "dest_in",
+    "src_out",
+    "dest_out",
+    "src_atop",
+    "dest_atop",
+    "xor",
+    "plus",
+    "screen",
+    "overlay",
+    "darken",
+    "lighten",
+    "color_dodge",
+    "color_burn",
+    "hard_light",
+    "soft_light",
+    "difference",
+    "exclusion",
+    "multiply",
+    "hue",
+    "saturation",
+    "color",
+    "luminosity",
+)
 _EXTEND = ("pad", "repeat", "reflect")
 FOREGROUND = 0xFFFF
 
@@ -61,6 +101,7 @@ class ColorGlyphError(FontError):
 
 class Bitmap(NamedTuple):
     """A bitmap glyph: PNG bytes and its box in pixels of its strike (x0, y0 top-left, y down from the pen)."""
+
     png: bytes
     ppem: float
     x0: float
@@ -71,11 +112,12 @@ class Bitmap(NamedTuple):
 
 class ColorGlyph(NamedTuple):
     """One glyph's colour description: a COLR paint tree or a bitmap, and its box in font units (y up)."""
+
     paint: tuple | None
     bitmap: Bitmap | None
-    box: tuple | None      # (xmin, ymin, xmax, ymax): clip box, or the union of what it paints
-    paints: int            # nodes read (the work bound counts these)
-    source: str            # "COLRv0", "COLRv1", "CBDT", "sbix"
+    box: tuple | None  # (xmin, ymin, xmax, ymax): clip box, or the union of what it paints
+    paints: int  # nodes read (the work bound counts these)
+    source: str  # "COLRv0", "COLRv1", "CBDT", "sbix"
 
     @property
     def nbytes(self) -> int:
@@ -83,6 +125,7 @@ class ColorGlyph(NamedTuple):
 
 
 # -- which tables a font has --------------------------------------------------------------
+
 
 def color_formats(font) -> tuple[str, ...]:
     """The colour formats of ``font``: any of "COLRv0", "COLRv1", "CBDT", "sbix", "SVG" (SVG is not drawn)."""
@@ -96,14 +139,14 @@ def palette_count(font) -> int:
 
 class _Tables(NamedTuple):
     formats: tuple
-    colr: object          # fontTools otTables.COLR (v1) or None
-    v0: dict              # base gid -> ((layer gid, palette index), ...)
-    v1: dict              # base gid -> Paint
-    clips: dict           # base glyph name -> ClipBox
-    palettes: tuple       # of tuples of (r, g, b, a) floats
-    strikes: tuple        # bitmap strikes, by ppem: (ppem, {glyph name: glyph}, kind)
-    has: np.ndarray       # bool per glyph id: has colour data glyphmask reads (COLR, CBDT, sbix)
-    names: dict           # glyph name -> gid
+    colr: object  # fontTools otTables.COLR (v1) or None
+    v0: dict  # base gid -> ((layer gid, palette index), ...)
+    v1: dict  # base gid -> Paint
+    clips: dict  # base glyph name -> ClipBox
+    palettes: tuple  # of tuples of (r, g, b, a) floats
+    strikes: tuple  # bitmap strikes, by ppem: (ppem, {glyph name: glyph}, kind)
+    has: np.ndarray  # bool per glyph id: has colour data glyphmask reads (COLR, CBDT, sbix)
+    names: dict  # glyph name -> gid
     svg_only: np.ndarray  # bool per glyph id: only an SVG document (not drawn: reported)
 
 
@@ -114,12 +157,14 @@ def _read_tables(font) -> _Tables:
     tags = font._tables
     has = np.zeros(font.num_glyphs, np.bool_)
     formats, v0, v1, clips, palettes, strikes, colr = [], {}, {}, {}, (), [], None
-    if not any(t in tags for t in _COLOR_TAGS):   # most fonts: no glyph names read, nothing parsed
+    if not any(t in tags for t in _COLOR_TAGS):  # most fonts: no glyph names read, nothing parsed
         return _Tables((), None, v0, v1, clips, palettes, (), has, {}, has)
     names = {n: i for i, n in enumerate(font._glyph_order)}
     if "CPAL" in tags:
-        palettes = tuple(tuple((c.red / 255, c.green / 255, c.blue / 255, c.alpha / 255) for c in p)
-                         for p in font._decoded("CPAL").palettes)
+        palettes = tuple(
+            tuple((c.red / 255, c.green / 255, c.blue / 255, c.alpha / 255) for c in p)
+            for p in font._decoded("CPAL").palettes
+        )
     if "COLR" in tags:
         t = font._decoded("COLR")
         if t.version == 0:
@@ -130,8 +175,10 @@ def _read_tables(font) -> _Tables:
             if colr.BaseGlyphRecordArray:
                 recs = colr.LayerRecordArray.LayerRecord if colr.LayerRecordArray else []
                 for b in colr.BaseGlyphRecordArray.BaseGlyphRecord:
-                    v0[names[b.BaseGlyph]] = tuple((names[r.LayerGlyph], r.PaletteIndex)
-                                                   for r in recs[b.FirstLayerIndex:b.FirstLayerIndex + b.NumLayers])
+                    v0[names[b.BaseGlyph]] = tuple(
+                        (names[r.LayerGlyph], r.PaletteIndex)
+                        for r in recs[b.FirstLayerIndex : b.FirstLayerIndex + b.NumLayers]
+                    )
             if colr.BaseGlyphList:
                 for rec in colr.BaseGlyphList.BaseGlyphPaintRecord:
                     v1[names[rec.BaseGlyph]] = rec.Paint
@@ -158,14 +205,14 @@ def _read_tables(font) -> _Tables:
                     has[names[n]] = True
         formats.append("sbix")
     svg = np.zeros(font.num_glyphs, np.bool_)
-    if "SVG " in tags:   # only its document index: which glyphs it has (glyphmask does not draw SVG)
+    if "SVG " in tags:  # only its document index: which glyphs it has (glyphmask does not draw SVG)
         formats.append("SVG")
         b = font._table("SVG ", 10)
         off = struct.unpack_from(">L", b, 2)[0]
         n = struct.unpack_from(">H", b, off)[0] if off + 2 <= len(b) else 0
         for k in range(min(n, (len(b) - off - 2) // 12)):
             first, last = struct.unpack_from(">HH", b, off + 2 + 12 * k)
-            svg[first:last + 1] = True
+            svg[first : last + 1] = True
     strikes.sort(key=lambda s: s[0])
     return _Tables(tuple(formats), colr, v0, v1, clips, palettes, tuple(strikes), has, names, svg & ~has)
 
@@ -179,7 +226,7 @@ def _load_tables(font) -> tuple:
         return _Tables((), None, {}, {}, {}, (), (), none, {}, none), str(e)
 
 
-_TABLES = FontTable(_load_tables)   # read once per Font, a failure too (drawn from outlines, reported)
+_TABLES = FontTable(_load_tables)  # read once per Font, a failure too (drawn from outlines, reported)
 _NO_TABLES = (_Tables((), None, {}, {}, {}, (), (), np.zeros(0, np.bool_), {}, np.zeros(0, np.bool_)), None)
 
 
@@ -256,8 +303,10 @@ def _read_glyph(font, t: _Tables, g: int, palette: int, strike) -> ColorGlyph:
             pal = t.palettes[palette] if t.palettes else ()
             layers = tuple(("glyph", lg, ("solid", _palette_color(pal, ci, 1.0, label))) for lg, ci in t.v0[g])
             if len(layers) > config.COLOR_MAX_PAINTS:
-                raise ColorGlyphError(f"{label}: {len(layers)} layers, over the bound of "
-                                      f"{config.COLOR_MAX_PAINTS} (config.COLOR_MAX_PAINTS)")
+                raise ColorGlyphError(
+                    f"{label}: {len(layers)} layers, over the bound of "
+                    f"{config.COLOR_MAX_PAINTS} (config.COLOR_MAX_PAINTS)"
+                )
             paint = ("layers", layers)
             return ColorGlyph(paint, None, _box(font, paint), len(layers) + 1, "COLRv0")
         return _read_bitmap(font, t, g, strike, label)
@@ -293,11 +342,15 @@ def _matrix_of(p, fmt: int):
         a = math.radians(p.angle)
         c, s = math.cos(a), math.sin(a)
         m = (c, s, -s, c, 0.0, 0.0)
-    else:   # skew: x by -xSkewAngle's tangent (the spec's sign), y by ySkewAngle's
+    else:  # skew: x by -xSkewAngle's tangent (the spec's sign), y by ySkewAngle's
         m = (1.0, math.tan(math.radians(p.ySkewAngle)), math.tan(math.radians(-p.xSkewAngle)), 1.0, 0.0, 0.0)
-    if fmt in (F.PaintScaleAroundCenter, F.PaintScaleUniformAroundCenter, F.PaintRotateAroundCenter,
-               F.PaintSkewAroundCenter):
-        cx, cy = p.centerX, p.centerY   # translate(c) . m . translate(-c)
+    if fmt in (
+        F.PaintScaleAroundCenter,
+        F.PaintScaleUniformAroundCenter,
+        F.PaintRotateAroundCenter,
+        F.PaintSkewAroundCenter,
+    ):
+        cx, cy = p.centerX, p.centerY  # translate(c) . m . translate(-c)
         xx, yx, xy, yy = m[:4]
         m = (xx, yx, xy, yy, cx - (xx * cx + xy * cy), cy - (yx * cx + yy * cy))
     return m
@@ -305,11 +358,12 @@ def _matrix_of(p, fmt: int):
 
 def _load_formats():
     from fontTools.ttLib.tables import otTables as ot
+
     return ot.PaintFormat
 
 
 _F = _load_formats()
-_TRANSFORMS = frozenset(range(12, 32, 2))   # static PaintTransform .. PaintSkewAroundCenter
+_TRANSFORMS = frozenset(range(12, 32, 2))  # static PaintTransform .. PaintSkewAroundCenter
 
 
 class _V1Reader:
@@ -319,7 +373,7 @@ class _V1Reader:
         self.font, self.t, self.label = font, t, label
         self.pal = t.palettes[palette] if t.palettes else ()
         self.count = 0
-        self.active: list[int] = []   # base glyphs being read (a PaintColrGlyph back to one is a cycle)
+        self.active: list[int] = []  # base glyphs being read (a PaintColrGlyph back to one is a cycle)
 
     def base(self, g: int, depth: int):
         if g in self.active:
@@ -333,8 +387,13 @@ class _V1Reader:
         return p
 
     def stops(self, line):
-        stops = sorted(((float(s.StopOffset), _palette_color(self.pal, s.PaletteIndex, s.Alpha, self.label))
-                        for s in line.ColorStop), key=lambda s: s[0])
+        stops = sorted(
+            (
+                (float(s.StopOffset), _palette_color(self.pal, s.PaletteIndex, s.Alpha, self.label))
+                for s in line.ColorStop
+            ),
+            key=lambda s: s[0],
+        )
         if not stops:
             raise ColorGlyphError(f"{self.label}: a gradient without colour stops")
         return tuple(stops), _EXTEND[int(line.Extend)] if int(line.Extend) < 3 else "pad"
@@ -342,18 +401,16 @@ class _V1Reader:
     def paint(self, p, depth: int):
         self.count += 1
         if self.count > config.COLOR_MAX_PAINTS:
-            raise ColorGlyphError(f"{self.label}: more than {config.COLOR_MAX_PAINTS} paints "
-                                  "(config.COLOR_MAX_PAINTS)")
+            raise ColorGlyphError(f"{self.label}: more than {config.COLOR_MAX_PAINTS} paints (config.COLOR_MAX_PAINTS)")
         if depth > config.COLOR_MAX_DEPTH:
-            raise ColorGlyphError(f"{self.label}: paint depth over {config.COLOR_MAX_DEPTH} "
-                                  "(config.COLOR_MAX_DEPTH)")
+            raise ColorGlyphError(f"{self.label}: paint depth over {config.COLOR_MAX_DEPTH} (config.COLOR_MAX_DEPTH)")
         fmt = int(p.Format)
-        if 3 <= fmt <= 31 and fmt % 2 == 1 and fmt != 11:   # PaintVar*: the default values, no deltas
+        if 3 <= fmt <= 31 and fmt % 2 == 1 and fmt != 11:  # PaintVar*: the default values, no deltas
             fmt -= 1
         F, d = _F, depth + 1
         if fmt == F.PaintColrLayers:
             layers = self.t.colr.LayerList.Paint if self.t.colr.LayerList else []
-            sub = layers[p.FirstLayerIndex:p.FirstLayerIndex + p.NumLayers]
+            sub = layers[p.FirstLayerIndex : p.FirstLayerIndex + p.NumLayers]
             return ("layers", tuple(self.paint(q, d) for q in sub))
         if fmt == F.PaintSolid:
             return ("solid", _palette_color(self.pal, p.PaletteIndex, p.Alpha, self.label))
@@ -362,12 +419,18 @@ class _V1Reader:
             return ("linear", stops, ext, *_two_anchors((p.x0, p.y0), (p.x1, p.y1), (p.x2, p.y2)))
         if fmt == F.PaintRadialGradient:
             stops, ext = self.stops(p.ColorLine)
-            return ("radial", stops, ext, (float(p.x0), float(p.y0)), float(p.r0), (float(p.x1), float(p.y1)),
-                    float(p.r1))
+            return (
+                "radial",
+                stops,
+                ext,
+                (float(p.x0), float(p.y0)),
+                float(p.r0),
+                (float(p.x1), float(p.y1)),
+                float(p.r1),
+            )
         if fmt == F.PaintSweepGradient:
             stops, ext = self.stops(p.ColorLine)
-            return ("sweep", stops, ext, (float(p.centerX), float(p.centerY)), float(p.startAngle),
-                    float(p.endAngle))
+            return ("sweep", stops, ext, (float(p.centerX), float(p.centerY)), float(p.startAngle), float(p.endAngle))
         if fmt == F.PaintGlyph:
             return ("glyph", self.t.names[p.Glyph], self.paint(p.Paint, d))
         if fmt == F.PaintColrGlyph:
@@ -381,8 +444,7 @@ class _V1Reader:
             mode = int(p.CompositeMode)
             if not 0 <= mode < len(COMPOSITE_MODES):
                 raise ColorGlyphError(f"{self.label}: composite mode {mode} unknown")
-            return ("composite", COMPOSITE_MODES[mode], self.paint(p.SourcePaint, d),
-                    self.paint(p.BackdropPaint, d))
+            return ("composite", COMPOSITE_MODES[mode], self.paint(p.SourcePaint, d), self.paint(p.BackdropPaint, d))
         raise ColorGlyphError(f"{self.label}: paint format {fmt} not supported")
 
 
@@ -391,9 +453,9 @@ def _two_anchors(p0, p1, p2):
     projection of p1 onto the normal of p0->p2 (colour lines are parallel to p0->p2)."""
     x0, y0 = float(p0[0]), float(p0[1])
     dx1, dy1 = p1[0] - x0, p1[1] - y0
-    nx, ny = p2[1] - y0, -(p2[0] - x0)        # perpendicular to p0 -> p2
+    nx, ny = p2[1] - y0, -(p2[0] - x0)  # perpendicular to p0 -> p2
     nn = nx * nx + ny * ny
-    if nn == 0.0:                              # p2 == p0: degenerate, the spec draws nothing; keep p1
+    if nn == 0.0:  # p2 == p0: degenerate, the spec draws nothing; keep p1
         return (x0, y0), (float(p1[0]), float(p1[1]))
     k = (dx1 * nx + dy1 * ny) / nn
     return (x0, y0), (x0 + k * nx, y0 + k * ny)
@@ -401,14 +463,21 @@ def _two_anchors(p0, p1, p2):
 
 # -- boxes ---------------------------------------------------------------------------
 
+
 def _apply(m, x, y):
     return m[0] * x + m[2] * y + m[4], m[1] * x + m[3] * y + m[5]
 
 
 def _mul(a, b):
     """a . b (b applied first)."""
-    return (a[0] * b[0] + a[2] * b[1], a[1] * b[0] + a[3] * b[1], a[0] * b[2] + a[2] * b[3],
-            a[1] * b[2] + a[3] * b[3], a[0] * b[4] + a[2] * b[5] + a[4], a[1] * b[4] + a[3] * b[5] + a[5])
+    return (
+        a[0] * b[0] + a[2] * b[1],
+        a[1] * b[0] + a[3] * b[1],
+        a[0] * b[2] + a[2] * b[3],
+        a[1] * b[2] + a[3] * b[3],
+        a[0] * b[4] + a[2] * b[5] + a[4],
+        a[1] * b[4] + a[3] * b[5] + a[5],
+    )
 
 
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
@@ -435,7 +504,7 @@ def _box(font, paint) -> tuple | None:
     """Font-unit box of what ``paint`` can cover: glyph boxes under their transforms, cut by clip boxes."""
     gids = sorted(_leaves(paint, set()))
     if gids:
-        font.glyph_outlines(gids)   # every layer's outline in one read (glyph_bounds below then reads nothing)
+        font.glyph_outlines(gids)  # every layer's outline in one read (glyph_bounds below then reads nothing)
 
     def walk(node, m):
         kind = node[0]
@@ -455,7 +524,8 @@ def _box(font, paint) -> tuple | None:
                 return None
             b = (max(inner[0], c[0]), max(inner[1], c[1]), min(inner[2], c[2]), min(inner[3], c[3]))
             return b if b[0] < b[2] and b[1] < b[3] else None
-        return None   # a fill outside any glyph paints nothing (the spec bounds it by the clip box)
+        return None  # a fill outside any glyph paints nothing (the spec bounds it by the clip box)
+
     return walk(paint, IDENTITY)
 
 
@@ -482,12 +552,16 @@ def color_box(font, gid: int) -> tuple | None:
 
 # -- bitmaps ---------------------------------------------------------------------------
 
+
 def _strike(font, t: _Tables, g: int, size: float | None):
     """Index into t.strikes of the strike to draw glyph ``g`` at ``size``: the smallest at least as large
     that has the glyph, else the largest that has it; None when no strike has it."""
     name = font.glyph_name(g)
-    have = [i for i, (_, glyphs, kind) in enumerate(t.strikes) if name in glyphs
-            and (kind != "sbix" or glyphs[name].graphicType is not None)]
+    have = [
+        i
+        for i, (_, glyphs, kind) in enumerate(t.strikes)
+        if name in glyphs and (kind != "sbix" or glyphs[name].graphicType is not None)
+    ]
     if not have:
         return None
     if size is None:
@@ -511,19 +585,22 @@ def _read_bitmap(font, t: _Tables, g: int, strike, label: str) -> ColorGlyph:
         m = bg.metrics
         png, x0, y0 = bg.imageData, float(m.BearingX), -float(m.BearingY)
     else:
-        for _ in range(8):   # 'dupe': the data is another glyph's id
+        for _ in range(8):  # 'dupe': the data is another glyph's id
             if bg.graphicType != "dupe":
                 break
             bg = glyphs[bg.referenceGlyphName]
         if bg.graphicType != "png ":
-            raise ColorGlyphError(f"{label}: sbix graphic type {bg.graphicType!r} not supported ('png ' and "
-                                  "'dupe' are)")
+            raise ColorGlyphError(
+                f"{label}: sbix graphic type {bg.graphicType!r} not supported ('png ' and 'dupe' are)"
+            )
         png = bg.imageData
-        x0, y0 = float(bg.originOffsetX), None   # the bitmap's bottom edge is at originOffsetY above the pen
+        x0, y0 = float(bg.originOffsetX), None  # the bitmap's bottom edge is at originOffsetY above the pen
     w, h = _png_size(png, label)
     if w * h > config.COLOR_MAX_BITMAP_PIXELS:
-        raise ColorGlyphError(f"{label}: bitmap {w}x{h} over the bound of {config.COLOR_MAX_BITMAP_PIXELS} "
-                              "pixels (config.COLOR_MAX_BITMAP_PIXELS)")
+        raise ColorGlyphError(
+            f"{label}: bitmap {w}x{h} over the bound of {config.COLOR_MAX_BITMAP_PIXELS} "
+            "pixels (config.COLOR_MAX_BITMAP_PIXELS)"
+        )
     if y0 is None:
         y0 = -float(bg.originOffsetY) - h
     s = font.units_per_em / ppem
@@ -544,7 +621,7 @@ def ink_box(font, gid: int) -> tuple | None:
         try:
             b = _union((b, color_box(font, gid)))
         except ColorGlyphError:
-            pass   # drawn from its outline (and reported by classify)
+            pass  # drawn from its outline (and reported by classify)
     return b
 
 
@@ -558,22 +635,27 @@ def raster_box(font, gid: int, cg: ColorGlyph, size: float) -> tuple[int, int, i
     left, top = math.floor(x0 * s), math.floor(-y1 * s)
     w, h = math.ceil(x1 * s) + 1 - left, math.ceil(-y0 * s) + 1 - top
     if w * h > config.COLOR_MAX_RASTER_PIXELS:
-        raise ColorGlyphError(f"{_glyph_label(font, gid)}: {w}x{h} px at size {size:g}, over the bound of "
-                              f"{config.COLOR_MAX_RASTER_PIXELS} pixels (config.COLOR_MAX_RASTER_PIXELS)")
+        raise ColorGlyphError(
+            f"{_glyph_label(font, gid)}: {w}x{h} px at size {size:g}, over the bound of "
+            f"{config.COLOR_MAX_RASTER_PIXELS} pixels (config.COLOR_MAX_RASTER_PIXELS)"
+        )
     if w * h * cg.paints > config.COLOR_MAX_WORK:
-        raise ColorGlyphError(f"{_glyph_label(font, gid)}: {cg.paints} paints x {w * h} px at size {size:g}, "
-                              f"over the work bound {config.COLOR_MAX_WORK} (config.COLOR_MAX_WORK)")
+        raise ColorGlyphError(
+            f"{_glyph_label(font, gid)}: {cg.paints} paints x {w * h} px at size {size:g}, "
+            f"over the work bound {config.COLOR_MAX_WORK} (config.COLOR_MAX_WORK)"
+        )
     return left, top, w, h
 
 
 class Undrawable(NamedTuple):
     """A glyph of a Layout that glyphmask cannot draw in colour."""
-    index: int        # into Layout.glyphs
+
+    index: int  # into Layout.glyphs
     font: object
     gid: int
-    cluster: int      # index into Layout.text of its first character
+    cluster: int  # index into Layout.text of its first character
     reason: str
-    outline: bool     # True: drawn from its monochrome outline instead; False: nothing drawn
+    outline: bool  # True: drawn from its monochrome outline instead; False: nothing drawn
 
 
 _CLASSIFIED = LRUCache("color-classify", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
@@ -591,7 +673,7 @@ def classify(lay, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
 
 
 def _classify(lay, palette):
-    used = set(np.unique(lay.glyphs["font"]).tolist())   # an unused fallback font's tables are never read
+    used = set(np.unique(lay.glyphs["font"]).tolist())  # an unused fallback font's tables are never read
     loaded = [_TABLES(f) if i in used else _NO_TABLES for i, f in enumerate(lay.fonts)]
     tables = [t for t, _ in loaded]
     if not any(t.has.any() or t.svg_only.any() or err for t, err in loaded):
@@ -604,9 +686,10 @@ def _classify(lay, palette):
         if f not in used:
             continue
         sel = fi == f
-        if loaded[f][1] is not None:   # unreadable colour tables: every glyph of the font drawn from its outline
-            bad.extend((k, f"colour tables unreadable, outline drawn: {loaded[f][1]}") for k in
-                       np.flatnonzero(sel).tolist())
+        if loaded[f][1] is not None:  # unreadable colour tables: every glyph of the font drawn from its outline
+            bad.extend(
+                (k, f"colour tables unreadable, outline drawn: {loaded[f][1]}") for k in np.flatnonzero(sel).tolist()
+            )
             continue
         colour[sel] = t.has[gids[sel]]
         for k in np.flatnonzero(sel & ~colour).tolist():
@@ -620,9 +703,17 @@ def _classify(lay, palette):
         except ColorGlyphError as e:
             colour[k] = False
             bad.append((k, str(e)))
-    undrawable = tuple(Undrawable(k, lay.fonts[fi[k]], int(gids[k]), int(g["cluster"][k]), reason,
-                                  lay.fonts[fi[k]].glyph_bounds(int(gids[k])) is not None)
-                       for k, reason in sorted(bad))
+    undrawable = tuple(
+        Undrawable(
+            k,
+            lay.fonts[fi[k]],
+            int(gids[k]),
+            int(g["cluster"][k]),
+            reason,
+            lay.fonts[fi[k]].glyph_bounds(int(gids[k])) is not None,
+        )
+        for k, reason in sorted(bad)
+    )
     return (colour if colour.any() else None), undrawable
 
 
@@ -640,7 +731,7 @@ def defer_to_color_font(g: np.ndarray, fonts: tuple, k: int, utf32: np.ndarray, 
     has no colour glyph for them and a later font with colour glyphs maps that first character, so the
     fallback shapes them with it (DejaVu Sans maps a monochrome U+1F600). ``utf32``: the paragraph's code
     points. Returns how many glyphs were handed on; ``g`` is changed in place."""
-    later = [f for f in fonts[k + 1:] if any(t in f._tables for t in _BITMAP_OR_COLR)]   # no table read yet
+    later = [f for f in fonts[k + 1 :] if any(t in f._tables for t in _BITMAP_OR_COLR)]  # no table read yet
     if not later or not len(g):
         return 0
     cl = g["cluster"]

@@ -37,7 +37,7 @@ VERTEX_SNAP_BITS = 8
 #: Vertices within this many pixels of the origin (both coordinates) anchor their edges
 #: exactly (see VERTEX_SNAP_BITS: 2 * (16 + 8 + 2) + 1 <= 53 bits). Edges with both ends
 #: farther away are re-anchored near the canvas with compensated arithmetic.
-HALFPLANE_NEAR = 2.0 ** 16
+HALFPLANE_NEAR = 2.0**16
 
 #: Hough table resolution for edge_masks="table": normal-angle bins over the half turn
 #: of canonical directions, and signed-distance bins over the pixel's sample radius.

@@ -27,8 +27,7 @@ def _quad_count(x0, y0, x1, y1, x2, y2, tol, max_seg):
 
 @jit
 def _cubic_count(x0, y0, x1, y1, x2, y2, x3, y3, tol, max_seg):
-    d = max(math.hypot(x0 - 2.0 * x1 + x2, y0 - 2.0 * y1 + y2),
-            math.hypot(x1 - 2.0 * x2 + x3, y1 - 2.0 * y2 + y3))
+    d = max(math.hypot(x0 - 2.0 * x1 + x2, y0 - 2.0 * y1 + y2), math.hypot(x1 - 2.0 * x2 + x3, y1 - 2.0 * y2 + y3))
     return max(1, int(math.ceil(min(math.sqrt(3.0 * d / (4.0 * tol)), float(max_seg)))))
 
 
@@ -108,13 +107,20 @@ def _flatten_batch(verbs, verb_off, points, point_off, mats, tol, max_seg):
     seg_off = np.zeros(g_count + 1, np.int64)
     dummy = np.zeros((0, 4), np.float64)
     for g in range(g_count):
-        n = _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]],
-                  mats[g], tol, max_seg, dummy)
+        n = _walk(
+            verbs[verb_off[g] : verb_off[g + 1]], points[point_off[g] : point_off[g + 1]], mats[g], tol, max_seg, dummy
+        )
         seg_off[g + 1] = seg_off[g] + n
     segs = np.empty((seg_off[g_count], 4), np.float64)
     for g in range(g_count):
-        _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]],
-              mats[g], tol, max_seg, segs[seg_off[g]:seg_off[g + 1]])
+        _walk(
+            verbs[verb_off[g] : verb_off[g + 1]],
+            points[point_off[g] : point_off[g + 1]],
+            mats[g],
+            tol,
+            max_seg,
+            segs[seg_off[g] : seg_off[g + 1]],
+        )
     return segs, seg_off
 
 
@@ -127,8 +133,15 @@ def flatten_batch(verbs, verb_off, points, point_off, mats, tolerance=None):
     tol = config.FLATTEN_TOLERANCE if tolerance is None else float(tolerance)
     if not tol > 0:
         raise ValueError(f"tolerance: got {tolerance!r}, expected a number > 0")
-    return _flatten_batch(verbs, verb_off, points, point_off,
-                          np.ascontiguousarray(mats, np.float64).reshape(-1, 6), tol, config.MAX_CURVE_SEGMENTS)
+    return _flatten_batch(
+        verbs,
+        verb_off,
+        points,
+        point_off,
+        np.ascontiguousarray(mats, np.float64).reshape(-1, 6),
+        tol,
+        config.MAX_CURVE_SEGMENTS,
+    )
 
 
 def flatten(path, transform=None, tolerance=None) -> np.ndarray:

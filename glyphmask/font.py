@@ -43,8 +43,21 @@ from .lru import LRUCache
 from .path import Path
 
 __all__ = [
-    "FontError", "Font", "Axis", "NamedInstance", "FontInfo", "VerticalMetrics", "FontMetrics", "GlyphPoints",
-    "default_font", "emoji_font", "font_dir", "list_fonts", "resolve_font", "FONT_SUFFIXES", "FontIndex",
+    "FontError",
+    "Font",
+    "Axis",
+    "NamedInstance",
+    "FontInfo",
+    "VerticalMetrics",
+    "FontMetrics",
+    "GlyphPoints",
+    "default_font",
+    "emoji_font",
+    "font_dir",
+    "list_fonts",
+    "resolve_font",
+    "FONT_SUFFIXES",
+    "FontIndex",
     "norm_name",
 ]
 
@@ -92,6 +105,7 @@ class FontError(ValueError):
 
 class Axis(NamedTuple):
     """One variation axis: design-space range and its name (from the name table)."""
+
     tag: str
     min: float
     default: float
@@ -101,6 +115,7 @@ class Axis(NamedTuple):
 
 class NamedInstance(NamedTuple):
     """A named instance of a variable font: subfamily name and design coordinates."""
+
     name: str
     coordinates: dict
     postscript_name: str | None
@@ -108,6 +123,7 @@ class NamedInstance(NamedTuple):
 
 class VerticalMetrics(NamedTuple):
     """One source's line metrics, font units, y up: the descender is negative below the baseline."""
+
     ascender: float
     descender: float
     line_gap: float
@@ -126,6 +142,7 @@ class FontMetrics(NamedTuple):
     ``line_spacing`` = ascender - descender + line gap of ``used``, baseline to baseline at line_height 1.
     The values are the default instance's at every variation location (MVAR is not applied).
     """
+
     units_per_em: int
     hhea: VerticalMetrics
     typo: VerticalMetrics | None
@@ -138,19 +155,21 @@ class FontMetrics(NamedTuple):
 
 class GlyphPoints(NamedTuple):
     """A TrueType glyph's points in the font's own order (:meth:`Font.glyph_points`), font units, y up."""
-    coordinates: np.ndarray   # (N, 2) float64
-    flags: np.ndarray         # (N,) uint8: 0x01 on-curve, 0x40 overlap, 0x80 cubic (fontTools' keepFlags)
-    end_points: np.ndarray    # (C,) int64: the index of each contour's last point
+
+    coordinates: np.ndarray  # (N, 2) float64
+    flags: np.ndarray  # (N,) uint8: 0x01 on-curve, 0x40 overlap, 0x80 cubic (fontTools' keepFlags)
+    end_points: np.ndarray  # (C,) int64: the index of each contour's last point
 
 
 class FontInfo(NamedTuple):
     """A bundled font as :func:`list_fonts` reports it."""
-    name: str          # file stem, as accepted by resolve_font
+
+    name: str  # file stem, as accepted by resolve_font
     family: str
     style: str
     path: str
     num_glyphs: int
-    axes: tuple        # tuple of Axis; empty for static fonts
+    axes: tuple  # tuple of Axis; empty for static fonts
 
 
 def norm_name(s: str) -> str:
@@ -207,15 +226,18 @@ def _check_sfnt_directory(data: bytes, offset: int, label: str) -> None:
         tag, _, toff, tlen = struct.unpack_from(">4sLLL", data, offset + 12 + 16 * k)
         if toff + tlen > len(data):
             name = tag.decode("latin-1", "replace")
-            raise FontError(f"{label}: truncated font: table {name!r} needs bytes up to {toff + tlen}, "
-                            f"file has {len(data)}")
+            raise FontError(
+                f"{label}: truncated font: table {name!r} needs bytes up to {toff + tlen}, file has {len(data)}"
+            )
 
 
 def _fvar_header(b: bytes, label: str):
     axes_off, _, n_axes, axis_size, n_inst, inst_size = struct.unpack_from(">HHHHHH", b, 4)
     if axis_size < 20 or inst_size < 4 + 4 * n_axes or axes_off + n_axes * axis_size + n_inst * inst_size > len(b):
-        raise FontError(f"{label}: corrupt fvar table ({n_axes} axes of {axis_size} bytes, {n_inst} instances "
-                        f"of {inst_size} bytes at {axes_off}, table of {len(b)} bytes)")
+        raise FontError(
+            f"{label}: corrupt fvar table ({n_axes} axes of {axis_size} bytes, {n_inst} instances "
+            f"of {inst_size} bytes at {axes_off}, table of {len(b)} bytes)"
+        )
     return axes_off, n_axes, axis_size, n_inst, inst_size
 
 
@@ -247,7 +269,7 @@ class _DebugNames:
         if where is None:
             return
         off, n = where
-        b = data[off:off + n]
+        b = data[off : off + n]
         if len(b) < 6:
             return
         count, strings = struct.unpack_from(">HH", b, 2)
@@ -264,7 +286,7 @@ class _DebugNames:
                 continue
             rec = NameRecord()
             rec.platformID, rec.platEncID, rec.langID, rec.nameID = plat, enc, lang, nid
-            rec.string = self._b[self._strings + off:self._strings + off + length]
+            rec.string = self._b[self._strings + off : self._strings + off + length]
             try:
                 text = rec.toUnicode()
             except UnicodeDecodeError:
@@ -321,7 +343,7 @@ class Font:
         self._label = label
         self._lock = threading.RLock()
         self._paths: dict[int, Path] = {}
-        self._outlines: dict[int, tuple] = {}   # gid -> (verbs, points, bounds) views into packed batches
+        self._outlines: dict[int, tuple] = {}  # gid -> (verbs, points, bounds) views into packed batches
         self._advances: dict[int, float] = {}
         self._lazy: dict[str, object] = {}
         self._hb = None
@@ -388,7 +410,7 @@ class Font:
         off, n = self._tables[tag]
         if n < size:
             raise FontError(f"{self._label}: table {tag!r} too short ({n} bytes, expected at least {size})")
-        return self._sfnt[off:off + n]
+        return self._sfnt[off : off + n]
 
     def _read_metadata(self) -> None:
         label = self._label
@@ -396,13 +418,13 @@ class Font:
         for tag in _REQUIRED:
             if tag not in self._tables:
                 raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
-        version = self._sfnt[self._dir_offset:self._dir_offset + 4]
+        version = self._sfnt[self._dir_offset : self._dir_offset + 4]
         have = [t for t in ("glyf", "CFF ", "CFF2") if t in self._tables]
         if not have and not ("CBDT" in self._tables or "sbix" in self._tables):
             raise FontError(f"{label}: font has no outlines (no glyf, CFF or CFF2 table)")
         # The sfnt version decides the outline format ('OTTO' = CFF/CFF2), as FreeType and HarfBuzz do.
         cff = [t for t in ("CFF ", "CFF2") if t in self._tables]
-        if not have:   # a bitmap-only colour font (CBDT Noto Color Emoji): every outline is empty
+        if not have:  # a bitmap-only colour font (CBDT Noto Color Emoji): every outline is empty
             self._outline_tag = None
         elif version == b"OTTO":
             self._outline_tag = cff[0] if cff else "glyf"
@@ -438,11 +460,12 @@ class Font:
         else:
             source, (asc, desc, gap) = "default", (self.units_per_em * 0.8, -self.units_per_em * 0.2, 0.0)
         self.ascender = float(asc)
-        self.descender = float(-abs(desc))   # negative: below the baseline
+        self.descender = float(-abs(desc))  # negative: below the baseline
         self.line_gap = float(max(gap, 0))
         used = VerticalMetrics(self.ascender, self.descender, self.line_gap)
-        self.metrics = FontMetrics(self.units_per_em, h, typo, win, use_typo, source, used,
-                                   self.ascender - self.descender + self.line_gap)
+        self.metrics = FontMetrics(
+            self.units_per_em, h, typo, win, use_typo, source, used, self.ascender - self.descender + self.line_gap
+        )
         axes, instances = [], []
         if "fvar" in self._tables:
             names = _DebugNames(self._sfnt, self._tables.get("name"))
@@ -450,8 +473,11 @@ class Font:
                 axes.append(Axis(tag, lo, default, hi, names.get(name_id) or tag))
             for sub_id, coords, ps_id in _fvar_instances(self._table("fvar", 16), label):
                 ps = names.get(ps_id) if ps_id != 0xFFFF else None
-                instances.append(NamedInstance(names.get(sub_id) or f"instance {len(instances)}",
-                                               {a.tag: v for a, v in zip(axes, coords)}, ps))
+                instances.append(
+                    NamedInstance(
+                        names.get(sub_id) or f"instance {len(instances)}", {a.tag: v for a, v in zip(axes, coords)}, ps
+                    )
+                )
         self.axes: tuple[Axis, ...] = tuple(axes)
         self.named_instances: tuple[NamedInstance, ...] = tuple(instances)
 
@@ -468,19 +494,25 @@ class Font:
                     except FontError:
                         raise
                     except (MemoryError, RecursionError):
-                        raise FontError(f"{self._label}: corrupt font ({key}: parsing exhausted memory "
-                                        f"or recursion)") from None
+                        raise FontError(
+                            f"{self._label}: corrupt font ({key}: parsing exhausted memory or recursion)"
+                        ) from None
                     except Exception as e:  # fontTools raises many types on bad data: make it one clear error
-                        raise FontError(f"{self._label}: corrupt or unsupported font ({key}: "
-                                        f"{type(e).__name__}: {e})"[:400]) from None
+                        raise FontError(
+                            f"{self._label}: corrupt or unsupported font ({key}: {type(e).__name__}: {e})"[:400]
+                        ) from None
                     self._lazy[key] = v
         return v
 
     @property
     def _tt(self) -> TTFont:
         """fontTools' lazy view of the face (metadata, fallbacks and tests)."""
-        return self._once("sfnt", lambda: TTFont(io.BytesIO(self._sfnt), lazy=True,
-                                                 fontNumber=self._index if self._sfnt[:4] == b"ttcf" else -1))
+        return self._once(
+            "sfnt",
+            lambda: TTFont(
+                io.BytesIO(self._sfnt), lazy=True, fontNumber=self._index if self._sfnt[:4] == b"ttcf" else -1
+            ),
+        )
 
     def _decoded(self, tag: str):
         return self._once(f"table {tag!r}", lambda: self._tt[tag])
@@ -501,6 +533,7 @@ class Font:
             fam = name.getBestFamilyName() if name is not None else None
             sub = name.getBestSubFamilyName() if name is not None else None
             return (fam or (FsPath(self.path).stem if self.path else "Unknown"), sub or "Regular")
+
         return self._once("names", make)
 
     @property
@@ -509,9 +542,14 @@ class Font:
         loc = self.location
         if not loc:
             return self._default_style
-        return next((i.name for i in self.named_instances if all(
-            abs(self.variations[t] - v) < 1e-6 for t, v in i.coordinates.items() if t in self.variations)),
-            self._default_style)
+        return next(
+            (
+                i.name
+                for i in self.named_instances
+                if all(abs(self.variations[t] - v) < 1e-6 for t, v in i.coordinates.items() if t in self.variations)
+            ),
+            self._default_style,
+        )
 
     @property
     def _glyph_order(self) -> list[str]:
@@ -520,6 +558,7 @@ class Font:
             if len(order) != self.num_glyphs:
                 raise FontError(f"{self._label}: glyph order has {len(order)} names, maxp says {self.num_glyphs}")
             return order
+
         return self._once("glyph order", make)
 
     @property
@@ -528,14 +567,18 @@ class Font:
             cmap = self._tt.getBestCmap() or {}
             to_gid = {n: i for i, n in enumerate(self._glyph_order)}
             return {cp: to_gid.get(name, 0) for cp, name in cmap.items()}
+
         return self._once("cmap", make)
 
     @property
     def _glyphset(self):
         """fontTools' glyph set at this location (the reference the outline reader matches)."""
+
         def make():
-            return self._tt.getGlyphSet(location=dict(self.location) or None, normalized=True,
-                                        preferCFF=self._outline_tag != "glyf")
+            return self._tt.getGlyphSet(
+                location=dict(self.location) or None, normalized=True, preferCFF=self._outline_tag != "glyf"
+            )
+
         return self._once("glyph set", make)
 
     @property
@@ -553,15 +596,23 @@ class Font:
                 return _outline.NoOutlines()
             if self._outline_tag == "glyf":
                 try:
-                    return _outline.GlyfReader(self._sfnt, self._tables, self.num_glyphs,
-                                               tuple(a.tag for a in self.axes))
+                    return _outline.GlyfReader(
+                        self._sfnt, self._tables, self.num_glyphs, tuple(a.tag for a in self.axes)
+                    )
                 except _outline.OutlineError as e:
                     raise FontError(f"{self._label}: {e}") from None
             try:
-                return _outline.CffReader(self._sfnt, self._tables, self._outline_tag, self.num_glyphs,
-                                          tuple(a.tag for a in self.axes), self._coords)
+                return _outline.CffReader(
+                    self._sfnt,
+                    self._tables,
+                    self._outline_tag,
+                    self.num_glyphs,
+                    tuple(a.tag for a in self.axes),
+                    self._coords,
+                )
             except _outline.OutlineError as e:
                 raise FontError(f"{self._label}: {e}") from None
+
         return self._once("outline reader", make)
 
     def _set_location(self, variations) -> None:
@@ -570,20 +621,26 @@ class Font:
             user = {}
         elif isinstance(variations, str):
             want = _norm_name(variations)
-            match = [i for i in self.named_instances
-                     if _norm_name(i.name) == want or (i.postscript_name and _norm_name(i.postscript_name) == want)]
+            match = [
+                i
+                for i in self.named_instances
+                if _norm_name(i.name) == want or (i.postscript_name and _norm_name(i.postscript_name) == want)
+            ]
             if not match:
                 if not self.axes and want == _norm_name(self._default_style):
                     user = {}
                 else:
                     names = ", ".join(repr(i.name) for i in self.named_instances) or "none (not a variable font)"
-                    raise ValueError(f"variations: named instance {variations!r} not in {self.family}; "
-                                     f"available: {names}")
+                    raise ValueError(
+                        f"variations: named instance {variations!r} not in {self.family}; available: {names}"
+                    )
             else:
                 user = dict(match[0].coordinates)
         elif isinstance(variations, Mapping):
             if not self.axes:
-                raise ValueError(f"variations: got {dict(variations)!r}, but {self.family} is not a variable font (no axes)")
+                raise ValueError(
+                    f"variations: got {dict(variations)!r}, but {self.family} is not a variable font (no axes)"
+                )
             user = {}
             for tag, value in variations.items():
                 if isinstance(tag, str) and 1 <= len(tag) < 4:
@@ -593,16 +650,23 @@ class Font:
                     raise ValueError(f"variations: unknown axis {tag!r} in {self.family}; axes: {have}")
                 a = axes[tag]
                 if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                    raise ValueError(f"variations[{tag!r}]: got {value!r}, expected a number in {a.min:g}..{a.max:g} ({a.name})")
+                    raise ValueError(
+                        f"variations[{tag!r}]: got {value!r}, expected a number in {a.min:g}..{a.max:g} ({a.name})"
+                    )
                 if not (a.min <= value <= a.max):
-                    raise ValueError(f"variations[{tag!r}]: got {value!r}, outside the axis range "
-                                     f"{a.min:g}..{a.max:g} ({a.name}, default {a.default:g})")
+                    raise ValueError(
+                        f"variations[{tag!r}]: got {value!r}, outside the axis range "
+                        f"{a.min:g}..{a.max:g} ({a.name}, default {a.default:g})"
+                    )
                 user[tag] = float(value)
         else:
-            raise ValueError(f"variations: got {type(variations).__name__}, expected None, a dict of axis values "
-                             f"or a named instance name")
+            raise ValueError(
+                f"variations: got {type(variations).__name__}, expected None, a dict of axis values "
+                f"or a named instance name"
+            )
         self.variations: dict[str, float] = {a.tag: user.get(a.tag, a.default) for a in self.axes}
         import uharfbuzz as hb
+
         try:
             face = hb.Face(hb.Blob(self._sfnt), self._identity[1])
             f = hb.Font(face)
@@ -636,7 +700,7 @@ class Font:
         return isinstance(other, Font) and self.key == other.key
 
     def __hash__(self) -> int:
-        h = self.__dict__.get("_key_hash")   # the key is fixed at open; Fonts are hashed in every cache key
+        h = self.__dict__.get("_key_hash")  # the key is fixed at open; Fonts are hashed in every cache key
         if h is None:
             h = self.__dict__["_key_hash"] = hash(self.key)
         return h
@@ -690,17 +754,18 @@ class Font:
     @property
     def _name_sources(self) -> tuple[str, ...]:
         def make():
-            order = self._glyph_order   # first: fontTools decides where names come from while building it
+            order = self._glyph_order  # first: fontTools decides where names come from while building it
             n = self.num_glyphs
             if "CFF " in self._tables:
                 top = self._decoded("CFF ").cff.topDictIndex[0]
-                return ("generated" if hasattr(top, "ROS") else "cff",) * n   # CID fonts: "cid00012"
+                return ("generated" if hasattr(top, "ROS") else "cff",) * n  # CID fonts: "cid00012"
             post = self._decoded("post") if "post" in self._tables else None
             fmt = getattr(post, "formatType", None)
-            if fmt == 2.0 or (fmt == 1.0 and n <= 258):   # format 1 beyond 258 glyphs: fontTools uses the cmap
-                renamed = getattr(post, "mapping", {})      # fontTools' name -> the post name it replaced
+            if fmt == 2.0 or (fmt == 1.0 and n <= 258):  # format 1 beyond 258 glyphs: fontTools uses the cmap
+                renamed = getattr(post, "mapping", {})  # fontTools' name -> the post name it replaced
                 return tuple("generated" if name in renamed else "post" for name in order)
             return ("generated",) * n
+
         return self._once("glyph name sources", make)
 
     def glyph_points(self, gid: int) -> GlyphPoints:
@@ -714,8 +779,10 @@ class Font:
         """
         g = self._check_gid(gid)
         if self._outline_tag != "glyf":
-            raise ValueError(f"gid: got {g}, but {self.family} has {self._outline_tag.strip()} outlines, which have "
-                             "no TrueType points and flags; glyph_path(gid) gives their curves")
+            raise ValueError(
+                f"gid: got {g}, but {self.family} has {self._outline_tag.strip()} outlines, which have "
+                "no TrueType points and flags; glyph_path(gid) gives their curves"
+            )
         try:
             xy, flags, ends = self._reader.points(g, self._coords)
         except _outline.OutlineError as e:
@@ -738,7 +805,7 @@ class Font:
             ok = False
         if ok and (a.size == 0 or (int(a.min()) >= 0 and int(a.max()) < self.num_glyphs)):
             return a.astype(np.int64, copy=False)
-        for g in (gids if not isinstance(gids, (str, bytes)) else [gids]):
+        for g in gids if not isinstance(gids, (str, bytes)) else [gids]:
             self._check_gid(g)  # raises for the first bad one
         raise ValueError(f"gids: got {gids!r:.80}, expected a sequence of integer glyph ids")
 
@@ -770,7 +837,7 @@ class Font:
             verbs, points = pk.verbs, pk.points
             for i, g in enumerate(todo):
                 b = bounds[i]
-                store[g] = (verbs[vo[i]:vo[i + 1]], points[po[i]:po[i + 1]], None if b[0] != b[0] else tuple(b))
+                store[g] = (verbs[vo[i] : vo[i + 1]], points[po[i] : po[i + 1]], None if b[0] != b[0] else tuple(b))
         return pk if len(todo) == len(gids) else None
 
     def _pen_reader(self) -> _outline.PenReader:
@@ -862,6 +929,7 @@ class _ReadOnly(Mapping):
 
 # -- bundled fonts -------------------------------------------------------------
 
+
 def font_dir() -> FsPath:
     """Folder of the bundled fonts.
 
@@ -886,6 +954,7 @@ def _font_dir_for(env: str) -> FsPath:
             return cand
     try:  # an editable install may map glyphmask.fonts elsewhere
         from importlib.resources import files
+
         res = files("glyphmask.fonts")
         if res.is_dir():
             return FsPath(str(res))
@@ -979,10 +1048,11 @@ def resolve_font(name_or_path) -> Font:
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise ValueError(f"font: got {type(name_or_path).__name__}, expected a Font, a path or a bundled font name")
     s = os.fspath(name_or_path)
-    looks_like_path = (isinstance(name_or_path, os.PathLike) or os.sep in s or "/" in s
-                       or s.lower().endswith(FONT_SUFFIXES))
+    looks_like_path = (
+        isinstance(name_or_path, os.PathLike) or os.sep in s or "/" in s or s.lower().endswith(FONT_SUFFIXES)
+    )
     if looks_like_path and not os.path.isfile(s) and os.path.basename(s) == s:
-        bundled = font_dir() / s          # a bare file name: try the bundled fonts too
+        bundled = font_dir() / s  # a bare file name: try the bundled fonts too
         if bundled.is_file():
             s = str(bundled)
     if looks_like_path or os.path.isfile(s):
@@ -991,7 +1061,7 @@ def resolve_font(name_or_path) -> Font:
         p = os.path.abspath(s)
         return _open_cached(p, os.stat(p).st_mtime)
     want = norm_name(s)
-    for p in _font_files(font_dir()):   # a stem is found among file names before any font is opened
+    for p in _font_files(font_dir()):  # a stem is found among file names before any font is opened
         if norm_name(p.stem) == want:
             return _open_cached(str(p), p.stat().st_mtime)
     infos = list_fonts()

@@ -35,8 +35,11 @@ def stroke_units(width, field: str = "stroke_width") -> int:
     (96, 0)
     """
     top = config.MAX_STROKE_WIDTH
-    if isinstance(width, bool) or not isinstance(width, (int, float, np.integer, np.floating)) \
-            or not 0.0 <= float(width) <= top:
+    if (
+        isinstance(width, bool)
+        or not isinstance(width, (int, float, np.integer, np.floating))
+        or not 0.0 <= float(width) <= top
+    ):
         raise ValueError(f"{field}: got {width!r}, expected a number of px in 0..{top:g}")
     return int(round(float(width) * STROKE_STEPS))
 
@@ -58,12 +61,13 @@ def stroke_work(size: float, width: float, samples: int) -> float:
     69120.0
     """
     grown = (size + 2.0 * width) ** 2
-    pieces = config.STROKE_SEGMENTS * size ** 0.5 * (2.0 * width + 1.0) ** 2
+    pieces = config.STROKE_SEGMENTS * size**0.5 * (2.0 * width + 1.0) ** 2
     return float(samples * (config.STROKE_WORK * grown + pieces))
 
 
-def sweep_segments(segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, radius: float,
-                   samples: int = 16) -> list[np.ndarray]:
+def sweep_segments(
+    segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, radius: float, samples: int = 16
+) -> list[np.ndarray]:
     """Masks (h, w) of segments swept by a disc of ``radius`` px, one array per shape.
 
     Shape g is segs[seg_off[g]:seg_off[g + 1]] (x0, y0, x1, y1 rows, in its own
@@ -91,16 +95,20 @@ def sweep_segments(segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, rad
     while start < len(sizes):
         # one band per shape: rows [y0[k], y0[k] + h[k]) of the stacked canvas
         stop, rows, width = start, 0, 0
-        while stop < len(sizes) and (stop == start or (
+        while stop < len(sizes) and (
+            stop == start
+            or (
                 max(width, sizes[stop, 0]) * (rows + sizes[stop, 1]) <= config.STROKE_BATCH_PIXELS
-                and rows + sizes[stop, 1] <= config.STROKE_BATCH_ROWS)):
+                and rows + sizes[stop, 1] <= config.STROKE_BATCH_ROWS
+            )
+        ):
             width = max(width, int(sizes[stop, 0]))
             rows += int(sizes[stop, 1])
             stop += 1
         y0 = np.concatenate(([0], np.cumsum(sizes[start:stop, 1])))
         s0, s1 = seg_off[start], seg_off[stop]
         part = np.array(segs[s0:s1], np.float64).reshape(-1, 4)
-        shift = np.repeat(y0[:-1], np.diff(seg_off[start:stop + 1])).astype(np.float64)
+        shift = np.repeat(y0[:-1], np.diff(seg_off[start : stop + 1])).astype(np.float64)
         part[:, 1] += shift
         part[:, 3] += shift
         canvas = np.zeros((rows, width), np.uint64)
@@ -109,14 +117,21 @@ def sweep_segments(segs: np.ndarray, seg_off: np.ndarray, sizes: np.ndarray, rad
             quads = segment_quads(part[:, :2], part[:, 2:], np.full(n, r))
             discs = np.column_stack([part[:, :2], np.full(n, r)])
             b = SceneBuilder(width, rows, samples)
-            b.prims(np.concatenate([np.full(n, KIND_POLYGON), np.full(n, KIND_DISC)]), np.zeros(2 * n, np.int64),
-                    quads.reshape(-1, 2), np.full(n, 4), discs, (0.0, 0.0, 0.0, 1.0))
-            run(b, edge_masks=config.SCENE_EDGE_MASKS, tiling=True, tile=config.SCENE_TILE, stats=None,
-                union_out=canvas)
+            b.prims(
+                np.concatenate([np.full(n, KIND_POLYGON), np.full(n, KIND_DISC)]),
+                np.zeros(2 * n, np.int64),
+                quads.reshape(-1, 2),
+                np.full(n, 4),
+                discs,
+                (0.0, 0.0, 0.0, 1.0),
+            )
+            run(
+                b, edge_masks=config.SCENE_EDGE_MASKS, tiling=True, tile=config.SCENE_TILE, stats=None, union_out=canvas
+            )
         for k in range(start, stop):
             w, h = sizes[k]
             top = y0[k - start]
-            out[k] = canvas[top:top + h, :w].astype(dtype)
+            out[k] = canvas[top : top + h, :w].astype(dtype)
         start = stop
     return out
 
@@ -131,8 +146,11 @@ def sweep_packed(verbs, verb_off, points, point_off, sizes, mats, radius: float,
     >>> [int(v).bit_count() for v in m[4]]   # the band within 1 px of the edges x = 2 and x = 6 (no fill)
     [0, 16, 16, 0, 0, 16, 16, 0]
     """
-    segs, seg_off = flatten_batch(np.asarray(verbs, np.uint8), np.asarray(verb_off, np.int64),
-                                  np.asarray(points, np.float64).reshape(-1, 2), np.asarray(point_off, np.int64),
-                                  np.asarray(mats, np.float64))
+    segs, seg_off = flatten_batch(
+        np.asarray(verbs, np.uint8),
+        np.asarray(verb_off, np.int64),
+        np.asarray(points, np.float64).reshape(-1, 2),
+        np.asarray(point_off, np.int64),
+        np.asarray(mats, np.float64),
+    )
     return sweep_segments(segs, seg_off, sizes, radius, samples)
-

@@ -30,29 +30,30 @@ __all__ = ["shape_run", "shape_run_uharfbuzz", "ShapingFailed", "NATIVE"]
 _P = ctypes.c_void_p
 _U = ctypes.c_uint
 _SIGNATURES = (
-        ("hb_blob_create", _P, (ctypes.c_char_p, _U, ctypes.c_int, _P, _P)),
-        ("hb_blob_destroy", None, (_P,)),
-        ("hb_face_create", _P, (_P, _U)),
-        ("hb_face_destroy", None, (_P,)),
-        ("hb_font_create", _P, (_P,)),
-        ("hb_font_destroy", None, (_P,)),
-        ("hb_font_set_scale", None, (_P, ctypes.c_int, ctypes.c_int)),
-        ("hb_font_set_variations", None, (_P, _P, _U)),
-        ("hb_buffer_create", _P, ()),
-        ("hb_buffer_destroy", None, (_P,)),
-        ("hb_buffer_clear_contents", None, (_P,)),
-        ("hb_buffer_add_utf32", None, (_P, ctypes.c_char_p, ctypes.c_int, _U, ctypes.c_int)),
-        ("hb_buffer_guess_segment_properties", None, (_P,)),
-        ("hb_buffer_set_direction", None, (_P, ctypes.c_int)),
-        ("hb_buffer_set_script", None, (_P, ctypes.c_uint32)),
-        ("hb_buffer_set_language", None, (_P, _P)),
-        ("hb_buffer_allocation_successful", ctypes.c_int, (_P,)),
-        ("hb_buffer_get_glyph_infos", _P, (_P, ctypes.POINTER(_U))),
-        ("hb_buffer_get_glyph_positions", _P, (_P, ctypes.POINTER(_U))),
-        ("hb_shape", None, (_P, _P, _P, _U)),
-        ("hb_script_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)),
-        ("hb_language_from_string", _P, (ctypes.c_char_p, ctypes.c_int)),
-        ("hb_tag_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)))
+    ("hb_blob_create", _P, (ctypes.c_char_p, _U, ctypes.c_int, _P, _P)),
+    ("hb_blob_destroy", None, (_P,)),
+    ("hb_face_create", _P, (_P, _U)),
+    ("hb_face_destroy", None, (_P,)),
+    ("hb_font_create", _P, (_P,)),
+    ("hb_font_destroy", None, (_P,)),
+    ("hb_font_set_scale", None, (_P, ctypes.c_int, ctypes.c_int)),
+    ("hb_font_set_variations", None, (_P, _P, _U)),
+    ("hb_buffer_create", _P, ()),
+    ("hb_buffer_destroy", None, (_P,)),
+    ("hb_buffer_clear_contents", None, (_P,)),
+    ("hb_buffer_add_utf32", None, (_P, ctypes.c_char_p, ctypes.c_int, _U, ctypes.c_int)),
+    ("hb_buffer_guess_segment_properties", None, (_P,)),
+    ("hb_buffer_set_direction", None, (_P, ctypes.c_int)),
+    ("hb_buffer_set_script", None, (_P, ctypes.c_uint32)),
+    ("hb_buffer_set_language", None, (_P, _P)),
+    ("hb_buffer_allocation_successful", ctypes.c_int, (_P,)),
+    ("hb_buffer_get_glyph_infos", _P, (_P, ctypes.POINTER(_U))),
+    ("hb_buffer_get_glyph_positions", _P, (_P, ctypes.POINTER(_U))),
+    ("hb_shape", None, (_P, _P, _P, _U)),
+    ("hb_script_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)),
+    ("hb_language_from_string", _P, (ctypes.c_char_p, ctypes.c_int)),
+    ("hb_tag_from_string", ctypes.c_uint32, (ctypes.c_char_p, ctypes.c_int)),
+)
 
 
 #: The bound functions, by name without the hb_ prefix (empty where _bind failed).
@@ -77,8 +78,8 @@ def _bind() -> bool:
 #: Whether runs are shaped through ctypes (fast path) or uharfbuzz.shape (same HarfBuzz, slower).
 NATIVE = _bind()
 
-_DIRECTIONS = {"ltr": 4, "rtl": 5}   # HB_DIRECTION_LTR, HB_DIRECTION_RTL
-_READONLY = 1                        # HB_MEMORY_MODE_READONLY
+_DIRECTIONS = {"ltr": 4, "rtl": 5}  # HB_DIRECTION_LTR, HB_DIRECTION_RTL
+_READONLY = 1  # HB_MEMORY_MODE_READONLY
 
 
 class ShapingFailed(RuntimeError):
@@ -143,6 +144,7 @@ def _thread_buffer() -> _Buffer:
         b = _tls.buffer = _Buffer()
     return b
 
+
 # Scripts, languages and feature lists come from callers (the service's clients): bounded caches.
 @functools.lru_cache(maxsize=256)
 def _script(script: str) -> int:
@@ -167,8 +169,17 @@ def _copy(addr: int, n: int, dtype) -> np.ndarray:
     return np.frombuffer(ctypes.string_at(addr, n * 20), dtype).reshape(n, 5)
 
 
-def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction: str, script: str | None,
-              language: str | None, feats: tuple) -> tuple[np.ndarray, np.ndarray]:
+def shape_run(
+    font,
+    utf32: bytes,
+    n_chars: int,
+    start: int,
+    end: int,
+    direction: str,
+    script: str | None,
+    language: str | None,
+    feats: tuple,
+) -> tuple[np.ndarray, np.ndarray]:
     """Shape characters [start, end) of a text (``utf32``, its UTF-32-LE code units, is the context).
 
     Returns (infos, positions): uint32 (n, 5) rows (codepoint = glyph id, mask, cluster, -, -) and
@@ -196,8 +207,17 @@ def shape_run(font, utf32: bytes, n_chars: int, start: int, end: int, direction:
     return infos, pos
 
 
-def shape_run_uharfbuzz(font, utf32: bytes, n_chars: int, start: int, end: int, direction: str,
-                        script: str | None, language: str | None, feats: tuple) -> tuple[np.ndarray, np.ndarray]:
+def shape_run_uharfbuzz(
+    font,
+    utf32: bytes,
+    n_chars: int,
+    start: int,
+    end: int,
+    direction: str,
+    script: str | None,
+    language: str | None,
+    feats: tuple,
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`shape_run` through uharfbuzz's Python API (the fallback, and the tests' reference)."""
     buf = uharfbuzz.Buffer()
     buf.add_codepoints(np.frombuffer(utf32, "<u4", n_chars).tolist(), start, end - start)
@@ -212,6 +232,7 @@ def shape_run_uharfbuzz(font, utf32: bytes, n_chars: int, start: int, end: int, 
     except MemoryError as e:  # uharfbuzz's report of a failed shape
         raise ShapingFailed("HarfBuzz stopped (operation or memory limit)") from e
     infos = np.array([(i.codepoint, i.flags, i.cluster, 0, 0) for i in buf.glyph_infos], np.uint32).reshape(-1, 5)
-    pos = np.array([(p.x_advance, p.y_advance, p.x_offset, p.y_offset, 0) for p in buf.glyph_positions],
-                   np.int32).reshape(-1, 5)
+    pos = np.array(
+        [(p.x_advance, p.y_advance, p.x_offset, p.y_offset, 0) for p in buf.glyph_positions], np.int32
+    ).reshape(-1, 5)
     return infos, pos

@@ -37,8 +37,9 @@ def _pillow_png(array: np.ndarray) -> bytes:
     else:
         data, mode = (rgb, "RGB") if opaque else (array, "RGBA")
     buf = io.BytesIO()
-    PILImage.fromarray(np.ascontiguousarray(data), mode).save(buf, format="PNG",
-                                                               compress_level=config.PNG_TRUECOLOR_LEVEL)
+    PILImage.fromarray(np.ascontiguousarray(data), mode).save(
+        buf, format="PNG", compress_level=config.PNG_TRUECOLOR_LEVEL
+    )
     return buf.getvalue()
 
 
@@ -84,10 +85,16 @@ def _palette_png(raw, palette, n, W, H) -> bytes:
     level, strategy = config.PNG_PALETTE_ZLIB
     z = zlib.compressobj(level, zlib.DEFLATED, 15, 9, _STRATEGIES[strategy])
     idat = z.compress(raw.data) + z.flush()
-    return b"".join((_PNG_SIGNATURE, _chunk(b"IHDR", struct.pack(">IIBBBBB", W, H, bits, 3, 0, 0, 0)),
-                     _chunk(b"PLTE", pal[:, :3].tobytes()),
-                     _chunk(b"tRNS", pal[:ntrns, 3].tobytes()) if ntrns else b"",
-                     _chunk(b"IDAT", idat), _chunk(b"IEND", b"")))
+    return b"".join(
+        (
+            _PNG_SIGNATURE,
+            _chunk(b"IHDR", struct.pack(">IIBBBBB", W, H, bits, 3, 0, 0, 0)),
+            _chunk(b"PLTE", pal[:, :3].tobytes()),
+            _chunk(b"tRNS", pal[:ntrns, 3].tobytes()) if ntrns else b"",
+            _chunk(b"IDAT", idat),
+            _chunk(b"IEND", b""),
+        )
+    )
 
 
 class Image:
@@ -197,8 +204,9 @@ class Canvas:
     def draw_coverage(self, cov: np.ndarray, color, top: int = 0, left: int = 0) -> None:
         """Composite ``color`` with per-pixel ``cov`` (float32 in 0..1), source-over, at (top, left)."""
         r, g, b, a = self._space(parse_color(color))
-        over_coverage(self.data, np.ascontiguousarray(cov, np.float32), int(top), int(left),
-                      np.array([r * a, g * a, b * a, a]))
+        over_coverage(
+            self.data, np.ascontiguousarray(cov, np.float32), int(top), int(left), np.array([r * a, g * a, b * a, a])
+        )
 
     def to_image(self) -> Image:
         out = np.empty(self.data.shape, np.uint8)
@@ -231,21 +239,27 @@ class Target:
             target = target.array
         if isinstance(target, np.ndarray):
             if target.dtype != np.uint8 or target.ndim != 3 or target.shape[2] not in (3, 4):
-                raise ValueError(f"{field}: got a {target.dtype} array of shape {target.shape}, expected a uint8 "
-                                 "(height, width, 4) RGBA or (height, width, 3) RGB array")
+                raise ValueError(
+                    f"{field}: got a {target.dtype} array of shape {target.shape}, expected a uint8 "
+                    "(height, width, 4) RGBA or (height, width, 3) RGB array"
+                )
             if not target.flags.writeable:
-                raise ValueError(f"{field}: got a read-only array, expected a writeable one (it is drawn into in "
-                                 "place; pass a copy)")
+                raise ValueError(
+                    f"{field}: got a read-only array, expected a writeable one (it is drawn into in place; pass a copy)"
+                )
             self.array = target
             self.height, self.width, self.channels = target.shape
             return
         mode = getattr(target, "mode", None)
         if mode is None or not hasattr(target, "paste") or not hasattr(target, "crop"):
-            raise ValueError(f"{field}: got {type(target).__name__}, expected a numpy uint8 RGBA/RGB array, a "
-                             "glyphmask Image or a Pillow image")
+            raise ValueError(
+                f"{field}: got {type(target).__name__}, expected a numpy uint8 RGBA/RGB array, a "
+                "glyphmask Image or a Pillow image"
+            )
         if mode not in _TARGET_MODES:
-            raise ValueError(f"{field}: got a Pillow image in mode {mode!r}, expected one of "
-                             f"{', '.join(_TARGET_MODES)}")
+            raise ValueError(
+                f"{field}: got a Pillow image in mode {mode!r}, expected one of {', '.join(_TARGET_MODES)}"
+            )
         if getattr(target, "readonly", 0):
             target.load()
         self.pil = target
@@ -295,14 +309,23 @@ def composite_layer(target, layer: np.ndarray, top: int = 0, left: int = 0, *, l
     t = Target(target)
     layer = np.asarray(layer)
     if layer.ndim != 3 or layer.shape[2] != 4 or layer.dtype not in (np.float32, np.float64, np.uint8):
-        raise ValueError(f"layer: got a {layer.dtype} array of shape {layer.shape}, expected (height, width, 4) "
-                         "premultiplied RGBA, float32/float64 in 0..1 or uint8")
+        raise ValueError(
+            f"layer: got a {layer.dtype} array of shape {layer.shape}, expected (height, width, 4) "
+            "premultiplied RGBA, float32/float64 in 0..1 or uint8"
+        )
     top, left = int(top), int(left)
     box = t.clip(left, top, left + layer.shape[1], top + layer.shape[0])
     if box is not None:
         arr, oy, ox = t.region(box)
-        part = layer[box[1] - top:box[3] - top, box[0] - left:box[2] - left]
-        over_layer(arr, np.ascontiguousarray(part), oy, ox, bool(linear), decode_table(linear),
-                   1.0 / 255.0 if part.dtype == np.uint8 else 1.0)
+        part = layer[box[1] - top : box[3] - top, box[0] - left : box[2] - left]
+        over_layer(
+            arr,
+            np.ascontiguousarray(part),
+            oy,
+            ox,
+            bool(linear),
+            decode_table(linear),
+            1.0 / 255.0 if part.dtype == np.uint8 else 1.0,
+        )
         t.commit(box, arr)
     return target

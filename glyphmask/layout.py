@@ -31,8 +31,18 @@ from .lru import LRUCache
 from .options import _UNSET, ALIGNS as _ALIGNS, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
 from .shaping import cache_info, clear_cache, shape_checked
 
-__all__ = ["layout_text", "layout_options", "Layout", "Line", "PositionedGlyph", "LAYOUT_DTYPE", "MAX_SIZE",
-           "layout_cache_info", "clear_layout_cache", "glyph_bounds_array"]
+__all__ = [
+    "layout_text",
+    "layout_options",
+    "Layout",
+    "Line",
+    "PositionedGlyph",
+    "LAYOUT_DTYPE",
+    "MAX_SIZE",
+    "layout_cache_info",
+    "clear_layout_cache",
+    "glyph_bounds_array",
+]
 
 #: Per positioned glyph, in px at the layout's size: index into Layout.fonts, glyph id, where the glyph's
 #: origin is drawn (x, y: y down; the pen position plus HarfBuzz's offset), cluster (index into Layout.text of
@@ -40,9 +50,20 @@ __all__ = ["layout_text", "layout_options", "Layout", "Line", "PositionedGlyph",
 #: scaled to px; letter spacing not included). The pen position is (x - x_offset, y + y_offset); the next
 #: glyph's pen is that plus (x_advance [+ letter spacing after a cluster's visually last glyph], -y_advance).
 #: (The pen is not a column of its own: every column costs the first write of fresh memory per glyph.)
-LAYOUT_DTYPE = np.dtype([("font", np.uint16), ("gid", np.uint32), ("x", np.float64), ("y", np.float64),
-                         ("cluster", np.int32), ("line", np.int32), ("x_advance", np.float64),
-                         ("y_advance", np.float64), ("x_offset", np.float64), ("y_offset", np.float64)])
+LAYOUT_DTYPE = np.dtype(
+    [
+        ("font", np.uint16),
+        ("gid", np.uint32),
+        ("x", np.float64),
+        ("y", np.float64),
+        ("cluster", np.int32),
+        ("line", np.int32),
+        ("x_advance", np.float64),
+        ("y_advance", np.float64),
+        ("x_offset", np.float64),
+        ("y_offset", np.float64),
+    ]
+)
 
 _CACHE = LRUCache("layout", max_bytes=config.LAYOUT_CACHE_BYTES, max_entries=config.LAYOUT_CACHE_ENTRIES)
 
@@ -70,17 +91,18 @@ class Line(NamedTuple):
     Layout.glyphs); ``ink_width``, the x extent of the glyph outlines' ink (``ink_bounds``). Letter spacing
     is included in both advance widths.
     """
+
     index: int
     start: int
     end: int
-    baseline: float       # y of the baseline, px
-    x: float              # left edge of the line's advance box, px
-    width: float          # advance width without trailing spaces (letter spacing included), px
-    glyph_start: int      # this line's glyphs are Layout.glyphs[glyph_start:glyph_end]
+    baseline: float  # y of the baseline, px
+    x: float  # left edge of the line's advance box, px
+    width: float  # advance width without trailing spaces (letter spacing included), px
+    glyph_start: int  # this line's glyphs are Layout.glyphs[glyph_start:glyph_end]
     glyph_end: int
     advance_width: float  # advance width with the trailing spaces (letter spacing included), px
     end_with_spaces: int  # end of the line's text with its trailing spaces (the next line's start)
-    ink_bounds: tuple | None   # (x0, y0, x1, y1) px of this line's ink, None when it has none
+    ink_bounds: tuple | None  # (x0, y0, x1, y1) px of this line's ink, None when it has none
 
     @property
     def visible_width(self) -> float:
@@ -96,7 +118,8 @@ class Line(NamedTuple):
 
 class PositionedGlyph(NamedTuple):
     """One glyph of a Layout (see LAYOUT_DTYPE for the fields' meaning)."""
-    font: object          # glyphmask.font.Font
+
+    font: object  # glyphmask.font.Font
     gid: int
     x: float
     y: float
@@ -119,6 +142,7 @@ class Layout:
     line end, and from the first line's ascender to the last line's descender.
     ``missing`` lists the code points (ints, sorted) that no font could map.
     """
+
     text: str
     size: float
     fonts: tuple
@@ -128,7 +152,7 @@ class Layout:
     bounds: tuple
     missing: tuple
     origin: tuple
-    line_spacing: float   # baseline to baseline, px (line_height included)
+    line_spacing: float  # baseline to baseline, px (line_height included)
 
     def __len__(self) -> int:
         return int(self.glyphs.size)
@@ -184,7 +208,7 @@ def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
     unknown = np.isnan(b[:, 0])
     if unknown.any():
         for g in np.unique(gids[unknown]).tolist():
-            v = ink_box(font, g)   # the outline's box, grown by a colour glyph's
+            v = ink_box(font, g)  # the outline's box, grown by a colour glyph's
             table[g] = (math.inf, math.inf, -math.inf, -math.inf) if v is None else v
         b = table[gids]
     return b
@@ -192,9 +216,14 @@ def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
 
 # -- line breaking --------------------------------------------------------------------
 
+
 def _cjk_mask(cp: np.ndarray) -> np.ndarray:
-    return (((cp >= 0x2E80) & (cp <= 0x9FFF) & (cp != 0x3000)) | ((cp >= 0xF900) & (cp <= 0xFAFF))
-            | ((cp >= 0xFF00) & (cp <= 0xFFEF)) | ((cp >= 0x20000) & (cp <= 0x3FFFF)))
+    return (
+        ((cp >= 0x2E80) & (cp <= 0x9FFF) & (cp != 0x3000))
+        | ((cp >= 0xF900) & (cp <= 0xFAFF))
+        | ((cp >= 0xFF00) & (cp <= 0xFFEF))
+        | ((cp >= 0x20000) & (cp <= 0x3FFFF))
+    )
 
 
 def _break_opportunities(t: str) -> np.ndarray:
@@ -205,13 +234,14 @@ def _break_opportunities(t: str) -> np.ndarray:
     cp = np.frombuffer(t.encode("utf-32-le"), np.uint32)
     sp = np.isin(cp, _SPACE_CP)
     p, c = cp[:-1], cp[1:]
-    open_ = ~sp[1:]                                   # no break before a space
+    open_ = ~sp[1:]  # no break before a space
     after_space = open_ & (sp[:-1] | (p == 0x200B))
     hyphen = open_ & ~after_space & np.isin(p, _HYPHEN_CP)
     cjk = _cjk_mask(cp)
-    ok = after_space | (open_ & ~after_space & ~hyphen & (cjk[:-1] | cjk[1:])
-                        & ~np.isin(c, _NO_START_CP) & ~np.isin(p, _NO_END_CP))
-    for i in np.flatnonzero(hyphen).tolist():         # inside a word only: rare, checked one by one
+    ok = after_space | (
+        open_ & ~after_space & ~hyphen & (cjk[:-1] | cjk[1:]) & ~np.isin(c, _NO_START_CP) & ~np.isin(p, _NO_END_CP)
+    )
+    for i in np.flatnonzero(hyphen).tolist():  # inside a word only: rare, checked one by one
         ok[i] = i >= 1 and t[i - 1].isalnum() and t[i + 1].isalnum()
     return np.flatnonzero(ok) + 1
 
@@ -243,13 +273,12 @@ def _wrap(ptext: str, cl: np.ndarray, w: np.ndarray, max_width: float) -> list[t
     cw = np.concatenate(([0.0], np.cumsum(w)))
     opp = _break_opportunities(ptext)
     at = np.searchsorted(cl, opp)
-    opp = opp[(at < cl.size) & (cl[np.minimum(at, cl.size - 1)] == opp)]   # breaks fall on cluster starts
+    opp = opp[(at < cl.size) & (cl[np.minimum(at, cl.size - 1)] == opp)]  # breaks fall on cluster starts
     bpos = np.concatenate(([0], opp, [n_chars])).astype(np.int64)
     nonspace = np.flatnonzero(~np.isin(np.frombuffer(ptext.encode("utf-32-le"), np.uint32), _SPACE_CP))
     j = np.searchsorted(nonspace, bpos) - 1
     rs = np.where(j >= 0, nonspace[np.maximum(j, 0)] + 1, 0) if nonspace.size else np.zeros_like(bpos)
-    starts = _greedy_breaks(bpos, cw[np.searchsorted(cl, bpos)], rs, cw[np.searchsorted(cl, rs)],
-                            max_width + 1e-9)
+    starts = _greedy_breaks(bpos, cw[np.searchsorted(cl, bpos)], rs, cw[np.searchsorted(cl, rs)], max_width + 1e-9)
     sp = bpos[starts].tolist()
     return list(zip(sp, sp[1:] + [n_chars]))
 
@@ -306,8 +335,20 @@ def layout_options(text: str, opts: TextOptions) -> Layout:
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    lay = _layout(text, opts.fonts, opts.size, opts.origin, opts.max_width, opts.align, opts.line_height,
-                  opts.letter_spacing, opts.features, opts.direction, opts.language, opts.script)
+    lay = _layout(
+        text,
+        opts.fonts,
+        opts.size,
+        opts.origin,
+        opts.max_width,
+        opts.align,
+        opts.line_height,
+        opts.letter_spacing,
+        opts.features,
+        opts.direction,
+        opts.language,
+        opts.script,
+    )
     _CACHE.put(key, lay)
     return lay
 
@@ -385,7 +426,7 @@ def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scale
     for li in range(nl):
         x0 = ox if align == 0 else ox + (container - res[li, 0]) / (2.0 if align == 1 else 1.0)
         res[li, 2] = x0
-        i0, i1, i2, i3 = np.inf, np.inf, -np.inf, -np.inf   # the line's ink box, kept in registers
+        i0, i1, i2, i3 = np.inf, np.inf, -np.inf, -np.inf  # the line's ink box, kept in registers
         penx, peny = 0.0, 0.0
         for k in range(rng[li, 0], rng[li, 1]):
             r = vis[k]
@@ -458,7 +499,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
                 g1 = t1 = len(g)
             else:
                 g0, g1, t1 = cl.searchsorted((a, bs, b)).tolist()
-            order.append(_visual(g, sh, text[pstart + a:pstart + bs], a, g0, g1) + goff)
+            order.append(_visual(g, sh, text[pstart + a : pstart + bs], a, g0, g1) + goff)
             spans.append((pstart + a, pstart + bs, pstart + b))
             trailing.append((goff + g1, goff + t1))
         shaped.append((g, pstart))
@@ -472,28 +513,58 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
     vis = order[0] if len(order) == 1 else np.concatenate(order)
     nl = len(order)
-    rows, k1 = [], 0   # per line: its glyphs' range in vis, its trailing spaces' range in allg
+    rows, k1 = [], 0  # per line: its glyphs' range in vis, its trailing spaces' range in allg
     for o, (t0, t1) in zip(order, trailing):
         k0, k1 = k1, k1 + len(o)
         rows.append((k0, k1, t0, t1))
     base = [oy + i * spacing for i in range(nl)]
     out = np.empty(len(vis), dtype=LAYOUT_DTYPE)
     res, ink = np.empty((nl, 7)), np.empty(4)
-    args = (allg, vis, coff, np.array(rows, np.int64), _ALIGNS.index(align), ox,
-            -1.0 if max_width is None else max_width, np.array(base), size, ls, tuple(_BOUNDS(f) for f in fonts),
-            np.array([size / f.units_per_em for f in fonts]), out, res, ink)
-    if _place(*args):   # glyphs whose ink box was never read: read them, place again
+    args = (
+        allg,
+        vis,
+        coff,
+        np.array(rows, np.int64),
+        _ALIGNS.index(align),
+        ox,
+        -1.0 if max_width is None else max_width,
+        np.array(base),
+        size,
+        ls,
+        tuple(_BOUNDS(f) for f in fonts),
+        np.array([size / f.units_per_em for f in fonts]),
+        out,
+        res,
+        ink,
+    )
+    if _place(*args):  # glyphs whose ink box was never read: read them, place again
         for f in np.unique(allg["font"]).tolist():
             glyph_bounds_array(fonts[f], allg["gid"][allg["font"] == f].astype(np.int64))
         _place(*args)
     out.setflags(write=False)
-    lines = tuple(Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)
-                  for i, ((a, b, e), (k0, k1, _, _), r) in enumerate(zip(spans, rows, res.tolist())))
+    lines = tuple(
+        Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)
+        for i, ((a, b, e), (k0, k1, _, _), r) in enumerate(zip(spans, rows, res.tolist()))
+    )
     first, last = lines[0], lines[-1]
-    adv_bounds = (min(ln.x for ln in lines), first.baseline - primary.ascender * s,
-                  max(ln.x + ln.width for ln in lines), last.baseline - primary.descender * s)
-    return Layout(text, size, fonts, out, lines, None if ink[0] == math.inf else tuple(ink.tolist()), adv_bounds,
-                  tuple(sorted(missing)), (ox, oy), spacing)
+    adv_bounds = (
+        min(ln.x for ln in lines),
+        first.baseline - primary.ascender * s,
+        max(ln.x + ln.width for ln in lines),
+        last.baseline - primary.descender * s,
+    )
+    return Layout(
+        text,
+        size,
+        fonts,
+        out,
+        lines,
+        None if ink[0] == math.inf else tuple(ink.tolist()),
+        adv_bounds,
+        tuple(sorted(missing)),
+        (ox, oy),
+        spacing,
+    )
 
 
 def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarray:
@@ -507,7 +578,6 @@ def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarra
     if g1 <= g0:
         return np.zeros(0, dtype=np.int64)
     if all(r.level == 0 for r in sh.runs):
-        return np.arange(g0, g1)   # common case: a left-to-right paragraph
-    lv = bidi.line_levels(sh.levels[a:a + len(line)], bidi.classes(line), sh.base_level)
+        return np.arange(g0, g1)  # common case: a left-to-right paragraph
+    lv = bidi.line_levels(sh.levels[a : a + len(line)], bidi.classes(line), sh.base_level)
     return g0 + bidi.reorder(lv[g["cluster"][g0:g1] - a])
-

@@ -87,8 +87,14 @@ class LRUCache:
     :func:`all_caches`; a later cache with the same name replaces it there.
     """
 
-    def __init__(self, name: str, *, max_bytes: int | None = None, max_entries: int | None = None,
-                 sizeof: Callable[[Any], int] = estimate_bytes):
+    def __init__(
+        self,
+        name: str,
+        *,
+        max_bytes: int | None = None,
+        max_entries: int | None = None,
+        sizeof: Callable[[Any], int] = estimate_bytes,
+    ):
         for field, v in (("max_bytes", max_bytes), ("max_entries", max_entries)):
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
                 raise ValueError(f"{field}: got {v!r}, expected an integer >= 0 or None")
@@ -131,8 +137,10 @@ class LRUCache:
                 return False
             self._d[key] = (value, n)
             self._bytes += n
-            while self._d and ((self.max_bytes is not None and self._bytes > self.max_bytes)
-                               or (self.max_entries is not None and len(self._d) > self.max_entries)):
+            while self._d and (
+                (self.max_bytes is not None and self._bytes > self.max_bytes)
+                or (self.max_entries is not None and len(self._d) > self.max_entries)
+            ):
                 _, (_, m) = self._d.popitem(last=False)
                 self._bytes -= m
                 self.evictions += 1
@@ -142,8 +150,10 @@ class LRUCache:
         """Change the bounds (evicting at once where the cache is now over them)."""
         with self._lock:
             self.max_bytes, self.max_entries = max_bytes, max_entries
-            while self._d and ((max_bytes is not None and self._bytes > max_bytes)
-                               or (max_entries is not None and len(self._d) > max_entries)):
+            while self._d and (
+                (max_bytes is not None and self._bytes > max_bytes)
+                or (max_entries is not None and len(self._d) > max_entries)
+            ):
                 _, (_, m) = self._d.popitem(last=False)
                 self._bytes -= m
                 self.evictions += 1
@@ -165,5 +175,13 @@ class LRUCache:
 
     def stats(self) -> CacheStats:
         with self._lock:
-            return CacheStats(self.name, self.hits, self.misses, self.evictions, len(self._d), self._bytes,
-                              self.max_bytes, self.max_entries)
+            return CacheStats(
+                self.name,
+                self.hits,
+                self.misses,
+                self.evictions,
+                len(self._d),
+                self._bytes,
+                self.max_bytes,
+                self.max_entries,
+            )

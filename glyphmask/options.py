@@ -55,8 +55,21 @@ from .lru import LRUCache
 from .samples import check_samples
 from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
 
-__all__ = ["TextOptions", "text_options", "options_for", "parse_features", "parse_variations", "MAX_SIZE", "LAYOUT",
-           "CANVAS", "COVERAGE", "PAINT", "ALIGNS", "ANCHOR_X", "ANCHOR_Y"]
+__all__ = [
+    "TextOptions",
+    "text_options",
+    "options_for",
+    "parse_features",
+    "parse_variations",
+    "MAX_SIZE",
+    "LAYOUT",
+    "CANVAS",
+    "COVERAGE",
+    "PAINT",
+    "ALIGNS",
+    "ANCHOR_X",
+    "ANCHOR_Y",
+]
 
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
@@ -70,22 +83,25 @@ LAYOUT, CANVAS, COVERAGE, PAINT = "layout", "canvas", "coverage", "paint"
 
 # -- checks: value as given -> normalised value (idempotent) ---------------------------------------
 
+
 def _size(v):
-    return check.number(v, "size", 0.0, MAX_SIZE, lo_open=True,
-                        expected=f"a number of pixels per em, > 0 and <= {MAX_SIZE:g}")
+    return check.number(
+        v, "size", 0.0, MAX_SIZE, lo_open=True, expected=f"a number of pixels per em, > 0 and <= {MAX_SIZE:g}"
+    )
 
 
 def _origin(v):
     if v is None:
         return None
     x, y = check.pair(v, "origin", expected="None or (x, y) in px")
-    return (check.number(x, "origin[0]", expected="a finite number (px)"),
-            check.number(y, "origin[1]", expected="a finite number (px)"))
+    return (
+        check.number(x, "origin[0]", expected="a finite number (px)"),
+        check.number(y, "origin[1]", expected="a finite number (px)"),
+    )
 
 
 def _max_width(v):
-    return None if v is None else check.number(v, "max_width", 0.0, lo_open=True,
-                                               expected="None or a number of px > 0")
+    return None if v is None else check.number(v, "max_width", 0.0, lo_open=True, expected="None or a number of px > 0")
 
 
 def _align(v):
@@ -93,8 +109,9 @@ def _align(v):
 
 
 def _line_height(v):
-    return check.number(v, "line_height", 0.0, 100.0, lo_open=True,
-                        expected="a multiple of the font's line spacing, > 0 and <= 100")
+    return check.number(
+        v, "line_height", 0.0, 100.0, lo_open=True, expected="a multiple of the font's line spacing, > 0 and <= 100"
+    )
 
 
 def _letter_spacing(v):
@@ -117,9 +134,10 @@ def _color(name, none_ok=False):
     def parse(v):
         if v is None and none_ok:
             return None
-        if isinstance(v, _RGBA):   # already parsed (the check must accept its own output)
+        if isinstance(v, _RGBA):  # already parsed (the check must accept its own output)
             return v
         return _RGBA(parse_color(v, name))
+
     return parse
 
 
@@ -134,15 +152,19 @@ def _linear(v):
 
 
 def _stroke_width(v):
-    return stroke_units(v) / STROKE_STEPS   # quantised: widths one glyph-cache entry serves are one key
+    return stroke_units(v) / STROKE_STEPS  # quantised: widths one glyph-cache entry serves are one key
 
 
 def _anchor(v):
     if v is None or (isinstance(v, str) and len(v) == 2 and v[0] in ANCHOR_X and v[1] in ANCHOR_Y):
         return v
-    check.fail("anchor", v, "None or two letters as Pillow's anchors: horizontal l (left), m (middle) or r "
-               "(right), then vertical a (ascender), t (top), m (middle), s (baseline), b (bottom) or d "
-               "(descender), e.g. 'la'")
+    check.fail(
+        "anchor",
+        v,
+        "None or two letters as Pillow's anchors: horizontal l (left), m (middle) or r "
+        "(right), then vertical a (ascender), t (top), m (middle), s (baseline), b (bottom) or d "
+        "(descender), e.g. 'la'",
+    )
 
 
 def _palette(v):
@@ -191,20 +213,20 @@ class TextOptions:
     height: int | None = _opt(None, CANVAS, _side("height"))
     padding: int = _opt(0, CANVAS, _padding)
     samples: int = _opt(16, CANVAS, check_samples)
-    stroke_width: float = _opt(0.0, CANVAS, _stroke_width)      # outline text: glyphs grown by this many px
-    palette: int = _opt(0, CANVAS, _palette)                    # CPAL palette of colour fonts
-    anchor: str | None = _opt(None, CANVAS, _anchor)            # the point of the text origin places (None:
-                                                                # the first baseline's pen; draw_text: "la")
+    stroke_width: float = _opt(0.0, CANVAS, _stroke_width)  # outline text: glyphs grown by this many px
+    palette: int = _opt(0, CANVAS, _palette)  # CPAL palette of colour fonts
+    anchor: str | None = _opt(None, CANVAS, _anchor)  # the point of the text origin places (None:
+    # the first baseline's pen; draw_text: "la")
     # coverage
     gamma: float = _opt(1.0, COVERAGE, _gamma)
     # paint: colours and blending
     color: tuple = _opt("#000000", PAINT, _color("color"))
     background: tuple | None = _opt(None, PAINT, _color("background", none_ok=True))
     linear: bool = _opt(False, PAINT, _linear)
-    stroke_color: tuple | None = _opt(None, PAINT, _color("stroke_color", none_ok=True))   # None: color
+    stroke_color: tuple | None = _opt(None, PAINT, _color("stroke_color", none_ok=True))  # None: color
 
     def __post_init__(self):
-        d = self.__dict__   # frozen to users; filled here once (faster than object.__setattr__ per field)
+        d = self.__dict__  # frozen to users; filled here once (faster than object.__setattr__ per field)
         for name, chk in _CHECKS:
             d[name] = chk(d[name])
         self._rekey()
@@ -264,9 +286,10 @@ _CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CA
 # -- keyword calls -> TextOptions ------------------------------------------------------------------
 
 #: TextOptions by the raw arguments that built them (a warm keyword call builds and checks nothing).
-_MEMO = LRUCache("text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES,
-                 sizeof=lambda opts: 96 * len(_FIELDS) + 512)   # the fields and key tuples; Fonts are shared
-_UNSET = object()   # font / size not passed (so options=... keeps its own)
+_MEMO = LRUCache(
+    "text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES, sizeof=lambda opts: 96 * len(_FIELDS) + 512
+)  # the fields and key tuples; Fonts are shared
+_UNSET = object()  # font / size not passed (so options=... keeps its own)
 _ALL_FIELDS = frozenset(TextOptions.fields())
 
 
@@ -279,7 +302,7 @@ def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> T
         # (the memo holds the Font, so its id is not reused while the entry lives).
         key = (fn, id(font) if type(font) is Font else font, size, options, *kw, *kw.values())
         hit = _MEMO.get(key)
-    except TypeError:   # an unhashable argument (a features dict, a list origin): build, no memo
+    except TypeError:  # an unhashable argument (a features dict, a list origin): build, no memo
         key = hit = None
     if hit is not None:
         return hit
@@ -316,13 +339,16 @@ def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspec
     """Give ``fn(text, font=_UNSET, size=_UNSET, *, options=None, **kw)`` the signature it accepts
     (``help()`` and IDEs list every keyword with its default)."""
     P = inspect.Parameter
-    params = [P("text", P.POSITIONAL_OR_KEYWORD, annotation=str),
-              P("font", P.POSITIONAL_OR_KEYWORD, default=None),
-              P("size", P.POSITIONAL_OR_KEYWORD, default=16.0, annotation=float),
-              P("options", P.KEYWORD_ONLY, default=None)]
+    params = [
+        P("text", P.POSITIONAL_OR_KEYWORD, annotation=str),
+        P("font", P.POSITIONAL_OR_KEYWORD, default=None),
+        P("size", P.POSITIONAL_OR_KEYWORD, default=16.0, annotation=float),
+        P("options", P.KEYWORD_ONLY, default=None),
+    ]
     defaults = {f.name: f.default for f in dataclasses.fields(TextOptions)}
-    params += [P(n, P.KEYWORD_ONLY, default=defaults[n]) for n in TextOptions.fields(*groups)
-               if n not in ("font", "size")]
+    params += [
+        P(n, P.KEYWORD_ONLY, default=defaults[n]) for n in TextOptions.fields(*groups) if n not in ("font", "size")
+    ]
     fn.__signature__ = inspect.Signature(params + list(extra))
 
 

@@ -35,6 +35,7 @@ class OutlineError(ValueError):
 
 class Packed(NamedTuple):
     """Outlines of n glyphs, concatenated (see the module docstring)."""
+
     verbs: np.ndarray
     verb_off: np.ndarray
     points: np.ndarray
@@ -44,9 +45,17 @@ class Packed(NamedTuple):
 
 def limits() -> np.ndarray:
     """The kernels' bounds (config.MAX_OUTLINE_*), in kernels.glyf.LIMIT_FIELDS order."""
-    return np.array([config.MAX_OUTLINE_POINTS, config.MAX_OUTLINE_CONTOURS, config.MAX_COMPOSITE_DEPTH,
-                     config.MAX_COMPOSITE_COMPONENTS, config.MAX_CHARSTRING_OPERATIONS,
-                     config.MAX_SUBR_DEPTH], np.int64)
+    return np.array(
+        [
+            config.MAX_OUTLINE_POINTS,
+            config.MAX_OUTLINE_CONTOURS,
+            config.MAX_COMPOSITE_DEPTH,
+            config.MAX_COMPOSITE_COMPONENTS,
+            config.MAX_CHARSTRING_OPERATIONS,
+            config.MAX_SUBR_DEPTH,
+        ],
+        np.int64,
+    )
 
 
 def sfnt_tables(data: bytes, offset: int = 0) -> dict[str, tuple[int, int]]:
@@ -133,15 +142,26 @@ class GlyfReader:
         offs = offs + data_off
         if n_glyphs and (np.any(np.diff(offs) < 0) or offs[-1] > gv.size):
             raise OutlineError("gvar: glyph variation data offsets out of order or past the table")
-        self.gv_off = np.ascontiguousarray(offs[:min(n_glyphs, ng) + 1])
-        self.shared = (_be(gv, ">i2", n_shared * axes, shared_off, "gvar shared tuples")
-                       .reshape(n_shared, axes) / 16384.0)
+        self.gv_off = np.ascontiguousarray(offs[: min(n_glyphs, ng) + 1])
+        self.shared = (
+            _be(gv, ">i2", n_shared * axes, shared_off, "gvar shared tuples").reshape(n_shared, axes) / 16384.0
+        )
         self.gvar = gv
 
     def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
         varied = bool(coords.size and np.any(coords != 0) and self.gvar.size)
-        out = glyf_outlines(self.glyf, self.loca, self.lsb, gids, self.gvar, self.gv_off, self.shared,
-                            coords if varied else np.zeros(self.shared.shape[1]), varied, limits())
+        out = glyf_outlines(
+            self.glyf,
+            self.loca,
+            self.lsb,
+            gids,
+            self.gvar,
+            self.gv_off,
+            self.shared,
+            coords if varied else np.zeros(self.shared.shape[1]),
+            varied,
+            limits(),
+        )
         return finish(*out, gids, names)
 
     def points(self, gid: int, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -159,8 +179,11 @@ class GlyfReader:
         glyf, loca, ng = self.glyf, self.loca, self.loca.size - 1
         xy, flags, ends = [], [], []
         total = {"points": 0, "contours": 0, "components": 0}
-        scratch = [np.empty(n, np.float64) for n in (64,) * 4] + [np.empty(64, np.bool_), np.empty(64, np.int64),
-                                                                  np.empty(128, np.float64)]
+        scratch = [np.empty(n, np.float64) for n in (64,) * 4] + [
+            np.empty(64, np.bool_),
+            np.empty(64, np.int64),
+            np.empty(128, np.float64),
+        ]
 
         def fail(code: int):
             raise OutlineError(f"glyph {gid}: {STATUS[code]}")
@@ -171,8 +194,9 @@ class GlyfReader:
                 return
             if gve > self.gvar.size:
                 fail(9)
-            *_, ok = _apply_gvar(self.gvar, gvs, gve, coords.size, coords, self.shared, npts, X, Y, ENDS, nc,
-                                 composite, *scratch)
+            *_, ok = _apply_gvar(
+                self.gvar, gvs, gve, coords.size, coords, self.shared, npts, X, Y, ENDS, nc, composite, *scratch
+            )
             if not ok:
                 fail(9)
 
@@ -186,8 +210,9 @@ class GlyfReader:
                 return
             nc = struct.unpack_from(">h", glyf, s)[0]
             if nc > 0:
-                X, Y, F, ENDS, cnt, err = _decode_simple(glyf, s, e, nc, np.empty(64), np.empty(64),
-                                                         np.empty(64, np.uint8), np.empty(16, np.int64))
+                X, Y, F, ENDS, cnt, err = _decode_simple(
+                    glyf, s, e, nc, np.empty(64), np.empty(64), np.empty(64, np.uint8), np.empty(16, np.int64)
+                )
                 if err:
                     fail(1)
                 total["points"] += cnt
@@ -196,8 +221,8 @@ class GlyfReader:
                     fail(2)
                 if total["contours"] > max_cont:
                     fail(3)
-                X[cnt:cnt + 4] = 0.0
-                Y[cnt:cnt + 4] = 0.0
+                X[cnt : cnt + 4] = 0.0
+                Y[cnt : cnt + 4] = 0.0
                 deltas(g, X, Y, ENDS, nc, cnt + 4, False)
                 x, y = X[:cnt], Y[:cnt]
                 xx, xy_, yx, yy, dx, dy = m
@@ -247,8 +272,18 @@ class GlyfReader:
                 a2, b2, c2, d2, e2, f2 = m
                 for (cg, (a1, b1, c1, d1), _, _), e1, f1 in zip(comps, X[:k].tolist(), Y[:k].tolist()):
                     # parent.transform(child), as glyf_outlines composes them
-                    visit(cg, (a1 * a2 + b1 * c2, a1 * b2 + b1 * d2, c1 * a2 + d1 * c2, c1 * b2 + d1 * d2,
-                               a2 * e1 + c2 * f1 + e2, b2 * e1 + d2 * f1 + f2), depth + 1)
+                    visit(
+                        cg,
+                        (
+                            a1 * a2 + b1 * c2,
+                            a1 * b2 + b1 * d2,
+                            c1 * a2 + d1 * c2,
+                            c1 * b2 + d1 * d2,
+                            a2 * e1 + c2 * f1 + e2,
+                            b2 * e1 + d2 * f1 + f2,
+                        ),
+                        depth + 1,
+                    )
 
         visit(int(gid), (1.0, 0.0, 0.0, 1.0, 0.0, 0.0), 0)
         if not xy:
@@ -261,7 +296,7 @@ def _index(buf: np.ndarray, pos: int, cff2: bool, what: str) -> tuple[np.ndarray
     hdr = 4 if cff2 else 2
     if pos < 0 or pos + hdr > buf.size:
         raise OutlineError(f"{what}: INDEX at byte {pos} lies outside the table ({buf.size} bytes)")
-    count = int.from_bytes(bytes(buf[pos:pos + hdr]), "big")
+    count = int.from_bytes(bytes(buf[pos : pos + hdr]), "big")
     if count == 0:
         return np.full(1, pos + hdr, np.int64), pos + hdr
     if pos + hdr + 1 > buf.size:
@@ -300,9 +335,11 @@ def _dict(buf: np.ndarray, start: int, end: int, what: str) -> dict[int, list[fl
                     op, i = 1200 + b[i], i + 1
                 out[op], ops = ops, []
             elif b0 == 28:
-                ops.append(struct.unpack_from(">h", b, i)[0]); i += 2
+                ops.append(struct.unpack_from(">h", b, i)[0])
+                i += 2
             elif b0 == 29:
-                ops.append(struct.unpack_from(">l", b, i)[0]); i += 4
+                ops.append(struct.unpack_from(">l", b, i)[0])
+                i += 4
             elif b0 == 30:  # real number: nibbles up to 0xf (the value is not needed, only skipped)
                 while not (b[i] & 0x0F == 0x0F or b[i] >> 4 == 0x0F):
                     i += 1
@@ -311,9 +348,11 @@ def _dict(buf: np.ndarray, start: int, end: int, what: str) -> dict[int, list[fl
             elif 32 <= b0 <= 246:
                 ops.append(b0 - 139)
             elif 247 <= b0 <= 250:
-                ops.append((b0 - 247) * 256 + b[i] + 108); i += 1
+                ops.append((b0 - 247) * 256 + b[i] + 108)
+                i += 1
             elif 251 <= b0 <= 254:
-                ops.append(-(b0 - 251) * 256 - b[i] - 108); i += 1
+                ops.append(-(b0 - 251) * 256 - b[i] - 108)
+                i += 1
             else:
                 raise OutlineError(f"{what}: DICT byte {b0} is reserved")
     except (IndexError, struct.error):
@@ -359,8 +398,10 @@ class CffReader:
         # Font dicts: CFF2 and CID-keyed CFF have an FDArray (and FDSelect); a plain CFF has one Private.
         if 1236 in top:
             fds, _ = _index(buf, int(top[1236][0]), cff2, "FDArray")
-            privs = [_op(_dict(buf, int(fds[k]), int(fds[k + 1]), "Font DICT"), 18, 2, "Font DICT Private")
-                     for k in range(fds.size - 1)]
+            privs = [
+                _op(_dict(buf, int(fds[k]), int(fds[k + 1]), "Font DICT"), 18, 2, "Font DICT Private")
+                for k in range(fds.size - 1)
+            ]
         else:
             privs = [_op(top, 18, 2, "Top DICT Private")]
         if not privs:
@@ -418,8 +459,20 @@ class CffReader:
 
     def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
         verbs, verb_off, points, point_off, status = cff_outlines(
-            self.cff, self.cs_off, self.gs_off, self.ls_off, self.ls_base, self.ls_count, self.fd_of,
-            self.fd_vsindex, self.scalars, self.nregions, self.cff2, gids, limits())
+            self.cff,
+            self.cs_off,
+            self.gs_off,
+            self.ls_off,
+            self.ls_base,
+            self.ls_count,
+            self.fd_of,
+            self.fd_vsindex,
+            self.scalars,
+            self.nregions,
+            self.cff2,
+            gids,
+            limits(),
+        )
         seac = np.flatnonzero(status == SEAC)
         if seac.size and fallback is not None:  # endchar's accent composition: fontTools draws it (deprecated)
             self._check_seac_components(names)
@@ -428,14 +481,17 @@ class CffReader:
             for i in range(gids.size):
                 src, j = (pen, int(np.searchsorted(seac, i))) if status[i] == SEAC else (None, i)
                 if src is None:
-                    parts.append(Path(verbs[verb_off[i]:verb_off[i + 1]], points[point_off[i]:point_off[i + 1]]))
+                    parts.append(Path(verbs[verb_off[i] : verb_off[i + 1]], points[point_off[i] : point_off[i + 1]]))
                 else:
-                    parts.append(Path(src.verbs[src.verb_off[j]:src.verb_off[j + 1]],
-                                      src.points[src.point_off[j]:src.point_off[j + 1]]))
+                    parts.append(
+                        Path(
+                            src.verbs[src.verb_off[j] : src.verb_off[j + 1]],
+                            src.points[src.point_off[j] : src.point_off[j + 1]],
+                        )
+                    )
             status[seac] = 0
             verbs, verb_off, points, point_off = pack_paths(parts)
         return finish(verbs, verb_off, points, point_off, status, gids, names)
-
 
     def _check_seac_components(self, names) -> None:
         """Before fontTools (whose interpreter has no operation or depth limits) draws a seac glyph, every
@@ -446,13 +502,30 @@ class CffReader:
 
             std = set(StandardEncoding) - {".notdef"}
             cand = np.array([g for g in range(self.cs_off.size - 1) if names(g) in std], np.int64)
-            status = cff_outlines(self.cff, self.cs_off, self.gs_off, self.ls_off, self.ls_base, self.ls_count,
-                                  self.fd_of, self.fd_vsindex, self.scalars, self.nregions, self.cff2, cand,
-                                  limits())[4]
+            status = cff_outlines(
+                self.cff,
+                self.cs_off,
+                self.gs_off,
+                self.ls_off,
+                self.ls_base,
+                self.ls_count,
+                self.fd_of,
+                self.fd_vsindex,
+                self.scalars,
+                self.nregions,
+                self.cff2,
+                cand,
+                limits(),
+            )[4]
             i = np.flatnonzero(status)  # a component that is itself seac is refused too (no nesting)
-            bad = self._seac_bad = "" if not i.size else (
-                f"glyph {int(cand[i[0]])} ({names(int(cand[i[0]]))!r}), which seac accents may compose: "
-                f"{STATUS.get(int(status[i[0]]), 'unreadable')}")
+            bad = self._seac_bad = (
+                ""
+                if not i.size
+                else (
+                    f"glyph {int(cand[i[0]])} ({names(int(cand[i[0]]))!r}), which seac accents may compose: "
+                    f"{STATUS.get(int(status[i[0]]), 'unreadable')}"
+                )
+            )
         if bad:
             raise OutlineError(bad)
 
@@ -482,7 +555,7 @@ def _blend_scalars(buf: np.ndarray, off: int, axes: int, coords) -> tuple[np.nda
     width = max(counts, default=0)
     scalars = np.zeros((max(len(rows), 1), max(width, 1)))
     for k, r in enumerate(rows):
-        scalars[k, :r.size] = r
+        scalars[k, : r.size] = r
     return scalars, np.array(counts or [0], np.int64)
 
 
@@ -535,8 +608,15 @@ class NoOutlines:
 
     def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
         n = len(gids)
-        return finish(np.zeros(0, np.uint8), np.zeros(n + 1, np.int64), np.zeros((0, 2)), np.zeros(n + 1, np.int64),
-                      np.zeros(n, np.int64), gids, names)
+        return finish(
+            np.zeros(0, np.uint8),
+            np.zeros(n + 1, np.int64),
+            np.zeros((0, 2)),
+            np.zeros(n + 1, np.int64),
+            np.zeros(n, np.int64),
+            gids,
+            names,
+        )
 
 
 class _BoundedPen(PathPen):

@@ -42,6 +42,7 @@ PHASES = 16
 
 class ColorRaster(NamedTuple):
     """Premultiplied RGBA8 (h, w, 4); texel (r, c) covers [left + c, +1) x [top + r, +1) px from the integer pen."""
+
     rgba: np.ndarray
     left: int
     top: int
@@ -58,8 +59,17 @@ def _phase(v: float) -> float:
     return min(max(round(float(v) * PHASES), 0), PHASES - 1) / PHASES
 
 
-def paint_glyph(font, gid: int, size: float, *, dx: float = 0.0, dy: float = 0.0, palette: int = 0,
-                foreground=(0.0, 0.0, 0.0, 1.0), samples: int = 16) -> ColorRaster | None:
+def paint_glyph(
+    font,
+    gid: int,
+    size: float,
+    *,
+    dx: float = 0.0,
+    dy: float = 0.0,
+    palette: int = 0,
+    foreground=(0.0, 0.0, 0.0, 1.0),
+    samples: int = 16,
+) -> ColorRaster | None:
     """The colour raster of glyph ``gid`` with its pen at (dx, dy) in [0, 1) px (rounded to 1/16 px).
 
     None where the glyph has no colour data. ``foreground`` is the straight
@@ -97,7 +107,7 @@ def paint_description(font, gid, cg: ColorGlyph, size: float, fx: float, fy: flo
     left, top = math.floor(x0 * s + fx), math.floor(-y1 * s + fy)
     w = max(1, math.ceil(x1 * s + fx) - left)
     h = max(1, math.ceil(-y0 * s + fy) - top)
-    base = (s, 0.0, 0.0, -s, fx - left, fy - top)   # font units (y up) -> raster pixels (y down)
+    base = (s, 0.0, 0.0, -s, fx - left, fy - top)  # font units (y up) -> raster pixels (y down)
     shapes = _Shapes(font, w, h, samples)
     shapes.collect(cg.paint, base)
     shapes.fill()
@@ -107,10 +117,11 @@ def paint_description(font, gid, cg: ColorGlyph, size: float, fx: float, fy: flo
 
 # -- shapes: every outline and clip box of one glyph, filled in one call -------------------------
 
+
 class _Shapes:
     def __init__(self, font, w, h, samples):
         self.font, self.w, self.h, self.samples = font, w, h, samples
-        self.items: list = []     # (gid or box, matrix)
+        self.items: list = []  # (gid or box, matrix)
         self.cov: list = []
 
     def collect(self, node, m):
@@ -141,8 +152,8 @@ class _Shapes:
         for g, _ in self.items:
             if isinstance(g, int):
                 i = at[g]
-                v = pk.verbs[pk.verb_off[i]:pk.verb_off[i + 1]]
-                p = pk.points[pk.point_off[i]:pk.point_off[i + 1]]
+                v = pk.verbs[pk.verb_off[i] : pk.verb_off[i + 1]]
+                p = pk.points[pk.point_off[i] : pk.point_off[i + 1]]
             else:
                 x0, y0, x1, y1 = g
                 v, p = rect_verbs, np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], np.float64)
@@ -151,14 +162,21 @@ class _Shapes:
             vo.append(vo[-1] + len(v))
             po.append(po[-1] + len(p))
         mats = np.array([m for _, m in self.items], np.float64)
-        masks = fill_packed(np.concatenate(verbs), np.array(vo, np.int64), np.concatenate(points).reshape(-1, 2),
-                            np.array(po, np.int64), [(self.w, self.h)] * len(self.items), mats,
-                            samples=self.samples)
+        masks = fill_packed(
+            np.concatenate(verbs),
+            np.array(vo, np.int64),
+            np.concatenate(points).reshape(-1, 2),
+            np.array(po, np.int64),
+            [(self.w, self.h)] * len(self.items),
+            mats,
+            samples=self.samples,
+        )
         inv = np.float32(1.0 / self.samples)
         self.cov = [np.bitwise_count(mk).astype(np.float32) * inv for mk in masks]
 
 
 # -- painting ----------------------------------------------------------------------------
+
 
 class _Painter:
     """Walks the paint tree in the order _Shapes.collect did, consuming one coverage per shape."""
@@ -194,7 +212,7 @@ class _Painter:
         if kind == "glyph":
             cov = next(self.cov)
             child = node[2]
-            if child[0] == "solid":   # the common case: colour x coverage, no full-size fill
+            if child[0] == "solid":  # the common case: colour x coverage, no full-size fill
                 return cov[:, :, None] * self.color(child[1])
             return cov[:, :, None] * self.render(child, m)
         if kind == "clip":
@@ -234,7 +252,7 @@ class _Painter:
             t = ((x - x0) * vx + (y - y0) * vy) / vv
         elif kind == "radial":
             t, valid = _radial_t(x, y, node[3], node[4], node[5], node[6])
-        else:   # sweep: counter-clockwise degrees in font space (y up)
+        else:  # sweep: counter-clockwise degrees in font space (y up)
             (cx, cy), a0, a1 = node[3], node[4], node[5]
             if a1 == a0:
                 return out
@@ -281,6 +299,7 @@ def _radial_t(x, y, c0, r0, c1, r1):
 
 
 # -- PaintComposite --------------------------------------------------------------------------
+
 
 def _lum(c):
     return 0.3 * c[..., 0] + 0.59 * c[..., 1] + 0.11 * c[..., 2]
@@ -346,7 +365,7 @@ def _blend(mode, cs, cd):
         return _set_lum(_set_sat(cd, _sat(cs)), _lum(cd))
     if mode == "color":
         return _set_lum(cs, _lum(cd))
-    return _set_lum(cd, _lum(cs))   # luminosity
+    return _set_lum(cd, _lum(cs))  # luminosity
 
 
 def composite(mode: str, s: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -390,7 +409,7 @@ def composite(mode: str, s: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 def _to_rgba8(acc: np.ndarray) -> np.ndarray:
     a = np.clip(acc[:, :, 3:4], 0.0, 1.0)
-    c = np.minimum(np.clip(acc[:, :, :3], 0.0, 1.0), a)   # premultiplied: no channel above alpha
+    c = np.minimum(np.clip(acc[:, :, :3], 0.0, 1.0), a)  # premultiplied: no channel above alpha
     out = np.empty(acc.shape, np.uint8)
     out[:, :, :3] = np.rint(c * 255.0)
     out[:, :, 3:4] = np.rint(a * 255.0)
@@ -400,6 +419,7 @@ def _to_rgba8(acc: np.ndarray) -> np.ndarray:
 
 # -- bitmaps -------------------------------------------------------------------------------
 
+
 def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float) -> ColorRaster:
     from PIL import Image
 
@@ -408,16 +428,17 @@ def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float) 
         im = Image.open(io.BytesIO(bm.png))
         if im.size != (bm.width, bm.height):
             raise ValueError(f"PNG is {im.size[0]}x{im.size[1]}, its header said {bm.width}x{bm.height}")
-        im = im.convert("RGBA").convert("RGBa")   # premultiplied: resampling must not bleed hidden colour
-    except Exception as e:   # Pillow raises many kinds on a corrupt PNG
-        raise ColorGlyphError(f"{_glyph_label(font, gid)}: PNG does not decode ({type(e).__name__}: {e})"[:400]) \
-            from None
+        im = im.convert("RGBA").convert("RGBa")  # premultiplied: resampling must not bleed hidden colour
+    except Exception as e:  # Pillow raises many kinds on a corrupt PNG
+        raise ColorGlyphError(
+            f"{_glyph_label(font, gid)}: PNG does not decode ({type(e).__name__}: {e})"[:400]
+        ) from None
     k = size / bm.ppem
     X0, Y0 = fx + bm.x0 * k, fy + bm.y0 * k
     left, top = math.floor(X0), math.floor(Y0)
     w = max(1, math.ceil(X0 + bm.width * k) - left)
     h = max(1, math.ceil(Y0 + bm.height * k) - top)
-    pad = math.ceil(1.0 / k) + 1   # the source box below starts up to one output pixel before the bitmap
+    pad = math.ceil(1.0 / k) + 1  # the source box below starts up to one output pixel before the bitmap
     padded = Image.new("RGBa", (bm.width + 2 * pad, bm.height + 2 * pad))
     padded.paste(im, (pad, pad))
     box = ((left - X0) / k + pad, (top - Y0) / k + pad, (left + w - X0) / k + pad, (top + h - Y0) / k + pad)

@@ -129,8 +129,11 @@ class Path:
         return f"Path({len(self.verbs)} verbs, {len(self.points)} points)"
 
     def __eq__(self, other) -> bool:
-        return (isinstance(other, Path) and np.array_equal(self.verbs, other.verbs)
-                and np.array_equal(self.points, other.points))
+        return (
+            isinstance(other, Path)
+            and np.array_equal(self.verbs, other.verbs)
+            and np.array_equal(self.points, other.points)
+        )
 
     def bounds(self) -> tuple[float, float, float, float] | None:
         """(xmin, ymin, xmax, ymax) of all points (control points included), or None if empty."""
@@ -203,7 +206,7 @@ class Path:
         fmt = lambda v: format(float(v), f".{precision}g")  # noqa: E731
         for v in self.verbs.tolist():
             k = int(VERB_POINTS[v])
-            pts = " ".join(f"{fmt(x)} {fmt(y)}" for x, y in self.points[i:i + k])
+            pts = " ".join(f"{fmt(x)} {fmt(y)}" for x, y in self.points[i : i + k])
             out.append("MLQCZ"[v] + (" " + pts if pts else ""))
             i += k
         return " ".join(out)
@@ -220,7 +223,9 @@ def as_path(obj) -> Path:
     try:
         return Path.from_polygons(obj)
     except TypeError:
-        raise ValueError(f"path: got {type(obj).__name__}, expected a Path, SVG path data or a list of polygons") from None
+        raise ValueError(
+            f"path: got {type(obj).__name__}, expected a Path, SVG path data or a list of polygons"
+        ) from None
 
 
 class PathPen(BasePen):
@@ -285,7 +290,7 @@ class _SvgParser:
 
     def error(self, what: str, pos: int | None = None):
         pos = self.i if pos is None else pos
-        snippet = self.d[pos:pos + 12]
+        snippet = self.d[pos : pos + 12]
         if not snippet:
             tok = "end of data"
         elif snippet[0].isspace():  # a space SVG does not separate with (Unicode spaces)

@@ -65,10 +65,15 @@ def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -
     g = int(np.searchsorted(point_off, i, side="right") - 1)
     where, k = ("path" if len(point_off) == 2 else f"paths[{g}]"), i - point_off[g]
     if not np.isfinite(points[i]).all():
-        check.fail(where, None, "finite coordinates",
-                   got=f"point {k} at ({float(points[i, 0])!r}, {float(points[i, 1])!r})")
-    check.fail(where, None, f"coordinates within +-{config.MAX_COORDINATE:g} after the transform",
-               got=f"point {k} mapped to ({float(tx[i])!r}, {float(ty[i])!r})")
+        check.fail(
+            where, None, "finite coordinates", got=f"point {k} at ({float(points[i, 0])!r}, {float(points[i, 1])!r})"
+        )
+    check.fail(
+        where,
+        None,
+        f"coordinates within +-{config.MAX_COORDINATE:g} after the transform",
+        got=f"point {k} mapped to ({float(tx[i])!r}, {float(ty[i])!r})",
+    )
 
 
 def _check_transforms(transforms, n: int) -> np.ndarray:
@@ -104,7 +109,9 @@ def _check_packed(verbs, verb_off, points, point_off, n: int):
     for name, off, total in (("verb_off", verb_off, verbs.size), ("point_off", point_off, len(points))):
         a = np.asarray(off)
         if a.shape != (n + 1,) or not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"{name}: got {a.dtype} shape {a.shape}, expected {n + 1} integer offsets (one per path + 1)")
+            raise ValueError(
+                f"{name}: got {a.dtype} shape {a.shape}, expected {n + 1} integer offsets (one per path + 1)"
+            )
         a = np.ascontiguousarray(a, dtype=np.int64)
         if a[0] != 0 or a[-1] != total or (n and (np.diff(a) < 0).any()):
             check.fail(name, a.tolist(), f"non-decreasing offsets from 0 to {total}")
@@ -122,7 +129,9 @@ def _check_packed(verbs, verb_off, points, point_off, n: int):
     if bad.any():
         g = int(np.argmax(bad))
         if starts[g] and first[g] != MOVE:
-            check.fail("verbs", None, "MOVE (0) first in every path", got=f"path {g} starting with code {int(first[g])}")
+            check.fail(
+                "verbs", None, "MOVE (0) first in every path", got=f"path {g} starting with code {int(first[g])}"
+            )
         check.fail("points", None, f"the {int(need[g])} points its verbs need", got=f"{int(have[g])} for path {g}")
     return verbs, verb_off, points, point_off
 
@@ -158,7 +167,10 @@ def _area(segs, seg_off, widths, heights, evenodd: bool) -> list:
     out_off[1:] = np.cumsum(widths * heights)
     flat = np.zeros(out_off[-1], np.float32)
     area_coverage(segs, seg_off, heights, widths, out_off, flat, evenodd)
-    return [flat[out_off[g]:out_off[g + 1]].reshape(h, w) for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))]
+    return [
+        flat[out_off[g] : out_off[g + 1]].reshape(h, w)
+        for g, (w, h) in enumerate(zip(widths.tolist(), heights.tolist()))
+    ]
 
 
 class _Scratch(threading.local):
@@ -196,8 +208,12 @@ class _Scratch(threading.local):
         if hmax <= fh and words <= fw and samples == fs and evenodd >= fe:
             return self.work
         rows = self.get("rows", 2 * hmax, np.int64)
-        work = (rows[:len(rows) // 2], rows[len(rows) // 2:], self.get("rowcount", hmax * samples + 1, np.int64),
-                self.get(f"delta{samples}", words, pattern(samples).dtype))
+        work = (
+            rows[: len(rows) // 2],
+            rows[len(rows) // 2 :],
+            self.get("rowcount", hmax * samples + 1, np.int64),
+            self.get(f"delta{samples}", words, pattern(samples).dtype),
+        )
         if all(a is self.arrays.get(k) for a, k in zip(work[2:], ("rowcount", f"delta{samples}"))):
             # Rows this work serves: the row bounds and the per-sample-row counts (kept arrays may be longer
             # than asked, each from its own history: rowcount from a call at another sample count).
@@ -212,8 +228,23 @@ _DELTA_BYTES = 4 * config.NONZERO_COUNTERS
 _TOL, _MAX_SEG, _MAX_COORD = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
 
 
-def _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd: bool, samples: int,
-         hmax: int, wmax: int, pxmax: int, transforms) -> None:
+def _run(
+    verbs,
+    verb_off,
+    points,
+    point_off,
+    mats,
+    widths,
+    heights,
+    out_off,
+    flat,
+    evenodd: bool,
+    samples: int,
+    hmax: int,
+    wmax: int,
+    pxmax: int,
+    transforms,
+) -> None:
     """The fused kernel over all paths, handling what it hands back (errors, more scratch, the bound)."""
     pat = pattern(samples)
     sc = _scratch
@@ -223,9 +254,32 @@ def _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, fla
         segs = sc.get("segs", 4096, np.float64, (4,))
     info, g = sc.info, 0
     while True:
-        fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, pat.sub_bit,
-                   pat.sub_xoff, pat.sub_prefix, evenodd, _TOL, _MAX_SEG, _MAX_COORD, g, segs, delta, rmin, rmax,
-                   rowcount, sc.cols, info)
+        fill_paths(
+            verbs,
+            verb_off,
+            points,
+            point_off,
+            mats,
+            widths,
+            heights,
+            out_off,
+            flat,
+            pat.sub_bit,
+            pat.sub_xoff,
+            pat.sub_prefix,
+            evenodd,
+            _TOL,
+            _MAX_SEG,
+            _MAX_COORD,
+            g,
+            segs,
+            delta,
+            rmin,
+            rmax,
+            rowcount,
+            sc.cols,
+            info,
+        )
         status, g = int(info[0]), int(info[1])
         if status == 0:
             return
@@ -240,16 +294,29 @@ def _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, fla
             continue
         # status 3: a non-zero shape with more than WIND_LIMIT edges on a sample row: today's counters.
         one = slice(g, g + 1)
-        s, so = flatten_batch(verbs[verb_off[g]:verb_off[g + 1]], np.array([0, verb_off[g + 1] - verb_off[g]]),
-                              points[point_off[g]:point_off[g + 1]],
-                              np.array([0, point_off[g + 1] - point_off[g]]), mats[one])
-        fill_nonzero(s, so, heights[one], widths[one], np.zeros(1, np.int64),
-                     flat[out_off[g]:out_off[g + 1]], pat.sub_bit, pat.sub_xoff)
+        s, so = flatten_batch(
+            verbs[verb_off[g] : verb_off[g + 1]],
+            np.array([0, verb_off[g + 1] - verb_off[g]]),
+            points[point_off[g] : point_off[g + 1]],
+            np.array([0, point_off[g + 1] - point_off[g]]),
+            mats[one],
+        )
+        fill_nonzero(
+            s,
+            so,
+            heights[one],
+            widths[one],
+            np.zeros(1, np.int64),
+            flat[out_off[g] : out_off[g + 1]],
+            pat.sub_bit,
+            pat.sub_xoff,
+        )
         g += 1
 
 
-def _masks(verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int,
-           transforms=None) -> list:
+def _masks(
+    verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int, transforms=None
+) -> list:
     """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
     n = widths.size
     px = widths * heights
@@ -257,10 +324,27 @@ def _masks(verbs, verb_off, points, point_off, mats, widths, heights, evenodd: b
     np.cumsum(px, out=out_off[1:])
     flat = np.zeros(int(out_off[-1]), pattern(samples).dtype)
     if n:
-        _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd, samples,
-             int(heights.max()), int(widths.max()), int(px.max()), transforms)
-    return [flat[a:b].reshape(h, w) for a, b, w, h in zip(out_off[:-1].tolist(), out_off[1:].tolist(),
-                                                          widths.tolist(), heights.tolist())]
+        _run(
+            verbs,
+            verb_off,
+            points,
+            point_off,
+            mats,
+            widths,
+            heights,
+            out_off,
+            flat,
+            evenodd,
+            samples,
+            int(heights.max()),
+            int(widths.max()),
+            int(px.max()),
+            transforms,
+        )
+    return [
+        flat[a:b].reshape(h, w)
+        for a, b, w, h in zip(out_off[:-1].tolist(), out_off[1:].tolist(), widths.tolist(), heights.tolist())
+    ]
 
 
 def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples: int) -> np.ndarray:
@@ -283,13 +367,29 @@ def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples
     sc.width[0] = width
     sc.height[0] = height
     flat = np.zeros(px, np.uint16 if samples == 16 else np.uint64)
-    _run(path.verbs, sc.verb_off, path.points, sc.point_off, mats, sc.width, sc.height, sc.mask_off, flat, evenodd,
-         samples, height, width, px, (transform,))
+    _run(
+        path.verbs,
+        sc.verb_off,
+        path.points,
+        sc.point_off,
+        mats,
+        sc.width,
+        sc.height,
+        sc.mask_off,
+        flat,
+        evenodd,
+        samples,
+        height,
+        width,
+        px,
+        (transform,),
+    )
     return flat.reshape(height, width)
 
 
-def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero",
-                samples: int = 16) -> list[np.ndarray]:
+def fill_packed(
+    verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero", samples: int = 16
+) -> list[np.ndarray]:
     """Sample masks of many packed outlines in one call (the glyph cache's entry; no Path objects).
 
     Path g is verbs[verb_off[g]:verb_off[g + 1]] (uint8, MOVE=0 LINE=1 QUAD=2
@@ -314,8 +414,14 @@ def fill_packed(verbs, verb_off, points, point_off, sizes, transforms, *, fill_r
     return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples)
 
 
-def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms: Sequence | None = None,
-               fill_rule: str = "nonzero", quality: str = "mask16") -> list[np.ndarray]:
+def fill_batch(
+    paths: Sequence,
+    sizes: Sequence[tuple[int, int]],
+    *,
+    transforms: Sequence | None = None,
+    fill_rule: str = "nonzero",
+    quality: str = "mask16",
+) -> list[np.ndarray]:
     """Rasterize many paths in one kernel call (the glyph cache and benchmarks use this).
 
     ``sizes`` holds one (width, height) per path. Returns, per path, masks
@@ -328,19 +434,25 @@ def fill_batch(paths: Sequence, sizes: Sequence[tuple[int, int]], *, transforms:
     check.choice(fill_rule, "fill_rule", FILL_RULES)
     check.choice(quality, "quality", QUALITIES)
     if len(sizes) != len(paths) or (transforms is not None and len(transforms) != len(paths)):
-        check.fail("sizes/transforms", sizes, f"one per path ({len(paths)})",
-                   got=f"{len(sizes)}/{'none' if transforms is None else len(transforms)}")
+        check.fail(
+            "sizes/transforms",
+            sizes,
+            f"one per path ({len(paths)})",
+            got=f"{len(sizes)}/{'none' if transforms is None else len(transforms)}",
+        )
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
     if quality != "area":
-        return _masks(*_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64,
-                      transforms)
+        return _masks(
+            *_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64, transforms
+        )
     segs, seg_off = _flatten_checked(*_pack(paths), mats)
     return _area(segs, seg_off, widths, heights, fill_rule == "evenodd")
 
 
-def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16,
-               transform=None) -> np.ndarray:
+def fill_masks(
+    path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16, transform=None
+) -> np.ndarray:
     """Sample masks of ``path`` on a width x height canvas: (height, width) uint16 (16) or uint64 (64).
 
     Bit b of pixel (i, j) is set exactly when the sample point (j + x_b, i + y_b)
@@ -354,8 +466,9 @@ def fill_masks(path, width: int, height: int, *, fill_rule: str = "nonzero", sam
     samples = check_samples(samples)
     check.choice(fill_rule, "fill_rule", FILL_RULES)
     width, height = _check_size(width, height)
-    return _mask(path if type(path) is Path else as_path(path), width, height, transform, fill_rule == "evenodd",
-                 samples)
+    return _mask(
+        path if type(path) is Path else as_path(path), width, height, transform, fill_rule == "evenodd", samples
+    )
 
 
 def coverage(masks: np.ndarray) -> np.ndarray:
@@ -374,8 +487,9 @@ def coverage(masks: np.ndarray) -> np.ndarray:
     return np.bitwise_count(masks).astype(np.float32) * np.float32(1.0 / n)
 
 
-def fill(path, width: int, height: int, *, fill_rule: str = "nonzero", quality: str = "mask16",
-         transform=None) -> np.ndarray:
+def fill(
+    path, width: int, height: int, *, fill_rule: str = "nonzero", quality: str = "mask16", transform=None
+) -> np.ndarray:
     """Alpha coverage (height, width) float32 in [0, 1]; quality "mask16", "mask64" or "area" (exact area).
 
     >>> fill("M0 0 H2 V1 H0 Z", 4, 1, quality="area").tolist()
@@ -384,5 +498,8 @@ def fill(path, width: int, height: int, *, fill_rule: str = "nonzero", quality: 
     check.choice(quality, "quality", QUALITIES)
     if quality == "area":
         return fill_batch([path], [(width, height)], transforms=[transform], fill_rule=fill_rule, quality=quality)[0]
-    return coverage(fill_masks(path, width, height, fill_rule=fill_rule, samples=16 if quality == "mask16" else 64,
-                               transform=transform))
+    return coverage(
+        fill_masks(
+            path, width, height, fill_rule=fill_rule, samples=16 if quality == "mask16" else 64, transform=transform
+        )
+    )

@@ -35,28 +35,47 @@ from .kernels._jit import jit
 from .lru import LRUCache
 
 __all__ = [
-    "shape", "ShapedText", "Run", "GLYPH_DTYPE",
-    "shaping_cache_info", "clear_shaping_cache",
-    "check_features", "check_font", "check_fallback", "check_fonts", "shape_checked", "check_direction", "check_language", "check_script", "visual_order",
+    "shape",
+    "ShapedText",
+    "Run",
+    "GLYPH_DTYPE",
+    "shaping_cache_info",
+    "clear_shaping_cache",
+    "check_features",
+    "check_font",
+    "check_fallback",
+    "check_fonts",
+    "shape_checked",
+    "check_direction",
+    "check_language",
+    "check_script",
+    "visual_order",
 ]
 
 #: Per glyph: index into ShapedText.fonts, glyph id, cluster (index into the text
 #: of the cluster's first character), advances and offsets in em, run index.
-GLYPH_DTYPE = np.dtype([
-    ("font", np.uint16), ("gid", np.uint32), ("cluster", np.int32),
-    ("x_advance", np.float64), ("y_advance", np.float64),
-    ("x_offset", np.float64), ("y_offset", np.float64), ("run", np.int32),
-])
-
+GLYPH_DTYPE = np.dtype(
+    [
+        ("font", np.uint16),
+        ("gid", np.uint32),
+        ("cluster", np.int32),
+        ("x_advance", np.float64),
+        ("y_advance", np.float64),
+        ("x_offset", np.float64),
+        ("y_offset", np.float64),
+        ("run", np.int32),
+    ]
+)
 
 
 class Run(NamedTuple):
     """A maximal text range [start, end) of one bidi level and one script."""
+
     start: int
     end: int
-    level: int       # even = left-to-right, odd = right-to-left
-    script: str      # ISO 15924, e.g. "Latn", "Arab"; "Zyyy" when only common characters
-    direction: str   # "ltr" or "rtl", from the level
+    level: int  # even = left-to-right, odd = right-to-left
+    script: str  # ISO 15924, e.g. "Latn", "Arab"; "Zyyy" when only common characters
+    direction: str  # "ltr" or "rtl", from the level
 
 
 @dataclass(frozen=True)
@@ -68,13 +87,14 @@ class ShapedText:
     holds the code points no font could map, sorted; they are drawn with the
     primary font's .notdef (glyph 0).
     """
+
     text: str
     fonts: tuple
-    glyphs: np.ndarray      # GLYPH_DTYPE, read-only
-    runs: tuple             # of Run, logical order
-    base_level: int         # 0 = LTR paragraph, 1 = RTL paragraph
-    levels: np.ndarray      # bidi level per character (uint8), read-only
-    missing: tuple          # sorted code points (ints) without a glyph in any font
+    glyphs: np.ndarray  # GLYPH_DTYPE, read-only
+    runs: tuple  # of Run, logical order
+    base_level: int  # 0 = LTR paragraph, 1 = RTL paragraph
+    levels: np.ndarray  # bidi level per character (uint8), read-only
+    missing: tuple  # sorted code points (ints) without a glyph in any font
 
     @property
     def advance(self) -> float:
@@ -89,7 +109,7 @@ class ShapedText:
 
 # -- argument checks (shared with layout) ----------------------------------------
 
-_TAG = re.compile(r"[\x20-\x7e]{1,4}\Z")   # \Z, not $: no trailing newline slips through (match anchors the start)
+_TAG = re.compile(r"[\x20-\x7e]{1,4}\Z")  # \Z, not $: no trailing newline slips through (match anchors the start)
 _LANG = re.compile(r"[A-Za-z]{2,8}(?:[-_][A-Za-z0-9]{1,8})*\Z")
 
 
@@ -102,8 +122,12 @@ def check_features(features) -> tuple:
     if isinstance(features, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in features):
         features = dict(features)
     if not isinstance(features, Mapping):
-        check.fail("features", features, "a dict of OpenType tag -> bool or int, e.g. {'liga': False}",
-                   got=type(features).__name__)
+        check.fail(
+            "features",
+            features,
+            "a dict of OpenType tag -> bool or int, e.g. {'liga': False}",
+            got=type(features).__name__,
+        )
     out = []
     for tag, value in features.items():
         if not isinstance(tag, str) or not _TAG.match(tag):
@@ -179,8 +203,15 @@ _CACHE = LRUCache("shaping", max_bytes=config.SHAPING_CACHE_BYTES, max_entries=c
 def cache_info(cache: LRUCache) -> dict:
     """{'hits', 'misses', 'entries', 'bytes', 'max_bytes', 'evictions', 'maxsize'} of one text cache."""
     st = cache.stats()
-    return {"hits": st.hits, "misses": st.misses, "entries": st.entries, "bytes": st.bytes,
-            "max_bytes": st.max_bytes, "evictions": st.evictions, "maxsize": st.max_entries}
+    return {
+        "hits": st.hits,
+        "misses": st.misses,
+        "entries": st.entries,
+        "bytes": st.bytes,
+        "max_bytes": st.max_bytes,
+        "evictions": st.evictions,
+        "maxsize": st.max_entries,
+    }
 
 
 def shaping_cache_info() -> dict:
@@ -200,6 +231,7 @@ def clear_shaping_cache() -> None:
 
 
 # -- bidi levels and runs -----------------------------------------------------------
+
 
 def _bidi_levels(text: str, base: int) -> list[int]:
     """Embedding level per character: UAX #9 rules P1-I2 (glyphmask.bidi); L1 and L2 are per line."""
@@ -236,13 +268,13 @@ def _scripts(text: str, levels: list[int]) -> tuple[list[str], list[bool]]:
     for i in range(n - 2, -1, -1):
         if weak[i] and not weak[i + 1] and levels[i + 1] == levels[i]:
             s[i], weak[i] = s[i + 1], False
-    for i in range(1, n):          # left over (alone at their level): any neighbour
+    for i in range(1, n):  # left over (alone at their level): any neighbour
         if weak[i] and not weak[i - 1]:
             s[i], weak[i] = s[i - 1], False
     for i in range(n - 2, -1, -1):
         if weak[i] and not weak[i + 1]:
             s[i], weak[i] = s[i + 1], False
-    for i in range(1, n):          # an attached run of inherited characters follows its base
+    for i in range(1, n):  # an attached run of inherited characters follows its base
         if attach[i]:
             s[i] = s[i - 1]
     return s, attach
@@ -272,8 +304,10 @@ def visual_order(levels: Sequence[int]) -> list[int]:
 
 # -- shaping -------------------------------------------------------------------------
 
+
 class _Context(NamedTuple):
     """The paragraph every run is shaped in (HarfBuzz sees all of it as context)."""
+
     text: str
     utf32: bytes
     language: str | None
@@ -284,11 +318,22 @@ def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run, k: int,
     """Glyphs of ctx.text[start:end] shaped with fonts[k] = ``font`` as run ``ri``, in logical order
     (clusters ascending), and how many are glyph 0."""
     try:
-        infos, pos = shape_run(font, ctx.utf32, len(ctx.text), start, end, run.direction,
-                               None if run.script in _WEAK_SCRIPTS else run.script, ctx.language, ctx.feats)
+        infos, pos = shape_run(
+            font,
+            ctx.utf32,
+            len(ctx.text),
+            start,
+            end,
+            run.direction,
+            None if run.script in _WEAK_SCRIPTS else run.script,
+            ctx.language,
+            ctx.feats,
+        )
     except ShapingFailed as e:
-        raise FontError(f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
-                        "(its GSUB/GPOS/morx tables are hostile or corrupt)") from None
+        raise FontError(
+            f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
+            "(its GSUB/GPOS/morx tables are hostile or corrupt)"
+        ) from None
     g = np.empty(len(infos), GLYPH_DTYPE)
     return g, _glyph_rows(infos, pos, 1.0 / font.units_per_em, run.direction == "rtl", k, ri, g)
 
@@ -337,7 +382,7 @@ def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
 def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarray:
     """Glyphs for text[start:end], fonts[k:] tried in order for the clusters each lacks."""
     g, bad = _hb_shape(fonts[k], ctx, start, end, run, k, ri)
-    if k + 1 < len(fonts) and not ctx.text.isascii():   # emoji to a colour font of the chain (UTS #51)
+    if k + 1 < len(fonts) and not ctx.text.isascii():  # emoji to a colour font of the chain (UTS #51)
         bad += defer_to_color_font(g, fonts, k, np.frombuffer(ctx.utf32, np.uint32), end)
     if not bad:
         return g
@@ -363,8 +408,9 @@ def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarra
     return np.concatenate(parts)
 
 
-def shape(text: str, font=None, *, fallback=(), features=None, direction=None,
-          language=None, script=None) -> ShapedText:
+def shape(
+    text: str, font=None, *, fallback=(), features=None, direction=None, language=None, script=None
+) -> ShapedText:
     """Shape one paragraph of ``text`` with ``font`` (and ``fallback`` fonts for what it lacks).
 
     ``direction`` sets the paragraph (base) direction, as CSS ``direction`` and
@@ -381,8 +427,14 @@ def shape(text: str, font=None, *, fallback=(), features=None, direction=None,
     """
     if not isinstance(text, str):
         check.fail("text", text, "str", got=type(text).__name__)
-    return shape_checked(text, check_fonts(font, fallback), check_features(features),
-                         check_direction(direction), check_language(language), check_script(script))
+    return shape_checked(
+        text,
+        check_fonts(font, fallback),
+        check_features(features),
+        check_direction(direction),
+        check_language(language),
+        check_script(script),
+    )
 
 
 def shape_checked(text: str, fonts: tuple, feats: tuple, direction, language, script) -> ShapedText:
@@ -400,7 +452,7 @@ def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedTe
     if text.isascii() and direction != "rtl":
         # Fast path: ASCII is left-to-right, one run (Latin, or common if no letters).
         base, lv = 0, np.zeros(len(text), np.uint8)
-        sc = script or ("Latn" if text.upper() != text.lower() else "Zyyy")   # ASCII: letters change case
+        sc = script or ("Latn" if text.upper() != text.lower() else "Zyyy")  # ASCII: letters change case
         runs = [Run(0, len(text), 0, sc, "ltr")] if text else []
     else:
         base = _base_level(text, direction)

@@ -30,19 +30,45 @@ from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
 from .image import Image, Target, srgb_to_linear
 from .kernels.composite import decode_table, over_premul_rgba8, shade_fill_over, shade_lut
-from .kernels.window import (COVERAGE, OVER, SHADE, instance_rows, pack_windows16, window_kernel,
-                             window_tables16, window_tables64)
+from .kernels.window import (
+    COVERAGE,
+    OVER,
+    SHADE,
+    instance_rows,
+    pack_windows16,
+    window_kernel,
+    window_tables16,
+    window_tables64,
+)
 from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options
 from .lru import LRUCache
-from .options import _MEMO as _OPTIONS_MEMO, _UNSET, ANCHOR_X, ANCHOR_Y, CANVAS, LAYOUT, TextOptions, \
-    keyword_signature, options_for
+from .options import (
+    _MEMO as _OPTIONS_MEMO,
+    _UNSET,
+    ANCHOR_X,
+    ANCHOR_Y,
+    CANVAS,
+    LAYOUT,
+    TextOptions,
+    keyword_signature,
+    options_for,
+)
 from .options import COVERAGE as COVERAGE_FIELDS
 from .paint import PHASES, paint_glyph
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
-__all__ = ["render_text", "draw_text", "text_coverage", "glyphs_coverage", "anchor_point", "ANCHOR_X", "ANCHOR_Y",
-           "text_cache_info", "clear_text_caches"]
+__all__ = [
+    "render_text",
+    "draw_text",
+    "text_coverage",
+    "glyphs_coverage",
+    "anchor_point",
+    "ANCHOR_X",
+    "ANCHOR_Y",
+    "text_cache_info",
+    "clear_text_caches",
+]
 
 _TABLES: dict = {}
 
@@ -58,6 +84,7 @@ def _tables(samples: int) -> np.ndarray:
 
 # -- the glyph atlas ---------------------------------------------------------------------
 
+
 class _Atlas:
     """Rasters of one (glyph cache, size, samples, stroke), packed end to end for the window kernels; append-only.
 
@@ -69,7 +96,7 @@ class _Atlas:
 
     def __init__(self, cache: GlyphCache, size: float, samples: int, stroke: int = 0):
         self.cache, self.size, self.samples, self.stroke = cache, size, samples, stroke
-        self.tables = FontTable(lambda font: np.full(font.num_glyphs, -1, np.int32))   # slot per glyph id
+        self.tables = FontTable(lambda font: np.full(font.num_glyphs, -1, np.int32))  # slot per glyph id
         self.n = 0
         self.used = 0
         self.off = np.zeros(16, np.int64)
@@ -79,7 +106,7 @@ class _Atlas:
         self.top = np.zeros(16, np.int64)
         self.data = np.zeros(1024, np.uint64)
         self.lock = threading.Lock()
-        self.stored_bytes = -1   # nbytes when last stored in _ATLASES
+        self.stored_bytes = -1  # nbytes when last stored in _ATLASES
         self._count()
 
     @property
@@ -103,8 +130,9 @@ class _Atlas:
         with self.lock:
             need = np.unique(gids[table[gids] < 0])
             if need.size:
-                self._append(table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples,
-                                                              self.stroke))
+                self._append(
+                    table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples, self.stroke)
+                )
 
     def _append(self, table, gids, rasters) -> None:
         k = len(rasters)
@@ -123,9 +151,9 @@ class _Atlas:
         data = self.data
         if self.used + total > data.size:
             data = np.zeros(max(2 * data.size, self.used + total), np.uint64)
-            data[:self.used] = self.data[:self.used]
+            data[: self.used] = self.data[: self.used]
         masks = np.concatenate([e.masks.reshape(-1) for e in rasters])
-        dst = data[self.used:self.used + total]
+        dst = data[self.used : self.used + total]
         if self.samples == 16:  # replays read one packed word per pixel instead of four texels
             pack_windows16(masks, off - self.used, mw, mh, dst)
         else:
@@ -134,7 +162,7 @@ class _Atlas:
         self.left[n0:n1] = [e.left for e in rasters]
         self.top[n0:n1] = [e.top for e in rasters]
         self.data, self.used, self.n = data, self.used + total, n1
-        table[gids] = np.arange(n0, n1, dtype=np.int32)   # last: readers see complete slots only
+        table[gids] = np.arange(n0, n1, dtype=np.int32)  # last: readers see complete slots only
         self._count()
 
 
@@ -164,6 +192,7 @@ def _shared_atlas(cache: GlyphCache, size: float, samples: int, stroke: int = 0)
 
 # -- prepared draws --------------------------------------------------------------------------
 
+
 class _Prepared:
     """A draw ready to replay: instance rows into an atlas (only the instances that touch the canvas).
 
@@ -177,7 +206,7 @@ class _Prepared:
         self._atlas = weakref.ref(atlas) if rebuild is not None else (lambda a=atlas: a)
         self.inst, self.rebuild = inst, rebuild
         self.nbytes = int(inst.nbytes) + extra_bytes + 200
-        self.color: tuple = ()   # colour glyphs, drawn apart: (font, gid, x, y) with the pen on the canvas
+        self.color: tuple = ()  # colour glyphs, drawn apart: (font, gid, x, y) with the pen on the canvas
 
     @property
     def atlas(self) -> _Atlas | None:
@@ -193,10 +222,10 @@ class _Prepared:
         kernels.window.window_kernel); of a batched draw, only the first batch fills (SHADE) and only the
         last composites (OVER)."""
         a, inst = self.atlas, self.inst
-        if a is None:   # evicted: look the glyphs up again (a strong reference for this draw)
+        if a is None:  # evicted: look the glyphs up again (a strong reference for this draw)
             fresh, a = self.rebuild()
             inst = fresh.inst
-            if isinstance(fresh._atlas, weakref.ref):   # keep the new rows; never a pinned atlas (uncounted here)
+            if isinstance(fresh._atlas, weakref.ref):  # keep the new rows; never a pinned atlas (uncounted here)
                 self._atlas, self.inst = fresh._atlas, inst
         data, off, mw, mh = a.data, a.off, a.mw, a.mh
         kernel, tables = window_kernel(samples, paint), _tables(samples)
@@ -204,7 +233,7 @@ class _Prepared:
         if len(inst) <= step:
             kernel(data, off, mw, mh, inst, tables, cov, args)
             return
-        for k in range(0, len(inst), step):   # cancellable between batches
+        for k in range(0, len(inst), step):  # cancellable between batches
             if k:
                 cancel.check()
             part_args = args
@@ -212,11 +241,12 @@ class _Prepared:
                 part_args = (k == 0,) + args[1:]
             elif paint == OVER:
                 part_args = (k + step >= len(inst),) + args[1:]
-            kernel(data, off, mw, mh, inst[k:k + step], tables, cov, part_args)
+            kernel(data, off, mw, mh, inst[k : k + step], tables, cov, part_args)
 
 
-def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None,
-             extra_bytes=0) -> _Prepared:
+def _prepare(
+    fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None, extra_bytes=0
+) -> _Prepared:
     """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
     with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized."""
     fi = np.asarray(font_index)
@@ -228,25 +258,36 @@ def _prepare(fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, 
     need = np.zeros(gids.size, np.bool_)
     args = (fi, gids, xs, ys, float(dx), float(dy), samples, boxes)
     grow = float(stroke_grow(atlas.stroke))
-    m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top,
-                               inst, need, grow)
-    while flagged:   # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
+    m, flagged = instance_rows(
+        *args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top, inst, need, grow
+    )
+    while flagged:  # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
         for f in np.unique(fi[need]).tolist():
             cancel.check()
             g = gids[need & (fi == f)].astype(np.int64)
             if np.isnan(boxes[f][g, 0]).any():
-                glyph_bounds_array(fonts[f], g)   # whether they touch the canvas is known on the next pass
+                glyph_bounds_array(fonts[f], g)  # whether they touch the canvas is known on the next pass
             else:
                 atlas.fetch(fonts[f], g)
         need[:] = False
-        m, flagged = instance_rows(*args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left,
-                                   atlas.top, inst, need, grow)
+        m, flagged = instance_rows(
+            *args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top, inst, need, grow
+        )
     return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
 
 
-def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: int = 16,
-                    cache: GlyphCache | None = None, dx: float = 0.0, dy: float = 0.0,
-                    stroke_width: float = 0.0) -> np.ndarray:
+def glyphs_coverage(
+    glyphs,
+    size: float,
+    width: int,
+    height: int,
+    *,
+    samples: int = 16,
+    cache: GlyphCache | None = None,
+    dx: float = 0.0,
+    dy: float = 0.0,
+    stroke_width: float = 0.0,
+) -> np.ndarray:
     """Coverage (height, width) float32 of positioned glyphs, drawn through the subpixel glyph cache.
 
     ``glyphs`` is a sequence of (font, glyph id, x, y): the pen position in
@@ -271,17 +312,27 @@ def glyphs_coverage(glyphs, size: float, width: int, height: int, *, samples: in
     if len(glyphs):
         fonts = list(dict.fromkeys(g[0] for g in glyphs))
         index = {f: k for k, f in enumerate(fonts)}
-        _prepare(fonts, [index[g[0]] for g in glyphs], [g[1] for g in glyphs], [g[2] for g in glyphs],
-                 [g[3] for g in glyphs], size, samples, _Atlas(cache, float(size), samples, stroke), dx, dy,
-                 width, height).draw(cov, samples)
+        _prepare(
+            fonts,
+            [index[g[0]] for g in glyphs],
+            [g[1] for g in glyphs],
+            [g[2] for g in glyphs],
+            [g[3] for g in glyphs],
+            size,
+            samples,
+            _Atlas(cache, float(size), samples, stroke),
+            dx,
+            dy,
+            width,
+            height,
+        ).draw(cov, samples)
     return cov
 
 
 # -- render_text / text_coverage -------------------------------------------------------
 
 #: Prepared draws of recent layouts (a repeated layout skips culling and the atlas look-up).
-_RUNS = LRUCache("text-runs", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
-                 max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+_RUNS = LRUCache("text-runs", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2, max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
 _COVERAGE_FIELDS = frozenset(TextOptions.fields(LAYOUT, CANVAS, COVERAGE_FIELDS))
@@ -306,14 +357,18 @@ def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
     else:
         # With an anchor, its point goes to origin; without one, origin is the layout's (the first baseline).
         ax, ay = anchor_point(lay, anchor) if anchor is not None else lay.origin
-        sx, sy = (lay.origin[0] - ax, lay.origin[1] - ay) if anchor is not None and opts.origin is not None \
-            else (0.0, 0.0)
-        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS, sx,
-                               sy)
+        sx, sy = (
+            (lay.origin[0] - ax, lay.origin[1] - ay) if anchor is not None and opts.origin is not None else (0.0, 0.0)
+        )
+        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS, sx, sy)
         if W * H > config.MAX_TEXT_PIXELS:
-            check.fail("width x height", None, f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to "
-                       "wrap, or a smaller size)", got=f"{W}x{H} px")
-        colour = classify(lay, opts.palette)[0]   # colour glyphs are painted apart (see _Plan), never stroked
+            check.fail(
+                "width x height",
+                None,
+                f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to wrap, or a smaller size)",
+                got=f"{W}x{H} px",
+            )
+        colour = classify(lay, opts.palette)[0]  # colour glyphs are painted apart (see _Plan), never stroked
         preps = tuple(_prepare_layout(lay, opts.samples, cache, stroke, dx, dy, W, H, colour) for stroke in strokes)
         at = (ax + dx, ay + dy)
         if keep:
@@ -331,22 +386,27 @@ def _prepare_layout(lay, samples, cache, stroke, dx, dy, W, H, colour=None) -> _
     def prepare():
         atlas, akey = _shared_atlas(cache, lay.size, samples, stroke)
         g = lay.glyphs if colour is None else lay.glyphs[~colour]
-        p = _prepare(lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H,
-                     prepare, lay.nbytes)
+        p = _prepare(
+            lay.fonts, g["font"], g["gid"], g["x"], g["y"], lay.size, samples, atlas, dx, dy, W, H, prepare, lay.nbytes
+        )
         if colour is not None:
             c = lay.glyphs[colour]
-            p.color = tuple((lay.fonts[f], gid, x + dx, y + dy) for f, gid, x, y in
-                            zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist()))
-        if atlas.nbytes != atlas.stored_bytes:   # it grew: store it again, so the byte bound sees its size
+            p.color = tuple(
+                (lay.fonts[f], gid, x + dx, y + dy)
+                for f, gid, x, y in zip(c["font"].tolist(), c["gid"].tolist(), c["x"].tolist(), c["y"].tolist())
+            )
+        if atlas.nbytes != atlas.stored_bytes:  # it grew: store it again, so the byte bound sees its size
             atlas.stored_bytes = atlas.nbytes
             _ATLASES.put(akey, atlas)
-        if akey not in _ATLASES:   # larger than the atlas cache's bound: this draw holds it, and counts it
+        if akey not in _ATLASES:  # larger than the atlas cache's bound: this draw holds it, and counts it
             p.pin(atlas)
         return p, atlas
+
     return prepare()[0]
 
 
 # -- anchors ---------------------------------------------------------------------------------
+
 
 def anchor_point(lay, anchor: str) -> tuple[float, float]:
     """The point (x, y) of a laid-out text that ``anchor`` names, in the layout's pixels (Pillow's meaning).
@@ -396,16 +456,21 @@ def _canvas(lay, width, height, padding, default_origin, grow=0.0, sx=0.0, sy=0.
     x0, y0, x1, y1 = x0 + sx, y0 + sy, x1 + sx, y1 + sy
     if width is None and height is None:
         dx, dy = padding - math.floor(x0), padding - math.floor(y0)
-        return (max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
-                max(1, math.ceil(y1) - math.floor(y0) + 2 * padding), dx + sx, dy + sy)
+        return (
+            max(1, math.ceil(x1) - math.floor(x0) + 2 * padding),
+            max(1, math.ceil(y1) - math.floor(y0) + 2 * padding),
+            dx + sx,
+            dy + sy,
+        )
     d = padding if default_origin else 0
     W = width if width is not None else max(1, math.ceil(x1 + d) + padding)
     H = height if height is not None else max(1, math.ceil(y1 + d) + padding)
     return W, H, d + sx, d + sy
 
 
-def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
-                  **kw) -> np.ndarray:
+def text_coverage(
+    text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None, **kw
+) -> np.ndarray:
     """Coverage (H, W) float32 in [0, 1] of ``text``; the arguments are those of :func:`render_text`
     but the colours (the layout, canvas and coverage fields of TextOptions).
 
@@ -422,10 +487,10 @@ def text_coverage(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: G
     cov = np.zeros((H, W), np.float32)
     prep.draw(cov, samples)
     for r, top, left in _color_rasters(prep, opts.size, opts.palette, (0.0, 0.0, 0.0, 1.0), samples, W, H):
-        h, w = r.shape[:2]   # a colour glyph's coverage is its alpha, over the rest as glyphs overlap
+        h, w = r.shape[:2]  # a colour glyph's coverage is its alpha, over the rest as glyphs overlap
         t0, l0 = max(top, 0), max(left, 0)
-        a = r[t0 - top:min(h, H - top), l0 - left:min(w, W - left), 3] * np.float32(1 / 255)
-        dst = cov[t0:t0 + a.shape[0], l0:l0 + a.shape[1]]
+        a = r[t0 - top : min(h, H - top), l0 - left : min(w, W - left), 3] * np.float32(1 / 255)
+        dst = cov[t0 : t0 + a.shape[0], l0 : l0 + a.shape[1]]
         dst += a * (1.0 - dst)
     if opts.gamma != 1.0:
         np.power(cov, 1.0 / opts.gamma, out=cov)
@@ -455,7 +520,7 @@ def _color_rasters(prep, size, palette, fg, samples, W, H) -> list:
     """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas."""
     out = []
     for font, gid, x, y in prep.color:
-        qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES   # the 1/16 px grid of the mono glyphs
+        qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES  # the 1/16 px grid of the mono glyphs
         ix, iy = math.floor(qx), math.floor(qy)
         r = paint_glyph(font, gid, size, dx=qx - ix, dy=qy - iy, palette=palette, foreground=fg, samples=samples)
         if r is None:
@@ -475,35 +540,85 @@ class _Plan:
     (the stroke layer, shaded in ``fg``).
     """
 
-    __slots__ = ("prep", "W", "H", "fg", "bg", "inv_gamma", "linear", "lut32", "samples", "nbytes", "over", "color",
-                 "at")
+    __slots__ = (
+        "prep",
+        "W",
+        "H",
+        "fg",
+        "bg",
+        "inv_gamma",
+        "linear",
+        "lut32",
+        "samples",
+        "nbytes",
+        "over",
+        "color",
+        "at",
+    )
 
-    def __init__(self, prep, W, H, fg, bg, inv_gamma, linear, samples, over=None, size=0.0, palette=0,
-                 text_fg=None, at=(0.0, 0.0)):
+    def __init__(
+        self,
+        prep,
+        W,
+        H,
+        fg,
+        bg,
+        inv_gamma,
+        linear,
+        samples,
+        over=None,
+        size=0.0,
+        palette=0,
+        text_fg=None,
+        at=(0.0, 0.0),
+    ):
         self.prep, self.W, self.H, self.samples, self.at = prep, W, H, samples, at
         self.inv_gamma, self.linear = inv_gamma, linear
         self.fg, self.bg, self.lut32 = _shading(fg, bg, inv_gamma, linear, samples)
         self.over = None
-        if over is not None:   # the fill's table over the full stroke colour (fg over bg at coverage 1)
+        if over is not None:  # the fill's table over the full stroke colour (fg over bg at coverage 1)
             a_s, k_s = fg[3], bg[3] * (1.0 - fg[3])
             a = a_s + k_s
             full = (0.0, 0.0, 0.0, 0.0) if a <= 0 else (*((fg[c] * a_s + bg[c] * k_s) / a for c in range(3)), a)
             self.over = (over[0],) + _shading(over[1], full, inv_gamma, linear, samples)[::2]
         self.color = _color_rasters(prep, size, palette, text_fg or fg, samples, W, H) if prep.color else ()
-        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0) + sum(r.nbytes + 64 for r, _, _ in
-                                                                                 self.color)
+        self.nbytes = prep.nbytes + 400 + (over[0].nbytes if over else 0) + sum(r.nbytes + 64 for r, _, _ in self.color)
 
     def render(self) -> Image:
-        out = np.empty((self.H, self.W, 4), np.uint8)   # the kernel fills the background and paints the glyphs
+        out = np.empty((self.H, self.W, 4), np.uint8)  # the kernel fills the background and paints the glyphs
         cov = np.zeros((self.H, self.W), np.float32)
-        self.prep.draw(cov, self.samples, SHADE, (True, self.fg, self.bg, self.inv_gamma, self.linear, self.lut32,
-                                                  out, out.view(np.uint32).reshape(self.H, self.W)))
-        if self.over is not None:   # the fill layer over the stroke layer: its pixels shaded from both coverages
+        self.prep.draw(
+            cov,
+            self.samples,
+            SHADE,
+            (
+                True,
+                self.fg,
+                self.bg,
+                self.inv_gamma,
+                self.linear,
+                self.lut32,
+                out,
+                out.view(np.uint32).reshape(self.H, self.W),
+            ),
+        )
+        if self.over is not None:  # the fill layer over the stroke layer: its pixels shaded from both coverages
             prep, fg, lut32 = self.over
             cov_f = np.zeros((self.H, self.W), np.float32)
             prep.draw(cov_f, self.samples)
-            shade_fill_over(cov_f, cov, fg, self.fg, self.bg, self.inv_gamma, self.linear, self.samples, lut32, out,
-                            out.view(np.uint32).reshape(out.shape[:2]))
+            shade_fill_over(
+                cov_f,
+                cov,
+                fg,
+                self.fg,
+                self.bg,
+                self.inv_gamma,
+                self.linear,
+                self.samples,
+                lut32,
+                out,
+                out.view(np.uint32).reshape(out.shape[:2]),
+            )
         for rgba, top, left in self.color:
             over_premul_rgba8(out, rgba, top, left, self.linear)
         return Image(out, self.at)
@@ -511,8 +626,7 @@ class _Plan:
 
 #: Plans of recent render_text calls, keyed by their raw arguments (the warm path skips validation,
 #: layout and glyph lookups: what is left is the one draw-and-shade kernel call).
-_PLANS = LRUCache("text-plans", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2,
-                  max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+_PLANS = LRUCache("text-plans", max_bytes=config.TEXT_PLAN_CACHE_BYTES // 2, max_entries=config.TEXT_RUN_CACHE_ENTRIES)
 
 
 def text_cache_info() -> dict:
@@ -525,8 +639,7 @@ def clear_text_caches() -> None:
         clear_cache(c)
 
 
-def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
-                **kw) -> Image:
+def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None, **kw) -> Image:
     """Render ``text`` to an RGBA Image (straight alpha).
 
     - ``font``: a Font, a bundled font name or a font file path (None: DejaVu Sans);
@@ -592,14 +705,27 @@ def _plan(text, opts: TextOptions, cache) -> _Plan:
     bg = (0.0, 0.0, 0.0, 0.0) if opts.background is None else opts.background
     stroke = stroke_units(opts.stroke_width)
     sc = fg if opts.stroke_color is None or not stroke else opts.stroke_color
-    strokes = (stroke,) if sc == fg else (stroke, 0)   # one colour: the stroked glyphs hold the fill (Pillow)
+    strokes = (stroke,) if sc == fg else (stroke, 0)  # one colour: the stroked glyphs hold the fill (Pillow)
     preps, W, H, at = _prepared(text, opts, cache, keep=False, strokes=strokes)
     text_fg = fg
     if opts.linear:
         fg, sc, bg = _linear(fg), _linear(sc), _linear(bg)
     over = (preps[1], tuple(fg)) if len(preps) == 2 else None
-    return _Plan(preps[0], W, H, tuple(sc), tuple(bg), 1.0 / opts.gamma, opts.linear, opts.samples, over, opts.size,
-                 opts.palette, tuple(text_fg), at)
+    return _Plan(
+        preps[0],
+        W,
+        H,
+        tuple(sc),
+        tuple(bg),
+        1.0 / opts.gamma,
+        opts.linear,
+        opts.samples,
+        over,
+        opts.size,
+        opts.palette,
+        tuple(text_fg),
+        at,
+    )
 
 
 def _linear(rgba) -> tuple:
@@ -624,8 +750,7 @@ _NOT_DRAWN = frozenset({"origin", "width", "height", "padding", "background"})
 _DRAW_FIELDS = frozenset(TextOptions.fields()) - _NOT_DRAWN
 
 
-def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None,
-              **kw):
+def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, cache: GlyphCache | None = None, **kw):
     """Draw ``text`` into an existing image, in place, with its ``anchor`` point at ``xy``; returns ``target``.
 
     - ``target``: a numpy uint8 (H, W, 4) RGBA or (H, W, 3) RGB array (straight
@@ -657,34 +782,44 @@ def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, 
     t = Target(target)
     x, y = _check_xy(xy)
     opts = options_for("draw_text", _DRAW_FIELDS, font, size, options, kw)
-    if opts.origin is not None:   # a full TextOptions may be passed: draw_text reads its part
+    if opts.origin is not None:  # a full TextOptions may be passed: draw_text reads its part
         opts = opts.replace(origin=None)
     fg = opts.color
     stroke = stroke_units(opts.stroke_width)
     sc = fg if opts.stroke_color is None or not stroke else opts.stroke_color
-    layers = ((stroke, sc),) if sc == fg else ((stroke, sc), (0, fg))   # as render_text: one colour, one layer
+    layers = ((stroke, sc),) if sc == fg else ((stroke, sc), (0, fg))  # as render_text: one colour, one layer
     lay = layout_options(text, opts)
     ax, ay = anchor_point(lay, opts.anchor or "la")
     dx, dy = x - ax, y - ay
     ink = lay.ink_bounds
     if ink is None:
         return target
-    m = 2 + math.ceil(stroke / STROKE_STEPS)   # masks reach a pixel past the ink (and stroke); one more of slack
-    box = t.clip(math.floor(ink[0] + dx) - m, math.floor(ink[1] + dy) - m, math.ceil(ink[2] + dx) + m,
-                 math.ceil(ink[3] + dy) + m)
-    if box is None:   # nothing of the text is inside: no glyph looked up, no pixel touched
+    m = 2 + math.ceil(stroke / STROKE_STEPS)  # masks reach a pixel past the ink (and stroke); one more of slack
+    box = t.clip(
+        math.floor(ink[0] + dx) - m, math.floor(ink[1] + dy) - m, math.ceil(ink[2] + dx) + m, math.ceil(ink[3] + dy) + m
+    )
+    if box is None:  # nothing of the text is inside: no glyph looked up, no pixel touched
         return target
     bw, bh = box[2] - box[0], box[3] - box[1]
     if bw * bh > config.MAX_TEXT_PIXELS:
-        check.fail("target", None, f"at most {config.MAX_TEXT_PIXELS} px of it covered by the text (pass max_width "
-                   "to wrap, or a smaller size)", got=f"{bw}x{bh} px")
+        check.fail(
+            "target",
+            None,
+            f"at most {config.MAX_TEXT_PIXELS} px of it covered by the text (pass max_width "
+            "to wrap, or a smaller size)",
+            got=f"{bw}x{bh} px",
+        )
     arr, top, left = t.region(box)
-    colour = classify(lay, opts.palette)[0]   # painted apart, over the rest, never stroked (as render_text)
+    colour = classify(lay, opts.palette)[0]  # painted apart, over the rest, never stroked (as render_text)
     dec, inv_gamma = decode_table(opts.linear), 1.0 / opts.gamma
     for k, c in layers:
         prep = _prepare_layout(lay, opts.samples, cache, k, dx - box[0], dy - box[1], bw, bh, colour)
-        prep.draw(np.zeros((bh, bw), np.float32), opts.samples, OVER,
-                  (True, np.array(_linear(c) if opts.linear else c), inv_gamma, opts.linear, dec, arr, top, left))
+        prep.draw(
+            np.zeros((bh, bw), np.float32),
+            opts.samples,
+            OVER,
+            (True, np.array(_linear(c) if opts.linear else c), inv_gamma, opts.linear, dec, arr, top, left),
+        )
     for rgba, t0, l0 in _color_rasters(prep, opts.size, opts.palette, fg, opts.samples, bw, bh):
         over_premul_rgba8(arr, rgba, top + t0, left + l0, opts.linear)
     t.commit(box, arr)
@@ -696,8 +831,9 @@ def _draw_signature() -> None:
     P = inspect.Parameter
     keyword_signature(draw_text, (), _CACHE_PARAM)
     params = [p for p in inspect.signature(draw_text).parameters.values() if p.name not in _NOT_DRAWN]
-    draw_text.__signature__ = inspect.Signature([P("target", P.POSITIONAL_OR_KEYWORD),
-                                                 P("xy", P.POSITIONAL_OR_KEYWORD)] + params)
+    draw_text.__signature__ = inspect.Signature(
+        [P("target", P.POSITIONAL_OR_KEYWORD), P("xy", P.POSITIONAL_OR_KEYWORD)] + params
+    )
 
 
 _draw_signature()

@@ -23,8 +23,19 @@ import sys
 import time
 from contextlib import contextmanager
 
-__all__ = ["CompileProgress", "compile_progress", "reports_compiles", "cache_dir", "warmup", "STEPS", "fill_step", "text_step",
-           "scene_step", "warmup_command", "add_warmup_subcommand"]
+__all__ = [
+    "CompileProgress",
+    "compile_progress",
+    "reports_compiles",
+    "cache_dir",
+    "warmup",
+    "STEPS",
+    "fill_step",
+    "text_step",
+    "scene_step",
+    "warmup_command",
+    "add_warmup_subcommand",
+]
 
 
 def reports_compiles(command: str | None = None) -> bool:
@@ -74,8 +85,10 @@ class CompileProgress:
             return
         if not self._said:
             self._said = True
-            self._write(f"{self.label}: compiling kernels (first run only; numba caches them in {cache_dir()}; "
-                        "'glyphmask warmup' does this ahead of time)\n")
+            self._write(
+                f"{self.label}: compiling kernels (first run only; numba caches them in {cache_dir()}; "
+                "'glyphmask warmup' does this ahead of time)\n"
+            )
         self._start = time.perf_counter()
         self._write(f"  [{self.compiled + 1}] compiling {name} ... ")
 
@@ -92,8 +105,10 @@ class CompileProgress:
     def summary(self) -> None:
         """If anything compiled, print the total."""
         if self.compiled:
-            self._write(f"{self.label}: compiled {self.compiled} kernels in {self.seconds:.1f} s; "
-                        "later runs load them from the cache\n")
+            self._write(
+                f"{self.label}: compiled {self.compiled} kernels in {self.seconds:.1f} s; "
+                "later runs load them from the cache\n"
+            )
 
 
 def _kernel_name(data) -> str:
@@ -168,13 +183,25 @@ def text_step(samples: int) -> int:
     for background in (None, "#ffffff"):
         for linear in (False, True):
             for gamma in (1.0, 1.6):
-                render_text("Hello, world\nfi ffl 0123", None, 17.5, color="#1a4d80c0", background=background,
-                            linear=linear, gamma=gamma, samples=samples, max_width=60, align="center",
-                            padding=2, letter_spacing=0.5)
+                render_text(
+                    "Hello, world\nfi ffl 0123",
+                    None,
+                    17.5,
+                    color="#1a4d80c0",
+                    background=background,
+                    linear=linear,
+                    gamma=gamma,
+                    samples=samples,
+                    max_width=60,
+                    align="center",
+                    padding=2,
+                    letter_spacing=0.5,
+                )
                 n += 1
     # mixed directions (the bidi algorithm's kernels), an explicit direction, fallback fonts, complex scripts
-    render_text("Hello مرحبا (123) שלום!\nنص ثانٍ", None, 16, fallback=["NotoSansArabic-Regular"],
-                max_width=90, samples=samples)
+    render_text(
+        "Hello مرحبا (123) שלום!\nنص ثانٍ", None, 16, fallback=["NotoSansArabic-Regular"], max_width=90, samples=samples
+    )
     render_text("\u2067abc\u2069 \u202bdef\u202c", None, 16, direction="rtl", samples=samples)
     render_text("नमस्ते", "NotoSansDevanagari-Regular", 16, samples=samples)
     n += 3
@@ -204,36 +231,71 @@ def scene_step(samples: int) -> int:
     items = [
         {"type": "triangle", "points": [[1.3, 1.1], [30.7, 4.2], [6.5, 27.9]], "color": "#c03020"},
         {"type": "triangle", "points": [[40, 2], [60, 30], [34, 30]], "color": "#2060c080"},
-        {"type": "mesh", "vertices": [[2, 34], [30, 34], [30, 60], [2, 60]], "triangles": [[0, 1, 2], [0, 2, 3]],
-         "colors": ["#208040", "#80204080"]},
+        {
+            "type": "mesh",
+            "vertices": [[2, 34], [30, 34], [30, 60], [2, 60]],
+            "triangles": [[0, 1, 2], [0, 2, 3]],
+            "colors": ["#208040", "#80204080"],
+        },
         {"type": "mesh", "vertices": [[34, 34], [62, 34], [48, 60]], "triangles": [[0, 1, 2]], "color": "#0008"},
         {"type": "line", "from": [2, 62], "to": [62, 40], "width": 2.5, "cap": "round", "color": "#000"},
         {"type": "line", "from": [2, 3], "to": [60, 8], "width": 0.5, "cap": "butt", "color": "#fff8"},
-        {"type": "polyline", "points": [[5, 20], [20, 10], [35, 22], [50, 12]], "width": 3, "join": "round",
-         "cap": "square", "color": "#804000"},
-        {"type": "polyline", "points": [[10, 40], [30, 50], [50, 40]], "width": 2, "join": "miter", "closed": True,
-         "color": "#00000080"},
+        {
+            "type": "polyline",
+            "points": [[5, 20], [20, 10], [35, 22], [50, 12]],
+            "width": 3,
+            "join": "round",
+            "cap": "square",
+            "color": "#804000",
+        },
+        {
+            "type": "polyline",
+            "points": [[10, 40], [30, 50], [50, 40]],
+            "width": 2,
+            "join": "miter",
+            "closed": True,
+            "color": "#00000080",
+        },
         {"type": "path", "d": _PATH, "fill_rule": "evenodd", "color": "#30a0a0"},
-        {"type": "triangles", "points": [[[2, 2], [10, 3], [4, 12]], [[12, 12], [20, 14], [14, 22]]],
-         "colors": ["#f00", "#0000ff80"]},
-        {"type": "lines", "segments": [[[2, 40], [30, 50]], [[5, 60], [60, 58]]], "widths": [1.5, 4], "cap": "round",
-         "color": "#0a0"},
+        {
+            "type": "triangles",
+            "points": [[[2, 2], [10, 3], [4, 12]], [[12, 12], [20, 14], [14, 22]]],
+            "colors": ["#f00", "#0000ff80"],
+        },
+        {
+            "type": "lines",
+            "segments": [[[2, 40], [30, 50]], [[5, 60], [60, 58]]],
+            "widths": [1.5, 4],
+            "cap": "round",
+            "color": "#0a0",
+        },
         {"type": "text", "text": "Scene text", "size": 13, "at": [4, 54], "color": "#202020"},
     ]
     n = 0
     for edge_masks in EDGE_MASKS:
         for compositing in COMPOSITING:
             for background in (None, "#f0f0f0"):
-                scene = {"width": 64, "height": 64, "samples": samples, "edge_masks": edge_masks,
-                         "compositing": compositing, "items": items}
+                scene = {
+                    "width": 64,
+                    "height": 64,
+                    "samples": samples,
+                    "edge_masks": edge_masks,
+                    "compositing": compositing,
+                    "items": items,
+                }
                 if background:
                     scene["background"] = background
                 render_scene(scene)
                 n += 1
     render_scene({"width": 64, "height": 64, "samples": samples, "items": items}, tiling=False)
     for edge_masks in EDGE_MASKS:  # the masks alone (union of convex polygons)
-        polygon_masks([[(1.5, 1.25), (14.5, 3.0), (4.0, 13.75)], [(8, 8), (15, 9), (15, 15), (9, 14)]], 16, 16,
-                      samples=samples, edge_masks=edge_masks)
+        polygon_masks(
+            [[(1.5, 1.25), (14.5, 3.0), (4.0, 13.75)], [(8, 8), (15, 9), (15, 15), (9, 14)]],
+            16,
+            16,
+            samples=samples,
+            edge_masks=edge_masks,
+        )
     return n + 1 + len(EDGE_MASKS)
 
 
@@ -260,8 +322,10 @@ def warmup(samples=None, steps=None, stream=None) -> dict:
         if s not in names:
             raise ValueError(f"steps: got {s!r}, expected some of {names}")
     out = stream if stream is not None else sys.stderr
-    out.write(f"glyphmask warmup: {', '.join(steps)} at {' and '.join(map(str, samples))} samples "
-              f"(numba cache: {cache_dir()})\n")
+    out.write(
+        f"glyphmask warmup: {', '.join(steps)} at {' and '.join(map(str, samples))} samples "
+        f"(numba cache: {cache_dir()})\n"
+    )
     out.flush()
     t0 = time.perf_counter()
     report = []
@@ -274,13 +338,17 @@ def warmup(samples=None, steps=None, stream=None) -> dict:
                 fn(s)
                 k, dt = progress.compiled - before, time.perf_counter() - t
                 report.append((name, s, k, dt))
-                out.write(f"  {name} {s} samples: " + (f"compiled {k} kernels in {dt:.1f} s\n" if k else
-                                                        f"nothing to compile ({dt:.2f} s)\n"))
+                out.write(
+                    f"  {name} {s} samples: "
+                    + (f"compiled {k} kernels in {dt:.1f} s\n" if k else f"nothing to compile ({dt:.2f} s)\n")
+                )
                 out.flush()
     total = time.perf_counter() - t0
     if progress.compiled:
-        out.write(f"glyphmask warmup: compiled {progress.compiled} kernels in {total:.1f} s; later runs load "
-                  "them from the cache\n")
+        out.write(
+            f"glyphmask warmup: compiled {progress.compiled} kernels in {total:.1f} s; later runs load "
+            "them from the cache\n"
+        )
     else:
         out.write(f"glyphmask warmup: nothing to compile, every kernel is in the cache ({total:.1f} s)\n")
     out.flush()
@@ -288,6 +356,7 @@ def warmup(samples=None, steps=None, stream=None) -> dict:
 
 
 # -- command line ------------------------------------------------------------------------------------------
+
 
 def warmup_command(args) -> int:
     """``glyphmask warmup [--samples N ...] [--only STEP ...]``."""
@@ -300,8 +369,19 @@ def add_warmup_subcommand(subparsers) -> None:
     from . import config
 
     w = subparsers.add_parser("warmup", help="compile every kernel ahead of time (into numba's cache)")
-    w.add_argument("--samples", type=int, nargs="+", choices=list(config.SAMPLE_COUNTS), default=None,
-                   help="sample counts to compile for (default: all)")
-    w.add_argument("--only", nargs="+", choices=[s for s, _ in STEPS], default=None,
-                   help="only these paths (default: fill, text and scene)")
+    w.add_argument(
+        "--samples",
+        type=int,
+        nargs="+",
+        choices=list(config.SAMPLE_COUNTS),
+        default=None,
+        help="sample counts to compile for (default: all)",
+    )
+    w.add_argument(
+        "--only",
+        nargs="+",
+        choices=[s for s, _ in STEPS],
+        default=None,
+        help="only these paths (default: fill, text and scene)",
+    )
     w.set_defaults(run=warmup_command)

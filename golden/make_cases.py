@@ -33,13 +33,20 @@ def qp(x, y):
 
 # -- text -----------------------------------------------------------------------
 
+
 def _samples(font: str, size: int) -> str:
     if font == "NotoSansArabic-Regular":
         return "مرحبا بالعالم" if size <= 24 else ("مرحبا" if size <= 48 else "سلام")
     if font == "NotoSansDevanagari-Regular":
         return "नमस्ते दुनिया" if size <= 24 else ("नमस्ते" if size <= 48 else "क्षि")
-    return {8: "Hamburgefonstiv 0123 &@?", 11: "Hamburgefonstiv 0123", 16: "Hamburgefonstiv 01",
-            24: "Hamburgefonts", 48: "Ragfx", 96: "Ag"}[size]
+    return {
+        8: "Hamburgefonstiv 0123 &@?",
+        11: "Hamburgefonstiv 0123",
+        16: "Hamburgefonstiv 01",
+        24: "Hamburgefonts",
+        48: "Ragfx",
+        96: "Ag",
+    }[size]
 
 
 def _text_extent(item: dict) -> tuple[int, int]:
@@ -72,50 +79,141 @@ def text_cases() -> dict:
             second = dict(first, at=[q(2.37), q(first["at"][1] + lh + 0.61)])  # fractional origin
             out[f"{short}-{size:02d}px"] = _text_scene([first, second])
         out[f"{short}-multiline"] = _text_scene(
-            [{"type": "text", "text": _samples(font, 16) + "\n" + _samples(font, 11) + "\nline three",
-              "font": font, "size": 15, "at": [q(3.5), q(16.25)], "line_height": 1.2, "color": "#1a3360"}],
-            background="#ffffff")
-        para = ("The quick brown fox jumps over the lazy dog, twice." if short not in ("notosansarabic", "notosansdevanagari")
-                else _samples(font, 16) + " " + _samples(font, 11) + " " + _samples(font, 16))
+            [
+                {
+                    "type": "text",
+                    "text": _samples(font, 16) + "\n" + _samples(font, 11) + "\nline three",
+                    "font": font,
+                    "size": 15,
+                    "at": [q(3.5), q(16.25)],
+                    "line_height": 1.2,
+                    "color": "#1a3360",
+                }
+            ],
+            background="#ffffff",
+        )
+        para = (
+            "The quick brown fox jumps over the lazy dog, twice."
+            if short not in ("notosansarabic", "notosansdevanagari")
+            else _samples(font, 16) + " " + _samples(font, 11) + " " + _samples(font, 16)
+        )
         out[f"{short}-wrapped"] = _text_scene(
-            [{"type": "text", "text": para, "font": font, "size": 13, "at": [q(4.25), q(14.75)], "max_width": 110,
-              "align": "center" if len(out) % 2 else "right", "color": [40, 40, 40, 0.85]}], pad=6)
+            [
+                {
+                    "type": "text",
+                    "text": para,
+                    "font": font,
+                    "size": 13,
+                    "at": [q(4.25), q(14.75)],
+                    "max_width": 110,
+                    "align": "center" if len(out) % 2 else "right",
+                    "color": [40, 40, 40, 0.85],
+                }
+            ],
+            pad=6,
+        )
     out["dejavusans-translucent-on-dark"] = _text_scene(
-        [{"type": "text", "text": "Light on dark 123", "size": 18, "at": [q(3.75), 22], "color": "#ffffffb3"},
-         {"type": "text", "text": "spaced out", "size": 14, "at": [4, 44], "letter_spacing": 1.5,
-          "color": "#ffcc00"}], background="#202830")
+        [
+            {"type": "text", "text": "Light on dark 123", "size": 18, "at": [q(3.75), 22], "color": "#ffffffb3"},
+            {
+                "type": "text",
+                "text": "spaced out",
+                "size": 14,
+                "at": [4, 44],
+                "letter_spacing": 1.5,
+                "color": "#ffcc00",
+            },
+        ],
+        background="#202830",
+    )
     out["inter-over-shapes"] = _text_scene(
-        [{"type": "text", "text": "Text over colour", "font": "InterVariable", "size": 20, "at": [q(2.5), q(24.5)],
-          "color": "#0044aacc"}], pad=4)
-    out["inter-over-shapes"]["items"].insert(0, {"type": "triangle", "points": [[0, 0], [170, 6], [20, 34]],
-                                                 "color": "#ff880066"})
+        [
+            {
+                "type": "text",
+                "text": "Text over colour",
+                "font": "InterVariable",
+                "size": 20,
+                "at": [q(2.5), q(24.5)],
+                "color": "#0044aacc",
+            }
+        ],
+        pad=4,
+    )
+    out["inter-over-shapes"]["items"].insert(
+        0, {"type": "triangle", "points": [[0, 0], [170, 6], [20, 34]], "color": "#ff880066"}
+    )
     # Outline text (stroke_width, Pillow's meaning: the glyphs grown by the width, round joins, under the fill).
     # The SVG strokes the outline twice as wide with paint-order="stroke"; with an opaque fill over it that is
     # the same picture. Strokes stay above 1 px in SVG terms (tiny-skia draws thinner ones as hairlines).
     out["dejavusans-stroked"] = _text_scene(
-        [{"type": "text", "text": "Outline 1 px", "size": 16, "at": [3, 19], "color": "#ffffff", "stroke_width": 1,
-          "stroke_color": "#1d2b53"},
-         {"type": "text", "text": "Outline 2.5 px", "size": 24, "at": qp(4.37, 49.61), "color": "#ffd700",
-          "stroke_width": 2.5, "stroke_color": "#000000"}], pad=4, background="#8fa0b0")
+        [
+            {
+                "type": "text",
+                "text": "Outline 1 px",
+                "size": 16,
+                "at": [3, 19],
+                "color": "#ffffff",
+                "stroke_width": 1,
+                "stroke_color": "#1d2b53",
+            },
+            {
+                "type": "text",
+                "text": "Outline 2.5 px",
+                "size": 24,
+                "at": qp(4.37, 49.61),
+                "color": "#ffd700",
+                "stroke_width": 2.5,
+                "stroke_color": "#000000",
+            },
+        ],
+        pad=4,
+        background="#8fa0b0",
+    )
     out["cantarell-stroked-wide"] = _text_scene(
-        [{"type": "text", "text": "Rag&", "font": "Cantarell-Regular", "size": 44, "at": qp(6.25, 46.5),
-          "color": "#7e2553", "stroke_width": 4.5}], pad=6)
+        [
+            {
+                "type": "text",
+                "text": "Rag&",
+                "font": "Cantarell-Regular",
+                "size": 44,
+                "at": qp(6.25, 46.5),
+                "color": "#7e2553",
+                "stroke_width": 4.5,
+            }
+        ],
+        pad=6,
+    )
     out["inter-stroked-small"] = _text_scene(
-        [{"type": "text", "text": "Small outlined text 0123", "font": "InterVariable", "size": 11, "at": qp(2.5, 12.25),
-          "color": "#ffffff", "stroke_width": 0.75, "stroke_color": "#000000"}], background="#3a7d44")
+        [
+            {
+                "type": "text",
+                "text": "Small outlined text 0123",
+                "font": "InterVariable",
+                "size": 11,
+                "at": qp(2.5, 12.25),
+                "color": "#ffffff",
+                "stroke_width": 0.75,
+                "stroke_color": "#000000",
+            }
+        ],
+        background="#3a7d44",
+    )
     return out
 
 
 def glyph_cases() -> dict:
     out = {}
     for c in string.printable[:95]:  # 0x20..0x7e in string.printable's order
-        items = [{"type": "text", "text": c, "size": 16, "at": [3, 17]},
-                 {"type": "text", "text": c, "size": 16, "at": [q(25.3125), q(17.5625)]}]
+        items = [
+            {"type": "text", "text": c, "size": 16, "at": [3, 17]},
+            {"type": "text", "text": c, "size": 16, "at": [q(25.3125), q(17.5625)]},
+        ]
         out[f"u{ord(c):04x}"] = {"width": 48, "height": 24, "items": items}
     return dict(sorted(out.items()))
 
 
 # -- triangles and meshes ------------------------------------------------------------
+
 
 def _grid_mesh(nx, ny, x0, y0, dx, dy, jitter, seed):
     rnd = random.Random(seed)
@@ -138,9 +236,15 @@ def triangle_cases() -> dict:
     out = {}
     tri = lambda pts, color="#000": {"type": "triangle", "points": [qp(*p) for p in pts], "color": color}  # noqa: E731
     out["large"] = {"width": 64, "height": 64, "items": [tri([(2.3, 3.1), (61.7, 9.4), (13.2, 60.6)])]}
-    out["large-translucent-on-white"] = {"width": 64, "height": 64, "background": "#fff",
-                                        "items": [tri([(2.3, 3.1), (61.7, 9.4), (13.2, 60.6)], "#3366cc80"),
-                                                  tri([(60.1, 58.2), (5.5, 40.25), (50.3, 2.7)], "#cc330099")]}
+    out["large-translucent-on-white"] = {
+        "width": 64,
+        "height": 64,
+        "background": "#fff",
+        "items": [
+            tri([(2.3, 3.1), (61.7, 9.4), (13.2, 60.6)], "#3366cc80"),
+            tri([(60.1, 58.2), (5.5, 40.25), (50.3, 2.7)], "#cc330099"),
+        ],
+    }
     out["pixel-aligned"] = {"width": 24, "height": 24, "items": [tri([(2, 2), (22, 2), (2, 22)])]}
     out["half-pixel-aligned"] = {"width": 24, "height": 24, "items": [tri([(2.5, 2.5), (21.5, 2.5), (2.5, 21.5)])]}
     out["obtuse"] = {"width": 64, "height": 24, "items": [tri([(1.2, 20.3), (62.4, 21.9), (30.7, 3.3)], "#a0f")]}
@@ -149,8 +253,14 @@ def triangle_cases() -> dict:
     for k in range(24):
         cx, cy = 3 + (k % 6) * 5 + rnd.random(), 3 + (k // 6) * 5 + rnd.random()
         r = 0.15 + 0.1 * (k % 6)
-        tiny.append(tri([(cx + r * math.cos(a), cy + r * math.sin(a))
-                         for a in (rnd.random() * 6.28, rnd.random() * 6.28 + 2.1, rnd.random() * 6.28 + 4.2)]))
+        tiny.append(
+            tri(
+                [
+                    (cx + r * math.cos(a), cy + r * math.sin(a))
+                    for a in (rnd.random() * 6.28, rnd.random() * 6.28 + 2.1, rnd.random() * 6.28 + 4.2)
+                ]
+            )
+        )
     out["tiny"] = {"width": 32, "height": 24, "items": tiny}
     for width in (0.125, 0.5, 1.5):
         items = []
@@ -169,31 +279,70 @@ def triangle_cases() -> dict:
         items.append(tri(pts, col))
     out["random-translucent"] = {"width": 64, "height": 48, "background": "#f0f0f0", "items": items}
     v, t = _grid_mesh(6, 4, 3.25, 2.75, 9.5, 10.25, 5.0, 3)
-    out["mesh-union"] = {"width": 64, "height": 48, "items": [{"type": "mesh", "vertices": v, "triangles": t,
-                                                              "color": "#204080"}]}
+    out["mesh-union"] = {
+        "width": 64,
+        "height": 48,
+        "items": [{"type": "mesh", "vertices": v, "triangles": t, "color": "#204080"}],
+    }
     colors = [f"#{(37 * k) % 256:02x}{(91 * k + 40) % 256:02x}{(53 * k + 90) % 256:02x}" for k in range(len(t))]
-    out["mesh-colors"] = {"width": 64, "height": 48, "background": "#fff",
-                          "items": [{"type": "mesh", "vertices": v, "triangles": t, "colors": colors}]}
-    out["mesh-colors-samples"] = {"width": 64, "height": 48, "background": "#fff", "compositing": "samples",
-                                  "_golden": {"criteria": ["b"], "why": "samples compositing resolves shared edges "
-                                              "per sample (no background seams); tiny-skia composites each "
-                                              "triangle source-over, so its shared edges show seams"},
-                                  "items": [{"type": "mesh", "vertices": v, "triangles": t, "colors": colors}]}
-    out["mesh-64-samples"] = {"width": 64, "height": 48, "samples": 64,
-                              "items": [{"type": "mesh", "vertices": v, "triangles": t, "color": "#000"}]}
-    fan = [qp(32, 24)] + [qp(32 + 21 * math.cos(k * math.pi / 8), 24 + 21 * math.sin(k * math.pi / 8))
-                          for k in range(16)]
-    out["mesh-fan-translucent"] = {"width": 64, "height": 48, "background": "#fff",
-                                   "items": [{"type": "mesh", "vertices": fan,
-                                              "triangles": [[0, 1 + k, 1 + (k + 1) % 16] for k in range(16)],
-                                              "color": "#00806099"}]}
-    out["slope-quarter"] = {"width": 48, "height": 40, "_golden": {
-        "criteria": ["a"], "why": "known limitation, reported: edges of slope 1/4 or 4 run parallel to the rows of "
-        "the 16-sample rotated grid (atan(1/4)), whose samples then fall on 4 lines: 5 coverage levels, errors up "
-        "to 1/8, while tiny-skia's spans of integer-vertex edges are nearly exact here"},
-        "items": [tri([(1, 1), (15, 8), (3, 11)]), tri([(20, 3), (46, 24), (24, 37)], "#0058")]}
-    out["edge-masks-exact"] = {"width": 64, "height": 64, "edge_masks": "exact",
-                               "items": [tri([(2.3, 3.1), (61.7, 9.4), (13.2, 60.6)], "#800")]}
+    out["mesh-colors"] = {
+        "width": 64,
+        "height": 48,
+        "background": "#fff",
+        "items": [{"type": "mesh", "vertices": v, "triangles": t, "colors": colors}],
+    }
+    out["mesh-colors-samples"] = {
+        "width": 64,
+        "height": 48,
+        "background": "#fff",
+        "compositing": "samples",
+        "_golden": {
+            "criteria": ["b"],
+            "why": "samples compositing resolves shared edges "
+            "per sample (no background seams); tiny-skia composites each "
+            "triangle source-over, so its shared edges show seams",
+        },
+        "items": [{"type": "mesh", "vertices": v, "triangles": t, "colors": colors}],
+    }
+    out["mesh-64-samples"] = {
+        "width": 64,
+        "height": 48,
+        "samples": 64,
+        "items": [{"type": "mesh", "vertices": v, "triangles": t, "color": "#000"}],
+    }
+    fan = [qp(32, 24)] + [
+        qp(32 + 21 * math.cos(k * math.pi / 8), 24 + 21 * math.sin(k * math.pi / 8)) for k in range(16)
+    ]
+    out["mesh-fan-translucent"] = {
+        "width": 64,
+        "height": 48,
+        "background": "#fff",
+        "items": [
+            {
+                "type": "mesh",
+                "vertices": fan,
+                "triangles": [[0, 1 + k, 1 + (k + 1) % 16] for k in range(16)],
+                "color": "#00806099",
+            }
+        ],
+    }
+    out["slope-quarter"] = {
+        "width": 48,
+        "height": 40,
+        "_golden": {
+            "criteria": ["a"],
+            "why": "known limitation, reported: edges of slope 1/4 or 4 run parallel to the rows of "
+            "the 16-sample rotated grid (atan(1/4)), whose samples then fall on 4 lines: 5 coverage levels, errors up "
+            "to 1/8, while tiny-skia's spans of integer-vertex edges are nearly exact here",
+        },
+        "items": [tri([(1, 1), (15, 8), (3, 11)]), tri([(20, 3), (46, 24), (24, 37)], "#0058")],
+    }
+    out["edge-masks-exact"] = {
+        "width": 64,
+        "height": 64,
+        "edge_masks": "exact",
+        "items": [tri([(2.3, 3.1), (61.7, 9.4), (13.2, 60.6)], "#800")],
+    }
     return out
 
 
@@ -214,27 +363,61 @@ def line_cases() -> dict:
                 cx, cy = (k % 4 + 0.5) * cell + 0.3 * (k % 3), (k // 4 + 0.5) * cell + 0.2 * (k % 5)
                 dx, dy = 0.5 * length * math.cos(a), 0.5 * length * math.sin(a)
                 color = "#000" if k % 4 else "#1060c0a0"  # every fourth translucent
-                items.append({"type": "line", "from": qp(cx - dx, cy - dy), "to": qp(cx + dx, cy + dy),
-                              "width": width, "cap": cap, "color": color})
+                items.append(
+                    {
+                        "type": "line",
+                        "from": qp(cx - dx, cy - dy),
+                        "to": qp(cx + dx, cy + dy),
+                        "width": width,
+                        "cap": cap,
+                        "color": color,
+                    }
+                )
             sc = {"width": 4 * cell, "height": 4 * cell, "items": items}
             if width <= 1:
-                sc["_golden"] = {"criteria": ["b"], "why": "hairline (width <= 1 px): tiny-skia draws it with its "
-                                 "hairline algorithm, glyphmask as a 1 px wide stroke with alpha scaled by the width "
-                                 "(for width 1, at full alpha); compared against the exact stroke of the true width"}
+                sc["_golden"] = {
+                    "criteria": ["b"],
+                    "why": "hairline (width <= 1 px): tiny-skia draws it with its "
+                    "hairline algorithm, glyphmask as a 1 px wide stroke with alpha scaled by the width "
+                    "(for width 1, at full alpha); compared against the exact stroke of the true width",
+                }
             out[f"w{str(width).replace('.', 'p')}-{cap}"] = sc
     pts = [qp(6, 40), qp(20, 8), qp(34, 36), qp(50, 10), qp(58, 30)]
     for join in ("miter", "bevel", "round"):
-        out[f"polyline-{join}"] = {"width": 64, "height": 48, "items": [
-            {"type": "polyline", "points": pts, "width": 5, "join": join, "cap": "butt", "color": "#333"},
-            {"type": "polyline", "points": [qp(x, y + 2.5) for x, y in [(8, 44), (30, 42.5), (56, 45)]],
-             "width": 2.5, "join": join, "cap": "round", "color": "#c0306080"}]}
-    out["polyline-closed"] = {"width": 48, "height": 48, "items": [
-        {"type": "polyline", "points": [qp(8, 8), qp(40, 10), qp(36, 40), qp(10, 34)], "closed": True,
-         "width": 3.5, "join": "miter", "color": "#060"}]}
+        out[f"polyline-{join}"] = {
+            "width": 64,
+            "height": 48,
+            "items": [
+                {"type": "polyline", "points": pts, "width": 5, "join": join, "cap": "butt", "color": "#333"},
+                {
+                    "type": "polyline",
+                    "points": [qp(x, y + 2.5) for x, y in [(8, 44), (30, 42.5), (56, 45)]],
+                    "width": 2.5,
+                    "join": join,
+                    "cap": "round",
+                    "color": "#c0306080",
+                },
+            ],
+        }
+    out["polyline-closed"] = {
+        "width": 48,
+        "height": 48,
+        "items": [
+            {
+                "type": "polyline",
+                "points": [qp(8, 8), qp(40, 10), qp(36, 40), qp(10, 34)],
+                "closed": True,
+                "width": 3.5,
+                "join": "miter",
+                "color": "#060",
+            }
+        ],
+    }
     return out
 
 
 # -- paths --------------------------------------------------------------------------
+
 
 def _star(n, cx, cy, R, rule, rot=-90.0):
     """{n/2} star path, and its exact decomposition into non-overlapping contours for ``rule``."""
@@ -250,57 +433,111 @@ def _star(n, cx, cy, R, rule, rot=-90.0):
         pts = [p for k in range(n) for p in (outer[k], inner[k])]
         ref = "M" + " L".join(f"{x!r} {y!r}" for x, y in pts) + " Z"
     else:  # the points (winding 1); the centre has winding 2
-        ref = "".join(f"M{inner[k - 1][0]!r} {inner[k - 1][1]!r} L{outer[k][0]!r} {outer[k][1]!r} "
-                      f"L{inner[k][0]!r} {inner[k][1]!r} Z " for k in range(n))
+        ref = "".join(
+            f"M{inner[k - 1][0]!r} {inner[k - 1][1]!r} L{outer[k][0]!r} {outer[k][1]!r} "
+            f"L{inner[k][0]!r} {inner[k][1]!r} Z "
+            for k in range(n)
+        )
     return d, ref
 
 
 def _circle(cx, cy, r, sweep=1):
-    return (f"M{q(cx - r)} {q(cy)} A{q(r)} {q(r)} 0 1 {sweep} {q(cx + r)} {q(cy)} "
-            f"A{q(r)} {q(r)} 0 1 {sweep} {q(cx - r)} {q(cy)} Z")
+    return (
+        f"M{q(cx - r)} {q(cy)} A{q(r)} {q(r)} 0 1 {sweep} {q(cx + r)} {q(cy)} "
+        f"A{q(r)} {q(r)} 0 1 {sweep} {q(cx - r)} {q(cy)} Z"
+    )
 
 
 def path_cases() -> dict:
     out = {}
     P = lambda d, color="#000", rule="nonzero": {"type": "path", "d": d, "fill_rule": rule, "color": color}  # noqa
-    out["quadratic"] = {"width": 64, "height": 48, "items": [P(
-        "M4.25 40.5 Q16 2 32.5 24 T60.75 20.25 L58 44 Q30 30.5 4.25 40.5 Z")]}
-    out["cubic"] = {"width": 64, "height": 48, "items": [P(
-        "M3.5 24 C10 -6 28 50 36.25 20 S58 4 60.5 30 C50 46 20 46 3.5 24 Z", "#246")]}
-    out["cubic-loop-evenodd"] = {"width": 64, "height": 48, "items": [P(
-        "M6 40 C70 -20 -6 -20 58 40 Z", "#600", "evenodd")]}
+    out["quadratic"] = {
+        "width": 64,
+        "height": 48,
+        "items": [P("M4.25 40.5 Q16 2 32.5 24 T60.75 20.25 L58 44 Q30 30.5 4.25 40.5 Z")],
+    }
+    out["cubic"] = {
+        "width": 64,
+        "height": 48,
+        "items": [P("M3.5 24 C10 -6 28 50 36.25 20 S58 4 60.5 30 C50 46 20 46 3.5 24 Z", "#246")],
+    }
+    out["cubic-loop-evenodd"] = {
+        "width": 64,
+        "height": 48,
+        "items": [P("M6 40 C70 -20 -6 -20 58 40 Z", "#600", "evenodd")],
+    }
     out["circle-arcs"] = {"width": 48, "height": 48, "items": [P(_circle(24.3, 23.7, 19.6))]}
-    out["small-circles"] = {"width": 64, "height": 16, "items": [
-        P(_circle(4 + 7.5 * k + 0.37 * k, 8.2, 0.5 + 0.5 * k)) for k in range(8)]}
-    out["ring-hole-nonzero"] = {"width": 48, "height": 48, "items": [P(
-        _circle(24, 24, 20) + " " + _circle(24.5, 23.5, 11, sweep=0), "#0a5")]}
-    out["ring-hole-evenodd"] = {"width": 48, "height": 48, "items": [P(
-        _circle(24, 24, 20) + " " + _circle(24.5, 23.5, 11), "#0a5", "evenodd")]}
-    out["rect-holes"] = {"width": 64, "height": 40, "items": [P(
-        "M2.5 2.5 H61.5 V37.5 H2.5 Z M8 8 V20 H20 V8 Z M26.25 10.75 V30.25 H40.5 V10.75 Z "
-        "M46 6 V34 H56.125 V6 Z", "#333")]}
-    out["letter-like"] = {"width": 48, "height": 56, "items": [P(
-        "M6 52 L21 4 H28 L43 52 H35.5 L31.6 39.5 H17.4 L13.5 52 Z M19.5 32.5 H29.5 L24.5 15.5 Z", "#112")]}
+    out["small-circles"] = {
+        "width": 64,
+        "height": 16,
+        "items": [P(_circle(4 + 7.5 * k + 0.37 * k, 8.2, 0.5 + 0.5 * k)) for k in range(8)],
+    }
+    out["ring-hole-nonzero"] = {
+        "width": 48,
+        "height": 48,
+        "items": [P(_circle(24, 24, 20) + " " + _circle(24.5, 23.5, 11, sweep=0), "#0a5")],
+    }
+    out["ring-hole-evenodd"] = {
+        "width": 48,
+        "height": 48,
+        "items": [P(_circle(24, 24, 20) + " " + _circle(24.5, 23.5, 11), "#0a5", "evenodd")],
+    }
+    out["rect-holes"] = {
+        "width": 64,
+        "height": 40,
+        "items": [
+            P(
+                "M2.5 2.5 H61.5 V37.5 H2.5 Z M8 8 V20 H20 V8 Z M26.25 10.75 V30.25 H40.5 V10.75 Z "
+                "M46 6 V34 H56.125 V6 Z",
+                "#333",
+            )
+        ],
+    }
+    out["letter-like"] = {
+        "width": 48,
+        "height": 56,
+        "items": [P("M6 52 L21 4 H28 L43 52 H35.5 L31.6 39.5 H17.4 L13.5 52 Z M19.5 32.5 H29.5 L24.5 15.5 Z", "#112")],
+    }
     for n in (5, 7, 9):
         for rule in ("nonzero", "evenodd"):
             d, ref = _star(n, 32.25, 32.5, 28.5, rule)
-            out[f"star{n}-{rule}"] = {"width": 64, "height": 64,
-                                      "_golden": {"reference": {"d": ref, "fill_rule": "nonzero", "color": "#000"}},
-                                      "items": [P(d, "#000", rule)]}
-    out["overlap-translucent"] = {"width": 64, "height": 48, "background": "#fff", "items": [
-        P(_circle(22, 24, 16), "#ff000080"), P(_circle(40, 22, 17), "#0000ff80"), P(_circle(31, 30, 12), "#00aa0080")]}
-    out["thin-ring"] = {"width": 48, "height": 48, "items": [P(
-        _circle(24, 24, 18) + " " + _circle(24, 24, 17.8125), "#000", "evenodd")],
-        "_golden": {"criteria": ["b"], "why": "a 0.19 px ring: features thinner than 1/4 px vanish or alias in "
-                    "tiny-skia's quarter-pixel rows; glyphmask keeps about the true coverage",
-                    "reference": {"d": _circle(24, 24, 18) + " " + _circle(24, 24, 17.8125, sweep=0),
-                                  "fill_rule": "nonzero"}}}
-    out["thin-curves"] = {"width": 64, "height": 32, "items": [P(
-        "M2 28 C20 -4 44 36 62 4 L62 5.5 C44 37.5 20 -2.5 2 29.5 Z", "#000")]}
+            out[f"star{n}-{rule}"] = {
+                "width": 64,
+                "height": 64,
+                "_golden": {"reference": {"d": ref, "fill_rule": "nonzero", "color": "#000"}},
+                "items": [P(d, "#000", rule)],
+            }
+    out["overlap-translucent"] = {
+        "width": 64,
+        "height": 48,
+        "background": "#fff",
+        "items": [
+            P(_circle(22, 24, 16), "#ff000080"),
+            P(_circle(40, 22, 17), "#0000ff80"),
+            P(_circle(31, 30, 12), "#00aa0080"),
+        ],
+    }
+    out["thin-ring"] = {
+        "width": 48,
+        "height": 48,
+        "items": [P(_circle(24, 24, 18) + " " + _circle(24, 24, 17.8125), "#000", "evenodd")],
+        "_golden": {
+            "criteria": ["b"],
+            "why": "a 0.19 px ring: features thinner than 1/4 px vanish or alias in "
+            "tiny-skia's quarter-pixel rows; glyphmask keeps about the true coverage",
+            "reference": {"d": _circle(24, 24, 18) + " " + _circle(24, 24, 17.8125, sweep=0), "fill_rule": "nonzero"},
+        },
+    }
+    out["thin-curves"] = {
+        "width": 64,
+        "height": 32,
+        "items": [P("M2 28 C20 -4 44 36 62 4 L62 5.5 C44 37.5 20 -2.5 2 29.5 Z", "#000")],
+    }
     return out
 
 
 # -- clipping -------------------------------------------------------------------------
+
 
 def clipping_cases() -> dict:
     out = {}
@@ -310,30 +547,64 @@ def clipping_cases() -> dict:
     out["triangle-right"] = {"width": W, "height": H, "items": [tri([(53.3, 4.2), (19.4, 17.1), (46.2, 29.7)])]}
     out["triangle-top"] = {"width": W, "height": H, "items": [tri([(4.2, -12.3), (20.1, 18.6), (35.7, -7.2)])]}
     out["triangle-bottom"] = {"width": W, "height": H, "items": [tri([(4.2, 43.3), (21.1, 12.4), (35.7, 39.2)])]}
-    out["triangle-all-edges"] = {"width": W, "height": H, "items": [tri([(-30.1, -20.3), (90.2, 8.7), (-10.4, 70.6)],
-                                                                        "#33669980")]}
-    out["circle-corners"] = {"width": W, "height": H, "items": [
-        {"type": "path", "d": "M-9 0 A9.25 9.25 0 1 1 9 0 A9.25 9.25 0 1 1 -9 0 Z", "color": "#a00"},
-        {"type": "path", "d": "M31 32 A9.25 9.25 0 1 1 49 32 A9.25 9.25 0 1 1 31 32 Z", "color": "#0a0"},
-        {"type": "path", "d": "M31 0 A9.25 9.25 0 1 1 49 0 A9.25 9.25 0 1 1 31 0 Z", "color": "#00a"},
-        {"type": "path", "d": "M-9 32 A9.25 9.25 0 1 1 9 32 A9.25 9.25 0 1 1 -9 32 Z", "color": "#aa0"}]}
-    out["lines-crossing"] = {"width": W, "height": H, "items": [
-        {"type": "line", "from": qp(-5.3, 10.2), "to": qp(45.7, 14.9), "width": 4, "cap": "round"},
-        {"type": "line", "from": qp(12.2, -6.1), "to": qp(25.3, 40.4), "width": 6, "cap": "square", "color": "#0608"},
-        {"type": "line", "from": qp(-3, 30), "to": qp(43, 2), "width": 2.5, "cap": "butt", "color": "#800"}]}
-    out["paths-far-outside"] = {"width": W, "height": H, "items": [
-        {"type": "path", "d": "M-5000 -4000 L5000 -3000 L20.5 16.25 Z", "color": "#000"},
-        {"type": "path", "d": "M-3000 5000 C-100 20 300 20 6000 5000 Z", "color": "#00f8"}]}
+    out["triangle-all-edges"] = {
+        "width": W,
+        "height": H,
+        "items": [tri([(-30.1, -20.3), (90.2, 8.7), (-10.4, 70.6)], "#33669980")],
+    }
+    out["circle-corners"] = {
+        "width": W,
+        "height": H,
+        "items": [
+            {"type": "path", "d": "M-9 0 A9.25 9.25 0 1 1 9 0 A9.25 9.25 0 1 1 -9 0 Z", "color": "#a00"},
+            {"type": "path", "d": "M31 32 A9.25 9.25 0 1 1 49 32 A9.25 9.25 0 1 1 31 32 Z", "color": "#0a0"},
+            {"type": "path", "d": "M31 0 A9.25 9.25 0 1 1 49 0 A9.25 9.25 0 1 1 31 0 Z", "color": "#00a"},
+            {"type": "path", "d": "M-9 32 A9.25 9.25 0 1 1 9 32 A9.25 9.25 0 1 1 -9 32 Z", "color": "#aa0"},
+        ],
+    }
+    out["lines-crossing"] = {
+        "width": W,
+        "height": H,
+        "items": [
+            {"type": "line", "from": qp(-5.3, 10.2), "to": qp(45.7, 14.9), "width": 4, "cap": "round"},
+            {
+                "type": "line",
+                "from": qp(12.2, -6.1),
+                "to": qp(25.3, 40.4),
+                "width": 6,
+                "cap": "square",
+                "color": "#0608",
+            },
+            {"type": "line", "from": qp(-3, 30), "to": qp(43, 2), "width": 2.5, "cap": "butt", "color": "#800"},
+        ],
+    }
+    out["paths-far-outside"] = {
+        "width": W,
+        "height": H,
+        "items": [
+            {"type": "path", "d": "M-5000 -4000 L5000 -3000 L20.5 16.25 Z", "color": "#000"},
+            {"type": "path", "d": "M-3000 5000 C-100 20 300 20 6000 5000 Z", "color": "#00f8"},
+        ],
+    }
     v, t = _grid_mesh(4, 3, -7.3, -5.6, 14.2, 14.7, 4.0, 11)
-    out["mesh-crossing"] = {"width": W, "height": H, "items": [{"type": "mesh", "vertices": v, "triangles": t,
-                                                               "color": "#552200"}]}
-    out["text-crossing"] = {"width": 60, "height": 24, "items": [
-        {"type": "text", "text": "Clipped text", "size": 20, "at": [q(-7.5), q(13.25)]},
-        {"type": "text", "text": "edges", "size": 20, "at": [q(30.5), q(30.5)], "color": "#0057"}]}
+    out["mesh-crossing"] = {
+        "width": W,
+        "height": H,
+        "items": [{"type": "mesh", "vertices": v, "triangles": t, "color": "#552200"}],
+    }
+    out["text-crossing"] = {
+        "width": 60,
+        "height": 24,
+        "items": [
+            {"type": "text", "text": "Clipped text", "size": 20, "at": [q(-7.5), q(13.25)]},
+            {"type": "text", "text": "edges", "size": 20, "at": [q(30.5), q(30.5)], "color": "#0057"},
+        ],
+    }
     return out
 
 
 # -- colour glyphs (drawn by render_text: golden/README.md, glyphmask.golden.cases.TextCase) -------------
+
 
 def color_cases() -> dict:
     """COLR v1 and v0 test fonts (tests/data, tools/gen_color_fonts.py), the bundled Noto Color Emoji and the
@@ -341,26 +612,44 @@ def color_cases() -> dict:
     COLR glyphs whose paints resvg does not draw are left out: sweep gradients (g), composite modes
     (n-r), the foreground at half alpha (u); repeating gradients (c, f) too, whose wraps are colour jumps
     a float rounding puts on either side of a pixel centre."""
-    fonts = {"colr1": ("tests/data/colr1.ttf", "abdehijklmst"), "colr0": ("tests/data/colr0.ttf", "AB"),
-             "emoji": ("NotoColorEmoji", "🍎👍🌈🔥🎉🚀"), "cbdt": ("tests/data/cbdt.ttf", "😀🍎")}
+    fonts = {
+        "colr1": ("tests/data/colr1.ttf", "abdehijklmst"),
+        "colr0": ("tests/data/colr0.ttf", "AB"),
+        "emoji": ("NotoColorEmoji", "🍎👍🌈🔥🎉🚀"),
+        "cbdt": ("tests/data/cbdt.ttf", "😀🍎"),
+    }
     out = {}
     for key, (font, text) in fonts.items():
         for size, at in ((40, (4, 44)), (17, (q(3.25), q(20.5625)))):
             w = math.ceil(len(text) * size * (1.3 if key in ("emoji", "cbdt") else 1.05)) + 8
-            out[f"{key}-{size}px"] = {"width": w, "height": math.ceil(size * 1.45), "background": "#ffffff",
-                                      "render_text": {"text": text, "font": font, "size": size, "at": list(at),
-                                                      "color": "#000000"},
-                                      "_golden": {"criteria": ["a"], "why": "colour glyphs: no exact reference"}}
-            if key == "cbdt":   # the 109 ppem PNGs shrunk 2.7x and 6.4x: two resampling filters
-                out[f"{key}-{size}px"]["_golden"].update(tolerance={"max_diff": 128}, why=(
-                    "colour glyphs: no exact reference. Bitmap: glyphmask low-passes (Lanczos widened by the "
-                    "reduction), resvg interpolates a few source pixels; at an internal edge of contrast C through "
-                    "a pixel's middle they differ by up to C/2 = 128"))
+            out[f"{key}-{size}px"] = {
+                "width": w,
+                "height": math.ceil(size * 1.45),
+                "background": "#ffffff",
+                "render_text": {"text": text, "font": font, "size": size, "at": list(at), "color": "#000000"},
+                "_golden": {"criteria": ["a"], "why": "colour glyphs: no exact reference"},
+            }
+            if key == "cbdt":  # the 109 ppem PNGs shrunk 2.7x and 6.4x: two resampling filters
+                out[f"{key}-{size}px"]["_golden"].update(
+                    tolerance={"max_diff": 128},
+                    why=(
+                        "colour glyphs: no exact reference. Bitmap: glyphmask low-passes (Lanczos widened by the "
+                        "reduction), resvg interpolates a few source pixels; at an internal edge of contrast C through "
+                        "a pixel's middle they differ by up to C/2 = 128"
+                    ),
+                )
     return out
 
 
-TOPICS = {"text": text_cases, "glyphs": glyph_cases, "triangles": triangle_cases, "lines": line_cases,
-          "paths": path_cases, "clipping": clipping_cases, "color": color_cases}
+TOPICS = {
+    "text": text_cases,
+    "glyphs": glyph_cases,
+    "triangles": triangle_cases,
+    "lines": line_cases,
+    "paths": path_cases,
+    "clipping": clipping_cases,
+    "color": color_cases,
+}
 
 
 def build_cases(root: str = HERE) -> list[str]:

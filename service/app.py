@@ -45,9 +45,17 @@ log = logging.getLogger("glyphmask.service")
 #: GET images are pure functions of their URL (the ETag covers the library version and font bytes).
 IMMUTABLE = "public, max-age=31536000, immutable"
 
-_CODES = {400: "bad_request", 404: "not_found", 405: "method_not_allowed", 406: "not_acceptable",
-          408: "request_timeout", 413: "body_too_large", 415: "unsupported_media_type", 422: "invalid_field",
-          503: "unavailable"}
+_CODES = {
+    400: "bad_request",
+    404: "not_found",
+    405: "method_not_allowed",
+    406: "not_acceptable",
+    408: "request_timeout",
+    413: "body_too_large",
+    415: "unsupported_media_type",
+    422: "invalid_field",
+    503: "unavailable",
+}
 
 #: The render endpoints this module answers itself, with their methods.
 RENDER_ROUTES = {"/v1/text": ("GET", "HEAD", "POST"), "/v1/scene": ("POST",)}
@@ -65,6 +73,7 @@ class _ClientGone(Exception):
 
 # -- renders: a bounded pool whose slots are held by running renders ---------------------------------------
 
+
 class RenderPool:
     """At most ``threads`` renders run at once, each under a CancelToken with the request's deadline.
 
@@ -80,8 +89,8 @@ class RenderPool:
         self._executor = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="glyphmask-render")
         self._slots = _Slots(threads)
         self._lock = threading.Lock()
-        self.running = 0      # renders executing now (what the slots count)
-        self.cancelled = 0    # renders that ended by cancellation
+        self.running = 0  # renders executing now (what the slots count)
+        self.cancelled = 0  # renders that ended by cancellation
 
     async def run(self, fn: Callable, deadline: float, receive=None):
         """``fn()`` in a render thread; TimeoutError at ``deadline`` (loop time), _ClientGone on disconnect."""
@@ -128,8 +137,9 @@ class RenderPool:
         if gone is not None:
             waits.add(gone)
         try:
-            done, _ = await asyncio.wait(waits, timeout=max(0.0, deadline - loop.time()),
-                                         return_when=asyncio.FIRST_COMPLETED)
+            done, _ = await asyncio.wait(
+                waits, timeout=max(0.0, deadline - loop.time()), return_when=asyncio.FIRST_COMPLETED
+            )
         except BaseException:
             token.cancel()
             raise
@@ -201,6 +211,7 @@ async def _disconnected(receive) -> None:
 
 # -- the app -------------------------------------------------------------------------------------------
 
+
 class GlyphmaskApp(FastAPI):
     """FastAPI plus the render endpoints, HEAD for every GET route, bounded metrics and no unhandled 500."""
 
@@ -222,8 +233,11 @@ class GlyphmaskApp(FastAPI):
                 engine = Engine(self.settings)
                 engine.warm_up()
                 self.engine = engine
-                log.info("glyphmask service ready: %d fonts, warm-up %.2fs", len(engine.fonts.fonts),
-                         time.perf_counter() - t0)
+                log.info(
+                    "glyphmask service ready: %d fonts, warm-up %.2fs",
+                    len(engine.fonts.fonts),
+                    time.perf_counter() - t0,
+                )
             return self.engine
 
     async def get_engine(self) -> Engine:
@@ -269,9 +283,12 @@ class GlyphmaskApp(FastAPI):
                     raise  # a half-sent answer: the server must close this connection
             else:
                 # Answered here and not re-raised, so the server keeps the connection for the next request.
-                await _send(watch, 500, _json_body("internal_error",
-                                                   "internal error (logged on the server); please report it"),
-                            {"content-type": "application/json"})
+                await _send(
+                    watch,
+                    500,
+                    _json_body("internal_error", "internal error (logged on the server); please report it"),
+                    {"content-type": "application/json"},
+                )
         finally:
             self.metrics.observe(route or "unmatched", scope["method"], state["status"], time.perf_counter() - t0)
 
@@ -283,8 +300,12 @@ class GlyphmaskApp(FastAPI):
         try:
             if method not in RENDER_ROUTES[path]:
                 allow = ", ".join(RENDER_ROUTES[path])
-                raise _HTTPError(405, "method_not_allowed", f"{method} {path}: method not allowed; allowed: {allow}",
-                                 {"allow": allow})
+                raise _HTTPError(
+                    405,
+                    "method_not_allowed",
+                    f"{method} {path}: method not allowed; allowed: {allow}",
+                    {"allow": allow},
+                )
             engine = self.engine or await self.get_engine()
             deadline = loop.time() + self.settings.render_timeout  # waiting for a slot counts, start-up does not
             if path == "/v1/text":
@@ -298,21 +319,32 @@ class GlyphmaskApp(FastAPI):
                 body = await self._body(scope, receive)
                 await self._scene(engine, body, scope, receive, send, deadline)
         except ServiceError as e:
-            await _send(send, e.status, _json_body(e.code, e.detail), {"content-type": "application/json",
-                                                                       **getattr(e, "headers", {})})
+            await _send(
+                send,
+                e.status,
+                _json_body(e.code, e.detail),
+                {"content-type": "application/json", **getattr(e, "headers", {})},
+            )
         except TimeoutError:
             self.metrics.inc("glyphmask_render_timeouts_total")
             t = self.settings.render_timeout
-            await _send(send, 503, _json_body("render_timeout", f"render: took longer than the {t:g} s allowed; "
-                                              "ask for a smaller image or fewer items"),
-                        {"content-type": "application/json", "retry-after": "1"})
+            await _send(
+                send,
+                503,
+                _json_body(
+                    "render_timeout",
+                    f"render: took longer than the {t:g} s allowed; ask for a smaller image or fewer items",
+                ),
+                {"content-type": "application/json", "retry-after": "1"},
+            )
 
     async def _body(self, scope, receive) -> bytes:
         limit = self.settings.max_body_bytes
         for k, v in scope.get("headers", ()):
             if k == b"content-length" and (not v.isdigit() or int(v) > limit):
-                raise _HTTPError(413, "body_too_large",
-                                 f"body: {v.decode('latin-1')[:20]} bytes; at most {limit} are accepted")
+                raise _HTTPError(
+                    413, "body_too_large", f"body: {v.decode('latin-1')[:20]} bytes; at most {limit} are accepted"
+                )
         chunks, seen = [], 0
         loop = asyncio.get_running_loop()
         end = loop.time() + self.settings.body_timeout
@@ -320,8 +352,9 @@ class GlyphmaskApp(FastAPI):
             try:
                 msg = await asyncio.wait_for(receive(), max(0.0, end - loop.time()))
             except asyncio.TimeoutError:
-                raise _HTTPError(408, "request_timeout", f"body: not received within {self.settings.body_timeout:g} "
-                                 "s") from None
+                raise _HTTPError(
+                    408, "request_timeout", f"body: not received within {self.settings.body_timeout:g} s"
+                ) from None
             if msg["type"] == "http.disconnect":
                 raise _ClientGone
             chunk = msg.get("body", b"")
@@ -348,31 +381,44 @@ class GlyphmaskApp(FastAPI):
         body = engine.results.get(etag)
         if body is None and scope["method"] == "HEAD":
             # Answered before rendering: the headers a GET would send, less Content-Length (RFC 9110 9.3.2).
-            return await _send(send, 200, None, {**headers, "content-type": MEDIA_TYPES[p.fmt],
-                                                 "x-glyphmask-cache": "miss"})
+            return await _send(
+                send, 200, None, {**headers, "content-type": MEDIA_TYPES[p.fmt], "x-glyphmask-cache": "miss"}
+            )
         cached = body is not None
         if not cached:
             inline = p.variations is None and p.work <= self.settings.inline_work
             body = await self._work(lambda: engine.render_text(p), deadline, receive, inline)
             engine.results.put(etag, body)  # only an answered render reaches here: abandoned ones are dropped
             self.metrics.inc("glyphmask_renders_total")
-        await _send(send, 200, body, {**headers, "content-type": MEDIA_TYPES[p.fmt],
-                                      "x-glyphmask-cache": "hit" if cached else "miss",
-                                      "x-glyphmask-origin": body.origin_header()})
+        await _send(
+            send,
+            200,
+            body,
+            {
+                **headers,
+                "content-type": MEDIA_TYPES[p.fmt],
+                "x-glyphmask-cache": "hit" if cached else "miss",
+                "x-glyphmask-origin": body.origin_header(),
+            },
+        )
 
     async def _scene(self, engine: Engine, body: bytes, scope, receive, send, deadline) -> None:
         fmt = _query_format(scope["query_string"])
         big = len(body) > self.settings.offload_bytes
-        etag = (await self.pool.run(lambda: engine.scene_etag(body, fmt), deadline, receive) if big
-                else engine.scene_etag(body, fmt))
+        etag = (
+            await self.pool.run(lambda: engine.scene_etag(body, fmt), deadline, receive)
+            if big
+            else engine.scene_etag(body, fmt)
+        )
         headers = {"etag": etag, "cache-control": "no-store", "content-type": MEDIA_TYPES[fmt]}
         out = engine.results.get(etag)
         if out is not None:
             return await _send(send, 200, out, {**headers, "x-glyphmask-cache": "hit"})
         # Parse, validate and render in one trip off the loop, whatever the body's size: a small body can
         # still hold text items whose layout takes milliseconds.
-        out = await self.pool.run(lambda: engine.render_scene(engine.load_scene(parse_json(body)), fmt),
-                                  deadline, receive)
+        out = await self.pool.run(
+            lambda: engine.render_scene(engine.load_scene(parse_json(body)), fmt), deadline, receive
+        )
         engine.results.put(etag, out)
         self.metrics.inc("glyphmask_renders_total")
         await _send(send, 200, out, {**headers, "x-glyphmask-cache": "miss"})
@@ -421,9 +467,15 @@ async def _send(send, status: int, body: bytes | None, headers: dict) -> None:
 
 # -- OpenAPI: the render endpoints, described from the engine's field table -------------------------------
 
+
 def _field_schema(f) -> dict:
-    base = {"str": {"type": "string"}, "number": {"type": "number"}, "int": {"type": "integer"},
-            "bool": {"type": "boolean"}, "pairs": {"type": "string"}}
+    base = {
+        "str": {"type": "string"},
+        "number": {"type": "number"},
+        "int": {"type": "integer"},
+        "bool": {"type": "boolean"},
+        "pairs": {"type": "string"},
+    }
     if f.kind == "choice":
         schema = {"enum": list(f.choices), "type": "integer" if isinstance(f.choices[0], int) else "string"}
     else:
@@ -436,31 +488,66 @@ def _field_schema(f) -> dict:
 
 
 def _render_paths() -> dict:
-    image = {"200": {"description": "the image", "content": {"image/png": {}, "image/webp": {}}},
-             "422": {"description": "an invalid field (JSON error body)"},
-             "503": {"description": "the render took longer than allowed"}}
-    params = [{"name": f.name, "in": "query", "required": f.name == "text", "description": f.description,
-               "schema": _field_schema(f)} for f in TEXT_FIELDS]
+    image = {
+        "200": {"description": "the image", "content": {"image/png": {}, "image/webp": {}}},
+        "422": {"description": "an invalid field (JSON error body)"},
+        "503": {"description": "the render took longer than allowed"},
+    }
+    params = [
+        {
+            "name": f.name,
+            "in": "query",
+            "required": f.name == "text",
+            "description": f.description,
+            "schema": _field_schema(f),
+        }
+        for f in TEXT_FIELDS
+    ]
     props = {f.name: {**_field_schema(f), "description": f.description} for f in TEXT_FIELDS}
     for name in ("features", "variations"):
         props[name] = {"anyOf": [{"type": "string"}, {"type": "object"}], "description": props[name]["description"]}
     text_body = {"type": "object", "properties": props, "required": ["text"], "additionalProperties": False}
-    scene_body = {"type": "object", "required": ["width", "height"], "description": "a scene in the scene format",
-                  "properties": {"width": {"type": "integer"}, "height": {"type": "integer"},
-                                 "items": {"type": "array", "items": {"type": "object"}}}}
+    scene_body = {
+        "type": "object",
+        "required": ["width", "height"],
+        "description": "a scene in the scene format",
+        "properties": {
+            "width": {"type": "integer"},
+            "height": {"type": "integer"},
+            "items": {"type": "array", "items": {"type": "object"}},
+        },
+    }
     return {
         "/v1/text": {
-            "get": {"summary": "Render text (cacheable URL)", "operationId": "get_text", "parameters": params,
-                    "responses": {**image, "304": {"description": "not modified"}}},
-            "post": {"summary": "Render text (JSON body)", "operationId": "post_text",
-                     "requestBody": {"required": True, "content": {"application/json": {"schema": text_body}}},
-                     "responses": image}},
+            "get": {
+                "summary": "Render text (cacheable URL)",
+                "operationId": "get_text",
+                "parameters": params,
+                "responses": {**image, "304": {"description": "not modified"}},
+            },
+            "post": {
+                "summary": "Render text (JSON body)",
+                "operationId": "post_text",
+                "requestBody": {"required": True, "content": {"application/json": {"schema": text_body}}},
+                "responses": image,
+            },
+        },
         "/v1/scene": {
-            "post": {"summary": "Render a scene (triangles, meshes, lines, paths, text)", "operationId": "post_scene",
-                     "parameters": [{"name": "format", "in": "query", "required": False,
-                                     "schema": {"enum": ["png", "webp"], "type": "string", "default": "png"}}],
-                     "requestBody": {"required": True, "content": {"application/json": {"schema": scene_body}}},
-                     "responses": image}},
+            "post": {
+                "summary": "Render a scene (triangles, meshes, lines, paths, text)",
+                "operationId": "post_scene",
+                "parameters": [
+                    {
+                        "name": "format",
+                        "in": "query",
+                        "required": False,
+                        "schema": {"enum": ["png", "webp"], "type": "string", "default": "png"},
+                    }
+                ],
+                "requestBody": {"required": True, "content": {"application/json": {"schema": scene_body}}},
+                "responses": image,
+            }
+        },
     }
 
 
@@ -479,9 +566,15 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
         await asyncio.get_running_loop().run_in_executor(None, a.start)
         yield  # the render pool outlives a lifespan: idle threads end with the process
 
-    app = GlyphmaskApp(settings, title="glyphmask", version=glyphmask.__version__, lifespan=lifespan,
-                       docs_url=None, redoc_url=None,  # the stock docs pages load assets from a CDN
-                       description="Text and scene rendering over coverage bitmasks.")
+    app = GlyphmaskApp(
+        settings,
+        title="glyphmask",
+        version=glyphmask.__version__,
+        lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,  # the stock docs pages load assets from a CDN
+        description="Text and scene rendering over coverage bitmasks.",
+    )
     app.state.settings, app.state.metrics = settings, app.metrics
 
     def openapi() -> dict:
@@ -499,9 +592,16 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError):
-        return JSONResponse({"error": "invalid_field", "detail": "; ".join(
-            f"{'.'.join(str(p) for p in e.get('loc', ()) if p != 'query')}: {e.get('msg')}" for e in exc.errors()[:10])},
-            status_code=422)
+        return JSONResponse(
+            {
+                "error": "invalid_field",
+                "detail": "; ".join(
+                    f"{'.'.join(str(p) for p in e.get('loc', ()) if p != 'query')}: {e.get('msg')}"
+                    for e in exc.errors()[:10]
+                ),
+            },
+            status_code=422,
+        )
 
     @app.exception_handler(StarletteHTTPException)
     async def _http_error(request: Request, exc: StarletteHTTPException):
@@ -511,8 +611,11 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
         elif exc.status_code == 405:
             allow = (getattr(exc, "headers", None) or {}).get("Allow", "")
             detail = f"{request.method} {request.url.path}: method not allowed; allowed: {allow}"
-        return JSONResponse({"error": _CODES.get(exc.status_code, "error"), "detail": detail},
-                            status_code=exc.status_code, headers=getattr(exc, "headers", None))
+        return JSONResponse(
+            {"error": _CODES.get(exc.status_code, "error"), "detail": detail},
+            status_code=exc.status_code,
+            headers=getattr(exc, "headers", None),
+        )
 
     @app.get("/v1/fonts", summary="Fonts served")
     async def fonts() -> dict:
@@ -541,29 +644,42 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
 def _gauges(app: GlyphmaskApp) -> dict[str, Any]:
     """Point-in-time values: every cache of the process, the budget they share, renders running."""
     values: dict[str, Any] = {
-        "glyphmask_renders_running": ("gauge", "Renders executing now (what the render limit counts).",
-                                      app.pool.running),
+        "glyphmask_renders_running": (
+            "gauge",
+            "Renders executing now (what the render limit counts).",
+            app.pool.running,
+        ),
         "glyphmask_renders_cancelled_total": ("counter", "Renders stopped by their cancel token.", app.pool.cancelled),
-        "glyphmask_cache_memory_budget_bytes": ("gauge", "The one byte budget all caches share.",
-                                                app.settings.cache_memory_bytes),
+        "glyphmask_cache_memory_budget_bytes": (
+            "gauge",
+            "The one byte budget all caches share.",
+            app.settings.cache_memory_bytes,
+        ),
     }
     eng = app.engine
     if eng is None:
         return values
     rows = eng.cache_stats()
-    for metric, col, kind, help_ in (("hits_total", 1, "counter", "Lookups answered from the cache."),
-                                     ("misses_total", 2, "counter", "Lookups that missed."),
-                                     ("evictions_total", 3, "counter", "Entries evicted."),
-                                     ("entries", 4, "gauge", "Entries held."),
-                                     ("bytes", 5, "gauge", "Bytes held (estimated when stored)."),
-                                     ("max_bytes", 6, "gauge", "Byte bound.")):
+    for metric, col, kind, help_ in (
+        ("hits_total", 1, "counter", "Lookups answered from the cache."),
+        ("misses_total", 2, "counter", "Lookups that missed."),
+        ("evictions_total", 3, "counter", "Entries evicted."),
+        ("entries", 4, "gauge", "Entries held."),
+        ("bytes", 5, "gauge", "Bytes held (estimated when stored)."),
+        ("max_bytes", 6, "gauge", "Byte bound."),
+    ):
         values[f"glyphmask_cache_{metric}"] = (kind, help_, {("cache", r[0]): r[col] for r in rows})
     values["glyphmask_cache_memory_bytes"] = ("gauge", "Bytes held by all caches together.", sum(r[5] for r in rows))
     # The two caches every dashboard asks for, under their long-standing names.
     for name, key in (("glyph", "service.glyphs"), ("result", "service.results")):
         row = next(r for r in rows if r[0] == key)
-        for metric, col, kind in (("hits_total", 1, "counter"), ("misses_total", 2, "counter"),
-                                  ("evictions_total", 3, "counter"), ("entries", 4, "gauge"), ("bytes", 5, "gauge")):
+        for metric, col, kind in (
+            ("hits_total", 1, "counter"),
+            ("misses_total", 2, "counter"),
+            ("evictions_total", 3, "counter"),
+            ("entries", 4, "gauge"),
+            ("bytes", 5, "gauge"),
+        ):
             values[f"glyphmask_{name}_cache_{metric}"] = (kind, f"{name} cache {metric}.", row[col])
     return values
 

@@ -77,16 +77,21 @@ def _properties(s: dict[str, Any]) -> str:
     rows = "".join(
         f"<tr><td><code>{escape(k)}</code>{' <span class=req>required</span>' if k in required else ''}</td>"
         f"<td>{_type(v)}</td><td>{_default(v)}</td><td>{escape(v.get('description', ''))}</td></tr>"
-        for k, v in props.items())
-    more = "<p>Other keys are passed on and checked by the library.</p>" if s.get("additionalProperties") is True else ""
+        for k, v in props.items()
+    )
+    more = (
+        "<p>Other keys are passed on and checked by the library.</p>" if s.get("additionalProperties") is True else ""
+    )
     return f"<table><tr><th>field</th><th>type</th><th>default</th><th>description</th></tr>{rows}</table>{more}"
 
 
 def _operation(path: str, method: str, op: dict[str, Any], schemas: dict[str, Any]) -> str:
     anchor = escape(f"{method}-{path}")
-    out = [f'<details class="op" open id="{anchor}"><summary><span class="method {method}">{method.upper()}</span>'
-           f'<span class="path">{escape(path)}</span><span class="summary">{escape(op.get("summary", ""))}</span>'
-           "</summary><div>"]
+    out = [
+        f'<details class="op" open id="{anchor}"><summary><span class="method {method}">{method.upper()}</span>'
+        f'<span class="path">{escape(path)}</span><span class="summary">{escape(op.get("summary", ""))}</span>'
+        "</summary><div>"
+    ]
     if op.get("description"):
         out.append(f"<p>{escape(op['description'])}</p>")
     params = op.get("parameters", [])
@@ -96,9 +101,12 @@ def _operation(path: str, method: str, op: dict[str, Any], schemas: dict[str, An
             f"</td><td>{escape(p.get('in', ''))}</td><td>{_type(p.get('schema', {}))}</td>"
             f"<td>{_default(p.get('schema', {}))}</td>"
             f"<td>{escape(p.get('description') or p.get('schema', {}).get('description', ''))}</td></tr>"
-            for p in params)
-        out.append("<h3>Parameters</h3><table><tr><th>name</th><th>in</th><th>type</th><th>default</th>"
-                   f"<th>description</th></tr>{rows}</table>")
+            for p in params
+        )
+        out.append(
+            "<h3>Parameters</h3><table><tr><th>name</th><th>in</th><th>type</th><th>default</th>"
+            f"<th>description</th></tr>{rows}</table>"
+        )
     body = op.get("requestBody")
     if body:
         for media, content in body.get("content", {}).items():
@@ -111,7 +119,8 @@ def _operation(path: str, method: str, op: dict[str, Any], schemas: dict[str, An
     rows = "".join(
         f"<tr><td><code>{escape(code)}</code></td><td>{escape(r.get('description', ''))}</td>"
         f"<td>{', '.join(f'<code>{escape(m)}</code>' for m in r.get('content', {}))}</td></tr>"
-        for code, r in op.get("responses", {}).items())
+        for code, r in op.get("responses", {}).items()
+    )
     out.append(f"<h3>Responses</h3><table><tr><th>status</th><th>description</th><th>content</th></tr>{rows}</table>")
     out.append("</div></details>")
     return "".join(out)
@@ -122,17 +131,25 @@ def docs_html(spec: dict[str, Any]) -> str:
     info = spec.get("info", {})
     schemas = spec.get("components", {}).get("schemas", {})
     title = escape(f"{info.get('title', 'API')} {info.get('version', '')}".strip())
-    ops = [_operation(path, m, item[m], schemas)
-           for path, item in spec.get("paths", {}).items() for m in _METHODS if m in item]
-    models = "".join(f'<h3 id="schema-{escape(name)}">{escape(name)}</h3>'
-                     f"<p>{escape(s.get('description', ''))}</p>{_properties(s)}" for name, s in schemas.items())
-    return (f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{title} API</title>'
-            '<link rel="icon" href="data:,">'
-            f'<meta name="viewport" content="width=device-width, initial-scale=1"><style>{_CSS}</style></head>'
-            f"<body><h1>{title}</h1><p>{escape(info.get('description', ''))}</p>"
-            '<p>OpenAPI document: <a href="/openapi.json">/openapi.json</a> (OpenAPI '
-            f"{escape(str(spec.get('openapi', '')))}) · <a href=\"/\">playground</a></p>"
-            f"<h2>Endpoints</h2>{''.join(ops)}{'<h2>Schemas</h2>' + models if models else ''}</body></html>")
+    ops = [
+        _operation(path, m, item[m], schemas)
+        for path, item in spec.get("paths", {}).items()
+        for m in _METHODS
+        if m in item
+    ]
+    models = "".join(
+        f'<h3 id="schema-{escape(name)}">{escape(name)}</h3><p>{escape(s.get("description", ""))}</p>{_properties(s)}'
+        for name, s in schemas.items()
+    )
+    return (
+        f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{title} API</title>'
+        '<link rel="icon" href="data:,">'
+        f'<meta name="viewport" content="width=device-width, initial-scale=1"><style>{_CSS}</style></head>'
+        f"<body><h1>{title}</h1><p>{escape(info.get('description', ''))}</p>"
+        '<p>OpenAPI document: <a href="/openapi.json">/openapi.json</a> (OpenAPI '
+        f'{escape(str(spec.get("openapi", "")))}) · <a href="/">playground</a></p>'
+        f"<h2>Endpoints</h2>{''.join(ops)}{'<h2>Schemas</h2>' + models if models else ''}</body></html>"
+    )
 
 
 def add_docs(app: FastAPI) -> None:

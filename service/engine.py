@@ -29,8 +29,20 @@ from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_fea
 
 from .settings import Settings
 
-__all__ = ["ServiceError", "FontSet", "ServedFont", "Engine", "PreparedText", "MEDIA_TYPES", "TEXT_FIELDS",
-           "parse_text_query", "parse_text_json", "parse_json", "text_work", "scene_work"]
+__all__ = [
+    "ServiceError",
+    "FontSet",
+    "ServedFont",
+    "Engine",
+    "PreparedText",
+    "MEDIA_TYPES",
+    "TEXT_FIELDS",
+    "parse_text_query",
+    "parse_text_json",
+    "parse_json",
+    "text_work",
+    "scene_work",
+]
 
 log = logging.getLogger("glyphmask.service")
 
@@ -60,17 +72,18 @@ def _bad(field: str, value, expected: str, *, got: str | None = None, code: str 
 
 # -- text fields: one table for parsing, validation ranges live in Settings ------------------------------
 
+
 @dataclass(frozen=True)
 class TextField:
     name: str
-    kind: str             # "str", "number", "int", "bool", "choice", "pairs"
+    kind: str  # "str", "number", "int", "bool", "choice", "pairs"
     default: Any
     description: str
     choices: tuple = ()
-    note: str = ""        # said after "expected ..." when a value is refused
+    note: str = ""  # said after "expected ..." when a value is refused
 
 
-_D = {f.name: f.default for f in dataclasses.fields(TextOptions)}   # the library's defaults are the service's
+_D = {f.name: f.default for f in dataclasses.fields(TextOptions)}  # the library's defaults are the service's
 
 TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("text", "str", None, "the text; \\n starts a new line; at most 10,000 characters by default"),
@@ -87,28 +100,49 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("padding", "int", _D["padding"], "px around the ink box"),
     TextField("features", "pairs", None, "OpenType features, e.g. liga=0,tnum (POST: also an object)"),
     TextField("variations", "pairs", None, "axis values (wght=700) or a named instance (Bold); POST: also an object"),
-    TextField("direction", "choice", _D["direction"], "base direction, ltr or rtl (default: from the text); vertical text "
-              "is not supported", ("ltr", "rtl"), "vertical text is not supported"),
+    TextField(
+        "direction",
+        "choice",
+        _D["direction"],
+        "base direction, ltr or rtl (default: from the text); vertical text is not supported",
+        ("ltr", "rtl"),
+        "vertical text is not supported",
+    ),
     TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
     TextField("samples", "choice", _D["samples"], "samples per pixel", (16, 64)),
     TextField("gamma", "number", _D["gamma"], "coverage gamma, 0.1..10; > 1 thickens"),
     TextField("linear", "bool", _D["linear"], "blend in linear light instead of sRGB values"),
-    TextField("stroke_width", "number", _D["stroke_width"], "outline text: the glyphs grown by this many px "
-                                                           "(0..256, to 1/64 px), round joins, drawn under the fill "
-                                                           "(Pillow's stroke_width)"),
+    TextField(
+        "stroke_width",
+        "number",
+        _D["stroke_width"],
+        "outline text: the glyphs grown by this many px "
+        "(0..256, to 1/64 px), round joins, drawn under the fill "
+        "(Pillow's stroke_width)",
+    ),
     TextField("stroke_color", "str", _D["stroke_color"], "CSS hex colour of the outline (default: color)"),
-    TextField("anchor", "choice", _D["anchor"], "Pillow's text anchor: horizontal l/m/r then vertical a/t/m/s/b/d "
-                                                "(la, mm, rs, ...), the point of the text placed at x, y; the "
-                                                "response header X-Glyphmask-Origin is its pixel position in the "
-                                                "image", tuple(h + v for h in ANCHOR_X for v in ANCHOR_Y)),
-    TextField("x", "number", None, "x of the anchor point on the canvas, px (with y, width and height; default: "
-                                   "the layout's own placement)"),
+    TextField(
+        "anchor",
+        "choice",
+        _D["anchor"],
+        "Pillow's text anchor: horizontal l/m/r then vertical a/t/m/s/b/d "
+        "(la, mm, rs, ...), the point of the text placed at x, y; the "
+        "response header X-Glyphmask-Origin is its pixel position in the "
+        "image",
+        tuple(h + v for h in ANCHOR_X for v in ANCHOR_Y),
+    ),
+    TextField(
+        "x",
+        "number",
+        None,
+        "x of the anchor point on the canvas, px (with y, width and height; default: the layout's own placement)",
+    ),
     TextField("y", "number", None, "y of the anchor point on the canvas, px (with x, width and height)"),
     TextField("palette", "int", _D["palette"], "CPAL palette of colour fonts (COLR); one a font lacks reads as 0"),
     TextField("format", "choice", "png", "image format", ("png", "webp")),
 )
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
-_KEY_FIELDS = tuple(n for n in TextOptions.fields() if n not in ("font", "fallback"))   # in ETags (fonts by name)
+_KEY_FIELDS = tuple(n for n in TextOptions.fields() if n not in ("font", "fallback"))  # in ETags (fonts by name)
 _MAX_STR = 200  # every string field but text
 _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
@@ -139,16 +173,23 @@ def _check_type(f: TextField, v):
     """A JSON value of the field's type (None: the default), else 422 naming the field."""
     if v is None:
         return f.default
-    ok = {"str": lambda: isinstance(v, str),
-          "number": lambda: isinstance(v, (int, float)) and not isinstance(v, bool),
-          "int": lambda: isinstance(v, int) and not isinstance(v, bool),
-          "bool": lambda: isinstance(v, bool),
-          "choice": lambda: not isinstance(v, bool) and v in f.choices,
-          "pairs": lambda: isinstance(v, (str, dict))}[f.kind]()
+    ok = {
+        "str": lambda: isinstance(v, str),
+        "number": lambda: isinstance(v, (int, float)) and not isinstance(v, bool),
+        "int": lambda: isinstance(v, int) and not isinstance(v, bool),
+        "bool": lambda: isinstance(v, bool),
+        "choice": lambda: not isinstance(v, bool) and v in f.choices,
+        "pairs": lambda: isinstance(v, (str, dict)),
+    }[f.kind]()
     if not ok:
-        expected = {"str": "a string", "number": "a number", "int": "an integer", "bool": "true or false",
-                    "choice": "one of " + ", ".join(map(repr, f.choices)),
-                    "pairs": "a string like TAG=VALUE,... or an object"}[f.kind]
+        expected = {
+            "str": "a string",
+            "number": "a number",
+            "int": "an integer",
+            "bool": "true or false",
+            "choice": "one of " + ", ".join(map(repr, f.choices)),
+            "pairs": "a string like TAG=VALUE,... or an object",
+        }[f.kind]
         raise _bad(f.name, v, expected + (f" ({f.note})" if f.note else ""))
     if isinstance(v, str) and f.name != "text" and len(v) > _MAX_STR:
         raise _bad(f.name, v, f"at most {_MAX_STR}", got=f"{len(v)} characters")
@@ -168,8 +209,13 @@ def parse_text_query(query_string: bytes | str) -> dict:
     if isinstance(query_string, bytes):
         query_string = query_string.decode("latin-1")
     try:
-        pairs = urllib.parse.parse_qsl(query_string, keep_blank_values=True, strict_parsing=False,
-                                       errors="strict", max_num_fields=len(TEXT_FIELDS) * 2)
+        pairs = urllib.parse.parse_qsl(
+            query_string,
+            keep_blank_values=True,
+            strict_parsing=False,
+            errors="strict",
+            max_num_fields=len(TEXT_FIELDS) * 2,
+        )
     except ValueError as e:  # too many fields, or bytes that are not UTF-8
         raise _invalid(f"query: {e}") from None
     fields = {}
@@ -208,8 +254,9 @@ def parse_json(body: bytes):
     try:
         return json.loads(body, parse_constant=_no_constant, parse_int=_bounded_int)
     except json.JSONDecodeError as e:
-        raise ServiceError(422, "invalid_json", f"body: not valid JSON ({e.msg} at line {e.lineno} column "
-                           f"{e.colno})") from None
+        raise ServiceError(
+            422, "invalid_json", f"body: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})"
+        ) from None
     except UnicodeDecodeError:
         raise ServiceError(422, "invalid_json", "body: not valid JSON (expected UTF-8 text)") from None
     except RecursionError:
@@ -220,24 +267,30 @@ def parse_json(body: bytes):
 
 # -- fonts -----------------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class ServedFont:
-    name: str          # file stem: the name clients use
+    name: str  # file stem: the name clients use
     family: str
     style: str
-    font: Font         # loaded once, default variation location
-    path: str          # server side only; never sent to clients
+    font: Font  # loaded once, default variation location
+    path: str  # server side only; never sent to clients
 
     @property
     def digest(self) -> str:
         return self.font.identity[0]
 
     def describe(self) -> dict:
-        return {"name": self.name, "family": self.family, "style": self.style,
-                "num_glyphs": self.font.num_glyphs,
-                "axes": [{"tag": a.tag, "name": a.name, "min": a.min, "default": a.default, "max": a.max}
-                         for a in self.font.axes],
-                "named_instances": [i.name for i in getattr(self.font, "named_instances", ())]}
+        return {
+            "name": self.name,
+            "family": self.family,
+            "style": self.style,
+            "num_glyphs": self.font.num_glyphs,
+            "axes": [
+                {"tag": a.tag, "name": a.name, "min": a.min, "default": a.default, "max": a.max} for a in self.font.axes
+            ],
+            "named_instances": [i.name for i in getattr(self.font, "named_instances", ())],
+        }
 
 
 class FontSet:
@@ -262,22 +315,29 @@ class FontSet:
         if not fonts:
             raise RuntimeError(f"no usable fonts in {self.folder} (set GLYPHMASK_FONTS to a folder of fonts)")
         self.fonts = fonts
-        self._index = FontIndex(fonts)   # the library's look-up: stem, then family preferring regular
+        self._index = FontIndex(fonts)  # the library's look-up: stem, then family preferring regular
         self.default = self._index.find(default) or fonts[0]
-        self._chains: dict[tuple, tuple] = {}   # fallback chains, one per served font (a handful)
+        self._chains: dict[tuple, tuple] = {}  # fallback chains, one per served font (a handful)
         # What every text render may depend on (fallback fonts included): part of each ETag.
         self.digest = hashlib.blake2b("".join(f.digest for f in fonts).encode(), digest_size=8).hexdigest()
         sizes = {f.path: 2 * Path(f.path).stat().st_size for f in fonts}
-        self.variants = LRUCache("service.font_variants", max_bytes=variant_bytes,
-                                 sizeof=lambda f: sizes.get(str(getattr(f, "path", "")), 1 << 20))
+        self.variants = LRUCache(
+            "service.font_variants",
+            max_bytes=variant_bytes,
+            sizeof=lambda f: sizes.get(str(getattr(f, "path", "")), 1 << 20),
+        )
 
     def find(self, name: str | None) -> ServedFont:
         if name is None or name == "":
             return self.default
         f = self._index.find(name) if isinstance(name, str) else None
         if f is None:
-            raise ServiceError(404, "unknown_font", f"font: {str(name)[:100]!r} is not served; "
-                               f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)")
+            raise ServiceError(
+                404,
+                "unknown_font",
+                f"font: {str(name)[:100]!r} is not served; "
+                f"available: {', '.join(f.name for f in self.fonts)} (see GET /v1/fonts)",
+            )
         return f
 
     def fallback(self, served: ServedFont, emoji: str) -> tuple:
@@ -323,8 +383,10 @@ def _etag(*parts) -> str:
 
 # -- work estimates: what a request may cost, known before any of it is done ------------------------------
 
-def text_work(text: str, size: float, samples: int, width: int | None, height: int | None,
-              stroke_width: float = 0.0) -> int:
+
+def text_work(
+    text: str, size: float, samples: int, width: int | None, height: int | None, stroke_width: float = 0.0
+) -> int:
     """Sample-pixels a text render may touch: each distinct character's raster (size^2 x samples) plus
     each instance's draw (size^2), both clipped to the canvas when its size is given, plus the canvas.
     Outline text adds each distinct character's stroked raster (glyphstroke.stroke_work: it grows with the
@@ -341,7 +403,7 @@ def text_work(text: str, size: float, samples: int, width: int | None, height: i
         area = min(area, canvas)
     glyphs = len(set(text) - {"\n", " "})
     work = glyphs * area * samples + len(text) * area + (canvas or 0)
-    if stroke_width > 0:   # the raster is whole however little is visible; draws are clipped to the canvas
+    if stroke_width > 0:  # the raster is whole however little is visible; draws are clipped to the canvas
         grown = (size + 2 * stroke_width) ** 2
         work += glyphs * stroke_work(size, stroke_width, samples) + len(text) * min(grown, canvas or grown)
     return int(work)
@@ -353,6 +415,7 @@ def scene_work(scene) -> int:
 
 
 # -- the engine ------------------------------------------------------------------------------------------
+
 
 class RenderedText(bytes):
     """An encoded text image (the response body, as cached) with ``origin``: the anchor point's pixel position
@@ -397,7 +460,9 @@ class Engine:
         self.results = LRUCache("service.results", max_bytes=results, sizeof=len)
         self.glyph_cache = GlyphCache(int(budget * CACHE_SHARES["glyphs"]), name="service.glyphs")
         self.fonts = FontSet(settings.fonts, settings.default_font, int(budget * CACHE_SHARES["font_variants"]))
-        self._fit_library_caches(budget - results - sum(int(budget * CACHE_SHARES[k]) for k in ("glyphs", "font_variants")))
+        self._fit_library_caches(
+            budget - results - sum(int(budget * CACHE_SHARES[k]) for k in ("glyphs", "font_variants"))
+        )
 
     def _fit_library_caches(self, rest: int) -> None:
         """Resize the library's byte-bounded caches to share ``rest`` in proportion to their own bounds."""
@@ -424,25 +489,36 @@ class Engine:
         for served in self.fonts.fonts:
             try:
                 colorglyphs.warm(served.font)
-            except FontError as e:   # its colour glyphs are drawn from outlines (and reported) instead
+            except FontError as e:  # its colour glyphs are drawn from outlines (and reported) instead
                 log.warning("font %s: colour tables unreadable: %s", served.name, e)
         for samples in (16, 64):
             for fmt in MEDIA_TYPES:
                 self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
-            self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "stroke_width": 1,
-                                                "stroke_color": "#f00"}))
-        items = [{"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
-                 {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
-                 {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
-                 {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 0.5, "join": "round"},
-                 {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"},
-                 {"type": "text", "text": "a", "size": 4}]
+            self.render_text(
+                self.prepare_text({"text": "Hi", "samples": samples, "stroke_width": 1, "stroke_color": "#f00"})
+            )
+        items = [
+            {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
+            {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
+            {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
+            {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 0.5, "join": "round"},
+            {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"},
+            {"type": "text", "text": "a", "size": 4},
+        ]
         try:  # every kernel variant a scene can select: samples x compositing x edge masks
             for samples in (16, 64):
                 for comp in ("source-over", "samples"):
                     for em in ("table", "exact"):
-                        scene = self.load_scene({"width": 4, "height": 4, "samples": samples, "compositing": comp,
-                                                 "edge_masks": em, "items": items})
+                        scene = self.load_scene(
+                            {
+                                "width": 4,
+                                "height": 4,
+                                "samples": samples,
+                                "compositing": comp,
+                                "edge_masks": em,
+                                "items": items,
+                            }
+                        )
                         self.render_scene(scene, "png")
         except ServiceError as e:
             log.warning("scene warm-up failed, /v1/scene may be slow or unavailable: %s", e.detail)
@@ -465,43 +541,76 @@ class Engine:
             if v[name] is not None and not 1 <= v[name] <= s.max_side:
                 raise _bad(name, v[name], f"an integer in 1..{s.max_side} (px)")
         if v["width"] and v["height"] and v["width"] * v["height"] > s.max_pixels:
-            raise _bad("width x height", None, f"at most {s.max_pixels} px in all", got=f"{v['width']}x{v['height']} px")
+            raise _bad(
+                "width x height", None, f"at most {s.max_pixels} px in all", got=f"{v['width']}x{v['height']} px"
+            )
         if not 0 <= v["padding"] <= s.max_side:
             raise _bad("padding", v["padding"], f"an integer in 0..{s.max_side} (px)")
         # Text is normalised to NFC so canonically equal strings share a cache entry (HarfBuzz shapes them alike).
         text = unicodedata.normalize("NFC", text)
         if not 0 <= v["stroke_width"] <= config.MAX_STROKE_WIDTH:
-            raise _bad("stroke_width", v["stroke_width"], f"a number of px in 0..{config.MAX_STROKE_WIDTH:g}",
-                       got=f"{v['stroke_width']:g}")
+            raise _bad(
+                "stroke_width",
+                v["stroke_width"],
+                f"a number of px in 0..{config.MAX_STROKE_WIDTH:g}",
+                got=f"{v['stroke_width']:g}",
+            )
         work = text_work(text, size, v["samples"], v["width"], v["height"], v["stroke_width"])
         if work > s.max_work:
             stroked = v["stroke_width"] > 0
-            raise _bad(f"text x size x samples{' x stroke_width' if stroked else ''}", None,
-                       f"at most {s.max_work:.3g} (shorter text, a smaller size, 16 samples"
-                       f"{', a thinner stroke' if stroked else ''}, or a width and height that clip it)",
-                       got=f"about {work:.3g} sample-pixels of work", code="over_budget")
+            raise _bad(
+                f"text x size x samples{' x stroke_width' if stroked else ''}",
+                None,
+                f"at most {s.max_work:.3g} (shorter text, a smaller size, 16 samples"
+                f"{', a thinner stroke' if stroked else ''}, or a width and height that clip it)",
+                got=f"about {work:.3g} sample-pixels of work",
+                code="over_budget",
+            )
         served = self.fonts.find(v["font"])
         try:
             variations = parse_variations(v["variations"])
             font = self.fonts.variant(served, variations)
-            opts = text_options(   # checked once per distinct set of fields, not per request
-                font=served.font if font is None else font, size=size, color=v["color"],
-                background=v["background"] or None, width=v["width"], height=v["height"], max_width=v["max_width"],
-                align=v["align"], line_height=v["line_height"], letter_spacing=v["letter_spacing"],
-                padding=v["padding"], features=tuple(parse_features(v["features"]).items()), direction=v["direction"],
-                language=v["language"] or None, samples=v["samples"], gamma=v["gamma"], linear=v["linear"],
-                stroke_width=v["stroke_width"], stroke_color=v["stroke_color"] or None,
-                origin=self._check_position(v), anchor=v["anchor"], palette=v["palette"],
-                fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else ())
+            opts = text_options(  # checked once per distinct set of fields, not per request
+                font=served.font if font is None else font,
+                size=size,
+                color=v["color"],
+                background=v["background"] or None,
+                width=v["width"],
+                height=v["height"],
+                max_width=v["max_width"],
+                align=v["align"],
+                line_height=v["line_height"],
+                letter_spacing=v["letter_spacing"],
+                padding=v["padding"],
+                features=tuple(parse_features(v["features"]).items()),
+                direction=v["direction"],
+                language=v["language"] or None,
+                samples=v["samples"],
+                gamma=v["gamma"],
+                linear=v["linear"],
+                stroke_width=v["stroke_width"],
+                stroke_color=v["stroke_color"] or None,
+                origin=self._check_position(v),
+                anchor=v["anchor"],
+                palette=v["palette"],
+                fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else (),
+            )
         except ValueError as e:
             raise _invalid(str(e)) from None
         # The key: what decides the pixels, normalised ("#000" and "#000000ff", {"liga": False} and "liga=0"
         # are one image); fonts by served name, variations and the served set's digest.
         key = {k: getattr(opts, k) for k in _KEY_FIELDS}
-        key.update(text=text, font=served.name, variations=variations, fonts=self.fonts.digest,
-                   fallback=s.fallback, format=v["format"])
-        return PreparedText(_etag("text", key), text, opts, v["format"], work, served,
-                            variations if font is None else None)
+        key.update(
+            text=text,
+            font=served.name,
+            variations=variations,
+            fonts=self.fonts.digest,
+            fallback=s.fallback,
+            format=v["format"],
+        )
+        return PreparedText(
+            _etag("text", key), text, opts, v["format"], work, served, variations if font is None else None
+        )
 
     def _check_position(self, v: dict):
         """(x, y) of the anchor point on a fixed canvas, or None; 422 naming the field otherwise."""
@@ -509,8 +618,12 @@ class Engine:
         if x is None and y is None:
             return None
         if x is None or y is None:
-            raise _bad("y" if x is not None else "x", None, "x and y together (the anchor point's position on "
-                       "the canvas, px)", got="nothing")
+            raise _bad(
+                "y" if x is not None else "x",
+                None,
+                "x and y together (the anchor point's position on the canvas, px)",
+                got="nothing",
+            )
         if v["width"] is None or v["height"] is None:
             raise _bad("x, y", None, "with width and height (a position on a fixed canvas)", got=f"({x:g}, {y:g})")
         lim = self.settings.max_side
@@ -522,8 +635,13 @@ class Engine:
     def _check_output(self, width: int, height: int, what: str) -> None:
         s = self.settings
         if width > s.max_side or height > s.max_side or width * height > s.max_pixels:
-            raise _bad(what, None, f"at most {s.max_side} px per side and {s.max_pixels} px in all (pass max_width "
-                       "to wrap, or a smaller size)", got=f"a {width}x{height} px image")
+            raise _bad(
+                what,
+                None,
+                f"at most {s.max_side} px per side and {s.max_pixels} px in all (pass max_width "
+                "to wrap, or a smaller size)",
+                got=f"a {width}x{height} px image",
+            )
 
     def _precheck_text(self, text: str, opts: TextOptions) -> None:
         """Refuse oversized output from the layout alone, before any pixel is allocated."""
@@ -574,8 +692,13 @@ class Engine:
         self._check_output(scene.width, scene.height, "width x height")
         work = scene_work(scene)
         if work > s.max_work:
-            raise _bad("items", None, f"at most {s.max_work:.3g}", code="over_budget",
-                       got=f"about {work:.3g} sample-pixels of work (items x covered area x samples)")
+            raise _bad(
+                "items",
+                None,
+                f"at most {s.max_work:.3g}",
+                code="over_budget",
+                got=f"about {work:.3g} sample-pixels of work (items x covered area x samples)",
+            )
         return scene
 
     def render_scene(self, scene, fmt: str) -> bytes:
@@ -592,6 +715,7 @@ def _scene_loader() -> Callable:
     try:
         from glyphmask.scene import load_scene
     except Exception as e:  # ImportError, or an error inside a module being written
-        raise ServiceError(503, "scenes_unavailable",
-                           f"scene rendering is not available in this build ({type(e).__name__})") from None
+        raise ServiceError(
+            503, "scenes_unavailable", f"scene rendering is not available in this build ({type(e).__name__})"
+        ) from None
     return load_scene

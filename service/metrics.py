@@ -61,11 +61,15 @@ class Metrics:
 
     def snapshot(self) -> dict:
         with self._lock:
-            return {"requests": [[*k, n] for k, n in self._requests.items()],
-                    "hist": {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
-                    "counters": dict(self.counters),
-                    "values": {k: [kind, h, [[list(l), n] for l, n in v.items()] if isinstance(v, dict) else v]
-                               for k, (kind, h, v) in self._values().items()}}
+            return {
+                "requests": [[*k, n] for k, n in self._requests.items()],
+                "hist": {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
+                "counters": dict(self.counters),
+                "values": {
+                    k: [kind, h, [[list(l), n] for l, n in v.items()] if isinstance(v, dict) else v]
+                    for k, (kind, h, v) in self._values().items()
+                },
+            }
 
     def publish(self) -> None:
         if self.shared is None:
@@ -86,7 +90,7 @@ class Metrics:
     def peers(self) -> list[dict]:
         """The latest snapshots of the other live workers."""
         out = []
-        for f in (self.shared.glob("*.json") if self.shared is not None else ()):
+        for f in self.shared.glob("*.json") if self.shared is not None else ():
             try:
                 pid = int(f.stem)
                 if pid == os.getpid():
@@ -120,11 +124,16 @@ class Metrics:
 
     def render(self, values: dict, peers: list[dict] = ()) -> str:
         """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
-        out = ["# HELP glyphmask_http_requests_total HTTP requests by route template, method and status.",
-               "# TYPE glyphmask_http_requests_total counter"]
+        out = [
+            "# HELP glyphmask_http_requests_total HTTP requests by route template, method and status.",
+            "# TYPE glyphmask_http_requests_total counter",
+        ]
         with self._lock:
-            requests, hists, counters = dict(self._requests), {r: [list(c), t, n] for r, (c, t, n) in
-                                                                self._hist.items()}, dict(self.counters)
+            requests, hists, counters = (
+                dict(self._requests),
+                {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
+                dict(self.counters),
+            )
         values = dict(values)
         for p in peers:  # sum the other workers in
             for route, method, status, n in p.get("requests", ()):
@@ -149,8 +158,10 @@ class Metrics:
                     values[name] = (kind, help_, mine + v)
         for (route, method, status), n in sorted(requests.items()):
             out.append(f"glyphmask_http_requests_total{_labels(route=route, method=method, status=status)} {n}")
-        out += ["# HELP glyphmask_http_request_duration_seconds Request latency, first byte of the answer.",
-                "# TYPE glyphmask_http_request_duration_seconds histogram"]
+        out += [
+            "# HELP glyphmask_http_request_duration_seconds Request latency, first byte of the answer.",
+            "# TYPE glyphmask_http_request_duration_seconds histogram",
+        ]
         for route, (counts, total, n) in sorted(hists.items()):
             acc = 0
             for bound, c in zip((*BUCKETS, float("inf")), counts):

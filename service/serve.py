@@ -35,8 +35,10 @@ MAX_CONNECTIONS = 1000
 
 def _bad_request(msg: str) -> bytes:
     body = json.dumps({"error": "bad_request", "detail": f"request: {msg} (malformed HTTP)"}).encode()
-    return (b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/json\r\nconnection: close\r\n"
-            b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+    return (
+        b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/json\r\nconnection: close\r\n"
+        b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body
+    )
 
 
 try:  # uvicorn's httptools protocol, answering malformed requests in the service's JSON error form
@@ -65,15 +67,21 @@ def warm_kernels() -> None:
 def _warm_before_workers(workers: int) -> None:
     """Compile the kernels once, in a child process (so that this supervisor does not keep them in memory),
     before ``workers`` processes start and load them from the cache."""
-    r = subprocess.run([sys.executable, "-c", f"from {__package__}.serve import warm_kernels; warm_kernels()"],
-                       env=dict(os.environ))
+    r = subprocess.run(
+        [sys.executable, "-c", f"from {__package__}.serve import warm_kernels; warm_kernels()"], env=dict(os.environ)
+    )
     if r.returncode:
-        print(f"glyphmask serve: warming the kernels before {workers} workers failed (exit status {r.returncode}); "
-              "each worker compiles what it needs", file=sys.stderr, flush=True)
+        print(
+            f"glyphmask serve: warming the kernels before {workers} workers failed (exit status {r.returncode}); "
+            "each worker compiles what it needs",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
-def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None,
-        log_level: str = "info") -> int:
+def run(
+    host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None, log_level: str = "info"
+) -> int:
     """Serve ``glyphmask.service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
     try:
         import uvicorn
@@ -94,10 +102,17 @@ def run(host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str 
 
         os.environ.setdefault("GLYPHMASK_METRICS_DIR", tempfile.mkdtemp(prefix="glyphmask-metrics-"))
         _warm_before_workers(workers)
-    uvicorn.run("glyphmask.service.app:app", host=host, port=port, workers=workers, log_level=log_level,
-                access_log=False,  # /metrics counts requests; a log line each would cost more than a cached render
-                http=JSONErrorHttpTools or "auto", timeout_keep_alive=KEEP_ALIVE_S,
-                limit_concurrency=MAX_CONNECTIONS)
+    uvicorn.run(
+        "glyphmask.service.app:app",
+        host=host,
+        port=port,
+        workers=workers,
+        log_level=log_level,
+        access_log=False,  # /metrics counts requests; a log line each would cost more than a cached render
+        http=JSONErrorHttpTools or "auto",
+        timeout_keep_alive=KEEP_ALIVE_S,
+        limit_concurrency=MAX_CONNECTIONS,
+    )
     return 0
 
 

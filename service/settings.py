@@ -71,7 +71,7 @@ class Settings:
     max_pixels: int = 16 * 1024 * 1024
     max_scene_items: int = 100_000
     max_body_bytes: int = 8 * 1024 * 1024
-    max_work: int = 2 ** 31
+    max_work: int = 2**31
     render_timeout: float = 10.0
     render_threads: int = 0
     inline_work: int = 0

@@ -28,10 +28,12 @@ def running_server(env: dict | None = None, argv=None, start_timeout: float = 18
     """Start the server (``argv(port)``, default ``glyphmask serve``), wait for /healthz, yield (port, proc);
     stop it with uvicorn's graceful shutdown (SIGINT), killing it if that takes over 15 s."""
     port = free_port()
-    cmd = argv(port) if argv else [sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1",
-                                   "--port", str(port)]
-    full_env = dict(os.environ, **(env or {}),
-                    PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+    cmd = (
+        argv(port) if argv else [sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1", "--port", str(port)]
+    )
+    full_env = dict(
+        os.environ, **(env or {}), PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    )
     proc = subprocess.Popen(cmd, cwd=ROOT, env=full_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + start_timeout  # a fresh machine compiles the numba kernels first
     try:

@@ -46,6 +46,7 @@ def masks_from_inside(inside: np.ndarray) -> np.ndarray:
 
 def _clip_polygon(poly, x0, y0, x1, y1):
     """Sutherland-Hodgman clip of a polygon (list of (x, y)) to an axis-aligned box."""
+
     def clip(pts, inside, cross):
         out = []
         for k in range(len(pts)):
@@ -65,8 +66,12 @@ def _clip_polygon(poly, x0, y0, x1, y1):
         return lambda p, q: (p[0] + (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]), y)
 
     pts = list(poly)
-    for inside, cross in ((lambda p: p[0] >= x0, at_x(x0)), (lambda p: p[0] <= x1, at_x(x1)),
-                          (lambda p: p[1] >= y0, at_y(y0)), (lambda p: p[1] <= y1, at_y(y1))):
+    for inside, cross in (
+        (lambda p: p[0] >= x0, at_x(x0)),
+        (lambda p: p[0] <= x1, at_x(x1)),
+        (lambda p: p[1] >= y0, at_y(y0)),
+        (lambda p: p[1] <= y1, at_y(y1)),
+    ):
         if not pts:
             break
         pts = clip(pts, inside, cross)
@@ -129,7 +134,7 @@ def _snap_int(v) -> int:
     """A coordinate snapped as glyphmask.scene.snap does, as an exact integer count of 2^-8 px."""
     from glyphmask import config
 
-    s = 2 ** config.VERTEX_SNAP_BITS
+    s = 2**config.VERTEX_SNAP_BITS
     return int(np.round(float(v) * s))  # exact: v * 2^8 is scaled exactly, round gives an integer-valued float
 
 
@@ -145,7 +150,7 @@ def inside_triangle_samples(tri, width: int, height: int, samples: int = 16) -> 
     """
     from glyphmask import config
 
-    s = 2 ** config.VERTEX_SNAP_BITS
+    s = 2**config.VERTEX_SNAP_BITS
     (ax, ay), (bx, by), (cx, cy) = [(_snap_int(x), _snap_int(y)) for x, y in tri]
     area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     out = np.zeros((height, width, samples), bool)
@@ -188,6 +193,7 @@ def unpack_masks(masks: np.ndarray, samples: int) -> np.ndarray:
 
 def shade(cov, fg, bg, gamma=1.0, linear=False):
     """Colour fg over bg by coverage, straight-alpha uint8 RGBA (the blend, per pixel, in numpy)."""
+
     def lin(v):
         return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
 
@@ -231,7 +237,7 @@ def palette_scanlines(px: np.ndarray):
     values, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
     if len(values) > 256:
         return None
-    order = np.argsort(first)              # by first appearance
+    order = np.argsort(first)  # by first appearance
     rank = np.empty(len(values), np.int64)
     rank[order] = np.arange(len(values))
     raw = np.zeros((px.shape[0], px.shape[1] + 1), np.uint8)
@@ -242,7 +248,7 @@ def palette_scanlines(px: np.ndarray):
 def pack_scanlines(raw: np.ndarray, bits: int) -> np.ndarray:
     """8-bit index scanlines -> ``bits`` per pixel, high bits first, rows padded with zeros."""
     idx = raw[:, 1:].astype(np.uint8)
-    bitplanes = np.unpackbits(idx[..., None], axis=2)[..., 8 - bits:]       # (H, W, bits), MSB first
+    bitplanes = np.unpackbits(idx[..., None], axis=2)[..., 8 - bits :]  # (H, W, bits), MSB first
     packed = np.packbits(bitplanes.reshape(idx.shape[0], -1), axis=1)
     return np.concatenate([raw[:, :1], packed], axis=1)
 
@@ -251,14 +257,15 @@ def pack_scanlines(raw: np.ndarray, bits: int) -> np.ndarray:
 # Window-draw twin (kernels/window.py)
 
 
-def window_counts(masks: np.ndarray, x0: int, y0: int, h: int, v: int, width: int, height: int,
-                  samples: int) -> np.ndarray:
+def window_counts(
+    masks: np.ndarray, x0: int, y0: int, h: int, v: int, width: int, height: int, samples: int
+) -> np.ndarray:
     """int (height, width): samples of a cached mask image drawn with texel (0, 0) at pixel (x0, y0), shifted
     right by h / samples px and down by v / samples px: each set sample moves with the image and is counted in
     the output pixel it lands in (no shift tables; the canvas clips)."""
     pos = pattern(samples).positions
     r, c, b = np.nonzero(unpack_masks(masks, samples))
-    j = x0 + np.floor(c + pos[b, 0] + h / samples).astype(np.int64)   # exact: all terms are multiples of 2^-7
+    j = x0 + np.floor(c + pos[b, 0] + h / samples).astype(np.int64)  # exact: all terms are multiples of 2^-7
     i = y0 + np.floor(r + pos[b, 1] + v / samples).astype(np.int64)
     keep = (i >= 0) & (i < height) & (j >= 0) & (j < width)
     out = np.zeros((height, width), np.int64)
@@ -295,6 +302,7 @@ def stroked_samples(segs: np.ndarray, width: int, height: int, radius: float, sa
 def shade_layers(layers, bg, gamma=1.0, linear=False):
     """Layers of (coverage, colour) source-over ``bg`` in order (outline text: stroke, then fill), straight-alpha
     uint8 RGBA: the blend per pixel in numpy, float64, premultiplied, in linear light when ``linear``."""
+
     def lin(v):
         return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
 
@@ -381,7 +389,7 @@ def over_straight8(dst: np.ndarray, img: np.ndarray, top: int = 0, left: int = 0
     h, w = img.shape[:2]
     i0, j0, i1, j1 = max(0, top), max(0, left), min(H, top + h), min(W, left + w)
     if i0 < i1 and j0 < j1:
-        part = img[i0 - top:i1 - top, j0 - left:j1 - left].astype(np.float64) / 255.0
+        part = img[i0 - top : i1 - top, j0 - left : j1 - left].astype(np.float64) / 255.0
         src[i0:i1, j0:j1, :3] = part[..., :3] * part[..., 3:]
         src[i0:i1, j0:j1, 3] = part[..., 3]
     return over_premultiplied(dst, src)

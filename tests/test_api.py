@@ -12,9 +12,36 @@ def test_all_names_exist_and_are_documented():
 
 def test_all_is_the_curated_list():
     assert set(glyphmask.__all__) == {
-        "Canvas", "Font", "FontError", "GlyphCache", "Image", "Layout", "Path", "PathPen", "coverage",
-        "default_font", "emoji_font", "fill", "fill_batch", "fill_masks", "font_dir", "layout_text", "list_fonts",
-        "parse_color", "render_scene", "render_text", "resolve_font", "sample_positions", "Scene", "SceneError",
-        "Stats", "shape", "text_coverage", "TextOptions",
-        "draw_text", "draw_scene", "composite_layer",   # drawing into existing images
-        "__version__"}
+        "Canvas",
+        "Font",
+        "FontError",
+        "GlyphCache",
+        "Image",
+        "Layout",
+        "Path",
+        "PathPen",
+        "coverage",
+        "default_font",
+        "emoji_font",
+        "fill",
+        "fill_batch",
+        "fill_masks",
+        "font_dir",
+        "layout_text",
+        "list_fonts",
+        "parse_color",
+        "render_scene",
+        "render_text",
+        "resolve_font",
+        "sample_positions",
+        "Scene",
+        "SceneError",
+        "Stats",
+        "shape",
+        "text_coverage",
+        "TextOptions",
+        "draw_text",
+        "draw_scene",
+        "composite_layer",  # drawing into existing images
+        "__version__",
+    }

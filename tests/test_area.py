@@ -14,13 +14,21 @@ W, H = 16, 12
 
 def convex(cx, cy, r, n, phase=0.0, ccw=True):
     s = 1 if ccw else -1
-    return [(cx + r * math.cos(phase + s * 2 * math.pi * k / n), cy + r * math.sin(phase + s * 2 * math.pi * k / n))
-            for k in range(n)]
+    return [
+        (cx + r * math.cos(phase + s * 2 * math.pi * k / n), cy + r * math.sin(phase + s * 2 * math.pi * k / n))
+        for k in range(n)
+    ]
 
 
 @settings(max_examples=60, deadline=None)
-@given(cx=st.floats(-4, W + 4), cy=st.floats(-4, H + 4), r=st.floats(0.05, 9), n=st.integers(3, 9),
-       phase=st.floats(0, 6.3), ccw=st.booleans())
+@given(
+    cx=st.floats(-4, W + 4),
+    cy=st.floats(-4, H + 4),
+    r=st.floats(0.05, 9),
+    n=st.integers(3, 9),
+    phase=st.floats(0, 6.3),
+    ccw=st.booleans(),
+)
 def test_area_equals_polygon_clipping_for_convex_polygons(cx, cy, r, n, phase, ccw):
     poly = convex(cx, cy, r, n, phase, ccw)
     got = gm.fill([poly], W, H, quality="area")
@@ -38,6 +46,7 @@ def test_area_with_hole_and_canvas_crossing(rule):
 def test_area_against_dense_supersampling_on_a_curve():
     # A circle made of cubics: exact area vs a 64x64 point grid per pixel of the same flattened polygon.
     from glyphmask.flatten import flatten
+
     d = "M 8 1.5 A 6.5 4.5 0 1 1 7.99 1.5 Z"
     segs = flatten(d)
     poly = segs[:, :2]
@@ -48,6 +57,7 @@ def test_area_against_dense_supersampling_on_a_curve():
     assert got.sum() == pytest.approx(0.5 * abs((x0 * y1 - x1 * y0).sum()), abs=1e-4)
     # Flattening stays within tolerance, so it loses at most tolerance x perimeter of area.
     from glyphmask import config
+
     assert 0 < math.pi * 6.5 * 4.5 - got.sum() < config.FLATTEN_TOLERANCE * 2 * math.pi * 6.5
 
 

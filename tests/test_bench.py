@@ -20,12 +20,14 @@ def _bench_package():
     """glyphmask.bench, installed, or mapped from the checkout's bench/ when pyproject does not map it yet."""
     try:
         import glyphmask.bench as pkg
+
         return pkg
     except ImportError:
         import glyphmask
 
-        spec = importlib.util.spec_from_file_location("glyphmask.bench", ROOT / "bench" / "__init__.py",
-                                                      submodule_search_locations=[str(ROOT / "bench")])
+        spec = importlib.util.spec_from_file_location(
+            "glyphmask.bench", ROOT / "bench" / "__init__.py", submodule_search_locations=[str(ROOT / "bench")]
+        )
         pkg = importlib.util.module_from_spec(spec)
         sys.modules["glyphmask.bench"] = pkg
         spec.loader.exec_module(pkg)
@@ -42,12 +44,36 @@ def _cli(argv):
 
 
 def test_bench_raster_quick_writes_json_and_plots(tmp_path):
-    rc = _cli(["bench", "raster", "--quick", "--out", str(tmp_path), "--sizes", "16", "--glyphs", "10",
-               "--reps", "2", "--no-profile"])
+    rc = _cli(
+        [
+            "bench",
+            "raster",
+            "--quick",
+            "--out",
+            str(tmp_path),
+            "--sizes",
+            "16",
+            "--glyphs",
+            "10",
+            "--reps",
+            "2",
+            "--no-profile",
+        ]
+    )
     assert rc == 0
     data = json.loads((tmp_path / "results.json").read_text())
-    assert {"machine", "config", "timing_s_per_glyph", "ratios_vs_freetype", "errors", "alignment", "swept_edge",
-            "area_vs_supersampling", "time_vs_error", "plots"} <= set(data)
+    assert {
+        "machine",
+        "config",
+        "timing_s_per_glyph",
+        "ratios_vs_freetype",
+        "errors",
+        "alignment",
+        "swept_edge",
+        "area_vs_supersampling",
+        "time_vs_error",
+        "plots",
+    } <= set(data)
     assert data["config"]["sizes"] == [16] and data["config"]["glyphs"] == 10
     assert {"cpu", "usable_cpus", "packages", "loadavg_1_5_15"} <= set(data["machine"])
     for peer in ("mask16", "mask64", "area", "freetype", "skia", "blend2d"):
@@ -81,18 +107,40 @@ def test_bench_lines_runs_and_reference_is_exact(tmp_path):
     assert ref[19:22, 11, 3].tolist() == pytest.approx([0.75, 1.0, 0.25], abs=1e-6)
     ref = lines.reference(P0, P1, lines.np.array([2.0]), lines.np.array([[0, 0, 0, 1.0]]), "round")
     assert ref[..., 3].sum() == pytest.approx(30.4 * 2 + lines.math.pi, abs=1e-3)
-    rc = _cli(["bench", "lines", "--out", str(tmp_path), "--cases", "1k-round-alpha", "1k-hair-butt-opaque",
-               "--reps", "1", "--error-lines", "60"])
+    rc = _cli(
+        [
+            "bench",
+            "lines",
+            "--out",
+            str(tmp_path),
+            "--cases",
+            "1k-round-alpha",
+            "1k-hair-butt-opaque",
+            "--reps",
+            "1",
+            "--error-lines",
+            "60",
+        ]
+    )
     assert rc == 0
     data = json.loads((tmp_path / "results.json").read_text())
-    assert {"machine", "config", "cases", "summary", "ratios_vs_skia", "errors", "errors_overlap",
-            "errors_true_width"} <= set(data)
+    assert {
+        "machine",
+        "config",
+        "cases",
+        "summary",
+        "ratios_vs_skia",
+        "errors",
+        "errors_overlap",
+        "errors_true_width",
+    } <= set(data)
     for case in ("1k-round-alpha", "1k-hair-butt-opaque"):
         assert data["cases"][case]["spaced_lines"] == 60
         for peer in ("gm-exact", "gm-table", "skia", "tiny-skia"):
             assert data["summary"][f"{case}/{peer}"]["median"] > 0
             assert 0 < data["errors"][f"{case}/{peer}"]["mean"] < 0.05
             assert 0 < data["errors_overlap"][f"{case}/{peer}"]["mean"] < 0.05
-    assert set(data["errors_true_width"]) == {f"1k-hair-butt-opaque/{p}" for p in ("gm-exact", "gm-table", "skia",
-                                                                                      "tiny-skia")}
+    assert set(data["errors_true_width"]) == {
+        f"1k-hair-butt-opaque/{p}" for p in ("gm-exact", "gm-table", "skia", "tiny-skia")
+    }
     assert "| 1k-round-alpha | 1000 | gm-exact |" in (tmp_path / "results.md").read_text()

@@ -19,7 +19,7 @@ from glyphmask.shaping import shape
 
 DATA = Path(__file__).parent / "data"
 CODE = {name: i for i, name in enumerate(CLASS_NAMES)}
-X = 255     # a level the file gives as 'x' (the character is removed by rule X9)
+X = 255  # a level the file gives as 'x' (the character is removed by rule X9)
 
 
 def _lines(name):
@@ -30,7 +30,7 @@ def _lines(name):
                 yield line
 
 
-BASES = (-1, 0, 1)   # bit k of a case's bitset: paragraph level auto (P2/P3), 0 (LTR), 1 (RTL)
+BASES = (-1, 0, 1)  # bit k of a case's bitset: paragraph level auto (P2/P3), 0 (LTR), 1 (RTL)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -87,14 +87,24 @@ class _Cases:
         bid = np.zeros(n, np.int64) if bid is None else bid
         btype = np.zeros(n, np.uint8) if btype is None else btype
         bits = np.array(self.bits, np.int64)
-        status = _run_cases(t0, bid, btype, np.array(self.start, np.int64), bits,
-                            np.array(self.para, np.int64), np.array(self.levels, np.uint8),
-                            np.array(self.order, np.int64))
+        status = _run_cases(
+            t0,
+            bid,
+            btype,
+            np.array(self.start, np.int64),
+            bits,
+            np.array(self.para, np.int64),
+            np.array(self.levels, np.uint8),
+            np.array(self.order, np.int64),
+        )
         count = int(sum(((bits >> k) & 1).sum() for k in range(3)))
         what = {1: "paragraph level", 2: "levels", 3: "order"}
         bad = np.argwhere(status)
-        return count, [f"{self.label[i]}, paragraph {BASES[k]}: wrong {what[int(status[i, k])]}"
-                       for i, k in bad[:10].tolist()], len(bad)
+        return (
+            count,
+            [f"{self.label[i]}, paragraph {BASES[k]}: wrong {what[int(status[i, k])]}" for i, k in bad[:10].tolist()],
+            len(bad),
+        )
 
 
 def _levels(field):
@@ -133,8 +143,14 @@ def test_bidi_character_test_txt():
         points, direction, para, levels, order = line.split(";")
         cp = [int(c, 16) for c in points.split()]
         cps += cp
-        cases.add([0] * len(cp), (2, 4, 1)[int(direction)], int(para), _levels(levels),
-                  [int(x) for x in order.split()], f"{points}; {direction}")
+        cases.add(
+            [0] * len(cp),
+            (2, 4, 1)[int(direction)],
+            int(para),
+            _levels(levels),
+            [int(x) for x in order.split()],
+            f"{points}; {direction}",
+        )
     cp = np.array(cps, np.int64)
     t0, bid, btype = np.empty(cp.size, np.uint8), np.empty(cp.size, np.int64), np.empty(cp.size, np.uint8)
     bidi._classify(cp, bidi._STAGE1, bidi._STAGE2, bidi._BR_CP, bidi._BR_ID, bidi._BR_TYPE, t0, bid, btype)
@@ -146,11 +162,11 @@ def test_bidi_character_test_txt():
 
 # -- the API and what layout makes of it ----------------------------------------------------
 
-HEB = "\u05e9\u05dc\u05d5\u05dd"         # שלום
+HEB = "\u05e9\u05dc\u05d5\u05dd"  # שלום
 
 
 def _line_clusters(lay):
-    return [lay.glyphs["cluster"][l.glyph_start:l.glyph_end].tolist() for l in lay.lines]
+    return [lay.glyphs["cluster"][l.glyph_start : l.glyph_end].tolist() for l in lay.lines]
 
 
 def test_brackets_pair_in_rtl_paragraph_and_are_mirrored():
@@ -170,10 +186,10 @@ def test_brackets_pair_in_rtl_paragraph_and_are_mirrored():
 
 def test_reordering_is_per_line_after_wrapping():
     first = "\u05d0\u05d1\u05d2 abc"
-    text = first + " def \u05d3\u05d4\u05d5"        # RTL paragraph: אבג abc def דהו
+    text = first + " def \u05d3\u05d4\u05d5"  # RTL paragraph: אבג abc def דהו
     width = layout_text(first, size=20).lines[0].width + 1
     lay = layout_text(text, size=20, max_width=width)
-    assert [text[l.start:l.end] for l in lay.lines] == [first, "def \u05d3\u05d4\u05d5"]
+    assert [text[l.start : l.end] for l in lay.lines] == [first, "def \u05d3\u05d4\u05d5"]
     # Each line on its own: its first logical word at its right end.
     assert _line_clusters(lay) == [[4, 5, 6, 3, 2, 1, 0], [14, 13, 12, 11, 8, 9, 10]]
 
@@ -198,17 +214,21 @@ def test_explicit_isolates_and_numbers():
     text = "a \u2067\u05d0 1\u2069 b"
     levels, base = bidi.paragraph_levels(text)
     assert base == 0 and levels.tolist() == [0, 0, 0, 1, 1, 2, 0, 0, 0]
-    assert bidi.paragraph_level("\u2067\u05d0\u2069 b") == 0          # P2 skips isolates
+    assert bidi.paragraph_level("\u2067\u05d0\u2069 b") == 0  # P2 skips isolates
     assert bidi.paragraph_level("\u05d0 b") == 1 and bidi.paragraph_level("123") == 0
     assert shape(text, default_font()).levels.tolist() == levels.tolist()
 
 
 def test_pure_ltr_skips_the_algorithm():
-    for text in ("plain ASCII", "Caf\u00e9 na\u00efve \u2014 50 \u20ac", "\u4e2d\u6587 \u0939\u093f\u0928\u094d\u0926\u0940"):
+    for text in (
+        "plain ASCII",
+        "Caf\u00e9 na\u00efve \u2014 50 \u20ac",
+        "\u4e2d\u6587 \u0939\u093f\u0928\u094d\u0926\u0940",
+    ):
         assert bidi.is_trivial(text)
         levels, base = bidi.paragraph_levels(text)
         assert base == 0 and not levels.any() and levels.size == len(text)
-    for text in ("\u05d0", "\u0661", "a\u202eb", "a\u2068b"):      # R, AN, RLO, FSI
+    for text in ("\u05d0", "\u0661", "a\u202eb", "a\u2068b"):  # R, AN, RLO, FSI
         assert not bidi.is_trivial(text)
     # The trivial answer is the algorithm's answer.
     t = "Caf\u00e9 \u2014 50 \u20ac"
@@ -216,32 +236,35 @@ def test_pure_ltr_skips_the_algorithm():
 
 
 def test_deep_nesting_and_odd_input_stay_bounded():
-    levels, _ = bidi.paragraph_levels("\u202b" * 300 + "a" + "\u202c" * 300)      # RLE x 300
+    levels, _ = bidi.paragraph_levels("\u202b" * 300 + "a" + "\u202c" * 300)  # RLE x 300
     assert levels.max() <= bidi.MAX_DEPTH + 1
-    levels, _ = bidi.paragraph_levels("\u2068" * 5000 + "\u05d0")                   # FSI x 5000
+    levels, _ = bidi.paragraph_levels("\u2068" * 5000 + "\u05d0")  # FSI x 5000
     assert levels.max() <= bidi.MAX_DEPTH + 1
     assert bidi.paragraph_levels("(" * 200 + "\u05d0" + ")" * 200)[0].size == 401  # > 63 open brackets
-    assert bidi.paragraph_levels("\ud800\u05d0")[0].tolist() == [0, 1]             # lone surrogate: L
+    assert bidi.paragraph_levels("\ud800\u05d0")[0].tolist() == [0, 1]  # lone surrogate: L
     for base in (None, 0, 1):
         lv, para = bidi.paragraph_levels("", base)
         assert lv.size == 0 and para == (base or 0)
-    assert bidi.paragraph_levels("\u05d0\nabc")[0].tolist() == [1, 1, 0, 0, 0]     # P1: own levels
+    assert bidi.paragraph_levels("\u05d0\nabc")[0].tolist() == [1, 1, 0, 0, 0]  # P1: own levels
 
 
-@pytest.mark.parametrize("call,field", [
-    (lambda: bidi.resolve([0, 99]), "cls"),
-    (lambda: bidi.resolve([[0]]), "cls"),
-    (lambda: bidi.paragraph_levels("a", base=2), "base"),
-    (lambda: bidi.resolve([0], bracket_ids=[0, 0]), "bracket_ids"),
-    (lambda: bidi.line_levels([0, 0], [0], 0), "levels"),
-    (lambda: bidi.reorder([[0]]), "levels"),
-    (lambda: bidi.resolve([-1]), "cls"),
-    (lambda: bidi.reorder([10 ** 9]), "levels"),       # would be a billion passes of L2
-    (lambda: bidi.reorder(["a"]), "levels"),
-    (lambda: bidi.line_levels([0], [0], None), "base"),
-    (lambda: bidi.paragraph_levels(b"abc"), "text"),
-    (lambda: bidi.paragraph_level(None), "text"),
-])
+@pytest.mark.parametrize(
+    "call,field",
+    [
+        (lambda: bidi.resolve([0, 99]), "cls"),
+        (lambda: bidi.resolve([[0]]), "cls"),
+        (lambda: bidi.paragraph_levels("a", base=2), "base"),
+        (lambda: bidi.resolve([0], bracket_ids=[0, 0]), "bracket_ids"),
+        (lambda: bidi.line_levels([0, 0], [0], 0), "levels"),
+        (lambda: bidi.reorder([[0]]), "levels"),
+        (lambda: bidi.resolve([-1]), "cls"),
+        (lambda: bidi.reorder([10**9]), "levels"),  # would be a billion passes of L2
+        (lambda: bidi.reorder(["a"]), "levels"),
+        (lambda: bidi.line_levels([0], [0], None), "base"),
+        (lambda: bidi.paragraph_levels(b"abc"), "text"),
+        (lambda: bidi.paragraph_level(None), "text"),
+    ],
+)
 def test_bad_input_names_the_field(call, field):
     with pytest.raises(ValueError, match=field):
         call()

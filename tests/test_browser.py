@@ -20,17 +20,28 @@ __all__: list[str] = []
 
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 if not (os.access(CHROMIUM, os.X_OK) and os.access(CHROMEDRIVER, os.X_OK)):
-    pytest.skip(f"{CHROMIUM} or {CHROMEDRIVER} is missing: apt-get install chromium chromium-driver "
-                "(.ci/run installs them)", allow_module_level=True)
+    pytest.skip(
+        f"{CHROMIUM} or {CHROMEDRIVER} is missing: apt-get install chromium chromium-driver (.ci/run installs them)",
+        allow_module_level=True,
+    )
 
 from selenium import webdriver  # noqa: E402  (the test extra has selenium; only the browser may be absent)
 from selenium.webdriver.chrome.service import Service  # noqa: E402
 from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 
 # Without the background-networking flags Chromium dials out at start (and a closed network refuses it).
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--disable-dev-shm-usage", "--window-size=1280,860"]
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-dev-shm-usage",
+    "--window-size=1280,860",
+]
 LOCAL_SCHEMES = {"data", "blob", "about", "chrome", "devtools"}
 
 
@@ -115,9 +126,11 @@ return {src: img.src, width: img.naturalWidth, height: img.naturalHeight, colour
 
 def new_image(driver, img_id: str, old_src: str | None, what: str) -> dict:
     """Wait for a freshly loaded preview in <img id=img_id> (a new blob URL) and describe its pixels."""
+
     def ready(d):
         s = d.execute_script(IMAGE_STATE, img_id)
         return s if s and s["src"] != old_src else False
+
     return wait(driver, ready, what)
 
 
@@ -157,8 +170,10 @@ def test_scene_examples_render(server, browser, shots):
 
 def edit_scene(driver, transform: str):
     """Replace the editor's text by a JS expression of `t` (the current text) and fire an input event."""
-    driver.execute_script(f"const ta = document.getElementById('scene'); const t = ta.value; ta.value = {transform};"
-                          "ta.dispatchEvent(new Event('input'));")
+    driver.execute_script(
+        f"const ta = document.getElementById('scene'); const t = ta.value; ta.value = {transform};"
+        "ta.dispatchEvent(new Event('input'));"
+    )
 
 
 def error_state(driver):
@@ -182,8 +197,12 @@ def test_invalid_scene_shows_error_beside_field(server, browser, shots):
     assert err["mark"] == "[110]" and err["beside"] and err["stale"], err
     browser.save_screenshot(str(shots / "playground-scene-error.png"))
     browser.find_element("id", "scene-goto").click()  # selects the field in the textarea
-    assert browser.execute_script("const t = document.getElementById('scene');"
-                                  "return t.value.slice(t.selectionStart, t.selectionEnd)") == "[110]"
+    assert (
+        browser.execute_script(
+            "const t = document.getElementById('scene');return t.value.slice(t.selectionStart, t.selectionEnd)"
+        )
+        == "[110]"
+    )
 
     # An unknown key is named after its item; the key itself is highlighted.
     edit_scene(browser, "t.replace('[110]', '[110, 20]').replace('\"color\": \"#268bd2\"', '\"colour\": \"#268bd2\"')")

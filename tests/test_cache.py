@@ -48,8 +48,11 @@ def test_exact_contract_all_256_offsets_16_samples(ch):
         for v in range(16):
             px, py = 3 + h / 16, 17 + v / 16
             cov = glyphs_coverage([(FONT, gid, px, py)], 16.0, 24, 24, cache=cache)
-            np.testing.assert_array_equal(np.rint(cov * 16).astype(int),
-                                          brute_force_counts(FONT, gid, 16.0, px, py, 24, 24, 16), err_msg=f"{h},{v}")
+            np.testing.assert_array_equal(
+                np.rint(cov * 16).astype(int),
+                brute_force_counts(FONT, gid, 16.0, px, py, 24, 24, 16),
+                err_msg=f"{h},{v}",
+            )
     assert cache.stats().misses == 1 and cache.stats().hits == 255
 
 
@@ -58,8 +61,9 @@ def test_exact_contract_64_samples(h, v):
     gid = FONT.glyph_id("K")
     px, py = 2 + h / 64, 15 + v / 64
     cov = glyphs_coverage([(FONT, gid, px, py)], 13.0, 20, 20, samples=64)
-    np.testing.assert_array_equal(np.rint(cov * 64).astype(int),
-                                  brute_force_counts(FONT, gid, 13.0, px, py, 20, 20, 64))
+    np.testing.assert_array_equal(
+        np.rint(cov * 64).astype(int), brute_force_counts(FONT, gid, 13.0, px, py, 20, 20, 64)
+    )
 
 
 def test_offsets_round_half_up_to_the_same_samples():
@@ -169,10 +173,10 @@ def test_a_miss_batch_reads_outlines_once_and_a_new_size_only_rasterizes():
     gids = [f.glyph_id(c) for c in "Hamburgefonstiv"]
     cache = GlyphCache()
     first = cache.get_many(f, gids, 16.0)
-    assert (counting.calls, counting.glyphs) == (1, len(set(gids)))     # one kernel call for the whole batch
+    assert (counting.calls, counting.glyphs) == (1, len(set(gids)))  # one kernel call for the whole batch
     cache.get_many(f, gids, 23.5)
     cache.get_many(f, gids, 16.0, samples=64)
-    assert counting.calls == 1                                          # outlines kept packed per font
+    assert counting.calls == 1  # outlines kept packed per font
     ref = GlyphCache().get_many(Font(FONT.path), gids, 16.0)
     assert all(np.array_equal(a.masks, b.masks) and (a.left, a.top) == (b.left, b.top) for a, b in zip(first, ref))
 
@@ -181,7 +185,7 @@ def test_glyph_cache_is_one_lru_cache_in_the_registry():
     from glyphmask.cache import default_cache
     from glyphmask.lru import all_caches
 
-    lru = default_cache().lru   # created first: all_caches() lists the live caches
+    lru = default_cache().lru  # created first: all_caches() lists the live caches
     assert any(c is lru for c in all_caches()) and lru.name == "glyphs"
     cache = GlyphCache(max_bytes=1 << 20)
     cache.get_many(FONT, [FONT.glyph_id("a")], 12.0)

@@ -31,11 +31,12 @@ def sbix():
 
 # -- issue 15 defect 7: a COLR font rendered blank without a word -------------------------------
 
+
 def test_colr_glyph_is_drawn_in_colour(colr0):
     """Glyph "A" is a red square, a half-blue disc and a bar in the text colour (its own outline a triangle)."""
     img = render_text("A", colr0, 40, color="#000000", background="#ffffff").array
     red = (img[..., 0] > 200) & (img[..., 1] < 60) & (img[..., 2] < 60)
-    assert red.sum() > 40            # the square's corners, outside the disc
+    assert red.sum() > 40  # the square's corners, outside the disc
     purple = (img[..., 0] > 80) & (img[..., 2] > 80) & (img[..., 1] < 60)
     assert purple.sum() > 100
 
@@ -48,7 +49,7 @@ def test_undrawable_glyph_is_reported_and_drawn_from_its_outline(colr1, sbix):
     assert "cycle" in reasons[colr1.glyph_id("w")].reason
     assert all(u.outline for u in lay.undrawable)
     img = render_text("v", colr1, 40, color="#000000", background="#ffffff").array
-    assert (img[..., 0] < 50).sum() > 300     # the square outline, in the text colour
+    assert (img[..., 0] < 50).sum() > 300  # the square outline, in the text colour
     lay = layout_text("P", sbix, 40)
     assert [(u.gid, u.cluster) for u in lay.undrawable] == [(sbix.glyph_id("P"), 0)]
     assert "'pdf '" in lay.undrawable[0].reason
@@ -68,6 +69,7 @@ def test_undrawable_glyph_is_reported_and_drawn_from_its_outline(colr1, sbix):
 # stop's colour to the first's, where float rounding picks either side): the median is at most 2 levels
 # and 90% of the opaque pixels are within 10.
 
+
 def _blackrenderer(font_path, name, size, left, top, w, h, palette, fg, dx=0.0, dy=0.0):
     skia = pytest.importorskip("skia")
     br_font = pytest.importorskip("blackrenderer.font")
@@ -75,12 +77,13 @@ def _blackrenderer(font_path, name, size, left, top, w, h, palette, fg, dx=0.0, 
 
     bf = br_font.BlackRendererFont(str(font_path))
     surface = SkiaPixelSurface()
-    with surface.canvas((left, -(top + h), left + w, -top)) as canvas:   # y up: the raster's box
+    with surface.canvas((left, -(top + h), left + w, -top)) as canvas:  # y up: the raster's box
         canvas.translate(dx, -dy)
         canvas.scale(size / bf.unitsPerEm)
         bf.drawGlyph(name, canvas, palette=bf.getPalette(palette), textColor=fg)
-    return surface._image.toarray(colorType=skia.ColorType.kRGBA_8888_ColorType,
-                                  alphaType=skia.AlphaType.kPremul_AlphaType).astype(int)
+    return surface._image.toarray(
+        colorType=skia.ColorType.kRGBA_8888_ColorType, alphaType=skia.AlphaType.kPremul_AlphaType
+    ).astype(int)
 
 
 def _agree(ours: np.ndarray, ref: np.ndarray, what: str) -> None:
@@ -131,7 +134,7 @@ def test_noto_color_emoji_matches_blackrenderer(tmp_path):
     from glyphmask.paint import paint_glyph
 
     font = emoji_font()
-    sfnt = tmp_path / "noto.ttf"          # HarfBuzz (blackrenderer's outlines) reads sfnt, not WOFF2
+    sfnt = tmp_path / "noto.ttf"  # HarfBuzz (blackrenderer's outlines) reads sfnt, not WOFF2
     sfnt.write_bytes(font.sfnt_data)
     for ch in "😀🍎👍🌈🔥":
         g = font.glyph_id(ch)
@@ -142,23 +145,33 @@ def test_noto_color_emoji_matches_blackrenderer(tmp_path):
 
 # -- against resvg: the same gradients written as SVG ----------------------------------------------
 
+
 def _svg_gradient(node, s, left, top):
     """An SVG paint server for a colorglyphs linear/radial node (font units, y up) on the raster grid."""
+
     def px(p):
         return f"{p[0] * s - left:.6f}", f"{-p[1] * s - top:.6f}"
-    stops = "".join(f'<stop offset="{o}" stop-color="rgb({c[0] * 255:.3f},{c[1] * 255:.3f},{c[2] * 255:.3f})" '
-                    f'stop-opacity="{c[3]}"/>' for o, c in node[1])
+
+    stops = "".join(
+        f'<stop offset="{o}" stop-color="rgb({c[0] * 255:.3f},{c[1] * 255:.3f},{c[2] * 255:.3f})" '
+        f'stop-opacity="{c[3]}"/>'
+        for o, c in node[1]
+    )
     spread = {"pad": "pad", "repeat": "repeat", "reflect": "reflect"}[node[2]]
     if node[0] == "linear":
         (x1, y1), (x2, y2) = px(node[3]), px(node[4])
-        return (f'<linearGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" x1="{x1}" '
-                f'y1="{y1}" x2="{x2}" y2="{y2}">{stops}</linearGradient>')
+        return (
+            f'<linearGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" x1="{x1}" '
+            f'y1="{y1}" x2="{x2}" y2="{y2}">{stops}</linearGradient>'
+        )
     (fx, fy), (cx, cy) = px(node[3]), px(node[5])
-    return (f'<radialGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" cx="{cx}" cy="{cy}" '
-            f'r="{node[6] * s:.6f}" fx="{fx}" fy="{fy}" fr="{node[4] * s:.6f}">{stops}</radialGradient>')
+    return (
+        f'<radialGradient id="g" gradientUnits="userSpaceOnUse" spreadMethod="{spread}" cx="{cx}" cy="{cy}" '
+        f'r="{node[6] * s:.6f}" fx="{fx}" fy="{fy}" fr="{node[4] * s:.6f}">{stops}</radialGradient>'
+    )
 
 
-@pytest.mark.parametrize("char", "bcdef")   # linear pad, repeat, reflect (skewed p2), radial pad, radial repeat
+@pytest.mark.parametrize("char", "bcdef")  # linear pad, repeat, reflect (skewed p2), radial pad, radial repeat
 def test_gradients_match_resvg(colr1, char):
     """Each gradient glyph's fill against resvg drawing the same gradient over the whole raster: equal within
     2 levels of rounding (both evaluate at pixel centres) plus one level per unit of colour change per pixel
@@ -171,13 +184,15 @@ def test_gradients_match_resvg(colr1, char):
     from glyphmask.paint import paint_glyph
 
     g = colr1.glyph_id(char)
-    node = color_glyph(colr1, g, 1).paint[2]     # ("glyph", square, gradient)
+    node = color_glyph(colr1, g, 1).paint[2]  # ("glyph", square, gradient)
     size = 40.0
     r = paint_glyph(colr1, g, size, palette=1)
     h, w = r.rgba.shape[:2]
-    svg = (f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}"><defs>'
-           f'{_svg_gradient(node, size / colr1.units_per_em, r.left, r.top)}</defs>'
-           f'<rect width="{w}" height="{h}" fill="url(#g)"/></svg>')
+    svg = (
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}"><defs>'
+        f"{_svg_gradient(node, size / colr1.units_per_em, r.left, r.top)}</defs>"
+        f'<rect width="{w}" height="{h}" fill="url(#g)"/></svg>'
+    )
     ref = np.asarray(PILImage.open(io.BytesIO(bytes(resvg_py.svg_to_bytes(svg_string=svg)))).convert("RGBA"))
     ours = r.rgba.astype(int)
     full = ours[..., 3] == 255
@@ -194,19 +209,20 @@ def test_gradient_interpolates_premultiplied(colr1):
     midpoint is (0.5, 0.4, 0.25, 0.75) premultiplied, not the straight average (0.375, 0.3, 0.375, 0.75)."""
     from glyphmask.paint import paint_glyph
 
-    size = 40.0   # the square spans x 4..36 px; the gradient p0 = 300, p3 = 700 units: 12..28 px
+    size = 40.0  # the square spans x 4..36 px; the gradient p0 = 300, p3 = 700 units: 12..28 px
     r = paint_glyph(colr1, colr1.glyph_id("b"), size, palette=0)
-    row = r.rgba[16].astype(float) / 255          # an interior row
-    col = round(0.75 * 16 + 12 - r.left - 0.5)    # the pixel whose centre is at t = 0.75
+    row = r.rgba[16].astype(float) / 255  # an interior row
+    col = round(0.75 * 16 + 12 - r.left - 0.5)  # the pixel whose centre is at t = 0.75
     x = r.left + col + 0.5
     t = (x - 12.0) / 16.0
     assert abs(t - 0.75) < 0.04
-    u = (t - 0.5) / 0.5                            # between stop 0.5 (yellow) and 1 (blue, alpha 0.5)
+    u = (t - 0.5) / 0.5  # between stop 0.5 (yellow) and 1 (blue, alpha 0.5)
     want = (1 - u) * np.array([1.0, 0.8, 0.0, 1.0]) + u * np.array([0.0, 0.0, 128 / 255 * 1.0, 128 / 255])
     assert np.abs(row[col] - want).max() <= 1.5 / 255
 
 
 # -- bitmaps ------------------------------------------------------------------------------------
+
 
 def test_cbdt_and_sbix_draw_alike(sbix):
     """The same PNG in a CBDT strike and an sbix strike (tools/gen_color_fonts.py) paints the same raster."""
@@ -217,7 +233,7 @@ def test_cbdt_and_sbix_draw_alike(sbix):
         a = paint_glyph(cbdt, cbdt.glyph_id(ch), 23.0, dx=0.375, dy=0.5)
         b = paint_glyph(sbix, sbix.glyph_id(ch), 23.0, dx=0.375, dy=0.5)
         assert (a.left, a.top) == (b.left, b.top) and np.array_equal(a.rgba, b.rgba)
-    d = paint_glyph(sbix, sbix.glyph_id("D"), 23.0)    # 'dupe': the apple's bitmap
+    d = paint_glyph(sbix, sbix.glyph_id("D"), 23.0)  # 'dupe': the apple's bitmap
     assert np.array_equal(d.rgba, paint_glyph(sbix, sbix.glyph_id("🍎"), 23.0).rgba)
 
 
@@ -240,30 +256,31 @@ def test_bitmap_scaling_keeps_area_and_position(size):
     assert abs(r.rgba[..., 3].astype(float).sum() - src * k * k) <= 0.015 * src * k * k
     assert r.left == int(np.floor(0.25 + bm.x0 * k)) and r.top == int(np.floor(bm.y0 * k))
     assert r.rgba.shape[1] == int(np.ceil(0.25 + (bm.x0 + bm.width) * k)) - r.left
-    assert (r.rgba[..., :3] <= r.rgba[..., 3:]).all()     # premultiplied: Lanczos overshoot clamped
+    assert (r.rgba[..., :3] <= r.rgba[..., 3:]).all()  # premultiplied: Lanczos overshoot clamped
 
 
 def test_bitmap_only_font_opens_and_draws():
-    cbdt = Font(DATA / "cbdt.ttf")        # CBDT/CBLC and no glyf: every outline is empty
+    cbdt = Font(DATA / "cbdt.ttf")  # CBDT/CBLC and no glyf: every outline is empty
     assert cbdt.glyph_bounds(cbdt.glyph_id("😀")) is None
     img = render_text("😀", cbdt, 30, background="#ffffff").array
-    assert img.shape[1] >= 30 and ((img[..., 0] > 200) & (img[..., 2] < 100)).sum() > 100   # yellow face
+    assert img.shape[1] >= 30 and ((img[..., 0] > 200) & (img[..., 2] < 100)).sum() > 100  # yellow face
     assert layout_text("😀", cbdt, 30).ink_bounds is not None
 
 
 # -- palettes, foreground, options ---------------------------------------------------------------
 
+
 def test_palette_choice(colr0):
     a = render_text("A", colr0, 30, palette=0).array
     b = render_text("A", colr0, 30, palette=1).array
     assert not np.array_equal(a, b)
-    assert np.array_equal(render_text("A", colr0, 30, palette=7).array, a)   # a palette the font lacks: 0, as CSS
+    assert np.array_equal(render_text("A", colr0, 30, palette=7).array, a)  # a palette the font lacks: 0, as CSS
     with pytest.raises(ValueError, match="palette: got -1"):
         render_text("A", colr0, 30, palette=-1)
 
 
 def test_foreground_is_the_text_colour(colr1):
-    img = render_text("u", colr1, 40, color="#2040a0", background="#ffffff").array   # triangle, text colour x 0.5
+    img = render_text("u", colr1, 40, color="#2040a0", background="#ffffff").array  # triangle, text colour x 0.5
     h, w = img.shape[:2]
     px = img[h * 2 // 3, w // 2].astype(int)
     want = np.rint(0.5 * np.array([0x20, 0x40, 0xA0]) + 0.5 * 255).astype(int)
@@ -275,14 +292,15 @@ def test_linear_blending_and_coverage(colr0):
 
     srgb = render_text("A", colr0, 31, background="#ffffff").array
     lin = render_text("A", colr0, 31, background="#ffffff", linear=True).array
-    assert srgb.shape == lin.shape and not np.array_equal(srgb, lin)   # the square's partial edge pixels
-    opaque = (srgb[..., 0] == 255) & (srgb[..., 1] == 0)                # the red square's corners
+    assert srgb.shape == lin.shape and not np.array_equal(srgb, lin)  # the square's partial edge pixels
+    opaque = (srgb[..., 0] == 255) & (srgb[..., 1] == 0)  # the red square's corners
     assert opaque.any() and (lin[opaque][:, :3] == (255, 0, 0)).all()
     cov = text_coverage("A", colr0, 31)
-    assert cov.shape == srgb.shape[:2] and cov.mean() > 0.9   # the colour square's alpha; its outline (a triangle) ~0.5
+    assert cov.shape == srgb.shape[:2] and cov.mean() > 0.9  # the colour square's alpha; its outline (a triangle) ~0.5
 
 
 # -- bounds -----------------------------------------------------------------------------------
+
 
 def test_work_bounds_name_the_glyph(colr1, monkeypatch):
     from glyphmask import colorglyphs, config
@@ -297,7 +315,7 @@ def test_work_bounds_name_the_glyph(colr1, monkeypatch):
     monkeypatch.setattr(config, "COLOR_MAX_PAINTS", 4096)
     monkeypatch.setattr(config, "COLOR_MAX_RASTER_PIXELS", 400)
     colorglyphs._GLYPHS.clear()
-    lay = layout_text("a", colr1, 40)     # 33 x 33 px: over 400 pixels, drawn from its outline (a triangle)
+    lay = layout_text("a", colr1, 40)  # 33 x 33 px: over 400 pixels, drawn from its outline (a triangle)
     assert len(lay.undrawable) == 1 and "COLOR_MAX_RASTER_PIXELS" in lay.undrawable[0].reason
     img = render_text("a", colr1, 40, color="#000000", background="#ffffff").array
     assert (img[..., 0] < 50).sum() > 200 and ((img[..., 0] > 200) & (img[..., 1] < 50)).sum() == 0
@@ -317,6 +335,7 @@ def test_caches_are_bounded_by_bytes(colr1):
 
 # -- composite modes ------------------------------------------------------------------------------
 
+
 def test_composite_modes():
     from glyphmask.colorglyphs import COMPOSITE_MODES
     from glyphmask.paint import composite
@@ -332,9 +351,10 @@ def test_composite_modes():
     np.testing.assert_allclose(composite("src_over", s, d), s + d * (1 - s[:, 3:]))
     np.testing.assert_allclose(composite("dest_in", s, d), d * s[:, 3:])
     white = np.ones_like(d)
-    np.testing.assert_allclose(composite("multiply", s, white), composite("src_over", s, white))   # B(s, 1) = s
-    np.testing.assert_allclose(composite("screen", s, np.array([[0, 0, 0, 1.0]])), composite("src_over", s,
-                               np.array([[0, 0, 0, 1.0]])))
+    np.testing.assert_allclose(composite("multiply", s, white), composite("src_over", s, white))  # B(s, 1) = s
+    np.testing.assert_allclose(
+        composite("screen", s, np.array([[0, 0, 0, 1.0]])), composite("src_over", s, np.array([[0, 0, 0, 1.0]]))
+    )
     grey = np.array([[0.5, 0.5, 0.5, 1.0]])
     np.testing.assert_allclose(composite("luminosity", grey, grey), grey)
     blend_alpha = s[:, 3:] + d[:, 3:] - s[:, 3:] * d[:, 3:]
@@ -343,6 +363,7 @@ def test_composite_modes():
 
 
 # -- the service: the emoji font is the first fallback ------------------------------------------
+
 
 def test_service_draws_emoji_in_colour():
     pytest.importorskip("fastapi")
@@ -358,10 +379,11 @@ def test_service_draws_emoji_in_colour():
         r = c.get("/v1/text", params={"text": "ok 🍎", "size": 32, "background": "#ffffff"})
     assert r.status_code == 200
     img = np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA")).astype(int)
-    assert ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).sum() > 50     # the red apple
+    assert ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).sum() > 50  # the red apple
 
 
 # -- emoji presentation steers fallback (UTS #51) -----------------------------------------------
+
 
 def test_emoji_presentation_prefers_the_colour_font():
     """DejaVu Sans maps a monochrome U+1F600 and U+2764; with the emoji font in the chain, U+1F600
@@ -378,7 +400,7 @@ def test_emoji_presentation_prefers_the_colour_font():
         else:
             assert fonts[0] is want, text
         assert lay.missing == () and lay.undrawable == ()
-    assert [lay.fonts[f] for f in layout_text("😀", dv, 32).glyphs["font"].tolist()] == [dv]   # no colour font
+    assert [lay.fonts[f] for f in layout_text("😀", dv, 32).glyphs["font"].tolist()] == [dv]  # no colour font
 
 
 def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):
@@ -394,14 +416,14 @@ def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):
     tt.save(path)
     data = bytearray(path.read_bytes())
     tag = data.find(b"COLR", 12)
-    off = int.from_bytes(data[tag + 8:tag + 12], "big")
-    data[off + 2:off + 14] = b"\xff" * 12        # record counts and offsets far past the table
+    off = int.from_bytes(data[tag + 8 : tag + 12], "big")
+    data[off + 2 : off + 14] = b"\xff" * 12  # record counts and offsets far past the table
     path.write_bytes(bytes(data))
     bad = Font(path)
     lay = layout_text("AB", bad, 30)
     assert [u.gid for u in lay.undrawable] == [bad.glyph_id("A"), bad.glyph_id("B")]
     assert all("colour tables unreadable" in u.reason and u.outline for u in lay.undrawable)
-    img = render_text("AB", bad, 30, color="#000000", background="#ffffff").array   # the two triangles
+    img = render_text("AB", bad, 30, color="#000000", background="#ffffff").array  # the two triangles
     assert (img[..., 0] < 60).sum() > 150 and ((img[..., 0] > 200) & (img[..., 1] < 60)).sum() == 0
     with pytest.raises(FontError):
         color_glyph(bad, bad.glyph_id("A"))
@@ -422,8 +444,23 @@ def test_palette_from_the_cli_and_the_service(tmp_path):
     from glyphmask.service.settings import Settings
 
     want = {p: render_text("A", Font(DATA / "colr0.ttf"), 30, palette=p).array for p in (0, 1)}
-    assert cli_main(["text", "A", "--font", str(DATA / "colr0.ttf"), "--size", "30", "--palette", "1",
-                     "-o", str(tmp_path / "a.png")]) == 0
+    assert (
+        cli_main(
+            [
+                "text",
+                "A",
+                "--font",
+                str(DATA / "colr0.ttf"),
+                "--size",
+                "30",
+                "--palette",
+                "1",
+                "-o",
+                str(tmp_path / "a.png"),
+            ]
+        )
+        == 0
+    )
     assert np.array_equal(np.asarray(PILImage.open(tmp_path / "a.png").convert("RGBA")), want[1])
     fonts = tmp_path / "fonts"
     fonts.mkdir()

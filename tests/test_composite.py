@@ -82,7 +82,7 @@ def test_shade_lut_in_linear_light_and_with_gamma(levels, gamma):
             cov = np.arange(levels + 1) / levels
             twin = shade(cov, fg, bg, gamma, linear).astype(int)
             bad = lut != twin
-            if bad.any():   # only at a half, where float64 rounding may go either way
+            if bad.any():  # only at a half, where float64 rounding may go either way
                 assert np.abs(lut - twin).max() == 1, (fg, bg, linear)
                 near = _near_half(cov, fg, bg, gamma, linear)
                 assert near[bad].all(), (fg, bg, linear, np.argwhere(bad))
@@ -90,6 +90,7 @@ def test_shade_lut_in_linear_light_and_with_gamma(levels, gamma):
 
 def _near_half(cov, fg, bg, gamma, linear):
     """Where the twin's unrounded channel value x 255 is within 1e-9 of a half: (levels + 1, 4) bool."""
+
     def lin(v):
         return v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4
 
@@ -115,8 +116,11 @@ def test_shade_lut_alpha_edges():
     """No colour at zero coverage (the background, exactly); a transparent colour leaves the background; over a
     transparent background the colour keeps its channels (straight alpha) and only alpha grows; nothing over
     nothing is (0, 0, 0, 0)."""
-    fg, bg, clear = (F(200, 255), F(30, 255), F(60, 255), F(153, 255)), (F(5, 255), F(250, 255), F(9, 255), 1), \
-        (F(0), F(0), F(0), F(0))
+    fg, bg, clear = (
+        (F(200, 255), F(30, 255), F(60, 255), F(153, 255)),
+        (F(5, 255), F(250, 255), F(9, 255), 1),
+        (F(0), F(0), F(0), F(0)),
+    )
     arr = [np.array(c, np.float64) for c in (fg, bg, clear)]
     lut = shade_lut(arr[0], arr[1], 1.0, False, 16)
     assert lut[0].tolist() == [5, 250, 9, 255]
@@ -144,8 +148,10 @@ def test_canvas_source_over_equals_exact_within_float32():
     rng = np.random.default_rng(1)
     H, W = 6, 7
     bgc = (F(30, 255), F(60, 255), F(90, 255), F(200, 255))
-    layers = [(tuple(F(int(v), 255) for v in rng.integers(0, 256, 4)),
-               (rng.integers(0, 17, (H, W)) / 16).astype(np.float32)) for _ in range(3)]
+    layers = [
+        (tuple(F(int(v), 255) for v in rng.integers(0, 256, 4)), (rng.integers(0, 17, (H, W)) / 16).astype(np.float32))
+        for _ in range(3)
+    ]
     canvas = np.zeros((H, W, 4), np.float32)
     canvas[:] = [float(bgc[0] * bgc[3]), float(bgc[1] * bgc[3]), float(bgc[2] * bgc[3]), float(bgc[3])]
     for c, cov in layers:
@@ -184,7 +190,7 @@ def test_over_coverage_clips_to_the_canvas(top, left):
     cov = rng.random((4, 5)).astype(np.float32)
     canvas = np.zeros((6, 7, 4), np.float32)
     over_coverage(canvas, cov, top, left, premul((0.2, 0.4, 0.6, 0.5)))
-    big = np.zeros((6 + 2 * 9, 7 + 2 * 20, 4), np.float32)   # the same draw on a canvas with room around it
+    big = np.zeros((6 + 2 * 9, 7 + 2 * 20, 4), np.float32)  # the same draw on a canvas with room around it
     over_coverage(big, cov, top + 9, left + 20, premul((0.2, 0.4, 0.6, 0.5)))
     np.testing.assert_array_equal(canvas, big[9:15, 20:27])
 
@@ -203,6 +209,6 @@ def test_straight_rgba8_edges_and_linear_encoding():
     r = out[0, :, 0].astype(int)
     assert r[0] == 0 and r[-1] == 255 and (np.diff(r) >= 0).all()
     small = v[v <= 0.0031308].astype(np.float64)
-    assert (r[:len(small)] == np.floor(12.92 * small * 255 + 0.5)).all()
+    assert (r[: len(small)] == np.floor(12.92 * small * 255 + 0.5)).all()
     x = v[200].astype(np.float64)
     assert r[200] == math.floor((1.055 * x ** (1 / 2.4) - 0.055) * 255 + 0.5)

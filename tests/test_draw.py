@@ -26,9 +26,11 @@ def photo(shape, seed=0, opaque=True):
 
 # -- draw_text equals render_text's coverage composited over the target ----------------------------------
 
+
 @pytest.mark.parametrize("channels,opaque", [(4, True), (4, False), (3, True)])
-@pytest.mark.parametrize("kw", [dict(), dict(color=(200, 30, 60, 0.6)), dict(gamma=1.8), dict(linear=True),
-                                dict(samples=64, color="#2a5")])
+@pytest.mark.parametrize(
+    "kw", [dict(), dict(color=(200, 30, 60, 0.6)), dict(gamma=1.8), dict(linear=True), dict(samples=64, color="#2a5")]
+)
 @pytest.mark.parametrize("anchor", ["la", "mm", "rd"])
 def test_draw_text_is_the_coverage_composited_bit_for_bit(channels, opaque, kw, anchor):
     """draw_text's pixels equal the naive source-over (tests/naive.py) of text_coverage with the same
@@ -53,7 +55,7 @@ def test_draw_text_equals_render_text_pasted_within_one_level(channels, at, anch
     and only where the rounding of alpha mattered."""
     target = photo((40, 150, channels), seed=5)
     img = render_text(TEXT, size=16, color="#1b3c8e", anchor=anchor, samples=16)
-    left, top = at   # the image's top-left; its anchor point is then at `at` + origin (a crop moves by whole px)
+    left, top = at  # the image's top-left; its anchor point is then at `at` + origin (a crop moves by whole px)
     xy = (left + img.origin[0], top + img.origin[1])
     expected = over_straight8(target, img.array, top, left)
     got = draw_text(target.copy(), xy, TEXT, size=16, color="#1b3c8e", anchor=anchor)
@@ -76,6 +78,7 @@ def test_draw_text_defaults_to_pillow_la_and_returns_the_target():
 
 # -- Pillow targets ---------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("mode", ["RGBA", "RGB", "L"])
 def test_pillow_targets_are_drawn_in_place(mode):
     base = photo((36, 120, 4), seed=3, opaque=mode != "RGBA")
@@ -90,6 +93,7 @@ def test_pillow_targets_are_drawn_in_place(mode):
 
 # -- clipping ------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("xy", [(-20, 10), (100, 10), (30, -4), (30, 30), (-25, -5), (105, 33), (40, 15)])
 def test_clipped_at_every_border_exactly(xy):
     """Drawing into a small image equals drawing into a larger one around it and cropping: clipping changes
@@ -97,10 +101,10 @@ def test_clipped_at_every_border_exactly(xy):
     pad = 40
     small = photo((30, 120, 3), seed=9)
     big = np.zeros((30 + 2 * pad, 120 + 2 * pad, 3), np.uint8)
-    big[pad:pad + 30, pad:pad + 120] = small
+    big[pad : pad + 30, pad : pad + 120] = small
     draw_text(small, (xy[0] + 0.375, xy[1] + 0.5), TEXT, size=18, anchor="lm")
     draw_text(big, (xy[0] + pad + 0.375, xy[1] + pad + 0.5), TEXT, size=18, anchor="lm")
-    np.testing.assert_array_equal(small, big[pad:pad + 30, pad:pad + 120])
+    np.testing.assert_array_equal(small, big[pad : pad + 30, pad : pad + 120])
 
 
 @pytest.mark.parametrize("xy", [(-2000, 10), (5000, 10), (10, -300), (10, 4000)])
@@ -110,27 +114,31 @@ def test_text_outside_the_target_costs_nothing(xy):
     before = t.copy()
     draw_text(t, xy, "Nothing to see here " * 3, size=30, cache=cache)
     np.testing.assert_array_equal(t, before)
-    assert cache.stats().misses == 0   # not one glyph looked up
+    assert cache.stats().misses == 0  # not one glyph looked up
 
 
 def test_only_glyphs_reaching_the_target_are_rasterized():
     cache = GlyphCache()
     t = np.zeros((20, 40, 4), np.uint8)
-    draw_text(t, (2, 2), "ab" + "xyz" * 100, size=14, cache=cache)   # the target holds the first few glyphs
+    draw_text(t, (2, 2), "ab" + "xyz" * 100, size=14, cache=cache)  # the target holds the first few glyphs
     assert 0 < cache.stats().misses <= 6
 
 
 # -- bad targets and arguments ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("target,match", [
-    (np.zeros((4, 4, 4), np.float32), r"target: got a float32 array of shape \(4, 4, 4\), expected a uint8"),
-    (np.zeros((4, 4), np.uint8), r"target: .*shape \(4, 4\)"),
-    (np.zeros((4, 4, 2), np.uint8), r"target: .*shape \(4, 4, 2\)"),
-    ("image.png", r"target: got str, expected a numpy uint8 RGBA/RGB array"),
-    ([[0, 0, 0]], r"target: got list"),
-    (PILImage.new("P", (4, 4)), r"target: got a Pillow image in mode 'P', expected one of RGBA, RGB, L"),
-    (PILImage.new("LA", (4, 4)), r"target: got a Pillow image in mode 'LA'"),
-])
+
+@pytest.mark.parametrize(
+    "target,match",
+    [
+        (np.zeros((4, 4, 4), np.float32), r"target: got a float32 array of shape \(4, 4, 4\), expected a uint8"),
+        (np.zeros((4, 4), np.uint8), r"target: .*shape \(4, 4\)"),
+        (np.zeros((4, 4, 2), np.uint8), r"target: .*shape \(4, 4, 2\)"),
+        ("image.png", r"target: got str, expected a numpy uint8 RGBA/RGB array"),
+        ([[0, 0, 0]], r"target: got list"),
+        (PILImage.new("P", (4, 4)), r"target: got a Pillow image in mode 'P', expected one of RGBA, RGB, L"),
+        (PILImage.new("LA", (4, 4)), r"target: got a Pillow image in mode 'LA'"),
+    ],
+)
 def test_bad_targets_name_the_field(target, match):
     with pytest.raises(ValueError, match=match):
         draw_text(target, (0, 0), "x")
@@ -144,18 +152,21 @@ def test_read_only_target_is_refused_and_untouched():
     assert not t.any()
 
 
-@pytest.mark.parametrize("kw,match", [
-    (dict(xy=(1,)), r"xy: got \(1,\), expected \(x, y\)"),
-    (dict(xy=(float("nan"), 1)), r"xy: .*finite"),
-    (dict(xy=None), "xy: got None"),
-    (dict(anchor="ms2"), "anchor: got 'ms2', expected None or two letters as Pillow's anchors"),
-    (dict(anchor="sa"), "anchor: got 'sa'"),
-    (dict(anchor="lx"), "anchor: got 'lx'"),
-    (dict(anchor=3), "anchor: got 3"),
-    (dict(gamma=0), "gamma: got 0"),
-    (dict(color="nope"), "color"),
-    (dict(samples=8), "samples"),
-])
+@pytest.mark.parametrize(
+    "kw,match",
+    [
+        (dict(xy=(1,)), r"xy: got \(1,\), expected \(x, y\)"),
+        (dict(xy=(float("nan"), 1)), r"xy: .*finite"),
+        (dict(xy=None), "xy: got None"),
+        (dict(anchor="ms2"), "anchor: got 'ms2', expected None or two letters as Pillow's anchors"),
+        (dict(anchor="sa"), "anchor: got 'sa'"),
+        (dict(anchor="lx"), "anchor: got 'lx'"),
+        (dict(anchor=3), "anchor: got 3"),
+        (dict(gamma=0), "gamma: got 0"),
+        (dict(color="nope"), "color"),
+        (dict(samples=8), "samples"),
+    ],
+)
 def test_bad_arguments_name_the_field(kw, match):
     args = dict(xy=(1, 8))
     args.update(kw)
@@ -169,6 +180,7 @@ def test_render_text_refuses_a_bad_anchor():
 
 
 # -- anchors: Pillow's meaning ----------------------------------------------------------------------------
+
 
 def pillow_anchor(font, text, anchor):
     """Where Pillow puts the anchor point, relative to the pen origin of the first baseline ("ls"): the shift
@@ -233,6 +245,7 @@ def test_drawn_ink_lands_where_pillow_draws_it(anchor):
     def box(a):
         r, c = np.nonzero(a > 127)
         return np.array([c.min(), r.min(), c.max(), r.max()])
+
     tx, ty = tolerance(anchor, len(TEXT))
     d = np.abs(box(np.asarray(pil)) - box(ours[..., 0]))
     assert d[[0, 2]].max() <= tx + 1 and d[[1, 3]].max() <= ty + 1, (anchor, d)
@@ -245,8 +258,9 @@ def test_no_ink_anchors_at_the_baseline():
 
 # -- render_text: anchors and where the image sits (Image.origin) -------------------------------------------
 
+
 def test_render_text_origin_is_the_anchor_point_in_the_image():
-    img = render_text("Hello", size=20)   # no anchor: the pen origin of the first baseline
+    img = render_text("Hello", size=20)  # no anchor: the pen origin of the first baseline
     lay = layout_text("Hello", size=20)
     x0, y0 = np.floor(lay.ink_bounds[0]), np.floor(lay.ink_bounds[1])
     assert img.origin == (lay.origin[0] - x0, lay.origin[1] - y0)
@@ -275,6 +289,7 @@ def test_render_text_anchor_moves_the_text_to_origin():
 
 # -- composite_layer and draw_scene -------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("channels", [3, 4])
 @pytest.mark.parametrize("dtype", [np.float32, np.uint8])
 @pytest.mark.parametrize("linear", [False, True])
@@ -287,10 +302,14 @@ def test_composite_layer_is_premultiplied_source_over(channels, dtype, linear):
     if dtype == np.uint8:
         layer = np.round(layer * 255).astype(np.uint8)
     src = np.zeros((12, 15, 4))
-    src[4:9, 10:15] = layer[:, :5] / (255.0 if dtype == np.uint8 else 1.0)   # clipped at the right edge
+    src[4:9, 10:15] = layer[:, :5] / (255.0 if dtype == np.uint8 else 1.0)  # clipped at the right edge
     got = composite_layer(target.copy(), layer.astype(dtype), 4, 10, linear=linear)
-    np.testing.assert_array_equal(got, over_premultiplied(target, src.astype(np.float64) if dtype == np.uint8
-                                                          else src.astype(np.float32).astype(np.float64), linear))
+    np.testing.assert_array_equal(
+        got,
+        over_premultiplied(
+            target, src.astype(np.float64) if dtype == np.uint8 else src.astype(np.float32).astype(np.float64), linear
+        ),
+    )
 
 
 def test_composite_layer_refuses_bad_layers():
@@ -300,10 +319,15 @@ def test_composite_layer_refuses_bad_layers():
         composite_layer(np.zeros((2, 2), np.uint8), np.zeros((2, 2, 4), np.float32))
 
 
-SCENE = {"width": 40, "height": 30, "items": [
-    {"type": "triangle", "points": [[2, 2], [38, 5], [10, 28]], "color": [200, 40, 20, 0.7]},
-    {"type": "line", "from": [0, 15], "to": [40, 12], "width": 3, "cap": "round", "color": "#123"},
-    {"type": "text", "text": "Hi", "at": [20, 25], "size": 14, "color": "#fff"}]}
+SCENE = {
+    "width": 40,
+    "height": 30,
+    "items": [
+        {"type": "triangle", "points": [[2, 2], [38, 5], [10, 28]], "color": [200, 40, 20, 0.7]},
+        {"type": "line", "from": [0, 15], "to": [40, 12], "width": 3, "cap": "round", "color": "#123"},
+        {"type": "text", "text": "Hi", "at": [20, 25], "size": 14, "color": "#fff"},
+    ],
+}
 
 
 @pytest.mark.parametrize("xy", [(0, 0), (25, 7), (-10, -6), (70, 40), (80, -40)])
@@ -317,7 +341,7 @@ def test_draw_scene_equals_render_scene_composited_within_one_level(xy):
     diff = np.abs(got.astype(int) - expected.astype(int))
     assert diff.max() <= 1
     if xy == (80, -40):
-        np.testing.assert_array_equal(got, target)   # entirely outside
+        np.testing.assert_array_equal(got, target)  # entirely outside
 
 
 def test_draw_scene_into_pillow_and_bad_xy():
@@ -336,6 +360,7 @@ def test_colour_glyphs_are_drawn_in_their_colours():
     composites them over its own image: pasting render_text's output agrees within two levels (both round
     the monochrome layer, then the colour raster, to uint8)."""
     from glyphmask import emoji_font
+
     kw = dict(size=24, fallback=[emoji_font()], anchor="la")
     target = np.full((40, 120, 3), 255, np.uint8)
     img = render_text("A🍎", **kw)
@@ -343,4 +368,4 @@ def test_colour_glyphs_are_drawn_in_their_colours():
     expected = over_straight8(np.full((40, 120, 3), 255, np.uint8), img.array, 5, 10)
     assert np.abs(target.astype(int) - expected.astype(int)).max() <= 2
     rgb = target.astype(int)
-    assert (np.abs(rgb[..., 0] - rgb[..., 1]) > 60).any()   # a red apple, not a grey outline
+    assert (np.abs(rgb[..., 0] - rgb[..., 1]) > 60).any()  # a red apple, not a grey outline

@@ -35,24 +35,29 @@ def test_fill_masks_equals_winding_twin(polys, rule, samples):
 
 
 def star(cx, cy, r, n=5, step=2):
-    return [(cx + r * math.sin(2 * math.pi * k * step / n), cy - r * math.cos(2 * math.pi * k * step / n))
-            for k in range(n)]
+    return [
+        (cx + r * math.sin(2 * math.pi * k * step / n), cy - r * math.cos(2 * math.pi * k * step / n)) for k in range(n)
+    ]
 
 
 @pytest.mark.parametrize("samples", [16, 64])
 @pytest.mark.parametrize("rule", ["nonzero", "evenodd"])
-@pytest.mark.parametrize("name,polys", [
-    ("star", [star(12, 10, 9)]),
-    ("star7", [star(12, 10, 11, 7, 3)]),
-    ("square_with_hole", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (6, 14), (16, 14), (16, 6)]]),
-    ("same_direction_nested", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (16, 6), (16, 14), (6, 14)]]),
-    ("same_direction_overlap", [[(1, 1), (15, 1), (15, 15), (1, 15)], [(8, 5), (23, 5), (23, 19), (8, 19)]]),
-    ("crossing_every_edge", [[(-5, -3), (30, -2), (29, 25), (-4, 24)], [(12, -8), (30, 10), (12, 28), (-8, 10)]]),
-])
+@pytest.mark.parametrize(
+    "name,polys",
+    [
+        ("star", [star(12, 10, 9)]),
+        ("star7", [star(12, 10, 11, 7, 3)]),
+        ("square_with_hole", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (6, 14), (16, 14), (16, 6)]]),
+        ("same_direction_nested", [[(2, 2), (20, 2), (20, 18), (2, 18)], [(6, 6), (16, 6), (16, 14), (6, 14)]]),
+        ("same_direction_overlap", [[(1, 1), (15, 1), (15, 15), (1, 15)], [(8, 5), (23, 5), (23, 19), (8, 19)]]),
+        ("crossing_every_edge", [[(-5, -3), (30, -2), (29, 25), (-4, 24)], [(12, -8), (30, 10), (12, 28), (-8, 10)]]),
+    ],
+)
 def test_fill_fixed_shapes(name, polys, rule, samples):
     path = gm.Path.from_polygons(polys)
-    np.testing.assert_array_equal(gm.fill_masks(path, W, H, fill_rule=rule, samples=samples),
-                                  expected(path, samples, rule))
+    np.testing.assert_array_equal(
+        gm.fill_masks(path, W, H, fill_rule=rule, samples=samples), expected(path, samples, rule)
+    )
 
 
 def test_nonzero_differs_from_evenodd_where_it_should():
@@ -114,6 +119,7 @@ def test_huge_coordinates_render_like_clipped_ones():
 
 def test_huge_polygon_is_fast():
     import time
+
     gm.fill_masks([[(0, 0), (1, 0), (0, 1)]], 8, 8)  # compile outside the timing
     t = time.perf_counter()
     gm.fill_masks([[(-1e15, -1e15), (1e15, -1e12), (3, 1e15)]], 256, 256)
@@ -145,13 +151,19 @@ def test_tiny_triangle_covers_at_most_one_sample():
     assert int(np.bitwise_count(gm.fill_masks([tri], 5, 5)).sum()) <= 1
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(width=0, height=4), r"width: got 0, expected an integer in 1\.\.32768"),
-    (dict(width=4, height=40000), r"height: got 40000"),
-    (dict(width=4.5, height=4), r"width: got 4\.5"),
-    (dict(width=4, height=4, fill_rule="winding"), r"fill_rule: got 'winding', expected one of 'nonzero', 'evenodd'"),
-    (dict(width=4, height=4, samples=32), r"samples: got 32, expected one of 16, 64"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(width=0, height=4), r"width: got 0, expected an integer in 1\.\.32768"),
+        (dict(width=4, height=40000), r"height: got 40000"),
+        (dict(width=4.5, height=4), r"width: got 4\.5"),
+        (
+            dict(width=4, height=4, fill_rule="winding"),
+            r"fill_rule: got 'winding', expected one of 'nonzero', 'evenodd'",
+        ),
+        (dict(width=4, height=4, samples=32), r"samples: got 32, expected one of 16, 64"),
+    ],
+)
 def test_bad_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gm.fill_masks("M0 0 H1 V1 Z", **kwargs)
@@ -181,8 +193,12 @@ def _packed(paths):
     ps = [gm.Path.from_svg(p) if isinstance(p, str) else gm.Path.from_polygons(p) for p in paths]
     verb_off = np.cumsum([0] + [p.verbs.size for p in ps])
     point_off = np.cumsum([0] + [len(p.points) for p in ps])
-    return (np.concatenate([p.verbs for p in ps]), verb_off, np.concatenate([p.points for p in ps]).reshape(-1, 2),
-            point_off)
+    return (
+        np.concatenate([p.verbs for p in ps]),
+        verb_off,
+        np.concatenate([p.points for p in ps]).reshape(-1, 2),
+        point_off,
+    )
 
 
 @pytest.mark.parametrize("samples", [16, 64])
@@ -192,24 +208,38 @@ def test_fill_packed_equals_fill_batch(rule, samples):
     sizes = np.array([(10, 9), (4, 4), (9, 9), (10, 10)])
     mats = np.array([(1, 0, 0, 1, 0, 0), (1, 0.2, 0, 1, 0.25, 0), (-1, 0, 0, 1, 9, 0.5), (0.5, 0, 0, 0.7, 1, 1)], float)
     got = gm.raster.fill_packed(*_packed(paths), sizes, mats, fill_rule=rule, samples=samples)
-    want = gm.fill_batch(paths, sizes.tolist(), transforms=mats.tolist(), fill_rule=rule,
-                         quality=f"mask{samples}")
+    want = gm.fill_batch(paths, sizes.tolist(), transforms=mats.tolist(), fill_rule=rule, quality=f"mask{samples}")
     assert [m.dtype for m in got] == [np.dtype(np.uint16 if samples == 16 else np.uint64)] * 4
     for a, b in zip(got, want):
         np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("change,match", [
-    (lambda v, vo, p, po: (v[1:], vo - np.r_[0, 1, 1], p[1:], po - np.r_[0, 1, 1]), r"verbs: got path 0 starting with code 1, expected MOVE \(0\) first"),
-    (lambda v, vo, p, po: (np.r_[v[:-1], 7], vo, p, po), r"verbs: got int64 values .*expected codes 0\.\.4"),
-    (lambda v, vo, p, po: (v, vo + np.r_[0, 0, 1], p, po), r"verb_off: got \[0, 4, 9\], expected non-decreasing offsets from 0 to 8"),
-    (lambda v, vo, p, po: (v, vo[::-1], p, po), r"verb_off: got \[8, 4, 0\], expected non-decreasing"),
-    (lambda v, vo, p, po: (v, vo, p, po[:2]), r"point_off: got int64 shape \(2,\), expected 3 integer offsets"),
-    (lambda v, vo, p, po: (v, vo, p[:-1], po - np.r_[0, 0, 1]), r"points: got 2 for path 1, expected the 3 points its verbs need"),
-    (lambda v, vo, p, po: (v, vo, p.ravel(), po), r"points: got shape \(12,\), expected \(P, 2\)"),
-    (lambda v, vo, p, po: (v, vo.astype(float), p, po), r"verb_off: got float64"),
-    (lambda v, vo, p, po: (v, vo, np.where(p == 3, np.inf, p), po), r"paths\[1\]: got point 2 at \(1\.0, inf\), expected finite coordinates"),
-])
+@pytest.mark.parametrize(
+    "change,match",
+    [
+        (
+            lambda v, vo, p, po: (v[1:], vo - np.r_[0, 1, 1], p[1:], po - np.r_[0, 1, 1]),
+            r"verbs: got path 0 starting with code 1, expected MOVE \(0\) first",
+        ),
+        (lambda v, vo, p, po: (np.r_[v[:-1], 7], vo, p, po), r"verbs: got int64 values .*expected codes 0\.\.4"),
+        (
+            lambda v, vo, p, po: (v, vo + np.r_[0, 0, 1], p, po),
+            r"verb_off: got \[0, 4, 9\], expected non-decreasing offsets from 0 to 8",
+        ),
+        (lambda v, vo, p, po: (v, vo[::-1], p, po), r"verb_off: got \[8, 4, 0\], expected non-decreasing"),
+        (lambda v, vo, p, po: (v, vo, p, po[:2]), r"point_off: got int64 shape \(2,\), expected 3 integer offsets"),
+        (
+            lambda v, vo, p, po: (v, vo, p[:-1], po - np.r_[0, 0, 1]),
+            r"points: got 2 for path 1, expected the 3 points its verbs need",
+        ),
+        (lambda v, vo, p, po: (v, vo, p.ravel(), po), r"points: got shape \(12,\), expected \(P, 2\)"),
+        (lambda v, vo, p, po: (v, vo.astype(float), p, po), r"verb_off: got float64"),
+        (
+            lambda v, vo, p, po: (v, vo, np.where(p == 3, np.inf, p), po),
+            r"paths\[1\]: got point 2 at \(1\.0, inf\), expected finite coordinates",
+        ),
+    ],
+)
 def test_fill_packed_rejects_inconsistent_arrays(change, match):
     v, vo, p, po = _packed([[[(0, 0), (4, 0), (0, 4)]], [[(1, 1), (4, 1), (1, 3)]]])
     with pytest.raises(ValueError, match=match):
@@ -236,7 +266,7 @@ def reference_masks(paths, sizes, mats, rule, samples):
     pat = pattern(samples)
     flat = np.zeros(off[-1], pat.dtype)
     (fill_nonzero if rule == "nonzero" else fill_evenodd)(segs, seg_off, h, w, off, flat, pat.sub_bit, pat.sub_xoff)
-    return [flat[off[g]:off[g + 1]].reshape(h[g], w[g]) for g in range(len(sizes))]
+    return [flat[off[g] : off[g + 1]].reshape(h[g], w[g]) for g in range(len(sizes))]
 
 
 def assert_same_as_reference(paths, sizes, mats):
@@ -251,6 +281,7 @@ def assert_same_as_reference(paths, sizes, mats):
 @pytest.fixture(scope="module")
 def dejavu_ascii():
     from fontTools.ttLib import TTFont
+
     font = TTFont(str(DEJAVU))
     gs, cmap = font.getGlyphSet(), font.getBestCmap()
     out = []
@@ -280,8 +311,10 @@ def test_row_kernels_equal_reference_on_random_self_intersecting_polygons():
     paths, sizes = [], []
     for _ in range(400):
         w, h = int(rng.integers(1, 40)), int(rng.integers(1, 40))
-        polys = [rng.integers(-6 * 64, (max(w, h) + 6) * 64, (int(rng.integers(3, 14)), 2)) / 64
-                 for _ in range(int(rng.integers(1, 4)))]
+        polys = [
+            rng.integers(-6 * 64, (max(w, h) + 6) * 64, (int(rng.integers(3, 14)), 2)) / 64
+            for _ in range(int(rng.integers(1, 4)))
+        ]
         paths.append(gm.Path.from_polygons(polys))
         sizes.append((w, h))
     assert_same_as_reference(paths, sizes, [(1, 0, 0, 1, 0, 0)] * len(paths))
@@ -297,25 +330,31 @@ def spiral(turns, cx=12.0, cy=10.0, r=9.0, n=7):
 @pytest.mark.parametrize("turns", [WIND_LIMIT // 2 - 1, WIND_LIMIT // 2, WIND_LIMIT // 2 + 1, 9, 16, 40])
 def test_row_kernels_equal_reference_at_and_above_the_winding_bound(turns):
     # A sample row through the centre meets about 2 x turns edges: below, at and above WIND_LIMIT.
-    paths = [gm.Path.from_polygons([spiral(turns)]), gm.Path.from_polygons([spiral(turns)[::-1], spiral(2)]),
-             gm.Path.from_polygons([star(12, 10, 11, 2 * turns + 1, turns)])]
+    paths = [
+        gm.Path.from_polygons([spiral(turns)]),
+        gm.Path.from_polygons([spiral(turns)[::-1], spiral(2)]),
+        gm.Path.from_polygons([star(12, 10, 11, 2 * turns + 1, turns)]),
+    ]
     assert_same_as_reference(paths, [(W, H)] * 3, [(1, 0, 0, 1, 0, 0), (1, 0.3, -0.2, 1, 0.5, 0), (1, 0, 0, 1, 0, 0)])
     for rule in ("nonzero", "evenodd"):
-        np.testing.assert_array_equal(gm.fill_masks(paths[0], W, H, fill_rule=rule),
-                                      expected(paths[0], 16, rule))
+        np.testing.assert_array_equal(gm.fill_masks(paths[0], W, H, fill_rule=rule), expected(paths[0], 16, rule))
 
 
 @pytest.mark.parametrize("far", [1e15, 1e18, 1e100, 1e300])
 def test_row_kernels_huge_coordinates(far):
-    polys = [[(-far, 5.5), (far / 1e3, 6.25), (12.3, 18.7)], [(3, -far), (3.5, -far), (9.25, far), (8, far)],
-             [(-far, -far), (far, -far * 0.5), (far * 0.25, far)]]
+    polys = [
+        [(-far, 5.5), (far / 1e3, 6.25), (12.3, 18.7)],
+        [(3, -far), (3.5, -far), (9.25, far), (8, far)],
+        [(-far, -far), (far, -far * 0.5), (far * 0.25, far)],
+    ]
     paths = [gm.Path.from_polygons([p]) for p in polys]
     assert_same_as_reference(paths, [(W, H)] * 3, [(1, 0, 0, 1, 0, 0)] * 3)
     for path in paths:
         for rule in ("nonzero", "evenodd"):
             for samples in (16, 64):
-                np.testing.assert_array_equal(gm.fill_masks(path, W, H, fill_rule=rule, samples=samples),
-                                              expected(path, samples, rule))
+                np.testing.assert_array_equal(
+                    gm.fill_masks(path, W, H, fill_rule=rule, samples=samples), expected(path, samples, rule)
+                )
 
 
 @pytest.mark.parametrize("quality", ["mask16", "mask64", "area"])
@@ -342,14 +381,14 @@ def test_kept_scratch_serves_only_the_rows_it_has():
     winding-bound pass wrote past the end of its count array there (found by the bounds-checked CI run)."""
     import threading
 
-    def star(w, h, n=40):   # more than WIND_LIMIT edges, so the per-sample-row count runs
+    def star(w, h, n=40):  # more than WIND_LIMIT edges, so the per-sample-row count runs
         t = np.linspace(0, 2 * np.pi, n, endpoint=False)
         r = np.where(np.arange(n) % 2, 0.5, 0.25)
         return gm.Path.from_polygons([np.stack([w / 2 + w * r * np.cos(t), h / 2 + h * r * np.sin(t)], 1)])
 
     got = []
 
-    def run():   # a fresh thread: fresh scratch, then the sequence that left too short a count array
+    def run():  # a fresh thread: fresh scratch, then the sequence that left too short a count array
         gm.fill_batch([star(200, 200)], [(200, 200)], quality="mask16")
         gm.fill_batch([star(1000, 10)], [(1000, 10)], quality="mask64")
         got.append(gm.fill_batch([star(150, 60)], [(150, 60)], quality="mask64")[0])

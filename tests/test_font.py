@@ -13,7 +13,7 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.ttLib import TTFont
 from fontTools.ttLib.ttCollection import TTCollection
 
-from glyphmask.font import (Font, FontError, default_font, font_dir, list_fonts, resolve_font)
+from glyphmask.font import Font, FontError, default_font, font_dir, list_fonts, resolve_font
 from glyphmask.path import CUBIC, QUAD
 
 FONTS = font_dir()
@@ -32,6 +32,7 @@ def _font_bytes(tt: TTFont, flavor=None) -> bytes:
 
 def _subset(path, text="Aao", flavor=None) -> bytes:
     from fontTools import subset
+
     tt = TTFont(path)
     sub = subset.Subsetter(subset.Options(notdef_outline=True))
     sub.populate(text=text)
@@ -51,8 +52,13 @@ def _ink(font: Font, text: str) -> float:
 
 def test_bundled_fonts_and_licenses():
     names = {i.name for i in list_fonts()}
-    assert {"DejaVuSans", "Cantarell-Regular", "InterVariable", "NotoSansArabic-Regular",
-            "NotoSansDevanagari-Regular"} <= names
+    assert {
+        "DejaVuSans",
+        "Cantarell-Regular",
+        "InterVariable",
+        "NotoSansArabic-Regular",
+        "NotoSansDevanagari-Regular",
+    } <= names
     total = sum(p.stat().st_size for p in FONTS.iterdir())
     assert total < 10 * 2**20
     readme = (FONTS / "README.md").read_text()
@@ -72,7 +78,7 @@ def test_default_font_metrics():
 
 
 def test_use_typo_metrics_when_flagged():
-    f = Font(INTER)     # Inter sets USE_TYPO_METRICS
+    f = Font(INTER)  # Inter sets USE_TYPO_METRICS
     os2 = f._tt["OS/2"]
     assert os2.fsSelection & (1 << 7)
     assert (f.ascender, f.descender) == (os2.sTypoAscender, os2.sTypoDescender)
@@ -85,11 +91,11 @@ def test_glyph_path_font_units_y_up_and_cached():
     assert p is f.glyph_path(gid)
     x0, y0, x1, y1 = p.bounds()
     assert 0 <= x0 < x1 <= f.advance(gid)
-    assert y0 == 0 and 1400 < y1 < f.ascender        # cap height, y up, untransformed
+    assert y0 == 0 and 1400 < y1 < f.ascender  # cap height, y up, untransformed
     assert QUAD not in p.verbs or CUBIC not in p.verbs
     assert CUBIC not in p.verbs.tolist()
     with pytest.raises(ValueError):
-        p.points[0, 0] = 1.0                           # shared, read-only
+        p.points[0, 0] = 1.0  # shared, read-only
 
 
 def test_glyph_bounds_tight():
@@ -110,6 +116,7 @@ def test_cff_outlines_are_cubic():
 
 def test_cff2_same_outlines_as_cff():
     from fontTools.cffLib.CFFToCFF2 import convertCFFToCFF2
+
     tt = TTFont(io.BytesIO(_subset(CANTARELL)))
     gid = tt.getGlyphID("a")
     cff = Font(_font_bytes(tt))
@@ -148,9 +155,9 @@ def test_variable_axes_instances_and_location():
     f = Font(INTER)
     assert [(a.tag, a.min, a.default, a.max, a.name) for a in f.axes] == [("wght", 100, 400, 900, "Weight")]
     assert "Bold" in [i.name for i in f.named_instances]
-    assert f.location == ()                       # the default location is the empty tuple
+    assert f.location == ()  # the default location is the empty tuple
     bold = Font(INTER, variations={"wght": 700})
-    assert bold.location == (("wght", 9831 / 16384),)   # F2Dot14, as HarfBuzz normalises
+    assert bold.location == (("wght", 9831 / 16384),)  # F2Dot14, as HarfBuzz normalises
     assert bold.style == "Bold"
     assert Font(INTER, variations="bold").key == bold.key
     assert Font(INTER, variations="Semi-Bold").variations == {"wght": 600.0}
@@ -183,8 +190,9 @@ def test_missing_file():
         resolve_font("nope.otf")
 
 
-@pytest.mark.parametrize("data", [b"", b"hello world", b"\x00\x01\x00\x00", b"OTTO" + bytes(40),
-                                  b"wOF2" + bytes(100), b"ttcf" + bytes(4)])
+@pytest.mark.parametrize(
+    "data", [b"", b"hello world", b"\x00\x01\x00\x00", b"OTTO" + bytes(40), b"wOF2" + bytes(100), b"ttcf" + bytes(4)]
+)
 def test_not_a_font(data):
     with pytest.raises(FontError):
         Font(data)
@@ -220,7 +228,7 @@ def test_corrupted_font_only_font_errors():
                 f.glyph_path(g)
                 f.glyph_bounds(g)
                 f.advance(g)
-        except ValueError:          # FontError is a ValueError
+        except ValueError:  # FontError is a ValueError
             pass
 
 
@@ -266,7 +274,7 @@ def test_resolve_font_names():
     assert resolve_font("DejaVu Sans").family == "DejaVu Sans"
     assert resolve_font("noto sans arabic").family == "Noto Sans Arabic"
     assert resolve_font(str(CANTARELL)).family == "Cantarell"
-    assert resolve_font("Cantarell-Regular.otf").family == "Cantarell"     # bare bundled file name
+    assert resolve_font("Cantarell-Regular.otf").family == "Cantarell"  # bare bundled file name
     f = Font(CANTARELL)
     assert resolve_font(f) is f
     with pytest.raises(ValueError, match="'Comic Sans'.*DejaVuSans"):
@@ -294,6 +302,7 @@ def test_public_names_exist():
     import glyphmask.font
     import glyphmask.layout
     import glyphmask.shaping
+
     for mod in (glyphmask.font, glyphmask.shaping, glyphmask.layout):
         assert mod.__all__ and all(hasattr(mod, n) for n in mod.__all__)
         assert mod.__doc__.splitlines()[0].endswith(".")
@@ -319,13 +328,20 @@ def _glyf_and_cff_font(version: bytes) -> bytes:
     tt = FontBuilder(1000, isTTF=True)
     common(tt)
     pen = TTGlyphPen(None)
-    pen.moveTo((0, 0)); pen.lineTo((0, 500)); pen.lineTo((500, 500)); pen.lineTo((500, 0)); pen.closePath()
+    pen.moveTo((0, 0))
+    pen.lineTo((0, 500))
+    pen.lineTo((500, 500))
+    pen.lineTo((500, 0))
+    pen.closePath()
     sq = pen.glyph()
     tt.setupGlyf({".notdef": sq, "A": sq})
     cff = FontBuilder(1000, isTTF=False)
     common(cff)
     t2 = T2CharStringPen(600, None)
-    t2.moveTo((0, 0)); t2.lineTo((250, 700)); t2.lineTo((500, 0)); t2.closePath()
+    t2.moveTo((0, 0))
+    t2.lineTo((250, 700))
+    t2.lineTo((500, 0))
+    t2.closePath()
     cff.setupCFF("Both", {"FullName": "Both"}, {".notdef": t2.getCharString(), "A": t2.getCharString()}, {})
     font = tt.font
     font["CFF "] = cff.font["CFF "]
@@ -353,7 +369,10 @@ def test_short_axis_tags_are_padded_with_spaces():
     fb.setupGlyphOrder([".notdef"])
     fb.setupCharacterMap({})
     pen = TTGlyphPen(None)
-    pen.moveTo((0, 0)); pen.lineTo((0, 500)); pen.lineTo((500, 0)); pen.closePath()
+    pen.moveTo((0, 0))
+    pen.lineTo((0, 500))
+    pen.lineTo((500, 0))
+    pen.closePath()
     fb.setupGlyf({".notdef": pen.glyph()})
     fb.setupHorizontalMetrics({".notdef": (600, 0)})
     fb.setupHorizontalHeader(ascent=800, descent=-200)
@@ -370,6 +389,7 @@ def test_short_axis_tags_are_padded_with_spaces():
 
 # -- the font API that tools need: metrics from each source, glyph name sources, TrueType points ----------
 
+
 def test_metrics_from_each_source_and_the_one_used():
     tt = TTFont(FONTS / "DejaVuSans.ttf")
     hhea, os2 = tt["hhea"], tt["OS/2"]
@@ -379,7 +399,7 @@ def test_metrics_from_each_source_and_the_one_used():
     assert m.win == (os2.usWinAscent, -os2.usWinDescent, 0)
     assert (m.use_typo_metrics, m.source, m.units_per_em) == (False, "hhea", 2048)
     assert m.used == m.hhea and m.line_spacing == default_font().line_spacing == 2384
-    inter = Font(INTER).metrics            # USE_TYPO_METRICS set: the typo values are used
+    inter = Font(INTER).metrics  # USE_TYPO_METRICS set: the typo values are used
     assert inter.use_typo_metrics and inter.source == "typo" and inter.used == inter.typo
 
 
@@ -413,8 +433,8 @@ def _post_format_2_with_duplicate(path, gid: int) -> bytes:
     data = bytearray(Font(path).sfnt_data)
     tt = TTFont(io.BytesIO(bytes(data)))
     off = next(e.offset for t, e in tt.reader.tables.items() if t == "post")
-    base = off + 32 + 2    # header, numGlyphs, then one uint16 name index per glyph
-    data[base + 2 * gid:base + 2 * gid + 2] = data[base + 2 * gid - 2:base + 2 * gid]
+    base = off + 32 + 2  # header, numGlyphs, then one uint16 name index per glyph
+    data[base + 2 * gid : base + 2 * gid + 2] = data[base + 2 * gid - 2 : base + 2 * gid]
     return bytes(data)
 
 
@@ -433,9 +453,13 @@ def test_glyph_name_sources():
     dup = Font(_post_format_2_with_duplicate(FONTS / "DejaVuSans.ttf", a + 1))
     assert dup.glyph_name(a + 1) != f.glyph_name(a + 1) and dup.glyph_name(a + 1).startswith("A")
     assert (dup.glyph_name_source(a + 1), dup.glyph_name_source(a), dup.glyph_name_source(a + 2)) == (
-        "generated", "post", "post")
+        "generated",
+        "post",
+        "post",
+    )
     # CFF2 has no charset: the names come from post (format 3 here), made up
     from fontTools.cffLib.CFFToCFF2 import convertCFFToCFF2
+
     tt = TTFont(io.BytesIO(_subset(CANTARELL)))
     convertCFFToCFF2(tt)
     cff2 = Font(_font_bytes(tt))
@@ -474,8 +498,9 @@ def _assert_points_match_fonttools(font: Font, path):
     return composites
 
 
-@pytest.mark.parametrize("name", ["DejaVuSans.ttf", "InterVariable.ttf", "NotoSansArabic-Regular.ttf",
-                                  "NotoSansDevanagari-Regular.ttf"])
+@pytest.mark.parametrize(
+    "name", ["DejaVuSans.ttf", "InterVariable.ttf", "NotoSansArabic-Regular.ttf", "NotoSansDevanagari-Regular.ttf"]
+)
 def test_glyph_points_match_fonttools_on_every_glyph(name):
     composites = _assert_points_match_fonttools(Font(FONTS / name), FONTS / name)
     assert composites > 0 or name.startswith("NotoSansDev")
@@ -497,7 +522,7 @@ def test_glyph_points_are_the_drawn_outline_and_cff_has_none():
     assert len(p.end_points) == 2 and p.end_points[-1] == len(p.coordinates) - 1
     on = p.coordinates[(p.flags & 1) == 1]
     path_pts = {tuple(q) for q in f.glyph_path(gid).points.tolist()}
-    assert {tuple(q) for q in on.tolist()} <= path_pts     # on-curve points are path points (lsb == xMin)
+    assert {tuple(q) for q in on.tolist()} <= path_pts  # on-curve points are path points (lsb == xMin)
     assert f.glyph_points(f.glyph_id(" ")).coordinates.shape == (0, 2)
     with pytest.raises(ValueError, match="gid: got 1, but Cantarell has CFF outlines, which have no TrueType points"):
         Font(CANTARELL).glyph_points(1)
@@ -510,8 +535,8 @@ def test_glyph_points_keep_the_outline_bounds():
 
     f = Font(_doubling_composite(8))
     p = f.glyph_points(f.num_glyphs - 1)
-    assert len(p.coordinates) == 2 ** 8 * 4 and len(p.end_points) == 2 ** 8
-    assert p.coordinates[:, 0].max() == 8 + p.coordinates[:4, 0].max()   # offsets 0/1 at each of 8 levels
+    assert len(p.coordinates) == 2**8 * 4 and len(p.end_points) == 2**8
+    assert p.coordinates[:, 0].max() == 8 + p.coordinates[:4, 0].max()  # offsets 0/1 at each of 8 levels
     for levels, why in ((24, "nests too deep"), (14, "too many components")):
         f = Font(_doubling_composite(levels))
         with pytest.raises(FontError, match=why):

@@ -29,8 +29,10 @@ def test_suite_is_complete():
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
 def test_golden_case(case):
     r = golden.check_case(case)
-    assert r.passed, f"{case.id}: {'; '.join(r.problems)} (max diff {r.max_diff:.0f}, glyphmask error " \
-                     f"{r.err_glyphmask}, tiny-skia error {r.err_tiny_skia})"
+    assert r.passed, (
+        f"{case.id}: {'; '.join(r.problems)} (max diff {r.max_diff:.0f}, glyphmask error "
+        f"{r.err_glyphmask}, tiny-skia error {r.err_tiny_skia})"
+    )
 
 
 def test_references_are_what_resvg_renders():
@@ -50,11 +52,16 @@ def test_references_are_what_resvg_renders():
 
 # -- the tool on a scratch folder ------------------------------------------------------
 
+
 @pytest.fixture
 def scratch(tmp_path):
     root = tmp_path / "goldens"
     (root / "demo").mkdir(parents=True)
-    scene = {"width": 16, "height": 12, "items": [{"type": "triangle", "points": [[1.25, 1.5], [14.75, 2.25], [3.5, 10.75]]}]}
+    scene = {
+        "width": 16,
+        "height": 12,
+        "items": [{"type": "triangle", "points": [[1.25, 1.5], [14.75, 2.25], [3.5, 10.75]]}],
+    }
     (root / "demo" / "tri.json").write_text(json.dumps(scene))
     return root
 
@@ -86,6 +93,7 @@ def test_check_reports_a_failing_case(scratch, tmp_path):
     golden.update(root=scratch, force=True, progress=False)
     png = scratch / "demo" / "tri.png"
     from PIL import Image
+
     im = np.asarray(Image.open(png).convert("RGBA"))
     Image.fromarray(np.roll(im, 2, axis=1)).save(png)
     report = tmp_path / "report"
@@ -113,12 +121,20 @@ def test_exact_reference_of_overlapping_glyphs_is_their_union():
     from glyphmask.raster import fill_batch
     from glyphmask.scene import Scene
 
-    sc = Scene.from_json({"width": 60, "height": 24, "items": [
-        {"type": "text", "text": "नमस्ते", "font": "NotoSansDevanagari-Regular", "size": 16, "at": [2, 17]}]})
+    sc = Scene.from_json(
+        {
+            "width": 60,
+            "height": 24,
+            "items": [
+                {"type": "text", "text": "नमस्ते", "font": "NotoSansDevanagari-Regular", "size": 16, "at": [2, 17]}
+            ],
+        }
+    )
     exact = golden.exact_image(sc)[..., 3] / 255
     glyphs = sc.items[0].layout().glyph_list()
     mats = [(16 / g.font.units_per_em, 0, 0, -16 / g.font.units_per_em, g.x, g.y) for g in glyphs]
-    masks = fill_batch([g.font.glyph_path(g.gid) for g in glyphs], [(60, 24)] * len(glyphs), transforms=mats,
-                       quality="mask64")
+    masks = fill_batch(
+        [g.font.glyph_path(g.gid) for g in glyphs], [(60, 24)] * len(glyphs), transforms=mats, quality="mask64"
+    )
     union = np.bitwise_count(np.bitwise_or.reduce(masks)) / 64
     assert np.abs(exact - union).max() < 0.15 and np.abs(exact - union).mean() < 0.01

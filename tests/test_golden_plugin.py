@@ -19,9 +19,10 @@ def numba_loaded():
 
     glyphmask.render_text("Hg", None, 16, background="#ffffff")
 
+
 # A scratch test module: an image whose drawing each run chooses through variant.txt beside it,
 # so that one stored image meets the same, a slightly and a clearly different drawing.
-TESTS = '''
+TESTS = """
 import os
 import numpy as np
 import glyphmask
@@ -46,7 +47,7 @@ def test_bar(golden_image):
 
 def test_bar_exact(golden_image):
     golden_image("shapes/bar-exact", drawing(), tolerance=0)
-'''
+"""
 
 
 def run(pytester, *args, variant="same"):
@@ -62,8 +63,9 @@ def stored(pytester, name="shapes/bar"):
 
 def test_entry_point_registers_the_plugin(pytester):
     eps = {e.name: e.value for e in metadata.entry_points(group="pytest11")}
-    assert eps.get("glyphmask.golden.plugin") == "glyphmask.golden.plugin", \
+    assert eps.get("glyphmask.golden.plugin") == "glyphmask.golden.plugin", (
         "pytest11 entry point missing: reinstall the package (pip install -e .)"
+    )
     r = pytester.runpytest_inprocess("--help")  # no -p: loaded through the entry point
     r.stdout.fnmatch_lines(["*--golden-update*", "*golden_dir*"])
 
@@ -71,9 +73,13 @@ def test_entry_point_registers_the_plugin(pytester):
 def test_missing_reference_fails_and_update_stores_it(pytester):
     r = run(pytester)
     r.assert_outcomes(failed=2)
-    r.stdout.fnmatch_lines(["*golden image 'shapes/bar': no stored image *golden/shapes/bar.png*",
-                            "*actual image: *golden-report/shapes/bar.actual.png*",
-                            "*run pytest --golden-update*"])
+    r.stdout.fnmatch_lines(
+        [
+            "*golden image 'shapes/bar': no stored image *golden/shapes/bar.png*",
+            "*actual image: *golden-report/shapes/bar.actual.png*",
+            "*run pytest --golden-update*",
+        ]
+    )
     assert not (pytester.path / "golden").exists()  # nothing written beside the tests unless asked
     assert (pytester.path / "golden-report" / "shapes" / "bar.actual.png").exists()
 
@@ -91,8 +97,9 @@ def test_tolerance_default_and_exact(pytester):
     run(pytester, "--golden-update").assert_outcomes(passed=2)
     r = run(pytester, variant="one-sample")  # 16 levels on one pixel: within the default, not within 0
     r.assert_outcomes(passed=1, failed=1)
-    r.stdout.fnmatch_lines(["*test_bar_exact*",
-                            "*shapes/bar-exact*max difference 16.0 levels at (x=8, y=6) > 0; 1 pixels over*"])
+    r.stdout.fnmatch_lines(
+        ["*test_bar_exact*", "*shapes/bar-exact*max difference 16.0 levels at (x=8, y=6) > 0; 1 pixels over*"]
+    )
     r = run(pytester, variant="tint")  # within max_diff everywhere, but the mean catches it
     r.assert_outcomes(failed=2)
     r.stdout.fnmatch_lines(["*'shapes/bar'*mean difference 3.00 > 1 over 264 active pixels*"])
@@ -103,14 +110,18 @@ def test_mismatch_writes_the_triptych_and_update_replaces_it(pytester):
     before = stored(pytester).read_bytes()
     r = run(pytester, variant="shifted")
     r.assert_outcomes(failed=2)
-    r.stdout.fnmatch_lines(["*'shapes/bar': differs from *golden/shapes/bar.png: max difference 235.0 levels at "
-                            "(x=8, y=6) > 32; 24 pixels over*",
-                            "*triptych (expected | difference | actual): *golden-report/shapes/bar.png*"])
+    r.stdout.fnmatch_lines(
+        [
+            "*'shapes/bar': differs from *golden/shapes/bar.png: max difference 235.0 levels at "
+            "(x=8, y=6) > 32; 24 pixels over*",
+            "*triptych (expected | difference | actual): *golden-report/shapes/bar.png*",
+        ]
+    )
     assert "def check(" not in r.stdout.str()  # the plugin's frames are hidden from the traceback
     trip = np.asarray(Image.open(pytester.path / "golden-report" / "shapes" / "bar.png"))
     s = 256 // 40
     assert trip.shape == (24 * s, (3 * 40 + 4) * s, 3)
-    heat = trip[:, (40 + 2) * s:(80 + 2) * s]  # the middle panel: magenta where the bar's edges moved
+    heat = trip[:, (40 + 2) * s : (80 + 2) * s]  # the middle panel: magenta where the bar's edges moved
     assert (heat == (255, 0, 255)).all(axis=-1).sum() == 24 * s * s  # 2 columns x 12 rows, enlarged s x s
     assert stored(pytester).read_bytes() == before  # a failing comparison never touches the stored image
 
@@ -126,12 +137,17 @@ def test_size_change_and_options(pytester):
     assert (pytester.path / "refs" / "shapes" / "bar.png").exists()
     r = run(pytester, "--golden-report", "out", variant="wider")
     r.assert_outcomes(failed=2)
-    r.stdout.fnmatch_lines(["*'shapes/bar': size 41x24, the stored image *refs/shapes/bar.png is 40x24*",
-                            "*actual image: *out/shapes/bar.actual.png*"])
+    r.stdout.fnmatch_lines(
+        [
+            "*'shapes/bar': size 41x24, the stored image *refs/shapes/bar.png is 40x24*",
+            "*actual image: *out/shapes/bar.actual.png*",
+        ]
+    )
 
 
 def test_image_kinds_and_bad_input(pytester):
-    pytester.makepyfile(test_kinds='''
+    pytester.makepyfile(
+        test_kinds="""
 import numpy as np
 import pytest
 from PIL import Image
@@ -156,7 +172,8 @@ def test_bad_input(golden_image):
 def plugin_tolerance(v):
     from glyphmask.golden import ImageTolerance
     return ImageTolerance(max_diff=v)
-''')
+"""
+    )
     pytester.runpytest_inprocess("-p", "glyphmask.golden.plugin", "--golden-update").assert_outcomes(passed=2)
     r = pytester.runpytest_inprocess("-p", "glyphmask.golden.plugin")
     r.assert_outcomes(passed=2)

@@ -35,10 +35,7 @@ def counts(tris, w, h, samples, mode, **kw):
 def test_picture_of_a_right_triangle():
     # popcounts of the triangle (0,0) (4,0) (0,4): full below the diagonal, half on it
     got = np.bitwise_count(triangle_masks([(0, 0), (4, 0), (0, 4)], 4, 4)).tolist()
-    assert got == [[16, 16, 16, 8],
-                   [16, 16, 8, 0],
-                   [16, 8, 0, 0],
-                   [8, 0, 0, 0]]
+    assert got == [[16, 16, 16, 8], [16, 16, 8, 0], [16, 8, 0, 0], [8, 0, 0, 0]]
 
 
 def test_sample_on_an_edge_belongs_to_its_right_and_below():
@@ -62,8 +59,11 @@ def test_triangle_equals_exact_twin(tri, samples, mode):
 
 
 @settings(max_examples=40, deadline=None)
-@given(polys=st.lists(st.lists(st.tuples(coord, coord), min_size=3, max_size=3), min_size=1, max_size=4),
-       samples=st.sampled_from([16, 64]), tile=st.sampled_from([4, 16, 64]))
+@given(
+    polys=st.lists(st.lists(st.tuples(coord, coord), min_size=3, max_size=3), min_size=1, max_size=4),
+    samples=st.sampled_from([16, 64]),
+    tile=st.sampled_from([4, 16, 64]),
+)
 def test_table_exact_and_untiled_agree_bit_for_bit(polys, samples, tile):
     ref = polygon_masks(polys, W, H, samples=samples, edge_masks="exact", tiling=False)
     for mode in MODES:
@@ -131,8 +131,10 @@ def split_mesh(n, rng, box=(-3.0, -3.0, W + 3.0, H + 3.0), sliver=0.3):
 @pytest.mark.parametrize("samples", [16, 64])
 def test_grids_cover_every_sample_once(mode, samples):
     rng = np.random.default_rng(1)
-    for tris in (grid_mesh(5, 4, -1, -1, W + 1, H + 1, 0.0, rng),  # straight grid, vertices on pixel corners
-                 grid_mesh(7, 6, -2, -2, W + 2, H + 2, 1.2, rng)):
+    for tris in (
+        grid_mesh(5, 4, -1, -1, W + 1, H + 1, 0.0, rng),  # straight grid, vertices on pixel corners
+        grid_mesh(7, 6, -2, -2, W + 2, H + 2, 1.2, rng),
+    ):
         c = counts(tris, W, H, samples, mode)
         assert c.min() == 1 and c.max() == 1
 
@@ -167,8 +169,12 @@ def test_fans_around_sample_points_and_pixel_corners(mode):
 @pytest.mark.parametrize("mode", MODES)
 def test_extreme_slopes_split_exactly(mode):
     # pairs sharing near-horizontal, near-vertical and 1e6:1 edges
-    for a, b in [((-5.0, 7.3), (25.0, 7.3 + 1e-9)), ((9.7, -5.0), (9.7 + 1e-9, 21.0)),
-                 ((-1e6, 3.0), (1e6, 9.0)), ((4.03125, -1e6), (4.0625, 1e6))]:
+    for a, b in [
+        ((-5.0, 7.3), (25.0, 7.3 + 1e-9)),
+        ((9.7, -5.0), (9.7 + 1e-9, 21.0)),
+        ((-1e6, 3.0), (1e6, 9.0)),
+        ((4.03125, -1e6), (4.0625, 1e6)),
+    ]:
         a, b = np.array(a), np.array(b)
         n = np.array([-(b - a)[1], (b - a)[0]])
         n = n / np.hypot(*n) * 1e3
@@ -194,8 +200,11 @@ def test_tile_culling_is_visible_in_stats():
 
 # -- discs (round caps and joins) and far coordinates ---------------------------------------
 
-disc = st.tuples(st.floats(-6, 26, allow_nan=False), st.floats(-6, 22, allow_nan=False),
-                 st.one_of(st.floats(0.01, 3.0), st.floats(3.0, 40.0), st.integers(1, 64).map(lambda k: k / 8)))
+disc = st.tuples(
+    st.floats(-6, 26, allow_nan=False),
+    st.floats(-6, 22, allow_nan=False),
+    st.one_of(st.floats(0.01, 3.0), st.floats(3.0, 40.0), st.integers(1, 64).map(lambda k: k / 8)),
+)
 
 
 @settings(max_examples=60, deadline=None)
@@ -215,8 +224,7 @@ def test_disc_masks_match_the_per_sample_twin(d, samples, tiling):
 def test_far_coordinates_give_the_right_pixels(samples, mode):
     full = (1 << samples) - 1
     # a band from y = -1e18 to 1e18, x in [-5, 3.5): columns 0..2 full, column 3 half, the rest empty
-    band = polygon_masks([[(-5, -1e18), (3.5, -1e18), (3.5, 1e18), (-5, 1e18)]], 8, 6, samples=samples,
-                         edge_masks=mode)
+    band = polygon_masks([[(-5, -1e18), (3.5, -1e18), (3.5, 1e18), (-5, 1e18)]], 8, 6, samples=samples, edge_masks=mode)
     assert (band[:, :3] == full).all() and (band[:, 4:] == 0).all()
     assert {int(m).bit_count() for m in band[:, 3]} == {samples // 2}
     # a triangle with vertices at +-1e30 fills the canvas; one with a far edge at y = 2.5 fills rows 0..1
@@ -230,15 +238,19 @@ def test_far_coordinates_give_the_right_pixels(samples, mode):
     assert (d[:, :3] == full).all() and (d[:, 5:] == 0).all()
 
 
-@pytest.mark.parametrize("disc, field", [
-    ((1.0, 2.0), "discs[0]"),                       # not three numbers
-    ((float("nan"), 2.0, 1.0), "discs[0]"),         # NaN centre
-    ((1.0, 2.0, -1.0), "discs[0][2]"),              # negative radius
-    ((1e308, 2.0, 1.0), "discs[0]"),                # beyond the scene coordinate limit
-    ((1.0, 2.0, 1e308), "discs[0][2]"),
-])
+@pytest.mark.parametrize(
+    "disc, field",
+    [
+        ((1.0, 2.0), "discs[0]"),  # not three numbers
+        ((float("nan"), 2.0, 1.0), "discs[0]"),  # NaN centre
+        ((1.0, 2.0, -1.0), "discs[0][2]"),  # negative radius
+        ((1e308, 2.0, 1.0), "discs[0]"),  # beyond the scene coordinate limit
+        ((1.0, 2.0, 1e308), "discs[0][2]"),
+    ],
+)
 def test_bad_discs_name_the_field(disc, field):
     from glyphmask.scene import SceneError
+
     with pytest.raises(SceneError) as e:
         polygon_masks([], 8, 6, discs=[disc])
     assert str(e.value).startswith(field)

@@ -39,7 +39,7 @@ def images(draw):
     """RGBA arrays with few colours (palette) or many (truecolour), opaque, grey or not."""
     h, w = draw(st.integers(1, 40)), draw(st.integers(1, 40))
     n = draw(st.sampled_from([1, 2, 3, 5, 16, 17, 200, 256, 257, 5000]))
-    rng = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     colours = rng.integers(0, 256, (n, 4), dtype=np.uint8)
     if draw(st.booleans()):
         colours[:, 3] = 255
@@ -76,8 +76,13 @@ def test_palette_kernel_matches_its_twin(a):
 
 
 TEXTS = ["a", "Hi", "ii", "MMM", "Wg", "The quick brown fox jumps over the lazy dog", "Hamburgefonstiv 0123456789"]
-STYLES = [{}, {"background": "#fff"}, {"color": "#369", "background": "#fea"}, {"samples": 64},
-          {"color": "#f008", "background": "#00f4"}]
+STYLES = [
+    {},
+    {"background": "#fff"},
+    {"color": "#369", "background": "#fea"},
+    {"samples": 64},
+    {"color": "#f008", "background": "#00f4"},
+]
 
 
 @pytest.mark.parametrize("style", STYLES, ids=lambda s: ",".join(f"{k}={v}" for k, v in s.items()) or "default")
@@ -97,8 +102,11 @@ def test_truecolour_uses_the_fewest_channels():
     grey = np.repeat(rng.integers(0, 256, (60, 60, 1), dtype=np.uint8), 4, axis=2)
     grey[..., 3] = 255
     # (An opaque grey image has at most 256 colours: a palette.)
-    cases = {(8, 4): grey.copy(), (8, 2): rng.integers(0, 256, (60, 60, 4), dtype=np.uint8),
-             (8, 6): rng.integers(0, 256, (60, 60, 4), dtype=np.uint8)}
+    cases = {
+        (8, 4): grey.copy(),
+        (8, 2): rng.integers(0, 256, (60, 60, 4), dtype=np.uint8),
+        (8, 6): rng.integers(0, 256, (60, 60, 4), dtype=np.uint8),
+    }
     cases[(8, 4)][..., 3] = rng.integers(0, 256, (60, 60))
     cases[(8, 2)][..., 3] = 255
     for (depth, kind), a in cases.items():

@@ -22,7 +22,7 @@ def test_entries_bound_and_recency():
     c = LRUCache("t-entries", max_entries=2)
     c.put("a", 1)
     c.put("b", 2)
-    assert c.get("a") == 1      # a is now the most recent
+    assert c.get("a") == 1  # a is now the most recent
     c.put("c", 3)
     assert "b" not in c and "a" in c and "c" in c
 

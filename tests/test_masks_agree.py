@@ -18,9 +18,11 @@ W = H = 12
 SNAP = 256  # config.VERTEX_SNAP_BITS = 8: scene vertices are multiples of 1/256 px
 
 # Coordinates on the 1/256 grid, some outside the canvas, many on sample rows/columns (k + 0.5)/16.
-coord = st.one_of(st.integers(-4 * SNAP, (W + 4) * SNAP).map(lambda k: k / SNAP),
-                  st.integers(-8, 16 * W + 8).map(lambda k: (k + 0.5) / 16),
-                  st.integers(-2, W + 2).map(float))
+coord = st.one_of(
+    st.integers(-4 * SNAP, (W + 4) * SNAP).map(lambda k: k / SNAP),
+    st.integers(-8, 16 * W + 8).map(lambda k: (k + 0.5) / 16),
+    st.integers(-2, W + 2).map(float),
+)
 point = st.tuples(coord, coord)
 
 
@@ -41,6 +43,7 @@ def test_halfplane_triangle_equals_fill(tri, samples, mode):
 def _sample_on_an_edge(tri, samples):
     """Whether any sample point of the canvas lies exactly on one of the triangle's edges (exact rationals)."""
     from glyphmask import sample_positions
+
     offs = [(Fraction(x), Fraction(y)) for x, y in sample_positions(samples).tolist()]
     pts = [(Fraction(x), Fraction(y)) for x, y in tri]
     for k in range(3):
@@ -56,8 +59,11 @@ def _sample_on_an_edge(tri, samples):
     return False
 
 
-@pytest.mark.xfail(strict=True, reason="fill kernel: the crossing x is rounded, so a sample exactly on a slanted "
-                   "edge can land on the wrong side of the tie rule (half-plane masks decide it exactly)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="fill kernel: the crossing x is rounded, so a sample exactly on a slanted "
+    "edge can land on the wrong side of the tie rule (half-plane masks decide it exactly)",
+)
 def test_fill_tie_on_a_slanted_edge():
     # Sample 9 of pixel (5, 4) at 64 samples is (4.1484375, 5.2265625), exactly on the edge
     # (1.53125, 6.96875)-(12, 0); by the tie rule it belongs to the shape on the edge's right: outside.

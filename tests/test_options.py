@@ -9,22 +9,43 @@ from glyphmask.options import CANVAS, COVERAGE, LAYOUT, PAINT, TextOptions
 
 
 def test_equal_options_are_equal_keys():
-    a = TextOptions(font="DejaVuSans", size=20, features={"tnum": True, "liga": False}, color="#000",
-                    origin=[4, 22], fallback="NotoSansArabic-Regular")
-    b = TextOptions(font="dejavu sans", size=20.0, features={"liga": 0, "tnum": 1}, color=(0, 0, 0, 1),
-                    origin=(4.0, 22.0), fallback=[resolve_font("NotoSansArabic-Regular")])
+    a = TextOptions(
+        font="DejaVuSans",
+        size=20,
+        features={"tnum": True, "liga": False},
+        color="#000",
+        origin=[4, 22],
+        fallback="NotoSansArabic-Regular",
+    )
+    b = TextOptions(
+        font="dejavu sans",
+        size=20.0,
+        features={"liga": 0, "tnum": 1},
+        color=(0, 0, 0, 1),
+        origin=(4.0, 22.0),
+        fallback=[resolve_font("NotoSansArabic-Regular")],
+    )
     assert a == b and hash(a) == hash(b) and len({a, b}) == 1
     assert a.features == (("liga", 0), ("tnum", 1))
     assert a.color == (0.0, 0.0, 0.0, 1.0) and a.origin == (4.0, 22.0) and a.size == 20.0
     assert a.font is default_font() or a.font == default_font()
     assert a != b.replace(size=21) and a != a.replace(color="#001")
-    assert a.layout_key == a.replace(color="#123", width=50).layout_key   # paint and canvas: not layout
+    assert a.layout_key == a.replace(color="#123", width=50).layout_key  # paint and canvas: not layout
     assert a.layout_key != a.replace(letter_spacing=1).layout_key
 
 
 def test_the_checks_accept_their_own_output():
-    a = TextOptions(size=12, features={"kern": False}, color="#12345678", background="#fff", origin=(1, 2),
-                    max_width=100, fallback=["NotoSansArabic-Regular"], direction="RTL", script="arab")
+    a = TextOptions(
+        size=12,
+        features={"kern": False},
+        color="#12345678",
+        background="#fff",
+        origin=(1, 2),
+        max_width=100,
+        fallback=["NotoSansArabic-Regular"],
+        direction="RTL",
+        script="arab",
+    )
     again = TextOptions(**{n: getattr(a, n) for n in TextOptions.fields()})
     assert again == a and again.color == a.color and again.direction == "rtl" and again.script == "Arab"
     assert a.replace() is a and a.replace(size=12) == a
@@ -36,30 +57,33 @@ def test_groups_partition_the_fields():
     assert "color" in TextOptions.fields(PAINT) and "features" in TextOptions.fields(LAYOUT)
 
 
-@pytest.mark.parametrize("kw, message", [
-    (dict(size=0), "size: got 0, expected a number of pixels per em, > 0 and <= 2048"),
-    (dict(size="12"), "size: got '12', expected a number"),
-    (dict(align="middle"), "align: got 'middle', expected one of 'left', 'center', 'right'"),
-    (dict(width=0), "width: got 0, expected None or an integer in 1..16384"),
-    (dict(padding=True), "padding: got True, expected an integer in 0..16384"),
-    (dict(gamma=float("nan")), "gamma: got nan, expected a number in 0.1..10"),
-    (dict(samples=32), "samples: got 32, expected one of 16, 64"),
-    (dict(color="red"), "color: got 'red', expected #rgb"),
-    (dict(background=(1, 2)), "background: got (1, 2), expected #rgb"),
-    (dict(origin=(1, float("inf"))), "origin[1]: got inf, expected a finite number (px)"),
-    (dict(origin=5), "origin: got 5, expected None or (x, y) in px"),
-    (dict(max_width=-1), "max_width: got -1, expected None or a number of px > 0"),
-    (dict(line_height=0), "line_height: got 0, expected a multiple of the font's line spacing"),
-    (dict(letter_spacing=1e9), "letter_spacing: got 1000000000.0, expected a number of px, -10000..10000"),
-    (dict(features={"liga": -1}), "features['liga']: got -1, expected True, False or an integer 0..65535"),
-    (dict(direction="ttb"), "direction: got 'ttb', expected None (guess), 'ltr' or 'rtl'"),
-    (dict(linear="yes"), "linear: got 'yes', expected True or False"),
-])
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        (dict(size=0), "size: got 0, expected a number of pixels per em, > 0 and <= 2048"),
+        (dict(size="12"), "size: got '12', expected a number"),
+        (dict(align="middle"), "align: got 'middle', expected one of 'left', 'center', 'right'"),
+        (dict(width=0), "width: got 0, expected None or an integer in 1..16384"),
+        (dict(padding=True), "padding: got True, expected an integer in 0..16384"),
+        (dict(gamma=float("nan")), "gamma: got nan, expected a number in 0.1..10"),
+        (dict(samples=32), "samples: got 32, expected one of 16, 64"),
+        (dict(color="red"), "color: got 'red', expected #rgb"),
+        (dict(background=(1, 2)), "background: got (1, 2), expected #rgb"),
+        (dict(origin=(1, float("inf"))), "origin[1]: got inf, expected a finite number (px)"),
+        (dict(origin=5), "origin: got 5, expected None or (x, y) in px"),
+        (dict(max_width=-1), "max_width: got -1, expected None or a number of px > 0"),
+        (dict(line_height=0), "line_height: got 0, expected a multiple of the font's line spacing"),
+        (dict(letter_spacing=1e9), "letter_spacing: got 1000000000.0, expected a number of px, -10000..10000"),
+        (dict(features={"liga": -1}), "features['liga']: got -1, expected True, False or an integer 0..65535"),
+        (dict(direction="ttb"), "direction: got 'ttb', expected None (guess), 'ltr' or 'rtl'"),
+        (dict(linear="yes"), "linear: got 'yes', expected True or False"),
+    ],
+)
 def test_messages_name_field_value_and_what_is_allowed(kw, message):
     with pytest.raises(ValueError) as e:
         TextOptions(**kw)
     assert str(e.value).startswith(message)
-    with pytest.raises(ValueError) as e2:   # the keyword functions say the same
+    with pytest.raises(ValueError) as e2:  # the keyword functions say the same
         render_text("x", **kw)
     assert str(e2.value) == str(e.value)
 
@@ -79,9 +103,21 @@ def test_unknown_fonts_and_keywords():
         render_text("x", options="big")
 
 
-KW = dict(font="DejaVuSans", size=17.5, color="#1a4d80c0", background="#fffff0", max_width=90, align="center",
-          line_height=1.2, letter_spacing=0.25, padding=3, features={"liga": False}, gamma=1.4, linear=True,
-          fallback=["NotoSansArabic-Regular"])
+KW = dict(
+    font="DejaVuSans",
+    size=17.5,
+    color="#1a4d80c0",
+    background="#fffff0",
+    max_width=90,
+    align="center",
+    line_height=1.2,
+    letter_spacing=0.25,
+    padding=3,
+    features={"liga": False},
+    gamma=1.4,
+    linear=True,
+    fallback=["NotoSansArabic-Regular"],
+)
 TEXT = "Hello fi world مرحبا 0123"
 
 
@@ -91,7 +127,7 @@ def test_keywords_and_options_give_the_same_pixels(samples):
 
     opts = TextOptions(samples=samples, **KW)
     a = render_text(TEXT, samples=samples, **KW).array
-    clear_text_caches()   # each image drawn afresh, not replayed from the one before
+    clear_text_caches()  # each image drawn afresh, not replayed from the one before
     b = render_text(TEXT, options=opts).array
     clear_text_caches()
     c = render_text(TEXT, options=TextOptions(samples=samples), **{k: v for k, v in KW.items()}).array
@@ -99,7 +135,7 @@ def test_keywords_and_options_give_the_same_pixels(samples):
     assert np.array_equal(a, b) and np.array_equal(a, c)
     cov_kw = {k: v for k, v in KW.items() if k in TextOptions.fields(LAYOUT, CANVAS, COVERAGE)}
     assert np.array_equal(text_coverage(TEXT, samples=samples, **cov_kw), text_coverage(TEXT, options=opts))
-    lay = layout_text(TEXT, options=opts)   # a full TextOptions: layout_text reads its layout part
+    lay = layout_text(TEXT, options=opts)  # a full TextOptions: layout_text reads its layout part
     assert lay is layout_text(TEXT, **{k: v for k, v in KW.items() if k in TextOptions.fields(LAYOUT)})
 
 
@@ -120,7 +156,7 @@ def test_unhashable_keywords_still_replay_one_plan():
     render_text("memo check", features={"liga": False}, origin=[2, 12])
     n = len(T._PLANS)
     render_text("memo check", features={"liga": False}, origin=[2, 12])
-    assert len(T._PLANS) == n   # keyed by (text, TextOptions, cache): found, not stored again
+    assert len(T._PLANS) == n  # keyed by (text, TextOptions, cache): found, not stored again
 
 
 def test_signatures_list_every_keyword():

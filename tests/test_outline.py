@@ -41,8 +41,8 @@ def _assert_matches_fonttools(font: Font, gids):
     pk = font.glyph_outlines(gids)
     for i, g in enumerate(gids):
         ref, bounds = _reference(font, g)
-        verbs = pk.verbs[pk.verb_off[i]:pk.verb_off[i + 1]]
-        pts = pk.points[pk.point_off[i]:pk.point_off[i + 1]]
+        verbs = pk.verbs[pk.verb_off[i] : pk.verb_off[i + 1]]
+        pts = pk.points[pk.point_off[i] : pk.point_off[i + 1]]
         assert np.array_equal(verbs, ref.verbs), (font, g)
         assert np.array_equal(pts, ref.points), (font, g)
         if bounds is None:
@@ -78,9 +78,13 @@ def test_batches_in_any_order_give_the_same_outlines():
 
 # -- hostile and corrupt fonts -------------------------------------------------------------------
 
+
 def _square(x0=0, y0=0, s=100):
     pen = TTGlyphPen(None)
-    pen.moveTo((x0, y0)); pen.lineTo((x0, y0 + s)); pen.lineTo((x0 + s, y0 + s)); pen.lineTo((x0 + s, y0))
+    pen.moveTo((x0, y0))
+    pen.lineTo((x0, y0 + s))
+    pen.lineTo((x0 + s, y0 + s))
+    pen.lineTo((x0 + s, y0))
     pen.closePath()
     return pen.glyph()
 
@@ -135,7 +139,10 @@ def _cff_subr_bomb(depth: int, seac: bool = False) -> bytes:
     fb.setupGlyphOrder(order)
     fb.setupCharacterMap({0x41: bomb})
     pen = T2CharStringPen(600, None)
-    pen.moveTo((0, 0)); pen.lineTo((0, 100)); pen.lineTo((100, 0)); pen.closePath()
+    pen.moveTo((0, 0))
+    pen.lineTo((0, 100))
+    pen.lineTo((100, 0))
+    pen.closePath()
     fb.setupCFF("Bomb", {"FullName": "Bomb"}, {n: pen.getCharString() for n in order}, {})
     fb.setupHorizontalMetrics({n: (600, 0) for n in order})
     fb.setupHorizontalHeader(ascent=800, descent=-200)
@@ -143,9 +150,11 @@ def _cff_subr_bomb(depth: int, seac: bool = False) -> bytes:
     fb.setupPost()
     fb.setupNameTable({"familyName": "Bomb", "styleName": "Regular"})
     from fontTools.misc.psCharStrings import T2CharString
+
     top = fb.font["CFF "].cff.topDictIndex[0]
     priv = top.Private
     from fontTools.cffLib import SubrsIndex
+
     subrs = SubrsIndex()
     bias = 107 if depth + 1 < 1240 else 1131
     for k in range(depth):
@@ -193,8 +202,10 @@ HOSTILE = {
     "composite doubling 24 times": (lambda: _doubling_composite(24), "nests too deep"),
     "composite doubling 14 times (within the depth bound)": (lambda: _doubling_composite(14), "too many components"),
     "CFF subrs each calling the next twice": (lambda: _cff_subr_bomb(30), "nest too deep"),
-    "CFF seac composing that bomb (fontTools would draw it)": (lambda: _cff_subr_bomb(30, seac=True),
-                                                               "which seac accents may compose"),
+    "CFF seac composing that bomb (fontTools would draw it)": (
+        lambda: _cff_subr_bomb(30, seac=True),
+        "which seac accents may compose",
+    ),
     "60,000-point contour": (lambda: _long_contour(60_000), None),
 }
 
@@ -206,8 +217,13 @@ def test_hostile_fonts_end_fast_with_bounded_memory(tmp_path):
     for k, (make, _) in enumerate(HOSTILE.values()):
         paths.append(tmp_path / f"hostile{k}.font")
         paths[-1].write_bytes(make())
-    out = subprocess.run([sys.executable, "-c", _PROBE, *map(str, paths)], capture_output=True, text=True,
-                         timeout=300, env={**os.environ})
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE, *map(str, paths)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ},
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     results = json.loads(out.stdout.strip().splitlines()[-1])
     for (what, (_, why)), r in zip(HOSTILE.items(), results):
@@ -222,14 +238,14 @@ def test_composite_within_the_bounds_is_decomposed_exactly():
     f = Font(_doubling_composite(8))
     gid = f.num_glyphs - 1
     _assert_matches_fonttools(f, [gid])
-    assert f.glyph_outlines([gid]).verbs.size == 2 ** 8 * 5
+    assert f.glyph_outlines([gid]).verbs.size == 2**8 * 5
 
 
 def test_cff_subroutines_within_the_bounds_are_read():
     f = Font(_cff_subr_bomb(6))
     assert type(f._reader).__name__ == "CffReader"
     _assert_matches_fonttools(f, [1])
-    assert f.glyph_outlines([1]).verbs.size == 2 ** 6 + 2
+    assert f.glyph_outlines([1]).verbs.size == 2**6 + 2
 
 
 def test_seac_within_the_bounds_is_drawn_by_fonttools():
@@ -238,13 +254,14 @@ def test_seac_within_the_bounds_is_drawn_by_fonttools():
 
 
 def test_outline_bounds_are_configured():
-    assert config.MAX_OUTLINE_POINTS >= 65_535 and config.MAX_COMPOSITE_COMPONENTS < 2 ** 24
+    assert config.MAX_OUTLINE_POINTS >= 65_535 and config.MAX_COMPOSITE_COMPONENTS < 2**24
     assert 1 <= config.MAX_COMPOSITE_DEPTH <= 64 and config.MAX_SUBR_DEPTH >= 10
 
 
 def test_corrupt_outline_tables_give_font_errors_never_a_crash():
     """Flipped bytes inside glyf, loca and gvar of a variable subset: FontError or an outline, nothing else."""
     from fontTools import subset
+
     tt = TTFont(INTER)
     sub = subset.Subsetter(subset.Options(notdef_outline=True))
     sub.populate(text="Aäo%&")
@@ -274,6 +291,7 @@ def test_corrupt_outline_tables_give_font_errors_never_a_crash():
 
 def _directory(data: bytes) -> dict:
     from glyphmask.outline import sfnt_tables
+
     return sfnt_tables(data)
 
 
@@ -283,7 +301,7 @@ def test_a_bad_glyph_does_not_spoil_its_batch():
     off, _ = _directory(bytes(data))["glyf"]
     loca = tt["loca"]
     start = off + loca[1]  # glyph "a": claim 200 contours it does not have
-    data[start:start + 2] = (200).to_bytes(2, "big")
+    data[start : start + 2] = (200).to_bytes(2, "big")
     f = Font(bytes(data))
     with pytest.raises(FontError, match=r"glyph 1 \('a'\): corrupt glyph data"):
         f.glyph_outlines([1, 2])
@@ -305,8 +323,9 @@ def test_region_scalars_are_fonttools_support_scalar():
         axes = int(rng.integers(1, 4))
         region = rng.choice(grid, (axes, 3))
         loc = rng.choice(grid, axes)
-        if rng.random() < 0.5:   # mostly well-formed regions (lo <= peak <= hi)
+        if rng.random() < 0.5:  # mostly well-formed regions (lo <= peak <= hi)
             region.sort(axis=1)
-        want = supportScalar({a: float(loc[a]) for a in range(axes)},
-                             {a: tuple(map(float, region[a])) for a in range(axes)})
+        want = supportScalar(
+            {a: float(loc[a]) for a in range(axes)}, {a: tuple(map(float, region[a])) for a in range(axes)}
+        )
         assert _support_scalar(loc, region) == want, (loc, region)

@@ -1,6 +1,5 @@
 """Paths: SVG path data, polygons, the fontTools pen, transforms; flattening tolerance."""
 
-
 import numpy as np
 import pytest
 
@@ -56,15 +55,18 @@ def test_degenerate_arc_is_a_line():
     assert gm.Path.from_svg("M0 0 A 0 5 0 0 0 10 0").verbs.tolist() == [MOVE, LINE]
 
 
-@pytest.mark.parametrize("d,match", [
-    ("L 1 2", r"must start with M or m at position 0"),
-    ("M 0 0 L 1", r"expected a number at position 9 \(near 'end of data'\)"),
-    ("M 0 0 X 1 2", r"unsupported command 'X' at position 6"),
-    ("M 0 0 L 1 2 #", r"unexpected character at position 12 \(near '#'\)"),
-    ("M 0 0 A 1 1 0 2 0 5 5", r"expected an arc flag \(0 or 1\) at position 14"),
-    ("M 0 0 L 1e999 0", r"number out of range at position 8"),
-    ("M 0 0 Q", r"command 'Q' needs 4 numbers at position 6"),
-])
+@pytest.mark.parametrize(
+    "d,match",
+    [
+        ("L 1 2", r"must start with M or m at position 0"),
+        ("M 0 0 L 1", r"expected a number at position 9 \(near 'end of data'\)"),
+        ("M 0 0 X 1 2", r"unsupported command 'X' at position 6"),
+        ("M 0 0 L 1 2 #", r"unexpected character at position 12 \(near '#'\)"),
+        ("M 0 0 A 1 1 0 2 0 5 5", r"expected an arc flag \(0 or 1\) at position 14"),
+        ("M 0 0 L 1e999 0", r"number out of range at position 8"),
+        ("M 0 0 Q", r"command 'Q' needs 4 numbers at position 6"),
+    ],
+)
 def test_malformed_path_data_names_token_and_position(d, match):
     with pytest.raises(ValueError, match=match):
         gm.Path.from_svg(d)
@@ -95,6 +97,7 @@ def test_to_svg_round_trips():
 
 def test_fonttools_pen_draws_a_real_glyph():
     from fontTools.ttLib import TTFont
+
     font = TTFont(DEJAVU)
     gs = font.getGlyphSet()
     pen = gm.PathPen(gs)
@@ -105,6 +108,7 @@ def test_fonttools_pen_draws_a_real_glyph():
     cov = gm.fill(path, 12, 14, transform=(s, 0, 0, -s, 1, 12), quality="area")
     # The ink equals the outline's area (fontTools' AreaPen) scaled to pixels.
     from fontTools.pens.areaPen import AreaPen
+
     ap = AreaPen(gs)
     gs["o"].draw(ap)
     assert cov.sum() == pytest.approx(abs(ap.value) * s * s, rel=2e-3)
@@ -118,8 +122,8 @@ def test_flattening_stays_within_tolerance_and_adapts(scale):
     # Dense curve samples must lie within tolerance of the polyline.
     t = np.linspace(0, 1, 2001)[:, None]
     p = path.points * 1.0
-    cub = ((1 - t) ** 3 * p[0] + 3 * (1 - t) ** 2 * t * p[1] + 3 * (1 - t) * t ** 2 * p[2] + t ** 3 * p[3])
-    quad = (1 - t) ** 2 * p[3] + 2 * (1 - t) * t * p[4] + t ** 2 * p[5]
+    cub = (1 - t) ** 3 * p[0] + 3 * (1 - t) ** 2 * t * p[1] + 3 * (1 - t) * t**2 * p[2] + t**3 * p[3]
+    quad = (1 - t) ** 2 * p[3] + 2 * (1 - t) * t * p[4] + t**2 * p[5]
     a, b = segs[:, :2], segs[:, 2:]
     for q in np.concatenate([cub, quad]):
         ab = b - a
@@ -136,11 +140,14 @@ def test_unicode_spaces_in_path_data_are_reported_not_an_index_error():
         gm.Path.from_svg(d)
 
 
-@pytest.mark.parametrize("d,match", [
-    ("M0 0 A 1 1 0 0 1 1e308 1e308 a 1e308 1e308 0 0 1 1e308 1e308", r"arc end point out of range at position 29"),
-    ("M0 0 A 1e150 1e150 0 1 1 5 5", r"arc out of range \(radii 1e\+150, 1e\+150, to 5\.0, 5\.0\) at position 5"),
-    ("M0 0 A 1e-300 1e300 0 1 1 1e300 1 L 3 3", None),
-])
+@pytest.mark.parametrize(
+    "d,match",
+    [
+        ("M0 0 A 1 1 0 0 1 1e308 1e308 a 1e308 1e308 0 0 1 1e308 1e308", r"arc end point out of range at position 29"),
+        ("M0 0 A 1e150 1e150 0 1 1 5 5", r"arc out of range \(radii 1e\+150, 1e\+150, to 5\.0, 5\.0\) at position 5"),
+        ("M0 0 A 1e-300 1e300 0 1 1 1e300 1 L 3 3", None),
+    ],
+)
 def test_extreme_arcs_give_a_path_or_a_named_error(d, match):
     if match is None:
         p = gm.Path.from_svg(d)
@@ -157,33 +164,46 @@ def test_arc_with_a_huge_radius_is_its_chord(r):
     assert np.isfinite(p.points).all()
     mid = p.points[1:-1] if p.verbs[1] == CUBIC else np.zeros((0, 2))  # control points (or a line): on the chord
     assert p.points[-1].tolist() == [8, 6]
-    assert np.abs(mid[:, 0] * 6 - mid[:, 1] * 8).max(initial=0) <= 10 * (4 / 3) * 12.5 / r * 1.01 + 1e-9  # 10 x distance
+    assert (
+        np.abs(mid[:, 0] * 6 - mid[:, 1] * 8).max(initial=0) <= 10 * (4 / 3) * 12.5 / r * 1.01 + 1e-9
+    )  # 10 x distance
     # A big, not huge, arc is still an arc: its control points stay off the chord.
     q = gm.Path.from_svg("M0 0 A 5 5 0 0 1 8 6").points[1:3]
     assert np.abs(q[:, 0] * 6 - q[:, 1] * 8).max() > 1
 
 
-@pytest.mark.parametrize("verbs,points,match", [
-    ([7], [(0, 0)], r"verbs: got \[7\], expected integer codes 0\.\.4"),
-    ([-1], [(0, 0)], r"verbs: got \[-1\]"),
-    ([0, 256], [(0, 0)], r"verbs: got \[0, 256\]"),
-    ([0.5], [(0, 0)], r"verbs: got \[0\.5\]"),
-    ([10 ** 400], [(0, 0)], r"verbs: got \[1000"),
-    (["a"], [(0, 0)], r"verbs: got \['a'\]"),
-    (np.array([0, 9], np.uint8), [(0, 0)], r"verbs: got \[0, 9\]"),
-    ([0], "abc", r"points: got 'abc', expected an \(P, 2\) array of numbers"),
-    ([0], [[1, 2, 3]], r"points: got shape \(1, 3\), expected \(P, 2\)"),
-    ([0], [[10 ** 400, 0]], r"points: got"),
-    ([0, 1], [(0, 0)], r"points: verbs need 2 points, got 1"),
-    ([1], [(0, 0)], r"verbs: a path must start with MOVE"),
-])
+@pytest.mark.parametrize(
+    "verbs,points,match",
+    [
+        ([7], [(0, 0)], r"verbs: got \[7\], expected integer codes 0\.\.4"),
+        ([-1], [(0, 0)], r"verbs: got \[-1\]"),
+        ([0, 256], [(0, 0)], r"verbs: got \[0, 256\]"),
+        ([0.5], [(0, 0)], r"verbs: got \[0\.5\]"),
+        ([10**400], [(0, 0)], r"verbs: got \[1000"),
+        (["a"], [(0, 0)], r"verbs: got \['a'\]"),
+        (np.array([0, 9], np.uint8), [(0, 0)], r"verbs: got \[0, 9\]"),
+        ([0], "abc", r"points: got 'abc', expected an \(P, 2\) array of numbers"),
+        ([0], [[1, 2, 3]], r"points: got shape \(1, 3\), expected \(P, 2\)"),
+        ([0], [[10**400, 0]], r"points: got"),
+        ([0, 1], [(0, 0)], r"points: verbs need 2 points, got 1"),
+        ([1], [(0, 0)], r"verbs: a path must start with MOVE"),
+    ],
+)
 def test_path_arrays_are_validated_with_named_errors(verbs, points, match):
     with pytest.raises(ValueError, match=match):
         gm.Path(verbs, points)
 
 
-@pytest.mark.parametrize("d", ["M1 2 L3 4 Q5 6 7 8 C1 2 3 4 5 6 Z", "M0 0 L4 0 L0 4 Z M10 10 L14 10 L10 14",
-                               "M0 0 L1 1 M2 2 L3 3 Z", "M0 0 Z", ""])
+@pytest.mark.parametrize(
+    "d",
+    [
+        "M1 2 L3 4 Q5 6 7 8 C1 2 3 4 5 6 Z",
+        "M0 0 L4 0 L0 4 Z M10 10 L14 10 L10 14",
+        "M0 0 L1 1 M2 2 L3 3 Z",
+        "M0 0 Z",
+        "",
+    ],
+)
 def test_draw_round_trips_through_path_pen(d):
     p = gm.Path.from_svg(d)
     pen = gm.PathPen()
@@ -197,7 +217,7 @@ def test_draw_replays_every_glyph_into_fonttools_pens():
     from fontTools.pens.recordingPen import RecordingPen
     from fontTools.pens.transformPen import TransformPen
 
-    for font in (gm.default_font(), gm.Font(gm.font_dir() / "Cantarell-Regular.otf")):   # quadratics, cubics
+    for font in (gm.default_font(), gm.Font(gm.font_dir() / "Cantarell-Regular.otf")):  # quadratics, cubics
         gs = font._glyphset
         for ch in "aogQ@&%":
             gid = font.glyph_id(ch)
@@ -214,6 +234,15 @@ def test_draw_replays_every_glyph_into_fonttools_pens():
             assert bp.bounds == font.glyph_bounds(gid)
     rec = RecordingPen()
     gm.Path.from_svg("M0 0 L2 0 L2 2 Z L5 5 M7 7 C8 8 9 8 10 7").draw(TransformPen(rec, (2, 0, 0, 2, 1, 1)))
-    assert rec.value == [("moveTo", ((1, 1),)), ("lineTo", ((5, 1),)), ("lineTo", ((5, 5),)), ("closePath", ()),
-                         ("moveTo", ((1, 1),)), ("lineTo", ((11, 11),)), ("endPath", ()),   # after Z: from the start
-                         ("moveTo", ((15, 15),)), ("curveTo", ((17, 17), (19, 17), (21, 15))), ("endPath", ())]
+    assert rec.value == [
+        ("moveTo", ((1, 1),)),
+        ("lineTo", ((5, 1),)),
+        ("lineTo", ((5, 5),)),
+        ("closePath", ()),
+        ("moveTo", ((1, 1),)),
+        ("lineTo", ((11, 11),)),
+        ("endPath", ()),  # after Z: from the start
+        ("moveTo", ((15, 15),)),
+        ("curveTo", ((17, 17), (19, 17), (21, 15))),
+        ("endPath", ()),
+    ]

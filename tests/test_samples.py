@@ -25,7 +25,7 @@ def test_n_rooks_and_cells(n):
 
 def test_16_sample_positions_from_design():
     pos = gm.sample_positions(16)
-    assert pos[0].tolist() == [0.5 / 16, 3.5 / 16]   # bit 0: X = 0, Y = 3
+    assert pos[0].tolist() == [0.5 / 16, 3.5 / 16]  # bit 0: X = 0, Y = 3
     assert pos[15].tolist() == [15.5 / 16, 12.5 / 16]  # bit 15: X = 15, Y = 12
 
 
@@ -69,8 +69,12 @@ def test_window_formula_against_brute_force_for_all_offsets():
                     if 1 - f <= sx < 2 - f and 1 - g <= sy < 2 - g and m >> b & 1:
                         count += 1
             H, V = int(p.ht[h]), int(p.vt[v])
-            formula = (bin(tl & H & V).count("1") + bin(tr & ~H & full & V).count("1")
-                       + bin(bl & H & ~V & full).count("1") + bin(br & ~H & ~V & full).count("1"))
+            formula = (
+                bin(tl & H & V).count("1")
+                + bin(tr & ~H & full & V).count("1")
+                + bin(bl & H & ~V & full).count("1")
+                + bin(br & ~H & ~V & full).count("1")
+            )
             assert formula == count, (h, v)
 
 

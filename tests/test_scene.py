@@ -11,8 +11,16 @@ import pytest
 from glyphmask import config
 from glyphmask.image import Canvas
 from glyphmask.raster import coverage, fill_masks
-from glyphmask.scene import (Scene, SceneError, Stats, add_scene_subcommand, register_item_type, render_scene,
-                             scene_command, ITEM_TYPES)
+from glyphmask.scene import (
+    Scene,
+    SceneError,
+    Stats,
+    add_scene_subcommand,
+    register_item_type,
+    render_scene,
+    scene_command,
+    ITEM_TYPES,
+)
 
 
 def scene(items, w=32, h=24, **kw):
@@ -23,8 +31,10 @@ def alpha(img):
     return img.array[..., 3].astype(int)
 
 
-RECT_TRIS = [{"type": "triangle", "points": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2]], "color": "#c00"},
-             {"type": "triangle", "points": [[3.3, 2.7], [27.6, 20.2], [3.3, 20.2]], "color": "#c00"}]
+RECT_TRIS = [
+    {"type": "triangle", "points": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2]], "color": "#c00"},
+    {"type": "triangle", "points": [[3.3, 2.7], [27.6, 20.2], [3.3, 20.2]], "color": "#c00"},
+]
 RECT_PATH = {"type": "path", "d": "M3.3 2.7 H27.6 V20.2 H3.3 Z", "color": "#c00"}
 
 
@@ -34,8 +44,12 @@ RECT_PATH = {"type": "path", "d": "M3.3 2.7 H27.6 V20.2 H3.3 Z", "color": "#c00"
 def test_every_item_type_renders_from_json_text_and_file(tmp_path):
     items = [
         {"type": "triangle", "points": [[1, 1], [10, 2], [4, 9]], "color": "#ff000080"},
-        {"type": "mesh", "vertices": [[12, 1], [20, 1], [20, 9], [12, 9]], "triangles": [[0, 1, 2], [0, 2, 3]],
-         "colors": ["#0f0", "#00f"]},
+        {
+            "type": "mesh",
+            "vertices": [[12, 1], [20, 1], [20, 9], [12, 9]],
+            "triangles": [[0, 1, 2], [0, 2, 3]],
+            "colors": ["#0f0", "#00f"],
+        },
         {"type": "line", "from": [2, 14], "to": [30, 14], "width": 2, "cap": "round", "color": "#000"},
         {"type": "polyline", "points": [[2, 20], [10, 17], [18, 22]], "width": 1.5, "join": "bevel"},
         {"type": "path", "d": "M22 12 h8 v8 h-8 Z M24 14 h4 v4 h-4 Z", "fill_rule": "evenodd", "color": "#808"},
@@ -57,35 +71,80 @@ def test_every_item_type_renders_from_json_text_and_file(tmp_path):
     assert a[16, 26].tolist() == [255, 255, 255, 255]  # the even-odd hole
 
 
-@pytest.mark.parametrize("bad, message", [
-    ({"width": 8, "height": 8, "items": [{"type": "line", "from": [0, 0], "to": [1, 1]}] * 3 + [
-        {"type": "triangle", "points": [[0, 0], [1.0, float("nan")], [2, 2]]}]},
-     "items[3].points[1]: got [1.0, NaN], expected two finite numbers"),
-    (scene([{"type": "line", "from": [0, 0], "to": [float("inf"), 1]}]), "items[0].to: got [Infinity, 1], expected two finite numbers"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: got 2 points, expected 3 points"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "red"}]), "items[0].color: got 'red'"),
-    (scene([{"type": "circle"}]), "items[0].type: got \"circle\", expected one of"),
-    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]), "items[0].cap: got \"flat\", expected one of"),
-    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]), "items[0].width: got -1, expected a finite"),
-    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "join": "mitre"}]), "items[0].join:"),
-    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "closed": 1}]), "items[0].closed: got 1, expected true"),
-    (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 3]]}]),
-     "items[0].triangles[0]: got [0, 1, 3], expected three vertex indices in 0..2"),
-    (scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 2]], "colors": ["#f00", 3]}]),
-     "items[0].colors: got 2 colours, expected 1 (one per triangle)"),
-    (scene([{"type": "path", "d": "M0 0 L 5"}]), "items[0].d: path data:"),
-    (scene([{"type": "path", "d": "M0 0 L 1e31 0 L 0 1 Z"}]), "items[0].d: got point 1 at [1e+31, 0.0], expected coordinates within"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "colour": "#f00"}]),
-     "items[0]: got unknown field 'colour', expected one of the fields"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1e31, 1], [2, 0]]}]), "items[0].points[1]: got [1e+31, 1], expected two finite"),
-    ({"width": 0, "height": 8}, "width: got 0, expected an integer in 1..16384"),
-    ({"width": 8, "height": 16385}, "height: got 16385, expected an integer in 1..16384"),
-    ({"width": 8.0, "height": 8}, "width: got 8.0, expected an integer"),
-    ({"width": 8, "height": 8, "samples": 32}, "samples: got 32, expected one of 16, 64"),
-    ({"width": 8, "height": 8, "compositing": "multiply"}, "compositing: got \"multiply\", expected one of"),
-    ({"width": 8, "height": 8, "edge_masks": "lut"}, "edge_masks: got \"lut\", expected one of"),
-    ("{not json", "scene: invalid JSON at line 1"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        (
+            {
+                "width": 8,
+                "height": 8,
+                "items": [{"type": "line", "from": [0, 0], "to": [1, 1]}] * 3
+                + [{"type": "triangle", "points": [[0, 0], [1.0, float("nan")], [2, 2]]}],
+            },
+            "items[3].points[1]: got [1.0, NaN], expected two finite numbers",
+        ),
+        (
+            scene([{"type": "line", "from": [0, 0], "to": [float("inf"), 1]}]),
+            "items[0].to: got [Infinity, 1], expected two finite numbers",
+        ),
+        (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: got 2 points, expected 3 points"),
+        (
+            scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "red"}]),
+            "items[0].color: got 'red'",
+        ),
+        (scene([{"type": "circle"}]), 'items[0].type: got "circle", expected one of'),
+        (
+            scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]),
+            'items[0].cap: got "flat", expected one of',
+        ),
+        (
+            scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]),
+            "items[0].width: got -1, expected a finite",
+        ),
+        (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "join": "mitre"}]), "items[0].join:"),
+        (
+            scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "closed": 1}]),
+            "items[0].closed: got 1, expected true",
+        ),
+        (
+            scene([{"type": "mesh", "vertices": [[0, 0], [1, 0], [0, 1]], "triangles": [[0, 1, 3]]}]),
+            "items[0].triangles[0]: got [0, 1, 3], expected three vertex indices in 0..2",
+        ),
+        (
+            scene(
+                [
+                    {
+                        "type": "mesh",
+                        "vertices": [[0, 0], [1, 0], [0, 1]],
+                        "triangles": [[0, 1, 2]],
+                        "colors": ["#f00", 3],
+                    }
+                ]
+            ),
+            "items[0].colors: got 2 colours, expected 1 (one per triangle)",
+        ),
+        (scene([{"type": "path", "d": "M0 0 L 5"}]), "items[0].d: path data:"),
+        (
+            scene([{"type": "path", "d": "M0 0 L 1e31 0 L 0 1 Z"}]),
+            "items[0].d: got point 1 at [1e+31, 0.0], expected coordinates within",
+        ),
+        (
+            scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "colour": "#f00"}]),
+            "items[0]: got unknown field 'colour', expected one of the fields",
+        ),
+        (
+            scene([{"type": "triangle", "points": [[0, 0], [1e31, 1], [2, 0]]}]),
+            "items[0].points[1]: got [1e+31, 1], expected two finite",
+        ),
+        ({"width": 0, "height": 8}, "width: got 0, expected an integer in 1..16384"),
+        ({"width": 8, "height": 16385}, "height: got 16385, expected an integer in 1..16384"),
+        ({"width": 8.0, "height": 8}, "width: got 8.0, expected an integer"),
+        ({"width": 8, "height": 8, "samples": 32}, "samples: got 32, expected one of 16, 64"),
+        ({"width": 8, "height": 8, "compositing": "multiply"}, 'compositing: got "multiply", expected one of'),
+        ({"width": 8, "height": 8, "edge_masks": "lut"}, 'edge_masks: got "lut", expected one of'),
+        ("{not json", "scene: invalid JSON at line 1"),
+    ],
+)
 def test_validation_names_item_and_field(bad, message):
     with pytest.raises(SceneError) as e:
         render_scene(bad if isinstance(bad, str) else json.dumps(bad))
@@ -98,7 +157,10 @@ def test_triangle_limit():
     verts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     tris = np.zeros((n, 3), np.int64)
     tris[:, 1], tris[:, 2] = 1, 2
-    with pytest.raises(SceneError, match=r"items: 1000001 primitives \(triangles, stroke pieces, path points, characters\), at most 1,000,000 are allowed"):
+    with pytest.raises(
+        SceneError,
+        match=r"items: 1000001 primitives \(triangles, stroke pieces, path points, characters\), at most 1,000,000 are allowed",
+    ):
         Scene.from_json({"width": 8, "height": 8, "items": [{"type": "mesh", "vertices": verts, "triangles": tris}]})
 
 
@@ -144,8 +206,10 @@ def test_hairlines_are_one_pixel_with_scaled_alpha():
 
 def test_polyline_joins_union_without_double_cover():
     pts = [[4, 20], [16, 6], [28, 20]]
-    imgs = {j: alpha(render_scene(scene([{"type": "polyline", "points": pts, "width": 3, "join": j,
-                                          "color": "#0008"}]))) for j in ("miter", "bevel", "round")}
+    imgs = {
+        j: alpha(render_scene(scene([{"type": "polyline", "points": pts, "width": 3, "join": j, "color": "#0008"}])))
+        for j in ("miter", "bevel", "round")
+    }
     for a in imgs.values():  # translucent: overlapping pieces would show darker pixels
         assert a.max() == 136
     ink = {j: a.sum() for j, a in imgs.items()}
@@ -156,8 +220,11 @@ def test_polyline_joins_union_without_double_cover():
     m = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "miter"}], h=100)))
     b = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "bevel"}], h=100)))
     np.testing.assert_array_equal(m, b)
-    long_ = alpha(render_scene(scene([{"type": "polyline", "points": sharp, "width": 4, "join": "miter",
-                                       "miter_limit": 12}], h=100)))
+    long_ = alpha(
+        render_scene(
+            scene([{"type": "polyline", "points": sharp, "width": 4, "join": "miter", "miter_limit": 12}], h=100)
+        )
+    )
     assert long_.sum() > m.sum()
 
 
@@ -177,17 +244,39 @@ def test_samples_mode_triangulated_rectangle_equals_the_rectangle_exactly():
     for extra in ({}, {"background": "#fff"}, {"samples": 64}):
         one = render_scene(scene([RECT_PATH], compositing="samples", **extra)).array
         two = render_scene(scene(RECT_TRIS, compositing="samples", **extra)).array
-        mesh = render_scene(scene([{"type": "mesh", "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2], [3.3, 20.2]],
-                                    "triangles": [[0, 1, 2], [0, 2, 3]], "colors": ["#c00", "#c00"]}],
-                                  compositing="samples", **extra)).array
+        mesh = render_scene(
+            scene(
+                [
+                    {
+                        "type": "mesh",
+                        "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2], [3.3, 20.2]],
+                        "triangles": [[0, 1, 2], [0, 2, 3]],
+                        "colors": ["#c00", "#c00"],
+                    }
+                ],
+                compositing="samples",
+                **extra,
+            )
+        ).array
         np.testing.assert_array_equal(two, one)
         np.testing.assert_array_equal(mesh, one)
     # source-over shows the conflation seam along the shared diagonal; a one-colour mesh does not
     seam = alpha(render_scene(scene(RECT_TRIS)))
     assert seam[3:20, 4:27].min() < 255
-    solid = alpha(render_scene(scene([{"type": "mesh", "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2],
-                                                                    [3.3, 20.2]], "triangles": [[0, 1, 2], [0, 2, 3]],
-                                       "color": "#c00"}])))
+    solid = alpha(
+        render_scene(
+            scene(
+                [
+                    {
+                        "type": "mesh",
+                        "vertices": [[3.3, 2.7], [27.6, 2.7], [27.6, 20.2], [3.3, 20.2]],
+                        "triangles": [[0, 1, 2], [0, 2, 3]],
+                        "color": "#c00",
+                    }
+                ]
+            )
+        )
+    )
     assert solid[3:20, 4:27].min() == 255
 
 
@@ -200,8 +289,10 @@ def test_source_over_matches_canvas_compositing_of_fill_coverage():
 
 
 def test_samples_mode_equals_source_over_for_disjoint_shapes_and_culls_hidden_ones():
-    items = [{"type": "triangle", "points": [[1, 1], [14, 3], [5, 20]], "color": "#f008"},
-             {"type": "line", "from": [18, 2], "to": [30, 22], "width": 3, "color": "#0a0"}]
+    items = [
+        {"type": "triangle", "points": [[1, 1], [14, 3], [5, 20]], "color": "#f008"},
+        {"type": "line", "from": [18, 2], "to": [30, 22], "width": 3, "color": "#0a0"},
+    ]
     a = render_scene(scene(items, background="#fff")).array.astype(int)
     b = render_scene(scene(items, background="#fff", compositing="samples")).array.astype(int)
     assert np.abs(a - b).max() <= 1
@@ -216,13 +307,20 @@ def test_samples_mode_equals_source_over_for_disjoint_shapes_and_culls_hidden_on
 
 
 def test_svg_export():
-    s = Scene.from_json(scene([
-        {"type": "triangle", "points": [[0.1, 0], [4, 0], [0, 4]], "color": "#ff000080"},
-        {"type": "path", "d": "M0 0 H4 V4 Z", "fill_rule": "evenodd"},
-        {"type": "line", "from": [1, 1], "to": [5, 1], "width": 0.5, "cap": "square", "color": "#00f"},
-        {"type": "polyline", "points": [[1, 2], [3, 4], [5, 2]], "width": 2, "join": "miter", "closed": True},
-        {"type": "mesh", "vertices": [[0, 0], [3, 0], [0, 3]], "triangles": [[0, 2, 1]], "color": "#0f0"},
-    ], w=10, h=6, background="#fff"))
+    s = Scene.from_json(
+        scene(
+            [
+                {"type": "triangle", "points": [[0.1, 0], [4, 0], [0, 4]], "color": "#ff000080"},
+                {"type": "path", "d": "M0 0 H4 V4 Z", "fill_rule": "evenodd"},
+                {"type": "line", "from": [1, 1], "to": [5, 1], "width": 0.5, "cap": "square", "color": "#00f"},
+                {"type": "polyline", "points": [[1, 2], [3, 4], [5, 2]], "width": 2, "join": "miter", "closed": True},
+                {"type": "mesh", "vertices": [[0, 0], [3, 0], [0, 3]], "triangles": [[0, 2, 1]], "color": "#0f0"},
+            ],
+            w=10,
+            h=6,
+            background="#fff",
+        )
+    )
     svg = s.to_svg()
     assert svg.startswith('<svg xmlns="http://www.w3.org/2000/svg" width="10" height="6" viewBox="0 0 10 6">')
     assert '<rect width="10" height="6" fill="#ffffff"/>' in svg
@@ -241,8 +339,15 @@ def test_svg_renders_like_tiny_skia():
     from PIL import Image as PILImage
     import io
 
-    s = Scene.from_json(scene([{"type": "triangle", "points": [[2.2, 1.6], [29.5, 5.3], [9.1, 22.7]],
-                                "color": "#000"}, RECT_PATH | {"color": "#00f8"}], background="#fff"))
+    s = Scene.from_json(
+        scene(
+            [
+                {"type": "triangle", "points": [[2.2, 1.6], [29.5, 5.3], [9.1, 22.7]], "color": "#000"},
+                RECT_PATH | {"color": "#00f8"},
+            ],
+            background="#fff",
+        )
+    )
     ours = render_scene(s).array.astype(int)
     try:
         png = bytes(resvg.svg_to_bytes(svg_string=s.to_svg()))
@@ -295,8 +400,9 @@ def test_scene_command(tmp_path, capsys):
     parser = argparse.ArgumentParser()
     add_scene_subcommand(parser.add_subparsers(dest="command"))
     out, svg = tmp_path / "out.png", tmp_path / "out.svg"
-    args = parser.parse_args(["scene", str(src), "-o", str(out), "--compositing", "samples", "--svg", str(svg),
-                              "--stats"])
+    args = parser.parse_args(
+        ["scene", str(src), "-o", str(out), "--compositing", "samples", "--svg", str(svg), "--stats"]
+    )
     assert args.run(args) == 0
     from PIL import Image as PILImage
 
@@ -312,20 +418,31 @@ def test_scene_command(tmp_path, capsys):
 
 # -- bulk ingestion and batch items ----------------------------------------------------
 
+
 def _random_items(n, seed=3):
     rng = np.random.default_rng(seed)
     items = []
     for k in range(n):
         c = rng.uniform(0, 32, 2)
-        col = (["#%02x%02x%02x" % tuple(rng.integers(0, 256, 3))] if k % 3 == 0 else
-               [[int(v) for v in rng.integers(0, 256, 3)] + [float(rng.uniform(0.3, 1))]])[0]
+        col = (
+            ["#%02x%02x%02x" % tuple(rng.integers(0, 256, 3))]
+            if k % 3 == 0
+            else [[int(v) for v in rng.integers(0, 256, 3)] + [float(rng.uniform(0.3, 1))]]
+        )[0]
         if k % 2:
             p = (c + rng.uniform(-6, 6, (3, 2))).tolist()
             items.append({"type": "triangle", "points": p, "color": col})
         else:
-            items.append({"type": "line", "from": c.tolist(), "to": (c + rng.uniform(-9, 9, 2)).tolist(),
-                          "width": float(rng.uniform(0.2, 4)), "cap": ["butt", "square", "round"][k % 3],
-                          "color": col})
+            items.append(
+                {
+                    "type": "line",
+                    "from": c.tolist(),
+                    "to": (c + rng.uniform(-9, 9, 2)).tolist(),
+                    "width": float(rng.uniform(0.2, 4)),
+                    "cap": ["butt", "square", "round"][k % 3],
+                    "color": col,
+                }
+            )
     return items
 
 
@@ -340,23 +457,52 @@ def test_bulk_loading_equals_the_per_item_checks():
         assert [it.to_json() for it in bulk] == [it.to_json() for it in one]
 
 
-@pytest.mark.parametrize("k,field,value,match", [
-    (150, "points", [[0, 0], [1, True], [2, 0]], r"items\[150\]\.points\[1\]: got \[1, true\], expected two finite numbers"),
-    (151, "points", [[0, 0], [1, float("nan")], [2, 0]], r"items\[151\]\.points\[1\]: got \[1, NaN\], expected two finite"),
-    (152, "points", [[0, 0], [1, 10**400], [2, 0]], r"items\[152\]\.points\[1\]: got \[1, 1000.*, expected two finite numbers"),
-    (153, "points", [[0, 0], [1, 1e31], [2, 0]], r"items\[153\]\.points\[1\]: got \[1, 1e\+31\], expected two finite numbers within"),
-    (154, "color", [10**400, 0, 0], r"items\[154\]\.color: got"),
-    (155, "color", "#12345g", r"items\[155\]\.color: got '#12345g'"),
-    (156, "colour", "#fff", r"items\[156\]: got unknown field 'colour', expected one of the fields"),
-    (157, "from", "x", r"items\[157\]\.from: got \"x\", expected two finite numbers"),
-    (158, "width", 10**400, r"items\[158\]\.width: got 1000.*, expected a finite number"),
-    (159, "width", -1, r"items\[159\]\.width: got -1, expected a finite number in 0\.\.1e\+30"),
-    (160, "cap", "flat", r"items\[160\]\.cap: got \"flat\", expected one of"),
-])
+@pytest.mark.parametrize(
+    "k,field,value,match",
+    [
+        (
+            150,
+            "points",
+            [[0, 0], [1, True], [2, 0]],
+            r"items\[150\]\.points\[1\]: got \[1, true\], expected two finite numbers",
+        ),
+        (
+            151,
+            "points",
+            [[0, 0], [1, float("nan")], [2, 0]],
+            r"items\[151\]\.points\[1\]: got \[1, NaN\], expected two finite",
+        ),
+        (
+            152,
+            "points",
+            [[0, 0], [1, 10**400], [2, 0]],
+            r"items\[152\]\.points\[1\]: got \[1, 1000.*, expected two finite numbers",
+        ),
+        (
+            153,
+            "points",
+            [[0, 0], [1, 1e31], [2, 0]],
+            r"items\[153\]\.points\[1\]: got \[1, 1e\+31\], expected two finite numbers within",
+        ),
+        (154, "color", [10**400, 0, 0], r"items\[154\]\.color: got"),
+        (155, "color", "#12345g", r"items\[155\]\.color: got '#12345g'"),
+        (156, "colour", "#fff", r"items\[156\]: got unknown field 'colour', expected one of the fields"),
+        (157, "from", "x", r"items\[157\]\.from: got \"x\", expected two finite numbers"),
+        (158, "width", 10**400, r"items\[158\]\.width: got 1000.*, expected a finite number"),
+        (159, "width", -1, r"items\[159\]\.width: got -1, expected a finite number in 0\.\.1e\+30"),
+        (160, "cap", "flat", r"items\[160\]\.cap: got \"flat\", expected one of"),
+    ],
+)
 def test_bulk_loading_names_the_first_bad_item_and_field(k, field, value, match):
     items = [dict(it) for it in _random_items(300)]
     want_type = "line" if field in ("from", "width", "cap") else None
-    if want_type and items[k]["type"] != want_type or not want_type and field == "points" and items[k]["type"] != "triangle":
+    if (
+        want_type
+        and items[k]["type"] != want_type
+        or not want_type
+        and field == "points"
+        and items[k]["type"] != "triangle"
+    ):
         items[k] = dict(items[k - 1])  # same type as the neighbour, so the field applies
     items[k][field] = value
     items[k + 20]["color"] = "bad"  # a later error is not the one reported
@@ -374,8 +520,13 @@ def test_batch_items_draw_as_the_same_single_items():
     col = np.array([[round(c[0] * 255), round(c[1] * 255), round(c[2] * 255), c[3]] for c in rgba])
     batch_t = {"type": "triangles", "points": np.array([d["points"] for d in tris]), "colors": col}
     json_t = {"type": "triangles", "points": [d["points"] for d in tris], "colors": [d["color"] for d in tris]}
-    batch_l = {"type": "lines", "segments": [[d["from"], d["to"]] for d in lines], "cap": "round",
-               "widths": np.array([d["width"] for d in lines]), "colors": [d["color"] for d in lines]}
+    batch_l = {
+        "type": "lines",
+        "segments": [[d["from"], d["to"]] for d in lines],
+        "cap": "round",
+        "widths": np.array([d["width"] for d in lines]),
+        "colors": [d["color"] for d in lines],
+    }
     for mode in ("source-over", "samples"):
         for samples in (16, 64):
             kw = dict(compositing=mode, samples=samples, background="#fff")
@@ -390,18 +541,37 @@ def test_batch_items_draw_as_the_same_single_items():
     assert alpha(render_scene(scene([one])))[1:3, 2:20].min() == 255
 
 
-@pytest.mark.parametrize("item,match", [
-    ({"type": "triangles", "points": [[[0, 0], [1, 0]]]}, r"items\[0\]\.points\[0\]: got 2 points, expected 3 points"),
-    ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": ["#fff", "#000"]},
-     r"items\[0\]\.colors: got 2 colours, expected 1 \(one per triangle\)"),
-    ({"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": [[0.5, 0, 0, 1.0]]},
-     r"items\[0\]\.colors\[0\]: got \[0\.5"),
-    ({"type": "lines", "segments": [[[0, 0], [1, "a"]]]}, r"items\[0\]\.segments\[0\]\[1\]: got \[1, \"a\"\], expected two finite"),
-    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [1, 2]}, r"items\[0\]\.widths: got \[1, 2\], expected 1 widths"),
-    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [-1]}, r"items\[0\]\.widths\[0\]: got -1, expected a finite"),
-    ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "width": 1, "widths": [1]}, r"items\[0\]: give either"),
-    ({"type": "lines", "segments": 7}, r"items\[0\]\.segments: got 7, expected a list of segments"),
-])
+@pytest.mark.parametrize(
+    "item,match",
+    [
+        (
+            {"type": "triangles", "points": [[[0, 0], [1, 0]]]},
+            r"items\[0\]\.points\[0\]: got 2 points, expected 3 points",
+        ),
+        (
+            {"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": ["#fff", "#000"]},
+            r"items\[0\]\.colors: got 2 colours, expected 1 \(one per triangle\)",
+        ),
+        (
+            {"type": "triangles", "points": [[[0, 0], [1, 0], [0, 1]]], "colors": [[0.5, 0, 0, 1.0]]},
+            r"items\[0\]\.colors\[0\]: got \[0\.5",
+        ),
+        (
+            {"type": "lines", "segments": [[[0, 0], [1, "a"]]]},
+            r"items\[0\]\.segments\[0\]\[1\]: got \[1, \"a\"\], expected two finite",
+        ),
+        (
+            {"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [1, 2]},
+            r"items\[0\]\.widths: got \[1, 2\], expected 1 widths",
+        ),
+        (
+            {"type": "lines", "segments": [[[0, 0], [1, 1]]], "widths": [-1]},
+            r"items\[0\]\.widths\[0\]: got -1, expected a finite",
+        ),
+        ({"type": "lines", "segments": [[[0, 0], [1, 1]]], "width": 1, "widths": [1]}, r"items\[0\]: give either"),
+        ({"type": "lines", "segments": 7}, r"items\[0\]\.segments: got 7, expected a list of segments"),
+    ],
+)
 def test_batch_item_validation(item, match):
     with pytest.raises(SceneError, match=match):
         Scene.from_json(scene([item]))
@@ -409,20 +579,28 @@ def test_batch_item_validation(item, match):
 
 # -- reliability: overflow, nesting, huge strokes, cancellation, limits by cost, work estimate ------------
 
-@pytest.mark.parametrize("data,match", [
-    (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": 10**400}]), r"items\[0\]\.width"),
-    (scene([{"type": "polyline", "points": [[0, 0], [10**400, 1]]}]), r"items\[0\]\.points\[1\]"),
-    (scene([{"type": "mesh", "vertices": [[0, 0]] * 70 + [[10**400, 0]], "triangles": [[0, 1, 2]]}]),
-     r"items\[0\]\.vertices\[70\]"),
-    (scene([{"type": "triangle", "points": [[0, 0], [1, 0], [0, 1]], "color": [0, 0, 0, 10**400]}]),
-     r"items\[0\]\.color"),
-    (scene([{"type": "text", "text": "x", "size": 10**400}]), r"items\[0\]\.size"),
-    (scene([], background=[10**400, 0, 0]), r"background"),
-    (scene([], w=10**400), r"width: got 1000.*, expected an integer in 1\.\.16384"),
-    (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "miter_limit": 10**400}]), r"items\[0\]\.miter_limit"),
-    ('{"width": ' + "[" * 100_000 + "]" * 100_000 + "}", r"scene: invalid JSON: nested too deeply"),
-    ('{"width": 4, "height": 4, "items": [' + "[" * 100_000 + "]" * 100_000 + "]}", r"scene: invalid JSON"),
-])
+
+@pytest.mark.parametrize(
+    "data,match",
+    [
+        (scene([{"type": "line", "from": [0, 0], "to": [1, 1], "width": 10**400}]), r"items\[0\]\.width"),
+        (scene([{"type": "polyline", "points": [[0, 0], [10**400, 1]]}]), r"items\[0\]\.points\[1\]"),
+        (
+            scene([{"type": "mesh", "vertices": [[0, 0]] * 70 + [[10**400, 0]], "triangles": [[0, 1, 2]]}]),
+            r"items\[0\]\.vertices\[70\]",
+        ),
+        (
+            scene([{"type": "triangle", "points": [[0, 0], [1, 0], [0, 1]], "color": [0, 0, 0, 10**400]}]),
+            r"items\[0\]\.color",
+        ),
+        (scene([{"type": "text", "text": "x", "size": 10**400}]), r"items\[0\]\.size"),
+        (scene([], background=[10**400, 0, 0]), r"background"),
+        (scene([], w=10**400), r"width: got 1000.*, expected an integer in 1\.\.16384"),
+        (scene([{"type": "polyline", "points": [[0, 0], [1, 1]], "miter_limit": 10**400}]), r"items\[0\]\.miter_limit"),
+        ('{"width": ' + "[" * 100_000 + "]" * 100_000 + "}", r"scene: invalid JSON: nested too deeply"),
+        ('{"width": 4, "height": 4, "items": [' + "[" * 100_000 + "]" * 100_000 + "]}", r"scene: invalid JSON"),
+    ],
+)
 def test_bad_numbers_and_nesting_are_scene_errors(data, match):
     with pytest.raises(SceneError, match=match):
         Scene.from_json(data)
@@ -441,8 +619,9 @@ def test_huge_round_caps_and_joins_are_discs():
     cap = {"type": "line", "from": [-1e14, 12], "to": [-1e14 + 1, 12], "width": 3e14, "cap": "round"}
     assert alpha(render_scene(scene([cap]))).min() == 255
     pts = [[k % 7 * 5.0, (k * 3) % 11 * 3.0] for k in range(1000)]
-    sc = Scene.from_json(scene([{"type": "polyline", "points": pts, "width": 1e6, "join": "round",
-                                 "cap": "round", "color": "#0008"}]))
+    sc = Scene.from_json(
+        scene([{"type": "polyline", "points": pts, "width": 1e6, "join": "round", "cap": "round", "color": "#0008"}])
+    )
     assert alpha(render_scene(sc)).tolist() == [[136] * 32] * 24  # one shape: covered once
     assert sc.items[0].cost() == 2002
 
@@ -482,17 +661,17 @@ def test_work_estimate_is_covered_pixels_times_samples():
     assert Scene.from_json(scene([big])).work_estimate() == 32 * 24 * 16
 
 
-
 def test_work_estimate_counts_whole_glyph_rasters_of_text():
     """A glyph touching the canvas is rasterized whole: 2048 px glyphs over a 32 x 24 canvas are costed
     by their rasters (about size^2 x samples each), not by the few visible pixels."""
     one = {"type": "text", "text": "W", "size": 2048, "at": [0, 20]}
     e1 = Scene.from_json(scene([one])).work_estimate()
-    assert e1 >= 2048 ** 2 * 16
+    assert e1 >= 2048**2 * 16
     e62 = Scene.from_json(scene([one] * 62)).work_estimate()
-    assert e62 >= 62 * 2048 ** 2 * 16   # per item (an upper bound: the glyph cache may share rasters)
-    off = {"type": "text", "text": "W", "size": 2048, "at": [1e6, 20]}   # far off the canvas: not rasterized
-    assert Scene.from_json(scene([off])).work_estimate() < 2048 ** 2
+    assert e62 >= 62 * 2048**2 * 16  # per item (an upper bound: the glyph cache may share rasters)
+    off = {"type": "text", "text": "W", "size": 2048, "at": [1e6, 20]}  # far off the canvas: not rasterized
+    assert Scene.from_json(scene([off])).work_estimate() < 2048**2
+
 
 MEMORY_SCRIPT = r"""
 import json, resource, sys
@@ -521,8 +700,9 @@ def test_scene_memory_is_bounded_by_the_canvas(kind, bound_mb, tmp_path):
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, kind], capture_output=True, text=True, timeout=300,
-                         env=dict(os.environ))
+    out = subprocess.run(
+        [sys.executable, "-c", MEMORY_SCRIPT, kind], capture_output=True, text=True, timeout=300, env=dict(os.environ)
+    )
     assert out.returncode == 0, out.stderr
     r = json.loads(out.stdout.strip().splitlines()[-1])
     canvas_mb = 0 if kind == "polyline" else (4096 * 4096 * 16 + 4096 * 4096 * 4) / 2**20

@@ -14,23 +14,37 @@ def scene(*items, **kw):
 def test_text_item_matches_render_text():
     item = {"type": "text", "text": "Scene text", "size": 18, "at": [4.5, 30.25], "color": "#224466"}
     img = render_scene(scene(item)).array.astype(int)
-    ref = gm.render_text("Scene text", size=18, width=160, height=50, origin=(4.5, 30.25), color="#224466",
-                         background="#fff").array.astype(int)
+    ref = gm.render_text(
+        "Scene text", size=18, width=160, height=50, origin=(4.5, 30.25), color="#224466", background="#fff"
+    ).array.astype(int)
     assert np.abs(img - ref).max() <= 1  # float canvas vs lookup table rounding
 
 
 @pytest.mark.parametrize("samples", [16, 64])
 def test_text_item_composites_in_order_with_shapes(samples):
-    items = [{"type": "triangle", "points": [[0, 0], [160, 0], [0, 50]], "color": "#ff0000"},
-             {"type": "text", "text": "over", "size": 30, "at": [10, 35], "color": "#0000ff"}]
+    items = [
+        {"type": "triangle", "points": [[0, 0], [160, 0], [0, 50]], "color": "#ff0000"},
+        {"type": "text", "text": "over", "size": 30, "at": [10, 35], "color": "#0000ff"},
+    ]
     a = render_scene(scene(*items, samples=samples)).array
     blue = (a[:, :, 2] > 200) & (a[:, :, 0] < 50)
     assert blue.sum() > 50  # text drawn over the red triangle
 
 
 def test_text_item_defaults_wrap_and_fonts():
-    sc = Scene.from_json(scene({"type": "text", "text": "wrap these words please", "font": "cantarell",
-                                "size": 14, "at": [2, 14], "max_width": 70, "align": "center"}))
+    sc = Scene.from_json(
+        scene(
+            {
+                "type": "text",
+                "text": "wrap these words please",
+                "font": "cantarell",
+                "size": 14,
+                "at": [2, 14],
+                "max_width": 70,
+                "align": "center",
+            }
+        )
+    )
     it = sc.items[0]
     assert len(it.layout().lines) >= 3
     assert sc.font_files()[0].endswith("Cantarell-Regular.otf")
@@ -40,19 +54,25 @@ def test_text_item_defaults_wrap_and_fonts():
 
 
 def test_text_item_svg_escapes_markup():
-    svg = Scene.from_json(scene({"type": "text", "text": "a<b & \"c\"", "at": [1, 20]})).to_svg()
+    svg = Scene.from_json(scene({"type": "text", "text": 'a<b & "c"', "at": [1, 20]})).to_svg()
     assert "a&lt;b &amp;" in svg
 
 
-@pytest.mark.parametrize("item,match", [
-    ({"type": "text"}, r"items\[0\]\.text: got null, expected a string"),
-    ({"type": "text", "text": "x", "font": "NoSuchFont"}, r"items\[0\]\.font: font: 'NoSuchFont' is neither"),
-    ({"type": "text", "text": "x", "font": "/etc/passwd"}, r"items\[0\]\.font: got \"/etc/passwd\", expected a bundled font name"),
-    ({"type": "text", "text": "x", "size": 0}, r"items\[0\]\.size"),
-    ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
-    ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),
-    ({"type": "text", "text": "x", "colour": "#000"}, r"items\[0\]"),
-])
+@pytest.mark.parametrize(
+    "item,match",
+    [
+        ({"type": "text"}, r"items\[0\]\.text: got null, expected a string"),
+        ({"type": "text", "text": "x", "font": "NoSuchFont"}, r"items\[0\]\.font: font: 'NoSuchFont' is neither"),
+        (
+            {"type": "text", "text": "x", "font": "/etc/passwd"},
+            r"items\[0\]\.font: got \"/etc/passwd\", expected a bundled font name",
+        ),
+        ({"type": "text", "text": "x", "size": 0}, r"items\[0\]\.size"),
+        ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
+        ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),
+        ({"type": "text", "text": "x", "colour": "#000"}, r"items\[0\]"),
+    ],
+)
 def test_text_item_validation(item, match):
     with pytest.raises(SceneError, match=match):
         Scene.from_json(scene(item))
@@ -63,6 +83,7 @@ def test_text_item_against_resvg_placement():
     import io
 
     from PIL import Image
+
     sc = Scene.from_json(scene({"type": "text", "text": "Placement", "size": 24, "at": [6, 34], "color": "#000"}))
     png = resvg_py.svg_to_bytes(svg_string=sc.to_svg(), font_files=sc.font_files(), skip_system_fonts=True)
     ref = 255 - np.asarray(Image.open(io.BytesIO(bytes(png))).convert("L")).astype(float)

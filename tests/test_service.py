@@ -21,8 +21,12 @@ from glyphmask.service.settings import Settings  # noqa: E402
 __all__: list[str] = []
 
 PNG = b"\x89PNG\r\n\x1a\n"
-TRI = {"width": 16, "height": 16, "background": "#fff",
-       "items": [{"type": "triangle", "points": [[0, 0], [16, 0], [0, 16]], "color": "#f00"}]}
+TRI = {
+    "width": 16,
+    "height": 16,
+    "background": "#fff",
+    "items": [{"type": "triangle", "points": [[0, 0], [16, 0], [0, 16]], "color": "#f00"}],
+}
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +38,16 @@ def client():
 @pytest.fixture(scope="module")
 def tight():
     """An app with small limits: the limits are settings, not constants."""
-    s = Settings(max_text_chars=20, min_size=4, max_size=64, max_side=200, max_pixels=10_000,
-                 max_scene_items=3, max_body_bytes=2_000, result_cache_bytes=4_000)
+    s = Settings(
+        max_text_chars=20,
+        min_size=4,
+        max_size=64,
+        max_side=200,
+        max_pixels=10_000,
+        max_scene_items=3,
+        max_body_bytes=2_000,
+        result_cache_bytes=4_000,
+    )
     with TestClient(create_app(s)) as c:
         yield c
 
@@ -67,6 +79,7 @@ def metric(client, name: str, **labels) -> float:
 
 # -- endpoints -------------------------------------------------------------------------
 
+
 def test_healthz(client):
     r = client.get("/healthz")
     assert r.status_code == 200
@@ -87,11 +100,19 @@ def test_fonts_listing(client):
 
 
 def test_get_text_png_matches_the_library(client):
-    r = client.get("/v1/text", params={"text": "Hello", "size": 24, "color": "#1a1a1a", "background": "#ffffff",
-                                       "padding": 2})
+    r = client.get(
+        "/v1/text", params={"text": "Hello", "size": 24, "color": "#1a1a1a", "background": "#ffffff", "padding": 2}
+    )
     assert r.status_code == 200 and r.headers["content-type"] == "image/png" and r.content[:8] == PNG
-    lib = glyphmask.render_text("Hello", "DejaVuSans", 24, color="#1a1a1a", background="#ffffff", padding=2,
-                                fallback=[f.path for f in glyphmask.list_fonts() if f.name != "DejaVuSans"])
+    lib = glyphmask.render_text(
+        "Hello",
+        "DejaVuSans",
+        24,
+        color="#1a1a1a",
+        background="#ffffff",
+        padding=2,
+        fallback=[f.path for f in glyphmask.list_fonts() if f.name != "DejaVuSans"],
+    )
     img = decode(r)
     assert img.size == (lib.width, lib.height)
     assert (np.asarray(img) == lib.array).all()
@@ -116,10 +137,20 @@ def test_post_text_equals_get(client):
 
 def test_text_options_reach_the_renderer(client):
     base = client.get("/v1/text", params={"text": "Wg", "size": 30}).content
-    for extra in ({"font": "Inter"}, {"font": "inter variable"}, {"font": "InterVariable", "variations": "wght=800"},
-                  {"font": "InterVariable", "variations": "Bold"}, {"samples": 64}, {"gamma": 2.2},
-                  {"letter_spacing": 3}, {"color": "#f00"}, {"linear": True, "background": "#000"},
-                  {"width": 80, "height": 40}, {"text": "W\ng"}, {"text": "W\ng", "line_height": 2}):
+    for extra in (
+        {"font": "Inter"},
+        {"font": "inter variable"},
+        {"font": "InterVariable", "variations": "wght=800"},
+        {"font": "InterVariable", "variations": "Bold"},
+        {"samples": 64},
+        {"gamma": 2.2},
+        {"letter_spacing": 3},
+        {"color": "#f00"},
+        {"linear": True, "background": "#000"},
+        {"width": 80, "height": 40},
+        {"text": "W\ng"},
+        {"text": "W\ng", "line_height": 2},
+    ):
         r = client.get("/v1/text", params={"text": "Wg", "size": 30, **extra})
         assert r.status_code == 200, (extra, r.text)
         assert r.content != base, extra
@@ -151,17 +182,30 @@ def test_scene(client):
 
 
 def test_scene_every_item_type(client):
-    scene = {"width": 32, "height": 32, "samples": 64, "compositing": "samples", "edge_masks": "exact", "_note": "x",
-             "items": [{"type": "mesh", "vertices": [[0, 0], [8, 0], [0, 8]], "triangles": [[0, 1, 2]]},
-                       {"type": "line", "from": [0, 20], "to": [30, 20], "width": 2, "cap": "round"},
-                       {"type": "polyline", "points": [[2, 2], [20, 10], [4, 28]], "width": 1.5, "join": "bevel"},
-                       {"type": "path", "d": "M 10 10 H 30 V 30 Z", "fill_rule": "evenodd", "color": "#00f8"}]}
+    scene = {
+        "width": 32,
+        "height": 32,
+        "samples": 64,
+        "compositing": "samples",
+        "edge_masks": "exact",
+        "_note": "x",
+        "items": [
+            {"type": "mesh", "vertices": [[0, 0], [8, 0], [0, 8]], "triangles": [[0, 1, 2]]},
+            {"type": "line", "from": [0, 20], "to": [30, 20], "width": 2, "cap": "round"},
+            {"type": "polyline", "points": [[2, 2], [20, 10], [4, 28]], "width": 1.5, "join": "bevel"},
+            {"type": "path", "d": "M 10 10 H 30 V 30 Z", "fill_rule": "evenodd", "color": "#00f8"},
+        ],
+    }
     assert client.post("/v1/scene", json=scene).status_code == 200
 
 
 def test_scene_text_items(client):
-    scene = {"width": 80, "height": 30, "background": "#fff",
-             "items": [{"type": "text", "text": "Hi", "font": "dejavu sans", "size": 20, "at": [4, 22]}]}
+    scene = {
+        "width": 80,
+        "height": 30,
+        "background": "#fff",
+        "items": [{"type": "text", "text": "Hi", "font": "dejavu sans", "size": 20, "at": [4, 22]}],
+    }
     r = client.post("/v1/scene", json=scene)
     if r.status_code == 422 and "type" in r.json()["detail"]:
         pytest.skip("this build's scene format has no text items yet")
@@ -190,13 +234,14 @@ def test_openapi_and_no_cdn_docs(client):
 
 # -- caching -------------------------------------------------------------------------
 
+
 def test_etag_and_304(client):
     q = {"text": "cache me", "size": 18}
     r = client.get("/v1/text", params=q)
     etag = r.headers["etag"]
     assert re.fullmatch(r'"[0-9a-f]{32}"', etag)
     assert r.headers["cache-control"] == "public, max-age=31536000, immutable"
-    for inm in (etag, f'W/{etag}', f'"other", {etag}', "*"):
+    for inm in (etag, f"W/{etag}", f'"other", {etag}', "*"):
         nm = client.get("/v1/text", params=q, headers={"If-None-Match": inm})
         assert nm.status_code == 304 and nm.content == b"" and nm.headers["etag"] == etag, inm
     assert client.get("/v1/text", params=q, headers={"If-None-Match": '"stale"'}).status_code == 200
@@ -208,8 +253,10 @@ def test_etag_is_a_function_of_normalised_parameters(client):
 
     assert etag() == etag(color="#000") == etag(color="#000000ff") == etag(size=16.0, font="dejavu sans")
     assert etag(font="DejaVuSans") == etag(font="DejaVu Sans")
-    assert len({etag(), etag(size=17), etag(color="#111"), etag(format="webp"), etag(samples=64),
-                etag(font="Cantarell")}) == 6
+    assert (
+        len({etag(), etag(size=17), etag(color="#111"), etag(format="webp"), etag(samples=64), etag(font="Cantarell")})
+        == 6
+    )
     # NFC normalisation: a precomposed and a decomposed é are one request.
     assert etag(text="caf\u00e9") == etag(text="cafe\u0301")
 
@@ -239,15 +286,20 @@ def test_result_cache_is_bounded_by_bytes(tight):
 
 # -- limits -----------------------------------------------------------------------------
 
+
 def test_default_limits(client):
     assert "at most 10000" in error(client.get("/v1/text", params={"text": "x" * 10_001}), 422, "invalid_field")
     assert client.post("/v1/text", json={"text": "x " * 5_000, "size": 1, "max_width": 1000}).status_code == 200
     for size in (0.5, 1025, -3):
-        assert error(client.get("/v1/text", params={"text": "a", "size": size}), 422, "invalid_field").startswith("size")
+        assert error(client.get("/v1/text", params={"text": "a", "size": size}), 422, "invalid_field").startswith(
+            "size"
+        )
     for size in (1, 1024):
         assert client.get("/v1/text", params={"text": "i", "size": size}).status_code == 200
     assert error(client.get("/v1/text", params={"text": "a", "width": 4097}), 422, "invalid_field").startswith("width")
-    assert error(client.get("/v1/text", params={"text": "a", "height": 4097}), 422, "invalid_field").startswith("height")
+    assert error(client.get("/v1/text", params={"text": "a", "height": 4097}), 422, "invalid_field").startswith(
+        "height"
+    )
     d = error(client.get("/v1/text", params={"text": "a", "width": 4096, "height": 4097}), 422, "invalid_field")
     assert d.startswith("height")
     # The ink box too: a 1024 px line of 60 characters is far wider than 4096 px; refused before rendering.
@@ -259,8 +311,9 @@ def test_default_limits(client):
     many = dict(TRI, items=TRI["items"] * 100_001)
     assert "at most 100000" in error(client.post("/v1/scene", json=many), 422, "invalid_field")
     body = b'{"width": 4, "height": 4, "items": [' + b" " * (8 * 1024 * 1024) + b"]}"
-    assert "8388608" in error(client.post("/v1/scene", content=body, headers={"content-type": "application/json"}),
-                              413, "body_too_large")
+    assert "8388608" in error(
+        client.post("/v1/scene", content=body, headers={"content-type": "application/json"}), 413, "body_too_large"
+    )
 
 
 def test_configured_limits(tight):
@@ -283,8 +336,9 @@ def test_configured_limits(tight):
         for _ in range(10):
             yield b" " * 500
 
-    error(tight.post("/v1/scene", content=chunks(), headers={"content-type": "application/json"}),
-          413, "body_too_large")
+    error(
+        tight.post("/v1/scene", content=chunks(), headers={"content-type": "application/json"}), 413, "body_too_large"
+    )
 
 
 def test_render_timeout_is_503():
@@ -349,8 +403,9 @@ def test_invalid_post_bodies(client):
     for raw in (b"{bad", b"\xff\xfe", b""):
         r = client.post("/v1/text", content=raw, headers={"content-type": "application/json"})
         assert r.status_code == 422 and r.json()["error"] in ("invalid_json", "invalid_field"), r.text
-    assert error(client.post("/v1/scene", content=b"{", headers={"content-type": "application/json"}),
-                 422, "invalid_json").startswith("body")
+    assert error(
+        client.post("/v1/scene", content=b"{", headers={"content-type": "application/json"}), 422, "invalid_json"
+    ).startswith("body")
 
 
 BAD_SCENES = [
@@ -358,10 +413,11 @@ BAD_SCENES = [
     ({"width": 4, "height": 4, "samples": 8}, "samples"),
     ({"width": 4, "height": 4, "compositing": "multiply"}, "compositing"),
     ({"width": 4, "height": 4, "items": [{"type": "blob"}]}, "items[0].type"),
-    ({"width": 4, "height": 4, "items": [{"type": "triangle", "points": [[0, 0], [1, 0], [1, "NaN"]]}]},
-     "items[0].points"),
-    ({"width": 4, "height": 4, "items": [{}, {"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]},
-     "items[0]"),
+    (
+        {"width": 4, "height": 4, "items": [{"type": "triangle", "points": [[0, 0], [1, 0], [1, "NaN"]]}]},
+        "items[0].points",
+    ),
+    ({"width": 4, "height": 4, "items": [{}, {"type": "line", "from": [0, 0], "to": [1, 1], "width": -1}]}, "items[0]"),
     ({"width": 4, "height": 4, "items": [{"type": "path", "d": "M 0 0 Q"}]}, "items[0]"),
     ({"width": 4, "height": 4, "wat": 1}, "scene"),
     ({"width": 0, "height": 4}, "width"),
@@ -421,6 +477,7 @@ def test_scenes_unavailable_is_503(client, monkeypatch):
 
 # -- metrics -----------------------------------------------------------------------------
 
+
 def test_metrics_counters_move(client):
     labels = {"route": "/v1/text", "method": "GET", "status": "200"}
     before = metric(client, "glyphmask_http_requests_total", **labels)
@@ -449,9 +506,17 @@ def test_metrics_format(client):
 
 # -- settings ------------------------------------------------------------------------------
 
+
 def test_settings_from_env(tmp_path):
-    s = Settings.from_env({"GLYPHMASK_FONTS": str(tmp_path), "GLYPHMASK_MAX_SIZE": "200", "GLYPHMASK_FALLBACK": "off",
-                           "GLYPHMASK_RENDER_TIMEOUT": "2.5", "GLYPHMASK_UNRELATED": "x"})
+    s = Settings.from_env(
+        {
+            "GLYPHMASK_FONTS": str(tmp_path),
+            "GLYPHMASK_MAX_SIZE": "200",
+            "GLYPHMASK_FALLBACK": "off",
+            "GLYPHMASK_RENDER_TIMEOUT": "2.5",
+            "GLYPHMASK_UNRELATED": "x",
+        }
+    )
     assert (s.fonts, s.max_size, s.fallback, s.render_timeout) == (str(tmp_path), 200.0, False, 2.5)
     assert s.max_text_chars == 10_000 and s.max_side == 4096 and s.max_pixels == 16 * 1024 * 1024
     with pytest.raises(ValueError, match="GLYPHMASK_MAX_SIDE"):
@@ -481,13 +546,13 @@ if schemathesis is not None:
     from hypothesis import HealthCheck
     from hypothesis import settings as hsettings
 
-    _fuzz_app = create_app(Settings(max_text_chars=200, max_size=128, max_side=512, max_pixels=512 * 512,
-                                    render_timeout=5))
+    _fuzz_app = create_app(
+        Settings(max_text_chars=200, max_size=128, max_side=512, max_pixels=512 * 512, render_timeout=5)
+    )
     _schema = schemathesis.openapi.from_asgi("/openapi.json", _fuzz_app)
 
     @_schema.parametrize()
-    @hsettings(max_examples=60, deadline=None, derandomize=True, database=None,
-               suppress_health_check=list(HealthCheck))
+    @hsettings(max_examples=60, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
     def test_fuzz_no_5xx(case):
         r = case.call()
         assert r.status_code < 500, (case.method, case.path, case.query, str(case.body)[:200], r.text)
@@ -495,19 +560,23 @@ if schemathesis is not None:
             body = r.json()
             assert set(body) == {"error", "detail"}, body
 else:  # pragma: no cover
+
     def test_fuzz_no_5xx():
         pytest.skip("schemathesis is not installed (pip install -e '.[test,service]')")
 
 
 # -- packaging -------------------------------------------------------------------------
 
+
 def test_service_installs_inside_the_library():
     """No top-level `service` package is installed (it would collide with other projects): glyphmask.service."""
     import subprocess
     import sys
 
-    code = ("import importlib.util, glyphmask.service.app as a; "
-            "print(importlib.util.find_spec('service') is None, a.__name__)")
+    code = (
+        "import importlib.util, glyphmask.service.app as a; "
+        "print(importlib.util.find_spec('service') is None, a.__name__)"
+    )
     out = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "glyphmask.service.app"]
 
@@ -523,6 +592,7 @@ def test_service_doctests(module):
 
 
 # -- HEAD, method labels, work budget, render pool ------------------------------------------
+
 
 def test_head_answers_every_get_route(client):
     q = {"text": "head me", "size": 19}
@@ -555,8 +625,12 @@ def test_work_over_budget_is_refused_before_rendering(client):
     assert "sample-pixels" in d
     assert metric(client, "glyphmask_renders_total") == renders
     # The same text clipped to a small canvas is cheap, and allowed.
-    assert client.get("/v1/text", params={"text": text[:40], "size": 1024, "samples": 64, "width": 64,
-                                          "height": 64}).status_code == 200
+    assert (
+        client.get(
+            "/v1/text", params={"text": text[:40], "size": 1024, "samples": 64, "width": 64, "height": 64}
+        ).status_code
+        == 200
+    )
 
 
 def test_render_pool_counts_running_renders_and_cancels_them():
@@ -636,11 +710,14 @@ def test_text_anchor_and_position_on_a_fixed_canvas(client):
     assert crop.headers["x-glyphmask-origin"] == f"{round(x, 6)!r},{round(y, 6)!r}"
 
 
-@pytest.mark.parametrize("q,needle", [
-    ({"anchor": "xx"}, "anchor: got 'xx', expected one of 'la'"),
-    ({"x": 3, "width": 20, "height": 20}, "y: got nothing, expected x and y together"),
-    ({"x": 3, "y": 4}, "x, y: got (3, 4), expected with width and height"),
-    ({"x": 1e9, "y": 4, "width": 20, "height": 20}, "x: got 1e+09, expected a number of px"),
-])
+@pytest.mark.parametrize(
+    "q,needle",
+    [
+        ({"anchor": "xx"}, "anchor: got 'xx', expected one of 'la'"),
+        ({"x": 3, "width": 20, "height": 20}, "y: got nothing, expected x and y together"),
+        ({"x": 3, "y": 4}, "x, y: got (3, 4), expected with width and height"),
+        ({"x": 1e9, "y": 4, "width": 20, "height": 20}, "x: got 1e+09, expected a number of px"),
+    ],
+)
 def test_text_anchor_errors_name_the_field(client, q, needle):
     assert needle in error(client.get("/v1/text", params={"text": "a", **q}), 422, "invalid_field")

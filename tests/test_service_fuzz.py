@@ -23,27 +23,84 @@ __all__: list[str] = []
 ITEMS = {
     "triangle": {"type": "triangle", "points": [[0, 0], [8, 0], [0, 8]], "color": "#f00"},
     "triangles": {"type": "triangles", "points": [[0, 0], [8, 0], [0, 8]], "colors": ["#f00"], "color": "#0f0"},
-    "mesh": {"type": "mesh", "vertices": [[0, 0], [8, 0], [0, 8]], "triangles": [[0, 1, 2]], "colors": ["#f00"],
-             "color": "#00f"},
+    "mesh": {
+        "type": "mesh",
+        "vertices": [[0, 0], [8, 0], [0, 8]],
+        "triangles": [[0, 1, 2]],
+        "colors": ["#f00"],
+        "color": "#00f",
+    },
     "line": {"type": "line", "from": [1, 1], "to": [9, 5], "width": 1.5, "cap": "round", "color": "#000"},
-    "lines": {"type": "lines", "segments": [[1, 1, 9, 5]], "width": 1.0, "widths": [2.0], "cap": "butt",
-              "colors": ["#123"], "color": "#000"},
-    "polyline": {"type": "polyline", "points": [[1, 1], [9, 5], [3, 9]], "width": 1.0, "join": "miter", "cap": "square",
-                 "closed": False, "miter_limit": 4, "color": "#000"},
+    "lines": {
+        "type": "lines",
+        "segments": [[1, 1, 9, 5]],
+        "width": 1.0,
+        "widths": [2.0],
+        "cap": "butt",
+        "colors": ["#123"],
+        "color": "#000",
+    },
+    "polyline": {
+        "type": "polyline",
+        "points": [[1, 1], [9, 5], [3, 9]],
+        "width": 1.0,
+        "join": "miter",
+        "cap": "square",
+        "closed": False,
+        "miter_limit": 4,
+        "color": "#000",
+    },
     "path": {"type": "path", "d": "M1 1H9V9Z", "fill_rule": "nonzero", "color": "#000"},
-    "text": {"type": "text", "text": "Hi", "font": "DejaVuSans", "size": 8, "at": [1, 9], "color": "#000",
-             "max_width": 20, "align": "left", "line_height": 1.0, "letter_spacing": 0.0},
+    "text": {
+        "type": "text",
+        "text": "Hi",
+        "font": "DejaVuSans",
+        "size": 8,
+        "at": [1, 9],
+        "color": "#000",
+        "max_width": 20,
+        "align": "left",
+        "line_height": 1.0,
+        "letter_spacing": 0.0,
+    },
 }
 SCENE_FIELDS = ("width", "height", "background", "samples", "compositing", "edge_masks", "items")
 
-HUGE = st.sampled_from([10 ** 400, -(10 ** 400), 2 ** 63, -(2 ** 63) - 1, 2 ** 64, 1e308, -1e308, 5e-324,
-                        1e300, -1e300, 1e18, 2 ** 53 + 1])
-scalars = (st.none() | st.booleans() | st.integers(-10 ** 6, 10 ** 6) | HUGE
-           | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=30)
-           | st.sampled_from(["", " ", "\u2003\u2003", "#fff", "#ff00ff80", "M0 0", "nan", "inf", "1e999",
-                              "DejaVuSans", "../x", "round", "evenodd", "samples", "exact"]))
-json_values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=4)
-                           | st.dictionaries(st.text(max_size=8), inner, max_size=4), max_leaves=12)
+HUGE = st.sampled_from(
+    [10**400, -(10**400), 2**63, -(2**63) - 1, 2**64, 1e308, -1e308, 5e-324, 1e300, -1e300, 1e18, 2**53 + 1]
+)
+scalars = (
+    st.none()
+    | st.booleans()
+    | st.integers(-(10**6), 10**6)
+    | HUGE
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(max_size=30)
+    | st.sampled_from(
+        [
+            "",
+            " ",
+            "\u2003\u2003",
+            "#fff",
+            "#ff00ff80",
+            "M0 0",
+            "nan",
+            "inf",
+            "1e999",
+            "DejaVuSans",
+            "../x",
+            "round",
+            "evenodd",
+            "samples",
+            "exact",
+        ]
+    )
+)
+json_values = st.recursive(
+    scalars,
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=12,
+)
 
 
 def _deep(n: int) -> str:
@@ -81,8 +138,9 @@ def test_random_values_in_scene_item_fields(client, kind, data):
 @given(data=st.data())
 def test_random_values_in_text_fields(client, data):
     body = {"text": "Hi", "size": 12}
-    for field in data.draw(st.lists(st.sampled_from([f.name for f in TEXT_FIELDS]), min_size=1, max_size=3,
-                                    unique=True)):
+    for field in data.draw(
+        st.lists(st.sampled_from([f.name for f in TEXT_FIELDS]), min_size=1, max_size=3, unique=True)
+    ):
         body[field] = data.draw(json_values)
     check(client.post("/v1/text", content=json.dumps(body), headers={"content-type": "application/json"}))
     # The same values as query parameters (strings, as a URL carries them).
@@ -90,10 +148,20 @@ def test_random_values_in_text_fields(client, data):
     check(client.get("/v1/text", params=query))
 
 
-@pytest.mark.parametrize("raw", [_deep(100_000), '{"width": 1e999, "height": 4}', '{"width": NaN, "height": 4}',
-                                 '{"width": 4, "height": 4, "items": [' + _deep(50_000) + "]}",
-                                 '{"width": 4, "height": 4, "background": [' + "9" * 500 + ", 0, 0]}",
-                                 '"fonts/DejaVuSans.ttf"', "\ud800", "[]", "null"])
+@pytest.mark.parametrize(
+    "raw",
+    [
+        _deep(100_000),
+        '{"width": 1e999, "height": 4}',
+        '{"width": NaN, "height": 4}',
+        '{"width": 4, "height": 4, "items": [' + _deep(50_000) + "]}",
+        '{"width": 4, "height": 4, "background": [' + "9" * 500 + ", 0, 0]}",
+        '"fonts/DejaVuSans.ttf"',
+        "\ud800",
+        "[]",
+        "null",
+    ],
+)
 def test_hostile_bodies(client, raw):
     data = raw.encode("utf-8", "surrogatepass")
     check(client.post("/v1/scene", content=data, headers={"content-type": "application/json"}))

@@ -34,8 +34,17 @@ def _cli_has_serve() -> bool:
 def server_argv(port: int) -> list[str]:
     if _cli_has_serve():
         return [sys.executable, "-m", "glyphmask", "serve", "--host", "127.0.0.1", "--port", str(port)]
-    return [sys.executable, "-m", "uvicorn", "glyphmask.service.app:app", "--host", "127.0.0.1", "--port", str(port),
-            "--no-access-log"]
+    return [
+        sys.executable,
+        "-m",
+        "uvicorn",
+        "glyphmask.service.app:app",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--no-access-log",
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -56,15 +65,28 @@ def workload() -> list[tuple[str, str, dict]]:
             q = {"text": f"Cold {i} quick brown fox", "size": 14 + i % 7, "color": "#334455"}
             reqs.append((f"cold{i}", "GET", {"url": "/v1/text", "params": q}))
         elif kind == 5:  # POST text, repeated
-            reqs.append((f"post{i % 3}", "POST", {"url": "/v1/text", "json": {"text": f"Posted {i % 3}", "size": 20,
-                                                                                  "format": "webp"}}))
+            reqs.append(
+                (
+                    f"post{i % 3}",
+                    "POST",
+                    {"url": "/v1/text", "json": {"text": f"Posted {i % 3}", "size": 20, "format": "webp"}},
+                )
+            )
         else:  # scenes: a few repeated, the rest new
             n = i % 4 if kind == 6 else i
-            scene = {"width": 48, "height": 48, "background": "#fff", "items": [
-                {"type": "triangle", "points": [[0, 0], [48, n % 48], [n % 31, 48]], "color": "#c03"},
-                {"type": "line", "from": [2, 40], "to": [46, 4], "width": 2.5, "cap": "round"}]}
+            scene = {
+                "width": 48,
+                "height": 48,
+                "background": "#fff",
+                "items": [
+                    {"type": "triangle", "points": [[0, 0], [48, n % 48], [n % 31, 48]], "color": "#c03"},
+                    {"type": "line", "from": [2, 40], "to": [46, 4], "width": 2.5, "cap": "round"},
+                ],
+            }
             if kind == 6:
-                scene["items"].append({"type": "text", "text": f"S{n}", "font": "DejaVuSans", "size": 14, "at": [4, 30]})
+                scene["items"].append(
+                    {"type": "text", "text": f"S{n}", "font": "DejaVuSans", "size": 14, "at": [4, 30]}
+                )
             reqs.append((f"scene{n}", "POST", {"url": "/v1/scene", "json": scene}))
     return reqs
 
@@ -114,8 +136,11 @@ def test_bounded_load_on_a_real_server(server):
         assert seen.setdefault(key, (digest, etag)) == (digest, etag), key  # identical requests, identical bytes
     assert len(seen) > 500  # the uncached share really was new work
     metrics = httpx.get(server + "/metrics").text
-    served = sum(float(line.rsplit(" ", 1)[1]) for line in metrics.splitlines()
-                 if line.startswith("glyphmask_http_requests_total{") and 'route="/v1/' in line)
+    served = sum(
+        float(line.rsplit(" ", 1)[1])
+        for line in metrics.splitlines()
+        if line.startswith("glyphmask_http_requests_total{") and 'route="/v1/' in line
+    )
     assert served >= REQUESTS
     print(f"\n{REQUESTS} requests at concurrency {CONCURRENCY}: {elapsed:.2f} s, {REQUESTS / elapsed:.0f} req/s")
 
@@ -127,8 +152,9 @@ def test_conditional_get_and_errors_on_a_real_server(server):
     assert again.status_code == 304 and again.content == b""
     bad = httpx.get(server + "/v1/text", params={"text": "a", "size": 5000})
     assert bad.status_code == 422 and bad.json()["error"] == "invalid_field"
-    big = httpx.post(server + "/v1/scene", content=b"{" + b" " * (9 << 20) + b"}",
-                     headers={"content-type": "application/json"})
+    big = httpx.post(
+        server + "/v1/scene", content=b"{" + b" " * (9 << 20) + b"}", headers={"content-type": "application/json"}
+    )
     assert big.status_code == 413 and big.json()["error"] == "body_too_large"
 
 
@@ -139,4 +165,5 @@ def test_anchor_placement_header_on_a_real_server(server):
     assert r.status_code == 200
     x, y = map(float, r.headers["x-glyphmask-origin"].split(","))
     from glyphmask import render_text
+
     assert (x, y) == pytest.approx(render_text("Anchor", size=18, anchor="mm").origin, abs=1e-6)

@@ -30,8 +30,12 @@ CACHE_BUDGET = 64 << 20
 RSS_SLACK = 160 << 20
 CHEAP_P99_S = 1.0  # a cached GET while heavy renders run (the heavy ones take ~0.2-2 s each on 2 shared cores)
 
-ENV = {"GLYPHMASK_CACHE_MEMORY_BYTES": str(CACHE_BUDGET), "GLYPHMASK_RENDER_TIMEOUT": "3",
-       "GLYPHMASK_BODY_TIMEOUT": "1.5", "GLYPHMASK_MAX_BODY_BYTES": str(2 << 20)}
+ENV = {
+    "GLYPHMASK_CACHE_MEMORY_BYTES": str(CACHE_BUDGET),
+    "GLYPHMASK_RENDER_TIMEOUT": "3",
+    "GLYPHMASK_BODY_TIMEOUT": "1.5",
+    "GLYPHMASK_MAX_BODY_BYTES": str(2 << 20),
+}
 
 
 def _rss(pid: int) -> int:
@@ -88,21 +92,40 @@ def text_path(text: str, **q) -> str:
 
 def heavy_scene(k: int) -> bytes:
     rng = random.Random(k)
-    items = [{"type": "triangle", "points": [[rng.uniform(-50, 0), rng.uniform(-50, 0)], [1100, rng.uniform(0, 200)],
-                                             [rng.uniform(0, 300), 1100]],
-              "color": f"#{rng.randrange(1 << 24):06x}80"} for _ in range(30)]
+    items = [
+        {
+            "type": "triangle",
+            "points": [
+                [rng.uniform(-50, 0), rng.uniform(-50, 0)],
+                [1100, rng.uniform(0, 200)],
+                [rng.uniform(0, 300), 1100],
+            ],
+            "color": f"#{rng.randrange(1 << 24):06x}80",
+        }
+        for _ in range(30)
+    ]
     return json.dumps({"width": 1024, "height": 1024, "samples": 16, "items": items}).encode()
 
 
 HOSTILE = [
     ("POST", "/v1/scene", b"[" * 100_000 + b"]" * 100_000),
-    ("POST", "/v1/scene", b'{"width": 4, "height": 4, "background": [' + b"9" * 400 + b', 0, 0]}'),
+    ("POST", "/v1/scene", b'{"width": 4, "height": 4, "background": [' + b"9" * 400 + b", 0, 0]}"),
     ("POST", "/v1/scene", b'{"width": 1e999, "height": 4}'),
     ("POST", "/v1/scene", b'"fonts/DejaVuSans.ttf"'),
-    ("POST", "/v1/scene", json.dumps({"width": 4096, "height": 4096, "samples": 64, "items": [
-        {"type": "triangle", "points": [[-1e6, -1e6], [1e6, 0], [0, 1e6]]}] * 50}).encode()),  # over budget
+    (
+        "POST",
+        "/v1/scene",
+        json.dumps(
+            {
+                "width": 4096,
+                "height": 4096,
+                "samples": 64,
+                "items": [{"type": "triangle", "points": [[-1e6, -1e6], [1e6, 0], [0, 1e6]]}] * 50,
+            }
+        ).encode(),
+    ),  # over budget
     ("POST", "/v1/text", b'{"text": "a", "size": 1e400}'),
-    ("GET", text_path("x" * 5000 + "".join(map(chr, range(0x4e00, 0x4e00 + 300))), size=1024, samples=64), None),
+    ("GET", text_path("x" * 5000 + "".join(map(chr, range(0x4E00, 0x4E00 + 300))), size=1024, samples=64), None),
     ("GET", text_path("a", size="nan"), None),
     ("GET", text_path("a", color="#12345"), None),
     ("BREW", "/v1/text", None),
@@ -113,7 +136,9 @@ HOSTILE = [
 async def _slow_body(port: int) -> int:
     reader, writer = await asyncio.open_connection("127.0.0.1", port)
     try:
-        writer.write(b"POST /v1/scene HTTP/1.1\r\nHost: s\r\nContent-Type: application/json\r\nContent-Length: 500\r\n\r\n{")
+        writer.write(
+            b"POST /v1/scene HTTP/1.1\r\nHost: s\r\nContent-Type: application/json\r\nContent-Length: 500\r\n\r\n{"
+        )
         await writer.drain()
         status, _, _ = await asyncio.wait_for(read_response(reader), 10)  # the body never comes: 408
         return status
@@ -172,8 +197,11 @@ async def soak(port: int, seconds: float) -> dict:
                     await _abandon(port, seed * 1000 + k)
                     continue
                 else:
-                    method, path, body = "GET", text_path(f"uncached {seed}-{k} quick brown fox", size=rng.choice(
-                        [12, 16, 24, 48])), None
+                    method, path, body = (
+                        "GET",
+                        text_path(f"uncached {seed}-{k} quick brown fox", size=rng.choice([12, 16, 24, 48])),
+                        None,
+                    )
                 writer.write(_encode(method, path, body))
                 s, h, _ = await asyncio.wait_for(read_response(reader, method), 30)
                 count(s)
@@ -242,11 +270,15 @@ def test_keep_alive_survives_errors_and_head_on_a_real_server(server):
         reader, writer = await asyncio.open_connection("127.0.0.1", port)
         out = []
         try:
-            for method, path, body in [("GET", text_path("a", size="big"), None), ("POST", "/v1/scene", b"{"),
-                                       ("HEAD", text_path("head on a real server"), None),
-                                       ("GET", text_path("head on a real server"), None),
-                                       ("HEAD", text_path("head on a real server"), None),
-                                       ("HEAD", "/healthz", None), ("GET", "/healthz", None)]:
+            for method, path, body in [
+                ("GET", text_path("a", size="big"), None),
+                ("POST", "/v1/scene", b"{"),
+                ("HEAD", text_path("head on a real server"), None),
+                ("GET", text_path("head on a real server"), None),
+                ("HEAD", text_path("head on a real server"), None),
+                ("HEAD", "/healthz", None),
+                ("GET", "/healthz", None),
+            ]:
                 writer.write(_encode(method, path, body))
                 out.append(await asyncio.wait_for(read_response(reader, method), 30))
         finally:
@@ -264,8 +296,10 @@ def big_scene(k: int, nbytes: int) -> bytes:
     """A scene of about ``nbytes`` of JSON: tiny triangles (cheap to render, costly to parse and validate)."""
     rng = random.Random(k)
     n = nbytes // 60
-    items = [{"type": "triangle", "points": [[x, y], [x + 1.5, y], [x, y + 1.5]]}
-             for x, y in ((rng.randrange(500), rng.randrange(500)) for _ in range(n))]
+    items = [
+        {"type": "triangle", "points": [[x, y], [x + 1.5, y], [x, y + 1.5]]}
+        for x, y in ((rng.randrange(500), rng.randrange(500)) for _ in range(n))
+    ]
     return json.dumps({"width": 512, "height": 512, "items": items}).encode()
 
 
@@ -303,8 +337,10 @@ def test_cached_get_stays_fast_while_big_scenes_are_posted(server):
         return statuses, sorted(lat)
 
     statuses, lat = asyncio.run(go())
-    print(f"\nbig bodies {statuses}; cached GET during them: n={len(lat)}, median {lat[len(lat) // 2] * 1e3:.1f} ms, "
-          f"max {lat[-1] * 1e3:.1f} ms")
+    print(
+        f"\nbig bodies {statuses}; cached GET during them: n={len(lat)}, median {lat[len(lat) // 2] * 1e3:.1f} ms, "
+        f"max {lat[-1] * 1e3:.1f} ms"
+    )
     assert all(s in (200, 422, 503) for s in statuses), statuses
     assert len(lat) > 10 and lat[-1] < CHEAP_P99_S, lat[-5:]
 
@@ -327,6 +363,9 @@ def test_metrics_sum_all_workers(tmp_path):
         time.sleep(1.5)  # the other worker's next snapshot
         _, _, body = asyncio.run(request(port, "GET", "/metrics"))
         text = body.decode()
-        served = sum(float(line.rsplit(" ", 1)[1]) for line in text.splitlines()
-                     if line.startswith('glyphmask_http_requests_total{route="/v1/text"'))
+        served = sum(
+            float(line.rsplit(" ", 1)[1])
+            for line in text.splitlines()
+            if line.startswith('glyphmask_http_requests_total{route="/v1/text"')
+        )
         assert "glyphmask_workers 2" in text and served == n, (served, n)

@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 from glyphmask.font import Font, default_font, font_dir, resolve_font
-from glyphmask.shaping import (clear_shaping_cache, shape, shaping_cache_info, visual_order)
+from glyphmask.shaping import clear_shaping_cache, shape, shaping_cache_info, visual_order
 
 DEJAVU = default_font()
 ARABIC = resolve_font("NotoSansArabic-Regular")
 DEVA = resolve_font("NotoSansDevanagari-Regular")
 INTER = font_dir() / "InterVariable.ttf"
 
-BEH_YEH_TEH = "\u0628\u064a\u062a"     # "بيت": three joining letters
+BEH_YEH_TEH = "\u0628\u064a\u062a"  # "بيت": three joining letters
 
 
 def gids(s):
@@ -43,19 +43,19 @@ def test_arabic_contextual_forms_differ_from_isolated():
     joined = shape(BEH_YEH_TEH, ARABIC)
     isolated = [gids(shape(c, ARABIC))[0] for c in BEH_YEH_TEH]
     assert joined.base_level == 1 and joined.runs[0].direction == "rtl"
-    assert [int(c) for c in joined.glyphs["cluster"]] == [0, 1, 2]     # logical order
-    assert all(g != iso for g, iso in zip(gids(joined), isolated))      # init, medi, fina forms
+    assert [int(c) for c in joined.glyphs["cluster"]] == [0, 1, 2]  # logical order
+    assert all(g != iso for g, iso in zip(gids(joined), isolated))  # init, medi, fina forms
     assert isolated == [ARABIC.glyph_id(c) for c in BEH_YEH_TEH]
     assert len(set(gids(joined))) == 3
 
 
 def test_devanagari_conjunct():
-    s = shape("\u0915\u094d\u0937", DEVA)        # KA + VIRAMA + SSA -> one KSSA conjunct
+    s = shape("\u0915\u094d\u0937", DEVA)  # KA + VIRAMA + SSA -> one KSSA conjunct
     assert len(s.glyphs) == 1 and gids(s)[0] != DEVA.glyph_id("\u0915")
 
 
 def test_mark_positioning_offsets():
-    s = shape("x\u0301\u0323", DEJAVU)          # no precomposed form: GPOS places the marks
+    s = shape("x\u0301\u0323", DEJAVU)  # no precomposed form: GPOS places the marks
     assert len(s.glyphs) == 3 and set(s.glyphs["cluster"].tolist()) == {0}
     marks = s.glyphs[1:]
     assert all(marks["x_advance"] == 0) and all(marks["x_offset"] < 0)
@@ -67,13 +67,13 @@ def test_mixed_direction_runs():
     assert [r.direction for r in s.runs] == ["ltr", "rtl", "ltr"]
     s = shape(BEH_YEH_TEH + " 123", ARABIC)
     assert s.base_level == 1
-    assert [(r.direction, r.level) for r in s.runs] == [("rtl", 1), ("ltr", 2)]    # numbers stay LTR
+    assert [(r.direction, r.level) for r in s.runs] == [("rtl", 1), ("ltr", 2)]  # numbers stay LTR
 
 
 def test_direction_override_is_paragraph_direction():
     s = shape("abc", DEJAVU, direction="rtl")
     assert s.base_level == 1
-    assert gids(s) == gids(shape("abc", DEJAVU))         # letters keep their order
+    assert gids(s) == gids(shape("abc", DEJAVU))  # letters keep their order
     assert shape("123", DEJAVU, direction="rtl").base_level == 1
     assert shape(BEH_YEH_TEH, ARABIC, direction="ltr").base_level == 0
 
@@ -110,10 +110,10 @@ def test_fallback_keeps_context_for_joining():
 
 
 def test_missing_codepoints_reported_and_drawn_as_notdef():
-    s = shape("a\u4e2d\U0001F9FFb", DEJAVU, fallback=[DEVA])
+    s = shape("a\u4e2d\U0001f9ffb", DEJAVU, fallback=[DEVA])
     assert s.missing == (0x4E2D, 0x1F9FF)
     notdef = [g for g in s.glyphs if g["gid"] == 0]
-    assert len(notdef) == 2 and all(g["font"] == 0 for g in notdef)     # primary's .notdef
+    assert len(notdef) == 2 and all(g["font"] == 0 for g in notdef)  # primary's .notdef
     assert shape("abc", DEJAVU).missing == ()
 
 
@@ -163,17 +163,20 @@ def test_threads_shape_identically():
         assert out[k] == [expected[i] for i in range(k, 40, 4)] + expected
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"features": {"liga": "no"}}, "features['liga']"),
-    ({"features": {"toolong": True}}, "features"),
-    ({"features": ["liga"]}, "features"),
-    ({"direction": "up"}, "direction"),
-    ({"direction": "ttb"}, "direction"),
-    ({"language": "??"}, "language"),
-    ({"script": "Arabic"}, "script"),
-    ({"fallback": 5}, "fallback"),
-    ({"fallback": ["No Such Font"]}, "fallback[0]"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"features": {"liga": "no"}}, "features['liga']"),
+        ({"features": {"toolong": True}}, "features"),
+        ({"features": ["liga"]}, "features"),
+        ({"direction": "up"}, "direction"),
+        ({"direction": "ttb"}, "direction"),
+        ({"language": "??"}, "language"),
+        ({"script": "Arabic"}, "script"),
+        ({"fallback": 5}, "fallback"),
+        ({"fallback": ["No Such Font"]}, "fallback[0]"),
+    ],
+)
 def test_bad_arguments(kwargs, field):
     with pytest.raises(ValueError) as e:
         shape("abc", DEJAVU, **kwargs)
@@ -187,15 +190,20 @@ def test_bad_text():
 
 # -- arrays straight from HarfBuzz (issue 11) -----------------------------------------------------
 
-@pytest.mark.parametrize("text, font, kw", [
-    ("The quick brown fox AV fi 0123", DEJAVU, {}),
-    ("The quick brown fox AV fi 0123", DEJAVU, {"features": {"liga": False, "kern": False}}),
-    (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {}),
-    ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
-    ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
-])
+
+@pytest.mark.parametrize(
+    "text, font, kw",
+    [
+        ("The quick brown fox AV fi 0123", DEJAVU, {}),
+        ("The quick brown fox AV fi 0123", DEJAVU, {"features": {"liga": False, "kern": False}}),
+        (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {}),
+        ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
+        ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
+    ],
+)
 def test_glyphs_are_those_uharfbuzz_gives(text, font, kw):
     import uharfbuzz as hb
+
     s = shape(text, font, **kw)
     assert len(s.runs) == 1
     buf = hb.Buffer()
@@ -209,7 +217,7 @@ def test_glyphs_are_those_uharfbuzz_gives(text, font, kw):
     infos, pos = buf.glyph_infos, buf.glyph_positions
     if s.runs[0].direction == "rtl":
         infos, pos = infos[::-1], pos[::-1]
-    inv = 1.0 / font.units_per_em   # stored in em, as font units x (1 / units per em)
+    inv = 1.0 / font.units_per_em  # stored in em, as font units x (1 / units per em)
     assert gids(s) == [i.codepoint for i in infos]
     assert s.glyphs["cluster"].tolist() == [i.cluster for i in infos]
     for field in ("x_advance", "y_advance", "x_offset", "y_offset"):
@@ -219,7 +227,8 @@ def test_glyphs_are_those_uharfbuzz_gives(text, font, kw):
 def test_shaping_cache_is_the_lru_class_bounded_by_bytes():
     import glyphmask.shaping as S
     from glyphmask.lru import LRUCache, all_caches
-    assert getattr(S, "LRUCache", LRUCache) is LRUCache and type(S._CACHE) is LRUCache   # no LRU of its own
+
+    assert getattr(S, "LRUCache", LRUCache) is LRUCache and type(S._CACHE) is LRUCache  # no LRU of its own
     assert "shaping" in [c.name for c in all_caches()]
     old = S._CACHE.max_bytes
     S._CACHE.resize(max_bytes=60_000, max_entries=S._CACHE.max_entries)
@@ -235,20 +244,23 @@ def test_shaping_cache_is_the_lru_class_bounded_by_bytes():
 
 def test_cancelled_shaping_stops():
     from glyphmask.cancel import CancelToken, Cancelled
+
     t = CancelToken()
     t.cancel()
-    text = " ".join(f"abc \u0628\u064a\u062a {i}" for i in range(40))   # 80 runs: checked every 16
+    text = " ".join(f"abc \u0628\u064a\u062a {i}" for i in range(40))  # 80 runs: checked every 16
     with t, pytest.raises(Cancelled):
         shape(text, DEJAVU, fallback=[ARABIC])
 
 
 # -- run itemization (issue 15, defect 2) -----------------------------------------------------------
 
+
 def _font_with_uvs(base: str, pairs: dict) -> Font:
     """A copy of a bundled font whose cmap has a format 14 subtable: {(base cp, selector): glyph name}."""
     import io
     from fontTools.ttLib import TTFont
     from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
+
     tt = TTFont(str(font_dir() / base))
     sub = CmapSubtable.newSubtable(14)
     sub.platformID, sub.platEncID, sub.language = 0, 5, 0xFF
@@ -262,29 +274,32 @@ def _font_with_uvs(base: str, pairs: dict) -> Font:
 
 
 def test_variation_selector_stays_with_its_base_cmap14():
-    f = _font_with_uvs("DejaVuSans.ttf", {(0x2269, 0xFE00): "A"})   # U+2269 U+FE00 -> the glyph of "A"
+    f = _font_with_uvs("DejaVuSans.ttf", {(0x2269, 0xFE00): "A"})  # U+2269 U+FE00 -> the glyph of "A"
     assert f.glyph_id("\u2269") not in (0, f.glyph_id("A"))
-    for text in ("\u2269\uFE00", "x \u2269\uFE00 y", "x\u0301 \u2269\uFE00 \u05d0"):
+    for text in ("\u2269\ufe00", "x \u2269\ufe00 y", "x\u0301 \u2269\ufe00 \u05d0"):
         s = shape(text, f)
         k = text.index("\u2269")
         at = [int(g) for g, c in zip(s.glyphs["gid"], s.glyphs["cluster"]) if c == k]
-        assert at == [f.glyph_id("A")], text            # the selector chose the variant, in one cluster
+        assert at == [f.glyph_id("A")], text  # the selector chose the variant, in one cluster
         run = next(r for r in s.runs if r.start <= k < r.end)
-        assert run.end >= k + 2                           # base and selector in one run
-    assert gids(shape("\u2269", f)) == [f.glyph_id("\u2269")]   # without the selector: the default glyph
+        assert run.end >= k + 2  # base and selector in one run
+    assert gids(shape("\u2269", f)) == [f.glyph_id("\u2269")]  # without the selector: the default glyph
 
 
-@pytest.mark.parametrize("text, joined", [
-    ("12\u0301", "12\u0301"),                            # a mark after a common character: one run
-    ("abc \u0628\u200d", "\u0628\u200d"),                # ZWJ after an RTL letter at the end of LTR text
-    ("\u05d0\u05b8 abc\u0301", "\u05d0\u05b8"),          # Hebrew letter + point, Latin letter + mark
-    ("x\u200c\u0915\u094d\u200d\u0937", "\u0915\u094d\u200d"),
-])
+@pytest.mark.parametrize(
+    "text, joined",
+    [
+        ("12\u0301", "12\u0301"),  # a mark after a common character: one run
+        ("abc \u0628\u200d", "\u0628\u200d"),  # ZWJ after an RTL letter at the end of LTR text
+        ("\u05d0\u05b8 abc\u0301", "\u05d0\u05b8"),  # Hebrew letter + point, Latin letter + mark
+        ("x\u200c\u0915\u094d\u200d\u0937", "\u0915\u094d\u200d"),
+    ],
+)
 def test_inherited_characters_join_the_run_before_them(text, joined):
     s = shape(text, DEJAVU, fallback=[ARABIC, DEVA])
     i = text.index(joined)
     assert any(r.start <= i and r.end >= i + len(joined) for r in s.runs), s.runs
-    for r in s.runs:                                      # no run starts with an inherited character
+    for r in s.runs:  # no run starts with an inherited character
         assert unicodedata.category(text[r.start]) not in ("Mn", "Me") and text[r.start] not in "\u200c\u200d\ufe00"
 
 
@@ -293,44 +308,60 @@ def test_zwj_after_arabic_letter_gives_the_joining_form():
     isolated = gids(shape(beh, ARABIC))[0]
     s = shape("abc " + beh + "\u200d", ARABIC, fallback=[DEJAVU])
     k = [int(c) for c in s.glyphs["cluster"]].index(4)
-    assert int(s.glyphs["font"][k]) == 0 and int(s.glyphs["gid"][k]) != isolated   # the initial form
+    assert int(s.glyphs["font"][k]) == 0 and int(s.glyphs["gid"][k]) != isolated  # the initial form
 
 
 # -- hostile shaping tables (issue 15, defect 4) ---------------------------------------------------
+
 
 def test_hostile_gsub_raises_font_error_not_memory_error():
     import io
     from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
     from fontTools.ttLib import TTFont
     from glyphmask.font import FontError
+
     tt = TTFont(str(font_dir() / "DejaVuSans.ttf"))
-    lookups = "".join(f"lookup D{i} {{ sub a by a a; }} D{i};\n" for i in range(24))   # 2^24 glyphs from one
+    lookups = "".join(f"lookup D{i} {{ sub a by a a; }} D{i};\n" for i in range(24))  # 2^24 glyphs from one
     uses = "".join(f"  lookup D{i};\n" for i in range(24))
-    addOpenTypeFeaturesFromString(tt, f"languagesystem DFLT dflt;\nlanguagesystem latn dflt;\n{lookups}"
-                                      f"feature ccmp {{\n{uses}}} ccmp;\n")
+    addOpenTypeFeaturesFromString(
+        tt, f"languagesystem DFLT dflt;\nlanguagesystem latn dflt;\n{lookups}feature ccmp {{\n{uses}}} ccmp;\n"
+    )
     out = io.BytesIO()
     tt.save(out)
     bomb = Font(out.getvalue())
     with pytest.raises(FontError) as e:
         shape("a", bomb)
     assert bomb.family in str(e.value) and "HarfBuzz" in str(e.value)
-    assert gids(shape("b", bomb)) == [bomb.glyph_id("b")]   # text the tables do not touch still shapes
+    assert gids(shape("b", bomb)) == [bomb.glyph_id("b")]  # text the tables do not touch still shapes
 
 
-@pytest.mark.parametrize("text, font, kw", [
-    ("The quick brown fox AV fi 0123", DEJAVU, {"feats": (("liga", 0), ("kern", 0))}),
-    (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {"direction": "rtl", "script": "Arab"}),
-    ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
-    ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
-])
+@pytest.mark.parametrize(
+    "text, font, kw",
+    [
+        ("The quick brown fox AV fi 0123", DEJAVU, {"feats": (("liga", 0), ("kern", 0))}),
+        (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {"direction": "rtl", "script": "Arab"}),
+        ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
+        ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
+    ],
+)
 def test_fallback_shaper_equals_the_ctypes_path(text, font, kw):
     """Where uharfbuzz's library does not export hb_* (hbarray.NATIVE false), runs go through
     uharfbuzz.shape: same rows as the ctypes path, context included (a run inside a longer text)."""
     from glyphmask import hbarray
+
     ctx = "(" + text + ")"
     utf32 = ctx.encode("utf-32-le")
-    args = (font, utf32, len(ctx), 1, len(ctx) - 1, kw.get("direction", "ltr"), kw.get("script"),
-            kw.get("language"), kw.get("feats", ()))
+    args = (
+        font,
+        utf32,
+        len(ctx),
+        1,
+        len(ctx) - 1,
+        kw.get("direction", "ltr"),
+        kw.get("script"),
+        kw.get("language"),
+        kw.get("feats", ()),
+    )
     a = hbarray.shape_run_uharfbuzz(*args)
     assert len(a[0]) > 0
     if hbarray.NATIVE:
@@ -341,6 +372,7 @@ def test_fallback_shaper_equals_the_ctypes_path(text, font, kw):
 def test_shape_through_the_fallback_matches(monkeypatch):
     from glyphmask import hbarray
     from glyphmask.shaping import clear_shaping_cache
+
     text = "Fallback AV fi " + BEH_YEH_TEH
     clear_shaping_cache()
     native = shape(text, DEJAVU, fallback=[ARABIC]).glyphs.copy()
@@ -352,10 +384,13 @@ def test_shape_through_the_fallback_matches(monkeypatch):
         clear_shaping_cache()
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"features": {"liga\n": 1}}, "features"),
-    ({"language": "en\n"}, "language"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"features": {"liga\n": 1}}, "features"),
+        ({"language": "en\n"}, "language"),
+    ],
+)
 def test_trailing_newline_is_not_a_valid_tag(kwargs, field):
     with pytest.raises(ValueError) as e:
         shape("abc", DEJAVU, **kwargs)

@@ -17,8 +17,7 @@ from glyphmask.font import default_font
 from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
 from glyphmask.scene import polygon_masks
 from glyphmask.scene.stroke import stroke_pieces
-from naive import (masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks,
-                   window_counts)
+from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks, window_counts
 
 FONT = default_font()
 
@@ -34,8 +33,7 @@ def glyph_segments(font, gid, size, place):
     s = size / font.units_per_em
     pk = font.glyph_outlines([gid])
     left, top = place
-    return flatten_batch(pk.verbs, pk.verb_off, pk.points, pk.point_off,
-                         np.array([[s, 0.0, 0.0, -s, -left, -top]]))[0]
+    return flatten_batch(pk.verbs, pk.verb_off, pk.points, pk.point_off, np.array([[s, 0.0, 0.0, -s, -left, -top]]))[0]
 
 
 def assert_agree_off_boundary(masks, inside, dist, radius, samples):
@@ -50,8 +48,10 @@ def assert_agree_off_boundary(masks, inside, dist, radius, samples):
 # -- the stroking kernel ------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("ch,size,width", [("o", 16.0, 1.0), ("A", 16.0, 0.5), ("g", 23.0, 2.25), ("@", 12.0, 3.0),
-                                           ("W", 40.0, 1.0 + 1 / 64)])
+@pytest.mark.parametrize(
+    "ch,size,width",
+    [("o", 16.0, 1.0), ("A", 16.0, 0.5), ("g", 23.0, 2.25), ("@", 12.0, 3.0), ("W", 40.0, 1.0 + 1 / 64)],
+)
 def test_stroked_glyph_matches_the_distance_twin(ch, size, width):
     gid = FONT.glyph_id(ch)
     cache = GlyphCache(1 << 24)
@@ -61,7 +61,7 @@ def test_stroked_glyph_matches_the_distance_twin(ch, size, width):
     segs = glyph_segments(FONT, gid, size, (e.left, e.top))
     inside, dist = stroked_samples(segs, e.width, e.height, r)
     near = assert_agree_off_boundary(e.masks, inside, dist, r, 16)
-    assert near < 0.01 * inside.sum()   # the band left out is thin
+    assert near < 0.01 * inside.sum()  # the band left out is thin
     # the zero border the window kernel relies on
     assert not e.masks[0].any() and not e.masks[-1].any() and not e.masks[:, 0].any() and not e.masks[:, -1].any()
 
@@ -103,10 +103,10 @@ def test_stacked_batches_equal_one_shape_at_a_time(monkeypatch):
     mats = np.array([[s, 0, 0, -s, 4.0, 24.0]] * len(gids))
     segs, off = flatten_batch(pk.verbs, pk.verb_off, pk.points, pk.point_off, mats)
     whole = sweep_segments(segs, off, sizes, 1.5)
-    monkeypatch.setattr(config, "STROKE_BATCH_PIXELS", 1500)   # about two shapes per canvas
+    monkeypatch.setattr(config, "STROKE_BATCH_PIXELS", 1500)  # about two shapes per canvas
     parts = sweep_segments(segs, off, sizes, 1.5)
     for k in range(len(gids)):
-        alone = sweep_segments(segs[off[k]:off[k + 1]], np.array([0, off[k + 1] - off[k]]), sizes[k:k + 1], 1.5)[0]
+        alone = sweep_segments(segs[off[k] : off[k + 1]], np.array([0, off[k + 1] - off[k]]), sizes[k : k + 1], 1.5)[0]
         np.testing.assert_array_equal(whole[k], alone)
         np.testing.assert_array_equal(parts[k], alone)
         assert whole[k].shape == (sizes[k, 1], sizes[k, 0])
@@ -118,8 +118,9 @@ def test_empty_and_zero_radius():
     assert not sweep_segments(seg, np.array([0, 1]), np.array([[3, 3]]), 0.0)[0].any()
     # a zero-length segment (a dot) is a disc
     dot = sweep_segments(np.array([[2.0, 2.0, 2.0, 2.0]]), np.array([0, 1]), np.array([[4, 4]]), 1.0)[0]
-    np.testing.assert_array_equal(dot, masks_from_inside(outline_distance(np.array([[2.0, 2.0, 2.0, 2.0]]),
-                                                                          4, 4) < 1.0))
+    np.testing.assert_array_equal(
+        dot, masks_from_inside(outline_distance(np.array([[2.0, 2.0, 2.0, 2.0]]), 4, 4) < 1.0)
+    )
 
 
 # -- widths and the glyph cache ---------------------------------------------------------------------------
@@ -148,11 +149,15 @@ def test_cache_entries_by_stroke():
     st_ = cache.stats()
     assert (st_.misses, st_.hits, st_.entries) == (3, 1, 3)
     assert st_.bytes == sum(e.nbytes for e in (plain, s1, s2))
-    for e, g in ((s1, 1), (s2, 3)):   # the image grows by ceil(width) on every side
-        assert (e.left, e.top, e.width, e.height) == (plain.left - g, plain.top - g, plain.width + 2 * g,
-                                                       plain.height + 2 * g)
-        inner = e.masks[g:g + plain.height, g:g + plain.width]
-        np.testing.assert_array_equal(inner & plain.masks, plain.masks)   # the fill is part of the stroke
+    for e, g in ((s1, 1), (s2, 3)):  # the image grows by ceil(width) on every side
+        assert (e.left, e.top, e.width, e.height) == (
+            plain.left - g,
+            plain.top - g,
+            plain.width + 2 * g,
+            plain.height + 2 * g,
+        )
+        inner = e.masks[g : g + plain.height, g : g + plain.width]
+        np.testing.assert_array_equal(inner & plain.masks, plain.masks)  # the fill is part of the stroke
     # every sample of the stroke within width of the outline ... and ink beyond the plain image's box
     assert int(np.unpackbits(s2.masks.view(np.uint8)).sum()) > int(np.unpackbits(plain.masks.view(np.uint8)).sum())
 
@@ -171,8 +176,9 @@ def test_stroked_glyph_at_subpixel_offsets(h, v):
     gid = FONT.glyph_id("S")
     e = cache.get_many(FONT, [gid], 16.0, 16, 128)[0]
     cov = glyphs_coverage([(FONT, gid, 4 + h / 16, 18 + v / 16)], 16.0, 24, 26, cache=cache, stroke_width=2.0)
-    np.testing.assert_array_equal(np.rint(cov * 16).astype(int), window_counts(e.masks, 4 + e.left, 18 + e.top, h, v,
-                                                                               24, 26, 16))
+    np.testing.assert_array_equal(
+        np.rint(cov * 16).astype(int), window_counts(e.masks, 4 + e.left, 18 + e.top, h, v, 24, 26, 16)
+    )
 
 
 def test_stroke_reaching_the_canvas_is_drawn():
@@ -180,12 +186,13 @@ def test_stroke_reaching_the_canvas_is_drawn():
     gid = FONT.glyph_id("l")
     full = glyphs_coverage([(FONT, gid, 10.0, 20.0)], 20.0, 30, 30, stroke_width=5.0)
     right = np.nonzero(full.any(axis=0))[0].max()
-    x = -(right - 10) + 0.5   # the stroke's last column lands in canvas column 0 ...
+    x = -(right - 10) + 0.5  # the stroke's last column lands in canvas column 0 ...
     clipped = glyphs_coverage([(FONT, gid, x, 20.0)], 20.0, 6, 30, stroke_width=5.0)
     plain = glyphs_coverage([(FONT, gid, x, 20.0)], 20.0, 6, 30)
-    assert not plain.any() and clipped[:, 0].any()   # ... where the fill does not reach
-    np.testing.assert_array_equal(clipped, glyphs_coverage([(FONT, gid, x + 10, 20.0)], 20.0, 16, 30,
-                                                           stroke_width=5.0)[:, 10:])
+    assert not plain.any() and clipped[:, 0].any()  # ... where the fill does not reach
+    np.testing.assert_array_equal(
+        clipped, glyphs_coverage([(FONT, gid, x + 10, 20.0)], 20.0, 16, 30, stroke_width=5.0)[:, 10:]
+    )
 
 
 # -- render_text / text_coverage ----------------------------------------------------------------------
@@ -197,15 +204,18 @@ ARGS = dict(size=21.0, width=150, height=34, origin=(6.3, 25.6))
 @pytest.mark.parametrize("kw", [dict(), dict(gamma=1.8), dict(linear=True), dict(samples=64)])
 def test_two_colours_are_stroke_then_fill(kw):
     text = "Wavy, AVA fj"
-    img = render_text(text, **ARGS, color="#fff8", stroke_width=1.75, stroke_color="#c02010", background="#123",
-                      **kw)
+    img = render_text(text, **ARGS, color="#fff8", stroke_width=1.75, stroke_color="#c02010", background="#123", **kw)
     samples = kw.get("samples", 16)
     stroke = text_coverage(text, **ARGS, stroke_width=1.75, samples=samples)
     fill = text_coverage(text, **ARGS, samples=samples)
-    expected = shade_layers([(stroke, parse_color("#c02010")), (fill, parse_color("#fff8"))], parse_color("#123"),
-                            kw.get("gamma", 1.0), kw.get("linear", False))
+    expected = shade_layers(
+        [(stroke, parse_color("#c02010")), (fill, parse_color("#fff8"))],
+        parse_color("#123"),
+        kw.get("gamma", 1.0),
+        kw.get("linear", False),
+    )
     assert np.abs(img.array.astype(int) - expected).max() <= 1
-    assert (stroke >= fill).all()   # the stroked glyphs hold the plain ones
+    assert (stroke >= fill).all()  # the stroked glyphs hold the plain ones
 
 
 def test_one_colour_is_the_stroked_glyphs_only():
@@ -238,14 +248,20 @@ def test_plans_differ_by_stroke():
     b = render_text("memo", stroke_width=1, stroke_color="#00f", background="#fff")
     c = render_text("memo", stroke_width=2, stroke_color="#00f", background="#fff")
     assert (a.array != b.array).any() and a.array.shape == b.array.shape and c.array.shape != b.array.shape
-    np.testing.assert_array_equal(render_text("memo", stroke_width=1, stroke_color="#f00", background="#fff").array,
-                                  a.array)
+    np.testing.assert_array_equal(
+        render_text("memo", stroke_width=1, stroke_color="#f00", background="#fff").array, a.array
+    )
 
 
-@pytest.mark.parametrize("kw,msg", [(dict(stroke_width=-2), "stroke_width: got -2"),
-                                    (dict(stroke_width="3"), "stroke_width: got '3'"),
-                                    (dict(stroke_width=1e9), "stroke_width: got 1000000000.0"),
-                                    (dict(stroke_width=1, stroke_color="#ggg"), "stroke_color")])
+@pytest.mark.parametrize(
+    "kw,msg",
+    [
+        (dict(stroke_width=-2), "stroke_width: got -2"),
+        (dict(stroke_width="3"), "stroke_width: got '3'"),
+        (dict(stroke_width=1e9), "stroke_width: got 1000000000.0"),
+        (dict(stroke_width=1, stroke_color="#ggg"), "stroke_color"),
+    ],
+)
 def test_bad_stroke_arguments(kw, msg):
     with pytest.raises(ValueError, match=msg):
         render_text("x", **kw)
@@ -309,15 +325,39 @@ def test_cli_stroke_options(tmp_path):
     from glyphmask.cli import main
 
     out = tmp_path / "o.png"
-    assert main(["text", "Outline", "--size", "30", "--color", "#fff", "--stroke-width", "2.5",
-                 "--stroke-color", "#c02010", "--background", "#000", "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "text",
+                "Outline",
+                "--size",
+                "30",
+                "--color",
+                "#fff",
+                "--stroke-width",
+                "2.5",
+                "--stroke-color",
+                "#c02010",
+                "--background",
+                "#000",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     want = render_text("Outline", size=30, color="#fff", stroke_width=2.5, stroke_color="#c02010", background="#000")
     np.testing.assert_array_equal(np.asarray(PILImage.open(out).convert("RGBA")), want.array)
 
 
-@pytest.mark.parametrize("argv,needle", [(["--stroke-width", "-1"], "stroke_width: got -1.0"),
-                                         (["--stroke-width", "2", "--stroke-color", "red"], "stroke_color: got 'red'"),
-                                         (["--stroke-width", "x"], "invalid float value: 'x'")])
+@pytest.mark.parametrize(
+    "argv,needle",
+    [
+        (["--stroke-width", "-1"], "stroke_width: got -1.0"),
+        (["--stroke-width", "2", "--stroke-color", "red"], "stroke_color: got 'red'"),
+        (["--stroke-width", "x"], "invalid float value: 'x'"),
+    ],
+)
 def test_cli_bad_stroke_is_one_line_and_exit_2(argv, needle, tmp_path, capsys):
     from glyphmask.cli import main
 
@@ -348,11 +388,24 @@ def _decode(r):
 
 
 def test_service_stroke_fields(client):
-    q = {"text": "Served", "size": 26, "color": "#ffffff", "background": "#102030", "stroke_width": 1.5,
-         "stroke_color": "#e0a000"}
+    q = {
+        "text": "Served",
+        "size": 26,
+        "color": "#ffffff",
+        "background": "#102030",
+        "stroke_width": 1.5,
+        "stroke_color": "#e0a000",
+    }
     got = _decode(client.get("/v1/text", params=q))
-    want = render_text("Served", size=26, color="#ffffff", background="#102030", stroke_width=1.5,
-                       stroke_color="#e0a000", cache=GlyphCache(1 << 22))
+    want = render_text(
+        "Served",
+        size=26,
+        color="#ffffff",
+        background="#102030",
+        stroke_width=1.5,
+        stroke_color="#e0a000",
+        cache=GlyphCache(1 << 22),
+    )
     np.testing.assert_array_equal(got, want.array)
     post = client.post("/v1/text", json=q)
     assert post.content == client.get("/v1/text", params=q).content
@@ -361,15 +414,23 @@ def test_service_stroke_fields(client):
     assert client.get("/v1/text", params={**q, "stroke_color": "#e0a000ff"}).headers["etag"] == e1
     assert client.get("/v1/text", params={**q, "stroke_color": "#00a0e0"}).headers["etag"] != e1
     plain = _decode(client.get("/v1/text", params={k: v for k, v in q.items() if not k.startswith("stroke")}))
-    assert plain.shape[0] + 4 <= got.shape[0]   # grown by 1.5 px on every side (pixel rounding)
+    assert plain.shape[0] + 4 <= got.shape[0]  # grown by 1.5 px on every side (pixel rounding)
 
 
-@pytest.mark.parametrize("extra,needle", [({"stroke_width": -1}, "stroke_width: got -1"),
-                                          ({"stroke_width": 1e6}, "stroke_width: got 1e+06"),
-                                          ({"stroke_width": "wide"}, "stroke_width: got 'wide'"),
-                                          ({"stroke_width": 1, "stroke_color": "#12"}, "stroke_color")])
+@pytest.mark.parametrize(
+    "extra,needle",
+    [
+        ({"stroke_width": -1}, "stroke_width: got -1"),
+        ({"stroke_width": 1e6}, "stroke_width: got 1e+06"),
+        ({"stroke_width": "wide"}, "stroke_width: got 'wide'"),
+        ({"stroke_width": 1, "stroke_color": "#12"}, "stroke_color"),
+    ],
+)
 def test_service_bad_stroke_fields(client, extra, needle):
-    for r in (client.get("/v1/text", params={"text": "x", **extra}), client.post("/v1/text", json={"text": "x", **extra})):
+    for r in (
+        client.get("/v1/text", params={"text": "x", **extra}),
+        client.post("/v1/text", json={"text": "x", **extra}),
+    ):
         assert r.status_code == 422, r.text
         assert needle in r.json()["detail"], r.json()
 
@@ -377,8 +438,15 @@ def test_service_bad_stroke_fields(client, extra, needle):
 # -- scene text items -------------------------------------------------------------------------------------
 
 
-STROKED_ITEM = {"type": "text", "text": "Scene Wg", "size": 27, "at": [5.25, 31.5], "color": "#fff",
-                "stroke_width": 2.25, "stroke_color": "#204080"}
+STROKED_ITEM = {
+    "type": "text",
+    "text": "Scene Wg",
+    "size": 27,
+    "at": [5.25, 31.5],
+    "color": "#fff",
+    "stroke_width": 2.25,
+    "stroke_color": "#204080",
+}
 
 
 def test_scene_text_item_stroke_matches_render_text():
@@ -388,13 +456,23 @@ def test_scene_text_item_stroke_matches_render_text():
 
     sc = load_scene({"width": 140, "height": 44, "background": "#f0e0d0", "items": [STROKED_ITEM]})
     got = render_scene(sc).array.astype(int)
-    want = render_text("Scene Wg", size=27, origin=(5.25, 31.5), width=140, height=44, color="#fff",
-                       stroke_width=2.25, stroke_color="#204080", background="#f0e0d0").array.astype(int)
+    want = render_text(
+        "Scene Wg",
+        size=27,
+        origin=(5.25, 31.5),
+        width=140,
+        height=44,
+        color="#fff",
+        stroke_width=2.25,
+        stroke_color="#204080",
+        background="#f0e0d0",
+    ).array.astype(int)
     assert np.abs(got - want).max() <= 8 and np.abs(got - want).mean() < 0.05
     one = dict(STROKED_ITEM, stroke_color=None)
     got1 = render_scene(load_scene({"width": 140, "height": 44, "items": [one]})).array
-    want1 = render_text("Scene Wg", size=27, origin=(5.25, 31.5), width=140, height=44, color="#fff",
-                        stroke_width=2.25).array
+    want1 = render_text(
+        "Scene Wg", size=27, origin=(5.25, 31.5), width=140, height=44, color="#fff", stroke_width=2.25
+    ).array
     assert np.abs(got1.astype(int) - want1.astype(int)).max() <= 8
 
 
@@ -416,10 +494,15 @@ def test_scene_text_item_stroke_json_svg_and_bounds():
     assert "stroke" not in plain.svg(str) and "stroke_width" not in plain.to_json()
 
 
-@pytest.mark.parametrize("extra,needle", [({"stroke_width": -1}, "items[0].stroke_width: "),
-                                          ({"stroke_width": "2"}, "items[0].stroke_width: "),
-                                          ({"stroke_width": 1e9}, "items[0].stroke_width: "),
-                                          ({"stroke_color": "#12"}, "items[0].stroke_color")])
+@pytest.mark.parametrize(
+    "extra,needle",
+    [
+        ({"stroke_width": -1}, "items[0].stroke_width: "),
+        ({"stroke_width": "2"}, "items[0].stroke_width: "),
+        ({"stroke_width": 1e9}, "items[0].stroke_width: "),
+        ({"stroke_color": "#12"}, "items[0].stroke_color"),
+    ],
+)
 def test_scene_text_item_bad_stroke(extra, needle):
     from glyphmask.scene import SceneError, load_scene
 
@@ -433,7 +516,7 @@ def test_service_budget_counts_the_stroke(client):
     default budget of 2^31; the same glyph plain, or with a 16 px stroke, is within it."""
     from glyphmask.service.engine import text_work
 
-    assert text_work("O", 1024, 16, None, None, 256) > 2 ** 31 > text_work("O", 1024, 16, None, None, 16)
+    assert text_work("O", 1024, 16, None, None, 256) > 2**31 > text_work("O", 1024, 16, None, None, 16)
     r = client.get("/v1/text", params={"text": "O", "size": 1024, "stroke_width": 256})
     assert r.status_code == 422 and r.json()["error"] == "over_budget", r.text
     assert "text x size x samples x stroke_width" in r.json()["detail"] and "a thinner stroke" in r.json()["detail"]
@@ -446,10 +529,20 @@ def test_draw_text_stroke_equals_render_text():
 
     target = np.empty((40, 150, 4), np.uint8)
     target[...] = (240, 224, 208, 255)
-    draw_text(target, (5.25, 29.5), "Drawn Wg", size=27, anchor="ls", color="#fff", stroke_width=2.25,
-              stroke_color="#204080")
-    want = render_text("Drawn Wg", size=27, origin=(5.25, 29.5), width=150, height=40, color="#fff",
-                       stroke_width=2.25, stroke_color="#204080", background="#f0e0d0").array
+    draw_text(
+        target, (5.25, 29.5), "Drawn Wg", size=27, anchor="ls", color="#fff", stroke_width=2.25, stroke_color="#204080"
+    )
+    want = render_text(
+        "Drawn Wg",
+        size=27,
+        origin=(5.25, 29.5),
+        width=150,
+        height=40,
+        color="#fff",
+        stroke_width=2.25,
+        stroke_color="#204080",
+        background="#f0e0d0",
+    ).array
     d = np.abs(target.astype(int) - want.astype(int))
     assert d.max() <= 2 and (d > 0).mean() < 0.05
     plain = target.copy()

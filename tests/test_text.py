@@ -35,6 +35,7 @@ def test_subpixel_origin_shifts_ink_centroid():
     def centroid(x):
         cov = text_coverage("l", size=24, width=30, height=30, origin=(x, 25))
         return (cov.sum(axis=0) * np.arange(30)).sum() / cov.sum()
+
     c0, c1 = centroid(8.0), centroid(8.25)
     assert c1 - c0 == pytest.approx(0.25, abs=1 / 16)  # each stem edge moves by whole samples
 
@@ -84,17 +85,20 @@ def test_png_and_save(tmp_path):
     assert (tmp_path / "x.webp").read_bytes()[8:12] == b"WEBP"
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(color="red"), r"color: got 'red', expected #rgb"),
-    (dict(background="#12345"), r"background: got '#12345'"),
-    (dict(size=0), r"size: got 0"),
-    (dict(size=4096), r"size: got 4096"),
-    (dict(samples=8), r"samples: got 8, expected one of 16, 64"),
-    (dict(gamma=0), r"gamma: got 0, expected a number in 0\.1\.\.10"),
-    (dict(width=0), r"width: got 0, expected None or an integer in 1\.\.16384"),
-    (dict(padding=-1), r"padding: got -1"),
-    (dict(align="justify"), r"align: got 'justify'"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(color="red"), r"color: got 'red', expected #rgb"),
+        (dict(background="#12345"), r"background: got '#12345'"),
+        (dict(size=0), r"size: got 0"),
+        (dict(size=4096), r"size: got 4096"),
+        (dict(samples=8), r"samples: got 8, expected one of 16, 64"),
+        (dict(gamma=0), r"gamma: got 0, expected a number in 0\.1\.\.10"),
+        (dict(width=0), r"width: got 0, expected None or an integer in 1\.\.16384"),
+        (dict(padding=-1), r"padding: got -1"),
+        (dict(align="justify"), r"align: got 'justify'"),
+    ],
+)
 def test_bad_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         render_text("x", **kwargs)
@@ -106,21 +110,30 @@ def test_too_large_output_rejected():
 
 
 @pytest.mark.parametrize("samples", [16, 64])
-@pytest.mark.parametrize("kw", [
-    dict(color="#203040", background="#f0e8d8"),
-    dict(color=(200, 30, 60, 0.6), background=None),
-    dict(color="#000", background="#fff", gamma=1.7),
-    dict(color="#fff", background="#123", linear=True),
-    dict(color="#0a0", background="#fff", letter_spacing=-6.0),  # overlapping glyphs: blended, not looked up
-])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(color="#203040", background="#f0e8d8"),
+        dict(color=(200, 30, 60, 0.6), background=None),
+        dict(color="#000", background="#fff", gamma=1.7),
+        dict(color="#fff", background="#123", linear=True),
+        dict(color="#0a0", background="#fff", letter_spacing=-6.0),  # overlapping glyphs: blended, not looked up
+    ],
+)
 def test_one_pass_painting_equals_coverage_then_shading(kw, samples):
     from naive import shade
     from glyphmask.color import parse_color
+
     args = dict(size=19.5, width=140, height=30, origin=(2.4, 22.3), samples=samples)
     fg = parse_color(kw["color"])
     bg = (0.0, 0.0, 0.0, 0.0) if kw["background"] is None else parse_color(kw["background"])
-    expected = shade(text_coverage("Wavy, overlap AVA", **args, letter_spacing=kw.get("letter_spacing", 0.0)),
-                     fg, bg, kw.get("gamma", 1.0), kw.get("linear", False))
+    expected = shade(
+        text_coverage("Wavy, overlap AVA", **args, letter_spacing=kw.get("letter_spacing", 0.0)),
+        fg,
+        bg,
+        kw.get("gamma", 1.0),
+        kw.get("linear", False),
+    )
     got = render_text("Wavy, overlap AVA", **args, **kw).array
     diff = np.abs(got.astype(int) - expected.astype(int))
     assert diff.max() <= 1 and (diff > 0).mean() < 0.01  # float32 vs float64 rounding at .5 boundaries
@@ -147,16 +160,21 @@ print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) // 1024)
 """
 
 
-@pytest.mark.parametrize("case, bound_mb", [
-    ("distinct", 120),   # no glyph touches the pixel: none is rasterized (all of them: ~2.5 GB)
-    ("stacked", 60),     # blended-pixel queue <= canvas (40,000 px); by instances it was 790 MB
-])
+@pytest.mark.parametrize(
+    "case, bound_mb",
+    [
+        ("distinct", 120),  # no glyph touches the pixel: none is rasterized (all of them: ~2.5 GB)
+        ("stacked", 60),  # blended-pixel queue <= canvas (40,000 px); by instances it was 790 MB
+    ],
+)
 def test_text_memory_bounded_by_the_canvas(case, bound_mb):
     import os
     import subprocess
     import sys
-    r = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, case], capture_output=True, text=True, timeout=300,
-                       env=os.environ.copy())
+
+    r = subprocess.run(
+        [sys.executable, "-c", _RSS_SCRIPT, case], capture_output=True, text=True, timeout=300, env=os.environ.copy()
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     assert int(r.stdout.split()[-1]) < bound_mb
 
@@ -167,10 +185,10 @@ def test_only_glyphs_touching_the_canvas_are_rasterized():
     full = render_text(text, **kw, width=500, height=30, cache=gm.GlyphCache()).array
     cache = gm.GlyphCache()
     part = render_text(text, **kw, width=90, height=30, cache=cache).array
-    assert np.array_equal(part, full[:, :90])                     # the same pixels, bit for bit
+    assert np.array_equal(part, full[:, :90])  # the same pixels, bit for bit
     lay = gm.layout_text(text, size=24, origin=(-60.3, 20.7))
     xs = lay.glyphs["x"]
-    near = set(lay.glyphs["gid"][(xs > -30) & (xs < 95)].tolist())   # pens near the 90 px: may touch it
+    near = set(lay.glyphs["gid"][(xs > -30) & (xs < 95)].tolist())  # pens near the 90 px: may touch it
     assert cache.stats().misses <= len(near) < len(set(lay.glyphs["gid"].tolist()))
 
 
@@ -178,6 +196,7 @@ def test_only_glyphs_touching_the_canvas_are_rasterized():
 def test_heavily_stacked_glyphs_paint_as_coverage_then_shading(samples):
     from naive import shade
     from glyphmask.color import parse_color
+
     args = dict(size=21.0, width=40, height=30, origin=(3.2, 23.6), samples=samples, letter_spacing=-12.7)
     expected = shade(text_coverage("W" * 300 + "ok", **args), parse_color("#123"), parse_color("#fed"), 1.0, False)
     got = render_text("W" * 300 + "ok", color="#123", background="#fed", **args).array
@@ -188,6 +207,7 @@ def test_heavily_stacked_glyphs_paint_as_coverage_then_shading(samples):
 def test_text_caches_bounded_by_bytes_and_registered():
     from glyphmask import text as T
     from glyphmask.lru import LRUCache, all_caches
+
     names = {c.name for c in all_caches()}
     assert {"shaping", "layout", "text-plans", "text-runs", "text-atlas"} <= names
     assert all(type(c) is LRUCache for c in (T._PLANS, T._RUNS, T._ATLASES))
@@ -206,12 +226,13 @@ def test_text_caches_bounded_by_bytes_and_registered():
 def test_atlas_larger_than_its_cache_bound_still_draws():
     """An atlas the text-atlas cache cannot hold is held by the draw itself (regression: AttributeError)."""
     from glyphmask import text as T
+
     want = render_text("Atlas over its bound", size=40, color="#123456").array.copy()
     old = T._ATLASES.max_bytes
     T.clear_text_caches()
     T._ATLASES.resize(max_bytes=1000, max_entries=T._ATLASES.max_entries)
     try:
-        for _ in range(2):   # the second call replays the stored run, whose atlas is pinned to it
+        for _ in range(2):  # the second call replays the stored run, whose atlas is pinned to it
             got = render_text("Atlas over its bound", size=40, color="#123456").array
             assert np.array_equal(got, want)
         assert len(T._ATLASES) == 0
@@ -222,16 +243,18 @@ def test_atlas_larger_than_its_cache_bound_still_draws():
 def test_cancelled_render_stops_between_draw_batches(monkeypatch):
     from glyphmask import config
     from glyphmask.cancel import CancelToken, Cancelled
+
     monkeypatch.setattr(config, "TEXT_DRAW_BATCH", 8)
     calls = []
     t = CancelToken()
     real = gm.cancel.check
 
-    def check():   # cancel once the draw has started its batches
+    def check():  # cancel once the draw has started its batches
         calls.append(1)
         if len(calls) == 3:
             t.cancel()
         real()
+
     monkeypatch.setattr(gm.cancel, "check", check)
     with t, pytest.raises(Cancelled):
         render_text("x" * 100 + " never drawn before", size=12, width=400, height=20)
@@ -240,6 +263,7 @@ def test_cancelled_render_stops_between_draw_batches(monkeypatch):
 
 def test_threads_share_atlases_and_draw_identically():
     import threading
+
     texts = [f"thread {i} shares the atlas: {'xyzw'[i % 4] * (i % 7)} AV" for i in range(24)]
     cache = gm.GlyphCache()
     ref = [render_text(t, size=17, background="#fff", cache=gm.GlyphCache()).array for t in texts]

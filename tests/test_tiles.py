@@ -31,9 +31,11 @@ def bins(builder: SceneBuilder, T: int, skip: bool = True):
     prim = np.full(max(int(start[-1]), 1), -1, np.int64)
     full = np.zeros(len(prim), np.bool_)
     bin_prims(W, H, T, *geometry, start, prim, full, True, counts)
-    assert counts[STAT["entries"]] == start[-1] and counts[STAT["entries_full"]] == full[:start[-1]].sum()
-    return {t: list(zip(prim[start[t]:start[t + 1]].tolist(), full[start[t]:start[t + 1]].tolist()))
-            for t in range(ntiles)}, counts
+    assert counts[STAT["entries"]] == start[-1] and counts[STAT["entries_full"]] == full[: start[-1]].sum()
+    return {
+        t: list(zip(prim[start[t] : start[t + 1]].tolist(), full[start[t] : start[t + 1]].tolist()))
+        for t in range(ntiles)
+    }, counts
 
 
 def check_bins(prims, W, H, T, samples, skip=True):
@@ -62,24 +64,32 @@ def check_bins(prims, W, H, T, samples, skip=True):
         for p, full in entries:
             if full:
                 ys, xs = np.nonzero(truth[p].any(axis=2))
-                box = truth[p][max(rows.start, ys.min()):min(rows.stop, ys.max() + 1),
-                               max(cols.start, xs.min()):min(cols.stop, xs.max() + 1)]
+                box = truth[p][
+                    max(rows.start, ys.min()) : min(rows.stop, ys.max() + 1),
+                    max(cols.start, xs.min()) : min(cols.stop, xs.max() + 1),
+                ]
                 assert box.all(), f"primitive {p} marked full in tile {t} but misses samples there"
     return counts
 
 
-coord = st.one_of(st.floats(-10, 50, allow_nan=False), st.integers(-2, 12).map(lambda k: 4.0 * k),
-                  st.integers(-40, 400).map(lambda k: k / 8))
+coord = st.one_of(
+    st.floats(-10, 50, allow_nan=False),
+    st.integers(-2, 12).map(lambda k: 4.0 * k),
+    st.integers(-40, 400).map(lambda k: k / 8),
+)
 tri = st.tuples(*[st.tuples(coord, coord)] * 3)
-disc = st.tuples(st.floats(-6, 46, allow_nan=False), st.floats(-6, 38, allow_nan=False),
-                 st.one_of(st.floats(0.05, 6.0), st.integers(1, 24).map(lambda k: k / 2)))
+disc = st.tuples(
+    st.floats(-6, 46, allow_nan=False),
+    st.floats(-6, 38, allow_nan=False),
+    st.one_of(st.floats(0.05, 6.0), st.integers(1, 24).map(lambda k: k / 2)),
+)
 prim = st.one_of(tri.map(lambda t: ("tri", t)), disc.map(lambda d: ("disc", d)))
 
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(prim, min_size=1, max_size=6), st.sampled_from([1, 3, 4, 8, 16, 64]), st.sampled_from([16, 64]))
 def test_every_primitive_lands_in_every_tile_it_touches(prims, T, samples):
-    check_bins(prims, 37, 29, T, samples)   # neither side a multiple of the tile (partial tiles at the edges)
+    check_bins(prims, 37, 29, T, samples)  # neither side a multiple of the tile (partial tiles at the edges)
 
 
 @pytest.mark.parametrize("T", [4, 8, 16])
@@ -88,19 +98,24 @@ def test_tile_edge_cases(T):
     primitives over the canvas edge, slivers along a boundary, a disc centred on a tile corner."""
     W, H = 5 * T + 3, 4 * T + 1
     one_tile = [(T, T), (2 * T, T), (2 * T, 2 * T), (T, 2 * T)]
-    prims = [("tri", (one_tile[0], one_tile[1], one_tile[2])), ("tri", (one_tile[0], one_tile[2], one_tile[3])),
-             ("tri", ((0, 0), (T, 0), (0, T))),                      # ends exactly at the first tile's edge
-             ("tri", ((T, 0), (T, 3 * T), (T + 1 / 256, 3 * T))),   # a sliver just right of a boundary
-             ("tri", ((T - 1 / 256, 0), (T, 0), (T, 3 * T))),       # and just left of it
-             ("tri", ((-T, -T), (W + T, H / 2), (W / 2, H + T))),   # over every canvas edge
-             ("tri", ((W - 1, H - 1), (W + 5, H - 1), (W - 1, H + 5))),   # in the last, partial tile only
-             ("disc", (2 * T, 2 * T, T / 2)), ("disc", (3 * T, T, 0.25)), ("disc", (W, H, 2.0))]
+    prims = [
+        ("tri", (one_tile[0], one_tile[1], one_tile[2])),
+        ("tri", (one_tile[0], one_tile[2], one_tile[3])),
+        ("tri", ((0, 0), (T, 0), (0, T))),  # ends exactly at the first tile's edge
+        ("tri", ((T, 0), (T, 3 * T), (T + 1 / 256, 3 * T))),  # a sliver just right of a boundary
+        ("tri", ((T - 1 / 256, 0), (T, 0), (T, 3 * T))),  # and just left of it
+        ("tri", ((-T, -T), (W + T, H / 2), (W / 2, H + T))),  # over every canvas edge
+        ("tri", ((W - 1, H - 1), (W + 5, H - 1), (W - 1, H + 5))),  # in the last, partial tile only
+        ("disc", (2 * T, 2 * T, T / 2)),
+        ("disc", (3 * T, T, 0.25)),
+        ("disc", (W, H, 2.0)),
+    ]
     for samples in (16, 64):
         counts = check_bins(prims, W, H, T, samples)
         assert counts[STAT["entries_full"]] > 0
     ntx = (W + T - 1) // T
     square = SceneBuilder(W, H)
-    square.polygons((0, 0, 0, 1), [one_tile])   # one convex primitive, exactly tile (1, 1)
+    square.polygons((0, 0, 0, 1), [one_tile])  # one convex primitive, exactly tile (1, 1)
     tiles, _ = bins(square, T)
     assert [t for t, e in tiles.items() if e] == [ntx + 1], "a square that is one tile is binned to that tile"
     square = SceneBuilder(W, H)
@@ -119,13 +134,15 @@ def _builder(tris, W, H, samples=16):
 
 def test_empty_and_off_canvas_primitives_bin_nowhere():
     W, H, T = 20, 12, 4
-    prims = [((1, 1), (5, 5), (9, 9)),                  # zero area
-             ((30, 1), (40, 1), (35, 9)),               # right of the canvas
-             ((-9, -9), (-1, -9), (-5, -1)),            # above and left
-             ((2, 2), (6, 2), (2, 6))]                  # the one that draws
+    prims = [
+        ((1, 1), (5, 5), (9, 9)),  # zero area
+        ((30, 1), (40, 1), (35, 9)),  # right of the canvas
+        ((-9, -9), (-1, -9), (-5, -1)),  # above and left
+        ((2, 2), (6, 2), (2, 6)),
+    ]  # the one that draws
     tiles, counts = bins(_builder(prims, W, H), T)
     assert {p for e in tiles.values() for p, _ in e} == {3}
-    assert counts[STAT["prims_empty"]] >= 2   # off the canvas: an empty clipped box
+    assert counts[STAT["prims_empty"]] >= 2  # off the canvas: an empty clipped box
 
 
 @settings(max_examples=40, deadline=None)
@@ -154,4 +171,4 @@ def test_stats_count_tiles_and_entries():
     assert (st1.tiles_total, st1.tiles_visited, st1.entries) == (8 * 5, 1, 1)
     st2 = Stats()
     polygon_masks([[(0, 0), (64, 0), (64, 40), (0, 40)]], 64, 40, tile=8, stats=st2)
-    assert st2.tiles_visited == st2.entries == 40 and st2.entries_full >= 6 * 3   # at least the inner tiles
+    assert st2.tiles_visited == st2.entries == 40 and st2.entries_full >= 6 * 3  # at least the inner tiles

@@ -24,8 +24,7 @@ def glyphmask(*argv, cache_dir=None):
     env = dict(os.environ, GLYPHMASK_COMPILE_PROGRESS="1")  # stderr is a pipe here, not a terminal
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = str(cache_dir)
-    r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, env=env,
-                       timeout=600)
+    r = subprocess.run([sys.executable, "-m", "glyphmask", *argv], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
     return r.stderr
 
@@ -71,8 +70,9 @@ def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
     # test_full_warmup covers it on the suite's shared cache).
     cache = tmp_path / "numba-cache"
     png = str(tmp_path / "x.png")
-    err = glyphmask("fill", "M 2 2 L 14 3 L 6 13 Z", "--size", "16x16", "--quality", "mask64", "-o", png,
-                    cache_dir=cache)
+    err = glyphmask(
+        "fill", "M 2 2 L 14 3 L 6 13 Z", "--size", "16x16", "--quality", "mask64", "-o", png, cache_dir=cache
+    )
     assert err.startswith(f"glyphmask: compiling kernels (first run only; numba caches them in {cache}")
     assert KERNEL_LINE.search(err) and "glyphmask: compiled " in err  # names whatever kernels fill uses today
 
@@ -86,8 +86,22 @@ def test_first_run_says_it_compiles_and_warmup_leaves_nothing(tmp_path):
     err = glyphmask("warmup", "--only", "fill", "--samples", "64", cache_dir=cache)
     assert "compiling" not in err and err.splitlines()[-1].startswith("glyphmask warmup: nothing to compile")
     # everything the fill command reaches is now cached: it runs silently
-    assert glyphmask("fill", "M 1 1 L 15 2 L 8 15 Z", "--size", "16x16", "--quality", "mask64", "--fill-rule",
-                     "evenodd", "-o", png, cache_dir=cache) == ""
+    assert (
+        glyphmask(
+            "fill",
+            "M 1 1 L 15 2 L 8 15 Z",
+            "--size",
+            "16x16",
+            "--quality",
+            "mask64",
+            "--fill-rule",
+            "evenodd",
+            "-o",
+            png,
+            cache_dir=cache,
+        )
+        == ""
+    )
 
 
 def test_full_warmup_then_nothing_to_compile(tmp_path):
@@ -102,8 +116,10 @@ def test_full_warmup_then_nothing_to_compile(tmp_path):
     assert err.splitlines()[-1].startswith("glyphmask warmup: nothing to compile, every kernel is in the cache")
     # the CLI's text and scene paths are among what warmup compiled: they run silently
     assert glyphmask("text", "Warm up", "--samples", "64", "--background", "#fff", "-o", str(tmp_path / "t.png")) == ""
-    (tmp_path / "s.json").write_text('{"width": 24, "height": 24, "items": [{"type": "line", "from": [2, 2], '
-                                     '"to": [20, 18], "width": 3, "cap": "round"}]}')
+    (tmp_path / "s.json").write_text(
+        '{"width": 24, "height": 24, "items": [{"type": "line", "from": [2, 2], '
+        '"to": [20, 18], "width": 3, "cap": "round"}]}'
+    )
     assert glyphmask("scene", str(tmp_path / "s.json"), "-o", str(tmp_path / "s.png")) == ""
 
 
@@ -117,11 +133,16 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
         p.unlink()
     port, log = free_port(), tmp_path / "serve.log"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), GLYPHMASK_COMPILE_PROGRESS="1")
-    with open(log, "wb") as fh:   # a file, not a pipe: nothing blocks or is lost before it is read
-        proc = subprocess.Popen([sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
-                                cwd=ROOT, env=env, stdout=fh, stderr=subprocess.STDOUT)
+    with open(log, "wb") as fh:  # a file, not a pipe: nothing blocks or is lost before it is read
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "glyphmask", "serve", "--port", str(port), "--workers", "2"],
+            cwd=ROOT,
+            env=env,
+            stdout=fh,
+            stderr=subprocess.STDOUT,
+        )
         try:
-            deadline = time.monotonic() + 400   # a cold cache compiles everything first
+            deadline = time.monotonic() + 400  # a cold cache compiles everything first
             while True:
                 assert proc.poll() is None and time.monotonic() < deadline, log.read_text()
                 try:
@@ -138,8 +159,8 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
                 proc.kill()
                 proc.wait()
     out = log.read_text(errors="replace")
-    before, after = out.split("Started parent process", 1)   # uvicorn's line as it starts the workers
+    before, after = out.split("Started parent process", 1)  # uvicorn's line as it starts the workers
     assert before.count("glyphmask serve: compiling kernels (first run only; numba caches them in") == 1, out
     assert re.search(r"^  \[\d+\] compiling layout\._place \.\.\. \d+\.\d s$", before, re.M), out
     assert "glyphmask serve: compiled " in before
-    assert "compiling" not in after, out                      # the workers loaded the kernels from the cache
+    assert "compiling" not in after, out  # the workers loaded the kernels from the cache

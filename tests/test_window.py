@@ -12,10 +12,20 @@ import pytest
 
 from glyphmask.cache import glyph_placement
 from glyphmask.kernels.composite import shade_lut
-from glyphmask.kernels.window import (COVERAGE, OVER, SHADE, instance_rows, pack_windows16, popcount64, window_kernel,
-                                      window_tables16, window_tables64)
+from glyphmask.kernels.window import (
+    COVERAGE,
+    OVER,
+    SHADE,
+    instance_rows,
+    pack_windows16,
+    popcount64,
+    window_kernel,
+    window_tables16,
+    window_tables64,
+)
 from glyphmask.samples import pattern
 from naive import shade, window_counts
+
 
 def random_image(rng, h, w, samples, density=0.5):
     """A cached mask image: random samples inside a one-pixel zero border (as the glyph cache stores them)."""
@@ -64,11 +74,14 @@ def test_every_offset_moves_every_sample(samples):
     rng = np.random.default_rng(samples)
     img = random_image(rng, 7, 9, samples)
     for h in range(samples):
-        for v in (range(16) if samples == 16 else (h, (h * 37 + 11) % 64)):
+        for v in range(16) if samples == 16 else (h, (h * 37 + 11) % 64):
             cov = draw([img], [(0, 3, 2, h, v)], 14, 12, samples)
-            np.testing.assert_array_equal(np.rint(cov * samples).astype(np.int64),
-                                          window_counts(img, 3, 2, h, v, 14, 12, samples), err_msg=f"h={h} v={v}")
-            assert np.array_equal(cov * samples, np.rint(cov * samples))   # n / N exactly
+            np.testing.assert_array_equal(
+                np.rint(cov * samples).astype(np.int64),
+                window_counts(img, 3, 2, h, v, 14, 12, samples),
+                err_msg=f"h={h} v={v}",
+            )
+            assert np.array_equal(cov * samples, np.rint(cov * samples))  # n / N exactly
 
 
 @pytest.mark.parametrize("samples", [16, 64])
@@ -81,8 +94,11 @@ def test_footprints_clipped_at_every_canvas_edge(samples):
         for y0 in (-8, -7, -2, 0, 5, 8, 9, 11):
             h, v = (x0 * 5) % samples, (y0 * 11) % samples
             cov = draw([img], [(0, x0, y0, h, v)], W, H, samples)
-            np.testing.assert_array_equal(np.rint(cov * samples).astype(np.int64),
-                                          window_counts(img, x0, y0, h, v, W, H, samples), err_msg=f"{x0},{y0}")
+            np.testing.assert_array_equal(
+                np.rint(cov * samples).astype(np.int64),
+                window_counts(img, x0, y0, h, v, W, H, samples),
+                err_msg=f"{x0},{y0}",
+            )
 
 
 @pytest.mark.parametrize("samples", [16, 64])
@@ -106,7 +122,7 @@ def test_painting_while_drawing_equals_shading_the_coverage(samples):
     rng = np.random.default_rng(5)
     images = [random_image(rng, 6, 8, samples, 0.6)]
     fg, bg = (0.8, 0.1, 0.3, 0.9), (0.1, 0.9, 0.5, 1.0)
-    inst = [(0, 0, 0, 5, 3), (0, 3, 1, 1, samples - 1), (0, 40, 40, 0, 0)]   # the last is off the canvas
+    inst = [(0, 0, 0, 5, 3), (0, 3, 1, 1, samples - 1), (0, 40, 40, 0, 0)]  # the last is off the canvas
     cov, out = draw(images, inst, 12, 9, samples, paint=(fg, bg))
     np.testing.assert_array_equal(cov, draw(images, inst, 12, 9, samples))
     lut = shade_lut(np.array(fg), np.array(bg), 1.0, False, samples)
@@ -131,13 +147,13 @@ def test_packed_words_hold_the_four_texels():
     table = window_tables16(p.ht, p.vt)
     assert table.shape == (256,) and table.dtype == np.uint64
     for g, m in enumerate(images):
-        words = packed[off[g]:off[g] + m.size].reshape(m.shape)
+        words = packed[off[g] : off[g] + m.size].reshape(m.shape)
         for s in range(1, m.shape[0]):
             for u in range(1, m.shape[1]):
                 tl, tr, bl, br = (int(m[s - 1, u - 1]), int(m[s - 1, u]), int(m[s, u - 1]), int(m[s, u]))
                 assert int(words[s, u]) == tl | tr << 16 | bl << 32 | br << 48
                 block = np.zeros((3, 3), np.uint16)
-                block[:2, :2] = m[s - 1:s + 1, u - 1:u + 1]
+                block[:2, :2] = m[s - 1 : s + 1, u - 1 : u + 1]
                 for h in range(0, 16, 5):
                     for v in range(16):
                         # output pixel (1, 1) of the 2 x 2 block moved by (h, v) / 16 is this window
@@ -149,10 +165,25 @@ def rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, gro
     """instance_rows as text._prepare calls it: (rows, need flags)."""
     inst = np.full((len(gids), 5), -99, np.int64)
     need = np.zeros(len(gids), np.bool_)
-    m, flagged = instance_rows(np.asarray(fi, np.int64), np.asarray(gids, np.int64), np.asarray(xs, np.float64),
-                               np.asarray(ys, np.float64), float(dx), float(dy), N, boxes, slots,
-                               np.asarray(scales, np.float64), W, H, np.asarray(left, np.int64),
-                               np.asarray(top, np.int64), inst, need, float(grow))
+    m, flagged = instance_rows(
+        np.asarray(fi, np.int64),
+        np.asarray(gids, np.int64),
+        np.asarray(xs, np.float64),
+        np.asarray(ys, np.float64),
+        float(dx),
+        float(dy),
+        N,
+        boxes,
+        slots,
+        np.asarray(scales, np.float64),
+        W,
+        H,
+        np.asarray(left, np.int64),
+        np.asarray(top, np.int64),
+        inst,
+        need,
+        float(grow),
+    )
     assert flagged == need.sum()
     return inst[:m], need
 
@@ -166,15 +197,16 @@ def split(value: float, N: int) -> tuple[int, int]:
 @pytest.mark.parametrize("N", [16, 64])
 def test_instance_rows_split_pens_round_half_up_and_carry(N):
     rng = np.random.default_rng(N)
-    ties = [k / N + 1 / (2 * N) for k in range(-N, 2 * N)]   # exactly halfway: up
-    carry = [3 - 1 / (4 * N), -1 / (3 * N), 2.0 - 2 ** -40]     # round up to the next whole pixel
+    ties = [k / N + 1 / (2 * N) for k in range(-N, 2 * N)]  # exactly halfway: up
+    carry = [3 - 1 / (4 * N), -1 / (3 * N), 2.0 - 2**-40]  # round up to the next whole pixel
     xs = np.array(ties + carry + list(rng.uniform(-3, 40, 200)))
     ys = np.array(list(rng.uniform(-3, 30, len(xs))))
-    dx, dy = 50.125, 49.7   # all on the canvas
-    boxes = (np.array([[0.0, -100.0, 100.0, 0.0]]),)   # a 1 x 1 px ink box at scale 0.01
+    dx, dy = 50.125, 49.7  # all on the canvas
+    boxes = (np.array([[0.0, -100.0, 100.0, 0.0]]),)  # a 1 x 1 px ink box at scale 0.01
     slots, left, top = (np.array([0], np.int32),), np.array([-2]), np.array([5])
-    inst, need = rows(np.zeros(len(xs)), np.zeros(len(xs)), xs, ys, dx, dy, N, boxes, slots, [0.01], 10**6, 10**6,
-                      left, top)
+    inst, need = rows(
+        np.zeros(len(xs)), np.zeros(len(xs)), xs, ys, dx, dy, N, boxes, slots, [0.01], 10**6, 10**6, left, top
+    )
     assert not need.any() and len(inst) == len(xs)
     for k in range(len(xs)):
         (ix, hx), (iy, vy) = split(xs[k] + dx, N), split(ys[k] + dy, N)
@@ -190,7 +222,7 @@ def test_instance_rows_keep_every_glyph_that_reaches_the_canvas(N, grow):
     W, H = 30, 20
     n = 600
     x, y = np.sort(rng.uniform(-300, 900, (40, 2)), axis=1), np.sort(rng.uniform(-300, 900, (40, 2)), axis=1)
-    boxes = (np.column_stack([x[:, 0], y[:, 0], x[:, 1], y[:, 1]]),)   # (xmin, ymin, xmax, ymax) font units
+    boxes = (np.column_stack([x[:, 0], y[:, 0], x[:, 1], y[:, 1]]),)  # (xmin, ymin, xmax, ymax) font units
     scale = 0.02
     slots = (np.arange(40, dtype=np.int32),)
     left = np.array([glyph_placement(b, scale)[0] - grow for b in boxes[0]])
@@ -219,17 +251,19 @@ def test_instance_rows_flag_what_is_not_there_yet():
     thread) is flagged, not drawn; an empty glyph (inf box) is neither; a flagged glyph off the canvas only when
     its box is unknown."""
     nan, inf = np.nan, np.inf
-    boxes = (np.array([[0, 0, 500, 700], [nan] * 4, [inf, inf, -inf, -inf], [0, 0, 500, 700], [0, 0, 500, 700]],
-                      np.float64),)
+    boxes = (
+        np.array([[0, 0, 500, 700], [nan] * 4, [inf, inf, -inf, -inf], [0, 0, 500, 700], [0, 0, 500, 700]], np.float64),
+    )
     slots = (np.array([0, 1, -1, -1, 3], np.int32),)
     gids = [0, 1, 2, 3, 4, 3, 1]
-    xs = [2, 2, 2, 2, 2, 500, 500]   # the last two are far off the canvas
+    xs = [2, 2, 2, 2, 2, 500, 500]  # the last two are far off the canvas
     inst, need = rows(np.zeros(7), gids, xs, [15] * 7, 0, 0, 16, boxes, slots, [0.02], 20, 20, [0, 0], [0, 0])
     assert need.tolist() == [False, True, False, True, True, False, True]
     assert inst[:, 0].tolist() == [0]
 
 
 # -- the kernel variants (window_kernel's factory) --------------------------------------------------------
+
 
 @pytest.mark.parametrize("samples", [16, 64])
 @pytest.mark.parametrize("channels", [3, 4])
@@ -239,6 +273,7 @@ def test_over_variant_composites_the_final_coverage(samples, channels):
     bit for bit. Batches (one call per batch) composite only after the last."""
     from glyphmask.kernels.composite import decode_table
     from naive import over_color
+
     rng = np.random.default_rng(samples + channels)
     images = [random_image(rng, 6, 8, samples), random_image(rng, 9, 5, samples, 0.8)]
     inst = [(0, 2, 1, 3, 5), (1, 4, 2, 0, 0), (0, 5, 3, samples - 1, 1), (1, -2, -3, 7, 2), (0, 12, 9, 1, 1)]
@@ -253,8 +288,16 @@ def test_over_variant_composites_the_final_coverage(samples, channels):
     for batches in ((rows_,), (rows_[:2], rows_[2:4], rows_[4:])):
         got, c = target.copy(), np.zeros((H, W), np.float32)
         for k, part in enumerate(batches):
-            kernel(data, off, mw, mh, part, tables, c, (k == len(batches) - 1, np.array(fg), 1.0, False,
-                                                        decode_table(False), got, 0, 0))
+            kernel(
+                data,
+                off,
+                mw,
+                mh,
+                part,
+                tables,
+                c,
+                (k == len(batches) - 1, np.array(fg), 1.0, False, decode_table(False), got, 0, 0),
+            )
         np.testing.assert_array_equal(c, cov)
         np.testing.assert_array_equal(got, expected)
 

@@ -30,15 +30,56 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 # Must match glyphmask/bidi.py (checked there at import).
-CLASS_NAMES = ("L", "R", "AL", "EN", "ES", "ET", "AN", "CS", "NSM", "BN", "B", "S", "WS", "ON",
-               "LRE", "LRO", "RLE", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI")
-LONG_NAMES = {"Left_To_Right": "L", "Right_To_Left": "R", "Arabic_Letter": "AL", "European_Number": "EN",
-              "European_Separator": "ES", "European_Terminator": "ET", "Arabic_Number": "AN",
-              "Common_Separator": "CS", "Nonspacing_Mark": "NSM", "Boundary_Neutral": "BN",
-              "Paragraph_Separator": "B", "Segment_Separator": "S", "White_Space": "WS", "Other_Neutral": "ON",
-              "Left_To_Right_Embedding": "LRE", "Left_To_Right_Override": "LRO", "Right_To_Left_Embedding": "RLE",
-              "Right_To_Left_Override": "RLO", "Pop_Directional_Format": "PDF", "Left_To_Right_Isolate": "LRI",
-              "Right_To_Left_Isolate": "RLI", "First_Strong_Isolate": "FSI", "Pop_Directional_Isolate": "PDI"}
+CLASS_NAMES = (
+    "L",
+    "R",
+    "AL",
+    "EN",
+    "ES",
+    "ET",
+    "AN",
+    "CS",
+    "NSM",
+    "BN",
+    "B",
+    "S",
+    "WS",
+    "ON",
+    "LRE",
+    "LRO",
+    "RLE",
+    "RLO",
+    "PDF",
+    "LRI",
+    "RLI",
+    "FSI",
+    "PDI",
+)
+LONG_NAMES = {
+    "Left_To_Right": "L",
+    "Right_To_Left": "R",
+    "Arabic_Letter": "AL",
+    "European_Number": "EN",
+    "European_Separator": "ES",
+    "European_Terminator": "ET",
+    "Arabic_Number": "AN",
+    "Common_Separator": "CS",
+    "Nonspacing_Mark": "NSM",
+    "Boundary_Neutral": "BN",
+    "Paragraph_Separator": "B",
+    "Segment_Separator": "S",
+    "White_Space": "WS",
+    "Other_Neutral": "ON",
+    "Left_To_Right_Embedding": "LRE",
+    "Left_To_Right_Override": "LRO",
+    "Right_To_Left_Embedding": "RLE",
+    "Right_To_Left_Override": "RLO",
+    "Pop_Directional_Format": "PDF",
+    "Left_To_Right_Isolate": "LRI",
+    "Right_To_Left_Isolate": "RLI",
+    "First_Strong_Isolate": "FSI",
+    "Pop_Directional_Isolate": "PDI",
+}
 # Classes that make a text need the algorithm at all (with an LTR paragraph).
 NONTRIVIAL = ("R", "AL", "AN", "LRE", "LRO", "RLE", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI")
 
@@ -61,21 +102,21 @@ def bidi_classes(path: Path) -> np.ndarray:
     explicit = []
     for line in path.read_text(encoding="utf-8").splitlines():
         if line.startswith("# @missing:"):
-            rng, name = line[len("# @missing:"):].split(";")
+            rng, name = line[len("# @missing:") :].split(";")
             a, b = _range(rng)
-            cls[a:b + 1] = codes[LONG_NAMES[name.strip()]]
+            cls[a : b + 1] = codes[LONG_NAMES[name.strip()]]
         elif line and not line.startswith("#"):
             rng, name = line.split("#")[0].split(";")
             explicit.append((*_range(rng), codes[name.strip()]))
-    for a, b, c in explicit:          # data lines win over every @missing default
-        cls[a:b + 1] = c
+    for a, b, c in explicit:  # data lines win over every @missing default
+        cls[a : b + 1] = c
     return cls
 
 
 def two_stage(cls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     blocks, index, stage1 = [], {}, np.zeros(0x1100, np.uint16)
     for hi in range(0x1100):
-        blk = cls[hi * 256:(hi + 1) * 256].tobytes()
+        blk = cls[hi * 256 : (hi + 1) * 256].tobytes()
         if blk not in index:
             index[blk] = len(blocks)
             blocks.append(blk)
@@ -88,7 +129,7 @@ def brackets(path: Path, unicode_data: Path) -> list[tuple[int, int, int]]:
     canon = {}
     for line in unicode_data.read_text(encoding="utf-8").splitlines():
         f = line.split(";")
-        if f[5] and not f[5].startswith("<") and " " not in f[5]:     # singleton canonical decomposition
+        if f[5] and not f[5].startswith("<") and " " not in f[5]:  # singleton canonical decomposition
             canon[int(f[0], 16)] = int(f[5], 16)
     out = []
     for line in path.read_text(encoding="utf-8").splitlines():
@@ -154,15 +195,21 @@ def main(argv=None) -> None:
         f"# Code points of classes R, AL, AN and the explicit formatting characters: a text without them\n"
         f"# (in a left-to-right paragraph) is all level 0.\n"
         f"NONTRIVIAL = {_char_class(nontrivial)!r}\n",
-        encoding="utf-8")
+        encoding="utf-8",
+    )
     data = ROOT / "tests" / "data"
     data.mkdir(parents=True, exist_ok=True)
     for name in ("BidiTest.txt", "BidiCharacterTest.txt"):
-        with open(ucd / name, "rb") as src, open(data / f"{name}.gz", "wb") as raw, \
-                gzip.GzipFile(filename=name, mode="wb", fileobj=raw, compresslevel=9, mtime=0) as dst:
+        with (
+            open(ucd / name, "rb") as src,
+            open(data / f"{name}.gz", "wb") as raw,
+            gzip.GzipFile(filename=name, mode="wb", fileobj=raw, compresslevel=9, mtime=0) as dst,
+        ):
             shutil.copyfileobj(src, dst)
-    print(f"Unicode {version}: {len(stage2) // 256} class blocks, {len(br)} brackets, "
-          f"{out.stat().st_size} bytes in {out.relative_to(ROOT)}")
+    print(
+        f"Unicode {version}: {len(stage2) // 256} class blocks, {len(br)} brackets, "
+        f"{out.stat().st_size} bytes in {out.relative_to(ROOT)}"
+    )
 
 
 if __name__ == "__main__":

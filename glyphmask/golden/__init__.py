@@ -47,21 +47,74 @@ keep its own goldens with the same tool: ``update(root="my-goldens")``,
 ([0.0, 0.0, 0.0, 255.0], [0.0, 0.0, 0.0, 0.0])
 """
 
-from .cases import DEFAULT_TOLERANCE, TOLERANCES, Case, GoldenError, Tolerance, default_root, discover, load_case, \
-    tolerance_for
+from .cases import (
+    DEFAULT_TOLERANCE,
+    TOLERANCES,
+    Case,
+    GoldenError,
+    Tolerance,
+    default_root,
+    discover,
+    load_case,
+    tolerance_for,
+)
 from .cli import add_golden_subcommands, golden_check_command, golden_update_command
-from .compare import CaseResult, ImageComparison, ImageTolerance, check, check_case, compare, compare_images, \
-    premultiply
+from .compare import (
+    CaseResult,
+    ImageComparison,
+    ImageTolerance,
+    check,
+    check_case,
+    compare,
+    compare_images,
+    premultiply,
+)
 from .exact import exact_image, premultiply_color
-from .reference import KNOWN_RESVG, UpdateResult, case_hash, decode_png, manifest, render_reference, resvg_versions, \
-    update
+from .reference import (
+    KNOWN_RESVG,
+    UpdateResult,
+    case_hash,
+    decode_png,
+    manifest,
+    render_reference,
+    resvg_versions,
+    update,
+)
 from .report import CheckResult, triptych, write_report, write_triptych
 
 __all__ = [
-    "Case", "CaseResult", "CheckResult", "UpdateResult", "Tolerance", "TOLERANCES", "DEFAULT_TOLERANCE",
-    "GoldenError", "default_root", "discover", "load_case", "render_reference", "exact_image", "premultiply",
-    "compare", "check_case", "check", "update", "manifest", "golden_update_command", "golden_check_command",
-    "add_golden_subcommands", "tolerance_for", "KNOWN_RESVG", "resvg_versions", "decode_png", "case_hash",
-    "premultiply_color", "triptych", "write_triptych", "write_report", "ImageTolerance", "ImageComparison",
+    "Case",
+    "CaseResult",
+    "CheckResult",
+    "UpdateResult",
+    "Tolerance",
+    "TOLERANCES",
+    "DEFAULT_TOLERANCE",
+    "GoldenError",
+    "default_root",
+    "discover",
+    "load_case",
+    "render_reference",
+    "exact_image",
+    "premultiply",
+    "compare",
+    "check_case",
+    "check",
+    "update",
+    "manifest",
+    "golden_update_command",
+    "golden_check_command",
+    "add_golden_subcommands",
+    "tolerance_for",
+    "KNOWN_RESVG",
+    "resvg_versions",
+    "decode_png",
+    "case_hash",
+    "premultiply_color",
+    "triptych",
+    "write_triptych",
+    "write_report",
+    "ImageTolerance",
+    "ImageComparison",
     "compare_images",
 ]

@@ -9,8 +9,18 @@ import os
 import sys
 from dataclasses import dataclass
 
-__all__ = ["GoldenError", "Tolerance", "TOLERANCES", "DEFAULT_TOLERANCE", "Case", "TextCase", "default_root",
-           "discover", "load_case", "tolerance_for"]
+__all__ = [
+    "GoldenError",
+    "Tolerance",
+    "TOLERANCES",
+    "DEFAULT_TOLERANCE",
+    "Case",
+    "TextCase",
+    "default_root",
+    "discover",
+    "load_case",
+    "tolerance_for",
+]
 
 
 class GoldenError(ValueError):
@@ -114,7 +124,7 @@ class TextCase:
     There is no exact reference: criterion (a) only.
     """
 
-    items = ()   # nothing for the exact reference
+    items = ()  # nothing for the exact reference
 
     def __init__(self, data: dict, root: str, where: str):
         from ..color import parse_color
@@ -156,15 +166,25 @@ class TextCase:
 
         W, H = self.width, self.height
         bg = "" if self._bg is None else f'<rect width="{W}" height="{H}" fill="{self._bg}"/>\n'
-        return (f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}">\n{bg}'
-                f'<text font-family="{escape(self.font.family)}" font-size="{self.size:g}" x="{self.at[0]:g}" '
-                f'y="{self.at[1]:g}" fill="{self.color}">{escape(self.text)}</text>\n</svg>')
+        return (
+            f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}">\n{bg}'
+            f'<text font-family="{escape(self.font.family)}" font-size="{self.size:g}" x="{self.at[0]:g}" '
+            f'y="{self.at[1]:g}" fill="{self.color}">{escape(self.text)}</text>\n</svg>'
+        )
 
     def render(self):
         from ..text import render_text
 
-        return render_text(self.text, self.font, self.size, origin=self.at, width=self.width, height=self.height,
-                           color=self.color, background=self._bg)
+        return render_text(
+            self.text,
+            self.font,
+            self.size,
+            origin=self.at,
+            width=self.width,
+            height=self.height,
+            color=self.color,
+            background=self._bg,
+        )
 
 
 def load_case(case: Case):
@@ -178,8 +198,11 @@ def load_case(case: Case):
         raise GoldenError(f"{case.id}: cannot read the scene ({e})") from None
     meta = data.get("_golden", {}) if isinstance(data, dict) else {}
     try:
-        scene = TextCase(data, case.root, case.id) if isinstance(data, dict) and "render_text" in data \
+        scene = (
+            TextCase(data, case.root, case.id)
+            if isinstance(data, dict) and "render_text" in data
             else Scene.from_json(data)
+        )
     except ValueError as e:
         raise GoldenError(f"{case.id}: {e}") from None
     crit = meta.get("criteria", ["a", "b"])

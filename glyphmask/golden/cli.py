@@ -13,8 +13,12 @@ __all__ = ["golden_update_command", "golden_check_command", "add_golden_subcomma
 def golden_update_command(args) -> int:
     """``glyphmask golden update [--case GLOB] [--force] [--root DIR]``: 0, or 1 when references were refused
     or failed."""
-    r = update(getattr(args, "case", None), force=getattr(args, "force", False), progress=True,
-               root=getattr(args, "root", None))
+    r = update(
+        getattr(args, "case", None),
+        force=getattr(args, "force", False),
+        progress=True,
+        root=getattr(args, "root", None),
+    )
     for label, ids in (("created", r.created), ("changed", r.changed), ("svg only", r.svg_only)):
         for i in ids:
             print(f"{label}: {i}")
@@ -22,8 +26,10 @@ def golden_update_command(args) -> int:
         print(f"refused (pixels differ; --force to overwrite): {i}")
     for i, msg in r.errors:
         print(f"error: {i}: {msg}")
-    print(f"{len(r.created)} created, {len(r.changed)} changed, {len(r.svg_only)} svg only, "
-          f"{len(r.unchanged)} unchanged, {len(r.refused)} refused, {len(r.errors)} errors")
+    print(
+        f"{len(r.created)} created, {len(r.changed)} changed, {len(r.svg_only)} svg only, "
+        f"{len(r.unchanged)} unchanged, {len(r.refused)} refused, {len(r.errors)} errors"
+    )
     return 1 if r.refused or r.errors else 0
 
 

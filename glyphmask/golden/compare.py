@@ -13,8 +13,16 @@ from .exact import exact_image, premultiply_color
 from .reference import decode_png
 from .report import CheckResult, write_report, write_triptych
 
-__all__ = ["premultiply", "compare", "CaseResult", "check_case", "check", "ImageTolerance", "ImageComparison",
-           "compare_images"]
+__all__ = [
+    "premultiply",
+    "compare",
+    "CaseResult",
+    "check_case",
+    "check",
+    "ImageTolerance",
+    "ImageComparison",
+    "compare_images",
+]
 
 
 def premultiply(rgba: np.ndarray) -> np.ndarray:
@@ -66,14 +74,22 @@ def compare(expected: np.ndarray, actual: np.ndarray, exact: np.ndarray | None, 
     if exact is not None:
         active |= np.abs(exact - background).max(-1) > 0.5
     n = int(active.sum())
-    out = {"diff": diff, "active": active, "active_pixels": n, "max_diff": float(diff.max()) if diff.size else 0.0,
-           "mean_diff": float(diff[active].mean()) if n else 0.0}
+    out = {
+        "diff": diff,
+        "active": active,
+        "active_pixels": n,
+        "max_diff": float(diff.max()) if diff.size else 0.0,
+        "mean_diff": float(diff[active].mean()) if n else 0.0,
+    }
     if exact is not None:
         eg = np.abs(actual - exact).max(-1)
         et = np.abs(expected - exact).max(-1)
-        out.update(err_glyphmask=float(eg[active].mean()) if n else 0.0,
-                   err_tiny_skia=float(et[active].mean()) if n else 0.0,
-                   max_err_glyphmask=float(eg.max()), max_err_tiny_skia=float(et.max()))
+        out.update(
+            err_glyphmask=float(eg[active].mean()) if n else 0.0,
+            err_tiny_skia=float(et[active].mean()) if n else 0.0,
+            max_err_glyphmask=float(eg.max()),
+            max_err_tiny_skia=float(et.max()),
+        )
     return out
 
 
@@ -122,9 +138,9 @@ class ImageComparison:
     max_diff: float
     mean_diff: float
     active_pixels: int
-    over: int                 # pixels differing by more than max_diff
-    worst: tuple              # (x, y) of the largest difference
-    diff: np.ndarray          # (H, W) per-pixel difference in levels
+    over: int  # pixels differing by more than max_diff
+    worst: tuple  # (x, y) of the largest difference
+    diff: np.ndarray  # (H, W) per-pixel difference in levels
     problems: list
 
     @property
@@ -143,8 +159,10 @@ def compare_images(expected: np.ndarray, actual: np.ndarray, tolerance=None) -> 
     """
     tol = ImageTolerance.of(tolerance)
     if expected.shape != actual.shape:
-        raise GoldenError(f"image: got {actual.shape[1]}x{actual.shape[0]}, expected "
-                          f"{expected.shape[1]}x{expected.shape[0]} (the stored image's size)")
+        raise GoldenError(
+            f"image: got {actual.shape[1]}x{actual.shape[0]}, expected "
+            f"{expected.shape[1]}x{expected.shape[0]} (the stored image's size)"
+        )
     pe, pa = premultiply(expected), premultiply(actual)
     colours, counts = np.unique(expected.reshape(-1, 4), axis=0, return_counts=True)
     background = premultiply(colours[np.argmax(counts)])
@@ -154,13 +172,16 @@ def compare_images(expected: np.ndarray, actual: np.ndarray, tolerance=None) -> 
     over = int((diff > tol.max_diff).sum())
     problems = []
     if fig["max_diff"] > tol.max_diff:
-        problems.append(f"max difference {fig['max_diff']:.1f} levels at (x={x}, y={y}) > {tol.max_diff:g}; "
-                        f"{over} pixels over")
+        problems.append(
+            f"max difference {fig['max_diff']:.1f} levels at (x={x}, y={y}) > {tol.max_diff:g}; {over} pixels over"
+        )
     if fig["mean_diff"] > tol.mean_diff:
-        problems.append(f"mean difference {fig['mean_diff']:.2f} > {tol.mean_diff:g} over "
-                        f"{fig['active_pixels']} active pixels")
-    return ImageComparison(fig["max_diff"], fig["mean_diff"], fig["active_pixels"], over, (int(x), int(y)), diff,
-                           problems)
+        problems.append(
+            f"mean difference {fig['mean_diff']:.2f} > {tol.mean_diff:g} over {fig['active_pixels']} active pixels"
+        )
+    return ImageComparison(
+        fig["max_diff"], fig["mean_diff"], fig["active_pixels"], over, (int(x), int(y)), diff, problems
+    )
 
 
 def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
@@ -191,13 +212,15 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
         svg = None
     if svg is None or svg.rstrip("\n") != scene.to_svg():
         res.passed = False
-        res.problems.append("stale: the .svg differs from Scene.to_svg() (scene or SVG export changed); "
-                            "run 'glyphmask golden update --force' after reviewing")
+        res.problems.append(
+            "stale: the .svg differs from Scene.to_svg() (scene or SVG export changed); "
+            "run 'glyphmask golden update --force' after reviewing"
+        )
     if ref.shape[:2] != (scene.height, scene.width):
         res.passed = False
         res.problems.append(f"reference is {ref.shape[1]}x{ref.shape[0]}, scene is {scene.width}x{scene.height}")
         return res
-    text_case = isinstance(scene, TextCase)   # colour glyphs: drawn by render_text, no exact reference
+    text_case = isinstance(scene, TextCase)  # colour glyphs: drawn by render_text, no exact reference
     actual_rgba = (scene.render() if text_case else render_scene(scene)).array
     expected, actual = premultiply(ref), premultiply(actual_rgba)
     exact = None if text_case else exact_image(scene, meta.get("reference"))
@@ -215,8 +238,10 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
             if "a" not in crit:
                 res.problems.append("(b) only, but the case has no exact reference")
         elif res.err_glyphmask > tol.ratio * res.err_tiny_skia + tol.margin:
-            res.problems.append(f"(b) glyphmask mean error {res.err_glyphmask:.2f} > {tol.ratio} x tiny-skia's "
-                                f"{res.err_tiny_skia:.2f} + {tol.margin}")
+            res.problems.append(
+                f"(b) glyphmask mean error {res.err_glyphmask:.2f} > {tol.ratio} x tiny-skia's "
+                f"{res.err_tiny_skia:.2f} + {tol.margin}"
+            )
     res.passed = not res.problems
     if not res.passed and report_dir is not None:
         res.triptych = f"{case.topic}/{case.name}.png"
@@ -224,8 +249,9 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
     return res
 
 
-def check(cases_glob: str | None = None, report_dir: str | None = "golden-report", *, root=None,
-          progress: bool = False) -> CheckResult:
+def check(
+    cases_glob: str | None = None, report_dir: str | None = "golden-report", *, root=None, progress: bool = False
+) -> CheckResult:
     """Check every case (or those matching ``cases_glob``); write the report (summary.json, index.html,
     a triptych per failing case) into ``report_dir`` unless it is None."""
     cases = discover(root, cases_glob)

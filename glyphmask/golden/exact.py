@@ -43,8 +43,9 @@ def _line_outline(item, steps_per_radian: float | None = None) -> np.ndarray | N
     ext = h if item.cap == "square" else 0.0
     ax, ay = x0 - ux * ext, y0 - uy * ext
     bx, by = x1 + ux * ext, y1 + uy * ext
-    return np.array([(ax + nx * h, ay + ny * h), (bx + nx * h, by + ny * h),
-                     (bx - nx * h, by - ny * h), (ax - nx * h, ay - ny * h)])
+    return np.array(
+        [(ax + nx * h, ay + ny * h), (bx + nx * h, by + ny * h), (bx - nx * h, by - ny * h), (ax - nx * h, ay - ny * h)]
+    )
 
 
 def _ccw(poly: np.ndarray) -> np.ndarray:
@@ -89,8 +90,8 @@ def _text_coverage(item, width: int, height: int) -> np.ndarray:
         return cov
     local = [(m[0], 0.0, 0.0, m[3], m[4] - left, m[5] - top) for m, (top, left) in zip(mats, places)]
     for c, (top, left), (w, h) in zip(fill_batch(paths, sizes, transforms=local, quality="area"), places, sizes):
-        cov[top:top + h, left:left + w] += c
-        hits[top:top + h, left:left + w] += c > 0
+        cov[top : top + h, left : left + w] += c
+        hits[top : top + h, left : left + w] += c > 0
     shared = hits > 1
     if shared.any():
         rows, cols = np.nonzero(shared)
@@ -107,7 +108,7 @@ def _text_coverage(item, width: int, height: int) -> np.ndarray:
             jmats.append((m[0] * k, 0.0, 0.0, m[3] * k, (m[4] - b0) * k, (m[5] - a0) * k))
             jplaces.append(((a0 - t0) * k, (b0 - l0) * k))
         for mk, (y, x), (w, h) in zip(fill_batch(jobs, jsizes, transforms=jmats, quality="mask64"), jplaces, jsizes):
-            inside[y:y + h, x:x + w] |= mk  # the union of the glyphs' sample sets, per sample
+            inside[y : y + h, x : x + w] |= mk  # the union of the glyphs' sample sets, per sample
         fine = coverage(inside).astype(np.float64)
         ss = fine.reshape(t1 - t0, k, l1 - l0, k).mean(axis=(1, 3))
         win = shared[t0:t1, l0:l1]
@@ -154,9 +155,8 @@ def _stroked_coverage(item, width: int, height: int) -> np.ndarray:
     segs = [flatten(p, m) for p, m in zip(paths, mats)]
     off = np.concatenate(([0], np.cumsum([len(sg) for sg in segs])))
     swept = sweep_segments(np.concatenate(segs), off, np.array(sizes), r * k, 64)
-    for f, sw, (y, x), (w, h) in zip(fill_batch(paths, sizes, transforms=mats, quality="mask64"), swept, places,
-                                     sizes):
-        inside[y:y + h, x:x + w] |= f | sw
+    for f, sw, (y, x), (w, h) in zip(fill_batch(paths, sizes, transforms=mats, quality="mask64"), swept, places, sizes):
+        inside[y : y + h, x : x + w] |= f | sw
     fine = coverage(inside).astype(np.float64)
     cov[t0:t1, l0:l1] = fine.reshape(t1 - t0, k, l1 - l0, k).mean(axis=(1, 3))
     return cov
@@ -187,9 +187,10 @@ def _item_coverages(item, width: int, height: int):
         fill = [(_text_coverage(item, width, height), premultiply_color(item.color))]
         if item.stroke_width <= 0:
             return fill
-        stroke = item.color if item.stroke_color is None else item.stroke_color   # under the fill, as drawn
+        stroke = item.color if item.stroke_color is None else item.stroke_color  # under the fill, as drawn
         return [(_stroked_coverage(item, width, height), premultiply_color(stroke))] + (
-            [] if stroke == item.color else fill)
+            [] if stroke == item.color else fill
+        )
     return None  # polylines (overlapping pieces) and unknown item types: no exact reference
 
 
@@ -215,8 +216,10 @@ def exact_image(scene, reference: dict | None = None) -> np.ndarray | None:
     if reference is not None:
         from ..color import parse_color
 
-        cov = np.asarray(fill(Path.from_svg(reference["d"]), W, H, fill_rule=reference.get("fill_rule", "nonzero"),
-                              quality="area"), np.float64)
+        cov = np.asarray(
+            fill(Path.from_svg(reference["d"]), W, H, fill_rule=reference.get("fill_rule", "nonzero"), quality="area"),
+            np.float64,
+        )
         parts = [(cov, premultiply_color(parse_color(reference.get("color", "#000"))))]
     else:
         parts = []

@@ -58,8 +58,10 @@ def as_rgba8(image) -> np.ndarray:
     a = image if isinstance(image, np.ndarray) else None
     if a is None or a.dtype != np.uint8 or a.size == 0 or not (a.ndim == 2 or (a.ndim == 3 and a.shape[2] in (3, 4))):
         got = f"{a.dtype} array of shape {a.shape}" if a is not None else type(image).__name__
-        raise GoldenError(f"image: got {got}, expected a glyphmask Image, a Pillow image or a non-empty uint8 "
-                          "array of shape (H, W), (H, W, 3) or (H, W, 4)")
+        raise GoldenError(
+            f"image: got {got}, expected a glyphmask Image, a Pillow image or a non-empty uint8 "
+            "array of shape (H, W), (H, W, 3) or (H, W, 4)"
+        )
     if a.ndim == 2:
         a = np.repeat(a[..., None], 3, axis=-1)
     if a.shape[2] == 3:
@@ -69,8 +71,10 @@ def as_rgba8(image) -> np.ndarray:
 
 def _check_name(name) -> str:
     if not isinstance(name, str) or not _NAME.fullmatch(name.removesuffix(".png")) or ".." in name:
-        raise GoldenError(f"name: got {name!r}, expected a relative name of letters, digits, '_', '-', '.' "
-                          "and '/' (for example 'buttons/ok')")
+        raise GoldenError(
+            f"name: got {name!r}, expected a relative name of letters, digits, '_', '-', '.' "
+            "and '/' (for example 'buttons/ok')"
+        )
     return name.removesuffix(".png")
 
 
@@ -80,8 +84,8 @@ class GoldenImages:
 
     update: bool
     report_dir: str
-    golden_dir: str | None          # None: golden/ beside each test file
-    written: list = field(default_factory=list)   # (path, "created" | "updated")
+    golden_dir: str | None  # None: golden/ beside each test file
+    written: list = field(default_factory=list)  # (path, "created" | "updated")
 
     def check(self, folder: str, name: str, image, tolerance=None) -> None:
         __tracebackhide__ = True
@@ -97,8 +101,10 @@ class GoldenImages:
         if expected is None:
             problem = f"no stored image {path}"
         elif expected.shape != actual.shape:
-            problem = (f"size {actual.shape[1]}x{actual.shape[0]}, the stored image {path} is "
-                       f"{expected.shape[1]}x{expected.shape[0]}")
+            problem = (
+                f"size {actual.shape[1]}x{actual.shape[0]}, the stored image {path} is "
+                f"{expected.shape[1]}x{expected.shape[0]}"
+            )
         else:
             result = compare_images(expected, actual, tol)
             if result.ok:
@@ -108,8 +114,9 @@ class GoldenImages:
             self._write(path, actual, "created" if expected is None else "updated")
             return
         written = self._write_report(name, expected, actual, diff, tol)
-        raise GoldenImageMismatch(f"golden image {name!r}: {problem}\n{written}\n"
-                                  "run pytest --golden-update to store the new image")
+        raise GoldenImageMismatch(
+            f"golden image {name!r}: {problem}\n{written}\nrun pytest --golden-update to store the new image"
+        )
 
     def _write(self, path: str, rgba: np.ndarray, what: str) -> None:
         from PIL import Image as PILImage
@@ -135,24 +142,40 @@ _KEY = pytest.StashKey[GoldenImages]()
 
 def pytest_addoption(parser):
     group = parser.getgroup("golden", "golden images (glyphmask)")
-    group.addoption("--golden-update", action="store_true", default=False,
-                    help="write the golden images that are missing or out of tolerance")
-    group.addoption("--golden-report", default=None, metavar="DIR",
-                    help="folder for triptychs and actual images of failing golden images (default: the "
-                         "golden_report_dir ini value)")
-    parser.addini("golden_dir", "folder of stored golden images, relative to the rootdir (default: golden/ "
-                                "beside each test file)", default=None)
-    parser.addini("golden_report_dir", "folder for triptychs of failing golden images, relative to the rootdir",
-                  default="golden-report")
+    group.addoption(
+        "--golden-update",
+        action="store_true",
+        default=False,
+        help="write the golden images that are missing or out of tolerance",
+    )
+    group.addoption(
+        "--golden-report",
+        default=None,
+        metavar="DIR",
+        help="folder for triptychs and actual images of failing golden images (default: the "
+        "golden_report_dir ini value)",
+    )
+    parser.addini(
+        "golden_dir",
+        "folder of stored golden images, relative to the rootdir (default: golden/ beside each test file)",
+        default=None,
+    )
+    parser.addini(
+        "golden_report_dir",
+        "folder for triptychs of failing golden images, relative to the rootdir",
+        default="golden-report",
+    )
 
 
 def pytest_configure(config):
     root = str(config.rootpath)
     report = config.getoption("golden_report") or config.getini("golden_report_dir")
     gdir = config.getini("golden_dir")
-    config.stash[_KEY] = GoldenImages(update=config.getoption("golden_update"),
-                                      report_dir=os.path.join(root, report),
-                                      golden_dir=os.path.join(root, gdir) if gdir else None)
+    config.stash[_KEY] = GoldenImages(
+        update=config.getoption("golden_update"),
+        report_dir=os.path.join(root, report),
+        golden_dir=os.path.join(root, gdir) if gdir else None,
+    )
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):

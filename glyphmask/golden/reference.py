@@ -13,8 +13,16 @@ import numpy as np
 
 from .cases import Case, GoldenError, _progress, default_root, discover, load_case
 
-__all__ = ["KNOWN_RESVG", "resvg_versions", "render_reference", "decode_png", "UpdateResult", "case_hash",
-           "manifest", "update"]
+__all__ = [
+    "KNOWN_RESVG",
+    "resvg_versions",
+    "render_reference",
+    "decode_png",
+    "UpdateResult",
+    "case_hash",
+    "manifest",
+    "update",
+]
 
 #: resvg / tiny-skia embedded by each known resvg-py release.
 KNOWN_RESVG = {"0.5.0": ("0.48.1", "0.12.0")}
@@ -58,17 +66,16 @@ def decode_png(data: bytes) -> np.ndarray:
         return np.asarray(im.convert("RGBA")).copy()
 
 
-
 @dataclass
 class UpdateResult:
     """Outcome of ``update``: case ids per outcome."""
 
     created: list = field(default_factory=list)
-    changed: list = field(default_factory=list)     # reference pixels changed (written with force)
-    refused: list = field(default_factory=list)     # pixels would change; not written without force
-    svg_only: list = field(default_factory=list)    # SVG text changed, pixels identical
+    changed: list = field(default_factory=list)  # reference pixels changed (written with force)
+    refused: list = field(default_factory=list)  # pixels would change; not written without force
+    svg_only: list = field(default_factory=list)  # SVG text changed, pixels identical
     unchanged: list = field(default_factory=list)
-    errors: list = field(default_factory=list)      # (id, message)
+    errors: list = field(default_factory=list)  # (id, message)
 
 
 def case_hash(case: Case) -> str:

@@ -81,50 +81,69 @@ class CheckResult:
         for topic in sorted({c.topic for c in self.cases}):
             cs = [c for c in self.cases if c.topic == topic]
             ex = [c for c in cs if c.err_glyphmask is not None]
-            out.append({
-                "topic": topic, "cases": len(cs), "failed": sum(not c.passed for c in cs),
-                "worst_diff": max((c.max_diff for c in cs if "a" in c.criteria), default=0.0),
-                "worst_diff_b_only": max((c.max_diff for c in cs if "a" not in c.criteria), default=None),
-                "mean_diff": float(np.mean([c.mean_diff for c in cs])) if cs else 0.0,
-                "with_exact": len(ex),
-                "err_glyphmask": float(np.mean([c.err_glyphmask for c in ex])) if ex else None,
-                "err_tiny_skia": float(np.mean([c.err_tiny_skia for c in ex])) if ex else None,
-            })
+            out.append(
+                {
+                    "topic": topic,
+                    "cases": len(cs),
+                    "failed": sum(not c.passed for c in cs),
+                    "worst_diff": max((c.max_diff for c in cs if "a" in c.criteria), default=0.0),
+                    "worst_diff_b_only": max((c.max_diff for c in cs if "a" not in c.criteria), default=None),
+                    "mean_diff": float(np.mean([c.mean_diff for c in cs])) if cs else 0.0,
+                    "with_exact": len(ex),
+                    "err_glyphmask": float(np.mean([c.err_glyphmask for c in ex])) if ex else None,
+                    "err_tiny_skia": float(np.mean([c.err_tiny_skia for c in ex])) if ex else None,
+                }
+            )
         return out
 
     def table(self) -> str:
         """The summary as a Markdown table."""
-        rows = ["| topic | cases | failed | worst diff vs tiny-skia (a) | (b)-only cases | mean diff | "
-                "mean error vs exact: glyphmask | tiny-skia |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        rows = [
+            "| topic | cases | failed | worst diff vs tiny-skia (a) | (b)-only cases | mean diff | "
+            "mean error vs exact: glyphmask | tiny-skia |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
         for s in self.summary():
-            f = (lambda v: "-" if v is None else f"{v:.2f}")
+            f = lambda v: "-" if v is None else f"{v:.2f}"
             bo = s["worst_diff_b_only"]
-            rows.append(f"| {s['topic']} | {s['cases']} | {s['failed']} | {s['worst_diff']:.0f} | "
-                        f"{'-' if bo is None else f'{bo:.0f}'} | "
-                        f"{s['mean_diff']:.2f} | {f(s['err_glyphmask'])} | {f(s['err_tiny_skia'])} |")
+            rows.append(
+                f"| {s['topic']} | {s['cases']} | {s['failed']} | {s['worst_diff']:.0f} | "
+                f"{'-' if bo is None else f'{bo:.0f}'} | "
+                f"{s['mean_diff']:.2f} | {f(s['err_glyphmask'])} | {f(s['err_tiny_skia'])} |"
+            )
         return "\n".join(rows)
 
 
 def write_report(result: CheckResult, report_dir: str) -> None:
     """summary.json and index.html (failing cases first, with their triptychs) into ``report_dir``."""
     os.makedirs(report_dir, exist_ok=True)
-    data = {"versions": resvg_versions(), "ok": result.ok, "summary": result.summary(),
-            "failures": [c.id for c in result.failures], "cases": [c.as_dict() for c in result.cases]}
+    data = {
+        "versions": resvg_versions(),
+        "ok": result.ok,
+        "summary": result.summary(),
+        "failures": [c.id for c in result.failures],
+        "cases": [c.as_dict() for c in result.cases],
+    }
     with open(os.path.join(report_dir, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(data, f, indent=1)
     esc = html.escape
-    fmt = (lambda v: "" if v is None else f"{v:.2f}")
+    fmt = lambda v: "" if v is None else f"{v:.2f}"
     rows = []
     for c in sorted(result.cases, key=lambda c: (c.passed, c.id)):
         img = f'<br><img src="{esc(c.triptych)}">' if c.triptych else ""
-        rows.append(f'<tr class="{"ok" if c.passed else "fail"}"><td>{esc(c.id)}</td>'
-                    f'<td>{"pass" if c.passed else "FAIL"}</td><td>{"".join(c.criteria)}</td>'
-                    f"<td>{c.max_diff:.0f}</td><td>{c.mean_diff:.2f}</td><td>{c.over_threshold}</td>"
-                    f"<td>{fmt(c.err_glyphmask)}</td><td>{fmt(c.err_tiny_skia)}</td>"
-                    f'<td>{esc("; ".join(c.problems))}{img}</td></tr>')
-    summary = "".join(f"<tr><td>{esc(s['topic'])}</td><td>{s['cases']}</td><td>{s['failed']}</td>"
-                      f"<td>{s['worst_diff']:.0f}</td><td>{fmt(s['err_glyphmask'])}</td>"
-                      f"<td>{fmt(s['err_tiny_skia'])}</td></tr>" for s in result.summary())
+        rows.append(
+            f'<tr class="{"ok" if c.passed else "fail"}"><td>{esc(c.id)}</td>'
+            f"<td>{'pass' if c.passed else 'FAIL'}</td><td>{''.join(c.criteria)}</td>"
+            f"<td>{c.max_diff:.0f}</td><td>{c.mean_diff:.2f}</td><td>{c.over_threshold}</td>"
+            f"<td>{fmt(c.err_glyphmask)}</td><td>{fmt(c.err_tiny_skia)}</td>"
+            f"<td>{esc('; '.join(c.problems))}{img}</td></tr>"
+        )
+    summary = "".join(
+        f"<tr><td>{esc(s['topic'])}</td><td>{s['cases']}</td><td>{s['failed']}</td>"
+        f"<td>{s['worst_diff']:.0f}</td><td>{fmt(s['err_glyphmask'])}</td>"
+        f"<td>{fmt(s['err_tiny_skia'])}</td></tr>"
+        for s in result.summary()
+    )
     page = f"""<!doctype html><meta charset="utf-8"><title>glyphmask golden report</title>
 <style>body{{font:14px sans-serif}}td,th{{padding:2px 8px;border-bottom:1px solid #ddd;vertical-align:top}}
 tr.fail td:nth-child(2){{color:#c00;font-weight:bold}}img{{image-rendering:pixelated;margin-top:4px}}</style>

@@ -39,8 +39,9 @@ def _bias(n):
 
 
 @jit
-def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsindex, scalars, nregions,
-                 cff2, gids, limits):
+def cff_outlines(
+    cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsindex, scalars, nregions, cff2, gids, limits
+):
     """Outlines of ``gids``: (verbs, verb_off, points, point_off, status).
 
     cff: table bytes; cs_off: absolute charstring offsets (num_glyphs + 1); gs_off: global
@@ -109,8 +110,12 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                         if pos + 4 > end:
                             err = 12
                             break
-                        v = ((np.int64(cff[pos]) << 24) | (np.int64(cff[pos + 1]) << 16)
-                             | (np.int64(cff[pos + 2]) << 8) | cff[pos + 3])
+                        v = (
+                            (np.int64(cff[pos]) << 24)
+                            | (np.int64(cff[pos + 1]) << 16)
+                            | (np.int64(cff[pos + 2]) << 8)
+                            | cff[pos + 3]
+                        )
                         st[sp] = (v - (1 << 32) if v >= (1 << 31) else v) / 65536.0
                         pos += 4
                     else:
@@ -135,8 +140,18 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                     pos += 1
                 # -- width: the first stack-clearing operator of a CFF glyph may carry one extra argument
                 base = 0
-                if not got_width and (op == 1 or op == 3 or op == 18 or op == 23 or op == 19 or op == 20
-                                      or op == 21 or op == 22 or op == 4 or op == 14):
+                if not got_width and (
+                    op == 1
+                    or op == 3
+                    or op == 18
+                    or op == 23
+                    or op == 19
+                    or op == 20
+                    or op == 21
+                    or op == 22
+                    or op == 4
+                    or op == 14
+                ):
                     if op == 19 or op == 20:
                         take = mask_bytes == 0  # hintmask counts hints (and the width) only the first time
                     else:
@@ -243,8 +258,22 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                     saw_move = True
                     ncont += 1
                     sp = 0
-                elif (op == 5 or op == 6 or op == 7 or op == 8 or op == 24 or op == 25 or op == 26 or op == 27
-                      or op == 30 or op == 31 or op == 1234 or op == 1235 or op == 1236 or op == 1237):
+                elif (
+                    op == 5
+                    or op == 6
+                    or op == 7
+                    or op == 8
+                    or op == 24
+                    or op == 25
+                    or op == 26
+                    or op == 27
+                    or op == 30
+                    or op == 31
+                    or op == 1234
+                    or op == 1235
+                    or op == 1236
+                    or op == 1237
+                ):
                     # -- lines and curves: relative steps (dx, dy) into a small program first
                     nargs = sp
                     # Check argument counts as fontTools' unpacking does.
@@ -304,8 +333,20 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                         if op == 8 or op == 24:
                             last = nargs if op == 8 else nargs - 2
                             while i < last:
-                                x, y, nv, npt = _curve(st[i], st[i + 1], st[i + 2], st[i + 3], st[i + 4],
-                                                       st[i + 5], x, y, verbs, nv, pts, npt)
+                                x, y, nv, npt = _curve(
+                                    st[i],
+                                    st[i + 1],
+                                    st[i + 2],
+                                    st[i + 3],
+                                    st[i + 4],
+                                    st[i + 5],
+                                    x,
+                                    y,
+                                    verbs,
+                                    nv,
+                                    pts,
+                                    npt,
+                                )
                                 i += 6
                             if op == 24:
                                 x, y, nv, npt = _line(st[i], st[i + 1], x, y, verbs, nv, pts, npt)
@@ -313,8 +354,9 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                             while i < nargs - 6:
                                 x, y, nv, npt = _line(st[i], st[i + 1], x, y, verbs, nv, pts, npt)
                                 i += 2
-                            x, y, nv, npt = _curve(st[i], st[i + 1], st[i + 2], st[i + 3], st[i + 4], st[i + 5],
-                                                   x, y, verbs, nv, pts, npt)
+                            x, y, nv, npt = _curve(
+                                st[i], st[i + 1], st[i + 2], st[i + 3], st[i + 4], st[i + 5], x, y, verbs, nv, pts, npt
+                            )
                         elif op == 26 or op == 27:
                             d1 = 0.0
                             if nargs % 2:
@@ -323,11 +365,35 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                             first = True
                             while i < nargs:
                                 if op == 26:  # dx1? {dya dxb dyb dyc}+
-                                    x, y, nv, npt = _curve(d1 if first and nargs % 2 else 0.0, st[i], st[i + 1],
-                                                           st[i + 2], 0.0, st[i + 3], x, y, verbs, nv, pts, npt)
+                                    x, y, nv, npt = _curve(
+                                        d1 if first and nargs % 2 else 0.0,
+                                        st[i],
+                                        st[i + 1],
+                                        st[i + 2],
+                                        0.0,
+                                        st[i + 3],
+                                        x,
+                                        y,
+                                        verbs,
+                                        nv,
+                                        pts,
+                                        npt,
+                                    )
                                 else:  # dy1? {dxa dxb dyb dxc}+
-                                    x, y, nv, npt = _curve(st[i], d1 if first and nargs % 2 else 0.0, st[i + 1],
-                                                           st[i + 2], st[i + 3], 0.0, x, y, verbs, nv, pts, npt)
+                                    x, y, nv, npt = _curve(
+                                        st[i],
+                                        d1 if first and nargs % 2 else 0.0,
+                                        st[i + 1],
+                                        st[i + 2],
+                                        st[i + 3],
+                                        0.0,
+                                        x,
+                                        y,
+                                        verbs,
+                                        nv,
+                                        pts,
+                                        npt,
+                                    )
                                 first = False
                                 i += 4
                         elif op == 30 or op == 31:
@@ -336,11 +402,13 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                                 last_one = nargs - (i + 4) == 1
                                 e = st[i + 4] if last_one else 0.0
                                 if vert:  # dya dxb dyb dxc (dyc)
-                                    x, y, nv, npt = _curve(0.0, st[i], st[i + 1], st[i + 2], st[i + 3], e,
-                                                           x, y, verbs, nv, pts, npt)
+                                    x, y, nv, npt = _curve(
+                                        0.0, st[i], st[i + 1], st[i + 2], st[i + 3], e, x, y, verbs, nv, pts, npt
+                                    )
                                 else:  # dxa dxb dyb dyc (dxc)
-                                    x, y, nv, npt = _curve(st[i], 0.0, st[i + 1], st[i + 2], e, st[i + 3],
-                                                           x, y, verbs, nv, pts, npt)
+                                    x, y, nv, npt = _curve(
+                                        st[i], 0.0, st[i + 1], st[i + 2], e, st[i + 3], x, y, verbs, nv, pts, npt
+                                    )
                                 i += 5 if last_one else 4
                                 vert = not vert
                         elif op == 1234:  # hflex: dx1 dx2 dy2 dx3 dx4 dx5 dx6
@@ -348,8 +416,9 @@ def cff_outlines(cff, cs_off, gs_off, ls_off, ls_base, ls_count, fd_of, fd_vsind
                             x, y, nv, npt = _curve(st[4], 0.0, st[5], -st[2], st[6], 0.0, x, y, verbs, nv, pts, npt)
                         elif op == 1235:  # flex
                             x, y, nv, npt = _curve(st[0], st[1], st[2], st[3], st[4], st[5], x, y, verbs, nv, pts, npt)
-                            x, y, nv, npt = _curve(st[6], st[7], st[8], st[9], st[10], st[11], x, y, verbs, nv,
-                                                   pts, npt)
+                            x, y, nv, npt = _curve(
+                                st[6], st[7], st[8], st[9], st[10], st[11], x, y, verbs, nv, pts, npt
+                            )
                         elif op == 1236:  # hflex1: dx1 dy1 dx2 dy2 dx3 dx4 dx5 dy5 dx6
                             dy6 = -(st[1] + st[3] + 0 + 0 + st[7])
                             x, y, nv, npt = _curve(st[0], st[1], st[2], st[3], st[4], 0.0, x, y, verbs, nv, pts, npt)

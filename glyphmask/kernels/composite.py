@@ -20,9 +20,22 @@ import numpy as np
 
 from ._jit import jit, jit_inline
 
-__all__ = ["srgb_encode", "srgb_decode", "srgb_to_linear", "decode_table", "over_premul", "over_coverage",
-           "over_store", "shade_px", "shade_lut", "over_coverage8", "over_layer", "over_premul_rgba8",
-           "shade_fill_over", "to_straight_rgba8"]
+__all__ = [
+    "srgb_encode",
+    "srgb_decode",
+    "srgb_to_linear",
+    "decode_table",
+    "over_premul",
+    "over_coverage",
+    "over_store",
+    "shade_px",
+    "shade_lut",
+    "over_coverage8",
+    "over_layer",
+    "over_premul_rgba8",
+    "shade_fill_over",
+    "to_straight_rgba8",
+]
 
 
 @jit_inline
@@ -61,6 +74,7 @@ def decode_table(linear: bool = False) -> np.ndarray:
 
 
 # -- premultiplied float canvases ----------------------------------------------------------------------
+
 
 @jit_inline
 def _clip(dst, h, w, top, left):
@@ -115,6 +129,7 @@ def to_straight_rgba8(canvas, linear, out):
 
 # -- straight uint8 images --------------------------------------------------------------------------
 
+
 @jit_inline
 def over_store(pr, pg, pb, sa, br, bg, bb, ba, linear, out, i, j):
     """out[i, j] = premultiplied source (pr, pg, pb, sa) over the straight colour (br, bg, bb, ba), stored
@@ -162,7 +177,7 @@ def shade_lut(fg, bg, inv_gamma, linear, levels):
     for k in range(levels + 1):
         c = k / levels
         if inv_gamma != 1.0 and c > 0.0:
-            c = c ** inv_gamma
+            c = c**inv_gamma
         shade_px(c, fg, bg, linear, lut, 0, k)
     return lut[0]
 
@@ -198,7 +213,7 @@ def over_coverage8(target, cov, top, left, fg, inv_gamma, linear, dec):
                         target[ti, tj, ch] = solid[0, 0, ch]
                     continue
                 if inv_gamma != 1.0:
-                    c = c ** inv_gamma
+                    c = c**inv_gamma
                 br, bg, bb, ba = _dest(target, ti, tj, dec)
                 sa = fg[3] * c
                 over_store(fg[0] * sa, fg[1] * sa, fg[2] * sa, sa, br, bg, bb, ba, linear, target, ti, tj)
@@ -221,8 +236,20 @@ def over_layer(target, layer, top, left, linear, dec, scale):
             if sa > 0.0:
                 ti, tj = top + i, left + j
                 br, bg, bb, ba = _dest(target, ti, tj, dec)
-                over_store(np.float64(layer[i, j, 0]) * scale, np.float64(layer[i, j, 1]) * scale,
-                           np.float64(layer[i, j, 2]) * scale, sa, br, bg, bb, ba, linear, target, ti, tj)
+                over_store(
+                    np.float64(layer[i, j, 0]) * scale,
+                    np.float64(layer[i, j, 1]) * scale,
+                    np.float64(layer[i, j, 2]) * scale,
+                    sa,
+                    br,
+                    bg,
+                    bb,
+                    ba,
+                    linear,
+                    target,
+                    ti,
+                    tj,
+                )
 
 
 @jit
@@ -276,8 +303,8 @@ def shade_fill_over(cov_f, cov_s, fg, sc, bg, inv_gamma, linear, levels, lut32, 
                     out32[i, j] = lut32[k]
                     continue
             if inv_gamma != 1.0:
-                cf = cf ** inv_gamma
-                cs = cs ** inv_gamma
+                cf = cf**inv_gamma
+                cs = cs**inv_gamma
             # The stroke over the background, kept premultiplied (d0..d2, da), is the destination of the fill.
             a_s = sc[3] * cs
             k_s = bg[3] * (1.0 - a_s)
@@ -288,5 +315,17 @@ def shade_fill_over(cov_f, cov_s, fg, sc, bg, inv_gamma, linear, levels, lut32, 
             # over_store of the fill over the straight stroke-over-background colour (d / da): written with
             # the premultiplied destination so a transparent one (da = 0) needs no division.
             f = 1.0 - sa
-            over_store(fg[0] * sa + (sc[0] * a_s + bg[0] * k_s) * f, fg[1] * sa + (sc[1] * a_s + bg[1] * k_s) * f,
-                       fg[2] * sa + (sc[2] * a_s + bg[2] * k_s) * f, a, 0.0, 0.0, 0.0, 0.0, linear, out, i, j)
+            over_store(
+                fg[0] * sa + (sc[0] * a_s + bg[0] * k_s) * f,
+                fg[1] * sa + (sc[1] * a_s + bg[1] * k_s) * f,
+                fg[2] * sa + (sc[2] * a_s + bg[2] * k_s) * f,
+                a,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                linear,
+                out,
+                i,
+                j,
+            )

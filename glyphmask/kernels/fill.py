@@ -331,7 +331,7 @@ def _wind_bound_ok(segs, n_seg, H, N, rowcount):
     """True when no sample row of the canvas meets more than WIND_LIMIT edges (a difference array)."""
     if n_seg <= WIND_LIMIT:
         return True
-    rowcount[:H * N + 1] = 0
+    rowcount[: H * N + 1] = 0
     for e in range(n_seg):
         y0, y1 = segs[e, 1], segs[e, 3]
         if y0 == y1:
@@ -361,8 +361,8 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
     band = H if evenodd else max(1, min(H, delta.size // (4 * W)))
     for b0 in range(0, H, band):
         b1 = min(H, b0 + band)
-        rmin[:b1 - b0] = W
-        rmax[:b1 - b0] = -1
+        rmin[: b1 - b0] = W
+        rmax[: b1 - b0] = -1
         for e in range(n_seg):
             xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, b0, b1)
             if k0 >= k1:
@@ -485,8 +485,32 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
 
 
 @jit_nofree
-def fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, mask_off, out, sub_bit, sub_xoff,
-               sub_prefix, evenodd, tol, max_seg, max_coord, g_start, segs, delta, rmin, rmax, rowcount, cols, info):
+def fill_paths(
+    verbs,
+    verb_off,
+    points,
+    point_off,
+    mats,
+    widths,
+    heights,
+    mask_off,
+    out,
+    sub_bit,
+    sub_xoff,
+    sub_prefix,
+    evenodd,
+    tol,
+    max_seg,
+    max_coord,
+    g_start,
+    segs,
+    delta,
+    rmin,
+    rmax,
+    rowcount,
+    cols,
+    info,
+):
     """Validate, transform, flatten and fill paths g_start.. in one call; masks into ``out`` (zeroed).
 
     Each path's points are checked (finite, within +-max_coord after its matrix), flattened into
@@ -508,8 +532,9 @@ def fill_paths(verbs, verb_off, points, point_off, mats, widths, heights, mask_o
             if not (abs(tx) <= max_coord and abs(ty) <= max_coord):
                 info[0] = 1
                 return
-        n = _walk(verbs[verb_off[g]:verb_off[g + 1]], points[point_off[g]:point_off[g + 1]], mats[g], tol,
-                  max_seg, segs)
+        n = _walk(
+            verbs[verb_off[g] : verb_off[g + 1]], points[point_off[g] : point_off[g + 1]], mats[g], tol, max_seg, segs
+        )
         if n > segs.shape[0]:
             info[0] = 2
             info[2] = n

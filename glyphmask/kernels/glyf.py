@@ -54,7 +54,7 @@ def _grow1(a, need):
     if need <= a.shape[0]:
         return a
     b = np.empty(max(need, 2 * a.shape[0]), a.dtype)
-    b[:a.shape[0]] = a
+    b[: a.shape[0]] = a
     return b
 
 
@@ -63,15 +63,20 @@ def _grow2(a, need):
     if need <= a.shape[0]:
         return a
     b = np.empty((max(need, 2 * a.shape[0]), a.shape[1]), a.dtype)
-    b[:a.shape[0]] = a
+    b[: a.shape[0]] = a
     return b
 
 
 @jit
 def _buffers(n):
     """The growing outputs of an outline reader for n glyphs: (verbs, pts, verb_off, point_off, status)."""
-    return (np.empty(4096, np.uint8), np.empty((4096, 2), np.float64), np.zeros(n + 1, np.int64),
-            np.zeros(n + 1, np.int64), np.zeros(n, np.int64))
+    return (
+        np.empty(4096, np.uint8),
+        np.empty((4096, 2), np.float64),
+        np.zeros(n + 1, np.int64),
+        np.zeros(n + 1, np.int64),
+        np.zeros(n, np.int64),
+    )
 
 
 @jit
@@ -355,7 +360,7 @@ def _apply_gvar(gv, s, e, axes, coords, shared, npts, X, Y, ENDS, nc, composite,
         PTS, sp_n, p, ok = _points(gv, p, e, npts, PTS)
         if not ok:
             return OX, OY, DX, DY, HAS, PTS, D, False
-        SPTS = PTS[:max(sp_n, 0)].copy()
+        SPTS = PTS[: max(sp_n, 0)].copy()
     for _ in range(count):
         if h + 4 > e:
             return OX, OY, DX, DY, HAS, PTS, D, False
@@ -583,8 +588,26 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                         offset = lsb[cur] - xmin
                     if varied and gve > gvs:
                         OX, OY, DX, DY, HAS, PTS, D, ok = _apply_gvar(
-                            gvar, gvs, gve, axes, coords, shared, cnt + 4, X, Y, ENDS, nc, False,
-                            OX, OY, DX, DY, HAS, PTS, D)
+                            gvar,
+                            gvs,
+                            gve,
+                            axes,
+                            coords,
+                            shared,
+                            cnt + 4,
+                            X,
+                            Y,
+                            ENDS,
+                            nc,
+                            False,
+                            OX,
+                            OY,
+                            DX,
+                            DY,
+                            HAS,
+                            PTS,
+                            D,
+                        )
                         if not ok:
                             err = 9
                             break
@@ -676,8 +699,26 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                             X[i] = 0.0
                             Y[i] = 0.0
                         OX, OY, DX, DY, HAS, PTS, D, ok = _apply_gvar(
-                            gvar, gvs, gve, axes, coords, shared, k + 4, X, Y, ENDS, 0, True,
-                            OX, OY, DX, DY, HAS, PTS, D)
+                            gvar,
+                            gvs,
+                            gve,
+                            axes,
+                            coords,
+                            shared,
+                            k + 4,
+                            X,
+                            Y,
+                            ENDS,
+                            0,
+                            True,
+                            OX,
+                            OY,
+                            DX,
+                            DY,
+                            HAS,
+                            PTS,
+                            D,
+                        )
                         if not ok:
                             err = 9
                             break
@@ -800,8 +841,9 @@ def outline_bounds(verbs, verb_off, points, point_off):
                     if v == 2:
                         _bounds_quad(cx, cy, points[ip, 0], points[ip, 1], ex, ey, b)
                     else:
-                        _bounds_cubic(cx, cy, points[ip, 0], points[ip, 1], points[ip + 1, 0], points[ip + 1, 1],
-                                      ex, ey, b, tmp)
+                        _bounds_cubic(
+                            cx, cy, points[ip, 0], points[ip, 1], points[ip + 1, 0], points[ip + 1, 1], ex, ey, b, tmp
+                        )
             cx, cy = ex, ey
             ip += np_
         if have:

@@ -49,19 +49,39 @@ from .composite import over_premul
 from .window import popcount64
 
 __all__ = [
-    "EDGE_FIELDS", "AX", "AY", "DX", "DY", "FLIP", "HORIZ", "INVL", "ROW", "SLACK", "HALF",
-    "TABLE_EPS", "build_table", "setup_polygons", "classify", "popcount64", "write_span", "write_pixel",
-    "raster_prim", "SAMPLE_RADIUS", "setup_discs", "classify_disc", "raster_disc",
+    "EDGE_FIELDS",
+    "AX",
+    "AY",
+    "DX",
+    "DY",
+    "FLIP",
+    "HORIZ",
+    "INVL",
+    "ROW",
+    "SLACK",
+    "HALF",
+    "TABLE_EPS",
+    "build_table",
+    "setup_polygons",
+    "classify",
+    "popcount64",
+    "write_span",
+    "write_pixel",
+    "raster_prim",
+    "SAMPLE_RADIUS",
+    "setup_discs",
+    "classify_disc",
+    "raster_disc",
 ]
 
 EDGE_FIELDS = 10
 AX, AY, DX, DY, FLIP, HORIZ, INVL, ROW, SLACK, HALF = range(EDGE_FIELDS)
 
 #: Margin (px) by which table cells decide a sample; far above the rounding of d and k_b.
-TABLE_EPS = 2.0 ** -24
+TABLE_EPS = 2.0**-24
 
 #: Relative rounding bound used for slack: generous against the 3 roundings of E.
-_REL = 2.0 ** -46
+_REL = 2.0**-46
 
 
 def build_table(positions: np.ndarray, dtype, angles: int, distances: int):
@@ -95,6 +115,7 @@ def build_table(positions: np.ndarray, dtype, angles: int, distances: int):
 
 
 # -- compensated arithmetic for re-anchoring far edges ------------------------
+
 
 @jit
 def _two_sum(a, b):
@@ -180,13 +201,15 @@ def setup_polygons(verts, vert_off, W, H, near, angles, edges, edge_off, bbox):
         n = v1 - v0
         area = 0.0
         if n == 3:  # exact for snapped near coordinates
-            area = ((verts[v0 + 1, 0] - verts[v0, 0]) * (verts[v0 + 2, 1] - verts[v0, 1])
-                    - (verts[v0 + 1, 1] - verts[v0, 1]) * (verts[v0 + 2, 0] - verts[v0, 0]))
+            area = (verts[v0 + 1, 0] - verts[v0, 0]) * (verts[v0 + 2, 1] - verts[v0, 1]) - (
+                verts[v0 + 1, 1] - verts[v0, 1]
+            ) * (verts[v0 + 2, 0] - verts[v0, 0])
         elif n > 3:
             x0, y0 = verts[v0, 0], verts[v0, 1]
             for i in range(1, n - 1):
-                area += ((verts[v0 + i, 0] - x0) * (verts[v0 + i + 1, 1] - y0)
-                         - (verts[v0 + i, 1] - y0) * (verts[v0 + i + 1, 0] - x0))
+                area += (verts[v0 + i, 0] - x0) * (verts[v0 + i + 1, 1] - y0) - (verts[v0 + i, 1] - y0) * (
+                    verts[v0 + i + 1, 0] - x0
+                )
         bbox[g, 0] = 0
         bbox[g, 1] = 0
         bbox[g, 2] = 0
@@ -402,32 +425,39 @@ def write_pixel(dst, oy0, ox0, paint, i, j, m):
 @overload(write_span, inline="always")
 def _write_span(dst, oy0, ox0, paint, i, j0, j1, full):
     if dst.ndim == 3:
+
         def over(dst, oy0, ox0, paint, i, j0, j1, full):
             for j in range(j0, j1):
                 over_premul(dst, i, j, 1.0, paint)
+
         return over
 
     def mask(dst, oy0, ox0, paint, i, j0, j1, full):
         for j in range(j0, j1):
             dst[i - oy0, j - ox0] = full
+
     return mask
 
 
 @overload(write_pixel, inline="always")
 def _write_pixel(dst, oy0, ox0, paint, i, j, m):
     if dst.ndim == 3:
+
         def over(dst, oy0, ox0, paint, i, j, m):
             over_premul(dst, i, j, popcount64(m) * paint[4], paint)
+
         return over
 
     def mask(dst, oy0, ox0, paint, i, j, m):
         dst[i - oy0, j - ox0] |= m
+
     return mask
 
 
 @jit
-def raster_prim(edges, e0, e1, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table, R, inv_dd,
-                skip, kb, part, stats, paint):
+def raster_prim(
+    edges, e0, e1, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, paint
+):
     """The convex polygon with edges [e0, e1) over a pixel box, written to ``dst`` (see write_pixel).
 
     With ``skip``, edges holding the whole box are dropped first and pixels
@@ -509,7 +539,6 @@ def raster_prim(edges, e0, e1, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table,
                 stats[5] += 1
             if m != np.uint64(0):
                 write_pixel(dst, oy0, ox0, paint, i, j, m)
-
 
 
 @jit_inline

@@ -21,17 +21,34 @@ from ._jit import jit, jit_inline
 from .composite import over_premul
 from .halfplane import classify, classify_disc, popcount64, raster_disc, raster_prim, write_pixel, write_span
 
-__all__ = ["STAT_NAMES", "KIND_POLYGON", "KIND_MASK", "KIND_DISC", "bin_prims", "render_over", "render_samples",
-           "render_union"]
+__all__ = [
+    "STAT_NAMES",
+    "KIND_POLYGON",
+    "KIND_MASK",
+    "KIND_DISC",
+    "bin_prims",
+    "render_over",
+    "render_samples",
+    "render_union",
+]
 
-STAT_NAMES = ("tiles_total", "tiles_visited", "entries", "entries_full", "pixels_evaluated", "pixels_full",
-              "items_culled", "prims_empty", "samples_shaded", "table_exact")
+STAT_NAMES = (
+    "tiles_total",
+    "tiles_visited",
+    "entries",
+    "entries_full",
+    "pixels_evaluated",
+    "pixels_full",
+    "items_culled",
+    "prims_empty",
+    "samples_shaded",
+    "table_exact",
+)
 KIND_POLYGON, KIND_MASK, KIND_DISC = 0, 1, 2
 
 
 @jit
-def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_start, entry_prim, entry_full,
-              fill, stats):
+def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_start, entry_prim, entry_full, fill, stats):
     """Count (fill=False: tile_start[t + 1] += entries) or write (fill=True) the tile entries.
 
     On the write pass tile_start holds each tile's first slot; entries are
@@ -83,8 +100,35 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
 
 
 @jit_inline
-def _raster_entry(p, full, r0, r1, c0, c1, dst, oy0, ox0, prim_kind, prim_e0, prim_e1, prim_moff, prim_win, edges,
-                  masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, paint):
+def _raster_entry(
+    p,
+    full,
+    r0,
+    r1,
+    c0,
+    c1,
+    dst,
+    oy0,
+    ox0,
+    prim_kind,
+    prim_e0,
+    prim_e1,
+    prim_moff,
+    prim_win,
+    edges,
+    masks,
+    ox,
+    oy,
+    use_table,
+    table,
+    R,
+    inv_dd,
+    skip,
+    kb,
+    part,
+    stats,
+    paint,
+):
     """Primitive p over the pixel box [r0, r1) x [c0, c1) (``full``: it covers the box), written to ``dst``: a
     mask buffer at (oy0, ox0), or the canvas in colour ``paint`` (halfplane.write_pixel)."""
     n = len(ox)
@@ -104,13 +148,61 @@ def _raster_entry(p, full, r0, r1, c0, c1, dst, oy0, ox0, prim_kind, prim_e0, pr
                 if m != np.uint64(0):
                     write_pixel(dst, oy0, ox0, paint, i, j, m)
     else:
-        raster_prim(edges, prim_e0[p], prim_e1[p], r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table,
-                    R, inv_dd, skip, kb, part, stats, paint)
+        raster_prim(
+            edges,
+            prim_e0[p],
+            prim_e1[p],
+            r0,
+            r1,
+            c0,
+            c1,
+            dst,
+            oy0,
+            ox0,
+            ox,
+            oy,
+            use_table,
+            table,
+            R,
+            inv_dd,
+            skip,
+            kb,
+            part,
+            stats,
+            paint,
+        )
 
 
 @jit
-def render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox, prim_moff,
-                 prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, out, stats, kb, part):
+def render_union(
+    W,
+    H,
+    T,
+    t0,
+    t1,
+    tile_start,
+    entry_prim,
+    entry_full,
+    prim_kind,
+    prim_e0,
+    prim_e1,
+    bbox,
+    prim_moff,
+    prim_win,
+    edges,
+    masks,
+    ox,
+    oy,
+    use_table,
+    table,
+    R,
+    inv_dd,
+    skip,
+    out,
+    stats,
+    kb,
+    part,
+):
     """out (H, W) uint64 |= the masks of every primitive binned to tiles [t0, t1)."""
     ntx = (W + T - 1) // T
     for t in range(t0, t1):
@@ -124,8 +216,35 @@ def render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_kind,
             p = entry_prim[k]
             r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
             c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-            _raster_entry(p, entry_full[k], r0, r1, c0, c1, out, 0, 0, prim_kind, prim_e0, prim_e1, prim_moff,
-                        prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, ())
+            _raster_entry(
+                p,
+                entry_full[k],
+                r0,
+                r1,
+                c0,
+                c1,
+                out,
+                0,
+                0,
+                prim_kind,
+                prim_e0,
+                prim_e1,
+                prim_moff,
+                prim_win,
+                edges,
+                masks,
+                ox,
+                oy,
+                use_table,
+                table,
+                R,
+                inv_dd,
+                skip,
+                kb,
+                part,
+                stats,
+                (),
+            )
 
 
 @jit_inline
@@ -155,8 +274,36 @@ def _covering(k, k2, step, entry_prim, entry_full, bbox, r0, r1, c0, c1):
 
 
 @jit_inline
-def _group_masks(k, k2, step, gbox, ty0, tx0, buf, full, entry_prim, entry_full, prim_kind, prim_e0, prim_e1, bbox,
-                 prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats):
+def _group_masks(
+    k,
+    k2,
+    step,
+    gbox,
+    ty0,
+    tx0,
+    buf,
+    full,
+    entry_prim,
+    entry_full,
+    prim_kind,
+    prim_e0,
+    prim_e1,
+    bbox,
+    prim_moff,
+    prim_win,
+    edges,
+    masks,
+    ox,
+    oy,
+    use_table,
+    table,
+    R,
+    inv_dd,
+    skip,
+    kb,
+    part,
+    stats,
+):
     """buf over the group box gbox = (r0, r1, c0, c1) = the union of the masks of entries k..k2 (direction
     step) of one shape. (Under 30 arguments: CPython passes more as *args, which numba cannot inline.)"""
     gr0, gr1, gc0, gc1 = gbox
@@ -172,8 +319,35 @@ def _group_masks(k, k2, step, gbox, ty0, tx0, buf, full, entry_prim, entry_full,
         p = entry_prim[kk]
         r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
         c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-        _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1, prim_moff,
-                    prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, ())
+        _raster_entry(
+            p,
+            entry_full[kk],
+            r0,
+            r1,
+            c0,
+            c1,
+            buf,
+            ty0,
+            tx0,
+            prim_kind,
+            prim_e0,
+            prim_e1,
+            prim_moff,
+            prim_win,
+            edges,
+            masks,
+            ox,
+            oy,
+            use_table,
+            table,
+            R,
+            inv_dd,
+            skip,
+            kb,
+            part,
+            stats,
+            (),
+        )
 
 
 @jit_inline
@@ -187,9 +361,37 @@ def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
 
 
 @jit
-def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1, bbox,
-                prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
-                canvas, stats, kb, part):
+def render_over(
+    W,
+    H,
+    T,
+    t0,
+    t1,
+    tile_start,
+    entry_prim,
+    entry_full,
+    prim_shape,
+    prim_kind,
+    prim_e0,
+    prim_e1,
+    bbox,
+    prim_moff,
+    prim_win,
+    edges,
+    masks,
+    shape_rgba,
+    ox,
+    oy,
+    use_table,
+    table,
+    R,
+    inv_dd,
+    skip,
+    canvas,
+    stats,
+    kb,
+    part,
+):
     """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas
     (tiles [t0, t1)). Shapes before the last opaque one covering the whole tile are hidden: skipped."""
     n = len(ox)
@@ -210,8 +412,14 @@ def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape,
             ty1, tx1 = min(ty0 + T, H), min(tx0 + T, W)
             for kk in range(s1 - 1, s0 - 1, -1):
                 p = entry_prim[kk]
-                if (entry_full[kk] and shape_rgba[prim_shape[p], 3] >= 1.0 and bbox[p, 0] <= ty0
-                        and bbox[p, 1] >= ty1 and bbox[p, 2] <= tx0 and bbox[p, 3] >= tx1):
+                if (
+                    entry_full[kk]
+                    and shape_rgba[prim_shape[p], 3] >= 1.0
+                    and bbox[p, 0] <= ty0
+                    and bbox[p, 1] >= ty1
+                    and bbox[p, 2] <= tx0
+                    and bbox[p, 3] >= tx1
+                ):
                     s = prim_shape[p]
                     while kk > s0 and prim_shape[entry_prim[kk - 1]] == s:
                         kk -= 1
@@ -230,21 +438,102 @@ def render_over(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape,
                 p = entry_prim[k]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                _raster_entry(p, entry_full[k], r0, r1, c0, c1, canvas, 0, 0, prim_kind, prim_e0, prim_e1,
-                            prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                            kb, part, stats, rgba)
+                _raster_entry(
+                    p,
+                    entry_full[k],
+                    r0,
+                    r1,
+                    c0,
+                    c1,
+                    canvas,
+                    0,
+                    0,
+                    prim_kind,
+                    prim_e0,
+                    prim_e1,
+                    prim_moff,
+                    prim_win,
+                    edges,
+                    masks,
+                    ox,
+                    oy,
+                    use_table,
+                    table,
+                    R,
+                    inv_dd,
+                    skip,
+                    kb,
+                    part,
+                    stats,
+                    rgba,
+                )
             elif a > 0.0:
-                _group_masks(k, k2, 1, (gr0, gr1, gc0, gc1), ty0, tx0, buf, full, entry_prim, entry_full, prim_kind,
-                             prim_e0, prim_e1, bbox, prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R,
-                             inv_dd, skip, kb, part, stats)
+                _group_masks(
+                    k,
+                    k2,
+                    1,
+                    (gr0, gr1, gc0, gc1),
+                    ty0,
+                    tx0,
+                    buf,
+                    full,
+                    entry_prim,
+                    entry_full,
+                    prim_kind,
+                    prim_e0,
+                    prim_e1,
+                    bbox,
+                    prim_moff,
+                    prim_win,
+                    edges,
+                    masks,
+                    ox,
+                    oy,
+                    use_table,
+                    table,
+                    R,
+                    inv_dd,
+                    skip,
+                    kb,
+                    part,
+                    stats,
+                )
                 _composite_buf(buf, ty0, tx0, gr0, gr1, gc0, gc1, canvas, rgba)
             k = k2
 
 
 @jit
-def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_shape, prim_kind, prim_e0, prim_e1,
-                   bbox, prim_moff, prim_win, edges, masks, shape_rgba, ox, oy, use_table, table, R, inv_dd, skip,
-                   canvas, stats, kb, part):
+def render_samples(
+    W,
+    H,
+    T,
+    t0,
+    t1,
+    tile_start,
+    entry_prim,
+    entry_full,
+    prim_shape,
+    prim_kind,
+    prim_e0,
+    prim_e1,
+    bbox,
+    prim_moff,
+    prim_win,
+    edges,
+    masks,
+    shape_rgba,
+    ox,
+    oy,
+    use_table,
+    table,
+    R,
+    inv_dd,
+    skip,
+    canvas,
+    stats,
+    kb,
+    part,
+):
     """Per-sample colours, front to back (tiles [t0, t1)); opaque samples are final and fully opaque tiles
     cull what is behind.
 
@@ -307,9 +596,35 @@ def render_samples(W, H, T, t0, t1, tile_start, entry_prim, entry_full, prim_sha
                 p = entry_prim[kk]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                _raster_entry(p, entry_full[kk], r0, r1, c0, c1, buf, ty0, tx0, prim_kind, prim_e0, prim_e1,
-                              prim_moff, prim_win, edges, masks, ox, oy, use_table, table, R, inv_dd, skip,
-                              kb, part, stats, ())
+                _raster_entry(
+                    p,
+                    entry_full[kk],
+                    r0,
+                    r1,
+                    c0,
+                    c1,
+                    buf,
+                    ty0,
+                    tx0,
+                    prim_kind,
+                    prim_e0,
+                    prim_e1,
+                    prim_moff,
+                    prim_win,
+                    edges,
+                    masks,
+                    ox,
+                    oy,
+                    use_table,
+                    table,
+                    R,
+                    inv_dd,
+                    skip,
+                    kb,
+                    part,
+                    stats,
+                    (),
+                )
             pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
             opaque = a >= 1.0
             for i in range(gr0, gr1):

@@ -22,15 +22,28 @@ import numpy as np
 from ._jit import jit, jit_inline
 from .composite import over_coverage8, shade_px
 
-__all__ = ["popcount64", "window_tables16", "window_tables64", "pack_windows16", "instance_rows", "window_kernel",
-           "COVERAGE", "SHADE", "OVER"]
+__all__ = [
+    "popcount64",
+    "window_tables16",
+    "window_tables64",
+    "pack_windows16",
+    "instance_rows",
+    "window_kernel",
+    "COVERAGE",
+    "SHADE",
+    "OVER",
+]
 
 #: Variants of the draw kernel (window_kernel's ``paint``): coverage only; shaded into a fresh RGBA image
 #: (from a table of the colour at each coverage level); composited onto an existing uint8 image.
 COVERAGE, SHADE, OVER = 0, 1, 2
 
-_M1, _M2, _M4, _H01 = (np.uint64(0x5555555555555555), np.uint64(0x3333333333333333),
-                       np.uint64(0x0F0F0F0F0F0F0F0F), np.uint64(0x0101010101010101))
+_M1, _M2, _M4, _H01 = (
+    np.uint64(0x5555555555555555),
+    np.uint64(0x3333333333333333),
+    np.uint64(0x0F0F0F0F0F0F0F0F),
+    np.uint64(0x0101010101010101),
+)
 
 
 @jit
@@ -81,7 +94,7 @@ def _paint_pending(cov, levels, fg, bg, inv_gamma, linear, lut32, out, out32, pe
         else:
             cc = np.float64(c)
             if inv_gamma != 1.0:
-                cc = cc ** inv_gamma
+                cc = cc**inv_gamma
             shade_px(cc, fg, bg, linear, out, i, j)
 
 
@@ -122,9 +135,12 @@ def pack_windows16(masks, mask_off, mw, mh, packed):
             up = base + (s - 1) * w
             lo = base + s * w
             for u in range(1, w):
-                packed[lo + u] = (np.uint64(masks[up + u - 1]) | (np.uint64(masks[up + u]) << np.uint64(16))
-                                  | (np.uint64(masks[lo + u - 1]) << np.uint64(32))
-                                  | (np.uint64(masks[lo + u]) << np.uint64(48)))
+                packed[lo + u] = (
+                    np.uint64(masks[up + u - 1])
+                    | (np.uint64(masks[up + u]) << np.uint64(16))
+                    | (np.uint64(masks[lo + u - 1]) << np.uint64(32))
+                    | (np.uint64(masks[lo + u]) << np.uint64(48))
+                )
 
 
 @jit_inline
@@ -174,7 +190,7 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
         x0, y0 = ix + lf, iy + tp
         if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
             s = slots[f][gid]
-            if s < 0 or s >= left.size:   # not there, or appended by another thread after left/top were read
+            if s < 0 or s >= left.size:  # not there, or appended by another thread after left/top were read
                 need[k] = True
                 flagged += 1
                 continue
@@ -249,8 +265,12 @@ def window_kernel(samples: int, paint: int):
                     if N == 16:
                         n = popcount64(data[lo + u] & key)
                     else:
-                        n = (popcount64(data[up + u - 1] & hl & vu) + popcount64(data[up + u] & hr & vu)
-                             + popcount64(data[lo + u - 1] & hl & vd) + popcount64(data[lo + u] & hr & vd))
+                        n = (
+                            popcount64(data[up + u - 1] & hl & vu)
+                            + popcount64(data[up + u] & hr & vu)
+                            + popcount64(data[lo + u - 1] & hl & vd)
+                            + popcount64(data[lo + u] & hr & vd)
+                        )
                     if n:
                         i, j = y0 + s, x0 + u
                         a = cov[i, j]

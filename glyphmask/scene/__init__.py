@@ -75,8 +75,20 @@ are produced per band of rows (config.SCENE_MASK_BAND_BYTES), so memory is the
 canvas plus a band, whatever the number of items.
 """
 
-from .items import (ITEM_TYPES, Item, Line, Lines, Mesh, PathItem, Polyline, TextItem, Triangle, Triangles, default_fonts,
-                    register_item_type)
+from .items import (
+    ITEM_TYPES,
+    Item,
+    Line,
+    Lines,
+    Mesh,
+    PathItem,
+    Polyline,
+    TextItem,
+    Triangle,
+    Triangles,
+    default_fonts,
+    register_item_type,
+)
 from .model import Scene, load_scene
 from .primitives import SceneBuilder, snap
 from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
@@ -84,9 +96,30 @@ from .tiles import Stats, polygon_masks, triangle_masks
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [
-    "Scene", "SceneError", "Stats", "Item", "Triangle", "Triangles", "Mesh", "Line", "Lines", "Polyline", "PathItem",
+    "Scene",
+    "SceneError",
+    "Stats",
+    "Item",
+    "Triangle",
+    "Triangles",
+    "Mesh",
+    "Line",
+    "Lines",
+    "Polyline",
+    "PathItem",
     "TextItem",
-    "SceneBuilder", "render_scene", "draw_scene", "load_scene", "register_item_type", "ITEM_TYPES", "default_fonts",
-    "polygon_masks", "triangle_masks", "snap", "EDGE_MASKS", "COMPOSITING", "scene_command",
+    "SceneBuilder",
+    "render_scene",
+    "draw_scene",
+    "load_scene",
+    "register_item_type",
+    "ITEM_TYPES",
+    "default_fonts",
+    "polygon_masks",
+    "triangle_masks",
+    "snap",
+    "EDGE_MASKS",
+    "COMPOSITING",
+    "scene_command",
     "add_scene_subcommand",
 ]

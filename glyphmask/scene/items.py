@@ -32,8 +32,20 @@ from ..kernels.tiles import KIND_DISC, KIND_POLYGON
 from .stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from .validate import LIMIT, SceneError
 
-__all__ = ["Item", "Triangle", "Triangles", "Mesh", "Line", "Lines", "Polyline", "PathItem", "TextItem", "ITEM_TYPES",
-           "register_item_type", "default_fonts"]
+__all__ = [
+    "Item",
+    "Triangle",
+    "Triangles",
+    "Mesh",
+    "Line",
+    "Lines",
+    "Polyline",
+    "PathItem",
+    "TextItem",
+    "ITEM_TYPES",
+    "register_item_type",
+    "default_fonts",
+]
 
 #: Item type name -> class.
 ITEM_TYPES: dict[str, type] = {}
@@ -147,8 +159,9 @@ def _triangle_points(v, where: str) -> np.ndarray:
     a = check.numbers_fast(v, (len(v), 3, 2))
     if a is not None:
         return a
-    return np.array([check.points(t, f"{where}[{k}]", exact_len=3) for k, t in enumerate(v)],
-                    np.float64).reshape(-1, 3, 2)
+    return np.array([check.points(t, f"{where}[{k}]", exact_len=3) for k, t in enumerate(v)], np.float64).reshape(
+        -1, 3, 2
+    )
 
 
 @dataclass(frozen=True)
@@ -169,8 +182,10 @@ class Triangle(Item):
         check.check_keys(d, where, ("type", "points", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (three [x, y] points)")
-        return cls(check.points(d["points"], f"{where}.points", exact_len=3),
-                   check.color(d.get("color", "#000"), f"{where}.color"))
+        return cls(
+            check.points(d["points"], f"{where}.points", exact_len=3),
+            check.color(d.get("color", "#000"), f"{where}.color"),
+        )
 
     @classmethod
     def from_json_many(cls, ds: list, first: int) -> list:
@@ -182,8 +197,7 @@ class Triangle(Item):
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
         if pts is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        return _Run.make(cls, [{"points": p, "color": c} for p, c in zip(pts, map(tuple, cols.tolist()))],
-                         (pts, cols))
+        return _Run.make(cls, [{"points": p, "color": c} for p, c in zip(pts, map(tuple, cols.tolist()))], (pts, cols))
 
     def triangle_count(self) -> int:
         return 1
@@ -195,8 +209,10 @@ class Triangle(Item):
     def _arrays(items: list):
         arrays = _Run.arrays(items)
         if arrays is None:
-            arrays = (np.array([it.points for it in items], np.float64),
-                      np.array([it.color for it in items], np.float64))
+            arrays = (
+                np.array([it.points for it in items], np.float64),
+                np.array([it.color for it in items], np.float64),
+            )
         return arrays
 
     @staticmethod
@@ -298,8 +314,9 @@ class Mesh(Item):
         return out
 
 
-def _emit_segments(builder: SceneBuilder, p0: np.ndarray, p1: np.ndarray, widths: np.ndarray, caps: np.ndarray,
-                   rgba: np.ndarray) -> None:
+def _emit_segments(
+    builder: SceneBuilder, p0: np.ndarray, p1: np.ndarray, widths: np.ndarray, caps: np.ndarray, rgba: np.ndarray
+) -> None:
     """Segments (one shape each) as mask-core primitives: a quad (four half-planes; square caps extend it),
     plus two discs for round caps. Hairlines are 1 px wide at alpha times width."""
     widths, alpha = hairline(widths, rgba[:, 3])
@@ -353,10 +370,13 @@ class Line(Item):
         for key in ("from", "to"):
             if key not in d:
                 check.fail(f"{where}.{key}", "missing ([x, y])")
-        return cls(check.point(d["from"], f"{where}.from"), check.point(d["to"], f"{where}.to"),
-                   check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT),
-                   check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS),
-                   check.color(d.get("color", "#000"), f"{where}.color"))
+        return cls(
+            check.point(d["from"], f"{where}.from"),
+            check.point(d["to"], f"{where}.to"),
+            check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT),
+            check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS),
+            check.color(d.get("color", "#000"), f"{where}.color"),
+        )
 
     @classmethod
     def from_json_many(cls, ds: list, first: int) -> list:
@@ -368,13 +388,16 @@ class Line(Item):
             widths = check.numbers_fast([d.get("width", 1.0) for d in ds], (n,))
             caps = [d.get("cap", "butt") for d in ds]
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
-            if widths is not None and not (np.all(widths >= 0) and all(type(c) is str for c in caps)
-                                           and set(caps) <= set(CAPS)):  # unhashable caps: the per-item checks
+            if widths is not None and not (
+                np.all(widths >= 0) and all(type(c) is str for c in caps) and set(caps) <= set(CAPS)
+            ):  # unhashable caps: the per-item checks
                 widths = None
         if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        fields = [{"start": tuple(a), "end": tuple(b), "width": w, "cap": c, "color": col}
-                  for (a, b), w, c, col in zip(ends.tolist(), widths.tolist(), caps, map(tuple, cols.tolist()))]
+        fields = [
+            {"start": tuple(a), "end": tuple(b), "width": w, "cap": c, "color": col}
+            for (a, b), w, c, col in zip(ends.tolist(), widths.tolist(), caps, map(tuple, cols.tolist()))
+        ]
         codes = np.array([_CAP_CODE[c] for c in caps], np.int64)
         return _Run.make(cls, fields, (ends[:, 0], ends[:, 1], widths, codes, cols))
 
@@ -390,9 +413,13 @@ class Line(Item):
         arrays = _Run.arrays(items)
         if arrays is None:
             ends = np.array([(it.start, it.end) for it in items], np.float64).reshape(-1, 2, 2)
-            arrays = (ends[:, 0], ends[:, 1], np.array([it.width for it in items], np.float64),
-                      np.array([_CAP_CODE[it.cap] for it in items], np.int64),
-                      np.array([it.color for it in items], np.float64))
+            arrays = (
+                ends[:, 0],
+                ends[:, 1],
+                np.array([it.width for it in items], np.float64),
+                np.array([_CAP_CODE[it.cap] for it in items], np.int64),
+                np.array([it.color for it in items], np.float64),
+            )
         return arrays
 
     @staticmethod
@@ -407,8 +434,14 @@ class Line(Item):
         _emit_segments(builder, *Line._arrays(items))
 
     def to_json(self) -> dict:
-        return {"type": "line", "from": list(self.start), "to": list(self.end), "width": self.width, "cap": self.cap,
-                "color": _color_json(self.color)}
+        return {
+            "type": "line",
+            "from": list(self.start),
+            "to": list(self.end),
+            "width": self.width,
+            "cap": self.cap,
+            "color": _color_json(self.color),
+        }
 
 
 @dataclass
@@ -437,8 +470,9 @@ class Lines(Item):
         n = len(segs)
         a = check.numbers_fast(segs, (n, 2, 2))
         if a is None:
-            a = np.array([check.points(s, f"{where}.segments[{k}]", exact_len=2) for k, s in enumerate(segs)],
-                         np.float64).reshape(-1, 2, 2)
+            a = np.array(
+                [check.points(s, f"{where}.segments[{k}]", exact_len=2) for k, s in enumerate(segs)], np.float64
+            ).reshape(-1, 2, 2)
         if "width" in d and "widths" in d:
             check.fail(where, "give either 'widths' (one per segment) or 'width', not both")
         if "widths" in d:
@@ -469,8 +503,13 @@ class Lines(Item):
         _emit_segments(builder, self.segments[:, 0], self.segments[:, 1], self.widths, self._caps(), self.colors)
 
     def to_json(self) -> dict:
-        return {"type": "lines", "segments": self.segments.tolist(), "widths": self.widths.tolist(),
-                "cap": self.cap, "colors": _colors_json(self.colors)}
+        return {
+            "type": "lines",
+            "segments": self.segments.tolist(),
+            "widths": self.widths.tolist(),
+            "cap": self.cap,
+            "colors": _colors_json(self.colors),
+        }
 
 
 @dataclass
@@ -491,13 +530,15 @@ class Polyline(Item):
         check.check_keys(d, where, ("type", "points", "width", "join", "cap", "closed", "miter_limit", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (a list of [x, y] points)")
-        return cls(check.points(d["points"], f"{where}.points", min_len=1),
-                   check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT),
-                   check.choice(d.get("join", "miter"), f"{where}.join", JOINS),
-                   check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS),
-                   check.boolean(d.get("closed", False), f"{where}.closed"),
-                   check.number(d.get("miter_limit", config.STROKE_MITER_LIMIT), f"{where}.miter_limit", 1.0, 1e6),
-                   check.color(d.get("color", "#000"), f"{where}.color"))
+        return cls(
+            check.points(d["points"], f"{where}.points", min_len=1),
+            check.number(d.get("width", 1.0), f"{where}.width", 0.0, LIMIT),
+            check.choice(d.get("join", "miter"), f"{where}.join", JOINS),
+            check.choice(d.get("cap", "butt"), f"{where}.cap", CAPS),
+            check.boolean(d.get("closed", False), f"{where}.closed"),
+            check.number(d.get("miter_limit", config.STROKE_MITER_LIMIT), f"{where}.miter_limit", 1.0, 1e6),
+            check.color(d.get("color", "#000"), f"{where}.color"),
+        )
 
     def cost(self) -> int:
         return 2 * len(self.points) + 2  # a quad per segment, a join per vertex, two caps
@@ -510,14 +551,27 @@ class Polyline(Item):
     def emit(self, builder: SceneBuilder) -> None:
         widths, alpha = hairline([self.width], [self.color[3]])
         if alpha[0] > 0:
-            polys, discs = stroke_pieces(self.points, float(widths[0]), cap=self.cap, join=self.join,
-                                         closed=self.closed, miter_limit=self.miter_limit)
+            polys, discs = stroke_pieces(
+                self.points,
+                float(widths[0]),
+                cap=self.cap,
+                join=self.join,
+                closed=self.closed,
+                miter_limit=self.miter_limit,
+            )
             builder.polygons((*self.color[:3], float(alpha[0])), polys, discs)
 
     def to_json(self) -> dict:
-        return {"type": "polyline", "points": self.points.tolist(), "width": self.width, "join": self.join,
-                "cap": self.cap, "closed": self.closed, "miter_limit": self.miter_limit,
-                "color": _color_json(self.color)}
+        return {
+            "type": "polyline",
+            "points": self.points.tolist(),
+            "width": self.width,
+            "join": self.join,
+            "cap": self.cap,
+            "closed": self.closed,
+            "miter_limit": self.miter_limit,
+            "color": _color_json(self.color),
+        }
 
 
 @dataclass
@@ -538,7 +592,7 @@ class PathItem(Item):
     def from_json(cls, d: dict, where: str) -> "PathItem":
         check.check_keys(d, where, ("type", "d", "fill_rule", "color"))
         if not isinstance(d.get("d"), str):
-            check.bad(f"{where}.d", d.get('d'), "SVG path data (a string)")
+            check.bad(f"{where}.d", d.get("d"), "SVG path data (a string)")
         try:
             path = Path.from_svg(d["d"])
         except ValueError as e:
@@ -547,10 +601,18 @@ class PathItem(Item):
             big = ~(np.abs(path.points) <= LIMIT).all(axis=1)
             if big.any():
                 k = int(np.argmax(big))
-                check.bad(f"{where}.d", path.points[k].tolist(), f"coordinates within +-{LIMIT:g}",
-                          got=f"point {k} at {check.show(path.points[k].tolist())}")
-        return cls(d["d"], check.choice(d.get("fill_rule", "nonzero"), f"{where}.fill_rule", ("nonzero", "evenodd")),
-                   check.color(d.get("color", "#000"), f"{where}.color"), path)
+                check.bad(
+                    f"{where}.d",
+                    path.points[k].tolist(),
+                    f"coordinates within +-{LIMIT:g}",
+                    got=f"point {k} at {check.show(path.points[k].tolist())}",
+                )
+        return cls(
+            d["d"],
+            check.choice(d.get("fill_rule", "nonzero"), f"{where}.fill_rule", ("nonzero", "evenodd")),
+            check.color(d.get("color", "#000"), f"{where}.color"),
+            path,
+        )
 
     def cost(self) -> int:
         return max(len(self.path.points), 1)
@@ -574,14 +636,14 @@ class PathItem(Item):
         path, rule, n = self.path, self.fill_rule, builder.samples
 
         def band(r0, r1):
-            return fill_masks(path, right - left, r1 - r0, fill_rule=rule, samples=n,
-                              transform=(1, 0, 0, 1, -left, -r0))
+            return fill_masks(
+                path, right - left, r1 - r0, fill_rule=rule, samples=n, transform=(1, 0, 0, 1, -left, -r0)
+            )
 
         builder.mask_source(self.color, top, left, bottom - top, right - left, band)
 
     def to_json(self) -> dict:
         return {"type": "path", "d": self.d, "fill_rule": self.fill_rule, "color": _color_json(self.color)}
-
 
 
 def default_fonts(name: str | None):
@@ -636,16 +698,38 @@ class TextItem(Item):
             self.font_obj = default_fonts(self.font)
         # The pen of the first baseline: ``at``, else one em down (the top of the em box at y = 0).
         self.options = opts = text_options(
-            font=self.font_obj, size=self.size, origin=self.at if self.at is not None else (0.0, self.size),
-            max_width=self.max_width, align=self.align, line_height=self.line_height,
-            letter_spacing=self.letter_spacing, stroke_width=self.stroke_width)
+            font=self.font_obj,
+            size=self.size,
+            origin=self.at if self.at is not None else (0.0, self.size),
+            max_width=self.max_width,
+            align=self.align,
+            line_height=self.line_height,
+            letter_spacing=self.letter_spacing,
+            stroke_width=self.stroke_width,
+        )
         self.size, self.max_width, self.stroke_width = opts.size, opts.max_width, opts.stroke_width
         self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
 
     @classmethod
     def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> "TextItem":
-        check.check_keys(d, where, ("type", "text", "font", "size", "at", "color", "max_width", "align",
-                                    "line_height", "letter_spacing", "stroke_width", "stroke_color"))
+        check.check_keys(
+            d,
+            where,
+            (
+                "type",
+                "text",
+                "font",
+                "size",
+                "at",
+                "color",
+                "max_width",
+                "align",
+                "line_height",
+                "letter_spacing",
+                "stroke_width",
+                "stroke_color",
+            ),
+        )
         text = check.text(d.get("text"), f"{where}.text", max_len=config.SCENE_MAX_TEXT)
         font = d.get("font")
         if font is not None and (not isinstance(font, str) or os.sep in font or "/" in font):
@@ -658,9 +742,20 @@ class TextItem(Item):
         color = check.color(d.get("color", "#000"), f"{where}.color")
         sc = None if d.get("stroke_color") is None else check.color(d["stroke_color"], f"{where}.stroke_color")
         try:  # the text fields are TextOptions' (its checks, its messages, under this item's name)
-            return cls(text, font, d.get("size", 16.0), at, color, d.get("max_width"), d.get("align", "left"),
-                       d.get("line_height", 1.0), d.get("letter_spacing", 0.0), font_obj,
-                       d.get("stroke_width", 0.0), sc)
+            return cls(
+                text,
+                font,
+                d.get("size", 16.0),
+                at,
+                color,
+                d.get("max_width"),
+                d.get("align", "left"),
+                d.get("line_height", 1.0),
+                d.get("letter_spacing", 0.0),
+                font_obj,
+                d.get("stroke_width", 0.0),
+                sc,
+            )
         except ValueError as e:
             raise SceneError(f"{where}.{e}") from None
 
@@ -706,7 +801,7 @@ class TextItem(Item):
             return
         glyphs, size, n = lay.glyph_list(), lay.size, builder.samples
         stroke = self.color if self.stroke_color is None else self.stroke_color
-        layers = [(self.color, 0.0)]   # (colour, stroke width): the stroke layer under the fill, as render_text
+        layers = [(self.color, 0.0)]  # (colour, stroke width): the stroke layer under the fill, as render_text
         if self.stroke_width > 0:
             layers = [(stroke, self.stroke_width)] + ([] if stroke == self.color else layers)
         for color, width in layers:
@@ -714,8 +809,9 @@ class TextItem(Item):
                 continue
 
             def band(r0, r1, width=width):
-                cov = glyphs_coverage(glyphs, size, right - left, r1 - r0, samples=n, dx=-left, dy=-r0,
-                                      stroke_width=width)
+                cov = glyphs_coverage(
+                    glyphs, size, right - left, r1 - r0, samples=n, dx=-left, dy=-r0, stroke_width=width
+                )
                 return builder.coverage_masks(cov)
 
             builder.mask_source(color, top, left, bottom - top, right - left, band)

@@ -59,7 +59,9 @@ class Scene:
                 raise SceneError("scene: invalid JSON: nested too deeply") from None
         if not isinstance(data, dict):
             check.bad("scene", data, "a JSON object")
-        check.check_keys(data, "scene", ("width", "height", "background", "samples", "compositing", "edge_masks", "items"))
+        check.check_keys(
+            data, "scene", ("width", "height", "background", "samples", "compositing", "edge_masks", "items")
+        )
         for key in ("width", "height"):
             if key not in data:
                 check.fail(key, f"missing (an integer in 1..{config.SCENE_MAX_SIDE})")
@@ -85,8 +87,11 @@ class Scene:
         """Every item counts its real cost (primitives: triangles, stroke pieces, path points, characters)."""
         count = sum(it.cost() if hasattr(it, "cost") else max(it.triangle_count(), 1) for it in self.items)
         if count > config.SCENE_MAX_TRIANGLES:
-            check.fail("items", f"{count} primitives (triangles, stroke pieces, path points, characters), "
-                                f"at most {config.SCENE_MAX_TRIANGLES:,} are allowed")
+            check.fail(
+                "items",
+                f"{count} primitives (triangles, stroke pieces, path points, characters), "
+                f"at most {config.SCENE_MAX_TRIANGLES:,} are allowed",
+            )
 
     def work_estimate(self) -> int:
         """About the work of rendering, without rendering: the sum over items of the pixel area of each
@@ -199,4 +204,3 @@ def item_runs(items: list):
 def load_scene(scene, *, fonts: Callable | None = None) -> Scene:
     """A Scene from a Scene, dict, JSON text or file path (validated); ``fonts`` as for Scene.from_json."""
     return Scene.from_json(scene, fonts=fonts)
-

@@ -24,7 +24,7 @@ def snap(values: np.ndarray) -> np.ndarray:
     >>> snap(np.array([0.1, 1e15])).tolist()
     [0.1015625, 1000000000000000.0]
     """
-    s = float(2 ** config.VERTEX_SNAP_BITS)
+    s = float(2**config.VERTEX_SNAP_BITS)
     return np.round(np.asarray(values, np.float64) * s) / s
 
 
@@ -56,8 +56,15 @@ class SceneBuilder:
         self.shape_count += len(rgba)
         return first
 
-    def prims(self, kinds: np.ndarray, shape_of: np.ndarray, verts: np.ndarray, sizes: np.ndarray,
-              discs: np.ndarray, rgba: np.ndarray) -> None:
+    def prims(
+        self,
+        kinds: np.ndarray,
+        shape_of: np.ndarray,
+        verts: np.ndarray,
+        sizes: np.ndarray,
+        discs: np.ndarray,
+        rgba: np.ndarray,
+    ) -> None:
         """Primitives in drawing order: ``kinds`` (P,) KIND_POLYGON / KIND_DISC, ``shape_of`` (P,) the index of
         each one's shape in ``rgba`` (S, 4) (non-decreasing: a shape's primitives are consecutive), the polygon
         primitives' vertices ``verts`` (V, 2) in order with ``sizes`` (their vertex counts), and the disc
@@ -65,9 +72,16 @@ class SceneBuilder:
         if not len(kinds):
             return
         first = self._shapes(rgba)
-        self._blocks.append(("geom", np.asarray(kinds, np.int64), first + np.asarray(shape_of, np.int64),
-                             np.asarray(verts, np.float64).reshape(-1, 2), np.asarray(sizes, np.int64),
-                             np.asarray(discs, np.float64).reshape(-1, 3)))
+        self._blocks.append(
+            (
+                "geom",
+                np.asarray(kinds, np.int64),
+                first + np.asarray(shape_of, np.int64),
+                np.asarray(verts, np.float64).reshape(-1, 2),
+                np.asarray(sizes, np.int64),
+                np.asarray(discs, np.float64).reshape(-1, 3),
+            )
+        )
         self.prim_count += len(kinds)
 
     def polygons(self, color, polygons, discs=None) -> None:
@@ -88,18 +102,26 @@ class SceneBuilder:
         if not len(tris):
             return
         shape_of = np.arange(len(tris)) if colors is not None else np.zeros(len(tris), np.int64)
-        self.prims(np.full(len(tris), KIND_POLYGON), shape_of, tris.reshape(-1, 2), np.full(len(tris), 3),
-                   np.zeros((0, 3)), colors if colors is not None else color)
+        self.prims(
+            np.full(len(tris), KIND_POLYGON),
+            shape_of,
+            tris.reshape(-1, 2),
+            np.full(len(tris), 3),
+            np.zeros((0, 3)),
+            colors if colors is not None else color,
+        )
 
     def masks(self, color, masks: np.ndarray, top: int, left: int) -> None:
         """One shape from sample masks (pattern dtype, (h, w)) placed at pixel (top, left)."""
         masks = np.asarray(masks)
         if masks.dtype != self.pattern.dtype or masks.ndim != 2:
-            raise ValueError(f"masks: expected a 2-D {np.dtype(self.pattern.dtype).name} array for "
-                             f"{self.samples} samples, got {masks.dtype} {masks.shape}")
+            raise ValueError(
+                f"masks: expected a 2-D {np.dtype(self.pattern.dtype).name} array for "
+                f"{self.samples} samples, got {masks.dtype} {masks.shape}"
+            )
         if masks.size:
             h, w = masks.shape
-            self.mask_source(color, int(top), int(left), h, w, lambda r0, r1: masks[r0 - top:r1 - top])
+            self.mask_source(color, int(top), int(left), h, w, lambda r0, r1: masks[r0 - top : r1 - top])
 
     def mask_source(self, color, top: int, left: int, h: int, w: int, producer) -> None:
         """One shape of sample masks over the window (top, left, h, w), produced a band at a time:
@@ -136,8 +158,9 @@ class SceneBuilder:
         edges = np.zeros((max(len(verts) + len(discs), 1), EDGE_FIELDS), np.float64)
         edge_off = np.zeros(len(sizes) + 1, np.int64)
         pbox = np.zeros((len(sizes), 4), np.int64)
-        ne = setup_polygons(verts, vert_off, W, H, config.HALFPLANE_NEAR, config.HALFPLANE_TABLE_ANGLES,
-                            edges, edge_off, pbox)
+        ne = setup_polygons(
+            verts, vert_off, W, H, config.HALFPLANE_NEAR, config.HALFPLANE_TABLE_ANGLES, edges, edge_off, pbox
+        )
         dbox = np.zeros((len(discs), 4), np.int64)
         sd = snap(discs)
         setup_discs(sd[:, 0].copy(), sd[:, 1].copy(), sd[:, 2].copy(), W, H, edges, ne, dbox)
@@ -159,10 +182,14 @@ class SceneBuilder:
                 poly = np.flatnonzero(k == KIND_POLYGON) + o
                 disc = np.flatnonzero(k == KIND_DISC) + o
                 npoly, ndisc = len(poly), len(disc)
-                e0[poly], e1[poly], bbox[poly] = edge_off[g:g + npoly], edge_off[g + 1:g + npoly + 1], pbox[g:g + npoly]
+                e0[poly], e1[poly], bbox[poly] = (
+                    edge_off[g : g + npoly],
+                    edge_off[g + 1 : g + npoly + 1],
+                    pbox[g : g + npoly],
+                )
                 e0[disc] = ne + d + np.arange(ndisc)
                 e1[disc] = e0[disc] + 1
-                bbox[disc] = dbox[d:d + ndisc]
+                bbox[disc] = dbox[d : d + ndisc]
                 g, d, o = g + npoly, d + ndisc, o + n
             else:
                 _, s, top, left, h, w, producer = b
@@ -173,9 +200,17 @@ class SceneBuilder:
                 o += 1
         max_edges = int((e1 - e0).max()) if P else 1
         return dict(
-            prim_kind=kind, prim_shape=shape, prim_e0=e0, prim_e1=e1, bbox=bbox, prim_moff=np.zeros(P, np.int64),
-            prim_win=win, edges=edges, masks=np.zeros(1, np.uint64),  # one kernel build for 16 and 64 samples
-            shape_rgba=np.concatenate(self._rgba) if self._rgba else np.zeros((0, 4)), max_edges=max(max_edges, 1),
+            prim_kind=kind,
+            prim_shape=shape,
+            prim_e0=e0,
+            prim_e1=e1,
+            bbox=bbox,
+            prim_moff=np.zeros(P, np.int64),
+            prim_win=win,
+            edges=edges,
+            masks=np.zeros(1, np.uint64),  # one kernel build for 16 and 64 samples
+            shape_rgba=np.concatenate(self._rgba) if self._rgba else np.zeros((0, 4)),
+            max_edges=max(max_edges, 1),
             mask_prims=mask_prims,
         )
 

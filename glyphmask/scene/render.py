@@ -24,9 +24,17 @@ from .validate import COMPOSITING, EDGE_MASKS
 __all__ = ["render_scene", "draw_scene", "add_scene_subcommand", "scene_command"]
 
 
-def render_scene(scene, *, edge_masks: str | None = None, compositing: str | None = None, samples: int | None = None,
-                 tiling: bool = True, tile: int | None = None, stats: Stats | None = None,
-                 fonts: Callable | None = None) -> Image:
+def render_scene(
+    scene,
+    *,
+    edge_masks: str | None = None,
+    compositing: str | None = None,
+    samples: int | None = None,
+    tiling: bool = True,
+    tile: int | None = None,
+    stats: Stats | None = None,
+    fonts: Callable | None = None,
+) -> Image:
     """Render a scene (Scene, dict, JSON text or file path) to an RGBA Image.
 
     Keywords override the scene's fields; ``tiling=False`` turns off tile and
@@ -43,9 +51,18 @@ def render_scene(scene, *, edge_masks: str | None = None, compositing: str | Non
     return _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts).to_image()
 
 
-def draw_scene(target, scene, xy=(0, 0), *, edge_masks: str | None = None, compositing: str | None = None,
-               samples: int | None = None, tile: int | None = None, stats: Stats | None = None,
-               fonts: Callable | None = None):
+def draw_scene(
+    target,
+    scene,
+    xy=(0, 0),
+    *,
+    edge_masks: str | None = None,
+    compositing: str | None = None,
+    samples: int | None = None,
+    tile: int | None = None,
+    stats: Stats | None = None,
+    fonts: Callable | None = None,
+):
     """Draw a scene into an existing image, in place: scene point (0, 0) at pixel ``xy`` (integers) of
     ``target`` (a numpy uint8 RGBA/RGB array, a glyphmask Image or a Pillow RGBA/RGB/L image, as for
     draw_text); returns ``target``.
@@ -61,8 +78,11 @@ def draw_scene(target, scene, xy=(0, 0), *, edge_masks: str | None = None, compo
     >>> im[0].tolist()
     [[255, 255, 255], [0, 0, 0], [128, 128, 128], [255, 255, 255]]
     """
-    if (not isinstance(xy, (tuple, list)) or len(xy) != 2
-            or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in xy)):
+    if (
+        not isinstance(xy, (tuple, list))
+        or len(xy) != 2
+        or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in xy)
+    ):
         check.fail("xy", f"expected (x, y) integer pixels, got {check.show(xy)}")
     canvas = _render(scene, edge_masks, compositing, samples, True, tile, stats, fonts)
     return composite_layer(target, canvas.data, int(xy[1]), int(xy[0]), linear=canvas.linear)
@@ -98,7 +118,9 @@ def add_scene_subcommand(subparsers) -> None:
     s.add_argument("-o", "--output", required=True, help="output image (.png or .webp)")
     s.add_argument("--edge-masks", choices=EDGE_MASKS, default=None, help="override the scene's edge_masks")
     s.add_argument("--compositing", choices=COMPOSITING, default=None, help="override the scene's compositing")
-    s.add_argument("--samples", type=int, choices=config.SAMPLE_COUNTS, default=None, help="override the scene's samples")
+    s.add_argument(
+        "--samples", type=int, choices=config.SAMPLE_COUNTS, default=None, help="override the scene's samples"
+    )
     s.add_argument("--svg", default=None, help="also write the equivalent SVG here")
     s.add_argument("--stats", action="store_true", help="print the work counters as JSON on stdout")
     s.set_defaults(run=scene_command)
@@ -110,8 +132,13 @@ def scene_command(args) -> int:
     src = sys.stdin.read() if args.scene == "-" else args.scene
     sc = load_scene(os.fspath(src) if not isinstance(src, str) else src)
     stats = Stats()
-    img = render_scene(sc, edge_masks=getattr(args, "edge_masks", None), compositing=getattr(args, "compositing", None),
-                       samples=getattr(args, "samples", None), stats=stats)
+    img = render_scene(
+        sc,
+        edge_masks=getattr(args, "edge_masks", None),
+        compositing=getattr(args, "compositing", None),
+        samples=getattr(args, "samples", None),
+        stats=stats,
+    )
     img.save(args.output)
     if getattr(args, "svg", None):
         with open(args.svg, "w", encoding="utf-8") as f:

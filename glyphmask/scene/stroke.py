@@ -57,8 +57,15 @@ def segment_quads(p0: np.ndarray, p1: np.ndarray, half: np.ndarray, square: np.n
     return np.stack([a + n, b + n, b - n, a - n], axis=1)
 
 
-def stroke_pieces(points, width: float, *, cap: str = "butt", join: str = "miter", closed: bool = False,
-                  miter_limit: float = config.STROKE_MITER_LIMIT) -> tuple[list[np.ndarray], np.ndarray]:
+def stroke_pieces(
+    points,
+    width: float,
+    *,
+    cap: str = "butt",
+    join: str = "miter",
+    closed: bool = False,
+    miter_limit: float = config.STROKE_MITER_LIMIT,
+) -> tuple[list[np.ndarray], np.ndarray]:
     """(convex polygons, discs (K, 3) of cx, cy, r) whose union is the stroke of the polyline ``points``.
 
     ``width`` is the full stroke width (callers widen hairlines to 1 px first).

@@ -59,17 +59,20 @@ def _mesh(it, fmt) -> str:
 
 
 def _triangles(it, fmt) -> str:
-    return "\n".join(f'<path d="{_tri_path(t, fmt)}" {_paint(c)}/>' for t, c in zip(snap(it.points), it.colors.tolist()))
+    return "\n".join(
+        f'<path d="{_tri_path(t, fmt)}" {_paint(c)}/>' for t, c in zip(snap(it.points), it.colors.tolist())
+    )
 
 
 def _line_element(x1, y1, x2, y2, rgba, width, cap, fmt) -> str:
-    return (f'<line x1="{fmt(x1)}" y1="{fmt(y1)}" x2="{fmt(x2)}" y2="{fmt(y2)}" '
-            f'{_stroke_paint(rgba, width, cap)}/>')
+    return f'<line x1="{fmt(x1)}" y1="{fmt(y1)}" x2="{fmt(x2)}" y2="{fmt(y2)}" {_stroke_paint(rgba, width, cap)}/>'
 
 
 def _lines(it, fmt) -> str:
-    return "\n".join(_line_element(*s[0], *s[1], c, w, it.cap, fmt)
-                     for s, w, c in zip(it.segments.tolist(), it.widths.tolist(), it.colors.tolist()))
+    return "\n".join(
+        _line_element(*s[0], *s[1], c, w, it.cap, fmt)
+        for s, w, c in zip(it.segments.tolist(), it.widths.tolist(), it.colors.tolist())
+    )
 
 
 def _line(it, fmt) -> str:
@@ -93,20 +96,32 @@ def _text(it, fmt) -> str:
     lay = it.layout()
     spans = []
     for line in lay.lines:
-        chunk = lay.text[line.start:line.end]
+        chunk = lay.text[line.start : line.end]
         if chunk:
             spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{escape(chunk)}</tspan>')
     extra = f' letter-spacing="{fmt(it.letter_spacing)}"' if it.letter_spacing else ""
-    if it.stroke_width > 0:   # SVG strokes both sides of the outline: twice the width, under the fill
+    if it.stroke_width > 0:  # SVG strokes both sides of the outline: twice the width, under the fill
         sc = it.color if it.stroke_color is None else it.stroke_color
-        extra += (f' {_paint(sc, "stroke")} stroke-width="{fmt(2 * it.stroke_width)}" stroke-linejoin="round"'
-                  ' paint-order="stroke"')
-    return (f'<text font-family="{escape(it.font_obj.family)}" font-size="{fmt(it.size)}"{extra} '
-            f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>')
+        extra += (
+            f' {_paint(sc, "stroke")} stroke-width="{fmt(2 * it.stroke_width)}" stroke-linejoin="round"'
+            ' paint-order="stroke"'
+        )
+    return (
+        f'<text font-family="{escape(it.font_obj.family)}" font-size="{fmt(it.size)}"{extra} '
+        f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>'
+    )
 
 
-_WRITERS = {"triangle": _triangle, "triangles": _triangles, "mesh": _mesh, "line": _line, "lines": _lines,
-            "polyline": _polyline, "path": _path, "text": _text}
+_WRITERS = {
+    "triangle": _triangle,
+    "triangles": _triangles,
+    "mesh": _mesh,
+    "line": _line,
+    "lines": _lines,
+    "polyline": _polyline,
+    "path": _path,
+    "text": _text,
+}
 
 
 def item_svg(item, fmt=f32) -> str:
@@ -116,8 +131,10 @@ def item_svg(item, fmt=f32) -> str:
 
 def scene_svg(scene) -> str:
     """The SVG document of a Scene (see Scene.to_svg)."""
-    lines = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{scene.width}" height="{scene.height}" '
-             f'viewBox="0 0 {scene.width} {scene.height}">']
+    lines = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{scene.width}" height="{scene.height}" '
+        f'viewBox="0 0 {scene.width} {scene.height}">'
+    ]
     if scene.compositing == "samples":
         lines.append("<!-- compositing: samples (per-sample resolve); SVG composites shapes source-over -->")
     if scene.background is not None:

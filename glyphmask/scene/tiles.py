@@ -69,9 +69,17 @@ class Stats:
         return dataclasses.asdict(self)
 
 
-def run(builder: SceneBuilder, *, edge_masks: str, tiling: bool, tile: int, stats: Stats | None,
-         canvas: np.ndarray | None = None, compositing: str = "source-over",
-         union_out: np.ndarray | None = None) -> None:
+def run(
+    builder: SceneBuilder,
+    *,
+    edge_masks: str,
+    tiling: bool,
+    tile: int,
+    stats: Stats | None,
+    canvas: np.ndarray | None = None,
+    compositing: str = "source-over",
+    union_out: np.ndarray | None = None,
+) -> None:
     """Bin and shade the builder's shapes into ``canvas`` (H, W, 4) float32 or ``union_out`` (H, W) uint64."""
     W, H, n = builder.width, builder.height, builder.samples
     T = int(tile)
@@ -81,13 +89,41 @@ def run(builder: SceneBuilder, *, edge_masks: str, tiling: bool, tile: int, stat
     counts[0] = ntiles
     tile_start = np.zeros(ntiles + 1, np.int64)
     dummy_p, dummy_f = np.zeros(1, np.int64), np.zeros(1, np.bool_)
-    bin_prims(W, H, T, a["prim_kind"], a["prim_e0"], a["prim_e1"], a["bbox"], a["edges"], tiling, tile_start,
-              dummy_p, dummy_f, False, counts)
+    bin_prims(
+        W,
+        H,
+        T,
+        a["prim_kind"],
+        a["prim_e0"],
+        a["prim_e1"],
+        a["bbox"],
+        a["edges"],
+        tiling,
+        tile_start,
+        dummy_p,
+        dummy_f,
+        False,
+        counts,
+    )
     np.cumsum(tile_start, out=tile_start)
     entry_prim = np.zeros(max(int(tile_start[-1]), 1), np.int64)
     entry_full = np.zeros(len(entry_prim), np.bool_)
-    bin_prims(W, H, T, a["prim_kind"], a["prim_e0"], a["prim_e1"], a["bbox"], a["edges"], tiling, tile_start,
-              entry_prim, entry_full, True, counts)
+    bin_prims(
+        W,
+        H,
+        T,
+        a["prim_kind"],
+        a["prim_e0"],
+        a["prim_e1"],
+        a["bbox"],
+        a["edges"],
+        tiling,
+        tile_start,
+        entry_prim,
+        entry_full,
+        True,
+        counts,
+    )
     p = builder.pattern
     ox = np.ascontiguousarray(p.positions[:, 0] - 0.5)
     oy = np.ascontiguousarray(p.positions[:, 1] - 0.5)
@@ -103,13 +139,67 @@ def run(builder: SceneBuilder, *, edge_masks: str, tiling: bool, tile: int, stat
             if a["mask_prims"]:
                 mask_band(a, (t0 // ntx) * T, (t1 // ntx) * T)
             if union_out is not None:
-                render_union(W, H, T, t0, t1, tile_start, entry_prim, entry_full, a["prim_kind"], a["prim_e0"],
-                             a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"], ox, oy,
-                             use_table, table, R, inv_dd, tiling, union_out, counts, kb, part)
+                render_union(
+                    W,
+                    H,
+                    T,
+                    t0,
+                    t1,
+                    tile_start,
+                    entry_prim,
+                    entry_full,
+                    a["prim_kind"],
+                    a["prim_e0"],
+                    a["prim_e1"],
+                    a["bbox"],
+                    a["prim_moff"],
+                    a["prim_win"],
+                    a["edges"],
+                    a["masks"],
+                    ox,
+                    oy,
+                    use_table,
+                    table,
+                    R,
+                    inv_dd,
+                    tiling,
+                    union_out,
+                    counts,
+                    kb,
+                    part,
+                )
             else:
-                kernel(W, H, T, t0, t1, tile_start, entry_prim, entry_full, a["prim_shape"], a["prim_kind"],
-                       a["prim_e0"], a["prim_e1"], a["bbox"], a["prim_moff"], a["prim_win"], a["edges"], a["masks"],
-                       a["shape_rgba"], ox, oy, use_table, table, R, inv_dd, tiling, canvas, counts, kb, part)
+                kernel(
+                    W,
+                    H,
+                    T,
+                    t0,
+                    t1,
+                    tile_start,
+                    entry_prim,
+                    entry_full,
+                    a["prim_shape"],
+                    a["prim_kind"],
+                    a["prim_e0"],
+                    a["prim_e1"],
+                    a["bbox"],
+                    a["prim_moff"],
+                    a["prim_win"],
+                    a["edges"],
+                    a["masks"],
+                    a["shape_rgba"],
+                    ox,
+                    oy,
+                    use_table,
+                    table,
+                    R,
+                    inv_dd,
+                    tiling,
+                    canvas,
+                    counts,
+                    kb,
+                    part,
+                )
         a["masks"] = None
     if stats is not None:
         stats.add(counts)
@@ -143,8 +233,18 @@ def check_render_options(edge_masks, samples=None, compositing=None):
         check.choice(compositing, "compositing", COMPOSITING)
 
 
-def polygon_masks(polygons, width: int, height: int, *, discs=None, samples: int = 16, edge_masks: str | None = None,
-                  tiling: bool = True, tile: int | None = None, stats: Stats | None = None) -> np.ndarray:
+def polygon_masks(
+    polygons,
+    width: int,
+    height: int,
+    *,
+    discs=None,
+    samples: int = 16,
+    edge_masks: str | None = None,
+    tiling: bool = True,
+    tile: int | None = None,
+    stats: Stats | None = None,
+) -> np.ndarray:
     """Sample masks (height, width) of the union of convex polygons (and ``discs``, rows cx, cy, r), by
     half-plane and disc masks.
 
@@ -157,14 +257,26 @@ def polygon_masks(polygons, width: int, height: int, *, discs=None, samples: int
     [[65535, 65535, 0]]
     """
     check_render_options(edge_masks, samples)
-    b = SceneBuilder(check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
-                     check.integer(height, "height", 1, config.SCENE_MAX_SIDE), samples)
-    d = None if discs is None else np.array([_disc(r, f"discs[{k}]") for k, r in enumerate(discs)],
-                                             np.float64).reshape(-1, 3)
+    b = SceneBuilder(
+        check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
+        check.integer(height, "height", 1, config.SCENE_MAX_SIDE),
+        samples,
+    )
+    d = (
+        None
+        if discs is None
+        else np.array([_disc(r, f"discs[{k}]") for k, r in enumerate(discs)], np.float64).reshape(-1, 3)
+    )
     b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)], d)
     out = np.zeros((b.height, b.width), np.uint64)
-    run(b, edge_masks=edge_masks or config.SCENE_EDGE_MASKS, tiling=tiling, tile=tile or config.SCENE_TILE,
-        stats=stats, union_out=out)
+    run(
+        b,
+        edge_masks=edge_masks or config.SCENE_EDGE_MASKS,
+        tiling=tiling,
+        tile=tile or config.SCENE_TILE,
+        stats=stats,
+        union_out=out,
+    )
     return out.astype(b.pattern.dtype)
 
 

@@ -15,9 +15,31 @@ from .. import check as _check, config
 from ..check import finite, is_number
 from ..color import parse_color
 
-__all__ = ["SceneError", "EDGE_MASKS", "COMPOSITING", "LIMIT", "show", "fail", "bad", "is_number", "finite",
-           "point", "points", "number", "integer", "choice", "boolean", "text", "color", "colors", "check_keys",
-           "indices", "numbers_fast", "colors_fast", "keys_fast"]
+__all__ = [
+    "SceneError",
+    "EDGE_MASKS",
+    "COMPOSITING",
+    "LIMIT",
+    "show",
+    "fail",
+    "bad",
+    "is_number",
+    "finite",
+    "point",
+    "points",
+    "number",
+    "integer",
+    "choice",
+    "boolean",
+    "text",
+    "color",
+    "colors",
+    "check_keys",
+    "indices",
+    "numbers_fast",
+    "colors_fast",
+    "keys_fast",
+]
 
 EDGE_MASKS = ("table", "exact")
 COMPOSITING = ("source-over", "samples")
@@ -32,7 +54,7 @@ def show(value, limit: int = 80) -> str:
         text = repr(value)
     except RecursionError:
         text = f"a {type(value).__name__} nested too deeply"
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class SceneError(_check.ArgumentError):
@@ -110,8 +132,22 @@ def colors(v, where: str, count: int) -> np.ndarray:
     return np.array([color(c, f"{where}[{k}]") for k, c in enumerate(v)], np.float64).reshape(count, 4)
 
 
-_NUMBER_TYPES = frozenset({int, float, np.float64, np.float32, np.int64, np.int32, np.int16, np.int8, np.uint8,
-                           np.uint16, np.uint32, np.uint64})
+_NUMBER_TYPES = frozenset(
+    {
+        int,
+        float,
+        np.float64,
+        np.float32,
+        np.int64,
+        np.int32,
+        np.int16,
+        np.int8,
+        np.uint8,
+        np.uint16,
+        np.uint32,
+        np.uint64,
+    }
+)
 
 
 def _flat(v, shape: tuple):
@@ -167,7 +203,7 @@ def colors_fast(v, count: int) -> np.ndarray | None:
                 return None
             vals = np.frombuffer(bytes.fromhex(bytes(chars[:, 1:]).decode("ascii")), np.uint8).reshape(count, -1)
             out = np.ones((count, 4), np.float64)
-            out[:, :vals.shape[1]] = vals / 255.0
+            out[:, : vals.shape[1]] = vals / 255.0
             return out
         else:
             lens = set(map(len, v))
@@ -206,7 +242,6 @@ def check_keys(d: dict, where: str, allowed) -> None:
             bad(where, key, f"one of the fields {', '.join(map(repr, allowed))}", got=f"unknown field {key!r}")
 
 
-
 def indices(v, where: str, nverts: int) -> np.ndarray:
     if not isinstance(v, (list, tuple, np.ndarray)):
         bad(where, v, "a list of [i, j, k] vertex indices")
@@ -216,11 +251,21 @@ def indices(v, where: str, nverts: int) -> np.ndarray:
             a = np.asarray(v)
         except (TypeError, ValueError):
             a = None
-    if a is None or a.shape != (len(v), 3) or a.dtype.kind not in "iu" or (a.size and (a.min() < 0 or a.max() >= nverts)):
+    if (
+        a is None
+        or a.shape != (len(v), 3)
+        or a.dtype.kind not in "iu"
+        or (a.size and (a.min() < 0 or a.max() >= nverts))
+    ):
         for k, t in enumerate(v):
-            if (not isinstance(t, (list, tuple, np.ndarray)) or len(t) != 3
-                    or not all(isinstance(i, (int, np.integer)) and not isinstance(i, (bool, np.bool_))
-                               and 0 <= i < nverts for i in t)):
+            if (
+                not isinstance(t, (list, tuple, np.ndarray))
+                or len(t) != 3
+                or not all(
+                    isinstance(i, (int, np.integer)) and not isinstance(i, (bool, np.bool_)) and 0 <= i < nverts
+                    for i in t
+                )
+            ):
                 bad(f"{where}[{k}]", t, f"three vertex indices in 0..{nverts - 1}")
         a = np.asarray(v, np.int64).reshape(-1, 3)
     return a.astype(np.int64)
