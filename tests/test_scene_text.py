@@ -121,3 +121,16 @@ def test_text_items_take_fonts_from_the_resolver_passed_in(tmp_path):
     c = render_scene(scene({"type": "text", "text": "Hi", "size": 30, "at": [2, 40]})).array
     assert np.array_equal(a, b) and not np.array_equal(a, c)
     assert Scene.from_json(scene({"type": "text", "text": "x"})).font_files()[0].endswith("DejaVuSans.ttf")
+
+
+def test_colour_glyphs_are_refused_by_name_not_drawn_blank():
+    """A scene item paints one colour: Noto Color Emoji's glyphs have no outline, so drawing them would give
+    nothing; the loader names the item, the character and the font instead."""
+    with pytest.raises(SceneError) as e:
+        Scene.from_json(scene({"type": "text", "text": "hi \U0001f600", "font": "NotoColorEmoji", "size": 16}))
+    msg = str(e.value)
+    assert msg.startswith("items[0].text: got '\U0001f600' (U+1F600), a colour glyph of Noto Color Emoji")
+    assert "expected text without colour glyphs" in msg
+    # A monochrome emoji glyph (DejaVu Sans has one) is a shape like any other.
+    img = render_scene(Scene.from_json(scene({"type": "text", "text": "\U0001f600", "size": 16, "at": [2, 14]})))
+    assert img.array[..., 3].max() > 0

@@ -709,6 +709,25 @@ class TextItem(Item):
         )
         self.size, self.max_width, self.stroke_width = opts.size, opts.max_width, opts.stroke_width
         self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
+        self._refuse_colour_glyphs()
+
+    def _refuse_colour_glyphs(self) -> None:
+        """A scene item paints one colour, so a colour glyph (COLR, CBDT, sbix) cannot be drawn in a scene:
+        refused by name rather than drawn blank (such glyphs often have no outline at all)."""
+        from ..colorglyphs import classify
+
+        lay = self.layout()
+        colour = classify(lay)[0]
+        if colour is not None and colour.any():
+            k = int(np.flatnonzero(colour)[0])
+            ch = self.text[int(lay.glyphs["cluster"][k])]
+            font = lay.fonts[int(lay.glyphs["font"][k])]
+            check.bad(
+                "text",
+                self.text,
+                "text without colour glyphs (scene items paint one colour; render_text and draw_text draw them)",
+                got=f"{ch!r} (U+{ord(ch):04X}), a colour glyph of {font.family}",
+            )
 
     @classmethod
     def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> "TextItem":
