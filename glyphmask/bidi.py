@@ -51,31 +51,7 @@ CLASS_NAMES = _data.CLASS_NAMES
 
 # Class codes (the order of CLASS_NAMES); numba folds these module constants.
 (L, R, AL, EN, ES, ET, AN, CS, NSM, BN, B, S, WS, ON, LRE, LRO, RLE, RLO, PDF, LRI, RLI, FSI, PDI) = range(23)
-if CLASS_NAMES != (
-    "L",
-    "R",
-    "AL",
-    "EN",
-    "ES",
-    "ET",
-    "AN",
-    "CS",
-    "NSM",
-    "BN",
-    "B",
-    "S",
-    "WS",
-    "ON",
-    "LRE",
-    "LRO",
-    "RLE",
-    "RLO",
-    "PDF",
-    "LRI",
-    "RLI",
-    "FSI",
-    "PDI",
-):
+if CLASS_NAMES != tuple("L R AL EN ES ET AN CS NSM BN B S WS ON LRE LRO RLE RLO PDF LRI RLI FSI PDI".split()):
     raise ImportError("glyphmask/_bidi_data.py: class order differs from glyphmask.bidi's codes; regenerate it")
 
 MAX_DEPTH = 125  # BD2: deepest explicit embedding level

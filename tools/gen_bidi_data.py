@@ -30,31 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 # Must match glyphmask/bidi.py (checked there at import).
-CLASS_NAMES = (
-    "L",
-    "R",
-    "AL",
-    "EN",
-    "ES",
-    "ET",
-    "AN",
-    "CS",
-    "NSM",
-    "BN",
-    "B",
-    "S",
-    "WS",
-    "ON",
-    "LRE",
-    "LRO",
-    "RLE",
-    "RLO",
-    "PDF",
-    "LRI",
-    "RLI",
-    "FSI",
-    "PDI",
-)
+CLASS_NAMES = tuple("L R AL EN ES ET AN CS NSM BN B S WS ON LRE LRO RLE RLO PDF LRI RLI FSI PDI".split())
 LONG_NAMES = {
     "Left_To_Right": "L",
     "Right_To_Left": "R",
