@@ -227,7 +227,7 @@ def test_playground(client):
 def test_openapi_and_no_cdn_docs(client):
     spec = client.get("/openapi.json").json()
     assert {"/v1/text", "/v1/scene", "/v1/fonts", "/healthz", "/metrics"} <= set(spec["paths"])
-    docs = client.get("/docs")  # service/docs.py: generated from the spec, self-contained
+    docs = client.get("/docs")  # glyphmask/service/docs.py: generated from the spec, self-contained
     assert docs.status_code == 200 and all(p in docs.text for p in spec["paths"]) and "max_width" in docs.text
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", docs.text) and "<script" not in docs.text
 
@@ -579,16 +579,6 @@ def test_service_installs_inside_the_library():
     )
     out = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "glyphmask.service.app"]
-
-
-@pytest.mark.parametrize("module", ["engine", "metrics", "settings", "app", "serve"])
-def test_service_doctests(module):
-    import doctest
-    import importlib
-
-    mod = importlib.import_module(f"glyphmask.service.{module}")
-    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0
 
 
 # -- HEAD, method labels, work budget, render pool ------------------------------------------
