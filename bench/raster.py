@@ -62,7 +62,10 @@ from glyphmask.samples import pattern
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
-FONT_CANDIDATES = (REPO / "fonts" / "DejaVuSans.ttf", Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"))
+FONT_CANDIDATES = (
+    REPO / "glyphmask" / "fonts" / "DejaVuSans.ttf",
+    Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"),
+)
 DEFAULT_OUT = HERE / "out"
 
 SIZES = (12, 16, 24, 48, 96)
@@ -1028,7 +1031,7 @@ def cold_entries(sizes, reps, warmup=2):
 
     from glyphmask.cache import GlyphCache
 
-    fonts_dir = REPO / "fonts"
+    fonts_dir = REPO / "glyphmask" / "fonts"
     entries = []
     calls = warmup + reps
     for label, file, var, coords in COLD_FONTS:
@@ -1074,7 +1077,7 @@ def open_entries(reps, warmup=2):
     import freetype
 
     entries = []
-    for path in sorted((REPO / "fonts").glob("*.[ot]tf")):
+    for path in sorted((REPO / "glyphmask" / "fonts").glob("*.[ot]tf")):
         entries.append(common.Entry((path.stem, "glyphmask"), lambda p=path: glyphmask.Font(p), 1))
         entries.append(common.Entry((path.stem, "freetype"), lambda p=str(path): freetype.Face(p), 1))
     return entries

@@ -934,8 +934,7 @@ def font_dir() -> FsPath:
     """Folder of the bundled fonts.
 
     ``GLYPHMASK_FONTS`` (environment) wins; else ``glyphmask/fonts`` inside the
-    installed package (a wheel maps the repository's fonts/ there); else the
-    repository's ``fonts/`` beside the package (source checkout, editable install).
+    package (the same folder in a checkout, an editable install and a wheel).
 
     >>> (font_dir() / "DejaVuSans.ttf").is_file()
     True
@@ -948,19 +947,7 @@ def _font_dir_for(env: str) -> FsPath:
     # Cached: default_font() is on every layout call's path, and stat calls are slow.
     if env:
         return FsPath(env)
-    here = FsPath(__file__).resolve().parent
-    for cand in (here / "fonts", here.parent / "fonts"):
-        if cand.is_dir():
-            return cand
-    try:  # an editable install may map glyphmask.fonts elsewhere
-        from importlib.resources import files
-
-        res = files("glyphmask.fonts")
-        if res.is_dir():
-            return FsPath(str(res))
-    except Exception:
-        pass
-    return here.parent / "fonts"
+    return FsPath(__file__).resolve().parent / "fonts"
 
 
 @lru_cache(maxsize=1)

@@ -252,7 +252,7 @@ from glyphmask.flatten import flatten_batch  # noqa: E402
 from glyphmask.kernels.fill import WIND_LIMIT, fill_evenodd, fill_nonzero  # noqa: E402
 from glyphmask.samples import pattern  # noqa: E402
 
-DEJAVU = Path(__file__).resolve().parent.parent / "fonts" / "DejaVuSans.ttf"
+DEJAVU = Path(__file__).resolve().parent.parent / "glyphmask" / "fonts" / "DejaVuSans.ttf"
 
 
 def reference_masks(paths, sizes, mats, rule, samples):
