@@ -1,4 +1,4 @@
-"""glyphmask's benchmark suite (bench/ in the repository, installed as glyphmask.bench); see bench/README.md."""
+"""glyphmask's benchmark suite: a development folder of the repository (not installed); see bench/README.md."""
 
 # Kept import-free (no numpy, no peers) so "glyphmask --help" can register the bench subcommands cheaply.
 __all__ = ["MODULES", "add_bench_subcommands"]
@@ -8,7 +8,7 @@ MODULES = {"raster": "raster", "text": "text", "scene": "scene", "lines": "lines
 
 
 def add_bench_subcommands(subparsers) -> None:
-    """Add "bench raster|text|scene|lines|service|all" to a subparsers object (see glyphmask.bench.cli)."""
+    """Add "bench raster|text|scene|lines|service|all" to a subparsers object (see bench.cli)."""
     from .cli import add_bench_subcommands as add
 
     add(subparsers)

@@ -36,7 +36,7 @@ import time
 import traceback
 from pathlib import Path
 
-try:  # part of the package (glyphmask.bench.all)
+try:  # part of the package (bench.all)
     from . import common, plot
     from . import MODULES
 except ImportError:  # a script: python bench/all.py

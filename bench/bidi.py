@@ -17,7 +17,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
-try:  # imported as part of a package (e.g. glyphmask.bench.bidi)
+try:  # imported as part of a package (e.g. bench.bidi)
     from . import common
 except ImportError:  # run as a script: python bench/bidi.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -37,7 +37,7 @@ class _Passthrough(argparse.ArgumentParser):
 
 
 def run_module(name: str, argv) -> int:
-    """Import glyphmask.bench.<name> (or the sibling module when bench/ runs from a checkout) and run main."""
+    """Import bench.<name> and run its main(argv)."""
     module = "all" if name == "all" else MODULES[name]
     mod = importlib.import_module(f"{__package__}.{module}")
     try:

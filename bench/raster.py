@@ -1,7 +1,7 @@
 """Raster benchmark: the 95 printable ASCII glyphs of DejaVu Sans, glyphmask against FreeType, Skia and Blend2D.
 
     python bench/raster.py [--quick] [--out DIR] [--font PATH] [--reps N] [--sizes 16 48] [--glyphs N]
-    python -m glyphmask.bench.raster ...   (installed copy; also "glyphmask bench raster")
+    python -m bench.raster ...   (from the repository root; also "glyphmask bench raster")
 
 Speed: per (size, quality) ONE glyphmask.fill_batch call rasterizes all 95
 glyphs from already-parsed outlines (each glyph's Path and its font-units ->

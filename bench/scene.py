@@ -53,7 +53,7 @@ from glyphmask import config
 from glyphmask.scene import Mesh, Scene, Stats, Triangle, render_scene
 
 # No on-disk cache for the benchmark's own kernels: this file runs both as bench/scene.py and as
-# glyphmask.bench.scene, and numba's cache (keyed by file) pickles the module name it compiled under.
+# bench.scene, and numba's cache (keyed by file) pickles the module name it compiled under.
 jit = numba.njit(nogil=True)
 
 HERE = Path(__file__).resolve().parent

@@ -11,7 +11,26 @@ import numpy as np
 from .options import ANCHOR_X, ANCHOR_Y, parse_features, parse_variations
 from .warmup import add_warmup_subcommand, compile_progress, reports_compiles, warmup_command
 
-__all__ = ["main"]
+__all__ = ["checkout_bench", "main"]
+
+
+def checkout_bench():
+    """The repository's bench/ package when glyphmask runs from a source checkout (an editable install), else None.
+
+    bench/ is a development folder, not part of the wheel; it is imported under its own name, ``bench``."""
+    import importlib.util
+    from pathlib import Path
+
+    if "bench" in sys.modules:
+        return sys.modules["bench"]
+    init = Path(__file__).resolve().parent.parent / "bench" / "__init__.py"
+    if not init.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("bench", init, submodule_search_locations=[str(init.parent)])
+    pkg = importlib.util.module_from_spec(spec)
+    sys.modules["bench"] = pkg
+    spec.loader.exec_module(pkg)
+    return pkg
 
 
 class _Parser(argparse.ArgumentParser):
@@ -221,9 +240,9 @@ def _build_parser() -> argparse.ArgumentParser:
     from .golden import add_golden_subcommands
 
     add_golden_subcommands(sub)
-    from .bench import add_bench_subcommands
-
-    add_bench_subcommands(sub)
+    bench = checkout_bench()
+    if bench is not None:
+        bench.add_bench_subcommands(sub)
     try:
         from .service.serve import add_serve_subcommand  # argparse only; uvicorn loads when it runs
     except ModuleNotFoundError as e:  # only the service package itself missing hides 'serve'

@@ -1,9 +1,8 @@
 """The benchmark harness runs end to end on a tiny case set (a check that it works, not of speed)."""
 
 import argparse
-import importlib.util
+import importlib
 import json
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,22 +16,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _bench_package():
-    """glyphmask.bench, installed, or mapped from the checkout's bench/ when pyproject does not map it yet."""
-    try:
-        import glyphmask.bench as pkg
+    """The checkout's bench/ package, as the glyphmask CLI finds it."""
+    from glyphmask.cli import checkout_bench
 
-        return pkg
-    except ImportError:
-        import glyphmask
-
-        spec = importlib.util.spec_from_file_location(
-            "glyphmask.bench", ROOT / "bench" / "__init__.py", submodule_search_locations=[str(ROOT / "bench")]
-        )
-        pkg = importlib.util.module_from_spec(spec)
-        sys.modules["glyphmask.bench"] = pkg
-        spec.loader.exec_module(pkg)
-        glyphmask.bench = pkg
-        return pkg
+    pkg = checkout_bench()
+    assert pkg is not None, "bench/ beside the package in a checkout"
+    return pkg
 
 
 def _cli(argv):
