@@ -7,10 +7,10 @@ pytest plugin for a project's own golden images (the ``golden_image`` fixture, `
 
 A golden folder holds one sub-folder per topic and, per case, three files::
 
-    golden/<topic>/<case>.json   the scene (glyphmask.scene format)
-    golden/<topic>/<case>.svg    Scene.to_svg() of it, what the reference was rendered from
-    golden/<topic>/<case>.png    the reference: resvg (tiny-skia) rendering of the SVG
-    golden/manifest.json         resvg-py / resvg / tiny-skia versions, a sha256 per case
+    golden-cases/<topic>/<case>.json   the scene (glyphmask.scene format)
+    golden-cases/<topic>/<case>.svg    Scene.to_svg() of it, what the reference was rendered from
+    golden-cases/<topic>/<case>.png    the reference: resvg (tiny-skia) rendering of the SVG
+    golden-cases/manifest.json        resvg-py / resvg / tiny-skia versions, a sha256 per case
 
 ``update`` (re)writes the .svg and .png of cases through resvg-py and never
 overwrites a reference whose pixels change unless ``force``; ``check`` renders
@@ -31,7 +31,7 @@ ignored by the scene loader)::
     "_golden": {"criteria": ["b"], "why": "hairline: ...",
                 "reference": {"d": "M0 0 ...", "fill_rule": "nonzero"}}
 
-The tolerances and their derivation are in golden/README.md. A project can
+The tolerances and their derivation are in golden-cases/README.md. A project can
 keep its own goldens with the same tool: ``update(root="my-goldens")``,
 ``check(root="my-goldens")``.
 

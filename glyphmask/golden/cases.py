@@ -29,7 +29,7 @@ class GoldenError(ValueError):
 
 @dataclass(frozen=True)
 class Tolerance:
-    """Per-topic limits, in 1/255 levels of premultiplied RGBA (golden/README.md derives them).
+    """Per-topic limits, in 1/255 levels of premultiplied RGBA (golden-cases/README.md derives them).
 
     max_diff: criterion (a), the largest glyphmask vs tiny-skia difference of any pixel.
     ratio, margin: criterion (b), glyphmask's mean error against exact must be at most
@@ -68,9 +68,9 @@ DEFAULT_TOLERANCE = Tolerance(max_diff=97, ratio=2.0)
 
 
 def default_root() -> str:
-    """The golden/ folder of a source checkout (beside the package), else ./golden."""
-    here = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "golden")
-    return here if os.path.isdir(here) else os.path.join(os.getcwd(), "golden")
+    """The golden-cases/ folder of a source checkout (beside the package), else ./golden-cases."""
+    here = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "golden-cases")
+    return here if os.path.isdir(here) else os.path.join(os.getcwd(), "golden-cases")
 
 
 @dataclass(frozen=True)

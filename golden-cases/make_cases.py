@@ -1,6 +1,6 @@
-"""Write glyphmask's golden case scenes (golden/<topic>/<case>.json), deterministically.
+"""Write glyphmask's golden case scenes (golden-cases/<topic>/<case>.json), deterministically.
 
-    python golden/make_cases.py            # write/refresh every case JSON
+    python golden-cases/make_cases.py            # write/refresh every case JSON
     glyphmask golden update                # then render .svg + .png references through resvg-py
 
 Every coordinate is a multiple of 1/256 px: it reads back exactly as float32 (what resvg uses) and
@@ -603,7 +603,7 @@ def clipping_cases() -> dict:
     return out
 
 
-# -- colour glyphs (drawn by render_text: golden/README.md, glyphmask.golden.cases.TextCase) -------------
+# -- colour glyphs (drawn by render_text: golden-cases/README.md, glyphmask.golden.cases.TextCase) -------------
 
 
 def color_cases() -> dict:
