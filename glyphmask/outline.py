@@ -319,32 +319,55 @@ def _index(buf: np.ndarray, pos: int, cff2: bool, what: str) -> tuple[np.ndarray
     return offs, int(offs[-1])
 
 
-def _dict(buf: np.ndarray, start: int, end: int, what: str) -> dict[int, list[float]]:
-    """A CFF DICT: operator (12 x as 1200 + x) -> operands."""
+#: A DICT real's nibbles 0x0..0xe (0xd is reserved; 0xf ends the number).
+_REAL = tuple("0123456789.E") + ("E-", "", "-")
+
+
+def _dict(buf: np.ndarray, start: int, end: int, what: str, cff2: bool = False, blend=None) -> dict[int, list[float]]:
+    """A CFF or CFF2 DICT: operator (12 x as 1200 + x) -> operands.
+
+    CFF2 adds vsindex (22), blend (23) and vstore (24); ``blend`` is (scalars, nregions) of the
+    VariationStore at this font's location: a blend's n default operands get sum(delta * scalar)
+    added, in fontTools' order, and the deltas leave the stack (a DICT's vsindex picks the row).
+    """
     if start < 0 or end > buf.size or end < start:
         raise OutlineError(f"{what}: DICT at {start}..{end} lies outside the table")
     b = bytes(buf[start:end])
-    out, ops, i = {}, [], 0
+    out, ops, i, vsi = {}, [], 0, 0
     try:
         while i < len(b):
             b0 = b[i]
             i += 1
-            if b0 <= 21:
+            if b0 <= 21 or (cff2 and b0 in (22, 24)):
                 op = b0
                 if b0 == 12:
                     op, i = 1200 + b[i], i + 1
+                if op == 22:
+                    vsi = int(_op({22: ops}, 22, 1, what)[0])
                 out[op], ops = ops, []
+            elif b0 == 23 and cff2:
+                ops = _dict_blend(ops, vsi, blend, what)
             elif b0 == 28:
                 ops.append(struct.unpack_from(">h", b, i)[0])
                 i += 2
             elif b0 == 29:
                 ops.append(struct.unpack_from(">l", b, i)[0])
                 i += 4
-            elif b0 == 30:  # real number: nibbles up to 0xf (the value is not needed, only skipped)
-                while not (b[i] & 0x0F == 0x0F or b[i] >> 4 == 0x0F):
+            elif b0 == 30:  # real number: nibbles up to 0xf
+                text = ""
+                while True:
+                    hi, lo = b[i] >> 4, b[i] & 0x0F
                     i += 1
-                i += 1
-                ops.append(0.0)
+                    if hi == 0x0F:
+                        break
+                    text += _REAL[hi] if hi != 0x0D else "?"
+                    if lo == 0x0F:
+                        break
+                    text += _REAL[lo] if lo != 0x0D else "?"
+                try:
+                    ops.append(float(text))
+                except ValueError:
+                    raise OutlineError(f"{what}: DICT real number {text!r} is malformed") from None
             elif 32 <= b0 <= 246:
                 ops.append(b0 - 139)
             elif 247 <= b0 <= 250:
@@ -357,6 +380,26 @@ def _dict(buf: np.ndarray, start: int, end: int, what: str) -> dict[int, list[fl
                 raise OutlineError(f"{what}: DICT byte {b0} is reserved")
     except (IndexError, struct.error):
         raise OutlineError(f"{what}: DICT cut off") from None
+    return out
+
+
+def _dict_blend(ops: list, vsi: int, blend, what: str) -> list:
+    """A CFF2 DICT blend: the operand stack after it (n defaults + their deltas + n -> n blended values)."""
+    if blend is None:
+        raise OutlineError(f"{what}: DICT blend (operator 23) in a font without a VariationStore")
+    scalars, nregions = blend
+    if not ops or not 0 <= vsi < nregions.size:
+        raise OutlineError(f"{what}: DICT blend: vsindex {vsi} of {nregions.size}, {len(ops)} operands")
+    n, k = ops[-1], int(nregions[vsi])
+    if not isinstance(n, int) or n < 0 or n * (k + 1) > len(ops) - 1:
+        raise OutlineError(f"{what}: DICT blend of {n!r} values needs {n!r} * {k + 1} operands, got {len(ops) - 1}")
+    a = len(ops) - 1 - n * (k + 1)
+    out = ops[:a]
+    for j in range(n):
+        d = 0.0
+        for r in range(k):
+            d += ops[a + n + j * k + r] * float(scalars[vsi, r])
+        out.append(ops[a + j] + d)
     return out
 
 
@@ -380,7 +423,7 @@ class CffReader:
         hdr = int(buf[2])
         if cff2:
             top_len = struct.unpack_from(">H", buf, 3)[0]
-            top = _dict(buf, hdr, hdr + top_len, "CFF2 Top DICT")
+            top = _dict(buf, hdr, hdr + top_len, "CFF2 Top DICT", True)
             self.gs_off, _ = _index(buf, hdr + top_len, True, "CFF2 global subrs")
         else:
             _, p = _index(buf, hdr, False, "CFF names")
@@ -395,11 +438,16 @@ class CffReader:
         self.cs_off, _ = _index(buf, int(_op(top, 17, 1, "Top DICT CharStrings")[0]), cff2, "CharStrings")
         if self.cs_off.size - 1 != num_glyphs:
             raise OutlineError(f"CharStrings: {self.cs_off.size - 1} glyphs, maxp says {num_glyphs}")
+        self.scalars, self.nregions = np.zeros((1, 1)), np.zeros(1, np.int64)
+        blend = None
+        if cff2 and 24 in top:
+            self.scalars, self.nregions = _blend_scalars(buf, int(top[24][0]), len(axis_tags), coords)
+            blend = (self.scalars, self.nregions)
         # Font dicts: CFF2 and CID-keyed CFF have an FDArray (and FDSelect); a plain CFF has one Private.
         if 1236 in top:
             fds, _ = _index(buf, int(top[1236][0]), cff2, "FDArray")
             privs = [
-                _op(_dict(buf, int(fds[k]), int(fds[k + 1]), "Font DICT"), 18, 2, "Font DICT Private")
+                _op(_dict(buf, int(fds[k]), int(fds[k + 1]), "Font DICT", cff2), 18, 2, "Font DICT Private")
                 for k in range(fds.size - 1)
             ]
         else:
@@ -409,7 +457,7 @@ class CffReader:
         ls, base, count, vsi = [], [], [], []
         for size, off in privs:
             off, size = int(off), int(size)
-            pd = _dict(buf, off, off + size, "Private DICT")
+            pd = _dict(buf, off, off + size, "Private DICT", cff2, blend)
             base.append(sum(a.size for a in ls))
             if 19 in pd:
                 offs, _ = _index(buf, off + int(pd[19][0]), cff2, "local subrs")
@@ -422,9 +470,6 @@ class CffReader:
         self.ls_base, self.ls_count = np.array(base, np.int64), np.array(count, np.int64)
         self.fd_vsindex = np.array(vsi, np.int64)
         self.fd_of = self._fd_select(buf, top, num_glyphs, len(privs), cff2)
-        self.scalars, self.nregions = np.zeros((1, 1)), np.zeros(1, np.int64)
-        if cff2 and 24 in top:
-            self.scalars, self.nregions = _blend_scalars(buf, int(top[24][0]), len(axis_tags), coords)
 
     @staticmethod
     def _fd_select(buf, top, ng, nfd, cff2) -> np.ndarray:
