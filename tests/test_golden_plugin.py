@@ -145,6 +145,62 @@ def test_size_change_and_options(pytester):
     )
 
 
+def test_size_change_shows_both_images_side_by_side(pytester):
+    run(pytester, "--golden-update").assert_outcomes(passed=2)
+    r = run(pytester, variant="wider")
+    r.assert_outcomes(failed=2)
+    r.stdout.fnmatch_lines(["*expected | actual side by side: *golden-report/shapes/bar.png*"])
+    pair = np.asarray(Image.open(pytester.path / "golden-report" / "shapes" / "bar.png"))
+    s = 256 // 41
+    assert pair.shape == (24 * s, (40 + 2 + 41) * s, 3)
+    assert pair[6 * s, 10 * s].tolist() == [20, 20, 20]  # the stored bar on the left
+    assert pair[6 * s, (42 + 10) * s].tolist() == [255, 255, 255]  # the "wider" drawing (no bar) on the right
+
+
+def test_difference_panel_scaled_to_the_largest_difference(pytester):
+    """A failure by mean difference (3 levels everywhere on the bar) shows the bar bright, not near black."""
+    run(pytester, "--golden-update").assert_outcomes(passed=2)
+    r = run(pytester, variant="tint")
+    r.stdout.fnmatch_lines(["*(difference: yellow = 3 levels, magenta = over 32)*"])
+    trip = np.asarray(Image.open(pytester.path / "golden-report" / "shapes" / "bar.png"))
+    s = 256 // 40
+    heat = trip[:, (40 + 2) * s : (80 + 2) * s]
+    assert heat[10 * s, 12 * s].tolist() == [255, 255, 0]  # inside the bar: the largest difference, yellow
+    assert heat[2 * s, 2 * s].tolist() == [0, 0, 0]  # outside: equal, black
+
+
+def test_report_files_removed_when_the_test_passes_again(pytester):
+    run(pytester, "--golden-update").assert_outcomes(passed=2)
+    run(pytester, variant="shifted").assert_outcomes(failed=2)
+    report = pytester.path / "golden-report" / "shapes"
+    assert sorted(p.name for p in report.iterdir()) == [
+        "bar-exact.actual.png",
+        "bar-exact.png",
+        "bar.actual.png",
+        "bar.png",
+    ]
+    run(pytester).assert_outcomes(passed=2)  # the drawing is back as stored
+    assert list(report.iterdir()) == []
+
+
+def test_update_summary_under_xdist(pytester):
+    """Workers write the images; the controller lists them all in one summary."""
+    pytest.importorskip("xdist")
+    pytester.makepyfile(test_scratch=TESTS)
+    (pytester.path / "variant.txt").write_text("same")
+    r = pytester.runpytest_subprocess("-p", "glyphmask.golden.plugin", "-n", "2", "--golden-update")
+    r.assert_outcomes(passed=2)
+    r.stdout.fnmatch_lines(
+        [
+            "*golden images*",
+            "created: golden/shapes/bar-exact.png",
+            "created: golden/shapes/bar.png",
+            "*2 created, 0 updated*",
+        ]
+    )
+    assert stored(pytester).exists() and stored(pytester, "shapes/bar-exact").exists()
+
+
 def test_image_kinds_and_bad_input(pytester):
     pytester.makepyfile(
         test_kinds="""

@@ -13,7 +13,9 @@ figures, and the expected | difference | actual triptych and the actual image go
 missing stored image fails too (nothing is written beside the tests unless asked).
 
 ``pytest --golden-update`` writes the stored images that are missing or out of tolerance (images within
-tolerance are left alone, so an update does not churn files) and lists them at the end of the run.
+tolerance are left alone, so an update does not churn files) and lists them at the end of the run (under
+pytest-xdist too: each worker hands what it wrote to the controller, which prints one list). A size change is
+reported with the expected | actual images side by side; a test that passes again removes its report files.
 
 Options (ini / command line): ``golden_dir`` (default: ``golden/`` beside each test file; an ini value is
 relative to the rootdir), ``golden_report_dir`` / ``--golden-report DIR`` (default ``golden-report`` in the
@@ -32,7 +34,7 @@ import pytest
 from .cases import GoldenError
 from .compare import ImageTolerance, compare_images
 from .reference import decode_png
-from .report import write_triptych
+from .report import heat_scale, write_triptych
 
 __all__ = ["GoldenImageMismatch", "GoldenImages", "as_rgba8", "golden_image"]
 
@@ -108,10 +110,12 @@ class GoldenImages:
         else:
             result = compare_images(expected, actual, tol)
             if result.ok:
+                self._clear_report(name)
                 return
             problem, diff = f"differs from {path}: {'; '.join(result.problems)}", result.diff
         if self.update:
             self._write(path, actual, "created" if expected is None else "updated")
+            self._clear_report(name)
             return
         written = self._write_report(name, expected, actual, diff, tol)
         raise GoldenImageMismatch(
@@ -131,10 +135,23 @@ class GoldenImages:
         base = os.path.join(self.report_dir, name)
         os.makedirs(os.path.dirname(base), exist_ok=True)
         PILImage.fromarray(np.ascontiguousarray(actual), "RGBA").save(base + ".actual.png")
-        if diff is None:
+        if expected is None:
             return f"actual image: {base}.actual.png"
         write_triptych(base + ".png", expected, actual, diff, tol.max_diff)
-        return f"triptych (expected | difference | actual): {base}.png; actual image: {base}.actual.png"
+        if diff is None:
+            return f"expected | actual side by side: {base}.png; actual image: {base}.actual.png"
+        scale = heat_scale(diff, tol.max_diff)
+        return (
+            f"triptych (expected | difference | actual): {base}.png (difference: yellow = {scale:g} levels, "
+            f"magenta = over {tol.max_diff:g}); actual image: {base}.actual.png"
+        )
+
+    def _clear_report(self, name: str) -> None:
+        """A test that passes (or was just updated) leaves no report files of an earlier failure behind."""
+        base = os.path.join(self.report_dir, name)
+        for path in (base + ".png", base + ".actual.png"):
+            if os.path.exists(path):
+                os.remove(path)
 
 
 _KEY = pytest.StashKey[GoldenImages]()
@@ -178,12 +195,32 @@ def pytest_configure(config):
     )
 
 
+_WORKER_KEY = "glyphmask_golden_written"
+
+
+def pytest_sessionfinish(session):
+    """An xdist worker hands what it wrote to the controller (execnet carries lists of strings)."""
+    state = session.config.stash.get(_KEY, None)
+    out = getattr(session.config, "workeroutput", None)
+    if state is not None and out is not None:
+        out[_WORKER_KEY] = [list(w) for w in state.written]
+
+
+@pytest.hookimpl(optionalhook=True)  # a pytest-xdist hook: called only where xdist is installed
+def pytest_testnodedown(node, error):
+    """The controller collects each finished worker's list, so the summary below covers the whole run."""
+    state = node.config.stash.get(_KEY, None)
+    written = getattr(node, "workeroutput", {}).get(_WORKER_KEY, ())
+    if state is not None:
+        state.written.extend((path, what) for path, what in written)
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     state = config.stash.get(_KEY, None)
     if state is None or not state.written:
         return
     terminalreporter.section("golden images")
-    for path, what in state.written:
+    for path, what in sorted(state.written):
         terminalreporter.write_line(f"{what}: {os.path.relpath(path, config.rootpath)}")
     created = sum(w == "created" for _, w in state.written)
     terminalreporter.write_line(f"{created} created, {len(state.written) - created} updated")

@@ -11,7 +11,7 @@ import numpy as np
 
 from .reference import resvg_versions
 
-__all__ = ["triptych", "write_triptych", "CheckResult", "write_report"]
+__all__ = ["CheckResult", "heat_scale", "side_by_side", "triptych", "write_report", "write_triptych"]
 
 
 def _checker(h: int, w: int, cell: int = 4) -> np.ndarray:
@@ -25,12 +25,28 @@ def _over_checker(rgba: np.ndarray) -> np.ndarray:
     return rgba[..., :3] * a + _checker(*rgba.shape[:2]) * (1.0 - a)
 
 
+def heat_scale(diff: np.ndarray, limit: float) -> float:
+    """The difference shown as full yellow: the largest difference within ``limit`` (at least 1 level), so a
+    failure by mean difference (every pixel a few levels off) is as visible as one by a single pixel.
+
+    >>> heat_scale(np.array([[0.0, 20.0]]), 32), heat_scale(np.array([[0.0, 200.0]]), 32)
+    (20.0, 32.0)
+    """
+    return max(1.0, min(float(diff.max(initial=0.0)), float(limit)))
+
+
 def _heat(diff: np.ndarray, limit: float) -> np.ndarray:
-    """Black (equal) through red to yellow at ``limit``; beyond it magenta."""
-    v = np.clip(diff / max(limit, 1), 0.0, 1.0)
+    """Black (equal) through red to yellow at ``heat_scale``; beyond ``limit`` magenta."""
+    v = np.clip(diff / heat_scale(diff, limit), 0.0, 1.0)
     rgb = np.stack([np.minimum(1.0, 2 * v), np.maximum(0.0, 2 * v - 1), np.zeros_like(v)], -1) * 255.0
     rgb[diff > limit] = (255, 0, 255)
     return rgb
+
+
+def _enlarged(strip: np.ndarray, h: int, w: int) -> np.ndarray:
+    scale = max(1, min(8, 256 // max(h, w, 1)))
+    strip = np.repeat(np.repeat(strip, scale, axis=0), scale, axis=1)
+    return np.clip(strip + 0.5, 0, 255).astype(np.uint8)
 
 
 def triptych(expected: np.ndarray, actual: np.ndarray, diff: np.ndarray, limit: float) -> np.ndarray:
@@ -38,25 +54,41 @@ def triptych(expected: np.ndarray, actual: np.ndarray, diff: np.ndarray, limit: 
     factor s (up to 8) so small images stay readable.
 
     expected, actual: straight uint8 RGBA (H, W, 4), drawn over a checkerboard; diff: (H, W) levels of 1/255,
-    black = equal, yellow = ``limit``, magenta = beyond it.
+    black = equal, yellow = ``heat_scale(diff, limit)`` levels, magenta = beyond ``limit``.
 
     >>> e = np.zeros((2, 3, 4), np.uint8); t = triptych(e, e, np.zeros((2, 3)), 32); t.shape, t.dtype
     ((16, 104, 3), dtype('uint8'))
     """
     h, w = diff.shape
-    scale = max(1, min(8, 256 // max(h, w, 1)))
     gap = np.full((h, 2, 3), 255.0)
     strip = np.concatenate([_over_checker(expected), gap, _heat(diff, limit), gap, _over_checker(actual)], axis=1)
-    strip = np.repeat(np.repeat(strip, scale, axis=0), scale, axis=1)
-    return np.clip(strip + 0.5, 0, 255).astype(np.uint8)
+    return _enlarged(strip, h, w)
 
 
-def write_triptych(path: str, expected: np.ndarray, actual: np.ndarray, diff: np.ndarray, limit: float) -> str:
-    """Save ``triptych(...)`` as a PNG at ``path`` (folders created); returns ``path``."""
+def side_by_side(expected: np.ndarray, actual: np.ndarray) -> np.ndarray:
+    """expected | actual of different sizes, each over a checkerboard, top-aligned on white, enlarged as
+    ``triptych`` does: what a size change looks like, where no difference can be computed.
+
+    >>> side_by_side(np.zeros((2, 3, 4), np.uint8), np.zeros((4, 3, 4), np.uint8)).shape
+    (32, 64, 3)
+    """
+    h = max(expected.shape[0], actual.shape[0])
+    panels = []
+    for img in (expected, actual):
+        panel = np.full((h, img.shape[1], 3), 255.0)
+        panel[: img.shape[0]] = _over_checker(img)
+        panels += [panel, np.full((h, 2, 3), 255.0)]
+    return _enlarged(np.concatenate(panels[:-1], axis=1), h, max(expected.shape[1], actual.shape[1]))
+
+
+def write_triptych(path: str, expected: np.ndarray, actual: np.ndarray, diff, limit: float) -> str:
+    """Save ``triptych(...)`` as a PNG at ``path`` (folders created), or ``side_by_side`` when ``diff`` is None
+    (the sizes differ); returns ``path``."""
     from PIL import Image as PILImage
 
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    PILImage.fromarray(triptych(expected, actual, diff, limit), "RGB").save(path)
+    rgb = side_by_side(expected, actual) if diff is None else triptych(expected, actual, diff, limit)
+    PILImage.fromarray(rgb, "RGB").save(path)
     return path
 
 
