@@ -10,7 +10,7 @@ import numpy as np
 from . import check, config
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
-from .kernels.fill import fill_nonzero, fill_paths
+from .kernels.fill import fill_nonzero, fill_paths, lane_offsets
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
@@ -223,6 +223,8 @@ class _Scratch(threading.local):
 
 
 _scratch = _Scratch()
+#: The fused kernel's per-sample-row offsets, per sample count.
+_LANES = {n: lane_offsets(pattern(n).sub_xoff) for n in config.SAMPLE_COUNTS}
 #: Winding-delta words (4 per pixel) the non-zero fill keeps at once: as many bytes as the old counters.
 _DELTA_BYTES = 4 * config.NONZERO_COUNTERS
 _TOL, _MAX_SEG, _MAX_COORD = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
@@ -265,7 +267,7 @@ def _run(
             out_off,
             flat,
             pat.sub_bit,
-            pat.sub_xoff,
+            _LANES[samples],
             pat.sub_prefix,
             evenodd,
             _TOL,

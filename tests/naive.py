@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from glyphmask.kernels.fill import MAX_SLOPE
+from glyphmask.kernels.fill import EXACT_RANGE, MAX_SLOPE
 from glyphmask.samples import pattern
 
 # ---------------------------------------------------------------------------
@@ -15,8 +15,12 @@ def inside_samples(segs: np.ndarray, width: int, height: int, samples: int, fill
     """Per-sample point-in-polygon by winding number: bool (height, width, samples).
 
     A sample at (sx, sy) counts an edge (ordered top to bottom) when
-    ya <= sy < yb and the edge crosses the sample's row at xi <= sx, with
-    xi = xa + (sy - ya) * slope: the tie rule the fill kernels document.
+    ya <= sy < yb and the sample lies at or right of the edge: its edge function
+    E = dx (sy - ya) - dy (sx - xa) <= 0, (dx, dy) = (xb - xa, yb - ya) (exact
+    for vertices on the 2^-8 grid, as the half-plane masks evaluate it), for an
+    edge with every coordinate within EXACT_RANGE and a slope below MAX_SLOPE;
+    a farther edge when its rounded crossing xi = xa + (sy - ya) * slope <= sx.
+    The tie rule the fill kernels document.
     """
     pos = pattern(samples).positions
     jj, ii = np.meshgrid(np.arange(width), np.arange(height))
@@ -28,10 +32,14 @@ def inside_samples(segs: np.ndarray, width: int, height: int, samples: int, fill
             continue
         d = 1 if y0 < y1 else -1
         xa, ya, xb, yb = (x0, y0, x1, y1) if y0 < y1 else (x1, y1, x0, y0)
-        with np.errstate(over="ignore"):  # huge slopes are clamped, as the kernel clamps them
-            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
-            xi = xa + (sy - ya) * slope
-        hit = (ya <= sy) & (sy < yb) & (xi <= sx)
+        dx, dy = xb - xa, yb - ya
+        with np.errstate(over="ignore", invalid="ignore"):  # huge slopes are clamped, as the kernel clamps them
+            slope = min(max(dx / dy, -MAX_SLOPE), MAX_SLOPE)
+            if max(abs(xa), abs(xb), abs(ya), abs(yb)) <= EXACT_RANGE and abs(slope) < MAX_SLOPE:
+                right = dx * (sy - ya) - dy * (sx - xa) <= 0.0
+            else:
+                right = xa + (sy - ya) * slope <= sx
+        hit = (ya <= sy) & (sy < yb) & right
         wind += d * hit
     return wind != 0 if fill_rule == "nonzero" else (wind % 2) == 1
 

@@ -14,7 +14,19 @@ and flags the first sample at or right of xi: column p = ceil(xi - xoff).
 A sample exactly on an edge therefore counts the edge as lying to its left:
 it belongs to the shape whose interior is on the +x side of the edge (and to
 the shape below a horizontal edge). Two paths sharing an edge compute the same
-xi (the ordering makes the arithmetic identical) and never both claim a sample.
+columns (the ordering makes the arithmetic identical) and never both claim a sample.
+
+Ties are decided exactly, as the half-plane masks decide them. xi is rounded,
+so for an edge with every coordinate within config.HALFPLANE_NEAR (and a slope
+below MAX_SLOPE) a crossing whose xi - xoff lies within TIE_EPS of an integer
+is re-decided by the edge function at the sample, E = dx (y - ya) - dy (x - xa)
+with (dx, dy) = (xb - xa, yb - ya): the column is the first whose sample has
+E <= 0. For vertices on the 2^-8 grid (scene snapping) E is exact (as in
+kernels/halfplane.py), so the fill and the half-plane masks agree bit for bit;
+for other edges it is the rounded E, the same for every path sharing the edge.
+E decreases along a sample row, so that column is well defined; everywhere
+else the rounded xi is within TIE_EPS / 8 of E's zero and gives it unchanged.
+Farther edges keep the rounded crossing.
 
 Clipping: sample rows are clamped to the canvas before looping, xi is clamped
 to [-1, W + 1] (a crossing left of the canvas flags column 0, where its winding
@@ -37,13 +49,58 @@ from .. import config
 from ..flatten import _walk
 from ._jit import jit
 
-__all__ = ["fill_evenodd", "fill_nonzero", "fill_paths", "MAX_SLOPE", "WIND_LIMIT"]
+__all__ = [
+    "fill_evenodd",
+    "fill_nonzero",
+    "fill_paths",
+    "lane_offsets",
+    "EXACT_RANGE",
+    "MAX_SLOPE",
+    "TIE_EPS",
+    "WIND_LIMIT",
+]
 
 #: Slopes are clamped to this magnitude so (y - ya) * slope is never 0 * inf.
 MAX_SLOPE = 1e300
 
 #: Winding counters (int32) alive at once in fill_nonzero: bands of rows are sized to fit.
 NONZERO_COUNTERS = config.NONZERO_COUNTERS
+
+#: Edges with every coordinate within this (px) decide ties by the edge function (see above).
+EXACT_RANGE = config.HALFPLANE_NEAR
+#: How close (px) xi - xoff must be to an integer for its column to be re-decided by the edge function.
+#: Within EXACT_RANGE (2^16) and MAX_CANVAS_SIDE (2^15) the rounded xi and the zero of the rounded E lie
+#: within 12 u (|xa| + |dx| + W + 2) < 2^-33 px of the exact crossing (u = 2^-53): 8x under this.
+TIE_EPS = 2.0**-30
+_TIE_LIM = 0.5 - TIE_EPS
+
+
+@jit
+def _exact_edge(xa, ya, xb, yb, slope):
+    """Whether the edge's ties are decided by its edge function: near enough for E (and TIE_EPS) to hold."""
+    return max(max(abs(xa), abs(xb)), max(abs(ya), abs(yb))) <= EXACT_RANGE and abs(slope) < MAX_SLOPE
+
+
+@jit
+def _tie_col(p, xoff, sy, xa, ya, dx, dy, W):
+    """The column, clamped to [0, W], of the first sample of row sy with E <= 0, walked from column p.
+
+    E(q) = dx (sy - ya) - dy ((q + xoff) - xa) does not increase with q (dy > 0, rounding is monotone),
+    so the walk ends there; from a column TIE_EPS decided it takes at most one step.
+    """
+    a = dx * (sy - ya)
+    p = min(max(p, 0), W)
+    while p < W and a - dy * ((p + xoff) - xa) > 0.0:
+        p += 1
+    while p > 0 and a - dy * ((p - 1 + xoff) - xa) <= 0.0:
+        p -= 1
+    return p
+
+
+def lane_offsets(sub_xoff: np.ndarray) -> np.ndarray:
+    """(2, N) float64: each sample row's x offset (the pattern's sub_xoff) and y offset (j + 0.5) / N."""
+    n = len(sub_xoff)
+    return np.stack([np.asarray(sub_xoff, np.float64), (np.arange(n) + 0.5) / n])
 
 
 @jit
@@ -82,21 +139,33 @@ def _crossings(xa, ya, xb, yb, k0, k1, W, sub_xoff, cols):
     """
     N = sub_xoff.size
     inv_n = 1.0 / N
-    slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
+    dx, dy = xb - xa, yb - ya
+    slope = min(max(dx / dy, -MAX_SLOPE), MAX_SLOPE)
+    exact = _exact_edge(xa, ya, xb, yb, slope)
     j = k0 % N
     if min(xa, xb) >= 0.0 and max(xa, xb) <= W - 1.0:
         for t in range(k1 - k0):
-            xi = xa + ((k0 + t + 0.5) * inv_n - ya) * slope
-            cols[t] = int(math.ceil(xi - sub_xoff[j]))
+            sy = (k0 + t + 0.5) * inv_n
+            u = xa + (sy - ya) * slope - sub_xoff[j]
+            c = np.ceil(u)  # a float: c - u stays in vector registers
+            p = int(c)
+            if exact and abs(c - u - 0.5) > _TIE_LIM:
+                p = _tie_col(p, sub_xoff[j], sy, xa, ya, dx, dy, W)
+            cols[t] = p
             j += 1
             if j == N:
                 j = 0
     else:
         wf = float(W)
         for t in range(k1 - k0):
-            xi = xa + ((k0 + t + 0.5) * inv_n - ya) * slope
+            sy = (k0 + t + 0.5) * inv_n
+            xi = xa + (sy - ya) * slope
             xi = min(max(xi, -1.0), wf + 1.0)
-            p = int(math.ceil(xi - sub_xoff[j]))
+            u = xi - sub_xoff[j]
+            c = np.ceil(u)  # a float: c - u stays in vector registers
+            p = int(c)
+            if exact and abs(c - u - 0.5) > _TIE_LIM:
+                p = _tie_col(p, sub_xoff[j], sy, xa, ya, dx, dy, W)
             cols[t] = W if p >= W else max(p, 0)
             j += 1
             if j == N:
@@ -327,6 +396,19 @@ def _runs(out, delta, cols, j0, j1, rb, W, sub_bit, d, evenodd):
 
 
 @jit_nofree
+def _ties(cols, j0, j1, y0, inv_n, xa, ya, dx, dy, sub_xoff, W):
+    """Lanes j0..j1-1 (sample rows (y0 + j) / N) re-decided by the edge function; their (min, max) column."""
+    lo = W + 2
+    hi = -1
+    for j in range(j0, j1):
+        p = _tie_col(cols[j], sub_xoff[j], (y0 + j) * inv_n, xa, ya, dx, dy, W)
+        cols[j] = p
+        lo = min(lo, p)
+        hi = max(hi, p)
+    return lo, hi
+
+
+@jit_nofree
 def _wind_bound_ok(segs, n_seg, H, N, rowcount):
     """True when no sample row of the canvas meets more than WIND_LIMIT edges (a difference array)."""
     if n_seg <= WIND_LIMIT:
@@ -349,8 +431,10 @@ def _wind_bound_ok(segs, n_seg, H, N, rowcount):
 
 
 @jit_nofree
-def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, delta, rmin, rmax, cols):
+def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, sub_y, prefix, evenodd, delta, rmin, rmax, cols):
     """Fill one shape (segments segs[:n_seg]) into out[base:base + H * W]; ``out`` there must be zero.
+
+    sub_y[j] = (j + 0.5) / N: a table, so the lane loops convert no lane index to a float.
 
     Non-zero shapes are processed in bands of rows whose deltas fit ``delta`` (4 words per pixel).
     """
@@ -367,14 +451,22 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
             xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, b0, b1)
             if k0 >= k1:
                 continue
-            slope = min(max((xb - xa) / (yb - ya), -MAX_SLOPE), MAX_SLOPE)
+            dx, dy = xb - xa, yb - ya
+            slope = min(max(dx / dy, -MAX_SLOPE), MAX_SLOPE)
+            exact = _exact_edge(xa, ya, xb, yb, slope)
             vertical = xa == xb
             vlo = 0
             vm_lo = zero
             if vertical:  # the same column per sample row on every pixel row
                 xi = min(max(xa, -1.0), wf + 1.0)
+                tie = 0
                 for j in range(N):
-                    cols[j] = max(int(math.ceil(xi - sub_xoff[j])), 0)
+                    u = xi - sub_xoff[j]
+                    c = np.ceil(u)  # a float: c - u stays in vector registers
+                    cols[j] = max(int(c), 0)
+                    tie |= abs(c - u - 0.5) > _TIE_LIM
+                if tie and exact:  # E = -dy (x - xa) does not depend on the row
+                    _ties(cols, 0, N, 0.5, inv_n, xa, ya, dx, dy, sub_xoff, W)
                 vlo = cols[0]
                 for j in range(N):
                     vlo = min(vlo, cols[j])
@@ -400,16 +492,24 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
                 # kept out of the column range, and masked off by rowm. Clamping xi to [-1, W + 1]
                 # changes no lane of an edge inside the canvas (and is the clamp for the others).
                 yr = float(r * N) + 0.5
+                rf = float(r)  # rf + sub_y[j] == (yr + j) * inv_n: both exact
                 if N == 16:
+                    tie = 0
                     for j in range(sub_bit.size):
-                        xi = xa + ((yr + j) * inv_n - ya) * slope
+                        xi = xa + ((rf + sub_y[j]) - ya) * slope
                         xi = min(max(xi, -1.0), wf + 1.0)
-                        cols[j] = max(int(math.ceil(xi - sub_xoff[j])), 0)
-                    # ceil(xi) is monotone along the edge and each column is ceil(xi) or one less,
-                    # so the end crossings bound every crossing of the row to within one column.
-                    pa, pb = cols[j0], cols[j1 - 1]
-                    plo = max(min(pa, pb) - 1, 0)
-                    phi = max(pa, pb) + 1
+                        u = xi - sub_xoff[j]
+                        c = np.ceil(u)  # a float: c - u stays in vector registers
+                        cols[j] = max(int(c), 0)
+                        tie |= abs(c - u - 0.5) > _TIE_LIM
+                    if tie and exact:  # a crossing near a sample: its row's lanes by the edge function
+                        plo, phi = _ties(cols, j0, j1, yr, inv_n, xa, ya, dx, dy, sub_xoff, W)
+                    else:
+                        # ceil(xi) is monotone along the edge and each column is ceil(xi) or one less,
+                        # so the end crossings bound every crossing of the row to within one column.
+                        pa, pb = cols[j0], cols[j1 - 1]
+                        plo = max(min(pa, pb) - 1, 0)
+                        phi = max(pa, pb) + 1
                     top = min(phi, W - 1)
                     if phi - plo < SPAN_WORDS:  # one 64-bit word: four columns of 16 flag bits
                         word = np.uint64(0)
@@ -428,14 +528,20 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, prefix, evenodd, 
                 else:
                     plo = W + 2
                     phi = -1
+                    tie = 0
                     for j in range(N):
-                        xi = xa + ((yr + j) * inv_n - ya) * slope
+                        xi = xa + ((rf + sub_y[j]) - ya) * slope
                         xi = min(max(xi, -1.0), wf + 1.0)
-                        p = max(int(math.ceil(xi - sub_xoff[j])), 0)
+                        u = xi - sub_xoff[j]
+                        c = np.ceil(u)  # a float: c - u stays in vector registers
+                        p = max(int(c), 0)
                         cols[j] = p
                         live = j0 <= j and j < j1
                         plo = min(plo, p if live else W + 2)
                         phi = max(phi, p if live else -1)
+                        tie |= abs(c - u - 0.5) > _TIE_LIM
+                    if tie and exact:
+                        plo, phi = _ties(cols, j0, j1, yr, inv_n, xa, ya, dx, dy, sub_xoff, W)
                     top = min(phi, W - 1)
                     if phi - plo < SPAN_WORDS:
                         for c in range(plo, top + 1):
@@ -496,7 +602,7 @@ def fill_paths(
     mask_off,
     out,
     sub_bit,
-    sub_xoff,
+    sub_off,
     sub_prefix,
     evenodd,
     tol,
@@ -517,7 +623,7 @@ def fill_paths(
     ``segs`` and filled there. Stops early, with info = (status, path): 1 a bad point (the caller
     names it), 2 ``segs`` too small (info[2] = segments needed), 3 a non-zero shape over WIND_LIMIT
     (the caller fills it with ``fill_nonzero`` and resumes after it), 4 a non-finite matrix.
-    info[0] = 0: all done.
+    info[0] = 0: all done. ``sub_off`` is (2, N): the pattern's sub_xoff and lane_offsets(N).
     """
     N = sub_bit.size
     for g in range(g_start, widths.size):
@@ -543,5 +649,21 @@ def fill_paths(
         if not evenodd and not _wind_bound_ok(segs, n, H, N, rowcount):
             info[0] = 3
             return
-        _fill_one(segs, n, H, W, out, mask_off[g], sub_bit, sub_xoff, sub_prefix, evenodd, delta, rmin, rmax, cols)
+        _fill_one(
+            segs,
+            n,
+            H,
+            W,
+            out,
+            mask_off[g],
+            sub_bit,
+            sub_off[0],
+            sub_off[1],
+            sub_prefix,
+            evenodd,
+            delta,
+            rmin,
+            rmax,
+            cols,
+        )
     info[0] = 0
