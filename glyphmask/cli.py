@@ -131,6 +131,10 @@ def _cmd_text(args) -> int:
         palette=args.palette,
     )
     render_text(text, options=opts).save(args.output)
+    from .layout import layout_text
+
+    for w in layout_text(text, options=opts).warnings:  # drawn all the same, as HarfBuzz left it
+        print(f"glyphmask: warning: {w}", file=sys.stderr)
     return 0
 
 

@@ -5,8 +5,13 @@ glyph; turning those into arrays cost more than the shaping itself. Here a
 run is shaped by the same HarfBuzz (uharfbuzz's own shared library, so the
 results are those of ``uharfbuzz.shape``) into a per-thread reused buffer, and
 its infos and positions are copied out as one (n, 5) uint32 / int32 block
-each. A failed shape (HarfBuzz gives up on a hostile GSUB/GPOS/morx table at
-its operation or buffer limit) is reported, never read.
+each. Where a runaway GSUB/GPOS/morx lookup (one that recurses, re-triggers
+itself or grows the buffer) meets HarfBuzz's operation, nesting or length limit,
+HarfBuzz ends it and flags the buffer (hb_buffer_allocation_successful false,
+uharfbuzz's MemoryError); the buffer then holds a defined, bounded result (at
+most HarfBuzz's max-length factor times the input), the one hb-shape prints and
+every HarfBuzz-based engine draws. It is read like any other, flagged ``limited``;
+only a buffer left holding no glyphs is reported as ShapingFailed.
 
 Fonts get their own hb_font_t, built from the same bytes, face index, scale
 (units per em) and variation values as :attr:`glyphmask.font.Font.hb_font`.
@@ -19,13 +24,14 @@ import functools
 import threading
 import types
 import weakref
+from typing import NamedTuple
 
 import numpy as np
 import uharfbuzz
 
 from .fonttables import FontTable
 
-__all__ = ["shape_run", "shape_run_uharfbuzz", "ShapingFailed", "NATIVE"]
+__all__ = ["shape_run", "shape_run_uharfbuzz", "Shaped", "ShapingFailed", "NATIVE"]
 
 _P = ctypes.c_void_p
 _U = ctypes.c_uint
@@ -47,6 +53,7 @@ _SIGNATURES = (
     ("hb_buffer_set_script", None, (_P, ctypes.c_uint32)),
     ("hb_buffer_set_language", None, (_P, _P)),
     ("hb_buffer_allocation_successful", ctypes.c_int, (_P,)),
+    ("hb_buffer_get_content_type", ctypes.c_int, (_P,)),
     ("hb_buffer_get_glyph_infos", _P, (_P, ctypes.POINTER(_U))),
     ("hb_buffer_get_glyph_positions", _P, (_P, ctypes.POINTER(_U))),
     ("hb_shape", None, (_P, _P, _P, _U)),
@@ -80,10 +87,22 @@ NATIVE = _bind()
 
 _DIRECTIONS = {"ltr": 4, "rtl": 5}  # HB_DIRECTION_LTR, HB_DIRECTION_RTL
 _READONLY = 1  # HB_MEMORY_MODE_READONLY
+_GLYPHS = 2  # HB_BUFFER_CONTENT_TYPE_GLYPHS
 
 
 class ShapingFailed(RuntimeError):
-    """HarfBuzz could not finish (hb_buffer_allocation_successful is false after hb_shape)."""
+    """HarfBuzz's limits stopped shaping and its buffer holds no glyphs to read."""
+
+
+class Shaped(NamedTuple):
+    """One shaped run as HarfBuzz's buffer holds it (see :func:`shape_run`)."""
+
+    infos: np.ndarray  # uint32 (n, 5): glyph id, mask, cluster, -, -
+    positions: np.ndarray  # int32 (n, 5): x_advance, y_advance, x_offset, y_offset, -
+    limited: bool  # HarfBuzz's operation/nesting/length limit ended a lookup: the buffer as it left it
+
+
+_NOTHING = "HarfBuzz stopped (operation or memory limit) and its buffer holds no glyphs"
 
 
 class _Variation(ctypes.Structure):
@@ -179,12 +198,13 @@ def shape_run(
     script: str | None,
     language: str | None,
     feats: tuple,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> Shaped:
     """Shape characters [start, end) of a text (``utf32``, its UTF-32-LE code units, is the context).
 
-    Returns (infos, positions): uint32 (n, 5) rows (codepoint = glyph id, mask, cluster, -, -) and
-    int32 (n, 5) rows (x_advance, y_advance, x_offset, y_offset, -) in HarfBuzz's (visual) order,
-    font units. Raises ShapingFailed where HarfBuzz gave up.
+    Returns (infos, positions, limited): uint32 (n, 5) rows (codepoint = glyph id, mask, cluster, -, -)
+    and int32 (n, 5) rows (x_advance, y_advance, x_offset, y_offset, -) in HarfBuzz's (visual) order,
+    font units; ``limited`` where HarfBuzz's limits ended a runaway lookup (the rows are what its buffer
+    holds, as hb-shape prints them). Raises ShapingFailed where that buffer holds no glyphs.
     """
     if not NATIVE:
         return shape_run_uharfbuzz(font, utf32, n_chars, start, end, direction, script, language, feats)
@@ -200,11 +220,15 @@ def shape_run(
         _hb.buffer_set_language(buf, _language(language))
     fa = _feature_array(feats) if feats else None  # held here: the LRU may drop it meanwhile
     _hb.shape(_hb_fonts(font).ptr, buf, None if fa is None else ctypes.cast(fa, _P), len(feats))
-    if not _hb.buffer_allocation_successful(buf):
-        raise ShapingFailed("HarfBuzz stopped (operation or memory limit)")
-    infos = _copy(_hb.buffer_get_glyph_infos(buf, b.nref), b.n.value, np.uint32)
-    pos = _copy(_hb.buffer_get_glyph_positions(buf, b.nref), b.n.value, np.int32)
-    return infos, pos
+    limited = not _hb.buffer_allocation_successful(buf)
+    if limited and _hb.buffer_get_content_type(buf) != _GLYPHS:
+        raise ShapingFailed(_NOTHING)  # stopped before the characters became glyphs
+    ia = _hb.buffer_get_glyph_infos(buf, b.nref)
+    pa = _hb.buffer_get_glyph_positions(buf, b.nref)
+    n = b.n.value
+    if n and (not ia or not pa):
+        raise ShapingFailed(_NOTHING)
+    return Shaped(_copy(ia, n, np.uint32), _copy(pa, n, np.int32), limited)
 
 
 def shape_run_uharfbuzz(
@@ -217,7 +241,7 @@ def shape_run_uharfbuzz(
     script: str | None,
     language: str | None,
     feats: tuple,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> Shaped:
     """:func:`shape_run` through uharfbuzz's Python API (the fallback, and the tests' reference)."""
     buf = uharfbuzz.Buffer()
     buf.add_codepoints(np.frombuffer(utf32, "<u4", n_chars).tolist(), start, end - start)
@@ -229,10 +253,12 @@ def shape_run_uharfbuzz(
         buf.language = language
     try:
         uharfbuzz.shape(font.hb_font, buf, dict(feats))
-    except MemoryError as e:  # uharfbuzz's report of a failed shape
-        raise ShapingFailed("HarfBuzz stopped (operation or memory limit)") from e
-    infos = np.array([(i.codepoint, i.flags, i.cluster, 0, 0) for i in buf.glyph_infos], np.uint32).reshape(-1, 5)
-    pos = np.array(
-        [(p.x_advance, p.y_advance, p.x_offset, p.y_offset, 0) for p in buf.glyph_positions], np.int32
-    ).reshape(-1, 5)
-    return infos, pos
+        limited = False
+    except MemoryError:  # uharfbuzz's report of the buffer's flag: the buffer still holds HarfBuzz's result
+        limited = True
+    gi, gp = buf.glyph_infos, buf.glyph_positions
+    if limited and int(buf.content_type) != _GLYPHS or gp is None or len(gp) != len(gi):
+        raise ShapingFailed(_NOTHING)
+    infos = np.array([(i.codepoint, i.flags, i.cluster, 0, 0) for i in gi], np.uint32).reshape(-1, 5)
+    pos = np.array([(p.x_advance, p.y_advance, p.x_offset, p.y_offset, 0) for p in gp], np.int32).reshape(-1, 5)
+    return Shaped(infos, pos, limited)

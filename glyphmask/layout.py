@@ -141,6 +141,9 @@ class Layout:
     ``bounds`` is the advance box: from the leftmost line start to the rightmost
     line end, and from the first line's ascender to the last line's descender.
     ``missing`` lists the code points (ints, sorted) that no font could map.
+    ``warnings`` lists where HarfBuzz's limits ended a font's runaway lookup
+    (glyphmask.shaping.LimitWarning, character indices into ``text``; ``str()``
+    of each is the message): those runs are drawn as HarfBuzz's buffer held them.
     """
 
     text: str
@@ -153,6 +156,7 @@ class Layout:
     missing: tuple
     origin: tuple
     line_spacing: float  # baseline to baseline, px (line_height included)
+    warnings: tuple = ()  # shaping.LimitWarning, in text order
 
     def __len__(self) -> int:
         return int(self.glyphs.size)
@@ -476,6 +480,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     paras.append((pos, len(text)))
 
     missing: set[int] = set()
+    warnings: dict = {}  # LimitWarning -> None: each once, in text order
     # per line: (start, end, end with spaces); its glyphs' indices into all shaped glyphs; its trailing spaces'
     spans, order, shaped, trailing = [], [], [], []
     goff = 0
@@ -484,6 +489,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         ptext = text[pstart:pend].replace("\t", " ")
         sh = shape_checked(ptext, fonts, feats, direction, language, script)
         missing.update(sh.missing)
+        warnings.update((w.shifted(pstart), None) for w in sh.warnings)
         g = sh.glyphs
         cl = g["cluster"]
         if max_width is None or len(g) == 0:
@@ -564,6 +570,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         tuple(sorted(missing)),
         (ox, oy),
         spacing,
+        tuple(warnings),
     )
 
 

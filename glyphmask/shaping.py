@@ -5,6 +5,13 @@ in glyphmask.bidi) and one script, each run is shaped by HarfBuzz (uharfbuzz's l
 the full paragraph as context, and clusters the primary font cannot map
 (glyph 0) are reshaped with the first fallback font that covers them.
 
+A font whose lookups run away (recurse, re-trigger themselves, grow the
+buffer) is shaped as HarfBuzz leaves it when its own operation, nesting or
+length limits end the lookup: the glyphs hb-shape prints for the same font and
+text, bounded by HarfBuzz's max-length factor times the input. The result
+carries a warning naming the font and the limit (ShapedText.warnings, then
+Layout.warnings); FontError only where the buffer holds nothing usable.
+
 Shaping is done in font units (HarfBuzz scale = units per em) and stored in
 em units (divided by each glyph's font units per em), so one cached result
 serves every size: multiply by the size in pixels per em at layout time.
@@ -50,6 +57,7 @@ __all__ = [
     "check_language",
     "check_script",
     "visual_order",
+    "LimitWarning",
 ]
 
 #: Per glyph: index into ShapedText.fonts, glyph id, cluster (index into the text
@@ -95,6 +103,7 @@ class ShapedText:
     base_level: int  # 0 = LTR paragraph, 1 = RTL paragraph
     levels: np.ndarray  # bidi level per character (uint8), read-only
     missing: tuple  # sorted code points (ints) without a glyph in any font
+    warnings: tuple = ()  # LimitWarning, one per font and run that HarfBuzz's limits stopped
 
     @property
     def advance(self) -> float:
@@ -306,19 +315,51 @@ def visual_order(levels: Sequence[int]) -> list[int]:
 
 
 class _Context(NamedTuple):
-    """The paragraph every run is shaped in (HarfBuzz sees all of it as context)."""
+    """The paragraph every run is shaped in (HarfBuzz sees all of it as context), and the warnings of
+    its runs (in the order met, each once)."""
 
     text: str
     utf32: bytes
     language: str | None
     feats: tuple
+    warnings: dict
+
+
+class LimitWarning(NamedTuple):
+    """HarfBuzz's limits ended a runaway lookup of ``font`` (its family) in characters [start, end) of
+    the text; the run is drawn as HarfBuzz left its buffer (``glyphs`` glyphs, what hb-shape prints).
+    ``str()`` of it is the message."""
+
+    font: str
+    start: int
+    end: int
+    glyphs: int
+    text: str  # the run's characters (the first 40)
+
+    def __str__(self) -> str:
+        return (
+            f"font {self.font!r}: HarfBuzz's shaping limit (operations, nesting depth or buffer length) ended "
+            f"a runaway GSUB/GPOS/morx lookup in characters {self.start}-{self.end} ({self.text!r}); drawn as "
+            f"HarfBuzz left its buffer ({self.glyphs} glyphs, what hb-shape prints)"
+        )
+
+    def shifted(self, offset: int) -> "LimitWarning":
+        """The same warning for the run's place in a longer text (a paragraph at ``offset``)."""
+        return self._replace(start=self.start + offset, end=self.end + offset)
+
+
+def _cannot(font: Font, ctx: _Context, start: int, end: int, why: str) -> FontError:
+    return FontError(
+        f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {why} "
+        "(its GSUB/GPOS/morx tables are hostile or corrupt)"
+    )
 
 
 def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run, k: int, ri: int) -> tuple[np.ndarray, int]:
     """Glyphs of ctx.text[start:end] shaped with fonts[k] = ``font`` as run ``ri``, in logical order
     (clusters ascending), and how many are glyph 0."""
     try:
-        infos, pos = shape_run(
+        infos, pos, limited = shape_run(
             font,
             ctx.utf32,
             len(ctx.text),
@@ -330,10 +371,14 @@ def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run, k: int,
             ctx.feats,
         )
     except ShapingFailed as e:
-        raise FontError(
-            f"font {font.family!r}: cannot shape {ctx.text[start:end][:40]!r}: {e} "
-            "(its GSUB/GPOS/morx tables are hostile or corrupt)"
-        ) from None
+        raise _cannot(font, ctx, start, end, str(e)) from None
+    if limited:
+        # What HarfBuzz's buffer holds once its limits ended a lookup: drawn where it is glyphs of this
+        # font for this run's characters (as hb-shape prints it), refused where it is not.
+        cl = infos[:, 2]
+        if not len(infos) or int(infos[:, 0].max()) >= font.num_glyphs or cl.min() < start or cl.max() >= end:
+            raise _cannot(font, ctx, start, end, "HarfBuzz stopped (operation or memory limit) with no usable glyphs")
+        ctx.warnings.setdefault(LimitWarning(font.family, start, end, len(infos), ctx.text[start:end][:40]), None)
     g = np.empty(len(infos), GLYPH_DTYPE)
     return g, _glyph_rows(infos, pos, 1.0 / font.units_per_em, run.direction == "rtl", k, ri, g)
 
@@ -459,7 +504,7 @@ def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedTe
         levels = _bidi_levels(text, base)
         runs = _runs(text, levels, script)
         lv = np.array(levels, dtype=np.uint8)
-    ctx = _Context(text, text.encode("utf-32-le"), language, feats)
+    ctx = _Context(text, text.encode("utf-32-le"), language, feats, {})
     missing: set[int] = set()
     parts = []
     for ri, run in enumerate(runs):
@@ -470,4 +515,4 @@ def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedTe
     glyphs = (parts[0] if len(parts) == 1 else np.concatenate(parts)) if parts else np.zeros(0, GLYPH_DTYPE)
     glyphs.setflags(write=False)
     lv.setflags(write=False)
-    return ShapedText(text, fonts, glyphs, tuple(runs), base, lv, tuple(sorted(missing)))
+    return ShapedText(text, fonts, glyphs, tuple(runs), base, lv, tuple(sorted(missing)), tuple(ctx.warnings))

@@ -1,5 +1,12 @@
 """Shaping: kerning, ligatures, complex scripts, bidi runs, fallback, features, cache."""
 
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
 import threading
 import unicodedata
 
@@ -7,6 +14,7 @@ import numpy as np
 import pytest
 
 from glyphmask.font import Font, default_font, font_dir, resolve_font
+from glyphmask.layout import layout_text
 from glyphmask.shaping import clear_shaping_cache, shape, shaping_cache_info, visual_order
 
 DEJAVU = default_font()
@@ -311,28 +319,235 @@ def test_zwj_after_arabic_letter_gives_the_joining_form():
     assert int(s.glyphs["font"][k]) == 0 and int(s.glyphs["gid"][k]) != isolated  # the initial form
 
 
-# -- hostile shaping tables (issue 15, defect 4) ---------------------------------------------------
+# -- runaway lookups at HarfBuzz's limits (issue 15 defect 4, issue 21) ------------------------------
+#
+# Fonts whose GSUB lookups run away: HarfBuzz's operation, nesting and length limits end them and its buffer
+# holds a defined, bounded result, the one hb-shape prints (and Pillow+raqm draws). glyphmask shapes them as
+# that buffer holds them, with a warning on the result; compared glyph for glyph and position for position
+# with hb-shape (Debian's libharfbuzz-bin, .ci/run installs it).
+
+HB_SHAPE = shutil.which("hb-shape")
 
 
-def test_hostile_gsub_raises_font_error_not_memory_error():
-    import io
+def _fea_font(fea: str, patch=None) -> bytes:
+    """DejaVu Sans with the GSUB of ``fea`` (fontTools feaLib), then ``patch(ttfont)`` applied."""
     from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
     from fontTools.ttLib import TTFont
-    from glyphmask.font import FontError
 
     tt = TTFont(str(font_dir() / "DejaVuSans.ttf"))
-    lookups = "".join(f"lookup D{i} {{ sub a by a a; }} D{i};\n" for i in range(24))  # 2^24 glyphs from one
-    uses = "".join(f"  lookup D{i};\n" for i in range(24))
-    addOpenTypeFeaturesFromString(
-        tt, f"languagesystem DFLT dflt;\nlanguagesystem latn dflt;\n{lookups}feature ccmp {{\n{uses}}} ccmp;\n"
-    )
+    head = "".join(f"languagesystem {s} dflt;\n" for s in ("DFLT", "latn", "hebr"))
+    addOpenTypeFeaturesFromString(tt, head + fea)
+    if patch is not None:
+        patch(tt)
     out = io.BytesIO()
     tt.save(out)
-    bomb = Font(out.getvalue())
-    with pytest.raises(FontError) as e:
-        shape("a", bomb)
-    assert bomb.family in str(e.value) and "HarfBuzz" in str(e.value)
-    assert gids(shape("b", bomb)) == [bomb.glyph_id("b")]  # text the tables do not touch still shapes
+    return out.getvalue()
+
+
+def _doubling(n: int) -> str:
+    """n lookups, each doubling every 'a' and alef: 2^n glyphs from one, past HarfBuzz's length limit."""
+    lookups = "".join(f"lookup D{i} {{ sub a by a a; sub uni05D0 by uni05D0 uni05D0; }} D{i};\n" for i in range(n))
+    return lookups + "feature ccmp {\n" + "".join(f"  lookup D{i};\n" for i in range(n)) + "} ccmp;\n"
+
+
+def _nested(depth: int) -> str:
+    """Contextual lookups, each calling the one below twice at the same glyph: 2^depth calls of the
+    innermost (a -> b, alef -> bet), past HarfBuzz's operation limit; feaLib alone, no self-reference."""
+    out = ["lookup N0 { sub a by b; sub uni05D0 by uni05D1; } N0;"]
+    out += [
+        f"lookup N{k} {{ sub [a b uni05D0 uni05D1]' lookup N{k - 1} lookup N{k - 1}; }} N{k};"
+        for k in range(1, depth + 1)
+    ]
+    return "\n".join(out) + f"\nfeature ccmp {{ lookup N{depth}; }} ccmp;\n"
+
+
+#: A contextual lookup that calls a -> b and then itself at the same glyph: it recurses until HarfBuzz's
+#: nesting limit. feaLib refuses a lookup that names itself, so its second record is pointed at it after.
+_SELF = (
+    "lookup S { sub a by b; sub uni05D0 by uni05D1; } S;\n"
+    "lookup R { sub [a b uni05D0 uni05D1]' lookup S lookup S; } R;\nfeature ccmp { lookup R; } ccmp;\n"
+)
+
+
+def _point_at_itself(tt) -> None:
+    lookups = tt["GSUB"].table.LookupList.Lookup
+    last = len(lookups) - 1
+    for st in lookups[last].SubTable:
+        for rec in st.SubstLookupRecord[1:]:
+            rec.LookupListIndex = last
+
+
+#: name -> (font bytes, texts whose result Debian's hb-shape with its own (older) HarfBuzz prints too).
+#: The limits moved between HarfBuzz versions: 6.0 allows 64 glyphs per character (at least 16,384),
+#: 15.0 256 (at least 65,536), and 15.0 stops the whole buffer at the first limit where 6.0 goes on to
+#: the next glyph; where they differ, glyphmask's result is its own HarfBuzz's, as that one's hb-shape prints.
+RUNAWAY = {
+    "doubling": (lambda: _fea_font(_doubling(24)), ()),
+    "nested": (lambda: _fea_font(_nested(40)), ("a", "xay", "aaaa", "\u05d0\u05d0\u05d2")),
+    "self": (lambda: _fea_font(_SELF, _point_at_itself), ("a", "xay", "\u05d0")),
+}
+RUNAWAY_TEXTS = ("a", "xay", "aaaa", "x" + "a" * 100 + "y", "\u05d0", "\u05d0\u05d0\u05d2")
+
+
+@pytest.fixture(scope="module")
+def runaway_fonts(tmp_path_factory):
+    """name -> font file (hb-shape reads files)."""
+    d = tmp_path_factory.mktemp("runaway")
+    paths = {}
+    for name, (make, _) in RUNAWAY.items():
+        paths[name] = d / f"{name}.ttf"
+        paths[name].write_bytes(make())
+    return paths
+
+
+def _same_harfbuzz_env() -> dict | None:
+    """hb-shape's environment to run it on glyphmask's own HarfBuzz (uharfbuzz's library, preloaded with the
+    libpython it needs); None where Python is not a shared library."""
+    import sysconfig
+
+    import uharfbuzz
+
+    lib = os.path.join(sysconfig.get_config_var("LIBDIR") or "", sysconfig.get_config_var("LDLIBRARY") or "")
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not os.path.exists(lib):
+        return None
+    return {**os.environ, "LD_PRELOAD": f"{lib} {uharfbuzz._harfbuzz.__file__}"}
+
+
+def _hb_shape_rows(path, text: str, tmp_path, env=None) -> list:
+    """hb-shape's glyphs (gid, cluster, x_advance, y_advance, x_offset, y_offset) in its (visual) order."""
+    tf = tmp_path / "text.txt"
+    tf.write_text(text, encoding="utf-8")
+    cmd = [HB_SHAPE, "--no-glyph-names", "--output-format=json", f"--text-file={tf}", str(path)]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    if env is not None:  # the preload took: hb-shape says it runs on another HarfBuzz than it was built with
+        import uharfbuzz
+
+        v = subprocess.run([HB_SHAPE, "--version"], capture_output=True, text=True, env=env, timeout=60).stdout
+        assert uharfbuzz.version_string() in v, v
+    return [(d["g"], d["cl"], d["ax"], d["ay"], d["dx"], d["dy"]) for d in json.loads(r.stdout)]
+
+
+def _rows(s) -> list:
+    """glyphmask's shaping of a one-run text as hb-shape prints it: font units, visual order."""
+    assert len(s.runs) == 1
+    u = s.fonts[0].units_per_em
+    rows = [
+        (
+            int(g["gid"]),
+            int(g["cluster"]),
+            *(round(float(g[k]) * u) for k in ("x_advance", "y_advance", "x_offset", "y_offset")),
+        )
+        for g in s.glyphs
+    ]
+    return rows[::-1] if s.runs[0].direction == "rtl" else rows
+
+
+@pytest.mark.skipif(HB_SHAPE is None, reason="hb-shape is missing: apt-get install libharfbuzz-bin (.ci/run does)")
+@pytest.mark.parametrize("name", list(RUNAWAY))
+def test_runaway_lookups_shape_as_hb_shape_prints(name, runaway_fonts, tmp_path):
+    path = runaway_fonts[name]
+    font = Font(str(path))
+    env = _same_harfbuzz_env()
+    if env is None and not RUNAWAY[name][1]:
+        pytest.skip("Python is not a shared library: hb-shape cannot run on glyphmask's HarfBuzz, and its own differs")
+    for text in RUNAWAY_TEXTS:
+        s = shape(text, font)
+        assert len(s.warnings) == 1, (text, s.warnings)
+        w = s.warnings[0]
+        assert (w.font, w.start, w.end, w.glyphs) == (font.family, 0, len(text), len(s.glyphs))
+        assert font.family in str(w) and "HarfBuzz's shaping limit" in str(w)
+        rows = _rows(s)
+        assert 0 < len(rows) <= 256 * len(text) + 65536  # HarfBuzz 15: max-length factor 256, minimum 65,536
+        if env is not None:
+            assert rows == _hb_shape_rows(path, text, tmp_path, env), (name, text)
+        if text in RUNAWAY[name][1]:
+            assert rows == _hb_shape_rows(path, text, tmp_path), (name, text)
+
+
+def test_runaway_results_are_what_the_lookups_make():
+    """Independently of hb-shape: the doubling font's buffer holds only a's (as many as HarfBuzz's length
+    limit let through), the recursing ones the substitution their innermost lookup makes (a -> b)."""
+    a, b, x, y = (DEJAVU.glyph_id(c) for c in "abxy")
+    dbl = Font(RUNAWAY["doubling"][0]())
+    s = shape("xay", dbl)
+    assert gids(s)[0] == x and gids(s)[-1] == y and set(gids(s)[1:-1]) == {a} and len(s.glyphs) >= 16384 + 2
+    assert set(s.glyphs["cluster"][1:-1].tolist()) == {1}
+    for name in ("nested", "self"):
+        assert gids(shape("xay", Font(RUNAWAY[name][0]()))) == [x, b, y], name
+    assert not shape("xby", dbl).warnings  # text the lookups do not touch: no limit, no warning
+
+
+def test_runaway_lookup_is_drawn_and_reported_on_the_layout():
+    from glyphmask.layout import layout_text
+    from glyphmask.text import render_text
+
+    font = Font(RUNAWAY["nested"][0]())
+    lay = layout_text("ok\nxay", font, 16)
+    assert [(w.start, w.end) for w in lay.warnings] == [(3, 6)]  # indices into the whole text
+    ref = render_text("ok\nxby", font, 16, width=64, height=48)  # what the lookups make: b for a
+    got = render_text("ok\nxay", font, 16, width=64, height=48)
+    assert np.array_equal(got.array, ref.array) and got.array[..., 3].any()
+    dbl = Font(RUNAWAY["doubling"][0]())
+    im = render_text("xay", dbl, 16, width=100, height=24)  # 65,538 glyphs, drawn within the canvas
+    assert (im.width, im.height) == (100, 24) and im.array[..., 3].any()
+    assert layout_text("xay", dbl, 16).warnings[0].glyphs == 65538
+
+
+def test_cli_draws_a_runaway_font_and_warns_on_stderr(tmp_path):
+    font = tmp_path / "nested.ttf"
+    font.write_bytes(RUNAWAY["nested"][0]())
+    out = tmp_path / "t.png"
+    cmd = [sys.executable, "-m", "glyphmask", "text", "xay", "--font", str(font), "-o", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and out.exists(), r.stderr[-2000:]
+    assert r.stderr.strip().splitlines() == [
+        "glyphmask: warning: " + str(layout_text("xay", Font(str(font)), 16).warnings[0])
+    ], r.stderr
+
+
+_BOUNDS_PROBE = textwrap.dedent("""
+    import json, resource, sys, time
+    from glyphmask.font import Font
+    from glyphmask.layout import layout_text
+    from glyphmask.text import render_text
+
+    fonts = [Font(p) for p in sys.argv[1:]]
+    for f in fonts:  # compile and warm up on the short text first
+        render_text("xay", f, 16, width=64, height=24)
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with open("/proc/self/statm") as fh:
+        vm = int(fh.read().split()[0]) * resource.getpagesize()
+    resource.setrlimit(resource.RLIMIT_AS, (vm + (1 << 30), vm + (1 << 30)))  # 1 GiB more address space
+    out = []
+    for f in fonts:
+        t0 = time.process_time()
+        text = "x" + "a" * 1000 + "y"
+        lay = layout_text(text, f, 16)
+        render_text(text, f, 16, width=200, height=24)
+        out.append({"seconds": time.process_time() - t0, "glyphs": len(lay), "warnings": len(lay.warnings)})
+    for r in out:
+        r["rss_growth_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
+    print(json.dumps(out))
+""")
+
+
+def test_runaway_lookups_end_in_bounded_time_and_memory(runaway_fonts):
+    """A fresh process, its address space limited to 1 GiB past its warmed-up size: 1,002 characters of each
+    runaway font lay out and draw in under 5 s of CPU, RSS growing by less than 256 MiB (the doubling font
+    gives HarfBuzz's 256 glyphs per character: 256,002)."""
+    names = list(RUNAWAY)
+    r = subprocess.run(
+        [sys.executable, "-c", _BOUNDS_PROBE, *(str(runaway_fonts[n]) for n in names)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = dict(zip(names, json.loads(r.stdout.strip().splitlines()[-1])))
+    assert res["doubling"]["glyphs"] <= 256 * 1002 and res["nested"]["glyphs"] == 1002, res
+    for name, m in res.items():
+        assert m["warnings"] == 1 and m["seconds"] < 5 and m["rss_growth_kib"] < 256 * 1024, (name, m)
 
 
 @pytest.mark.parametrize(
@@ -342,6 +557,7 @@ def test_hostile_gsub_raises_font_error_not_memory_error():
         (BEH_YEH_TEH + " \u0645\u0631\u062d\u0628\u0627", ARABIC, {"direction": "rtl", "script": "Arab"}),
         ("\u0915\u094d\u0937 \u0928\u092e\u0938\u094d\u0924\u0947", DEVA, {"language": "hi"}),
         ("Weight wavy", Font(INTER, variations={"wght": 730}), {}),
+        *[("xaay", Font(make()), {"limited": True}) for make, _ in RUNAWAY.values()],  # as HarfBuzz's limits left it
     ],
 )
 def test_fallback_shaper_equals_the_ctypes_path(text, font, kw):
@@ -363,10 +579,11 @@ def test_fallback_shaper_equals_the_ctypes_path(text, font, kw):
         kw.get("feats", ()),
     )
     a = hbarray.shape_run_uharfbuzz(*args)
-    assert len(a[0]) > 0
+    assert len(a[0]) > 0 and a.limited == kw.get("limited", False)
     if hbarray.NATIVE:
         b = hbarray.shape_run(*args)
         assert np.array_equal(a[0][:, [0, 2]], b[0][:, [0, 2]]) and np.array_equal(a[1][:, :4], b[1][:, :4])
+        assert b.limited == a.limited
 
 
 def test_shape_through_the_fallback_matches(monkeypatch):
