@@ -23,7 +23,16 @@ import numpy as np
 
 from . import config
 from .kernels.cff import SEAC, cff_outlines
-from .kernels.glyf import STATUS, _apply_gvar, _axis_scalar, _decode_simple, glyf_outlines, outline_bounds
+from .kernels.glyf import (
+    _SCALED,
+    STATUS,
+    _apply_gvar,
+    _axis_scalar,
+    _components,
+    _decode_simple,
+    glyf_outlines,
+    outline_bounds,
+)
 from .path import Path, PathPen
 
 __all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "CffReader", "PenReader", "limits", "pack_paths"]
@@ -124,7 +133,7 @@ class GlyfReader:
         lsb = _be(hmtx, ">i2", 2 * nh, 0, "hmtx")[1::2]
         rest = _be(hmtx, ">i2", ng - nh, 4 * nh, "hmtx")
         self.lsb = np.ascontiguousarray(np.concatenate([lsb, rest]))
-        self.gvar = np.zeros(0, np.uint8)
+        self.gvar = np.frombuffer(b"", np.uint8)  # read-only, as a gvar table is: one kernel signature
         self.gv_off = np.zeros(0, np.int64)
         self.shared = np.zeros((0, max(len(axis_tags), 1)), np.float64)
         if "gvar" in tables and axis_tags:
@@ -167,7 +176,8 @@ class GlyfReader:
     def points(self, gid: int, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One glyph's points in the glyf table's order: (coordinates (N, 2) float64, flags (N,) uint8 masked
         to on-curve/overlap/cubic, contour end points (C,) int64), composites decomposed as glyf_outlines
-        does (each component transformed, then moved by its unscaled offset), gvar deltas applied at
+        does (each component transformed, then moved by its offset, itself transformed where the component
+        sets SCALED_COMPONENT_OFFSET), gvar deltas applied at
         ``coords``, no phantom-point shift (fontTools' glyph.getCoordinates). Same bounds as the outlines.
 
         Not a hot path (tools compare outlines point for point): composites are walked here, each simple
@@ -232,48 +242,25 @@ class GlyfReader:
             elif nc < 0:
                 if depth >= max_depth:
                     fail(4)
-                comps, p, more = [], s + 10, True
-                try:
-                    while more:
-                        fl, cg = struct.unpack_from(">HH", glyf, p)
-                        p += 4
-                        if not fl & 2:
-                            fail(6)
-                        if fl & 1:
-                            dx, dy = struct.unpack_from(">hh", glyf, p)
-                            p += 4
-                        else:
-                            dx, dy = struct.unpack_from(">bb", glyf, p)
-                            p += 2
-                        t = (1.0, 0.0, 0.0, 1.0)
-                        if fl & 0x8:
-                            v = struct.unpack_from(">h", glyf, p)[0] / 16384.0
-                            t, p = (v, 0.0, 0.0, v), p + 2
-                        elif fl & 0x40:
-                            a, d = (v / 16384.0 for v in struct.unpack_from(">hh", glyf, p))
-                            t, p = (a, 0.0, 0.0, d), p + 4
-                        elif fl & 0x80:
-                            t, p = tuple(v / 16384.0 for v in struct.unpack_from(">hhhh", glyf, p)), p + 8
-                        if p > e:
-                            fail(1)
-                        comps.append((cg, t, float(dx), float(dy)))
-                        total["components"] += 1
-                        if total["components"] > max_comp:
-                            fail(5)
-                        more = bool(fl & 0x20)
-                except struct.error:
-                    fail(1)
-                k = len(comps)
+                CG, CM, k, err = _components(
+                    glyf, s + 10, e, np.empty(8, np.int64), np.empty((8, 6)), 0, max_comp - total["components"]
+                )
+                if err:
+                    fail(err)
+                total["components"] += k
                 X = np.zeros(k + 4)
                 Y = np.zeros(k + 4)
-                X[:k] = [c[2] for c in comps]
-                Y[:k] = [c[3] for c in comps]
+                X[:k], Y[:k] = CM[:k, 4], CM[:k, 5]
                 deltas(g, X, Y, np.zeros(1, np.int64), 0, k + 4, True)
                 a2, b2, c2, d2, e2, f2 = m
-                for (cg, (a1, b1, c1, d1), _, _), e1, f1 in zip(comps, X[:k].tolist(), Y[:k].tolist()):
+                for i in range(k):
+                    a1, b1, c1, d1 = CM[i, :4].tolist()
+                    e1, f1 = float(X[i]), float(Y[i])
+                    if CG[i] & _SCALED:  # SCALED_COMPONENT_OFFSET: the offset goes through the matrix too
+                        e1, f1 = a1 * e1 + c1 * f1, b1 * e1 + d1 * f1
                     # parent.transform(child), as glyf_outlines composes them
                     visit(
-                        cg,
+                        int(CG[i] & 0xFFFF),
                         (
                             a1 * a2 + b1 * c2,
                             a1 * b2 + b1 * d2,

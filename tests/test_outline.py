@@ -329,3 +329,98 @@ def test_region_scalars_are_fonttools_support_scalar():
             {a: float(loc[a]) for a in range(axes)}, {a: tuple(map(float, region[a])) for a in range(axes)}
         )
         assert _support_scalar(loc, region) == want, (loc, region)
+
+
+# -- component offsets: SCALED_COMPONENT_OFFSET (0x800) and UNSCALED_COMPONENT_OFFSET (0x1000) -------
+
+_MATRICES = {
+    "scale": [[0.5, 0], [0, 0.5]],
+    "xyscale": [[1.5, 0], [0, 0.75]],
+    "flip": [[1.5, 0], [0, -0.75]],
+    "rotate": [[0, 1], [-1, 0]],
+    "shear": [[1, 0.25], [0.5, 1]],
+}
+_OFFSET_FLAGS = {"none": 0, "scaled": 0x800, "unscaled": 0x1000, "both": 0x1800}
+
+
+def _component(name, x, y, flags, matrix):
+    c = GlyphComponent()
+    c.glyphName, c.x, c.y, c.flags, c.transform = name, x, y, flags, matrix
+    return c
+
+
+def _offset_font() -> bytes:
+    """Composites of one quadratic contour under every matrix kind and offset flag, nested ones with the flag at
+    both levels; hmtx lsb = xMin everywhere (as real fonts have it), so no phantom shift hides an offset."""
+    pen = TTGlyphPen(None)
+    pen.moveTo((10, 20))
+    pen.qCurveTo((10, 220), (110, 220), (210, 220))
+    pen.lineTo((210, 20))
+    pen.closePath()
+    glyphs = {"a": pen.glyph()}
+    for mn, m in _MATRICES.items():
+        for fn, fl in _OFFSET_FLAGS.items():
+            g = Glyph()
+            # fontTools refuses both flags when it builds: set 0x1000 on the loaded font below
+            g.numberOfContours, g.components = -1, [_component("a", 100, -40, fl & 0x800, m)]
+            glyphs[f"{mn}_{fn}"] = g
+    for fn, fl in _OFFSET_FLAGS.items():
+        if fl != 0x1800:
+            g = Glyph()
+            g.numberOfContours = -1
+            g.components = [
+                _component(f"shear_{fn}", 60, 30, fl, _MATRICES["flip"]),
+                _component("a", 8, 4, fl, _MATRICES["scale"]),
+            ]
+            glyphs[f"nested_{fn}"] = g
+    tt = TTFont(io.BytesIO(_ttf(glyphs)), recalcBBoxes=False)
+    glyf = tt["glyf"]
+    for name in tt.getGlyphOrder():
+        g = glyf[name]
+        g.recalcBounds(glyf)
+        tt["hmtx"][name] = (600, g.xMin)
+        if name.endswith("_both"):
+            g.components[0].flags = 0x1800
+    buf = io.BytesIO()
+    tt.save(buf)
+    return buf.getvalue()
+
+
+def test_component_offsets_scale_as_fonttools_and_freetype_decide():
+    """0x800 moves a component by its offset before its matrix (the offset transformed), 0x1000 or neither after
+    it: glyph_points equal fontTools' getCoordinates bit for bit, and the drawn outline is fontTools' pen output
+    of those points (fontTools' glyph set ignores the flag when it draws: it hands the pen the raw offset).
+    Without the flag that is the glyph set's own drawing. FreeType agrees where it scales offsets the same way
+    (a positive scale: it multiplies by the matrix columns' lengths, so rotations and flips differ), and it
+    decides both flags set as scaled (fontTools refuses that combination)."""
+    import freetype
+
+    data = _offset_font()
+    f, tt = Font(data), TTFont(io.BytesIO(data))
+    glyf, gs = tt["glyf"], tt.getGlyphSet()
+    ft = freetype.Face(io.BytesIO(data))
+    gid = {n: g for g, n in enumerate(tt.getGlyphOrder())}
+    names = [n for n in gid if "_" in n]
+    pk = f.glyph_outlines([gid[n] for n in names])  # one batch: the kernel; glyph_points: the walk
+    for i, name in enumerate(names):
+        mine = f.glyph_points(gid[name]).coordinates
+        ft.load_glyph(gid[name], freetype.FT_LOAD_NO_SCALE | freetype.FT_LOAD_NO_HINTING)
+        if name.split("_")[0] in ("scale", "xyscale"):
+            assert np.array_equal(mine, np.array(ft.glyph.outline.points, np.float64)), name
+        if name.endswith("_both"):
+            continue
+        coords, ends, flags = glyf[name].getCoordinates(glyf)
+        assert np.array_equal(mine, np.array(coords, np.float64)), name
+        flat = Glyph()
+        flat.numberOfContours, flat.coordinates, flat.endPtsOfContours, flat.flags = len(ends), coords, ends, flags
+        pen = PathPen(gs)
+        flat.draw(pen, glyf)
+        assert np.array_equal(pk.verbs[pk.verb_off[i] : pk.verb_off[i + 1]], pen.path.verbs), name
+        assert np.array_equal(pk.points[pk.point_off[i] : pk.point_off[i + 1]], pen.path.points), name
+        if not name.endswith("_scaled"):
+            _assert_matches_fonttools(f, [gid[name]])
+    for m in _MATRICES:  # where the flag matters, it is honoured (the matrices all move the offset)
+        a, b = (f.glyph_points(gid[f"{m}_{k}"]).coordinates for k in ("scaled", "unscaled"))
+        assert not np.array_equal(a, b), m
+    both, scaled = (f.glyph_points(gid[f"scale_{k}"]).coordinates for k in ("both", "scaled"))
+    assert np.array_equal(both, scaled)

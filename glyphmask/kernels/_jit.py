@@ -4,6 +4,12 @@ concurrently), cached on disk (compiled once per machine, see glyphmask._env for
 ``jit_inline`` is for small per-pixel helpers: inlined in numba's IR, so their calls carry no
 reference counting of array arguments (kernels/halfplane.py). Measure it: in kernels/window.py
 writing the step out in the loop was faster still.
+
+Compile time: a variable first bound to an int literal (``k = -1``, ``n = 0``) can reach a call of
+a jitted helper typed ``Literal[int]`` while numba's type inference is still propagating, and the
+helper is then compiled once per literal combination as well as for int64 (the glyf reader's
+``_iup_segment`` compiled four times). Start such variables from a non-literal (``np.int64(0)``,
+``lo - 1``) where they are passed to a helper.
 """
 
 import numba

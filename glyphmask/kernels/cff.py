@@ -59,12 +59,12 @@ def cff_outlines(
     ret_pos = np.empty(max_depth + 1, np.int64)
     ret_end = np.empty(max_depth + 1, np.int64)
     gbias = _bias(n_g)
-    nv = 0
-    npt = 0
+    nv = np.int64(0)  # not a literal 0: see kernels/_jit.py
+    npt = np.int64(0)
     for gi in range(n):
         g = gids[gi]
         v0, p0 = nv, npt
-        err = 0
+        err = np.int64(0)
         if g < 0 or g >= ng:
             err = 12
         else:

@@ -9,7 +9,11 @@ The result is what fontTools' glyph set draws into a pen, point for point
   CLOSE; a contour without on-curve points starts at the midpoint of its last
   and first points;
 - components are decomposed depth first with the composed matrix of their
-  ancestors (fontTools' Transform.transform order), offsets unscaled;
+  ancestors (fontTools' Transform.transform order); a component's offset is
+  added after its matrix, or goes through it where the component sets
+  SCALED_COMPONENT_OFFSET (0x800; fontTools' getCoordinates and FreeType
+  decide so, FreeType also with UNSCALED_COMPONENT_OFFSET set beside it;
+  fontTools' glyph set alone hands its pen the raw offset);
 - at a variation location every glyph of the tree gets its own gvar deltas
   (IUP for points without one, fontTools' arithmetic), and a top-level simple
   glyph is moved by its phantom-point offset (lsb - xMin, as fontTools does).
@@ -47,14 +51,18 @@ STATUS = {
 LIMIT_FIELDS = ("points", "contours", "depth", "components", "operations", "subr_depth")
 
 _ON, _XSHORT, _YSHORT, _REPEAT, _XSAME, _YSAME, _CUBIC = 1, 2, 4, 8, 16, 32, 128
+_SCALED = 1 << 16  # on a component stack glyph id: its offset goes through its own matrix
 
 
+# The copies are loops: a slice assignment compiles numba's shape-mismatch message formatting
+# (its string functions, ~2 s of compile per process) into every kernel that grows a buffer.
 @jit
 def _grow1(a, need):
     if need <= a.shape[0]:
         return a
     b = np.empty(max(need, 2 * a.shape[0]), a.dtype)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        b[i] = a[i]
     return b
 
 
@@ -63,7 +71,9 @@ def _grow2(a, need):
     if need <= a.shape[0]:
         return a
     b = np.empty((max(need, 2 * a.shape[0]), a.shape[1]), a.dtype)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 
@@ -152,9 +162,9 @@ def _decode_simple(b, s, e, nc, X, Y, F, ENDS):
         for _ in range(r):
             F[i] = f
             i += 1
-    p = _coords(b, p, e, F, n, _XSHORT, _XSAME, X)
-    if p >= 0:
-        p = _coords(b, p, e, F, n, _YSHORT, _YSAME, Y)
+    for axis in range(2):  # x, then y (a loop: one compiled _coords, its flag bits not literals)
+        if p >= 0:
+            p = _coords(b, p, e, F, n, _XSHORT << axis, _XSAME << axis, X if axis == 0 else Y)
     if p < 0:
         return X, Y, F, ENDS, 0, 1
     return X, Y, F, ENDS, n, 0
@@ -305,13 +315,13 @@ def _iup_segment(Q, DQ, a, b, r1, r2):
 @jit
 def _iup(OX, OY, DX, DY, HAS, lo, hi):
     """Interpolate the missing deltas of contour [lo, hi) in place (fontTools' iup_contour)."""
-    first = last = -1
+    first = last = lo - 1  # not -1: see kernels/_jit.py on literals
     cnt = 0
     for i in range(lo, hi):
         if HAS[i]:
             cnt += 1
             last = i
-            if first < 0:
+            if first < lo:
                 first = i
     if cnt == hi - lo:
         return
@@ -406,7 +416,7 @@ def _apply_gvar(gv, s, e, axes, coords, shared, npts, X, Y, ENDS, nc, composite,
                             DX[i] = 0.0
                             DY[i] = 0.0
                 else:
-                    lo = 0
+                    lo = np.int64(0)
                     for c in range(nc):
                         _iup(OX, OY, DX, DY, HAS, lo, ENDS[c] + 1)
                         lo = ENDS[c] + 1
@@ -499,6 +509,60 @@ def _emit(X, Y, F, ENDS, nc, m, ident, verbs, nv, pts, npt):
 
 
 @jit
+def _components(b, p, e, CG, CM, ctop, budget):
+    """Parse a composite's component records at p..e onto the component stack at ctop: CG the glyph id
+    (| _SCALED when the offset is to be transformed by the component's matrix), CM its matrix
+    (xx, xy, yx, yy, dx, dy). Returns (CG, CM, new ctop, status); more than ``budget`` components is 5."""
+    more = True
+    n = 0
+    while more:
+        if p + 4 > e:
+            return CG, CM, ctop, 1
+        fl = _u16(b, p)
+        cg = _u16(b, p + 2)
+        p += 4
+        if not fl & 2:
+            return CG, CM, ctop, 6
+        if fl & 1:
+            if p + 4 > e:
+                return CG, CM, ctop, 1
+            dx, dy = _i16(b, p), _i16(b, p + 2)
+            p += 4
+        else:
+            if p + 2 > e:
+                return CG, CM, ctop, 1
+            dx, dy = np.int64(b[p]), np.int64(b[p + 1])
+            dx = dx - 256 if dx >= 128 else dx
+            dy = dy - 256 if dy >= 128 else dy
+            p += 2
+        xx, xy, yx, yy = 1.0, 0.0, 0.0, 1.0
+        size = 2 if fl & 0x8 else 4 if fl & 0x40 else 8 if fl & 0x80 else 0
+        if p + size > e:
+            return CG, CM, ctop, 1
+        if fl & 0x8:
+            xx = yy = _i16(b, p) / 16384.0
+        elif fl & 0x40:
+            xx, yy = _i16(b, p) / 16384.0, _i16(b, p + 2) / 16384.0
+        elif fl & 0x80:
+            xx, xy = _i16(b, p) / 16384.0, _i16(b, p + 2) / 16384.0
+            yx, yy = _i16(b, p + 4) / 16384.0, _i16(b, p + 6) / 16384.0
+        p += size
+        n += 1
+        if n > budget:
+            return CG, CM, ctop, 5
+        CG = _grow1(CG, ctop + 1)
+        CM = _grow2(CM, ctop + 1)
+        # SCALED_COMPONENT_OFFSET (0x800) wins over UNSCALED_COMPONENT_OFFSET (0x1000), as in FreeType's
+        # default build (fontTools refuses both set); neither set means unscaled, as both decide
+        CG[ctop] = cg | (_SCALED if fl & 0x800 else 0)
+        CM[ctop, 0], CM[ctop, 1], CM[ctop, 2], CM[ctop, 3] = xx, xy, yx, yy
+        CM[ctop, 4], CM[ctop, 5] = dx, dy
+        ctop += 1
+        more = (fl & 0x20) != 0
+    return CG, CM, ctop, 0
+
+
+@jit
 def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, limits):
     """Decomposed outlines of ``gids``: (verbs, verb_off, points, point_off, status).
 
@@ -531,19 +595,19 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
     st_end = np.empty(max_depth + 2, np.int64)
     CG = np.empty(64, np.int64)
     CM = np.empty((64, 6), np.float64)
-    nv = 0
-    npt = 0
+    nv = np.int64(0)  # not a literal 0: see kernels/_jit.py
+    npt = np.int64(0)
     for gi in range(n):
         g0 = gids[gi]
         v0, p0 = nv, npt
-        err = 0
+        err = np.int64(0)
         total_comp = 0
         ncont = 0
         depth = 0
         cur = g0
         cur_m = ident_m
         cur_ident = True
-        ctop = 0
+        ctop = np.int64(0)
         while True:
             # -- visit glyph `cur` under matrix cur_m (identity at the top level)
             if cur < 0 or cur >= ng:
@@ -561,6 +625,9 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                     if gve < gvs or gve > gvar.size:
                         err = 9
                         break
+                composite = nc < 0
+                cnt = 0  # points of a simple glyph, components of a composite (phantoms follow them)
+                base = ctop
                 if nc > 0:
                     X, Y, F, ENDS, cnt, err = _decode_simple(glyf, s, e, nc, X, Y, F, ENDS)
                     if err:
@@ -578,45 +645,45 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                     if (npt - p0) + cnt > max_pts:
                         err = 2
                         break
-                    xmin = _i16(glyf, s + 2)
+                elif composite:
+                    if depth >= max_depth:
+                        err = 4
+                        break
+                    # parse every component of this composite into the component stack
+                    CG, CM, ctop, err = _components(glyf, s + 10, e, CG, CM, ctop, max_comp - total_comp)
+                    if err:
+                        break
+                    cnt = ctop - base
+                    total_comp += cnt
+                    X = _grow1(X, cnt + 4)
+                    Y = _grow1(Y, cnt + 4)
+                    for i in range(cnt):
+                        X[i], Y[i] = CM[base + i, 4], CM[base + i, 5]
+                if nc != 0:
                     for i in range(cnt, cnt + 4):  # phantom points: only the left one matters here
                         X[i] = 0.0
                         Y[i] = 0.0
-                    X[cnt] = xmin - lsb[cur]
-                    offset = 0.0
-                    if depth == 0 and not varied:
-                        offset = lsb[cur] - xmin
+                    if not composite:
+                        X[cnt] = _i16(glyf, s + 2) - lsb[cur]
                     if varied and gve > gvs:
                         OX, OY, DX, DY, HAS, PTS, D, ok = _apply_gvar(
-                            gvar,
-                            gvs,
-                            gve,
-                            axes,
-                            coords,
-                            shared,
-                            cnt + 4,
-                            X,
-                            Y,
-                            ENDS,
-                            nc,
-                            False,
-                            OX,
-                            OY,
-                            DX,
-                            DY,
-                            HAS,
-                            PTS,
-                            D,
-                        )
+                            gvar, gvs, gve, axes, coords, shared, cnt + 4, X, Y, ENDS, nc, composite,
+                            OX, OY, DX, DY, HAS, PTS, D,
+                        )  # fmt: skip
                         if not ok:
                             err = 9
                             break
-                    if depth == 0 and varied:
-                        lo = X[0]
-                        for i in range(1, cnt):
-                            lo = min(lo, X[i])
-                        xmin_r = math.floor(lo + 0.5)
-                        offset = math.floor((xmin_r - X[cnt]) + 0.5) - xmin_r
+                if nc > 0:
+                    offset = 0.0
+                    if depth == 0:
+                        xmin = _i16(glyf, s + 2)
+                        offset = lsb[cur] - xmin
+                        if varied:
+                            lo = X[0]
+                            for i in range(1, cnt):
+                                lo = min(lo, X[i])
+                            xmin_r = math.floor(lo + 0.5)
+                            offset = math.floor((xmin_r - X[cnt]) + 0.5) - xmin_r
                     if offset != 0.0:
                         for i in range(cnt):
                             X[i] += offset
@@ -624,106 +691,13 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                     if npt - p0 > max_pts:
                         err = 2
                         break
-                elif nc < 0:
-                    if depth >= max_depth:
-                        err = 4
-                        break
-                    # parse every component of this composite into the component stack
-                    p = s + 10
-                    base = ctop
-                    more = True
-                    while more:
-                        if p + 4 > e:
-                            err = 1
-                            break
-                        fl = _u16(glyf, p)
-                        cg = _u16(glyf, p + 2)
-                        p += 4
-                        if not fl & 2:
-                            err = 6
-                            break
-                        if fl & 1:
-                            if p + 4 > e:
-                                err = 1
-                                break
-                            dx, dy = _i16(glyf, p), _i16(glyf, p + 2)
-                            p += 4
+                elif composite:
+                    for i in range(cnt):  # offsets after their deltas; a scaled one through its matrix
+                        j = base + i
+                        if CG[j] & _SCALED:
+                            CM[j, 4], CM[j, 5] = CM[j, 0] * X[i] + CM[j, 2] * Y[i], CM[j, 1] * X[i] + CM[j, 3] * Y[i]
                         else:
-                            if p + 2 > e:
-                                err = 1
-                                break
-                            dx, dy = np.int64(glyf[p]), np.int64(glyf[p + 1])
-                            dx = dx - 256 if dx >= 128 else dx
-                            dy = dy - 256 if dy >= 128 else dy
-                            p += 2
-                        xx, xy, yx, yy = 1.0, 0.0, 0.0, 1.0
-                        if fl & 0x8:
-                            if p + 2 > e:
-                                err = 1
-                                break
-                            xx = yy = _i16(glyf, p) / 16384.0
-                            p += 2
-                        elif fl & 0x40:
-                            if p + 4 > e:
-                                err = 1
-                                break
-                            xx, yy = _i16(glyf, p) / 16384.0, _i16(glyf, p + 2) / 16384.0
-                            p += 4
-                        elif fl & 0x80:
-                            if p + 8 > e:
-                                err = 1
-                                break
-                            xx, xy = _i16(glyf, p) / 16384.0, _i16(glyf, p + 2) / 16384.0
-                            yx, yy = _i16(glyf, p + 4) / 16384.0, _i16(glyf, p + 6) / 16384.0
-                            p += 8
-                        CG = _grow1(CG, ctop + 1)
-                        CM = _grow2(CM, ctop + 1)
-                        CG[ctop] = cg
-                        CM[ctop, 0], CM[ctop, 1], CM[ctop, 2], CM[ctop, 3] = xx, xy, yx, yy
-                        CM[ctop, 4], CM[ctop, 5] = dx, dy
-                        ctop += 1
-                        total_comp += 1
-                        if total_comp > max_comp:
-                            err = 5
-                            break
-                        more = (fl & 0x20) != 0
-                    if err:
-                        break
-                    k = ctop - base
-                    if varied and gve > gvs:
-                        X = _grow1(X, k + 4)
-                        Y = _grow1(Y, k + 4)
-                        for i in range(k):
-                            X[i], Y[i] = CM[base + i, 4], CM[base + i, 5]
-                        for i in range(k, k + 4):
-                            X[i] = 0.0
-                            Y[i] = 0.0
-                        OX, OY, DX, DY, HAS, PTS, D, ok = _apply_gvar(
-                            gvar,
-                            gvs,
-                            gve,
-                            axes,
-                            coords,
-                            shared,
-                            k + 4,
-                            X,
-                            Y,
-                            ENDS,
-                            0,
-                            True,
-                            OX,
-                            OY,
-                            DX,
-                            DY,
-                            HAS,
-                            PTS,
-                            D,
-                        )
-                        if not ok:
-                            err = 9
-                            break
-                        for i in range(k):
-                            CM[base + i, 4], CM[base + i, 5] = X[i], Y[i]
+                            CM[j, 4], CM[j, 5] = X[i], Y[i]
                     # turn each component's matrix into the composed one (parent.transform(child))
                     if not cur_ident:
                         a2, b2, c2, d2, e2, f2 = cur_m[0], cur_m[1], cur_m[2], cur_m[3], cur_m[4], cur_m[5]
@@ -747,7 +721,7 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                 break
             i = st_next[depth - 1]
             st_next[depth - 1] = i + 1
-            cur = CG[i]
+            cur = CG[i] & 0xFFFF
             cur_m = CM[i]
             cur_ident = False
         nv, npt = _end_glyph(err, gi, nv, npt, v0, p0, status, verb_off, point_off)
