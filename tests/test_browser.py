@@ -42,7 +42,8 @@ FLAGS = [
     "--disable-dev-shm-usage",
     "--window-size=1280,860",
 ]
-LOCAL_SCHEMES = {"data", "blob", "about", "chrome", "devtools"}
+# chrome-untrusted: Chromium 150 loads its own internal pages (never the network) under this scheme.
+LOCAL_SCHEMES = {"data", "blob", "about", "chrome", "chrome-untrusted", "devtools"}
 
 
 @pytest.fixture(scope="module")
@@ -146,6 +147,20 @@ def test_text_tab_previews(server, browser, shots):
     size.send_keys("96")
     bigger = new_image(browser, "img", state["src"], "the preview after an edit")
     assert bigger["height"] > state["height"]
+    # The text-only controls reach the URL: an outline (its colour sent only with a width), anchor, features.
+    url = browser.find_element("id", "url")
+    assert "stroke_color" not in url.text
+    browser.find_element("name", "stroke_width").send_keys("3")
+    outlined = new_image(browser, "img", bigger["src"], "the preview with an outline")
+    assert "stroke_width=3" in url.text and "stroke_color=%23ffcc00" in url.text
+    assert outlined["width"] > bigger["width"]  # the outline grows the image by its width on each side
+    Select(browser.find_element("name", "anchor")).select_by_visible_text("mm")
+    Select(browser.find_element("name", "direction")).select_by_visible_text("rtl")
+    browser.find_element("name", "features").send_keys("liga=0")
+    wanted = {"anchor=mm", "direction=rtl", "features=liga%3D0"}
+    wait(browser, lambda d: wanted <= set(url.text.split("?")[1].split("&")), "anchor, direction, features in the URL")
+    new_image(browser, "img", outlined["src"], "the preview with anchor, direction and features")
+    assert not browser.find_element("id", "err").text
     browser.save_screenshot(str(shots / "playground-text.png"))
     assert_only_local(browser, min_requests=3)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import io
 import re
 
@@ -14,6 +15,7 @@ from fastapi.testclient import TestClient  # noqa: E402
 from PIL import Image as PILImage  # noqa: E402
 
 import glyphmask  # noqa: E402
+from glyphmask.scene.items import ITEM_TYPES  # noqa: E402
 from glyphmask.service import engine as engine_module  # noqa: E402
 from glyphmask.service.app import create_app  # noqa: E402
 from glyphmask.service.settings import Settings  # noqa: E402
@@ -230,6 +232,14 @@ def test_openapi_and_no_cdn_docs(client):
     docs = client.get("/docs")  # glyphmask/service/docs.py: generated from the spec, self-contained
     assert docs.status_code == 200 and all(p in docs.text for p in spec["paths"]) and "max_width" in docs.text
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", docs.text) and "<script" not in docs.text
+    # The scene body: every item type with its fields, an example, defaults in JSON spelling; errors listed.
+    items = spec["paths"]["/v1/scene"]["post"]["requestBody"]["content"]["application/json"]["schema"]
+    assert set(items["properties"]["items"]["items"]["discriminator"]["mapping"]) == set(ITEM_TYPES)
+    assert all(f"<code>{kind}</code></h3>" in docs.text for kind in ITEM_TYPES)
+    page = html.unescape(docs.text)
+    assert "False" not in page and "'left'" not in page and '"left"' in page
+    text_get = spec["paths"]["/v1/text"]["get"]["responses"]
+    assert {"304", "404", "422", "503"} <= set(text_get)
 
 
 # -- caching -------------------------------------------------------------------------

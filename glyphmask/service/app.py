@@ -487,12 +487,33 @@ def _field_schema(f) -> dict:
     return schema
 
 
+def _error(description: str) -> dict:
+    return {"description": description, "content": {"application/json": {"schema": _ERROR_SCHEMA}}}
+
+
+#: Every error answer's body; ``error`` is a stable code, ``detail`` names the field, the value and what is allowed.
+_ERROR_SCHEMA = {
+    "type": "object",
+    "required": ["error", "detail"],
+    "properties": {"error": {"type": "string"}, "detail": {"type": "string"}},
+    "example": {"error": "invalid_field", "detail": "size: got -3, expected a number in 0.1..2048"},
+}
+
+
 def _render_paths() -> dict:
+    from glyphmask.scene.schema import SCENE_SCHEMA
+
     image = {
         "200": {"description": "the image", "content": {"image/png": {}, "image/webp": {}}},
-        "422": {"description": "an invalid field (JSON error body)"},
-        "503": {"description": "the render took longer than allowed"},
+        "405": _error(
+            "method_not_allowed: the route does not answer this method (the Allow header lists those it does)"
+        ),
+        "422": _error("invalid_field (a field's value, named in detail) or invalid_json (a POST body)"),
+        "503": _error(
+            "render_timeout: the render took longer than allowed (Retry-After); starting: fonts and kernels are loading"
+        ),
     }
+    posted = {**image, "413": _error("body_too_large: the body exceeds the service's limit")}
     params = [
         {
             "name": f.name,
@@ -507,29 +528,20 @@ def _render_paths() -> dict:
     for name in ("features", "variations"):
         props[name] = {"anyOf": [{"type": "string"}, {"type": "object"}], "description": props[name]["description"]}
     text_body = {"type": "object", "properties": props, "required": ["text"], "additionalProperties": False}
-    scene_body = {
-        "type": "object",
-        "required": ["width", "height"],
-        "description": "a scene in the scene format",
-        "properties": {
-            "width": {"type": "integer"},
-            "height": {"type": "integer"},
-            "items": {"type": "array", "items": {"type": "object"}},
-        },
-    }
+    text_answers = {**image, "404": _error("unknown_font: the font is not served (see GET /v1/fonts)")}
     return {
         "/v1/text": {
             "get": {
                 "summary": "Render text (cacheable URL)",
                 "operationId": "get_text",
                 "parameters": params,
-                "responses": {**image, "304": {"description": "not modified"}},
+                "responses": {**text_answers, "304": {"description": "not modified (If-None-Match)"}},
             },
             "post": {
                 "summary": "Render text (JSON body)",
                 "operationId": "post_text",
                 "requestBody": {"required": True, "content": {"application/json": {"schema": text_body}}},
-                "responses": image,
+                "responses": {**posted, **text_answers},
             },
         },
         "/v1/scene": {
@@ -544,8 +556,8 @@ def _render_paths() -> dict:
                         "schema": {"enum": ["png", "webp"], "type": "string", "default": "png"},
                     }
                 ],
-                "requestBody": {"required": True, "content": {"application/json": {"schema": scene_body}}},
-                "responses": image,
+                "requestBody": {"required": True, "content": {"application/json": {"schema": SCENE_SCHEMA}}},
+                "responses": posted,
             }
         },
     }

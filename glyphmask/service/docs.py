@@ -8,6 +8,7 @@ version FastAPI writes. This page is generated on the server from ``app.openapi(
 
 from __future__ import annotations
 
+import json
 from html import escape
 from typing import Any
 
@@ -34,6 +35,7 @@ table { border-collapse: collapse; width: 100%; font-size: 13px; }
 th, td { text-align: left; vertical-align: top; padding: 4px 8px; border-bottom: 1px solid #e4e4ea; }
 th { font-weight: 600; color: #444; } .req { color: #cf222e; font-size: 11px; }
 a { color: #0b5cad; }
+pre { background: #f4f4f8; padding: 8px 12px; border-radius: 6px; overflow-x: auto; font-size: 12px; }
 """
 
 
@@ -47,14 +49,16 @@ def _type(s: dict[str, Any]) -> str:
         name = escape(_ref_name(s["$ref"]))
         return f'<a href="#schema-{name}">{name}</a>'
     for key in ("anyOf", "oneOf"):
+        if key in s and all("title" in x for x in s[key]):  # named variants (scene items): link each
+            return " | ".join(f'<a href="#item-{escape(x["title"])}">{escape(x["title"])}</a>' for x in s[key])
         if key in s:
             parts = [_type(x) for x in s[key] if x.get("type") != "null"]
             out = " | ".join(dict.fromkeys(parts))
             return out + (" | null" if any(x.get("type") == "null" for x in s[key]) else "")
     if "enum" in s:
-        return " | ".join(f"<code>{escape(repr(v) if isinstance(v, str) else str(v))}</code>" for v in s["enum"])
+        return " | ".join(f"<code>{escape(json.dumps(v))}</code>" for v in s["enum"])
     if "const" in s:
-        return f"<code>{escape(repr(s['const']))}</code>"
+        return f"<code>{escape(json.dumps(s['const']))}</code>"
     t = s.get("type", "any")
     if t == "array":
         return f"array of {_type(s.get('items', {}))}"
@@ -66,7 +70,22 @@ def _type(s: dict[str, Any]) -> str:
 
 
 def _default(s: dict[str, Any]) -> str:
-    return f"<code>{escape(repr(s['default']))}</code>" if "default" in s else ""
+    """The default in JSON spelling (false, null, "left"), as a client writes it."""
+    return f"<code>{escape(json.dumps(s['default']))}</code>" if "default" in s else ""
+
+
+def _variants(s: dict[str, Any]) -> str:
+    """The named object variants of an array field (the scene's item types), each with its own field table."""
+    out = []
+    for name, v in s.get("properties", {}).items():
+        for variant in v.get("items", {}).get("oneOf", ()):
+            if "title" in variant:
+                title = escape(variant["title"])
+                out.append(
+                    f'<h3 id="item-{title}"><code>{escape(name)}</code> of type <code>{title}</code></h3>'
+                    f"<p>{escape(variant.get('description', ''))}</p>{_properties(variant)}"
+                )
+    return "".join(out)
 
 
 def _properties(s: dict[str, Any]) -> str:
@@ -115,7 +134,10 @@ def _operation(path: str, method: str, op: dict[str, Any], schemas: dict[str, An
             target = schemas.get(_ref_name(schema["$ref"]), {}) if "$ref" in schema else schema
             if target.get("description"):
                 out.append(f"<p>{escape(target['description'])}</p>")
-            out.append(_properties(target))
+            out.append(_properties(target) + _variants(target))
+            if "example" in target:
+                example = escape(json.dumps(target["example"], indent=1))
+                out.append(f"<h3>Example body</h3><pre><code>{example}</code></pre>")
     rows = "".join(
         f"<tr><td><code>{escape(code)}</code></td><td>{escape(r.get('description', ''))}</td>"
         f"<td>{', '.join(f'<code>{escape(m)}</code>' for m in r.get('content', {}))}</td></tr>"
