@@ -195,8 +195,8 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     t.add_argument("--fallback", default=None, help="comma-separated fonts for characters --font lacks")
     t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
-    t.add_argument("--color", default="#000000", help="CSS hex colour (default #000000)")
-    t.add_argument("--background", default=None, help="CSS hex colour (default transparent)")
+    t.add_argument("--color", default="#000000", help="CSS colour: #hex, a name, rgb() or hsl() (default #000000)")
+    t.add_argument("--background", default=None, help="CSS colour (default transparent)")
     t.add_argument("--width", type=int, default=None, help="canvas width (default: ink box plus padding)")
     t.add_argument("--height", type=int, default=None, help="canvas height (default: ink box plus padding)")
     t.add_argument("--x", type=float, default=None, help="x of the anchor point on the canvas, px (with --y)")
@@ -231,7 +231,7 @@ def _build_parser() -> argparse.ArgumentParser:
         default=0.0,
         help="outline text: grow the glyphs by this many px, round joins (Pillow's stroke_width)",
     )
-    t.add_argument("--stroke-color", default=None, help="CSS hex colour of the outline (default: --color)")
+    t.add_argument("--stroke-color", default=None, help="CSS colour of the outline (default: --color)")
     t.set_defaults(run=_cmd_text)
 
     fl = sub.add_parser("fonts", help="list the bundled fonts")

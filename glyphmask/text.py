@@ -654,7 +654,8 @@ def render_text(text: str, font=_UNSET, size=_UNSET, *, options=None, cache: Gly
       anchor lands on P (as draw_text(target, P, ..., anchor=...) draws it).
     - ``max_width``, ``align``, ``line_height``, ``letter_spacing``, ``features``,
       ``direction``, ``language``, ``script``: layout and shaping, see ``layout_text``.
-    - ``color``/``background``: CSS hex or (r, g, b[, a]) tuples; background None is
+    - ``color``/``background``: CSS colours ("#336", "red", "rgb(0 0 0 / 50%)", "hsl(...)") or
+      (r, g, b[, a]) tuples, integers 0..255 or floats 0..1 (glyphmask.color); background None is
       transparent. Blending is in sRGB values (as browsers and tiny-skia);
       ``linear=True`` blends in linear light.
     - ``samples``: 16 or 64 per pixel; glyphs are positioned to 1/16 (1/64) px.

@@ -89,8 +89,8 @@ def test_every_item_type_renders_from_json_text_and_file(tmp_path):
         ),
         (scene([{"type": "triangle", "points": [[0, 0], [1, 1]]}]), "items[0].points: got 2 points, expected 3 points"),
         (
-            scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "red"}]),
-            "items[0].color: got 'red'",
+            scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "reddish"}]),
+            "items[0].color: got 'reddish'",
         ),
         (scene([{"type": "circle"}]), 'items[0].type: got "circle", expected one of'),
         (
@@ -517,7 +517,7 @@ def test_batch_items_draw_as_the_same_single_items():
     from glyphmask.color import parse_color
 
     rgba = [parse_color(d["color"]) for d in tris]
-    col = np.array([[round(c[0] * 255), round(c[1] * 255), round(c[2] * 255), c[3]] for c in rgba])
+    col = np.array(rgba)  # a float array: 0..1 values
     batch_t = {"type": "triangles", "points": np.array([d["points"] for d in tris]), "colors": col}
     json_t = {"type": "triangles", "points": [d["points"] for d in tris], "colors": [d["color"] for d in tris]}
     batch_l = {

@@ -367,7 +367,7 @@ BAD_TEXT = [
     ({"text": "a", "size": "big"}, "size"),
     ({"text": "a", "size": "nan"}, "size"),
     ({"text": "a", "size": "inf"}, "size"),
-    ({"text": "a", "color": "red"}, "color"),
+    ({"text": "a", "color": "reddish"}, "color"),
     ({"text": "a", "background": "#12"}, "background"),
     ({"text": "a", "width": 0}, "width"),
     ({"text": "a", "width": "1.5"}, "width"),

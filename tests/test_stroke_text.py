@@ -354,7 +354,7 @@ def test_cli_stroke_options(tmp_path):
     "argv,needle",
     [
         (["--stroke-width", "-1"], "stroke_width: got -1.0"),
-        (["--stroke-width", "2", "--stroke-color", "red"], "stroke_color: got 'red'"),
+        (["--stroke-width", "2", "--stroke-color", "reddish"], "stroke_color: got 'reddish'"),
         (["--stroke-width", "x"], "invalid float value: 'x'"),
     ],
 )

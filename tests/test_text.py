@@ -88,7 +88,7 @@ def test_png_and_save(tmp_path):
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        (dict(color="red"), r"color: got 'red', expected #rgb"),
+        (dict(color="reddish"), r"color: got 'reddish', expected a CSS colour: #rgb"),
         (dict(background="#12345"), r"background: got '#12345'"),
         (dict(size=0), r"size: got 0"),
         (dict(size=4096), r"size: got 4096"),

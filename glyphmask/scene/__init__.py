@@ -21,8 +21,8 @@ A scene is a canvas and a list of items drawn in order::
      "edge_masks": "table" | "exact",      # optional, default config.SCENE_EDGE_MASKS
      "items": [...]}
 
-Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
-#rgb, #rgba, #rrggbb, #rrggbbaa or [r, g, b(, a)]):
+Items (``color`` is optional everywhere, default "#000"; colours are CSS colours,
+hex, names, rgb()/hsl(), or [r, g, b(, a)] with integers 0..255 or floats 0..1: glyphmask.color):
 
 - ``{"type": "triangle", "points": [[x, y], [x, y], [x, y]], "color": ...}``
 - ``{"type": "triangles", "points": [[[x, y], [x, y], [x, y]], ...], "colors": [one per triangle] or
@@ -45,8 +45,7 @@ Items (``color`` is optional everywhere, default "#000"; colours are CSS hex
 
 Python callers may pass numpy arrays wherever a list of points, indices,
 widths or colours goes. A colour array is read as its lists would be: an
-integer array holds 0..255 channels (alpha too), a float array 0..255 r, g, b
-and alpha in 0..1.
+integer array holds 0..255 values (alpha too), a float array 0..1 values.
 
 Lines are primitives of the mask core: a segment is an oriented rectangle
 (four half-planes), square caps extend it, round caps and round joins are

@@ -97,7 +97,7 @@ def _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts)
     mode = edge_masks or sc.edge_masks or config.SCENE_EDGE_MASKS
     tile = check.integer(tile, "tile", 1, 4096) if tile is not None else config.SCENE_TILE
     bg = sc.background
-    if bg is not None:  # back to parse_color's input form: 0..255 channels, alpha as a float
+    if bg is not None:  # back to parse_color's input form: integer channels, alpha a float
         bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
     canvas = Canvas(sc.width, sc.height, background=bg)
     builder = SceneBuilder(sc.width, sc.height, n)

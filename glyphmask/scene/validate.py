@@ -115,7 +115,7 @@ def color(v, where: str) -> tuple[float, float, float, float]:
     except ValueError as e:
         raise SceneError(str(e)) from None
     except OverflowError:  # an integer channel beyond float range
-        bad(where, v, "#rgb, #rgba, #rrggbb, #rrggbbaa or (r, g, b[, a]) with 0..255 channels")
+        bad(where, v, "a CSS colour or (r, g, b[, a]) with integers 0..255 or floats 0..1")
 
 
 def colors(v, where: str, count: int) -> np.ndarray:
@@ -184,15 +184,15 @@ def colors_fast(v, count: int) -> np.ndarray | None:
     """(count, 4) straight RGBA from ``count`` colours in one form, or None (per-colour checks then name the bad one).
 
     Forms: '#rrggbb' or '#rrggbbaa' strings of one length; [r, g, b(, a)] lists with the meaning parse_color
-    gives them (channels 0..255, alpha a number in 0..1); an integer array (count, 3|4) of 0..255 channels
-    (its dtype says so: alpha too); a float array (count, 3|4) read as its lists are.
+    gives them (integers 0..255, floats 0..1; r, g, b of one kind); an integer array (count, 3|4) of 0..255
+    values, a float array of 0..1 values.
     """
     try:
         if isinstance(v, np.ndarray):
             if v.dtype.kind not in "iuf" or v.ndim != 2 or v.shape[0] != count or v.shape[1] not in (3, 4):
                 return None
             a = v.astype(np.float64)
-            alpha_int = np.full(count, v.dtype.kind in "iu")
+            integer = np.full(a.shape, v.dtype.kind in "iu")
         elif count and all(isinstance(c, str) for c in v):
             lens = {len(c) for c in v}
             if len(lens) != 1 or not lens <= {7, 9}:
@@ -214,20 +214,16 @@ def colors_fast(v, count: int) -> np.ndarray | None:
                 return None
             width = lens.pop()
             a = np.array(flat, np.float64).reshape(count, width)
-            alpha_int = np.zeros(count, bool)  # in lists alpha is 0..1 whatever its type (color.parse_color)
+            integer = np.array([type(x) is int for x in flat]).reshape(count, width)
     except (TypeError, ValueError, OverflowError, UnicodeEncodeError, RecursionError):
         return None
-    rgb = a[:, :3]
-    if not (np.all((rgb >= 0) & (rgb <= 255)) and np.all(rgb == np.floor(rgb))):
+    if not np.all(integer[:, :3] == integer[:, :1]):  # r, g, b of one kind (color.parse_color)
+        return None
+    top = np.where(integer, 255.0, 1.0)
+    if not (np.all((a >= 0) & (a <= top)) and np.all(~integer | (a == np.floor(a)))):
         return None
     out = np.ones((count, 4), np.float64)
-    out[:, :3] = rgb / 255.0
-    if a.shape[1] == 4:
-        al = a[:, 3]
-        ok = np.where(alpha_int, (al >= 0) & (al <= 255) & (al == np.floor(al)), (al >= 0) & (al <= 1))
-        if not np.all(ok):
-            return None
-        out[:, 3] = np.where(alpha_int, al / 255.0, al)
+    out[:, : a.shape[1]] = a / top
     return out
 
 

@@ -89,8 +89,10 @@ TEXT_FIELDS: tuple[TextField, ...] = (
     TextField("text", "str", None, "the text; \\n starts a new line; at most 10,000 characters by default"),
     TextField("font", "str", None, "a served font's name or family (GET /v1/fonts); default: the service's"),
     TextField("size", "number", _D["size"], "pixels per em, 1..1024 by default"),
-    TextField("color", "str", _D["color"], "CSS hex colour #rgb, #rgba, #rrggbb or #rrggbbaa"),
-    TextField("background", "str", _D["background"], "CSS hex colour; default transparent"),
+    TextField(
+        "color", "str", _D["color"], "CSS colour: #rgb ... #rrggbbaa, a name (red), rgb(), rgba(), hsl() or hsla()"
+    ),
+    TextField("background", "str", _D["background"], "CSS colour; default transparent"),
     TextField("width", "int", _D["width"], "canvas width, px (default: ink box plus padding)"),
     TextField("height", "int", _D["height"], "canvas height, px (default: ink box plus padding)"),
     TextField("max_width", "number", _D["max_width"], "wrap lines at this width, px"),
@@ -120,7 +122,7 @@ TEXT_FIELDS: tuple[TextField, ...] = (
         "(0..256, to 1/64 px), round joins, drawn under the fill "
         "(Pillow's stroke_width)",
     ),
-    TextField("stroke_color", "str", _D["stroke_color"], "CSS hex colour of the outline (default: color)"),
+    TextField("stroke_color", "str", _D["stroke_color"], "CSS colour of the outline (default: color)"),
     TextField(
         "anchor",
         "choice",
