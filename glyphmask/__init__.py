@@ -17,11 +17,12 @@ from .raster import coverage, fill, fill_batch, fill_masks
 from .samples import sample_positions
 from .scene import Scene, SceneError, Stats, draw_scene, render_scene
 from .shaping import shape
-from .text import draw_text, render_text, text_coverage
+from .text import anchor_point, draw_text, render_text, text_bbox, text_coverage, text_length
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "anchor_point",
     "Canvas",
     "Font",
     "FontError",
@@ -51,7 +52,9 @@ __all__ = [
     "SceneError",
     "Stats",
     "shape",
+    "text_bbox",
     "text_coverage",
+    "text_length",
     "TextOptions",
     "__version__",
 ]

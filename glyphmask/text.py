@@ -40,7 +40,7 @@ from .kernels.window import (
     window_tables16,
     window_tables64,
 )
-from .layout import _BOUNDS as _bounds_table, glyph_bounds_array, layout_options
+from .layout import _BOUNDS as _bounds_table, _SEPARATORS, glyph_bounds_array, layout_options
 from .lru import LRUCache
 from .options import (
     _MEMO as _OPTIONS_MEMO,
@@ -64,6 +64,8 @@ __all__ = [
     "text_coverage",
     "glyphs_coverage",
     "anchor_point",
+    "text_bbox",
+    "text_length",
     "ANCHOR_X",
     "ANCHOR_Y",
     "text_cache_info",
@@ -411,12 +413,15 @@ def _prepare_layout(lay, samples, cache, stroke, dx, dy, W, H, colour=None) -> _
 def anchor_point(lay, anchor: str) -> tuple[float, float]:
     """The point (x, y) of a laid-out text that ``anchor`` names, in the layout's pixels (Pillow's meaning).
 
-    Horizontal, over the advance box (Layout.bounds: the widest line): l its
-    left, r its right (the advanced origin of the last glyph), m the middle.
+    Horizontal, over the advance box of the widest line: l its left, r its
+    right (the advanced origin of the last glyph), m the middle; as in Pillow,
+    a line's trailing spaces count where the line ends at a line break or at
+    the end of the text (not where it wraps at ``max_width``).
     Vertical: a the first line's ascender, s its baseline, d the last line's
     descender (font metrics, unrounded), m midway between a and d; t and b the
-    top and bottom of the ink (the baseline when nothing has ink). Pillow
-    accepts t and b on single lines only; here they are the whole text's ink.
+    top and bottom of the ink box grown to hold the first and last baselines
+    (Pillow's: its box always holds the pen line, so "-" has b on the baseline).
+    Pillow accepts t and b on single lines only; here they are the whole text's.
 
     >>> from glyphmask import layout_text
     >>> lay = layout_text("Hello", size=20)
@@ -425,6 +430,8 @@ def anchor_point(lay, anchor: str) -> tuple[float, float]:
     """
     x0, y0, x1, y1 = lay.bounds
     h, v = anchor[0], anchor[1]
+    if h != "l":
+        x1 = max(x1, max(ln.x + _pen_width(lay, ln) for ln in lay.lines))
     x = x0 if h == "l" else x1 if h == "r" else 0.5 * (x0 + x1)
     ink = lay.ink_bounds
     if v == "a":
@@ -436,10 +443,16 @@ def anchor_point(lay, anchor: str) -> tuple[float, float]:
     elif v == "s":
         y = lay.lines[0].baseline
     elif v == "t":
-        y = ink[1] if ink is not None else lay.lines[0].baseline
+        y = min(ink[1], lay.lines[0].baseline) if ink is not None else lay.lines[0].baseline
     else:
-        y = ink[3] if ink is not None else lay.lines[-1].baseline
+        y = max(ink[3], lay.lines[-1].baseline) if ink is not None else lay.lines[-1].baseline
     return float(x), float(y)
+
+
+def _pen_width(lay, ln) -> float:
+    """A line's advance as Pillow measures it: its trailing spaces included unless it wraps there."""
+    e = ln.end_with_spaces
+    return ln.advance_width if e >= len(lay.text) or lay.text[e] in _SEPARATORS else ln.width
 
 
 def _canvas(lay, width, height, padding, default_origin, grow=0.0, sx=0.0, sy=0.0):
@@ -827,14 +840,63 @@ def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, 
     return target
 
 
-def _draw_signature() -> None:
-    """draw_text's signature: (target, xy, text, font, size, *, options, the fields it reads, cache)."""
+# -- measuring, with Pillow's meaning ---------------------------------------------------------------
+
+
+def text_bbox(xy, text: str, font=_UNSET, size=_UNSET, *, options=None, **kw) -> tuple[float, float, float, float]:
+    """The box (left, top, right, bottom) in px of ``text`` drawn with its ``anchor`` point at ``xy``, as
+    Pillow's ``ImageDraw.textbbox(xy, text, anchor=...)`` answers it: the ink of the glyphs united with each
+    line's pen line (from its start to its advance, on its baseline), grown by ``stroke_width``.
+
+    Takes draw_text's options (render_text's but the canvas and the background); ``anchor`` None is
+    "la", as in Pillow. The box is where ``draw_text(image, xy, text, ...)`` puts the text. Pillow's
+    numbers are whole pixels of hinted glyphs; these are exact (within 1 px of Pillow's, tested).
+
+    >>> [round(v, 2) for v in text_bbox((10, 20), "Hello", size=20, anchor="ls")]  # Pillow: (10, 5, 61, 20)
+    [10.0, 4.8, 60.69, 20.28]
+    """
+    x, y = _check_xy(xy)
+    opts = options_for("text_bbox", _DRAW_FIELDS, font, size, options, kw)
+    lay = layout_options(text, opts)
+    ax, ay = anchor_point(lay, opts.anchor or "la")
+    ink = lay.ink_bounds
+    x0 = y0 = math.inf
+    x1 = y1 = -math.inf
+    for ln in lay.lines:  # the pen lines: Pillow's box always holds the origin and the advance
+        x0, x1 = min(x0, ln.x), max(x1, ln.x + _pen_width(lay, ln))
+        y0, y1 = min(y0, ln.baseline), max(y1, ln.baseline)
+    if ink is not None:
+        x0, y0, x1, y1 = min(x0, ink[0]), min(y0, ink[1]), max(x1, ink[2]), max(y1, ink[3])
+    g = opts.stroke_width
+    return (x0 - g - ax + x, y0 - g - ay + y, x1 + g - ax + x, y1 + g - ay + y)
+
+
+def text_length(text: str, font=_UNSET, size=_UNSET, *, options=None, **kw) -> float:
+    """The advance width of ``text`` in px, trailing spaces and letter spacing included, as Pillow's
+    ``ImageFont.getlength(text)`` / ``ImageDraw.textlength`` answer it (unhinted: fractional px); of
+    multiline text, the widest line's (Pillow refuses multiline text). Takes draw_text's options (only the
+    layout's are read).
+
+    >>> round(text_length("Hello", size=40), 2)   # Pillow's getlength: 101.375 (DejaVu Sans, 40 px)
+    101.39
+    """
+    opts = options_for("text_length", _DRAW_FIELDS, font, size, options, kw)
+    lay = layout_options(text, opts)
+    return float(max(_pen_width(lay, ln) for ln in lay.lines))
+
+
+def _signatures() -> None:
+    """draw_text's and text_bbox's signatures: (target, xy / xy, text, font, size, *, options, the fields they
+    read[, cache]); text_length's: (text, font, size, *, options, the fields)."""
     P = inspect.Parameter
-    keyword_signature(draw_text, (), _CACHE_PARAM)
-    params = [p for p in inspect.signature(draw_text).parameters.values() if p.name not in _NOT_DRAWN]
-    draw_text.__signature__ = inspect.Signature(
-        [P("target", P.POSITIONAL_OR_KEYWORD), P("xy", P.POSITIONAL_OR_KEYWORD)] + params
-    )
+    for fn, lead, extra in (
+        (draw_text, ("target", "xy"), _CACHE_PARAM),
+        (text_bbox, ("xy",), ()),
+        (text_length, (), ()),
+    ):
+        keyword_signature(fn, (), extra)
+        params = [p for p in inspect.signature(fn).parameters.values() if p.name not in _NOT_DRAWN]
+        fn.__signature__ = inspect.Signature([P(n, P.POSITIONAL_OR_KEYWORD) for n in lead] + params)
 
 
-_draw_signature()
+_signatures()

@@ -279,3 +279,122 @@ def test_threads_share_atlases_and_draw_identically():
         t.join()
     for k in range(3):
         assert all(np.array_equal(a, b) for a, b in zip(out[k], [ref[i] for i in range(k, 24, 3)] + ref))
+
+
+# -- text_bbox / text_length: Pillow's textbbox and getlength ----------------------------------------------
+
+_PIL_TEXTS = {
+    "DejaVuSans.ttf": ["Hello", "Wavy, jumpy AVA", "gj, f", "-", "1.5", "  x  "],
+    "InterVariable.ttf": ["Hello", "Wavy, jumpy AVA", "-"],
+    "Cantarell-Regular.otf": ["Hello", "gj, f"],
+    "NotoSansArabic-Regular.ttf": ["مرحبا بالعالم"],
+    "NotoSansDevanagari-Regular.ttf": ["नमस्ते दुनिया"],
+}
+_ANCHORS = [h + v for h in "lmr" for v in "atmsbd"]
+
+
+def _pillow_bbox_errors(bbox, pil_bbox, cases):
+    """|glyphmask - Pillow| of every box edge over ``cases`` of (font file, size, text, anchor, kw)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    draw = ImageDraw.Draw(Image.new("L", (1, 1)))
+    errs = []
+    for fn, size, text, anchor, kw in cases:
+        pil = ImageFont.truetype(str(gm.font_dir() / fn), size)
+        want = pil_bbox(draw, pil, text, anchor, kw)
+        got = bbox(fn, size, text, anchor, kw)
+        errs.append(np.abs(np.array(got) - np.array(want)))
+    return np.concatenate(errs)
+
+
+def _cases(sizes=(12, 16, 24, 40, 64), anchors=_ANCHORS):
+    return [(fn, s, t, a, {}) for fn, texts in _PIL_TEXTS.items() for s in sizes for t in texts for a in anchors]
+
+
+def test_text_bbox_is_pillows_textbbox():
+    """Every edge of Pillow's ImageDraw.textbbox (raqm layout) against glyphmask's, over the bundled text fonts,
+    five sizes, all 18 anchors, at a fractional xy. Pillow's boxes are whole pixels of hinted glyphs placed
+    with metrics rounded up to whole pixels (its ascender); glyphmask's are exact, so the two differ by
+    that rounding: within 1 px for 95% of the edges, within 1.8 px for all (measured: 97.4%, 1.78 px)."""
+    xy = (100.25, 100.5)
+    errs = _pillow_bbox_errors(
+        lambda fn, size, text, anchor, kw: gm.text_bbox(xy, text, font=fn, size=size, anchor=anchor),
+        lambda draw, pil, text, anchor, kw: draw.textbbox(xy, text, font=pil, anchor=anchor),
+        _cases(),
+    )
+    assert (errs <= 1).mean() >= 0.95 and errs.max() <= 1.8, ((errs <= 1).mean(), errs.max())
+    base = _pillow_bbox_errors(  # on the baseline (no metric rounding): within 1 px but for Pillow's hinting
+        lambda fn, size, text, anchor, kw: gm.text_bbox(xy, text, font=fn, size=size, anchor=anchor),
+        lambda draw, pil, text, anchor, kw: draw.textbbox(xy, text, font=pil, anchor=anchor),
+        _cases(sizes=(24, 40, 64), anchors=("ls", "ms", "rs")),
+    )
+    assert (base <= 1).mean() >= 0.97 and base.max() <= 1.5, ((base <= 1).mean(), base.max())
+
+
+def test_text_bbox_of_multiline_text_and_outlines_is_pillows():
+    """Multiline text (Pillow's line spacing is its ascender + 4 px: glyphmask's line_height gives the same)
+    and stroke_width (the box grows by it on every side)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    draw = ImageDraw.Draw(Image.new("L", (1, 1)))
+    font = gm.resolve_font("DejaVuSans")
+    for size in (16, 24, 40):
+        pil = ImageFont.truetype(font.path, size)
+        lh = (pil.getmetrics()[0] + 4) / (font.line_spacing * size / font.units_per_em)
+        for text in ("Wide first line\nnarrow", "a\n\nbb  ", "x\nHello\ny"):
+            for anchor in ("la", "ma", "ra", "ls", "ms", "rs", "lm", "md"):
+                want = draw.multiline_textbbox((50, 60), text, font=pil, anchor=anchor)
+                got = gm.text_bbox((50, 60), text, font=font, size=size, anchor=anchor, line_height=lh)
+                tol = 1.0 if anchor[1] == "s" else 2.0  # + Pillow's whole-pixel ascender (up to 1 px)
+                assert np.abs(np.array(got) - want).max() <= tol, (size, text, anchor, got, want)
+        for w in (1, 3):
+            want = draw.textbbox((0, 0), "Hello", font=pil, anchor="ls", stroke_width=w)
+            got = gm.text_bbox((0, 0), "Hello", font=font, size=size, anchor="ls", stroke_width=w)
+            assert np.abs(np.array(got) - want).max() <= 1.5, (size, w, got, want)
+
+
+def test_text_bbox_holds_the_drawn_ink_and_the_pen_line():
+    im = np.zeros((60, 200, 4), np.uint8)
+    box = gm.text_bbox((20.5, 40), "Wavy jumps", size=24)
+    gm.draw_text(im, (20.5, 40), "Wavy jumps", size=24)
+    r, c = np.nonzero(im[..., 3])
+    assert box[0] <= c.min() and c.max() + 1 <= box[2] + 1 and box[1] <= r.min() + 1 and r.max() <= box[3]
+    lay = gm.layout_text("Wavy jumps", size=24)
+    ink, ln = lay.ink_bounds, lay.lines[0]
+    assert box[2] - box[0] == pytest.approx(max(ink[2], ln.x + ln.advance_width) - min(ink[0], ln.x))
+    assert gm.text_bbox((0, 0), "-", size=20, anchor="ls")[3] == 0.0  # the pen line on the baseline
+    assert gm.text_bbox((3, 4), "", size=20, anchor="ls") == (3.0, 4.0, 3.0, 4.0)
+    assert gm.text_bbox((0, 0), "Hi", size=20, options=gm.TextOptions(size=20, color="red")) == gm.text_bbox(
+        (0, 0), "Hi", size=20
+    )  # a full TextOptions is read for its layout
+
+
+def test_text_length_is_pillows_getlength():
+    from PIL import ImageFont
+
+    for fn, texts in _PIL_TEXTS.items():
+        for size in (12, 23.5, 40):
+            pil = ImageFont.truetype(str(gm.font_dir() / fn), size)
+            for t in texts:
+                assert gm.text_length(t, font=fn, size=size) == pytest.approx(pil.getlength(t), abs=0.1), (fn, t)
+    assert gm.text_length("ab\nlonger line", size=20) == gm.text_length("longer line", size=20)
+    assert gm.text_length("ab", size=20, letter_spacing=3) == pytest.approx(gm.text_length("ab", size=20) + 6)
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda: gm.text_bbox((0, "a"), "x"), r"xy: got \(0, 'a'\), expected \(x, y\) in px"),
+        (lambda: gm.text_bbox((0, 0), "x", anchor="xx"), r"anchor: got 'xx'"),
+        (lambda: gm.text_bbox((0, 0), "x", width=3), r"text_bbox\(\) got an unexpected keyword argument 'width'"),
+        (lambda: gm.text_length(5), r"text: got int, expected str"),
+    ],
+)
+def test_measuring_refuses_bad_input_by_name(call, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        call()
+
+
+def test_anchor_point_is_exported():
+    lay = gm.layout_text("Hello", size=20)
+    assert gm.anchor_point(lay, "ls") == lay.origin and "anchor_point" in gm.__all__
