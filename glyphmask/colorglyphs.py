@@ -54,6 +54,8 @@ __all__ = [
     "color_box",
     "ink_box",
     "raster_box",
+    "bitmap_scale",
+    "decode_png",
     "classify",
     "palette_count",
     "defer_to_color_font",
@@ -118,10 +120,17 @@ class ColorGlyph(NamedTuple):
     box: tuple | None  # (xmin, ymin, xmax, ymax): clip box, or the union of what it paints
     paints: int  # nodes read (the work bound counts these)
     source: str  # "COLRv0", "COLRv1", "CBDT", "sbix"
+    stops: int = 0  # colour stops of its gradients, per reference (the work bound counts these)
+    held_stops: int = 0  # colour stops held (a ColorLine shared by several gradients once)
 
     @property
     def nbytes(self) -> int:
-        return 200 + 120 * self.paints + (len(self.bitmap.png) if self.bitmap else 0)
+        return 200 + 120 * self.paints + 96 * self.held_stops + (len(self.bitmap.png) if self.bitmap else 0)
+
+    @property
+    def work(self) -> int:
+        """Numpy passes per raster pixel: one per paint node, one per colour stop of each gradient."""
+        return self.paints + self.stops
 
 
 # -- which tables a font has --------------------------------------------------------------
@@ -298,7 +307,7 @@ def _read_glyph(font, t: _Tables, g: int, palette: int, strike) -> ColorGlyph:
         if g in t.v1:
             r = _V1Reader(font, t, palette, label)
             paint = r.base(g, 0)
-            return ColorGlyph(paint, None, _box(font, paint), r.count, "COLRv1")
+            return ColorGlyph(paint, None, _box(font, paint), r.count, "COLRv1", r.stop_count, r.held_stops)
         if g in t.v0:
             pal = t.palettes[palette] if t.palettes else ()
             layers = tuple(("glyph", lg, ("solid", _palette_color(pal, ci, 1.0, label))) for lg, ci in t.v0[g])
@@ -373,6 +382,9 @@ class _V1Reader:
         self.font, self.t, self.label = font, t, label
         self.pal = t.palettes[palette] if t.palettes else ()
         self.count = 0
+        self.stop_count = 0  # colour stops of every gradient read (a shared ColorLine counts per reference)
+        self.held_stops = 0  # colour stops of the distinct ColorLines
+        self.lines: dict = {}  # ColorLine -> (stops, extend), by its offset in the table (see _line_key)
         self.active: list[int] = []  # base glyphs being read (a PaintColrGlyph back to one is a cycle)
 
     def base(self, g: int, depth: int):
@@ -387,6 +399,19 @@ class _V1Reader:
         return p
 
     def stops(self, line):
+        """(stops, extend) of a ColorLine, read once per glyph however many gradients refer to it (a font may
+        point every layer at one ColorLine); its stop count is checked against COLOR_MAX_STOPS before fontTools
+        parses a stop, and each reference counts its stops as work (every gradient evaluates them per pixel)."""
+        key, n = _line_key(line)
+        if n > config.COLOR_MAX_STOPS:
+            raise ColorGlyphError(
+                f"{self.label}: a ColorLine of {n} colour stops, over the bound of "
+                f"{config.COLOR_MAX_STOPS} (config.COLOR_MAX_STOPS)"
+            )
+        self.stop_count += n
+        hit = self.lines.get(key)
+        if hit is not None:
+            return hit
         stops = sorted(
             (
                 (float(s.StopOffset), _palette_color(self.pal, s.PaletteIndex, s.Alpha, self.label))
@@ -396,7 +421,9 @@ class _V1Reader:
         )
         if not stops:
             raise ColorGlyphError(f"{self.label}: a gradient without colour stops")
-        return tuple(stops), _EXTEND[int(line.Extend)] if int(line.Extend) < 3 else "pad"
+        self.held_stops += len(stops)
+        hit = self.lines[key] = (tuple(stops), _EXTEND[int(line.Extend)] if int(line.Extend) < 3 else "pad")
+        return hit
 
     def paint(self, p, depth: int):
         self.count += 1
@@ -446,6 +473,17 @@ class _V1Reader:
                 raise ColorGlyphError(f"{self.label}: composite mode {mode} unknown")
             return ("composite", COMPOSITE_MODES[mode], self.paint(p.SourcePaint, d), self.paint(p.BackdropPaint, d))
         raise ColorGlyphError(f"{self.label}: paint format {fmt} not supported")
+
+
+def _line_key(line) -> tuple:
+    """(identity, stop count) of a ColorLine (or VarColorLine). fontTools reads lazily: a ColorLine that no
+    attribute was read from still holds its reader, whose offset names the subtable (every reference to one
+    ColorLine gets its own object), and whose first bytes are Extend (uint8) and StopCount (uint16): read
+    there, the count costs nothing however many stops follow."""
+    r = line.__dict__.get("reader")
+    if r is not None:
+        return ("offset", r.offset), struct.unpack_from(">BH", r.data, r.offset)[1]
+    return ("object", id(line)), len(line.ColorStop)
 
 
 def _two_anchors(p0, p1, p2):
@@ -601,6 +639,9 @@ def _read_bitmap(font, t: _Tables, g: int, strike, label: str) -> ColorGlyph:
             f"{label}: bitmap {w}x{h} over the bound of {config.COLOR_MAX_BITMAP_PIXELS} "
             "pixels (config.COLOR_MAX_BITMAP_PIXELS)"
         )
+    if not ppem > 0:  # a strike's ppem scales it: 0 has no size (and would divide by zero)
+        raise ColorGlyphError(f"{label}: bitmap strike of ppem {ppem:g}, expected ppem >= 1")
+    decode_png(png, w, h, label)  # a PNG that does not decode is found here: the glyph is drawn from its outline
     if y0 is None:
         y0 = -float(bg.originOffsetY) - h
     s = font.units_per_em / ppem
@@ -612,6 +653,34 @@ def _png_size(png: bytes, label: str) -> tuple[int, int]:
     if len(png) < 24 or png[:8] != b"\x89PNG\r\n\x1a\n" or png[12:16] != b"IHDR":
         raise ColorGlyphError(f"{label}: bitmap data is not a PNG")
     return struct.unpack(">II", png[16:24])
+
+
+def bitmap_scale(bm: Bitmap, size: float) -> tuple[int, float, int]:
+    """How a bitmap is resampled to ``size`` (glyphmask.paint): (f, k, pad): first reduced by the integer
+    factor f (a box average; f > 1 only where the strike is over 32 times the size, so that the padding
+    below stays small: ppem 65535 at size 1 would pad by 65536 px), then scaled by k output px per reduced
+    source px, from the image padded by ``pad`` transparent px per side (the resampling box starts up to
+    one output px before the bitmap, and Pillow's box must lie inside the image)."""
+    k = size / bm.ppem
+    f = math.ceil(1.0 / (16.0 * k)) if k < 1.0 / 32.0 else 1
+    k *= f
+    return f, k, math.ceil(1.0 / k) + 1
+
+
+def decode_png(png: bytes, w: int, h: int, label: str):
+    """The PNG decoded by Pillow, premultiplied (mode RGBa: resampling must not bleed hidden colour); its
+    size checked against the header's ``w`` x ``h`` (already bounded). ColorGlyphError where it does not decode."""
+    import io
+
+    from PIL import Image
+
+    try:
+        im = Image.open(io.BytesIO(png))
+        if im.size != (w, h):
+            raise ValueError(f"PNG is {im.size[0]}x{im.size[1]}, its header said {w}x{h}")
+        return im.convert("RGBA").convert("RGBa")
+    except Exception as e:  # Pillow raises many kinds on a corrupt PNG
+        raise ColorGlyphError(f"{label}: PNG does not decode ({type(e).__name__}: {e})"[:400]) from None
 
 
 def ink_box(font, gid: int) -> tuple | None:
@@ -634,14 +703,24 @@ def raster_box(font, gid: int, cg: ColorGlyph, size: float) -> tuple[int, int, i
     x0, y0, x1, y1 = cg.box
     left, top = math.floor(x0 * s), math.floor(-y1 * s)
     w, h = math.ceil(x1 * s) + 1 - left, math.ceil(-y0 * s) + 1 - top
+    if cg.bitmap is not None:
+        f, _, pad = bitmap_scale(cg.bitmap, size)
+        bm = cg.bitmap
+        padded = (-(-bm.width // f) + 2 * pad) * (-(-bm.height // f) + 2 * pad)
+        if padded > config.COLOR_MAX_BITMAP_PIXELS * 2:
+            raise ColorGlyphError(
+                f"{_glyph_label(font, gid)}: bitmap {bm.width}x{bm.height} at ppem {bm.ppem:g} resampled at size "
+                f"{size:g} reads {padded} px with its border, over the bound of {config.COLOR_MAX_BITMAP_PIXELS * 2} "
+                "(2 x config.COLOR_MAX_BITMAP_PIXELS)"
+            )
     if w * h > config.COLOR_MAX_RASTER_PIXELS:
         raise ColorGlyphError(
             f"{_glyph_label(font, gid)}: {w}x{h} px at size {size:g}, over the bound of "
             f"{config.COLOR_MAX_RASTER_PIXELS} pixels (config.COLOR_MAX_RASTER_PIXELS)"
         )
-    if w * h * cg.paints > config.COLOR_MAX_WORK:
+    if w * h * cg.work > config.COLOR_MAX_WORK:
         raise ColorGlyphError(
-            f"{_glyph_label(font, gid)}: {cg.paints} paints x {w * h} px at size {size:g}, "
+            f"{_glyph_label(font, gid)}: {cg.paints} paints + {cg.stops} colour stops x {w * h} px at size {size:g}, "
             f"over the work bound {config.COLOR_MAX_WORK} (config.COLOR_MAX_WORK)"
         )
     return left, top, w, h

@@ -172,6 +172,10 @@ FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 # -- colour glyphs (glyphmask.colorglyphs, glyphmask.paint) --
 #: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.
 COLOR_MAX_PAINTS = 4096
+#: Colour stops of one COLR v1 ColorLine (the format allows 65,535; Noto Color Emoji's longest has a handful).
+#: A ColorLine over it makes its glyph a ColorGlyphError (drawn from its outline, listed in Layout.undrawable)
+#: rather than resampled: fewer stops would be a different gradient, drawn without a word.
+COLOR_MAX_STOPS = 1024
 #: Nesting depth of one COLR v1 paint graph.
 COLOR_MAX_DEPTH = 32
 #: Pixels of one decoded bitmap glyph (CBDT/sbix PNG), before scaling.

@@ -22,14 +22,13 @@ size, subpixel phase (1/16 px, the layout's grid), palette and text colour.
 
 from __future__ import annotations
 
-import io
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from . import config
-from .colorglyphs import ColorGlyph, ColorGlyphError, _glyph_label, _mul, color_glyph, raster_box
+from . import cancel, config
+from .colorglyphs import ColorGlyph, _glyph_label, _mul, bitmap_scale, color_glyph, decode_png, raster_box
 from .lru import LRUCache
 from .path import CLOSE, LINE, MOVE
 from .raster import fill_packed
@@ -69,12 +68,15 @@ def paint_glyph(
     palette: int = 0,
     foreground=(0.0, 0.0, 0.0, 1.0),
     samples: int = 16,
+    window: tuple | None = None,
 ) -> ColorRaster | None:
     """The colour raster of glyph ``gid`` with its pen at (dx, dy) in [0, 1) px (rounded to 1/16 px).
 
-    None where the glyph has no colour data. ``foreground`` is the straight
-    (r, g, b, a) of palette entry 0xFFFF (the text colour). Raises ColorGlyphError
-    where the glyph is over a bound or cannot be read.
+    None where the glyph has no colour data (or nothing of it is inside ``window``). ``foreground`` is the
+    straight (r, g, b, a) of palette entry 0xFFFF (the text colour). ``window``: (x0, y0, x1, y1) px from the
+    integer pen, the part wanted (a canvas); only the raster's pixels inside it are painted, so the work is
+    what reaches the canvas, not the glyph's size. Raises ColorGlyphError where the glyph is over a bound or
+    cannot be read.
 
     >>> from glyphmask.font import emoji_font
     >>> f = emoji_font()
@@ -84,29 +86,81 @@ def paint_glyph(
     """
     fx, fy = _phase(dx), _phase(dy)
     fg = tuple(float(c) for c in foreground)
+    win = None if window is None else tuple(int(v) for v in window)
     key = (font.key, int(gid), float(size), fx, fy, int(palette), fg, samples)
     hit = _RASTERS.get(key)
     if hit is not None:
-        return hit
+        return hit if win is None else _cut(hit, win)
     cg = color_glyph(font, gid, palette, size)
     if cg is None:
         return None
-    r = paint_description(font, gid, cg, float(size), fx, fy, fg, samples)
+    whole = _inside(_extent(font, cg, float(size), fx, fy), win)
+    if not whole:  # only part of it reaches the window: that part, cached apart (by its window)
+        key += (win,)
+        hit = _RASTERS.get(key)
+        if hit is not None:
+            return hit
+    r = paint_description(font, gid, cg, float(size), fx, fy, fg, samples, None if whole else win)
     _RASTERS.put(key, r)
     return r
 
 
-def paint_description(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, fg, samples=16):
-    """Paint ``cg`` (from colorglyphs.color_glyph) at phase (fx, fy); see :func:`paint_glyph`."""
-    if raster_box(font, gid, cg, size) is None:
+def _extent(font, cg: ColorGlyph, size: float, fx: float, fy: float) -> tuple[int, int, int, int] | None:
+    """(left, top, right, bottom) px of ``cg``'s raster at phase (fx, fy) from the integer pen."""
+    if cg.box is None:
         return None
     if cg.bitmap is not None:
-        return _paint_bitmap(font, gid, cg, size, fx, fy)
+        bm, k = cg.bitmap, size / cg.bitmap.ppem
+        X0, Y0 = fx + bm.x0 * k, fy + bm.y0 * k
+        left, top = math.floor(X0), math.floor(Y0)
+        return left, top, max(left + 1, math.ceil(X0 + bm.width * k)), max(top + 1, math.ceil(Y0 + bm.height * k))
     s = size / font.units_per_em
     x0, y0, x1, y1 = cg.box
     left, top = math.floor(x0 * s + fx), math.floor(-y1 * s + fy)
-    w = max(1, math.ceil(x1 * s + fx) - left)
-    h = max(1, math.ceil(-y0 * s + fy) - top)
+    return left, top, max(left + 1, math.ceil(x1 * s + fx)), max(top + 1, math.ceil(-y0 * s + fy))
+
+
+def _inside(ext, win) -> bool:
+    return (
+        win is None or ext is None or (win[0] <= ext[0] and win[1] <= ext[1] and ext[2] <= win[2] and ext[3] <= win[3])
+    )
+
+
+def _clip(ext, win):
+    """``ext`` cut to ``win`` (None: nothing of it inside)."""
+    if win is None:
+        return ext
+    b = (max(ext[0], win[0]), max(ext[1], win[1]), min(ext[2], win[2]), min(ext[3], win[3]))
+    return b if b[0] < b[2] and b[1] < b[3] else None
+
+
+def _cut(r: ColorRaster | None, win) -> ColorRaster | None:
+    """The part of a painted raster inside ``win`` (a copy where it is a part: the whole stays in the cache)."""
+    if r is None:
+        return None
+    h, w = r.rgba.shape[:2]
+    b = _clip((r.left, r.top, r.left + w, r.top + h), win)
+    if b is None:
+        return None
+    if b == (r.left, r.top, r.left + w, r.top + h):
+        return r
+    part = r.rgba[b[1] - r.top : b[3] - r.top, b[0] - r.left : b[2] - r.left].copy()
+    part.setflags(write=False)
+    return ColorRaster(part, b[0], b[1])
+
+
+def paint_description(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, fg, samples=16, window=None):
+    """Paint ``cg`` (from colorglyphs.color_glyph) at phase (fx, fy), only its pixels inside ``window``
+    ((x0, y0, x1, y1) px from the integer pen; None: all of it); see :func:`paint_glyph`."""
+    if raster_box(font, gid, cg, size) is None:
+        return None
+    ext = _clip(_extent(font, cg, size, fx, fy), window)
+    if ext is None:
+        return None
+    if cg.bitmap is not None:
+        return _paint_bitmap(font, gid, cg, size, fx, fy, ext)
+    s = size / font.units_per_em
+    left, top, w, h = ext[0], ext[1], ext[2] - ext[0], ext[3] - ext[1]
     base = (s, 0.0, 0.0, -s, fx - left, fy - top)  # font units (y up) -> raster pixels (y down)
     shapes = _Shapes(font, w, h, samples)
     shapes.collect(cg.paint, base)
@@ -223,6 +277,7 @@ class _Painter:
         if kind == "layers":
             acc = np.zeros((self.h, self.w, 4), np.float32)
             for c in node[1]:
+                cancel.check()  # a cancelled render stops between layers (a glyph may have thousands)
                 src = self.render(c, m)
                 acc *= 1.0 - src[:, :, 3:4]
                 acc += src
@@ -420,29 +475,29 @@ def _to_rgba8(acc: np.ndarray) -> np.ndarray:
 # -- bitmaps -------------------------------------------------------------------------------
 
 
-def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float) -> ColorRaster:
+def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, ext) -> ColorRaster:
+    """The bitmap resampled onto the output pixels ``ext`` (left, top, right, bottom from the integer pen):
+    only the source pixels the Lanczos kernel reads for them are padded and resampled (colorglyphs.bitmap_scale
+    bounds the padding; raster_box bounded the result)."""
     from PIL import Image
 
     bm = cg.bitmap
-    try:
-        im = Image.open(io.BytesIO(bm.png))
-        if im.size != (bm.width, bm.height):
-            raise ValueError(f"PNG is {im.size[0]}x{im.size[1]}, its header said {bm.width}x{bm.height}")
-        im = im.convert("RGBA").convert("RGBa")  # premultiplied: resampling must not bleed hidden colour
-    except Exception as e:  # Pillow raises many kinds on a corrupt PNG
-        raise ColorGlyphError(
-            f"{_glyph_label(font, gid)}: PNG does not decode ({type(e).__name__}: {e})"[:400]
-        ) from None
-    k = size / bm.ppem
-    X0, Y0 = fx + bm.x0 * k, fy + bm.y0 * k
-    left, top = math.floor(X0), math.floor(Y0)
-    w = max(1, math.ceil(X0 + bm.width * k) - left)
-    h = max(1, math.ceil(Y0 + bm.height * k) - top)
-    pad = math.ceil(1.0 / k) + 1  # the source box below starts up to one output pixel before the bitmap
-    padded = Image.new("RGBa", (bm.width + 2 * pad, bm.height + 2 * pad))
-    padded.paste(im, (pad, pad))
-    box = ((left - X0) / k + pad, (top - Y0) / k + pad, (left + w - X0) / k + pad, (top + h - Y0) / k + pad)
-    out = np.asarray(padded.resize((w, h), Image.Resampling.LANCZOS, box=box)).copy()
+    im = decode_png(bm.png, bm.width, bm.height, _glyph_label(font, gid))
+    f, k, pad = bitmap_scale(bm, size)
+    if f > 1:  # a strike far larger than the size: box-average it first (see bitmap_scale)
+        im = im.reduce(f)
+    k0 = size / bm.ppem
+    X0, Y0 = fx + bm.x0 * k0, fy + bm.y0 * k0  # the bitmap's top-left in output px
+    left, top, right, bottom = ext
+    u0, v0, u1, v1 = (left - X0) / k, (top - Y0) / k, (right - X0) / k, (bottom - Y0) / k  # reduced source px
+    reach = 3.0 * max(1.0, 1.0 / k) + 2.0  # Lanczos a = 3, widened by the reduction factor when shrinking
+    cx0, cy0 = max(0, math.floor(u0 - reach)), max(0, math.floor(v0 - reach))
+    cx1, cy1 = min(im.width, math.ceil(u1 + reach)), min(im.height, math.ceil(v1 + reach))
+    padded = Image.new("RGBa", (max(0, cx1 - cx0) + 2 * pad, max(0, cy1 - cy0) + 2 * pad))
+    if cx1 > cx0 and cy1 > cy0:
+        padded.paste(im.crop((cx0, cy0, cx1, cy1)), (pad, pad))
+    box = (u0 - cx0 + pad, v0 - cy0 + pad, u1 - cx0 + pad, v1 - cy0 + pad)
+    out = np.asarray(padded.resize((right - left, bottom - top), Image.Resampling.LANCZOS, box=box)).copy()
     np.minimum(out[:, :, :3], out[:, :, 3:4], out=out[:, :, :3])
     out.setflags(write=False)
     return ColorRaster(out, left, top)

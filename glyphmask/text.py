@@ -533,9 +533,20 @@ def _color_rasters(prep, size, palette, fg, samples, W, H) -> list:
     """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas."""
     out = []
     for font, gid, x, y in prep.color:
+        cancel.check()  # between glyphs: a cancelled render stops within one colour glyph's paint
         qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES  # the 1/16 px grid of the mono glyphs
         ix, iy = math.floor(qx), math.floor(qy)
-        r = paint_glyph(font, gid, size, dx=qx - ix, dy=qy - iy, palette=palette, foreground=fg, samples=samples)
+        r = paint_glyph(  # only the part on the canvas is painted (a glyph far larger than it costs its overlap)
+            font,
+            gid,
+            size,
+            dx=qx - ix,
+            dy=qy - iy,
+            palette=palette,
+            foreground=fg,
+            samples=samples,
+            window=(-ix, -iy, W - ix, H - iy),
+        )
         if r is None:
             continue
         top, left = iy + r.top, ix + r.left

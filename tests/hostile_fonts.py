@@ -1,0 +1,163 @@
+"""Hostile colour fonts built with fontTools for tests/test_hostile.py (issue 25): each is bytes, small.
+
+The COLR v1 fonts follow tools/gen_color_fonts.py (FontBuilder, colorLib); the bitmap fonts put one PNG in an
+sbix strike or replace one glyph's PNG in tests/data/cbdt.ttf (a subset of Noto Color Emoji).
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from pathlib import Path
+
+from fontTools.colorLib.builder import buildCOLR, buildCPAL
+from fontTools.fontBuilder import FontBuilder
+from fontTools.pens.ttGlyphPen import TTGlyphPen
+from fontTools.ttLib import TTFont
+from fontTools.ttLib.tables import otTables as ot
+
+DATA = Path(__file__).parent / "data"
+UPEM = 1000
+F = ot.PaintFormat
+
+
+def _rect(x0, y0, x1, y1):
+    p = TTGlyphPen(None)
+    p.moveTo((x0, y0))
+    p.lineTo((x0, y1))
+    p.lineTo((x1, y1))
+    p.lineTo((x1, y0))
+    p.closePath()
+    return p.glyph()
+
+
+def builder(color_glyphs: dict, family: str = "GM Hostile") -> FontBuilder:
+    """A TrueType font: .notdef, space, "sq" (a square), and ``color_glyphs`` (name -> char), each a square."""
+    order = [".notdef", "space", "sq", *color_glyphs]
+    fb = FontBuilder(UPEM, isTTF=True)
+    fb.setupGlyphOrder(order)
+    fb.setupCharacterMap({0x20: "space", **{ord(c): n for n, c in color_glyphs.items()}})
+    glyphs = {".notdef": _rect(50, 0, 450, 700), "space": TTGlyphPen(None).glyph(), "sq": _rect(100, 0, 900, 800)}
+    for n in color_glyphs:
+        glyphs[n] = _rect(100, 0, 900, 800)
+    fb.setupGlyf(glyphs)
+    fb.setupHorizontalMetrics({n: (1000, getattr(glyphs[n], "xMin", 0) or 0) for n in order})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    ps = family.replace(" ", "") + "-Regular"
+    fb.setupNameTable({"familyName": family, "styleName": "Regular", "psName": ps})
+    fb.setupOS2(sTypoAscender=800, sTypoDescender=-200, usWinAscent=800, usWinDescent=200)
+    fb.setupPost()
+    return fb
+
+
+def save(fb_or_font) -> bytes:
+    font = fb_or_font.font if isinstance(fb_or_font, FontBuilder) else fb_or_font
+    buf = io.BytesIO()
+    font.save(buf)
+    return buf.getvalue()
+
+
+PALETTE = [[(1.0, 0.0, 0.0, 1.0), (0.0, 0.0, 1.0, 0.5), (0.0, 0.6, 0.0, 1.0), (1.0, 0.8, 0.0, 1.0)]]
+
+
+def colorline_font(layers: int = 255, stops: int = 65535) -> bytes:
+    """Glyph "A": ``layers`` (<= 255) PaintGlyph layers, each a linear gradient over one shared ColorLine of
+    ``stops`` stops: a COLR v1 table written byte by byte (fontTools compiles a shared subtable once per
+    reference, minutes for this one), the ColorLine held once, ``layers`` offsets leading to it."""
+    from fontTools.ttLib.tables.DefaultTable import DefaultTable
+
+    fb = builder({"A": "A"})
+    gid = fb.font.getReverseGlyphMap()
+    head = 34
+    bgl = head  # BaseGlyphList: count, (glyph id, Offset32 to its paint)
+    pcl = bgl + 4 + 6  # PaintColrLayers
+    ll = pcl + 6  # LayerList: count, Offset32 per layer (all to the one PaintGlyph)
+    pg = ll + 4 + 4 * layers  # PaintGlyph
+    lin = pg + 6  # PaintLinearGradient
+    cl = lin + 16  # ColorLine
+    out = struct.pack(">HHIIHIIIII", 1, 0, 0, 0, 0, bgl, ll, 0, 0, 0)
+    out += struct.pack(">IHI", 1, gid["A"], pcl - bgl)
+    out += struct.pack(">BBI", 1, layers, 0)
+    out += struct.pack(">I", layers) + struct.pack(">I", pg - ll) * layers
+    out += struct.pack(">B", 10) + (lin - pg).to_bytes(3, "big") + struct.pack(">H", gid["sq"])
+    out += struct.pack(">B", 4) + (cl - lin).to_bytes(3, "big") + struct.pack(">6h", 100, 0, 900, 0, 100, 800)
+    out += struct.pack(">BH", 0, stops)
+    out += b"".join(struct.pack(">hHh", round(16384 * k / max(1, stops - 1)), k % 4, 16384) for k in range(stops))
+    colr = DefaultTable("COLR")
+    colr.data = out
+    fb.font["COLR"] = colr
+    fb.font["CPAL"] = buildCPAL(PALETTE)
+    return save(fb)
+
+
+def solid_font(chars: str = "ABCDEFGHIJKLMNOPQRSTUVWXYZ", layers: int = 8) -> bytes:
+    """COLR v1 glyphs for ``chars``, each ``layers`` solid squares (distinct glyphs: no raster is shared)."""
+    fb = builder({f"c{i}": c for i, c in enumerate(chars)})
+    paint = {
+        "Format": F.PaintColrLayers,
+        "Layers": [
+            {"Format": F.PaintGlyph, "Glyph": "sq", "Paint": {"Format": F.PaintSolid, "PaletteIndex": k % 4}}
+            for k in range(layers)
+        ],
+    }
+    fb.font["COLR"] = buildCOLR(
+        {f"c{i}": paint for i in range(len(chars))}, version=1, glyphMap=fb.font.getReverseGlyphMap()
+    )
+    fb.font["CPAL"] = buildCPAL(PALETTE)
+    return save(fb)
+
+
+def png(width: int, height: int, rgba=(255, 0, 0, 255)) -> bytes:
+    """A valid RGBA PNG of one colour (zlib squeezes any size to a few KB)."""
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+    row = b"\0" + bytes(rgba) * width
+    raw = zlib.compress(row * height, 9)
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", raw) + chunk(b"IEND", b"")
+
+
+def sbix_font(ppem: int, image: bytes | None = None, origin=(0, 0), family: str = "GM Hostile sbix") -> bytes:
+    """Glyph "A" (char "A") as an sbix 'png ' of ``image`` (default: a 4x4 red PNG) in one strike of ``ppem``."""
+    from fontTools.ttLib.tables._s_b_i_x import table__s_b_i_x
+    from fontTools.ttLib.tables.sbixGlyph import Glyph
+    from fontTools.ttLib.tables.sbixStrike import Strike
+
+    fb = builder({"A": "A"}, family)
+    table = table__s_b_i_x()
+    strike = Strike(ppem=ppem, resolution=72)
+    for n in fb.font.getGlyphOrder():
+        strike.glyphs[n] = Glyph(glyphName=n)
+    strike.glyphs["A"] = Glyph(
+        glyphName="A",
+        graphicType="png ",
+        imageData=png(4, 4) if image is None else image,
+        originOffsetX=origin[0],
+        originOffsetY=origin[1],
+    )
+    table.strikes[ppem] = strike
+    fb.font["sbix"] = table
+    return save(fb)
+
+
+def corrupt_png() -> bytes:
+    """A PNG whose header is right (8x8) and whose image data is not zlib: it does not decode."""
+    good = png(8, 8)
+    k = good.index(b"IDAT")
+    n = struct.unpack(">I", good[k - 4 : k])[0]
+    bad = b"\x00garbage" * (n // 8 + 1)
+    bad = bad[:n]
+    return good[: k + 4] + bad + struct.pack(">I", zlib.crc32(b"IDAT" + bad) & 0xFFFFFFFF) + good[k + 4 + n + 4 :]
+
+
+def cbdt_font(image: bytes) -> bytes:
+    """tests/data/cbdt.ttf with its first emoji's PNG (U+1F600) replaced by ``image``."""
+    font = TTFont(DATA / "cbdt.ttf")
+    name = font.getBestCmap()[0x1F600]
+    g = font["CBDT"].strikeData[0][name]
+    g.ensureDecompiled()  # else fontTools writes back the glyph's raw bytes as read
+    g.imageData = image
+    return save(font)
