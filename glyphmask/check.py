@@ -145,9 +145,12 @@ def text(
 
 
 def pair(value, field: str, *, expected: str = "(x, y)", error: type = ArgumentError) -> tuple:
-    """Two values (a 2-sequence), unchecked inside: the caller checks each with its own field name."""
-    try:
-        a, b = value
-    except (TypeError, ValueError):
+    """Two values: a tuple or list of two, or an array of shape (2,); not a str, bytes, set or iterator (whose
+    items are characters, codes or in no fixed order). Unchecked inside: the caller checks each item."""
+    if isinstance(value, np.ndarray):
+        if value.shape != (2,):
+            fail(field, value, expected, error, got=f"an array of shape {value.shape}")
+    elif not isinstance(value, (tuple, list)) or len(value) != 2:
         fail(field, value, expected, error)
+    a, b = value
     return a, b

@@ -759,13 +759,10 @@ def _linear(rgba) -> tuple:
 
 
 def _check_xy(xy) -> tuple[float, float]:
-    try:
-        x, y = xy
-        x, y = float(x), float(y)
-    except (TypeError, ValueError):
-        check.fail("xy", xy, "(x, y) in px")
-    if not (math.isfinite(x) and math.isfinite(y)) or isinstance(xy[0], bool) or isinstance(xy[1], bool):
-        check.fail("xy", xy, "(x, y) finite numbers, px")
+    expected = "(x, y): two finite numbers, px"
+    x, y = (check.finite(v) for v in check.pair(xy, "xy", expected=expected))
+    if x is None or y is None:
+        check.fail("xy", xy, expected)
     return x, y
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import hostile_fonts as hf
-from glyphmask import layout_text, render_text
+from glyphmask import draw_text, layout_text, render_text
 from glyphmask.font import Font
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -238,3 +238,40 @@ def test_corrupt_png_is_listed_in_undrawable_and_drawn_from_its_outline():
     assert "PNG does not decode" in u.reason and u.outline
     img = render_text("A", f, 40, color="#000", background="#fff").array
     assert (img[..., 0] < 50).sum() > 500
+
+
+# -- 8. draw_text's xy: two finite numbers ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "xy, said",
+    [
+        ((10**400, 0), r"xy: got \(1000"),
+        ({1, 2}, r"xy: got \{1, 2\}"),
+        ((v for v in (1, 2)), r"xy: got <generator"),
+        (b"12", r"xy: got b'12'"),
+        ("12", r"xy: got '12'"),
+        ((True, 0), r"xy: got \(True, 0\)"),
+        ((1, 2, 3), r"xy: got \(1, 2, 3\)"),
+        (np.zeros((2, 2)), r"xy: got an array of shape \(2, 2\)"),
+        (np.array([1.0, np.nan]), r"xy: got array\(\[ 1., nan\]\)"),
+    ],
+)
+def test_draw_text_xy_must_be_two_finite_numbers(xy, said):
+    im = np.zeros((8, 8, 4), np.uint8)
+    with pytest.raises(ValueError, match=said + r".*expected \(x, y\): two finite numbers, px"):
+        draw_text(im, xy, "a", size=8)
+    assert not im.any()
+
+
+@pytest.mark.parametrize("origin", [b"12", "12", {1, 2}, (1, 2, 3), np.zeros((2, 2))])
+def test_render_text_origin_is_two_numbers_not_a_string_or_set(origin):
+    with pytest.raises(ValueError, match=r"origin: got .*expected None or \(x, y\) in px"):
+        render_text("a", size=8, origin=origin)
+
+
+def test_draw_text_xy_accepts_numbers_of_any_kind():
+    for xy in ((1, 0), [1.5, 0], np.array([1.0, 0.0]), (np.float32(1), np.int64(0))):
+        im = np.zeros((8, 8, 4), np.uint8)
+        draw_text(im, xy, "a", size=8)
+        assert im[..., 3].any()
