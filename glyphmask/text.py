@@ -759,7 +759,7 @@ def _linear(rgba) -> tuple:
 
 
 def _check_xy(xy) -> tuple[float, float]:
-    expected = "(x, y): two finite numbers, px"
+    expected = "(x, y) in px: two finite numbers"
     x, y = (check.finite(v) for v in check.pair(xy, "xy", expected=expected))
     if x is None or y is None:
         check.fail("xy", xy, expected)

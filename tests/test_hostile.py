@@ -259,7 +259,7 @@ def test_corrupt_png_is_listed_in_undrawable_and_drawn_from_its_outline():
 )
 def test_draw_text_xy_must_be_two_finite_numbers(xy, said):
     im = np.zeros((8, 8, 4), np.uint8)
-    with pytest.raises(ValueError, match=said + r".*expected \(x, y\): two finite numbers, px"):
+    with pytest.raises(ValueError, match=said + r".*expected \(x, y\) in px: two finite numbers"):
         draw_text(im, xy, "a", size=8)
     assert not im.any()
 
