@@ -4,11 +4,18 @@
 __all__ = ["MODULES", "add_bench_subcommands"]
 
 #: Subcommand -> module of this package whose main(argv) runs it, in the order "bench all" runs them.
-MODULES = {"raster": "raster", "text": "text", "scene": "scene", "lines": "lines", "service": "service"}
+MODULES = {
+    "raster": "raster",
+    "text": "text",
+    "scene": "scene",
+    "lines": "lines",
+    "service": "service",
+    "startup": "startup",
+}
 
 
 def add_bench_subcommands(subparsers) -> None:
-    """Add "bench raster|text|scene|lines|service|all" to a subparsers object (see bench.cli)."""
+    """Add "bench raster|text|scene|lines|service|startup|all" to a subparsers object (see bench.cli)."""
     from .cli import add_bench_subcommands as add
 
     add(subparsers)

@@ -60,6 +60,7 @@ RESULT_FILES = {
     "scene": "results.json",
     "lines": "results.json",
     "service": "results.json",
+    "startup": "results.json",
 }
 
 

@@ -17,6 +17,7 @@ _HELP = {
     "scene": "triangle scenes (1k/10k/100k, grid mesh, canvas sizes) vs Skia and tiny-skia",
     "lines": "anti-aliased line segments (1k/10k, butt/round caps, hairlines) vs Skia drawLine and tiny-skia",
     "service": "HTTP service load (uvicorn) vs a Pillow baseline",
+    "startup": "first run on an empty kernel cache, and new processes on a warm one, vs Pillow",
     "all": "run all of them; merged results.json, results.md and plots",
 }
 

@@ -6,12 +6,13 @@ import argparse
 import re
 import sys
 
-import numpy as np
-
-from .options import ANCHOR_X, ANCHOR_Y, parse_features, parse_variations
-from .warmup import add_warmup_subcommand, compile_progress, reports_compiles, warmup_command
+from .warmup import compile_progress, reports_compiles
 
 __all__ = ["checkout_bench", "main"]
+
+# A command imports what it uses: `glyphmask text` loads neither the scene, golden, service nor bench
+# modules (their subcommands are added only when one of them runs, or for the full --help).
+_OWN = ("fill", "text", "fonts")
 
 
 def checkout_bench():
@@ -56,6 +57,7 @@ def _positive_int(text: str) -> int:
 
 
 def _cmd_fill(args) -> int:
+    import numpy as np
     from PIL import Image as PILImage
 
     from .raster import fill
@@ -164,7 +166,11 @@ def _cmd_fonts(args) -> int:
     return 0
 
 
-def _build_parser() -> argparse.ArgumentParser:
+def _build_parser(argv=None) -> argparse.ArgumentParser:
+    """The command line's parser, every subcommand; given the ``argv`` it will parse, and that names one of this
+    module's own commands, without the subcommands defined elsewhere (not imported)."""
+    from .options import ANCHOR_X, ANCHOR_Y, parse_features, parse_variations
+
     p = _Parser(prog="glyphmask", description="Coverage-bitmask rasterizer for vector paths and text.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -237,11 +243,15 @@ def _build_parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("fonts", help="list the bundled fonts")
     fl.set_defaults(run=_cmd_fonts)
 
+    words = [a for a in argv or () if not a.startswith("-")]
+    if words and words[0] in _OWN:
+        return p
+    from .golden import add_golden_subcommands
     from .scene import add_scene_subcommand
+    from .warmup import add_warmup_subcommand
 
     add_scene_subcommand(sub)
     add_warmup_subcommand(sub)
-    from .golden import add_golden_subcommands
 
     add_golden_subcommands(sub)
     bench = checkout_bench()
@@ -260,8 +270,9 @@ def _build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input)."""
     try:
-        args = _build_parser().parse_args(argv)
-        if args.run is warmup_command:  # reports its own progress
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = _build_parser(argv).parse_args(argv)
+        if args.command == "warmup":  # reports its own progress
             return int(args.run(args) or 0)
         if not reports_compiles(args.command):
             return int(args.run(args) or 0)

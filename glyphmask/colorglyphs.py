@@ -30,6 +30,7 @@ FontError) names the font, the glyph and why.
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from typing import NamedTuple
@@ -338,7 +339,7 @@ def _palette_color(pal, index: int, alpha: float, label: str):
 
 def _matrix_of(p, fmt: int):
     """(xx, yx, xy, yy, dx, dy) of a transform paint (static format number ``fmt``)."""
-    F = _F
+    F = _formats()
     if fmt == F.PaintTransform:
         m = p.Transform
         return (m.xx, m.yx, m.xy, m.yy, m.dx, m.dy)
@@ -365,13 +366,14 @@ def _matrix_of(p, fmt: int):
     return m
 
 
-def _load_formats():
+@functools.cache
+def _formats():
+    """fontTools' PaintFormat enum, imported with the first COLR v1 paint (otTables: 25 ms, not at import)."""
     from fontTools.ttLib.tables import otTables as ot
 
     return ot.PaintFormat
 
 
-_F = _load_formats()
 _TRANSFORMS = frozenset(range(12, 32, 2))  # static PaintTransform .. PaintSkewAroundCenter
 
 
@@ -434,7 +436,7 @@ class _V1Reader:
         fmt = int(p.Format)
         if 3 <= fmt <= 31 and fmt % 2 == 1 and fmt != 11:  # PaintVar*: the default values, no deltas
             fmt -= 1
-        F, d = _F, depth + 1
+        F, d = _formats(), depth + 1
         if fmt == F.PaintColrLayers:
             layers = self.t.colr.LayerList.Paint if self.t.colr.LayerList else []
             sub = layers[p.FirstLayerIndex : p.FirstLayerIndex + p.NumLayers]

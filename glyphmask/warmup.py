@@ -33,6 +33,10 @@ __all__ = [
     "fill_step",
     "text_step",
     "scene_step",
+    "service_step",
+    "default_jobs",
+    "is_warm",
+    "warm_marker",
     "warmup_command",
     "add_warmup_subcommand",
 ]
@@ -62,9 +66,11 @@ class CompileProgress:
     own). ``compiled``: how many; ``seconds``: their total time; ``names``: in order.
     """
 
-    def __init__(self, stream=None, label: str = "glyphmask", announce: bool = True):
+    def __init__(self, stream=None, label: str = "glyphmask", announce: bool = True, prefix: str | None = None):
         self.stream = stream if stream is not None else sys.stderr
         self.label = label
+        self.prefix = prefix  # set: one whole line per kernel as it ends, "  [prefix] name ... 1.2 s" (processes
+        # writing to one stream at once would split each other's half lines)
         self.compiled = 0
         self.seconds = 0.0
         self.names: list[str] = []
@@ -90,7 +96,8 @@ class CompileProgress:
                 "'glyphmask warmup' does this ahead of time)\n"
             )
         self._start = time.perf_counter()
-        self._write(f"  [{self.compiled + 1}] compiling {name} ... ")
+        if self.prefix is None:
+            self._write(f"  [{self.compiled + 1}] compiling {name} ... ")
 
     def end(self, name: str) -> None:
         self._depth -= 1
@@ -100,7 +107,10 @@ class CompileProgress:
         self.compiled += 1
         self.seconds += dt
         self.names.append(name)
-        self._write(f"{dt:.1f} s\n")
+        if self.prefix is None:
+            self._write(f"{dt:.1f} s\n")
+        else:
+            self._write(f"  [{self.prefix}] compiled {name} ... {dt:.1f} s\n")
 
     def summary(self) -> None:
         """If anything compiled, print the total."""
@@ -121,13 +131,16 @@ def _kernel_name(data) -> str:
 
 
 @contextmanager
-def compile_progress(stream=None, label: str = "glyphmask", *, announce: bool = True, summary: bool = True):
+def compile_progress(
+    stream=None, label: str = "glyphmask", *, announce: bool = True, summary: bool = True, prefix: str | None = None
+):
     """Report numba compilations to ``stream`` (default stderr) while the block runs; yields the
     CompileProgress. Silent when every kernel comes from the cache. ``announce``: say once, before the
-    first kernel, that this is the first run's compilation; ``summary``: the total at the end."""
+    first kernel, that this is the first run's compilation; ``summary``: the total at the end; ``prefix``:
+    whole lines, each naming the prefix (see CompileProgress)."""
     from numba.core import event
 
-    progress = CompileProgress(stream, label, announce)
+    progress = CompileProgress(stream, label, announce, prefix)
 
     class _Listener(event.Listener):
         def on_start(self, ev):
@@ -172,13 +185,21 @@ def text_step(samples: int) -> int:
     composite_layer."""
     import numpy as np
 
-    from .font import list_fonts
+    from .font import Font, emoji_font, list_fonts
     from .image import Canvas, composite_layer
     from .text import draw_text, render_text, text_coverage
 
     n = 0
     for f in list_fonts():
         render_text("Hamburgefonstiv", f.name, 14.3, samples=samples)
+        n += 1
+        if f.axes:  # off the default location: gvar deltas (TrueType), blended charstrings (CFF2)
+            far = {a.tag: (a.max if a.max != a.default else a.min) for a in f.axes}
+            render_text("Hamburgefonstiv", Font(f.path or f.sfnt_data, variations=far), 14.3, samples=samples)
+            n += 1
+    emoji = emoji_font()
+    if emoji is not None:  # colour glyphs
+        render_text("Hi \U0001f600\U0001f44d\U0001f3fd", None, 20, fallback=[emoji], samples=samples)
         n += 1
     for background in (None, "#ffffff"):
         for linear in (False, True):
@@ -299,16 +320,78 @@ def scene_step(samples: int) -> int:
     return n + 1 + len(EDGE_MASKS)
 
 
+def service_step(samples: int) -> int:
+    """The service's own warm-up (glyphmask.service.engine.Engine.warm_up: its requests, every served font,
+    both formats) with the fonts and settings of the environment (GLYPHMASK_*), as ``glyphmask serve``
+    starts; it needs no service extra."""
+    from .service.engine import Engine
+    from .service.settings import Settings
+
+    Engine(Settings.from_env()).warm_up(samples=(samples,))
+    return 1
+
+
 #: (name, function of the sample count): what ``warmup`` runs, in order.
-STEPS = (("fill", fill_step), ("text", text_step), ("scene", scene_step))
+STEPS = (("fill", fill_step), ("text", text_step), ("scene", scene_step), ("service", service_step))
+
+#: The order jobs start in parallel: longest first (measured, load 2), and the first of each sample count
+#: on different kernels, so that processes seldom wait for one another's compile (kernels/_numbacache.py).
+_JOB_ORDER = ("scene", "text", "service", "fill")
 
 
-def warmup(samples=None, steps=None, stream=None) -> dict:
-    """Compile (or load from the cache) every kernel the fill, text and scene paths use.
+def default_jobs() -> int:
+    """Processes for a parallel warm-up: the CPU cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
-    ``samples``: sample counts (default config.SAMPLE_COUNTS); ``steps``: names from STEPS (default all).
-    Reports each step and each kernel compiled to ``stream`` (default stderr); returns
+
+def _job(name: str, samples: int, live: bool) -> tuple[int, float, list[str]]:
+    """One (step, sample count) in a worker process: (kernels compiled, seconds, their names). ``live``: report
+    each kernel on this process's stderr as it ends (the parent's stderr)."""
+    fn = dict(STEPS)[name]
+    sink = sys.stderr if live else open(os.devnull, "w")
+    t = time.perf_counter()
+    with compile_progress(sink, announce=False, summary=False, prefix=f"{name} {samples}") as progress:
+        fn(samples)
+    return progress.compiled, time.perf_counter() - t, progress.names
+
+
+def warm_marker() -> str:
+    """The file a complete warm-up leaves in the cache folder: named for the package's sources, numba's
+    version and this CPU, so that it says "everything is cached" only for what would load from there."""
+    import numba
+    from numba.core import config as nconfig
+
+    from . import _env
+
+    try:
+        import llvmlite.binding as ll
+
+        cpu = f"{ll.get_host_cpu_name()}-{ll.get_host_cpu_features().flatten()}"
+    except Exception:  # noqa: BLE001 - an unknown CPU: a marker that never matches another machine
+        cpu = os.uname().machine if hasattr(os, "uname") else "cpu"
+    key = f"{_env.source_digest()}-{numba.__version__}-{cpu}-{nconfig.BOUNDSCHECK}"
+    import hashlib
+
+    return os.path.join(cache_dir(), f"glyphmask-warm-{hashlib.blake2b(key.encode(), digest_size=8).hexdigest()}")
+
+
+def is_warm() -> bool:
+    """Whether a complete ``warmup`` (every step, every sample count) filled this cache for these sources."""
+    return bool(cache_dir()) and os.path.exists(warm_marker())
+
+
+def warmup(samples=None, steps=None, stream=None, jobs: int = 1) -> dict:
+    """Compile (or load from the cache) every kernel the fill, text, scene and service paths use.
+
+    ``samples``: sample counts (default config.SAMPLE_COUNTS); ``steps``: names from STEPS (default all);
+    ``jobs``: processes: above 1 the (step, sample count) pairs run in that many new processes at once,
+    sharing numba's cache (kernels/_numbacache.py: no two compile the same kernel), this process only
+    waiting for them. Reports each step and each kernel compiled to ``stream`` (default stderr); returns
     {"compiled": kernels compiled, "seconds": wall time, "steps": [(step, samples, compiled, seconds)]}.
+    A complete run (every step and sample count) leaves ``warm_marker()`` in the cache folder.
     """
     from . import config
 
@@ -321,46 +404,77 @@ def warmup(samples=None, steps=None, stream=None) -> dict:
     for s in steps:
         if s not in names:
             raise ValueError(f"steps: got {s!r}, expected some of {names}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs: got {jobs!r}, expected an integer >= 1")
+    pairs = [(name, s) for name in names if name in steps for s in samples]
+    jobs = min(jobs, len(pairs))
     out = stream if stream is not None else sys.stderr
     out.write(
         f"glyphmask warmup: {', '.join(steps)} at {' and '.join(map(str, samples))} samples "
-        f"(numba cache: {cache_dir()})\n"
+        f"(numba cache: {cache_dir()}" + (f"; {jobs} processes)\n" if jobs > 1 else ")\n")
     )
     out.flush()
     t0 = time.perf_counter()
     report = []
-    with compile_progress(out, "glyphmask warmup", announce=False, summary=False) as progress:
-        for name, fn in STEPS:
-            if name not in steps:
-                continue
-            for s in samples:
-                before, t = progress.compiled, time.perf_counter()
-                fn(s)
-                k, dt = progress.compiled - before, time.perf_counter() - t
-                report.append((name, s, k, dt))
-                out.write(
-                    f"  {name} {s} samples: "
-                    + (f"compiled {k} kernels in {dt:.1f} s\n" if k else f"nothing to compile ({dt:.2f} s)\n")
-                )
-                out.flush()
-    total = time.perf_counter() - t0
-    if progress.compiled:
+
+    def said(name, s, k, dt) -> None:
+        report.append((name, s, k, dt))
         out.write(
-            f"glyphmask warmup: compiled {progress.compiled} kernels in {total:.1f} s; later runs load "
-            "them from the cache\n"
+            f"  {name} {s} samples: "
+            + (f"compiled {k} kernels in {dt:.1f} s\n" if k else f"nothing to compile ({dt:.2f} s)\n")
+        )
+        out.flush()
+
+    if jobs > 1:
+        compiled = _parallel(pairs, jobs, out is sys.stderr, said)
+    else:
+        with compile_progress(out, "glyphmask warmup", announce=False, summary=False) as progress:
+            for name, s in pairs:
+                before, t = progress.compiled, time.perf_counter()
+                dict(STEPS)[name](s)
+                said(name, s, progress.compiled - before, time.perf_counter() - t)
+        compiled = progress.compiled
+    total = time.perf_counter() - t0
+    if set(steps) == set(names) and set(samples) == set(config.SAMPLE_COUNTS) and cache_dir():
+        try:
+            with open(warm_marker(), "w") as fh:
+                fh.write(f"{time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())} {compiled} compiled\n")
+        except OSError:  # a read-only cache: nothing was written there either
+            pass
+    if compiled:
+        out.write(
+            f"glyphmask warmup: compiled {compiled} kernels in {total:.1f} s; later runs load them from the cache\n"
         )
     else:
         out.write(f"glyphmask warmup: nothing to compile, every kernel is in the cache ({total:.1f} s)\n")
     out.flush()
-    return {"compiled": progress.compiled, "seconds": total, "steps": report}
+    return {"compiled": compiled, "seconds": total, "steps": report}
+
+
+def _parallel(pairs, jobs: int, live: bool, said) -> int:
+    """Run (step, samples) pairs in ``jobs`` new processes ("spawn": no state copied from this one, which need
+    not even have imported numba); the number of kernels compiled."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    order = sorted(pairs, key=lambda p: (p[1], _JOB_ORDER.index(p[0]) if p[0] in _JOB_ORDER else len(_JOB_ORDER)))
+    compiled = 0
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(_job, name, s, live): (name, s) for name, s in order}
+        for fut in as_completed(futures):
+            name, s = futures[fut]
+            k, dt, _ = fut.result()  # a step's error is raised here, in the caller
+            compiled += k
+            said(name, s, k, dt)
+    return compiled
 
 
 # -- command line ------------------------------------------------------------------------------------------
 
 
 def warmup_command(args) -> int:
-    """``glyphmask warmup [--samples N ...] [--only STEP ...]``."""
-    warmup(args.samples, args.only)
+    """``glyphmask warmup [--samples N ...] [--only STEP ...] [--jobs N]``."""
+    warmup(args.samples, args.only, jobs=args.jobs or default_jobs())
     return 0
 
 
@@ -382,6 +496,12 @@ def add_warmup_subcommand(subparsers) -> None:
         nargs="+",
         choices=[s for s, _ in STEPS],
         default=None,
-        help="only these paths (default: fill, text and scene)",
+        help="only these paths (default: all)",
+    )
+    w.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="processes compiling at once (default: one per CPU core)",
     )
     w.set_defaults(run=warmup_command)

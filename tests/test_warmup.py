@@ -2,18 +2,23 @@
 warmup compiles ahead of time."""
 
 import io
+import json
 import os
 import re
 import shutil
 import signal
 import subprocess
 import sys
+import textwrap
 import time
+import urllib.error
+import urllib.parse
 import urllib.request
+from pathlib import Path
 
 import numba
 import numpy as np
-from live_server import ROOT, free_port
+from live_server import ROOT, free_port, running_server
 
 from glyphmask.warmup import cache_dir, compile_progress, reports_compiles
 
@@ -131,6 +136,8 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
     dropped = list(cache.glob("*/layout._place-*"))
     for p in dropped:
         p.unlink()
+    for p in cache.glob("glyphmask-warm-*"):  # no longer complete
+        p.unlink()
     port, log = free_port(), tmp_path / "serve.log"
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), GLYPHMASK_COMPILE_PROGRESS="1")
     with open(log, "wb") as fh:  # a file, not a pipe: nothing blocks or is lost before it is read
@@ -160,7 +167,108 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
                 proc.wait()
     out = log.read_text(errors="replace")
     before, after = out.split("Started parent process", 1)  # uvicorn's line as it starts the workers
-    assert before.count("glyphmask serve: compiling kernels (first run only; numba caches them in") == 1, out
-    assert re.search(r"^  \[\d+\] compiling layout\._place \.\.\. \d+\.\d s$", before, re.M), out
-    assert "glyphmask serve: compiled " in before
-    assert "compiling" not in after, out  # the workers loaded the kernels from the cache
+    assert before.count("glyphmask warmup: ") >= 2, out  # the parallel warm-up: what it runs, what it compiled
+    # once, by one of its processes (the others wait for it: kernels/_numbacache.py), reported as it ends
+    assert len(re.findall(r"^  \[\w+ \d+\] compiled layout\._place \.\.\. \d+\.\d s$", before, re.M)) == 1, out
+    assert "compiling" not in after and "compiled" not in after, out  # the workers loaded the kernels
+
+
+def test_processes_missing_one_kernel_compile_it_once(tmp_path):
+    # Two processes on one empty cache call the same kernel; the first holds its compile lock while it compiles
+    # (stretched by a sleeping compile listener), the second waits and loads it: one compile, not two.
+    (tmp_path / "kern.py").write_text(
+        textwrap.dedent(
+            """
+            import sys, time
+            from numba.core import event
+            from glyphmask.kernels._jit import jit
+
+            @jit
+            def twice(x):
+                return 2 * x
+
+            class Slow(event.Listener):
+                def on_start(self, ev):
+                    print("compiling", flush=True)
+                    time.sleep(float(sys.argv[1]))
+                def on_end(self, ev):
+                    pass
+
+            compiled = []
+            event.register("numba:compile", Slow())
+            event.register("numba:compile", type("L", (event.Listener,), {
+                "on_start": lambda self, ev: compiled.append(1), "on_end": lambda self, ev: None})())
+            assert twice(21) == 42
+            print("compiled", len(compiled), flush=True)
+            """
+        )
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=f"{ROOT}{os.pathsep}{tmp_path}")
+    first = subprocess.Popen(
+        [sys.executable, str(tmp_path / "kern.py"), "3"], env=env, stdout=subprocess.PIPE, text=True
+    )
+    assert first.stdout.readline().strip() == "compiling"  # it holds the lock now
+    second = subprocess.run(
+        [sys.executable, str(tmp_path / "kern.py"), "0"], env=env, capture_output=True, text=True, timeout=120
+    )
+    out, _ = first.communicate(timeout=120)
+    assert first.returncode == 0 and second.returncode == 0, second.stderr
+    assert out.strip().splitlines()[-1] == "compiled 1"
+    assert second.stdout.strip().splitlines() == ["compiled 0"], second.stdout  # waited, then loaded
+
+
+#: The first request of each kind (issue 22): (what, method, path, JSON body).
+FIRST_REQUESTS = [
+    ("default font", "GET", "/v1/text?text=Hello", None),
+    ("a variable font off its default", "GET", "/v1/text?text=Hello&font=InterVariable&variations=wght%3D700", None),
+    ("a CFF font", "GET", "/v1/text?text=Hello&font=Cantarell-Regular", None),
+    ("Arabic", "GET", "/v1/text?" + urllib.parse.urlencode({"text": "مرحبا بالعالم"}), None),
+    ("an emoji", "GET", "/v1/text?" + urllib.parse.urlencode({"text": "Hi \U0001f600"}), None),
+    ("outline text", "GET", "/v1/text?text=Hello&stroke_width=1.5&stroke_color=%23f00", None),
+    ("WebP at 64 samples", "GET", "/v1/text?text=Hello&format=webp&samples=64", None),
+    (
+        "a scene with triangles, lines and an even-odd path",
+        "POST",
+        "/v1/scene",
+        {
+            "width": 48,
+            "height": 48,
+            "items": [
+                {"type": "triangles", "points": [[[2, 2], [30, 4], [6, 28]], [[34, 2], [46, 30], [30, 30]]]},
+                {"type": "lines", "segments": [[[2, 40], [46, 44]], [[2, 46], [46, 34]]], "width": 2, "cap": "round"},
+                {"type": "path", "d": "M4 4H40V40H4Z M10 10H30V30H10Z", "fill_rule": "evenodd", "color": "#2060c0"},
+            ],
+        },
+    ),
+]
+
+
+def test_first_request_of_each_kind_on_an_empty_cache(tmp_path):
+    # glyphmask serve on an empty kernel cache reports ready only once every kernel a request can reach is
+    # compiled (in parallel processes), so the first request of each kind answers 200 and compiles nothing.
+    # It shares its compile with the rest of the suite: on a fresh machine (CI) the suite's cache folder is
+    # still empty when this runs (tests/conftest.py runs it first) and the later tests load what it compiled;
+    # elsewhere it compiles into an empty folder of its own.
+    suite = Path(cache_dir())
+    shared = bool(cache_dir()) and not (suite.is_dir() and any(suite.rglob("*.nbi")))
+    cache = suite if shared else tmp_path / "numba-cache"
+    env = {"NUMBA_CACHE_DIR": str(cache), "GLYPHMASK_COMPILE_PROGRESS": "1"}
+    with running_server(env=env, start_timeout=1200) as (port, proc):
+        answers = []
+        for what, method, path, body in FIRST_REQUESTS:
+            data = json.dumps(body).encode() if body is not None else None
+            req = urllib.request.Request(f"http://127.0.0.1:{port}{path}", data=data, method=method)
+            req.add_header("content-type", "application/json")
+            t = time.perf_counter()
+            try:
+                with urllib.request.urlopen(req, timeout=60) as r:
+                    answers.append((what, r.status, r.headers["content-type"], time.perf_counter() - t))
+            except urllib.error.HTTPError as e:
+                answers.append((what, e.code, e.read().decode(errors="replace"), time.perf_counter() - t))
+        proc.send_signal(signal.SIGINT)
+        log = proc.stdout.read().decode(errors="replace")  # to EOF: the server has stopped
+    assert [a[:2] for a in answers] == [(a[0], 200) for a in answers], (answers, log)
+    assert "glyphmask warmup: compiled " in log, log  # the cache was empty: the kernels compiled before ready
+    ready = log.index("Application startup complete")
+    assert "compil" not in log[ready:], log[ready:]  # no request compiled a kernel
+    print("\nfirst requests:", ", ".join(f"{a[0]} {a[3]:.2f} s" for a in answers))

@@ -14,6 +14,10 @@ helper is then compiled once per literal combination as well as for int64 (the g
 
 import numba
 
+from . import _numbacache
+
+_numbacache.install()  # several processes may share the cache: parallel warm-up, serve --workers N
+
 jit = numba.njit(nogil=True, cache=True)
 jit_inline = numba.njit(nogil=True, cache=True, inline="always")
 

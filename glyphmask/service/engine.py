@@ -485,43 +485,76 @@ class Engine:
             rows.append((c.name, s.hits, s.misses, s.evictions, s.entries, s.bytes, s.max_bytes or 0))
         return rows
 
-    def warm_up(self) -> None:
-        """Compile (or load from numba's cache) every kernel a request can reach, before serving; read the
-        served colour fonts' tables (Noto Color Emoji: 1.6 s of fontTools, not on a request's path)."""
+    def warm_requests(self, samples: int = 16) -> list[str]:
+        """GET /v1/text query strings that together reach every text kernel a request can: every format, every
+        served font (a variable one also at a non-default location: gvar), bidi and complex scripts, colour
+        emoji, outline text, the compositing options (background, linear light, gamma, translucent colour)."""
+        q = urllib.parse.urlencode
+        base = {"samples": samples}
+        reqs = [{"text": "Hi", "format": fmt} for fmt in MEDIA_TYPES]
+        for served in self.fonts.fonts:
+            reqs.append({"text": "Hamburg 0123", "font": served.name})
+            if served.font.axes:  # gvar deltas (TrueType) or blended CFF2 charstrings
+                far = ",".join(f"{a.tag}={a.max if a.max != a.default else a.min:g}" for a in served.font.axes)
+                reqs.append({"text": "Hamburg 0123", "font": served.name, "variations": far})
+        reqs += [
+            {"text": "Hello مرحبا (123) שלום!\nनमस्ते", "max_width": 90, "align": "center"},  # bidi, fallbacks
+            {"text": "\u2067abc\u2069 \u202bdef\u202c", "direction": "rtl"},
+            {"text": "Hi \U0001f600\U0001f44d\U0001f3fd", "size": 20},  # colour glyphs (emoji font fallback)
+            {"text": "Hi", "stroke_width": 1},
+            {"text": "Hi", "stroke_width": 1.5, "stroke_color": "#f00", "background": "#fff"},
+            {"text": "Hi", "color": "#1a4d80c0", "background": "#fff", "linear": "true", "gamma": 1.6},
+            {"text": "Hi", "color": "#1a4d80c0", "linear": "true", "letter_spacing": 0.5, "padding": 2},
+            {"text": "Wq", "size": 300},  # large glyphs
+        ]
+        return [q({**base, **r}) for r in reqs]
+
+    def warm_up(self, samples: tuple[int, ...] = (16, 64)) -> None:
+        """Compile (or load from numba's cache) every kernel a request can reach, before serving: the text
+        requests of ``warm_requests`` and scenes of every item type, compositing and edge-mask mode, at every
+        sample count in ``samples``; read the served colour fonts' tables (Noto Color Emoji: 1.6 s of
+        fontTools, not on a request's path). ``glyphmask warmup`` runs it too (its "service" step), in
+        several processes, so that ``glyphmask serve`` on an empty cache compiles on every core."""
         for served in self.fonts.fonts:
             try:
                 colorglyphs.warm(served.font)
             except FontError as e:  # its colour glyphs are drawn from outlines (and reported) instead
                 log.warning("font %s: colour tables unreadable: %s", served.name, e)
-        for samples in (16, 64):
-            for fmt in MEDIA_TYPES:
-                self.render_text(self.prepare_text({"text": "Hi", "samples": samples, "format": fmt}))
-            self.render_text(
-                self.prepare_text({"text": "Hi", "samples": samples, "stroke_width": 1, "stroke_color": "#f00"})
-            )
+        for n in samples:
+            for qs in self.warm_requests(n):
+                try:
+                    self.render_text(self.prepare_text(parse_text_query(qs)))
+                except ServiceError as e:  # a served font that cannot draw it: nothing more to compile there
+                    log.info("warm-up request %s: %s", qs, e.detail)
         items = [
             {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]]},
+            {"type": "triangle", "points": [[1, 0], [4, 3], [0, 4]], "color": "#2060c080"},
+            {
+                "type": "triangles",
+                "points": [[[0, 0], [3, 0], [0, 3]], [[1, 1], [4, 2], [2, 4]]],
+                "colors": ["#f00", "#00f8"],
+            },
             {"type": "mesh", "vertices": [[0, 0], [4, 0], [0, 4]], "triangles": [[0, 1, 2]], "colors": ["#f00"]},
+            {"type": "mesh", "vertices": [[0, 0], [4, 0], [4, 4], [0, 4]], "triangles": [[0, 1, 2], [0, 2, 3]]},
             {"type": "line", "from": [0, 0], "to": [4, 4], "width": 1, "cap": "round"},
+            {"type": "line", "from": [0, 3], "to": [4, 1], "width": 0.5, "cap": "butt", "color": "#fff8"},
+            {"type": "lines", "segments": [[[0, 1], [4, 2]], [[1, 4], [3, 0]]], "widths": [1, 2], "cap": "square"},
             {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 0.5, "join": "round"},
-            {"type": "path", "d": "M0 0H2V2Z", "fill_rule": "evenodd"},
+            {"type": "polyline", "points": [[0, 0], [3, 1], [1, 3]], "width": 1, "join": "miter", "closed": True},
+            {"type": "path", "d": "M0 0H4V4H0Z M1 1H3V3H1Z", "fill_rule": "evenodd"},
+            {"type": "path", "d": "M0 0Q4 0 4 4C2 4 0 2 0 0Z", "color": "#0808"},
             {"type": "text", "text": "a", "size": 4},
         ]
-        try:  # every kernel variant a scene can select: samples x compositing x edge masks
-            for samples in (16, 64):
+        try:  # every kernel variant a scene can select: samples x compositing x edge masks x background
+            for n in samples:
                 for comp in ("source-over", "samples"):
                     for em in ("table", "exact"):
-                        scene = self.load_scene(
-                            {
-                                "width": 4,
-                                "height": 4,
-                                "samples": samples,
-                                "compositing": comp,
-                                "edge_masks": em,
-                                "items": items,
-                            }
-                        )
-                        self.render_scene(scene, "png")
+                        for background in (None, "#fff"):
+                            scene = {"width": 6, "height": 6, "samples": n, "compositing": comp, "edge_masks": em}
+                            if background:
+                                scene["background"] = background
+                            for fmt in MEDIA_TYPES:
+                                self.render_scene(self.load_scene({**scene, "items": items}), fmt)
         except ServiceError as e:
             log.warning("scene warm-up failed, /v1/scene may be slow or unavailable: %s", e.detail)
 

@@ -11,23 +11,23 @@ uvicorn has no timeout for a client that sends its request line and headers
 slowly: behind the internet, run a proxy that buffers requests (nginx:
 ``client_header_timeout``, ``client_body_timeout``, ``proxy_request_buffering on``).
 
-Kernels: every worker loads the fonts and warms the kernels before it serves
-(``Engine.warm_up``). With one worker that happens in this process, where the
-command line reports any compilation (first run only, glyphmask.warmup). With
-``--workers N`` the workers are new processes that would each compile the same
-kernels at once, silently; so first one child process warms them, reporting
-its compilations, and the workers then load them from numba's cache.
+Kernels: no request waits for a compile. /healthz answers 503 ``starting``
+until every kernel a request can reach is loaded (``Engine.warm_up``, in each
+worker, from numba's cache). On a cache that a complete ``glyphmask warmup``
+has not filled (``glyphmask.warmup.is_warm``), this process first runs that
+warm-up in one new process per CPU core, which compile on every core and
+report each kernel (first run only), before uvicorn starts; the workers then
+load the kernels. Why ready-when-all-compiled rather than serving some kinds
+early: see docs/deploy.md ("Start-up").
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import subprocess
 import sys
 
-__all__ = ["run", "serve_command", "add_serve_subcommand", "warm_kernels", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
+__all__ = ["run", "serve_command", "add_serve_subcommand", "warm_before_serving", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
 
 KEEP_ALIVE_S = 5
 MAX_CONNECTIONS = 1000
@@ -41,39 +41,38 @@ def _bad_request(msg: str) -> bytes:
     )
 
 
-try:  # uvicorn's httptools protocol, answering malformed requests in the service's JSON error form
-    from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+def _json_error_protocol():
+    """uvicorn's httptools protocol, answering malformed requests in the service's JSON error form; None without
+    httptools (uvicorn's own protocol and its plain-text 400). Imported when serving, not with the CLI."""
+    try:
+        from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+    except ImportError:
+        return None
 
     class JSONErrorHttpTools(HttpToolsProtocol):
         def send_400_response(self, msg: str) -> None:
             self.transport.write(_bad_request(msg))
             self.transport.close()
-except ImportError:  # no httptools (or no uvicorn): uvicorn's own protocol and its plain-text 400
-    JSONErrorHttpTools = None  # type: ignore[assignment,misc]
+
+    return JSONErrorHttpTools
 
 
-def warm_kernels() -> None:
-    """What each worker's start-up does (fonts from the environment's settings, ``Engine.warm_up``), reporting
-    compilations on stderr as ``glyphmask serve`` does (first run only; see glyphmask.warmup)."""
-    from glyphmask.warmup import compile_progress, reports_compiles
+def warm_before_serving() -> None:
+    """Compile every kernel ``Engine.warm_up`` reaches (and the library's warm-up, glyphmask.warmup) in one
+    process per CPU core, unless a complete warm-up already filled the cache; compilations are reported on
+    stderr (GLYPHMASK_COMPILE_PROGRESS=0: silent). A failure is reported and left to the workers' own
+    warm-up (each compiles what it misses; the cache's compile locks keep them from compiling one kernel
+    twice)."""
+    from glyphmask.warmup import default_jobs, is_warm, reports_compiles, warmup
 
-    from .engine import Engine
-    from .settings import Settings
-
-    with compile_progress(label="glyphmask serve") if reports_compiles("serve") else contextlib.nullcontext():
-        Engine(Settings.from_env()).warm_up()
-
-
-def _warm_before_workers(workers: int) -> None:
-    """Compile the kernels once, in a child process (so that this supervisor does not keep them in memory),
-    before ``workers`` processes start and load them from the cache."""
-    r = subprocess.run(
-        [sys.executable, "-c", f"from {__package__}.serve import warm_kernels; warm_kernels()"], env=dict(os.environ)
-    )
-    if r.returncode:
+    if is_warm():
+        return
+    stream = sys.stderr if reports_compiles("serve") else open(os.devnull, "w")
+    try:
+        warmup(jobs=default_jobs(), stream=stream)
+    except Exception as e:  # noqa: BLE001 - the service can still start: its own warm-up compiles
         print(
-            f"glyphmask serve: warming the kernels before {workers} workers failed (exit status {r.returncode}); "
-            "each worker compiles what it needs",
+            f"glyphmask serve: the parallel warm-up failed ({type(e).__name__}: {e}); each worker compiles what it needs",
             file=sys.stderr,
             flush=True,
         )
@@ -101,7 +100,7 @@ def run(
         import tempfile
 
         os.environ.setdefault("GLYPHMASK_METRICS_DIR", tempfile.mkdtemp(prefix="glyphmask-metrics-"))
-        _warm_before_workers(workers)
+    warm_before_serving()
     uvicorn.run(
         "glyphmask.service.app:app",
         host=host,
@@ -109,7 +108,7 @@ def run(
         workers=workers,
         log_level=log_level,
         access_log=False,  # /metrics counts requests; a log line each would cost more than a cached render
-        http=JSONErrorHttpTools or "auto",
+        http=_json_error_protocol() or "auto",
         timeout_keep_alive=KEEP_ALIVE_S,
         limit_concurrency=MAX_CONNECTIONS,
     )
