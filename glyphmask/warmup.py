@@ -359,22 +359,21 @@ def _job(name: str, samples: int, live: bool) -> tuple[int, float, list[str]]:
 
 
 def warm_marker() -> str:
-    """The file a complete warm-up leaves in the cache folder: named for the package's sources, numba's
-    version and this CPU, so that it says "everything is cached" only for what would load from there."""
-    import numba
-    from numba.core import config as nconfig
+    """The file a complete warm-up leaves in the cache folder, named for what numba keys its cache on besides
+    each function (its version; the CPU name and features, or NUMBA_CPU_NAME / NUMBA_CPU_FEATURES), the
+    package's sources and bounds checking: it says "everything is cached" only for what would load from
+    there. Computed without importing numba (a ``serve --workers N`` supervisor never loads it)."""
+    import hashlib
+    from importlib import metadata
+
+    import llvmlite.binding as ll
 
     from . import _env
 
-    try:
-        import llvmlite.binding as ll
-
-        cpu = f"{ll.get_host_cpu_name()}-{ll.get_host_cpu_features().flatten()}"
-    except Exception:  # noqa: BLE001 - an unknown CPU: a marker that never matches another machine
-        cpu = os.uname().machine if hasattr(os, "uname") else "cpu"
-    key = f"{_env.source_digest()}-{numba.__version__}-{cpu}-{nconfig.BOUNDSCHECK}"
-    import hashlib
-
+    env = os.environ
+    cpu = env.get("NUMBA_CPU_NAME") or ll.get_host_cpu_name()
+    features = env["NUMBA_CPU_FEATURES"] if "NUMBA_CPU_FEATURES" in env else ll.get_host_cpu_features().flatten()
+    key = "-".join((_env.source_digest(), metadata.version("numba"), cpu, features, env.get("NUMBA_BOUNDSCHECK", "")))
     return os.path.join(cache_dir(), f"glyphmask-warm-{hashlib.blake2b(key.encode(), digest_size=8).hexdigest()}")
 
 

@@ -133,3 +133,16 @@ def test_bench_lines_runs_and_reference_is_exact(tmp_path):
         f"1k-hair-butt-opaque/{p}" for p in ("gm-exact", "gm-table", "skia", "tiny-skia")
     }
     assert "| 1k-round-alpha | 1000 | gm-exact |" in (tmp_path / "results.md").read_text()
+
+
+def test_bench_startup_quick_runs_end_to_end(tmp_path):
+    # --quick: part 1 on the suite's (warm) cache, one fresh process per case in part 2.
+    assert _cli(["bench", "startup", "--quick", "--reps", "1", "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    first = data["first_run"]
+    assert first["empty_cache"] is False and first["healthz_s"] > 0
+    assert [r["status"] for r in first["first_requests"]] == [200] * len(first["first_requests"])
+    cases = {r["case"] for r in data["new_process"]["rows"]}
+    assert {"import + first render_text('Hello')", "glyphmask text Hello -o h.png"} <= cases
+    assert any(c.startswith("Pillow script") for c in cases)
+    assert "## New process, warm cache" in (tmp_path / "results.md").read_text()
