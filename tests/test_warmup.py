@@ -129,8 +129,9 @@ def test_full_warmup_then_nothing_to_compile(tmp_path):
 
 
 def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
-    # The suite's cache, less one kernel every worker's warm-up reaches (layout._place): that kernel must be
-    # compiled, reported, once, before the workers start (each worker used to compile it again, silently).
+    # The suite's cache, less one kernel every worker's warm-up reaches (layout._place, all its signatures):
+    # each signature must be compiled, reported, once, before the workers start (each worker used to compile
+    # them again, silently), though several warm-up processes reach it.
     cache = tmp_path / "numba-cache"
     shutil.copytree(cache_dir(), cache)
     dropped = list(cache.glob("*/layout._place-*"))
@@ -168,8 +169,11 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
     out = log.read_text(errors="replace")
     before, after = out.split("Started parent process", 1)  # uvicorn's line as it starts the workers
     assert before.count("glyphmask warmup: ") >= 2, out  # the parallel warm-up: what it runs, what it compiled
-    # once, by one of its processes (the others wait for it: kernels/_numbacache.py), reported as it ends
-    assert len(re.findall(r"^  \[\w+ \d+\] compiled layout\._place \.\.\. \d+\.\d s$", before, re.M)) == 1, out
+    # once per signature (one machine-code file each), by one of its processes (the others wait for it:
+    # kernels/_numbacache.py), reported as it ends
+    signatures = sum(p.suffix == ".nbc" for p in dropped)
+    assert signatures >= 1 and len(list(cache.glob("*/layout._place-*.nbc"))) == signatures
+    assert len(re.findall(r"^  \[\w+ \d+\] compiled layout\._place \.\.\. \d+\.\d s$", before, re.M)) == signatures, out
     assert "compiling" not in after and "compiled" not in after, out  # the workers loaded the kernels
 
 

@@ -23,7 +23,6 @@ early: see docs/deploy.md ("Start-up").
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 
@@ -33,27 +32,13 @@ KEEP_ALIVE_S = 5
 MAX_CONNECTIONS = 1000
 
 
-def _bad_request(msg: str) -> bytes:
-    body = json.dumps({"error": "bad_request", "detail": f"request: {msg} (malformed HTTP)"}).encode()
-    return (
-        b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/json\r\nconnection: close\r\n"
-        b"content-length: " + str(len(body)).encode() + b"\r\n\r\n" + body
-    )
-
-
 def _json_error_protocol():
-    """uvicorn's httptools protocol, answering malformed requests in the service's JSON error form; None without
-    httptools (uvicorn's own protocol and its plain-text 400). Imported when serving, not with the CLI."""
+    """The JSON-error httptools protocol (glyphmask.service.protocol); None without httptools (uvicorn's own
+    protocol and its plain-text 400)."""
     try:
-        from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+        from .protocol import JSONErrorHttpTools
     except ImportError:
         return None
-
-    class JSONErrorHttpTools(HttpToolsProtocol):
-        def send_400_response(self, msg: str) -> None:
-            self.transport.write(_bad_request(msg))
-            self.transport.close()
-
     return JSONErrorHttpTools
 
 
