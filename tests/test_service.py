@@ -360,6 +360,42 @@ def test_render_timeout_is_503():
         assert c.get("/healthz").status_code == 200  # the loop was never blocked
 
 
+def test_render_timeout_while_a_kernel_compiles_says_so(monkeypatch):
+    # A render that reaches a kernel not compiled yet (a new one here, its compile stretched past the render
+    # timeout by a sleeping compile listener) answers 503 kernel_compiling with a Retry-After, not "ask for a
+    # smaller image"; once the compile has ended the same request renders.
+    import time
+
+    import numba
+    from numba.core import event
+
+    @numba.njit(cache=False)
+    def fresh(x):
+        return x + 1
+
+    class Slow(event.Listener):
+        def on_start(self, ev):
+            time.sleep(2.5)
+
+        def on_end(self, ev):
+            pass
+
+    with TestClient(create_app(Settings(render_timeout=1.0))) as c:
+        render = engine_module.Engine.render_text
+        monkeypatch.setattr(engine_module.Engine, "render_text", lambda self, p: (fresh(1), render(self, p))[1])
+        slow = Slow()
+        event.register("numba:compile", slow)
+        try:
+            r = c.get("/v1/text", params={"text": "first of its kind"})
+        finally:
+            event.unregister("numba:compile", slow)
+        d = error(r, 503, "kernel_compiling")
+        assert r.headers["retry-after"] == "5" and "compiled a kernel" in d and "glyphmask warmup" in d
+        while c.app.compiles.running:
+            time.sleep(0.05)
+        assert c.get("/v1/text", params={"text": "first of its kind"}).status_code == 200
+
+
 # -- bad input ----------------------------------------------------------------------------
 
 BAD_TEXT = [

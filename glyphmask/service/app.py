@@ -27,6 +27,7 @@ from typing import Any, Callable
 from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, PlainTextResponse
+from numba.core import event
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import Request
 
@@ -69,6 +70,35 @@ def _json_body(code: str, detail: str) -> bytes:
 
 class _ClientGone(Exception):
     """The client disconnected while its request waited: nothing to answer."""
+
+
+class _Compiles(event.Listener):
+    """numba compilations in this process ("numba:compile" events fire on a cache miss only): how many run now
+    and how many have started. Ready means every kernel a request reaches is loaded (Engine.warm_up), so none
+    should compile on a request's path; where one still does (a kind the warm-up missed, a cache emptied under
+    a running server), a render that times out meanwhile answers 503 ``kernel_compiling`` with Retry-After,
+    not "ask for a smaller image": the compile goes on, and the retry loads the kernel."""
+
+    def __init__(self):
+        self.running = self.started = 0
+        self._lock = threading.Lock()
+
+    def on_start(self, ev) -> None:
+        with self._lock:
+            self.running += 1
+            self.started += 1
+
+    def on_end(self, ev) -> None:
+        with self._lock:
+            self.running -= 1
+
+    def during(self, started: int) -> bool:
+        """Whether a kernel compiled since ``started`` (an earlier ``self.started``) or compiles now."""
+        return bool(self.running) or self.started != started
+
+
+_COMPILES = _Compiles()
+event.register("numba:compile", _COMPILES)
 
 
 # -- renders: a bounded pool whose slots are held by running renders ---------------------------------------
@@ -221,6 +251,7 @@ class GlyphmaskApp(FastAPI):
         self.metrics = Metrics(os.environ.get("GLYPHMASK_METRICS_DIR") or None, lambda: _gauges(self))
         self.engine: Engine | None = None
         self.pool = RenderPool(settings.threads)
+        self.compiles = _COMPILES
         self._start_lock = threading.Lock()
 
     # -- start-up ----------------------------------------------------------------------------------------
@@ -297,6 +328,7 @@ class GlyphmaskApp(FastAPI):
     async def _render_route(self, scope, receive, send) -> None:
         method, path = scope["method"], scope["path"]
         loop = asyncio.get_running_loop()
+        compiles = self.compiles.started
         try:
             if method not in RENDER_ROUTES[path]:
                 allow = ", ".join(RENDER_ROUTES[path])
@@ -328,15 +360,17 @@ class GlyphmaskApp(FastAPI):
         except TimeoutError:
             self.metrics.inc("glyphmask_render_timeouts_total")
             t = self.settings.render_timeout
-            await _send(
-                send,
-                503,
-                _json_body(
-                    "render_timeout",
-                    f"render: took longer than the {t:g} s allowed; ask for a smaller image or fewer items",
-                ),
-                {"content-type": "application/json", "retry-after": "1"},
-            )
+            if self.compiles.during(compiles):
+                code, retry = "kernel_compiling", "5"
+                detail = (
+                    f"render: took longer than the {t:g} s allowed while this server compiled a kernel (the first "
+                    "request of its kind on an empty kernel cache; 'glyphmask warmup' compiles them ahead of "
+                    "time); retry in a few seconds"
+                )
+            else:
+                code, retry = "render_timeout", "1"
+                detail = f"render: took longer than the {t:g} s allowed; ask for a smaller image or fewer items"
+            await _send(send, 503, _json_body(code, detail), {"content-type": "application/json", "retry-after": retry})
 
     async def _body(self, scope, receive) -> bytes:
         limit = self.settings.max_body_bytes
