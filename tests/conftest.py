@@ -1,8 +1,26 @@
 """Suite-wide collection order: the empty-cache server test first (tests/test_warmup.py), so that on a fresh
 machine its parallel compile of every kernel, on every core, is the suite's compile and the other tests load
-the kernels from the cache instead of compiling them one by one."""
+the kernels from the cache instead of compiling them one by one.
+
+Whether the suite's cache folder is empty is decided here, as pytest loads this file and before it collects
+the test modules: collecting them already compiles a few kernels (module-level renders)."""
+
+from pathlib import Path
+
+import pytest
+
+from glyphmask.warmup import cache_dir
 
 FIRST = ("test_warmup.py::test_first_request_of_each_kind_on_an_empty_cache",)
+
+_SUITE_CACHE = Path(cache_dir()) if cache_dir() else None
+_EMPTY_AT_START = _SUITE_CACHE is not None and not (_SUITE_CACHE.is_dir() and any(_SUITE_CACHE.rglob("*.nbi")))
+
+
+@pytest.fixture(scope="session")
+def empty_suite_cache() -> Path | None:
+    """The suite's numba cache folder if it was empty when this session started (a fresh machine), else None."""
+    return _SUITE_CACHE if _EMPTY_AT_START else None
 
 
 def pytest_collection_modifyitems(session, config, items):

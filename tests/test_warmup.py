@@ -14,7 +14,6 @@ import time
 import urllib.error
 import urllib.parse
 import urllib.request
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -247,15 +246,14 @@ FIRST_REQUESTS = [
 ]
 
 
-def test_first_request_of_each_kind_on_an_empty_cache(tmp_path):
+def test_first_request_of_each_kind_on_an_empty_cache(tmp_path, empty_suite_cache):
     # glyphmask serve on an empty kernel cache reports ready only once every kernel a request can reach is
     # compiled (in parallel processes), so the first request of each kind answers 200 and compiles nothing.
-    # It shares its compile with the rest of the suite: on a fresh machine (CI) the suite's cache folder is
-    # still empty when this runs (tests/conftest.py runs it first) and the later tests load what it compiled;
-    # elsewhere it compiles into an empty folder of its own.
-    suite = Path(cache_dir())
-    shared = bool(cache_dir()) and not (suite.is_dir() and any(suite.rglob("*.nbi")))
-    cache = suite if shared else tmp_path / "numba-cache"
+    # It shares its compile with the rest of the suite: on a fresh machine (CI) the suite's cache folder was
+    # empty as the session started (tests/conftest.py; it runs this test first, after a collection that
+    # compiles a few glyf kernels) and the later tests load what it compiled; elsewhere it compiles into an
+    # empty folder of its own.
+    cache = empty_suite_cache or tmp_path / "numba-cache"
     env = {"NUMBA_CACHE_DIR": str(cache), "GLYPHMASK_COMPILE_PROGRESS": "1"}
     with running_server(env=env, start_timeout=1200) as (port, proc):
         answers = []
