@@ -109,16 +109,30 @@ class LRUCache:
         with _REGISTRY_LOCK:
             _REGISTRY[name] = self
 
-    def get(self, key: Hashable, default: Any = None) -> Any:
-        """The value for ``key`` (now most recently used), or ``default``; counts a hit or a miss."""
+    def get(self, key: Hashable, default: Any = None, *, count: bool = True) -> Any:
+        """The value for ``key`` (now most recently used), or ``default``; counts a hit or a miss unless
+        ``count`` is false (a cache of parts counts them itself, with :meth:`tally`)."""
         with self._lock:
             e = self._d.get(key, _MISSING)
             if e is _MISSING:
-                self.misses += 1
+                if count:
+                    self.misses += 1
                 return default
             self._d.move_to_end(key)
-            self.hits += 1
+            if count:
+                self.hits += 1
             return e[0]
+
+    def tally(self, hits: int = 0, misses: int = 0) -> None:
+        """Count hits and misses of the parts of entries (the glyph cache: glyphs of a strike)."""
+        with self._lock:
+            self.hits += int(hits)
+            self.misses += int(misses)
+
+    def values(self) -> list:
+        """The values held, least recently used first (a snapshot)."""
+        with self._lock:
+            return [v for v, _ in self._d.values()]
 
     def peek(self, key: Hashable, default: Any = None) -> Any:
         """Like :meth:`get` but counts nothing and leaves the order alone."""

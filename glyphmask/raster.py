@@ -14,7 +14,7 @@ from .kernels.fill import fill_nonzero, fill_paths, lane_offsets
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
-__all__ = ["fill_masks", "coverage", "fill", "fill_batch", "fill_packed", "FILL_RULES", "QUALITIES"]
+__all__ = ["fill_masks", "coverage", "fill", "fill_batch", "fill_packed", "fill_packed_into", "FILL_RULES", "QUALITIES"]
 
 FILL_RULES = ("nonzero", "evenodd")
 _MAX_SIDE = config.MAX_CANVAS_SIDE
@@ -347,6 +347,24 @@ def _masks(
         flat[a:b].reshape(h, w)
         for a, b, w, h in zip(out_off[:-1].tolist(), out_off[1:].tolist(), widths.tolist(), heights.tolist())
     ]
+
+
+def fill_packed_into(verbs, verb_off, points, point_off, widths, heights, mats, out_off, out, samples: int) -> None:
+    """fill_packed (non-zero) writing path g's masks into ``out[out_off[g] : out_off[g + 1]]`` (widths[g] *
+    heights[g] words, zeros beforehand): one fused kernel call into a caller's storage (the glyph cache's),
+    no array per path.
+
+    The outlines are trusted (a Font's glyph_outlines: consistent by construction); ``widths``, ``heights``
+    and ``out_off`` are int64 arrays, ``mats`` float64 (n, 6). Sizes are checked as fill_packed checks them,
+    points and matrices by the kernel.
+    """
+    if not widths.size:
+        return
+    wmax, hmax = int(widths.max()), int(heights.max())
+    if wmax > _MAX_SIDE or hmax > _MAX_SIDE or widths.min() < 1 or heights.min() < 1:
+        _check_sizes(np.stack([widths, heights], axis=1))  # raises, naming the size
+    px = int((widths * heights).max())
+    _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, out, False, samples, hmax, wmax, px, None)
 
 
 def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples: int) -> np.ndarray:

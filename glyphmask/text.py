@@ -127,21 +127,22 @@ class _Atlas:
         return t
 
     def fetch(self, font, gids: np.ndarray) -> None:
-        """Bring ``gids`` of ``font`` into the atlas: the missing ones from one get_many (one raster batch)."""
+        """Bring ``gids`` of ``font`` into the atlas: the missing ones from one glyph cache look-up (arrays)."""
         table = self.table(font)
         with self.lock:
             need = np.unique(gids[table[gids] < 0])
             if need.size:
-                self._append(
-                    table, need, self.cache.get_many(font, need.tolist(), self.size, self.samples, self.stroke)
-                )
+                self._append(table, need, self.cache.lookup(font, need, self.size, self.samples, self.stroke))
 
-    def _append(self, table, gids, rasters) -> None:
-        k = len(rasters)
-        mw = np.array([e.width for e in rasters], np.int64)
-        mh = np.array([e.height for e in rasters], np.int64)
+    def _append(self, table, gids, r) -> None:
+        """Slots for ``gids`` from their rasters ``r`` (cache.GlyphRasters): one gather, one pack."""
+        k = gids.size
+        mw, mh = r.width, r.height
         sizes = mw * mh
-        off = self.used + np.concatenate(([0], np.cumsum(sizes)[:-1]))
+        off = np.empty(k, np.int64)
+        off[0] = self.used
+        np.cumsum(sizes[:-1], out=off[1:])
+        off[1:] += self.used
         total = int(sizes.sum())
         n0, n1 = self.n, self.n + k
         if n1 > self.off.size:
@@ -154,15 +155,18 @@ class _Atlas:
         if self.used + total > data.size:
             data = np.zeros(max(2 * data.size, self.used + total), np.uint64)
             data[: self.used] = self.data[: self.used]
-        masks = np.concatenate([e.masks.reshape(-1) for e in rasters])
+        src = r.off - (off - self.used)  # where each glyph's masks start in r.data, less where they go here
+        if (src == src[0]).all():  # end to end in the cache (a batch rasterized together): one slice
+            masks = r.data[src[0] : src[0] + total]
+        else:
+            masks = r.data[np.repeat(src, sizes) + np.arange(total)]
         dst = data[self.used : self.used + total]
         if self.samples == 16:  # replays read one packed word per pixel instead of four texels
             pack_windows16(masks, off - self.used, mw, mh, dst)
         else:
             dst[:] = masks
         self.off[n0:n1], self.mw[n0:n1], self.mh[n0:n1] = off, mw, mh
-        self.left[n0:n1] = [e.left for e in rasters]
-        self.top[n0:n1] = [e.top for e in rasters]
+        self.left[n0:n1], self.top[n0:n1] = r.left, r.top
         self.data, self.used, self.n = data, self.used + total, n1
         table[gids] = np.arange(n0, n1, dtype=np.int32)  # last: readers see complete slots only
         self._count()

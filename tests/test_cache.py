@@ -4,6 +4,7 @@ import threading
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from glyphmask.cache import GlyphCache, glyph_placement
 from glyphmask.flatten import flatten
@@ -97,22 +98,56 @@ def test_clipped_at_canvas_edges():
     np.testing.assert_array_equal(clipped, full[10:22, 15:35])
 
 
-def test_lru_eviction_by_bytes_and_stats():
+def test_lru_eviction_by_strike_and_bytes_and_stats():
     gids = [FONT.glyph_id(c) for c in "abcdefgh"]
     probe = GlyphCache()
-    sizes = [e.nbytes for e in probe.get_many(FONT, gids, 30.0)]
-    budget = sum(sizes[:3]) + 10  # room for about three rasters
+    probe.get_many(FONT, gids, 31.0)
+    budget = int(2.5 * probe.stats().bytes)  # room for two strikes (one per size) of these glyphs
     cache = GlyphCache(max_bytes=budget)
-    cache.get_many(FONT, gids[:3], 30.0)
-    cache.get_many(FONT, gids[:1], 30.0)  # touch 'a': now most recent
-    cache.get_many(FONT, gids[3:4], 30.0)  # evicts the least recent: 'b'
+    cache.get_many(FONT, gids, 30.0)
+    cache.get_many(FONT, gids, 31.0)
+    cache.get_many(FONT, gids[:1], 30.0)  # touch 30 px: now most recent
+    cache.get_many(FONT, gids, 32.0)  # evicts the least recent: 31 px
     st = cache.stats()
-    assert st.bytes <= budget and st.evictions >= 1 and st.hits == 1 and st.misses == 4
+    assert st.bytes <= budget and st.evictions == 1 and st.hits == 1 and st.misses == 24 and st.entries == 16
     before = cache.stats().misses
-    cache.get_many(FONT, gids[:1], 30.0)
-    assert cache.stats().misses == before  # 'a' survived
-    cache.get_many(FONT, gids[1:2], 30.0)
-    assert cache.stats().misses == before + 1  # 'b' was evicted
+    cache.get_many(FONT, gids, 30.0)
+    assert cache.stats().misses == before  # 30 px survived
+    cache.get_many(FONT, gids[:2], 31.0)
+    assert cache.stats().misses == before + 2  # 31 px was evicted
+
+
+def test_a_strike_past_the_bound_starts_over_and_answers_right():
+    gids = [FONT.glyph_id(c) for c in "abcdefghijklmnop"]
+    ref = GlyphCache().get_many(FONT, gids, 40.0)
+    probe = GlyphCache()
+    probe.get_many(FONT, gids[:8], 40.0)
+    cache = GlyphCache(max_bytes=int(1.2 * probe.stats().bytes))  # half of the glyphs fit, not all
+    for part in (gids[:8], gids[8:], gids[4:12], gids):
+        got = cache.get_many(FONT, part, 40.0)
+        assert cache.stats().bytes <= cache.max_bytes
+        want = [ref[gids.index(g)] for g in part]
+        assert all(np.array_equal(a.masks, b.masks) and (a.left, a.top) == (b.left, b.top) for a, b in zip(got, want))
+    assert GlyphCache(max_bytes=0).get_many(FONT, gids[:2], 40.0)[1].masks.shape == ref[1].masks.shape
+
+
+def test_lookup_is_arrays_and_get_many_views_of_them():
+    cache = GlyphCache()
+    gids = [FONT.glyph_id(c) for c in "glyph"]
+    r = cache.lookup(FONT, np.array(gids), 21.0)
+    assert r.off.dtype == np.int64 and r.off.shape == (5,) and not r.data.flags.writeable
+    o = np.argsort(r.off)
+    assert (r.off[o][1:] == (r.off + r.width * r.height)[o][:-1]).all()  # one batch, end to end
+    for k, e in enumerate(cache.get_many(FONT, gids, 21.0)):
+        assert np.array_equal(e.masks, r.glyph(k).masks) and e.masks.base is not None
+        assert not e.masks.flags.writeable and (e.left, e.top, e.width, e.height) == (
+            r.left[k],
+            r.top[k],
+            r.width[k],
+            r.height[k],
+        )
+    with pytest.raises(ValueError, match="gid"):
+        cache.lookup(FONT, [FONT.num_glyphs], 21.0)
 
 
 def test_one_raster_per_key_and_keys_separate_sizes_and_samples():
@@ -190,3 +225,77 @@ def test_glyph_cache_is_one_lru_cache_in_the_registry():
     cache = GlyphCache(max_bytes=1 << 20)
     cache.get_many(FONT, [FONT.glyph_id("a")], 12.0)
     assert cache.lru.stats().bytes == cache.stats().bytes > 0
+
+
+def _reference_rasters(font, gids, size, samples, stroke):
+    """The per-glyph path the strike cache replaced: glyph_placement and one fill_packed (and sweep) per glyph."""
+    from glyphmask.glyphstroke import STROKE_STEPS, stroke_grow, sweep_packed
+    from glyphmask.raster import fill_packed
+
+    s = size / font.units_per_em
+    out = []
+    for g in gids:
+        bounds = font.glyph_bounds(g)
+        left, top, w, h = glyph_placement(bounds, s)
+        if stroke and bounds is not None:
+            grow = stroke_grow(stroke)
+            left, top, w, h = left - grow, top - grow, w + 2 * grow, h + 2 * grow
+        pk = font.glyph_outlines([g])
+        mats = np.array([[s, 0.0, 0.0, -s, -left, -top]])
+        m = fill_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, [(w, h)], mats, samples=samples)[0]
+        if stroke:
+            m |= sweep_packed(
+                pk.verbs, pk.verb_off, pk.points, pk.point_off, [(w, h)], mats, stroke / STROKE_STEPS, samples
+            )[0]
+        out.append((m, left, top))
+    return out
+
+
+_FONTS = {}
+
+
+def _font(name):
+    from glyphmask.font import Font, font_dir
+
+    if name not in _FONTS:
+        file, var = {"dejavu": ("DejaVuSans.ttf", None), "inter": ("InterVariable.ttf", {"wght": 650}),
+                     "cantarell": ("Cantarell-Regular.otf", None)}[name]  # fmt: skip
+        _FONTS[name] = Font(font_dir() / file, variations=var)
+    return _FONTS[name]
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    name=st.sampled_from(["dejavu", "inter", "cantarell"]),
+    text=st.lists(st.sampled_from("Sphinx of black quartz, judge my vow!@&g 0"), min_size=1, max_size=30),
+    cuts=st.lists(st.integers(0, 30), max_size=3),
+    size=st.sampled_from([7.0, 12.0, 16.0, 23.5, 48.0]),
+    samples=st.sampled_from([16, 64]),
+    stroke=st.sampled_from([0, 0, 40, 96]),
+    budget=st.sampled_from([None, 0, 60_000, 200_000]),
+)
+def test_strike_lookups_are_bit_identical_to_the_per_glyph_path(name, text, cuts, size, samples, stroke, budget):
+    """Any split of a glyph sequence into look-ups (strikes grown, started over past a small bound, or never
+    stored) answers every glyph exactly as the per-glyph raster it replaced."""
+    font = _font(name)
+    gids = [font.glyph_id(c) for c in text]
+    ref = dict(zip(gids, _reference_rasters(font, gids, size, samples, stroke)))
+    cache = GlyphCache(max_bytes=budget)
+    bounds = sorted({0, len(gids), *(min(c, len(gids)) for c in cuts)})
+    for a, b in zip(bounds, bounds[1:]):
+        for k, e in enumerate(cache.get_many(font, gids[a:b], size, samples, stroke)):
+            m, left, top = ref[gids[a + k]]
+            assert (e.left, e.top, e.width, e.height) == (left, top, m.shape[1], m.shape[0])
+            np.testing.assert_array_equal(e.masks, m)
+        assert cache.stats().bytes <= cache.max_bytes
+    again = cache.get_many(font, gids, size, samples, stroke)  # hits and misses mixed, in one call
+    assert all(np.array_equal(e.masks, ref[g][0]) for e, g in zip(again, gids))
+
+
+def test_a_glyph_too_big_for_a_mask_is_refused_before_anything_is_allocated():
+    gid = FONT.glyph_id("W")
+    cache = GlyphCache()
+    with pytest.raises(ValueError, match="width"):
+        cache.get_many(FONT, [FONT.glyph_id("a"), gid], 40_000.0)  # W is wider than 32768 px at this size
+    assert cache.stats().bytes < 1 << 20 and len(cache) == 0
+    assert cache.get_many(FONT, [gid], 40.0)[0].width > 2  # the strike is still usable
