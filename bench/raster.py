@@ -1063,6 +1063,21 @@ def cold_entries(sizes, reps, warmup=2):
 
             entries.append(common.Entry((label, size, "glyphmask"), run_gm, n, number=1))
             entries.append(common.Entry((label, size, "freetype"), run_ft, n, number=1))
+            # The everyday cold case: a font in use (outlines read once), a size not rasterized yet
+            # (a fresh GlyphCache per call), vs FreeType's load+render on a face in use.
+            in_use = glyphmask.Font(path, variations=var)
+            _outline_read(in_use, gids)
+            face = make_face(size=size)
+
+            def run_gm_in_use(font=in_use, gids=gids, size=size):
+                GlyphCache().get_many(font, gids, float(size), 16)
+
+            def run_ft_in_use(face=face, gids=gids):
+                for g in gids:
+                    face.load_glyph(g, flags)
+
+            entries.append(common.Entry((label, size, "glyphmask in use"), run_gm_in_use, n, number=1))
+            entries.append(common.Entry((label, size, "freetype in use"), run_ft_in_use, n, number=1))
         rd = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
         entries.append(
             common.Entry(
@@ -1124,6 +1139,26 @@ def run_cold(reps, sizes=COLD_SIZES, progress=True):
                         "limit": lim,
                     }
                 )
+    lines += [
+        "",
+        "## Cold glyphs, font in use (outlines read; a size not rasterized yet: a fresh GlyphCache per call)",
+        "",
+        "| font | size | glyphmask us/glyph | FreeType load+render (face in use) us/glyph | ratio |",
+        "|---|---|---|---|---|",
+    ]
+    for label, *_ in COLD_FONTS:
+        for size in sizes:
+            g, f = raw[(label, size, "glyphmask in use")], raw[(label, size, "freetype in use")]
+            r = common.paired_ratios(g, f)["ratio"]
+            cold[f"{label}/{size}px in use"] = {
+                "glyphmask": common.summarize(g),
+                "freetype": common.summarize(f),
+                "ratio": r,
+            }
+            lines.append(
+                f"| {label} | {size} | {common.summarize(g)['median'] * 1e6:.2f} | "
+                f"{common.summarize(f)['median'] * 1e6:.2f} | {r:.2f}x |"
+            )
     lines += [
         "",
         "Split at 16 px: outline read (fresh Font: outlines and bounds of the glyphs) and the rest "
@@ -1188,7 +1223,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cold-only", action="store_true", help="only the cold-glyph and font-open cases")
     args = ap.parse_args(argv)
     if args.cold_only:
-        data, md = run_cold(args.reps or (5 if args.quick else 21))
+        data, md = run_cold(args.reps or (5 if args.quick else 21), tuple(args.sizes) if args.sizes else COLD_SIZES)
         jp, mp = common.write_results(
             args.out, {"machine": common.machine_info(["glyphmask", "numpy", "numba"]), **data}, md, stem="cold"
         )
