@@ -193,7 +193,7 @@ def line_dicts(P0, P1, W, rgba, cap: str) -> dict:
 
 def line_batch(P0, P1, W, rgba, cap: str) -> dict:
     """The scene as one "lines" batch item of numpy arrays."""
-    cols = np.concatenate([np.round(rgba[:, :3] * 255), rgba[:, 3:]], axis=1)
+    cols = rgba  # a float array is read as 0..1 channels (an integer one as 0..255)
     return {
         "width": SIZE,
         "height": SIZE,

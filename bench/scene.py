@@ -246,7 +246,7 @@ def scene_dict(tris, rgba, W, H) -> dict:
 
 def scene_batch(tris, rgba, W, H) -> dict:
     """The scene as one "triangles" batch item of numpy arrays."""
-    cols = np.concatenate([np.round(rgba[:, :3] * 255), rgba[:, 3:]], axis=1)
+    cols = rgba  # a float array is read as 0..1 channels (an integer one as 0..255)
     return {"width": W, "height": H, "items": [{"type": "triangles", "points": tris, "colors": cols}]}
 
 

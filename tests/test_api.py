@@ -43,5 +43,8 @@ def test_all_is_the_curated_list():
         "draw_text",
         "draw_scene",
         "composite_layer",  # drawing into existing images
+        "text_bbox",
+        "text_length",
+        "anchor_point",  # measuring, as Pillow's textbbox and getlength
         "__version__",
     }

@@ -63,7 +63,7 @@ def test_scene_errors_spell_values_as_json():
         lambda: gm.fill([np.array([[0, 0], [np.inf, 1], [1, 0]])], 4, 4),
         lambda: gm.raster.fill_batch(["M0 0 H1 V1 Z"], [(2, 2), (2, 2)]),
         lambda: gm.parse_color("#12"),
-        lambda: gm.parse_color((1, 2, 3, 2)),
+        lambda: gm.parse_color((1, 2, 3, 256)),
         lambda: gm.layout_text(5),
         lambda: gm.layout_text("x", size=-1),
         lambda: gm.render_text("x", gamma=0),

@@ -118,7 +118,7 @@ def test_fonts_lists_bundled_fonts(capsys):
             ["text", "x", "--font", "NoSuchFont", "-o", "x.png"],
             "font: 'NoSuchFont' is neither a font file nor a bundled font",
         ),
-        (["text", "x", "--color", "blue", "-o", "x.png"], "color: got 'blue'"),
+        (["text", "x", "--color", "bleu", "-o", "x.png"], "color: got 'bleu'"),
         (["text", "x", "--size", "0", "-o", "x.png"], "size: got 0"),
         (["text", "x", "--features", "liga=maybe", "-o", "x.png"], "expected TAG"),
         (["text", "x", "-o", "x.gif"], "format: got 'gif'"),
