@@ -54,6 +54,9 @@ SCENE_TILE = 16
 #: Longest text of one scene text item (characters).
 SCENE_MAX_TEXT = 10_000
 
+#: Most fallback fonts a scene text item names.
+SCENE_MAX_FALLBACK = 16
+
 #: Largest accepted scene canvas side and triangle count.
 SCENE_MAX_SIDE = 16384
 SCENE_MAX_TRIANGLES = 1_000_000

@@ -20,6 +20,8 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 FONTS = ["DejaVuSans", "Cantarell-Regular", "InterVariable", "NotoSansArabic-Regular", "NotoSansDevanagari-Regular"]
 SIZES = [8, 11, 16, 24, 48, 96]
+#: Fonts without Latin letters: their multi-line case draws its Latin line with this fallback, named in the SVG.
+LATIN_FALLBACK = {"NotoSansArabic-Regular": "DejaVuSans", "NotoSansDevanagari-Regular": "DejaVuSans"}
 
 
 def q(v: float) -> float:
@@ -68,6 +70,32 @@ def _text_scene(items: list, pad: int = 3, **extra) -> dict:
     return {"width": w, "height": h, **extra, "items": items}
 
 
+#: Mixed-direction text (UAX #9 as glyphmask.bidi implements it; the SVG writes a right-to-left paragraph's
+#: lines inside RLE ... PDF, so resvg orders them the same): DejaVu Sans alone, which has the Arabic, Hebrew,
+#: Latin, digits and brackets used, so no character falls back to another font.
+MIXED = {
+    # paired brackets (rule N0) take the direction of their content or context, and RTL mirrors them
+    "mixed-brackets-rtl": "قال (مرحبا) و [abc] و {نعم}",
+    # European numbers, a percent sign, Arabic-Indic digits and a sign inside Arabic
+    "mixed-numbers-rtl": "العدد 123 و 45.6% و ٣٤٥ و -7",
+    # an embedded left-to-right run in Arabic, and one with brackets and a number in Hebrew
+    "mixed-ltr-in-rtl": "مرحبا hello world بالعالم\nשלום (abc 123) עולם",
+    # the reverse: Arabic and a bracketed list of numbers inside an English sentence
+    "mixed-rtl-in-ltr": "Hello مرحبا بالعالم (1, 2) world",
+}
+
+
+def mixed_direction_cases() -> dict:
+    out = {}
+    for name, text in MIXED.items():
+        item = {"type": "text", "text": text, "font": "DejaVuSans", "size": 15, "at": [q(3.5), q(16.25)]}
+        out[name] = _text_scene([dict(item, line_height=1.3, color="#1a3360")], background="#ffffff")
+    # a wrapped right-to-left paragraph with embedded numbers and Latin, right-aligned
+    wrapped = dict(item, text="مرحبا بالعالم 2026 (abc) مرحبا بالعالم 42 نعم", max_width=120, align="right")
+    out["mixed-wrapped-rtl"] = _text_scene([wrapped], pad=5)
+    return out
+
+
 def text_cases() -> dict:
     out = {}
     for font in FONTS:
@@ -78,12 +106,17 @@ def text_cases() -> dict:
             lh = round(size * 1.3)
             second = dict(first, at=[q(2.37), q(first["at"][1] + lh + 0.61)])  # fractional origin
             out[f"{short}-{size:02d}px"] = _text_scene([first, second])
+        fb = LATIN_FALLBACK.get(font)
+        # A font without Latin draws its Latin line with the fallback: one word, since resvg draws a run with
+        # the fallback font whole where that font has all of it (the space too), glyphmask only what the
+        # first font lacks.
         out[f"{short}-multiline"] = _text_scene(
             [
                 {
                     "type": "text",
-                    "text": _samples(font, 16) + "\n" + _samples(font, 11) + "\nline three",
+                    "text": _samples(font, 16) + "\n" + _samples(font, 11) + ("\nLatin" if fb else "\nline three"),
                     "font": font,
+                    **({"fallback": [fb]} if fb else {}),
                     "size": 15,
                     "at": [q(3.5), q(16.25)],
                     "line_height": 1.2,
@@ -112,6 +145,7 @@ def text_cases() -> dict:
             ],
             pad=6,
         )
+    out.update(mixed_direction_cases())
     out["dejavusans-translucent-on-dark"] = _text_scene(
         [
             {"type": "text", "text": "Light on dark 123", "size": 18, "at": [q(3.75), 22], "color": "#ffffffb3"},

@@ -35,19 +35,61 @@ def test_golden_case(case):
     )
 
 
-def test_references_are_what_resvg_renders():
+def test_references_are_what_resvg_renders_from_their_svg():
+    """Every reference is reproducible from the committed files alone: its SVG (what Scene.to_svg() writes
+    today) through resvg-py with exactly the bundled fonts (the case's own chain first), pixel for pixel."""
     pytest.importorskip("resvg_py")
     changed = []
     for c in CASES:
         scene, _ = golden.load_case(c)
-        new = golden.decode_png(golden.render_reference(scene.to_svg(), scene.font_files()))
+        with open(c.file("svg"), encoding="utf-8") as f:
+            svg = f.read()
+        assert svg == scene.to_svg() + "\n", f"{c.id}: committed SVG is stale"
+        new = golden.decode_png(golden.render_reference(svg, golden.reference_fonts(scene.font_files())))
         with open(c.file("png"), "rb") as f:
             old = golden.decode_png(f.read())
-        with open(c.file("svg"), encoding="utf-8") as f:
-            assert f.read() == scene.to_svg() + "\n", f"{c.id}: committed SVG is stale"
         if old.shape != new.shape or not np.array_equal(old, new):
             changed.append(c.id)
-    assert not changed, f"resvg-py renders these references differently: {changed}"
+    assert not changed, f"resvg-py renders these references differently from their SVG: {changed}"
+
+
+def test_every_character_of_a_case_is_in_the_fonts_its_svg_names():
+    """resvg takes a character the SVG's fonts lack from the first font of its database that has it: a case
+    whose chain (font, then fallback) lacks a character would depend on what else resvg is given."""
+    from glyphmask.golden.cases import TextCase
+    from glyphmask.scene import TextItem
+    from glyphmask.shaping import shape
+
+    n = 0
+    for c in CASES:
+        scene, _ = golden.load_case(c)
+        if isinstance(scene, TextCase):
+            assert shape(scene.text, scene.font).missing == (), c.id
+            n += 1
+            continue
+        for it in scene.items:
+            if isinstance(it, TextItem):
+                assert it.layout().missing == (), (c.id, it.text)
+                svg = scene.to_svg()
+                assert all(f.family in svg for f in (it.font_obj, *it.fallback_objs)), c.id
+                n += 1
+    assert n >= 50
+
+
+def test_regenerating_the_cases_gives_the_committed_files(tmp_path):
+    """golden-cases/make_cases.py writes, from the project's files alone, exactly the committed case JSON
+    (bit for bit, the same set of cases); the SVG and PNG follow from it (the test above)."""
+    import importlib.util
+
+    path = os.path.join(golden.default_root(), "make_cases.py")
+    spec = importlib.util.spec_from_file_location("make_cases", path)
+    make_cases = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_cases)
+    ids = make_cases.build_cases(str(tmp_path))
+    assert sorted(ids) == sorted(c.id for c in CASES)
+    for c in CASES:
+        with open(c.file("json"), "rb") as f, open(tmp_path / f"{c.id}.json", "rb") as g:
+            assert f.read() == g.read(), f"{c.id}: make_cases.py writes another JSON than the committed one"
 
 
 # -- the tool on a scratch folder ------------------------------------------------------

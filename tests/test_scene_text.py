@@ -71,11 +71,53 @@ def test_text_item_svg_escapes_markup():
         ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
         ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),
         ({"type": "text", "text": "x", "colour": "#000"}, r"items\[0\]"),
+        ({"type": "text", "text": "x", "fallback": "DejaVuSans"}, r"items\[0\]\.fallback: got \"DejaVuSans\""),
+        ({"type": "text", "text": "x", "fallback": ["a"] * 17}, r"items\[0\]\.fallback: .*at most 16"),
+        ({"type": "text", "text": "x", "fallback": ["/etc/passwd"]}, r"items\[0\]\.fallback\[0\]: got \"/etc/passwd\""),
+        ({"type": "text", "text": "x", "fallback": ["DejaVuSans", 3]}, r"items\[0\]\.fallback\[1\]: got 3"),
+        ({"type": "text", "text": "x", "fallback": ["NoSuchFont"]}, r"items\[0\]\.fallback\[0\]: font: 'NoSuchFont'"),
     ],
 )
 def test_text_item_validation(item, match):
     with pytest.raises(SceneError, match=match):
         Scene.from_json(scene(item))
+
+
+def test_text_item_fallback_draws_what_the_font_lacks_and_the_svg_names_the_chain():
+    """Noto Sans Arabic has no Latin: "fallback" draws it with DejaVu Sans, as render_text's fallback does, and
+    the SVG's font-family names both (so resvg is not left to pick a font for it)."""
+    text = "\u0645\u0631\u062d\u0628\u0627 Latin"
+    item = {"type": "text", "text": text, "font": "NotoSansArabic-Regular", "size": 18, "at": [4, 30]}
+    bare = Scene.from_json(scene(item))
+    sc = Scene.from_json(scene(dict(item, fallback=["DejaVuSans"])))
+    assert bare.items[0].layout().missing and sc.items[0].layout().missing == ()
+    ref = gm.render_text(
+        text,
+        "NotoSansArabic-Regular",
+        18,
+        fallback=["DejaVuSans"],
+        width=160,
+        height=50,
+        origin=(4, 30),
+        background="#fff",
+    ).array.astype(int)
+    d = np.abs(render_scene(sc).array.astype(int) - ref).max(axis=-1)
+    # where the Arabic joins overlap, the scene's union of glyph masks and render_text's differ by a few levels
+    # (as without the fallback: 4 pixels, 7 levels); everything else is equal to within the rounding
+    assert d.max() <= 8 and (d > 1).sum() <= 8, (d.max(), (d > 1).sum())
+    assert 'font-family="Noto Sans Arabic, DejaVu Sans"' in sc.to_svg()
+    assert [f.rsplit("/", 1)[-1] for f in sc.font_files()] == ["NotoSansArabic-Regular.ttf", "DejaVuSans.ttf"]
+    assert sc.to_json()["items"][0]["fallback"] == ["DejaVuSans"]
+    assert Scene.from_json(sc.to_json()).to_json() == sc.to_json()
+
+
+def test_text_item_svg_writes_a_right_to_left_paragraph_embedded():
+    """An SVG renderer takes each text chunk as a left-to-right paragraph: a right-to-left paragraph's lines are
+    written inside RLE ... PDF (which gives every character the level the paragraph gives it), left-to-right
+    ones as they are."""
+    heb, arab = "\u05e9\u05dc\u05d5\u05dd (abc 1)", "abc \u0645\u0631\u062d\u0628\u0627"
+    svg = Scene.from_json(scene({"type": "text", "text": heb + "\n" + arab, "at": [2, 20]})).to_svg()
+    assert f">\u202b{heb}\u202c</tspan>" in svg and f">{arab}</tspan>" in svg and svg.count("\u202b") == 1
 
 
 def test_text_item_against_resvg_placement():

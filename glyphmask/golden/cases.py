@@ -146,20 +146,8 @@ class TextCase:
             raise GoldenError(f"{where}: not a render_text case ({type(e).__name__}: {e})") from None
 
     def font_files(self) -> list[str]:
-        """The font for resvg, which reads sfnt only: a WOFF/WOFF2 file as its decompressed sfnt in a temp file."""
-        path = self.font.path
-        with open(path, "rb") as f:
-            if f.read(4) not in (b"wOFF", b"wOF2"):
-                return [path]
-        import tempfile
-
-        out = os.path.join(tempfile.gettempdir(), f"glyphmask-golden-{self.font.identity[0]}.ttf")
-        if not os.path.exists(out):
-            tmp = f"{out}.{os.getpid()}"
-            with open(tmp, "wb") as f:
-                f.write(self.font.sfnt_data)
-            os.replace(tmp, out)
-        return [out]
+        """The font's file (see reference.reference_fonts, which hands resvg a WOFF/WOFF2 file as sfnt)."""
+        return [self.font.path]
 
     def to_svg(self) -> str:
         from xml.sax.saxutils import escape

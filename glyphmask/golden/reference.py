@@ -17,6 +17,7 @@ __all__ = [
     "KNOWN_RESVG",
     "resvg_versions",
     "render_reference",
+    "reference_fonts",
     "decode_png",
     "UpdateResult",
     "case_hash",
@@ -56,6 +57,41 @@ def render_reference(svg: str, font_files: Iterable[str] = ()) -> bytes:
     except BaseException as e:  # noqa: B036 - resvg's PanicException derives from BaseException
         raise GoldenError(f"resvg failed: {type(e).__name__}: {e}"[:400]) from None
     return bytes(png)
+
+
+def _sfnt_file(path: str) -> str:
+    """``path`` itself, or for a WOFF/WOFF2 file (resvg reads sfnt only) its decompressed sfnt in a temp file
+    (one per font content, written once)."""
+    path = os.fspath(path)
+    with open(path, "rb") as f:
+        if f.read(4) not in (b"wOFF", b"wOF2"):
+            return path
+    import tempfile
+
+    from ..font import Font
+
+    font = Font(path)
+    out = os.path.join(tempfile.gettempdir(), f"glyphmask-golden-{font.identity[0]}.ttf")
+    if not os.path.exists(out):
+        tmp = f"{out}.{os.getpid()}"
+        with open(tmp, "wb") as f:
+            f.write(font.sfnt_data)
+        os.replace(tmp, out)
+    return out
+
+
+def reference_fonts(case_fonts: Iterable[str] = ()) -> list[str]:
+    """The fonts resvg gets for a reference: exactly the bundled fonts (glyphmask.font.font_dir()) and the
+    case's own, as sfnt files, the case's first in the order its SVG's font-family names them.
+
+    resvg takes the first font-family it finds and, for a character that font lacks, the first font of its
+    database (this list's order) that has it: so a case's own chain comes first, and a character no font of
+    the chain has would fall to another bundled font (``tests/test_golden.py`` checks that none does)."""
+    from ..font import _font_files, font_dir
+
+    own = [os.fspath(f) for f in case_fonts]
+    rest = [str(p) for p in _font_files(font_dir())]
+    return [_sfnt_file(f) for f in dict.fromkeys(own + rest)]
 
 
 def decode_png(data: bytes) -> np.ndarray:
@@ -110,7 +146,7 @@ def update(cases_glob: str | None = None, force: bool = False, progress: bool = 
         try:
             scene, _ = load_case(case)
             svg = scene.to_svg()
-            png = render_reference(svg, scene.font_files())
+            png = render_reference(svg, reference_fonts(scene.font_files()))
             new = decode_png(png)
         except GoldenError as e:
             res.errors.append((case.id, str(e)))

@@ -672,6 +672,10 @@ class TextItem(Item):
     (round joins) in ``stroke_color`` (None: ``color``) as a shape of its own,
     then the plain glyphs over it (one shape when the colours are equal), as
     render_text does.
+
+    ``fallback``: font names (for the same resolver) tried in order for the
+    characters ``font`` lacks, as layout_text's ``fallback``; ``fallback_objs``
+    the Fonts they resolved to. The SVG names the whole chain in its font-family.
     """
 
     text: str
@@ -686,6 +690,8 @@ class TextItem(Item):
     font_obj: Any = field(default=None, repr=False, compare=False)
     stroke_width: float = 0.0
     stroke_color: tuple | None = None
+    fallback: tuple = ()
+    fallback_objs: tuple = field(default=(), repr=False, compare=False)
     #: The layout options (glyphmask.options.TextOptions), checked and built once from the fields above.
     options: Any = field(default=None, init=False, repr=False, compare=False)
     type: ClassVar[str] = "text"
@@ -696,9 +702,13 @@ class TextItem(Item):
 
         if self.font_obj is None:
             self.font_obj = default_fonts(self.font)
+        self.fallback = tuple(self.fallback)
+        if len(self.fallback_objs) != len(self.fallback):
+            self.fallback_objs = tuple(default_fonts(n) for n in self.fallback)
         # The pen of the first baseline: ``at``, else one em down (the top of the em box at y = 0).
         self.options = opts = text_options(
             font=self.font_obj,
+            fallback=self.fallback_objs,
             size=self.size,
             origin=self.at if self.at is not None else (0.0, self.size),
             max_width=self.max_width,
@@ -747,6 +757,7 @@ class TextItem(Item):
                 "letter_spacing",
                 "stroke_width",
                 "stroke_color",
+                "fallback",
             ),
         )
         text = check.text(d.get("text"), f"{where}.text", max_len=config.SCENE_MAX_TEXT)
@@ -757,6 +768,19 @@ class TextItem(Item):
             font_obj = (fonts or default_fonts)(font)
         except (ValueError, FileNotFoundError) as e:
             raise SceneError(f"{where}.font: {e}") from None
+        fallback = d.get("fallback", [])
+        if not isinstance(fallback, list) or len(fallback) > config.SCENE_MAX_FALLBACK:
+            check.bad(
+                f"{where}.fallback", fallback, f"a list of at most {config.SCENE_MAX_FALLBACK} bundled font names"
+            )
+        fallback_objs = []
+        for i, name in enumerate(fallback):
+            if not isinstance(name, str) or os.sep in name or "/" in name:
+                check.bad(f"{where}.fallback[{i}]", name, "a bundled font name (see 'glyphmask fonts')")
+            try:
+                fallback_objs.append((fonts or default_fonts)(name))
+            except (ValueError, FileNotFoundError) as e:
+                raise SceneError(f"{where}.fallback[{i}]: {e}") from None
         at = None if d.get("at") is None else check.point(d["at"], f"{where}.at")
         color = check.color(d.get("color", "#000"), f"{where}.color")
         sc = None if d.get("stroke_color") is None else check.color(d["stroke_color"], f"{where}.stroke_color")
@@ -774,6 +798,8 @@ class TextItem(Item):
                 font_obj,
                 d.get("stroke_width", 0.0),
                 sc,
+                tuple(fallback),
+                tuple(fallback_objs),
             )
         except ValueError as e:
             raise SceneError(f"{where}.{e}") from None
@@ -804,8 +830,9 @@ class TextItem(Item):
             work += distinct * stroke_work(s + 2, r, samples)
         return int(work)
 
-    def font_file(self) -> str:
-        return self.font_obj.path
+    def font_files(self) -> list[str]:
+        """The files of the font and its fallbacks, in the order shaping tries them."""
+        return [f.path for f in (self.font_obj, *self.fallback_objs)]
 
     def emit(self, builder: SceneBuilder) -> None:
         from ..text import glyphs_coverage
@@ -855,6 +882,8 @@ class TextItem(Item):
             out["stroke_width"] = self.stroke_width
         if self.stroke_color is not None:
             out["stroke_color"] = _color_json(self.stroke_color)
+        if self.fallback:
+            out["fallback"] = list(self.fallback)
         return out
 
 

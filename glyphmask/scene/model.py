@@ -129,8 +129,10 @@ class Scene:
         return out
 
     def font_files(self) -> list[str]:
-        """Font files the text items use (for an SVG renderer: resvg's font_files)."""
-        return sorted({it.font_file() for it in self.items if isinstance(it, TextItem)})
+        """Font files the text items use (for an SVG renderer: resvg's font_files), each once, in the order
+        the items name them (font, then its fallbacks)."""
+        files = (f for it in self.items if isinstance(it, TextItem) for f in it.font_files())
+        return list(dict.fromkeys(files))
 
     def to_svg(self) -> str:
         """The equivalent SVG (glyphmask.scene.svg): width, height and viewBox equal the pixel size (identity

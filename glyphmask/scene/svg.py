@@ -90,15 +90,48 @@ def _path(it, fmt) -> str:
     return f'<path d="{d}" fill-rule="{it.fill_rule}" {_paint(it.color)}/>'
 
 
+#: Right-to-left embedding, pop directional formatting (UAX #9 X2, X9): an SVG renderer's bidi takes the
+#: text's paragraph as left-to-right whatever its first strong character (resvg does, and so does CSS's
+#: direction: ltr), so a right-to-left paragraph's lines are written embedded, which gives every character
+#: the level the right-to-left paragraph gives it (the same visual order).
+_RLE, _PDF = "\u202b", "\u202c"
+
+
+def _rtl_paragraphs(text: str, direction) -> list[tuple[int, int]]:
+    """[start, end) of the paragraphs of ``text`` whose base direction is right-to-left (rules P2/P3 unless
+    ``direction`` sets it), split where layout_text splits them (str.splitlines' separators)."""
+    from ..bidi import paragraph_level
+
+    out, pos = [], 0
+    for para in text.splitlines(keepends=True):
+        if paragraph_level(para, direction) == 1:
+            out.append((pos, pos + len(para)))
+        pos += len(para)
+    return out
+
+
+def _font_family(fonts) -> str:
+    """A CSS font-family list naming each font of the chain once, in order (quoted where not identifiers)."""
+    names = []
+    for f in fonts:
+        fam = f.family
+        ident = all(part.isidentifier() for part in fam.split(" ")) and "  " not in fam
+        names.append(fam if ident else "'" + fam.replace("\\", "\\\\").replace("'", "\\'") + "'")
+    return escape(", ".join(dict.fromkeys(names)), {'"': "&quot;"})
+
+
 def _text(it, fmt) -> str:
     """``<text>`` with one ``<tspan>`` per laid-out line at glyphmask's line positions, so an SVG renderer
-    shapes and rasterizes the same lines itself."""
+    shapes and rasterizes the same lines itself; font-family names the font and its fallbacks."""
     lay = it.layout()
+    rtl = _rtl_paragraphs(lay.text, it.options.direction) if not lay.text.isascii() or it.options.direction else []
     spans = []
     for line in lay.lines:
-        chunk = lay.text[line.start : line.end]
+        chunk = escape(lay.text[line.start : line.end])
         if chunk:
-            spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{escape(chunk)}</tspan>')
+            if any(a <= line.start < b for a, b in rtl):
+                chunk = _RLE + chunk + _PDF
+            spans.append(f'<tspan x="{fmt(line.x)}" y="{fmt(line.baseline)}">{chunk}</tspan>')
     extra = f' letter-spacing="{fmt(it.letter_spacing)}"' if it.letter_spacing else ""
     if it.stroke_width > 0:  # SVG strokes both sides of the outline: twice the width, under the fill
         sc = it.color if it.stroke_color is None else it.stroke_color
@@ -107,7 +140,7 @@ def _text(it, fmt) -> str:
             ' paint-order="stroke"'
         )
     return (
-        f'<text font-family="{escape(it.font_obj.family)}" font-size="{fmt(it.size)}"{extra} '
+        f'<text font-family="{_font_family((it.font_obj, *it.fallback_objs))}" font-size="{fmt(it.size)}"{extra} '
         f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>'
     )
 
