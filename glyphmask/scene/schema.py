@@ -125,6 +125,13 @@ ITEM_SCHEMAS: dict[str, dict] = {
         letter_spacing=_n("extra advance per character in px", 0.0),
         stroke_width=_n("outline text: the glyphs grown by this many px", 0.0, minimum=0),
         stroke_color={**_COLOR, "description": "outline colour (default: color)"},
+        fallback={
+            "type": "array",
+            "items": {"type": "string"},
+            "maxItems": config.SCENE_MAX_FALLBACK,
+            "default": [],
+            "description": "fonts (served names) tried in order for the characters font lacks",
+        },
     ),
 }
 
