@@ -398,3 +398,21 @@ def test_kept_scratch_serves_only_the_rows_it_has():
     t.join()
     path = star(150, 60)
     np.testing.assert_array_equal(got[0], expected(path, 64, "nonzero", 150, 60))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    polys=st.lists(st.lists(point, min_size=3, max_size=24), min_size=1, max_size=6),
+    samples=st.sampled_from([16, 64]),
+)
+def test_winding_bound_check_is_exact(polys, samples):
+    """The check's one-pass bound (runs of segments going one way) never accepts a shape with a sample row
+    meeting more than WIND_LIMIT edges; above the bound it counts, so its answer is the exact one."""
+    from glyphmask.kernels.fill import _wind_bound_ok
+
+    segs = flatten(gm.Path.from_polygons(polys))
+    lo, hi = np.minimum(segs[:, 1], segs[:, 3]), np.maximum(segs[:, 1], segs[:, 3])
+    y = (np.arange(H * samples) + 0.5) / samples
+    most = int(((lo[None, :] <= y[:, None]) & (y[:, None] < hi[None, :])).sum(1).max())
+    rowcount = np.zeros(H * samples + 1, np.int64)
+    assert _wind_bound_ok(segs, len(segs), H, samples, rowcount) == (most <= WIND_LIMIT)

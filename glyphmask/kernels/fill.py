@@ -410,8 +410,26 @@ def _ties(cols, j0, j1, y0, inv_n, xa, ya, dx, dy, sub_xoff, W):
 
 @jit_nofree
 def _wind_bound_ok(segs, n_seg, H, N, rowcount):
-    """True when no sample row of the canvas meets more than WIND_LIMIT edges (a difference array)."""
+    """True when no sample row of the canvas meets more than WIND_LIMIT edges (a difference array).
+
+    First a bound in one pass over the segments: a connected run of segments that all go down (or all up;
+    horizontal ones between them cross nothing) meets a sample row at most once, as the rows an edge
+    crosses are half-open. A shape of at most WIND_LIMIT such runs (an 'o' has 4) needs no counting.
+    """
     if n_seg <= WIND_LIMIT:
+        return True
+    runs = 0
+    sign = 0
+    px, py = math.nan, math.nan  # the previous segment's end (NaN: none)
+    for e in range(n_seg):
+        x0, y0, x1, y1 = segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3]
+        if x0 != px or y0 != py:  # a new contour: a new run
+            sign = 0
+        s = 1 if y1 > y0 else (-1 if y1 < y0 else sign)
+        runs += s != sign
+        sign = s
+        px, py = x1, y1
+    if runs <= WIND_LIMIT:
         return True
     rowcount[: H * N + 1] = 0
     for e in range(n_seg):
