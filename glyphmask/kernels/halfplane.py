@@ -39,14 +39,13 @@ Edges live in rows of a float64 array (columns AX .. HALF below).
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from numba.extending import overload
-
 from ._jit import jit, jit_inline
+from .bits import PIXELS_EVALUATED, PIXELS_FULL, TABLE_EXACT, full_mask, popcount64
 from .composite import over_premul
-from .window import popcount64
 
 __all__ = [
     "EDGE_FIELDS",
@@ -64,7 +63,7 @@ __all__ = [
     "build_table",
     "setup_polygons",
     "classify",
-    "popcount64",
+    "EdgeEval",
     "write_span",
     "write_pixel",
     "raster_prim",
@@ -194,7 +193,7 @@ def setup_polygons(verts, vert_off, W, H, near, angles, edges, edge_off, bbox):
     c0, c1), half-open, empty (r0 >= r1) for polygons of zero area or off the
     canvas. Returns the number of edge rows written.
     """
-    k = 0
+    k = np.int64(0)  # not the literal 0: numba would compile a copy of _setup_edge for it (see write_span)
     for g in range(len(vert_off) - 1):
         v0, v1 = vert_off[g], vert_off[g + 1]
         edge_off[g] = k
@@ -244,7 +243,7 @@ def setup_polygons(verts, vert_off, W, H, near, angles, edges, edge_off, bbox):
     return k
 
 
-@jit_inline
+@jit
 def classify(edges, e, r0, r1, c0, c1):
     """+1 when the polygon side of edge e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some."""
     row = edges[e]
@@ -277,7 +276,7 @@ def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
     if d <= -R:
         return np.uint64(0)
     if d >= R:
-        return np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+        return full_mask(n)
     nd = table.shape[1]
     l = min(int((d + R) * inv_dd), nd - 1)
     m = np.uint64(table[row, l, 0])
@@ -288,64 +287,73 @@ def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
             v = ec + kb[q, b]
             if v > 0.0 or (horiz and v == 0.0):
                 m |= np.uint64(1) << np.uint64(b)
-            stats[9] += 1
+            stats[TABLE_EXACT] += 1
         amb >>= np.uint64(1)
         b += 1
     return m
 
 
-@jit_inline
-def _side(edges, e, cy, j):
-    """Pixel (row centre cy, column j) against edge e: +1 all samples on the polygon side, -1 none, 0 some.
+# The row-span helpers take an edge as a tuple of floats (_span_edge): plain calls with no array arguments,
+# which LLVM inlines, so they need no reference counting and no inlining in numba's IR (slow to compile).
+
+
+@jit
+def _span_edge(edges, e):
+    """(AX, AY, DX, DY, FLIP, HALF) of edge row e."""
+    return edges[e, AX], edges[e, AY], edges[e, DX], edges[e, DY], edges[e, FLIP], edges[e, HALF]
+
+
+@jit
+def _side(ed, cy, j):
+    """Pixel (row centre cy, column j) against edge ed: +1 all samples on the polygon side, -1 none, 0 some.
 
     The same arithmetic as the per-pixel test, so the decision is identical;
     along a row it is monotone in j, which makes the sets below intervals.
     """
-    ec = edges[e, DX] * (cy - edges[e, AY]) - edges[e, DY] * ((j + 0.5) - edges[e, AX])
-    half = edges[e, HALF]
+    ax, ay, dx, dy, flip, half = ed
+    ec = dx * (cy - ay) - dy * ((j + 0.5) - ax)
     r = 1 if ec > half else (-1 if ec < -half else 0)
-    return -r if edges[e, FLIP] != 0.0 else r
+    return -r if flip != 0.0 else r
 
 
-@jit_inline
-def _first(edges, e, cy, lo, hi, guess, want_ge, level):
+@jit
+def _first(ed, cy, lo, hi, guess, want_ge, level):
     """Smallest j in [lo, hi] with (side >= level) == want_ge, given that predicate is monotone rising in j."""
     j = min(max(guess, lo), hi)
-    while j > lo and (_side(edges, e, cy, j - 1) >= level) == want_ge:
+    while j > lo and (_side(ed, cy, j - 1) >= level) == want_ge:
         j -= 1
-    while j < hi and (_side(edges, e, cy, j) >= level) != want_ge:
+    while j < hi and (_side(ed, cy, j) >= level) != want_ge:
         j += 1
     return j
 
 
-@jit_inline
-def _row_spans(edges, e, cy, lo, hi, flo, fhi):
-    """Narrow the row's not-excluded span [lo, hi) and fully-inside span [flo, fhi) by edge e.
+@jit
+def _row_spans(ed, cy, lo, hi, flo, fhi):
+    """Narrow the row's not-excluded span [lo, hi) and fully-inside span [flo, fhi) by edge ed.
 
     Starting points come from the linear edge function; the walk in _first
     makes the ends exact against _side (at most a few steps).
     """
-    dx, dy = edges[e, DX], edges[e, DY]
-    s = -1.0 if edges[e, FLIP] != 0.0 else 1.0
+    ax, ay, dx, dy, flip, half = ed
+    s = -1.0 if flip != 0.0 else 1.0
     slope = -s * dy  # oriented edge value grows by this per pixel to the right
     if slope == 0.0:
-        c = _side(edges, e, cy, lo)
+        c = _side(ed, cy, lo)
         if c < 0:
             return lo, lo, flo, flo
         if c == 0:
             return lo, hi, hi, hi
         return lo, hi, flo, fhi
-    g0 = s * (dx * (cy - edges[e, AY]) - dy * (0.5 - edges[e, AX]))  # oriented value at column 0
-    half = edges[e, HALF]
+    g0 = s * (dx * (cy - ay) - dy * (0.5 - ax))  # oriented value at column 0
     lim = 1e9
     a = min(max((-half - g0) / slope, -lim), lim)  # column where the value crosses -half
     b = min(max((half - g0) / slope, -lim), lim)  # ... and +half
     if slope > 0:  # excluded on the left, full on the right
-        lo = _first(edges, e, cy, lo, hi, int(math.floor(a)), True, 0)
-        flo = max(flo, _first(edges, e, cy, lo, hi, int(math.floor(b)), True, 1))
+        lo = _first(ed, cy, lo, hi, int(math.floor(a)), True, 0)
+        flo = max(flo, _first(ed, cy, lo, hi, int(math.floor(b)), True, 1))
     else:  # full on the left, excluded on the right: predicates fall, so search their negation
-        hi = _first(edges, e, cy, lo, hi, int(math.floor(a)), False, 0)
-        fhi = min(fhi, _first(edges, e, cy, lo, hi, int(math.floor(b)), False, 1))
+        hi = _first(ed, cy, lo, hi, int(math.floor(a)), False, 0)
+        fhi = min(fhi, _first(ed, cy, lo, hi, int(math.floor(b)), False, 1))
     return lo, hi, flo, fhi
 
 
@@ -383,7 +391,7 @@ def setup_discs(cx, cy, r, W, H, edges, first, bbox):
         bbox[k, 3] = min(int(math.ceil(min(cx[k] + r[k], W + 1.0))), W)
 
 
-@jit_inline
+@jit
 def classify_disc(edges, e, r0, r1, c0, c1):
     """+1 when disc e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some."""
     cx, cy, r, pad = edges[e, AX], edges[e, AY], edges[e, DX], edges[e, DY]
@@ -398,76 +406,69 @@ def classify_disc(edges, e, r0, r1, c0, c1):
     return 0
 
 
-# -- how the rasterizers write: by the type of their destination --------------------------------------
+# -- how the rasterizers write ------------------------------------------------------------------------------
 #
-# The rasterizers below are written once and write their masks through write_span / write_pixel, whose
-# implementation numba picks by the destination's type when it compiles (and inlines) each caller:
+# The rasterizers below write their masks through write_span / write_pixel to one of two destinations, chosen
+# by ``over``:
 #
-# - a 2-D uint64 mask buffer (MASK): pixel (i, j) ORs its mask into dst[i - oy0, j - ox0]; ``paint`` is ();
-# - a 3-D premultiplied float canvas (OVER): the mask's coverage popcount / N composites colour ``paint``
-#   = (r a, g a, b a, a, 1/N) source-over onto dst[i, j] (composite.over_premul): the fused path for a
-#   shape made of one primitive, with no mask buffer (oy0, ox0 unused).
+# - a mask buffer (``over`` false): pixel (i, j) ORs its mask into buf[i - oy0, j - ox0] (uint64, 2-D);
+# - the premultiplied float canvas (``over`` true): the mask's coverage popcount / N composites colour ``paint``
+#   = (r a, g a, b a, a, 1/N) source-over onto canvas[i, j] (composite.over_premul): the fused path for a
+#   shape made of one primitive, with no mask buffer.
 #
-# So each variant is its own specialised loop, with no flag tested per pixel and no placeholder arrays.
-# (Closures from a factory, as kernels/window.py builds its kernels, cannot be inlined by numba.)
+# Callers pass ``over`` as the literal True or False, so numba compiles one copy of each rasterizer per
+# destination with the other branch removed: as a run-time flag the scenes measured 15-25 % slower. Every
+# other argument must not be a literal (numba compiles a copy per literal value too): offsets are int64
+# variables (kernels/tiles.py's _ORIGIN where they are 0). write_span and write_pixel are inlined in numba's
+# IR (a few call sites each): as plain calls their array arguments measured slower.
 
 
-def write_span(dst, oy0, ox0, paint, i, j0, j1, full):
-    """Pixels [j0, j1) of row i fully covered (``full``: the all-samples mask). Compiled code only."""
-    raise NotImplementedError("numba-compiled callers only")
-
-
-def write_pixel(dst, oy0, ox0, paint, i, j, m):
-    """Pixel (i, j) with sample mask m (not zero). Compiled code only."""
-    raise NotImplementedError("numba-compiled callers only")
-
-
-@overload(write_span, inline="always")
-def _write_span(dst, oy0, ox0, paint, i, j0, j1, full):
-    if dst.ndim == 3:
-
-        def over(dst, oy0, ox0, paint, i, j0, j1, full):
-            for j in range(j0, j1):
-                over_premul(dst, i, j, 1.0, paint)
-
-        return over
-
-    def mask(dst, oy0, ox0, paint, i, j0, j1, full):
+@jit_inline
+def write_span(buf, oy0, ox0, canvas, paint, over, i, j0, j1, full):
+    """Pixels [j0, j1) of row i fully covered (``full``: the all-samples mask)."""
+    if over:
         for j in range(j0, j1):
-            dst[i - oy0, j - ox0] = full
+            over_premul(canvas, i, j, 1.0, paint)
+    else:
+        for j in range(j0, j1):
+            buf[i - oy0, j - ox0] = full
 
-    return mask
+
+@jit_inline
+def write_pixel(buf, oy0, ox0, canvas, paint, over, i, j, m):
+    """Pixel (i, j) with sample mask m (not zero)."""
+    if over:
+        over_premul(canvas, i, j, popcount64(m) * paint[4], paint)
+    else:
+        buf[i - oy0, j - ox0] |= m
 
 
-@overload(write_pixel, inline="always")
-def _write_pixel(dst, oy0, ox0, paint, i, j, m):
-    if dst.ndim == 3:
+class EdgeEval(NamedTuple):
+    """How the rasterizers evaluate sample masks (one per render; see glyphmask.scene.tiles.run)."""
 
-        def over(dst, oy0, ox0, paint, i, j, m):
-            over_premul(dst, i, j, popcount64(m) * paint[4], paint)
-
-        return over
-
-    def mask(dst, oy0, ox0, paint, i, j, m):
-        dst[i - oy0, j - ox0] |= m
-
-    return mask
+    ox: np.ndarray  #: (N,) float64 sample offsets from the pixel centre, x
+    oy: np.ndarray  #: (N,) float64 ... and y
+    use_table: bool  #: Hough table (build_table) for edge masks, else exact evaluation
+    table: np.ndarray  #: build_table's table, uint64
+    R: float  #: build_table's R
+    inv_dd: float  #: build_table's distances / (2R)
+    skip: bool  #: tile and pixel skipping (False: every edge at every sample, the benchmark's baseline)
+    kb: np.ndarray  #: scratch (max edges, N) float64
+    part: np.ndarray  #: scratch (max edges,) int64
 
 
 @jit
-def raster_prim(
-    edges, e0, e1, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, use_table, table, R, inv_dd, skip, kb, part, stats, paint
-):
-    """The convex polygon with edges [e0, e1) over a pixel box, written to ``dst`` (see write_pixel).
+def raster_prim(edges, e0, e1, r0, r1, c0, c1, ev, buf, oy0, ox0, canvas, paint, over, stats):
+    """The convex polygon with edges [e0, e1) over a pixel box, written to a mask buffer or the canvas (see
+    write_pixel); ``ev``: an EdgeEval.
 
-    With ``skip``, edges holding the whole box are dropped first and pixels
+    With ``ev.skip``, edges holding the whole box are dropped first and pixels
     fully inside an edge take its full mask without per-sample work; without
-    it (the benchmark's baseline) every edge is evaluated at every sample.
-    ``kb`` (edges, N) and ``part`` (edges,) are scratch. stats[4] counts
-    pixels evaluated, stats[5] pixels found fully inside.
+    it every edge is evaluated at every sample.
     """
+    ox, oy, use_table, table, R, inv_dd, skip, kb, part = ev
     n = len(ox)
-    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    full = full_mask(n)
     np_ = 0
     for e in range(e0, e1):
         if skip:
@@ -483,8 +484,8 @@ def raster_prim(
         np_ += 1
     if np_ == 0:  # the whole box is inside
         for i in range(r0, r1):
-            write_span(dst, oy0, ox0, paint, i, c0, c1, full)
-        stats[5] += (r1 - r0) * (c1 - c0)
+            write_span(buf, oy0, ox0, canvas, paint, over, i, c0, c1, full)
+        stats[PIXELS_FULL] += (r1 - r0) * (c1 - c0)
         return
     for i in range(r0, r1):
         cy = i + 0.5
@@ -492,16 +493,15 @@ def raster_prim(
         if skip:
             flo = c0  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
             for q in range(np_):
-                e = part[q]
-                lo, hi, flo, fhi = _row_spans(edges, e, cy, lo, hi, flo, fhi)
+                lo, hi, flo, fhi = _row_spans(_span_edge(edges, part[q]), cy, lo, hi, flo, fhi)
                 if lo >= hi:
                     break
             if lo >= hi:
                 continue
             flo, fhi = max(flo, lo), min(fhi, hi)
             if flo < fhi:
-                write_span(dst, oy0, ox0, paint, i, flo, fhi, full)
-                stats[5] += fhi - flo
+                write_span(buf, oy0, ox0, canvas, paint, over, i, flo, fhi, full)
+                stats[PIXELS_FULL] += fhi - flo
             else:
                 flo, fhi = hi, hi
         for j in range(lo, hi):
@@ -534,22 +534,22 @@ def raster_prim(
                 if m == np.uint64(0):
                     break
             if evaluated:
-                stats[4] += 1
+                stats[PIXELS_EVALUATED] += 1
             else:
-                stats[5] += 1
+                stats[PIXELS_FULL] += 1
             if m != np.uint64(0):
-                write_pixel(dst, oy0, ox0, paint, i, j, m)
+                write_pixel(buf, oy0, ox0, canvas, paint, over, i, j, m)
 
 
-@jit_inline
-def raster_disc(edges, e, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint):
-    """Disc e over a pixel box, written to ``dst`` (see write_pixel).
+@jit
+def raster_disc(edges, e, r0, r1, c0, c1, ox, oy, buf, oy0, ox0, canvas, paint, over, stats):
+    """Disc e over a pixel box, written to a mask buffer or the canvas (see write_pixel).
 
     Per row, the columns whose centres are within r - SAMPLE_RADIUS - pad are full (a span), those
     beyond r + SAMPLE_RADIUS + pad are empty; the rest test each sample.
     """
     n = len(ox)
-    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    full = full_mask(n)
     cx, cy, r, pad = edges[e, AX], edges[e, AY], edges[e, DX], edges[e, DY]
     r_in = r - SAMPLE_RADIUS - pad
     r_out = r + SAMPLE_RADIUS + pad
@@ -567,8 +567,8 @@ def raster_disc(edges, e, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint):
             flo = max(lo, int(math.ceil(cx - wi - 0.5)))
             fhi = min(hi, int(math.floor(cx + wi - 0.5)) + 1)
             if flo < fhi:
-                write_span(dst, oy0, ox0, paint, i, flo, fhi, full)
-                stats[5] += fhi - flo
+                write_span(buf, oy0, ox0, canvas, paint, over, i, flo, fhi, full)
+                stats[PIXELS_FULL] += fhi - flo
             else:
                 flo, fhi = hi, hi
         for j in range(lo, hi):
@@ -581,6 +581,6 @@ def raster_disc(edges, e, r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint):
                 sy = dy + oy[b]
                 if sx * sx + sy * sy < rr:
                     m |= np.uint64(1) << np.uint64(b)
-            stats[4] += 1
+            stats[PIXELS_EVALUATED] += 1
             if m != np.uint64(0):
-                write_pixel(dst, oy0, ox0, paint, i, j, m)
+                write_pixel(buf, oy0, ox0, canvas, paint, over, i, j, m)

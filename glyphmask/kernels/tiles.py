@@ -12,39 +12,73 @@ own, its entries already in drawing order:
   further shading and a tile whose samples are all opaque culls every shape
   behind it; the pixel resolves to the mean of its samples at the end.
 
-Stats (int64 array, STAT_NAMES order) count the work done and skipped.
+The renderers take their inputs as three records (Bins, Prims, halfplane.EdgeEval). Each entry is
+rasterized by _raster_entry into a mask buffer or onto the canvas: the rasterizers it calls are compiled
+once per destination, not inlined per call site and specialised per destination type at each (which took
+7-43 s per kernel). Stats (int64 array, bits.STAT_NAMES order) count the work done and skipped.
 """
+
+from typing import NamedTuple
 
 import numpy as np
 
 from ._jit import jit, jit_inline
+from .bits import (
+    ENTRIES,
+    ENTRIES_FULL,
+    ITEMS_CULLED,
+    PIXELS_FULL,
+    PRIMS_EMPTY,
+    SAMPLES_SHADED,
+    STAT_NAMES,
+    TILES_VISITED,
+    full_mask,
+    popcount64,
+)
 from .composite import over_premul
-from .halfplane import classify, classify_disc, popcount64, raster_disc, raster_prim, write_pixel, write_span
+from .halfplane import classify, classify_disc, raster_disc, raster_prim, write_pixel, write_span
 
 __all__ = [
-    "STAT_NAMES",
-    "KIND_POLYGON",
-    "KIND_MASK",
     "KIND_DISC",
+    "KIND_MASK",
+    "KIND_POLYGON",
+    "STAT_NAMES",
+    "Bins",
+    "Prims",
     "bin_prims",
     "render_over",
     "render_samples",
     "render_union",
 ]
 
-STAT_NAMES = (
-    "tiles_total",
-    "tiles_visited",
-    "entries",
-    "entries_full",
-    "pixels_evaluated",
-    "pixels_full",
-    "items_culled",
-    "prims_empty",
-    "samples_shaded",
-    "table_exact",
-)
 KIND_POLYGON, KIND_MASK, KIND_DISC = 0, 1, 2
+
+# Numpy scalars, not literals, as arguments of the jitted helpers: numba compiles one copy of a function per
+# literal argument value (``over`` alone is passed as a literal, on purpose: see halfplane.write_span).
+_ORIGIN, _FORWARD, _BACKWARD = np.int64(0), np.int64(1), np.int64(-1)
+
+
+class Bins(NamedTuple):
+    """The tile lists bin_prims wrote: tile t's entries are [start[t], start[t + 1])."""
+
+    start: np.ndarray  #: (tiles + 1,) int64
+    prim: np.ndarray  #: (entries,) int64: the entry's primitive
+    full: np.ndarray  #: (entries,) bool: the primitive covers the whole tile
+
+
+class Prims(NamedTuple):
+    """A scene's primitives (glyphmask.scene.primitives.SceneBuilder.build) and its shapes' colours."""
+
+    kind: np.ndarray  #: (P,) int64 KIND_*
+    shape: np.ndarray  #: (P,) int64: the shape it belongs to
+    e0: np.ndarray  #: (P,) int64: first edge row (a disc: its row)
+    e1: np.ndarray  #: (P,) int64: end of its edge rows
+    bbox: np.ndarray  #: (P, 4) int64: clipped pixel box (r0, r1, c0, c1)
+    moff: np.ndarray  #: (P,) int64: a mask primitive's offset in masks
+    win: np.ndarray  #: (P, 4) int64: a mask primitive's window (top, left, h, w)
+    edges: np.ndarray  #: (rows, EDGE_FIELDS) float64 (halfplane)
+    masks: np.ndarray  #: uint64: the mask primitives' rows of this band
+    rgba: np.ndarray  #: (shapes, 4) float64 straight colours
 
 
 @jit
@@ -60,7 +94,7 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
         r0, r1, c0, c1 = bbox[p, 0], bbox[p, 1], bbox[p, 2], bbox[p, 3]
         if r0 >= r1 or c0 >= c1:
             if not fill:
-                stats[7] += 1
+                stats[PRIMS_EMPTY] += 1
             continue
         for ty in range(r0 // T, (r1 - 1) // T + 1):
             y0 = max(r0, ty * T)
@@ -94,160 +128,58 @@ def bin_prims(W, H, T, prim_kind, prim_e0, prim_e1, bbox, edges, skip, tile_star
                     cursor[t] = k + 1
                 else:
                     tile_start[t + 1] += 1
-                    stats[2] += 1
+                    stats[ENTRIES] += 1
                     if full:
-                        stats[3] += 1
+                        stats[ENTRIES_FULL] += 1
 
 
 @jit_inline
-def _raster_entry(
-    p,
-    full,
-    r0,
-    r1,
-    c0,
-    c1,
-    dst,
-    oy0,
-    ox0,
-    prim_kind,
-    prim_e0,
-    prim_e1,
-    prim_moff,
-    prim_win,
-    edges,
-    masks,
-    ox,
-    oy,
-    use_table,
-    table,
-    R,
-    inv_dd,
-    skip,
-    kb,
-    part,
-    stats,
-    paint,
-):
-    """Primitive p over the pixel box [r0, r1) x [c0, c1) (``full``: it covers the box), written to ``dst``: a
-    mask buffer at (oy0, ox0), or the canvas in colour ``paint`` (halfplane.write_pixel)."""
-    n = len(ox)
+def _raster_entry(p, full, r0, r1, c0, c1, pr, ev, buf, oy0, ox0, canvas, paint, over, stats):
+    """Primitive p over the pixel box [r0, r1) x [c0, c1) (``full``: it covers the box), ORed into the mask
+    buffer ``buf`` at (oy0, ox0), or with ``over`` composited onto ``canvas`` in colour ``paint``
+    (halfplane.write_pixel; ``over`` a literal). Inlined: as a call, its two records of arrays cost 4 %."""
     if full:
-        fm = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+        fm = full_mask(len(ev.ox))
         for i in range(r0, r1):
-            write_span(dst, oy0, ox0, paint, i, c0, c1, fm)
-    elif prim_kind[p] == KIND_DISC:
-        raster_disc(edges, prim_e0[p], r0, r1, c0, c1, dst, oy0, ox0, ox, oy, stats, paint)
-    elif prim_kind[p] == KIND_MASK:
-        top, left, w = prim_win[p, 0], prim_win[p, 1], prim_win[p, 3]
-        base = prim_moff[p]
+            write_span(buf, oy0, ox0, canvas, paint, over, i, c0, c1, fm)
+    elif pr.kind[p] == KIND_DISC:
+        raster_disc(pr.edges, pr.e0[p], r0, r1, c0, c1, ev.ox, ev.oy, buf, oy0, ox0, canvas, paint, over, stats)
+    elif pr.kind[p] == KIND_MASK:
+        masks = pr.masks
+        top, left, w = pr.win[p, 0], pr.win[p, 1], pr.win[p, 3]
+        base = pr.moff[p]
         for i in range(r0, r1):
             o = base + (i - top) * w - left
             for j in range(c0, c1):
                 m = np.uint64(masks[o + j])
                 if m != np.uint64(0):
-                    write_pixel(dst, oy0, ox0, paint, i, j, m)
+                    write_pixel(buf, oy0, ox0, canvas, paint, over, i, j, m)
     else:
-        raster_prim(
-            edges,
-            prim_e0[p],
-            prim_e1[p],
-            r0,
-            r1,
-            c0,
-            c1,
-            dst,
-            oy0,
-            ox0,
-            ox,
-            oy,
-            use_table,
-            table,
-            R,
-            inv_dd,
-            skip,
-            kb,
-            part,
-            stats,
-            paint,
-        )
+        raster_prim(pr.edges, pr.e0[p], pr.e1[p], r0, r1, c0, c1, ev, buf, oy0, ox0, canvas, paint, over, stats)
 
 
 @jit
-def render_union(
-    W,
-    H,
-    T,
-    t0,
-    t1,
-    tile_start,
-    entry_prim,
-    entry_full,
-    prim_kind,
-    prim_e0,
-    prim_e1,
-    bbox,
-    prim_moff,
-    prim_win,
-    edges,
-    masks,
-    ox,
-    oy,
-    use_table,
-    table,
-    R,
-    inv_dd,
-    skip,
-    out,
-    stats,
-    kb,
-    part,
-):
+def render_union(W, H, T, t0, t1, bins, pr, ev, out, stats):
     """out (H, W) uint64 |= the masks of every primitive binned to tiles [t0, t1)."""
     ntx = (W + T - 1) // T
+    bbox = pr.bbox
+    nowhere = np.zeros((1, 1, 4), np.float32)  # no canvas: every write goes to ``out``
+    paint = np.zeros(5)
     for t in range(t0, t1):
-        s0, s1 = tile_start[t], tile_start[t + 1]
+        s0, s1 = bins.start[t], bins.start[t + 1]
         if s0 == s1:
             continue
-        stats[1] += 1
+        stats[TILES_VISITED] += 1
         ty0 = (t // ntx) * T
         tx0 = (t % ntx) * T
         for k in range(s0, s1):
-            p = entry_prim[k]
+            p = bins.prim[k]
             r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
             c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-            _raster_entry(
-                p,
-                entry_full[k],
-                r0,
-                r1,
-                c0,
-                c1,
-                out,
-                0,
-                0,
-                prim_kind,
-                prim_e0,
-                prim_e1,
-                prim_moff,
-                prim_win,
-                edges,
-                masks,
-                ox,
-                oy,
-                use_table,
-                table,
-                R,
-                inv_dd,
-                skip,
-                kb,
-                part,
-                stats,
-                (),
-            )
+            _raster_entry(p, bins.full[k], r0, r1, c0, c1, pr, ev, out, _ORIGIN, _ORIGIN, nowhere, paint, False, stats)
 
 
-@jit_inline
+@jit
 def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
     """The run of entries from k (direction step) with k's shape; returns (end, r0, r1, c0, c1)."""
     s = prim_shape[entry_prim[k]]
@@ -262,158 +194,57 @@ def _group(k, s1, step, entry_prim, prim_shape, bbox, ty0, tx0, T):
     return k, r0, r1, c0, c1
 
 
-@jit_inline
-def _covering(k, k2, step, entry_prim, entry_full, bbox, r0, r1, c0, c1):
-    """The first entry of the run k..k2 (direction step) whose primitive fully covers the box, or -1."""
-    while k != k2:
-        p = entry_prim[k]
-        if entry_full[k] and bbox[p, 0] <= r0 and bbox[p, 1] >= r1 and bbox[p, 2] <= c0 and bbox[p, 3] >= c1:
-            return k
-        k += step
-    return -1
-
-
-@jit_inline
-def _group_masks(
-    k,
-    k2,
-    step,
-    gbox,
-    ty0,
-    tx0,
-    buf,
-    full,
-    entry_prim,
-    entry_full,
-    prim_kind,
-    prim_e0,
-    prim_e1,
-    bbox,
-    prim_moff,
-    prim_win,
-    edges,
-    masks,
-    ox,
-    oy,
-    use_table,
-    table,
-    R,
-    inv_dd,
-    skip,
-    kb,
-    part,
-    stats,
-):
-    """buf over the group box gbox = (r0, r1, c0, c1) = the union of the masks of entries k..k2 (direction
-    step) of one shape. (Under 30 arguments: CPython passes more as *args, which numba cannot inline.)"""
-    gr0, gr1, gc0, gc1 = gbox
-    fm = np.uint64(0) if _covering(k, k2, step, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
+@jit
+def _group_union(k, k2, step, gr0, gr1, gc0, gc1, ty0, tx0, bins, pr, ev, buf, canvas, paint, stats):
+    """buf over the group box (gr0, gr1, gc0, gc1) = the union of the masks of entries k..k2 (direction step)
+    of one shape."""
+    entry_prim, bbox = bins.prim, pr.bbox
+    fm = np.uint64(0)
+    kk = k
+    while kk != k2:  # one primitive covering the group's box makes the union full
+        p = entry_prim[kk]
+        if bins.full[kk] and bbox[p, 0] <= gr0 and bbox[p, 1] >= gr1 and bbox[p, 2] <= gc0 and bbox[p, 3] >= gc1:
+            fm = full_mask(len(ev.ox))
+            break
+        kk += step
     for i in range(gr0, gr1):
         for j in range(gc0, gc1):
             buf[i - ty0, j - tx0] = fm
-    if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
-        stats[5] += (gr1 - gr0) * (gc1 - gc0)
+    if fm != np.uint64(0):
+        stats[PIXELS_FULL] += (gr1 - gr0) * (gc1 - gc0)
         return
     T = buf.shape[0]
     for kk in range(k, k2, step):
         p = entry_prim[kk]
         r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
         c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-        _raster_entry(
-            p,
-            entry_full[kk],
-            r0,
-            r1,
-            c0,
-            c1,
-            buf,
-            ty0,
-            tx0,
-            prim_kind,
-            prim_e0,
-            prim_e1,
-            prim_moff,
-            prim_win,
-            edges,
-            masks,
-            ox,
-            oy,
-            use_table,
-            table,
-            R,
-            inv_dd,
-            skip,
-            kb,
-            part,
-            stats,
-            (),
-        )
-
-
-@jit_inline
-def _composite_buf(buf, ty0, tx0, r0, r1, c0, c1, canvas, rgba):
-    """Source-over of the masks in buf over a pixel box: coverage popcount / N times the colour."""
-    for i in range(r0, r1):
-        for j in range(c0, c1):
-            m = buf[i - ty0, j - tx0]
-            if m != np.uint64(0):
-                over_premul(canvas, i, j, popcount64(m) * rgba[4], rgba)
+        _raster_entry(p, bins.full[kk], r0, r1, c0, c1, pr, ev, buf, ty0, tx0, canvas, paint, False, stats)
 
 
 @jit
-def render_over(
-    W,
-    H,
-    T,
-    t0,
-    t1,
-    tile_start,
-    entry_prim,
-    entry_full,
-    prim_shape,
-    prim_kind,
-    prim_e0,
-    prim_e1,
-    bbox,
-    prim_moff,
-    prim_win,
-    edges,
-    masks,
-    shape_rgba,
-    ox,
-    oy,
-    use_table,
-    table,
-    R,
-    inv_dd,
-    skip,
-    canvas,
-    stats,
-    kb,
-    part,
-):
+def render_over(W, H, T, t0, t1, bins, pr, ev, canvas, stats):
     """Source-over: each shape's coverage times its colour, in drawing order, onto the premultiplied canvas
     (tiles [t0, t1)). Shapes before the last opaque one covering the whole tile are hidden: skipped."""
-    n = len(ox)
-    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    n = len(ev.ox)
     ntx = (W + T - 1) // T
+    entry_prim, prim_shape, bbox, shape_rgba = bins.prim, pr.shape, pr.bbox, pr.rgba
     buf = np.zeros((T, T), np.uint64)
     rgba = np.zeros(5)
     rgba[4] = 1.0 / n
     for t in range(t0, t1):
-        s0, s1 = tile_start[t], tile_start[t + 1]
+        s0, s1 = bins.start[t], bins.start[t + 1]
         if s0 == s1:
             continue
-        stats[1] += 1
+        stats[TILES_VISITED] += 1
         ty0 = (t // ntx) * T
         tx0 = (t % ntx) * T
         k = s0
-        if skip:  # the last opaque shape covering the whole tile hides everything before it
+        if ev.skip:  # the last opaque shape covering the whole tile hides everything before it
             ty1, tx1 = min(ty0 + T, H), min(tx0 + T, W)
             for kk in range(s1 - 1, s0 - 1, -1):
                 p = entry_prim[kk]
                 if (
-                    entry_full[kk]
+                    bins.full[kk]
                     and shape_rgba[prim_shape[p], 3] >= 1.0
                     and bbox[p, 0] <= ty0
                     and bbox[p, 1] >= ty1
@@ -427,113 +258,30 @@ def render_over(
                         s = prim_shape[entry_prim[k]]
                         while k < kk and prim_shape[entry_prim[k]] == s:
                             k += 1
-                        stats[6] += 1
+                        stats[ITEMS_CULLED] += 1
                     break
         while k < s1:
             s = prim_shape[entry_prim[k]]
-            k2, gr0, gr1, gc0, gc1 = _group(k, s1, 1, entry_prim, prim_shape, bbox, ty0, tx0, T)
+            k2, gr0, gr1, gc0, gc1 = _group(k, s1, _FORWARD, entry_prim, prim_shape, bbox, ty0, tx0, T)
             a = shape_rgba[s, 3]
             rgba[0], rgba[1], rgba[2], rgba[3] = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a, a
             if a > 0.0 and k2 == k + 1:  # one primitive: composite as it is rasterized, no mask buffer
                 p = entry_prim[k]
                 r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
                 c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                _raster_entry(
-                    p,
-                    entry_full[k],
-                    r0,
-                    r1,
-                    c0,
-                    c1,
-                    canvas,
-                    0,
-                    0,
-                    prim_kind,
-                    prim_e0,
-                    prim_e1,
-                    prim_moff,
-                    prim_win,
-                    edges,
-                    masks,
-                    ox,
-                    oy,
-                    use_table,
-                    table,
-                    R,
-                    inv_dd,
-                    skip,
-                    kb,
-                    part,
-                    stats,
-                    rgba,
-                )
+                _raster_entry(p, bins.full[k], r0, r1, c0, c1, pr, ev, buf, ty0, tx0, canvas, rgba, True, stats)
             elif a > 0.0:
-                _group_masks(
-                    k,
-                    k2,
-                    1,
-                    (gr0, gr1, gc0, gc1),
-                    ty0,
-                    tx0,
-                    buf,
-                    full,
-                    entry_prim,
-                    entry_full,
-                    prim_kind,
-                    prim_e0,
-                    prim_e1,
-                    bbox,
-                    prim_moff,
-                    prim_win,
-                    edges,
-                    masks,
-                    ox,
-                    oy,
-                    use_table,
-                    table,
-                    R,
-                    inv_dd,
-                    skip,
-                    kb,
-                    part,
-                    stats,
-                )
-                _composite_buf(buf, ty0, tx0, gr0, gr1, gc0, gc1, canvas, rgba)
+                _group_union(k, k2, _FORWARD, gr0, gr1, gc0, gc1, ty0, tx0, bins, pr, ev, buf, canvas, rgba, stats)
+                for i in range(gr0, gr1):  # the union's coverage, source-over
+                    for j in range(gc0, gc1):
+                        m = buf[i - ty0, j - tx0]
+                        if m != np.uint64(0):
+                            over_premul(canvas, i, j, popcount64(m) * rgba[4], rgba)
             k = k2
 
 
 @jit
-def render_samples(
-    W,
-    H,
-    T,
-    t0,
-    t1,
-    tile_start,
-    entry_prim,
-    entry_full,
-    prim_shape,
-    prim_kind,
-    prim_e0,
-    prim_e1,
-    bbox,
-    prim_moff,
-    prim_win,
-    edges,
-    masks,
-    shape_rgba,
-    ox,
-    oy,
-    use_table,
-    table,
-    R,
-    inv_dd,
-    skip,
-    canvas,
-    stats,
-    kb,
-    part,
-):
+def render_samples(W, H, T, t0, t1, bins, pr, ev, canvas, stats):
     """Per-sample colours, front to back (tiles [t0, t1)); opaque samples are final and fully opaque tiles
     cull what is behind.
 
@@ -541,18 +289,20 @@ def render_samples(
     pixel becomes the mean over its samples of (sample colour, then background
     under it).
     """
-    n = len(ox)
-    full = np.uint64(0xFFFFFFFFFFFFFFFF) >> np.uint64(64 - n)
+    n = len(ev.ox)
+    full = full_mask(n)
     inv_n = 1.0 / n
     ntx = (W + T - 1) // T
+    entry_prim, prim_shape, bbox, shape_rgba = bins.prim, pr.shape, pr.bbox, pr.rgba
     buf = np.zeros((T, T), np.uint64)
     done = np.zeros((T, T), np.uint64)
     acc = np.zeros((T, T, n, 4), np.float32)
+    rgba = np.zeros(5)  # unused: masks go to buf
     for t in range(t0, t1):
-        s0, s1 = tile_start[t], tile_start[t + 1]
+        s0, s1 = bins.start[t], bins.start[t + 1]
         if s0 == s1:
             continue
-        stats[1] += 1
+        stats[TILES_VISITED] += 1
         ty0 = (t // ntx) * T
         tx0 = (t % ntx) * T
         ty1, tx1 = min(ty0 + T, H), min(tx0 + T, W)
@@ -566,11 +316,11 @@ def render_samples(
                 while k >= s0:
                     if prim_shape[entry_prim[k]] != s:
                         s = prim_shape[entry_prim[k]]
-                        stats[6] += 1
+                        stats[ITEMS_CULLED] += 1
                     k -= 1
                 break
             s = prim_shape[entry_prim[k]]
-            k2, gr0, gr1, gc0, gc1 = _group(k, s0 - 1, -1, entry_prim, prim_shape, bbox, ty0, tx0, T)
+            k2, gr0, gr1, gc0, gc1 = _group(k, s0 - 1, _BACKWARD, entry_prim, prim_shape, bbox, ty0, tx0, T)
             a = shape_rgba[s, 3]
             hidden = True
             for i in range(gr0, gr1):
@@ -579,53 +329,11 @@ def render_samples(
                         hidden = False
             if hidden or a <= 0.0:
                 if hidden:
-                    stats[6] += 1
+                    stats[ITEMS_CULLED] += 1
                 k = k2
                 continue
-            # The group's union written out here, not through _group_masks as render_over does: through the
-            # helper this kernel measured 5-10% slower (ratio of minima 1.10 over 12 interleaved runs of 10k
-            # triangles), written out 0.97 against the previous kernel.
-            fm = np.uint64(0) if _covering(k, k2, -1, entry_prim, entry_full, bbox, gr0, gr1, gc0, gc1) < 0 else full
-            for i in range(gr0, gr1):
-                for j in range(gc0, gc1):
-                    buf[i - ty0, j - tx0] = fm
-            for kk in range(k, k2, -1):
-                if fm != np.uint64(0):  # one primitive covers the group's box: the union is full
-                    stats[5] += (gr1 - gr0) * (gc1 - gc0)
-                    break
-                p = entry_prim[kk]
-                r0, r1 = max(bbox[p, 0], ty0), min(bbox[p, 1], ty0 + T)
-                c0, c1 = max(bbox[p, 2], tx0), min(bbox[p, 3], tx0 + T)
-                _raster_entry(
-                    p,
-                    entry_full[kk],
-                    r0,
-                    r1,
-                    c0,
-                    c1,
-                    buf,
-                    ty0,
-                    tx0,
-                    prim_kind,
-                    prim_e0,
-                    prim_e1,
-                    prim_moff,
-                    prim_win,
-                    edges,
-                    masks,
-                    ox,
-                    oy,
-                    use_table,
-                    table,
-                    R,
-                    inv_dd,
-                    skip,
-                    kb,
-                    part,
-                    stats,
-                    (),
-                )
-            pr, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
+            _group_union(k, k2, _BACKWARD, gr0, gr1, gc0, gc1, ty0, tx0, bins, pr, ev, buf, canvas, rgba, stats)
+            pr_, pg, pb = shape_rgba[s, 0] * a, shape_rgba[s, 1] * a, shape_rgba[s, 2] * a
             opaque = a >= 1.0
             for i in range(gr0, gr1):
                 for j in range(gc0, gc1):
@@ -640,11 +348,11 @@ def render_samples(
                         if mm & np.uint64(1):
                             sa = cell[b]
                             f = 1.0 - sa[3]
-                            sa[0] += f * pr
+                            sa[0] += f * pr_
                             sa[1] += f * pg
                             sa[2] += f * pb
                             sa[3] = 1.0 if opaque else sa[3] + f * a
-                            stats[8] += 1
+                            stats[SAMPLES_SHADED] += 1
                         mm >>= np.uint64(1)
                         b += 1
                     if opaque:

@@ -20,6 +20,7 @@ import functools
 import numpy as np
 
 from ._jit import jit, jit_inline
+from .bits import ALL64, popcount64
 from .composite import over_coverage8, shade_px
 
 __all__ = [
@@ -37,22 +38,6 @@ __all__ = [
 #: Variants of the draw kernel (window_kernel's ``paint``): coverage only; shaded into a fresh RGBA image
 #: (from a table of the colour at each coverage level); composited onto an existing uint8 image.
 COVERAGE, SHADE, OVER = 0, 1, 2
-
-_M1, _M2, _M4, _H01 = (
-    np.uint64(0x5555555555555555),
-    np.uint64(0x3333333333333333),
-    np.uint64(0x0F0F0F0F0F0F0F0F),
-    np.uint64(0x0101010101010101),
-)
-
-
-@jit
-def popcount64(x):
-    """Bit count of a uint64 (the SWAR form; LLVM turns it into one popcnt where the CPU has it)."""
-    x = x - ((x >> np.uint64(1)) & _M1)
-    x = (x & _M2) + ((x >> np.uint64(2)) & _M2)
-    x = (x + (x >> np.uint64(4))) & _M4
-    return (x * _H01) >> np.uint64(56)
 
 
 def window_tables16(ht: np.ndarray, vt: np.ndarray) -> np.ndarray:
@@ -247,7 +232,7 @@ def window_kernel(samples: int, paint: int):
             # Tested per pixel at run time although always true: with the closure constant alone, LLVM
             # compiled this loop 10-20% slower (measured on the warm draws, same machine, interleaved).
             shading = lut32.size > 0
-        full = np.uint64(0xFFFFFFFFFFFFFFFF)
+        full = ALL64
         for k in range(inst.shape[0]):
             g, x0, y0, h, v = inst[k, 0], inst[k, 1], inst[k, 2], inst[k, 3], inst[k, 4]
             base, w, hh = off[g], mw[g], mh[g]

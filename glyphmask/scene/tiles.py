@@ -14,8 +14,9 @@ from functools import lru_cache
 import numpy as np
 
 from .. import config
-from ..kernels.halfplane import build_table
-from ..kernels.tiles import STAT_NAMES, bin_prims, render_over, render_samples, render_union
+from ..kernels.bits import STAT_NAMES, TILES_TOTAL
+from ..kernels.halfplane import EdgeEval, build_table
+from ..kernels.tiles import Bins, Prims, bin_prims, render_over, render_samples, render_union
 from ..samples import pattern
 from .. import cancel
 from .primitives import SceneBuilder, mask_band
@@ -83,54 +84,32 @@ def run(
     """Bin and shade the builder's shapes into ``canvas`` (H, W, 4) float32 or ``union_out`` (H, W) uint64."""
     W, H, n = builder.width, builder.height, builder.samples
     T = int(tile)
+    skip = bool(tiling)  # one compiled signature whatever truthy value the caller passed
     a = builder.build(config.HALFPLANE_TABLE_ANGLES)
     counts = np.zeros(len(STAT_NAMES), np.int64)
     ntiles = ((W + T - 1) // T) * ((H + T - 1) // T)
-    counts[0] = ntiles
+    counts[TILES_TOTAL] = ntiles
     tile_start = np.zeros(ntiles + 1, np.int64)
-    dummy_p, dummy_f = np.zeros(1, np.int64), np.zeros(1, np.bool_)
-    bin_prims(
-        W,
-        H,
-        T,
-        a["prim_kind"],
-        a["prim_e0"],
-        a["prim_e1"],
-        a["bbox"],
-        a["edges"],
-        tiling,
-        tile_start,
-        dummy_p,
-        dummy_f,
-        False,
-        counts,
-    )
+    geometry = (a["prim_kind"], a["prim_e0"], a["prim_e1"], a["bbox"], a["edges"], skip)
+    bin_prims(W, H, T, *geometry, tile_start, np.zeros(1, np.int64), np.zeros(1, np.bool_), False, counts)
     np.cumsum(tile_start, out=tile_start)
     entry_prim = np.zeros(max(int(tile_start[-1]), 1), np.int64)
     entry_full = np.zeros(len(entry_prim), np.bool_)
-    bin_prims(
-        W,
-        H,
-        T,
-        a["prim_kind"],
-        a["prim_e0"],
-        a["prim_e1"],
-        a["bbox"],
-        a["edges"],
-        tiling,
-        tile_start,
-        entry_prim,
-        entry_full,
-        True,
-        counts,
-    )
+    bin_prims(W, H, T, *geometry, tile_start, entry_prim, entry_full, True, counts)
     p = builder.pattern
-    ox = np.ascontiguousarray(p.positions[:, 0] - 0.5)
-    oy = np.ascontiguousarray(p.positions[:, 1] - 0.5)
     table, R, inv_dd = _table(n, config.HALFPLANE_TABLE_ANGLES, config.HALFPLANE_TABLE_DISTANCES)
-    use_table = edge_masks == "table"
-    kb = np.zeros((a["max_edges"], n), np.float64)
-    part = np.zeros(a["max_edges"], np.int64)
+    ev = EdgeEval(
+        ox=np.ascontiguousarray(p.positions[:, 0] - 0.5),
+        oy=np.ascontiguousarray(p.positions[:, 1] - 0.5),
+        use_table=edge_masks == "table",
+        table=table,
+        R=float(R),
+        inv_dd=float(inv_dd),
+        skip=skip,
+        kb=np.zeros((a["max_edges"], n), np.float64),
+        part=np.zeros(a["max_edges"], np.int64),
+    )
+    bins = Bins(tile_start, entry_prim, entry_full)
     if tile_start[-1] > 0:
         ntx = (W + T - 1) // T
         kernel = render_samples if compositing == "samples" else render_over
@@ -138,68 +117,22 @@ def run(
             cancel.check()  # between tile rows: a cancelled render stops here
             if a["mask_prims"]:
                 mask_band(a, (t0 // ntx) * T, (t1 // ntx) * T)
+            prims = Prims(
+                a["prim_kind"],
+                a["prim_shape"],
+                a["prim_e0"],
+                a["prim_e1"],
+                a["bbox"],
+                a["prim_moff"],
+                a["prim_win"],
+                a["edges"],
+                a["masks"],
+                a["shape_rgba"],
+            )
             if union_out is not None:
-                render_union(
-                    W,
-                    H,
-                    T,
-                    t0,
-                    t1,
-                    tile_start,
-                    entry_prim,
-                    entry_full,
-                    a["prim_kind"],
-                    a["prim_e0"],
-                    a["prim_e1"],
-                    a["bbox"],
-                    a["prim_moff"],
-                    a["prim_win"],
-                    a["edges"],
-                    a["masks"],
-                    ox,
-                    oy,
-                    use_table,
-                    table,
-                    R,
-                    inv_dd,
-                    tiling,
-                    union_out,
-                    counts,
-                    kb,
-                    part,
-                )
+                render_union(W, H, T, t0, t1, bins, prims, ev, union_out, counts)
             else:
-                kernel(
-                    W,
-                    H,
-                    T,
-                    t0,
-                    t1,
-                    tile_start,
-                    entry_prim,
-                    entry_full,
-                    a["prim_shape"],
-                    a["prim_kind"],
-                    a["prim_e0"],
-                    a["prim_e1"],
-                    a["bbox"],
-                    a["prim_moff"],
-                    a["prim_win"],
-                    a["edges"],
-                    a["masks"],
-                    a["shape_rgba"],
-                    ox,
-                    oy,
-                    use_table,
-                    table,
-                    R,
-                    inv_dd,
-                    tiling,
-                    canvas,
-                    counts,
-                    kb,
-                    part,
-                )
+                kernel(W, H, T, t0, t1, bins, prims, ev, canvas, counts)
         a["masks"] = None
     if stats is not None:
         stats.add(counts)
