@@ -424,3 +424,18 @@ def test_component_offsets_scale_as_fonttools_and_freetype_decide():
         assert not np.array_equal(a, b), m
     both, scaled = (f.glyph_points(gid[f"scale_{k}"]).coordinates for k in ("both", "scaled"))
     assert np.array_equal(both, scaled)
+
+
+def test_each_reader_kernel_compiles_one_signature():
+    """Static and variable fonts, CFF and CFF2, reach the same compiled kernel: a second signature (a writable
+    empty gvar beside a read-only table, say) would compile the kernel again on a font's first read."""
+    from glyphmask.kernels.cff import cff_outlines
+    from glyphmask.kernels.glyf import glyf_outlines
+
+    source_sans = os.path.join(os.path.dirname(__file__), "data", "SourceSans3VF-Upright.otf")
+    for path, var in ((FONTS / "DejaVuSans.ttf", None), (INTER, None), (INTER, {"wght": 650})):
+        Font(path, variations=var).glyph_outlines([1, 2, 3])
+    for path, var in ((FONTS / "Cantarell-Regular.otf", None), (source_sans, None), (source_sans, {"wght": 700})):
+        Font(path, variations=var).glyph_outlines([1, 2, 3])
+    assert len(glyf_outlines.signatures) == 1, glyf_outlines.signatures
+    assert len(cff_outlines.signatures) == 1, cff_outlines.signatures
