@@ -54,12 +54,23 @@ _ON, _XSHORT, _YSHORT, _REPEAT, _XSAME, _YSAME, _CUBIC = 1, 2, 4, 8, 16, 32, 128
 _SCALED = 1 << 16  # on a component stack glyph id: its offset goes through its own matrix
 
 
-# The copies are loops: a slice assignment compiles numba's shape-mismatch message formatting
-# (its string functions, ~2 s of compile per process) into every kernel that grows a buffer.
 @jit
 def _grow1(a, need):
-    if need <= a.shape[0]:
-        return a
+    """``a``, or a copy with room for ``need`` items where it has less (amortized doubling)."""
+    return a if need <= a.shape[0] else _regrow1(a, need)
+
+
+@jit
+def _grow2(a, need):
+    """``a``, or a copy with room for ``need`` rows where it has less (amortized doubling)."""
+    return a if need <= a.shape[0] else _regrow2(a, need)
+
+
+# The rare copies live apart from the checks, which inline into every caller (with the copy inside, the
+# checks were calls: glyphs read 20% slower); loops, as a slice assignment compiles numba's shape-mismatch
+# message formatting.
+@jit
+def _regrow1(a, need):
     b = np.empty(max(need, 2 * a.shape[0]), a.dtype)
     for i in range(a.shape[0]):
         b[i] = a[i]
@@ -67,13 +78,11 @@ def _grow1(a, need):
 
 
 @jit
-def _grow2(a, need):
-    if need <= a.shape[0]:
-        return a
+def _regrow2(a, need):
     b = np.empty((max(need, 2 * a.shape[0]), a.shape[1]), a.dtype)
-    for i in range(a.shape[0]):
-        for j in range(a.shape[1]):
-            b[i, j] = a[i, j]
+    fa, fb = a.reshape(a.size), b.reshape(b.size)  # one flat loop over both columns
+    for i in range(fa.size):
+        fb[i] = fa[i]
     return b
 
 
@@ -162,9 +171,11 @@ def _decode_simple(b, s, e, nc, X, Y, F, ENDS):
         for _ in range(r):
             F[i] = f
             i += 1
-    for axis in range(2):  # x, then y (a loop: one compiled _coords, its flag bits not literals)
-        if p >= 0:
-            p = _coords(b, p, e, F, n, _XSHORT << axis, _XSAME << axis, X if axis == 0 else Y)
+    # flag bits as int64, not literals: _coords compiles once (kernels/_jit.py), and LLVM still folds the
+    # constants into each inlined copy
+    p = _coords(b, p, e, F, n, np.int64(_XSHORT), np.int64(_XSAME), X)
+    if p >= 0:
+        p = _coords(b, p, e, F, n, np.int64(_YSHORT), np.int64(_YSAME), Y)
     if p < 0:
         return X, Y, F, ENDS, 0, 1
     return X, Y, F, ENDS, n, 0
@@ -655,11 +666,12 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                         break
                     cnt = ctop - base
                     total_comp += cnt
-                    X = _grow1(X, cnt + 4)
-                    Y = _grow1(Y, cnt + 4)
-                    for i in range(cnt):
-                        X[i], Y[i] = CM[base + i, 4], CM[base + i, 5]
-                if nc != 0:
+                    if varied:  # the offsets get deltas (a static font's composites skip the copy: 25% faster)
+                        X = _grow1(X, cnt + 4)
+                        Y = _grow1(Y, cnt + 4)
+                        for i in range(cnt):
+                            X[i], Y[i] = CM[base + i, 4], CM[base + i, 5]
+                if nc > 0 or varied:
                     for i in range(cnt, cnt + 4):  # phantom points: only the left one matters here
                         X[i] = 0.0
                         Y[i] = 0.0
@@ -694,10 +706,11 @@ def glyf_outlines(glyf, loca, lsb, gids, gvar, gv_off, shared, coords, varied, l
                 elif composite:
                     for i in range(cnt):  # offsets after their deltas; a scaled one through its matrix
                         j = base + i
+                        ox, oy = (X[i], Y[i]) if varied else (CM[j, 4], CM[j, 5])
                         if CG[j] & _SCALED:
-                            CM[j, 4], CM[j, 5] = CM[j, 0] * X[i] + CM[j, 2] * Y[i], CM[j, 1] * X[i] + CM[j, 3] * Y[i]
+                            CM[j, 4], CM[j, 5] = CM[j, 0] * ox + CM[j, 2] * oy, CM[j, 1] * ox + CM[j, 3] * oy
                         else:
-                            CM[j, 4], CM[j, 5] = X[i], Y[i]
+                            CM[j, 4], CM[j, 5] = ox, oy
                     # turn each component's matrix into the composed one (parent.transform(child))
                     if not cur_ident:
                         a2, b2, c2, d2, e2, f2 = cur_m[0], cur_m[1], cur_m[2], cur_m[3], cur_m[4], cur_m[5]
