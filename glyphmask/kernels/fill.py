@@ -457,6 +457,7 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, sub_y, prefix, ev
     Non-zero shapes are processed in bands of rows whose deltas fit ``delta`` (4 words per pixel).
     """
     N = _lanes(sub_bit)
+    n_lanes = sub_bit.size  # N for the helpers: the literal would compile a copy of each per sample count
     zero = sub_bit[0] ^ sub_bit[0]
     inv_n = 1.0 / N
     wf = float(W)
@@ -466,7 +467,7 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, sub_y, prefix, ev
         rmin[: b1 - b0] = W
         rmax[: b1 - b0] = -1
         for e in range(n_seg):
-            xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], N, H, b0, b1)
+            xa, ya, xb, yb, d, k0, k1 = _edge_band(segs[e, 0], segs[e, 1], segs[e, 2], segs[e, 3], n_lanes, H, b0, b1)
             if k0 >= k1:
                 continue
             dx, dy = xb - xa, yb - ya
@@ -484,7 +485,7 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, sub_y, prefix, ev
                     cols[j] = max(int(c), 0)
                     tie |= abs(c - u - 0.5) > _TIE_LIM
                 if tie and exact:  # E = -dy (x - xa) does not depend on the row
-                    _ties(cols, 0, N, 0.5, inv_n, xa, ya, dx, dy, sub_xoff, W)
+                    _ties(cols, np.int64(0), n_lanes, 0.5, inv_n, xa, ya, dx, dy, sub_xoff, W)
                 vlo = cols[0]
                 for j in range(N):
                     vlo = min(vlo, cols[j])
