@@ -171,4 +171,7 @@ def test_stats_count_tiles_and_entries():
     assert (st1.tiles_total, st1.tiles_visited, st1.entries) == (8 * 5, 1, 1)
     st2 = Stats()
     polygon_masks([[(0, 0), (64, 0), (64, 40), (0, 40)]], 64, 40, tile=8, stats=st2)
-    assert st2.tiles_visited == st2.entries == 40 and st2.entries_full >= 6 * 3  # at least the inner tiles
+    assert st2.tiles_visited == st2.entries == st2.entries_full == 40  # its edges on tile borders: all full
+    st3 = Stats()
+    polygon_masks([[(8, 16), (16, 16), (16, 24), (8, 24)]], 64, 40, tile=8, stats=st3)
+    assert (st3.entries, st3.entries_full, st3.pixels_evaluated) == (1, 1, 0)  # a square exactly one tile

@@ -67,6 +67,7 @@ __all__ = [
     "write_span",
     "write_pixel",
     "raster_prim",
+    "SAMPLE_INSET",
     "SAMPLE_RADIUS",
     "setup_discs",
     "classify_disc",
@@ -78,6 +79,9 @@ AX, AY, DX, DY, FLIP, HORIZ, INVL, ROW, SLACK, HALF = range(EDGE_FIELDS)
 
 #: Margin (px) by which table cells decide a sample; far above the rounding of d and k_b.
 TABLE_EPS = 2.0**-24
+
+#: No sample lies nearer a pixel's border than this (px): samples sit at (k + 0.5) / N, N <= 64.
+SAMPLE_INSET = 0.5 / 64
 
 #: Relative rounding bound used for slack: generous against the 3 roundings of E.
 _REL = 2.0**-46
@@ -245,12 +249,18 @@ def setup_polygons(verts, vert_off, W, H, near, angles, edges, edge_off, bbox):
 
 @jit
 def classify(edges, e, r0, r1, c0, c1):
-    """+1 when the polygon side of edge e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some."""
+    """+1 when the polygon side of edge e holds every sample of pixels [r0, r1) x [c0, c1), -1 none, 0 some.
+
+    The test box is the pixels' box inset by SAMPLE_INSET, where the samples are, so an edge along the box's
+    border (a tile-aligned edge) decides the box instead of leaving it partly covered.
+    """
     row = edges[e]
     cx = 0.5 * (c0 + c1)
     cy = 0.5 * (r0 + r1)
     ec = row[DX] * (cy - row[AY]) - row[DY] * (cx - row[AX])
-    bound = 0.5 * ((c1 - c0) * abs(row[DY]) + (r1 - r0) * abs(row[DX])) + 2.0 * row[SLACK]
+    hw = 0.5 * (c1 - c0) - SAMPLE_INSET
+    hh = 0.5 * (r1 - r0) - SAMPLE_INSET
+    bound = hw * abs(row[DY]) + hh * abs(row[DX]) + 2.0 * row[SLACK]
     r = 1 if ec > bound else (-1 if ec < -bound else 0)
     return -r if row[FLIP] != 0.0 else r
 
