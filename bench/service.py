@@ -3,22 +3,25 @@
 Both servers run under uvicorn with the same settings (one worker, no access
 log) on 127.0.0.1, side by side; the cells (server x cached/uncached x
 concurrency) run in interleaved rounds and each figure is the median over the
-rounds, so load changes on the shared machine hit both servers alike. A
-minimal keep-alive HTTP/1.1 client (asyncio streams on uvloop where installed:
-cheaper than httpx, so it measures the server more than itself) sends a 16 px
-line at concurrency 1, 8 and 32 for a fixed time per cell. "cached" repeats
+rounds, so load changes on the shared machine hit both servers alike. wrk
+(one thread, keep-alive; a C client, so it takes little of the cores the
+servers share with it, where a Python client took as much as the server)
+sends a 16 px line at concurrency 1, 8 and 32 for a fixed time per cell and
+reports p50, p99 and p99.9 latency. "cached" repeats
 one URL (result-cache hit); "uncached" sends a new text every request
 (result-cache miss; the glyphs themselves stay cached, as they would in a
 real service). The client shares the machine's cores with the server, so
 absolute figures are lower than on separate machines.
 
     python bench/service.py [--quick] [--out DIR] [--seconds 3] [--rounds 3] [--concurrency 1 8 32]
-                            [--workers 1 2] [--split] [--encode]
+                            [--workers 1 2] [--before DIR] [--split] [--encode]
 
 --quick: 1 s cells, 2 rounds, concurrency 1 and 8 (explicit options still
 win). --workers: also measure glyphmask with N worker processes (uncached
-and cached, per N). --split: the per-request time split of an uncached
-request (parse, layout, raster, encode in-process; framework = the
+and cached, per N). --before DIR: also glyphmask served from another
+checkout (one worker) in the same interleaved rounds. --split: the
+per-request time split of an uncached request (parse, layout, raster,
+encode in-process; framework = the
 server's c=1 median latency minus those). --encode: PNG bytes and time per
 zlib setting on a corpus of text renders. Writes results.json (machine,
 settings, one row per cell) and results.md (the tables) into --out
@@ -28,7 +31,6 @@ settings, one row per cell) and results.md (the tables) into --out
 from __future__ import annotations
 
 import argparse
-import asyncio
 import os
 import socket
 import subprocess
@@ -86,7 +88,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _start(kind: str, port: int, shim: str, workers: int = 1) -> subprocess.Popen:
+def _start(kind: str, port: int, shim: str, workers: int = 1, root: Path = ROOT) -> subprocess.Popen:
     common = ["--host", "127.0.0.1", "--port", str(port)]
     if kind == "glyphmask":
         argv = [sys.executable, "-m", "glyphmask", "serve", *common, "--workers", str(workers)]
@@ -102,9 +104,9 @@ def _start(kind: str, port: int, shim: str, workers: int = 1) -> subprocess.Pope
             "--log-level",
             "warning",
         ]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), shim]))
-    proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
-    deadline = time.monotonic() + 180
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), shim]))
+    proc = subprocess.Popen(argv, cwd=root, env=env, stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 900  # a first run compiles the kernels (minutes on shared cores)
     while time.monotonic() < deadline:
         try:
             with socket.create_connection(("127.0.0.1", port), timeout=0.5) as s:
@@ -117,64 +119,83 @@ def _start(kind: str, port: int, shim: str, workers: int = 1) -> subprocess.Pope
     raise RuntimeError(f"{kind} server did not start")
 
 
-async def _worker(port: int, paths, stop: float, lat: list, errors: list) -> None:
-    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+#: wrk's request generator: a new text per request ("uncached": the round's prefix and a counter) or one URL
+#: ("cached"), and a JSON line of the figures at the end (wrk's own summary has no p99.9).
+WRK_SCRIPT = r"""
+local prefix, cached, k = "", false, 0
+function init(args) prefix = args[1]; cached = args[2] == "cached" end
+function request()
+  k = k + 1
+  local text = cached and TEXT or (TEXT .. "%20" .. prefix .. "-" .. k)
+  return wrk.format("GET", "/v1/text?size=16&text=" .. text)
+end
+function done(summary, latency, requests)
+  local e = summary.errors
+  io.write(string.format(
+    '\nWRKJSON {"requests": %d, "us": %d, "errors": %d, "p50": %g, "p99": %g, "p999": %g, "max": %g}\n',
+    summary.requests, summary.duration, e.connect + e.read + e.write + e.status + e.timeout,
+    latency:percentile(50), latency:percentile(99), latency:percentile(99.9), latency.max))
+end
+"""
+
+_ROUND = [0]  # texts stay new across rounds and servers
+
+
+def wrk_path() -> str:
+    """The wrk binary (a C load generator: a Python client on the same cores takes as much CPU as the server)."""
+    import shutil
+
+    path = shutil.which("wrk")
+    if path is None:
+        raise SystemExit("bench/service.py needs wrk (https://github.com/wg/wrk; Debian: apt-get install wrk)")
+    return path
+
+
+def _wrk_version() -> str:
+    r = subprocess.run([wrk_path(), "--version"], capture_output=True, text=True)
+    return ((r.stdout or r.stderr).splitlines() or ["wrk"])[0].strip()
+
+
+def gc_counts(port: int) -> dict | None:
+    """The server's garbage-collector figures from /metrics (glyphmask's GcPauses), None where it has none."""
+    import urllib.request
+
     try:
-        for path in paths:
-            if time.perf_counter() > stop:
-                break
-            t = time.perf_counter()
-            writer.write(f"GET {path} HTTP/1.1\r\nHost: bench\r\n\r\n".encode())
-            head = await reader.readuntil(b"\r\n\r\n")
-            length = 0
-            for line in head.split(b"\r\n"):
-                if line.lower().startswith(b"content-length:"):
-                    length = int(line.split(b":", 1)[1])
-            await reader.readexactly(length)
-            lat.append(time.perf_counter() - t)
-            if not head.startswith(b"HTTP/1.1 200"):
-                errors.append(head.split(b"\r\n", 1)[0])
-    finally:
-        writer.close()
+        text = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=10).read().decode()
+    except OSError:
+        return None
+    out = {}
+    for line in text.splitlines():
+        if line.startswith("glyphmask_gc_"):
+            name, value = line.rsplit(" ", 1)
+            out[name] = float(value)
+    return out or None
 
 
-_ROUND = [0]  # texts stay new across rounds
+def measure(port: int, concurrency: int, cached: bool, seconds: float, script: Path) -> dict:
+    """Requests/s and latency percentiles (ms) for one cell: one wrk thread, ``concurrency`` connections;
+    for glyphmask also the gc collections (per generation), their time and those of 5 ms or more."""
+    import json
 
-
-def _paths(cached: bool, worker: int):
-    k = 0
-    while True:
-        text = TEXT if cached else f"{TEXT} {_ROUND[0]}-{worker}-{k}"
-        yield "/v1/text?" + urllib.parse.urlencode({"text": text, "size": 16})
-        k += 1
-
-
-async def measure(port: int, concurrency: int, cached: bool, seconds: float) -> dict:
-    """Requests/s and latency percentiles (ms) for one cell."""
-    lat: list[float] = []
-    errors: list = []
+    gc0 = gc_counts(port)
     _ROUND[0] += 1
-    # A short warm-up so the first connections' set-up is not measured.
-    await asyncio.gather(
-        *(_worker(port, _paths(cached, -1 - w), time.perf_counter() + 0.3, [], []) for w in range(concurrency))
-    )
-    t0 = time.perf_counter()
-    await asyncio.gather(*(_worker(port, _paths(cached, w), t0 + seconds, lat, errors) for w in range(concurrency)))
-    elapsed = time.perf_counter() - t0
-    lat.sort()
-
-    def pct(p):
-        return 1000 * lat[min(len(lat) - 1, int(p / 100 * len(lat)))]
-
-    return {"requests": len(lat), "rps": len(lat) / elapsed, "p50": pct(50), "p99": pct(99), "errors": len(errors)}
-
-
-def _run(coro):
-    try:
-        import uvloop  # the same fast client for every server
-    except ImportError:
-        return asyncio.run(coro)
-    return uvloop.run(coro)
+    argv = [wrk_path(), "-t1", f"-c{concurrency}", f"-d{seconds:g}s", "--timeout", "10s", "-s", str(script)]
+    argv += [f"http://127.0.0.1:{port}", "--", f"r{os.getpid()}x{_ROUND[0]}", "cached" if cached else "new"]
+    out = subprocess.run(argv, capture_output=True, text=True, timeout=seconds + 60, check=True).stdout
+    line = next(x for x in out.splitlines() if x.startswith("WRKJSON "))
+    r = json.loads(line[len("WRKJSON ") :])
+    ms = {k: r[k] / 1000 for k in ("p50", "p99", "p999", "max")}  # wrk reports microseconds
+    out = {"requests": r["requests"], "rps": r["requests"] / (r["us"] / 1e6), **ms, "errors": r["errors"]}
+    gc1 = gc_counts(port) if gc0 is not None else None
+    if gc1 is not None:
+        d = {k: gc1[k] - gc0.get(k, 0.0) for k in gc1}
+        out["gc"] = {
+            "collections": [int(d.get(f'glyphmask_gc_collections_total{{generation="{g}"}}', 0)) for g in range(3)],
+            "ms": 1e3 * sum(v for k, v in d.items() if k.startswith("glyphmask_gc_pause_seconds_total")),
+            "long": int(d.get("glyphmask_gc_long_pauses_total", 0)),
+            "max_ms_so_far": 1e3 * gc1.get("glyphmask_gc_pause_max_seconds", 0.0),
+        }
+    return out
 
 
 def split(n: int = 400) -> dict:
@@ -260,6 +281,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 3, --quick 2)")
     ap.add_argument("--concurrency", type=int, nargs="+", default=None, help="default 1 8 32 (--quick: 1 8)")
     ap.add_argument("--workers", type=int, nargs="+", default=[1], help="glyphmask worker counts (default 1)")
+    ap.add_argument(
+        "--before", default=None, help="also serve glyphmask from this checkout (one worker): before/after in one run"
+    )
     ap.add_argument("--split", action="store_true", help="also the per-request time split")
     ap.add_argument("--encode", action="store_true", help="also the PNG encoding table")
     args = ap.parse_args(argv)
@@ -277,24 +301,30 @@ def main(argv=None) -> int:
         "_m = importlib.util.module_from_spec(_s); _s.loader.exec_module(_m)\n"
         "pillow_app = _m.pillow_app\n"
     )
-    servers = [(f"glyphmask x{w}" if w != 1 else "glyphmask", "glyphmask", w) for w in args.workers]
-    servers.append(("pillow", "pillow", 1))
+    servers = [(f"glyphmask x{w}" if w != 1 else "glyphmask", "glyphmask", w, ROOT) for w in args.workers]
+    if args.before:
+        servers.append(("glyphmask before", "glyphmask", 1, Path(args.before).resolve()))
+    servers.append(("pillow", "pillow", 1, ROOT))
     procs, ports = [], {}
     try:
-        for name, kind, w in servers:
+        for name, kind, w, root in servers:
             ports[name] = _free_port()
-            procs.append(_start(kind, ports[name], str(shim), w))
+            procs.append(_start(kind, ports[name], str(shim), w, root))
         cells = [
             (name, cached, c)
-            for name, kind, _ in servers
+            for name, kind, _, _ in servers
             for cached in ((False, True) if kind == "glyphmask" else (False,))
             for c in args.concurrency
         ]
+        script = shim / "bench.lua"
+        script.write_text(f"TEXT = {urllib.parse.quote(TEXT)!r}\n" + WRK_SCRIPT)
+        for name, *_ in servers:  # connections, the texts' digits and the first requests' allocations
+            measure(ports[name], max(args.concurrency), False, 1.0, script)
         samples: dict = {cell: [] for cell in cells}
         for r in range(args.rounds):
             order = cells if r % 2 == 0 else cells[::-1]  # interleaved: alternate the order each round
             for cell in order:
-                samples[cell].append(_run(measure(ports[cell[0]], cell[2], cell[1], args.seconds)))
+                samples[cell].append(measure(ports[cell[0]], cell[2], cell[1], args.seconds, script))
     finally:
         for proc in procs:
             proc.terminate()
@@ -303,23 +333,43 @@ def main(argv=None) -> int:
 
     rows = []
     for (name, cached, c), rs in samples.items():
-        r = {k: statistics.median(x[k] for x in rs) for k in ("rps", "p50", "p99")}
+        r = {k: statistics.median(x[k] for x in rs) for k in ("rps", "p50", "p99", "p999")}
         r.update(requests=sum(x["requests"] for x in rs), errors=sum(x["errors"] for x in rs))
+        gcs = [x["gc"] for x in rs if "gc" in x]
+        if gcs:  # summed over the rounds
+            r["gc"] = {
+                "collections": [sum(g["collections"][k] for g in gcs) for k in range(3)],
+                "ms": sum(g["ms"] for g in gcs),
+                "long": sum(g["long"] for g in gcs),
+            }
         rows.append((name, "cached" if cached else "uncached", c, r))
+        gc_text = (
+            f"  gc {r['gc']['collections']} {r['gc']['ms']:.0f} ms, {r['gc']['long']} of 5 ms or more" if gcs else ""
+        )
         print(
             f"{name:13} {'cached' if cached else 'uncached':8} c={c:<3} {r['rps']:8.0f} req/s  p50 {r['p50']:6.2f} ms"
-            f"  p99 {r['p99']:6.2f} ms  ({r['requests']} requests, {r['errors']} errors)",
+            f"  p99 {r['p99']:6.2f} ms  p999 {r['p999']:6.2f} ms  ({r['requests']} requests, {r['errors']} errors)"
+            + gc_text,
             flush=True,
         )
     md = [
         f"## Service (GET /v1/text, 16 px line; uvicorn, client on the same cores; median of {args.rounds} "
         f"interleaved rounds of {args.seconds:g} s)",
         "",
-        "| server | request | concurrency | req/s | p50 ms | p99 ms |",
-        "|---|---|---|---|---|---|",
+        "| server | request | concurrency | req/s | p50 ms | p99 ms | p99.9 ms | gc collections (gen 0/1/2) "
+        "| gc ms per 1000 requests | gc pauses >= 5 ms |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, mode, c, r in rows:
-        md.append(f"| {name} | {mode} | {c} | {r['rps']:.0f} | {r['p50']:.2f} | {r['p99']:.2f} |")
+        g = r.get("gc")
+        gc_cells = (
+            f"{'/'.join(map(str, g['collections']))} | {1000 * g['ms'] / max(1, r['requests']):.1f} | {g['long']}"
+            if g
+            else "- | - | -"
+        )
+        md.append(
+            f"| {name} | {mode} | {c} | {r['rps']:.0f} | {r['p50']:.2f} | {r['p99']:.2f} | {r['p999']:.2f} | {gc_cells} |"
+        )
     base = {c: r["rps"] for name, mode, c, r in rows if name == "pillow"}
     ratios = {}
     md.append("")
@@ -373,8 +423,10 @@ def main(argv=None) -> int:
             "rps": r["rps"],
             "p50_ms": r["p50"],
             "p99_ms": r["p99"],
+            "p999_ms": r["p999"],
             "requests": r["requests"],
             "errors": r["errors"],
+            "gc": r.get("gc"),
         }
         for name, mode, c, r in rows
     ]
@@ -387,6 +439,7 @@ def main(argv=None) -> int:
             "concurrency": args.concurrency,
             "workers": args.workers,
             "text": TEXT,
+            "client": _wrk_version(),
         },
         "table": table,
         "vs_pillow": ratios,

@@ -134,6 +134,19 @@ TEXT_ATLAS_CACHE_BYTES = CACHE_MEMORY_BYTES // 8
 #: Glyph instances per window-kernel call of one text draw: a cancelled render stops between calls.
 TEXT_DRAW_BATCH = 4096
 
+#: The service's garbage-collector thresholds (gc.set_threshold), set after its warm-up has moved the
+#: ~650,000 objects it leaves (numba's IR, fontTools' colour tables) out of the collector's view
+#: (gc.freeze). A collection walks the generations it collects: a young one holds about threshold0 objects
+#: (2,000: well under a millisecond), the middle one threshold0 x threshold1, and a full one the caches'
+#: objects (about 55,000 after 2,500 texts: a few milliseconds), so full ones are made rare (100 middle ones
+#: apart, about 2 million allocations) instead of one every ~1,000 requests. Counted per request by
+#: bench/service.py (gc columns, from the service's glyphmask_gc_* metrics).
+SERVICE_GC_THRESHOLDS = (2000, 10, 100)
+
+#: Seconds a service render runs before the request starts watching for its client to disconnect (and
+#: cancels the render if it does): most renders end sooner, and need no watcher task.
+SERVICE_WATCH_AFTER_S = 0.05
+
 # -- image encoding ------------------------------------------------------------------
 
 #: zlib (level, strategy) of palette PNGs (every text render), PNG filter none (the spec's advice for

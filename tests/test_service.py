@@ -540,6 +540,21 @@ def test_metrics_counters_move(client):
     assert metric(client, "glyphmask_http_requests_total", route="unmatched", method="GET", status="404") >= 1
 
 
+def test_the_warm_ups_objects_leave_the_collector_and_its_pauses_are_counted(client):
+    import gc
+
+    from glyphmask import config
+
+    assert gc.get_freeze_count() > 10_000  # numba's IR, fontTools' tables: never walked by a collection again
+    assert gc.get_threshold() == config.SERVICE_GC_THRESHOLDS
+    before = metric(client, "glyphmask_gc_collections_total", generation="0")
+    junk = [[k] for k in range(3 * config.SERVICE_GC_THRESHOLDS[0])]  # containers enough for young collections
+    del junk
+    assert metric(client, "glyphmask_gc_collections_total", generation="0") > before
+    assert 0 < metric(client, "glyphmask_gc_pause_max_seconds") < 1
+    assert metric(client, "glyphmask_gc_pause_seconds_total", generation="0") > 0
+
+
 def test_metrics_format(client):
     r = client.get("/metrics")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/plain; version=0.0.4")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import asyncio
 import collections
+import gc
 import logging
 import os
 import threading
@@ -32,11 +33,12 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import Request
 
 import glyphmask
+from glyphmask import config
 from glyphmask.cancel import CancelToken, Cancelled
 
 from .docs import add_docs
 from .engine import MEDIA_TYPES, TEXT_FIELDS, Engine, ServiceError, parse_json, parse_text_json, parse_text_query
-from .metrics import Metrics
+from .metrics import GcPauses, Metrics
 from .settings import Settings
 
 __all__ = ["create_app", "app", "GlyphmaskApp", "RenderPool"]
@@ -125,10 +127,12 @@ class RenderPool:
     async def run(self, fn: Callable, deadline: float, receive=None):
         """``fn()`` in a render thread; TimeoutError at ``deadline`` (loop time), _ClientGone on disconnect."""
         loop = asyncio.get_running_loop()
-        try:
-            await asyncio.wait_for(self._slots.acquire(), max(0.0, deadline - loop.time()))
-        except asyncio.TimeoutError:
-            raise TimeoutError from None
+        # A free slot is taken at once: wait_for makes a task and a loop turn (110-130 us a request, measured).
+        if not self._slots.try_acquire():
+            try:
+                await asyncio.wait_for(self._slots.acquire(), max(0.0, deadline - loop.time()))
+            except asyncio.TimeoutError:
+                raise TimeoutError from None
         token = CancelToken(time.monotonic() + max(0.0, deadline - loop.time()))
         fut = loop.create_future()
 
@@ -162,14 +166,19 @@ class RenderPool:
         except BaseException:
             self._slots.release()
             raise
-        waits = {fut}
-        gone = asyncio.ensure_future(_disconnected(receive)) if receive is not None else None
-        if gone is not None:
-            waits.add(gone)
+        waits, gone = {fut}, None
         try:
-            done, _ = await asyncio.wait(
-                waits, timeout=max(0.0, deadline - loop.time()), return_when=asyncio.FIRST_COMPLETED
-            )
+            # The client is watched only once the render has run a while: a watcher is a task, and a task per
+            # request costs as much as wait_for's; a client that left is noticed that much later.
+            first = min(config.SERVICE_WATCH_AFTER_S, max(0.0, deadline - loop.time()))
+            done, _ = await asyncio.wait(waits, timeout=first)
+            if not done:
+                if receive is not None:
+                    gone = asyncio.ensure_future(_disconnected(receive))
+                    waits.add(gone)
+                done, _ = await asyncio.wait(
+                    waits, timeout=max(0.0, deadline - loop.time()), return_when=asyncio.FIRST_COMPLETED
+                )
         except BaseException:
             token.cancel()
             raise
@@ -194,6 +203,14 @@ class _Slots:
         self.free = n
         self._lock = threading.Lock()
         self._waiters: collections.deque = collections.deque()
+
+    def try_acquire(self) -> bool:
+        """Take a slot if one is free and nobody waits for one."""
+        with self._lock:
+            if self.free > 0 and not self._waiters:
+                self.free -= 1
+                return True
+            return False
 
     async def acquire(self) -> None:
         loop = asyncio.get_running_loop()
@@ -263,6 +280,7 @@ class GlyphmaskApp(FastAPI):
                 t0 = time.perf_counter()
                 engine = Engine(self.settings)
                 engine.warm_up()
+                _settle_gc()
                 self.engine = engine
                 log.info(
                     "glyphmask service ready: %d fonts, warm-up %.2fs",
@@ -687,9 +705,24 @@ def create_app(settings: Settings | None = None) -> GlyphmaskApp:
     return app
 
 
+#: The process's garbage-collector pauses (one callback for every app of the process).
+_GC_PAUSES = GcPauses()
+
+
+def _settle_gc() -> None:
+    """After the warm-up: what it leaves alive out of the collector's view, so that no collection walks it
+    again (a full one walked ~700,000 objects, 27-164 ms under load, stalling every request), and the
+    thresholds measured for serving (config.SERVICE_GC_THRESHOLDS); pauses counted from here on."""
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(*config.SERVICE_GC_THRESHOLDS)
+    _GC_PAUSES.install()
+
+
 def _gauges(app: GlyphmaskApp) -> dict[str, Any]:
-    """Point-in-time values: every cache of the process, the budget they share, renders running."""
+    """Point-in-time values: every cache of the process, the budget they share, renders running, gc pauses."""
     values: dict[str, Any] = {
+        **_GC_PAUSES.values(),
         "glyphmask_renders_running": (
             "gauge",
             "Renders executing now (what the render limit counts).",

@@ -19,6 +19,7 @@ True
 from __future__ import annotations
 
 import bisect
+import gc
 import json
 import os
 import threading
@@ -27,7 +28,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["Metrics", "BUCKETS", "METHODS"]
+__all__ = ["Metrics", "GcPauses", "BUCKETS", "METHODS"]
 
 #: HTTP methods counted under their own name; any other token is counted as "other".
 METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "DELETE", "PATCH", "OPTIONS", "TRACE", "CONNECT"})
@@ -42,6 +43,58 @@ def _labels(**kv) -> str:
 
 def _escape(v: str) -> str:
     return v.replace("\\", "\\\\").replace("\n", "\\n").replace('"', '\\"')
+
+
+class GcPauses:
+    """How long the cyclic garbage collector stopped the process, per generation (a gc callback).
+
+    A collection holds the GIL for its whole run, so every request in the process waits it out: the
+    service's tail latency is read here (``glyphmask_gc_*`` metrics; bench/service.py reports them).
+    """
+
+    #: A pause this long or longer is counted on its own (a request's budget at the p99, see docs/service.md).
+    LONG_S = 0.005
+
+    def __init__(self):
+        self.collections = [0, 0, 0]
+        self.seconds = [0.0, 0.0, 0.0]
+        self.long = 0
+        self.max_s = 0.0
+        self._t0 = 0.0
+
+    def install(self) -> "GcPauses":
+        if self._callback not in gc.callbacks:
+            gc.callbacks.append(self._callback)
+        return self
+
+    def uninstall(self) -> None:
+        if self._callback in gc.callbacks:
+            gc.callbacks.remove(self._callback)
+
+    def _callback(self, phase: str, info: dict) -> None:  # runs with the GIL held: no lock needed
+        if phase == "start":
+            self._t0 = time.perf_counter()
+            return
+        dt = time.perf_counter() - self._t0
+        g = info["generation"]
+        self.collections[g] += 1
+        self.seconds[g] += dt
+        self.long += dt >= self.LONG_S
+        self.max_s = max(self.max_s, dt)
+
+    def values(self) -> dict:
+        """Metric name -> (type, help, value) as Metrics.render takes them."""
+        gens = [("generation", str(g)) for g in range(3)]
+        return {
+            "glyphmask_gc_collections_total": (
+                "counter", "Cyclic garbage collections.", dict(zip(gens, self.collections)),
+            ),
+            "glyphmask_gc_pause_seconds_total": (
+                "counter", "Time the process stood still in collections.", dict(zip(gens, self.seconds)),
+            ),
+            "glyphmask_gc_long_pauses_total": ("counter", f"Collections of {self.LONG_S:g} s or more.", self.long),
+            "glyphmask_gc_pause_max_seconds": ("gauge", "The longest collection.", self.max_s),
+        }  # fmt: skip
 
 
 class Metrics:
