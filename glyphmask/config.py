@@ -133,6 +133,10 @@ TEXT_ATLAS_CACHE_BYTES = CACHE_MEMORY_BYTES // 8
 
 #: Glyph instances per window-kernel call of one text draw: a cancelled render stops between calls.
 TEXT_DRAW_BATCH = 4096
+#: A glyph raster of more pixels than this, of which at most half reaches the canvas, is rasterized cut to
+#: that part for the draw alone (never cached): its cost is what reaches the canvas, not its size (a 1024 px
+#: glyph is 8 MB at 64 samples; thousands of them may be stacked onto one pixel).
+TEXT_CROP_PIXELS = 4096
 
 #: The service's garbage-collector thresholds (gc.set_threshold), set after its warm-up has moved the
 #: ~650,000 objects it leaves (numba's IR, fontTools' colour tables) out of the collector's view

@@ -24,10 +24,10 @@ import weakref
 import numpy as np
 
 from . import cancel, check, config
-from .cache import GlyphCache, default_cache
+from .cache import GlyphCache, GlyphRasters, default_cache
 from .colorglyphs import classify
 from .fonttables import FontTable
-from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units
+from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units, sweep_packed
 from .image import Image, Target, srgb_to_linear
 from .kernels.composite import decode_table, over_premul_rgba8, shade_fill_over, shade_lut
 from .kernels.window import (
@@ -55,6 +55,7 @@ from .options import (
 )
 from .options import COVERAGE as COVERAGE_FIELDS
 from .paint import PHASES, paint_glyph
+from .raster import fill_packed
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
@@ -203,15 +204,18 @@ class _Prepared:
     """A draw ready to replay: instance rows into an atlas (only the instances that touch the canvas).
 
     A shared atlas is held weakly (it is counted, and may be evicted, in _ATLASES);
-    ``rebuild`` prepares the draw again when it is gone.
+    ``rebuild`` prepares the draw again when it is gone. ``crops``: (atlas, rows) of the
+    glyphs rasterized cut to the canvas (see _crops), this draw's alone, or None.
     """
 
-    __slots__ = ("_atlas", "inst", "rebuild", "nbytes", "color")
+    __slots__ = ("_atlas", "inst", "rebuild", "nbytes", "color", "crops")
 
-    def __init__(self, atlas: _Atlas, inst: np.ndarray, rebuild=None, extra_bytes: int = 0):
+    def __init__(self, atlas: _Atlas, inst: np.ndarray, rebuild=None, extra_bytes: int = 0, crops=None):
         self._atlas = weakref.ref(atlas) if rebuild is not None else (lambda a=atlas: a)
-        self.inst, self.rebuild = inst, rebuild
+        self.inst, self.rebuild, self.crops = inst, rebuild, crops
         self.nbytes = int(inst.nbytes) + extra_bytes + 200
+        if crops is not None:
+            self.nbytes += crops[0].nbytes + int(crops[1].nbytes)
         self.color: tuple = ()  # colour glyphs, drawn apart: (font, gid, x, y) with the pen on the canvas
 
     @property
@@ -227,59 +231,137 @@ class _Prepared:
         """Coverage into ``cov`` through the window kernel variant ``paint`` with its ``args`` (see
         kernels.window.window_kernel); of a batched draw, only the first batch fills (SHADE) and only the
         last composites (OVER)."""
-        a, inst = self.atlas, self.inst
+        a, inst, crops = self.atlas, self.inst, self.crops
         if a is None:  # evicted: look the glyphs up again (a strong reference for this draw)
             fresh, a = self.rebuild()
-            inst = fresh.inst
+            inst, crops = fresh.inst, fresh.crops
             if isinstance(fresh._atlas, weakref.ref):  # keep the new rows; never a pinned atlas (uncounted here)
-                self._atlas, self.inst = fresh._atlas, inst
-        data, off, mw, mh = a.data, a.off, a.mw, a.mh
+                self._atlas, self.inst, self.crops = fresh._atlas, inst, crops
         kernel, tables = window_kernel(samples, paint), _tables(samples)
         step = config.TEXT_DRAW_BATCH
-        if len(inst) <= step:
-            kernel(data, off, mw, mh, inst, tables, cov, args)
-            return
-        for k in range(0, len(inst), step):  # cancellable between batches
-            if k:
-                cancel.check()
+        parts = ((a, inst),) if crops is None else ((a, inst), crops)
+        batches = [(p, k) for p in parts for k in range(0, len(p[1]), step)] or [(parts[0], 0)]
+        last = len(batches) - 1
+        for n, ((atlas, rows), k) in enumerate(batches):  # cancellable between batches
             part_args = args
-            if paint == SHADE:
-                part_args = (k == 0,) + args[1:]
-            elif paint == OVER:
-                part_args = (k + step >= len(inst),) + args[1:]
-            kernel(data, off, mw, mh, inst[k : k + step], tables, cov, part_args)
+            if n:
+                cancel.check()
+                if paint == SHADE:
+                    part_args = (False,) + args[1:]
+            if paint == OVER and n < last:
+                part_args = (False,) + args[1:]
+            kernel(atlas.data, atlas.off, atlas.mw, atlas.mh, rows[k : k + step], tables, cov, part_args)
+
+
+def _pens(c: np.ndarray, N: int) -> np.ndarray:
+    """Whole pixels of pen coordinates ``c``, as kernels.window._quantise rounds them (half up, carried at N)."""
+    i = np.floor(c)
+    return i + (np.floor((c - i) * N + 0.5) == N)
+
+
+def _crops(font, box, gids, xs, ys, N: int, scale: float, stroke: int, W: int, H: int):
+    """Of the glyph instances ``gids`` (pens at xs, ys) of ``font``, the glyphs to rasterize cut to the W x H
+    canvas: those whose mask image (cache.glyph_placement's, grown by the stroke) is over config.TEXT_CROP_PIXELS
+    and of which at most half reaches the canvas, in all of their instances. Returns their rasters, placed as
+    the cut (cache.GlyphRasters), and their glyph ids, or None. A cut is exact: the rows and columns of the whole raster
+    that the window kernel reads for the canvas pixels (each output pixel reads the texels at and before it),
+    rasterized by the same fill translated by whole pixels."""
+    grow = stroke_grow(stroke)
+    b = box[gids]
+    with np.errstate(invalid="ignore"):
+        lf = np.floor(b[:, 0] * scale) - 1.0 - grow
+        tp = np.floor(-b[:, 3] * scale) - 1.0 - grow
+        w = np.maximum(2.0, np.ceil(b[:, 2] * scale) + 1.0 + grow - lf)
+        h = np.maximum(2.0, np.ceil(-b[:, 1] * scale) + 1.0 + grow - tp)
+    big = np.isfinite(lf) & (w * h > config.TEXT_CROP_PIXELS)
+    if not big.any():
+        return None
+    g, lf, tp, w, h = gids[big], lf[big], tp[big], w[big], h[big]
+    x0, y0 = _pens(xs[big], N) + lf, _pens(ys[big], N) + tp  # the output pixel of texel (0, 0)
+    uniq, inv = np.unique(g, return_inverse=True)
+    c0, r0 = np.full(uniq.size, np.inf), np.full(uniq.size, np.inf)
+    c1, r1 = np.full(uniq.size, -np.inf), np.full(uniq.size, -np.inf)
+    np.minimum.at(c0, inv, np.clip(-x0 - 1.0, 0.0, w))
+    np.minimum.at(r0, inv, np.clip(-y0 - 1.0, 0.0, h))
+    np.maximum.at(c1, inv, np.clip(W - x0, 0.0, w))
+    np.maximum.at(r1, inv, np.clip(H - y0, 0.0, h))
+    first = np.zeros(uniq.size, np.int64)
+    first[inv] = np.arange(g.size)  # one instance of each glyph: its placement (the same for all)
+    lf, tp, w, h = lf[first], tp[first], w[first], h[first]
+    c0, r0 = np.minimum(c0, w - 2.0), np.minimum(r0, h - 2.0)  # at least 2 x 2 (a glyph that only grazes it)
+    c1, r1 = np.maximum(c1, c0 + 2.0), np.maximum(r1, r0 + 2.0)
+    cut = 2.0 * (c1 - c0) * (r1 - r0) <= w * h
+    if not cut.any():
+        return None
+    uniq, lf, tp, c0, r0 = uniq[cut], lf[cut] + c0[cut], tp[cut] + r0[cut], c0[cut], r0[cut]
+    sizes = np.stack([c1[cut] - c0, r1[cut] - r0], axis=1).astype(np.int64)
+    pk = font.glyph_outlines(uniq.tolist())
+    mats = np.zeros((uniq.size, 6))
+    mats[:, 0], mats[:, 3] = scale, -scale
+    mats[:, 4], mats[:, 5] = -lf, -tp  # font units (y up) -> the cut (y down)
+    masks = fill_packed(pk.verbs, pk.verb_off, pk.points, pk.point_off, sizes, mats, samples=N)
+    # Stroked: one sweep per glyph (a batch stacks its glyphs in one canvas, where a cut's outline, reaching
+    # past the cut, would reach into the next glyph's rows).
+    for k in range(uniq.size if grow else 0):
+        v0, v1, p0, p1 = pk.verb_off[k], pk.verb_off[k + 1], pk.point_off[k], pk.point_off[k + 1]
+        verbs, points = pk.verbs[v0:v1], pk.points[p0:p1]
+        vo, po = np.array([0, v1 - v0], np.int64), np.array([0, p1 - p0], np.int64)
+        (one,) = sweep_packed(verbs, vo, points, po, sizes[k : k + 1], mats[k : k + 1], stroke / STROKE_STEPS, N)
+        masks[k] |= one
+    w, h = sizes[:, 0], sizes[:, 1]
+    off = np.concatenate(([0], np.cumsum(w * h)[:-1]))
+    data = np.concatenate([m.reshape(-1) for m in masks])
+    return GlyphRasters(data, off, w, h, lf.astype(np.int64), tp.astype(np.int64)), uniq
 
 
 def _prepare(
     fonts, font_index, gids, xs, ys, size, samples, atlas: _Atlas, dx, dy, W, H, rebuild=None, extra_bytes=0
 ) -> _Prepared:
     """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
-    with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized."""
+    with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized; glyphs
+    far larger than what of them reaches it are rasterized cut to that part, for this draw alone (_crops)."""
     fi = np.asarray(font_index)
     gids = np.asarray(gids)
     xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
     boxes = tuple(_bounds_table(f) for f in fonts)
     scales = np.array([size / f.units_per_em for f in fonts])
-    inst = np.empty((gids.size, 5), np.int64)
-    need = np.zeros(gids.size, np.bool_)
-    args = (fi, gids, xs, ys, float(dx), float(dy), samples, boxes)
     grow = float(stroke_grow(atlas.stroke))
-    m, flagged = instance_rows(
-        *args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top, inst, need, grow
-    )
+    cut = None  # (private atlas of the cut rasters, bool per instance: drawn from it)
+
+    def rows(a, sel):
+        """(instance rows into atlas ``a``, need, flagged, the arrays read) of the instances ``sel`` (None: all)."""
+        part = (fi, gids, xs, ys) if sel is None else (fi[sel], gids[sel], xs[sel], ys[sel])
+        inst, need = np.empty((part[1].size, 5), np.int64), np.zeros(part[1].size, np.bool_)
+        args = (*part, float(dx), float(dy), samples, boxes, tuple(a.table(f) for f in fonts), scales, W, H)
+        m, flagged = instance_rows(*args, a.left, a.top, inst, need, grow)
+        return inst[:m], need, flagged, part
+
+    inst, need, flagged, part = rows(atlas, None)
     while flagged:  # boxes never read, then glyphs new to the atlas (one raster batch per font): rows again
-        for f in np.unique(fi[need]).tolist():
+        pfi, pg, px, py = part
+        for f in np.unique(pfi[need]).tolist():
             cancel.check()
-            g = gids[need & (fi == f)].astype(np.int64)
+            sel = need & (pfi == f)
+            g = pg[sel].astype(np.int64)
             if np.isnan(boxes[f][g, 0]).any():
                 glyph_bounds_array(fonts[f], g)  # whether they touch the canvas is known on the next pass
-            else:
+                continue
+            found = _crops(fonts[f], boxes[f], g, px[sel] + dx, py[sel] + dy, samples, scales[f], atlas.stroke, W, H)
+            if found is not None:
+                if cut is None:
+                    cut = (_Atlas(atlas.cache, atlas.size, samples, atlas.stroke), np.zeros(gids.size, np.bool_))
+                cut[0]._append(cut[0].table(fonts[f]), found[1], found[0])
+                cut[1][(fi == f) & np.isin(gids, found[1])] = True
+                g = g[~np.isin(g, found[1])]
+            if g.size:
                 atlas.fetch(fonts[f], g)
-        need[:] = False
-        m, flagged = instance_rows(
-            *args, tuple(atlas.table(f) for f in fonts), scales, W, H, atlas.left, atlas.top, inst, need, grow
-        )
-    return _Prepared(atlas, inst[:m], rebuild, extra_bytes)
+        inst, need, flagged, part = rows(atlas, None if cut is None else ~cut[1])
+    crops = None
+    if cut is not None:
+        crop_inst, _, missing, _ = rows(cut[0], cut[1])
+        assert not missing, "every cut glyph has its slot"
+        crops = (cut[0], crop_inst)
+    return _Prepared(atlas, inst, rebuild, extra_bytes, crops)
 
 
 def glyphs_coverage(

@@ -161,3 +161,14 @@ def cbdt_font(image: bytes) -> bytes:
     g.ensureDecompiled()  # else fontTools writes back the glyph's raw bytes as read
     g.imageData = image
     return save(font)
+
+
+def corrupt_glyf_font(family: str = "GM Hostile glyf") -> bytes:
+    """builder()'s font with the second half of its glyf table overwritten ("A"'s outline points outside its
+    bytes): the file opens, and drawing "A" is a FontError."""
+    data = bytearray(save(builder({"A": "A"}, family)))
+    for k in range(struct.unpack(">H", data[4:6])[0]):
+        tag, _, off, n = struct.unpack(">4sIII", data[12 + 16 * k : 28 + 16 * k])
+        if tag == b"glyf":
+            data[off + n // 2 : off + n] = b"\xff" * (n - n // 2)
+    return bytes(data)

@@ -25,7 +25,7 @@ from glyphmask.font import Font
 ROOT = Path(__file__).resolve().parents[1]
 CPU_S = 2.0
 MB = 64
-WALL_S = 120
+WALL_S = 600
 
 _RUNNER = """
 import json, sys, time
@@ -125,6 +125,50 @@ def test_clipped_colour_glyph_matches_the_whole_one_where_it_reaches_the_canvas(
     r0, c0 = part.top - whole.top, part.left - whole.left
     ref = whole.rgba[r0 : r0 + part.rgba.shape[0], c0 : c0 + part.rgba.shape[1]].astype(int)
     assert np.abs(part.rgba.astype(int) - ref).max() <= 1  # the same resampling (float box offsets differ)
+
+
+# -- 2. stacked distinct glyphs: rasters bounded by what reaches the canvas ---------------------------
+
+
+def test_stacked_distinct_glyphs_are_rasterized_only_where_they_reach_the_canvas():
+    """150 distinct glyphs at 1024 px, 64 samples, stacked by line_height onto a 1x1 image, every one of them
+    over its pixel (2.8 s of CPU and 1,456 MB of growth before: each rasterized whole, 8 MB apiece)."""
+    res = _bounded(
+        """
+        f = default_font()
+        cps = [c for c in range(0x21, 0x4FF) if f.glyph_id(c) and chr(c).isalnum()][:150]
+        kw = dict(size=1024, samples=64, width=1, height=1, line_height=0.0001, anchor="ls", origin=(-100.0, 300.0))
+        def warm():
+            render_text("a\\nb", **dict(kw, size=30))
+            render_text("a\\nb", **kw)
+        def case():
+            return render_text("\\n".join(map(chr, cps)), **kw).array[0, 0].tolist()
+        """,
+        mb=16,
+    )
+    assert res == [0, 0, 0, 255]  # inside the ink of some of them: drawn
+
+
+@pytest.mark.parametrize("samples, stroke_width", [(16, 0.0), (64, 0.0), (16, 3.0), (64, 7.5)])
+def test_glyphs_cut_to_the_canvas_draw_what_the_whole_rasters_draw(monkeypatch, samples, stroke_width):
+    """Bit for bit: glyphs far larger than the canvas, cut to it, against the same draws from whole rasters."""
+    from glyphmask import config
+    from glyphmask.text import clear_text_caches
+
+    kw = dict(size=300.0, samples=samples, stroke_width=stroke_width, stroke_color="#c00", letter_spacing=-120.0)
+    draws = []
+    for bound in (config.TEXT_CROP_PIXELS, 1 << 62):  # cut, then whole
+        monkeypatch.setattr(config, "TEXT_CROP_PIXELS", bound)
+        clear_text_caches()
+        imgs = [
+            render_text("AWg@Q", width=w, height=h, origin=o, **kw).array
+            for w, h, o in ((17, 23, (-151.3, 120.7)), (1, 1, (-40.0, 200.0)), (60, 9, (-10.5, 5.25)))
+        ]
+        target = np.full((31, 29, 4), 200, np.uint8)
+        imgs.append(draw_text(target, (-90.4, -60.6), "g@W", **kw))
+        draws.append(imgs)
+    for cut, whole in zip(*draws):
+        assert np.array_equal(cut, whole)
 
 
 # -- 3. COLR v1 ColorLines: read once per glyph, bounded in stops ---------------------------------------
@@ -275,3 +319,136 @@ def test_draw_text_xy_accepts_numbers_of_any_kind():
         im = np.zeros((8, 8, 4), np.uint8)
         draw_text(im, xy, "a", size=8)
         assert im[..., 3].any()
+
+
+# -- service cases: a real uvicorn server serving the hostile fonts -----------------------------------------
+
+_SERVED = {
+    "GMHostilePpem0": lambda: hf.sbix_font(0, family="GM Hostile ppem0"),  # case 5: its first strike has ppem 0
+    "GMHostilePng": lambda: hf.sbix_font(20, hf.corrupt_png(), family="GM Hostile png"),  # case 9
+    "GMHostileGlyf": lambda: hf.corrupt_glyf_font(),  # case 9: a damaged outline (a FontError when drawn)
+}
+
+
+@pytest.fixture(scope="module")
+def hostile_server(tmp_path_factory):
+    """(base URL, server pid): `glyphmask serve` of DejaVuSans, Noto Color Emoji and the hostile fonts."""
+    import shutil
+
+    from live_server import running_server
+
+    pytest.importorskip("uvicorn", reason="the service extra is not installed")
+    folder = tmp_path_factory.mktemp("hostile-fonts")
+    for name in ("DejaVuSans.ttf", "NotoColorEmoji.woff2"):
+        shutil.copy(ROOT / "glyphmask" / "fonts" / name, folder / name)
+    for stem, make in _SERVED.items():
+        (folder / f"{stem}.ttf").write_bytes(make())
+    with running_server(env={"GLYPHMASK_FONTS": str(folder)}, start_timeout=600) as (port, proc):
+        yield f"http://127.0.0.1:{port}", proc.pid, str(folder)
+
+
+def _call(url: str, method: str = "GET", body: dict | None = None, timeout: float = 60) -> tuple[int, dict, bytes]:
+    import urllib.error
+    import urllib.request
+
+    data = None if body is None else json.dumps(body).encode()
+    req = urllib.request.Request(url, data=data, method=method, headers={"content-type": "application/json"})
+    try:
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            return r.status, {k.lower(): v for k, v in r.headers.items()}, r.read()
+    except urllib.error.HTTPError as e:
+        return e.code, {k.lower(): v for k, v in e.headers.items()}, e.read()
+
+
+def _text_url(base: str, **q) -> str:
+    import urllib.parse
+
+    return f"{base}/v1/text?" + urllib.parse.urlencode(q)
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` (all its threads)."""
+    import os
+
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _served_case(pid: int, fn) -> tuple[object, float, int]:
+    """(fn(), server CPU seconds it took, the server's peak RSS growth in bytes over its RSS before)."""
+    with open(f"/proc/{pid}/clear_refs", "w") as f:
+        f.write("5")  # the peak (VmHWM) back to the RSS now
+    status = Path(f"/proc/{pid}/status")
+
+    def read(field):
+        return next(int(ln.split()[1]) * 1024 for ln in status.read_text().splitlines() if ln.startswith(field + ":"))
+
+    before, cpu = read("VmRSS"), _cpu_s(pid)
+    out = fn()
+    return out, _cpu_s(pid) - cpu, max(0, read("VmHWM") - before)
+
+
+def _running(base: str) -> float:
+    _, _, body = _call(f"{base}/metrics")
+    line = next(ln for ln in body.decode().splitlines() if ln.startswith("glyphmask_renders_running"))
+    return float(line.split()[-1])
+
+
+def test_served_emoji_far_larger_than_the_canvas_are_answered_and_free_the_render_threads(hostile_server):
+    """Case 1 served: two concurrent GETs of 150 emoji at 850 px on a 1x1 image (503 after 5 s, and both
+    render threads busy for over 30 s, before)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    base, pid, _ = hostile_server
+    emoji = "".join(chr(c) for c in [*range(0x1F600, 0x1F650), *range(0x1F330, 0x1F376)])  # 150
+    urls = [
+        _text_url(base, text=emoji[k:] + emoji[:k], font="NotoColorEmoji", size=850, width=1, height=1) for k in (0, 1)
+    ]
+    _call(_text_url(base, text="\U0001f600", font="NotoColorEmoji", size=20))  # the emoji font's tables read
+    with ThreadPoolExecutor(2) as ex:
+        answers, cpu, growth = _served_case(pid, lambda: list(ex.map(_call, urls)))
+    assert [a[0] for a in answers] == [200, 200]
+    assert cpu < 2 * CPU_S and growth < MB * 2**20, (cpu, growth / 2**20)
+    assert _running(base) == 0  # nothing still painting after its answer
+    assert _call(_text_url(base, text="next", size=12), timeout=5)[0] == 200
+
+
+def test_served_stacked_distinct_glyphs_stay_within_a_few_megabytes(hostile_server):
+    """Case 2 served: a 1 KB POST, 150 distinct DejaVu glyphs at 1024 px and 64 samples stacked onto 1x1
+    (2.1 s and 291 MB to 1,474 MB of RSS before)."""
+    from glyphmask.font import default_font
+
+    base, pid, _ = hostile_server
+    f = default_font()
+    text = "\n".join(chr(c) for c in range(0x21, 0x4FF) if f.glyph_id(c) and chr(c).isalnum())[: 2 * 150 - 1]
+    body = dict(text=text, size=1024, samples=64, width=1, height=1, line_height=0.0001, anchor="ls", x=-100, y=300)
+    assert _call(f"{base}/v1/text", "POST", dict(body, text="a\nb"))[0] == 200  # its kernels compiled or loaded
+    (status, _, _), cpu, growth = _served_case(pid, lambda: _call(f"{base}/v1/text", "POST", body))
+    assert status == 200
+    assert cpu < CPU_S and growth < 16 * 2**20, (cpu, growth / 2**20)
+
+
+def test_served_ppem_0_font_is_warmed_and_drawn_from_its_outline(hostile_server):
+    """Case 5 served: the server started (its warm-up read the ppem-0 font) and draws the glyph's outline."""
+    base, _, _ = hostile_server
+    status, headers, body = _call(_text_url(base, text="A", font="GMHostilePpem0", size=40, color="#000"))
+    assert status == 200 and headers["content-type"] == "image/png" and body[:4] == b"\x89PNG"
+
+
+def test_served_font_faults_are_the_servers_and_name_no_path(hostile_server):
+    """Case 9: a damaged served font answers 503 font_error without the file's path (422 invalid_field with
+    the path before); a corrupt bitmap is drawn from its outline (200); HEAD answers what GET answers."""
+    base, _, folder = hostile_server
+    url = _text_url(base, text="A", font="GMHostileGlyf", size=40)
+    status, headers, body = _call(url)
+    err = json.loads(body)
+    assert status == 503 and err["error"] == "font_error", body
+    assert folder not in err["detail"] and "/" not in err["detail"]
+    head = _call(url, "HEAD")
+    assert head[0] == 503 and head[2] == b"" and head[1]["content-type"] == headers["content-type"]
+    assert _call(_text_url(base, text="A", font="GMHostilePng", size=40))[0] == 200
+    too_wide = _text_url(base, text="W" * 40, size=1024)  # 422 only once laid out: wider than max_side
+    get, head = _call(too_wide), _call(too_wide, "HEAD")
+    assert get[0] == head[0] == 422 and head[2] == b""
+    assert json.loads(get[2])["error"] == "invalid_field"

@@ -648,11 +648,13 @@ def test_service_installs_inside_the_library():
 def test_head_answers_every_get_route(client):
     q = {"text": "head me", "size": 19}
     renders = metric(client, "glyphmask_renders_total")
-    h = client.head("/v1/text", params=q)  # uncached: answered before rendering, no Content-Length
+    h = client.head("/v1/text", params=q)  # uncached: rendered as the GET would be (and cached)
     assert h.status_code == 200 and h.content == b"" and h.headers["x-glyphmask-cache"] == "miss"
-    assert metric(client, "glyphmask_renders_total") == renders
+    assert metric(client, "glyphmask_renders_total") == renders + 1
     g = client.get("/v1/text", params=q)
-    assert h.headers["etag"] == g.headers["etag"] and h.headers["content-type"] == g.headers["content-type"]
+    assert g.headers["x-glyphmask-cache"] == "hit" and h.headers["content-length"] == str(len(g.content))
+    for k in ("etag", "content-type", "x-glyphmask-origin"):
+        assert h.headers[k] == g.headers[k], k
     h2 = client.head("/v1/text", params=q)  # cached: every header a GET sends
     assert h2.content == b"" and h2.headers["content-length"] == str(len(g.content))
     assert client.head("/v1/text", params=q, headers={"If-None-Match": g.headers["etag"]}).status_code == 304

@@ -430,12 +430,7 @@ class GlyphmaskApp(FastAPI):
         if get and _matches(_header(scope, b"if-none-match"), etag):
             self.metrics.inc("glyphmask_not_modified_total")
             return await _send(send, 304, b"", headers)
-        body = engine.results.get(etag)
-        if body is None and scope["method"] == "HEAD":
-            # Answered before rendering: the headers a GET would send, less Content-Length (RFC 9110 9.3.2).
-            return await _send(
-                send, 200, None, {**headers, "content-type": MEDIA_TYPES[p.fmt], "x-glyphmask-cache": "miss"}
-            )
+        body = engine.results.get(etag)  # HEAD renders as GET does: its answer is GET's (a 422 or 503 included)
         cached = body is not None
         if not cached:
             inline = p.variations is None and p.work <= self.settings.inline_work
@@ -508,13 +503,12 @@ def _query_format(qs: bytes) -> str:
     return fmt
 
 
-async def _send(send, status: int, body: bytes | None, headers: dict) -> None:
-    """One complete answer; ``body`` None: headers only (HEAD answered before rendering)."""
+async def _send(send, status: int, body: bytes, headers: dict) -> None:
+    """One complete answer (of a HEAD, __call__'s watch drops the body and keeps its Content-Length)."""
     raw = [(k.encode("latin-1"), v.encode("latin-1")) for k, v in headers.items()]
-    if body is not None:
-        raw.append((b"content-length", str(len(body)).encode()))
+    raw.append((b"content-length", str(len(body)).encode()))
     await send({"type": "http.response.start", "status": status, "headers": raw})
-    await send({"type": "http.response.body", "body": body or b""})
+    await send({"type": "http.response.body", "body": body})
 
 
 # -- OpenAPI: the render endpoints, described from the engine's field table -------------------------------

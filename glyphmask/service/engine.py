@@ -61,6 +61,15 @@ def _invalid(detail: str) -> ServiceError:
     return ServiceError(422, "invalid_field", detail)
 
 
+def _font_fault(e: FontError) -> ServiceError:
+    """A served font that cannot be drawn (a damaged file): the server's fault, not the request's. 503, its
+    message (which names the file by its path) logged here and kept out of the answer."""
+    log.error("a served font cannot be drawn: %s", e)
+    return ServiceError(
+        503, "font_error", "a served font cannot be drawn (its file is damaged; the server's log says which)"
+    )
+
+
 def _show(v) -> str:
     return check.show(v, 60)
 
@@ -520,6 +529,8 @@ class Engine:
                 colorglyphs.warm(served.font)
             except FontError as e:  # its colour glyphs are drawn from outlines (and reported) instead
                 log.warning("font %s: colour tables unreadable: %s", served.name, e)
+            except Exception as e:  # any other fault of one font skips its warm-up, never the server's start
+                log.warning("font %s: warm-up skipped (%s: %s)", served.name, type(e).__name__, e)
         for n in samples:
             for qs in self.warm_requests(n):
                 try:
@@ -701,6 +712,8 @@ class Engine:
             img = render_text(p.text, options=opts, cache=self.glyph_cache)
             self._check_output(img.width, img.height, "width x height")
             return RenderedText(img.encode(p.fmt), img.origin)
+        except FontError as e:
+            raise _font_fault(e) from None
         except ValueError as e:
             raise _invalid(str(e)) from None
 
@@ -741,6 +754,8 @@ class Engine:
 
         try:
             return render_scene(scene).encode(fmt)
+        except FontError as e:
+            raise _font_fault(e) from None
         except ValueError as e:
             raise _invalid(str(e)) from None
 
