@@ -9,7 +9,9 @@ Compile time: a variable first bound to an int literal (``k = -1``, ``n = 0``) c
 a jitted helper typed ``Literal[int]`` while numba's type inference is still propagating, and the
 helper is then compiled once per literal combination as well as for int64 (the glyf reader's
 ``_iup_segment`` compiled four times). Start such variables from a non-literal (``np.int64(0)``,
-``lo - 1``) where they are passed to a helper.
+``lo - 1``) where they are passed to a helper. A literal written at the call (``f(a, 0)``,
+``f(a, True)``) compiles a copy per value too: pass a numpy scalar global (``np.int64(0)``) unless the
+copy is the point (kernels/halfplane.py's ``over``: one rasterizer per destination, measured faster).
 """
 
 import numba
