@@ -33,6 +33,7 @@ from __future__ import annotations
 import functools
 import math
 import struct
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -739,17 +740,26 @@ class Undrawable(NamedTuple):
     outline: bool  # True: drawn from its monochrome outline instead; False: nothing drawn
 
 
-_CLASSIFIED = LRUCache("color-classify", max_entries=config.TEXT_RUN_CACHE_ENTRIES)
+def _classified_bytes(entry) -> int:
+    colour, bad = entry[1]
+    return 200 + (0 if colour is None else int(colour.nbytes)) + sum(200 + len(u.reason) for u in bad)
+
+
+#: classify's answers by layout identity, bounded by bytes (of the answers: a layout is held weakly, so it
+#: lives as long as the layout cache or its caller keeps it, not as long as this cache does).
+_CLASSIFIED = LRUCache("color-classify", max_bytes=config.COLOR_CLASSIFY_CACHE_BYTES, sizeof=_classified_bytes)
 
 
 def classify(lay, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
     """(bool per glyph of ``lay``: drawn in colour, or None when no glyph is; the Undrawable glyphs)."""
     key = (id(lay), palette)
-    hit = _CLASSIFIED.get(key)
-    if hit is not None and hit[0] is lay:
+    hit = _CLASSIFIED.get(key, count=False)
+    if hit is not None and hit[0]() is lay:  # not a dead layout's entry whose id a new one took
+        _CLASSIFIED.tally(hits=1)
         return hit[1]
+    _CLASSIFIED.tally(misses=1)
     res = _classify(lay, palette)
-    _CLASSIFIED.put(key, (lay, res))
+    _CLASSIFIED.put(key, (weakref.ref(lay), res))
     return res
 
 

@@ -284,6 +284,57 @@ def test_corrupt_png_is_listed_in_undrawable_and_drawn_from_its_outline():
     assert (img[..., 0] < 50).sum() > 500
 
 
+# -- 6. the colour-classify cache: bounded by bytes, inside the one budget, holding no layout ----------------
+
+
+def test_classify_cache_holds_no_layout_and_is_bounded_by_bytes():
+    """300 texts of 10,000 characters (169 MB of the classify cache and +164 MB of RSS before, each entry
+    keeping its Layout alive after the layout cache had evicted it)."""
+    res = _bounded(
+        """
+        import random
+        from glyphmask.colorglyphs import _CLASSIFIED
+        rng = random.Random(1)
+        words = ["".join(rng.choice("abcdefghijklmnopqrstuvwxyz") for _ in range(rng.randint(2, 9))) for _ in range(500)]
+        def text(k):
+            r, s = random.Random(k), ""
+            while len(s) < 10000:
+                s += r.choice(words) + " "
+            return s[:10000]
+        def warm():
+            layout_text(text(-1), size=8).undrawable
+        def case():
+            for k in range(300):
+                layout_text(text(k), size=8).undrawable
+            st = _CLASSIFIED.stats()
+            return st.entries, st.bytes, st.max_bytes
+        """,
+        mb=40,
+    )
+    entries, nbytes, bound = res
+    assert entries > 0 and nbytes <= bound
+
+
+def test_classify_cache_lets_a_layout_go_and_counts_in_the_service_budget():
+    import gc
+    import weakref
+
+    from glyphmask import lru
+    from glyphmask.colorglyphs import _CLASSIFIED, classify
+    from glyphmask.font import emoji_font
+
+    lay = layout_text("a\U0001f600b", size=20, fallback=(emoji_font(),))
+    assert classify(lay)[0].tolist() == [False, True, False]
+    ref = weakref.ref(lay)
+    for c in lru.all_caches():
+        if c is not _CLASSIFIED:
+            c.clear()
+    del lay
+    gc.collect()
+    assert ref() is None and len(_CLASSIFIED) > 0  # the entry stays (its bytes counted), its layout went
+    assert _CLASSIFIED.max_bytes  # a byte bound: the service's budget resizes every cache that has one
+
+
 # -- 8. draw_text's xy: two finite numbers ------------------------------------------------------------
 
 
