@@ -95,7 +95,7 @@ def _direction(text: str) -> str:
 
 
 def _cmd_text(args) -> int:
-    from .font import Font, resolve_font
+    from .font import BUNDLED, Font, resolve_font
     from .image import format_for_path
     from .options import TextOptions
     from .text import render_text
@@ -106,7 +106,9 @@ def _cmd_text(args) -> int:
     font = resolve_font(args.font)
     if args.variations is not None:
         font = Font(font.path if font.path else font.sfnt_data, variations=args.variations)
-    fallback = [n for n in args.fallback.split(",") if n.strip()] if args.fallback else ()
+    fallback = BUNDLED if args.fallback is None else [n for n in args.fallback.split(",") if n.strip()]
+    if args.fallback is not None and args.fallback.strip().lower() == "none":
+        fallback = ()
     opts = TextOptions(
         font=font,
         size=args.size,
@@ -135,8 +137,14 @@ def _cmd_text(args) -> int:
     render_text(text, options=opts).save(args.output)
     from .layout import layout_text
 
-    for w in layout_text(text, options=opts).warnings:  # drawn all the same, as HarfBuzz left it
+    lay = layout_text(text, options=opts)
+    for w in lay.warnings:  # drawn all the same, as HarfBuzz left it
         print(f"glyphmask: warning: {w}", file=sys.stderr)
+    if lay.missing:  # drawn as the font's .notdef box: said, not silent (exit 0: the image is written)
+        chars = ", ".join(f"{chr(c)!r} (U+{c:04X})" for c in lay.missing[:10])
+        more = f" and {len(lay.missing) - 10} more" if len(lay.missing) > 10 else ""
+        fonts = ", ".join(f.family for f in opts.fonts)
+        print(f"glyphmask: warning: no glyph for {chars}{more} in {fonts}; drawn as boxes", file=sys.stderr)
     return 0
 
 
@@ -199,7 +207,11 @@ def _build_parser(argv=None) -> argparse.ArgumentParser:
         default=None,
         help="variable font location, e.g. wght=700, or a named instance such as Bold",
     )
-    t.add_argument("--fallback", default=None, help="comma-separated fonts for characters --font lacks")
+    t.add_argument(
+        "--fallback",
+        default=None,
+        help="comma-separated fonts for characters --font lacks (default: the bundled fonts; none: no fallback)",
+    )
     t.add_argument("--size", type=float, default=24.0, help="pixels per em (default 24)")
     t.add_argument("--color", default="#000000", help="CSS colour: #hex, a name, rgb() or hsl() (default #000000)")
     t.add_argument("--background", default=None, help="CSS colour (default transparent)")

@@ -53,6 +53,8 @@ __all__ = [
     "GlyphPoints",
     "default_font",
     "emoji_font",
+    "BUNDLED",
+    "bundled_fallback",
     "font_dir",
     "list_fonts",
     "resolve_font",
@@ -974,7 +976,42 @@ def emoji_font() -> Font:
     >>> emoji_font().family, emoji_font() is emoji_font()
     ('Noto Color Emoji', True)
     """
-    return _open_cached(str(font_dir() / EMOJI_FONT), 0.0)
+    p = font_dir() / EMOJI_FONT
+    return _open_cached(str(p), p.stat().st_mtime)  # the object resolve_font and bundled_fallback hand out
+
+
+class _Bundled:
+    """The default ``fallback``: the bundled fonts (see bundled_fallback)."""
+
+    def __repr__(self) -> str:
+        return "BUNDLED"
+
+
+#: ``fallback=BUNDLED`` (the default of every text call): the bundled fonts, as the service falls back.
+BUNDLED = _Bundled()
+
+
+def bundled_fallback() -> tuple:
+    """The default fallback chain: the bundled colour emoji font first (as the service orders its own:
+    emoji presentation goes to it, UTS #51), then the other bundled fonts by file name. Fonts that fail
+    to open are left out; loaded once per font directory (the emoji font's file is decompressed then).
+
+    >>> [f.family for f in bundled_fallback()][:3]
+    ['Noto Color Emoji', 'Cantarell', 'DejaVu Sans']
+    """
+    return _bundled_chain(str(font_dir()))
+
+
+@lru_cache(maxsize=4)
+def _bundled_chain(directory: str) -> tuple:
+    files = sorted(_font_files(FsPath(directory)), key=lambda p: (p.name != EMOJI_FONT, p.name))
+    out = []
+    for p in files:
+        try:
+            out.append(_open_cached(str(p), p.stat().st_mtime))
+        except (FontError, ValueError, OSError):
+            continue
+    return tuple(out)
 
 
 def _font_files(directory: FsPath) -> list[FsPath]:

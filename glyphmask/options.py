@@ -49,11 +49,19 @@ from typing import Any, Callable, Mapping
 
 from . import check, config
 from .color import parse_color
-from .font import Font
+from .font import BUNDLED, Font
 from .glyphstroke import STROKE_STEPS, stroke_units
 from .lru import LRUCache
 from .samples import check_samples
-from .shaping import check_direction, check_fallback, check_features, check_font, check_language, check_script
+from .shaping import (
+    check_direction,
+    check_fallback,
+    check_features,
+    check_font,
+    check_language,
+    check_script,
+    font_chain,
+)
 
 __all__ = [
     "TextOptions",
@@ -207,7 +215,7 @@ class TextOptions:
     language: str | None = _opt(None, LAYOUT, check_language)
     script: str | None = _opt(None, LAYOUT, check_script)
     font: Any = _opt(None, LAYOUT, check_font, _font_key)
-    fallback: tuple = _opt((), LAYOUT, check_fallback, lambda fb: tuple(map(_font_key, fb)))
+    fallback: tuple = _opt(BUNDLED, LAYOUT, check_fallback, lambda fb: tuple(map(_font_key, fb)))
     # canvas: the image's size and the layout's place on it
     width: int | None = _opt(None, CANVAS, _side("width"))
     height: int | None = _opt(None, CANVAS, _side("height"))
@@ -264,8 +272,8 @@ class TextOptions:
 
     @property
     def fonts(self) -> tuple:
-        """(font, *fallback): the Font objects shaping tries, in order."""
-        return (self.font, *self.fallback)
+        """(font, *fallback): the Font objects shaping tries, in order (the primary once)."""
+        return font_chain(self.font, self.fallback)
 
     @staticmethod
     def fields(*groups: str) -> tuple[str, ...]:

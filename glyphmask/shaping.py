@@ -36,7 +36,7 @@ from fontTools import unicodedata as ftud
 
 from . import bidi, cancel, check, config
 from .colorglyphs import defer_to_color_font
-from .font import Font, FontError, default_font, resolve_font
+from .font import BUNDLED, Font, FontError, bundled_fallback, default_font, resolve_font
 from .hbarray import ShapingFailed, shape_run
 from .kernels._jit import jit
 from .lru import LRUCache
@@ -179,7 +179,10 @@ def check_font(font) -> Font:
 
 
 def check_fallback(fallback) -> tuple:
-    """Fallback fonts as a tuple of Font objects (one font or a sequence of them; None -> ())."""
+    """Fallback fonts as a tuple of Font objects (one font or a sequence of them; BUNDLED, the default:
+    the bundled fonts; None or [] -> none)."""
+    if fallback is BUNDLED:
+        return bundled_fallback()
     if fallback is None:
         return ()
     if isinstance(fallback, (Font, str)) or hasattr(fallback, "__fspath__"):
@@ -201,7 +204,12 @@ def check_fallback(fallback) -> tuple:
 
 def check_fonts(font, fallback) -> tuple:
     """(primary, *fallbacks) as Font objects; None -> the default font."""
-    return (check_font(font), *check_fallback(fallback))
+    return font_chain(check_font(font), check_fallback(fallback))
+
+
+def font_chain(primary: Font, fallback: tuple) -> tuple:
+    """(primary, *fallback) without the primary again (the bundled chain holds it when it is bundled)."""
+    return (primary, *[f for f in fallback if f is not primary and f.key != primary.key])
 
 
 # -- cache ----------------------------------------------------------------------
@@ -454,9 +462,10 @@ def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarra
 
 
 def shape(
-    text: str, font=None, *, fallback=(), features=None, direction=None, language=None, script=None
+    text: str, font=None, *, fallback=BUNDLED, features=None, direction=None, language=None, script=None
 ) -> ShapedText:
-    """Shape one paragraph of ``text`` with ``font`` (and ``fallback`` fonts for what it lacks).
+    """Shape one paragraph of ``text`` with ``font`` (and ``fallback`` fonts for what it lacks: by default
+    the bundled fonts, see glyphmask.font.bundled_fallback; None or [] for none).
 
     ``direction`` sets the paragraph (base) direction, as CSS ``direction`` and
     Pillow's raqm layout do: an RTL run inside LTR text is still detected and

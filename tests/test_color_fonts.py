@@ -400,7 +400,7 @@ def test_emoji_presentation_prefers_the_colour_font():
         else:
             assert fonts[0] is want, text
         assert lay.missing == () and lay.undrawable == ()
-    assert [lay.fonts[f] for f in layout_text("😀", dv, 32).glyphs["font"].tolist()] == [dv]  # no colour font
+    assert [lay.fonts[f] for f in layout_text("😀", dv, 32, fallback=None).glyphs["font"].tolist()] == [dv]  # none
 
 
 def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):

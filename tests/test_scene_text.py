@@ -69,7 +69,7 @@ def test_text_item_svg_escapes_markup():
         ),
         ({"type": "text", "text": "x", "size": 0}, r"items\[0\]\.size"),
         ({"type": "text", "text": "x", "at": [1, float("nan")]}, r"items\[0\]\.at"),
-        ({"type": "text", "text": "x", "align": "justify"}, r"items\[0\]\.align"),
+        ({"type": "text", "text": "x", "align": "middle"}, r"items\[0\]\.align"),
         ({"type": "text", "text": "x", "colour": "#000"}, r"items\[0\]"),
         ({"type": "text", "text": "x", "fallback": "DejaVuSans"}, r"items\[0\]\.fallback: got \"DejaVuSans\""),
         ({"type": "text", "text": "x", "fallback": ["a"] * 17}, r"items\[0\]\.fallback: .*at most 16"),
@@ -88,7 +88,7 @@ def test_text_item_fallback_draws_what_the_font_lacks_and_the_svg_names_the_chai
     the SVG's font-family names both (so resvg is not left to pick a font for it)."""
     text = "\u0645\u0631\u062d\u0628\u0627 Latin"
     item = {"type": "text", "text": text, "font": "NotoSansArabic-Regular", "size": 18, "at": [4, 30]}
-    bare = Scene.from_json(scene(item))
+    bare = Scene.from_json(scene(dict(item, fallback=[])))
     sc = Scene.from_json(scene(dict(item, fallback=["DejaVuSans"])))
     assert bare.items[0].layout().missing and sc.items[0].layout().missing == ()
     ref = gm.render_text(
@@ -174,5 +174,6 @@ def test_colour_glyphs_are_refused_by_name_not_drawn_blank():
     assert msg.startswith("items[0].text: got '\U0001f600' (U+1F600), a colour glyph of Noto Color Emoji")
     assert "expected text without colour glyphs" in msg
     # A monochrome emoji glyph (DejaVu Sans has one) is a shape like any other.
-    img = render_scene(Scene.from_json(scene({"type": "text", "text": "\U0001f600", "size": 16, "at": [2, 14]})))
+    mono = {"type": "text", "text": "\U0001f600", "size": 16, "at": [2, 14], "fallback": []}
+    img = render_scene(Scene.from_json(scene(mono)))
     assert img.array[..., 3].max() > 0

@@ -166,7 +166,7 @@ def test_fallback_fonts_fill_missing_glyphs(client):
     # DejaVu Sans has no Devanagari; the served Noto Sans Devanagari supplies it (no tofu boxes).
     r = client.get("/v1/text", params={"text": "नमस्ते", "size": 24})
     assert r.status_code == 200
-    tofu = glyphmask.render_text("नमस्ते", "DejaVuSans", 24)
+    tofu = glyphmask.render_text("नमस्ते", "DejaVuSans", 24, fallback=None)
     assert decode(r).size != (tofu.width, tofu.height) or r.content != tofu.encode("png")
 
 

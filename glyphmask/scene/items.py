@@ -657,6 +657,17 @@ def default_fonts(name: str | None):
     return check_font(name)
 
 
+def _default_fallback(fonts, primary) -> Any:
+    """A text item's fallback when it names none: the bundled fonts for the library's resolver, else what
+    the resolver's ``fallback(primary)`` gives (a service's own chain), else none."""
+    from ..font import BUNDLED
+
+    if fonts is None or fonts is default_fonts:
+        return BUNDLED
+    chain = getattr(fonts, "fallback", None)
+    return chain(primary) if chain is not None else ()
+
+
 @dataclass
 class TextItem(Item):
     """Text laid out with glyphmask.layout_text and drawn through the subpixel glyph cache.
@@ -676,6 +687,13 @@ class TextItem(Item):
     ``fallback``: font names (for the same resolver) tried in order for the
     characters ``font`` lacks, as layout_text's ``fallback``; ``fallback_objs``
     the Fonts they resolved to. The SVG names the whole chain in its font-family.
+    None (no ``fallback`` in JSON): the resolver's default chain (the bundled
+    fonts for the library's, a service's own), of which the SVG names the fonts
+    the glyphs come from; () ([] or null): none.
+
+    ``anchor``: Pillow's two letters, the point of the text that ``at`` places
+    (None: the first baseline's pen). A colour glyph (emoji) is refused by name:
+    scene items paint one colour.
     """
 
     text: str
@@ -690,8 +708,9 @@ class TextItem(Item):
     font_obj: Any = field(default=None, repr=False, compare=False)
     stroke_width: float = 0.0
     stroke_color: tuple | None = None
-    fallback: tuple = ()
-    fallback_objs: tuple = field(default=(), repr=False, compare=False)
+    fallback: tuple | None = None
+    fallback_objs: Any = field(default=None, repr=False, compare=False)  # Fonts, or BUNDLED for None
+    anchor: str | None = None
     #: The layout options (glyphmask.options.TextOptions), checked and built once from the fields above.
     options: Any = field(default=None, init=False, repr=False, compare=False)
     type: ClassVar[str] = "text"
@@ -699,24 +718,35 @@ class TextItem(Item):
 
     def __post_init__(self):
         from ..options import text_options
+        from ..text import anchor_point
 
         if self.font_obj is None:
             self.font_obj = default_fonts(self.font)
-        self.fallback = tuple(self.fallback)
-        if len(self.fallback_objs) != len(self.fallback):
-            self.fallback_objs = tuple(default_fonts(n) for n in self.fallback)
+        if self.fallback is None:
+            if self.fallback_objs is None:
+                self.fallback_objs = _default_fallback(None, self.font_obj)
+        else:
+            self.fallback = tuple(self.fallback)
+            if self.fallback_objs is None or len(self.fallback_objs) != len(self.fallback):
+                self.fallback_objs = tuple(default_fonts(n) for n in self.fallback)
         # The pen of the first baseline: ``at``, else one em down (the top of the em box at y = 0).
+        at = self.at if self.at is not None else (0.0, self.size)
         self.options = opts = text_options(
             font=self.font_obj,
             fallback=self.fallback_objs,
+            anchor=self.anchor,
             size=self.size,
-            origin=self.at if self.at is not None else (0.0, self.size),
+            origin=at,
             max_width=self.max_width,
             align=self.align,
             line_height=self.line_height,
             letter_spacing=self.letter_spacing,
             stroke_width=self.stroke_width,
         )
+        if opts.anchor is not None:  # the anchor point onto ``at``: the layout moved by their difference
+            ax, ay = anchor_point(self.layout(), opts.anchor)
+            self.options = opts = opts.replace(origin=(2 * at[0] - ax, 2 * at[1] - ay))
+        self.anchor = opts.anchor
         self.size, self.max_width, self.stroke_width = opts.size, opts.max_width, opts.stroke_width
         self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
         self._refuse_colour_glyphs()
@@ -758,6 +788,7 @@ class TextItem(Item):
                 "stroke_width",
                 "stroke_color",
                 "fallback",
+                "anchor",
             ),
         )
         text = check.text(d.get("text"), f"{where}.text", max_len=config.SCENE_MAX_TEXT)
@@ -768,13 +799,13 @@ class TextItem(Item):
             font_obj = (fonts or default_fonts)(font)
         except (ValueError, FileNotFoundError) as e:
             raise SceneError(f"{where}.font: {e}") from None
-        fallback = d.get("fallback", [])
-        if not isinstance(fallback, list) or len(fallback) > config.SCENE_MAX_FALLBACK:
+        fallback = None if "fallback" not in d else [] if d["fallback"] is None else d["fallback"]  # null: none
+        if fallback is not None and (not isinstance(fallback, list) or len(fallback) > config.SCENE_MAX_FALLBACK):
             check.bad(
                 f"{where}.fallback", fallback, f"a list of at most {config.SCENE_MAX_FALLBACK} bundled font names"
             )
         fallback_objs = []
-        for i, name in enumerate(fallback):
+        for i, name in enumerate(fallback or ()):  # no "fallback": the resolver's chain (below)
             if not isinstance(name, str) or os.sep in name or "/" in name:
                 check.bad(f"{where}.fallback[{i}]", name, "a bundled font name (see 'glyphmask fonts')")
             try:
@@ -798,8 +829,9 @@ class TextItem(Item):
                 font_obj,
                 d.get("stroke_width", 0.0),
                 sc,
-                tuple(fallback),
-                tuple(fallback_objs),
+                None if fallback is None else tuple(fallback),
+                _default_fallback(fonts, font_obj) if fallback is None else tuple(fallback_objs),
+                d.get("anchor"),
             )
         except ValueError as e:
             raise SceneError(f"{where}.{e}") from None
@@ -830,9 +862,17 @@ class TextItem(Item):
             work += distinct * stroke_work(s + 2, r, samples)
         return int(work)
 
+    def svg_fonts(self) -> tuple:
+        """The fonts an SVG of this item names, in the order shaping tries them: the font and the fallbacks
+        it names, or of a default chain, the fonts its glyphs come from (the primary first)."""
+        if self.fallback is not None:
+            return (self.font_obj, *self.fallback_objs)
+        lay = self.layout()
+        return tuple(lay.fonts[i] for i in sorted(set(lay.glyphs["font"].tolist()) | {0}))
+
     def font_files(self) -> list[str]:
-        """The files of the font and its fallbacks, in the order shaping tries them."""
-        return [f.path for f in (self.font_obj, *self.fallback_objs)]
+        """The files of svg_fonts, in the order shaping tries them."""
+        return [f.path for f in self.svg_fonts() if f.path]
 
     def emit(self, builder: SceneBuilder) -> None:
         from ..text import glyphs_coverage
@@ -882,8 +922,10 @@ class TextItem(Item):
             out["stroke_width"] = self.stroke_width
         if self.stroke_color is not None:
             out["stroke_color"] = _color_json(self.stroke_color)
-        if self.fallback:
+        if self.fallback is not None:
             out["fallback"] = list(self.fallback)
+        if self.anchor is not None:
+            out["anchor"] = self.anchor
         return out
 
 

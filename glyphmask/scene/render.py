@@ -145,4 +145,9 @@ def scene_command(args) -> int:
             f.write(sc.to_svg() + "\n")
     if getattr(args, "stats", False):
         print(json.dumps(stats.as_dict()))
+    for k, it in enumerate(sc.items):  # glyphs no font has are drawn as boxes: said, not silent
+        missing = it.layout().missing if getattr(it, "type", None) == "text" else ()
+        if missing:
+            chars = ", ".join(f"{chr(c)!r} (U+{c:04X})" for c in missing[:10])
+            print(f"glyphmask: warning: items[{k}].text: no glyph for {chars}; drawn as boxes", file=sys.stderr)
     return 0

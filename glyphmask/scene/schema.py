@@ -118,20 +118,28 @@ ITEM_SCHEMAS: dict[str, dict] = {
         text={"type": "string", "maxLength": config.SCENE_MAX_TEXT},
         font={"type": "string", "description": "a served font's name (GET /v1/fonts); default: the default font"},
         size=_n("font size in px", 16.0, exclusiveMinimum=0),
-        at={**_POINT, "description": "[x, y] pen position of the first baseline; default [0, size]"},
+        at={
+            **_POINT,
+            "description": "[x, y] where anchor lands (no anchor: the first baseline's pen); default [0, size]",
+        },
+        anchor={
+            "type": "string",
+            "pattern": "^[lmr][atmsbd]$",
+            "description": "Pillow's anchor: l|m|r then a|t|m|s|b|d (default: the first baseline's pen)",
+        },
+        fallback={
+            "type": ["array", "null"],
+            "items": {"type": "string"},
+            "maxItems": config.SCENE_MAX_FALLBACK,
+            "description": "fonts (served names) tried in order for the characters font lacks; default: the "
+            "served fonts (emoji first); [] or null: none",
+        },
         max_width=_n("wrap width in px (default: no wrapping)"),
         align=_choice(("left", "center", "right"), "left", "line alignment"),
         line_height=_n("line distance as a multiple of the font's", 1.0),
         letter_spacing=_n("extra advance per character in px", 0.0),
         stroke_width=_n("outline text: the glyphs grown by this many px", 0.0, minimum=0),
         stroke_color={**_COLOR, "description": "outline colour (default: color)"},
-        fallback={
-            "type": "array",
-            "items": {"type": "string"},
-            "maxItems": config.SCENE_MAX_FALLBACK,
-            "default": [],
-            "description": "fonts (served names) tried in order for the characters font lacks",
-        },
     ),
 }
 

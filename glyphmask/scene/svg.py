@@ -140,7 +140,7 @@ def _text(it, fmt) -> str:
             ' paint-order="stroke"'
         )
     return (
-        f'<text font-family="{_font_family((it.font_obj, *it.fallback_objs))}" font-size="{fmt(it.size)}"{extra} '
+        f'<text font-family="{_font_family(it.svg_fonts())}" font-size="{fmt(it.size)}"{extra} '
         f'xml:space="preserve" {_paint(it.color)}>{"".join(spans)}</text>'
     )
 

@@ -428,6 +428,21 @@ def scene_work(scene) -> int:
 # -- the engine ------------------------------------------------------------------------------------------
 
 
+class _SceneFonts:
+    """Scene text items' fonts: served names only (None: the default), and the service's fallback chain
+    for items that name none (none when GLYPHMASK_FALLBACK is off: ``emoji`` None)."""
+
+    def __init__(self, fonts: FontSet, emoji: str | None):
+        self.fonts, self.emoji = fonts, emoji
+
+    def __call__(self, name: str | None) -> Font:
+        return self.fonts.resolver(name)
+
+    def fallback(self, primary: Font) -> tuple:
+        served = next((f for f in self.fonts.fonts if f.font is primary), None)
+        return () if self.emoji is None or served is None else self.fonts.fallback(served, self.emoji)
+
+
 class RenderedText(bytes):
     """An encoded text image (the response body, as cached) with ``origin``: the anchor point's pixel position
     in the image (Image.origin), answered as the X-Glyphmask-Origin header."""
@@ -734,7 +749,7 @@ class Engine:
             raise _bad("items", None, f"at most {s.max_scene_items}", got=f"{len(data['items'])} items")
         load = _scene_loader()
         try:
-            scene = load(data, fonts=self.fonts.resolver)
+            scene = load(data, fonts=_SceneFonts(self.fonts, s.emoji_font if s.fallback else None))
         except ValueError as e:
             raise _invalid(str(e)) from None
         self._check_output(scene.width, scene.height, "width x height")
