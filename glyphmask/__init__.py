@@ -17,7 +17,7 @@ _LAZY = {
         ("Font", "FontError", "default_font", "emoji_font", "font_dir", "list_fonts", "resolve_font"), "font"
     ),
     **dict.fromkeys(("Canvas", "Image", "composite_layer"), "image"),
-    **dict.fromkeys(("Layout", "layout_text"), "layout"),
+    **dict.fromkeys(("Layout", "fit_size", "layout_text"), "layout"),
     "TextOptions": "options",
     **dict.fromkeys(("Path", "PathPen"), "path"),
     **dict.fromkeys(("coverage", "fill", "fill_batch", "fill_masks"), "raster"),
@@ -64,6 +64,7 @@ __all__ = [
     "fill",
     "fill_batch",
     "fill_masks",
+    "fit_size",
     "font_dir",
     "layout_text",
     "list_fonts",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import io
 import re
 import sys
 
@@ -70,8 +71,21 @@ def _cmd_fill(args) -> int:
         gray = 255 - gray
     if args.scale > 1:
         gray = np.repeat(np.repeat(gray, args.scale, axis=0), args.scale, axis=1)  # nearest neighbour
-    PILImage.fromarray(gray, "L").save(args.output, format="PNG")
+    buf = io.BytesIO()
+    PILImage.fromarray(gray, "L").save(buf, format="PNG")
+    write_output(buf.getvalue(), args.output)
     return 0
+
+
+def write_output(data: bytes, output: str) -> None:
+    """Write an encoded image to the file ``output``, or to standard output for "-" (as "-" reads
+    standard input elsewhere in the CLI)."""
+    if output == "-":
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+    else:
+        with open(output, "wb") as f:
+            f.write(data)
 
 
 def _flag(parse):
@@ -119,6 +133,7 @@ def _cmd_text(args) -> int:
         height=args.height,
         max_width=args.max_width,
         align=args.align,
+        max_lines=args.max_lines,
         line_height=args.line_height,
         letter_spacing=args.letter_spacing,
         padding=args.padding,
@@ -134,7 +149,7 @@ def _cmd_text(args) -> int:
         anchor=anchor,
         palette=args.palette,
     )
-    render_text(text, options=opts).save(args.output)
+    write_output(render_text(text, options=opts).encode(format_for_path(args.output)), args.output)
     from .layout import layout_text
 
     lay = layout_text(text, options=opts)
@@ -185,7 +200,7 @@ def _build_parser(argv=None) -> argparse.ArgumentParser:
     f = sub.add_parser("fill", help="rasterize SVG path data to a grayscale PNG (white = covered)")
     f.add_argument("path", help='SVG path data, e.g. "M 10 10 L 54 12 L 30 50 Z", or - to read stdin')
     f.add_argument("--size", type=_size, default=(64, 64), help="canvas WIDTHxHEIGHT in pixels (default 64x64)")
-    f.add_argument("-o", "--output", required=True, help="output PNG file")
+    f.add_argument("-o", "--output", required=True, help="output PNG file, or - for standard output")
     f.add_argument(
         "--quality",
         choices=["mask16", "mask64", "area"],
@@ -199,7 +214,7 @@ def _build_parser(argv=None) -> argparse.ArgumentParser:
 
     t = sub.add_parser("text", help="render text to a PNG or WebP image")
     t.add_argument("text", help="the text (\\n for a new line), or - to read stdin")
-    t.add_argument("-o", "--output", required=True, help="output file (.png or .webp)")
+    t.add_argument("-o", "--output", required=True, help="output file (.png or .webp), or - for PNG on standard output")
     t.add_argument("--font", default=None, help="bundled font name (see 'glyphmask fonts') or a font file path")
     t.add_argument(
         "--variations",
@@ -226,7 +241,8 @@ def _build_parser(argv=None) -> argparse.ArgumentParser:
         help="which point of the text goes to --x/--y, Pillow's anchors (default la)",
     )
     t.add_argument("--max-width", type=float, default=None, help="wrap lines at this width in px")
-    t.add_argument("--align", choices=["left", "center", "right"], default="left")
+    t.add_argument("--align", choices=["left", "center", "right", "justify"], default="left")
+    t.add_argument("--max-lines", type=int, default=None, help="at most this many lines, the last cut with '…'")
     t.add_argument("--line-height", type=float, default=1.0, help="multiple of the font's line spacing")
     t.add_argument("--letter-spacing", type=float, default=0.0, help="px added after each character")
     t.add_argument("--padding", type=int, default=0, help="px around the ink box")

@@ -34,6 +34,8 @@ from .shaping import cache_info, clear_cache, shape_checked
 __all__ = [
     "layout_text",
     "layout_options",
+    "fit_size",
+    "ELLIPSIS",
     "Layout",
     "Line",
     "PositionedGlyph",
@@ -331,6 +333,37 @@ def layout_text(text, font=_UNSET, size=_UNSET, *, options=None, **kw) -> Layout
 keyword_signature(layout_text, (LAYOUT,))
 
 
+def fit_size(text, width, height, font=_UNSET, *, options=None, min_size=1.0, max_size=MAX_SIZE, **kw) -> float:
+    """The largest size, to 1/64 px within ``min_size``..``max_size``, at which ``text`` laid out with
+    layout_text's other options fits ``width`` x ``height`` px: its advance box (Layout.bounds: the widest
+    line, the first line's ascender to the last one's descender). ``max_width`` wraps as usual (give the
+    box's width to wrap in it; a word wider than it then makes the size smaller); ``max_lines`` cuts as
+    usual. ValueError when ``min_size`` does not fit. About 17 layouts (the text is shaped once).
+
+    >>> s = fit_size("Hello", 100, 60)   # the width decides: 100 px, 1/64 px more is wider
+    >>> b = layout_text("Hello", size=s).bounds
+    >>> b[2] - b[0] <= 100 < layout_text("Hello", size=s + 1 / 64).bounds[2], s
+    (True, 39.4375)
+    """
+    w = check.number(width, "width", 0.0, lo_open=True, expected="a number of px > 0")
+    h = check.number(height, "height", 0.0, lo_open=True, expected="a number of px > 0")
+    lo_s = check.number(min_size, "min_size", 0.0, MAX_SIZE, lo_open=True)
+    hi_s = check.number(max_size, "max_size", lo_s, MAX_SIZE, expected=f"a size in min_size..{MAX_SIZE:g}")
+    opts = options_for("fit_size", _LAYOUT_FIELDS - {"size"}, font, _UNSET, options, kw)
+
+    def fits(k: int) -> bool:
+        b = layout_options(text, opts.replace(size=k / 64)).bounds
+        return b[2] - b[0] <= w and b[3] - b[1] <= h
+
+    lo, hi = math.ceil(lo_s * 64), math.floor(hi_s * 64)
+    if not fits(lo):
+        check.fail("text", text, f"text that fits {w:g} x {h:g} px at min_size {lo_s:g} or more")
+    while lo < hi:  # fits(lo) holds
+        mid = (lo + hi + 1) // 2
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid - 1)
+    return lo / 64
+
+
 def layout_options(text: str, opts: TextOptions) -> Layout:
     """:func:`layout_text` of checked options; layouts are cached by (text, ``opts.layout_key``)."""
     if not isinstance(text, str):
@@ -339,8 +372,7 @@ def layout_options(text: str, opts: TextOptions) -> Layout:
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    lay = _layout(
-        text,
+    args = (
         opts.fonts,
         opts.size,
         opts.origin,
@@ -353,8 +385,38 @@ def layout_options(text: str, opts: TextOptions) -> Layout:
         opts.language,
         opts.script,
     )
+    lay = _layout(text, *args)
+    if opts.max_lines is not None and len(lay.lines) > opts.max_lines:
+        lay = _cut(text, lay, opts.max_lines, args)
     _CACHE.put(key, lay)
     return lay
+
+
+ELLIPSIS = "\u2026"
+
+
+def _cut(text: str, lay: Layout, max_lines: int, args: tuple) -> Layout:
+    """The layout of the longest start of ``text`` that, cut at a cluster boundary of line ``max_lines``
+    and ended with an ellipsis, takes at most ``max_lines`` lines (a binary search: O(log n) layouts; the
+    paragraphs are shaped once, the shaping cache keeps them). Its ``text`` is the text drawn."""
+    ln = lay.lines[max_lines - 1]
+    g = lay.glyphs
+    # Every cluster start from the line on (a word of the next line may fit beside a shorter ellipsis).
+    cuts = sorted({int(c) for c in g["cluster"][g["line"] >= ln.index].tolist()} | {ln.end})
+    cuts = [c for c in cuts if c >= ln.start] or [ln.end]
+
+    def attempt(c):
+        return _layout(text[:c].rstrip(" \t") + ELLIPSIS, *args)
+
+    lo, hi, best = 0, len(cuts) - 1, None
+    while lo <= hi:  # fewer characters never take more lines
+        mid = (lo + hi) // 2
+        t = attempt(cuts[mid])
+        if len(t.lines) <= max_lines:
+            best, lo = t, mid + 1
+        else:
+            hi = mid - 1
+    return best if best is not None else attempt(cuts[0])
 
 
 @jit
@@ -389,8 +451,11 @@ def _pairwise_sum(a, lo, n):
     return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
 
 
+_NONE_U8 = np.zeros(0, np.uint8)  # gaps and stretch when not justified (never read)
+
+
 @jit
-def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scales, out, res, ink):
+def _place(g, vis, coff, rng, align, gap, stretch, ox, max_width, base, size, ls, boxes, scales, out, res, ink):
     """All lines at once: widths, alignment, pen positions, the output rows and the lines' ink boxes.
 
     g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
@@ -401,7 +466,9 @@ def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scale
     glyph id (glyph_bounds_array's: inf where empty, NaN where not yet read), scales[font] px per
     unit. res[li] gets line li's (width, advance width with trailing spaces, x, ink box x0, y0, x1,
     y1) and ``ink`` all lines' ink box (inf, inf, -inf, -inf where there is none). Returns how many
-    glyphs met a NaN box (0: the ink boxes are right).
+    glyphs met a NaN box (0: the ink boxes are right). align 3 (justify): a line with ``stretch``
+    starts at ox and its word spaces (``gap`` by glyph of g) share what it lacks of the container's width;
+    its width is then the container's.
     """
     n = vis.size
     nl = rng.shape[0]
@@ -428,8 +495,17 @@ def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scale
     unknown = 0
     ink[0], ink[1], ink[2], ink[3] = np.inf, np.inf, -np.inf, -np.inf
     for li in range(nl):
-        x0 = ox if align == 0 else ox + (container - res[li, 0]) / (2.0 if align == 1 else 1.0)
+        x0 = ox if align == 0 or align == 3 else ox + (container - res[li, 0]) / (2.0 if align == 1 else 1.0)
         res[li, 2] = x0
+        extra = 0.0
+        if align == 3 and stretch[li] and container > res[li, 0]:
+            ngap = 0
+            for k in range(rng[li, 0], rng[li, 1]):
+                ngap += gap[vis[k]]
+            if ngap > 0:
+                extra = (container - res[li, 0]) / ngap
+                res[li, 1] += container - res[li, 0]
+                res[li, 0] = container
         i0, i1, i2, i3 = np.inf, np.inf, -np.inf, -np.inf  # the line's ink box, kept in registers
         penx, peny = 0.0, 0.0
         for k in range(rng[li, 0], rng[li, 1]):
@@ -458,6 +534,8 @@ def _place(g, vis, coff, rng, align, ox, max_width, base, size, ls, boxes, scale
                 i1 = min(i1, y - b[3] * sc)
                 i3 = max(i3, y - b[1] * sc)
             penx += advv[k]
+            if extra != 0.0 and gap[r]:
+                penx += extra
             peny += gr.y_advance * size
         res[li, 3], res[li, 4], res[li, 5], res[li, 6] = i0, i1, i2, i3
         ink[0], ink[1] = min(ink[0], i0), min(ink[1], i1)
@@ -479,6 +557,8 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
             pos = m.end()
     paras.append((pos, len(text)))
 
+    justify = align == "justify"
+    gaps, stretch = [], []  # justify: per glyph, a space between words; per line, not a paragraph's last
     missing: set[int] = set()
     warnings: dict = {}  # LimitWarning -> None: each once, in text order
     # per line: (start, end, end with spaces); its glyphs' indices into all shaped glyphs; its trailing spaces'
@@ -498,6 +578,9 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
             cend = np.ones(len(g), dtype=bool)
             cend[:-1] = cl[1:] != cl[:-1]
             ranges = _wrap(ptext, cl, g["x_advance"] * size + ls * cend, max_width)
+        if justify:
+            gaps.append(np.frombuffer(ptext.encode("utf-32-le"), np.uint32)[cl] == 32)
+            stretch.extend([True] * (len(ranges) - 1) + [False])
         for a, b in ranges:
             bs = _rstrip_spaces(ptext, a, b)
             if a == 0 and b == len(ptext) and bs == b:
@@ -532,6 +615,8 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
         coff,
         np.array(rows, np.int64),
         _ALIGNS.index(align),
+        (np.concatenate(gaps) if len(gaps) > 1 else gaps[0]).astype(np.uint8) if justify else _NONE_U8,
+        np.array(stretch, np.uint8) if justify else _NONE_U8,
         ox,
         -1.0 if max_width is None else max_width,
         np.array(base),

@@ -81,7 +81,7 @@ __all__ = [
 
 #: Largest accepted size, pixels per em.
 MAX_SIZE = 2048.0
-ALIGNS = ("left", "center", "right")
+ALIGNS = ("left", "center", "right", "justify")
 #: Pillow's text anchors: a horizontal letter, then a vertical one (glyphmask.text.anchor_point).
 ANCHOR_X, ANCHOR_Y = "lmr", "atmsbd"
 
@@ -110,6 +110,10 @@ def _origin(v):
 
 def _max_width(v):
     return None if v is None else check.number(v, "max_width", 0.0, lo_open=True, expected="None or a number of px > 0")
+
+
+def _max_lines(v):
+    return check.integer(v, "max_lines", 1, 1_000_000, none_ok=True)
 
 
 def _align(v):
@@ -207,6 +211,7 @@ class TextOptions:
     size: float = _opt(16.0, LAYOUT, _size)
     origin: tuple | None = _opt(None, LAYOUT, _origin)
     max_width: float | None = _opt(None, LAYOUT, _max_width)
+    max_lines: int | None = _opt(None, LAYOUT, _max_lines)  # more lines: cut, the last ending in an ellipsis
     align: str = _opt("left", LAYOUT, _align)
     line_height: float = _opt(1.0, LAYOUT, _line_height)
     letter_spacing: float = _opt(0.0, LAYOUT, _letter_spacing)

@@ -46,5 +46,6 @@ def test_all_is_the_curated_list():
         "text_bbox",
         "text_length",
         "anchor_point",  # measuring, as Pillow's textbbox and getlength
+        "fit_size",  # the largest size at which a text fits a box
         "__version__",
     }

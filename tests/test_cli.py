@@ -1,5 +1,6 @@
 """The glyphmask command line: fill writes a PNG; bad input is one line on stderr and exit 2."""
 
+import io
 import subprocess
 import sys
 
@@ -284,3 +285,22 @@ def test_text_anchor_on_a_fixed_canvas(tmp_path):
 def test_text_anchor_needs_a_position(argv, needle, tmp_path, capsys):
     assert main(["text", "x", *argv, "-o", str(tmp_path / "x.png")]) == 2
     assert needle in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["text", "Hi", "-o", "-"],
+        ["fill", "M 1 1 L 7 1 L 4 7 Z", "--size", "8x8", "-o", "-"],
+        ["scene", "-", "-o", "-"],
+    ],
+)
+def test_output_dash_is_standard_output(argv, tmp_path):
+    """-o - writes the PNG to standard output (as - reads standard input elsewhere) and no file named -."""
+    scene = '{"width": 8, "height": 8, "items": [{"type": "triangle", "points": [[0, 0], [8, 0], [0, 8]]}]}'
+    r = subprocess.run(
+        [sys.executable, "-m", "glyphmask", *argv], input=scene.encode(), capture_output=True, cwd=tmp_path
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(b"\x89PNG\r\n\x1a\n") and not (tmp_path / "-").exists()
+    assert np.asarray(Image.open(io.BytesIO(r.stdout))).size > 0

@@ -38,13 +38,14 @@ hex, names, rgb()/hsl(), or [r, g, b(, a)] with integers 0..255 or floats 0..1: 
   "miter_limit": 4, "cap": ..., "closed": false, "color": ...}``
 - ``{"type": "path", "d": "<SVG path data>", "fill_rule": "nonzero"|"evenodd", "color": ...}``
 - ``{"type": "text", "text": "...", "font": "DejaVuSans", "size": 16, "at": [x, y], "color": ...,
-  "max_width": w, "align": "left"|"center"|"right", "line_height": 1.0, "letter_spacing": 0,
-  "fallback": ["NotoSansArabic-Regular", ...]}``:
-  ``at`` is the pen position of the first baseline; ``font`` a name for the scene's font resolver
-  (``fonts=`` of load_scene / render_scene; by default the bundled fonts by file stem or family, see
-  ``glyphmask fonts``); ``fallback`` names (same resolver) tried in order for the characters ``font``
-  lacks, and the SVG's font-family names the whole chain; all but ``text`` are optional (the resolver's
-  default font, 16 px, at [0, size]).
+  "max_width": w, "align": "left"|"center"|"right"|"justify", "line_height": 1.0, "letter_spacing": 0,
+  "anchor": "la"|"mm"|..., "fallback": ["NotoSansArabic-Regular", ...]}``:
+  ``at`` is the pen position of the first baseline, or where ``anchor`` (Pillow's) lands; ``font`` a name
+  for the scene's font resolver (``fonts=`` of load_scene / render_scene; by default the bundled fonts by
+  file stem or family, see ``glyphmask fonts``); ``fallback`` names (same resolver) tried in order for the characters
+  ``font`` lacks, all named in the SVG's font-family (default: the bundled fonts, a service's own chain, of
+  which the SVG names those used; [] or null: none); all but ``text`` are optional
+  (the resolver's default font, 16 px, at [0, size]). A colour glyph (emoji) is refused by name.
 
 Python callers may pass numpy arrays wherever a list of points, indices,
 widths or colours goes. A colour array is read as its lists would be: an

@@ -115,7 +115,9 @@ def add_scene_subcommand(subparsers) -> None:
     """Add ``glyphmask scene SCENE.json -o OUT.png`` to an argparse subparsers object."""
     s = subparsers.add_parser("scene", help="render a JSON scene (triangles, meshes, lines, paths) to PNG")
     s.add_argument("scene", help="scene JSON file, or - to read stdin")
-    s.add_argument("-o", "--output", required=True, help="output image (.png or .webp)")
+    s.add_argument(
+        "-o", "--output", required=True, help="output image (.png or .webp), or - for PNG on standard output"
+    )
     s.add_argument("--edge-masks", choices=EDGE_MASKS, default=None, help="override the scene's edge_masks")
     s.add_argument("--compositing", choices=COMPOSITING, default=None, help="override the scene's compositing")
     s.add_argument(
@@ -129,6 +131,12 @@ def add_scene_subcommand(subparsers) -> None:
 def scene_command(args) -> int:
     """Run ``glyphmask scene``: args.scene (path or -), args.output; optional edge_masks, compositing, samples,
     svg, stats. Bad input raises ValueError (the CLI prints it and exits 2)."""
+    from ..cli import write_output
+    from ..image import format_for_path
+
+    fmt = format_for_path(args.output)
+    if args.output == "-" and getattr(args, "stats", False):
+        raise ValueError("--stats: expected without -o - (both would write to standard output)")
     src = sys.stdin.read() if args.scene == "-" else args.scene
     sc = load_scene(os.fspath(src) if not isinstance(src, str) else src)
     stats = Stats()
@@ -139,7 +147,7 @@ def scene_command(args) -> int:
         samples=getattr(args, "samples", None),
         stats=stats,
     )
-    img.save(args.output)
+    write_output(img.encode(fmt), args.output)
     if getattr(args, "svg", None):
         with open(args.svg, "w", encoding="utf-8") as f:
             f.write(sc.to_svg() + "\n")

@@ -135,7 +135,7 @@ ITEM_SCHEMAS: dict[str, dict] = {
             "served fonts (emoji first); [] or null: none",
         },
         max_width=_n("wrap width in px (default: no wrapping)"),
-        align=_choice(("left", "center", "right"), "left", "line alignment"),
+        align=_choice(("left", "center", "right", "justify"), "left", "line alignment"),
         line_height=_n("line distance as a multiple of the font's", 1.0),
         letter_spacing=_n("extra advance per character in px", 0.0),
         stroke_width=_n("outline text: the glyphs grown by this many px", 0.0, minimum=0),
