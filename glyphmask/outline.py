@@ -25,13 +25,13 @@ from . import config
 from .kernels.cff import SEAC, cff_outlines
 from .kernels.glyf import (
     _SCALED,
-    STATUS,
     _apply_gvar,
     _axis_scalar,
     _components,
     _decode_simple,
     glyf_outlines,
     outline_bounds,
+    status_message,
 )
 from .path import Path, PathPen
 
@@ -95,7 +95,7 @@ def finish(verbs, verb_off, points, point_off, status, gids, names) -> Packed:
     if bad.size:
         i = int(bad[0])
         g = int(gids[i])
-        raise OutlineError(f"glyph {g} ({names(g)!r}): {STATUS.get(int(status[i]), 'unreadable')}")
+        raise OutlineError(f"glyph {g} ({names(g)!r}): {status_message(int(status[i]))}")
     for a in (verbs, verb_off, points, point_off):
         a.setflags(write=False)
     return Packed(verbs, verb_off, points, point_off, outline_bounds(verbs, verb_off, points, point_off))
@@ -196,7 +196,7 @@ class GlyfReader:
         ]
 
         def fail(code: int):
-            raise OutlineError(f"glyph {gid}: {STATUS[code]}")
+            raise OutlineError(f"glyph {gid}: {status_message(code)}")
 
         def deltas(g, X, Y, ENDS, nc, npts, composite):
             gvs, gve = (int(self.gv_off[g]), int(self.gv_off[g + 1])) if varied and g + 1 < self.gv_off.size else (0, 0)
@@ -555,7 +555,7 @@ class CffReader:
                 if not i.size
                 else (
                     f"glyph {int(cand[i[0]])} ({names(int(cand[i[0]]))!r}), which seac accents may compose: "
-                    f"{STATUS.get(int(status[i[0]]), 'unreadable')}"
+                    f"{status_message(int(status[i[0]]))}"
                 )
             )
         if bad:

@@ -439,3 +439,40 @@ def test_each_reader_kernel_compiles_one_signature():
         Font(path, variations=var).glyph_outlines([1, 2, 3])
     assert len(glyf_outlines.signatures) == 1, glyf_outlines.signatures
     assert len(cff_outlines.signatures) == 1, cff_outlines.signatures
+
+
+def _cff_with_program(program: list) -> bytes:
+    """A CFF font whose glyph 'a' (cmap 'a') runs ``program`` (a fontTools T2 charstring program)."""
+    from fontTools.misc.psCharStrings import T2CharString
+
+    fb = FontBuilder(1000, isTTF=False)
+    fb.setupGlyphOrder([".notdef", "a"])
+    fb.setupCharacterMap({0x61: "a"})
+    fb.setupCFF("Ops", {"FullName": "Ops"}, {n: T2CharString(program=[600, "endchar"]) for n in (".notdef", "a")}, {})
+    top = fb.font["CFF "].cff.topDictIndex[0]
+    top.CharStrings["a"] = T2CharString(
+        program=program, private=top.Private, globalSubrs=fb.font["CFF "].cff.GlobalSubrs
+    )
+    fb.setupHorizontalMetrics({n: (600, 0) for n in (".notdef", "a")})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupOS2()
+    fb.setupPost()
+    fb.setupNameTable({"familyName": "Ops", "styleName": "Regular"})
+    fb.font.recalcBBoxes = False  # fontTools' own interpreter refuses these operators
+    buf = io.BytesIO()
+    fb.font.save(buf)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("op, named", [("add", "12 10 add"), ("roll", "12 30 roll"), ("ifelse", "12 22 ifelse")])
+def test_refused_charstring_operators_are_named(op, named):
+    """The reader implements every Type 2 path, hint, subroutine and blend operator and refuses the arithmetic
+    and storage ones (as fontTools does) with an error that names the operator; no bundled font uses them
+    (test_every_glyph_of_every_bundled_font_matches_fonttools reads every glyph of each)."""
+    from glyphmask.kernels.glyf import REFUSED_OPERATORS
+
+    assert named in REFUSED_OPERATORS.values()
+    nargs = 3 if op == "roll" else 4 if op == "ifelse" else 2
+    f = Font(_cff_with_program([600, 0, 0, "rmoveto", *range(1, nargs + 1), op, 10, 10, "rlineto", "endchar"]))
+    with pytest.raises(FontError, match=rf"charstring operator {named} is not supported"):
+        f.glyph_outlines([1])

@@ -12,14 +12,15 @@ Cost is bounded by ``limits`` (operators executed, subroutine depth, points,
 contours; kernels/glyf.py LIMIT_FIELDS): a subroutine tree that doubles at
 every call is refused after that many operators, not after 2^depth. The
 arithmetic operators (and, add, ifelse, ...) are refused as fontTools refuses
-them; a glyph that uses endchar's seac accent composition gets status 13 and is
+them (the glyph's status is OPERATOR + the operator, which kernels/glyf.py's
+status_message names); a glyph that uses endchar's seac accent composition gets status 13 and is
 drawn by the caller's fallback.
 """
 
 import numpy as np
 
 from ._jit import jit
-from .glyf import _buffers, _end_glyph, _grow1, _grow2
+from .glyf import OPERATOR, REFUSED_OPERATORS, _buffers, _end_glyph, _grow1, _grow2
 
 __all__ = ["cff_outlines", "SEAC"]
 
@@ -30,7 +31,7 @@ _STACK = 513  # CFF2's maximum (CFF's is 48)
 
 #: Escaped operators 12 x that fontTools refuses (and, or, not, abs, add, ..., index, roll).
 _ARITH = np.zeros(256, np.bool_)
-_ARITH[[3, 4, 5, 8, 9, 10, 11, 12, 13, 14, 15, 18, 20, 21, 22, 23, 24, 26, 27, 28, 29, 30]] = True
+_ARITH[[op - 1200 for op in REFUSED_OPERATORS if op >= 1200]] = True
 
 
 @jit
@@ -433,11 +434,10 @@ def cff_outlines(
                             x, y, nv, npt = _curve(st[0], st[1], st[2], st[3], st[4], st[5], x, y, verbs, nv, pts, npt)
                             x, y, nv, npt = _curve(st[6], st[7], st[8], st[9], dx6, dy6, x, y, verbs, nv, pts, npt)
                     sp = 0
-                elif op >= 1200 and _ARITH[op - 1200]:  # arithmetic and storage operators: refused, as fontTools
-                    err = 12
-                    break
-                elif op == 15 or op == 16:
-                    err = 12
+                elif (op >= 1200 and _ARITH[op - 1200]) or op == 15 or op == 16:
+                    # arithmetic and storage operators (refused, as fontTools refuses them), or CFF2's vsindex or
+                    # blend in a CFF1 charstring: the status names the operator (kernels/glyf.py OPERATOR)
+                    err = OPERATOR + op
                     break
                 else:  # reserved operators clear the stack (fontTools: no handler -> popall)
                     sp = 0

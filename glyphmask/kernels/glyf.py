@@ -29,7 +29,15 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["glyf_outlines", "outline_bounds", "STATUS", "LIMIT_FIELDS"]
+__all__ = [
+    "glyf_outlines",
+    "outline_bounds",
+    "status_message",
+    "LIMIT_FIELDS",
+    "OPERATOR",
+    "REFUSED_OPERATORS",
+    "STATUS",
+]
 
 #: Status codes per glyph (0 = outline read) -> what went wrong.
 STATUS = {
@@ -47,6 +55,30 @@ STATUS = {
     12: "corrupt charstring",
     13: "seac accent composition (needs the fontTools fallback)",
 }
+#: A status of OPERATOR + op: the CFF reader refused charstring operator op (op = 1200 + x for the escaped 12 x).
+OPERATOR = 1000
+#: Charstring operators the CFF reader refuses, by number (Type 2 spec, Appendix A; 12 8 and 12 13 are the
+#: removed store and load): fontTools' T2 interpreter has no handler for them either, and no font in the
+#: project's test data uses them (tests/test_outline.py reads every glyph of each).
+_ESCAPED = (
+    "3 and 4 or 5 not 8 store 9 abs 10 add 11 sub 12 div 13 load 14 neg 15 eq 18 drop 20 put 21 get 22 ifelse "
+    "23 random 24 mul 26 sqrt 27 dup 28 exch 29 index 30 roll"
+).split()
+REFUSED_OPERATORS = {
+    15: "vsindex (in a CFF1 charstring)",
+    16: "blend (in a CFF1 charstring)",
+    **{1200 + int(x): f"12 {x} {name}" for x, name in zip(_ESCAPED[::2], _ESCAPED[1::2])},
+}
+
+
+def status_message(code: int) -> str:
+    """What a reader's per-glyph status says, the refused operator named."""
+    if code >= OPERATOR:
+        op = REFUSED_OPERATORS.get(code - OPERATOR, str(code - OPERATOR))
+        return f"charstring operator {op} is not supported (fontTools refuses it too)"
+    return STATUS.get(code, "unreadable")
+
+
 #: Order of the ``limits`` array the kernels take.
 LIMIT_FIELDS = ("points", "contours", "depth", "components", "operations", "subr_depth")
 
