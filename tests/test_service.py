@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 import io
+import os
 import re
 
 import numpy as np
@@ -774,3 +775,63 @@ def test_text_anchor_and_position_on_a_fixed_canvas(client):
 )
 def test_text_anchor_errors_name_the_field(client, q, needle):
     assert needle in error(client.get("/v1/text", params={"text": "a", **q}), 422, "invalid_field")
+
+
+# -- several workers: one folder of snapshots -------------------------------------------------------------
+
+
+def _dead_pid() -> int:
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def test_worker_metrics_survive_a_dead_worker_and_bad_snapshots(tmp_path):
+    """A dead worker's counters stay counted (Prometheus would read a drop as a counter reset) and its file
+    goes; a snapshot of another shape is skipped; publishing from two threads never tears a file."""
+    import json
+    import threading
+
+    from glyphmask.service.metrics import Metrics
+
+    dead = Metrics()
+    for _ in range(7):
+        dead.observe("/v1/text", "GET", 200, 0.001)
+    dead.inc("glyphmask_renders_cancelled_total", 2)
+    (tmp_path / f"{_dead_pid()}.json").write_text(json.dumps(dead.snapshot()))
+    (tmp_path / f"{os.getppid()}.json").write_text('{"requests": [["/v1/text", "GET"]]}')  # live, another shape
+    me = Metrics(str(tmp_path))
+    me.observe("/v1/text", "GET", 200, 0.002)
+
+    def total(text: str, line: str) -> int:
+        return sum(int(x.rsplit(" ", 1)[1]) for x in text.splitlines() if x.startswith(line))
+
+    key = 'glyphmask_http_requests_total{route="/v1/text",method="GET",status="200"}'
+    first = me.render_all()
+    assert total(first, key) == 8 and total(first, "glyphmask_renders_cancelled_total ") == 2
+    assert "glyphmask_workers 1\n" in first  # the malformed snapshot is not a worker
+    names = {p.name for p in tmp_path.iterdir()}
+    assert names == {f"{os.getppid()}.json", "lock", "retired.json", f"{os.getpid()}.json"}  # the dead one folded
+    me.observe("/v1/text", "GET", 200, 0.002)
+    assert total(me.render_all(), key) == 9  # the dead worker's 7 are still there, folded in once
+
+    errors = []
+
+    def hammer():
+        try:
+            for _ in range(200):
+                me.publish()
+        except Exception as e:  # noqa: BLE001 - the point of the test
+            errors.append(e)
+
+    threads = [threading.Thread(target=hammer) for _ in range(3)]
+    for t in threads:
+        t.start()
+    for _ in range(50):
+        me.render_all()
+    for t in threads:
+        t.join()
+    assert errors == []

@@ -369,3 +369,22 @@ def test_metrics_sum_all_workers(tmp_path):
             if line.startswith('glyphmask_http_requests_total{route="/v1/text"')
         )
         assert "glyphmask_workers 2" in text and served == n, (served, n)
+        # A worker killed (and restarted by uvicorn's supervisor) takes none of its counts with it.
+        children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
+        workers = [
+            int(c) for c in children if int(c) != os.getpid() and f"{c}.json" in {p.name for p in tmp_path.iterdir()}
+        ]
+        os.kill(workers[0], 9)
+        deadline = time.monotonic() + 60
+        while True:
+            _, _, body = asyncio.run(request(port, "GET", "/metrics"))
+            after = sum(
+                float(line.rsplit(" ", 1)[1])
+                for line in body.decode().splitlines()
+                if line.startswith('glyphmask_http_requests_total{route="/v1/text"')
+            )
+            assert after >= n, (after, n)  # monotonic: Prometheus would read a drop as a counter reset
+            if not (tmp_path / f"{workers[0]}.json").exists():
+                break  # folded into retired.json
+            assert time.monotonic() < deadline
+            time.sleep(0.2)

@@ -8,7 +8,12 @@ statuses are what the app sends.
 Several worker processes (``glyphmask serve --workers N``) share a folder
 (``GLYPHMASK_METRICS_DIR``): each writes a snapshot of its counters there once
 a second and whenever it answers /metrics, which sums every live worker's
-latest snapshot with its own live counts.
+latest snapshot (up to a second old) with its own live counts. A dead worker's
+last counters are folded into ``retired.json`` by the next scrape (under an
+flock on the folder's lock file) and its snapshot removed, so counters never go
+back when a worker is restarted and the folder holds one file per live worker;
+its gauges (cache sizes) go with it. A snapshot that does not read as one
+(another version's, a truncated file) is skipped, never a 500.
 
 >>> m = Metrics()
 >>> m.observe("/healthz", "GET", 200, 0.002)
@@ -19,6 +24,7 @@ True
 from __future__ import annotations
 
 import bisect
+import fcntl
 import gc
 import json
 import os
@@ -106,6 +112,7 @@ class Metrics:
         self._hist: dict[str, list] = {}
         self.counters: dict[str, int] = defaultdict(int)
         self._values = values or dict
+        self._publishing = threading.Lock()  # the publisher thread and /metrics write the same file
         self.shared = Path(shared_dir) if shared_dir else None
         if self.shared is not None:
             threading.Thread(target=self._publish_forever, name="glyphmask-metrics", daemon=True).start()
@@ -129,8 +136,9 @@ class Metrics:
             return
         path = self.shared / f"{os.getpid()}.json"
         tmp = path.with_suffix(".tmp")
-        tmp.write_text(json.dumps(self.snapshot()))
-        os.replace(tmp, path)  # readers see a whole snapshot or the previous one
+        with self._publishing:
+            tmp.write_text(json.dumps(self.snapshot()))
+            os.replace(tmp, path)  # readers see a whole snapshot or the previous one
 
     def _publish_forever(self) -> None:
         while True:
@@ -141,18 +149,31 @@ class Metrics:
             time.sleep(1.0)
 
     def peers(self) -> list[dict]:
-        """The latest snapshots of the other live workers."""
-        out = []
-        for f in self.shared.glob("*.json") if self.shared is not None else ():
-            try:
-                pid = int(f.stem)
-                if pid == os.getpid():
+        """The latest snapshots of the other live workers, and the retired workers' counters as one more."""
+        if self.shared is None:
+            return []
+        out, dead = [], []
+        with open(self.shared / "lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # one process folds a dead worker in
+            retired = _read(self.shared / "retired.json") or _empty()
+            for f in self.shared.glob("*.json"):
+                if not f.stem.isdigit() or int(f.stem) == os.getpid():
                     continue
-                os.kill(pid, 0)  # alive? (a worker that died leaves its file behind)
-                out.append(json.loads(f.read_text()))
-            except (ValueError, OSError):
-                continue
-        return out
+                snap = _read(f)
+                if _alive(int(f.stem)):
+                    if snap is not None:
+                        out.append(snap)
+                else:  # a worker that died: its counters stay counted, its gauges go
+                    if snap is not None:
+                        retired = _merge(retired, {**snap, "values": {}})
+                    dead.append(f)
+            if dead:
+                tmp = self.shared / "retired.tmp"
+                tmp.write_text(json.dumps(retired))
+                os.replace(tmp, self.shared / "retired.json")
+                for f in dead:
+                    f.unlink(missing_ok=True)
+        return [*out, retired]
 
     def observe(self, route: str, method: str, status: int, seconds: float) -> None:
         with self._lock:
@@ -171,9 +192,9 @@ class Metrics:
     def render_all(self) -> str:
         """This worker's counts plus every other live worker's (see the module docstring)."""
         self.publish()
-        peers = self.peers()
-        values = {**self._values(), "glyphmask_workers": ("gauge", "Worker processes counted here.", 1 + len(peers))}
-        return self.render(values, peers)
+        peers = self.peers()  # the live workers, then the retired ones' counters as one more
+        workers = ("gauge", "Worker processes counted here.", len(peers) if self.shared is not None else 1)
+        return self.render({**self._values(), "glyphmask_workers": workers}, peers)
 
     def render(self, values: dict, peers: list[dict] = ()) -> str:
         """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
@@ -188,7 +209,7 @@ class Metrics:
                 dict(self.counters),
             )
         values = dict(values)
-        for p in peers:  # sum the other workers in
+        for p in peers:  # sum the other workers in (each checked by _read: the shapes below hold)
             for route, method, status, n in p.get("requests", ()):
                 requests[(route, method, status)] = requests.get((route, method, status), 0) + n
             for route, (c, t, n) in p.get("hist", {}).items():
@@ -232,3 +253,56 @@ class Metrics:
         for name, value in sorted(counters.items()):
             out += [f"# TYPE {name} counter", f"{name} {value}"]
         return "\n".join(out) + "\n"
+
+
+def _empty() -> dict:
+    return {"requests": [], "hist": {}, "counters": {}, "values": {}}
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+def _num(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _read(path: Path) -> dict | None:
+    """A snapshot as ``snapshot()`` writes it, or None for a missing file or one of another shape."""
+    try:
+        snap = json.loads(path.read_text())
+        assert isinstance(snap, dict) and set(snap) == {"requests", "hist", "counters", "values"}
+        assert all(
+            isinstance(r, list) and len(r) == 4 and all(isinstance(x, str) for x in r[:3]) and _num(r[3])
+            for r in snap["requests"]
+        )
+        for c, t, n in snap["hist"].values():
+            assert len(c) == len(BUCKETS) + 1 and all(map(_num, c)) and _num(t) and _num(n)
+        assert all(_num(n) for n in snap["counters"].values())
+        for kind, help_, v in snap["values"].values():
+            assert isinstance(kind, str) and isinstance(help_, str)
+            assert _num(v) or all(len(lv) == 2 and len(lv[0]) == 2 and _num(lv[1]) for lv in v)
+        return snap
+    except (OSError, ValueError, TypeError, AssertionError, AttributeError):
+        return None
+
+
+def _merge(a: dict, b: dict) -> dict:
+    """Two snapshots' counters summed (request counts, histograms, counters; values summed where numbers)."""
+    req = {tuple(r[:3]): r[3] for r in a["requests"]}
+    for *k, n in b["requests"]:
+        req[tuple(k)] = req.get(tuple(k), 0) + n
+    hist = {r: [list(c), t, n] for r, (c, t, n) in a["hist"].items()}
+    for r, (c, t, n) in b["hist"].items():
+        h = hist.setdefault(r, [[0] * (len(BUCKETS) + 1), 0.0, 0])
+        hist[r] = [[x + y for x, y in zip(h[0], c)], h[1] + t, h[2] + n]
+    counters = dict(a["counters"])
+    for k, n in b["counters"].items():
+        counters[k] = counters.get(k, 0) + n
+    return {"requests": [[*k, n] for k, n in req.items()], "hist": hist, "counters": counters, "values": {}}

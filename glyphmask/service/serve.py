@@ -67,10 +67,10 @@ def run(
     host: str = "127.0.0.1", port: int = 8000, workers: int = 1, fonts: str | None = None, log_level: str = "info"
 ) -> int:
     """Serve ``glyphmask.service.app:app`` with uvicorn; ``fonts`` overrides GLYPHMASK_FONTS (for every worker)."""
-    try:
-        import uvicorn
-    except ImportError:
-        raise ValueError("serve: the service extra is not installed: pip install 'glyphmask[service]'") from None
+    import importlib.util
+
+    if importlib.util.find_spec("uvicorn") is None:
+        raise ValueError("serve: the service extra is not installed: pip install 'glyphmask[service]'")
 
     if fonts is not None:
         if not os.path.isdir(fonts):
@@ -81,10 +81,25 @@ def run(
         raise ValueError(f"--port: got {port!r}, expected 0..65535")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"--workers: got {workers!r}, expected an integer >= 1")
-    if workers > 1:  # every worker reads and writes its counters there, so /metrics reports all of them
+    made = None  # the metrics folder this call made, removed when the server stops
+    if workers > 1 and not os.environ.get("GLYPHMASK_METRICS_DIR"):
         import tempfile
 
-        os.environ.setdefault("GLYPHMASK_METRICS_DIR", tempfile.mkdtemp(prefix="glyphmask-metrics-"))
+        # every worker reads and writes its counters there, so /metrics reports all of them
+        made = os.environ["GLYPHMASK_METRICS_DIR"] = tempfile.mkdtemp(prefix="glyphmask-metrics-")
+    try:
+        _serve(host, port, workers, log_level)
+    finally:
+        if made is not None:
+            import shutil
+
+            shutil.rmtree(made, ignore_errors=True)
+    return 0
+
+
+def _serve(host: str, port: int, workers: int, log_level: str) -> None:
+    import uvicorn
+
     warm_before_serving()
     uvicorn.run(
         "glyphmask.service.app:app",
@@ -97,7 +112,6 @@ def run(
         timeout_keep_alive=KEEP_ALIVE_S,
         limit_concurrency=MAX_CONNECTIONS,
     )
-    return 0
 
 
 def serve_command(args) -> int:
