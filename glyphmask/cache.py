@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass
-from typing import NamedTuple, Sequence
+from typing import NamedTuple, Sequence, cast
 
 import numpy as np
 
@@ -234,7 +234,7 @@ class GlyphCache:
 
     @property
     def max_bytes(self) -> int:
-        return self._lru.max_bytes
+        return cast(int, self._lru.max_bytes)  # made with an int bound, resized with ints
 
     @property
     def lru(self) -> LRUCache:

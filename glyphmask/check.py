@@ -17,7 +17,7 @@ glyphmask.check.ArgumentError: size: got -1, expected a number of px per em in 0
 from __future__ import annotations
 
 import math
-from typing import NoReturn
+from typing import Literal, NoReturn, overload
 
 import numpy as np
 
@@ -98,6 +98,28 @@ def number(
     return f
 
 
+@overload
+def integer(
+    value,
+    field: str,
+    lo: int,
+    hi: int,
+    *,
+    none_ok: Literal[False] = False,
+    expected: str | None = None,
+    error: type = ArgumentError,
+) -> int: ...
+@overload
+def integer(
+    value,
+    field: str,
+    lo: int,
+    hi: int,
+    *,
+    none_ok: bool,
+    expected: str | None = None,
+    error: type = ArgumentError,
+) -> int | None: ...
 def integer(
     value,
     field: str,

@@ -6,6 +6,7 @@ import argparse
 import io
 import re
 import sys
+from typing import Any
 
 from .warmup import compile_progress, reports_compiles
 
@@ -120,6 +121,7 @@ def _cmd_text(args) -> int:
     font = resolve_font(args.font)
     if args.variations is not None:
         font = Font(font.path if font.path else font.sfnt_data, variations=args.variations)
+    fallback: Any  # BUNDLED, font names or none: TextOptions normalises them
     fallback = BUNDLED if args.fallback is None else [n for n in args.fallback.split(",") if n.strip()]
     if args.fallback is not None and args.fallback.strip().lower() == "none":
         fallback = ()

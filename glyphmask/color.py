@@ -124,10 +124,10 @@ def _function(name: str, body: str) -> tuple | None:
             out.append(v)
         return (*out, a)
     h = _token(parts[0], tuple(_HUE_UNIT))
-    s, li = _token(parts[1], ("%", "")), _token(parts[2], ("%", ""))
-    if h is None or s is None or li is None or ("," in body and "" in (s[1], li[1])):
+    st, lt = _token(parts[1], ("%", "")), _token(parts[2], ("%", ""))
+    if h is None or st is None or lt is None or ("," in body and "" in (st[1], lt[1])):
         return None  # the comma syntax takes s and l as percentages only (CSS)
-    s, li = s[0] / 100.0, li[0] / 100.0
+    s, li = st[0] / 100.0, lt[0] / 100.0
     if not (0.0 <= s <= 1.0 and 0.0 <= li <= 1.0):
         return None
     rgb = colorsys.hls_to_rgb((h[0] * _HUE_UNIT[h[1]] / 360.0) % 1.0, li, s)
@@ -192,9 +192,9 @@ def parse_color(value, field: str = "color") -> tuple[float, float, float, float
     [0.0, 0.5, 0.0, 0.5]
     """
     if isinstance(value, str):
-        return _string(value, field)  # type: ignore[return-value]
+        return _string(value, field)
     if isinstance(value, (tuple, list)) and len(value) in (3, 4):
-        return _sequence(value, field)  # type: ignore[return-value]
+        return _sequence(value, field)
     if hasattr(value, "tolist") and getattr(value, "ndim", None) == 1 and len(value) in (3, 4):
         return _sequence(list(value), field)  # a numpy row: its dtype says integers or floats
     fail(field, value, _FORMS)

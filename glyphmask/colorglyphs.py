@@ -34,7 +34,7 @@ import functools
 import math
 import struct
 import weakref
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -150,7 +150,7 @@ def palette_count(font) -> int:
 
 class _Tables(NamedTuple):
     formats: tuple
-    colr: object  # fontTools otTables.COLR (v1) or None
+    colr: Any  # fontTools otTables.COLR (v1) or None
     v0: dict  # base gid -> ((layer gid, palette index), ...)
     v1: dict  # base gid -> Paint
     clips: dict  # base glyph name -> ClipBox
@@ -167,7 +167,11 @@ _COLOR_TAGS = ("COLR", "CBDT", "sbix", "SVG ")
 def _read_tables(font) -> _Tables:
     tags = font._tables
     has = np.zeros(font.num_glyphs, np.bool_)
-    formats, v0, v1, clips, palettes, strikes, colr = [], {}, {}, {}, (), [], None
+    v0: dict[int, tuple] = {}
+    v1: dict[int, Any] = {}
+    clips: dict[str, Any] = {}
+    palettes: tuple = ()
+    formats, strikes, colr = [], [], None
     if not any(t in tags for t in _COLOR_TAGS):  # most fonts: no glyph names read, nothing parsed
         return _Tables((), None, v0, v1, clips, palettes, (), has, {}, has)
     names = {n: i for i, n in enumerate(font._glyph_order)}
@@ -732,7 +736,7 @@ def raster_box(font, gid: int, cg: ColorGlyph, size: float) -> tuple[int, int, i
 class Undrawable(NamedTuple):
     """A glyph of a Layout that glyphmask cannot draw in colour."""
 
-    index: int  # into Layout.glyphs
+    index: int  # type: ignore[assignment]  # into Layout.glyphs (a field that hides tuple.index, kept public)
     font: object
     gid: int
     cluster: int  # index into Layout.text of its first character

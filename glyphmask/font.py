@@ -32,7 +32,7 @@ import threading
 import weakref
 from functools import lru_cache
 from pathlib import Path as FsPath
-from typing import Mapping, NamedTuple
+from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 from fontTools.ttLib import TTFont
@@ -348,7 +348,7 @@ class Font:
         self._outlines: dict[int, tuple] = {}  # gid -> (verbs, points, bounds) views into packed batches
         self._advances: dict[int, float] = {}
         self._lazy: dict[str, object] = {}
-        self._hb = None
+        self._hb: Any = None  # the uharfbuzz Font (uharfbuzz loads lazily), set by _set_location
         self._identity = (digest, index)
         self._index = index
         self._sfnt, self._dir_offset = self._load(data, index, label)
@@ -468,7 +468,8 @@ class Font:
         self.metrics = FontMetrics(
             self.units_per_em, h, typo, win, use_typo, source, used, self.ascender - self.descender + self.line_gap
         )
-        axes, instances = [], []
+        axes: list[Axis] = []
+        instances: list[NamedInstance] = []
         if "fvar" in self._tables:
             names = _DebugNames(self._sfnt, self._tables.get("name"))
             for tag, lo, default, hi, name_id in _fvar_axes(self._table("fvar", 16), label):
@@ -619,6 +620,7 @@ class Font:
 
     def _set_location(self, variations) -> None:
         axes = {a.tag: a for a in self.axes}
+        user: dict[str, float]
         if variations is None or (isinstance(variations, Mapping) and not variations):
             user = {}
         elif isinstance(variations, str):
@@ -782,7 +784,7 @@ class Font:
         g = self._check_gid(gid)
         if self._outline_tag != "glyf":
             raise ValueError(
-                f"gid: got {g}, but {self.family} has {self._outline_tag.strip()} outlines, which have "
+                f"gid: got {g}, but {self.family} has {(self._outline_tag or 'no').strip()} outlines, which have "
                 "no TrueType points and flags; glyph_path(gid) gives their curves"
             )
         try:
@@ -1085,9 +1087,9 @@ def resolve_font(name_or_path) -> Font:
         p = os.path.abspath(s)
         return _open_cached(p, os.stat(p).st_mtime)
     want = norm_name(s)
-    for p in _font_files(font_dir()):  # a stem is found among file names before any font is opened
-        if norm_name(p.stem) == want:
-            return _open_cached(str(p), p.stat().st_mtime)
+    for fp in _font_files(font_dir()):  # a stem is found among file names before any font is opened
+        if norm_name(fp.stem) == want:
+            return _open_cached(str(fp), fp.stat().st_mtime)
     infos = list_fonts()
     face = _bundled_index(tuple(infos)).find(s)
     if face is not None:

@@ -31,8 +31,8 @@ class FontTable:
         with self._lock:
             e = self._d.get(id(font))
             if e is None or e[0]() is not font:
-                k = id(font)
-                e = (weakref.ref(font, lambda _r, k=k, d=self._d: d.pop(k, None)), self._make(font))
+                k, d = id(font), self._d
+                e = (weakref.ref(font, lambda _r: d.pop(k, None)), self._make(font))
                 self._d[k] = e
         return e[1]
 

@@ -89,7 +89,7 @@ def sweep_segments(
     sizes = np.asarray(sizes, np.int64).reshape(-1, 2)
     seg_off = np.asarray(seg_off, np.int64)
     dtype = pattern(samples).dtype
-    out: list[np.ndarray] = [None] * len(sizes)
+    out: list = [None] * len(sizes)  # each set below
     r = float(radius)
     start = 0
     while start < len(sizes):

@@ -235,6 +235,7 @@ class Target:
     def __init__(self, target, field: str = "target"):
         self.field = field
         self.pil = None
+        self.array: np.ndarray | None  # None for a Pillow target (drawn through region/commit)
         if isinstance(target, Image):
             target = target.array
         if isinstance(target, np.ndarray):

@@ -94,7 +94,7 @@ class Line(NamedTuple):
     is included in both advance widths.
     """
 
-    index: int
+    index: int  # type: ignore[assignment]  # a field that hides tuple.index, kept public
     start: int
     end: int
     baseline: float  # y of the baseline, px

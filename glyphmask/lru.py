@@ -18,7 +18,7 @@ import numpy as np
 
 __all__ = ["LRUCache", "CacheStats", "estimate_bytes", "all_caches"]
 
-_MISSING = object()
+_MISSING: Any = object()  # Any: an entry (a tuple) or this sentinel
 
 
 class CacheStats(NamedTuple):

@@ -45,7 +45,7 @@ import dataclasses
 import inspect
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, ClassVar, Mapping
 
 from . import check, config
 from .color import parse_color
@@ -238,6 +238,10 @@ class TextOptions:
     linear: bool = _opt(False, PAINT, _linear)
     stroke_color: tuple | None = _opt(None, PAINT, _color("stroke_color", none_ok=True))  # None: color
 
+    if TYPE_CHECKING:  # set per instance by _rekey (not fields; ClassVar keeps them out of the dataclass)
+        layout_key: ClassVar[tuple]
+        canvas_key: ClassVar[tuple]
+
     def __post_init__(self):
         d = self.__dict__  # frozen to users; filled here once (faster than object.__setattr__ per field)
         for name, chk in _CHECKS:
@@ -310,6 +314,7 @@ def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> T
     """The TextOptions of a call ``fn(text, font, size, options=options, **kw)``: ``options`` (default:
     all defaults) with ``font``, ``size`` and ``kw`` overriding it; ``kw`` limited to ``allowed`` names.
     Remembered by the raw arguments while they are hashable."""
+    key: tuple | None
     try:
         # A Font by identity: Fonts compare by location, but a Layout reports the variations asked for
         # (the memo holds the Font, so its id is not reused while the entry lives).
@@ -362,7 +367,7 @@ def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspec
     params += [
         P(n, P.KEYWORD_ONLY, default=defaults[n]) for n in TextOptions.fields(*groups) if n not in ("font", "size")
     ]
-    fn.__signature__ = inspect.Signature(params + list(extra))
+    fn.__signature__ = inspect.Signature(params + list(extra))  # type: ignore[attr-defined]  # inspect reads it
 
 
 # -- the string forms of features and variations (the CLI's flags, the service's query fields) ------

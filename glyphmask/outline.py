@@ -77,6 +77,8 @@ def sfnt_tables(data: bytes, offset: int = 0) -> dict[str, tuple[int, int]]:
     return out
 
 
+# struct.unpack_from reads these uint8 arrays as buffers; numpy's stubs say an ndarray is one only for
+# Python 3.12+ (PEP 688), hence the `type: ignore[arg-type]  # a buffer` on those calls.
 def _u8(data: bytes, where: tuple[int, int]) -> np.ndarray:
     off, n = where
     return np.frombuffer(data, np.uint8, n, off)
@@ -118,7 +120,7 @@ class GlyfReader:
         self.glyf = _u8(data, tables["glyf"])
         loca = _u8(data, tables["loca"])
         ng = num_glyphs
-        long_ = struct.unpack_from(">h", head, 50)[0] != 0
+        long_ = struct.unpack_from(">h", head, 50)[0] != 0  # type: ignore[arg-type]  # a buffer
         have = loca.size // (4 if long_ else 2)
         loc = np.frombuffer(loca, ">u4" if long_ else ">u2", min(have, ng + 1)).astype(np.int64)
         if not long_:
@@ -127,7 +129,7 @@ class GlyfReader:
             loc = np.concatenate([loc, np.full(ng + 1 - loc.size, -1, np.int64)])
         self.loca = loc
         hmtx = _u8(data, tables["hmtx"])
-        nh = struct.unpack_from(">H", hhea, 34)[0]
+        nh = struct.unpack_from(">H", hhea, 34)[0]  # type: ignore[arg-type]  # a buffer
         if not 1 <= nh <= ng:
             raise OutlineError(f"hhea numberOfHMetrics: got {nh}, expected 1..{ng}")
         lsb = _be(hmtx, ">i2", 2 * nh, 0, "hmtx")[1::2]
@@ -142,7 +144,7 @@ class GlyfReader:
     def _read_gvar(self, gv: np.ndarray, axes: int, ng: int) -> None:
         if gv.size < 20:
             raise OutlineError(f"gvar: header needs 20 bytes, table has {gv.size}")
-        _, _, n_axes, n_shared, shared_off, n_glyphs, flags, data_off = struct.unpack_from(">HHHHLHHL", gv, 0)
+        _, _, n_axes, n_shared, shared_off, n_glyphs, flags, data_off = struct.unpack_from(">HHHHLHHL", gv, 0)  # type: ignore[arg-type]  # a buffer
         if n_axes != axes:
             raise OutlineError(f"gvar axisCount: got {n_axes}, expected {axes} (the fvar axes)")
         offs = _be(gv, ">u4" if flags & 1 else ">u2", n_glyphs + 1, 20, "gvar offsets")
@@ -171,7 +173,7 @@ class GlyfReader:
             varied,
             limits(),
         )
-        return finish(*out, gids, names)
+        return finish(*out, gids, names)  # type: ignore[call-arg]  # out: the kernel's 5 arrays
 
     def points(self, gid: int, coords: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One glyph's points in the glyf table's order: (coordinates (N, 2) float64, flags (N,) uint8 masked
@@ -218,7 +220,7 @@ class GlyfReader:
                 fail(1)
             if e == s:
                 return
-            nc = struct.unpack_from(">h", glyf, s)[0]
+            nc = struct.unpack_from(">h", glyf, s)[0]  # type: ignore[arg-type]  # a buffer
             if nc > 0:
                 X, Y, F, ENDS, cnt, err = _decode_simple(
                     glyf, s, e, nc, np.empty(64), np.empty(64), np.empty(64, np.uint8), np.empty(16, np.int64)
@@ -320,7 +322,9 @@ def _dict(buf: np.ndarray, start: int, end: int, what: str, cff2: bool = False, 
     if start < 0 or end > buf.size or end < start:
         raise OutlineError(f"{what}: DICT at {start}..{end} lies outside the table")
     b = bytes(buf[start:end])
-    out, ops, i, vsi = {}, [], 0, 0
+    out: dict[int, list[float]] = {}
+    ops: list[float] = []
+    i = vsi = 0
     try:
         while i < len(b):
             b0 = b[i]
@@ -409,7 +413,7 @@ class CffReader:
             raise OutlineError(f"{tag}: header cut off")
         hdr = int(buf[2])
         if cff2:
-            top_len = struct.unpack_from(">H", buf, 3)[0]
+            top_len = struct.unpack_from(">H", buf, 3)[0]  # type: ignore[arg-type]  # a buffer
             top = _dict(buf, hdr, hdr + top_len, "CFF2 Top DICT", True)
             self.gs_off, _ = _index(buf, hdr + top_len, True, "CFF2 global subrs")
         else:
@@ -441,7 +445,8 @@ class CffReader:
             privs = [_op(top, 18, 2, "Top DICT Private")]
         if not privs:
             raise OutlineError("FDArray is empty")
-        ls, base, count, vsi = [], [], [], []
+        ls: list[np.ndarray] = []
+        base, count, vsi = [], [], []
         for size, off in privs:
             off, size = int(off), int(size)
             pd = _dict(buf, off, off + size, "Private DICT", cff2, blend)
@@ -567,7 +572,7 @@ def _blend_scalars(buf: np.ndarray, off: int, axes: int, coords) -> tuple[np.nda
     base = off + 2  # a 16-bit length precedes the ItemVariationStore
     if base + 8 > buf.size:
         raise OutlineError("CFF2 VariationStore cut off")
-    _, region_off, n_data = struct.unpack_from(">HLH", buf, base)
+    _, region_off, n_data = struct.unpack_from(">HLH", buf, base)  # type: ignore[arg-type]  # a buffer
     data_offs = _be(buf, ">u4", n_data, base + 8, "CFF2 VariationStore")
     n_axes, n_regions = (int(v) for v in _be(buf, ">u2", 2, base + region_off, "CFF2 regions"))
     if n_axes != axes:
@@ -596,7 +601,8 @@ def _support_scalar(loc: np.ndarray, region: np.ndarray) -> float:
     kernel's per-axis rule, run as Python (a few regions per font location; nothing to compile)."""
     s = 1.0
     for a in range(region.shape[0]):
-        f = _axis_scalar.py_func(*map(float, region[a]), float(loc[a]))
+        lo, peak, hi = map(float, region[a])
+        f = _axis_scalar.py_func(lo, peak, hi, float(loc[a]))
         if f == 0.0:
             return 0.0
         s *= f

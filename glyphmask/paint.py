@@ -87,7 +87,7 @@ def paint_glyph(
     fx, fy = _phase(dx), _phase(dy)
     fg = tuple(float(c) for c in foreground)
     win = None if window is None else tuple(int(v) for v in window)
-    key = (font.key, int(gid), float(size), fx, fy, int(palette), fg, samples)
+    key: tuple = (font.key, int(gid), float(size), fx, fy, int(palette), fg, samples)
     hit = _RASTERS.get(key)
     if hit is not None:
         return hit if win is None else _cut(hit, win)
@@ -482,6 +482,7 @@ def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, 
     from PIL import Image
 
     bm = cg.bitmap
+    assert bm is not None  # a bitmap glyph (the caller's dispatch)
     im = decode_png(bm.png, bm.width, bm.height, _glyph_label(font, gid))
     f, k, pad = bitmap_scale(bm, size)
     if f > 1:  # a strike far larger than the size: box-average it first (see bitmap_scale)

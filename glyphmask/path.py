@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Iterable, Sequence
+from typing import Iterable, NoReturn, Sequence
 
 import numpy as np
 from fontTools.pens.basePen import BasePen
@@ -288,7 +288,7 @@ class _SvgParser:
         self.verbs: list[int] = []
         self.pts: list[tuple[float, float]] = []
 
-    def error(self, what: str, pos: int | None = None):
+    def error(self, what: str, pos: int | None = None) -> NoReturn:
         pos = self.i if pos is None else pos
         snippet = self.d[pos : pos + 12]
         if not snippet:

@@ -90,7 +90,7 @@ def _check_transforms(transforms, n: int) -> np.ndarray:
     return mats
 
 
-def _check_packed(verbs, verb_off, points, point_off, n: int):
+def _check_packed(verbs, verb_off, points, point_off, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Contiguous typed copies (or views) of packed outlines, checked for consistency with each other.
 
     Each path g is verbs[verb_off[g]:verb_off[g + 1]] with its points
@@ -141,7 +141,7 @@ def _flatten_checked(verbs, verb_off, points, point_off, mats) -> tuple[np.ndarr
     return flatten_batch(verbs, verb_off, points, point_off, mats)
 
 
-def _pack(paths: Sequence):
+def _pack(paths: Sequence) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Concatenated verbs, points and their offsets of many paths (any form as_path takes)."""
     ps = [p if type(p) is Path else as_path(p) for p in paths]
     n = len(ps)
@@ -324,7 +324,7 @@ def _masks(
     px = widths * heights
     out_off = np.zeros(n + 1, np.int64)
     np.cumsum(px, out=out_off[1:])
-    flat = np.zeros(int(out_off[-1]), pattern(samples).dtype)
+    flat: np.ndarray = np.zeros(int(out_off[-1]), pattern(samples).dtype)
     if n:
         _run(
             verbs,

@@ -990,7 +990,8 @@ def _signatures() -> None:
     ):
         keyword_signature(fn, (), extra)
         params = [p for p in inspect.signature(fn).parameters.values() if p.name not in _NOT_DRAWN]
-        fn.__signature__ = inspect.Signature([P(n, P.POSITIONAL_OR_KEYWORD) for n in lead] + params)
+        sig = inspect.Signature([P(n, P.POSITIONAL_OR_KEYWORD) for n in lead] + params)
+        fn.__signature__ = sig  # type: ignore[union-attr]  # inspect reads it
 
 
 _signatures()

@@ -195,7 +195,7 @@ def text_step(samples: int) -> int:
         n += 1
         if f.axes:  # off the default location: gvar deltas (TrueType), blended charstrings (CFF2)
             far = {a.tag: (a.max if a.max != a.default else a.min) for a in f.axes}
-            render_text("Hamburgefonstiv", Font(f.path or f.sfnt_data, variations=far), 14.3, samples=samples)
+            render_text("Hamburgefonstiv", Font(f.path, variations=far), 14.3, samples=samples)
             n += 1
     emoji = emoji_font()
     if emoji is not None:  # colour glyphs

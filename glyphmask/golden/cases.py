@@ -8,6 +8,7 @@ import json
 import os
 import sys
 from dataclasses import dataclass
+from typing import cast
 
 __all__ = [
     "GoldenError",
@@ -147,7 +148,7 @@ class TextCase:
 
     def font_files(self) -> list[str]:
         """The font's file (see reference.reference_fonts, which hands resvg a WOFF/WOFF2 file as sfnt)."""
-        return [self.font.path]
+        return [cast(str, self.font.path)]  # resolved from a file
 
     def to_svg(self) -> str:
         from xml.sax.saxutils import escape

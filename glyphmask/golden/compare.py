@@ -237,7 +237,7 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
         if exact is None:
             if "a" not in crit:
                 res.problems.append("(b) only, but the case has no exact reference")
-        elif res.err_glyphmask > tol.ratio * res.err_tiny_skia + tol.margin:
+        elif res.err_glyphmask > tol.ratio * res.err_tiny_skia + tol.margin:  # type: ignore[operator]  # set with exact
             res.problems.append(
                 f"(b) glyphmask mean error {res.err_glyphmask:.2f} > {tol.ratio} x tiny-skia's "
                 f"{res.err_tiny_skia:.2f} + {tol.margin}"

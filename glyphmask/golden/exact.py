@@ -184,12 +184,12 @@ def _item_coverages(item, width: int, height: int):
     if isinstance(item, sc.PathItem):
         return [(area(item.path, item.fill_rule), premultiply_color(item.color))]
     if isinstance(item, sc.TextItem):
-        fill = [(_text_coverage(item, width, height), premultiply_color(item.color))]
+        filled = [(_text_coverage(item, width, height), premultiply_color(item.color))]
         if item.stroke_width <= 0:
-            return fill
+            return filled
         stroke = item.color if item.stroke_color is None else item.stroke_color  # under the fill, as drawn
         return [(_stroked_coverage(item, width, height), premultiply_color(stroke))] + (
-            [] if stroke == item.color else fill
+            [] if stroke == item.color else filled
         )
     return None  # polylines (overlapping pieces) and unknown item types: no exact reference
 

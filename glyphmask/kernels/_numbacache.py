@@ -78,7 +78,7 @@ def install() -> None:
         with self._guard_against_spurious_io_errors():
             return self._load_overload(sig, target_context)
 
-    caching.Cache.load_overload = load_only
+    caching.Cache.load_overload = load_only  # type: ignore[method-assign]  # patching numba on purpose
     try:
         import fcntl
     except ImportError:
@@ -149,6 +149,7 @@ def install() -> None:
             if cache is not None:
                 release(cache, sig)
 
-    file_cls.save, file_cls.load = locked_save, locked_load
-    cache_cls.load_overload, cache_cls.save_overload = waiting_load_overload, releasing_save_overload
-    dispatcher.Dispatcher.compile = releasing_compile
+    file_cls.save, file_cls.load = locked_save, locked_load  # type: ignore[method-assign]  # patching numba on purpose
+    # patching numba on purpose:
+    cache_cls.load_overload, cache_cls.save_overload = waiting_load_overload, releasing_save_overload  # type: ignore[method-assign]
+    dispatcher.Dispatcher.compile = releasing_compile  # type: ignore[method-assign]  # patching numba on purpose

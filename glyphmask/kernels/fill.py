@@ -337,7 +337,8 @@ def fill_nonzero(segs, seg_off, heights, widths, mask_off, out, sub_bit, sub_xof
 # These kernels are compiled without numba's reference counting (NRT): nothing in them allocates,
 # the caller passes every scratch array, and array views cost no atomic increments in the loops.
 
-jit_nofree = numba.njit(nogil=True, cache=True, _nrt=False, error_model="numpy")
+# _nrt (a numba option) and jit_options["cache"] below: numba takes them, its stubs omit them.
+jit_nofree = numba.njit(nogil=True, cache=True, _nrt=False, error_model="numpy")  # type: ignore[call-overload]
 
 #: Columns one gather handles (a 64-bit word holds four 16-sample columns); wider rows walk runs.
 SPAN_WORDS = 4
@@ -350,7 +351,7 @@ def _lanes(sub_bit):
     return sub_bit.size
 
 
-@overload(_lanes, jit_options={"cache": True})
+@overload(_lanes, jit_options={"cache": True})  # type: ignore[typeddict-unknown-key]
 def _lanes_const(sub_bit):
     n = sub_bit.dtype.bitwidth
     return lambda sub_bit: n

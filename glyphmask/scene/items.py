@@ -581,7 +581,7 @@ class PathItem(Item):
     d: str
     fill_rule: str = "nonzero"
     color: tuple = (0.0, 0.0, 0.0, 1.0)
-    path: Path | None = field(default=None, repr=False, compare=False)
+    path: Path = field(default=None, repr=False, compare=False)  # type: ignore[assignment]  # None until __post_init__
     type: ClassVar[str] = "path"
 
     def __post_init__(self):
@@ -855,7 +855,7 @@ class TextItem(Item):
         g, s, r = self.layout().glyphs, self.size, self.stroke_width
         near = (g["x"] > -2 * s - r) & (g["x"] < width + s + r) & (g["y"] > -s - r) & (g["y"] < height + 2 * s + r)
         distinct = len(np.unique(g["font"][near].astype(np.uint64) << 32 | g["gid"][near]))
-        work = distinct * math.ceil(s + 2) ** 2 * samples
+        work: float = distinct * math.ceil(s + 2) ** 2 * samples
         if r > 0:
             from ..glyphstroke import stroke_work
 
@@ -903,7 +903,7 @@ class TextItem(Item):
             builder.mask_source(color, top, left, bottom - top, right - left, band)
 
     def to_json(self) -> dict:
-        out = {"type": "text", "text": self.text}
+        out: dict[str, Any] = {"type": "text", "text": self.text}
         if self.font is not None:
             out["font"] = self.font
         out["size"] = self.size

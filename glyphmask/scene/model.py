@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -161,7 +161,7 @@ def _load_item(d, where: str, fonts):
     kind = d.get("type")
     if not isinstance(kind, str) or kind not in ITEM_TYPES:
         check.bad(f"{where}.type", kind, f"one of {', '.join(map(repr, sorted(ITEM_TYPES)))}")
-    cls = ITEM_TYPES[kind]
+    cls: Any = ITEM_TYPES[kind]  # each item type's from_json (with fonts if it uses_fonts)
     return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
 
 

@@ -9,6 +9,7 @@ canvas-sized paths holds one band of each at a time, not every mask at once.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import config
 from ..kernels.halfplane import EDGE_FIELDS, setup_discs, setup_polygons
@@ -49,7 +50,7 @@ class SceneBuilder:
         self.shape_count = 0
         self.prim_count = 0
 
-    def _shapes(self, rgba: np.ndarray) -> int:
+    def _shapes(self, rgba: ArrayLike) -> int:
         rgba = np.asarray(rgba, np.float64).reshape(-1, 4)
         first = self.shape_count
         self._rgba.append(rgba)
@@ -61,9 +62,9 @@ class SceneBuilder:
         kinds: np.ndarray,
         shape_of: np.ndarray,
         verts: np.ndarray,
-        sizes: np.ndarray,
+        sizes: ArrayLike,
         discs: np.ndarray,
-        rgba: np.ndarray,
+        rgba: ArrayLike,
     ) -> None:
         """Primitives in drawing order: ``kinds`` (P,) KIND_POLYGON / KIND_DISC, ``shape_of`` (P,) the index of
         each one's shape in ``rgba`` (S, 4) (non-decreasing: a shape's primitives are consecutive), the polygon

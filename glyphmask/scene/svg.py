@@ -70,13 +70,13 @@ def _line_element(x1, y1, x2, y2, rgba, width, cap, fmt) -> str:
 
 def _lines(it, fmt) -> str:
     return "\n".join(
-        _line_element(*s[0], *s[1], c, w, it.cap, fmt)
+        _line_element(*s[0], *s[1], c, w, it.cap, fmt)  # type: ignore[call-arg]  # s: two [x, y] pairs
         for s, w, c in zip(it.segments.tolist(), it.widths.tolist(), it.colors.tolist())
     )
 
 
 def _line(it, fmt) -> str:
-    return _line_element(*it.start, *it.end, it.color, it.width, it.cap, fmt)
+    return _line_element(*it.start, *it.end, it.color, it.width, it.cap, fmt)  # type: ignore[call-arg]  # two (x, y)
 
 
 def _polyline(it, fmt) -> str:

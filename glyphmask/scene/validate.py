@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 from functools import partial
 from itertools import chain
+from typing import NoReturn, cast
 
 import numpy as np
 
@@ -68,7 +69,7 @@ def fail(where: str, message: str):
     raise SceneError(f"{where}: {message}")
 
 
-def bad(where: str, value, expected: str, *, got: str | None = None):
+def bad(where: str, value, expected: str, *, got: str | None = None) -> NoReturn:
     """Raise SceneError("where: got <value as JSON>, expected <expected>")."""
     _check.fail(where, value, expected, SceneError, got=got)
 
@@ -83,7 +84,7 @@ text = partial(_check.text, error=SceneError)
 
 def point(v, where: str) -> tuple[float, float]:
     if isinstance(v, (list, tuple, np.ndarray)) and len(v) == 2 and None not in (xy := (finite(v[0]), finite(v[1]))):
-        x, y = xy
+        x, y = cast("tuple[float, float]", xy)  # neither is None (the condition above)
         if abs(x) <= LIMIT and abs(y) <= LIMIT:
             return x, y
         bad(where, v, f"two finite numbers within +-{LIMIT:g}")
@@ -192,7 +193,7 @@ def colors_fast(v, count: int) -> np.ndarray | None:
             if v.dtype.kind not in "iuf" or v.ndim != 2 or v.shape[0] != count or v.shape[1] not in (3, 4):
                 return None
             a = v.astype(np.float64)
-            integer = np.full(a.shape, v.dtype.kind in "iu")
+            integer: np.ndarray = np.full(a.shape, v.dtype.kind in "iu")
         elif count and all(isinstance(c, str) for c in v):
             lens = {len(c) for c in v}
             if len(lens) != 1 or not lens <= {7, 9}:

@@ -522,6 +522,7 @@ def _field_schema(f) -> dict:
         "bool": {"type": "boolean"},
         "pairs": {"type": "string"},
     }
+    schema: dict[str, Any]
     if f.kind == "choice":
         schema = {"enum": list(f.choices), "type": "integer" if isinstance(f.choices[0], int) else "string"}
     else:

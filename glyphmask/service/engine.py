@@ -494,9 +494,9 @@ class Engine:
         """Resize the library's byte-bounded caches to share ``rest`` in proportion to their own bounds."""
         ours = {"service.results", "service.font_variants", "service.glyphs"}
         others = [c for c in all_caches() if c.name not in ours and c.max_bytes]
-        total = sum(c.max_bytes for c in others)
+        total = sum(c.max_bytes or 0 for c in others)  # `or 0`: for mypy, none is None here
         for c in others:
-            c.resize(max_bytes=max(0, int(rest * c.max_bytes / total)), max_entries=c.max_entries)
+            c.resize(max_bytes=max(0, int(rest * (c.max_bytes or 0) / total)), max_entries=c.max_entries)
 
     def cache_stats(self) -> list[tuple[str, int, int, int, int, int, int]]:
         """(name, hits, misses, evictions, entries, bytes, max_bytes) of every cache of the process."""
@@ -515,7 +515,7 @@ class Engine:
         emoji, outline text, the compositing options (background, linear light, gamma, translucent colour)."""
         q = urllib.parse.urlencode
         base = {"samples": samples}
-        reqs = [{"text": "Hi", "format": fmt} for fmt in MEDIA_TYPES]
+        reqs: list[dict[str, Any]] = [{"text": "Hi", "format": fmt} for fmt in MEDIA_TYPES]
         for served in self.fonts.fonts:
             reqs.append({"text": "Hamburg 0123", "font": served.name})
             if served.font.axes:  # gvar deltas (TrueType) or blended CFF2 charstrings

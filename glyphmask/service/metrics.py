@@ -32,7 +32,7 @@ import threading
 import time
 from collections import defaultdict
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 __all__ = ["Metrics", "GcPauses", "BUCKETS", "METHODS"]
 
@@ -196,7 +196,7 @@ class Metrics:
         workers = ("gauge", "Worker processes counted here.", len(peers) if self.shared is not None else 1)
         return self.render({**self._values(), "glyphmask_workers": workers}, peers)
 
-    def render(self, values: dict, peers: list[dict] = ()) -> str:
+    def render(self, values: dict, peers: Sequence[dict] = ()) -> str:
         """The exposition text; ``values`` maps metric name -> (type, help, number or {(label, value): number})."""
         out = [
             "# HELP glyphmask_http_requests_total HTTP requests by route template, method and status.",

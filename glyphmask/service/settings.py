@@ -87,7 +87,7 @@ class Settings:
             raw = env.get(ENV_PREFIX + f.name.upper())
             if raw is None or raw == "":
                 continue
-            values[f.name] = _parse(f.name, f.type, raw)
+            values[f.name] = _parse(f.name, str(f.type), raw)  # a string already (postponed annotations)
         values.update(overrides)
         return cls(**values)
 
