@@ -530,7 +530,7 @@ def write_plots(out_dir: Path, modules: dict, h: dict) -> list[str]:
             cost.append(("10k triangles, geometry scaled with canvas", "canvas side (px)", "ms per render", by_canvas))
     if lines:
         by_n = {}
-        for case, c in lines.items():
+        for c in lines.values():
             if c["cap"] == "butt" and not c["hairline"] and not c["translucent"]:
                 for p, v in c["peers"].items():
                     by_n.setdefault(p, []).append((c["lines"], v["ms"]))

@@ -337,7 +337,10 @@ def peer_runners(P0, P1, W, rgba, cap, sc: Scene, args, failures: list) -> dict:
     """{peer: (timed fn, fn -> straight RGBA8 image or None)}."""
     out = {}
     for mode in ("exact", "table"):
-        fn = lambda m=mode: render_scene(sc, edge_masks=m).array
+
+        def fn(m=mode):
+            return render_scene(sc, edge_masks=m).array
+
         out[f"gm-{mode}"] = (fn, fn)
     d, b = line_dicts(P0, P1, W, rgba, cap), line_batch(P0, P1, W, rgba, cap)
     out["gm-dict"] = (lambda: render_scene(d).array,) * 2  # loading (validation) included
@@ -388,7 +391,7 @@ def main(argv=None) -> int:
         sc = build_scene(P0, P1, W, rgba, cap)
         ref = reference(P0, P1, W, rgba, cap)
         peers = peer_runners(P0, P1, W, rgba, cap, sc, args, failures)
-        for peer, (fn, image) in list(peers.items()):
+        for peer, (_fn, image) in list(peers.items()):
             img = image()
             if img is None:  # tiny-skia failed: leave it out of the timing too
                 del peers[peer]

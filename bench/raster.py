@@ -1034,6 +1034,7 @@ def cold_entries(sizes, reps, warmup=2):
     fonts_dir = REPO / "glyphmask" / "fonts"
     entries = []
     calls = warmup + reps
+    flags = freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER
     for label, file, var, coords in COLD_FONTS:
         path = fonts_dir / file
         probe = glyphmask.Font(path, variations=var)
@@ -1051,7 +1052,6 @@ def cold_entries(sizes, reps, warmup=2):
         for size in sizes:
             gm = _Pool(lambda path=path, var=var: glyphmask.Font(path, variations=var), calls)
             ft = _Pool(lambda size=size, mk=make_face: mk(size=size), calls)
-            flags = freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER
 
             def run_gm(pool=gm, gids=gids, size=size):
                 GlyphCache().get_many(pool.pop(), gids, float(size), 16)

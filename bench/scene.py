@@ -351,7 +351,7 @@ def main(argv=None) -> int:
 
     for res in (64, 1024):
         st = Stats()
-        with_table(res, lambda: render_scene(sc10, edge_masks="table", stats=st))()
+        with_table(res, lambda st=st: render_scene(sc10, edge_masks="table", stats=st))()
         stats_rows[("10k", f"gm-table-res{res}")] = st.as_dict()
         entries.append(
             common.Entry(("10k", f"gm-table-res{res}"), with_table(res, lambda: render_scene(sc10, edge_masks="table")))

@@ -307,7 +307,7 @@ def triangle_cases() -> dict:
         out[f"slivers-{str(width).replace('.', 'p')}px"] = {"width": 96, "height": 64, "items": items}
     rnd = random.Random(7)
     items = []
-    for k in range(40):
+    for _ in range(40):
         pts = [(rnd.uniform(-4, 68), rnd.uniform(-4, 52)) for _ in range(3)]
         col = [rnd.randrange(256), rnd.randrange(256), rnd.randrange(256), round(rnd.uniform(0.2, 0.9), 3)]
         items.append(tri(pts, col))

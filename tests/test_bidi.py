@@ -166,7 +166,7 @@ HEB = "\u05e9\u05dc\u05d5\u05dd"  # שלום
 
 
 def _line_clusters(lay):
-    return [lay.glyphs["cluster"][l.glyph_start : l.glyph_end].tolist() for l in lay.lines]
+    return [lay.glyphs["cluster"][ln.glyph_start : ln.glyph_end].tolist() for ln in lay.lines]
 
 
 def test_brackets_pair_in_rtl_paragraph_and_are_mirrored():
@@ -189,7 +189,7 @@ def test_reordering_is_per_line_after_wrapping():
     text = first + " def \u05d3\u05d4\u05d5"  # RTL paragraph: אבג abc def דהו
     width = layout_text(first, size=20).lines[0].width + 1
     lay = layout_text(text, size=20, max_width=width)
-    assert [text[l.start : l.end] for l in lay.lines] == [first, "def \u05d3\u05d4\u05d5"]
+    assert [text[ln.start : ln.end] for ln in lay.lines] == [first, "def \u05d3\u05d4\u05d5"]
     # Each line on its own: its first logical word at its right end.
     assert _line_clusters(lay) == [[4, 5, 6, 3, 2, 1, 0], [14, 13, 12, 11, 8, 9, 10]]
 

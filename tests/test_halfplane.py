@@ -87,12 +87,12 @@ def test_table_cells_are_sound(samples):
     rng = np.random.default_rng(0)
     o = p.positions - 0.5
     for _ in range(2000):
-        k, l = rng.integers(A), rng.integers(D)
+        k, j = rng.integers(A), rng.integers(D)
         phi = (k + rng.random()) * math.pi / A
-        d = -R + (l + rng.random()) / inv_dd
+        d = -R + (j + rng.random()) / inv_dd
         g = d - math.sin(phi) * o[:, 0] + math.cos(phi) * o[:, 1]
         inside = int(sum(1 << b for b in range(samples) if g[b] > 0))
-        certain, amb = int(table[k, l, 0]), int(table[k, l, 1])
+        certain, amb = int(table[k, j, 0]), int(table[k, j, 1])
         assert inside & ~amb == certain & ~amb == certain
 
 

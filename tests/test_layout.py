@@ -22,7 +22,7 @@ PARAGRAPH = (
 
 
 def line_texts(lay):
-    return [lay.text[l.start : l.end] for l in lay.lines]
+    return [lay.text[ln.start : ln.end] for ln in lay.lines]
 
 
 def natural_width(text, size=16.0, font=DEJAVU):
@@ -63,7 +63,7 @@ def test_newlines():
     assert line_texts(layout_text("a\nb\r\nc\n")) == ["a", "b", "c", ""]
     assert len(layout_text("").lines) == 1 and layout_text("").ink_bounds is None
     lay = layout_text("x\n\ny")
-    assert [l.glyph_end - l.glyph_start for l in lay.lines] == [1, 0, 1]
+    assert [ln.glyph_end - ln.glyph_start for ln in lay.lines] == [1, 0, 1]
 
 
 @pytest.mark.parametrize("line_height", [1.0, 1.5, 0.8])
@@ -101,7 +101,7 @@ def test_hyphen_break():
 def test_cjk_breaks_between_ideographs():
     text = "\u4e2d\u6587\u6587\u672c\u6d4b\u8bd5\u3002\u4e2d"  # 中文文本测试。中
     lay = layout_text(text, size=20, max_width=50)
-    assert len(lay.lines) > 1 and all(l.width <= 50 for l in lay.lines)
+    assert len(lay.lines) > 1 and all(ln.width <= 50 for ln in lay.lines)
     assert all(not t.startswith("\u3002") for t in line_texts(lay))  # no line starts with 。
     assert lay.missing == tuple(sorted(set(map(ord, text))))  # DejaVu has no CJK
 

@@ -168,7 +168,7 @@ def test_large_mesh_fast_paths_validate_too():
     rng = np.random.default_rng(0)
     verts = rng.uniform(0, 64, (500, 2)).tolist()
     tris = rng.integers(0, 500, (400, 3)).tolist()
-    cols = ["#%06x" % v for v in rng.integers(0, 1 << 24, 400)]
+    cols = [f"#{v:06x}" for v in rng.integers(0, 1 << 24, 400)]
     Scene.from_json(scene([{"type": "mesh", "vertices": verts, "triangles": tris, "colors": cols}]))
     verts[123] = [1.0, float("nan")]
     with pytest.raises(SceneError, match=r"items\[0\]\.vertices\[123\]: got \[1.0, NaN\], expected two finite numbers"):
@@ -425,7 +425,7 @@ def _random_items(n, seed=3):
     for k in range(n):
         c = rng.uniform(0, 32, 2)
         col = (
-            ["#%02x%02x%02x" % tuple(rng.integers(0, 256, 3))]
+            ["#{:02x}{:02x}{:02x}".format(*rng.integers(0, 256, 3))]
             if k % 3 == 0
             else [[int(v) for v in rng.integers(0, 256, 3)] + [float(rng.uniform(0.3, 1))]]
         )[0]

@@ -135,7 +135,7 @@ def random_scene(rng, n, w, h, shift=(0, 0)):
     for _ in range(n):
         c = rng.uniform(-4, max(w, h) + 4, 2)
         pts = (c + rng.normal(0, 6, (3, 2)) + shift).round(5).tolist()
-        col = "#%02x%02x%02x%02x" % tuple(rng.integers(0, 256, 4))
+        col = "#{:02x}{:02x}{:02x}{:02x}".format(*rng.integers(0, 256, 4))
         items.append({"type": "triangle", "points": pts, "color": col})
     return items
 

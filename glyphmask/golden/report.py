@@ -136,7 +136,10 @@ class CheckResult:
             "|---|---:|---:|---:|---:|---:|---:|---:|",
         ]
         for s in self.summary():
-            f = lambda v: "-" if v is None else f"{v:.2f}"
+
+            def f(v):
+                return "-" if v is None else f"{v:.2f}"
+
             bo = s["worst_diff_b_only"]
             rows.append(
                 f"| {s['topic']} | {s['cases']} | {s['failed']} | {s['worst_diff']:.0f} | "
@@ -159,7 +162,10 @@ def write_report(result: CheckResult, report_dir: str) -> None:
     with open(os.path.join(report_dir, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(data, f, indent=1)
     esc = html.escape
-    fmt = lambda v: "" if v is None else f"{v:.2f}"
+
+    def fmt(v):
+        return "" if v is None else f"{v:.2f}"
+
     rows = []
     for c in sorted(result.cases, key=lambda c: (c.passed, c.id)):
         img = f'<br><img src="{esc(c.triptych)}">' if c.triptych else ""

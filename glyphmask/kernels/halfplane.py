@@ -288,9 +288,9 @@ def _table_bits(ec, kb, q, n, horiz, invl, row, table, R, inv_dd, stats):
     if d >= R:
         return full_mask(n)
     nd = table.shape[1]
-    l = min(int((d + R) * inv_dd), nd - 1)
-    m = np.uint64(table[row, l, 0])
-    amb = np.uint64(table[row, l, 1])
+    col = min(int((d + R) * inv_dd), nd - 1)
+    m = np.uint64(table[row, col, 0])
+    amb = np.uint64(table[row, col, 1])
     b = 0
     while amb != np.uint64(0):
         if amb & np.uint64(1):

@@ -455,7 +455,7 @@ class RenderedText(bytes):
         return self
 
     def origin_header(self) -> str:
-        return "%r,%r" % tuple(round(c, 6) for c in self.origin)
+        return "{!r},{!r}".format(*(round(c, 6) for c in self.origin))
 
 
 @dataclass(frozen=True)

@@ -126,7 +126,7 @@ class Metrics:
                 "hist": {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
                 "counters": dict(self.counters),
                 "values": {
-                    k: [kind, h, [[list(l), n] for l, n in v.items()] if isinstance(v, dict) else v]
+                    k: [kind, h, [[list(lab), n] for lab, n in v.items()] if isinstance(v, dict) else v]
                     for k, (kind, h, v) in self._values().items()
                 },
             }
