@@ -37,8 +37,7 @@ import traceback
 from pathlib import Path
 
 try:  # part of the package (bench.all)
-    from . import common, plot
-    from . import MODULES
+    from . import MODULES, common, plot
 except ImportError:  # a script: python bench/all.py
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))

@@ -8,8 +8,8 @@ Points are plain dicts, so every benchmark (and bench/all.py, from the JSON file
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 __all__ = ["pareto_front", "time_vs_error", "cost_vs_size"]
 

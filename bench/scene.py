@@ -51,6 +51,7 @@ import glyphmask  # noqa: F401  (sets the numba cache folder)
 
 # isort: split
 import numba  # noqa: E402  (after glyphmask, which chooses numba's cache folder)
+
 from glyphmask import config
 from glyphmask.scene import Mesh, Scene, Stats, Triangle, render_scene
 

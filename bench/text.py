@@ -518,7 +518,8 @@ def new_string_split(font, reps: int) -> dict:
     array (_Plan(...).render()); and render_text of another new string, whole. glyphmask internals,
     read-only use; the same calls exist before and after issue 11.
     """
-    from glyphmask import shaping as S, text as T
+    from glyphmask import shaping as S
+    from glyphmask import text as T
     from glyphmask.layout import layout_text
     from glyphmask.options import TextOptions
 
@@ -551,6 +552,7 @@ def new_string_split(font, reps: int) -> dict:
 def profile_entries(font):
     """The components of a _PLANS hit, each on its own (glyphmask.text internals; read-only use)."""
     import numba
+
     from glyphmask import text as T
 
     glyphmask.render_text(LINE, font, **RT_KW)

@@ -27,7 +27,7 @@ from __future__ import annotations
 import base64
 import re
 import zlib
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -26,8 +26,9 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple, Sequence, cast
+from typing import NamedTuple, cast
 
 import numpy as np
 

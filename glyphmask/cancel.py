@@ -21,7 +21,7 @@ class Cancelled(RuntimeError):
     """The render was cancelled (by :meth:`CancelToken.cancel` or its deadline)."""
 
 
-_CURRENT: contextvars.ContextVar["CancelToken | None"] = contextvars.ContextVar("glyphmask_cancel", default=None)
+_CURRENT: contextvars.ContextVar[CancelToken | None] = contextvars.ContextVar("glyphmask_cancel", default=None)
 
 
 class CancelToken:
@@ -44,7 +44,7 @@ class CancelToken:
         self._reset: list[contextvars.Token] = []
 
     @classmethod
-    def after(cls, seconds: float) -> "CancelToken":
+    def after(cls, seconds: float) -> CancelToken:
         return cls(time.monotonic() + seconds)
 
     def cancel(self) -> None:
@@ -67,7 +67,7 @@ class CancelToken:
                 else "render cancelled: deadline passed"
             )
 
-    def __enter__(self) -> "CancelToken":
+    def __enter__(self) -> CancelToken:
         self._reset.append(_CURRENT.set(self))
         return self
 

@@ -40,8 +40,8 @@ import numpy as np
 
 from . import config
 from ._emoji_data import EMOJI_PRESENTATION
-from .fonttables import FontTable
 from .font import FontError
+from .fonttables import FontTable
 from .lru import LRUCache
 
 __all__ = [

@@ -30,9 +30,10 @@ import os
 import struct
 import threading
 import weakref
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path as FsPath
-from typing import Any, Mapping, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from fontTools.ttLib import TTFont
@@ -95,7 +96,7 @@ def _read_font_file(path: str) -> tuple[bytes, str]:
 
 
 # Outline readers hold only parsed, immutable table arrays: fonts of the same bytes share one.
-_READERS: "weakref.WeakValueDictionary" = weakref.WeakValueDictionary()
+_READERS: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
 
 
 _UNSET = object()

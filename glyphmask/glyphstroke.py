@@ -81,10 +81,10 @@ def sweep_segments(
     >>> (m == 0xFFFF).sum(axis=1).tolist()   # the quad [2, 6] x [1, 3] and the disc around (2, 2)
     [0, 4, 4, 0, 0]
     """
+    from .kernels.tiles import KIND_DISC, KIND_POLYGON
     from .scene.primitives import SceneBuilder
     from .scene.stroke import segment_quads
     from .scene.tiles import run
-    from .kernels.tiles import KIND_DISC, KIND_POLYGON
 
     sizes = np.asarray(sizes, np.int64).reshape(-1, 2)
     seg_off = np.asarray(seg_off, np.int64)

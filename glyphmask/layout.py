@@ -28,7 +28,8 @@ from .colorglyphs import classify, ink_box
 from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
-from .options import _UNSET, ALIGNS as _ALIGNS, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
+from .options import _UNSET, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
+from .options import ALIGNS as _ALIGNS
 from .shaping import cache_info, clear_cache, shape_checked
 
 __all__ = [

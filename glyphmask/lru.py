@@ -12,7 +12,8 @@ import sys
 import threading
 import weakref
 from collections import OrderedDict
-from typing import Any, Callable, Hashable, NamedTuple
+from collections.abc import Callable, Hashable
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -62,11 +63,11 @@ def estimate_bytes(obj: Any, _depth: int = 0) -> int:
     return sys.getsizeof(obj)
 
 
-_REGISTRY: "weakref.WeakValueDictionary[str, LRUCache]" = weakref.WeakValueDictionary()
+_REGISTRY: weakref.WeakValueDictionary[str, LRUCache] = weakref.WeakValueDictionary()
 _REGISTRY_LOCK = threading.Lock()
 
 
-def all_caches() -> list["LRUCache"]:
+def all_caches() -> list[LRUCache]:
     """Every live named cache, by name."""
     with _REGISTRY_LOCK:
         return [c for _, c in sorted(_REGISTRY.items())]

@@ -44,8 +44,9 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, ClassVar, Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from . import check, config
 from .color import parse_color
@@ -261,11 +262,11 @@ class TextOptions:
         return self._hash
 
     @classmethod
-    def of(cls, **kwargs) -> "TextOptions":
+    def of(cls, **kwargs) -> TextOptions:
         """TextOptions(**kwargs); kept for symmetry with :meth:`replace`."""
         return cls(**kwargs)
 
-    def replace(self, **changes) -> "TextOptions":
+    def replace(self, **changes) -> TextOptions:
         """A copy with ``changes`` checked (the other fields are already normalised)."""
         if not changes:
             return self

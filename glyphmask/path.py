@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Iterable, NoReturn, Sequence
+from collections.abc import Iterable, Sequence
+from typing import NoReturn
 
 import numpy as np
 from fontTools.pens.basePen import BasePen
@@ -90,12 +91,12 @@ class Path:
     # -- construction -------------------------------------------------------
 
     @classmethod
-    def from_svg(cls, d: str) -> "Path":
+    def from_svg(cls, d: str) -> Path:
         """Parse SVG path data (M L H V Q T C S A Z, absolute and relative)."""
         return _SvgParser(d).parse()
 
     @classmethod
-    def from_polygons(cls, polygons: Iterable) -> "Path":
+    def from_polygons(cls, polygons: Iterable) -> Path:
         """Closed polygons, each an (N, 2) array-like of points."""
         verbs: list[int] = []
         pts: list[np.ndarray] = []
@@ -113,7 +114,7 @@ class Path:
         return cls(verbs, np.concatenate(pts) if pts else np.zeros((0, 2)))
 
     @classmethod
-    def concat(cls, paths: Sequence["Path"]) -> "Path":
+    def concat(cls, paths: Sequence[Path]) -> Path:
         """All contours of ``paths`` in one path."""
         paths = [as_path(p) for p in paths]
         if not paths:
@@ -142,19 +143,19 @@ class Path:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
-    def transformed(self, matrix) -> "Path":
+    def transformed(self, matrix) -> Path:
         """This path under the affine ``matrix`` (a, b, c, d, e, f)."""
         a, b, c, d, e, f = _check_matrix(matrix)
         x, y = self.points[:, 0], self.points[:, 1]
         return Path(self.verbs, np.stack([a * x + c * y + e, b * x + d * y + f], axis=1))
 
-    def translated(self, dx: float, dy: float) -> "Path":
+    def translated(self, dx: float, dy: float) -> Path:
         return self.transformed((1, 0, 0, 1, dx, dy))
 
-    def scaled(self, sx: float, sy: float | None = None) -> "Path":
+    def scaled(self, sx: float, sy: float | None = None) -> Path:
         return self.transformed((sx, 0, 0, sx if sy is None else sy, 0, 0))
 
-    def pen(self) -> "PathPen":
+    def pen(self) -> PathPen:
         """A fontTools pen that appends to a new path: ``glyph.draw(pen); pen.path``."""
         return PathPen()
 

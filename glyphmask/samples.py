@@ -15,7 +15,7 @@ pixel.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -74,7 +74,7 @@ def _masks_where(cond: np.ndarray, dtype) -> np.ndarray:
     return np.bitwise_or.reduce(np.where(cond, weights, dtype(0)), axis=1).astype(dtype)
 
 
-@lru_cache(maxsize=None)
+@cache
 def pattern(samples: int = 16) -> Pattern:
     """The tables for ``samples`` (16 or 64) samples per pixel.
 

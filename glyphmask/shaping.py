@@ -28,8 +28,9 @@ from __future__ import annotations
 
 import functools
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 from fontTools import unicodedata as ftud
@@ -351,7 +352,7 @@ class LimitWarning(NamedTuple):
             f"HarfBuzz left its buffer ({self.glyphs} glyphs, what hb-shape prints)"
         )
 
-    def shifted(self, offset: int) -> "LimitWarning":
+    def shifted(self, offset: int) -> LimitWarning:
         """The same warning for the run's place in a longer text (a paragraph at ``offset``)."""
         return self._replace(start=self.start + offset, end=self.end + offset)
 

@@ -40,10 +40,11 @@ from .kernels.window import (
     window_tables16,
     window_tables64,
 )
-from .layout import _BOUNDS as _bounds_table, _SEPARATORS, glyph_bounds_array, layout_options
+from .layout import _BOUNDS as _bounds_table
+from .layout import _SEPARATORS, glyph_bounds_array, layout_options
 from .lru import LRUCache
+from .options import _MEMO as _OPTIONS_MEMO
 from .options import (
-    _MEMO as _OPTIONS_MEMO,
     _UNSET,
     ANCHOR_X,
     ANCHOR_Y,
@@ -175,7 +176,7 @@ class _Atlas:
 
 #: Shared atlases, by (glyph cache token, size, samples, stroke); bounded by bytes (an atlas is re-stored as it grows).
 _ATLASES = LRUCache("text-atlas", max_bytes=config.TEXT_ATLAS_CACHE_BYTES)
-_TOKENS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_TOKENS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _TOKEN_COUNTER = itertools.count()
 _ATLAS_LOCK = threading.Lock()
 

@@ -14,6 +14,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+
 from live_server import running_server
 
 __all__: list[str] = []

@@ -4,7 +4,8 @@ import threading
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask.cache import GlyphCache, glyph_placement
 from glyphmask.flatten import flatten

@@ -23,9 +23,9 @@ from fontTools.fontBuilder import FontBuilder
 from fontTools.misc.psCharStrings import T2CharString
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.ttLib import TTFont
-from test_outline import _assert_matches_fonttools
 
 from glyphmask.font import Font, FontError
+from test_outline import _assert_matches_fonttools
 
 SOURCE_SANS = Path(__file__).parent / "data" / "SourceSans3VF-Upright.otf"
 ORDER = [".notdef", "a", "b", "c"]

@@ -208,7 +208,7 @@ def test_bad_strings_name_the_field_the_value_and_the_forms(value):
         (1, 2),
         (1, 2, 3, 4, 5),
         [],
-        "#fff".encode(),
+        b"#fff",
         {1, 2, 3},
         (math.nan, 0, 0),
         (0, math.inf, 0),

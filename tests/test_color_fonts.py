@@ -177,8 +177,9 @@ def test_gradients_match_resvg(colr1, char):
     2 levels of rounding (both evaluate at pixel centres) plus one level per unit of colour change per pixel
     (tiny-skia's pipeline carries positions in lower precision), on every pixel the square fully covers."""
     resvg_py = pytest.importorskip("resvg_py")
-    from PIL import Image as PILImage
     import io
+
+    from PIL import Image as PILImage
 
     from glyphmask.colorglyphs import color_glyph
     from glyphmask.paint import paint_glyph
@@ -241,8 +242,9 @@ def test_cbdt_and_sbix_draw_alike(sbix):
 def test_bitmap_scaling_keeps_area_and_position(size):
     """Resampling preserves the image's total alpha (area scales by k^2, k = size / 109 ppem) within 1.5%, and
     the raster covers the bitmap's scaled box at the pen's subpixel position."""
-    from PIL import Image as PILImage
     import io
+
+    from PIL import Image as PILImage
 
     from glyphmask.colorglyphs import color_glyph
     from glyphmask.paint import paint_glyph

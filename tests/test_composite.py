@@ -7,8 +7,8 @@ go through the sRGB curve (no rational form): there the twin is tests/naive.py's
 may differ only where the twin's value is within 1e-9 of a half.
 """
 
-from fractions import Fraction as F
 import math
+from fractions import Fraction as F
 
 import numpy as np
 import pytest

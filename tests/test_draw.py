@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from PIL import Image as PILImage, ImageDraw, ImageFont
+from PIL import Image as PILImage
+from PIL import ImageDraw, ImageFont
 
 from glyphmask import GlyphCache, composite_layer, draw_scene, draw_text, font_dir, render_scene, render_text
 from glyphmask.color import parse_color

@@ -10,11 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from PIL import Image as PILImage
 
+import naive
 from glyphmask import config, render_text
 from glyphmask.image import Image, encode_png
 from glyphmask.kernels.png import pack_scanlines, palette_scanlines
-
-import naive
 
 __all__: list[str] = []
 

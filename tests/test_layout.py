@@ -349,7 +349,7 @@ def test_layout_cache_bounded_by_bytes():
 
 
 def test_cancelled_layout_stops():
-    from glyphmask.cancel import CancelToken, Cancelled
+    from glyphmask.cancel import Cancelled, CancelToken
 
     t = CancelToken()
     t.cancel()

@@ -8,7 +8,8 @@ in both edge-mask modes and both sample counts.
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask import config, fill_masks, sample_positions
 from glyphmask.path import CLOSE, LINE, MOVE

@@ -12,6 +12,7 @@ from glyphmask import config
 from glyphmask.image import Canvas
 from glyphmask.raster import coverage, fill_masks
 from glyphmask.scene import (
+    ITEM_TYPES,
     Scene,
     SceneError,
     Stats,
@@ -19,7 +20,6 @@ from glyphmask.scene import (
     register_item_type,
     render_scene,
     scene_command,
-    ITEM_TYPES,
 )
 
 
@@ -336,8 +336,9 @@ def test_svg_export():
 
 def test_svg_renders_like_tiny_skia():
     resvg = pytest.importorskip("resvg_py")
-    from PIL import Image as PILImage
     import io
+
+    from PIL import Image as PILImage
 
     s = Scene.from_json(
         scene(
@@ -637,7 +638,7 @@ def test_limits_count_primitives_of_every_item(monkeypatch):
 
 
 def test_a_cancelled_render_stops():
-    from glyphmask.cancel import CancelToken, Cancelled
+    from glyphmask.cancel import Cancelled, CancelToken
 
     token = CancelToken()
     token.cancel()

@@ -10,6 +10,7 @@ import time
 import urllib.parse
 
 import pytest
+
 from live_server import running_server
 
 httpx = pytest.importorskip("httpx2", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")

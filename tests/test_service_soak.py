@@ -17,6 +17,7 @@ import urllib.parse
 from pathlib import Path
 
 import pytest
+
 from live_server import running_server
 
 pytest.importorskip("uvicorn", reason="the service extra (fastapi, uvicorn, httpx2) is not installed")

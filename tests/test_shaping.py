@@ -251,7 +251,7 @@ def test_shaping_cache_is_the_lru_class_bounded_by_bytes():
 
 
 def test_cancelled_shaping_stops():
-    from glyphmask.cancel import CancelToken, Cancelled
+    from glyphmask.cancel import Cancelled, CancelToken
 
     t = CancelToken()
     t.cancel()
@@ -266,6 +266,7 @@ def test_cancelled_shaping_stops():
 def _font_with_uvs(base: str, pairs: dict) -> Font:
     """A copy of a bundled font whose cmap has a format 14 subtable: {(base cp, selector): glyph name}."""
     import io
+
     from fontTools.ttLib import TTFont
     from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
 

@@ -5,7 +5,8 @@ import time
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask.samples import pattern
 from glyphmask.scene import SceneError, Stats, render_scene, triangle_masks

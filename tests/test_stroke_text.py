@@ -5,18 +5,19 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask import config, render_text, text_coverage
 from glyphmask.cache import GlyphCache
 from glyphmask.color import parse_color
-from glyphmask.layout import layout_text
-from glyphmask.text import glyphs_coverage
 from glyphmask.flatten import flatten_batch
 from glyphmask.font import default_font
 from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
+from glyphmask.layout import layout_text
 from glyphmask.scene import polygon_masks
 from glyphmask.scene.stroke import stroke_pieces
+from glyphmask.text import glyphs_coverage
 from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks, window_counts
 
 FONT = default_font()
@@ -286,7 +287,8 @@ def test_ink_area_and_box_match_pillow(size):
     arcs by Beziers, where glyphmask sweeps the flattened outline (1/128 px) with exact discs. So
     |area - Pillow's| <= |d0| + P / 64 + 1, and each side of the ink box within 1 px of Pillow's.
     """
-    from PIL import Image as PILImage, ImageDraw, ImageFont
+    from PIL import Image as PILImage
+    from PIL import ImageDraw, ImageFont
 
     text = "Hamburgefonstiv"
     pf = ImageFont.truetype(str(FONT.path), size)

@@ -121,8 +121,8 @@ def test_too_large_output_rejected():
     ],
 )
 def test_one_pass_painting_equals_coverage_then_shading(kw, samples):
-    from naive import shade
     from glyphmask.color import parse_color
+    from naive import shade
 
     args = dict(size=19.5, width=140, height=30, origin=(2.4, 22.3), samples=samples)
     fg = parse_color(kw["color"])
@@ -194,8 +194,8 @@ def test_only_glyphs_touching_the_canvas_are_rasterized():
 
 @pytest.mark.parametrize("samples", [16, 64])
 def test_heavily_stacked_glyphs_paint_as_coverage_then_shading(samples):
-    from naive import shade
     from glyphmask.color import parse_color
+    from naive import shade
 
     args = dict(size=21.0, width=40, height=30, origin=(3.2, 23.6), samples=samples, letter_spacing=-12.7)
     expected = shade(text_coverage("W" * 300 + "ok", **args), parse_color("#123"), parse_color("#fed"), 1.0, False)
@@ -242,7 +242,7 @@ def test_atlas_larger_than_its_cache_bound_still_draws():
 
 def test_cancelled_render_stops_between_draw_batches(monkeypatch):
     from glyphmask import config
-    from glyphmask.cancel import CancelToken, Cancelled
+    from glyphmask.cancel import Cancelled, CancelToken
 
     monkeypatch.setattr(config, "TEXT_DRAW_BATCH", 8)
     calls = []

@@ -7,7 +7,8 @@ the exact per-sample twin of tests/naive.py.
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask import config
 from glyphmask.kernels.tiles import STAT_NAMES, bin_prims

@@ -17,9 +17,9 @@ import urllib.request
 
 import numba
 import numpy as np
-from live_server import ROOT, free_port, running_server
 
 from glyphmask.warmup import cache_dir, compile_progress, reports_compiles
+from live_server import ROOT, free_port, running_server
 
 KERNEL_LINE = re.compile(r"^  \[1\] compiling [\w.]+ \.\.\. \d+\.\d s$", re.M)  # one kernel, then its time
 

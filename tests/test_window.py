@@ -4,8 +4,8 @@ The kernels are driven as glyphmask.text drives them; ``draw`` below is the one 
 argument lists.
 """
 
-from fractions import Fraction
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest

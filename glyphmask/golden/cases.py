@@ -181,7 +181,7 @@ def load_case(case: Case):
     from ..scene import Scene
 
     try:
-        with open(case.file("json"), "r", encoding="utf-8") as f:
+        with open(case.file("json"), encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, json.JSONDecodeError) as e:
         raise GoldenError(f"{case.id}: cannot read the scene ({e})") from None

@@ -120,7 +120,7 @@ class ImageTolerance:
             object.__setattr__(self, name, float(v))
 
     @classmethod
-    def of(cls, tolerance) -> "ImageTolerance":
+    def of(cls, tolerance) -> ImageTolerance:
         """None -> the defaults; a number -> that max_diff (and a mean_diff no larger); an ImageTolerance as is."""
         if tolerance is None:
             return cls()
@@ -206,7 +206,7 @@ def check_case(case: Case, report_dir: str | None = None) -> CaseResult:
         res.problems.append("no reference PNG: run 'glyphmask golden update'")
         return res
     try:
-        with open(case.file("svg"), "r", encoding="utf-8") as f:
+        with open(case.file("svg"), encoding="utf-8") as f:
             svg = f.read()
     except OSError:
         svg = None

@@ -6,8 +6,8 @@ import hashlib
 import io
 import json
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import numpy as np
 
@@ -156,7 +156,7 @@ def update(cases_glob: str | None = None, force: bool = False, progress: bool = 
             with open(case.file("png"), "rb") as f:
                 old = decode_png(f.read())
         try:
-            with open(case.file("svg"), "r", encoding="utf-8") as f:
+            with open(case.file("svg"), encoding="utf-8") as f:
                 old_svg = f.read()
         except OSError:
             old_svg = None

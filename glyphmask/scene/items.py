@@ -19,16 +19,17 @@ from __future__ import annotations
 import math
 import operator
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from .. import config
+from ..kernels.tiles import KIND_DISC, KIND_POLYGON
 from ..path import Path
 from . import validate as check
 from .primitives import SceneBuilder
-from ..kernels.tiles import KIND_DISC, KIND_POLYGON
 from .stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from .validate import LIMIT, SceneError
 
@@ -178,7 +179,7 @@ class Triangle(Item):
     _KEYS: ClassVar[frozenset] = frozenset(("type", "points", "color"))
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Triangle":
+    def from_json(cls, d: dict, where: str) -> Triangle:
         check.check_keys(d, where, ("type", "points", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (three [x, y] points)")
@@ -247,7 +248,7 @@ class Triangles(Item):
     type: ClassVar[str] = "triangles"
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Triangles":
+    def from_json(cls, d: dict, where: str) -> Triangles:
         check.check_keys(d, where, ("type", "points", "colors", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (a list of triangles)")
@@ -280,7 +281,7 @@ class Mesh(Item):
     type: ClassVar[str] = "mesh"
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Mesh":
+    def from_json(cls, d: dict, where: str) -> Mesh:
         check.check_keys(d, where, ("type", "vertices", "triangles", "colors", "color"))
         for key in ("vertices", "triangles"):
             if key not in d:
@@ -365,7 +366,7 @@ class Line(Item):
     _KEYS: ClassVar[frozenset] = frozenset(("type", "from", "to", "width", "cap", "color"))
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Line":
+    def from_json(cls, d: dict, where: str) -> Line:
         check.check_keys(d, where, ("type", "from", "to", "width", "cap", "color"))
         for key in ("from", "to"):
             if key not in d:
@@ -462,7 +463,7 @@ class Lines(Item):
     type: ClassVar[str] = "lines"
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Lines":
+    def from_json(cls, d: dict, where: str) -> Lines:
         check.check_keys(d, where, ("type", "segments", "width", "widths", "cap", "colors", "color"))
         segs = d.get("segments")
         if not isinstance(segs, (list, tuple, np.ndarray)):
@@ -526,7 +527,7 @@ class Polyline(Item):
     type: ClassVar[str] = "polyline"
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "Polyline":
+    def from_json(cls, d: dict, where: str) -> Polyline:
         check.check_keys(d, where, ("type", "points", "width", "join", "cap", "closed", "miter_limit", "color"))
         if "points" not in d:
             check.fail(f"{where}.points", "missing (a list of [x, y] points)")
@@ -589,7 +590,7 @@ class PathItem(Item):
             self.path = Path.from_svg(self.d)
 
     @classmethod
-    def from_json(cls, d: dict, where: str) -> "PathItem":
+    def from_json(cls, d: dict, where: str) -> PathItem:
         check.check_keys(d, where, ("type", "d", "fill_rule", "color"))
         if not isinstance(d.get("d"), str):
             check.bad(f"{where}.d", d.get("d"), "SVG path data (a string)")
@@ -770,7 +771,7 @@ class TextItem(Item):
             )
 
     @classmethod
-    def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> "TextItem":
+    def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> TextItem:
         check.check_keys(
             d,
             where,

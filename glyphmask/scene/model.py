@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,7 @@ class Scene:
     edge_masks: str | None = None
 
     @classmethod
-    def from_json(cls, data, *, fonts: Callable | None = None) -> "Scene":
+    def from_json(cls, data, *, fonts: Callable | None = None) -> Scene:
         """A Scene from a dict, JSON text, bytes, or a path to a JSON file.
 
         ``fonts`` resolves text items' font names (name or None -> Font, ValueError for unknown names);
@@ -48,7 +49,7 @@ class Scene:
         if isinstance(data, (bytes, bytearray)):
             data = data.decode("utf-8")
         if isinstance(data, os.PathLike) or (isinstance(data, str) and not data.lstrip().startswith("{")):
-            with open(data, "r", encoding="utf-8") as f:
+            with open(data, encoding="utf-8") as f:
                 data = f.read()
         if isinstance(data, str):
             try:

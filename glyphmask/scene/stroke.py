@@ -13,7 +13,6 @@ primitives whatever the width: a polyline of n points gives at most 2n + 2.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from .. import config

@@ -9,24 +9,23 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
-from .. import config
+from .. import cancel, config
 from ..kernels.bits import STAT_NAMES, TILES_TOTAL
 from ..kernels.halfplane import EdgeEval, build_table
 from ..kernels.tiles import Bins, Prims, bin_prims, render_over, render_samples, render_union
 from ..samples import pattern
-from .. import cancel
-from .primitives import SceneBuilder, mask_band
 from . import validate as check
+from .primitives import SceneBuilder, mask_band
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["Stats", "run", "check_render_options", "polygon_masks", "triangle_masks"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _table(samples: int, angles: int, distances: int):
     p = pattern(samples)
     t, R, inv_dd = build_table(p.positions, np.uint64, angles, distances)  # uint64 for both: one kernel build

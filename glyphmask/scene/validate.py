@@ -12,7 +12,8 @@ from typing import NoReturn, cast
 
 import numpy as np
 
-from .. import check as _check, config
+from .. import check as _check
+from .. import config
 from ..check import finite, is_number
 from ..color import parse_color
 

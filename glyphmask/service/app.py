@@ -21,9 +21,10 @@ import logging
 import os
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from importlib import resources
-from typing import Any, Callable
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.exceptions import RequestValidationError
@@ -34,7 +35,7 @@ from starlette.requests import Request
 
 import glyphmask
 from glyphmask import config
-from glyphmask.cancel import CancelToken, Cancelled
+from glyphmask.cancel import Cancelled, CancelToken
 
 from .docs import add_docs
 from .engine import MEDIA_TYPES, TEXT_FIELDS, Engine, ServiceError, parse_json, parse_text_json, parse_text_query
@@ -131,7 +132,7 @@ class RenderPool:
         if not self._slots.try_acquire():
             try:
                 await asyncio.wait_for(self._slots.acquire(), max(0.0, deadline - loop.time()))
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 raise TimeoutError from None
         token = CancelToken(time.monotonic() + max(0.0, deadline - loop.time()))
         fut = loop.create_future()
@@ -403,7 +404,7 @@ class GlyphmaskApp(FastAPI):
         while True:
             try:
                 msg = await asyncio.wait_for(receive(), max(0.0, end - loop.time()))
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 raise _HTTPError(
                     408, "request_timeout", f"body: not received within {self.settings.body_timeout:g} s"
                 ) from None

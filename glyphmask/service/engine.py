@@ -16,9 +16,10 @@ import logging
 import math
 import unicodedata
 import urllib.parse
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import glyphmask
 from glyphmask import Font, FontError, GlyphCache, check, colorglyphs, config, layout_text, render_text
@@ -716,7 +717,7 @@ class Engine:
         h = opts.height or math.ceil(y1) - math.floor(y0) + 2 * pad
         self._check_output(int(w), int(h), "width x height")
 
-    def render_text(self, p: PreparedText) -> "RenderedText":
+    def render_text(self, p: PreparedText) -> RenderedText:
         """The encoded image of a prepared request and where it sits (not cached here: the caller caches what
         it answers)."""
         opts = p.options

@@ -31,8 +31,8 @@ import os
 import threading
 import time
 from collections import defaultdict
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 __all__ = ["Metrics", "GcPauses", "BUCKETS", "METHODS"]
 
@@ -68,7 +68,7 @@ class GcPauses:
         self.max_s = 0.0
         self._t0 = 0.0
 
-    def install(self) -> "GcPauses":
+    def install(self) -> GcPauses:
         if self._callback not in gc.callbacks:
             gc.callbacks.append(self._callback)
         return self

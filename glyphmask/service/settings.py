@@ -79,7 +79,7 @@ class Settings:
     body_timeout: float = 30.0
 
     @classmethod
-    def from_env(cls, environ=None, **overrides) -> "Settings":
+    def from_env(cls, environ=None, **overrides) -> Settings:
         """Settings from ``GLYPHMASK_*`` variables (``environ`` defaults to os.environ); keywords win."""
         env = os.environ if environ is None else environ
         values = {}
@@ -91,7 +91,7 @@ class Settings:
         values.update(overrides)
         return cls(**values)
 
-    def replace(self, **changes) -> "Settings":
+    def replace(self, **changes) -> Settings:
         return dataclasses.replace(self, **changes)
 
     @property
