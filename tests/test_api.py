@@ -11,7 +11,8 @@ def test_all_names_exist_and_are_documented():
 
 
 def test_all_is_the_curated_list():
-    assert set(glyphmask.__all__) == {
+    # Compared as a list: sorted (ruff's RUF022 keeps it so), no name twice.
+    assert glyphmask.__all__ == [
         "Canvas",
         "Font",
         "FontError",
@@ -20,12 +21,22 @@ def test_all_is_the_curated_list():
         "Layout",
         "Path",
         "PathPen",
+        "Scene",
+        "SceneError",
+        "Stats",
+        "TextOptions",
+        "__version__",
+        "anchor_point",  # measuring, as Pillow's textbbox and getlength: anchor_point, text_bbox, text_length
+        "composite_layer",  # drawing into existing images: composite_layer, draw_scene, draw_text
         "coverage",
         "default_font",
+        "draw_scene",
+        "draw_text",
         "emoji_font",
         "fill",
         "fill_batch",
         "fill_masks",
+        "fit_size",  # the largest size at which a text fits a box
         "font_dir",
         "layout_text",
         "list_fonts",
@@ -34,18 +45,9 @@ def test_all_is_the_curated_list():
         "render_text",
         "resolve_font",
         "sample_positions",
-        "Scene",
-        "SceneError",
-        "Stats",
         "shape",
-        "text_coverage",
-        "TextOptions",
-        "draw_text",
-        "draw_scene",
-        "composite_layer",  # drawing into existing images
         "text_bbox",
+        "text_coverage",
         "text_length",
-        "anchor_point",  # measuring, as Pillow's textbbox and getlength
-        "fit_size",  # the largest size at which a text fits a box
-        "__version__",
-    }
+    ]
+    assert glyphmask.__all__ == sorted(glyphmask.__all__)
