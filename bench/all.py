@@ -45,7 +45,7 @@ except ImportError:  # a script: python bench/all.py
     import plot
     from bench import MODULES
 
-__all__ = ["main", "headline", "HEADLINE_PLOTS"]
+__all__ = ["HEADLINE_PLOTS", "headline", "main"]
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE / "out" / "all"

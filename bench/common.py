@@ -32,17 +32,17 @@ from pathlib import Path
 
 __all__ = [
     "Entry",
-    "run_interleaved",
-    "summarize",
-    "paired_ratios",
+    "fmt_err",
+    "fmt_ratio",
+    "fmt_us",
     "machine_info",
     "markdown_table",
-    "fmt_us",
-    "fmt_ratio",
-    "fmt_err",
-    "write_results",
-    "to_jsonable",
+    "paired_ratios",
     "peer_available",
+    "run_interleaved",
+    "summarize",
+    "to_jsonable",
+    "write_results",
 ]
 
 

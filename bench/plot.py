@@ -11,7 +11,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["pareto_front", "time_vs_error", "cost_vs_size"]
+__all__ = ["cost_vs_size", "pareto_front", "time_vs_error"]
 
 
 def pareto_front(points: Sequence[dict]) -> list[int]:

@@ -50,7 +50,7 @@ except ImportError:  # run as a script: python bench/raster.py
     import common
     import plot
 
-__all__ = ["main", "load_glyphs", "make_frames", "measure_errors", "swept_edge_levels", "pareto_points"]
+__all__ = ["load_glyphs", "main", "make_frames", "measure_errors", "pareto_points", "swept_edge_levels"]
 
 import glyphmask
 from glyphmask import raster as gm_raster

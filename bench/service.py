@@ -40,7 +40,7 @@ import time
 import urllib.parse
 from pathlib import Path
 
-__all__ = ["pillow_app", "measure", "main"]
+__all__ = ["main", "measure", "pillow_app"]
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent

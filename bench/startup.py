@@ -35,7 +35,7 @@ from pathlib import Path
 
 from . import common
 
-__all__ = ["main", "first_run", "new_process", "FIRST_REQUESTS"]
+__all__ = ["FIRST_REQUESTS", "first_run", "main", "new_process"]
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent

@@ -35,13 +35,13 @@ from . import _bidi_data as _data
 from .kernels._jit import jit
 
 __all__ = [
-    "UNICODE_VERSION",
     "CLASS_NAMES",
+    "UNICODE_VERSION",
     "classes",
     "is_trivial",
+    "line_levels",
     "paragraph_level",
     "paragraph_levels",
-    "line_levels",
     "reorder",
     "resolve",
 ]

@@ -40,11 +40,11 @@ from .raster import fill_packed_into
 from .samples import check_samples, pattern
 
 __all__ = [
-    "GlyphKey",
-    "CachedGlyph",
-    "GlyphRasters",
-    "GlyphCache",
     "CacheStats",
+    "CachedGlyph",
+    "GlyphCache",
+    "GlyphKey",
+    "GlyphRasters",
     "default_cache",
     "glyph_placement",
 ]

@@ -23,17 +23,17 @@ import numpy as np
 
 __all__ = [
     "ArgumentError",
-    "message",
-    "fail",
-    "show",
-    "is_number",
-    "finite",
-    "number",
-    "integer",
-    "choice",
     "boolean",
-    "text",
+    "choice",
+    "fail",
+    "finite",
+    "integer",
+    "is_number",
+    "message",
+    "number",
     "pair",
+    "show",
+    "text",
 ]
 
 

@@ -24,7 +24,7 @@ import re
 
 from .check import fail, finite
 
-__all__ = ["parse_color", "NAMED_COLORS"]
+__all__ = ["NAMED_COLORS", "parse_color"]
 
 _HEX = re.compile(r"#([0-9a-fA-F]{3,4}|[0-9a-fA-F]{6}|[0-9a-fA-F]{8})")
 

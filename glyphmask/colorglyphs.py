@@ -45,22 +45,22 @@ from .fonttables import FontTable
 from .lru import LRUCache
 
 __all__ = [
-    "ColorGlyphError",
+    "COMPOSITE_MODES",
     "Bitmap",
     "ColorGlyph",
+    "ColorGlyphError",
     "Undrawable",
-    "COMPOSITE_MODES",
-    "color_formats",
-    "color_table",
-    "color_glyph",
-    "color_box",
-    "ink_box",
-    "raster_box",
     "bitmap_scale",
-    "decode_png",
     "classify",
-    "palette_count",
+    "color_box",
+    "color_formats",
+    "color_glyph",
+    "color_table",
+    "decode_png",
     "defer_to_color_font",
+    "ink_box",
+    "palette_count",
+    "raster_box",
     "warm",
 ]
 

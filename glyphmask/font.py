@@ -44,24 +44,24 @@ from .lru import LRUCache
 from .path import Path
 
 __all__ = [
-    "FontError",
-    "Font",
+    "BUNDLED",
+    "FONT_SUFFIXES",
     "Axis",
-    "NamedInstance",
+    "Font",
+    "FontError",
+    "FontIndex",
     "FontInfo",
-    "VerticalMetrics",
     "FontMetrics",
     "GlyphPoints",
+    "NamedInstance",
+    "VerticalMetrics",
+    "bundled_fallback",
     "default_font",
     "emoji_font",
-    "BUNDLED",
-    "bundled_fallback",
     "font_dir",
     "list_fonts",
-    "resolve_font",
-    "FONT_SUFFIXES",
-    "FontIndex",
     "norm_name",
+    "resolve_font",
 ]
 
 #: File suffixes considered fonts by :func:`list_fonts` and :func:`resolve_font`.

@@ -21,7 +21,7 @@ from . import config
 from .flatten import flatten_batch
 from .samples import pattern
 
-__all__ = ["STROKE_STEPS", "stroke_units", "stroke_grow", "stroke_work", "sweep_segments", "sweep_packed"]
+__all__ = ["STROKE_STEPS", "stroke_grow", "stroke_units", "stroke_work", "sweep_packed", "sweep_segments"]
 
 #: Stroke widths are quantised to 1/STROKE_STEPS px (FreeType's stroker takes 26.6 fixed point, as Pillow passes
 #: it): one glyph-cache entry per quantised width.

@@ -31,7 +31,7 @@ import uharfbuzz
 
 from .fonttables import FontTable
 
-__all__ = ["shape_run", "shape_run_uharfbuzz", "Shaped", "ShapingFailed", "NATIVE"]
+__all__ = ["NATIVE", "Shaped", "ShapingFailed", "shape_run", "shape_run_uharfbuzz"]
 
 _P = ctypes.c_void_p
 _U = ctypes.c_uint

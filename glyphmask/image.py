@@ -15,7 +15,7 @@ from .color import parse_color
 from .kernels.composite import decode_table, over_coverage, over_layer, srgb_to_linear, to_straight_rgba8
 from .kernels.png import pack_scanlines, palette_scanlines
 
-__all__ = ["Image", "Canvas", "Target", "composite_layer", "srgb_to_linear", "encode_png"]
+__all__ = ["Canvas", "Image", "Target", "composite_layer", "encode_png", "srgb_to_linear"]
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _STRATEGIES = {"default": zlib.Z_DEFAULT_STRATEGY, "rle": zlib.Z_RLE, "filtered": zlib.Z_FILTERED}

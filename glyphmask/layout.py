@@ -33,18 +33,18 @@ from .options import ALIGNS as _ALIGNS
 from .shaping import cache_info, clear_cache, shape_checked
 
 __all__ = [
-    "layout_text",
-    "layout_options",
-    "fit_size",
     "ELLIPSIS",
+    "LAYOUT_DTYPE",
+    "MAX_SIZE",
     "Layout",
     "Line",
     "PositionedGlyph",
-    "LAYOUT_DTYPE",
-    "MAX_SIZE",
-    "layout_cache_info",
     "clear_layout_cache",
+    "fit_size",
     "glyph_bounds_array",
+    "layout_cache_info",
+    "layout_options",
+    "layout_text",
 ]
 
 #: Per positioned glyph, in px at the layout's size: index into Layout.fonts, glyph id, where the glyph's

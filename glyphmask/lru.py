@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["LRUCache", "CacheStats", "estimate_bytes", "all_caches"]
+__all__ = ["CacheStats", "LRUCache", "all_caches", "estimate_bytes"]
 
 _MISSING: Any = object()  # Any: an entry (a tuple) or this sentinel
 

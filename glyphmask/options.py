@@ -65,19 +65,19 @@ from .shaping import (
 )
 
 __all__ = [
-    "TextOptions",
-    "text_options",
-    "options_for",
-    "parse_features",
-    "parse_variations",
-    "MAX_SIZE",
-    "LAYOUT",
-    "CANVAS",
-    "COVERAGE",
-    "PAINT",
     "ALIGNS",
     "ANCHOR_X",
     "ANCHOR_Y",
+    "CANVAS",
+    "COVERAGE",
+    "LAYOUT",
+    "MAX_SIZE",
+    "PAINT",
+    "TextOptions",
+    "options_for",
+    "parse_features",
+    "parse_variations",
+    "text_options",
 ]
 
 #: Largest accepted size, pixels per em.

@@ -35,7 +35,7 @@ from .kernels.glyf import (
 )
 from .path import Path, PathPen
 
-__all__ = ["Packed", "OutlineError", "sfnt_tables", "GlyfReader", "CffReader", "PenReader", "limits", "pack_paths"]
+__all__ = ["CffReader", "GlyfReader", "OutlineError", "Packed", "PenReader", "limits", "pack_paths", "sfnt_tables"]
 
 
 class OutlineError(ValueError):

@@ -33,7 +33,7 @@ from .lru import LRUCache
 from .path import CLOSE, LINE, MOVE
 from .raster import fill_packed
 
-__all__ = ["ColorRaster", "paint_glyph", "paint_description", "composite"]
+__all__ = ["ColorRaster", "composite", "paint_description", "paint_glyph"]
 
 #: Subpixel steps per pixel of colour glyph positions (the 16-sample layout grid).
 PHASES = 16

@@ -16,7 +16,7 @@ from typing import NoReturn
 import numpy as np
 from fontTools.pens.basePen import BasePen
 
-__all__ = ["Path", "PathPen", "as_path", "MOVE", "LINE", "QUAD", "CUBIC", "CLOSE"]
+__all__ = ["CLOSE", "CUBIC", "LINE", "MOVE", "QUAD", "Path", "PathPen", "as_path"]
 
 MOVE, LINE, QUAD, CUBIC, CLOSE = 0, 1, 2, 3, 4
 #: Points consumed by each verb.

@@ -33,7 +33,7 @@ from . import check
 from .font import Font, bundled_fallback, emoji_font, resolve_font
 from .text import draw_text, text_bbox, text_length
 
-__all__ = ["Draw", "text", "textbbox", "textlength", "font_of"]
+__all__ = ["Draw", "font_of", "text", "textbbox", "textlength"]
 
 _DEFAULT_SIZE = 10.0  # ImageFont.load_default()'s size
 

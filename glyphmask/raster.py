@@ -14,7 +14,7 @@ from .kernels.fill import fill_nonzero, fill_paths, lane_offsets
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
-__all__ = ["fill_masks", "coverage", "fill", "fill_batch", "fill_packed", "fill_packed_into", "FILL_RULES", "QUALITIES"]
+__all__ = ["FILL_RULES", "QUALITIES", "coverage", "fill", "fill_batch", "fill_masks", "fill_packed", "fill_packed_into"]
 
 FILL_RULES = ("nonzero", "evenodd")
 _MAX_SIDE = config.MAX_CANVAS_SIDE

@@ -22,7 +22,7 @@ import numpy as np
 from .check import choice
 from .config import SAMPLE_COUNTS
 
-__all__ = ["Pattern", "pattern", "sample_positions", "check_samples"]
+__all__ = ["Pattern", "check_samples", "pattern", "sample_positions"]
 
 
 def check_samples(samples) -> int:

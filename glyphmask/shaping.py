@@ -43,22 +43,22 @@ from .kernels._jit import jit
 from .lru import LRUCache
 
 __all__ = [
-    "shape",
-    "ShapedText",
-    "Run",
     "GLYPH_DTYPE",
-    "shaping_cache_info",
-    "clear_shaping_cache",
+    "LimitWarning",
+    "Run",
+    "ShapedText",
+    "check_direction",
+    "check_fallback",
     "check_features",
     "check_font",
-    "check_fallback",
     "check_fonts",
-    "shape_checked",
-    "check_direction",
     "check_language",
     "check_script",
+    "clear_shaping_cache",
+    "shape",
+    "shape_checked",
+    "shaping_cache_info",
     "visual_order",
-    "LimitWarning",
 ]
 
 #: Per glyph: index into ShapedText.fonts, glyph id, cluster (index into the text

@@ -61,17 +61,17 @@ from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
 
 __all__ = [
-    "render_text",
-    "draw_text",
-    "text_coverage",
-    "glyphs_coverage",
-    "anchor_point",
-    "text_bbox",
-    "text_length",
     "ANCHOR_X",
     "ANCHOR_Y",
-    "text_cache_info",
+    "anchor_point",
     "clear_text_caches",
+    "draw_text",
+    "glyphs_coverage",
+    "render_text",
+    "text_bbox",
+    "text_cache_info",
+    "text_coverage",
+    "text_length",
 ]
 
 _TABLES: dict = {}

@@ -24,21 +24,21 @@ import time
 from contextlib import contextmanager
 
 __all__ = [
-    "CompileProgress",
-    "compile_progress",
-    "reports_compiles",
-    "cache_dir",
-    "warmup",
     "STEPS",
+    "CompileProgress",
+    "add_warmup_subcommand",
+    "cache_dir",
+    "compile_progress",
+    "default_jobs",
     "fill_step",
-    "text_step",
+    "is_warm",
+    "reports_compiles",
     "scene_step",
     "service_step",
-    "default_jobs",
-    "is_warm",
+    "text_step",
     "warm_marker",
+    "warmup",
     "warmup_command",
-    "add_warmup_subcommand",
 ]
 
 

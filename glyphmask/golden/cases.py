@@ -11,12 +11,12 @@ from dataclasses import dataclass
 from typing import cast
 
 __all__ = [
-    "GoldenError",
-    "Tolerance",
-    "TOLERANCES",
     "DEFAULT_TOLERANCE",
+    "TOLERANCES",
     "Case",
+    "GoldenError",
     "TextCase",
+    "Tolerance",
     "default_root",
     "discover",
     "load_case",

@@ -7,7 +7,7 @@ import os
 from .compare import check
 from .reference import update
 
-__all__ = ["golden_update_command", "golden_check_command", "add_golden_subcommands"]
+__all__ = ["add_golden_subcommands", "golden_check_command", "golden_update_command"]
 
 
 def golden_update_command(args) -> int:

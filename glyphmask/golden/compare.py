@@ -14,14 +14,14 @@ from .reference import decode_png
 from .report import CheckResult, write_report, write_triptych
 
 __all__ = [
-    "premultiply",
-    "compare",
     "CaseResult",
-    "check_case",
-    "check",
-    "ImageTolerance",
     "ImageComparison",
+    "ImageTolerance",
+    "check",
+    "check_case",
+    "compare",
     "compare_images",
+    "premultiply",
 ]
 
 

@@ -15,13 +15,13 @@ from .cases import Case, GoldenError, _progress, default_root, discover, load_ca
 
 __all__ = [
     "KNOWN_RESVG",
-    "resvg_versions",
-    "render_reference",
-    "reference_fonts",
-    "decode_png",
     "UpdateResult",
     "case_hash",
+    "decode_png",
     "manifest",
+    "reference_fonts",
+    "render_reference",
+    "resvg_versions",
     "update",
 ]
 

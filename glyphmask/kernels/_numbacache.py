@@ -34,7 +34,7 @@ import hashlib
 import os
 import time
 
-__all__ = ["install", "COMPILE_WAIT_S"]
+__all__ = ["COMPILE_WAIT_S", "install"]
 
 #: How long a process waits for another one compiling the same kernel before compiling it itself (s).
 COMPILE_WAIT_S = 300.0

@@ -22,7 +22,7 @@ import numpy as np
 from ._jit import jit
 from .glyf import OPERATOR, REFUSED_OPERATORS, _buffers, _end_glyph, _grow1, _grow2
 
-__all__ = ["cff_outlines", "SEAC"]
+__all__ = ["SEAC", "cff_outlines"]
 
 #: Status of a glyph whose endchar composes an accented glyph (seac): drawn by fontTools instead.
 SEAC = 13

@@ -21,19 +21,19 @@ import numpy as np
 from ._jit import jit, jit_inline
 
 __all__ = [
-    "srgb_encode",
-    "srgb_decode",
-    "srgb_to_linear",
     "decode_table",
-    "over_premul",
     "over_coverage",
-    "over_store",
-    "shade_px",
-    "shade_lut",
     "over_coverage8",
     "over_layer",
+    "over_premul",
     "over_premul_rgba8",
+    "over_store",
     "shade_fill_over",
+    "shade_lut",
+    "shade_px",
+    "srgb_decode",
+    "srgb_encode",
+    "srgb_to_linear",
     "to_straight_rgba8",
 ]
 

@@ -50,14 +50,14 @@ from ..flatten import _walk
 from ._jit import jit
 
 __all__ = [
-    "fill_evenodd",
-    "fill_nonzero",
-    "fill_paths",
-    "lane_offsets",
     "EXACT_RANGE",
     "MAX_SLOPE",
     "TIE_EPS",
     "WIND_LIMIT",
+    "fill_evenodd",
+    "fill_nonzero",
+    "fill_paths",
+    "lane_offsets",
 ]
 
 #: Slopes are clamped to this magnitude so (y - ya) * slope is never 0 * inf.

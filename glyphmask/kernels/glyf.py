@@ -30,13 +30,13 @@ import numpy as np
 from ._jit import jit
 
 __all__ = [
-    "glyf_outlines",
-    "outline_bounds",
-    "status_message",
     "LIMIT_FIELDS",
     "OPERATOR",
     "REFUSED_OPERATORS",
     "STATUS",
+    "glyf_outlines",
+    "outline_bounds",
+    "status_message",
 ]
 
 #: Status codes per glyph (0 = outline read) -> what went wrong.

@@ -9,7 +9,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["palette_scanlines", "pack_scanlines"]
+__all__ = ["pack_scanlines", "palette_scanlines"]
 
 _HASH = 1024  # open-addressing slots: 4x the 256 colours a palette can hold, so probes stay short
 

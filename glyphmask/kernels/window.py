@@ -24,15 +24,15 @@ from .bits import ALL64, popcount64
 from .composite import over_coverage8, shade_px
 
 __all__ = [
+    "COVERAGE",
+    "OVER",
+    "SHADE",
+    "instance_rows",
+    "pack_windows16",
     "popcount64",
+    "window_kernel",
     "window_tables16",
     "window_tables64",
-    "pack_windows16",
-    "instance_rows",
-    "window_kernel",
-    "COVERAGE",
-    "SHADE",
-    "OVER",
 ]
 
 #: Variants of the draw kernel (window_kernel's ``paint``): coverage only; shaded into a fresh RGBA image

@@ -34,18 +34,18 @@ from .stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from .validate import LIMIT, SceneError
 
 __all__ = [
+    "ITEM_TYPES",
     "Item",
-    "Triangle",
-    "Triangles",
-    "Mesh",
     "Line",
     "Lines",
-    "Polyline",
+    "Mesh",
     "PathItem",
+    "Polyline",
     "TextItem",
-    "ITEM_TYPES",
-    "register_item_type",
+    "Triangle",
+    "Triangles",
     "default_fonts",
+    "register_item_type",
 ]
 
 #: Item type name -> class.

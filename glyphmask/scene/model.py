@@ -16,7 +16,7 @@ from . import validate as check
 from .items import ITEM_TYPES, TextItem, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
-__all__ = ["Scene", "load_scene", "item_runs"]
+__all__ = ["Scene", "item_runs", "load_scene"]
 
 
 @dataclass

@@ -21,7 +21,7 @@ from .primitives import SceneBuilder
 from .tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
-__all__ = ["render_scene", "draw_scene", "add_scene_subcommand", "scene_command"]
+__all__ = ["add_scene_subcommand", "draw_scene", "render_scene", "scene_command"]
 
 
 def render_scene(

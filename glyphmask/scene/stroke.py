@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import config
 
-__all__ = ["CAPS", "JOINS", "segment_quads", "stroke_pieces", "hairline"]
+__all__ = ["CAPS", "JOINS", "hairline", "segment_quads", "stroke_pieces"]
 
 CAPS = ("butt", "square", "round")
 JOINS = ("miter", "bevel", "round")

@@ -14,7 +14,7 @@ import numpy as np
 
 from .primitives import snap
 
-__all__ = ["scene_svg", "item_svg", "f32"]
+__all__ = ["f32", "item_svg", "scene_svg"]
 
 
 def f32(v: float) -> str:

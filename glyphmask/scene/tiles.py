@@ -22,7 +22,7 @@ from . import validate as check
 from .primitives import SceneBuilder, mask_band
 from .validate import COMPOSITING, EDGE_MASKS
 
-__all__ = ["Stats", "run", "check_render_options", "polygon_masks", "triangle_masks"]
+__all__ = ["Stats", "check_render_options", "polygon_masks", "run", "triangle_masks"]
 
 
 @cache

@@ -1,6 +1,6 @@
 """glyphmask HTTP service: a thin FastAPI shell over the library (``uvicorn glyphmask.service.app:app``)."""
 
-__all__ = ["create_app", "Settings", "serve_command", "run"]
+__all__ = ["Settings", "create_app", "run", "serve_command"]
 
 
 def __getattr__(name):

@@ -42,7 +42,7 @@ from .engine import MEDIA_TYPES, TEXT_FIELDS, Engine, ServiceError, parse_json, 
 from .metrics import GcPauses, Metrics
 from .settings import Settings
 
-__all__ = ["create_app", "app", "GlyphmaskApp", "RenderPool"]
+__all__ = ["GlyphmaskApp", "RenderPool", "app", "create_app"]
 
 log = logging.getLogger("glyphmask.service")
 

@@ -31,18 +31,18 @@ from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_fea
 from .settings import Settings
 
 __all__ = [
-    "ServiceError",
-    "FontSet",
-    "ServedFont",
-    "Engine",
-    "PreparedText",
     "MEDIA_TYPES",
     "TEXT_FIELDS",
-    "parse_text_query",
-    "parse_text_json",
+    "Engine",
+    "FontSet",
+    "PreparedText",
+    "ServedFont",
+    "ServiceError",
     "parse_json",
-    "text_work",
+    "parse_text_json",
+    "parse_text_query",
     "scene_work",
+    "text_work",
 ]
 
 log = logging.getLogger("glyphmask.service")

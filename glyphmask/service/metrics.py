@@ -34,7 +34,7 @@ from collections import defaultdict
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["Metrics", "GcPauses", "BUCKETS", "METHODS"]
+__all__ = ["BUCKETS", "METHODS", "GcPauses", "Metrics"]
 
 #: HTTP methods counted under their own name; any other token is counted as "other".
 METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "DELETE", "PATCH", "OPTIONS", "TRACE", "CONNECT"})

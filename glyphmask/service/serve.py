@@ -26,7 +26,7 @@ from __future__ import annotations
 import os
 import sys
 
-__all__ = ["run", "serve_command", "add_serve_subcommand", "warm_before_serving", "KEEP_ALIVE_S", "MAX_CONNECTIONS"]
+__all__ = ["KEEP_ALIVE_S", "MAX_CONNECTIONS", "add_serve_subcommand", "run", "serve_command", "warm_before_serving"]
 
 KEEP_ALIVE_S = 5
 MAX_CONNECTIONS = 1000

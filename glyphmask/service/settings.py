@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from glyphmask import check, config
 
-__all__ = ["Settings", "ENV_PREFIX"]
+__all__ = ["ENV_PREFIX", "Settings"]
 
 ENV_PREFIX = "GLYPHMASK_"
 
