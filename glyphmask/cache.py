@@ -28,9 +28,10 @@ import math
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
+from numpy.typing import DTypeLike
 
 from . import check, config
 from .glyphstroke import STROKE_STEPS, stroke_grow, sweep_packed
@@ -38,6 +39,10 @@ from .kernels.strike import find_glyphs, place_glyphs
 from .lru import LRUCache
 from .raster import fill_packed_into
 from .samples import check_samples, pattern
+
+if TYPE_CHECKING:
+    from .font import Font
+    from .outline import Packed
 
 __all__ = [
     "CacheStats",
@@ -110,7 +115,7 @@ class CacheStats(NamedTuple):
     max_bytes: int
 
 
-def glyph_placement(bounds, scale: float) -> tuple[int, int, int, int]:
+def glyph_placement(bounds: Sequence[float], scale: float) -> tuple[int, int, int, int]:
     """(left, top, width, height) of the mask image for font-unit ``bounds`` at ``scale`` px per unit.
 
     The image covers the scaled ink box plus a one-pixel zero border on every
@@ -137,7 +142,7 @@ class _Strike:
 
     __slots__ = ("slot", "meta", "data", "view", "n", "used", "lock", "nbytes")
 
-    def __init__(self, num_glyphs: int, dtype):
+    def __init__(self, num_glyphs: int, dtype: DTypeLike):
         self.slot = np.full(num_glyphs, -1, np.int32)
         self.meta = np.zeros((5, 16), np.int64)
         self._set_data(np.zeros(256, dtype))
@@ -150,7 +155,7 @@ class _Strike:
         view.setflags(write=False)
         self.data, self.view = data, view
 
-    def _count(self, meta, data) -> int:
+    def _count(self, meta: np.ndarray, data: np.ndarray) -> int:
         return int(self.slot.nbytes + meta.nbytes + data.nbytes) + 256
 
     def grown_bytes(self, k: int, px: int) -> int:
@@ -160,7 +165,7 @@ class _Strike:
         data = self.data.itemsize * max(2 * size, self.used + px) if self.used + px > size else self.data.nbytes
         return int(self.slot.nbytes + meta + data) + 256
 
-    def place(self, pk, size: float, units_per_em: int, stroke: int) -> tuple:
+    def place(self, pk: Packed, size: float, units_per_em: int, stroke: int) -> tuple:
         """Placements of ``pk``'s glyphs in the slots after the last one (lock held): (meta, matrices, words).
 
         ``meta`` is this strike's, or a grown copy with room for them, not yet published."""
@@ -176,7 +181,9 @@ class _Strike:
                 check.integer(int(meta[row, n0 : n0 + k].max()), field, 1, config.MAX_CANVAS_SIDE)  # raises
         return meta, mats, int(total)
 
-    def append(self, need, pk, meta, mats, total: int, samples: int, stroke: int) -> None:
+    def append(
+        self, need: np.ndarray, pk: Packed, meta: np.ndarray, mats: np.ndarray, total: int, samples: int, stroke: int
+    ) -> None:
         """Rasterize glyphs ``need`` (distinct, not here; outlines ``pk``, placed by :meth:`place`) into new slots."""
         n0, used = self.n, self.used
         n1 = n0 + need.size
@@ -206,7 +213,7 @@ class _Strike:
         self.nbytes = self._count(meta, data)
 
 
-def _gids(font, gids) -> np.ndarray:
+def _gids(font: Font, gids: Sequence[int] | np.ndarray) -> np.ndarray:
     if isinstance(gids, np.ndarray) and gids.dtype == np.int64 and gids.ndim == 1:
         return gids
     return font._check_gids(gids)  # raises naming a bad id (find_glyphs checks the range of an int64 array)
@@ -253,7 +260,9 @@ class GlyphCache:
         """Glyph rasters held."""
         return sum(s.n for s in self._lru.values())
 
-    def get_many(self, font, gids: Sequence[int], size: float, samples: int = 16, stroke: int = 0) -> list[CachedGlyph]:
+    def get_many(
+        self, font: Font, gids: Sequence[int], size: float, samples: int = 16, stroke: int = 0
+    ) -> list[CachedGlyph]:
         """Rasters for ``gids`` of ``font`` at ``size`` px per em, one CachedGlyph each (see :meth:`lookup`).
 
         ``stroke`` > 0: the glyphs grown by stroke / 64 px (glyphstroke.stroke_units), round joins.
@@ -261,7 +270,9 @@ class GlyphCache:
         r = self.lookup(font, gids, size, samples, stroke)
         return [r.glyph(k) for k in range(r.off.size)]
 
-    def lookup(self, font, gids, size: float, samples: int = 16, stroke: int = 0) -> GlyphRasters:
+    def lookup(
+        self, font: Font, gids: Sequence[int] | np.ndarray, size: float, samples: int = 16, stroke: int = 0
+    ) -> GlyphRasters:
         """Rasters for ``gids`` of ``font`` at ``size`` px per em as arrays; all misses rasterized in one kernel call.
 
         >>> from glyphmask.font import default_font
@@ -302,7 +313,17 @@ class GlyphCache:
         lru.tally(hits, m)
         return GlyphRasters(view, out[0], out[1], out[2], out[3], out[4])
 
-    def _fill(self, key, st: _Strike, font, g, need, size, samples, stroke) -> _Strike:
+    def _fill(
+        self,
+        key: tuple,
+        st: _Strike,
+        font: Font,
+        g: np.ndarray,
+        need: np.ndarray,
+        size: float,
+        samples: int,
+        stroke: int,
+    ) -> _Strike:
         """Rasterize ``need`` into ``st`` (its lock held) and store it again; the strike that holds every glyph of
         ``g``: a new one, for ``key``, when ``st`` would outgrow the bound (it starts over, so the bound holds)."""
         old = st

@@ -21,6 +21,8 @@ from __future__ import annotations
 import colorsys
 import math
 import re
+from collections.abc import Sequence
+from typing import Any
 
 from .check import fail, finite
 
@@ -157,7 +159,7 @@ def _string(value: str, field: str) -> tuple:
     return tuple(float(v) for v in out)
 
 
-def _sequence(value, field: str) -> tuple:
+def _sequence(value: Sequence, field: str) -> tuple:
     kinds = []
     for v in value:
         if finite(v) is None:  # not a number, a bool, inf, NaN or an integer beyond float range
@@ -179,7 +181,7 @@ def _sequence(value, field: str) -> tuple:
     return tuple(out + [1.0] * (4 - len(out)))
 
 
-def parse_color(value, field: str = "color") -> tuple[float, float, float, float]:
+def parse_color(value: Any, field: str = "color") -> tuple[float, float, float, float]:
     """Parse ``value`` into straight-alpha (r, g, b, a), each in 0..1 (the forms: this module's docstring).
 
     >>> parse_color("#f80")

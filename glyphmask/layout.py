@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from .lru import LRUCache
 from .options import _UNSET, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
 from .options import ALIGNS as _ALIGNS
 from .shaping import cache_info, clear_cache, shape_checked
+
+if TYPE_CHECKING:
+    from .font import Font
 
 __all__ = [
     "ELLIPSIS",
@@ -204,7 +207,7 @@ def clear_layout_cache() -> None:
 _BOUNDS = FontTable(lambda font: np.full((font.num_glyphs, 4), np.nan))
 
 
-def glyph_bounds_array(font, gids: np.ndarray) -> np.ndarray:
+def glyph_bounds_array(font: Font, gids: np.ndarray) -> np.ndarray:
     """(n, 4) float64 tight boxes (xmin, ymin, xmax, ymax) in font units of ``gids``, from one table per font.
 
     An empty glyph reads (inf, inf, -inf, -inf), so min/max over a layout skip it.
@@ -254,7 +257,7 @@ def _break_opportunities(t: str) -> np.ndarray:
 
 
 @jit
-def _greedy_breaks(bpos, w_at, rs, w_at_rs, limit):
+def _greedy_breaks(bpos: np.ndarray, w_at: np.ndarray, rs: np.ndarray, w_at_rs: np.ndarray, limit: float) -> np.ndarray:
     """Indices into ``bpos`` (break positions, 0 first) where lines start, wrapping greedily.
 
     A line from bpos[la] grows to the next opportunity while its width without trailing
@@ -301,7 +304,14 @@ def _rstrip_spaces(t: str, a: int, b: int) -> int:
 _LAYOUT_FIELDS = frozenset(TextOptions.fields(LAYOUT))
 
 
-def layout_text(text, font=_UNSET, size=_UNSET, *, options=None, **kw) -> Layout:
+def layout_text(
+    text: str,
+    font: Font | str | None = _UNSET,
+    size: float = _UNSET,
+    *,
+    options: TextOptions | None = None,
+    **kw: Any,
+) -> Layout:
     """Shape and lay out ``text``: explicit newlines, wrapping, alignment, spacing.
 
     - ``font``: a Font, a path or a bundled font name (None: DejaVu Sans); ``fallback``:
@@ -334,7 +344,17 @@ def layout_text(text, font=_UNSET, size=_UNSET, *, options=None, **kw) -> Layout
 keyword_signature(layout_text, (LAYOUT,))
 
 
-def fit_size(text, width, height, font=_UNSET, *, options=None, min_size=1.0, max_size=MAX_SIZE, **kw) -> float:
+def fit_size(
+    text: str,
+    width: float,
+    height: float,
+    font: Font | str | None = _UNSET,
+    *,
+    options: TextOptions | None = None,
+    min_size: float = 1.0,
+    max_size: float = MAX_SIZE,
+    **kw: Any,
+) -> float:
     """The largest size, to 1/64 px within ``min_size``..``max_size``, at which ``text`` laid out with
     layout_text's other options fits ``width`` x ``height`` px: its advance box (Layout.bounds: the widest
     line, the first line's ascender to the last one's descender). ``max_width`` wraps as usual (give the
@@ -406,7 +426,7 @@ def _cut(text: str, lay: Layout, max_lines: int, args: tuple) -> Layout:
     cuts = sorted({int(c) for c in g["cluster"][g["line"] >= ln.index].tolist()} | {ln.end})
     cuts = [c for c in cuts if c >= ln.start] or [ln.end]
 
-    def attempt(c):
+    def attempt(c: int) -> Layout:
         return _layout(text[:c].rstrip(" \t") + ELLIPSIS, *args)
 
     lo, hi, best = 0, len(cuts) - 1, None
@@ -421,7 +441,7 @@ def _cut(text: str, lay: Layout, max_lines: int, args: tuple) -> Layout:
 
 
 @jit
-def _pairwise_sum(a, lo, n):
+def _pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
     """a[lo:lo + n].sum() exactly as numpy adds float64 (pairwise, blocks of 8 up to 128)."""
     if n < 8:
         res = 0.0
@@ -456,7 +476,25 @@ _NONE_U8 = np.zeros(0, np.uint8)  # gaps and stretch when not justified (never r
 
 
 @jit
-def _place(g, vis, coff, rng, align, gap, stretch, ox, max_width, base, size, ls, boxes, scales, out, res, ink):
+def _place(
+    g: np.ndarray,
+    vis: np.ndarray,
+    coff: np.ndarray,
+    rng: np.ndarray,
+    align: int,
+    gap: np.ndarray,
+    stretch: np.ndarray,
+    ox: float,
+    max_width: float,
+    base: np.ndarray,
+    size: float,
+    ls: float,
+    boxes: tuple[np.ndarray, ...],
+    scales: np.ndarray,
+    out: np.ndarray,
+    res: np.ndarray,
+    ink: np.ndarray,
+) -> int:
     """All lines at once: widths, alignment, pen positions, the output rows and the lines' ink boxes.
 
     g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
@@ -544,7 +582,20 @@ def _place(g, vis, coff, rng, align, gap, stretch, ox, max_width, base, size, ls
     return unknown
 
 
-def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats, direction, language, script):
+def _layout(
+    text: str,
+    fonts: tuple[Font, ...],
+    size: float,
+    origin: tuple[float, float] | None,
+    max_width: float | None,
+    align: str,
+    line_height: float,
+    ls: float,
+    feats: Any,
+    direction: str | None,
+    language: str | None,
+    script: str | None,
+) -> Layout:
     primary = fonts[0]
     s = size / primary.units_per_em
     spacing = primary.line_spacing * s * line_height
@@ -660,7 +711,7 @@ def _layout(text, fonts, size, origin, max_width, align, line_height, ls, feats,
     )
 
 
-def _visual(g: np.ndarray, sh, line: str, a: int, g0: int, g1: int) -> np.ndarray:
+def _visual(g: np.ndarray, sh: Any, line: str, a: int, g0: int, g1: int) -> np.ndarray:
     """Indices of glyphs g0..g1 (logical order) of one line in left-to-right drawing order.
 
     ``line`` is the line's text as given (tabs are segment separators), from index ``a`` of the

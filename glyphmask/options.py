@@ -307,7 +307,7 @@ _CANVAS_AT = tuple(i for i, f in enumerate(_FIELDS) if f.metadata["group"] == CA
 _MEMO = LRUCache(
     "text-options", max_entries=config.TEXT_OPTIONS_CACHE_ENTRIES, sizeof=lambda opts: 96 * len(_FIELDS) + 512
 )  # the fields and key tuples; Fonts are shared
-_UNSET = object()  # font / size not passed (so options=... keeps its own)
+_UNSET: Any = object()  # font / size not passed (so options=... keeps its own); Any: any parameter's default
 _ALL_FIELDS = frozenset(TextOptions.fields())
 
 

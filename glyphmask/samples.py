@@ -25,7 +25,7 @@ from .config import SAMPLE_COUNTS
 __all__ = ["Pattern", "check_samples", "pattern", "sample_positions"]
 
 
-def check_samples(samples) -> int:
+def check_samples(samples: object) -> int:
     """Return ``samples`` as an int, or raise ValueError saying what is allowed."""
     return int(choice(samples, "samples", SAMPLE_COUNTS, expected=f"one of {', '.join(map(str, SAMPLE_COUNTS))}"))
 
@@ -68,7 +68,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _masks_where(cond: np.ndarray, dtype) -> np.ndarray:
+def _masks_where(cond: np.ndarray, dtype: type[np.unsignedinteger]) -> np.ndarray:
     """Per row of a boolean (K, N) matrix, the mask of bits b where cond[k, b]."""
     weights = np.left_shift(np.ones(cond.shape[1], dtype=dtype), np.arange(cond.shape[1], dtype=dtype))
     return np.bitwise_or.reduce(np.where(cond, weights, dtype(0)), axis=1).astype(dtype)

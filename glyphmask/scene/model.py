@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,7 +13,7 @@ import numpy as np
 from .. import config
 from ..image import Image
 from . import validate as check
-from .items import ITEM_TYPES, TextItem, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .items import ITEM_TYPES, Item, TextItem, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = ["Scene", "item_runs", "load_scene"]
@@ -38,7 +38,7 @@ class Scene:
     edge_masks: str | None = None
 
     @classmethod
-    def from_json(cls, data, *, fonts: Callable | None = None) -> Scene:
+    def from_json(cls, data: SceneSource, *, fonts: Callable | None = None) -> Scene:
         """A Scene from a dict, JSON text, bytes, or a path to a JSON file.
 
         ``fonts`` resolves text items' font names (name or None -> Font, ValueError for unknown names);
@@ -150,13 +150,17 @@ class Scene:
 
         return scene_svg(self)
 
-    def render(self, **options) -> Image:
+    def render(self, **options: Any) -> Image:
         from .render import render_scene
 
         return render_scene(self, **options)
 
 
-def _load_item(d, where: str, fonts):
+#: What a scene argument may be: a Scene, its JSON form (a dict, JSON text or bytes) or a JSON file's path.
+SceneSource = Scene | dict | str | bytes | os.PathLike
+
+
+def _load_item(d: object, where: str, fonts: Callable | None) -> Item:
     if not isinstance(d, dict):
         check.bad(where, d, "an object with a 'type'")
     kind = d.get("type")
@@ -166,7 +170,7 @@ def _load_item(d, where: str, fonts):
     return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
 
 
-def _load_items(raw: list, fonts) -> list:
+def _load_items(raw: list, fonts: Callable | None) -> list:
     """Items in order; runs of consecutive dicts of a type with ``from_json_many`` are checked in bulk."""
     items: list = []
     k, n = 0, len(raw)
@@ -187,7 +191,7 @@ def _load_items(raw: list, fonts) -> list:
     return items
 
 
-def item_runs(items: list):
+def item_runs(items: list) -> Iterator[tuple[Any, list]]:  # Any: a class with the bulk methods, or None
     """(cls, run) for runs of consecutive items of one class with bulk methods (emit_many, bounds_many);
     (None, [item]) for every other item."""
     k, n = 0, len(items)
@@ -204,6 +208,6 @@ def item_runs(items: list):
         k = end
 
 
-def load_scene(scene, *, fonts: Callable | None = None) -> Scene:
+def load_scene(scene: SceneSource, *, fonts: Callable | None = None) -> Scene:
     """A Scene from a Scene, dict, JSON text or file path (validated); ``fonts`` as for Scene.from_json."""
     return Scene.from_json(scene, fonts=fonts)

@@ -6,26 +6,30 @@ line over render_scene.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import sys
 from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 
 from .. import cancel, config
 from ..image import Canvas, Image, composite_layer
 from . import validate as check
-from .model import item_runs, load_scene
+from .model import SceneSource, item_runs, load_scene
 from .primitives import SceneBuilder
 from .tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["add_scene_subcommand", "draw_scene", "render_scene", "scene_command"]
 
+_Target = TypeVar("_Target")  # draw_scene returns the image it drew into
+
 
 def render_scene(
-    scene,
+    scene: SceneSource,
     *,
     edge_masks: str | None = None,
     compositing: str | None = None,
@@ -52,9 +56,9 @@ def render_scene(
 
 
 def draw_scene(
-    target,
-    scene,
-    xy=(0, 0),
+    target: _Target,
+    scene: SceneSource,
+    xy: tuple[int, int] = (0, 0),
     *,
     edge_masks: str | None = None,
     compositing: str | None = None,
@@ -62,7 +66,7 @@ def draw_scene(
     tile: int | None = None,
     stats: Stats | None = None,
     fonts: Callable | None = None,
-):
+) -> _Target:
     """Draw a scene into an existing image, in place: scene point (0, 0) at pixel ``xy`` (integers) of
     ``target`` (a numpy uint8 RGBA/RGB array, a glyphmask Image or a Pillow RGBA/RGB/L image, as for
     draw_text); returns ``target``.
@@ -88,7 +92,16 @@ def draw_scene(
     return composite_layer(target, canvas.data, int(xy[1]), int(xy[0]), linear=canvas.linear)
 
 
-def _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts) -> Canvas:
+def _render(
+    scene: SceneSource,
+    edge_masks: str | None,
+    compositing: str | None,
+    samples: int | None,
+    tiling: bool,
+    tile: int | None,
+    stats: Stats | None,
+    fonts: Callable | None,
+) -> Canvas:
     """The scene composited into a premultiplied Canvas."""
     sc = load_scene(scene, fonts=fonts)
     check_render_options(edge_masks, samples, compositing)
@@ -111,7 +124,7 @@ def _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts)
     return canvas
 
 
-def add_scene_subcommand(subparsers) -> None:
+def add_scene_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Add ``glyphmask scene SCENE.json -o OUT.png`` to an argparse subparsers object."""
     s = subparsers.add_parser("scene", help="render a JSON scene (triangles, meshes, lines, paths) to PNG")
     s.add_argument("scene", help="scene JSON file, or - to read stdin")
@@ -128,7 +141,7 @@ def add_scene_subcommand(subparsers) -> None:
     s.set_defaults(run=scene_command)
 
 
-def scene_command(args) -> int:
+def scene_command(args: argparse.Namespace) -> int:
     """Run ``glyphmask scene``: args.scene (path or -), args.output; optional edge_masks, compositing, samples,
     svg, stats. Bad input raises ValueError (the CLI prints it and exits 2)."""
     from ..cli import write_output
