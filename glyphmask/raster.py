@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
 
 from . import check, config
 from .flatten import flatten_batch
@@ -21,13 +23,13 @@ _MAX_SIDE = config.MAX_CANVAS_SIDE
 QUALITIES = ("mask16", "mask64", "area")
 
 
-def _check_size(width, height) -> tuple[int, int]:
+def _check_size(width: object, height: object) -> tuple[int, int]:
     if type(width) is int and type(height) is int and 1 <= width <= _MAX_SIDE and 1 <= height <= _MAX_SIDE:
         return width, height
     return check.integer(width, "width", 1, _MAX_SIDE), check.integer(height, "height", 1, _MAX_SIDE)
 
 
-def _check_sizes(sizes) -> tuple[np.ndarray, np.ndarray]:
+def _check_sizes(sizes: Any) -> tuple[np.ndarray, np.ndarray]:
     """(widths, heights) int64 arrays; a bad entry gets _check_size's message."""
     if isinstance(sizes, np.ndarray) and sizes.dtype.kind in "iu" and sizes.ndim == 2 and sizes.shape[1] == 2:
         a = sizes.astype(np.int64)
@@ -76,7 +78,7 @@ def _check_points(points: np.ndarray, point_off: np.ndarray, mats: np.ndarray) -
     )
 
 
-def _check_transforms(transforms, n: int) -> np.ndarray:
+def _check_transforms(transforms: Sequence | np.ndarray | None, n: int) -> np.ndarray:
     """Float64 (n, 6) affine matrices; None means identity for all (or, as an entry, for that path)."""
     if transforms is None:
         return np.tile(np.array(IDENTITY), (n, 1))
@@ -90,7 +92,9 @@ def _check_transforms(transforms, n: int) -> np.ndarray:
     return mats
 
 
-def _check_packed(verbs, verb_off, points, point_off, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _check_packed(
+    verbs: ArrayLike, verb_off: ArrayLike, points: ArrayLike, point_off: ArrayLike, n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Contiguous typed copies (or views) of packed outlines, checked for consistency with each other.
 
     Each path g is verbs[verb_off[g]:verb_off[g + 1]] with its points
@@ -136,7 +140,9 @@ def _check_packed(verbs, verb_off, points, point_off, n: int) -> tuple[np.ndarra
     return verbs, verb_off, points, point_off
 
 
-def _flatten_checked(verbs, verb_off, points, point_off, mats) -> tuple[np.ndarray, np.ndarray]:
+def _flatten_checked(
+    verbs: np.ndarray, verb_off: np.ndarray, points: np.ndarray, point_off: np.ndarray, mats: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     _check_points(points, point_off, mats)
     return flatten_batch(verbs, verb_off, points, point_off, mats)
 
@@ -162,7 +168,7 @@ def _flatten_many(paths: Sequence, transforms: Sequence | None) -> tuple[np.ndar
     return _flatten_checked(verbs, verb_off, points, point_off, _check_transforms(transforms, len(paths)))
 
 
-def _area(segs, seg_off, widths, heights, evenodd: bool) -> list:
+def _area(segs: np.ndarray, seg_off: np.ndarray, widths: np.ndarray, heights: np.ndarray, evenodd: bool) -> list:
     out_off = np.zeros(len(widths) + 1, np.int64)
     out_off[1:] = np.cumsum(widths * heights)
     flat = np.zeros(out_off[-1], np.float32)
@@ -182,18 +188,18 @@ class _Scratch(threading.local):
     #: Bytes of scratch a thread keeps between calls; larger work arrays are dropped after the call.
     KEEP_BYTES = 1 << 20
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.info = np.zeros(3, np.int64)
         self.cols = np.zeros(64, np.int64)
-        self.arrays = {}
+        self.arrays: dict[str, np.ndarray] = {}
         # One path (fill_masks): its offsets, size and matrix, written in place.
         self.verb_off, self.point_off, self.mask_off = (np.zeros(2, np.int64) for _ in range(3))
         self.width, self.height = np.zeros(1, np.int64), np.zeros(1, np.int64)
         self.mat1 = np.zeros((1, 6), np.float64)
-        self.work = None
+        self.work: Any = None  # for_shapes' arrays while self.fits says they serve
         self.fits = (-1, -1, -1, -1)
 
-    def get(self, name, size, dtype, shape_tail=()):
+    def get(self, name: str, size: int, dtype: DTypeLike, shape_tail: tuple = ()) -> np.ndarray:
         a = self.arrays.get(name)
         if a is None or a.shape[0] < size or a.dtype != dtype:
             a = np.zeros((max(size, 2 * (0 if a is None else a.shape[0])), *shape_tail), dtype)
@@ -201,7 +207,7 @@ class _Scratch(threading.local):
                 self.arrays[name] = a
         return a
 
-    def for_shapes(self, hmax: int, wmax: int, pxmax: int, samples: int, evenodd: bool):
+    def for_shapes(self, hmax: int, wmax: int, pxmax: int, samples: int, evenodd: bool) -> tuple:
         """(rmin, rmax, rowcount, delta) for shapes up to hmax rows, wmax columns and pxmax pixels."""
         words = 4 if evenodd else min(4 * pxmax, max(4 * wmax, _DELTA_BYTES // (samples // 8)))
         fh, fw, fs, fe = self.fits
@@ -231,21 +237,21 @@ _TOL, _MAX_SEG, _MAX_COORD = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS
 
 
 def _run(
-    verbs,
-    verb_off,
-    points,
-    point_off,
-    mats,
-    widths,
-    heights,
-    out_off,
-    flat,
+    verbs: np.ndarray,
+    verb_off: np.ndarray,
+    points: np.ndarray,
+    point_off: np.ndarray,
+    mats: np.ndarray,
+    widths: np.ndarray,
+    heights: np.ndarray,
+    out_off: np.ndarray,
+    flat: np.ndarray,
     evenodd: bool,
     samples: int,
     hmax: int,
     wmax: int,
     pxmax: int,
-    transforms,
+    transforms: Sequence | np.ndarray | None,
 ) -> None:
     """The fused kernel over all paths, handling what it hands back (errors, more scratch, the bound)."""
     pat = pattern(samples)
@@ -317,7 +323,16 @@ def _run(
 
 
 def _masks(
-    verbs, verb_off, points, point_off, mats, widths, heights, evenodd: bool, samples: int, transforms=None
+    verbs: np.ndarray,
+    verb_off: np.ndarray,
+    points: np.ndarray,
+    point_off: np.ndarray,
+    mats: np.ndarray,
+    widths: np.ndarray,
+    heights: np.ndarray,
+    evenodd: bool,
+    samples: int,
+    transforms: Sequence | np.ndarray | None = None,
 ) -> list:
     """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
     n = widths.size
@@ -349,7 +364,18 @@ def _masks(
     ]
 
 
-def fill_packed_into(verbs, verb_off, points, point_off, widths, heights, mats, out_off, out, samples: int) -> None:
+def fill_packed_into(
+    verbs: np.ndarray,
+    verb_off: np.ndarray,
+    points: np.ndarray,
+    point_off: np.ndarray,
+    widths: np.ndarray,
+    heights: np.ndarray,
+    mats: np.ndarray,
+    out_off: np.ndarray,
+    out: np.ndarray,
+    samples: int,
+) -> None:
     """fill_packed (non-zero) writing path g's masks into ``out[out_off[g] : out_off[g + 1]]`` (widths[g] *
     heights[g] words, zeros beforehand): one fused kernel call into a caller's storage (the glyph cache's),
     no array per path.
@@ -367,7 +393,9 @@ def fill_packed_into(verbs, verb_off, points, point_off, widths, heights, mats, 
     _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, out, False, samples, hmax, wmax, px, None)
 
 
-def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples: int) -> np.ndarray:
+def _mask(
+    path: Path, width: int, height: int, transform: Sequence[float] | np.ndarray | None, evenodd: bool, samples: int
+) -> np.ndarray:
     """One path's masks: the fused kernel with offsets, size and matrix written into per-thread arrays."""
     sc = _scratch
     mats = sc.mat1
@@ -408,7 +436,15 @@ def _mask(path: Path, width: int, height: int, transform, evenodd: bool, samples
 
 
 def fill_packed(
-    verbs, verb_off, points, point_off, sizes, transforms, *, fill_rule: str = "nonzero", samples: int = 16
+    verbs: ArrayLike,
+    verb_off: ArrayLike,
+    points: ArrayLike,
+    point_off: ArrayLike,
+    sizes: Any,
+    transforms: Sequence | np.ndarray | None,
+    *,
+    fill_rule: str = "nonzero",
+    samples: int = 16,
 ) -> list[np.ndarray]:
     """Sample masks of many packed outlines in one call (the glyph cache's entry; no Path objects).
 
@@ -429,7 +465,8 @@ def fill_packed(
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, n) if transforms is None or len(transforms) == n else None
     if mats is None:
-        check.fail("transforms", transforms, f"one per path ({n})", got=str(len(transforms)))
+        # (transforms is not None here: None always gives mats)
+        check.fail("transforms", transforms, f"one per path ({n})", got=str(len(transforms)))  # type: ignore[arg-type]
     packed = _check_packed(verbs, verb_off, points, point_off, n)
     return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples)
 
@@ -471,7 +508,13 @@ def fill_batch(
 
 
 def fill_masks(
-    path, width: int, height: int, *, fill_rule: str = "nonzero", samples: int = 16, transform=None
+    path: Path | str | Sequence,
+    width: int,
+    height: int,
+    *,
+    fill_rule: str = "nonzero",
+    samples: int = 16,
+    transform: Sequence[float] | np.ndarray | None = None,
 ) -> np.ndarray:
     """Sample masks of ``path`` on a width x height canvas: (height, width) uint16 (16) or uint64 (64).
 
@@ -508,7 +551,13 @@ def coverage(masks: np.ndarray) -> np.ndarray:
 
 
 def fill(
-    path, width: int, height: int, *, fill_rule: str = "nonzero", quality: str = "mask16", transform=None
+    path: Path | str | Sequence,
+    width: int,
+    height: int,
+    *,
+    fill_rule: str = "nonzero",
+    quality: str = "mask16",
+    transform: Sequence[float] | np.ndarray | None = None,
 ) -> np.ndarray:
     """Alpha coverage (height, width) float32 in [0, 1]; quality "mask16", "mask64" or "area" (exact area).
 

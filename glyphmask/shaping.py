@@ -30,14 +30,14 @@ import functools
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from fontTools import unicodedata as ftud
 
 from . import bidi, cancel, check, config
 from .colorglyphs import defer_to_color_font
-from .font import BUNDLED, Font, FontError, bundled_fallback, default_font, resolve_font
+from .font import BUNDLED, Font, FontError, _Bundled, bundled_fallback, default_font, resolve_font
 from .hbarray import ShapingFailed, shape_run
 from .kernels._jit import jit
 from .lru import LRUCache
@@ -123,7 +123,7 @@ _TAG = re.compile(r"[\x20-\x7e]{1,4}\Z")  # \Z, not $: no trailing newline slips
 _LANG = re.compile(r"[A-Za-z]{2,8}(?:[-_][A-Za-z0-9]{1,8})*\Z")
 
 
-def check_features(features) -> tuple:
+def check_features(features: Any) -> tuple:
     """{"liga": False, "tnum": True, "salt": 2} -> sorted tuple of (tag, int); None -> ().
 
     The sorted tuple itself is accepted too (what this returns checks again unchanged)."""
@@ -150,7 +150,7 @@ def check_features(features) -> tuple:
     return tuple(sorted(out))
 
 
-def check_direction(direction) -> str | None:
+def check_direction(direction: object) -> str | None:
     if direction is None:
         return None
     if isinstance(direction, str) and direction.lower() in ("ltr", "rtl"):
@@ -158,7 +158,7 @@ def check_direction(direction) -> str | None:
     check.fail("direction", direction, "None (guess), 'ltr' or 'rtl' (vertical text is not supported)")
 
 
-def check_language(language) -> str | None:
+def check_language(language: object) -> str | None:
     if language is None:
         return None
     if isinstance(language, str) and _LANG.match(language):
@@ -166,7 +166,7 @@ def check_language(language) -> str | None:
     check.fail("language", language, "None (guess) or a BCP 47 tag such as 'ar' or 'en-US'")
 
 
-def check_script(script) -> str | None:
+def check_script(script: object) -> str | None:
     if script is None:
         return None
     if isinstance(script, str) and len(script) == 4 and script.isascii() and script.isalpha():
@@ -174,12 +174,12 @@ def check_script(script) -> str | None:
     check.fail("script", script, "None (guess) or an ISO 15924 code such as 'Arab' or 'Latn'")
 
 
-def check_font(font) -> Font:
+def check_font(font: object) -> Font:
     """A Font from a Font, a path or a font name (see resolve_font); None -> the default font."""
     return default_font() if font is None else resolve_font(font)
 
 
-def check_fallback(fallback) -> tuple:
+def check_fallback(fallback: Any) -> tuple:
     """Fallback fonts as a tuple of Font objects (one font or a sequence of them; BUNDLED, the default:
     the bundled fonts; None or [] -> none)."""
     if fallback is BUNDLED:
@@ -203,7 +203,7 @@ def check_fallback(fallback) -> tuple:
     return tuple(fb)
 
 
-def check_fonts(font, fallback) -> tuple:
+def check_fonts(font: object, fallback: Any) -> tuple:
     """(primary, *fallbacks) as Font objects; None -> the default font."""
     return font_chain(check_font(font), check_fallback(fallback))
 
@@ -393,7 +393,9 @@ def _hb_shape(font: Font, ctx: _Context, start: int, end: int, run: Run, k: int,
 
 
 @jit
-def _glyph_rows(infos, pos, inv, reverse, font, run, g):
+def _glyph_rows(
+    infos: np.ndarray, pos: np.ndarray, inv: float, reverse: bool, font: int, run: int, g: np.ndarray
+) -> int:
     """HarfBuzz rows -> GLYPH_DTYPE (em units); reversed for a right-to-left run, whose glyphs
     HarfBuzz returns in visual order, so that they are stored in logical order (clusters ascending).
     Returns the number of glyph-0 rows (clusters the font lacks)."""
@@ -433,7 +435,9 @@ def _bad_spans(g: np.ndarray, end: int) -> list[tuple[int, int]]:
     return spans
 
 
-def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarray:
+def _resolve(
+    fonts: tuple[Font, ...], k: int, ctx: _Context, start: int, end: int, run: Run, ri: int, missing: set[int]
+) -> np.ndarray:
     """Glyphs for text[start:end], fonts[k:] tried in order for the clusters each lacks."""
     g, bad = _hb_shape(fonts[k], ctx, start, end, run, k, ri)
     if k + 1 < len(fonts) and not ctx.text.isascii():  # emoji to a colour font of the chain (UTS #51)
@@ -463,7 +467,14 @@ def _resolve(fonts, k, ctx: _Context, start, end, run, ri, missing) -> np.ndarra
 
 
 def shape(
-    text: str, font=None, *, fallback=BUNDLED, features=None, direction=None, language=None, script=None
+    text: str,
+    font: Font | str | None = None,
+    *,
+    fallback: Sequence[Font | str] | Font | str | _Bundled | None = BUNDLED,
+    features: Mapping[str, bool | int] | None = None,
+    direction: str | None = None,
+    language: str | None = None,
+    script: str | None = None,
 ) -> ShapedText:
     """Shape one paragraph of ``text`` with ``font`` (and ``fallback`` fonts for what it lacks: by default
     the bundled fonts, see glyphmask.font.bundled_fallback; None or [] for none).
@@ -492,7 +503,9 @@ def shape(
     )
 
 
-def shape_checked(text: str, fonts: tuple, feats: tuple, direction, language, script) -> ShapedText:
+def shape_checked(
+    text: str, fonts: tuple, feats: tuple, direction: str | None, language: str | None, script: str | None
+) -> ShapedText:
     """:func:`shape` for arguments already checked (fonts a tuple of Font, feats from check_features)."""
     key = (text, tuple(f.key for f in fonts), feats, direction, language, script)
     hit = _CACHE.get(key)
@@ -503,7 +516,9 @@ def shape_checked(text: str, fonts: tuple, feats: tuple, direction, language, sc
     return result
 
 
-def _shape_uncached(text, fonts, feats, direction, language, script) -> ShapedText:
+def _shape_uncached(
+    text: str, fonts: tuple, feats: tuple, direction: str | None, language: str | None, script: str | None
+) -> ShapedText:
     if text.isascii() and direction != "rtl":
         # Fast path: ASCII is left-to-right, one run (Latin, or common if no letters).
         base, lv = 0, np.zeros(len(text), np.uint8)
