@@ -7,6 +7,8 @@ import io
 import os
 import struct
 import zlib
+from collections.abc import Sequence
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -14,6 +16,8 @@ from . import config
 from .color import parse_color
 from .kernels.composite import decode_table, over_coverage, over_layer, srgb_to_linear, to_straight_rgba8
 from .kernels.png import pack_scanlines, palette_scanlines
+
+_T = TypeVar("_T")  # composite_layer returns the target it drew into
 
 __all__ = ["Canvas", "Image", "Target", "composite_layer", "encode_png", "srgb_to_linear"]
 
@@ -72,7 +76,7 @@ def encode_png(array: np.ndarray) -> bytes:
     return png
 
 
-def _palette_png(raw, palette, n, W, H) -> bytes:
+def _palette_png(raw: np.ndarray, palette: np.ndarray, n: int, W: int, H: int) -> bytes:
     pal = palette[:n].view(np.uint8).reshape(n, 4)
     # tRNS gives the alpha of the first entries (the rest are opaque): up to the last translucent one.
     translucent = np.flatnonzero(pal[:, 3] != 255)
@@ -113,7 +117,7 @@ class Image:
 
     __slots__ = ("array", "origin")
 
-    def __init__(self, array: np.ndarray, origin=(0.0, 0.0)):
+    def __init__(self, array: np.ndarray, origin: tuple[float, float] = (0.0, 0.0)) -> None:
         array = np.asarray(array)
         if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] != 4:
             raise ValueError(f"array: expected a (height, width, 4) uint8 array, got {array.dtype} {array.shape}")
@@ -136,12 +140,12 @@ class Image:
         :func:`composite_layer`)."""
         composite_layer(self.array, layer, top, left, linear=linear)
 
-    def to_pil(self):
+    def to_pil(self) -> Any:  # a PIL.Image.Image (Pillow loads on first use)
         from PIL import Image as PILImage
 
         return PILImage.fromarray(self.array, "RGBA")
 
-    def encode(self, format: str = "png", **options) -> bytes:
+    def encode(self, format: str = "png", **options: Any) -> bytes:
         """Encode as PNG (see :func:`encode_png`; Pillow's encoder where ``options`` are given) or WebP
         (lossless unless ``quality`` is given)."""
         fmt = check_format(format)
@@ -156,14 +160,14 @@ class Image:
     def to_png(self) -> bytes:
         return self.encode("png")
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike) -> None:
         """Write to ``path``; the format follows the extension (.png or .webp)."""
         data = self.encode(format_for_path(path))  # checked before the file is opened
         with open(path, "wb") as f:
             f.write(data)
 
 
-def check_format(format) -> str:
+def check_format(format: object) -> str:
     """'png' or 'webp' (any case); ValueError naming the field otherwise."""
     fmt = format.lower() if isinstance(format, str) else format
     if fmt not in ("png", "webp"):
@@ -171,7 +175,7 @@ def check_format(format) -> str:
     return fmt
 
 
-def format_for_path(path) -> str:
+def format_for_path(path: str | os.PathLike) -> str:
     """The image format a file name asks for (by its extension; none means PNG), checked."""
     return check_format(os.path.splitext(str(path))[1].lower().lstrip(".") or "png")
 
@@ -188,20 +192,20 @@ class Canvas:
     [128, 128, 128, 255]
     """
 
-    def __init__(self, width: int, height: int, background=None, linear: bool = False):
+    def __init__(self, width: int, height: int, background: Any = None, linear: bool = False) -> None:
         self.linear = bool(linear)
         self.data = np.zeros((height, width, 4), np.float32)
         if background is not None:
             r, g, b, a = self._space(parse_color(background, "background"))
             self.data[:] = (r * a, g * a, b * a, a)
 
-    def _space(self, rgba):
+    def _space(self, rgba: Sequence[float]) -> tuple[float, float, float, float]:
         r, g, b, a = rgba
         if self.linear:
             r, g, b = srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b)
         return r, g, b, a
 
-    def draw_coverage(self, cov: np.ndarray, color, top: int = 0, left: int = 0) -> None:
+    def draw_coverage(self, cov: np.ndarray, color: Any, top: int = 0, left: int = 0) -> None:
         """Composite ``color`` with per-pixel ``cov`` (float32 in 0..1), source-over, at (top, left)."""
         r, g, b, a = self._space(parse_color(color))
         over_coverage(
@@ -232,7 +236,7 @@ class Target:
     (5, 4, 3)
     """
 
-    def __init__(self, target, field: str = "target"):
+    def __init__(self, target: Any, field: str = "target") -> None:
         self.field = field
         self.pil = None
         self.array: np.ndarray | None  # None for a Pillow target (drawn through region/commit)
@@ -268,22 +272,22 @@ class Target:
         self.width, self.height = target.size
         self.channels = {"RGBA": 4, "RGB": 3, "L": 3}[mode]
 
-    def clip(self, x0: int, y0: int, x1: int, y1: int):
+    def clip(self, x0: int, y0: int, x1: int, y1: int) -> tuple[int, int, int, int] | None:
         """The box [x0, x1) x [y0, y1) clipped to the image, or None when nothing of it is inside."""
         x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, self.width), min(y1, self.height)
         return (x0, y0, x1, y1) if x0 < x1 and y0 < y1 else None
 
-    def region(self, box):
+    def region(self, box: tuple[int, int, int, int]) -> tuple[np.ndarray, int, int]:
         """(array, top, left): where box (a clip() result) is drawn, and its offset in that array."""
         x0, y0, x1, y1 = box
         if self.pil is None:
-            return self.array, y0, x0
+            return cast(np.ndarray, self.array), y0, x0  # an array target
         crop = self.pil.crop(box)
         if crop.mode == "L":
             crop = crop.convert("RGB")
         return np.array(crop), 0, 0
 
-    def commit(self, box, array) -> None:
+    def commit(self, box: tuple[int, int, int, int], array: np.ndarray) -> None:
         """Write a Pillow target's drawn box back (arrays were drawn in place)."""
         if self.pil is None:
             return
@@ -293,7 +297,7 @@ class Target:
         self.pil.paste(im.convert(self.pil.mode) if self.pil.mode == "L" else im, box[:2])
 
 
-def composite_layer(target, layer: np.ndarray, top: int = 0, left: int = 0, *, linear: bool = False):
+def composite_layer(target: _T, layer: np.ndarray, top: int = 0, left: int = 0, *, linear: bool = False) -> _T:
     """Source-over of a premultiplied RGBA ``layer`` (h, w, 4), float in 0..1 or uint8, onto ``target`` (a
     Target's kinds: numpy RGBA/RGB, Image, Pillow RGBA/RGB/L) with its top-left at pixel (top, left), in
     place; clipped to the target. ``layer`` is in the blending space: sRGB values, or linear light when

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Sequence
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 from fontTools.pens.basePen import BasePen
+from numpy.typing import ArrayLike
 
 __all__ = ["CLOSE", "CUBIC", "LINE", "MOVE", "QUAD", "Path", "PathPen", "as_path"]
 
@@ -25,7 +26,7 @@ VERB_POINTS = np.array([1, 1, 2, 3, 0], dtype=np.int64)
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
 
-def _check_matrix(matrix) -> tuple[float, ...]:
+def _check_matrix(matrix: Any) -> tuple[float, ...]:
     """An affine matrix (a, b, c, d, e, f), SVG order: x' = a x + c y + e, y' = b x + d y + f."""
     try:
         m = tuple(float(v) for v in matrix)
@@ -36,7 +37,7 @@ def _check_matrix(matrix) -> tuple[float, ...]:
     return m
 
 
-def _verb_array(verbs) -> np.ndarray:
+def _verb_array(verbs: Any) -> np.ndarray:
     """uint8 verb codes, or ValueError naming what was wrong (never a numpy overflow or index error)."""
     if isinstance(verbs, np.ndarray) and verbs.dtype == np.uint8 and verbs.ndim == 1:
         v = np.ascontiguousarray(verbs)
@@ -56,7 +57,7 @@ def _verb_array(verbs) -> np.ndarray:
     return v.astype(np.uint8).reshape(-1)
 
 
-def _point_array(points) -> np.ndarray:
+def _point_array(points: Any) -> np.ndarray:
     """float64 (P, 2) points, or ValueError naming what was wrong."""
     try:
         p = np.asarray(points, dtype=np.float64)
@@ -79,7 +80,7 @@ class Path:
 
     __slots__ = ("verbs", "points")
 
-    def __init__(self, verbs=(), points=()):
+    def __init__(self, verbs: ArrayLike = (), points: ArrayLike = ()) -> None:
         self.verbs = _verb_array(verbs)
         self.points = _point_array(points)
         need = int(VERB_POINTS[self.verbs].sum()) if self.verbs.size else 0
@@ -129,7 +130,7 @@ class Path:
     def __repr__(self) -> str:
         return f"Path({len(self.verbs)} verbs, {len(self.points)} points)"
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return (
             isinstance(other, Path)
             and np.array_equal(self.verbs, other.verbs)
@@ -143,7 +144,7 @@ class Path:
         lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
-    def transformed(self, matrix) -> Path:
+    def transformed(self, matrix: Sequence[float] | np.ndarray) -> Path:
         """This path under the affine ``matrix`` (a, b, c, d, e, f)."""
         a, b, c, d, e, f = _check_matrix(matrix)
         x, y = self.points[:, 0], self.points[:, 1]
@@ -159,7 +160,7 @@ class Path:
         """A fontTools pen that appends to a new path: ``glyph.draw(pen); pen.path``."""
         return PathPen()
 
-    def draw(self, pen) -> None:
+    def draw(self, pen: Any) -> None:  # a fontTools pen (moveTo, lineTo, qCurveTo, curveTo, closePath)
         """Replay this path into any fontTools pen (moveTo, lineTo, qCurveTo, curveTo, closePath, endPath).
 
         A contour ends with closePath where the path has CLOSE, else with endPath (an open contour, still
@@ -213,7 +214,7 @@ class Path:
         return " ".join(out)
 
 
-def as_path(obj) -> Path:
+def as_path(obj: Path | str | Iterable) -> Path:
     """A Path from a Path, an SVG path-data string, or a sequence of polygons."""
     if isinstance(obj, Path):
         return obj
@@ -238,31 +239,31 @@ class PathPen(BasePen):
     [0, 2, 4]
     """
 
-    def __init__(self, glyphSet=None):
+    def __init__(self, glyphSet: Any = None) -> None:
         super().__init__(glyphSet)
         self._verbs: list[int] = []
         self._points: list[tuple[float, float]] = []
 
-    def _moveTo(self, pt):
+    def _moveTo(self, pt: tuple[float, float]) -> None:
         self._verbs.append(MOVE)
         self._points.append(pt)
 
-    def _lineTo(self, pt):
+    def _lineTo(self, pt: tuple[float, float]) -> None:
         self._verbs.append(LINE)
         self._points.append(pt)
 
-    def _qCurveToOne(self, pt1, pt2):
+    def _qCurveToOne(self, pt1: tuple[float, float], pt2: tuple[float, float]) -> None:
         self._verbs.append(QUAD)
         self._points += [pt1, pt2]
 
-    def _curveToOne(self, pt1, pt2, pt3):
+    def _curveToOne(self, pt1: tuple[float, float], pt2: tuple[float, float], pt3: tuple[float, float]) -> None:
         self._verbs.append(CUBIC)
         self._points += [pt1, pt2, pt3]
 
-    def _closePath(self):
+    def _closePath(self) -> None:
         self._verbs.append(CLOSE)
 
-    def _endPath(self):
+    def _endPath(self) -> None:
         # An open contour is still closed when filled; nothing to record.
         pass
 
@@ -281,7 +282,7 @@ _ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "Q": 4, "T": 2, "C": 6, "S": 4, "A": 7,
 class _SvgParser:
     """Recursive-descent reader of SVG path data with positions for error messages."""
 
-    def __init__(self, d):
+    def __init__(self, d: object) -> None:
         if not isinstance(d, str):
             raise ValueError(f"path data: expected a string, got {type(d).__name__}")
         self.d = d
@@ -300,7 +301,7 @@ class _SvgParser:
             tok = snippet.split()[0]
         raise ValueError(f"path data: {what} at position {pos} (near {tok!r})")
 
-    def skip(self):
+    def skip(self) -> None:
         d, i = self.d, self.i
         while i < len(d) and d[i] in _SEPARATORS:
             i += 1
@@ -328,7 +329,7 @@ class _SvgParser:
         self.skip()
         return self.i < len(self.d) and (self.d[self.i].isdigit() or self.d[self.i] in "+-.")
 
-    def emit(self, verb, *pts):
+    def emit(self, verb: int, *pts: tuple[float, float]) -> None:
         self.verbs.append(verb)
         self.pts.extend(pts)
 
@@ -381,7 +382,8 @@ class _SvgParser:
                 if up == "Q":
                     c = (self.number() + ox, self.number() + oy)
                 else:
-                    c = _reflect(last_ctrl, cur) if last_cmd.upper() in "QT" else cur
+                    # (last_ctrl: set by that Q or T)
+                    c = _reflect(last_ctrl, cur) if last_cmd.upper() in "QT" else cur  # type: ignore[arg-type]
                 p = (self.number() + ox, self.number() + oy)
                 self.emit(QUAD, c, p)
                 cur, last_ctrl = p, c
@@ -389,7 +391,8 @@ class _SvgParser:
                 if up == "C":
                     c1 = (self.number() + ox, self.number() + oy)
                 else:
-                    c1 = _reflect(last_ctrl, cur) if last_cmd.upper() in "CS" else cur
+                    # (last_ctrl: set by that C or S)
+                    c1 = _reflect(last_ctrl, cur) if last_cmd.upper() in "CS" else cur  # type: ignore[arg-type]
                 c2 = (self.number() + ox, self.number() + oy)
                 p = (self.number() + ox, self.number() + oy)
                 self.emit(CUBIC, c1, c2, p)
@@ -413,11 +416,13 @@ class _SvgParser:
         return Path(self.verbs, np.array(self.pts, dtype=np.float64).reshape(-1, 2))
 
 
-def _reflect(ctrl, about):
+def _reflect(ctrl: tuple[float, float], about: tuple[float, float]) -> tuple[float, float]:
     return (2 * about[0] - ctrl[0], 2 * about[1] - ctrl[1])
 
 
-def _arc_to_cubics(p0, p1, rx, ry, phi_deg, large, sweep):
+def _arc_to_cubics(
+    p0: tuple[float, float], p1: tuple[float, float], rx: float, ry: float, phi_deg: float, large: bool, sweep: bool
+) -> list[tuple[tuple[float, float], tuple[float, float], tuple[float, float]]]:
     """SVG endpoint arc -> cubic Beziers, each spanning at most 90 degrees (SVG 1.1 F.6).
 
     Computed in units of S = the largest of the half chord and the radii, so no square overflows
@@ -453,7 +458,7 @@ def _arc_to_cubics(p0, p1, rx, ry, phi_deg, large, sweep):
         coef = -coef
     cxp, cyp = coef * rx * y1p / ry, -coef * ry * x1p / rx
 
-    def angle(ux, uy, vx, vy):
+    def angle(ux: float, uy: float, vx: float, vy: float) -> float:
         return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
 
     t1 = angle(1, 0, (x1p - cxp) / rx, (y1p - cyp) / ry)
@@ -470,12 +475,12 @@ def _arc_to_cubics(p0, p1, rx, ry, phi_deg, large, sweep):
     step = dt / n
     k = 4.0 / 3.0 * math.tan(step / 4)
 
-    def point(u):  # p0 + (ellipse point at t1 + u) - (ellipse point at t1)
+    def point(u: float) -> tuple[float, float]:  # p0 + (ellipse point at t1 + u) - (ellipse point at t1)
         h = math.sin(u / 2)
         dc, ds = -2 * math.sin(t1 + u / 2) * h, 2 * math.cos(t1 + u / 2) * h
         return (x0 + S * (rx * cp * dc - ry * sp * ds), y0 + S * (rx * sp * dc + ry * cp * ds))
 
-    def deriv(u):
+    def deriv(u: float) -> tuple[float, float]:
         ct, st = math.cos(t1 + u), math.sin(t1 + u)
         return (S * (-rx * cp * st - ry * sp * ct), S * (-rx * sp * st + ry * cp * ct))
 
