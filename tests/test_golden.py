@@ -71,7 +71,7 @@ def test_every_character_of_a_case_is_in_the_fonts_its_svg_names():
             if isinstance(it, TextItem):
                 assert it.layout().missing == (), (c.id, it.text)
                 svg = scene.to_svg()
-                assert all(f.family in svg for f in (it.font_obj, *it.fallback_objs)), c.id
+                assert all(f.family in svg for f in it.svg_fonts()), c.id  # the named chain, or the fonts used
                 n += 1
     assert n >= 50
 

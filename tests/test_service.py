@@ -410,7 +410,7 @@ BAD_TEXT = [
     ({"text": "a", "width": "1.5"}, "width"),
     ({"text": "a", "padding": -1}, "padding"),
     ({"text": "a", "max_width": 0}, "max_width"),
-    ({"text": "a", "align": "justify"}, "align"),
+    ({"text": "a", "align": "middle"}, "align"),
     ({"text": "a", "line_height": 0}, "line_height"),
     ({"text": "a", "letter_spacing": 1e9}, "letter_spacing"),
     ({"text": "a", "features": "toolongtag=1"}, "features"),
@@ -552,8 +552,12 @@ def test_the_warm_ups_objects_leave_the_collector_and_its_pauses_are_counted(cli
     junk = [[k] for k in range(3 * config.SERVICE_GC_THRESHOLDS[0])]  # containers enough for young collections
     del junk
     assert metric(client, "glyphmask_gc_collections_total", generation="0") > before
-    assert 0 < metric(client, "glyphmask_gc_pause_max_seconds") < 1
+    # Seconds, consistent with each other (no time bound: this process is the test runner, whose own heap
+    # the collector walks too, and performance is the benchmarks' business).
+    longest = metric(client, "glyphmask_gc_pause_max_seconds")
+    total = sum(metric(client, "glyphmask_gc_pause_seconds_total", generation=str(g)) for g in range(3))
     assert metric(client, "glyphmask_gc_pause_seconds_total", generation="0") > 0
+    assert 0 < longest <= total
 
 
 def test_metrics_format(client):

@@ -96,7 +96,7 @@ def test_png_and_save(tmp_path):
         (dict(gamma=0), r"gamma: got 0, expected a number in 0\.1\.\.10"),
         (dict(width=0), r"width: got 0, expected None or an integer in 1\.\.16384"),
         (dict(padding=-1), r"padding: got -1"),
-        (dict(align="justify"), r"align: got 'justify'"),
+        (dict(align="middle"), r"align: got 'middle'"),
     ],
 )
 def test_bad_arguments(kwargs, match):

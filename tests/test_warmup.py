@@ -170,9 +170,10 @@ def test_serve_with_workers_compiles_once_before_them_with_progress(tmp_path):
     assert before.count("glyphmask warmup: ") >= 2, out  # the parallel warm-up: what it runs, what it compiled
     # once per signature (one machine-code file each), by one of its processes (the others wait for it:
     # kernels/_numbacache.py), reported as it ends
-    signatures = sum(p.suffix == ".nbc" for p in dropped)
-    assert signatures >= 1 and len(list(cache.glob("*/layout._place-*.nbc"))) == signatures
-    assert len(re.findall(r"^  \[\w+ \d+\] compiled layout\._place \.\.\. \d+\.\d s$", before, re.M)) == signatures, out
+    # (the suite may have compiled signatures the warm-up does not reach: count what the warm-up wrote)
+    compiled = len(list(cache.glob("*/layout._place-*.nbc")))
+    assert 1 <= compiled <= sum(p.suffix == ".nbc" for p in dropped)
+    assert len(re.findall(r"^  \[\w+ \d+\] compiled layout\._place \.\.\. \d+\.\d s$", before, re.M)) == compiled, out
     assert "compiling" not in after and "compiled" not in after, out  # the workers loaded the kernels
 
 
