@@ -21,6 +21,7 @@ _COLOR = {
     "anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 4}],
     "description": "a CSS colour string or [r, g, b(, a)]",
 }
+_TRIANGLE = {"type": "array", "items": _POINT, "minItems": 3, "maxItems": 3}
 _COLORS = {"type": "array", "items": _COLOR, "description": "one colour per shape (instead of color)"}
 
 
@@ -58,13 +59,13 @@ ITEM_SCHEMAS: dict[str, dict] = {
         "triangle",
         "a filled triangle",
         ["points"],
-        points={"type": "array", "items": _POINT, "minItems": 3, "maxItems": 3},
+        points=_TRIANGLE,
     ),
     "triangles": _item(
         "triangles",
         "many triangles, each its own shape (as triangle items)",
         ["points"],
-        points={"type": "array", "items": {"type": "array", "items": _POINT, "minItems": 3, "maxItems": 3}},
+        points={"type": "array", "items": _TRIANGLE},
         colors=_COLORS,
     ),
     "mesh": _item(
