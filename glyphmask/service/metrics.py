@@ -33,6 +33,7 @@ import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 __all__ = ["BUCKETS", "METHODS", "GcPauses", "Metrics"]
 
@@ -203,22 +204,18 @@ class Metrics:
             "# TYPE glyphmask_http_requests_total counter",
         ]
         with self._lock:
-            requests, hists, counters = (
-                dict(self._requests),
-                {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
-                dict(self.counters),
-            )
+            summed: dict[str, Any] = {
+                "requests": [[*k, n] for k, n in self._requests.items()],
+                "hist": {r: [list(c), t, n] for r, (c, t, n) in self._hist.items()},
+                "counters": dict(self.counters),
+                "values": {},
+            }
+        for p in peers:  # the other workers' counters summed in (each checked by _read: the shapes hold)
+            summed = _merge(summed, p)
+        requests = {tuple(r[:3]): r[3] for r in summed["requests"]}
+        hists, counters = summed["hist"], summed["counters"]
         values = dict(values)
-        for p in peers:  # sum the other workers in (each checked by _read: the shapes below hold)
-            for route, method, status, n in p.get("requests", ()):
-                requests[(route, method, status)] = requests.get((route, method, status), 0) + n
-            for route, (c, t, n) in p.get("hist", {}).items():
-                h = hists.setdefault(route, [[0] * (len(BUCKETS) + 1), 0.0, 0])
-                h[0] = [a + b for a, b in zip(h[0], c)]
-                h[1] += t
-                h[2] += n
-            for name, n in p.get("counters", {}).items():
-                counters[name] = counters.get(name, 0) + n
+        for p in peers:  # and their gauges
             for name, (kind, help_, v) in p.get("values", {}).items():
                 if name == "glyphmask_workers":
                     continue
@@ -294,7 +291,7 @@ def _read(path: Path) -> dict | None:
 
 
 def _merge(a: dict, b: dict) -> dict:
-    """Two snapshots' counters summed (request counts, histograms, counters; values summed where numbers)."""
+    """Two snapshots' counters summed (request counts, histograms, counters); values (gauges) are left out."""
     req = {tuple(r[:3]): r[3] for r in a["requests"]}
     for *k, n in b["requests"]:
         req[tuple(k)] = req.get(tuple(k), 0) + n
