@@ -3,12 +3,12 @@
 A stroked glyph of width w is its fill grown by w px in every direction with
 round joins: the union of the glyph's fill and of its flattened outline's
 segments swept by a disc of radius w. Each segment's sweep is a quad of half
-width w (glyphmask.scene.stroke.segment_quads) plus exact discs at its ends;
+width w (glyphmask.tiler.stroke.segment_quads) plus exact discs at its ends;
 contours are closed, so one disc at each segment's start covers every vertex
 (for a closed polyline this is what stroke_pieces(..., cap="round",
 join="round", closed=True) gives). The union is an OR of sample masks: overlaps cost nothing
 and there are no windings to get wrong. The pieces go through the half-plane
-and disc kernels of the scene tiler (glyphmask.scene.tiles.run, union
+and disc kernels of the scene tiler (glyphmask.tiler.tiles.run, union
 output), all the glyphs of a miss batch stacked on one canvas, one glyph per
 band of rows, so a batch is one kernel pass however many glyphs it holds.
 """
@@ -82,9 +82,9 @@ def sweep_segments(
     [0, 4, 4, 0, 0]
     """
     from .kernels.tiles import KIND_DISC, KIND_POLYGON
-    from .scene.primitives import SceneBuilder
-    from .scene.stroke import segment_quads
-    from .scene.tiles import run
+    from .tiler.primitives import SceneBuilder
+    from .tiler.stroke import segment_quads
+    from .tiler.tiles import run
 
     sizes = np.asarray(sizes, np.int64).reshape(-1, 2)
     seg_off = np.asarray(seg_off, np.int64)

@@ -16,8 +16,8 @@ from glyphmask.path import CLOSE, LINE, MOVE
 from glyphmask.raster import fill_packed
 from glyphmask.samples import pattern
 from glyphmask.scene import triangle_masks
-from glyphmask.scene.primitives import KIND_POLYGON, SceneBuilder
-from glyphmask.scene.tiles import run
+from glyphmask.tiler.primitives import KIND_POLYGON, SceneBuilder
+from glyphmask.tiler.tiles import run
 
 W = H = 12
 SNAP = 256  # config.VERTEX_SNAP_BITS = 8: scene vertices are multiples of 1/256 px

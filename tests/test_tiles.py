@@ -1,7 +1,7 @@
-"""Tile binning (glyphmask/kernels/tiles.py, set up by glyphmask/scene/tiles.py): every primitive lands in every
+"""Tile binning (glyphmask/kernels/tiles.py, set up by glyphmask/tiler/tiles.py): every primitive lands in every
 tile it touches, in drawing order, "full" only where it covers the tile, and tiling never changes the masks.
 
-``bins`` drives the binning kernel's two passes as glyphmask.scene.tiles.run does; the per-primitive truth is
+``bins`` drives the binning kernel's two passes as glyphmask.tiler.tiles.run does; the per-primitive truth is
 the exact per-sample twin of tests/naive.py.
 """
 
@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from glyphmask import config
 from glyphmask.kernels.tiles import STAT_NAMES, bin_prims
 from glyphmask.scene import Stats, polygon_masks
-from glyphmask.scene.primitives import SceneBuilder, snap
+from glyphmask.tiler.primitives import SceneBuilder, snap
 from naive import disc_samples, inside_triangle_samples, masks_from_inside
 
 STAT = {name: k for k, name in enumerate(STAT_NAMES)}

@@ -1,5 +1,5 @@
 """Sample-mask bits shared by the kernels: popcount, the full masks, and the named slots of the tile kernels'
-stats array (an int64 array in STAT_NAMES order; glyphmask.scene.tiles.Stats reads it back by name).
+stats array (an int64 array in STAT_NAMES order; glyphmask.tiler.tiles.Stats reads it back by name).
 
 >>> int(popcount64(np.uint64(0xF0F0))), hex(int(full_mask(16)))
 (8, '0xffff')
@@ -64,7 +64,7 @@ STAT_NAMES = (
     "samples_shaded",
     "table_exact",
 )
-#: Slots of the stats array, by name (see glyphmask.scene.tiles.Stats for what each counts).
+#: Slots of the stats array, by name (see glyphmask.tiler.tiles.Stats for what each counts).
 (
     TILES_TOTAL,
     TILES_VISITED,

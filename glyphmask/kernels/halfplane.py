@@ -454,7 +454,7 @@ def write_pixel(buf, oy0, ox0, canvas, paint, over, i, j, m):
 
 
 class EdgeEval(NamedTuple):
-    """How the rasterizers evaluate sample masks (one per render; see glyphmask.scene.tiles.run)."""
+    """How the rasterizers evaluate sample masks (one per render; see glyphmask.tiler.tiles.run)."""
 
     ox: np.ndarray  #: (N,) float64 sample offsets from the pixel centre, x
     oy: np.ndarray  #: (N,) float64 ... and y

@@ -67,7 +67,7 @@ class Bins(NamedTuple):
 
 
 class Prims(NamedTuple):
-    """A scene's primitives (glyphmask.scene.primitives.SceneBuilder.build) and its shapes' colours."""
+    """A scene's primitives (glyphmask.tiler.primitives.SceneBuilder.build) and its shapes' colours."""
 
     kind: np.ndarray  #: (P,) int64 KIND_*
     shape: np.ndarray  #: (P,) int64: the shape it belongs to

@@ -93,9 +93,9 @@ from .items import (
     register_item_type,
 )
 from .model import Scene, load_scene
-from .primitives import SceneBuilder, snap
+from ..tiler.primitives import SceneBuilder, snap
 from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
-from .tiles import Stats, polygon_masks, triangle_masks
+from ..tiler.tiles import Stats, polygon_masks, triangle_masks
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [

@@ -3,7 +3,7 @@
 Each item is one shape of the scene (drawn in order; the batch items
 "triangles" and "lines" are one shape per primitive). ``from_json`` checks
 every field (SceneError naming it), ``emit`` draws into a
-glyphmask.scene.primitives.SceneBuilder, ``to_json`` writes the JSON form
+glyphmask.tiler.primitives.SceneBuilder, ``to_json`` writes the JSON form
 back, ``svg`` the equivalent SVG (glyphmask.scene.svg), ``cost`` counts the
 primitives it emits (the scene's limit) and ``bounds`` its pixel box (the
 work estimate).
@@ -29,8 +29,8 @@ from .. import config
 from ..kernels.tiles import KIND_DISC, KIND_POLYGON
 from ..path import Path
 from . import validate as check
-from .primitives import SceneBuilder
-from .stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
+from ..tiler.primitives import SceneBuilder
+from ..tiler.stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from .validate import LIMIT, SceneError
 
 __all__ = [

@@ -19,8 +19,8 @@ from .. import cancel, config
 from ..image import Canvas, Image, composite_layer
 from . import validate as check
 from .model import SceneSource, item_runs, load_scene
-from .primitives import SceneBuilder
-from .tiles import Stats, check_render_options, run
+from ..tiler.primitives import SceneBuilder
+from ..tiler.tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["add_scene_subcommand", "draw_scene", "render_scene", "scene_command"]

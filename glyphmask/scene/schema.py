@@ -11,7 +11,7 @@ True
 from __future__ import annotations
 
 from .. import config
-from .stroke import CAPS, JOINS
+from ..tiler.stroke import CAPS, JOINS
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["EXAMPLE", "ITEM_SCHEMAS", "SCENE_SCHEMA"]

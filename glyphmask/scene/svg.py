@@ -12,7 +12,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from .primitives import snap
+from ..tiler.primitives import snap
 
 __all__ = ["f32", "item_svg", "scene_svg"]
 

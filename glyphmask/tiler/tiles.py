@@ -18,9 +18,9 @@ from ..kernels.bits import STAT_NAMES, TILES_TOTAL
 from ..kernels.halfplane import EdgeEval, build_table
 from ..kernels.tiles import Bins, Prims, bin_prims, render_over, render_samples, render_union
 from ..samples import pattern
-from . import validate as check
+from ..scene import validate as check
 from .primitives import SceneBuilder, mask_band
-from .validate import COMPOSITING, EDGE_MASKS
+from ..scene.validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["Stats", "check_render_options", "polygon_masks", "run", "triangle_masks"]
 
