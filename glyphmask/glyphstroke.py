@@ -81,6 +81,8 @@ def sweep_segments(
     >>> (m == 0xFFFF).sum(axis=1).tolist()   # the quad [2, 6] x [1, 3] and the disc around (2, 2)
     [0, 4, 4, 0, 0]
     """
+    # The tiler is the floor below (no cycle); imported here only because its kernel modules cost 25-45 ms
+    # to import, which every text render without a stroke would pay.
     from .kernels.tiles import KIND_DISC, KIND_POLYGON
     from .tiler.primitives import SceneBuilder
     from .tiler.stroke import segment_quads

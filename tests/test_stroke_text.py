@@ -16,8 +16,8 @@ from glyphmask.font import default_font
 from glyphmask.glyphstroke import stroke_grow, stroke_units, sweep_segments
 from glyphmask.layout import layout_text
 from glyphmask.scene import polygon_masks
-from glyphmask.tiler.stroke import stroke_pieces
 from glyphmask.text import glyphs_coverage
+from glyphmask.tiler.stroke import stroke_pieces
 from naive import masks_from_inside, outline_distance, shade, shade_layers, stroked_samples, unpack_masks, window_counts
 
 FONT = default_font()

@@ -78,6 +78,8 @@ are produced per band of rows (config.SCENE_MASK_BAND_BYTES), so memory is the
 canvas plus a band, whatever the number of items.
 """
 
+from ..tiler.primitives import SceneBuilder, snap
+from ..tiler.tiles import Stats
 from .items import (
     ITEM_TYPES,
     Item,
@@ -92,10 +94,9 @@ from .items import (
     default_fonts,
     register_item_type,
 )
+from .masks import polygon_masks, triangle_masks
 from .model import Scene, load_scene
-from ..tiler.primitives import SceneBuilder, snap
 from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
-from ..tiler.tiles import Stats, polygon_masks, triangle_masks
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [

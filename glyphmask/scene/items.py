@@ -28,9 +28,9 @@ import numpy as np
 from .. import config
 from ..kernels.tiles import KIND_DISC, KIND_POLYGON
 from ..path import Path
-from . import validate as check
 from ..tiler.primitives import SceneBuilder
 from ..tiler.stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
+from . import validate as check
 from .validate import LIMIT, SceneError
 
 __all__ = [

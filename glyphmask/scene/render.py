@@ -17,10 +17,10 @@ import numpy as np
 
 from .. import cancel, config
 from ..image import Canvas, Image, composite_layer
+from ..tiler.primitives import SceneBuilder
+from ..tiler.tiles import Stats, run
 from . import validate as check
 from .model import SceneSource, item_runs, load_scene
-from ..tiler.primitives import SceneBuilder
-from ..tiler.tiles import Stats, check_render_options, run
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["add_scene_subcommand", "draw_scene", "render_scene", "scene_command"]
@@ -104,7 +104,7 @@ def _render(
 ) -> Canvas:
     """The scene composited into a premultiplied Canvas."""
     sc = load_scene(scene, fonts=fonts)
-    check_render_options(edge_masks, samples, compositing)
+    check.check_render_options(edge_masks, samples, compositing)
     n = samples or sc.samples
     comp = compositing or sc.compositing
     mode = edge_masks or sc.edge_masks or config.SCENE_EDGE_MASKS

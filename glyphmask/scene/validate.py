@@ -16,6 +16,7 @@ from .. import check as _check
 from .. import config
 from ..check import finite, is_number
 from ..color import parse_color
+from ..tiler.tiles import COMPOSITING, EDGE_MASKS
 
 __all__ = [
     "COMPOSITING",
@@ -25,6 +26,7 @@ __all__ = [
     "bad",
     "boolean",
     "check_keys",
+    "check_render_options",
     "choice",
     "color",
     "colors",
@@ -43,8 +45,6 @@ __all__ = [
     "text",
 ]
 
-EDGE_MASKS = ("table", "exact")
-COMPOSITING = ("source-over", "samples")
 LIMIT = config.SCENE_MAX_COORDINATE
 
 
@@ -267,3 +267,13 @@ def indices(v, where: str, nverts: int) -> np.ndarray:
                 bad(f"{where}[{k}]", t, f"three vertex indices in 0..{nverts - 1}")
         a = np.asarray(v, np.int64).reshape(-1, 3)
     return a.astype(np.int64)
+
+
+def check_render_options(edge_masks, samples=None, compositing=None) -> None:
+    """The tiler's render options (None: not given), each checked against what glyphmask.tiler supports."""
+    if edge_masks is not None:
+        choice(edge_masks, "edge_masks", EDGE_MASKS)
+    if samples is not None and samples not in config.SAMPLE_COUNTS:
+        bad("samples", samples, f"one of {', '.join(map(str, config.SAMPLE_COUNTS))}")
+    if compositing is not None:
+        choice(compositing, "compositing", COMPOSITING)

@@ -1,8 +1,9 @@
 """Binning and shading: a builder's primitives -> tile entries -> masks -> the canvas (or a union of masks).
 
 The kernels are glyphmask.kernels.tiles and glyphmask.kernels.halfplane; this
-module sets them up (edge table, tile lists, scratch) and exposes the mask
-entry points polygon_masks and triangle_masks.
+module sets them up (edge table, tile lists, scratch). Its callers check their
+options (glyphmask.scene.validate.check_render_options): the names below are
+what it supports.
 """
 
 from __future__ import annotations
@@ -18,11 +19,14 @@ from ..kernels.bits import STAT_NAMES, TILES_TOTAL
 from ..kernels.halfplane import EdgeEval, build_table
 from ..kernels.tiles import Bins, Prims, bin_prims, render_over, render_samples, render_union
 from ..samples import pattern
-from ..scene import validate as check
 from .primitives import SceneBuilder, mask_band
-from ..scene.validate import COMPOSITING, EDGE_MASKS
 
-__all__ = ["Stats", "check_render_options", "polygon_masks", "run", "triangle_masks"]
+__all__ = ["COMPOSITING", "EDGE_MASKS", "Stats", "run"]
+
+#: How sample masks are evaluated: a precomputed edge table, or exactly per sample.
+EDGE_MASKS = ("table", "exact")
+#: How shapes reach the canvas: source-over colour per pixel, or the union of sample bits.
+COMPOSITING = ("source-over", "samples")
 
 
 @cache
@@ -154,76 +158,3 @@ def _chunks(tile_start: np.ndarray, ntx: int, T: int, a: dict):
             r1 += 1
         yield r * ntx, r1 * ntx
         r = r1
-
-
-def check_render_options(edge_masks, samples=None, compositing=None):
-    if edge_masks is not None:
-        check.choice(edge_masks, "edge_masks", EDGE_MASKS)
-    if samples is not None and samples not in config.SAMPLE_COUNTS:
-        check.bad("samples", samples, f"one of {', '.join(map(str, config.SAMPLE_COUNTS))}")
-    if compositing is not None:
-        check.choice(compositing, "compositing", COMPOSITING)
-
-
-def polygon_masks(
-    polygons,
-    width: int,
-    height: int,
-    *,
-    discs=None,
-    samples: int = 16,
-    edge_masks: str | None = None,
-    tiling: bool = True,
-    tile: int | None = None,
-    stats: Stats | None = None,
-) -> np.ndarray:
-    """Sample masks (height, width) of the union of convex polygons (and ``discs``, rows cx, cy, r), by
-    half-plane and disc masks.
-
-    Bit b of pixel (i, j) is set when sample b lies inside a polygon (after
-    vertex snapping); a sample on an edge belongs to the side on its right
-    (+x), below a horizontal edge, as in ``fill_masks``. A sample is inside a
-    disc when its distance from the (snapped) centre is below the radius.
-
-    >>> polygon_masks([[(0, 0), (2, 0), (2, 1), (0, 1)]], 3, 1).tolist()
-    [[65535, 65535, 0]]
-    """
-    check_render_options(edge_masks, samples)
-    b = SceneBuilder(
-        check.integer(width, "width", 1, config.SCENE_MAX_SIDE),
-        check.integer(height, "height", 1, config.SCENE_MAX_SIDE),
-        samples,
-    )
-    d = (
-        None
-        if discs is None
-        else np.array([_disc(r, f"discs[{k}]") for k, r in enumerate(discs)], np.float64).reshape(-1, 3)
-    )
-    b.polygons((0.0, 0.0, 0.0, 1.0), [check.points(p, f"polygons[{k}]") for k, p in enumerate(polygons)], d)
-    out = np.zeros((b.height, b.width), np.uint64)
-    run(
-        b,
-        edge_masks=edge_masks or config.SCENE_EDGE_MASKS,
-        tiling=tiling,
-        tile=tile or config.SCENE_TILE,
-        stats=stats,
-        union_out=out,
-    )
-    return out.astype(b.pattern.dtype)
-
-
-def _disc(row, where: str) -> tuple[float, float, float]:
-    """One (cx, cy, r) row of polygon_masks' discs, checked like scene points and widths."""
-    if isinstance(row, (str, bytes)) or not hasattr(row, "__len__") or len(row) != 3:
-        check.bad(where, row, "[cx, cy, r]")
-    cx, cy = check.point(row[:2], where)
-    return cx, cy, check.number(row[2], f"{where}[2]", 0.0, check.LIMIT)
-
-
-def triangle_masks(points, width: int, height: int, **options) -> np.ndarray:
-    """Sample masks (height, width) of one triangle; options as for polygon_masks.
-
-    >>> int(triangle_masks([(0, 0), (1, 0), (0, 1)], 1, 1)[0, 0]).bit_count()  # half the pixel
-    8
-    """
-    return polygon_masks([check.points(points, "points", exact_len=3)], width, height, **options)
