@@ -88,15 +88,14 @@ from .items import (
     Mesh,
     PathItem,
     Polyline,
-    TextItem,
     Triangle,
     Triangles,
-    default_fonts,
     register_item_type,
 )
 from .masks import polygon_masks, triangle_masks
 from .model import Scene, load_scene
 from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
+from .text import TextItem, default_fonts
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = [

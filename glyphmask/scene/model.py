@@ -13,7 +13,8 @@ import numpy as np
 from .. import config
 from ..image import Image
 from . import validate as check
-from .items import ITEM_TYPES, Item, TextItem, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .items import ITEM_TYPES, Item, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .text import TextItem
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
 __all__ = ["Scene", "item_runs", "load_scene"]
