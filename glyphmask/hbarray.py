@@ -69,9 +69,14 @@ _hb = types.SimpleNamespace()
 
 def _bind() -> bool:
     """Bind the hb_* functions from uharfbuzz's extension module; False where it does not export them
-    (another build or version of uharfbuzz), and shaping then goes through uharfbuzz's own API."""
+    (another build or version of uharfbuzz), and shaping then goes through uharfbuzz's own API.
+
+    Through ctypes.PyDLL, whose calls keep the GIL (ctypes.CDLL's release it): uharfbuzz builds its HarfBuzz
+    with HB_NO_MT (plain, non-atomic reference counts and lazy loaders; its Cython calls never release the
+    GIL), so two threads inside it at once corrupt the heap (a shared font's cached shape plan, freed while
+    in use: the test suite's threaded shaping test crashed the process about one run in four)."""
     try:
-        lib = ctypes.CDLL(uharfbuzz._harfbuzz.__file__)
+        lib = ctypes.PyDLL(uharfbuzz._harfbuzz.__file__)
         found = {name: getattr(lib, name) for name, _, _ in _SIGNATURES}
     except (OSError, AttributeError):
         return False

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 import threading
+import time
 import unicodedata
 
 import numpy as np
@@ -169,6 +170,44 @@ def test_threads_shape_identically():
         t.join()
     for k in range(4):
         assert out[k] == [expected[i] for i in range(k, 40, 4)] + expected
+
+
+def test_harfbuzz_is_entered_with_the_gil_held():
+    """uharfbuzz's HarfBuzz is built single-threaded (HB_NO_MT: non-atomic reference counts), so hbarray's
+    ctypes calls keep the GIL: released, two threads shaping one font corrupted the heap (a segfault of the
+    suite, issue 25). Checked as behaviour: with forced thread switches off, another thread that wants the
+    GIL never runs while a thread is inside HarfBuzz (before the fix it ran inside nearly every call)."""
+    from glyphmask import hbarray
+
+    if not hbarray.NATIVE:
+        pytest.skip("uharfbuzz's library exports no hb_* symbols: shaping goes through uharfbuzz itself")
+    text = (BEH_YEH_TEH + " AV fi ") * 400  # a few ms in hb_shape
+    args = (ARABIC, text.encode("utf-32-le"), len(text), 0, len(text), "rtl", None, None, ())
+    hbarray.shape_run(*args)  # the shape plan made once, outside the measurement
+    calls, stamps, done = [], [], threading.Event()
+
+    def shaper():
+        for _ in range(20):
+            t0 = time.perf_counter()
+            hbarray.shape_run(*args)
+            calls.append((t0, time.perf_counter()))
+            time.sleep(0)  # the GIL offered to the other thread between calls
+        done.set()
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(30.0)  # no forced switch: the GIL changes hands only where a thread releases it
+    try:
+        t = threading.Thread(target=shaper)
+        t.start()
+        while not done.is_set():
+            stamps.append(time.perf_counter())
+            time.sleep(0)
+        t.join()
+    finally:
+        sys.setswitchinterval(old)
+    inside = sum(a < s < b for s in stamps for a, b in calls)
+    assert len(calls) == 20 and stamps, (len(calls), len(stamps))
+    assert inside == 0, f"the other thread ran {inside} times (of {len(stamps)}) while HarfBuzz shaped"
 
 
 @pytest.mark.parametrize(
