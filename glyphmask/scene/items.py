@@ -30,6 +30,7 @@ from ..path import Path
 from ..tiler.primitives import SceneBuilder
 from ..tiler.stroke import CAPS, JOINS, hairline, segment_quads, stroke_pieces
 from . import validate as check
+from .svg import item_svg
 from .validate import LIMIT, SceneError
 
 __all__ = [
@@ -90,8 +91,6 @@ class Item:
 
     def svg(self, fmt: Callable[[float], str]) -> str:
         """SVG elements for this item; ``fmt(v)`` formats a coordinate. Built-in types: glyphmask.scene.svg."""
-        from .svg import item_svg
-
         return item_svg(self, fmt)
 
 

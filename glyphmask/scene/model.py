@@ -11,9 +11,9 @@ from typing import Any
 import numpy as np
 
 from .. import config
-from ..image import Image
 from . import validate as check
 from .items import ITEM_TYPES, Item, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .svg import scene_svg
 from .text import TextItem
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
@@ -26,7 +26,8 @@ class Scene:
 
     >>> s = Scene.from_json({"width": 4, "height": 4, "items": [
     ...     {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]], "color": "#000"}]})
-    >>> s.render().array[0, 0].tolist(), s.render().array[3, 3].tolist()
+    >>> from glyphmask.scene import render_scene
+    >>> render_scene(s).array[0, 0].tolist(), render_scene(s).array[3, 3].tolist()
     ([0, 0, 0, 255], [0, 0, 0, 0])
     """
 
@@ -147,14 +148,7 @@ class Scene:
         <path d="M0 0L2 0L0 2Z" fill="#ff0000" fill-opacity="0.5"/>
         </svg>
         """
-        from .svg import scene_svg
-
         return scene_svg(self)
-
-    def render(self, **options: Any) -> Image:
-        from .render import render_scene
-
-        return render_scene(self, **options)
 
 
 #: What a scene argument may be: a Scene, its JSON form (a dict, JSON text or bytes) or a JSON file's path.
