@@ -16,6 +16,9 @@ anything is wrong), ``emit_many`` draws it as one block of primitives.
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import gc
 import math
 import operator
 from collections.abc import Callable
@@ -118,6 +121,30 @@ def _batch_colors(d: dict, where: str, count: int) -> np.ndarray:
     return np.tile(np.array(check.color(d.get("color", "#000"), f"{where}.color")), (count, 1))
 
 
+def _bulk(from_json_many):
+    """Runs a bulk loader with the cyclic garbage collector paused: the 10k small objects a run makes (tuples,
+    field dicts, items; none in a cycle) otherwise trigger collections that walk every live object, the
+    caller's item dicts included; that was 60 % of loading 10k "line" dicts and half of 10k "triangle" ones."""
+
+    @functools.wraps(from_json_many)
+    def load(cls, ds: list, first: int) -> list:
+        with _gc_paused():
+            return from_json_many(cls, ds, first)
+
+    return load
+
+
+@contextlib.contextmanager
+def _gc_paused():
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 class _Run:
     """Arrays shared by the items one bulk load made (consecutive, in order), so drawing them gathers nothing.
 
@@ -185,6 +212,7 @@ class Triangle(Item):
         )
 
     @classmethod
+    @_bulk
     def from_json_many(cls, ds: list, first: int) -> list:
         """Items ``first``, ``first + 1``, ... of the scene, all "triangle" dicts, checked in bulk."""
         n = len(ds)
@@ -376,6 +404,7 @@ class Line(Item):
         )
 
     @classmethod
+    @_bulk
     def from_json_many(cls, ds: list, first: int) -> list:
         """Items ``first``, ``first + 1``, ... of the scene, all "line" dicts, checked in bulk."""
         n = len(ds)
