@@ -84,7 +84,7 @@ def sweep_segments(
     # The tiler is the floor below (no cycle); imported here only because its kernel modules cost 25-45 ms
     # to import, which every text render without a stroke would pay.
     from .kernels.tiles import KIND_DISC, KIND_POLYGON
-    from .tiler.primitives import SceneBuilder
+    from .tiler.primitives import SceneBuilder, snap
     from .tiler.stroke import segment_quads
     from .tiler.tiles import run
 
@@ -110,14 +110,17 @@ def sweep_segments(
         y0 = np.concatenate(([0], np.cumsum(sizes[start:stop, 1])))
         s0, s1 = seg_off[start], seg_off[stop]
         part = np.array(segs[s0:s1], np.float64).reshape(-1, 4)
-        shift = np.repeat(y0[:-1], np.diff(seg_off[start : stop + 1])).astype(np.float64)
-        part[:, 1] += shift
-        part[:, 3] += shift
         canvas = np.zeros((rows, width), np.uint64)
         if len(part) and r > 0.0:
             n = len(part)
-            quads = segment_quads(part[:, :2], part[:, 2:], np.full(n, r))
-            discs = np.column_stack([part[:, :2], np.full(n, r)])
+            # Pieces made and snapped in each glyph's own frame, then moved to its band: a snapped coordinate
+            # plus a whole row count is exact, so a glyph's sweep does not depend on its band (a float y moved
+            # first, then snapped, rounds differently near a snap tie: one sample off now and then).
+            shift = np.repeat(y0[:-1], np.diff(seg_off[start : stop + 1])).astype(np.float64)
+            quads = snap(segment_quads(part[:, :2], part[:, 2:], np.full(n, r)))
+            quads[:, :, 1] += shift[:, None]
+            discs = snap(np.column_stack([part[:, :2], np.full(n, r)]))
+            discs[:, 1] += shift
             b = SceneBuilder(width, rows, samples)
             b.prims(
                 np.concatenate([np.full(n, KIND_POLYGON), np.full(n, KIND_DISC)]),

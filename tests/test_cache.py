@@ -4,7 +4,7 @@ import threading
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from glyphmask.cache import GlyphCache, glyph_placement
@@ -274,6 +274,11 @@ def _font(name):
     samples=st.sampled_from([16, 64]),
     stroke=st.sampled_from([0, 0, 40, 96]),
     budget=st.sampled_from([None, 0, 60_000, 200_000]),
+)
+# Once failed in CI: the 'g' swept 186 rows down the stacked canvas had a disc centre that snapped one
+# 1/256 px step away from where it snaps in its own frame (one sample of element [8, 3] off).
+@example(
+    name="inter", text=list("ic0xjoea yuo&m  jgabvqdoay"), cuts=[25], size=48.0, samples=64, stroke=96, budget=None
 )
 def test_strike_lookups_are_bit_identical_to_the_per_glyph_path(name, text, cuts, size, samples, stroke, budget):
     """Any split of a glyph sequence into look-ups (strikes grown, started over past a small bound, or never
