@@ -37,7 +37,8 @@ from fontTools import unicodedata as ftud
 
 from . import bidi, cancel, check, config
 from .colorglyphs import defer_to_color_font
-from .font import BUNDLED, Font, FontError, _Bundled, bundled_fallback, default_font, resolve_font
+from .font import BUNDLED, Font, FontError, bundled_fallback, default_font, resolve_font
+from .font.library import _Bundled
 from .hbarray import ShapingFailed, shape_run
 from .kernels._jit import jit
 from .lru import LRUCache

@@ -87,7 +87,7 @@ def reference_fonts(case_fonts: Iterable[str] = ()) -> list[str]:
     resvg takes the first font-family it finds and, for a character that font lacks, the first font of its
     database (this list's order) that has it: so a case's own chain comes first, and a character no font of
     the chain has would fall to another bundled font (``tests/test_golden.py`` checks that none does)."""
-    from ..font import _font_files, font_dir
+    from ..font.library import _font_files, font_dir
 
     own = [os.fspath(f) for f in case_fonts]
     rest = [str(p) for p in _font_files(font_dir())]

@@ -1,28 +1,10 @@
-"""Fonts: loading, validation, metrics, variations and glyph outlines in font units.
+"""The Font: one face of a font file at one variation location; metrics, cmap, glyph names and outlines.
 
-A :class:`Font` wraps one face of a TrueType (glyf), OpenType CFF or CFF2 file,
-a TTC collection member, or a WOFF/WOFF2 file, optionally at a point of its
-variation design space. Opening reads the table directory and the few small
-tables every use needs (head, maxp, hhea, OS/2); everything else (cmap, glyph
-names, name strings, outlines) is read on first use, and a corrupt table
-raises FontError there. Outlines are read by glyphmask.outline straight from
-the table bytes into packed arrays, many glyphs per kernel call, once per glyph,
-and kept in font units (y up, untransformed); the sfnt version decides which
-outlines a font has ('OTTO': CFF/CFF2, else glyf), as FreeType and HarfBuzz
-do. Pixel placement is the caller's job: font point (u, v) lands at
-(px + u*s, py - v*s), s = size / units_per_em.
-
->>> f = default_font()
->>> f.family, f.units_per_em
-('DejaVu Sans', 2048)
->>> gid = f.glyph_id("A")
->>> f.advance(gid), f.glyph_path(gid).bounds()[2] > 0
-(1401.0, True)
+See the package docstring (glyphmask.font) for what opening reads and what is read on first use.
 """
 
 from __future__ import annotations
 
-import errno
 import hashlib
 import io
 import math
@@ -31,97 +13,25 @@ import struct
 import threading
 import weakref
 from collections.abc import Mapping
-from functools import lru_cache
 from pathlib import Path as FsPath
 from typing import Any, NamedTuple
 
 import numpy as np
 from fontTools.ttLib import TTFont
 
-from . import config
-from . import outline as _outline
-from .lru import LRUCache
-from .path import Path
+from .. import outline as _outline
+from ..path import Path
+from .names import DebugNames, norm_name
+from .sfnt import REQUIRED, FontError, load_sfnt, read_font_file
+from .variations import Axis, NamedInstance, fvar_axes, fvar_instances
 
-__all__ = [
-    "BUNDLED",
-    "FONT_SUFFIXES",
-    "Axis",
-    "Font",
-    "FontError",
-    "FontIndex",
-    "FontInfo",
-    "FontMetrics",
-    "GlyphPoints",
-    "NamedInstance",
-    "VerticalMetrics",
-    "bundled_fallback",
-    "default_font",
-    "emoji_font",
-    "font_dir",
-    "list_fonts",
-    "norm_name",
-    "resolve_font",
-]
-
-#: File suffixes considered fonts by :func:`list_fonts` and :func:`resolve_font`.
-FONT_SUFFIXES = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2")
-#: The bundled default font (file name in :func:`font_dir`).
-DEFAULT_FONT_FILE = "DejaVuSans.ttf"
-
-# Tables a usable font must have (checked in the table directory when it is opened).
-_REQUIRED = ("head", "maxp", "hhea", "hmtx", "cmap")
-
-# Font files read recently, by (size, mtime, inode, device): reopening one neither reads nor hashes it
-# again (Font.identity is a hash of the bytes), bounded by bytes like every cache.
-_FILES = LRUCache("font files", max_bytes=config.FONT_FILE_CACHE_BYTES, sizeof=lambda v: len(v[0]) + 128)
-
-
-def _read_font_file(path: str) -> tuple[bytes, str]:
-    """(bytes, content hash) of a font file."""
-    try:
-        st = os.stat(path)
-        key = (st.st_size, st.st_mtime_ns, st.st_ino, st.st_dev)
-        hit = _FILES.get(key)
-        if hit is not None:
-            return hit
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
-        raise FileNotFoundError(errno.ENOENT, "font file not found", path) from None
-    v = (data, hashlib.blake2b(data, digest_size=12).hexdigest())
-    if len(data) == st.st_size:
-        _FILES.put(key, v)
-    return v
-
+__all__ = ["Font", "FontMetrics", "GlyphPoints", "VerticalMetrics"]
 
 # Outline readers hold only parsed, immutable table arrays: fonts of the same bytes share one.
 _READERS: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
 
 
 _UNSET = object()
-
-
-class FontError(ValueError):
-    """Bytes that are not a usable font: unknown format, truncated or corrupt tables."""
-
-
-class Axis(NamedTuple):
-    """One variation axis: design-space range and its name (from the name table)."""
-
-    tag: str
-    min: float
-    default: float
-    max: float
-    name: str
-
-
-class NamedInstance(NamedTuple):
-    """A named instance of a variable font: subfamily name and design coordinates."""
-
-    name: str
-    coordinates: dict
-    postscript_name: str | None
 
 
 class VerticalMetrics(NamedTuple):
@@ -164,142 +74,6 @@ class GlyphPoints(NamedTuple):
     end_points: np.ndarray  # (C,) int64: the index of each contour's last point
 
 
-class FontInfo(NamedTuple):
-    """A bundled font as :func:`list_fonts` reports it."""
-
-    name: str  # file stem, as accepted by resolve_font
-    family: str
-    style: str
-    path: str
-    num_glyphs: int
-    axes: tuple  # tuple of Axis; empty for static fonts
-
-
-def norm_name(s: str) -> str:
-    """The one form font names are matched in: case, spaces, hyphens and underscores ignored.
-
-    >>> norm_name("Noto Sans-Arabic_Regular")
-    'notosansarabicregular'
-    """
-    return "".join(ch for ch in s.casefold() if ch not in " -_")
-
-
-_norm_name = norm_name
-
-
-class FontIndex:
-    """The one font look-up by name: faces (objects with ``name``, the file stem, ``family`` and
-    ``style``, as FontInfo) by normalised file stem, then by family preferring the regular style.
-
-    Used by :func:`resolve_font` (the bundled fonts) and the service (the fonts it serves).
-
-    >>> idx = FontIndex(list_fonts())
-    >>> idx.find("dejavu-sans").name, idx.find("NotoSansArabic-Regular").family, idx.find("nope")
-    ('DejaVuSans', 'Noto Sans Arabic', None)
-    """
-
-    def __init__(self, faces):
-        self.faces = list(faces)
-        self.by_stem: dict = {}
-        self.by_family: dict = {}
-        for f in self.faces:
-            self.by_stem.setdefault(norm_name(f.name), f)
-        for f in sorted(self.faces, key=lambda f: norm_name(f.style) not in ("regular", "book")):
-            self.by_family.setdefault(norm_name(f.family), f)
-
-    def find(self, name: str):
-        """The face ``name`` names (a stem beats a family), or None."""
-        key = norm_name(name)
-        return self.by_stem.get(key) or self.by_family.get(key)
-
-
-def _check_sfnt_directory(data: bytes, offset: int, label: str) -> None:
-    """Reject truncated sfnt data: every table record must lie inside the bytes.
-
-    fontTools reads tables lazily and silently returns short reads, so a file cut
-    in half would otherwise load and fail (or draw garbage) much later.
-    """
-    if len(data) < offset + 12:
-        raise FontError(f"{label}: truncated font (table directory cut off at {len(data)} bytes)")
-    num_tables = struct.unpack_from(">H", data, offset + 4)[0]
-    end_dir = offset + 12 + 16 * num_tables
-    if num_tables == 0 or len(data) < end_dir:
-        raise FontError(f"{label}: truncated or empty table directory ({num_tables} tables, {len(data)} bytes)")
-    for k in range(num_tables):
-        tag, _, toff, tlen = struct.unpack_from(">4sLLL", data, offset + 12 + 16 * k)
-        if toff + tlen > len(data):
-            name = tag.decode("latin-1", "replace")
-            raise FontError(
-                f"{label}: truncated font: table {name!r} needs bytes up to {toff + tlen}, file has {len(data)}"
-            )
-
-
-def _fvar_header(b: bytes, label: str):
-    axes_off, _, n_axes, axis_size, n_inst, inst_size = struct.unpack_from(">HHHHHH", b, 4)
-    if axis_size < 20 or inst_size < 4 + 4 * n_axes or axes_off + n_axes * axis_size + n_inst * inst_size > len(b):
-        raise FontError(
-            f"{label}: corrupt fvar table ({n_axes} axes of {axis_size} bytes, {n_inst} instances "
-            f"of {inst_size} bytes at {axes_off}, table of {len(b)} bytes)"
-        )
-    return axes_off, n_axes, axis_size, n_inst, inst_size
-
-
-def _fvar_axes(b: bytes, label: str):
-    """(tag, min, default, max, nameID) per fvar axis (16.16 values as fontTools converts them)."""
-    off, n, size, _, _ = _fvar_header(b, label)
-    for k in range(n):
-        tag, lo, default, hi, _, name_id = struct.unpack_from(">4slllHH", b, off + k * size)
-        yield tag.decode("latin-1"), lo / 65536, default / 65536, hi / 65536, name_id
-
-
-def _fvar_instances(b: bytes, label: str):
-    """(subfamilyNameID, coordinates, postScriptNameID or 0xFFFF) per named instance."""
-    off, n, size, m, isize = _fvar_header(b, label)
-    base = off + n * size
-    for k in range(m):
-        p = base + k * isize
-        sub_id = struct.unpack_from(">H", b, p)[0]
-        coords = [v / 65536 for v in struct.unpack_from(f">{n}l", b, p + 4)]
-        ps_id = struct.unpack_from(">H", b, p + 4 + 4 * n)[0] if isize >= 6 + 4 * n else 0xFFFF
-        yield sub_id, coords, ps_id
-
-
-class _DebugNames:
-    """fontTools' name.getDebugName(nameID) from the raw name table, decoding only the records asked for."""
-
-    def __init__(self, data: bytes, where):
-        self._recs = []
-        if where is None:
-            return
-        off, n = where
-        b = data[off : off + n]
-        if len(b) < 6:
-            return
-        count, strings = struct.unpack_from(">HH", b, 2)
-        count = min(count, (len(b) - 6) // 12)
-        self._b, self._strings = b, strings
-        self._recs = [struct.unpack_from(">HHHHHH", b, 6 + 12 * k) for k in range(count)]
-
-    def get(self, name_id: int) -> str | None:
-        from fontTools.ttLib.tables._n_a_m_e import NameRecord
-
-        some = None
-        for plat, enc, lang, nid, length, off in self._recs:
-            if nid != name_id:
-                continue
-            rec = NameRecord()
-            rec.platformID, rec.platEncID, rec.langID, rec.nameID = plat, enc, lang, nid
-            rec.string = self._b[self._strings + off : self._strings + off + length]
-            try:
-                text = rec.toUnicode()
-            except UnicodeDecodeError:
-                continue
-            some = text
-            if (plat, lang) in ((1, 0), (3, 0x409)):
-                return text
-        return some
-
-
 class Font:
     """One font face, at one variation location, with cached outlines and advances.
 
@@ -315,6 +89,7 @@ class Font:
     Glyph outlines and advances are cached per Font; all methods are thread-safe.
 
     >>> import os
+    >>> from glyphmask.font import font_dir
     >>> inter = Font(os.path.join(font_dir(), "InterVariable.ttf"), variations={"wght": 700})
     >>> [a.tag for a in inter.axes], inter.location
     (['wght'], (('wght', 0.60003662109375),))
@@ -323,7 +98,7 @@ class Font:
     >>> Font(b"not a font at all")
     Traceback (most recent call last):
     ...
-    glyphmask.font.FontError: <bytes>: not a font file (unknown signature b'not ')
+    glyphmask.font.sfnt.FontError: <bytes>: not a font file (unknown signature b'not ')
     """
 
     def __init__(self, source, *, index: int = 0, variations=None):
@@ -336,7 +111,7 @@ class Font:
             p = os.fspath(source)
             if not isinstance(p, str):
                 p = os.fsdecode(p)
-            data, digest = _read_font_file(p)
+            data, digest = read_font_file(p)
             self.path = os.path.abspath(p)
             label = p
         else:
@@ -352,7 +127,7 @@ class Font:
         self._hb: Any = None  # the uharfbuzz Font (uharfbuzz loads lazily), set by _set_location
         self._identity = (digest, index)
         self._index = index
-        self._sfnt, self._dir_offset = self._load(data, index, label)
+        self._sfnt, self._dir_offset = load_sfnt(data, index, label)
         try:
             self._read_metadata()
         except FontError:
@@ -362,51 +137,6 @@ class Font:
         self._set_location(variations)
 
     # -- loading and validation -------------------------------------------
-
-    @staticmethod
-    def _load(data: bytes, index: int, label: str):
-        """Check the container and table directory; return (plain sfnt bytes, directory offset)."""
-        sig = data[:4]
-        if len(data) < 12:
-            raise FontError(f"{label}: not a font, or truncated: only {len(data)} bytes")
-        if sig in (b"ttcf",):
-            if len(data) < 16:
-                raise FontError(f"{label}: truncated font collection header")
-            n = struct.unpack_from(">L", data, 8)[0]
-            if index >= n:
-                raise ValueError(f"index: got {index}, expected 0..{n - 1} (faces in this collection)")
-            if len(data) < 12 + 4 * n:
-                raise FontError(f"{label}: truncated font collection header")
-            off = struct.unpack_from(">L", data, 12 + 4 * index)[0]
-            _check_sfnt_directory(data, off, label)
-            return data, off
-        if sig in (b"\x00\x01\x00\x00", b"OTTO", b"true"):
-            if index != 0:
-                raise ValueError(f"index: got {index}, expected 0 (not a font collection)")
-            _check_sfnt_directory(data, 0, label)
-            return data, 0
-        if sig in (b"wOFF", b"wOF2"):
-            if index != 0:
-                raise ValueError(f"index: got {index}, expected 0 (not a font collection)")
-            if sig == b"wOF2":
-                try:
-                    import brotli  # noqa: F401  (fontTools needs it for WOFF2)
-                except ImportError:
-                    raise FontError(f"{label}: WOFF2 needs the 'brotli' package (pip install brotli)") from None
-            try:
-                # HarfBuzz and the outline reader read sfnt only: re-serialise the decompressed tables.
-                buf = io.BytesIO()
-                raw = TTFont(io.BytesIO(data), lazy=True)
-                raw.flavor = None
-                raw.save(buf, reorderTables=False)
-            except (MemoryError, RecursionError):
-                raise FontError(f"{label}: corrupt font (parsing exhausted memory or recursion)") from None
-            except Exception as e:
-                raise FontError(f"{label}: corrupt or unsupported font ({type(e).__name__}: {e})"[:400]) from None
-            sfnt = buf.getvalue()
-            _check_sfnt_directory(sfnt, 0, label)
-            return sfnt, 0
-        raise FontError(f"{label}: not a font file (unknown signature {sig!r})")
 
     def _table(self, tag: str, size: int) -> bytes:
         """Raw bytes of a table that must hold at least ``size`` bytes."""
@@ -418,7 +148,7 @@ class Font:
     def _read_metadata(self) -> None:
         label = self._label
         self._tables = _outline.sfnt_tables(self._sfnt, self._dir_offset)
-        for tag in _REQUIRED:
+        for tag in REQUIRED:
             if tag not in self._tables:
                 raise FontError(f"{label}: not a usable font: required table {tag!r} is missing")
         version = self._sfnt[self._dir_offset : self._dir_offset + 4]
@@ -472,10 +202,10 @@ class Font:
         axes: list[Axis] = []
         instances: list[NamedInstance] = []
         if "fvar" in self._tables:
-            names = _DebugNames(self._sfnt, self._tables.get("name"))
-            for tag, lo, default, hi, name_id in _fvar_axes(self._table("fvar", 16), label):
+            names = DebugNames(self._sfnt, self._tables.get("name"))
+            for tag, lo, default, hi, name_id in fvar_axes(self._table("fvar", 16), label):
                 axes.append(Axis(tag, lo, default, hi, names.get(name_id) or tag))
-            for sub_id, coords, ps_id in _fvar_instances(self._table("fvar", 16), label):
+            for sub_id, coords, ps_id in fvar_instances(self._table("fvar", 16), label):
                 ps = names.get(ps_id) if ps_id != 0xFFFF else None
                 instances.append(
                     NamedInstance(
@@ -625,14 +355,14 @@ class Font:
         if variations is None or (isinstance(variations, Mapping) and not variations):
             user = {}
         elif isinstance(variations, str):
-            want = _norm_name(variations)
+            want = norm_name(variations)
             match = [
                 i
                 for i in self.named_instances
-                if _norm_name(i.name) == want or (i.postscript_name and _norm_name(i.postscript_name) == want)
+                if norm_name(i.name) == want or (i.postscript_name and norm_name(i.postscript_name) == want)
             ]
             if not match:
-                if not self.axes and want == _norm_name(self._default_style):
+                if not self.axes and want == norm_name(self._default_style):
                     user = {}
                 else:
                     names = ", ".join(repr(i.name) for i in self.named_instances) or "none (not a variable font)"
@@ -860,6 +590,7 @@ class Font:
 
         Glyphs not read yet are read in one kernel call; a corrupt or oversized glyph raises FontError.
 
+        >>> from glyphmask.font import default_font
         >>> f = default_font()
         >>> pk = f.glyph_outlines([f.glyph_id("A"), f.glyph_id(" ")])
         >>> pk.verb_off.tolist(), pk.bounds[1].tolist()
@@ -930,170 +661,3 @@ class _ReadOnly(Mapping):
 
     def __len__(self):
         return len(self._d)
-
-
-# -- bundled fonts -------------------------------------------------------------
-
-
-def font_dir() -> FsPath:
-    """Folder of the bundled fonts.
-
-    ``GLYPHMASK_FONTS`` (environment) wins; else ``glyphmask/fonts`` inside the
-    package (the same folder in a checkout, an editable install and a wheel).
-
-    >>> (font_dir() / "DejaVuSans.ttf").is_file()
-    True
-    """
-    return _font_dir_for(os.environ.get("GLYPHMASK_FONTS") or "")
-
-
-@lru_cache(maxsize=8)
-def _font_dir_for(env: str) -> FsPath:
-    # Cached: default_font() is on every layout call's path, and stat calls are slow.
-    if env:
-        return FsPath(env)
-    return FsPath(__file__).resolve().parent / "fonts"
-
-
-@lru_cache(maxsize=1)
-def _default_font_cached(directory: str) -> Font:
-    return Font(os.path.join(directory, DEFAULT_FONT_FILE))
-
-
-def default_font() -> Font:
-    """The bundled DejaVu Sans (loaded once per font directory).
-
-    >>> default_font() is default_font()
-    True
-    """
-    return _default_font_cached(str(font_dir()))
-
-
-#: The bundled colour emoji font (Noto Color Emoji, COLR v1): the documented emoji fallback.
-EMOJI_FONT = "NotoColorEmoji.woff2"
-
-
-def emoji_font() -> Font:
-    """The bundled Noto Color Emoji (COLR v1), for ``fallback=[emoji_font()]``; loaded once per font directory.
-
-    >>> emoji_font().family, emoji_font() is emoji_font()
-    ('Noto Color Emoji', True)
-    """
-    p = font_dir() / EMOJI_FONT
-    return _open_cached(str(p), p.stat().st_mtime)  # the object resolve_font and bundled_fallback hand out
-
-
-class _Bundled:
-    """The default ``fallback``: the bundled fonts (see bundled_fallback)."""
-
-    def __repr__(self) -> str:
-        return "BUNDLED"
-
-
-#: ``fallback=BUNDLED`` (the default of every text call): the bundled fonts, as the service falls back.
-BUNDLED = _Bundled()
-
-
-def bundled_fallback() -> tuple:
-    """The default fallback chain: the bundled colour emoji font first (as the service orders its own:
-    emoji presentation goes to it, UTS #51), then the other bundled fonts by file name. Fonts that fail
-    to open are left out; loaded once per font directory (the emoji font's file is decompressed then).
-
-    >>> [f.family for f in bundled_fallback()][:3]
-    ['Noto Color Emoji', 'Cantarell', 'DejaVu Sans']
-    """
-    return _bundled_chain(str(font_dir()))
-
-
-@lru_cache(maxsize=4)
-def _bundled_chain(directory: str) -> tuple:
-    files = sorted(_font_files(FsPath(directory)), key=lambda p: (p.name != EMOJI_FONT, p.name))
-    out = []
-    for p in files:
-        try:
-            out.append(_open_cached(str(p), p.stat().st_mtime))
-        except (FontError, ValueError, OSError):
-            continue
-    return tuple(out)
-
-
-def _font_files(directory: FsPath) -> list[FsPath]:
-    if not directory.is_dir():
-        return []
-    return sorted(p for p in directory.iterdir() if p.suffix.lower() in FONT_SUFFIXES and p.is_file())
-
-
-@lru_cache(maxsize=64)
-def _info(path: str, mtime: float) -> FontInfo:
-    f = Font(path)
-    return FontInfo(FsPath(path).stem, f.family, f._default_style, path, f.num_glyphs, f.axes)
-
-
-def list_fonts() -> list[FontInfo]:
-    """The fonts in :func:`font_dir`, sorted by file name (unreadable files are skipped).
-
-    >>> sorted(i.name for i in list_fonts())[0]
-    'Cantarell-Regular'
-    """
-    out = []
-    for p in _font_files(font_dir()):
-        try:
-            out.append(_info(str(p), p.stat().st_mtime))
-        except (FontError, ValueError, OSError):
-            continue
-    return out
-
-
-@lru_cache(maxsize=4)
-def _bundled_index(infos: tuple) -> FontIndex:
-    return FontIndex(infos)
-
-
-@lru_cache(maxsize=64)
-def _open_cached(path: str, mtime: float) -> Font:
-    return Font(path)
-
-
-def resolve_font(name_or_path) -> Font:
-    """A Font from a Font, a path, a bundled file stem or a bundled family name.
-
-    Names match case-insensitively, ignoring spaces, hyphens and underscores
-    ("dejavu sans", "DejaVuSans", "Noto Sans Arabic"); a stem beats a family.
-    A string with a path separator or a font suffix is taken as a path (a bare
-    file name not found in the working directory is looked up in font_dir()). Fonts
-    opened here are cached per path, so repeated look-ups share parsed glyphs.
-
-    >>> resolve_font("dejavu sans").family
-    'DejaVu Sans'
-    """
-    if isinstance(name_or_path, Font):
-        return name_or_path
-    if name_or_path is None:
-        return default_font()
-    if isinstance(name_or_path, (bytes, bytearray, memoryview)):
-        return Font(name_or_path)
-    if not isinstance(name_or_path, (str, os.PathLike)):
-        raise ValueError(f"font: got {type(name_or_path).__name__}, expected a Font, a path or a bundled font name")
-    s = os.fspath(name_or_path)
-    looks_like_path = (
-        isinstance(name_or_path, os.PathLike) or os.sep in s or "/" in s or s.lower().endswith(FONT_SUFFIXES)
-    )
-    if looks_like_path and not os.path.isfile(s) and os.path.basename(s) == s:
-        bundled = font_dir() / s  # a bare file name: try the bundled fonts too
-        if bundled.is_file():
-            s = str(bundled)
-    if looks_like_path or os.path.isfile(s):
-        if not os.path.isfile(s):
-            raise FileNotFoundError(errno.ENOENT, "font file not found", s)
-        p = os.path.abspath(s)
-        return _open_cached(p, os.stat(p).st_mtime)
-    want = norm_name(s)
-    for fp in _font_files(font_dir()):  # a stem is found among file names before any font is opened
-        if norm_name(fp.stem) == want:
-            return _open_cached(str(fp), fp.stat().st_mtime)
-    infos = list_fonts()
-    face = _bundled_index(tuple(infos)).find(s)
-    if face is not None:
-        return _open_cached(face.path, os.stat(face.path).st_mtime)
-    names = ", ".join(i.name for i in infos) or f"none found in {font_dir()}"
-    raise ValueError(f"font: {s!r} is neither a font file nor a bundled font; bundled: {names}")

@@ -1,0 +1,79 @@
+"""Font names: the one form names are matched in, the one look-up of faces by name, name table strings."""
+
+from __future__ import annotations
+
+import struct
+
+__all__ = ["DebugNames", "FontIndex", "norm_name"]
+
+
+def norm_name(s: str) -> str:
+    """The one form font names are matched in: case, spaces, hyphens and underscores ignored.
+
+    >>> norm_name("Noto Sans-Arabic_Regular")
+    'notosansarabicregular'
+    """
+    return "".join(ch for ch in s.casefold() if ch not in " -_")
+
+
+class FontIndex:
+    """The one font look-up by name: faces (objects with ``name``, the file stem, ``family`` and
+    ``style``, as FontInfo) by normalised file stem, then by family preferring the regular style.
+
+    Used by :func:`resolve_font` (the bundled fonts) and the service (the fonts it serves).
+
+    >>> from glyphmask.font import list_fonts
+    >>> idx = FontIndex(list_fonts())
+    >>> idx.find("dejavu-sans").name, idx.find("NotoSansArabic-Regular").family, idx.find("nope")
+    ('DejaVuSans', 'Noto Sans Arabic', None)
+    """
+
+    def __init__(self, faces):
+        self.faces = list(faces)
+        self.by_stem: dict = {}
+        self.by_family: dict = {}
+        for f in self.faces:
+            self.by_stem.setdefault(norm_name(f.name), f)
+        for f in sorted(self.faces, key=lambda f: norm_name(f.style) not in ("regular", "book")):
+            self.by_family.setdefault(norm_name(f.family), f)
+
+    def find(self, name: str):
+        """The face ``name`` names (a stem beats a family), or None."""
+        key = norm_name(name)
+        return self.by_stem.get(key) or self.by_family.get(key)
+
+
+class DebugNames:
+    """fontTools' name.getDebugName(nameID) from the raw name table, decoding only the records asked for."""
+
+    def __init__(self, data: bytes, where):
+        self._recs = []
+        if where is None:
+            return
+        off, n = where
+        b = data[off : off + n]
+        if len(b) < 6:
+            return
+        count, strings = struct.unpack_from(">HH", b, 2)
+        count = min(count, (len(b) - 6) // 12)
+        self._b, self._strings = b, strings
+        self._recs = [struct.unpack_from(">HHHHHH", b, 6 + 12 * k) for k in range(count)]
+
+    def get(self, name_id: int) -> str | None:
+        from fontTools.ttLib.tables._n_a_m_e import NameRecord
+
+        some = None
+        for plat, enc, lang, nid, length, off in self._recs:
+            if nid != name_id:
+                continue
+            rec = NameRecord()
+            rec.platformID, rec.platEncID, rec.langID, rec.nameID = plat, enc, lang, nid
+            rec.string = self._b[self._strings + off : self._strings + off + length]
+            try:
+                text = rec.toUnicode()
+            except UnicodeDecodeError:
+                continue
+            some = text
+            if (plat, lang) in ((1, 0), (3, 0x409)):
+                return text
+        return some
