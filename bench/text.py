@@ -965,7 +965,8 @@ COLOR_KW = dict(size=32, width=480, height=48, origin=(4, 38), background="#ffff
 def color_entries(font):
     """Section 6: (entries, meta). Colour glyphs come from the fallback font, so the primary, its digits
     (the cold calls' counters) and the canvas are the same for every entry."""
-    from glyphmask import colorglyphs, paint
+    from glyphmask.colorfont import glyphs as colorglyphs
+    from glyphmask.colorfont import paint
 
     emoji = glyphmask.emoji_font()
     cbdt = glyphmask.Font(str(HERE.parent / "tests" / "data" / "cbdt.ttf"))  # a source checkout's test font

@@ -189,7 +189,7 @@ MAX_SUBR_DEPTH = 10
 #: costs neither a read nor a hash (a share of CACHE_MEMORY_BYTES).
 FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 
-# -- colour glyphs (glyphmask.colorglyphs, glyphmask.paint) --
+# -- colour glyphs (glyphmask.colorfont) --
 #: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.
 COLOR_MAX_PAINTS = 4096
 #: Colour stops of one COLR v1 ColorLine (the format allows 65,535; Noto Color Emoji's longest has a handful).
@@ -206,6 +206,6 @@ COLOR_MAX_RASTER_PIXELS = 1024 * 1024
 COLOR_MAX_WORK = 64 * 1024 * 1024
 #: Parsed colour glyphs (paint trees, PNG bytes) and painted colour rasters (premultiplied RGBA8).
 COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
-#: colorglyphs.classify's answers (a bool per glyph and the undrawable glyphs of each recent layout).
+#: colorfont.classify's answers (a bool per glyph and the undrawable glyphs of each recent layout).
 COLOR_CLASSIFY_CACHE_BYTES = CACHE_MEMORY_BYTES // 128
 COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16

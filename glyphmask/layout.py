@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from . import bidi, cancel, check, config
-from .colorglyphs import classify, ink_box
+from .colorfont.glyphs import classify, ink_box
 from .fonttables import FontTable
 from .kernels._jit import jit
 from .lru import LRUCache
@@ -175,7 +175,7 @@ class Layout:
 
     @property
     def undrawable(self) -> tuple:
-        """The glyphs glyphmask cannot draw in colour (colorglyphs.Undrawable: index, font, gid, cluster,
+        """The glyphs glyphmask cannot draw in colour (colorfont.Undrawable: index, font, gid, cluster,
         reason, and whether its monochrome outline is drawn instead); empty when every glyph draws."""
         return classify(self)[1]
 
@@ -211,7 +211,7 @@ def glyph_bounds_array(font: Font, gids: np.ndarray) -> np.ndarray:
     """(n, 4) float64 tight boxes (xmin, ymin, xmax, ymax) in font units of ``gids``, from one table per font.
 
     An empty glyph reads (inf, inf, -inf, -inf), so min/max over a layout skip it.
-    Boxes are colorglyphs.ink_box (Font.glyph_bounds, grown by a colour glyph's box), fetched once per glyph id.
+    Boxes are colorfont.ink_box (Font.glyph_bounds, grown by a colour glyph's box), fetched once per glyph id.
     """
     table = _BOUNDS(font)
     b = table[gids]

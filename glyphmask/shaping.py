@@ -36,7 +36,7 @@ import numpy as np
 from fontTools import unicodedata as ftud
 
 from . import bidi, cancel, check, config
-from .colorglyphs import defer_to_color_font
+from .colorfont.glyphs import defer_to_color_font
 from .font import BUNDLED, Font, FontError, bundled_fallback, default_font, resolve_font
 from .font.library import _Bundled
 from .hbarray import ShapingFailed, shape_run

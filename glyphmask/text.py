@@ -25,7 +25,8 @@ import numpy as np
 
 from . import cancel, check, config
 from .cache import GlyphCache, GlyphRasters, default_cache
-from .colorglyphs import classify
+from .colorfont.glyphs import classify
+from .colorfont.paint import PHASES, paint_glyph
 from .fonttables import FontTable
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units, sweep_packed
 from .image import Image, Target, srgb_to_linear
@@ -55,7 +56,6 @@ from .options import (
     options_for,
 )
 from .options import COVERAGE as COVERAGE_FIELDS
-from .paint import PHASES, paint_glyph
 from .raster import fill_packed
 from .samples import check_samples, pattern
 from .shaping import cache_info, clear_cache
@@ -468,7 +468,7 @@ def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
 def _prepare_layout(lay, samples, cache, stroke, dx, dy, W, H, colour=None) -> _Prepared:
     """The draw of a layout's glyphs (stroked by ``stroke``/64 px) shifted by (dx, dy) onto a W x H canvas,
     through the shared atlas of (cache, size, samples, stroke); it prepares itself again when that atlas is
-    evicted. ``colour``: the glyphs painted apart (colorglyphs.classify's mask; None: none), listed in the
+    evicted. ``colour``: the glyphs painted apart (colorfont.classify's mask; None: none), listed in the
     draw's ``color`` with their pens on the canvas."""
     cache = default_cache() if cache is None else cache
 

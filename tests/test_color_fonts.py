@@ -100,7 +100,7 @@ def _agree(ours: np.ndarray, ref: np.ndarray, what: str) -> None:
 
 
 def _colour_gids(font):
-    from glyphmask.colorglyphs import ColorGlyphError, color_glyph, color_table
+    from glyphmask.colorfont import ColorGlyphError, color_glyph, color_table
 
     out = []
     for g in np.flatnonzero(color_table(font)).tolist():
@@ -115,7 +115,7 @@ def _colour_gids(font):
 @pytest.mark.parametrize("size, phase", [(40.0, (0.0, 0.0)), (37.5, (0.25, 0.5))])
 @pytest.mark.parametrize("name", ["colr0", "colr1"])
 def test_colr_glyphs_match_blackrenderer(name, size, phase):
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import paint_glyph
 
     path = DATA / f"{name}.ttf"
     font = Font(path)
@@ -130,8 +130,8 @@ def test_colr_glyphs_match_blackrenderer(name, size, phase):
 
 
 def test_noto_color_emoji_matches_blackrenderer(tmp_path):
+    from glyphmask.colorfont import paint_glyph
     from glyphmask.font import emoji_font
-    from glyphmask.paint import paint_glyph
 
     font = emoji_font()
     sfnt = tmp_path / "noto.ttf"  # HarfBuzz (blackrenderer's outlines) reads sfnt, not WOFF2
@@ -147,7 +147,7 @@ def test_noto_color_emoji_matches_blackrenderer(tmp_path):
 
 
 def _svg_gradient(node, s, left, top):
-    """An SVG paint server for a colorglyphs linear/radial node (font units, y up) on the raster grid."""
+    """An SVG paint server for a colorfont linear/radial node (font units, y up) on the raster grid."""
 
     def px(p):
         return f"{p[0] * s - left:.6f}", f"{-p[1] * s - top:.6f}"
@@ -181,8 +181,7 @@ def test_gradients_match_resvg(colr1, char):
 
     from PIL import Image as PILImage
 
-    from glyphmask.colorglyphs import color_glyph
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import color_glyph, paint_glyph
 
     g = colr1.glyph_id(char)
     node = color_glyph(colr1, g, 1).paint[2]  # ("glyph", square, gradient)
@@ -208,7 +207,7 @@ def test_gradients_match_resvg(colr1, char):
 def test_gradient_interpolates_premultiplied(colr1):
     """The spec interpolates colour stops premultiplied: between opaque yellow and half-transparent blue the
     midpoint is (0.5, 0.4, 0.25, 0.75) premultiplied, not the straight average (0.375, 0.3, 0.375, 0.75)."""
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import paint_glyph
 
     size = 40.0  # the square spans x 4..36 px; the gradient p0 = 300, p3 = 700 units: 12..28 px
     r = paint_glyph(colr1, colr1.glyph_id("b"), size, palette=0)
@@ -227,7 +226,7 @@ def test_gradient_interpolates_premultiplied(colr1):
 
 def test_cbdt_and_sbix_draw_alike(sbix):
     """The same PNG in a CBDT strike and an sbix strike (tools/gen_color_fonts.py) paints the same raster."""
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import paint_glyph
 
     cbdt = Font(DATA / "cbdt.ttf")
     for ch in "😀🍎":
@@ -246,8 +245,7 @@ def test_bitmap_scaling_keeps_area_and_position(size):
 
     from PIL import Image as PILImage
 
-    from glyphmask.colorglyphs import color_glyph
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import color_glyph, paint_glyph
 
     cbdt = Font(DATA / "cbdt.ttf")
     g = cbdt.glyph_id("😀")
@@ -305,8 +303,9 @@ def test_linear_blending_and_coverage(colr0):
 
 
 def test_work_bounds_name_the_glyph(colr1, monkeypatch):
-    from glyphmask import colorglyphs, config
-    from glyphmask.colorglyphs import ColorGlyphError
+    from glyphmask import config
+    from glyphmask.colorfont import ColorGlyphError
+    from glyphmask.colorfont import glyphs as colorglyphs
     from glyphmask.font import FontError
 
     monkeypatch.setattr(config, "COLOR_MAX_PAINTS", 4)
@@ -325,8 +324,8 @@ def test_work_bounds_name_the_glyph(colr1, monkeypatch):
 
 
 def test_caches_are_bounded_by_bytes(colr1):
-    from glyphmask.colorglyphs import _GLYPHS
-    from glyphmask.paint import _RASTERS, paint_glyph
+    from glyphmask.colorfont.glyphs import _GLYPHS
+    from glyphmask.colorfont.paint import _RASTERS, paint_glyph
 
     for g in _colour_gids(colr1):
         paint_glyph(colr1, g, 30.0)
@@ -339,8 +338,7 @@ def test_caches_are_bounded_by_bytes(colr1):
 
 
 def test_composite_modes():
-    from glyphmask.colorglyphs import COMPOSITE_MODES
-    from glyphmask.paint import composite
+    from glyphmask.colorfont import COMPOSITE_MODES, composite
 
     rng = np.random.default_rng(5)
     a = rng.uniform(0, 1, (64, 1))
@@ -410,7 +408,7 @@ def test_corrupt_colour_tables_draw_outlines_and_say_so(tmp_path):
     listed as undrawable with the reason, and drawn from its outline; the API functions raise FontError."""
     from fontTools.ttLib import TTFont
 
-    from glyphmask.colorglyphs import color_glyph
+    from glyphmask.colorfont import color_glyph
     from glyphmask.font import FontError
 
     tt = TTFont(DATA / "colr0.ttf")

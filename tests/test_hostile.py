@@ -108,8 +108,8 @@ def test_draw_text_of_emoji_into_a_small_target_is_painted_only_inside_it():
 
 def test_clipped_colour_glyph_matches_the_whole_one_where_it_reaches_the_canvas():
     """A window of a colour glyph's raster is that part of the whole raster (COLR and bitmap)."""
+    from glyphmask.colorfont import paint_glyph
     from glyphmask.font import emoji_font
-    from glyphmask.paint import paint_glyph
 
     f = emoji_font()
     g = f.glyph_id("😀")
@@ -195,7 +195,7 @@ def test_colorline_over_the_stop_bound_is_refused_naming_the_glyph_and_the_bound
 
 
 def test_shared_colorline_is_read_once_and_counted_per_reference():
-    from glyphmask.colorglyphs import color_glyph
+    from glyphmask.colorfont import color_glyph
 
     f = Font(hf.colorline_font(8, 1000))
     cg = color_glyph(f, f.glyph_id("A"))
@@ -248,7 +248,7 @@ def test_cbdt_png_of_a_million_by_one_is_refused_before_padding():
 
 def test_bitmap_far_larger_than_its_size_is_reduced_first():
     """A 1024x1024 strike at ppem 1024 drawn at 4 px: reduced by an integer factor before the Lanczos step."""
-    from glyphmask.paint import paint_glyph
+    from glyphmask.colorfont import paint_glyph
 
     f = Font(hf.sbix_font(1024, hf.png(1024, 1024)))
     r = paint_glyph(f, f.glyph_id("A"), 4.0)
@@ -266,7 +266,7 @@ def test_bitmap_strike_of_ppem_0_is_a_font_error_and_the_glyph_is_drawn_from_its
     assert "ppem 0" in u.reason and u.outline and u.gid == f.glyph_id("A")
     img = render_text("A", f, 40, color="#000", background="#fff").array
     assert (img[..., 0] < 50).sum() > 500  # the square outline, in the text colour
-    from glyphmask.colorglyphs import ColorGlyphError, color_glyph
+    from glyphmask.colorfont import ColorGlyphError, color_glyph
 
     with pytest.raises(ColorGlyphError, match="ppem 0"):
         color_glyph(f, f.glyph_id("A"), size=40)
@@ -293,7 +293,7 @@ def test_classify_cache_holds_no_layout_and_is_bounded_by_bytes():
     res = _bounded(
         """
         import random
-        from glyphmask.colorglyphs import _CLASSIFIED
+        from glyphmask.colorfont.glyphs import _CLASSIFIED
         rng = random.Random(1)
         words = ["".join(rng.choice("abcdefghijklmnopqrstuvwxyz") for _ in range(rng.randint(2, 9))) for _ in range(500)]
         def text(k):
@@ -320,7 +320,7 @@ def test_classify_cache_lets_a_layout_go_and_counts_in_the_service_budget():
     import weakref
 
     from glyphmask import lru
-    from glyphmask.colorglyphs import _CLASSIFIED, classify
+    from glyphmask.colorfont.glyphs import _CLASSIFIED, classify
     from glyphmask.font import emoji_font
 
     lay = layout_text("a\U0001f600b", size=20, fallback=(emoji_font(),))

@@ -4,7 +4,7 @@
 
 The source is emoji/emoji-data.txt of Debian's `unicode-data` package (bookworm: Emoji 15.0, the version
 of the UCD files tools/gen_bidi_data.py reads). Characters with Emoji_Presentation=Yes are drawn as emoji
-by default (UTS #51); glyphmask.colorglyphs uses the ranges to send such clusters (and any with U+FE0F)
+by default (UTS #51); glyphmask.colorfont uses the ranges to send such clusters (and any with U+FE0F)
 to a colour font of the fallback chain when the font before it has only a monochrome glyph.
 """
 

@@ -256,7 +256,7 @@ def over_layer(target, layer, top, left, linear, dec, scale):
 def over_premul_rgba8(out, src, top, left, linear):
     """Premultiplied RGBA8 ``src`` source-over straight RGBA8 ``out`` at (top, left), in place, clipped.
 
-    The colour glyphs' draw (glyphmask.paint rasters onto render_text's image).
+    The colour glyphs' draw (glyphmask.colorfont.paint rasters onto render_text's image).
     Both hold sRGB values; with ``linear`` the blend is done in linear light (the
     source's colour un-premultiplied, decoded and premultiplied again).
     """

@@ -1,4 +1,4 @@
-"""Painting colour glyphs: a colorglyphs description -> a premultiplied RGBA8 raster at a subpixel offset.
+"""Painting colour glyphs: a paint description (colorfont.tables) -> a premultiplied RGBA8 raster at a subpixel offset.
 
 COLR: every shape (each PaintGlyph's outline under its transform, each clip box)
 is a coverage mask from glyphmask's own fill (raster.fill_packed, all of one
@@ -27,11 +27,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import cancel, config
-from .colorglyphs import ColorGlyph, _glyph_label, _mul, bitmap_scale, color_glyph, decode_png, raster_box
-from .lru import LRUCache
-from .path import CLOSE, LINE, MOVE
-from .raster import fill_packed
+from .. import cancel, config
+from ..lru import LRUCache
+from ..path import CLOSE, LINE, MOVE
+from ..raster import fill_packed
+from .bitmaps import bitmap_scale, decode_png
+from .colrv1 import _mul
+from .glyphs import color_glyph, raster_box
+from .tables import ColorGlyph, _glyph_label
 
 __all__ = ["ColorRaster", "composite", "paint_description", "paint_glyph"]
 
@@ -150,7 +153,7 @@ def _cut(r: ColorRaster | None, win) -> ColorRaster | None:
 
 
 def paint_description(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, fg, samples=16, window=None):
-    """Paint ``cg`` (from colorglyphs.color_glyph) at phase (fx, fy), only its pixels inside ``window``
+    """Paint ``cg`` (from color_glyph) at phase (fx, fy), only its pixels inside ``window``
     ((x0, y0, x1, y1) px from the integer pen; None: all of it); see :func:`paint_glyph`."""
     if raster_box(font, gid, cg, size) is None:
         return None
@@ -477,7 +480,7 @@ def _to_rgba8(acc: np.ndarray) -> np.ndarray:
 
 def _paint_bitmap(font, gid, cg: ColorGlyph, size: float, fx: float, fy: float, ext) -> ColorRaster:
     """The bitmap resampled onto the output pixels ``ext`` (left, top, right, bottom from the integer pen):
-    only the source pixels the Lanczos kernel reads for them are padded and resampled (colorglyphs.bitmap_scale
+    only the source pixels the Lanczos kernel reads for them are padded and resampled (bitmaps.bitmap_scale
     bounds the padding; raster_box bounded the result)."""
     from PIL import Image
 
