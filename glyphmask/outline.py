@@ -494,8 +494,9 @@ class CffReader:
             raise OutlineError(f"FDSelect: font dict {int(fd.max())} of {nfd}")
         return np.ascontiguousarray(fd, np.int64)
 
-    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
-        verbs, verb_off, points, point_off, status = cff_outlines(
+    def _outlines(self, gids: np.ndarray):
+        """The reader kernel on this font's tables: (verbs, verb_off, points, point_off, status)."""
+        return cff_outlines(
             self.cff,
             self.cs_off,
             self.gs_off,
@@ -510,6 +511,9 @@ class CffReader:
             gids,
             limits(),
         )
+
+    def read(self, gids: np.ndarray, coords: np.ndarray, names, fallback=None) -> Packed:
+        verbs, verb_off, points, point_off, status = self._outlines(gids)
         seac = np.flatnonzero(status == SEAC)
         if seac.size and fallback is not None:  # endchar's accent composition: fontTools draws it (deprecated)
             self._check_seac_components(names)
@@ -539,21 +543,7 @@ class CffReader:
 
             std = set(StandardEncoding) - {".notdef"}
             cand = np.array([g for g in range(self.cs_off.size - 1) if names(g) in std], np.int64)
-            status = cff_outlines(
-                self.cff,
-                self.cs_off,
-                self.gs_off,
-                self.ls_off,
-                self.ls_base,
-                self.ls_count,
-                self.fd_of,
-                self.fd_vsindex,
-                self.scalars,
-                self.nregions,
-                self.cff2,
-                cand,
-                limits(),
-            )[4]
+            status = self._outlines(cand)[4]
             i = np.flatnonzero(status)  # a component that is itself seac is refused too (no nesting)
             bad = self._seac_bad = (
                 ""
