@@ -172,3 +172,176 @@ def corrupt_glyf_font(family: str = "GM Hostile glyf") -> bytes:
         if tag == b"glyf":
             data[off + n // 2 : off + n] = b"\xff" * (n - n // 2)
     return bytes(data)
+
+
+# -- random colour tables for tests/test_color_fuzz.py ------------------------------------------------------
+
+FUZZ_CHARS = "ABCDEF"
+
+
+def _fuzz_colorline(rng, entries: int) -> dict:
+    n = rng.choice((1, 2, 2, 3, 5, rng.randint(0, 40)))  # 0: a gradient without stops
+    return {
+        "Extend": rng.choice(("pad", "repeat", "reflect")),
+        "ColorStop": [
+            {
+                "StopOffset": rng.uniform(-2, 1.99) if rng.random() < 0.2 else rng.random(),
+                "PaletteIndex": _fuzz_palette_index(rng, entries),
+                "Alpha": rng.random(),
+            }
+            for _ in range(n)
+        ],
+    }
+
+
+def _fuzz_palette_index(rng, entries: int) -> int:
+    r = rng.random()
+    if r < 0.1:
+        return 0xFFFF  # the text colour
+    if r < 0.15:
+        return rng.randint(entries, 0xFFFE)  # outside the palette
+    return rng.randrange(max(1, entries))
+
+
+def _fuzz_coord(rng) -> int:
+    return rng.randint(-32768, 32767) if rng.random() < 0.15 else rng.randint(-300, 1300)
+
+
+def _fuzz_paint(rng, glyphs: list, colour: list, entries: int, depth: int) -> dict:
+    """A random COLR v1 paint (fontTools colorLib's dict form): gradients, glyphs, layers, transforms,
+    composites and PaintColrGlyph references to any colour glyph (itself included: cycles)."""
+
+    def child():
+        return _fuzz_paint(rng, glyphs, colour, entries, depth + 1)
+
+    leaves = ("solid", "linear", "radial", "sweep", "colrglyph")
+    kinds = leaves if depth >= rng.choice((2, 4, 6)) else leaves + ("glyph",) * 4 + (
+        "layers", "layers", "transform", "translate", "scale", "rotate", "skew", "composite", "deep"
+    )  # fmt: skip
+    k = rng.choice(kinds)
+    a = rng.random
+    if k == "solid":
+        return {"Format": F.PaintSolid, "PaletteIndex": _fuzz_palette_index(rng, entries), "Alpha": a()}
+    if k == "linear":
+        p = {f"{c}{i}": _fuzz_coord(rng) for i in range(3) for c in "xy"}
+        return {"Format": F.PaintLinearGradient, "ColorLine": _fuzz_colorline(rng, entries), **p}
+    if k == "radial":
+        p = {f"{c}{i}": _fuzz_coord(rng) for i in range(2) for c in "xy"}
+        r = {f"r{i}": rng.choice((0, rng.randint(0, 2000), rng.randint(0, 65535))) for i in range(2)}
+        return {"Format": F.PaintRadialGradient, "ColorLine": _fuzz_colorline(rng, entries), **p, **r}
+    if k == "sweep":
+        return {
+            "Format": F.PaintSweepGradient,
+            "ColorLine": _fuzz_colorline(rng, entries),
+            "centerX": _fuzz_coord(rng),
+            "centerY": _fuzz_coord(rng),
+            "startAngle": rng.uniform(-180, 359),
+            "endAngle": rng.uniform(-180, 359),
+        }
+    if k == "colrglyph":
+        return {"Format": F.PaintColrGlyph, "Glyph": rng.choice(colour)}
+    if k == "glyph":
+        return {"Format": F.PaintGlyph, "Glyph": rng.choice(glyphs), "Paint": child()}
+    if k == "layers":
+        return {"Format": F.PaintColrLayers, "Layers": [child() for _ in range(rng.choice((1, 2, 3, 8, 40)))]}
+    if k == "transform":
+        m = [rng.uniform(-2, 2) if rng.random() < 0.8 else rng.uniform(-32768, 32767) for _ in range(4)]
+        return {"Format": F.PaintTransform, "Paint": child(), "Transform": (*m, _fuzz_coord(rng), _fuzz_coord(rng))}
+    if k == "translate":
+        return {"Format": F.PaintTranslate, "Paint": child(), "dx": _fuzz_coord(rng), "dy": _fuzz_coord(rng)}
+    if k == "scale":
+        return {
+            "Format": F.PaintScale,
+            "Paint": child(),
+            "scaleX": rng.uniform(-2, 1.99),
+            "scaleY": rng.uniform(-2, 1.99),
+        }
+    if k == "rotate":
+        c = {"centerX": _fuzz_coord(rng), "centerY": _fuzz_coord(rng)}
+        return {"Format": F.PaintRotateAroundCenter, "Paint": child(), "angle": rng.uniform(-180, 359), **c}
+    if k == "skew":  # 90 degrees included: an infinite tangent
+        x, y = (rng.choice((90.0, -90.0, rng.uniform(-180, 359))) for _ in range(2))
+        return {"Format": F.PaintSkew, "Paint": child(), "xSkewAngle": x, "ySkewAngle": y}
+    if k == "composite":
+        return {
+            "Format": F.PaintComposite,
+            "CompositeMode": rng.randrange(28),
+            "SourcePaint": child(),
+            "BackdropPaint": child(),
+        }
+    p = child()  # "deep": a chain of translations around it, past COLOR_MAX_DEPTH at times
+    for _ in range(rng.randint(10, 40)):
+        p = {"Format": F.PaintTranslate, "Paint": p, "dx": 1, "dy": 0}
+    return p
+
+
+def _corrupt_table(data: bytes, tag: bytes, rng, flips: int) -> bytes:
+    """``data`` with ``flips`` random bytes of table ``tag`` replaced."""
+    out = bytearray(data)
+    for k in range(struct.unpack(">H", out[4:6])[0]):
+        t, _, off, n = struct.unpack(">4sIII", out[12 + 16 * k : 28 + 16 * k])
+        if t == tag and n:
+            for _ in range(flips):
+                out[off + rng.randrange(n)] = rng.randrange(256)
+    return bytes(out)
+
+
+def fuzz_colr_font(rng, family: str = "GM Fuzz COLR") -> bytes:
+    """A font whose glyphs for FUZZ_CHARS are random COLR v1 paint graphs (see _fuzz_paint), random ClipBoxes,
+    a random CPAL (or none); at times a few bytes of its COLR table overwritten."""
+    names = {f"c{i}": c for i, c in enumerate(FUZZ_CHARS)}
+    fb = builder(names, family)
+    colour = list(names)
+    glyphs = [".notdef", "space", "sq", *colour]
+    entries = rng.choice((0, 1, 2, 4, 6))
+    paints = {n: _fuzz_paint(rng, glyphs, colour, entries, 0) for n in colour}
+    clips = {n: tuple(sorted((_fuzz_coord(rng), _fuzz_coord(rng)))) for n in colour if rng.random() < 0.3}
+    clips = {n: (x0, rng.randint(-300, 300), x1, rng.randint(-300, 1300)) for n, (x0, x1) in clips.items()}
+    fb.font["COLR"] = buildCOLR(paints, version=1, glyphMap=fb.font.getReverseGlyphMap(), clipBoxes=clips)
+    if entries:
+        pals = [[tuple(rng.random() for _ in range(4)) for _ in range(entries)] for _ in range(rng.choice((1, 1, 3)))]
+        fb.font["CPAL"] = buildCPAL(pals)
+    data = save(fb)
+    return _corrupt_table(data, b"COLR", rng, rng.choice((1, 4, 16))) if rng.random() < 0.2 else data
+
+
+def _fuzz_png(rng) -> bytes:
+    r = rng.random()
+    if r < 0.1:
+        return corrupt_png()
+    if r < 0.15:
+        return png(8, 8)[: rng.randint(0, 60)]  # truncated (a header, or not even that)
+    if r < 0.2:
+        return b"not a png at all"
+    w, h = rng.choice(((1, 1), (4, 4), (64, 64), (1, 5000), (3000, 1), (1100, 1000), (rng.randint(1, 300),) * 2))
+    return png(w, h, tuple(rng.randrange(256) for _ in range(4)))
+
+
+def fuzz_bitmap_font(rng, family: str = "GM Fuzz Bitmap") -> bytes:
+    """An sbix font with 1-3 strikes of random ppem (0 and 65535 among them) whose glyphs for FUZZ_CHARS are
+    random PNGs (huge, corrupt, truncated, not PNG) at random origins, or 'dupe' references (cycles too);
+    or tests/data/cbdt.ttf with its first emoji's PNG replaced by a random one."""
+    from fontTools.ttLib.tables._s_b_i_x import table__s_b_i_x
+    from fontTools.ttLib.tables.sbixGlyph import Glyph
+    from fontTools.ttLib.tables.sbixStrike import Strike
+
+    if rng.random() < 0.25:
+        return cbdt_font(_fuzz_png(rng))
+    names = {f"c{i}": c for i, c in enumerate(FUZZ_CHARS)}
+    fb = builder(names, family)
+    table = table__s_b_i_x()
+    for ppem in sorted({rng.choice((0, 1, 7, 20, 109, 300, 65535)) for _ in range(rng.randint(1, 3))}):
+        strike = Strike(ppem=ppem, resolution=72)
+        for n in fb.font.getGlyphOrder():
+            strike.glyphs[n] = Glyph(glyphName=n)
+        for n in names:
+            if rng.random() < 0.2:
+                strike.glyphs[n] = Glyph(glyphName=n, graphicType="dupe", referenceGlyphName=rng.choice(list(names)))
+            else:
+                o = (rng.randint(-32768, 32767), rng.randint(-32768, 32767)) if rng.random() < 0.2 else (0, 0)
+                strike.glyphs[n] = Glyph(
+                    glyphName=n, graphicType="png ", imageData=_fuzz_png(rng), originOffsetX=o[0], originOffsetY=o[1]
+                )
+        table.strikes[ppem] = strike
+    fb.font["sbix"] = table
+    return save(fb)
