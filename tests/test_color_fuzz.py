@@ -63,7 +63,7 @@ def warm():
 
 
 def _case(font: Font, size: float, canvas: tuple[int, int], rng: random.Random) -> dict:
-    from glyphmask.colorglyphs import ColorGlyphError, color_glyph
+    from glyphmask.colorfont import ColorGlyphError, color_glyph
 
     text = "".join(rng.sample(hf.FUZZ_CHARS, len(hf.FUZZ_CHARS))) + " " + hf.FUZZ_CHARS
     lay = layout_text(text, font, size, fallback=None)
