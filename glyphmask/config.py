@@ -209,3 +209,11 @@ COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
 #: colorfont.classify's answers (a bool per glyph and the undrawable glyphs of each recent layout).
 COLOR_CLASSIFY_CACHE_BYTES = CACHE_MEMORY_BYTES // 128
 COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
+
+# -- all cores (glyphmask.parallel) --------------------------------------------------------------------------
+
+#: Sample-pixels (mask pixels x samples) of a glyph or path batch per thread before fill_batch, fill_packed and
+#: the glyph cache's miss batches fan out to more cores (threads=None). Measured (2026-12-22, 2 cores): a fill
+#: costs 1.6-3.7 ns per sample-pixel (16 px DejaVu batches, mask64-mask16), a hop to a helper thread and back
+#: 23 us; so a thread gets 0.4-0.9 ms of work, 20x the hop. (16 px, 16 samples: about 100 glyphs a thread.)
+PARALLEL_FILL_WORK = 250_000

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from . import check, config
+from . import check, config, parallel
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
 from .kernels.fill import fill_nonzero, fill_paths, lane_offsets
@@ -252,25 +252,33 @@ def _run(
     wmax: int,
     pxmax: int,
     transforms: Sequence | np.ndarray | None,
+    lo: int = 0,
+    hi: int = -1,
 ) -> None:
-    """The fused kernel over all paths, handling what it hands back (errors, more scratch, the bound)."""
+    """The fused kernel over paths [lo, hi) (hi -1: all), handling what it hands back (errors, more scratch,
+    the bound). Every argument is the whole batch's: the kernel gets views of the range."""
     pat = pattern(samples)
     sc = _scratch
     rmin, rmax, rowcount, delta = sc.for_shapes(hmax, wmax, pxmax, samples, evenodd)
     segs = sc.arrays.get("segs")
     if segs is None:
         segs = sc.get("segs", 4096, np.float64, (4,))
+    if hi < 0:
+        k_voff, k_poff, k_mats, k_w, k_h, k_off = verb_off, point_off, mats, widths, heights, out_off
+    else:
+        k_voff, k_poff, k_off = verb_off[lo : hi + 1], point_off[lo : hi + 1], out_off[lo : hi + 1]
+        k_mats, k_w, k_h = mats[lo:hi], widths[lo:hi], heights[lo:hi]
     info, g = sc.info, 0
     while True:
         fill_paths(
             verbs,
-            verb_off,
+            k_voff,
             points,
-            point_off,
-            mats,
-            widths,
-            heights,
-            out_off,
+            k_poff,
+            k_mats,
+            k_w,
+            k_h,
+            k_off,
             flat,
             pat.sub_bit,
             _LANES[samples],
@@ -295,12 +303,13 @@ def _run(
             _check_points(points, point_off, mats)  # raises, naming the point
             raise AssertionError("fill_paths reported a bad point that _check_points accepts")
         if status == 4:
-            _check_matrix(transforms[g] if transforms is not None else mats[g])  # raises
+            _check_matrix(transforms[lo + g] if transforms is not None else mats[lo + g])  # raises
             raise AssertionError("fill_paths reported a bad matrix that _check_matrix accepts")
         if status == 2:
             segs = sc.get("segs", int(info[2]), np.float64, (4,))
             continue
         # status 3: a non-zero shape with more than WIND_LIMIT edges on a sample row: today's counters.
+        local, g = g, lo + g
         one = slice(g, g + 1)
         s, so = flatten_batch(
             verbs[verb_off[g] : verb_off[g + 1]],
@@ -319,7 +328,40 @@ def _run(
             pat.sub_bit,
             pat.sub_xoff,
         )
-        g += 1
+        g = local + 1
+
+
+def _run_batch(
+    verbs: np.ndarray,
+    verb_off: np.ndarray,
+    points: np.ndarray,
+    point_off: np.ndarray,
+    mats: np.ndarray,
+    widths: np.ndarray,
+    heights: np.ndarray,
+    out_off: np.ndarray,
+    flat: np.ndarray,
+    evenodd: bool,
+    samples: int,
+    transforms: Sequence | np.ndarray | None,
+    threads: int | None,
+) -> None:
+    """_run over a batch of at least one path, split into ranges of about equal pixels run on several cores
+    when the batch is big enough to gain (config.PARALLEL_FILL_WORK sample-pixels a thread): the paths'
+    masks are disjoint ranges of ``flat`` and each range is filled exactly as alone, so the result is the
+    same bit for bit on any number of threads."""
+    px = widths * heights
+    args = (verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd, samples)
+    want = parallel.plan(threads, float(out_off[-1] - out_off[0]) * samples, config.PARALLEL_FILL_WORK)
+    if want == 1 or widths.size == 1:
+        _run(*args, int(heights.max()), int(widths.max()), int(px.max()), transforms)
+        return
+
+    def part(lo: int, hi: int) -> None:
+        h, w, p = int(heights[lo:hi].max()), int(widths[lo:hi].max()), int(px[lo:hi].max())
+        _run(*args, h, w, p, transforms, lo, hi)
+
+    parallel.run_parts(want, lambda k: parallel.split_even(px, k), part)
 
 
 def _masks(
@@ -333,31 +375,18 @@ def _masks(
     evenodd: bool,
     samples: int,
     transforms: Sequence | np.ndarray | None = None,
+    threads: int | None = None,
 ) -> list:
-    """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch."""
+    """Masks of checked packed paths: one fused numba call (validate, flatten, fill) per batch (or per part)."""
     n = widths.size
-    px = widths * heights
     out_off = np.zeros(n + 1, np.int64)
-    np.cumsum(px, out=out_off[1:])
+    np.cumsum(widths * heights, out=out_off[1:])
     flat: np.ndarray = np.zeros(int(out_off[-1]), pattern(samples).dtype)
     if n:
-        _run(
-            verbs,
-            verb_off,
-            points,
-            point_off,
-            mats,
-            widths,
-            heights,
-            out_off,
-            flat,
-            evenodd,
-            samples,
-            int(heights.max()),
-            int(widths.max()),
-            int(px.max()),
-            transforms,
-        )
+        _run_batch(
+            verbs, verb_off, points, point_off, mats, widths, heights, out_off, flat, evenodd, samples, transforms,
+            threads,
+        )  # fmt: skip
     return [
         flat[a:b].reshape(h, w)
         for a, b, w, h in zip(out_off[:-1].tolist(), out_off[1:].tolist(), widths.tolist(), heights.tolist())
@@ -375,10 +404,11 @@ def fill_packed_into(
     out_off: np.ndarray,
     out: np.ndarray,
     samples: int,
+    threads: int | None = None,
 ) -> None:
     """fill_packed (non-zero) writing path g's masks into ``out[out_off[g] : out_off[g + 1]]`` (widths[g] *
     heights[g] words, zeros beforehand): one fused kernel call into a caller's storage (the glyph cache's),
-    no array per path.
+    no array per path; a big batch on every core (``threads`` as fill_packed's).
 
     The outlines are trusted (a Font's glyph_outlines: consistent by construction); ``widths``, ``heights``
     and ``out_off`` are int64 arrays, ``mats`` float64 (n, 6). Sizes are checked as fill_packed checks them,
@@ -389,8 +419,7 @@ def fill_packed_into(
     wmax, hmax = int(widths.max()), int(heights.max())
     if wmax > _MAX_SIDE or hmax > _MAX_SIDE or widths.min() < 1 or heights.min() < 1:
         _check_sizes(np.stack([widths, heights], axis=1))  # raises, naming the size
-    px = int((widths * heights).max())
-    _run(verbs, verb_off, points, point_off, mats, widths, heights, out_off, out, False, samples, hmax, wmax, px, None)
+    _run_batch(verbs, verb_off, points, point_off, mats, widths, heights, out_off, out, False, samples, None, threads)
 
 
 def _mask(
@@ -445,6 +474,7 @@ def fill_packed(
     *,
     fill_rule: str = "nonzero",
     samples: int = 16,
+    threads: int | None = None,
 ) -> list[np.ndarray]:
     """Sample masks of many packed outlines in one call (the glyph cache's entry; no Path objects).
 
@@ -453,7 +483,7 @@ def fill_packed(
     (P, 2)); ``sizes`` is (n, 2) ints (width, height) and ``transforms``
     float64 (n, 6) affine (a, b, c, d, e, f) or None. Returns one (height,
     width) mask array per path: uint16 (16 samples) or uint64 (64), as
-    ``fill_masks`` would.
+    ``fill_masks`` would. ``threads``: as ``fill_batch``'s.
 
     >>> m = fill_packed([0, 1, 1, 4], [0, 4], [(0, 0), (2, 0), (0, 2)], [0, 3], [(2, 2)], None)
     >>> m[0].tolist()
@@ -461,6 +491,7 @@ def fill_packed(
     """
     check.choice(fill_rule, "fill_rule", FILL_RULES)
     check_samples(samples)
+    threads = parallel.check_threads(threads)
     n = len(sizes)
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, n) if transforms is None or len(transforms) == n else None
@@ -468,7 +499,7 @@ def fill_packed(
         # (transforms is not None here: None always gives mats)
         check.fail("transforms", transforms, f"one per path ({n})", got=str(len(transforms)))  # type: ignore[arg-type]
     packed = _check_packed(verbs, verb_off, points, point_off, n)
-    return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples)
+    return _masks(*packed, mats, widths, heights, fill_rule == "evenodd", samples, None, threads)
 
 
 def fill_batch(
@@ -478,12 +509,17 @@ def fill_batch(
     transforms: Sequence | None = None,
     fill_rule: str = "nonzero",
     quality: str = "mask16",
+    threads: int | None = None,
 ) -> list[np.ndarray]:
     """Rasterize many paths in one kernel call (the glyph cache and benchmarks use this).
 
     ``sizes`` holds one (width, height) per path. Returns, per path, masks
     (quality "mask16"/"mask64": uint16/uint64 (height, width)) or float32
     coverage (quality "area").
+
+    ``threads``: None fills a batch with enough work (config.PARALLEL_FILL_WORK per thread) on every core
+    and a small one on the caller's thread; n uses at most n threads (1: never another). The masks are the
+    same bit for bit on any number of threads. The "area" quality runs on one thread.
 
     >>> [m.shape for m in fill_batch(["M0 0 H4 V4 Z", "M1 1 H2 V3 Z"], [(4, 4), (3, 3)])]
     [(4, 4), (3, 3)]
@@ -497,12 +533,12 @@ def fill_batch(
             f"one per path ({len(paths)})",
             got=f"{len(sizes)}/{'none' if transforms is None else len(transforms)}",
         )
+    threads = parallel.check_threads(threads)
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
     if quality != "area":
-        return _masks(
-            *_pack(paths), mats, widths, heights, fill_rule == "evenodd", 16 if quality == "mask16" else 64, transforms
-        )
+        samples = 16 if quality == "mask16" else 64
+        return _masks(*_pack(paths), mats, widths, heights, fill_rule == "evenodd", samples, transforms, threads)
     segs, seg_off = _flatten_checked(*_pack(paths), mats)
     return _area(segs, seg_off, widths, heights, fill_rule == "evenodd")
 

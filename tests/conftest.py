@@ -27,3 +27,16 @@ def pytest_collection_modifyitems(session, config, items):
     first = [item for item in items if item.nodeid.endswith(FIRST)]
     if first:
         items[:] = first + [item for item in items if item not in first]
+
+
+@pytest.fixture
+def four_cores(monkeypatch):
+    """glyphmask.parallel as on a 4-core machine (helper tokens for 3) with every batch big enough to split:
+    the thread fan-outs run their split paths whatever machine runs the suite."""
+    from glyphmask import config, parallel
+
+    monkeypatch.setattr(parallel, "cores", lambda: 4)
+    monkeypatch.setattr(parallel, "_spare", 3)
+    monkeypatch.setattr(config, "PARALLEL_FILL_WORK", 1)
+    monkeypatch.setattr(config, "PARALLEL_SCENE_WORK", 1, raising=False)
+    return parallel

@@ -417,3 +417,53 @@ def test_winding_bound_check_is_exact(polys, samples):
     most = int(((lo[None, :] <= y[:, None]) & (y[:, None] < hi[None, :])).sum(1).max())
     rowcount = np.zeros(H * samples + 1, np.int64)
     assert _wind_bound_ok(segs, len(segs), H, samples, rowcount) == (most <= WIND_LIMIT)
+
+
+# -- all cores: a batch split over threads gives the single-thread masks bit for bit ----------------------
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("rule", ["nonzero", "evenodd"])
+def test_batch_on_several_threads_is_bit_identical(four_cores, dejavu_ascii, rule, samples):
+    paths, upem = dejavu_ascii
+    rng = np.random.default_rng(samples)
+    paths = list(paths) + [gm.Path.from_polygons([spiral(16)])]  # past WIND_LIMIT: the counters' fallback
+    paths.insert(40, gm.Path.from_polygons([star(12, 10, 11, 33, 16)]))  # one in the middle of a part too
+    sizes, mats = [], []
+    for p in paths:
+        s = float(rng.uniform(6, 40)) / upem if p.bounds()[2] > 100 else 1.0
+        x0, y0, x1, y1 = p.bounds()
+        ox, oy = rng.uniform(0, 1, 2)
+        left, top = math.floor(x0 * s + ox) - 1, math.floor(-y1 * s + oy) - 1 if s < 1 else -1
+        sy = -s if s < 1 else 1.0
+        bottom = math.ceil(-y0 * s + oy) + 1 if s < 1 else math.ceil(y1 + oy) + 1
+        sizes.append((math.ceil(x1 * s + ox) + 1 - left, bottom - top))
+        mats.append((s, 0.0, 0.0, sy, ox - left, oy - top))
+    q = f"mask{samples}"
+    one = gm.fill_batch(paths, sizes, transforms=mats, fill_rule=rule, quality=q, threads=1)
+    for threads in (None, 2, 3):
+        got = gm.fill_batch(paths, sizes, transforms=mats, fill_rule=rule, quality=q, threads=threads)
+        for g, (a, b) in enumerate(zip(got, one)):
+            assert np.array_equal(a, b), f"path {g}, threads={threads}: {np.argwhere(a != b)[:4]}"
+    assert four_cores._spare == 3  # every helper token given back
+    v, vo, p, po = gm.raster._pack(paths)
+    wh = np.array(sizes)
+    out_off = np.r_[0, np.cumsum(wh[:, 0] * wh[:, 1])]
+    if rule == "nonzero":  # the glyph cache's entry, into one array
+        out = np.zeros(out_off[-1], pattern(samples).dtype)
+        gm.raster.fill_packed_into(
+            v, vo, p, po, wh[:, 0].copy(), wh[:, 1].copy(), np.array(mats), out_off, out, samples, threads=4
+        )
+        np.testing.assert_array_equal(out, np.concatenate([m.ravel() for m in one]))
+
+
+def test_an_error_in_a_later_part_is_the_one_threads_1_raises(four_cores):
+    paths = [f"M0 0 H{k % 7 + 2} V3 Z" for k in range(40)]
+    mats = [(1, 0, 0, 1, 0, 0)] * 40
+    mats[31] = (1e300, 0, 0, 1, 1e300, 0)
+    for threads in (1, 4):
+        with pytest.raises(ValueError, match=r"paths\[31\]: got point 1 mapped to"):
+            gm.fill_batch(paths, [(10, 4)] * 40, transforms=mats, threads=threads)
+    assert four_cores._spare == 3
+    with pytest.raises(ValueError, match=r"threads: got 0, expected an integer"):
+        gm.fill_batch(paths, [(10, 4)] * 40, threads=0)

@@ -34,7 +34,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import Request
 
 import glyphmask
-from glyphmask import config
+from glyphmask import config, parallel
 from glyphmask.cancel import Cancelled, CancelToken
 
 from .docs import add_docs
@@ -114,7 +114,9 @@ class RenderPool:
     thread when it ends, not when the request gives up, so abandoned renders
     still count until the library's next ``cancel.check()`` stops them. A
     request that times out or loses its client cancels its token; its result,
-    if it still comes, is dropped by the caller (never cached).
+    if it still comes, is dropped by the caller (never cached). A running render
+    holds one of glyphmask.parallel's core tokens: a lone big render fans out to
+    every core, N renders at once on N cores each stay on their own thread.
     """
 
     def __init__(self, threads: int):
@@ -146,7 +148,7 @@ class RenderPool:
                 self.running += 1
             result = error = None
             try:
-                with token:
+                with token, parallel.occupy():  # a busy core: kernel fan-outs of other renders take one fewer
                     result = fn()
             except BaseException as e:  # delivered to the awaiting request (if it still waits)
                 error = e
