@@ -14,7 +14,9 @@ import weakref
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["FontTable"]
+import numpy as np
+
+__all__ = ["FontTable", "by_font"]
 
 
 class FontTable:
@@ -42,3 +44,24 @@ class FontTable:
 
     def __len__(self) -> int:
         return len(self._d)
+
+
+def by_font(font_index: np.ndarray, gids: np.ndarray, *tables: tuple) -> list[np.ndarray]:
+    """For each tuple of per-font tables (indexed like the fonts), its rows table[font_index[k]][gids[k]] for
+    every k, gathered into one array.
+
+    Kernels read these rather than the tuples: numba types a tuple by its length and elements, so a kernel
+    taking one compiled again for every length of font chain (1.3 s on the path of a first emoji request).
+    The cost is bounded by the glyphs asked for and the fonts they use, not by the tables' sizes."""
+    used = np.flatnonzero(np.bincount(font_index)) if gids.size else np.zeros(1, np.int64)
+    if used.size == 1:
+        f = int(used[0])
+        return [t[f][gids] for t in tables]
+    sels = [(f, font_index == f) for f in used.tolist()]
+    out = []
+    for t in tables:
+        rows = np.empty((gids.size, *t[0].shape[1:]), t[0].dtype)
+        for f, sel in sels:
+            rows[sel] = t[f][gids[sel]]
+        out.append(rows)
+    return out

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import bidi, cancel, check, config
 from .colorfont.glyphs import classify, ink_box
-from .fonttables import FontTable
+from .fonttables import FontTable, by_font
 from .kernels._jit import jit
 from .lru import LRUCache
 from .options import _UNSET, LAYOUT, MAX_SIZE, TextOptions, keyword_signature, options_for
@@ -489,7 +489,7 @@ def _place(
     base: np.ndarray,
     size: float,
     ls: float,
-    boxes: tuple[np.ndarray, ...],
+    boxes: np.ndarray,
     scales: np.ndarray,
     out: np.ndarray,
     res: np.ndarray,
@@ -501,10 +501,10 @@ def _place(
     paragraph; line li draws g[vis[rng[li, 0]:rng[li, 1]]] left to right, and g[rng[li, 2]:rng[li, 3]]
     are its trailing spaces (logical order; measured, not drawn). Letter spacing follows the
     visually last glyph of each cluster. Sums run as numpy's cumsum and sum do, so the numbers
-    do not depend on how lines are batched. boxes[font] is that font's table of ink boxes by
-    glyph id (glyph_bounds_array's: inf where empty, NaN where not yet read), scales[font] px per
-    unit. res[li] gets line li's (width, advance width with trailing spaces, x, ink box x0, y0, x1,
-    y1) and ``ink`` all lines' ink box (inf, inf, -inf, -inf where there is none). Returns how many
+    do not depend on how lines are batched. boxes[r] is g[r]'s ink box in font units
+    (glyph_bounds_array's: inf where empty, NaN where not yet read; fonttables.by_font's rows),
+    scales[r] its font's px per unit. res[li] gets line li's (width, advance width with trailing
+    spaces, x, ink box x0, y0, x1, y1) and ``ink`` all lines' ink box (inf, inf, -inf, -inf where there is none). Returns how many
     glyphs met a NaN box (0: the ink boxes are right). align 3 (justify): a line with ``stretch``
     starts at ox and its word spaces (``gap`` by glyph of g) share what it lacks of the container's width;
     its width is then the container's.
@@ -563,8 +563,8 @@ def _place(
             o.y_advance = gr.y_advance * size
             o.x_offset = gr.x_offset * size
             o.y_offset = gr.y_offset * size
-            sc = scales[gr.font]
-            b = boxes[gr.font][gr.gid]
+            sc = scales[r]
+            b = boxes[r]
             if b[0] != b[0]:
                 unknown += 1
             else:
@@ -652,6 +652,8 @@ def _layout(
     else:
         allg = np.concatenate([g for g, _ in shaped])
         coff = np.repeat(np.array([p for _, p in shaped], np.int32), [len(g) for g, _ in shaped])
+    allg = allg.view()  # read-only, as shaping's cached glyphs are: one signature of _place
+    allg.setflags(write=False)
     vis = order[0] if len(order) == 1 else np.concatenate(order)
     nl = len(order)
     rows, k1 = [], 0  # per line: its glyphs' range in vis, its trailing spaces' range in allg
@@ -674,16 +676,13 @@ def _layout(
         np.array(base),
         size,
         ls,
-        tuple(_BOUNDS(f) for f in fonts),
-        np.array([size / f.units_per_em for f in fonts]),
-        out,
-        res,
-        ink,
     )
-    if _place(*args):  # glyphs whose ink box was never read: read them, place again
-        for f in np.unique(allg["font"]).tolist():
-            glyph_bounds_array(fonts[f], allg["gid"][allg["font"] == f].astype(np.int64))
-        _place(*args)
+    fi, gids, bounds = allg["font"], allg["gid"], tuple(_BOUNDS(f) for f in fonts)
+    scales = np.array([size / f.units_per_em for f in fonts])[fi]
+    if _place(*args, *by_font(fi, gids, bounds), scales, out, res, ink):  # ink boxes never read: read them, again
+        for f in np.unique(fi).tolist():
+            glyph_bounds_array(fonts[f], gids[fi == f].astype(np.int64))
+        _place(*args, *by_font(fi, gids, bounds), scales, out, res, ink)
     out.setflags(write=False)
     lines = tuple(
         Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)

@@ -27,7 +27,7 @@ from . import cancel, check, config
 from .cache import GlyphCache, GlyphRasters, default_cache
 from .colorfont.glyphs import classify
 from .colorfont.paint import PHASES, paint_glyph
-from .fonttables import FontTable
+from .fonttables import FontTable, by_font
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units, sweep_packed
 from .image import Image, Target, srgb_to_linear
 from .kernels.composite import decode_table, over_premul_rgba8, shade_fill_over, shade_lut
@@ -323,7 +323,7 @@ def _prepare(
     far larger than what of them reaches it are rasterized cut to that part, for this draw alone (_crops)."""
     fi = np.asarray(font_index)
     gids = np.asarray(gids)
-    xs, ys = np.asarray(xs, np.float64), np.asarray(ys, np.float64)
+    xs, ys = np.ascontiguousarray(xs, np.float64), np.ascontiguousarray(ys, np.float64)  # one kernel signature
     boxes = tuple(_bounds_table(f) for f in fonts)
     scales = np.array([size / f.units_per_em for f in fonts])
     grow = float(stroke_grow(atlas.stroke))
@@ -332,8 +332,10 @@ def _prepare(
     def rows(a, sel):
         """(instance rows into atlas ``a``, need, flagged, the arrays read) of the instances ``sel`` (None: all)."""
         part = (fi, gids, xs, ys) if sel is None else (fi[sel], gids[sel], xs[sel], ys[sel])
-        inst, need = np.empty((part[1].size, 5), np.int64), np.zeros(part[1].size, np.bool_)
-        args = (*part, float(dx), float(dy), samples, boxes, tuple(a.table(f) for f in fonts), scales, W, H)
+        pfi, pg = part[0], part[1]
+        inst, need = np.empty((pg.size, 5), np.int64), np.zeros(pg.size, np.bool_)
+        b, s = by_font(pfi, pg, boxes, tuple(a.table(f) for f in fonts))
+        args = (b, s, scales[pfi], part[2], part[3], float(dx), float(dy), samples, int(W), int(H))
         m, flagged = instance_rows(*args, a.left, a.top, inst, need, grow)
         return inst[:m], need, flagged, part
 

@@ -111,3 +111,22 @@ def test_scene_cli_reports_missing_glyphs(tmp_path, capsys):
     p.write_text(json.dumps(_text_scene(text="Hi \u4e2d")))
     assert main(["scene", str(p), "-o", str(tmp_path / "s.png")]) == 0
     assert "items[0].text: no glyph for '\u4e2d' (U+4E2D); drawn as boxes" in capsys.readouterr().err
+
+
+def test_kernels_reading_per_font_tables_compile_one_signature():
+    """Layout and the atlas look-up read per-font tables (ink boxes, atlas slots) gathered per glyph
+    (fonttables.by_font): chains of 1, 2 and 3 fonts, plain and colour glyphs, reach the kernels already
+    compiled. A tuple of the tables compiled each kernel again per length of chain (on the path of a first
+    emoji request)."""
+    from glyphmask.kernels.window import instance_rows
+    from glyphmask.layout import _place
+
+    emoji = emoji_font()
+    gm.render_text("Hi", size=20, fallback=[])  # the warm-up: one font
+    gm.layout_text("Hi\nthere", size=20, fallback=[])  # two paragraphs: glyphs concatenated
+    before = instance_rows.signatures[:], _place.signatures[:]
+    gm.render_text("\U0001f600", size=20, fallback=[emoji])  # the emoji font only
+    gm.render_text("Hi \U0001f600\nthere", size=20, fallback=[emoji])
+    gm.render_text("Hi \u0645\u0631\u062d\u0628\u0627 \U0001f600", size=20, fallback=["NotoSansArabic-Regular", emoji])
+    gm.render_text("Hi", size=20)  # the bundled chain
+    assert (instance_rows.signatures, _place.signatures) == before

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from glyphmask.cache import glyph_placement
+from glyphmask.fonttables import by_font
 from glyphmask.kernels.composite import shade_lut
 from glyphmask.kernels.window import (
     COVERAGE,
@@ -162,20 +163,18 @@ def test_packed_words_hold_the_four_texels():
 
 
 def rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, grow=0.0):
-    """instance_rows as text._prepare calls it: (rows, need flags)."""
+    """instance_rows as text._prepare calls it (per-font tables gathered per glyph): (rows, need flags)."""
+    fi, gids = np.asarray(fi, np.int64), np.asarray(gids, np.int64)
     inst = np.full((len(gids), 5), -99, np.int64)
     need = np.zeros(len(gids), np.bool_)
     m, flagged = instance_rows(
-        np.asarray(fi, np.int64),
-        np.asarray(gids, np.int64),
+        *by_font(fi, gids, boxes, slots),
+        np.asarray(scales, np.float64)[fi],
         np.asarray(xs, np.float64),
         np.asarray(ys, np.float64),
         float(dx),
         float(dy),
         N,
-        boxes,
-        slots,
-        np.asarray(scales, np.float64),
         W,
         H,
         np.asarray(left, np.int64),

@@ -140,32 +140,30 @@ def _quantise(c, N):
 
 
 @jit
-def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, inst, need, grow):
+def instance_rows(boxes, slots, scales, xs, ys, dx, dy, N, W, H, left, top, inst, need, grow):
     """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
 
-    Glyph k is gids[k] of font fi[k]. The pen (xs + dx, ys + dy) splits into whole
-    pixels and 1/N px offsets, rounding half up and carrying at N: every sample sits at
-    (k + 0.5) / N, so the rounded offset selects the same samples as the exact one.
-    The mask image is cache.glyph_placement's, from the ink box in font units
-    (boxes[font][gid]: inf when empty, nothing drawn) at scales[font] px per unit. A
-    glyph counts as on the canvas when its drawn rows/columns 1..size-1 may reach it (a
-    pixel of slack either way); one without a slot yet (slots[font][gid] < 0, or a slot
-    newer than ``left``/``top``) or without a box read (NaN) is flagged in ``need`` instead.
-    ``grow``: whole pixels the atlas' images add on every side (stroked glyphs; 0 for plain ones).
-    Returns (rows written, glyphs flagged).
+    Per glyph k (fonttables.by_font's rows): its ink box in font units (boxes[k]: inf when empty,
+    nothing drawn; NaN when not read yet), its atlas slot (slots[k]) and its font's px per unit
+    (scales[k]). The pen (xs + dx, ys + dy) splits into whole pixels and 1/N px offsets, rounding
+    half up and carrying at N: every sample sits at (k + 0.5) / N, so the rounded offset selects
+    the same samples as the exact one. The mask image is cache.glyph_placement's. A glyph counts as
+    on the canvas when its drawn rows/columns 1..size-1 may reach it (a pixel of slack either way);
+    one without a slot yet (slots[k] < 0, or a slot newer than ``left``/``top``) or without a box
+    read is flagged in ``need`` instead. ``grow``: whole pixels the atlas' images add on every side
+    (stroked glyphs; 0 for plain ones). Returns (rows written, glyphs flagged).
     """
     m = 0
     flagged = 0
-    for k in range(gids.size):
-        f, gid = fi[k], gids[k]
-        b = boxes[f][gid]
+    for k in range(slots.size):
+        b = boxes[k]
         if b[0] != b[0]:
             need[k] = True
             flagged += 1
             continue
         if not b[0] < np.inf:
             continue
-        sc = scales[f]
+        sc = scales[k]
         ix, hx = _quantise(xs[k] + dx, N)
         iy, vy = _quantise(ys[k] + dy, N)
         lf = np.floor(b[0] * sc) - 1.0 - grow
@@ -174,7 +172,7 @@ def instance_rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left,
         h = max(2.0, np.ceil(-b[1] * sc) + 1.0 + grow - tp)
         x0, y0 = ix + lf, iy + tp
         if x0 + w > -1.0 and x0 < W + 1.0 and y0 + h > -1.0 and y0 < H + 1.0:
-            s = slots[f][gid]
+            s = slots[k]
             if s < 0 or s >= left.size:  # not there, or appended by another thread after left/top were read
                 need[k] = True
                 flagged += 1
