@@ -46,22 +46,23 @@ class FontTable:
         return len(self._d)
 
 
-def by_font(font_index: np.ndarray, gids: np.ndarray, *tables: tuple) -> list[np.ndarray]:
-    """For each tuple of per-font tables (indexed like the fonts), its rows table[font_index[k]][gids[k]] for
-    every k, gathered into one array.
+def by_font(fonts, font_index: np.ndarray, gids: np.ndarray, *tables) -> list[np.ndarray]:
+    """For each per-font table (``table(font)``: an array by glyph id, a FontTable say), its rows
+    table(fonts[font_index[k]])[gids[k]] for every k, gathered into one array (``font_index`` and
+    ``gids``: intp arrays).
 
-    Kernels read these rather than the tuples: numba types a tuple by its length and elements, so a kernel
-    taking one compiled again for every length of font chain (1.3 s on the path of a first emoji request).
-    The cost is bounded by the glyphs asked for and the fonts they use, not by the tables' sizes."""
-    used = np.flatnonzero(np.bincount(font_index)) if gids.size else np.zeros(1, np.int64)
-    if used.size == 1:
-        f = int(used[0])
-        return [t[f][gids] for t in tables]
-    sels = [(f, font_index == f) for f in used.tolist()]
+    Kernels read these rather than tuples of the tables: numba types a tuple by its length and elements,
+    so a kernel taking one compiled again for every length of font chain (1.3 s on the path of a first
+    emoji request). The cost is bounded by the glyphs asked for and the fonts they use, not by the
+    tables' sizes or the chain's length."""
+    if not np.count_nonzero(font_index):  # every glyph from the first font (the common case): one take each
+        return [t(fonts[0]).take(gids, axis=0) for t in tables]
+    sels = [(f, font_index == f) for f in np.flatnonzero(np.bincount(font_index)).tolist()]
     out = []
-    for t in tables:
-        rows = np.empty((gids.size, *t[0].shape[1:]), t[0].dtype)
-        for f, sel in sels:
-            rows[sel] = t[f][gids[sel]]
+    for table in tables:
+        parts = [(sel, table(fonts[f])) for f, sel in sels]
+        rows = np.empty((gids.size, *parts[0][1].shape[1:]), parts[0][1].dtype)
+        for sel, t in parts:
+            rows[sel] = t.take(gids[sel], axis=0)
         out.append(rows)
     return out

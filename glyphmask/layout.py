@@ -497,17 +497,17 @@ def _place(
 ) -> int:
     """All lines at once: widths, alignment, pen positions, the output rows and the lines' ink boxes.
 
-    g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's
-    paragraph; line li draws g[vis[rng[li, 0]:rng[li, 1]]] left to right, and g[rng[li, 2]:rng[li, 3]]
-    are its trailing spaces (logical order; measured, not drawn). Letter spacing follows the
-    visually last glyph of each cluster. Sums run as numpy's cumsum and sum do, so the numbers
-    do not depend on how lines are batched. boxes[r] is g[r]'s ink box in font units
-    (glyph_bounds_array's: inf where empty, NaN where not yet read; fonttables.by_font's rows),
-    scales[r] its font's px per unit. res[li] gets line li's (width, advance width with trailing
-    spaces, x, ink box x0, y0, x1, y1) and ``ink`` all lines' ink box (inf, inf, -inf, -inf where there is none). Returns how many
-    glyphs met a NaN box (0: the ink boxes are right). align 3 (justify): a line with ``stretch``
-    starts at ox and its word spaces (``gap`` by glyph of g) share what it lacks of the container's width;
-    its width is then the container's.
+    g: shaped glyphs (GLYPH_DTYPE) of every paragraph, coff[r] the text offset of row r's paragraph;
+    line li draws g[vis[rng[li, 0]:rng[li, 1]]] left to right, and g[rng[li, 2]:rng[li, 3]] are its
+    trailing spaces (logical order; measured, not drawn). Letter spacing follows the visually last glyph
+    of each cluster. Sums run as numpy's cumsum and sum do, so the numbers do not depend on how lines
+    are batched. boxes[r] is g[r]'s ink box in font units (glyph_bounds_array's: inf where empty, NaN
+    where not yet read; fonttables.by_font's rows), scales[font] px per unit. res[li] gets line li's
+    (width, advance width with trailing spaces, x, ink box x0, y0, x1, y1) and ``ink`` all lines' ink
+    box (inf, inf, -inf, -inf where there is none). Returns how many glyphs met a NaN box (0: the ink
+    boxes are right). align 3 (justify): a line with ``stretch`` starts at ox and its word spaces
+    (``gap`` by glyph of g) share what it lacks of the container's width; its width is then the
+    container's.
     """
     n = vis.size
     nl = rng.shape[0]
@@ -563,7 +563,7 @@ def _place(
             o.y_advance = gr.y_advance * size
             o.x_offset = gr.x_offset * size
             o.y_offset = gr.y_offset * size
-            sc = scales[r]
+            sc = scales[gr.font]
             b = boxes[r]
             if b[0] != b[0]:
                 unknown += 1
@@ -677,12 +677,12 @@ def _layout(
         size,
         ls,
     )
-    fi, gids, bounds = allg["font"], allg["gid"], tuple(_BOUNDS(f) for f in fonts)
-    scales = np.array([size / f.units_per_em for f in fonts])[fi]
-    if _place(*args, *by_font(fi, gids, bounds), scales, out, res, ink):  # ink boxes never read: read them, again
+    fi, gids = allg["font"].astype(np.intp), allg["gid"].astype(np.intp)
+    scales = np.array([size / f.units_per_em for f in fonts])
+    if _place(*args, *by_font(fonts, fi, gids, _BOUNDS), scales, out, res, ink):  # ink boxes never read: again
         for f in np.unique(fi).tolist():
-            glyph_bounds_array(fonts[f], gids[fi == f].astype(np.int64))
-        _place(*args, *by_font(fi, gids, bounds), scales, out, res, ink)
+            glyph_bounds_array(fonts[f], gids[fi == f])
+        _place(*args, *by_font(fonts, fi, gids, _BOUNDS), scales, out, res, ink)
     out.setflags(write=False)
     lines = tuple(
         Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)

@@ -321,10 +321,9 @@ def _prepare(
     """Instance rows of the glyphs that touch the W x H canvas; glyph k is gids[k] of fonts[font_index[k]]
     with its pen at (xs[k] + dx, ys[k] + dy). Glyphs off the canvas are never looked up or rasterized; glyphs
     far larger than what of them reaches it are rasterized cut to that part, for this draw alone (_crops)."""
-    fi = np.asarray(font_index)
-    gids = np.asarray(gids)
+    fi = np.asarray(font_index).astype(np.intp)
+    gids = np.asarray(gids).astype(np.intp)
     xs, ys = np.ascontiguousarray(xs, np.float64), np.ascontiguousarray(ys, np.float64)  # one kernel signature
-    boxes = tuple(_bounds_table(f) for f in fonts)
     scales = np.array([size / f.units_per_em for f in fonts])
     grow = float(stroke_grow(atlas.stroke))
     cut = None  # (private atlas of the cut rasters, bool per instance: drawn from it)
@@ -334,8 +333,8 @@ def _prepare(
         part = (fi, gids, xs, ys) if sel is None else (fi[sel], gids[sel], xs[sel], ys[sel])
         pfi, pg = part[0], part[1]
         inst, need = np.empty((pg.size, 5), np.int64), np.zeros(pg.size, np.bool_)
-        b, s = by_font(pfi, pg, boxes, tuple(a.table(f) for f in fonts))
-        args = (b, s, scales[pfi], part[2], part[3], float(dx), float(dy), samples, int(W), int(H))
+        b, s = by_font(fonts, pfi, pg, _bounds_table, a.table)
+        args = (b, s, pfi, scales, part[2], part[3], float(dx), float(dy), samples, int(W), int(H))
         m, flagged = instance_rows(*args, a.left, a.top, inst, need, grow)
         return inst[:m], need, flagged, part
 
@@ -346,10 +345,11 @@ def _prepare(
             cancel.check()
             sel = need & (pfi == f)
             g = pg[sel].astype(np.int64)
-            if np.isnan(boxes[f][g, 0]).any():
+            box = _bounds_table(fonts[f])
+            if np.isnan(box[g, 0]).any():
                 glyph_bounds_array(fonts[f], g)  # whether they touch the canvas is known on the next pass
                 continue
-            found = _crops(fonts[f], boxes[f], g, px[sel] + dx, py[sel] + dy, samples, scales[f], atlas.stroke, W, H)
+            found = _crops(fonts[f], box, g, px[sel] + dx, py[sel] + dy, samples, scales[f], atlas.stroke, W, H)
             if found is not None:
                 if cut is None:
                     cut = (_Atlas(atlas.cache, atlas.size, samples, atlas.stroke), np.zeros(gids.size, np.bool_))

@@ -164,12 +164,13 @@ def test_packed_words_hold_the_four_texels():
 
 def rows(fi, gids, xs, ys, dx, dy, N, boxes, slots, scales, W, H, left, top, grow=0.0):
     """instance_rows as text._prepare calls it (per-font tables gathered per glyph): (rows, need flags)."""
-    fi, gids = np.asarray(fi, np.int64), np.asarray(gids, np.int64)
+    fi, gids = np.asarray(fi, np.intp), np.asarray(gids, np.intp)
     inst = np.full((len(gids), 5), -99, np.int64)
     need = np.zeros(len(gids), np.bool_)
     m, flagged = instance_rows(
-        *by_font(fi, gids, boxes, slots),
-        np.asarray(scales, np.float64)[fi],
+        *by_font(range(len(boxes)), fi, gids, boxes.__getitem__, slots.__getitem__),
+        fi,
+        np.asarray(scales, np.float64),
         np.asarray(xs, np.float64),
         np.asarray(ys, np.float64),
         float(dx),
