@@ -66,6 +66,8 @@ _NONTRIVIAL = re.compile(_data.NONTRIVIAL)
 
 # -- kernels ------------------------------------------------------------------------------
 
+_ZERO = np.int64(0)  # a literal 0 at a call compiled the callee once more for Literal[int](0) (kernels/_jit.py)
+
 
 @jit
 def _first_strong(t0, match_pdi, a, b):
@@ -112,7 +114,7 @@ def _para_level(t0):
             n = i
             break
     match_pdi, _ = _match_isolates(t0[:n])
-    return max(_first_strong(t0, match_pdi, 0, n), 0)
+    return max(_first_strong(t0, match_pdi, _ZERO, n), 0)
 
 
 @jit
@@ -288,7 +290,7 @@ def _paragraph(t0, bid, btype, base, lev):
     match_pdi, matched = _match_isolates(t0)
     para = base
     if para < 0:
-        para = max(_first_strong(t0, match_pdi, 0, n), 0)
+        para = max(_first_strong(t0, match_pdi, _ZERO, n), 0)
 
     # X1-X8: the directional status stack.
     t = t0.copy()

@@ -140,18 +140,18 @@ def _quantise(c, N):
 
 
 @jit
-def instance_rows(boxes, slots, scales, xs, ys, dx, dy, N, W, H, left, top, inst, need, grow):
+def instance_rows(boxes, slots, fi, scales, xs, ys, dx, dy, N, W, H, left, top, inst, need, grow):
     """Instance rows (slot, x, y, h, v) of the glyphs whose mask image can reach the W x H canvas.
 
     Per glyph k (fonttables.by_font's rows): its ink box in font units (boxes[k]: inf when empty,
-    nothing drawn; NaN when not read yet), its atlas slot (slots[k]) and its font's px per unit
-    (scales[k]). The pen (xs + dx, ys + dy) splits into whole pixels and 1/N px offsets, rounding
-    half up and carrying at N: every sample sits at (k + 0.5) / N, so the rounded offset selects
-    the same samples as the exact one. The mask image is cache.glyph_placement's. A glyph counts as
-    on the canvas when its drawn rows/columns 1..size-1 may reach it (a pixel of slack either way);
-    one without a slot yet (slots[k] < 0, or a slot newer than ``left``/``top``) or without a box
-    read is flagged in ``need`` instead. ``grow``: whole pixels the atlas' images add on every side
-    (stroked glyphs; 0 for plain ones). Returns (rows written, glyphs flagged).
+    nothing drawn; NaN when not read yet), its atlas slot (slots[k]) and its font fi[k], at
+    scales[fi[k]] px per unit. The pen (xs + dx, ys + dy) splits into whole pixels and 1/N px offsets,
+    rounding half up and carrying at N: every sample sits at (k + 0.5) / N, so the rounded offset
+    selects the same samples as the exact one. The mask image is cache.glyph_placement's. A glyph counts
+    as on the canvas when its drawn rows/columns 1..size-1 may reach it (a pixel of slack either way);
+    one without a slot yet (slots[k] < 0, or a slot newer than ``left``/``top``) or without a box read
+    is flagged in ``need`` instead. ``grow``: whole pixels the atlas' images add on every side (stroked
+    glyphs; 0 for plain ones). Returns (rows written, glyphs flagged).
     """
     m = 0
     flagged = 0
@@ -163,7 +163,7 @@ def instance_rows(boxes, slots, scales, xs, ys, dx, dy, N, W, H, left, top, inst
             continue
         if not b[0] < np.inf:
             continue
-        sc = scales[k]
+        sc = scales[fi[k]]
         ix, hx = _quantise(xs[k] + dx, N)
         iy, vy = _quantise(ys[k] + dy, N)
         lf = np.floor(b[0] * sc) - 1.0 - grow
@@ -219,7 +219,7 @@ def window_kernel(samples: int, paint: int):
     def draw(data, off, mw, mh, inst, tables, cov, args):
         H, W = cov.shape
         inv = np.float32(1.0 / N)
-        npend = 0
+        npend = np.int64(0)  # a literal 0 compiled _paint_pending once more (kernels/_jit.py)
         shading = False
         if mode == SHADE:
             fill, fg, bg, inv_gamma, linear, lut32, out, out32 = args
@@ -268,8 +268,8 @@ def window_kernel(samples: int, paint: int):
                                     queued[i, j] = 1
                                     pending[npend] = i * W + j
                                     npend += 1
-        if mode == SHADE:
-            _paint_pending(cov, N, fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
+        if mode == SHADE:  # N as an int64, not a literal: one _paint_pending for both sample counts
+            _paint_pending(cov, np.int64(N), fg, bg, inv_gamma, linear, lut32, out, out32, pending, npend)
         if mode == OVER:
             last, fg, inv_gamma, linear, dec, target, top, left = args
             if last:
