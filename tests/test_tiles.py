@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from glyphmask import config
 from glyphmask.kernels.tiles import STAT_NAMES, bin_prims
-from glyphmask.scene import Stats, polygon_masks
+from glyphmask.scene import Stats, polygon_masks, render_scene
 from glyphmask.tiler.primitives import SceneBuilder, snap
 from naive import disc_samples, inside_triangle_samples, masks_from_inside
 
@@ -176,3 +176,53 @@ def test_stats_count_tiles_and_entries():
     st3 = Stats()
     polygon_masks([[(8, 16), (16, 16), (16, 24), (8, 24)]], 64, 40, tile=8, stats=st3)
     assert (st3.entries, st3.entries_full, st3.pixels_evaluated) == (1, 1, 0)  # a square exactly one tile
+
+
+coord = st.floats(-8, 72, allow_nan=False).map(lambda v: round(v * 64) / 64)
+xy = st.tuples(coord, coord).map(list)
+rgba = st.tuples(st.integers(0, 255), st.integers(0, 255), st.integers(0, 255), st.sampled_from([1.0, 0.25, 0.7]))
+scene_item = st.one_of(
+    st.builds(
+        lambda p, c: {"type": "triangle", "points": p, "color": list(c)}, st.lists(xy, min_size=3, max_size=3), rgba
+    ),
+    st.builds(
+        lambda a, b, w, cap, c: {"type": "line", "from": a, "to": b, "width": w, "cap": cap, "color": list(c)},
+        xy,
+        xy,
+        st.sampled_from([0.3, 1.0, 1.5, 3.0, 9.0]),
+        st.sampled_from(["butt", "round", "square"]),
+        rgba,
+    ),
+    st.builds(
+        lambda p, w, j, c: {"type": "polyline", "points": p, "width": w, "join": j, "color": list(c)},
+        st.lists(xy, min_size=2, max_size=4),
+        st.sampled_from([1.2, 4.0, 11.0]),
+        st.sampled_from(["miter", "round", "bevel"]),
+        rgba,
+    ),
+    st.builds(
+        lambda x, y, w, h, c: {"type": "path", "d": f"M{x} {y} h{w} v{h} h{-w} z", "color": list(c)},
+        st.integers(-4, 60),
+        st.integers(-4, 60),
+        st.integers(1, 40),
+        st.integers(1, 40),
+        rgba,
+    ),
+)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    st.lists(scene_item, min_size=1, max_size=8),
+    st.sampled_from([16, 64]),
+    st.sampled_from(["table", "exact"]),
+    st.sampled_from(["source-over", "samples"]),
+)
+def test_spans_and_skips_render_what_every_sample_renders(items, samples, mode, comp):
+    """Interior spans (opaque ones overwrite), excluded runs, full tiles and culling render bit for bit what
+    tiling=False renders: every edge of every primitive at every sample of its box."""
+    sc = {"width": 61, "height": 53, "items": items}
+    want = render_scene(sc, samples=samples, edge_masks=mode, compositing=comp, tiling=False).array
+    for T in (8, 16):
+        got = render_scene(sc, samples=samples, edge_masks=mode, compositing=comp, tile=T).array
+        np.testing.assert_array_equal(got, want, err_msg=f"T={T}")
