@@ -14,7 +14,7 @@ import hashlib
 import os
 from pathlib import Path
 
-__all__ = ["source_digest"]
+__all__ = ["cache_home", "source_digest"]
 
 _digest = None
 
@@ -30,6 +30,11 @@ def source_digest() -> str:
     return _digest
 
 
+def cache_home() -> str:
+    """The per-user folder glyphmask's disk caches live in: $XDG_CACHE_HOME/glyphmask, else ~/.cache/glyphmask."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "glyphmask")
+
+
 if not os.environ.get("NUMBA_CACHE_DIR"):
-    _base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    os.environ["NUMBA_CACHE_DIR"] = os.path.join(_base, "glyphmask", "numba", source_digest())
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(cache_home(), "numba", source_digest())

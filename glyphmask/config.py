@@ -188,6 +188,10 @@ MAX_SUBR_DEPTH = 10
 #: Bytes of recently opened font files kept (with their content hash), so reopening a file
 #: costs neither a read nor a hash (a share of CACHE_MEMORY_BYTES).
 FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
+#: WOFF and WOFF2 font files kept decompressed on disk (in _env.cache_home()/sfnt, by content hash), the
+#: least recently opened dropped first: a new process opening one (the bundled emoji font, on every first
+#: text call: 0.2 s of fontTools) reads the plain sfnt instead. 0: none kept.
+SFNT_CACHE_FILES = 16
 
 # -- colour glyphs (glyphmask.colorfont) --
 #: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.

@@ -12,6 +12,8 @@ from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.ttLib import TTFont
 from fontTools.ttLib.ttCollection import TTCollection
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glyphmask.font import Font, FontError, default_font, font_dir, list_fonts, resolve_font
 from glyphmask.path import CUBIC, QUAD
@@ -541,3 +543,86 @@ def test_glyph_points_keep_the_outline_bounds():
         f = Font(_doubling_composite(levels))
         with pytest.raises(FontError, match=why):
             f.glyph_points(f.num_glyphs - 1)
+
+
+_NAME_CODECS = [
+    (0, 3, 0),
+    (1, 0, 0),
+    (1, 1, 11),
+    (3, 1, 0x409),
+    (3, 0, 0x409),
+    (3, 10, 0x409),
+    (3, 2, 0x409),
+    (2, 0, 0),
+]
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    st.sampled_from(_NAME_CODECS),
+    st.one_of(
+        st.binary(max_size=24),
+        st.text(max_size=8).map(lambda t: t.encode("utf-16-be")),  # UTF-16, then cut to an odd length below
+        st.text("Aa z09\0", max_size=8).map(lambda t: t.encode("utf-16-be").decode("latin-1").encode("utf-16-be")),
+    ),
+    st.sampled_from(["whole", "drop last", "drop first", "ascii pairs"]),
+)
+def test_name_strings_decode_as_fonttools_decodes_them(codec, raw, cut):
+    """decode_name (without fontTools' name table module) gives NameRecord.toUnicode's string or its error,
+    its repairs of odd-length and doubly encoded UTF-16 included."""
+    from fontTools.ttLib.tables._n_a_m_e import NameRecord
+
+    from glyphmask.font.names import decode_name
+
+    raw = {"whole": raw, "drop last": raw[:-1], "drop first": raw[1:], "ascii pairs": b"\0" + raw[1::2]}[cut]
+    rec = NameRecord()
+    rec.platformID, rec.platEncID, rec.langID, rec.nameID = *codec, 1
+    rec.string = raw
+    try:
+        want = rec.toUnicode()
+    except UnicodeDecodeError:
+        with pytest.raises(UnicodeDecodeError):
+            decode_name(*codec, raw)
+    else:
+        assert decode_name(*codec, raw) == want
+
+
+def test_every_bundled_name_decodes_as_fonttools_decodes_it():
+    from glyphmask.font.names import decode_name
+
+    for info in list_fonts():
+        for rec in TTFont(info.path)["name"].names:
+            try:
+                want = rec.toUnicode()
+            except UnicodeDecodeError:
+                continue
+            assert decode_name(rec.platformID, rec.platEncID, rec.langID, rec.string) == want
+
+
+def test_woff_files_are_decompressed_once_per_machine(tmp_path, monkeypatch):
+    """A WOFF/WOFF2 file's plain sfnt is kept on disk by content hash: a later open (a new process) reads it
+    and touches it; a file cut short there is decompressed and written again; the least recently used go past
+    config.SFNT_CACHE_FILES. Bytes given directly are not kept."""
+    from glyphmask import config
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "home"))
+    folder = tmp_path / "home" / "glyphmask" / "sfnt"
+    files = []
+    for k, (text, flavor) in enumerate((("Aao", "woff2"), ("Ab", "woff"), ("Ac", "woff2"))):
+        files.append(tmp_path / f"f{k}.{flavor}")
+        files[-1].write_bytes(_subset(CANTARELL, text, flavor))
+    first = Font(files[0])
+    (kept,) = folder.glob("*.sfnt")
+    assert kept.read_bytes() == first._sfnt
+    os.utime(kept, (0, 0))
+    again = Font(files[0])
+    assert again._sfnt == first._sfnt and kept.stat().st_mtime > 0  # read from the file, and touched
+    kept.write_bytes(first._sfnt[:100])  # cut short: not trusted
+    assert Font(files[0])._sfnt == first._sfnt and kept.read_bytes() == first._sfnt
+    Font(files[0].read_bytes())  # bytes: not kept
+    assert len(list(folder.glob("*.sfnt"))) == 1
+    monkeypatch.setattr(config, "SFNT_CACHE_FILES", 2)
+    os.utime(kept, (1, 1))  # the least recently used
+    for f in files[1:]:
+        assert Font(f).glyph_id("A")
+    assert len(list(folder.glob("*.sfnt"))) == 2 and not kept.exists()

@@ -14,16 +14,18 @@ import threading
 import weakref
 from collections.abc import Mapping
 from pathlib import Path as FsPath
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from fontTools.ttLib import TTFont
 
 from .. import outline as _outline
 from ..path import Path
 from .names import DebugNames, norm_name
 from .sfnt import REQUIRED, FontError, load_sfnt, read_font_file
 from .variations import Axis, NamedInstance, fvar_axes, fvar_instances
+
+if TYPE_CHECKING:
+    from fontTools.ttLib import TTFont
 
 __all__ = ["Font", "FontMetrics", "GlyphPoints", "VerticalMetrics"]
 
@@ -127,7 +129,7 @@ class Font:
         self._hb: Any = None  # the uharfbuzz Font (uharfbuzz loads lazily), set by _set_location
         self._identity = (digest, index)
         self._index = index
-        self._sfnt, self._dir_offset = load_sfnt(data, index, label)
+        self._sfnt, self._dir_offset = load_sfnt(data, index, label, digest if self.path else None)
         try:
             self._read_metadata()
         except FontError:
@@ -241,6 +243,8 @@ class Font:
     @property
     def _tt(self) -> TTFont:
         """fontTools' lazy view of the face (metadata, fallbacks and tests)."""
+        from fontTools.ttLib import TTFont  # imported when first needed: a new process's text calls seldom do
+
         return self._once(
             "sfnt",
             lambda: TTFont(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ["DebugNames", "FontIndex", "norm_name"]
+__all__ = ["DebugNames", "FontIndex", "decode_name", "norm_name"]
 
 
 def norm_name(s: str) -> str:
@@ -60,20 +60,39 @@ class DebugNames:
         self._recs = [struct.unpack_from(">HHHHHH", b, 6 + 12 * k) for k in range(count)]
 
     def get(self, name_id: int) -> str | None:
-        from fontTools.ttLib.tables._n_a_m_e import NameRecord
-
         some = None
         for plat, enc, lang, nid, length, off in self._recs:
             if nid != name_id:
                 continue
-            rec = NameRecord()
-            rec.platformID, rec.platEncID, rec.langID, rec.nameID = plat, enc, lang, nid
-            rec.string = self._b[self._strings + off : self._strings + off + length]
             try:
-                text = rec.toUnicode()
+                text = decode_name(plat, enc, lang, self._b[self._strings + off : self._strings + off + length])
             except UnicodeDecodeError:
                 continue
             some = text
             if (plat, lang) in ((1, 0), (3, 0x409)):
                 return text
         return some
+
+
+def _isascii(b: int) -> bool:
+    return 0x20 <= b <= 0x7E or b in (0x09, 0x0A, 0x0D)
+
+
+def decode_name(platform: int, encoding: int, language: int, raw: bytes) -> str:
+    """A name record's string, as fontTools' NameRecord.toUnicode() decodes it (its repairs of misencoded
+    UTF-16 included), without importing fontTools' name table module: with the OpenType tables it imports,
+    0.07-0.14 s of every new process that opens a variable font (the bundled fallback chain has one)."""
+    from fontTools.misc.encodingTools import getEncoding
+
+    codec = getEncoding(platform, encoding, language, "ascii")
+    if codec == "utf_16_be" and len(raw) % 2 == 1:  # odd UTF-16: fontTools' three repairs, in its order
+        if raw[-1] == 0:
+            raw = raw[:-1]
+        elif all(b == 0 if i % 2 else _isascii(b) for i, b in enumerate(raw)):
+            raw = b"\0" + raw
+        elif raw[0] == 0 and all(_isascii(b) for b in raw[1:]):
+            raw = b"".join(b"\0" + bytes((b,)) for b in raw[1:])
+    text = raw.decode(codec)
+    if all(ord(c) == 0 if i % 2 == 0 else _isascii(ord(c)) for i, c in enumerate(text)):  # UTF-16 twice over
+        text = "".join(text[1::2])
+    return text

@@ -2,7 +2,8 @@
 
 A font's bytes are checked here before anything reads a table: a TTC member's or a plain sfnt's table
 directory must lie inside the bytes, WOFF and WOFF2 are decompressed to plain sfnt (what HarfBuzz and the
-outline reader read).
+outline reader read), once per file and machine: the plain sfnt of a WOFF/WOFF2 file is kept on disk
+(config.SFNT_CACHE_FILES).
 """
 
 from __future__ import annotations
@@ -13,9 +14,7 @@ import io
 import os
 import struct
 
-from fontTools.ttLib import TTFont
-
-from .. import config
+from .. import _env, config
 from ..lru import LRUCache
 
 __all__ = ["REQUIRED", "FontError", "load_sfnt", "read_font_file"]
@@ -71,8 +70,68 @@ def _check_sfnt_directory(data: bytes, offset: int, label: str) -> None:
             )
 
 
-def load_sfnt(data: bytes, index: int, label: str):
-    """Check the container and table directory; return (plain sfnt bytes, directory offset)."""
+def _sfnt_cache_path(digest: str) -> str:
+    import fontTools  # its version: another fontTools may serialise the tables otherwise
+
+    return os.path.join(_env.cache_home(), "sfnt", f"{digest}-fonttools{fontTools.version}.sfnt")
+
+
+def _store(path: str, sfnt: bytes) -> None:
+    """Write ``sfnt`` to the disk cache (atomically) and drop the least recently used files past the bound."""
+    folder = os.path.dirname(path)
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp"
+        with open(tmp, "wb") as fh:
+            fh.write(sfnt)
+        os.replace(tmp, path)
+        kept = sorted((e for e in os.scandir(folder) if e.name.endswith(".sfnt")), key=lambda e: -e.stat().st_mtime)
+        for e in kept[config.SFNT_CACHE_FILES :]:
+            os.unlink(e.path)
+    except OSError:  # a read-only or full disk: decompressed again next time
+        pass
+
+
+def _decompress(data: bytes, label: str, digest: str | None) -> bytes:
+    """The plain sfnt of WOFF/WOFF2 ``data``: from the disk cache when a process decompressed this file before
+    (``digest``: its content hash; None: bytes given directly, not kept)."""
+    path = _sfnt_cache_path(digest) if digest is not None and config.SFNT_CACHE_FILES > 0 else None
+    if path is not None:
+        try:
+            with open(path, "rb") as fh:
+                sfnt = fh.read()
+            _check_sfnt_directory(sfnt, 0, label)
+            os.utime(path)  # recently used
+            return sfnt
+        except (OSError, FontError):  # not there yet, unreadable or cut short: decompress it again
+            pass
+    if data[:4] == b"wOF2":
+        try:
+            import brotli  # noqa: F401  (fontTools needs it for WOFF2)
+        except ImportError:
+            raise FontError(f"{label}: WOFF2 needs the 'brotli' package (pip install brotli)") from None
+    from fontTools.ttLib import TTFont
+
+    try:
+        # HarfBuzz and the outline reader read sfnt only: re-serialise the decompressed tables.
+        buf = io.BytesIO()
+        raw = TTFont(io.BytesIO(data), lazy=True)
+        raw.flavor = None
+        raw.save(buf, reorderTables=False)
+    except (MemoryError, RecursionError):
+        raise FontError(f"{label}: corrupt font (parsing exhausted memory or recursion)") from None
+    except Exception as e:
+        raise FontError(f"{label}: corrupt or unsupported font ({type(e).__name__}: {e})"[:400]) from None
+    sfnt = buf.getvalue()
+    _check_sfnt_directory(sfnt, 0, label)
+    if path is not None:
+        _store(path, sfnt)
+    return sfnt
+
+
+def load_sfnt(data: bytes, index: int, label: str, digest: str | None = None):
+    """Check the container and table directory; return (plain sfnt bytes, directory offset). ``digest``: the
+    content hash of a font file (read_font_file's), which keeps its decompressed WOFF/WOFF2 on disk."""
     sig = data[:4]
     if len(data) < 12:
         raise FontError(f"{label}: not a font, or truncated: only {len(data)} bytes")
@@ -95,22 +154,5 @@ def load_sfnt(data: bytes, index: int, label: str):
     if sig in (b"wOFF", b"wOF2"):
         if index != 0:
             raise ValueError(f"index: got {index}, expected 0 (not a font collection)")
-        if sig == b"wOF2":
-            try:
-                import brotli  # noqa: F401  (fontTools needs it for WOFF2)
-            except ImportError:
-                raise FontError(f"{label}: WOFF2 needs the 'brotli' package (pip install brotli)") from None
-        try:
-            # HarfBuzz and the outline reader read sfnt only: re-serialise the decompressed tables.
-            buf = io.BytesIO()
-            raw = TTFont(io.BytesIO(data), lazy=True)
-            raw.flavor = None
-            raw.save(buf, reorderTables=False)
-        except (MemoryError, RecursionError):
-            raise FontError(f"{label}: corrupt font (parsing exhausted memory or recursion)") from None
-        except Exception as e:
-            raise FontError(f"{label}: corrupt or unsupported font ({type(e).__name__}: {e})"[:400]) from None
-        sfnt = buf.getvalue()
-        _check_sfnt_directory(sfnt, 0, label)
-        return sfnt, 0
+        return _decompress(data, label, digest), 0
     raise FontError(f"{label}: not a font file (unknown signature {sig!r})")
