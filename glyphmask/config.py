@@ -76,6 +76,21 @@ SCENE_MASK_BAND_BYTES = 32 * 1024 * 1024
 #: Miter joins longer than this multiple of the half width become bevels (SVG default).
 STROKE_MITER_LIMIT = 4.0
 
+#: Stroked paths ("stroke" items): curves are flattened to within this many px of the centre line before
+#: stroking (the stroke's edges move by as much; tiny-skia's own curve pieces are about 1/8 px off).
+STROKE_FLATTEN_TOLERANCE = 1.0 / 64.0
+
+#: Dashes one stroked item may cut (its length / dash period x dashes per period): a bound on the work of a
+#: long path with tiny dashes, checked before any dash is cut.
+SCENE_MAX_DASHES = 100_000
+
+#: Dash array entries of one stroked item.
+SCENE_MAX_DASH_ARRAY = 64
+
+#: Round caps and joins under a transform that is not a similarity (a disc becomes an ellipse) are drawn as
+#: polygons of up to this many vertices, within FLATTEN_TOLERANCE of the ellipse where that is fewer.
+SCENE_ELLIPSE_MAX_VERTICES = 256
+
 # -- text ------------------------------------------------------------------------
 
 #: Byte budget of the process-wide subpixel glyph cache (least recently used evicted).

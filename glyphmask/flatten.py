@@ -16,7 +16,7 @@ import numpy as np
 from . import config
 from .kernels._jit import jit
 
-__all__ = ["flatten", "flatten_batch"]
+__all__ = ["flatten", "flatten_batch", "segment_count"]
 
 
 @jit
@@ -122,6 +122,26 @@ def _flatten_batch(verbs, verb_off, points, point_off, mats, tol, max_seg):
             segs[seg_off[g] : seg_off[g + 1]],
         )
     return segs, seg_off
+
+
+@jit
+def _count(verbs, points, m, tol, max_seg):
+    return _walk(verbs, points, m, tol, max_seg, np.zeros((0, 4), np.float64))
+
+
+def segment_count(path, tolerance=None) -> int:
+    """How many segments ``flatten(path, tolerance=tolerance)`` returns, found without producing them (a cost
+    bound checked before flattening: at most config.MAX_CURVE_SEGMENTS per curve).
+
+    >>> from glyphmask.path import Path
+    >>> segment_count(Path.from_svg("M0 0 L4 0 L0 4 Z"))
+    3
+    """
+    tol = config.FLATTEN_TOLERANCE if tolerance is None else float(tolerance)
+    if not tol > 0:
+        raise ValueError(f"tolerance: got {tolerance!r}, expected a number > 0")
+    m = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+    return int(_count(path.verbs, path.points, m, tol, config.MAX_CURVE_SEGMENTS))
 
 
 def flatten_batch(verbs, verb_off, points, point_off, mats, tolerance=None):

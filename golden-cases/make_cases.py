@@ -675,6 +675,181 @@ def color_cases() -> dict:
     return out
 
 
+# -- shapes: rect, circle, ellipse, stroked paths, transforms ---------------------------------------------------
+
+
+def shape_cases() -> dict:
+    """The shape items against tiny-skia's own <rect>, <circle>, <ellipse>, stroked <path> and <g transform>.
+    Fills have an exact reference; strokes (overlapping pieces) are compared with tiny-skia only. Dashes run
+    along straight segments: along curves tiny-skia's dashes drift from their arc-length places (it measures a
+    curve on chords within 1/2 px, Skia's contour measure), by up to 163 levels on these cases' curves and 143
+    on a 2.5 px wide [3, 3] dash round a circle of radius 20 (tests/test_shapes.py checks dash lengths)."""
+    rot = lambda deg, tx, ty: [  # noqa: E731  # a rotation about the origin, then a translation
+        q(math.cos(math.radians(deg))),
+        q(math.sin(math.radians(deg))),
+        -q(math.sin(math.radians(deg))),
+        q(math.cos(math.radians(deg))),
+        tx,
+        ty,
+    ]
+    curve = "M6 34 C 14 4 30 4 34 24 S 50 40 58 12 Q 62 4 70 10"
+    out = {
+        "rects": {
+            "width": 72,
+            "height": 40,
+            "background": "#ffffff",
+            "items": [
+                {"type": "rect", "x": q(3.3), "y": q(4.6), "width": q(20.5), "height": q(12.25), "color": "#264653"},
+                {"type": "rect", "x": 28, "y": 4, "width": 18, "height": 14, "rx": 4, "color": "#2a9d8f"},
+                {"type": "rect", "x": q(50.5), "y": q(3.5), "width": 18, "height": 30, "rx": 9, "ry": 20},
+                {
+                    "type": "rect",
+                    "x": q(4.75),
+                    "y": 21,
+                    "width": 40,
+                    "height": q(14.5),
+                    "ry": q(5.5),
+                    "color": "#e76f5199",
+                },
+                {"type": "rect", "x": 14, "y": 14, "width": 24, "height": 12, "rx": 3, "color": "#f4a26180"},
+            ],
+        },
+        "circles-ellipses": {
+            "width": 80,
+            "height": 48,
+            "items": [
+                {"type": "circle", "cx": q(6.3), "cy": q(6.6), "r": q(0.75)},
+                {"type": "circle", "cx": q(14.5), "cy": q(7.25), "r": q(3.5), "color": "#1d3557"},
+                {"type": "circle", "cx": q(34.2), "cy": q(22.7), "r": q(18.25), "color": "#457b9dcc"},
+                {"type": "ellipse", "cx": q(60.4), "cy": 24, "rx": q(16.5), "ry": q(6.25), "color": "#e63946b3"},
+                {"type": "ellipse", "cx": 62, "cy": 24, "rx": 4, "ry": q(19.5), "color": "#a8dadc"},
+            ],
+        },
+        "transform-fills": {
+            "width": 96,
+            "height": 56,
+            "background": "#fdf6e3",
+            "items": [
+                {"type": "rect", "x": -10, "y": -6, "width": 20, "height": 12, "transform": rot(30, 16, 16)},
+                {
+                    "type": "rect",
+                    "x": 0,
+                    "y": 0,
+                    "width": 24,
+                    "height": 16,
+                    "rx": 5,
+                    "color": "#268bd2",
+                    "transform": [1, 0, q(0.4), 1, 34, 6],
+                },
+                {
+                    "type": "ellipse",
+                    "cx": 0,
+                    "cy": 0,
+                    "rx": 12,
+                    "ry": 5,
+                    "color": "#d33682b3",
+                    "transform": rot(-35, 78, 16),
+                },
+                {
+                    "type": "circle",
+                    "cx": 0,
+                    "cy": 0,
+                    "r": 6,
+                    "color": "#859900",
+                    "transform": [2, 0, 0, q(0.75), 20, 42],
+                },
+                {
+                    "type": "triangle",
+                    "points": [[0, 0], [14, 2], [3, 12]],
+                    "color": "#cb4b16",
+                    "transform": rot(60, 52, 30),
+                },
+                {
+                    "type": "path",
+                    "d": "M0 0 h12 v12 h-12 z M3 3 v6 h6 v-6 z",
+                    "fill_rule": "nonzero",
+                    "color": "#6c71c4",
+                    "transform": [q(1.5), q(0.25), q(-0.5), q(1.25), 70, 34],
+                },
+            ],
+        },
+    }
+    for join, cap in (("miter", "butt"), ("bevel", "square"), ("round", "round")):
+        out[f"stroke-{join}-{cap}"] = {
+            "width": 76,
+            "height": 48,
+            "items": [
+                {"type": "stroke", "d": curve, "width": 5, "join": join, "cap": cap, "color": "#333"},
+                {
+                    "type": "stroke",
+                    "d": "M8 40 L20 44 L32 38 Z M44 38 l10 8 l10 -8",
+                    "width": q(2.5),
+                    "join": join,
+                    "cap": cap,
+                    "color": "#c0306080",
+                },
+            ],
+        }
+    out["stroke-dashes"] = {
+        "width": 80,
+        "height": 56,
+        "background": "#ffffff",
+        "items": [
+            {
+                "type": "stroke",
+                "d": "M4 30 L16 6 L28 30 L40 6 L52 30 L64 6 L76 30",
+                "width": 3,
+                "cap": "round",
+                "join": "round",
+                "dash": [6, 4],
+                "color": "#1d3557",
+            },
+            {"type": "stroke", "d": "M6 42 H40 V52 H6 Z", "width": 2, "dash": [5, 3, 1, 3], "dash_offset": 2},
+            {
+                "type": "stroke",
+                "d": "M48 40 L76 40 L76 52 L48 52 Z",
+                "width": q(2.5),
+                "cap": "butt",
+                "join": "round",
+                "dash": [3],
+                "color": "#e76f51",
+            },
+        ],
+    }
+    out["transform-strokes"] = {
+        "width": 96,
+        "height": 56,
+        "items": [
+            {"type": "line", "from": [-12, 0], "to": [12, 0], "width": 4, "cap": "round", "transform": rot(25, 18, 14)},
+            {
+                "type": "polyline",
+                "points": [[0, 0], [10, 8], [20, 0], [30, 8]],
+                "width": 2,
+                "join": "miter",
+                "color": "#2a9d8f",
+                "transform": [q(1.5), 0, 0, q(1.5), 40, 4],
+            },
+            {
+                "type": "stroke",
+                "d": "M0 0 C 8 -10 16 10 24 0",
+                "width": 3,
+                "cap": "round",
+                "join": "round",
+                "color": "#e63946",
+                "transform": [2, 0, 0, 1, 4, 40],
+            },
+            {
+                "type": "stroke",
+                "d": "M0 0 L20 0 L20 12",
+                "width": 3,
+                "join": "bevel",
+                "transform": [1, 0, q(0.5), 1, 66, 36],
+            },
+        ],
+    }
+    return out
+
+
 TOPICS = {
     "text": text_cases,
     "glyphs": glyph_cases,
@@ -683,6 +858,7 @@ TOPICS = {
     "paths": path_cases,
     "clipping": clipping_cases,
     "color": color_cases,
+    "shapes": shape_cases,
 }
 
 

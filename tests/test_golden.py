@@ -16,7 +16,7 @@ CASES = golden.discover()
 
 def test_suite_is_complete():
     topics = {c.topic for c in CASES}
-    assert topics == {"text", "glyphs", "triangles", "lines", "paths", "clipping", "color"}
+    assert topics == {"text", "glyphs", "triangles", "lines", "paths", "clipping", "color", "shapes"}
     assert len(CASES) >= 120
     with open(os.path.join(golden.default_root(), "manifest.json"), encoding="utf-8") as f:
         man = json.load(f)

@@ -92,7 +92,7 @@ def test_every_item_type_renders_from_json_text_and_file(tmp_path):
             scene([{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "color": "reddish"}]),
             "items[0].color: got 'reddish'",
         ),
-        (scene([{"type": "circle"}]), 'items[0].type: got "circle", expected one of'),
+        (scene([{"type": "star"}]), 'items[0].type: got "star", expected one of'),
         (
             scene([{"type": "line", "from": [0, 0], "to": [1, 1], "cap": "flat"}]),
             'items[0].cap: got "flat", expected one of',

@@ -26,9 +26,19 @@ def test_item_types_are_the_loaders():
     assert sorted(ITEM_SCHEMAS) == sorted(ITEM_TYPES)
 
 
+def takes_transform(kind: str) -> bool:
+    """Whether the loader takes a "transform" on an item of this kind (the scene model loads it for every item
+    type, so the item's own field list leaves it out): a zero transform is refused as singular, not as unknown."""
+    with pytest.raises(ValueError) as e:
+        load_scene({"width": 4, "height": 4, "items": [{"type": kind, "transform": [0, 0, 0, 0, 0, 0]}]})
+    return "items[0].transform: got [0, 0, 0, 0, 0, 0], expected an invertible transform" in str(e.value)
+
+
 @pytest.mark.parametrize("kind", sorted(ITEM_TYPES))
 def test_item_fields_are_the_loaders(kind):
     fields = accepted_fields({"width": 4, "height": 4, "items": [{"type": kind, "no_such_field": 1}]})
+    if takes_transform(kind):
+        fields.add("transform")
     assert set(ITEM_SCHEMAS[kind]["properties"]) == fields
     assert set(ITEM_SCHEMAS[kind]["required"]) <= fields
 
@@ -44,7 +54,7 @@ def test_example_uses_every_item_type_and_renders():
     assert (img.array[..., :3] < 128).any(axis=-1).sum() > 500  # the items drew ink on the white canvas
 
 
-@pytest.mark.parametrize("kind", ["line", "polyline", "path", "text"])
+@pytest.mark.parametrize("kind", ["line", "polyline", "path", "text", "rect", "circle", "stroke"])
 def test_defaults_are_what_the_loader_applies(kind):
     """An item with every defaulted field spelled out as the schema's default draws exactly as one without."""
     props = ITEM_SCHEMAS[kind]["properties"]

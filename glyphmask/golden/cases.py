@@ -59,6 +59,8 @@ TOLERANCES = {
     "paths": Tolerance(max_diff=97, ratio=1.4),
     "glyphs": Tolerance(max_diff=97, ratio=2.0),
     "text": Tolerance(max_diff=97, ratio=1.4),
+    # rect/circle/ellipse, stroked paths and transformed items: curves and corners, as paths (2Q + C + 1)
+    "shapes": Tolerance(max_diff=97, ratio=1.4),
     # Colour glyphs (TextCase, criterion (a) only): each layer's edges as the glyphs above (2Q + C + 1);
     # where layers meet, both renderers blend the same two colours, so an inner edge's coverage difference
     # scales the colour difference by at most 1: the bound is unchanged. Gradients: both evaluate at pixel

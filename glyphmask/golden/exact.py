@@ -183,6 +183,18 @@ def _item_coverages(item, width: int, height: int):
         return [] if poly is None else [(area(Path.from_polygons([poly])), premultiply_color(item.color))]
     if isinstance(item, sc.PathItem):
         return [(area(item.path, item.fill_rule), premultiply_color(item.color))]
+    if isinstance(item, (sc.Rect, sc.Circle, sc.Ellipse)):  # the path each fills (a rect's polygon is exact)
+        return [(area(item.path), premultiply_color(item.color))]
+    if isinstance(item, sc.Transformed):  # fills: the transformed geometry (polygons snapped after it, as drawn)
+        inner, path = item.item, item.fill_path()
+        if path is None and isinstance(inner, (sc.Triangle, sc.Rect)):
+            pts = inner.points if isinstance(inner, sc.Triangle) else inner.corners()
+            a, b, c, d, e, f = item.transform
+            moved = np.stack([a * pts[:, 0] + c * pts[:, 1] + e, b * pts[:, 0] + d * pts[:, 1] + f], axis=1)
+            path = Path.from_polygons([_ccw(sc.snap(moved))])
+        if path is None:
+            return None
+        return [(area(path, getattr(inner, "fill_rule", "nonzero")), premultiply_color(inner.color))]
     if isinstance(item, sc.TextItem):
         filled = [(_text_coverage(item, width, height), premultiply_color(item.color))]
         if item.stroke_width <= 0:
@@ -191,7 +203,7 @@ def _item_coverages(item, width: int, height: int):
         return [(_stroked_coverage(item, width, height), premultiply_color(stroke))] + (
             [] if stroke == item.color else filled
         )
-    return None  # polylines (overlapping pieces) and unknown item types: no exact reference
+    return None  # polylines and stroked paths (overlapping pieces), unknown item types: no exact reference
 
 
 def exact_image(scene, reference: dict | None = None) -> np.ndarray | None:

@@ -95,6 +95,7 @@ from .items import (
 from .masks import polygon_masks, triangle_masks
 from .model import Scene, load_scene
 from .render import add_scene_subcommand, draw_scene, render_scene, scene_command
+from .shapes import Circle, Ellipse, Rect, StrokePath, Transformed
 from .text import TextItem, default_fonts
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
 
@@ -102,17 +103,22 @@ __all__ = [
     "COMPOSITING",
     "EDGE_MASKS",
     "ITEM_TYPES",
+    "Circle",
+    "Ellipse",
     "Item",
     "Line",
     "Lines",
     "Mesh",
     "PathItem",
     "Polyline",
+    "Rect",
     "Scene",
     "SceneBuilder",
     "SceneError",
     "Stats",
+    "StrokePath",
     "TextItem",
+    "Transformed",
     "Triangle",
     "Triangles",
     "add_scene_subcommand",

@@ -46,6 +46,7 @@ __all__ = [
     "Polyline",
     "Triangle",
     "Triangles",
+    "fill_path",
     "register_item_type",
 ]
 
@@ -344,7 +345,7 @@ def _emit_segments(
 ) -> None:
     """Segments (one shape each) as mask-core primitives: a quad (four half-planes; square caps extend it),
     plus two discs for round caps. Hairlines are 1 px wide at alpha times width."""
-    widths, alpha = hairline(widths, rgba[:, 3])
+    widths, alpha = hairline(widths, rgba[:, 3], getattr(builder, "scale", 1.0))  # scale: under a transform
     keep = (alpha > 0) & (widths > 0)
     if not keep.all():
         p0, p1, widths, caps, rgba = p0[keep], p1[keep], widths[keep], caps[keep], rgba[keep]
@@ -575,7 +576,7 @@ class Polyline(Item):
         return (*(self.points.min(axis=0) - r).tolist(), *(self.points.max(axis=0) + r).tolist())
 
     def emit(self, builder: SceneBuilder) -> None:
-        widths, alpha = hairline([self.width], [self.color[3]])
+        widths, alpha = hairline([self.width], [self.color[3]], getattr(builder, "scale", 1.0))
         if alpha[0] > 0:
             polys, discs = stroke_pieces(
                 self.points,
@@ -598,6 +599,28 @@ class Polyline(Item):
             "miter_limit": self.miter_limit,
             "color": _color_json(self.color),
         }
+
+
+def fill_path(builder: SceneBuilder, path: Path, rule: str, color) -> None:
+    """One shape: the filled path's masks over its visible part, produced a band of rows at a time (fill_masks
+    over the band). Path items and the filled shapes (glyphmask.scene.shapes) draw with it."""
+    from ..raster import fill_masks
+
+    bounds = path.bounds()
+    if bounds is None or color[3] <= 0:
+        return
+    x0, y0, x1, y1 = bounds
+    left, top = max(int(math.floor(max(x0, -1.0))), 0), max(int(math.floor(max(y0, -1.0))), 0)
+    right = min(int(math.ceil(min(x1, builder.width + 1.0))), builder.width)
+    bottom = min(int(math.ceil(min(y1, builder.height + 1.0))), builder.height)
+    if right <= left or bottom <= top:
+        return
+    n = builder.samples
+
+    def band(r0, r1):
+        return fill_masks(path, right - left, r1 - r0, fill_rule=rule, samples=n, transform=(1, 0, 0, 1, -left, -r0))
+
+    builder.mask_source(color, top, left, bottom - top, right - left, band)
 
 
 @dataclass
@@ -647,26 +670,7 @@ class PathItem(Item):
         return self.path.bounds()
 
     def emit(self, builder: SceneBuilder) -> None:
-        """Masks of the visible part, produced a band of rows at a time (fill_masks over the band)."""
-        from ..raster import fill_masks
-
-        bounds = self.path.bounds()
-        if bounds is None or self.color[3] <= 0:
-            return
-        x0, y0, x1, y1 = bounds
-        left, top = max(int(math.floor(max(x0, -1.0))), 0), max(int(math.floor(max(y0, -1.0))), 0)
-        right = min(int(math.ceil(min(x1, builder.width + 1.0))), builder.width)
-        bottom = min(int(math.ceil(min(y1, builder.height + 1.0))), builder.height)
-        if right <= left or bottom <= top:
-            return
-        path, rule, n = self.path, self.fill_rule, builder.samples
-
-        def band(r0, r1):
-            return fill_masks(
-                path, right - left, r1 - r0, fill_rule=rule, samples=n, transform=(1, 0, 0, 1, -left, -r0)
-            )
-
-        builder.mask_source(self.color, top, left, bottom - top, right - left, band)
+        fill_path(builder, self.path, self.fill_rule, self.color)
 
     def to_json(self) -> dict:
         return {"type": "path", "d": self.d, "fill_rule": self.fill_rule, "color": _color_json(self.color)}

@@ -13,6 +13,7 @@ import numpy as np
 from .. import config
 from . import validate as check
 from .items import ITEM_TYPES, Item, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .shapes import Transformed
 from .svg import scene_svg
 from .text import TextItem
 from .validate import COMPOSITING, EDGE_MASKS, SceneError
@@ -161,6 +162,8 @@ def _load_item(d: object, where: str, fonts: Callable | None) -> Item:
     kind = d.get("type")
     if not isinstance(kind, str) or kind not in ITEM_TYPES:
         check.bad(f"{where}.type", kind, f"one of {', '.join(map(repr, sorted(ITEM_TYPES)))}")
+    if "transform" in d:  # any item: loaded without it, then wrapped (glyphmask.scene.shapes.Transformed)
+        return Transformed.from_json(d, where, lambda plain: _load_item(plain, where, fonts))
     cls: Any = ITEM_TYPES[kind]  # each item type's from_json (with fonts if it uses_fonts)
     return cls.from_json(d, where, fonts) if getattr(cls, "uses_fonts", False) else cls.from_json(d, where)
 
@@ -174,12 +177,12 @@ def _load_items(raw: list, fonts: Callable | None) -> list:
         kind = d.get("type") if isinstance(d, dict) else None
         cls = ITEM_TYPES.get(kind) if isinstance(kind, str) else None
         many = getattr(cls, "from_json_many", None)
-        if many is None:
+        if many is None or "transform" in d:  # transformed items load one by one
             items.append(_load_item(d, f"items[{k}]", fonts))
             k += 1
             continue
         end = k + 1
-        while end < n and isinstance(raw[end], dict) and raw[end].get("type") == kind:
+        while end < n and isinstance(raw[end], dict) and raw[end].get("type") == kind and "transform" not in raw[end]:
             end += 1
         items += many(raw[k:end], k)
         k = end

@@ -25,10 +25,22 @@ _TRIANGLE = {"type": "array", "items": _POINT, "minItems": 3, "maxItems": 3}
 _COLORS = {"type": "array", "items": _COLOR, "description": "one colour per shape (instead of color)"}
 
 
+_TRANSFORM = {
+    "type": "array",
+    "items": {"type": "number"},
+    "minItems": 6,
+    "maxItems": 6,
+    "description": "SVG's matrix(a, b, c, d, e, f): x' = a x + c y + e, y' = b x + d y + f, invertible (a d - b c "
+    "not 0); strokes are stroked in the item's units, then transformed (default: none)",
+}
+
+
 def _item(kind: str, doc: str, required: list[str], **fields) -> dict:
     props = {"type": {"const": kind}, **fields}
     if "color" not in props:
         props["color"] = {**_COLOR, "default": "#000"}
+    if kind != "text":  # any item but text takes a transform (glyphmask.scene.shapes.Transformed)
+        props["transform"] = _TRANSFORM
     return {
         "type": "object",
         "title": kind,
@@ -112,6 +124,53 @@ ITEM_SCHEMAS: dict[str, dict] = {
         d={"type": "string", "description": "SVG path data (M L H V C S Q T A Z, absolute and relative)"},
         fill_rule=_choice(("nonzero", "evenodd"), "nonzero", "fill rule"),
     ),
+    "rect": _item(
+        "rect",
+        "a rectangle, corners optionally rounded (SVG's rect: one radius given sets both, each at most half its side)",
+        ["width", "height"],
+        x=_n("left edge in px", 0.0),
+        y=_n("top edge in px", 0.0),
+        width=_n("in px", minimum=0),
+        height=_n("in px", minimum=0),
+        rx=_n("corner radius along x in px (default: ry, else 0)", minimum=0),
+        ry=_n("corner radius along y in px (default: rx, else 0)", minimum=0),
+    ),
+    "circle": _item(
+        "circle",
+        "a filled circle",
+        ["r"],
+        cx=_n("centre x in px", 0.0),
+        cy=_n("centre y in px", 0.0),
+        r=_n("radius in px", minimum=0),
+    ),
+    "ellipse": _item(
+        "ellipse",
+        "a filled axis-aligned ellipse (rotate it with transform)",
+        ["rx", "ry"],
+        cx=_n("centre x in px", 0.0),
+        cy=_n("centre y in px", 0.0),
+        rx=_n("radius along x in px", minimum=0),
+        ry=_n("radius along y in px", minimum=0),
+    ),
+    "stroke": _item(
+        "stroke",
+        "SVG path data stroked (curves flattened, then joined and capped as a polyline); one shape",
+        ["d"],
+        d={"type": "string", "description": "SVG path data (M L H V C S Q T A Z, absolute and relative)"},
+        width=_WIDTH,
+        join=_choice(JOINS, "miter", "corner shape"),
+        miter_limit=_n("miter length / half width beyond which a miter join is bevelled", config.STROKE_MITER_LIMIT),
+        cap=_CAP,
+        dash={
+            "type": "array",
+            "items": {"type": "number", "minimum": 0},
+            "minItems": 1,
+            "maxItems": config.SCENE_MAX_DASH_ARRAY,
+            "description": "dash and gap lengths in px, dash first (an odd count is repeated, as SVG's "
+            f"stroke-dasharray); at most {config.SCENE_MAX_DASHES:,} dashes per item (default: solid)",
+        },
+        dash_offset=_n("how far into the dash pattern each subpath starts, px", 0.0),
+    ),
     "text": _item(
         "text",
         "text laid out and drawn through the glyph cache; one shape",
@@ -158,6 +217,18 @@ EXAMPLE: dict = {
         {"type": "polyline", "points": [[80, 50], [100, 70], [120, 50], [140, 70]], "width": 4, "join": "round"},
         {"type": "path", "d": "M110 76 h40 v16 h-40 z M118 80 h24 v8 h-24 z", "fill_rule": "evenodd"},
         {"type": "text", "text": "glyphmask", "size": 14, "at": [8, 90], "color": "#1d3557"},
+        {"type": "rect", "x": 84, "y": 78, "width": 20, "height": 14, "rx": 4, "color": "#f4a261"},
+        {"type": "circle", "cx": 152, "cy": 56, "r": 6, "color": "#e76f51"},
+        {
+            "type": "ellipse",
+            "cx": 0,
+            "cy": 0,
+            "rx": 10,
+            "ry": 3,
+            "color": "#264653",
+            "transform": [0.96, -0.28, 0.28, 0.96, 122, 45],
+        },
+        {"type": "stroke", "d": "M60 44 C 68 30 80 52 92 36", "width": 2, "cap": "round", "dash": [4, 3]},
     ],
 }
 

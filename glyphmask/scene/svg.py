@@ -85,9 +85,36 @@ def _polyline(it, fmt) -> str:
     return f'<{tag} points="{pts}" {_stroke_paint(it.color, it.width, it.cap, it.join, it.miter_limit)}/>'
 
 
+def _path_data(d: str) -> str:
+    return d.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+
+
 def _path(it, fmt) -> str:
-    d = it.d.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
-    return f'<path d="{d}" fill-rule="{it.fill_rule}" {_paint(it.color)}/>'
+    return f'<path d="{_path_data(it.d)}" fill-rule="{it.fill_rule}" {_paint(it.color)}/>'
+
+
+def _rect(it, fmt) -> str:
+    radii = f' rx="{fmt(it.rx)}" ry="{fmt(it.ry)}"' if it.rx else ""
+    return (
+        f'<rect x="{fmt(it.x)}" y="{fmt(it.y)}" width="{fmt(it.width)}" height="{fmt(it.height)}"{radii} '
+        f"{_paint(it.color)}/>"
+    )
+
+
+def _circle(it, fmt) -> str:
+    return f'<circle cx="{fmt(it.cx)}" cy="{fmt(it.cy)}" r="{fmt(it.r)}" {_paint(it.color)}/>'
+
+
+def _ellipse(it, fmt) -> str:
+    return f'<ellipse cx="{fmt(it.cx)}" cy="{fmt(it.cy)}" rx="{fmt(it.rx)}" ry="{fmt(it.ry)}" {_paint(it.color)}/>'
+
+
+def _stroke(it, fmt) -> str:
+    dash = ""
+    if it.dash is not None:
+        dash = f' stroke-dasharray="{" ".join(fmt(v) for v in it.dash)}" stroke-dashoffset="{fmt(it.dash_offset)}"'
+    paint = _stroke_paint(it.color, it.width, it.cap, it.join, it.miter_limit)
+    return f'<path d="{_path_data(it.d)}" {paint}{dash}/>'
 
 
 #: Right-to-left embedding, pop directional formatting (UAX #9 X2, X9): an SVG renderer's bidi takes the
@@ -154,6 +181,10 @@ _WRITERS = {
     "polyline": _polyline,
     "path": _path,
     "text": _text,
+    "rect": _rect,
+    "circle": _circle,
+    "ellipse": _ellipse,
+    "stroke": _stroke,
 }
 
 

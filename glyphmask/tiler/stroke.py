@@ -17,22 +17,25 @@ import numpy as np
 
 from .. import config
 
-__all__ = ["CAPS", "JOINS", "hairline", "segment_quads", "stroke_pieces"]
+__all__ = ["CAPS", "JOINS", "dash_polyline", "hairline", "segment_quads", "stroke_pieces"]
 
 CAPS = ("butt", "square", "round")
 JOINS = ("miter", "bevel", "round")
 
 
-def hairline(widths, alpha):
+def hairline(widths, alpha, scale: float = 1.0):
     """Widths below 1 px: drawn 1 px wide with the alpha scaled by the width (Skia's and tiny-skia's
     hairline model), so a 0.25 px line is a 1 px line at a quarter of its alpha.
+
+    ``scale`` is the px per unit of a transform the stroke is drawn under (widths in its units, the
+    1 px rule in px, as tiny-skia decides it after the transform).
 
     >>> hairline(np.array([0.25, 3.0]), np.array([1.0, 0.5]))
     (array([1., 3.]), array([0.25, 0.5 ]))
     """
-    widths = np.asarray(widths, np.float64)
-    thin = widths < 1.0
-    return np.where(thin, 1.0, widths), np.where(thin, np.asarray(alpha, np.float64) * widths, alpha)
+    px = np.asarray(widths, np.float64) * scale
+    thin = px < 1.0
+    return np.where(thin, 1.0, px) / scale, np.where(thin, np.asarray(alpha, np.float64) * px, alpha)
 
 
 def segment_quads(p0: np.ndarray, p1: np.ndarray, half: np.ndarray, square: np.ndarray | bool = False) -> np.ndarray:
@@ -122,3 +125,49 @@ def stroke_pieces(
         else:
             polys.append(np.array([v, p1, p2]))
     return polys, (np.array(discs, np.float64).reshape(-1, 3) if discs else no_discs)
+
+
+def dash_polyline(points, closed: bool, pattern, offset: float = 0.0) -> list[np.ndarray]:
+    """The dashes of a polyline, each an open polyline (N, 2), cut by arc length as SVG and tiny-skia cut them.
+
+    ``pattern`` is an even number of lengths (on, off, on, off, ...; at least one > 0), ``offset`` how far into
+    the pattern the polyline starts. A closed polyline runs back to its first point; when the pattern is on
+    both where it ends and where it starts, the last dash continues into the first (one dash through the
+    start, joined there, as Skia's dasher draws it). Zero-length dashes are single points (dots under round
+    and square caps). The caller bounds the count: about length / sum(pattern) x len(pattern).
+
+    >>> [d.tolist() for d in dash_polyline([(0, 0), (10, 0)], False, [3, 2])]
+    [[[0.0, 0.0], [3.0, 0.0]], [[5.0, 0.0], [8.0, 0.0]]]
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 2)
+    if closed and len(pts) > 1:
+        pts = np.concatenate([pts, pts[:1]])
+    if len(pts) > 1:
+        keep = np.ones(len(pts), bool)
+        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
+        pts = pts[keep]
+    pat = np.asarray(pattern, np.float64)
+    period = float(pat.sum())
+    if len(pts) < 2 or not period > 0:
+        return []
+    seg = np.hypot(*(pts[1:] - pts[:-1]).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(cum[-1])
+    phase = float(offset) % period
+    reps = int(np.ceil((total + phase) / period)) + 1
+    edges = np.concatenate([[0.0], np.cumsum(np.tile(pat, reps))]) - phase
+    starts, ends = edges[0:-1:2], edges[1::2]
+    keep = np.where(ends > starts, (ends > 0) & (starts < total), (starts >= 0) & (starts < total))
+    starts, ends = starts[keep], ends[keep]
+
+    def at(t: float) -> np.ndarray:
+        k = min(max(int(np.searchsorted(cum, t, "right")) - 1, 0), len(seg) - 1)
+        return pts[k] + (pts[k + 1] - pts[k]) * ((t - cum[k]) / seg[k])
+
+    out = []
+    for s0, s1 in zip(np.maximum(starts, 0.0).tolist(), np.minimum(ends, total).tolist()):
+        inner = pts[np.searchsorted(cum, s0, "right") : np.searchsorted(cum, s1, "left")]
+        out.append(np.concatenate([at(s0)[None], inner, at(s1)[None]]) if s1 > s0 else at(s0)[None])
+    if closed and len(out) > 1 and starts[0] <= 0 and ends[-1] >= total:
+        out[-1] = np.concatenate([out[-1], out.pop(0)[1:]])
+    return out
