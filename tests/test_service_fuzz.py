@@ -21,13 +21,31 @@ __all__: list[str] = []
 
 #: A valid item of each type; the test puts random values into its fields (and into the scene's own fields).
 ITEMS = {
-    "rect": {"type": "rect", "x": 1, "y": 2, "width": 8, "height": 6, "rx": 2, "ry": 1, "color": "#f00",
-             "transform": [1, 0, 0.5, 1, 0, 0]},  # fmt: skip
+    "rect": {
+        "type": "rect",
+        "x": 1,
+        "y": 2,
+        "width": 8,
+        "height": 6,
+        "rx": 2,
+        "ry": 1,
+        "color": "#f00",
+        "transform": [1, 0, 0.5, 1, 0, 0],
+    },  # fmt: skip
     "circle": {"type": "circle", "cx": 8, "cy": 8, "r": 5, "color": "#0f0", "transform": [2, 0, 0, 1, -8, 0]},
     "ellipse": {"type": "ellipse", "cx": 8, "cy": 8, "rx": 6, "ry": 3, "color": "#00f"},
-    "stroke": {"type": "stroke", "d": "M1 1 C 8 0 8 16 15 15", "width": 2, "cap": "round", "join": "bevel",
-               "miter_limit": 4, "dash": [3, 1], "dash_offset": 1, "color": "#000",
-               "transform": [0.8, 0.6, -0.6, 0.8, 4, 0]},  # fmt: skip
+    "stroke": {
+        "type": "stroke",
+        "d": "M1 1 C 8 0 8 16 15 15",
+        "width": 2,
+        "cap": "round",
+        "join": "bevel",
+        "miter_limit": 4,
+        "dash": [3, 1],
+        "dash_offset": 1,
+        "color": "#000",
+        "transform": [0.8, 0.6, -0.6, 0.8, 4, 0],
+    },  # fmt: skip
     "triangle": {"type": "triangle", "points": [[0, 0], [8, 0], [0, 8]], "color": "#f00"},
     "triangles": {"type": "triangles", "points": [[0, 0], [8, 0], [0, 8]], "colors": ["#f00"], "color": "#0f0"},
     "mesh": {
