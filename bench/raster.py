@@ -5,7 +5,8 @@
 
 Speed: per (size, quality) ONE glyphmask.fill_batch call rasterizes all 95
 glyphs from already-parsed outlines (each glyph's Path and its font-units ->
-mask transform are prepared outside the timing); FreeType (freetype-py,
+mask transform are prepared outside the timing), on one thread (threads=1),
+and again on every core (threads=None, "all cores"); FreeType (freetype-py,
 FT_LOAD_NO_HINTING | FT_LOAD_RENDER, one FT_Load_Glyph per glyph by glyph
 index), Skia (drawPath of a prebuilt skia.Path per glyph, anti-aliased)
 and Blend2D (fill_path of a prebuilt, pre-flattened blend2d.Path per glyph)
@@ -566,7 +567,9 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=T
             entries.append(
                 common.Entry(
                     (size, q),
-                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q),
+                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(
+                        paths, whs, transforms=tfs, quality=q, threads=1
+                    ),
                     n,
                 )
             )
@@ -586,8 +589,9 @@ def speed_entries(glyphs, upem, font_path, sizes, with_skia=True, with_blend2d=T
     return entries, keep
 
 
-#: From-parsed-outline cases beside fill_batch: one fill_masks call per glyph, and the fused kernel alone.
-OUTLINE_CASES = ("fill_masks16", "kernel16", "kernel64")
+#: From-parsed-outline cases beside fill_batch (one thread): one fill_masks call per glyph, the fused kernel
+#: alone, and fill_batch on every core (threads=None: split when the batch has the work, glyphmask.parallel).
+OUTLINE_CASES = ("fill_masks16", "kernel16", "kernel64", "cores16", "cores64")
 #: Issue 10's targets (ratio of medians against FreeType load+render at TARGET_SIZE, non-zero).
 OUTLINE_TARGETS = {"mask16": 2.0, "fill_masks16": 3.0, "mask64": 4.0, "kernel16": 1.0, "kernel64": 2.0}
 
@@ -636,9 +640,13 @@ def outline_entries(paths, whs, tfs, size):
         for p, (w, h), t in each:
             glyphmask.fill_masks(p, w, h, transform=t)
 
+    def all_cores(q):
+        return lambda: glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q, threads=None)
+
     return [
         common.Entry((size, "fill_masks16"), masks_each, n),
         *(common.Entry((size, f"kernel{s}"), fused_kernel(paths, whs, tfs, s), n) for s in (16, 64)),
+        *(common.Entry((size, f"cores{s}"), all_cores(f"mask{s}"), n) for s in (16, 64)),
     ]
 
 
@@ -716,7 +724,9 @@ def profile_entries(glyphs, upem, sizes):
             entries.append(
                 common.Entry(
                     (size, f"fill_batch {q}"),
-                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(paths, whs, transforms=tfs, quality=q),
+                    lambda q=q, whs=whs, tfs=tfs: glyphmask.fill_batch(
+                        paths, whs, transforms=tfs, quality=q, threads=1
+                    ),
                     n,
                 )
             )
@@ -747,6 +757,8 @@ PEER_LABEL = {
     "fill_masks16": "glyphmask fill_masks per glyph, mask16",
     "kernel16": "glyphmask fused kernel mask16",
     "kernel64": "glyphmask fused kernel mask64",
+    "cores16": "glyphmask mask16, all cores",
+    "cores64": "glyphmask mask64, all cores",
     "freetype": "FreeType load+render",
     "freetype-load": "FreeType load only",
     "skia": "Skia drawPath",

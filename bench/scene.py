@@ -12,7 +12,8 @@ onto a transparent canvas.
 
 Peers, side by side in one process, interleaved repetitions (for rep: for
 case: for peer), medians (see bench/README.md):
-- glyphmask render_scene of a prebuilt Scene (includes building edges,
+- glyphmask render_scene of a prebuilt Scene, on one thread (threads=1; "-cores": threads=None, tile
+  rows on every core) (includes building edges,
   binning, shading and the straight-alpha RGBA8 image), edge_masks "table" and
   "exact", with tile / pixel skipping and without (tiling=False: every pixel of
   every bounding box evaluates every edge at every sample); "gm-dict": the
@@ -301,15 +302,17 @@ def main(argv=None) -> int:
                 if not tiling and len(tris) > 20_000:
                     continue  # the untiled baseline takes seconds here; 1k / 10k / grid show the effect
                 key = f"gm-{mode}" + ("" if tiling else "-notile")
-                peers[key] = lambda m=mode, t=tiling, sc=sc: render_scene(sc, edge_masks=m, tiling=t)
+                peers[key] = lambda m=mode, t=tiling, sc=sc: render_scene(sc, edge_masks=m, tiling=t, threads=1)
                 st = Stats()
                 img = render_scene(sc, edge_masks=mode, tiling=tiling, stats=st)
                 errors[(name, key)] = error(premultiplied(img.array), ref)
                 stats_rows[(name, key)] = st.as_dict()
+        peers["gm-exact-cores"] = lambda sc=sc: render_scene(sc, edge_masks="exact", threads=None)
         if mesh is None and not sixty_four:
             d, b = scene_dict(tris, rgba, size, size), scene_batch(tris, rgba, size, size)
-            peers["gm-dict"] = lambda d=d: render_scene(d)
-            peers["gm-batch"] = lambda b=b: render_scene(b)
+            peers["gm-dict"] = lambda d=d: render_scene(d, threads=1)
+            peers["gm-dict-cores"] = lambda d=d: render_scene(d, threads=None)
+            peers["gm-batch"] = lambda b=b: render_scene(b, threads=1)
             errors[(name, "gm-dict")] = error(premultiplied(render_scene(d).array), ref)
             errors[(name, "gm-batch")] = error(premultiplied(render_scene(b).array), ref)
         if not args.no_skia and not sixty_four:
@@ -339,7 +342,9 @@ def main(argv=None) -> int:
     tris, rgba = random_triangles(10_000, 1024, seed=10_000)
     sc10 = build_scene(tris, rgba, 1024, 1024)
     for tile in (8, 32, 64):
-        entries.append(common.Entry(("10k", f"gm-table-tile{tile}"), lambda t=tile: render_scene(sc10, tile=t)))
+        entries.append(
+            common.Entry(("10k", f"gm-table-tile{tile}"), lambda t=tile: render_scene(sc10, tile=t, threads=1))
+        )
 
     def with_table(angles, fn):
         def run():
@@ -357,7 +362,10 @@ def main(argv=None) -> int:
         with_table(res, lambda st=st: render_scene(sc10, edge_masks="table", stats=st))()
         stats_rows[("10k", f"gm-table-res{res}")] = st.as_dict()
         entries.append(
-            common.Entry(("10k", f"gm-table-res{res}"), with_table(res, lambda: render_scene(sc10, edge_masks="table")))
+            common.Entry(
+                ("10k", f"gm-table-res{res}"),
+                with_table(res, lambda: render_scene(sc10, edge_masks="table", threads=1)),
+            )
         )
 
     results = common.run_interleaved(
@@ -372,7 +380,9 @@ def main(argv=None) -> int:
     peer_order = [
         "gm-table",
         "gm-exact",
+        "gm-exact-cores",
         "gm-dict",
+        "gm-dict-cores",
         "gm-batch",
         "gm-table-notile",
         "gm-exact-notile",

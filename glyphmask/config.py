@@ -236,3 +236,7 @@ COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 #: costs 1.6-3.7 ns per sample-pixel (16 px DejaVu batches, mask64-mask16), a hop to a helper thread and back
 #: 23 us; so a thread gets 0.4-0.9 ms of work, 20x the hop. (16 px, 16 samples: about 100 glyphs a thread.)
 PARALLEL_FILL_WORK = 250_000
+#: (primitive, tile) entries of a scene per thread before its tile rows are shaded on more cores (threads=None).
+#: Measured (2026-12-22, 2 cores, bench/scene.py's random triangles, 16 px tiles): 2.5-8 us of shading per
+#: entry (1k triangles: 6k entries; 10k: 59k), so a thread gets 5 ms or more, 200x the 23 us hop.
+PARALLEL_SCENE_WORK = 2_000

@@ -17,6 +17,7 @@ from glyphmask.scene import (
     SceneError,
     Stats,
     add_scene_subcommand,
+    draw_scene,
     register_item_type,
     render_scene,
     scene_command,
@@ -708,3 +709,43 @@ def test_scene_memory_is_bounded_by_the_canvas(kind, bound_mb, tmp_path):
     r = json.loads(out.stdout.strip().splitlines()[-1])
     canvas_mb = 0 if kind == "polyline" else (4096 * 4096 * 16 + 4096 * 4096 * 4) / 2**20
     assert (r["peak"] - r["before"]) / 1024 < canvas_mb + bound_mb
+
+
+# -- all cores: tile rows on several threads give the one-thread image bit for bit -------------------------
+
+
+@pytest.mark.parametrize("samples", [16, 64])
+@pytest.mark.parametrize("mode", ["table", "exact"])
+@pytest.mark.parametrize("comp", ["source-over", "samples"])
+def test_scene_on_several_threads_is_bit_identical(four_cores, comp, mode, samples):
+    rng = np.random.default_rng(samples + len(mode) + len(comp))
+    items = []
+    for _ in range(150):  # translucent and opaque triangles everywhere, some off the canvas
+        c = rng.uniform(-6, 102, 2)
+        col = "#{:02x}{:02x}{:02x}{:02x}".format(*rng.integers(0, 256, 3), int(rng.choice([255, 140])))
+        items.append({"type": "triangle", "points": (c + rng.normal(0, 9, (3, 2))).round(4).tolist(), "color": col})
+    items += [
+        {"type": "mesh", "vertices": [[0, 0], [96, 0], [96, 70], [0, 70]], "triangles": [[0, 1, 2], [0, 2, 3]],
+         "colors": ["#0f08", "#00f8"]},
+        {"type": "line", "from": [2, 14], "to": [90, 60], "width": 3, "cap": "round", "color": "#000a"},
+        {"type": "polyline", "points": [[2, 20], [40, 67], [88, 5]], "width": 1.5, "join": "bevel"},
+        {"type": "path", "d": "M22 12 h50 v50 h-50 Z M34 24 h20 v20 h-20 Z", "fill_rule": "evenodd", "color": "#8088"},
+        {"type": "text", "text": "Tiles", "size": 28, "at": [10, 50], "color": "#c33", "stroke_width": 1.5,
+         "stroke_color": "#0008"},
+    ]  # fmt: skip
+    sc = scene(items, 96, 70, background="#fff", compositing=comp, edge_masks=mode, samples=samples)
+    st1, st = Stats(), Stats()
+    one = render_scene(sc, tile=4, threads=1, stats=st1).array
+    for threads in (None, 2, 3):
+        got = render_scene(sc, tile=4, threads=threads, stats=st).array
+        np.testing.assert_array_equal(got, one)
+        assert st.as_dict() == st1.as_dict()  # the parts' counters add up to one thread's
+        st = Stats()
+    assert four_cores._spare == 3
+    im = np.zeros((80, 100, 4), np.uint8)
+    np.testing.assert_array_equal(draw_scene(im.copy(), sc, (2, 3), threads=3), draw_scene(im, sc, (2, 3), threads=1))
+
+
+def test_scene_threads_option_is_checked():
+    with pytest.raises(ValueError, match=r"threads: got 0, expected an integer"):
+        render_scene(scene([]), threads=0)

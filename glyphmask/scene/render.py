@@ -15,7 +15,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from .. import cancel, config
+from .. import cancel, config, parallel
 from ..image import Canvas, Image, composite_layer
 from ..tiler.primitives import SceneBuilder
 from ..tiler.tiles import Stats, run
@@ -38,6 +38,7 @@ def render_scene(
     tile: int | None = None,
     stats: Stats | None = None,
     fonts: Callable | None = None,
+    threads: int | None = None,
 ) -> Image:
     """Render a scene (Scene, dict, JSON text or file path) to an RGBA Image.
 
@@ -45,14 +46,16 @@ def render_scene(
     pixel skipping (for measurement); ``stats`` (a Stats) receives the work
     counters; ``fonts`` resolves text items' fonts when the scene is not yet
     loaded (see Scene.from_json). The image's ``origin`` is (0, 0): scene
-    coordinates are its pixels.
+    coordinates are its pixels. ``threads``: None shades a scene large enough
+    to gain on every core (tile rows in parallel, config.PARALLEL_SCENE_WORK),
+    n on at most n threads, 1 on the caller's alone; the image is the same.
 
     >>> img = render_scene({"width": 3, "height": 1, "background": "#fff", "items": [
     ...     {"type": "line", "from": [0, 0.5], "to": [3, 0.5], "width": 0.5, "color": "#000"}]})
     >>> img.array[0, 1].tolist()   # a hairline: 1 px wide at half alpha
     [128, 128, 128, 255]
     """
-    return _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts).to_image()
+    return _render(scene, edge_masks, compositing, samples, tiling, tile, stats, fonts, threads).to_image()
 
 
 def draw_scene(
@@ -66,6 +69,7 @@ def draw_scene(
     tile: int | None = None,
     stats: Stats | None = None,
     fonts: Callable | None = None,
+    threads: int | None = None,
 ) -> _Target:
     """Draw a scene into an existing image, in place: scene point (0, 0) at pixel ``xy`` (integers) of
     ``target`` (a numpy uint8 RGBA/RGB array, a glyphmask Image or a Pillow RGBA/RGB/L image, as for
@@ -88,7 +92,7 @@ def draw_scene(
         or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in xy)
     ):
         check.fail("xy", f"expected (x, y) integer pixels, got {check.show(xy)}")
-    canvas = _render(scene, edge_masks, compositing, samples, True, tile, stats, fonts)
+    canvas = _render(scene, edge_masks, compositing, samples, True, tile, stats, fonts, threads)
     return composite_layer(target, canvas.data, int(xy[1]), int(xy[0]), linear=canvas.linear)
 
 
@@ -101,8 +105,10 @@ def _render(
     tile: int | None,
     stats: Stats | None,
     fonts: Callable | None,
+    threads: int | None = None,
 ) -> Canvas:
     """The scene composited into a premultiplied Canvas."""
+    threads = parallel.check_threads(threads)
     sc = load_scene(scene, fonts=fonts)
     check.check_render_options(edge_masks, samples, compositing)
     n = samples or sc.samples
@@ -120,7 +126,10 @@ def _render(
             many.emit_many(items, builder)
         else:
             items[0].emit(builder)
-    run(builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp)
+    run(
+        builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data, compositing=comp,
+        threads=threads,
+    )  # fmt: skip
     return canvas
 
 

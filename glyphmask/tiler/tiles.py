@@ -14,7 +14,7 @@ from functools import cache
 
 import numpy as np
 
-from .. import cancel, config
+from .. import cancel, config, parallel
 from ..kernels.bits import STAT_NAMES, TILES_TOTAL
 from ..kernels.halfplane import EdgeEval, build_table
 from ..kernels.tiles import Bins, Prims, bin_prims, render_over, render_samples, render_union
@@ -83,8 +83,13 @@ def run(
     canvas: np.ndarray | None = None,
     compositing: str = "source-over",
     union_out: np.ndarray | None = None,
+    threads: int | None = None,
 ) -> None:
-    """Bin and shade the builder's shapes into ``canvas`` (H, W, 4) float32 or ``union_out`` (H, W) uint64."""
+    """Bin and shade the builder's shapes into ``canvas`` (H, W, 4) float32 or ``union_out`` (H, W) uint64.
+
+    ``threads``: None shades a scene with enough (primitive, tile) entries (config.PARALLEL_SCENE_WORK a
+    thread) on every core, in parts of whole tile rows with about equal entries (glyphmask.parallel); n uses
+    at most n threads. The pixels are the same on any number of threads."""
     W, H, n = builder.width, builder.height, builder.samples
     T = int(tile)
     skip = bool(tiling)  # one compiled signature whatever truthy value the caller passed
@@ -116,41 +121,54 @@ def run(
     if tile_start[-1] > 0:
         ntx = (W + T - 1) // T
         kernel = render_samples if compositing == "samples" else render_over
-        for t0, t1 in _chunks(tile_start, ntx, T, a):
-            cancel.check()  # between tile rows: a cancelled render stops here
-            if a["mask_prims"]:
-                mask_band(a, (t0 // ntx) * T, (t1 // ntx) * T)
-            prims = Prims(
-                a["prim_kind"],
-                a["prim_shape"],
-                a["prim_e0"],
-                a["prim_e1"],
-                a["bbox"],
-                a["prim_moff"],
-                a["prim_win"],
-                a["edges"],
-                a["masks"],
-                a["shape_rgba"],
-            )
-            if union_out is not None:
-                render_union(W, H, T, t0, t1, bins, prims, ev, union_out, counts)
-            else:
-                kernel(W, H, T, t0, t1, bins, prims, ev, canvas, counts)
+        row_entries = np.diff(tile_start[::ntx])
+        want = parallel.plan(threads, float(tile_start[-1]), config.PARALLEL_SCENE_WORK)
+
+        def rows(r0: int, r1: int, k: int) -> np.ndarray:
+            """Tile rows [r0, r1) (one of k parts run at once): their own counters, edge scratch and mask bands."""
+            c = np.zeros_like(counts)
+            e = ev if r0 == 0 else ev._replace(kb=np.zeros_like(ev.kb), part=np.zeros_like(ev.part))
+            b = a if k == 1 or not a["mask_prims"] else dict(a, prim_moff=a["prim_moff"].copy())
+            for t0, t1 in _chunks(row_entries, r0, r1, ntx, T, b, k):
+                cancel.check()  # between tile rows: a cancelled render stops here
+                if b["mask_prims"]:
+                    mask_band(b, (t0 // ntx) * T, (t1 // ntx) * T)
+                prims = Prims(
+                    b["prim_kind"],
+                    b["prim_shape"],
+                    b["prim_e0"],
+                    b["prim_e1"],
+                    b["bbox"],
+                    b["prim_moff"],
+                    b["prim_win"],
+                    b["edges"],
+                    b["masks"],
+                    b["shape_rgba"],
+                )
+                if union_out is not None:
+                    render_union(W, H, T, t0, t1, bins, prims, e, union_out, c)
+                else:
+                    kernel(W, H, T, t0, t1, bins, prims, e, canvas, c)
+            return c
+
+        # Tile rows cover disjoint canvas rows and each tile is shaded on its own, so the parts' pixels are
+        # what one thread writes, bit for bit, in every compositing mode.
+        parts = lambda k: [(r0, r1, k) for r0, r1 in parallel.split_even(row_entries, k)]  # noqa: E731
+        for c in parallel.run_parts(want, parts, rows):
+            counts += c
         a["masks"] = None
     if stats is not None:
         stats.add(counts)
 
 
-def _chunks(tile_start: np.ndarray, ntx: int, T: int, a: dict):
-    """Tile ranges [t0, t1) of whole tile rows, each about config.SCENE_CHUNK_ENTRIES entries (the unit between
-    cancellation checks) and, with mask primitives, at most config.SCENE_MASK_BAND_BYTES of band masks."""
-    nrows = (len(tile_start) - 1) // ntx
-    row_entries = np.diff(tile_start[::ntx])
+def _chunks(row_entries: np.ndarray, r: int, nrows: int, ntx: int, T: int, a: dict, parts: int):
+    """Tile ranges [t0, t1) of whole tile rows from row ``r`` to ``nrows``, each about
+    config.SCENE_CHUNK_ENTRIES entries (the unit between cancellation checks) and, with mask primitives, at
+    most config.SCENE_MASK_BAND_BYTES / ``parts`` of band masks (parts at once hold that bound together)."""
     max_rows = nrows
     if a["mask_prims"]:
         row_bytes = 8 * T * sum(int(a["prim_win"][p, 3]) for p, _ in a["mask_prims"])
-        max_rows = max(1, config.SCENE_MASK_BAND_BYTES // max(row_bytes, 1))
-    r = 0
+        max_rows = max(1, config.SCENE_MASK_BAND_BYTES // parts // max(row_bytes, 1))
     while r < nrows:
         r1, acc = r, 0
         while r1 < nrows and r1 - r < max_rows and (acc < config.SCENE_CHUNK_ENTRIES or r1 == r):
