@@ -679,10 +679,12 @@ def _layout(
     )
     fi, gids = allg["font"].astype(np.intp), allg["gid"].astype(np.intp)
     scales = np.array([size / f.units_per_em for f in fonts])
-    if _place(*args, *by_font(fonts, fi, gids, _BOUNDS), scales, out, res, ink):  # ink boxes never read: again
+    (boxes,) = by_font(fonts, fi, gids, _BOUNDS)
+    if _place(*args, boxes, scales, out, res, ink):  # ink boxes never read: again
         for f in np.unique(fi).tolist():
             glyph_bounds_array(fonts[f], gids[fi == f])
-        _place(*args, *by_font(fonts, fi, gids, _BOUNDS), scales, out, res, ink)
+        (boxes,) = by_font(fonts, fi, gids, _BOUNDS)
+        _place(*args, boxes, scales, out, res, ink)
     out.setflags(write=False)
     lines = tuple(
         Line(i, a, b, base[i], r[2], r[0], k0, k1, r[1], e, tuple(r[3:]) if r[3] != math.inf else None)

@@ -194,7 +194,8 @@ def _item_coverages(item, width: int, height: int):
             path = Path.from_polygons([_ccw(sc.snap(moved))])
         if path is None:
             return None
-        return [(area(path, getattr(inner, "fill_rule", "nonzero")), premultiply_color(inner.color))]
+        color = inner.color  # type: ignore[attr-defined]  # every fill item the transform wraps has a color
+        return [(area(path, getattr(inner, "fill_rule", "nonzero")), premultiply_color(color))]
     if isinstance(item, sc.TextItem):
         filled = [(_text_coverage(item, width, height), premultiply_color(item.color))]
         if item.stroke_width <= 0:

@@ -218,7 +218,7 @@ def _subpaths(path: Path, tolerance: float) -> list[tuple[np.ndarray, bool]]:
     point (a dot under round and square caps), a bare move is nothing."""
     from ..flatten import flatten
 
-    out = []
+    out: list[tuple[np.ndarray, bool]] = []
     verbs, pts = path.verbs.tolist(), path.points
     off = np.concatenate([[0], np.cumsum(VERB_POINTS[path.verbs])]).tolist()
     start = None  # the verb index of the current subpath's first drawing verb
@@ -486,7 +486,7 @@ class Transformed(Item):
 
     def __post_init__(self):
         it = self.item
-        self.type = it.type  # type: ignore[misc]  # the item's own type name (JSON, SVG)
+        self.type = it.type  # the item's own type name (JSON, SVG)
         if isinstance(it, StrokePath):
             self.item = replace(it, path=it.path, scale=it.scale * _AffineBuilder(None, self.transform).scale)
 
