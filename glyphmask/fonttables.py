@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import threading
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -46,7 +46,9 @@ class FontTable:
         return len(self._d)
 
 
-def by_font(fonts, font_index: np.ndarray, gids: np.ndarray, *tables) -> list[np.ndarray]:
+def by_font(
+    fonts: Sequence[Any], font_index: np.ndarray, gids: np.ndarray, *tables: Callable[[Any], np.ndarray]
+) -> list[np.ndarray]:
     """For each per-font table (``table(font)``: an array by glyph id, a FontTable say), its rows
     table(fonts[font_index[k]])[gids[k]] for every k, gathered into one array (``font_index`` and
     ``gids``: intp arrays).
