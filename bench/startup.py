@@ -8,7 +8,8 @@
    glyphmask``; import + first ``render_text("Hello")``; the ``glyphmask text Hello -o h.png`` CLI; a Pillow
    script drawing the same line (``ImageFont.truetype(DejaVuSans, 16)``, ``ImageDraw.text``); the time to
    /healthz of a warm ``glyphmask serve`` and of the Pillow app. Wall time from the parent (the interpreter's
-   own start included) and, for the library calls, the time inside the child after its interpreter started.
+   own start included), for the library calls the time inside the child after its interpreter started, and
+   each process's CPU time (user + system: on a loaded machine the figure that compares).
 
 ``--cache DIR`` runs part 1 on that cache instead of an empty one (a warm start); ``--quick`` does so on this
 environment's cache (fewer repetitions, no server start-up timing in part 2: the test suite's end-to-end check). Run: ``glyphmask bench startup [--quick] [--out DIR]`` or
@@ -21,6 +22,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
 import socket
 import statistics
@@ -200,10 +202,13 @@ def first_run(cache: str | None, timeout: float, work: Path) -> dict:
     }
 
 
-def _child(argv: list[str], env: dict) -> tuple[float, float | None]:
-    """(wall seconds of a new process running argv, the seconds it printed itself or None)."""
+def _child(argv: list[str], env: dict) -> tuple[float, float | None, float]:
+    """(wall seconds of a new process running argv, the seconds it printed itself or None, its CPU seconds:
+    user + system, its own children's included; on a loaded machine the figure that compares)."""
     t = time.perf_counter()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     r = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter() - t
     if r.returncode:
         raise RuntimeError(f"{argv}: exit {r.returncode}: {r.stderr[-2000:]}")
@@ -211,7 +216,7 @@ def _child(argv: list[str], env: dict) -> tuple[float, float | None]:
         inner = float(r.stdout.strip().splitlines()[-1])
     except (ValueError, IndexError):
         inner = None
-    return wall, inner
+    return wall, inner, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def new_process(reps: int, work: Path, servers: bool) -> dict:
@@ -246,13 +251,14 @@ def new_process(reps: int, work: Path, servers: bool) -> dict:
                 argv = _glyphmask_serve(port) if name.startswith("glyphmask") else _pillow_serve(port, shim)
                 proc, ready = _serve(argv, env, work / "warm_serve.log", port, 120.0)
                 _stop(proc)
-                samples[name].append((ready, None))
+                samples[name].append((ready, None, None))
     if shim:
         shutil.rmtree(shim, ignore_errors=True)
     rows = []
     for name, vals in samples.items():
-        walls = [w for w, _ in vals]
-        inner = [i for _, i in vals if i is not None]
+        walls = [w for w, _, _ in vals]
+        inner = [i for _, i, _ in vals if i is not None]
+        cpu = [c for _, _, c in vals if c is not None]
         rows.append(
             {
                 "case": name,
@@ -260,6 +266,7 @@ def new_process(reps: int, work: Path, servers: bool) -> dict:
                 "wall_min_s": min(walls),
                 "wall_max_s": max(walls),
                 "inner_median_s": statistics.median(inner) if inner else None,
+                "cpu_median_s": statistics.median(cpu) if cpu else None,
                 "reps": len(walls),
             }
         )
@@ -291,13 +298,15 @@ def markdown(data: dict) -> str:
         md += [
             f"## New process, warm cache (median of {np_['reps']}, interleaved)",
             "",
-            "| case | wall median s | min | max | inside the process s |",
-            "| --- | --- | --- | --- | --- |",
+            "| case | wall median s | min | max | inside the process s | CPU median s |",
+            "| --- | --- | --- | --- | --- | --- |",
         ]
         for r in np_["rows"]:
             inner = f"{r['inner_median_s']:.3f}" if r["inner_median_s"] is not None else ""
+            cpu = f"{r['cpu_median_s']:.3f}" if r.get("cpu_median_s") is not None else ""
             md.append(
-                f"| {r['case']} | {r['wall_median_s']:.3f} | {r['wall_min_s']:.3f} | {r['wall_max_s']:.3f} | {inner} |"
+                f"| {r['case']} | {r['wall_median_s']:.3f} | {r['wall_min_s']:.3f} | {r['wall_max_s']:.3f} | {inner}"
+                f" | {cpu} |"
             )
     return "\n".join(md)
 
