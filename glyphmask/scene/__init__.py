@@ -4,6 +4,7 @@ The package's modules are the pipeline's stages, in order::
 
     validate.py    the checking vocabulary (SceneError naming the field)
     items.py       item types: JSON form, validation, what each draws
+    shapes.py      rect, circle, ellipse, stroked paths, and the transform of any item
     model.py       Scene: the canvas and its items; load_scene
     stroke.py      lines and polylines -> quads, join polygons and discs
     primitives.py  SceneBuilder: shapes as snapped edge rows, discs and mask windows
@@ -37,6 +38,13 @@ hex, names, rgb()/hsl(), or [r, g, b(, a)] with integers 0..255 or floats 0..1: 
 - ``{"type": "polyline", "points": [...], "width": w, "join": "miter"|"bevel"|"round",
   "miter_limit": 4, "cap": ..., "closed": false, "color": ...}``
 - ``{"type": "path", "d": "<SVG path data>", "fill_rule": "nonzero"|"evenodd", "color": ...}``
+- ``{"type": "rect", "x": 0, "y": 0, "width": w, "height": h, "rx": r, "ry": r, "color": ...}``: radii
+  optional (one given sets both, each at most half its side)
+- ``{"type": "circle", "cx": x, "cy": y, "r": r}``, ``{"type": "ellipse", "cx": x, "cy": y, "rx": a, "ry": b}``
+- ``{"type": "stroke", "d": "<SVG path data>", "width": w, "cap": ..., "join": ..., "miter_limit": 4,
+  "dash": [on, off, ...], "dash_offset": 0, "color": ...}``: the path stroked (glyphmask.scene.shapes)
+- ``"transform": [a, b, c, d, e, f]`` on any item but text: SVG's matrix(); strokes are stroked in the
+  item's units, then transformed
 - ``{"type": "text", "text": "...", "font": "DejaVuSans", "size": 16, "at": [x, y], "color": ...,
   "max_width": w, "align": "left"|"center"|"right"|"justify", "line_height": 1.0, "letter_spacing": 0,
   "anchor": "la"|"mm"|..., "fallback": ["NotoSansArabic-Regular", ...]}``:
