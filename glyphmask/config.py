@@ -223,6 +223,10 @@ COLOR_MAX_BITMAP_PIXELS = 1024 * 1024
 COLOR_MAX_RASTER_PIXELS = 1024 * 1024
 #: Paint work of one colour glyph: raster pixels x paint nodes (the numpy passes it costs).
 COLOR_MAX_WORK = 64 * 1024 * 1024
+#: Paint work of all colour glyphs of one text call (colorfont.color_work: work per pixel x pixels on the
+#: canvas, per phase painted, plus each composite), checked before the first is painted: past it the call
+#: is refused (ValueError naming the text and this bound; the service's 422) instead of painting for seconds.
+COLOR_MAX_TEXT_WORK = 64 * 1024 * 1024
 #: Parsed colour glyphs (paint trees, PNG bytes) and painted colour rasters (premultiplied RGBA8).
 COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
 #: colorfont.classify's answers (a bool per glyph and the undrawable glyphs of each recent layout).

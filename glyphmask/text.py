@@ -26,7 +26,7 @@ import numpy as np
 from . import cancel, check, config
 from .cache import GlyphCache, GlyphRasters, default_cache
 from .colorfont.glyphs import classify
-from .colorfont.paint import PHASES, paint_glyph
+from .colorfont.paint import PHASES, color_work, paint_glyph
 from .fonttables import FontTable, by_font
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units, sweep_packed
 from .image import Image, Target, srgb_to_linear
@@ -619,7 +619,17 @@ def _shading(fg, bg, inv_gamma, linear, samples) -> tuple:
 
 
 def _color_rasters(prep, size, palette, fg, samples, W, H) -> list:
-    """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas."""
+    """(premultiplied RGBA8 raster, top, left) of each colour glyph of ``prep`` that touches the W x H canvas;
+    ValueError, before any is painted, where their paint work is over config.COLOR_MAX_TEXT_WORK."""
+    work = color_work(prep.color, size, palette, W, H)
+    if work > config.COLOR_MAX_TEXT_WORK:
+        check.fail(
+            "text",
+            None,
+            f"colour glyphs whose painting costs at most {config.COLOR_MAX_TEXT_WORK:.3g} pixel operations "
+            "(config.COLOR_MAX_TEXT_WORK: fewer or smaller colour glyphs, or a canvas that clips them)",
+            got=f"{len(prep.color)} colour glyphs costing about {work:.3g} (paint nodes and colour stops x pixels)",
+        )
     out = []
     for font, gid, x, y in prep.color:
         cancel.check()  # between glyphs: a cancelled render stops within one colour glyph's paint

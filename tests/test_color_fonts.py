@@ -472,3 +472,39 @@ def test_palette_from_the_cli_and_the_service(tmp_path):
             assert np.array_equal(np.asarray(PILImage.open(io.BytesIO(r.content)).convert("RGBA")), want[p])
         r = c.get("/v1/text", params={"text": "A", "size": 30, "palette": -1})
         assert r.status_code == 422 and "palette" in r.text
+
+
+EMOJI_40 = "".join(chr(c) for c in range(0x1F600, 0x1F628))  # 40 distinct COLR v1 faces of Noto Color Emoji
+
+
+def test_colour_glyphs_of_a_text_are_counted_by_their_paint_work(monkeypatch):
+    """A text's colour glyphs cost their paint work where they reach the canvas (colorfont.color_work: paint
+    nodes + colour stops x pixels, per phase painted, plus each composite), checked before the first is
+    painted: 40 distinct emoji at 200 px on 1200x1200 are refused (ValueError naming the bound, nothing
+    painted), 40 letters at the same size are drawn, and so are the emoji on a canvas that clips them."""
+    from glyphmask import config, text
+    from glyphmask.colorfont import color_work
+    from glyphmask.colorfont import paint as colour_paint
+    from glyphmask.font import emoji_font
+    from glyphmask.options import text_options
+
+    em = emoji_font()
+
+    def work(w, h):
+        opts = text_options(font=em, size=200, max_width=1200, width=w, height=h)
+        return color_work(text._prepared(EMOJI_40, opts, None, keep=False)[0][0].color, 200.0, 0, w, h)
+
+    heavy, clipped = work(1200, 1200), work(300, 200)
+    assert heavy > 4 * clipped > 0  # 36 faces reach the big canvas, one and a bit the small one
+    monkeypatch.setattr(config, "COLOR_MAX_TEXT_WORK", heavy - 1)
+    painted = []
+    monkeypatch.setattr(colour_paint, "paint_description", lambda *a, **k: painted.append(a) or None)
+    with pytest.raises(ValueError, match="COLOR_MAX_TEXT_WORK") as e:
+        render_text(EMOJI_40, em, 200, max_width=1200, width=1200, height=1200)
+    assert str(e.value).startswith("text: got 40 colour glyphs costing about") and painted == []
+    monkeypatch.undo()
+    monkeypatch.setattr(config, "COLOR_MAX_TEXT_WORK", heavy - 1)
+    letters = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmn"
+    assert render_text(letters, size=200, max_width=1200, width=1200, height=1200).array[..., 3].any()
+    small = render_text(EMOJI_40, em, 200, max_width=1200, width=300, height=200)
+    assert small.array[..., 3].any()

@@ -691,6 +691,25 @@ def test_work_over_budget_is_refused_before_rendering(client):
     )
 
 
+def test_heavy_colour_glyphs_are_refused_where_letters_of_the_same_length_render(client, monkeypatch):
+    """Colour glyphs count by their paint work on the canvas (colorfont.color_work), not per character: 40
+    distinct emoji at 200 px on 1200x1200 are refused (422 naming the text and the bound) where 40 letters of
+    the same size render, and the emoji render on a canvas that clips them."""
+    from glyphmask import config
+
+    emoji = "".join(chr(c) for c in range(0x1F600, 0x1F628))
+    q = {"size": 200, "max_width": 1200, "width": 1200, "height": 1200}
+    assert client.get("/v1/text", params={"text": emoji, **q, "width": 300, "height": 200}).status_code == 200
+    monkeypatch.setattr(config, "COLOR_MAX_TEXT_WORK", 4_000_000)  # 36 faces reach the canvas: about 6.4 million
+    renders = metric(client, "glyphmask_renders_total")
+    d = error(client.get("/v1/text", params={"text": emoji, **q}), 422, "invalid_field")
+    assert d.startswith("text: got 40 colour glyphs costing about") and "COLOR_MAX_TEXT_WORK" in d, d
+    assert metric(client, "glyphmask_renders_total") == renders
+    letters = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmn"
+    assert client.get("/v1/text", params={"text": letters, **q}).status_code == 200
+    assert client.get("/v1/text", params={"text": emoji, **q, "width": 301, "height": 200}).status_code == 200
+
+
 def test_render_pool_counts_running_renders_and_cancels_them():
     import asyncio
     import threading

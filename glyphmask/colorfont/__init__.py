@@ -17,7 +17,7 @@ from .glyphs import (
     raster_box,
     warm,
 )
-from .paint import ColorRaster, composite, paint_description, paint_glyph
+from .paint import ColorRaster, color_work, composite, paint_description, paint_glyph
 from .tables import COMPOSITE_MODES, Bitmap, ColorGlyph, ColorGlyphError, color_formats, color_table, palette_count
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "color_formats",
     "color_glyph",
     "color_table",
+    "color_work",
     "composite",
     "decode_png",
     "defer_to_color_font",

@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import config
+from .. import cancel, config
 from .._emoji_data import EMOJI_PRESENTATION
 from ..font import FontError
 from ..lru import LRUCache
@@ -214,7 +214,9 @@ def _classify(lay, palette):
         for k in np.flatnonzero(sel & ~colour).tolist():
             if t.svg_only[gids[k]]:
                 bad.append((k, f"{_glyph_label(lay.fonts[f], int(gids[k]))}: SVG colour glyphs are not supported"))
-    for k in np.flatnonzero(colour).tolist():
+    for n, k in enumerate(np.flatnonzero(colour).tolist()):
+        if n % 16 == 15:
+            cancel.check()  # a new colour glyph is read in milliseconds: a long text of them is cancellable
         font, gid = lay.fonts[fi[k]], int(gids[k])
         try:
             cg = color_glyph(font, gid, palette, lay.size)

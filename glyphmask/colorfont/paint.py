@@ -36,7 +36,7 @@ from .colrv1 import _mul
 from .glyphs import color_glyph, raster_box
 from .tables import ColorGlyph, _glyph_label
 
-__all__ = ["ColorRaster", "composite", "paint_description", "paint_glyph"]
+__all__ = ["ColorRaster", "color_work", "composite", "paint_description", "paint_glyph"]
 
 #: Subpixel steps per pixel of colour glyph positions (the 16-sample layout grid).
 PHASES = 16
@@ -106,6 +106,41 @@ def paint_glyph(
     r = paint_description(font, gid, cg, float(size), fx, fy, fg, samples, None if whole else win)
     _RASTERS.put(key, r)
     return r
+
+
+def color_work(placed, size: float, palette: int, width: int, height: int) -> int:
+    """Pixel operations painting colour glyphs at ``placed`` ((font, gid, x, y): pens on a ``width`` x
+    ``height`` canvas) costs, counted before any is painted, as paint_glyph works: a glyph costs its
+    work per pixel (paint nodes + colour stops, ColorGlyph.work; a bitmap adds its decoded pixels) times
+    the pixels of it that reach the canvas, once per subpixel phase and cut it is painted at (the raster
+    cache's key), and each instance adds its composite onto the canvas. Glyphs off the canvas cost nothing.
+    The count does not depend on what the raster cache holds (the same request is refused or not alike).
+
+    >>> from glyphmask.font import emoji_font
+    >>> f = emoji_font()
+    >>> g = f.glyph_id("😀")
+    >>> color_work([(f, g, 0.0, 20.0)] * 2, 20.0, 0, 64, 64), color_work([(f, g, -100.0, 20.0)], 20.0, 0, 64, 64)
+    (15686, 0)
+    """
+    work, painted = 0, set()
+    for font, gid, x, y in placed:
+        qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES  # as text._color_rasters places them
+        ix, iy = math.floor(qx), math.floor(qy)
+        cg = color_glyph(font, gid, palette, size)
+        ext = None if cg is None else _extent(font, cg, float(size), qx - ix, qy - iy)
+        if ext is None:
+            continue
+        win = (-ix, -iy, width - ix, height - iy)
+        cut = _clip(ext, win)
+        if cut is None:
+            continue
+        px = (cut[2] - cut[0]) * (cut[3] - cut[1])
+        key = (font.key, gid, qx - ix, qy - iy, None if _inside(ext, win) else win)
+        if key not in painted:
+            painted.add(key)
+            work += cg.work * px + (cg.bitmap.width * cg.bitmap.height if cg.bitmap is not None else 0)
+        work += px
+    return work
 
 
 def _extent(font, cg: ColorGlyph, size: float, fx: float, fy: float) -> tuple[int, int, int, int] | None:
