@@ -389,3 +389,72 @@ def test_metrics_sum_all_workers(tmp_path):
                 break  # folded into retired.json
             assert time.monotonic() < deadline
             time.sleep(0.2)
+
+
+# -- no stalls (issue 25.1): the p99 of a steady load, and the collector's pauses -------------------------------
+
+#: A collection longer than this during the load fails the test (before gc.freeze and the serving thresholds,
+#: gen-2 collections of 27-164 ms stalled every request; one now walks the objects made since the warm-up).
+GC_PAUSE_MAX_S = 0.040
+STEADY_REQUESTS = 1500
+
+
+def _steady_round(port: int, tag: str) -> list[float]:
+    """Latencies (s) of STEADY_REQUESTS sequential uncached GETs on one keep-alive connection (c=1), from a
+    light client: one blocking socket, requests encoded beforehand, this process's collector off meanwhile
+    (its own pauses would be counted as the server's)."""
+    import gc
+    import socket
+
+    reqs = [_encode("GET", text_path(f"steady {tag} {k} quick brown fox", size=16)) for k in range(STEADY_REQUESTS)]
+    out = []
+    sock = socket.create_connection(("127.0.0.1", port))
+    sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    f = sock.makefile("rb")
+    gc.disable()
+    try:
+        for req in reqs:
+            t0 = time.perf_counter()
+            sock.sendall(req)
+            status = int(f.readline().split()[1])
+            n = 0
+            while (line := f.readline()) not in (b"\r\n", b""):
+                if line.lower().startswith(b"content-length:"):
+                    n = int(line.split(b":")[1])
+            f.read(n)
+            out.append(time.perf_counter() - t0)
+            assert status == 200, status
+    finally:
+        gc.enable()
+        f.close()
+        sock.close()
+    return sorted(out)
+
+
+@pytest.fixture(scope="module")
+def steady_server():
+    """A server of its own: its collector's longest pause is this test's load alone."""
+    with running_server() as (port, proc):
+        yield port, proc
+
+
+def test_steady_load_has_no_stall(steady_server):
+    """c=1 uncached text on a real server: no collection over GC_PAUSE_MAX_S during the load (the service's
+    glyphmask_gc_pause_max_seconds), and a p99 within 8 x p50 + 15 ms (before the fix: p50 1.2-1.7 ms, p99
+    64-189 ms). Best of two rounds: a shared machine may preempt the server now and then, a stall source in
+    the server shows in both."""
+    port, _ = steady_server
+    _steady_round(port, "warm")  # glyphs rasterized, kernels loaded, allocator pools filled
+    rounds = []
+    for k in range(2):
+        pauses = metric(port, "glyphmask_gc_long_pauses_total")
+        lat = _steady_round(port, str(k))
+        p50, p99 = lat[len(lat) // 2], lat[int(0.99 * (len(lat) - 1))]
+        rounds.append((p99 <= 8 * p50 + 0.015, p50, p99, metric(port, "glyphmask_gc_long_pauses_total") - pauses))
+        if rounds[-1][0]:
+            break
+    print(f"\nsteady c=1: (ok, p50 s, p99 s, gc pauses >= 5 ms) per round {rounds}, load {os.getloadavg()}")
+    assert rounds[-1][0], rounds
+    assert metric(port, "glyphmask_gc_pause_max_seconds") < GC_PAUSE_MAX_S, metric(
+        port, "glyphmask_gc_pause_max_seconds"
+    )

@@ -114,6 +114,7 @@ class Metrics:
         self.counters: dict[str, int] = defaultdict(int)
         self._values = values or dict
         self._publishing = threading.Lock()  # the publisher thread and /metrics write the same file
+        self._changes = 0  # counts observe/inc calls: the publisher skips a second in which nothing changed
         self.shared = Path(shared_dir) if shared_dir else None
         if self.shared is not None:
             threading.Thread(target=self._publish_forever, name="glyphmask-metrics", daemon=True).start()
@@ -142,11 +143,17 @@ class Metrics:
             os.replace(tmp, path)  # readers see a whole snapshot or the previous one
 
     def _publish_forever(self) -> None:
+        """Once a second, where anything was counted since: the snapshot and its json.dumps hold the GIL
+        (every request of the worker waits them out), so an idle worker's file is left as it is."""
+        done = -1
         while True:
-            try:
-                self.publish()
-            except Exception:  # a full disk must not stop the worker; the next second tries again
-                pass
+            seen = self._changes
+            if seen != done:
+                try:
+                    self.publish()
+                    done = seen
+                except Exception:  # a full disk must not stop the worker; the next second tries again
+                    pass
             time.sleep(1.0)
 
     def peers(self) -> list[dict]:
@@ -178,6 +185,7 @@ class Metrics:
 
     def observe(self, route: str, method: str, status: int, seconds: float) -> None:
         with self._lock:
+            self._changes += 1
             self._requests[(route, method if method in METHODS else "other", str(status))] += 1
             h = self._hist.get(route)
             if h is None:
@@ -188,6 +196,7 @@ class Metrics:
 
     def inc(self, name: str, n: int = 1) -> None:
         with self._lock:
+            self._changes += 1
             self.counters[name] += n
 
     def render_all(self) -> str:
