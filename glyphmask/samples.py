@@ -27,6 +27,8 @@ __all__ = ["Pattern", "check_samples", "pattern", "sample_positions"]
 
 def check_samples(samples: object) -> int:
     """Return ``samples`` as an int, or raise ValueError saying what is allowed."""
+    if type(samples) is int and samples in SAMPLE_COUNTS:  # every call's case: no message built (1 us a call)
+        return samples
     return int(choice(samples, "samples", SAMPLE_COUNTS, expected=f"one of {', '.join(map(str, SAMPLE_COUNTS))}"))
 
 
