@@ -41,6 +41,16 @@ _spare = cores() - 1  # helper tokens free now
 _pool: ThreadPoolExecutor | None = None
 
 
+def _after_fork() -> None:
+    """A forked child has none of the parent's threads: a new pool when first needed, every token free."""
+    global _lock, _spare, _pool
+    _lock, _spare, _pool = threading.Lock(), cores() - 1, None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
+
+
 def check_threads(threads: object) -> int | None:
     """``threads=``: None (all cores for work large enough to gain) or a count >= 1; ValueError names it."""
     if threads is None:

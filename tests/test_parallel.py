@@ -1,6 +1,8 @@
 """glyphmask.parallel: the process-wide helper threads, their core tokens and the even split."""
 
 import asyncio
+import os
+import signal
 import threading
 
 import pytest
@@ -89,3 +91,17 @@ def test_a_service_render_holds_a_core_token_while_it_runs(four_cores):
 
     asyncio.run(scenario())
     assert inside == [2] and parallel._spare == 3
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="fork")
+def test_a_forked_child_fans_out_on_a_pool_of_its_own(four_cores):
+    parallel.run_parts(2, lambda k: [(i,) for i in range(k)], lambda i: i)  # the parent's pool exists
+    pid = os.fork()
+    if pid == 0:  # the child: the parent's helper threads are gone; a fan-out must not wait on them
+        signal.alarm(20)  # a child that hangs is killed (and fails the test)
+        try:
+            ok = parallel.run_parts(2, lambda k: [(i,) for i in range(k)], lambda i: i) == [0, 1]
+        finally:
+            os._exit(0 if ok else 1)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
