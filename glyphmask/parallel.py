@@ -117,9 +117,11 @@ def run_parts(want: int, split: Callable[[int], Sequence], fn: Callable) -> list
             out.append(fn(*parts[0]))
         except BaseException as e:
             first = e
-        for f in futs:
+        for f, p in zip(futs, parts[1:]):
             try:
-                out.append(f.result())
+                # A part no helper has started yet runs here: a fan-out nested in a helper's part never waits
+                # on a pool whose threads all wait themselves.
+                out.append(fn(*p) if f.cancel() else f.result())
             except BaseException as e:
                 first = first or e
         if first is not None:

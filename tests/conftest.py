@@ -37,6 +37,7 @@ def four_cores(monkeypatch):
 
     monkeypatch.setattr(parallel, "cores", lambda: 4)
     monkeypatch.setattr(parallel, "_spare", 3)
+    monkeypatch.setattr(parallel, "_pool", None)  # made again with 3 helpers
     monkeypatch.setattr(config, "PARALLEL_FILL_WORK", 1)
     monkeypatch.setattr(config, "PARALLEL_SCENE_WORK", 1, raising=False)
     return parallel

@@ -105,3 +105,15 @@ def test_a_forked_child_fans_out_on_a_pool_of_its_own(four_cores):
             os._exit(0 if ok else 1)
     _, status = os.waitpid(pid, 0)
     assert os.waitstatus_to_exitcode(status) == 0
+
+
+def test_a_fan_out_nested_in_a_helper_runs_its_unstarted_parts_itself(four_cores, monkeypatch):
+    monkeypatch.setattr(parallel, "_pool", None)
+    monkeypatch.setattr(parallel, "cores", lambda: 2)  # a pool of one helper thread, tokens for three
+
+    def outer(i):  # every helper is busy with an outer part: inner parts queued behind them run here
+        parts = parallel.run_parts(3, lambda k: parallel.split_even([1] * 10, k), lambda lo, hi: sum(range(lo, hi)))
+        return sum(parts) + 100 * i
+
+    assert parallel.run_parts(3, lambda k: [(i,) for i in range(k)], outer) == [45, 145, 245]
+    assert parallel._spare == 3
