@@ -127,7 +127,9 @@ def color_work(placed, size: float, palette: int, width: int, height: int) -> in
         qx, qy = round(x * PHASES) / PHASES, round(y * PHASES) / PHASES  # as text._color_rasters places them
         ix, iy = math.floor(qx), math.floor(qy)
         cg = color_glyph(font, gid, palette, size)
-        ext = None if cg is None else _extent(font, cg, float(size), qx - ix, qy - iy)
+        if cg is None:
+            continue
+        ext = _extent(font, cg, float(size), qx - ix, qy - iy)
         if ext is None:
             continue
         win = (-ix, -iy, width - ix, height - iy)
