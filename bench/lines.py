@@ -16,7 +16,8 @@ case: for peer), medians (see bench/README.md):
   "exact" and "table" (includes stroking to quads and discs, edge setup,
   binning, shading and the straight-alpha RGBA8 image); "gm-dict": the same
   from the JSON-like dict of "line" items (loading and validation included);
-  "gm-batch": from one "lines" batch item of numpy arrays;
+  "gm-batch": from one "lines" batch item of numpy arrays; all on one thread
+  (threads=1), and "gm-dict-cores" the dict scene on every core (threads=None);
 - Skia (skia-python): canvas.drawLine per line with a prebuilt anti-aliased
   stroke Paint of the same width and cap, then surface.toarray(); widths
   below 1 px are passed as they are: Skia then draws an anti-aliased hairline
@@ -76,7 +77,7 @@ LENGTHS = (4.0, 64.0)
 WIDTHS = (1.0, 4.0)
 HAIR_WIDTHS = (0.25, 1.0)
 REF_TOLERANCE = 1e-4
-PEERS = ("gm-exact", "gm-table", "gm-dict", "gm-batch", "skia", "tiny-skia")
+PEERS = ("gm-exact", "gm-table", "gm-dict", "gm-dict-cores", "gm-batch", "skia", "tiny-skia")
 
 
 # -- cases ------------------------------------------------------------------------------
@@ -339,12 +340,13 @@ def peer_runners(P0, P1, W, rgba, cap, sc: Scene, args, failures: list) -> dict:
     for mode in ("exact", "table"):
 
         def fn(m=mode):
-            return render_scene(sc, edge_masks=m).array
+            return render_scene(sc, edge_masks=m, threads=1).array
 
         out[f"gm-{mode}"] = (fn, fn)
     d, b = line_dicts(P0, P1, W, rgba, cap), line_batch(P0, P1, W, rgba, cap)
-    out["gm-dict"] = (lambda: render_scene(d).array,) * 2  # loading (validation) included
-    out["gm-batch"] = (lambda: render_scene(b).array,) * 2
+    out["gm-dict"] = (lambda: render_scene(d, threads=1).array,) * 2  # loading (validation) included
+    out["gm-dict-cores"] = (lambda: render_scene(d, threads=None).array,) * 2  # every core (tile rows)
+    out["gm-batch"] = (lambda: render_scene(b, threads=1).array,) * 2
     if not args.no_skia:
         try:
             fn = skia_lines(P0, P1, W, rgba, cap)
@@ -405,7 +407,7 @@ def main(argv=None) -> int:
         sref = reference(S0, S1, SW, srgba, cap)
         tref = reference(S0, S1, SW, srgba, cap, hairline_model=False) if case["hairline"] else None
         for peer, (_, image) in peer_runners(S0, S1, SW, srgba, cap, ssc, args, failures).items():
-            if peer in ("gm-dict", "gm-batch"):  # the same image as gm-exact: timed, not re-measured
+            if peer in ("gm-dict", "gm-dict-cores", "gm-batch"):  # gm-exact's image: timed, not re-measured
                 continue
             img = image()
             if img is None:
