@@ -207,6 +207,9 @@ FONT_FILE_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 #: least recently opened dropped first: a new process opening one (the bundled emoji font, on every first
 #: text call: 0.2 s of fontTools) reads the plain sfnt instead. 0: none kept.
 SFNT_CACHE_FILES = 16
+#: Fonts opened from files (glyphmask.font.open_font: resolve_font by path, the font folders' fonts), each
+#: counted at twice its sfnt bytes (a share of CACHE_MEMORY_BYTES; a folder's FontSet holds its own fonts).
+FONT_CACHE_BYTES = CACHE_MEMORY_BYTES // 8
 
 # -- colour glyphs (glyphmask.colorfont) --
 #: Paint nodes read for one COLR glyph (PaintColrGlyph expanded); Noto Color Emoji's largest has a few hundred.

@@ -293,6 +293,46 @@ def test_font_dir_env_override(tmp_path, monkeypatch):
     assert resolve_font("myfont").family == "Cantarell"
 
 
+def test_font_set_lists_a_folder_once_and_its_look_ups_share_one_font(tmp_path):
+    from glyphmask.font import FontSet, open_font
+
+    shutil.copy(CANTARELL, tmp_path / "A.otf")
+    (tmp_path / "junk.ttf").write_bytes(b"not a font")
+    fs = FontSet(tmp_path)
+    assert [i.name for i in fs.infos] == ["A"]  # the file that does not open is left out
+    a = fs.open("A.otf")
+    assert fs.find("a") is a and fs.find("Cantarell") is a and open_font(tmp_path / "A.otf") is a
+    assert fs.find("nope") is None and fs.fallback() == (a,)
+
+
+def test_list_fonts_sees_a_font_added_to_the_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("GLYPHMASK_FONTS", str(tmp_path))
+    shutil.copy(CANTARELL, tmp_path / "A.otf")
+    assert [i.name for i in list_fonts()] == ["A"]
+    shutil.copy(CANTARELL, tmp_path / "B.otf")
+    os.utime(tmp_path, ns=(0, os.stat(tmp_path).st_mtime_ns + 10**9))  # a coarse clock still sees a change
+    assert [i.name for i in list_fonts()] == ["A", "B"] and resolve_font("b").family == "Cantarell"
+
+
+def test_opened_fonts_are_in_registered_caches_bounded_by_bytes():
+    from glyphmask.lru import all_caches
+
+    resolve_font("DejaVuSans")
+    caches = {c.name: c for c in all_caches()}
+    fonts = caches["fonts"].stats()
+    assert fonts.entries > 0 and 0 < fonts.bytes <= fonts.max_bytes  # the service's budget resizes it
+    assert caches["font-sets"].stats().entries > 0
+
+
+def test_the_service_serves_the_library_s_own_fonts():
+    """The service lists its folder through the library: the bundled folder's fonts are one set of Fonts."""
+    from glyphmask.service.engine import FontSet as ServedFonts
+
+    served = ServedFonts(str(font_dir()), "DejaVuSans", 1 << 20)
+    assert [s.name for s in served.fonts] == [i.name for i in list_fonts()]
+    assert all(s.font is resolve_font(s.name) for s in served.fonts)
+
+
 def test_list_fonts_fields():
     inter = next(i for i in list_fonts() if i.name == "InterVariable")
     assert inter.family == "Inter" and inter.axes[0].tag == "wght" and inter.num_glyphs == 2548

@@ -14,7 +14,8 @@ do. Pixel placement is the caller's job: font point (u, v) lands at
 
 The package, by job: :mod:`.sfnt` (the container and table directory checks, FontError, the file cache),
 :mod:`.names` (the one name form and look-up, name table strings), :mod:`.variations` (axes and named
-instances), :mod:`.face` (the Font), :mod:`.library` (the font folder: bundled fonts, resolve_font).
+instances), :mod:`.face` (the Font), :mod:`.library` (opened fonts and font folders: FontSet, the bundled
+fonts, resolve_font).
 
 >>> f = default_font()
 >>> f.family, f.units_per_em
@@ -29,11 +30,14 @@ from .library import (
     BUNDLED,
     FONT_SUFFIXES,
     FontInfo,
+    FontSet,
     bundled_fallback,
     default_font,
     emoji_font,
     font_dir,
+    font_set,
     list_fonts,
+    open_font,
     resolve_font,
 )
 from .names import FontIndex, norm_name
@@ -49,6 +53,7 @@ __all__ = [
     "FontIndex",
     "FontInfo",
     "FontMetrics",
+    "FontSet",
     "GlyphPoints",
     "NamedInstance",
     "VerticalMetrics",
@@ -56,7 +61,9 @@ __all__ = [
     "default_font",
     "emoji_font",
     "font_dir",
+    "font_set",
     "list_fonts",
     "norm_name",
+    "open_font",
     "resolve_font",
 ]

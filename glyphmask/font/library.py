@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import errno
 import os
-from functools import lru_cache
+import threading
 from pathlib import Path as FsPath
 from typing import NamedTuple
 
+from .. import config
+from ..lru import LRUCache
 from .face import Font
 from .names import FontIndex, norm_name
 from .sfnt import FontError
@@ -18,11 +20,14 @@ __all__ = [
     "EMOJI_FONT",
     "FONT_SUFFIXES",
     "FontInfo",
+    "FontSet",
     "bundled_fallback",
     "default_font",
     "emoji_font",
     "font_dir",
+    "font_set",
     "list_fonts",
+    "open_font",
     "resolve_font",
 ]
 
@@ -43,7 +48,117 @@ class FontInfo(NamedTuple):
     axes: tuple  # tuple of Axis; empty for static fonts
 
 
-# -- bundled fonts -------------------------------------------------------------
+# -- opened fonts and font folders ----------------------------------------------------------------------
+
+#: Fonts opened from files, by (absolute path, mtime): every caller of a file (resolve_font, the bundled
+#: fonts, a FontSet, the service) shares one parsed Font; a rewritten file is opened again. Sized at twice
+#: the sfnt bytes (the tables and outlines a Font comes to hold), a share of the one cache budget.
+_FONTS = LRUCache("fonts", max_bytes=config.FONT_CACHE_BYTES, sizeof=lambda f: 2 * len(f.sfnt_data) + 4096)
+
+
+def open_font(path: str | os.PathLike[str]) -> Font:
+    """The Font of the file at ``path`` at its default location, opened once while the file is unchanged.
+
+    >>> open_font(font_dir() / "DejaVuSans.ttf") is default_font()
+    True
+    """
+    p = os.path.abspath(path)
+    try:
+        key = (p, os.stat(p).st_mtime_ns)
+    except (FileNotFoundError, NotADirectoryError):
+        raise FileNotFoundError(errno.ENOENT, "font file not found", p) from None
+    f = _FONTS.get(key)
+    if f is None:
+        f = Font(p)
+        _FONTS.put(key, f)
+    return f
+
+
+def _font_files(directory: FsPath) -> list[FsPath]:
+    if not directory.is_dir():
+        return []
+    return sorted(p for p in directory.iterdir() if p.suffix.lower() in FONT_SUFFIXES and p.is_file())
+
+
+class FontSet:
+    """The fonts of one folder: its font files listed once (by file name), each opened once and held by the
+    set (through open_font, so a set, resolve_font and the service share parsed fonts), looked up by file
+    stem, then by family preferring the regular style (FontIndex). Files that do not open are left out of
+    :attr:`infos` and :meth:`fallback`.
+
+    >>> fs = FontSet(font_dir())
+    >>> fs.find("DejaVu Sans").family, fs.find("nope"), fs.infos[0].name
+    ('DejaVu Sans', None, 'Cantarell-Regular')
+    """
+
+    def __init__(self, folder: str | os.PathLike[str]) -> None:
+        self.folder = FsPath(folder)
+        self.files: tuple[FsPath, ...] = tuple(_font_files(self.folder))
+        self._lock = threading.RLock()
+        self._fonts: dict[str, Font] = {}  # by file name, at most one per file of the folder
+        self._infos: tuple[FontInfo, ...] | None = None
+        self._index: FontIndex | None = None
+        self._chain: tuple[Font, ...] | None = None
+
+    def open(self, name: str) -> Font:
+        """The font of the folder's file ``name`` (a file name in the folder), opened once."""
+        f = self._fonts.get(name)
+        if f is None:
+            with self._lock:
+                f = self._fonts.get(name)
+                if f is None:
+                    f = self._fonts[name] = open_font(self.folder / name)
+        return f
+
+    @property
+    def infos(self) -> tuple[FontInfo, ...]:
+        """What each font file that opens is (file-name order)."""
+        if self._infos is None:
+            out = []
+            for p in self.files:
+                try:
+                    f = self.open(p.name)
+                except (FontError, ValueError, OSError):
+                    continue
+                out.append(FontInfo(p.stem, f.family, f._default_style, str(p), f.num_glyphs, f.axes))
+            self._infos = tuple(out)
+        return self._infos
+
+    @property
+    def index(self) -> FontIndex:
+        """The look-up by name of :attr:`infos`."""
+        if self._index is None:
+            self._index = FontIndex(self.infos)
+        return self._index
+
+    def find(self, name: str) -> Font | None:
+        """The font ``name`` names: a file stem (matched among the file names before any font is opened),
+        else a family; None when none matches."""
+        want = norm_name(name)
+        for p in self.files:
+            if norm_name(p.stem) == want:
+                return self.open(p.name)
+        face = self.index.find(name)
+        return None if face is None else self.open(FsPath(face.path).name)
+
+    def fallback(self) -> tuple[Font, ...]:
+        """The folder's fonts as a fallback chain: EMOJI_FONT first (emoji presentation goes to it, UTS #51),
+        then the others by file name."""
+        if self._chain is None:
+            out = []
+            for p in sorted(self.files, key=lambda p: (p.name != EMOJI_FONT, p.name)):
+                try:
+                    out.append(self.open(p.name))
+                except (FontError, ValueError, OSError):
+                    continue
+            self._chain = tuple(out)
+        return self._chain
+
+
+#: FontSets by GLYPHMASK_FONTS value ("": the bundled folder), each with the folder's mtime when listed.
+_SETS = LRUCache("font-sets", max_entries=8)
+_LAST: tuple = (None, None)  # (env, set) of the last look-up: the hot path skips the cache's lock
+_PACKAGE_FONTS = FsPath(__file__).resolve().parent.parent / "fonts"  # glyphmask/fonts
 
 
 def font_dir() -> FsPath:
@@ -55,20 +170,39 @@ def font_dir() -> FsPath:
     >>> (font_dir() / "DejaVuSans.ttf").is_file()
     True
     """
-    return _font_dir_for(os.environ.get("GLYPHMASK_FONTS") or "")
+    env = os.environ.get("GLYPHMASK_FONTS") or ""
+    return FsPath(env) if env else _PACKAGE_FONTS
 
 
-@lru_cache(maxsize=8)
-def _font_dir_for(env: str) -> FsPath:
-    # Cached: default_font() is on every layout call's path, and stat calls are slow.
-    if env:
-        return FsPath(env)
-    return FsPath(__file__).resolve().parent.parent / "fonts"  # glyphmask/fonts
+def _mtime(folder: FsPath) -> int | None:
+    try:
+        return os.stat(folder).st_mtime_ns
+    except OSError:
+        return None
 
 
-@lru_cache(maxsize=1)
-def _default_font_cached(directory: str) -> Font:
-    return Font(os.path.join(directory, DEFAULT_FONT_FILE))
+def font_set(*, fresh: bool = True) -> FontSet:
+    """The FontSet of :func:`font_dir`. ``fresh``: listed again when the folder changed since (its mtime: a
+    file added, removed or renamed); False: the set listed last, without a look at the folder (the hot path
+    of default_font and bundled_fallback).
+
+    >>> font_set() is font_set(fresh=False)
+    True
+    """
+    global _LAST
+    env = os.environ.get("GLYPHMASK_FONTS") or ""
+    last = _LAST
+    if not fresh and last[0] == env:
+        return last[1]
+    folder = FsPath(env) if env else _PACKAGE_FONTS
+    hit = _SETS.get(env)
+    if hit is None or fresh:
+        mtime = _mtime(folder)
+        if hit is None or hit[0] != mtime:
+            hit = (mtime, FontSet(folder))
+            _SETS.put(env, hit)
+    _LAST = (env, hit[1])
+    return hit[1]
 
 
 def default_font() -> Font:
@@ -77,7 +211,7 @@ def default_font() -> Font:
     >>> default_font() is default_font()
     True
     """
-    return _default_font_cached(str(font_dir()))
+    return font_set(fresh=False).open(DEFAULT_FONT_FILE)
 
 
 #: The bundled colour emoji font (Noto Color Emoji, COLR v1): the documented emoji fallback.
@@ -90,8 +224,7 @@ def emoji_font() -> Font:
     >>> emoji_font().family, emoji_font() is emoji_font()
     ('Noto Color Emoji', True)
     """
-    p = font_dir() / EMOJI_FONT
-    return _open_cached(str(p), p.stat().st_mtime)  # the object resolve_font and bundled_fallback hand out
+    return font_set(fresh=False).open(EMOJI_FONT)  # the object resolve_font and bundled_fallback hand out
 
 
 class _Bundled:
@@ -113,31 +246,7 @@ def bundled_fallback() -> tuple:
     >>> [f.family for f in bundled_fallback()][:3]
     ['Noto Color Emoji', 'Cantarell', 'DejaVu Sans']
     """
-    return _bundled_chain(str(font_dir()))
-
-
-@lru_cache(maxsize=4)
-def _bundled_chain(directory: str) -> tuple:
-    files = sorted(_font_files(FsPath(directory)), key=lambda p: (p.name != EMOJI_FONT, p.name))
-    out = []
-    for p in files:
-        try:
-            out.append(_open_cached(str(p), p.stat().st_mtime))
-        except (FontError, ValueError, OSError):
-            continue
-    return tuple(out)
-
-
-def _font_files(directory: FsPath) -> list[FsPath]:
-    if not directory.is_dir():
-        return []
-    return sorted(p for p in directory.iterdir() if p.suffix.lower() in FONT_SUFFIXES and p.is_file())
-
-
-@lru_cache(maxsize=64)
-def _info(path: str, mtime: float) -> FontInfo:
-    f = Font(path)
-    return FontInfo(FsPath(path).stem, f.family, f._default_style, path, f.num_glyphs, f.axes)
+    return font_set(fresh=False).fallback()
 
 
 def list_fonts() -> list[FontInfo]:
@@ -146,23 +255,7 @@ def list_fonts() -> list[FontInfo]:
     >>> sorted(i.name for i in list_fonts())[0]
     'Cantarell-Regular'
     """
-    out = []
-    for p in _font_files(font_dir()):
-        try:
-            out.append(_info(str(p), p.stat().st_mtime))
-        except (FontError, ValueError, OSError):
-            continue
-    return out
-
-
-@lru_cache(maxsize=4)
-def _bundled_index(infos: tuple) -> FontIndex:
-    return FontIndex(infos)
-
-
-@lru_cache(maxsize=64)
-def _open_cached(path: str, mtime: float) -> Font:
-    return Font(path)
+    return list(font_set().infos)
 
 
 def resolve_font(name_or_path) -> Font:
@@ -196,15 +289,10 @@ def resolve_font(name_or_path) -> Font:
     if looks_like_path or os.path.isfile(s):
         if not os.path.isfile(s):
             raise FileNotFoundError(errno.ENOENT, "font file not found", s)
-        p = os.path.abspath(s)
-        return _open_cached(p, os.stat(p).st_mtime)
-    want = norm_name(s)
-    for fp in _font_files(font_dir()):  # a stem is found among file names before any font is opened
-        if norm_name(fp.stem) == want:
-            return _open_cached(str(fp), fp.stat().st_mtime)
-    infos = list_fonts()
-    face = _bundled_index(tuple(infos)).find(s)
-    if face is not None:
-        return _open_cached(face.path, os.stat(face.path).st_mtime)
-    names = ", ".join(i.name for i in infos) or f"none found in {font_dir()}"
+        return open_font(s)
+    fonts = font_set()
+    f = fonts.find(s)
+    if f is not None:
+        return f
+    names = ", ".join(i.name for i in fonts.infos) or f"none found in {font_dir()}"
     raise ValueError(f"font: {s!r} is neither a font file nor a bundled font; bundled: {names}")

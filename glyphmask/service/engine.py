@@ -23,7 +23,7 @@ from typing import Any
 
 import glyphmask
 from glyphmask import Font, FontError, GlyphCache, check, colorglyphs, config, layout_text, render_text
-from glyphmask.font import FONT_SUFFIXES, FontIndex
+from glyphmask.font import FontIndex
 from glyphmask.glyphstroke import stroke_work
 from glyphmask.lru import LRUCache, all_caches
 from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_features, parse_variations, text_options
@@ -314,16 +314,10 @@ class FontSet:
 
     def __init__(self, folder: str, default: str, variant_bytes: int):
         self.folder = Path(folder)
-        fonts = []
-        if self.folder.is_dir():
-            for p in sorted(self.folder.iterdir()):
-                if p.suffix.lower() not in FONT_SUFFIXES or not p.is_file():
-                    continue
-                try:
-                    f = Font(p)
-                except (ValueError, OSError):
-                    continue  # an unreadable file is not served, as list_fonts skips it
-                fonts.append(ServedFont(p.stem, f.family, f.style, f, str(p)))
+        # The library's listing of the folder (unreadable files left out, as list_fonts does), its fonts
+        # opened once: the bundled folder's are the very Fonts of glyphmask's own fallback chain.
+        library = glyphmask.font.FontSet(self.folder)
+        fonts = [ServedFont(i.name, i.family, i.style, library.open(Path(i.path).name), i.path) for i in library.infos]
         if not fonts:
             raise RuntimeError(f"no usable fonts in {self.folder} (set GLYPHMASK_FONTS to a folder of fonts)")
         self.fonts = fonts
