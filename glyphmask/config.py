@@ -232,8 +232,6 @@ COLOR_MAX_WORK = 64 * 1024 * 1024
 COLOR_MAX_TEXT_WORK = 64 * 1024 * 1024
 #: Parsed colour glyphs (paint trees, PNG bytes) and painted colour rasters (premultiplied RGBA8).
 COLOR_GLYPH_CACHE_BYTES = CACHE_MEMORY_BYTES // 64
-#: colorfont.classify's answers (a bool per glyph and the undrawable glyphs of each recent layout).
-COLOR_CLASSIFY_CACHE_BYTES = CACHE_MEMORY_BYTES // 128
 COLOR_RASTER_CACHE_BYTES = CACHE_MEMORY_BYTES // 16
 
 # -- all cores (glyphmask.parallel) --------------------------------------------------------------------------

@@ -170,14 +170,25 @@ class Layout:
     @property
     def nbytes(self) -> int:
         """Memory held (the layout cache's size of this entry; fonts are shared, not counted)."""
-        # 560 per line: a Line with its numbers and ink box (sys.getsizeof, measured)
-        return int(self.glyphs.nbytes) + 4 * len(self.text) + 560 * len(self.lines) + 600
+        # 560 per line: a Line with its numbers and ink box (sys.getsizeof, measured); a byte per glyph: the
+        # colour classification it comes to hold (colour_glyphs; undrawable glyphs are rare and few)
+        return int(self.glyphs.nbytes) + int(self.glyphs.size) + 4 * len(self.text) + 560 * len(self.lines) + 600
+
+    def colour_glyphs(self, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
+        """(bool per glyph: drawn in colour, or None when no glyph is; the :attr:`undrawable` glyphs) at CPAL
+        ``palette``: classified once per palette (colorfont.classify) and kept with the layout, so that
+        rendering, outline text and scenes ask the colour question once and the answer goes with the layout."""
+        memo = self.__dict__.setdefault("_colour", {})  # frozen to users; a memo, not a field
+        hit = memo.get(palette)
+        if hit is None:
+            hit = memo[palette] = classify(self, palette)
+        return hit
 
     @property
     def undrawable(self) -> tuple:
         """The glyphs glyphmask cannot draw in colour (colorfont.Undrawable: index, font, gid, cluster,
         reason, and whether its monochrome outline is drawn instead); empty when every glyph draws."""
-        return classify(self)[1]
+        return self.colour_glyphs()[1]
 
     def glyph_list(self) -> list[PositionedGlyph]:
         """The glyphs as PositionedGlyph records (font, gid, x, y, then the other LAYOUT_DTYPE fields)."""

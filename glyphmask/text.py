@@ -25,7 +25,6 @@ import numpy as np
 
 from . import cancel, check, config
 from .cache import GlyphCache, GlyphRasters, default_cache
-from .colorfont.glyphs import classify
 from .colorfont.paint import PHASES, color_work, paint_glyph
 from .fonttables import FontTable, by_font
 from .glyphstroke import STROKE_STEPS, stroke_grow, stroke_units, sweep_packed
@@ -459,7 +458,7 @@ def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
                 f"at most {config.MAX_TEXT_PIXELS} px in all (pass max_width to wrap, or a smaller size)",
                 got=f"{W}x{H} px",
             )
-        colour = classify(lay, opts.palette)[0]  # colour glyphs are painted apart (see _Plan), never stroked
+        colour = lay.colour_glyphs(opts.palette)[0]  # colour glyphs are painted apart (see _Plan), never stroked
         preps = tuple(_prepare_layout(lay, opts.samples, cache, stroke, dx, dy, W, H, colour) for stroke in strokes)
         at = (ax + dx, ay + dy)
         if keep:
@@ -470,7 +469,7 @@ def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
 def _prepare_layout(lay, samples, cache, stroke, dx, dy, W, H, colour=None) -> _Prepared:
     """The draw of a layout's glyphs (stroked by ``stroke``/64 px) shifted by (dx, dy) onto a W x H canvas,
     through the shared atlas of (cache, size, samples, stroke); it prepares itself again when that atlas is
-    evicted. ``colour``: the glyphs painted apart (colorfont.classify's mask; None: none), listed in the
+    evicted. ``colour``: the glyphs painted apart (Layout.colour_glyphs' mask; None: none), listed in the
     draw's ``color`` with their pens on the canvas."""
     cache = default_cache() if cache is None else cache
 
@@ -931,7 +930,7 @@ def draw_text(target, xy, text: str, font=_UNSET, size=_UNSET, *, options=None, 
             got=f"{bw}x{bh} px",
         )
     arr, top, left = t.region(box)
-    colour = classify(lay, opts.palette)[0]  # painted apart, over the rest, never stroked (as render_text)
+    colour = lay.colour_glyphs(opts.palette)[0]  # painted apart, over the rest, never stroked (as render_text)
     dec, inv_gamma = decode_table(opts.linear), 1.0 / opts.gamma
     for k, c in layers:
         prep = _prepare_layout(lay, opts.samples, cache, k, dx - box[0], dy - box[1], bw, bh, colour)

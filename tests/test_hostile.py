@@ -284,16 +284,16 @@ def test_corrupt_png_is_listed_in_undrawable_and_drawn_from_its_outline():
     assert (img[..., 0] < 50).sum() > 500
 
 
-# -- 6. the colour-classify cache: bounded by bytes, inside the one budget, holding no layout ----------------
+# -- 6. the colour classification: kept with its layout, so bounded by the layout cache --------------------
 
 
-def test_classify_cache_holds_no_layout_and_is_bounded_by_bytes():
-    """300 texts of 10,000 characters (169 MB of the classify cache and +164 MB of RSS before, each entry
-    keeping its Layout alive after the layout cache had evicted it)."""
+def test_colour_classification_is_bounded_by_the_layout_cache():
+    """300 texts of 10,000 characters (169 MB of a separate classify cache and +164 MB of RSS once, each entry
+    keeping its Layout alive after the layout cache had evicted it): now each answer lives in its layout."""
     res = _bounded(
         """
         import random
-        from glyphmask.colorfont.glyphs import _CLASSIFIED
+        from glyphmask.layout import layout_cache_info
         rng = random.Random(1)
         words = ["".join(rng.choice("abcdefghijklmnopqrstuvwxyz") for _ in range(rng.randint(2, 9))) for _ in range(500)]
         def text(k):
@@ -306,8 +306,8 @@ def test_classify_cache_holds_no_layout_and_is_bounded_by_bytes():
         def case():
             for k in range(300):
                 layout_text(text(k), size=8).undrawable
-            st = _CLASSIFIED.stats()
-            return st.entries, st.bytes, st.max_bytes
+            st = layout_cache_info()
+            return st["entries"], st["bytes"], st["max_bytes"]
         """,
         mb=40,
     )
@@ -315,24 +315,24 @@ def test_classify_cache_holds_no_layout_and_is_bounded_by_bytes():
     assert entries > 0 and nbytes <= bound
 
 
-def test_classify_cache_lets_a_layout_go_and_counts_in_the_service_budget():
+def test_colour_classification_is_asked_once_and_goes_with_its_layout():
     import gc
     import weakref
 
     from glyphmask import lru
-    from glyphmask.colorfont.glyphs import _CLASSIFIED, classify
     from glyphmask.font import emoji_font
 
     lay = layout_text("a\U0001f600b", size=20, fallback=(emoji_font(),))
-    assert classify(lay)[0].tolist() == [False, True, False]
+    mask, undrawable = lay.colour_glyphs()
+    assert mask.tolist() == [False, True, False] and undrawable == ()
+    assert lay.colour_glyphs() is lay.colour_glyphs(0)  # classified once, kept with the layout
+    assert lay.nbytes >= lay.glyphs.nbytes + mask.nbytes  # counted where the layout cache sizes it
     ref = weakref.ref(lay)
     for c in lru.all_caches():
-        if c is not _CLASSIFIED:
-            c.clear()
-    del lay
+        c.clear()
+    del lay, mask
     gc.collect()
-    assert ref() is None and len(_CLASSIFIED) > 0  # the entry stays (its bytes counted), its layout went
-    assert _CLASSIFIED.max_bytes  # a byte bound: the service's budget resizes every cache that has one
+    assert ref() is None  # nothing else holds the layout
 
 
 # -- 8. draw_text's xy: two finite numbers ------------------------------------------------------------

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import struct
-import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -168,30 +167,10 @@ class Undrawable(NamedTuple):
     outline: bool  # True: drawn from its monochrome outline instead; False: nothing drawn
 
 
-def _classified_bytes(entry) -> int:
-    colour, bad = entry[1]
-    return 200 + (0 if colour is None else int(colour.nbytes)) + sum(200 + len(u.reason) for u in bad)
-
-
-#: classify's answers by layout identity, bounded by bytes (of the answers: a layout is held weakly, so it
-#: lives as long as the layout cache or its caller keeps it, not as long as this cache does).
-_CLASSIFIED = LRUCache("color-classify", max_bytes=config.COLOR_CLASSIFY_CACHE_BYTES, sizeof=_classified_bytes)
-
-
 def classify(lay, palette: int = 0) -> tuple[np.ndarray | None, tuple]:
-    """(bool per glyph of ``lay``: drawn in colour, or None when no glyph is; the Undrawable glyphs)."""
-    key = (id(lay), palette)
-    hit = _CLASSIFIED.get(key, count=False)
-    if hit is not None and hit[0]() is lay:  # not a dead layout's entry whose id a new one took
-        _CLASSIFIED.tally(hits=1)
-        return hit[1]
-    _CLASSIFIED.tally(misses=1)
-    res = _classify(lay, palette)
-    _CLASSIFIED.put(key, (weakref.ref(lay), res))
-    return res
-
-
-def _classify(lay, palette):
+    """(bool per glyph of ``lay``: drawn in colour, or None when no glyph is; the Undrawable glyphs), worked
+    out from the fonts' colour tables and each colour glyph's description. A Layout keeps the answer per
+    palette (Layout.colour_glyphs): call that, not this, to ask twice."""
     used = set(np.unique(lay.glyphs["font"]).tolist())  # an unused fallback font's tables are never read
     loaded = [_TABLES(f) if i in used else _NO_TABLES for i, f in enumerate(lay.fonts)]
     tables = [t for t, _ in loaded]
@@ -200,7 +179,7 @@ def _classify(lay, palette):
     g = lay.glyphs
     fi, gids = g["font"].astype(np.int64), g["gid"].astype(np.int64)
     colour = np.zeros(len(g), np.bool_)
-    bad = []
+    bad: list[tuple[int, str]] = []
     for f, t in enumerate(tables):
         if f not in used:
             continue
@@ -220,7 +199,8 @@ def _classify(lay, palette):
         font, gid = lay.fonts[fi[k]], int(gids[k])
         try:
             cg = color_glyph(font, gid, palette, lay.size)
-            raster_box(font, gid, cg, lay.size)
+            if cg is not None:  # it is: the glyph has colour data
+                raster_box(font, gid, cg, lay.size)
         except ColorGlyphError as e:
             colour[k] = False
             bad.append((k, str(e)))

@@ -127,10 +127,8 @@ class TextItem(Item):
     def _refuse_colour_glyphs(self) -> None:
         """A scene item paints one colour, so a colour glyph (COLR, CBDT, sbix) cannot be drawn in a scene:
         refused by name rather than drawn blank (such glyphs often have no outline at all)."""
-        from ..colorglyphs import classify
-
         lay = self.layout()
-        colour = classify(lay)[0]
+        colour = lay.colour_glyphs()[0]
         if colour is not None and colour.any():
             k = int(np.flatnonzero(colour)[0])
             ch = self.text[int(lay.glyphs["cluster"][k])]
