@@ -50,7 +50,9 @@ def font_of(font=None, font_size=None, variation=None) -> tuple[Font, float]:
         ), size
     if font is not None and hasattr(font, "getbbox"):
         check.fail("font", font, "a FreeTypeFont (ImageFont.truetype), a glyphmask Font, a path or a bundled name")
-    f = resolve_font(font) if variation is None else Font(resolve_font(font).path, variations=variation)
+    f = resolve_font(font)
+    if variation is not None:  # a font from bytes has no path: its own bytes, at its face of a collection
+        f = Font(f.path or f.sfnt_data, index=f.identity[1], variations=variation)
     return f, float(_DEFAULT_SIZE if font_size is None else font_size)
 
 

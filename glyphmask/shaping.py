@@ -177,7 +177,7 @@ def check_script(script: object) -> str | None:
 
 def check_font(font: object) -> Font:
     """A Font from a Font, a path or a font name (see resolve_font); None -> the default font."""
-    return default_font() if font is None else resolve_font(font)
+    return default_font() if font is None else resolve_font(font)  # type: ignore[arg-type]  # it names a bad type
 
 
 def check_fallback(fallback: Any) -> tuple:

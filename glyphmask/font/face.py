@@ -12,9 +12,9 @@ import os
 import struct
 import threading
 import weakref
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path as FsPath
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, TypeVar, cast
 
 import numpy as np
 
@@ -27,7 +27,11 @@ from .variations import Axis, NamedInstance, fvar_axes, fvar_instances
 if TYPE_CHECKING:
     from fontTools.ttLib import TTFont
 
-__all__ = ["Font", "FontMetrics", "GlyphPoints", "VerticalMetrics"]
+__all__ = ["Font", "FontMetrics", "FontSource", "GlyphPoints", "VerticalMetrics"]
+
+#: What a Font opens: a path or the file's bytes.
+FontSource = str | os.PathLike[Any] | bytes | bytearray | memoryview
+_T = TypeVar("_T")
 
 # Outline readers hold only parsed, immutable table arrays: fonts of the same bytes share one.
 _READERS: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
@@ -103,7 +107,9 @@ class Font:
     glyphmask.font.sfnt.FontError: <bytes>: not a font file (unknown signature b'not ')
     """
 
-    def __init__(self, source, *, index: int = 0, variations=None):
+    def __init__(
+        self, source: FontSource, *, index: int = 0, variations: Mapping[str, float] | str | None = None
+    ) -> None:
         if isinstance(source, (bytes, bytearray, memoryview)):
             data = bytes(source)
             digest = hashlib.blake2b(data, digest_size=12).hexdigest()
@@ -219,7 +225,7 @@ class Font:
 
     # -- lazily read parts (each read once; a corrupt table raises FontError on first use) --------
 
-    def _once(self, key: str, make):
+    def _once(self, key: str, make: Callable[[], _T]) -> _T:
         v = self._lazy.get(key, _UNSET)
         if v is _UNSET:
             with self._lock:
@@ -238,7 +244,7 @@ class Font:
                             f"{self._label}: corrupt or unsupported font ({key}: {type(e).__name__}: {e})"[:400]
                         ) from None
                     self._lazy[key] = v
-        return v
+        return cast(_T, v)
 
     @property
     def _tt(self) -> TTFont:
@@ -252,7 +258,7 @@ class Font:
             ),
         )
 
-    def _decoded(self, tag: str):
+    def _decoded(self, tag: str) -> Any:
         return self._once(f"table {tag!r}", lambda: self._tt[tag])
 
     @property
@@ -266,7 +272,7 @@ class Font:
 
     @property
     def _names(self) -> tuple[str, str]:
-        def make():
+        def make() -> tuple[str, str]:
             name = self._decoded("name") if "name" in self._tables else None
             fam = name.getBestFamilyName() if name is not None else None
             sub = name.getBestSubFamilyName() if name is not None else None
@@ -291,7 +297,7 @@ class Font:
 
     @property
     def _glyph_order(self) -> list[str]:
-        def make():
+        def make() -> list[str]:
             order = self._tt.getGlyphOrder()
             if len(order) != self.num_glyphs:
                 raise FontError(f"{self._label}: glyph order has {len(order)} names, maxp says {self.num_glyphs}")
@@ -301,7 +307,7 @@ class Font:
 
     @property
     def _cmap(self) -> dict[int, int]:
-        def make():
+        def make() -> dict[int, int]:
             cmap = self._tt.getBestCmap() or {}
             to_gid = {n: i for i, n in enumerate(self._glyph_order)}
             return {cp: to_gid.get(name, 0) for cp, name in cmap.items()}
@@ -309,10 +315,10 @@ class Font:
         return self._once("cmap", make)
 
     @property
-    def _glyphset(self):
+    def _glyphset(self) -> Any:
         """fontTools' glyph set at this location (the reference the outline reader matches)."""
 
-        def make():
+        def make() -> Any:
             return self._tt.getGlyphSet(
                 location=dict(self.location) or None, normalized=True, preferCFF=self._outline_tag != "glyf"
             )
@@ -320,8 +326,8 @@ class Font:
         return self._once("glyph set", make)
 
     @property
-    def _reader(self):
-        def make():
+    def _reader(self) -> Any:
+        def make() -> Any:
             key = (self._identity, self._outline_tag, self.location)
             r = _READERS.get(key)
             if r is None:
@@ -329,7 +335,7 @@ class Font:
                 _READERS[key] = r
             return r
 
-        def make_reader():
+        def make_reader() -> Any:
             if self._outline_tag is None:
                 return _outline.NoOutlines()
             if self._outline_tag == "glyf":
@@ -353,7 +359,7 @@ class Font:
 
         return self._once("outline reader", make)
 
-    def _set_location(self, variations) -> None:
+    def _set_location(self, variations: Any) -> None:
         axes = {a.tag: a for a in self.axes}
         user: dict[str, float]
         if variations is None or (isinstance(variations, Mapping) and not variations):
@@ -435,7 +441,7 @@ class Font:
         """(identity, location): what glyph outlines depend on; used in cache keys."""
         return (self._identity, self.location)
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, Font) and self.key == other.key
 
     def __hash__(self) -> int:
@@ -459,7 +465,7 @@ class Font:
         return self._sfnt
 
     @property
-    def hb_font(self):
+    def hb_font(self) -> Any:
         """A uharfbuzz Font at this location, scale = units_per_em (shaping in font units)."""
         return self._hb
 
@@ -470,7 +476,7 @@ class Font:
         """Code point -> glyph id (read-only view)."""
         return _ReadOnly(self._cmap)
 
-    def glyph_id(self, char) -> int:
+    def glyph_id(self, char: str | int) -> int:
         """Glyph id for a character (str of length 1) or code point (int); 0 (.notdef) if unmapped."""
         cp = ord(char) if isinstance(char, str) and len(char) == 1 else char
         if isinstance(cp, bool) or not isinstance(cp, int):
@@ -492,7 +498,7 @@ class Font:
 
     @property
     def _name_sources(self) -> tuple[str, ...]:
-        def make():
+        def make() -> tuple[str, ...]:
             order = self._glyph_order  # first: fontTools decides where names come from while building it
             n = self.num_glyphs
             if "CFF " in self._tables:
@@ -528,7 +534,7 @@ class Font:
             raise FontError(f"{self._label}: {e}"[:400]) from None
         return GlyphPoints(xy, flags, ends)
 
-    def _check_gid(self, gid) -> int:
+    def _check_gid(self, gid: Any) -> int:
         if isinstance(gid, bool) or not hasattr(gid, "__index__"):
             raise ValueError(f"gid: got {gid!r}, expected an integer glyph id 0..{self.num_glyphs - 1}")
         g = int(gid)
@@ -536,7 +542,7 @@ class Font:
             raise ValueError(f"gid: got {g}, expected 0..{self.num_glyphs - 1} ({self.family})")
         return g
 
-    def _check_gids(self, gids) -> np.ndarray:
+    def _check_gids(self, gids: Any) -> np.ndarray:
         try:
             a = np.asarray(gids)
             ok = a.ndim == 1 and (a.dtype.kind in "iu" or a.size == 0)
@@ -548,7 +554,7 @@ class Font:
             self._check_gid(g)  # raises for the first bad one
         raise ValueError(f"gids: got {gids!r:.80}, expected a sequence of integer glyph ids")
 
-    def _read_outlines(self, gids) -> _outline.Packed | None:
+    def _read_outlines(self, gids: Sequence[int]) -> _outline.Packed | None:
         """Read the outlines of ``gids`` not read yet, in one reader call, into the per-glyph store.
 
         Returns the reader's packed result when it is exactly ``gids`` (all new and distinct), else None.
@@ -589,7 +595,7 @@ class Font:
         except FontError:
             return f"glyph{gid}"
 
-    def glyph_outlines(self, gids) -> _outline.Packed:
+    def glyph_outlines(self, gids: Sequence[int] | np.ndarray) -> _outline.Packed:
         """Outlines of many glyphs packed for the rasterizer (see glyphmask.outline.Packed), font units, y up.
 
         Glyphs not read yet are read in one kernel call; a corrupt or oversized glyph raises FontError.
@@ -651,17 +657,17 @@ class Font:
         return a
 
 
-class _ReadOnly(Mapping):
+class _ReadOnly(Mapping[int, int]):
     __slots__ = ("_d",)
 
-    def __init__(self, d):
+    def __init__(self, d: dict[int, int]) -> None:
         self._d = d
 
-    def __getitem__(self, k):
+    def __getitem__(self, k: int) -> int:
         return self._d[k]
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[int]:
         return iter(self._d)
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self._d)

@@ -10,7 +10,7 @@ from typing import NamedTuple
 
 from .. import config
 from ..lru import LRUCache
-from .face import Font
+from .face import Font, FontSource
 from .names import FontIndex, norm_name
 from .sfnt import FontError
 
@@ -258,7 +258,7 @@ def list_fonts() -> list[FontInfo]:
     return list(font_set().infos)
 
 
-def resolve_font(name_or_path) -> Font:
+def resolve_font(name_or_path: Font | FontSource | None) -> Font:
     """A Font from a Font, a path, a bundled file stem or a bundled family name.
 
     Names match case-insensitively, ignoring spaces, hyphens and underscores

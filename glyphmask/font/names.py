@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterable
+from typing import Any
 
 __all__ = ["DebugNames", "FontIndex", "decode_name", "norm_name"]
 
@@ -28,7 +30,7 @@ class FontIndex:
     ('DejaVuSans', 'Noto Sans Arabic', None)
     """
 
-    def __init__(self, faces):
+    def __init__(self, faces: Iterable[Any]) -> None:
         self.faces = list(faces)
         self.by_stem: dict = {}
         self.by_family: dict = {}
@@ -37,7 +39,7 @@ class FontIndex:
         for f in sorted(self.faces, key=lambda f: norm_name(f.style) not in ("regular", "book")):
             self.by_family.setdefault(norm_name(f.family), f)
 
-    def find(self, name: str):
+    def find(self, name: str) -> Any:
         """The face ``name`` names (a stem beats a family), or None."""
         key = norm_name(name)
         return self.by_stem.get(key) or self.by_family.get(key)
@@ -46,7 +48,7 @@ class FontIndex:
 class DebugNames:
     """fontTools' name.getDebugName(nameID) from the raw name table, decoding only the records asked for."""
 
-    def __init__(self, data: bytes, where):
+    def __init__(self, data: bytes, where: tuple[int, int] | None) -> None:
         self._recs = []
         if where is None:
             return

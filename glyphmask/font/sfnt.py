@@ -129,7 +129,7 @@ def _decompress(data: bytes, label: str, digest: str | None) -> bytes:
     return sfnt
 
 
-def load_sfnt(data: bytes, index: int, label: str, digest: str | None = None):
+def load_sfnt(data: bytes, index: int, label: str, digest: str | None = None) -> tuple[bytes, int]:
     """Check the container and table directory; return (plain sfnt bytes, directory offset). ``digest``: the
     content hash of a font file (read_font_file's), which keeps its decompressed WOFF/WOFF2 on disk."""
     sig = data[:4]

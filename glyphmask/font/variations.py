@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterator
 from typing import NamedTuple
 
 from .sfnt import FontError
@@ -28,7 +29,7 @@ class NamedInstance(NamedTuple):
     postscript_name: str | None
 
 
-def _fvar_header(b: bytes, label: str):
+def _fvar_header(b: bytes, label: str) -> tuple[int, int, int, int, int]:
     axes_off, _, n_axes, axis_size, n_inst, inst_size = struct.unpack_from(">HHHHHH", b, 4)
     if axis_size < 20 or inst_size < 4 + 4 * n_axes or axes_off + n_axes * axis_size + n_inst * inst_size > len(b):
         raise FontError(
@@ -38,7 +39,7 @@ def _fvar_header(b: bytes, label: str):
     return axes_off, n_axes, axis_size, n_inst, inst_size
 
 
-def fvar_axes(b: bytes, label: str):
+def fvar_axes(b: bytes, label: str) -> Iterator[tuple[str, float, float, float, int]]:
     """(tag, min, default, max, nameID) per fvar axis (16.16 values as fontTools converts them)."""
     off, n, size, _, _ = _fvar_header(b, label)
     for k in range(n):
@@ -46,7 +47,7 @@ def fvar_axes(b: bytes, label: str):
         yield tag.decode("latin-1"), lo / 65536, default / 65536, hi / 65536, name_id
 
 
-def fvar_instances(b: bytes, label: str):
+def fvar_instances(b: bytes, label: str) -> Iterator[tuple[int, list[float], int]]:
     """(subfamilyNameID, coordinates, postScriptNameID or 0xFFFF) per named instance."""
     off, n, size, m, isize = _fvar_header(b, label)
     base = off + n * size
