@@ -22,6 +22,8 @@ from typing import Literal, NoReturn, overload
 import numpy as np
 
 __all__ = [
+    "FALSE_WORDS",
+    "TRUE_WORDS",
     "ArgumentError",
     "boolean",
     "choice",
@@ -35,6 +37,11 @@ __all__ = [
     "show",
     "text",
 ]
+
+
+#: The one spelling of true and false as text (service query fields, GLYPHMASK_* settings), compared
+#: lower-cased and stripped. Feature values keep their documented form, TAG=0|1|on|off.
+TRUE_WORDS, FALSE_WORDS = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
 
 def show(value, limit: int = 80) -> str:

@@ -373,7 +373,7 @@ def keyword_signature(fn: Callable, groups: tuple[str, ...], extra: tuple[inspec
 
 # -- the string forms of features and variations (the CLI's flags, the service's query fields) ------
 
-_ON, _OFF = ("", "1", "on", "true"), ("0", "off", "false")
+_ON, _OFF = ("", "1", "on", "true"), ("0", "off", "false")  # the feature form TAG=0|1|on|off (not yes/no)
 _FEATURES_FORM = "TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum"
 _VARIATIONS_FORM = "TAG=NUMBER pairs, e.g. wght=700,wdth=80, or a named instance such as Bold"
 

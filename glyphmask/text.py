@@ -41,7 +41,7 @@ from .kernels.window import (
     window_tables64,
 )
 from .layout import _BOUNDS as _bounds_table
-from .layout import _SEPARATORS, glyph_bounds_array, layout_options
+from .layout import _SEPARATORS, Layout, glyph_bounds_array, layout_options
 from .lru import LRUCache
 from .options import _MEMO as _OPTIONS_MEMO
 from .options import (
@@ -63,6 +63,7 @@ __all__ = [
     "ANCHOR_X",
     "ANCHOR_Y",
     "anchor_point",
+    "canvas_size",
     "clear_text_caches",
     "draw_text",
     "glyphs_coverage",
@@ -439,18 +440,12 @@ def _prepared(text, opts: TextOptions, cache, keep=True, strokes=(0,)):
     origin, the first baseline). With ``keep`` the draws are kept in _RUNS for the next call with
     this layout (render_text keeps its own plan instead)."""
     lay = layout_options(text, opts)
-    width, height, padding, anchor = opts.width, opts.height, opts.padding, opts.anchor
     key = (id(lay), opts.canvas_key, id(cache), strokes)
     hit = _RUNS.get(key)
     if hit is not None and hit[0] is lay:
         _, W, H, preps, at = hit
     else:
-        # With an anchor, its point goes to origin; without one, origin is the layout's (the first baseline).
-        ax, ay = anchor_point(lay, anchor) if anchor is not None else lay.origin
-        sx, sy = (
-            (lay.origin[0] - ax, lay.origin[1] - ay) if anchor is not None and opts.origin is not None else (0.0, 0.0)
-        )
-        W, H, dx, dy = _canvas(lay, width, height, padding, opts.origin is None, max(strokes) / STROKE_STEPS, sx, sy)
+        W, H, dx, dy, (ax, ay) = _placement(lay, opts, max(strokes) / STROKE_STEPS)
         if W * H > config.MAX_TEXT_PIXELS:
             check.fail(
                 "width x height",
@@ -541,6 +536,30 @@ def _pen_width(lay, ln) -> float:
     """A line's advance as Pillow measures it: its trailing spaces included unless it wraps there."""
     e = ln.end_with_spaces
     return ln.advance_width if e >= len(lay.text) or lay.text[e] in _SEPARATORS else ln.width
+
+
+def canvas_size(lay: Layout, options: TextOptions) -> tuple[int, int]:
+    """(width, height) px of the image render_text makes of ``lay``, laid out with ``options`` (its canvas
+    fields: width, height, padding, anchor, origin, stroke_width): what a caller refuses oversized output by
+    before anything is drawn (the service does).
+
+    >>> from glyphmask import layout_text
+    >>> canvas_size(layout_text("Hi", size=20), TextOptions(size=20, padding=2))
+    (22, 20)
+    """
+    W, H, *_ = _placement(lay, options, options.stroke_width)
+    return W, H
+
+
+def _placement(lay, opts: TextOptions, grow: float) -> tuple[int, int, float, float, tuple]:
+    """(canvas width, height, the layout's shift onto it, the anchor point before the shift) of ``lay``
+    drawn with ``opts``, its glyphs grown by ``grow`` px (the widest stroke)."""
+    # With an anchor, its point goes to origin; without one, origin is the layout's (the first baseline).
+    anchor = opts.anchor
+    ax, ay = anchor_point(lay, anchor) if anchor is not None else lay.origin
+    sx, sy = (lay.origin[0] - ax, lay.origin[1] - ay) if anchor is not None and opts.origin is not None else (0.0, 0.0)
+    W, H, dx, dy = _canvas(lay, opts.width, opts.height, opts.padding, opts.origin is None, grow, sx, sy)
+    return W, H, dx, dy, (ax, ay)
 
 
 def _canvas(lay, width, height, padding, default_origin, grow=0.0, sx=0.0, sy=0.0):

@@ -398,3 +398,25 @@ def test_measuring_refuses_bad_input_by_name(call, match):
 def test_anchor_point_is_exported():
     lay = gm.layout_text("Hello", size=20)
     assert gm.anchor_point(lay, "ls") == lay.origin and "anchor_point" in gm.__all__
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {},
+        {"padding": 2},
+        {"stroke_width": 1.5},
+        {"width": 100},
+        {"height": 40, "padding": 3},
+        {"anchor": "mm", "origin": (10.3, 5.7)},
+        {"anchor": "rs", "origin": (3.3, 4.4), "padding": 1, "stroke_width": 0.5},
+    ],
+)
+def test_canvas_size_is_the_size_render_text_gives_its_image(kw):
+    """The one canvas sizing (the service refuses oversized output by it before drawing)."""
+    from glyphmask.options import TextOptions
+    from glyphmask.text import canvas_size
+
+    opts = TextOptions(size=20, **kw)
+    img = render_text("Hi gy\nfj", options=opts)
+    assert canvas_size(gm.layout_text("Hi gy\nfj", options=opts), opts) == (img.width, img.height)

@@ -22,11 +22,13 @@ from pathlib import Path
 from typing import Any
 
 import glyphmask
-from glyphmask import Font, FontError, GlyphCache, check, colorglyphs, config, layout_text, render_text
+from glyphmask import Font, FontError, GlyphCache, check, config, layout_text, render_text
+from glyphmask.colorfont import warm as warm_colour_font
 from glyphmask.font import FontIndex
 from glyphmask.glyphstroke import stroke_work
 from glyphmask.lru import LRUCache, all_caches
 from glyphmask.options import ALIGNS, ANCHOR_X, ANCHOR_Y, TextOptions, parse_features, parse_variations, text_options
+from glyphmask.text import canvas_size
 
 from .settings import Settings
 
@@ -156,7 +158,6 @@ TEXT_FIELDS: tuple[TextField, ...] = (
 _BY_NAME = {f.name: f for f in TEXT_FIELDS}
 _KEY_FIELDS = tuple(n for n in TextOptions.fields() if n not in ("font", "fallback"))  # in ETags (fonts by name)
 _MAX_STR = 200  # every string field but text
-_TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
 
 def _unknown(name: str) -> ServiceError:
@@ -169,9 +170,9 @@ def _from_string(f: TextField, raw: str):
         return raw
     if f.kind == "bool":
         v = raw.strip().lower()
-        if v not in _TRUE + _FALSE:
+        if v not in check.TRUE_WORDS + check.FALSE_WORDS:
             raise _bad(f.name, raw, "true or false")
-        return v in _TRUE
+        return v in check.TRUE_WORDS
     if f.kind == "choice" and not isinstance(f.choices[0], int):
         return raw
     try:
@@ -536,7 +537,7 @@ class Engine:
         several processes, so that ``glyphmask serve`` on an empty cache compiles on every core."""
         for served in self.fonts.fonts:
             try:
-                colorglyphs.warm(served.font)
+                warm_colour_font(served.font)
             except FontError as e:  # its colour glyphs are drawn from outlines (and reported) instead
                 log.warning("font %s: colour tables unreadable: %s", served.name, e)
             except Exception as e:  # any other fault of one font skips its warm-up, never the server's start
@@ -703,13 +704,8 @@ class Engine:
         """Refuse oversized output from the layout alone, before any pixel is allocated."""
         if opts.width is not None and opts.height is not None:
             return  # checked with the fields
-        ink, r = (lay := layout_text(text, options=opts)).ink_bounds, opts.stroke_width
-        x0, y0, x1, y1 = lay.bounds if ink is None else (ink[0] - r, ink[1] - r, ink[2] + r, ink[3] + r)
-        pad = opts.padding
-        # The ink box plus padding, as render_text sizes its canvas (within a pixel).
-        w = opts.width or math.ceil(x1) - math.floor(x0) + 2 * pad
-        h = opts.height or math.ceil(y1) - math.floor(y0) + 2 * pad
-        self._check_output(int(w), int(h), "width x height")
+        w, h = canvas_size(layout_text(text, options=opts), opts)  # the image render_text would make
+        self._check_output(w, h, "width x height")
 
     def render_text(self, p: PreparedText) -> RenderedText:
         """The encoded image of a prepared request and where it sits (not cached here: the caller caches what

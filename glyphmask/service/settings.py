@@ -104,9 +104,9 @@ def _parse(name: str, kind: str, raw: str):
     try:
         if kind == "bool":
             v = raw.strip().lower()
-            if v not in ("0", "1", "true", "false", "yes", "no", "on", "off"):
+            if v not in check.TRUE_WORDS + check.FALSE_WORDS:
                 raise ValueError(raw)
-            return v in ("1", "true", "yes", "on")
+            return v in check.TRUE_WORDS
         if kind == "int":
             return int(raw)
         if kind == "float":
