@@ -93,13 +93,13 @@ LAYOUT, CANVAS, COVERAGE, PAINT = "layout", "canvas", "coverage", "paint"
 # -- checks: value as given -> normalised value (idempotent) ---------------------------------------
 
 
-def _size(v):
+def _size(v: Any) -> float:
     return check.number(
         v, "size", 0.0, MAX_SIZE, lo_open=True, expected=f"a number of pixels per em, > 0 and <= {MAX_SIZE:g}"
     )
 
 
-def _origin(v):
+def _origin(v: Any) -> tuple[float, float] | None:
     if v is None:
         return None
     x, y = check.pair(v, "origin", expected="None or (x, y) in px")
@@ -109,42 +109,42 @@ def _origin(v):
     )
 
 
-def _max_width(v):
+def _max_width(v: Any) -> float | None:
     return None if v is None else check.number(v, "max_width", 0.0, lo_open=True, expected="None or a number of px > 0")
 
 
-def _max_lines(v):
+def _max_lines(v: Any) -> int | None:
     return check.integer(v, "max_lines", 1, 1_000_000, none_ok=True)
 
 
-def _align(v):
+def _align(v: Any) -> str:
     return check.choice(v, "align", ALIGNS)
 
 
-def _line_height(v):
+def _line_height(v: Any) -> float:
     return check.number(
         v, "line_height", 0.0, 100.0, lo_open=True, expected="a multiple of the font's line spacing, > 0 and <= 100"
     )
 
 
-def _letter_spacing(v):
+def _letter_spacing(v: Any) -> float:
     return check.number(v, "letter_spacing", -10000.0, 10000.0, expected="a number of px, -10000..10000")
 
 
-def _side(name):
+def _side(name: str) -> Callable[[Any], int | None]:
     return lambda v: check.integer(v, name, 1, config.MAX_TEXT_SIDE, none_ok=True)
 
 
-def _padding(v):
+def _padding(v: Any) -> int:
     return check.integer(v, "padding", 0, config.MAX_TEXT_SIDE)
 
 
-def _gamma(v):
+def _gamma(v: Any) -> float:
     return check.number(v, "gamma", 0.1, 10.0, expected="a number in 0.1..10 (1 = linear coverage)")
 
 
-def _color(name, none_ok=False):
-    def parse(v):
+def _color(name: str, none_ok: bool = False) -> Callable[[Any], _RGBA | None]:
+    def parse(v: Any) -> _RGBA | None:
         if v is None and none_ok:
             return None
         if isinstance(v, _RGBA):  # already parsed (the check must accept its own output)
@@ -160,15 +160,15 @@ class _RGBA(tuple):
     __slots__ = ()
 
 
-def _linear(v):
+def _linear(v: Any) -> bool:
     return check.boolean(v, "linear")
 
 
-def _stroke_width(v):
+def _stroke_width(v: Any) -> float:
     return stroke_units(v) / STROKE_STEPS  # quantised: widths one glyph-cache entry serves are one key
 
 
-def _anchor(v):
+def _anchor(v: Any) -> str | None:
     if v is None or (isinstance(v, str) and len(v) == 2 and v[0] in ANCHOR_X and v[1] in ANCHOR_Y):
         return v
     check.fail(
@@ -180,17 +180,17 @@ def _anchor(v):
     )
 
 
-def _palette(v):
+def _palette(v: Any) -> int:
     return check.integer(v, "palette", 0, 0xFFFE)
 
 
-def _font_key(f):
+def _font_key(f: Font) -> tuple:
     # Fonts by the variation values asked for, not only the location they normalise to: a Layout hands
     # back these fonts, and their .variations must be what the caller gave.
     return (f.key, *f.variations.values()) if f.variations else f.key
 
 
-def _opt(default, group: str, chk: Callable, key: Callable | None = None):
+def _opt(default: Any, group: str, chk: Callable[[Any], Any], key: Callable[[Any], Any] | None = None) -> Any:
     """A field: its default, group, check (value -> normalised value) and key (value -> hashable part)."""
     return field(default=default, metadata={"group": group, "check": chk, "key": key})
 
@@ -242,8 +242,10 @@ class TextOptions:
     if TYPE_CHECKING:  # set per instance by _rekey (not fields; ClassVar keeps them out of the dataclass)
         layout_key: ClassVar[tuple]
         canvas_key: ClassVar[tuple]
+        _key: ClassVar[tuple]
+        _hash: ClassVar[int]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         d = self.__dict__  # frozen to users; filled here once (faster than object.__setattr__ per field)
         for name, chk in _CHECKS:
             d[name] = chk(d[name])
@@ -255,18 +257,18 @@ class TextOptions:
         d["_key"], d["_hash"] = vals, hash(vals)
         d["layout_key"], d["canvas_key"] = vals[:_N_LAYOUT], tuple([vals[i] for i in _CANVAS_AT])
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         return self is other or (type(other) is type(self) and self._key == other._key)
 
-    def __hash__(self):
+    def __hash__(self) -> int:
         return self._hash
 
     @classmethod
-    def of(cls, **kwargs) -> TextOptions:
+    def of(cls, **kwargs: Any) -> TextOptions:
         """TextOptions(**kwargs); kept for symmetry with :meth:`replace`."""
         return cls(**kwargs)
 
-    def replace(self, **changes) -> TextOptions:
+    def replace(self, **changes: Any) -> TextOptions:
         """A copy with ``changes`` checked (the other fields are already normalised)."""
         if not changes:
             return self
@@ -311,7 +313,9 @@ _UNSET: Any = object()  # font / size not passed (so options=... keeps its own);
 _ALL_FIELDS = frozenset(TextOptions.fields())
 
 
-def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> TextOptions:
+def options_for(
+    fn: str, allowed: frozenset[str], font: Any, size: Any, options: Any, kw: dict[str, Any]
+) -> TextOptions:
     """The TextOptions of a call ``fn(text, font, size, options=options, **kw)``: ``options`` (default:
     all defaults) with ``font``, ``size`` and ``kw`` overriding it; ``kw`` limited to ``allowed`` names.
     Remembered by the raw arguments while they are hashable."""
@@ -344,7 +348,7 @@ def options_for(fn: str, allowed: frozenset, font, size, options, kw: dict) -> T
     return opts
 
 
-def text_options(**kw) -> TextOptions:
+def text_options(**kw: Any) -> TextOptions:
     """``TextOptions(**kw)``, remembered by the raw keywords while they are hashable (a service building
     the same options for every request checks them once).
 
@@ -378,7 +382,7 @@ _FEATURES_FORM = "TAG, TAG=0|1|on|off or TAG=N, e.g. liga=0,tnum"
 _VARIATIONS_FORM = "TAG=NUMBER pairs, e.g. wght=700,wdth=80, or a named instance such as Bold"
 
 
-def parse_features(value) -> dict:
+def parse_features(value: Any) -> dict:
     """``"liga=0,tnum,salt=2"`` -> {"liga": 0, "tnum": 1, "salt": 2}; a mapping passes through; None, "" -> {}.
 
     Values: nothing, 1, on, true (on); 0, off, false (off); or an integer. Tags and values are
@@ -410,7 +414,7 @@ def parse_features(value) -> dict:
     return out
 
 
-def parse_variations(value) -> dict | str | None:
+def parse_variations(value: Any) -> dict | str | None:
     """``"wght=700,wdth=80"`` -> {"wght": 700.0, "wdth": 80.0}; text without ``=`` is a named instance
     ("Bold"); a mapping of finite numbers passes through; None, "", {} -> None. What Font(variations=) takes.
 

@@ -28,6 +28,8 @@ colour, as Pillow's flag does; without it the colour emoji font is left out of t
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from . import check
 from .font import Font, bundled_fallback, emoji_font, resolve_font
@@ -38,7 +40,9 @@ __all__ = ["Draw", "font_of", "text", "textbbox", "textlength"]
 _DEFAULT_SIZE = 10.0  # ImageFont.load_default()'s size
 
 
-def font_of(font=None, font_size=None, variation=None) -> tuple[Font, float]:
+def font_of(
+    font: Any = None, font_size: float | None = None, variation: Mapping[str, float] | str | None = None
+) -> tuple[Font, float]:
     """(glyphmask Font, size in px) of Pillow's ``font``/``font_size`` (see the module docstring)."""
     if font is not None and hasattr(font, "getbbox") and hasattr(font, "path"):  # a Pillow FreeTypeFont
         path = font.path if isinstance(font.path, str) else None
@@ -56,7 +60,7 @@ def font_of(font=None, font_size=None, variation=None) -> tuple[Font, float]:
     return f, float(_DEFAULT_SIZE if font_size is None else font_size)
 
 
-def _fill(value, field: str):
+def _fill(value: Any, field: str) -> Any:
     """Pillow's ink: an integer is a grey level (an L image's ink), anything else a colour."""
     if isinstance(value, int) and not isinstance(value, bool):
         check.integer(value, field, 0, 255)
@@ -65,8 +69,18 @@ def _fill(value, field: str):
 
 
 def _options(
-    text, font, font_size, variation, spacing, align, direction, features, language, stroke_width, embedded_color
-) -> dict:
+    text: str,
+    font: Any,
+    font_size: float | None,
+    variation: Mapping[str, float] | str | None,
+    spacing: float,
+    align: str,
+    direction: str | None,
+    features: Sequence[str] | None,
+    language: str | None,
+    stroke_width: float,
+    embedded_color: bool,
+) -> dict[str, Any]:
     f, size = font_of(font, font_size, variation)
     chain = bundled_fallback() if embedded_color else tuple(x for x in bundled_fallback() if x is not emoji_font())
     kw = dict(
@@ -88,24 +102,24 @@ def _options(
 
 
 def text(
-    image,
-    xy,
-    text,
-    fill=None,
-    font=None,
-    anchor=None,
-    spacing=4,
-    align="left",
-    direction=None,
-    features=None,
-    language=None,
-    stroke_width=0,
-    stroke_fill=None,
-    embedded_color=False,
+    image: Any,
+    xy: Sequence[float],
+    text: str,
+    fill: Any = None,
+    font: Any = None,
+    anchor: str | None = None,
+    spacing: float = 4,
+    align: str = "left",
+    direction: str | None = None,
+    features: Sequence[str] | None = None,
+    language: str | None = None,
+    stroke_width: float = 0,
+    stroke_fill: Any = None,
+    embedded_color: bool = False,
     *,
-    font_size=None,
-    variation=None,
-):
+    font_size: float | None = None,
+    variation: Mapping[str, float] | str | None = None,
+) -> None:
     """Pillow's ``ImageDraw.Draw(image).text(xy, text, ...)``: draws into ``image`` (a Pillow image or a
     numpy RGB(A) array) in place; ``fill`` None is white, as in Pillow."""
     kw = _options(
@@ -117,21 +131,21 @@ def text(
 
 
 def textbbox(
-    xy,
-    text,
-    font=None,
-    anchor=None,
-    spacing=4,
-    align="left",
-    direction=None,
-    features=None,
-    language=None,
-    stroke_width=0,
-    embedded_color=False,
+    xy: Sequence[float],
+    text: str,
+    font: Any = None,
+    anchor: str | None = None,
+    spacing: float = 4,
+    align: str = "left",
+    direction: str | None = None,
+    features: Sequence[str] | None = None,
+    language: str | None = None,
+    stroke_width: float = 0,
+    embedded_color: bool = False,
     *,
-    font_size=None,
-    variation=None,
-):
+    font_size: float | None = None,
+    variation: Mapping[str, float] | str | None = None,
+) -> tuple[float, float, float, float]:
     """Pillow's ``textbbox``: (left, top, right, bottom) of ``text`` drawn at ``xy`` (glyphmask.text_bbox)."""
     kw = _options(
         text, font, font_size, variation, spacing, align, direction, features, language, stroke_width, embedded_color
@@ -140,15 +154,15 @@ def textbbox(
 
 
 def textlength(
-    text,
-    font=None,
-    direction=None,
-    features=None,
-    language=None,
-    embedded_color=False,
+    text: str,
+    font: Any = None,
+    direction: str | None = None,
+    features: Sequence[str] | None = None,
+    language: str | None = None,
+    embedded_color: bool = False,
     *,
-    font_size=None,
-    variation=None,
+    font_size: float | None = None,
+    variation: Mapping[str, float] | str | None = None,
 ) -> float:
     """Pillow's ``textlength`` / ``FreeTypeFont.getlength`` (glyphmask.text_length)."""
     kw = _options(text, font, font_size, variation, 4, "left", direction, features, language, 0, embedded_color)
@@ -158,14 +172,14 @@ def textlength(
 class Draw:
     """``ImageDraw.Draw(image)`` for text: ``Draw(image).text(xy, text, fill=..., font=...)``."""
 
-    def __init__(self, image):
+    def __init__(self, image: Any) -> None:
         self.image = image
 
-    def text(self, xy, text_, *args, **kw) -> None:
+    def text(self, xy: Sequence[float], text_: str, *args: Any, **kw: Any) -> None:
         text(self.image, xy, text_, *args, **kw)
 
-    def textbbox(self, xy, text_, *args, **kw):
+    def textbbox(self, xy: Sequence[float], text_: str, *args: Any, **kw: Any) -> tuple[float, float, float, float]:
         return textbbox(xy, text_, *args, **kw)
 
-    def textlength(self, text_, *args, **kw) -> float:
+    def textlength(self, text_: str, *args: Any, **kw: Any) -> float:
         return textlength(text_, *args, **kw)
