@@ -83,11 +83,6 @@ TABLE_EPS = 2.0**-24
 #: No sample lies nearer a pixel's border than this (px): samples sit at (k + 0.5) / N, N <= 64.
 SAMPLE_INSET = 0.5 / 64
 
-#: Rows of a primitive narrower than this (px, not excluded by any edge) skip the search for fully inside pixels:
-#: their pixels are evaluated one by one, which decides the same masks (a pixel inside every edge takes the
-#: full mask there too) and costs less than the search in hairlines and the tips of triangles.
-SPAN_MIN_PIXELS = 3
-
 #: Relative rounding bound used for slack: generous against the 3 roundings of E.
 _REL = 2.0**-46
 
@@ -343,37 +338,33 @@ def _first(ed, cy, lo, hi, guess, want_ge, level):
 
 
 @jit
-def _row_excluded(ed, cy, lo, hi):
-    """Narrow the row's not-excluded span [lo, hi) by edge ed (pixels outside it have no sample inside ed).
+def _row_spans(ed, cy, lo, hi, flo, fhi):
+    """Narrow the row's not-excluded span [lo, hi) and fully-inside span [flo, fhi) by edge ed.
 
-    The starting point comes from the linear edge function; the walk in _first
+    Starting points come from the linear edge function; the walk in _first
     makes the ends exact against _side (at most a few steps).
     """
     ax, ay, dx, dy, flip, half = ed
     s = -1.0 if flip != 0.0 else 1.0
     slope = -s * dy  # oriented edge value grows by this per pixel to the right
     if slope == 0.0:
-        return (lo, lo) if _side(ed, cy, lo) < 0 else (lo, hi)
+        c = _side(ed, cy, lo)
+        if c < 0:
+            return lo, lo, flo, flo
+        if c == 0:
+            return lo, hi, hi, hi
+        return lo, hi, flo, fhi
     g0 = s * (dx * (cy - ay) - dy * (0.5 - ax))  # oriented value at column 0
-    a = min(max((-half - g0) / slope, -1e9), 1e9)  # column where the value crosses -half
-    if slope > 0:  # excluded on the left
-        return _first(ed, cy, lo, hi, int(math.floor(a)), True, 0), hi
-    return lo, _first(ed, cy, lo, hi, int(math.floor(a)), False, 0)  # excluded on the right: search the negation
-
-
-@jit
-def _row_full(ed, cy, lo, hi, flo, fhi):
-    """Narrow the row's fully-inside span [flo, fhi) (within [lo, hi), not excluded by any edge) by edge ed."""
-    ax, ay, dx, dy, flip, half = ed
-    s = -1.0 if flip != 0.0 else 1.0
-    slope = -s * dy
-    if slope == 0.0:
-        return (flo, fhi) if _side(ed, cy, lo) > 0 else (hi, hi)
-    g0 = s * (dx * (cy - ay) - dy * (0.5 - ax))
-    b = min(max((half - g0) / slope, -1e9), 1e9)  # column where the value crosses +half
-    if slope > 0:  # full on the right
-        return max(flo, _first(ed, cy, lo, hi, int(math.floor(b)), True, 1)), fhi
-    return flo, min(fhi, _first(ed, cy, lo, hi, int(math.floor(b)), False, 1))
+    lim = 1e9
+    a = min(max((-half - g0) / slope, -lim), lim)  # column where the value crosses -half
+    b = min(max((half - g0) / slope, -lim), lim)  # ... and +half
+    if slope > 0:  # excluded on the left, full on the right
+        lo = _first(ed, cy, lo, hi, int(math.floor(a)), True, 0)
+        flo = max(flo, _first(ed, cy, lo, hi, int(math.floor(b)), True, 1))
+    else:  # full on the left, excluded on the right: predicates fall, so search their negation
+        hi = _first(ed, cy, lo, hi, int(math.floor(a)), False, 0)
+        fhi = min(fhi, _first(ed, cy, lo, hi, int(math.floor(b)), False, 1))
+    return lo, hi, flo, fhi
 
 
 # -- discs: round caps and joins ---------------------------------------------------
@@ -513,25 +504,20 @@ def raster_prim(edges, e0, e1, r0, r1, c0, c1, ev, buf, oy0, ox0, canvas, paint,
     for i in range(r0, r1):
         cy = i + 0.5
         lo, hi, flo, fhi = c0, c1, c1, c1
-        if skip:  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
+        if skip:
+            flo = c0  # spans: pixels outside [lo, hi) are excluded, pixels in [flo, fhi) fully inside
             for q in range(np_):
-                lo, hi = _row_excluded(_span_edge(edges, part[q]), cy, lo, hi)
+                lo, hi, flo, fhi = _row_spans(_span_edge(edges, part[q]), cy, lo, hi, flo, fhi)
                 if lo >= hi:
                     break
             if lo >= hi:
                 continue
-            flo, fhi = hi, hi
-            if hi - lo >= SPAN_MIN_PIXELS:
-                flo, fhi = lo, hi
-                for q in range(np_):
-                    flo, fhi = _row_full(_span_edge(edges, part[q]), cy, lo, hi, flo, fhi)
-                    if flo >= fhi:
-                        break
-                if flo < fhi:
-                    write_span(buf, oy0, ox0, canvas, paint, over, i, flo, fhi, full)
-                    stats[PIXELS_FULL] += fhi - flo
-                else:
-                    flo, fhi = hi, hi
+            flo, fhi = max(flo, lo), min(fhi, hi)
+            if flo < fhi:
+                write_span(buf, oy0, ox0, canvas, paint, over, i, flo, fhi, full)
+                stats[PIXELS_FULL] += fhi - flo
+            else:
+                flo, fhi = hi, hi
         for j in range(lo, hi):
             if j == flo:
                 continue
