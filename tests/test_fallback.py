@@ -72,9 +72,11 @@ def test_scene_text_falls_back_by_default_and_takes_fallback():
     assert gm.Scene.from_json(_text_scene(fallback=None)).items[0].fallback == ()  # null: none
 
 
-def test_scene_colour_glyphs_are_refused_by_name():
-    with pytest.raises(gm.SceneError, match=r"items\[0\]\.text: got '.' \(U\+1F389\), a colour glyph of Noto Color"):
-        gm.Scene.from_json(_text_scene(text=PARTY))
+def test_scene_colour_glyphs_fall_back_and_draw_in_colour():
+    sc = gm.Scene.from_json(_text_scene(text=PARTY))
+    assert sc.items[0].has_colour and not sc.items[0].layout().missing
+    img = gm.render_scene(sc).array.astype(int)
+    assert ((img[..., :3].max(-1) - img[..., :3].min(-1)) > 80).sum() > 20  # the emoji in its colours
 
 
 @pytest.mark.parametrize(

@@ -165,14 +165,28 @@ def test_text_items_take_fonts_from_the_resolver_passed_in(tmp_path):
     assert Scene.from_json(scene({"type": "text", "text": "x"})).font_files()[0].endswith("DejaVuSans.ttf")
 
 
-def test_colour_glyphs_are_refused_by_name_not_drawn_blank():
-    """A scene item paints one colour: Noto Color Emoji's glyphs have no outline, so drawing them would give
-    nothing; the loader names the item, the character and the font instead."""
-    with pytest.raises(SceneError) as e:
-        Scene.from_json(scene({"type": "text", "text": "hi \U0001f600", "font": "NotoColorEmoji", "size": 16}))
-    msg = str(e.value)
-    assert msg.startswith("items[0].text: got '\U0001f600' (U+1F600), a colour glyph of Noto Color Emoji")
-    assert "expected text without colour glyphs" in msg
+def test_colour_glyphs_are_drawn_in_colour_as_a_layer():
+    """Text with a colour glyph is drawn by render_text as a layer in the item's place: the emoji in its
+    colours, the rest of the text as the one-shape path draws it, items before it under it, items after
+    over it (source-over and samples compositing)."""
+    base = {"type": "text", "size": 24, "at": [4, 30], "color": "#000"}
+    plain = render_scene(scene({**base, "text": "hi"}, background="#ffffff")).array.astype(int)
+    for comp in ("source-over", "samples"):
+        sc = scene(
+            {"type": "rect", "x": 0, "y": 0, "width": 64, "height": 40, "color": "#0000ff40"},
+            {**base, "text": "hi \U0001f600", "font": "DejaVuSans", "fallback": ["NotoColorEmoji"]},
+            {"type": "line", "from": [0, 36], "to": [64, 36], "width": 2, "color": "#ff0000"},
+            background="#ffffff",
+            compositing=comp,
+        )
+        a = render_scene(Scene.from_json(sc)).array.astype(int)
+        emoji = a[:, 30:60, :3]
+        assert ((emoji.max(-1) - emoji.min(-1)) > 80).sum() > 50, comp  # saturated colours, not one colour
+        assert (a[36, :64, 0] > 200).all() and (a[36, :64, 1] < 60).all(), comp  # the line after it, over it
+        tint = render_scene(Scene.from_json(scene(sc["items"][0], background="#ffffff"))).array.astype(int)
+        assert np.array_equal(a[:20, 70:], tint[:20, 70:]), comp  # the rect before it, under it
+    only = render_scene(Scene.from_json(scene({**base, "text": "hi \U0001f600"}, background="#ffffff"))).array
+    assert np.abs(only[:, :28].astype(int) - plain[:, :28]).max() <= 1  # "hi" as the one-shape path draws it
     # A monochrome emoji glyph (DejaVu Sans has one) is a shape like any other.
     mono = {"type": "text", "text": "\U0001f600", "size": 16, "at": [2, 14], "fallback": []}
     img = render_scene(Scene.from_json(scene(mono)))

@@ -53,7 +53,8 @@ hex, names, rgb()/hsl(), or [r, g, b(, a)] with integers 0..255 or floats 0..1: 
   file stem or family, see ``glyphmask fonts``); ``fallback`` names (same resolver) tried in order for the characters
   ``font`` lacks, all named in the SVG's font-family (default: the bundled fonts, a service's own chain, of
   which the SVG names those used; [] or null: none); all but ``text`` are optional
-  (the resolver's default font, 16 px, at [0, size]). A colour glyph (emoji) is refused by name.
+  (the resolver's default font, 16 px, at [0, size]). Text with a colour glyph (emoji) is drawn by
+  render_text as a layer composited in the item's place, colour glyphs in their colours.
 
 Python callers may pass numpy arrays wherever a list of points, indices,
 widths or colours goes. A colour array is read as its lists would be: an

@@ -122,7 +122,19 @@ def _render(
     builder = SceneBuilder(sc.width, sc.height, n)
     for many, items in item_runs(sc.items):  # runs of small items go to the builder as one block
         cancel.check()
-        if many is not None:
+        layer = getattr(items[0], "colour_layer", None) if many is None else None
+        placed = layer(sc.width, sc.height, n) if layer is not None else None
+        if placed is not None:  # a layer (colour glyphs): the shapes so far under it, then it, source-over
+            run(
+                builder, edge_masks=mode, tiling=tiling, tile=tile, stats=stats, canvas=canvas.data,
+                compositing=comp, threads=threads,
+            )  # fmt: skip
+            rgba, top, left = placed
+            part = canvas.data[top : top + rgba.shape[0], left : left + rgba.shape[1]]
+            part *= 1.0 - rgba[..., 3:]
+            part += rgba
+            builder = SceneBuilder(sc.width, sc.height, n)
+        elif many is not None:
             many.emit_many(items, builder)
         else:
             items[0].emit(builder)

@@ -65,8 +65,8 @@ class TextItem(Item):
     the glyphs come from; () ([] or null): none.
 
     ``anchor``: Pillow's two letters, the point of the text that ``at`` places
-    (None: the first baseline's pen). A colour glyph (emoji) is refused by name:
-    scene items paint one colour.
+    (None: the first baseline's pen). Text with colour glyphs (emoji) is drawn by render_text as a
+    layer composited in the item's place (``colour_layer``), colour glyphs in their colours.
     """
 
     text: str
@@ -86,6 +86,8 @@ class TextItem(Item):
     anchor: str | None = None
     #: The layout options (glyphmask.options.TextOptions), checked and built once from the fields above.
     options: Any = field(default=None, init=False, repr=False, compare=False)
+    #: Whether the text has colour glyphs (drawn as a layer: colour_layer).
+    has_colour: bool = field(default=False, init=False, repr=False, compare=False)
     type: ClassVar[str] = "text"
     uses_fonts: ClassVar[bool] = True  # from_json takes the scene's ``fonts`` resolver
 
@@ -122,23 +124,37 @@ class TextItem(Item):
         self.anchor = opts.anchor
         self.size, self.max_width, self.stroke_width = opts.size, opts.max_width, opts.stroke_width
         self.line_height, self.letter_spacing = opts.line_height, opts.letter_spacing
-        self._refuse_colour_glyphs()
+        colour = self.layout().colour_glyphs()[0]
+        self.has_colour = colour is not None and bool(colour.any())
 
-    def _refuse_colour_glyphs(self) -> None:
-        """A scene item paints one colour, so a colour glyph (COLR, CBDT, sbix) cannot be drawn in a scene:
-        refused by name rather than drawn blank (such glyphs often have no outline at all)."""
-        lay = self.layout()
-        colour = lay.colour_glyphs()[0]
-        if colour is not None and colour.any():
-            k = int(np.flatnonzero(colour)[0])
-            ch = self.text[int(lay.glyphs["cluster"][k])]
-            font = lay.fonts[int(lay.glyphs["font"][k])]
-            check.bad(
-                "text",
-                self.text,
-                "text without colour glyphs (scene items paint one colour; render_text and draw_text draw them)",
-                got=f"{ch!r} (U+{ord(ch):04X}), a colour glyph of {font.family}",
-            )
+    def colour_layer(self, width: int, height: int, samples: int) -> tuple[np.ndarray, int, int] | None:
+        """Text with colour glyphs (emoji: COLR, CBDT, sbix) as a premultiplied float32 (h, w, 4) layer at
+        canvas pixel (top, left): (layer, top, left), drawn by render_text over the item's box on the
+        canvas (colour glyphs in their colours over the rest, as it draws them), which the scene composites
+        source-over in the item's place. None for text without them (one shape of the builder, ``emit``)."""
+        if not self.has_colour:
+            return None
+        from ..text import render_text
+
+        x0, y0, x1, y1 = self.bounds()
+        left, top = max(math.floor(x0) - 1, 0), max(math.floor(y0) - 1, 0)
+        right, bottom = min(math.ceil(x1) + 1, width), min(math.ceil(y1) + 1, height)
+        if right <= left or bottom <= top:
+            return np.zeros((0, 0, 4), np.float32), 0, 0
+        # the pen of the first baseline is where the anchor put it (__post_init__); whole pixels keep its phase
+        ox, oy = self.options.origin
+        opts = self.options.replace(
+            anchor=None,
+            origin=(ox - left, oy - top),
+            width=right - left,
+            height=bottom - top,
+            samples=samples,
+            color=self.color,
+            stroke_color=self.stroke_color,
+        )
+        rgba = render_text(self.text, options=opts).array.astype(np.float32) / 255.0
+        rgba[..., :3] *= rgba[..., 3:]
+        return rgba, top, left
 
     @classmethod
     def from_json(cls, d: dict, where: str, fonts: Callable | None = None) -> TextItem:
