@@ -321,8 +321,7 @@ class StrokePath(Item):
         if n > config.SCENE_MAX_TRIANGLES:
             check.fail(f"{where}.d", f"flattens to {n:,} segments, at most {config.SCENE_MAX_TRIANGLES:,} allowed")
         if self.dash is not None:
-            period = sum(self.dash)
-            count = sum(len(self.dash) // 2 * (math.ceil(_line_length(p, c) / period) + 1) for p, c in self.lines())
+            period, count = sum(self.dash), self.dash_count()
             if count > config.SCENE_MAX_DASHES:
                 check.bad(
                     f"{where}.dash",
@@ -331,6 +330,13 @@ class StrokePath(Item):
                     got=f"dashes of period {period:g} along a path {sum(_line_length(*s) for s in self.lines()):g}"
                     f" long ({count:,} dashes)",
                 )
+
+    def dash_count(self) -> int:
+        """At most how many dashes the pattern cuts (dashes per period x periods per subpath, rounded up)."""
+        if self.dash is None:
+            return 0
+        per = len(self.dash) // 2
+        return sum(per * (math.ceil(_line_length(*s) / sum(self.dash)) + 1) for s in self.lines())
 
     def lines(self) -> list[tuple[np.ndarray, bool]]:
         """The flattened subpaths (points, closed), computed once."""
@@ -347,10 +353,7 @@ class StrokePath(Item):
     def cost(self) -> int:
         # a quad and a join per flattened point, two caps per piece; dashes add at most two points and two caps
         points = sum(len(p) for p, _ in self.lines())
-        dashes = 0
-        if self.dash is not None:
-            dashes = sum(len(self.dash) // 2 * (math.ceil(_line_length(*s) / sum(self.dash)) + 1) for s in self.lines())
-        return max(2 * points + 2 * len(self.lines()) + 6 * dashes, 1)
+        return max(2 * points + 2 * len(self.lines()) + 6 * self.dash_count(), 1)
 
     def bounds(self):
         b = self.path.bounds()
@@ -402,6 +405,11 @@ def load_transform(v, where: str) -> tuple[float, ...]:
     return m  # type: ignore[return-value]
 
 
+def _scale(m) -> float:
+    """px per unit of the transform: sqrt |det| (a similarity's scale; the mean one otherwise)."""
+    return math.sqrt(abs(m[0] * m[3] - m[1] * m[2]))
+
+
 def _apply(m, pts: np.ndarray) -> np.ndarray:
     a, b, c, d, e, f = m
     x, y = pts[..., 0], pts[..., 1]
@@ -418,7 +426,7 @@ class _AffineBuilder:
         self.similar = math.isclose(a * a + b * b, c * c + d * d, rel_tol=1e-12) and abs(a * c + b * d) <= 1e-12 * (
             a * a + b * b
         )
-        self.scale = math.sqrt(abs(a * d - b * c))
+        self.scale = _scale(m)
         self.stretch = math.sqrt(max(a * a + b * b, c * c + d * d) + abs(a * c + b * d))  # >= largest singular value
 
     def _ellipse(self, disc) -> np.ndarray:
@@ -488,7 +496,7 @@ class Transformed(Item):
         it = self.item
         self.type = it.type  # the item's own type name (JSON, SVG)
         if isinstance(it, StrokePath):
-            self.item = replace(it, path=it.path, scale=it.scale * _AffineBuilder(None, self.transform).scale)
+            self.item = replace(it, path=it.path, scale=it.scale * _scale(self.transform))
 
     @classmethod
     def from_json(cls, d: dict, where: str, load: Callable[[dict], Item]) -> Transformed:
