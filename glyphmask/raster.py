@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 import threading
 from collections.abc import Sequence
 from typing import Any
@@ -179,25 +180,29 @@ def _area(segs: np.ndarray, seg_off: np.ndarray, widths: np.ndarray, heights: np
     ]
 
 
-class _Scratch(threading.local):
-    """Per-thread work arrays of the fused kernel, grown on demand and kept while small.
+class _Scratch:
+    """One thread's work arrays of the fused kernel, grown on demand and kept while small (see _thread_scratch).
 
     Allocated zeroed; the kernel leaves the winding deltas zero again after every shape.
     """
+
+    __slots__ = ("arrays", "fits", "mat1", "mask_off", "one", "point_off", "verb_off", "width", "height", "work")
 
     #: Bytes of scratch a thread keeps between calls; larger work arrays are dropped after the call.
     KEEP_BYTES = 1 << 20
 
     def __init__(self) -> None:
-        self.info = np.zeros(3, np.int64)
-        self.cols = np.zeros(64, np.int64)
-        self.arrays: dict[str, np.ndarray] = {}
-        # One path (fill_masks): its offsets, size and matrix, written in place.
-        self.verb_off, self.point_off, self.mask_off = (np.zeros(2, np.int64) for _ in range(3))
-        self.width, self.height = np.zeros(1, np.int64), np.zeros(1, np.int64)
-        self.mat1 = np.zeros((1, 6), np.float64)
-        self.work: Any = None  # for_shapes' arrays while self.fits says they serve
+        self.arrays: dict[str, np.ndarray] = {"segs": np.zeros((4096, 4))}
+        self.work: tuple = ()  # for_shapes' arrays while self.fits says they serve
         self.fits = (-1, -1, -1, -1)
+        # One path (fill_masks): its offsets, size and matrix, views of one buffer that one _ONE.pack_into
+        # writes: (0, verbs, 0, points, 0, pixels, width, height) int64, then the matrix, float64.
+        one = np.zeros(_ONE.size, np.uint8)
+        self.one = one.data  # a memoryview: a Buffer to the type checker (numpy arrays are one on 3.12+)
+        ints = one[:64].view(np.int64)
+        self.verb_off, self.point_off, self.mask_off = ints[0:2], ints[2:4], ints[4:6]
+        self.width, self.height = ints[6:7], ints[7:8]
+        self.mat1 = one[64:].view(np.float64).reshape(1, 6)
 
     def get(self, name: str, size: int, dtype: DTypeLike, shape_tail: tuple = ()) -> np.ndarray:
         a = self.arrays.get(name)
@@ -208,32 +213,63 @@ class _Scratch(threading.local):
         return a
 
     def for_shapes(self, hmax: int, wmax: int, pxmax: int, samples: int, evenodd: bool) -> tuple:
-        """(rmin, rmax, rowcount, delta) for shapes up to hmax rows, wmax columns and pxmax pixels."""
-        words = 4 if evenodd else min(4 * pxmax, max(4 * wmax, _DELTA_BYTES // (samples // 8)))
+        """The kernel's (delta, rmin, rmax, rowcount, cols, info) for shapes up to hmax rows, wmax columns
+        and pxmax pixels."""
         fh, fw, fs, fe = self.fits
+        if hmax <= fh and 4 * pxmax <= fw and samples == fs and evenodd >= fe:  # words <= 4 * pxmax
+            return self.work
+        words = 4 if evenodd else min(4 * pxmax, max(4 * wmax, _DELTA_WORDS[samples]))
         if hmax <= fh and words <= fw and samples == fs and evenodd >= fe:
             return self.work
         rows = self.get("rows", 2 * hmax, np.int64)
         work = (
+            self.get(f"delta{samples}", words, pattern(samples).dtype),
             rows[: len(rows) // 2],
             rows[len(rows) // 2 :],
             self.get("rowcount", hmax * samples + 1, np.int64),
-            self.get(f"delta{samples}", words, pattern(samples).dtype),
+            self.get("cols", 64, np.int64),
+            self.get("info", 3, np.int64),
         )
-        if all(a is self.arrays.get(k) for a, k in zip(work[2:], ("rowcount", f"delta{samples}"))):
+        if work[0] is self.arrays.get(f"delta{samples}") and work[3] is self.arrays.get("rowcount"):
             # Rows this work serves: the row bounds and the per-sample-row counts (kept arrays may be longer
             # than asked, each from its own history: rowcount from a call at another sample count).
-            rows_ok = min(len(rows) // 2, (len(work[2]) - 1) // samples)
-            self.work, self.fits = work, (rows_ok, len(work[3]), samples, evenodd)
+            rows_ok = min(len(rows) // 2, (len(work[3]) - 1) // samples)
+            self.work, self.fits = work, (rows_ok, len(work[0]), samples, evenodd)
         return work
 
 
-_scratch = _Scratch()
-#: The fused kernel's per-sample-row offsets, per sample count.
-_LANES = {n: lane_offsets(pattern(n).sub_xoff) for n in config.SAMPLE_COUNTS}
+#: fill_masks' per-call integers and matrix, packed in one call (pad bytes write the offsets' zeros).
+_ONE = struct.Struct("=8xq8xq8xqqq6d")
+_tls = threading.local()
+
+
+def _thread_scratch() -> _Scratch:
+    """This thread's _Scratch (a plain object kept in a thread-local: its attributes cost no per-thread lookup)."""
+    try:
+        return _tls.scratch
+    except AttributeError:
+        sc = _tls.scratch = _Scratch()
+        return sc
+
+
 #: Winding-delta words (4 per pixel) the non-zero fill keeps at once: as many bytes as the old counters.
 _DELTA_BYTES = 4 * config.NONZERO_COUNTERS
+_DELTA_WORDS = {n: _DELTA_BYTES // (n // 8) for n in config.SAMPLE_COUNTS}
 _TOL, _MAX_SEG, _MAX_COORD = config.FLATTEN_TOLERANCE, config.MAX_CURVE_SEGMENTS, config.MAX_COORDINATE
+#: The fused kernel's per-call constants, per (sample count, even-odd): the pattern's tables and limits.
+_CONSTS = {
+    (n, eo): (
+        pattern(n).sub_bit,
+        lane_offsets(pattern(n).sub_xoff),
+        pattern(n).sub_prefix,
+        eo,
+        _TOL,
+        _MAX_SEG,
+        _MAX_COORD,
+    )
+    for n in config.SAMPLE_COUNTS
+    for eo in (False, True)
+}
 
 
 def _run(
@@ -257,45 +293,18 @@ def _run(
 ) -> None:
     """The fused kernel over paths [lo, hi) (hi -1: all), handling what it hands back (errors, more scratch,
     the bound). Every argument is the whole batch's: the kernel gets views of the range."""
-    pat = pattern(samples)
-    sc = _scratch
-    rmin, rmax, rowcount, delta = sc.for_shapes(hmax, wmax, pxmax, samples, evenodd)
-    segs = sc.arrays.get("segs")
-    if segs is None:
-        segs = sc.get("segs", 4096, np.float64, (4,))
+    sc = _thread_scratch()
+    work = sc.for_shapes(hmax, wmax, pxmax, samples, evenodd)
     if hi < 0:
         k_voff, k_poff, k_mats, k_w, k_h, k_off = verb_off, point_off, mats, widths, heights, out_off
     else:
         k_voff, k_poff, k_off = verb_off[lo : hi + 1], point_off[lo : hi + 1], out_off[lo : hi + 1]
         k_mats, k_w, k_h = mats[lo:hi], widths[lo:hi], heights[lo:hi]
-    info, g = sc.info, 0
+    consts = _CONSTS[samples, evenodd]
+    segs = sc.arrays["segs"]
+    info, g = work[-1], 0
     while True:
-        fill_paths(
-            verbs,
-            k_voff,
-            points,
-            k_poff,
-            k_mats,
-            k_w,
-            k_h,
-            k_off,
-            flat,
-            pat.sub_bit,
-            _LANES[samples],
-            pat.sub_prefix,
-            evenodd,
-            _TOL,
-            _MAX_SEG,
-            _MAX_COORD,
-            g,
-            segs,
-            delta,
-            rmin,
-            rmax,
-            rowcount,
-            sc.cols,
-            info,
-        )
+        fill_paths(verbs, k_voff, points, k_poff, k_mats, k_w, k_h, k_off, flat, *consts, g, segs, *work)
         status, g = int(info[0]), int(info[1])
         if status == 0:
             return
@@ -318,6 +327,7 @@ def _run(
             np.array([0, point_off[g + 1] - point_off[g]]),
             mats[one],
         )
+        pat = pattern(samples)
         fill_nonzero(
             s,
             so,
@@ -425,42 +435,28 @@ def fill_packed_into(
 def _mask(
     path: Path, width: int, height: int, transform: Sequence[float] | np.ndarray | None, evenodd: bool, samples: int
 ) -> np.ndarray:
-    """One path's masks: the fused kernel with offsets, size and matrix written into per-thread arrays."""
-    sc = _scratch
-    mats = sc.mat1
-    if transform is None:
-        mats[0] = IDENTITY
-    else:
-        try:
-            if isinstance(transform, str) or len(transform) != 6:
-                raise TypeError
-            mats[0] = transform  # finiteness is checked in the kernel
-        except (TypeError, ValueError):
-            mats[0] = _check_matrix(transform)  # raises for what it cannot take
+    """One path's masks: the fused kernel with offsets, size and matrix packed into per-thread arrays (the
+    batch machinery, _run, only where the kernel hands something back)."""
+    sc = _thread_scratch()
     px = width * height
-    sc.verb_off[1] = path.verbs.size
-    sc.point_off[1] = len(path.points)
-    sc.mask_off[1] = px
-    sc.width[0] = width
-    sc.height[0] = height
+    try:
+        if transform is None:
+            _ONE.pack_into(
+                sc.one, 0, path.verbs.size, len(path.points), px, width, height, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0
+            )
+        elif isinstance(transform, str):
+            raise TypeError
+        else:
+            _ONE.pack_into(sc.one, 0, path.verbs.size, len(path.points), px, width, height, *transform)
+    except (TypeError, struct.error):  # not six numbers; finiteness is checked in the kernel
+        m = _check_matrix(transform)  # raises for what it cannot take
+        _ONE.pack_into(sc.one, 0, path.verbs.size, len(path.points), px, width, height, *m)
     flat = np.zeros(px, np.uint16 if samples == 16 else np.uint64)
-    _run(
-        path.verbs,
-        sc.verb_off,
-        path.points,
-        sc.point_off,
-        mats,
-        sc.width,
-        sc.height,
-        sc.mask_off,
-        flat,
-        evenodd,
-        samples,
-        height,
-        width,
-        px,
-        (transform,),
-    )
+    work = sc.for_shapes(height, width, px, samples, evenodd)
+    args = (path.verbs, sc.verb_off, path.points, sc.point_off, sc.mat1, sc.width, sc.height, sc.mask_off, flat)
+    fill_paths(*args, *_CONSTS[samples, evenodd], 0, sc.arrays["segs"], *work)
+    if work[-1][0]:  # a status: run it again through _run, which handles it (the kernel wrote nothing yet)
+        _run(*args, evenodd, samples, height, width, px, (transform,))
     return flat.reshape(height, width)
 
 
@@ -534,6 +530,14 @@ def fill_batch(
             got=f"{len(sizes)}/{'none' if transforms is None else len(transforms)}",
         )
     threads = parallel.check_threads(threads)
+    if len(paths) == 1 and quality != "area":  # one path: fill_masks' entry, when its checks say the same
+        wh, t = sizes[0], None if transforms is None else transforms[0]
+        if type(wh) is tuple and len(wh) == 2 and type(wh[0]) is int and type(wh[1]) is int:
+            if t is None or (type(t) is tuple and len(t) == 6):
+                p = paths[0]
+                w, h = _check_size(*wh)
+                samples = 16 if quality == "mask16" else 64
+                return [_mask(p if type(p) is Path else as_path(p), w, h, t, fill_rule == "evenodd", samples)]
     widths, heights = _check_sizes(sizes)
     mats = _check_transforms(transforms, len(paths))
     if quality != "area":
@@ -563,11 +567,11 @@ def fill_masks(
     [[65535, 0]]
     """
     samples = check_samples(samples)
-    check.choice(fill_rule, "fill_rule", FILL_RULES)
+    evenodd = fill_rule == "evenodd"
+    if not evenodd and fill_rule != "nonzero":
+        check.choice(fill_rule, "fill_rule", FILL_RULES)
     width, height = _check_size(width, height)
-    return _mask(
-        path if type(path) is Path else as_path(path), width, height, transform, fill_rule == "evenodd", samples
-    )
+    return _mask(path if type(path) is Path else as_path(path), width, height, transform, evenodd, samples)
 
 
 def coverage(masks: np.ndarray) -> np.ndarray:
@@ -577,13 +581,14 @@ def coverage(masks: np.ndarray) -> np.ndarray:
     [[1.0, 0.25]]
     """
     masks = np.asarray(masks)
-    if masks.dtype == np.uint16:
-        n = 16
-    elif masks.dtype == np.uint64:
-        n = 64
-    else:
+    scale = _PER_SAMPLE.get(masks.dtype)
+    if scale is None:
         raise ValueError(f"masks: got dtype {masks.dtype}, expected uint16 (16 samples) or uint64 (64 samples)")
-    return np.bitwise_count(masks).astype(np.float32) * np.float32(1.0 / n)
+    return np.multiply(np.bitwise_count(masks), scale, dtype=np.float32)
+
+
+#: coverage's scale per mask dtype: 1 / samples, float32.
+_PER_SAMPLE = {np.dtype(np.uint16): np.float32(1.0 / 16), np.dtype(np.uint64): np.float32(1.0 / 64)}
 
 
 def fill(
