@@ -11,7 +11,8 @@ work estimate).
 Runs of many small items (consecutive "triangle" or "line" items) are loaded,
 bounded and drawn in bulk: ``from_json_many`` checks a run with whole-array
 operations (falling back to the per-item checks, and their messages, when
-anything is wrong), ``emit_many`` draws it as one block of primitives.
+anything is wrong), ``emit_many`` draws it as one block of primitives,
+``bounds_many`` and ``cost_many`` bound it from the same arrays.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ import functools
 import gc
 import math
 import operator
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from itertools import repeat
 from typing import Any, ClassVar
 
 import numpy as np
@@ -153,20 +156,16 @@ class _Run:
     say; ``arrays(items)`` returns them only for exactly those items in that order (else None).
     """
 
-    def __init__(self, items: tuple, arrays: tuple):
-        self.items, self._arrays = items, arrays
+    def __init__(self, arrays: tuple):
+        self.items: tuple = ()
+        self._arrays = arrays
 
-    @staticmethod
-    def make(cls, fields: list, arrays: tuple) -> list:
-        """Items of ``cls`` with the given field dicts, sharing one _Run of ``arrays`` (bypassing __init__:
-        the values are checked already)."""
-        new = object.__new__
-        items = [new(cls) for _ in fields]
-        for it, f in zip(items, fields):
-            it.__dict__.update(f)
-        run = _Run(tuple(items), arrays)
-        for it in items:
-            it.__dict__["_run"] = run
+    def make(self, cls, fields: list) -> list:
+        """Items of ``cls``, one per field dict (each with "_run": this run), made without __init__ (the
+        values are checked already): each item's __dict__ is set whole, in a C loop."""
+        items = list(map(object.__new__, repeat(cls, len(fields))))
+        deque(map(object.__setattr__, items, repeat("__dict__"), fields), 0)
+        self.items = tuple(items)
         return items
 
     @staticmethod
@@ -175,6 +174,13 @@ class _Run:
         if run is None or len(run.items) != len(items) or not all(map(operator.is_, items, run.items)):
             return None
         return run._arrays
+
+
+def _required(ds: list, *names: str) -> list | None:
+    """Each dict's value of ``names`` (a tuple of values for several), or None when a dict lacks one."""
+    if not all(all(map(operator.contains, ds, repeat(name))) for name in names):
+        return None
+    return list(map(operator.itemgetter(*names), ds))
 
 
 def _triangle_points(v, where: str) -> np.ndarray:
@@ -218,15 +224,21 @@ class Triangle(Item):
         """Items ``first``, ``first + 1``, ... of the scene, all "triangle" dicts, checked in bulk."""
         n = len(ds)
         pts = cols = None
-        if check.keys_fast(ds, cls._KEYS) and all("points" in d for d in ds):
-            pts = check.numbers_fast([d["points"] for d in ds], (n, 3, 2))
+        raw = _required(ds, "points") if check.keys_fast(ds, cls._KEYS) else None
+        if raw is not None:
+            pts = check.numbers_fast(raw, (n, 3, 2))
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
         if pts is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        return _Run.make(cls, [{"points": p, "color": c} for p, c in zip(pts, map(tuple, cols.tolist()))], (pts, cols))
+        run = _Run((pts, cols))
+        return run.make(cls, [{"points": p, "color": c, "_run": run} for p, c in zip(pts, map(tuple, cols.tolist()))])
 
     def triangle_count(self) -> int:
         return 1
+
+    @staticmethod
+    def cost_many(items: list) -> int:
+        return len(items)
 
     def bounds(self):
         return (*self.points.min(axis=0).tolist(), *self.points.max(axis=0).tolist())
@@ -410,8 +422,9 @@ class Line(Item):
         """Items ``first``, ``first + 1``, ... of the scene, all "line" dicts, checked in bulk."""
         n = len(ds)
         ends = widths = cols = None
-        if check.keys_fast(ds, cls._KEYS) and all("from" in d and "to" in d for d in ds):
-            ends = check.numbers_fast([(d["from"], d["to"]) for d in ds], (n, 2, 2))
+        raw = _required(ds, "from", "to") if check.keys_fast(ds, cls._KEYS) else None
+        if raw is not None:
+            ends = check.numbers_fast(raw, (n, 2, 2))
             widths = check.numbers_fast([d.get("width", 1.0) for d in ds], (n,))
             caps = [d.get("cap", "butt") for d in ds]
             cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
@@ -421,15 +434,22 @@ class Line(Item):
                 widths = None
         if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        fields = [
-            {"start": tuple(a), "end": tuple(b), "width": w, "cap": c, "color": col}
-            for (a, b), w, c, col in zip(ends.tolist(), widths.tolist(), caps, map(tuple, cols.tolist()))
-        ]
-        codes = np.array([_CAP_CODE[c] for c in caps], np.int64)
-        return _Run.make(cls, fields, (ends[:, 0], ends[:, 1], widths, codes, cols))
+        p0, p1 = ends[:, 0], ends[:, 1]
+        run = _Run((p0, p1, widths, np.fromiter(map(_CAP_CODE.__getitem__, caps), np.int64, n), cols))
+        rows = zip(map(tuple, p0.tolist()), map(tuple, p1.tolist()), widths.tolist(), caps, map(tuple, cols.tolist()))
+        return run.make(
+            cls, [{"start": a, "end": b, "width": w, "cap": c, "color": col, "_run": run} for a, b, w, c, col in rows]
+        )
 
     def cost(self) -> int:
         return 3 if self.cap == "round" else 1
+
+    @staticmethod
+    def cost_many(items: list) -> int:
+        arrays = _Run.arrays(items)
+        if arrays is None:
+            return sum(it.cost() for it in items)
+        return len(items) + 2 * int(np.count_nonzero(arrays[3] == _CAP_CODE["round"]))
 
     def bounds(self):
         return tuple(Line.bounds_many([self])[0].tolist())

@@ -89,7 +89,13 @@ class Scene:
 
     def check_limits(self) -> None:
         """Every item counts its real cost (primitives: triangles, stroke pieces, path points, characters)."""
-        count = sum(it.cost() if hasattr(it, "cost") else max(it.triangle_count(), 1) for it in self.items)
+        count = 0
+        for many, run in item_runs(self.items):  # one figure per run of small items
+            if many is not None:
+                count += many.cost_many(run)
+            else:
+                it = run[0]
+                count += it.cost() if hasattr(it, "cost") else max(it.triangle_count(), 1)
         if count > config.SCENE_MAX_TRIANGLES:
             check.fail(
                 "items",
@@ -190,7 +196,7 @@ def _load_items(raw: list, fonts: Callable | None) -> list:
 
 
 def item_runs(items: list) -> Iterator[tuple[Any, list]]:  # Any: a class with the bulk methods, or None
-    """(cls, run) for runs of consecutive items of one class with bulk methods (emit_many, bounds_many);
+    """(cls, run) for runs of consecutive items of one class with bulk methods (emit_many, bounds_many, cost_many);
     (None, [item]) for every other item."""
     k, n = 0, len(items)
     while k < n:

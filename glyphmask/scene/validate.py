@@ -6,8 +6,9 @@ Messages read ``items[3].points[1]: got [1.0, NaN], expected two finite numbers`
 from __future__ import annotations
 
 import json
+import operator
 from functools import partial
-from itertools import chain
+from itertools import chain, repeat
 from typing import NoReturn, cast
 
 import numpy as np
@@ -212,11 +213,12 @@ def colors_fast(v, count: int) -> np.ndarray | None:
             if len(v) != count or len(lens) != 1 or not lens <= {3, 4}:
                 return None
             flat = list(chain.from_iterable(v))
-            if not set(map(type, flat)) <= {int, float}:
+            types = list(map(type, flat))
+            if not set(types) <= {int, float}:
                 return None
             width = lens.pop()
             a = np.array(flat, np.float64).reshape(count, width)
-            integer = np.array([type(x) is int for x in flat]).reshape(count, width)
+            integer = np.fromiter(map(operator.is_, types, repeat(int)), bool, len(types)).reshape(count, width)
     except (TypeError, ValueError, OverflowError, UnicodeEncodeError, RecursionError):
         return None
     if not np.all(integer[:, :3] == integer[:, :1]):  # r, g, b of one kind (color.parse_color)
@@ -231,7 +233,7 @@ def colors_fast(v, count: int) -> np.ndarray | None:
 
 def keys_fast(dicts, allowed: frozenset) -> bool:
     """True when every dict's keys are in ``allowed`` (keys starting with "_" take the per-item path)."""
-    return all(allowed.issuperset(d) for d in dicts)
+    return allowed.issuperset(chain.from_iterable(dicts))  # one C loop over all the keys
 
 
 def check_keys(d: dict, where: str, allowed) -> None:
