@@ -27,8 +27,8 @@ def test_item_types_are_the_loaders():
 
 
 def takes_transform(kind: str) -> bool:
-    """Whether the loader takes a "transform" on an item of this kind (the scene model loads it for every item
-    type, so the item's own field list leaves it out): a zero transform is refused as singular, not as unknown."""
+    """Whether the loader takes a "transform" on an item of this kind: a zero transform is refused as
+    singular, not as unknown."""
     with pytest.raises(ValueError) as e:
         load_scene({"width": 4, "height": 4, "items": [{"type": kind, "transform": [0, 0, 0, 0, 0, 0]}]})
     return "items[0].transform: got [0, 0, 0, 0, 0, 0], expected an invertible transform" in str(e.value)
@@ -36,9 +36,10 @@ def takes_transform(kind: str) -> bool:
 
 @pytest.mark.parametrize("kind", sorted(ITEM_TYPES))
 def test_item_fields_are_the_loaders(kind):
+    """The schema's fields are the ones the unknown-field message lists ("transform" too, which the scene
+    model loads for the item), and "transform" is listed exactly where the loader takes it."""
     fields = accepted_fields({"width": 4, "height": 4, "items": [{"type": kind, "no_such_field": 1}]})
-    if takes_transform(kind):
-        fields.add("transform")
+    assert ("transform" in fields) == takes_transform(kind)
     assert set(ITEM_SCHEMAS[kind]["properties"]) == fields
     assert set(ITEM_SCHEMAS[kind]["required"]) <= fields
 
