@@ -538,7 +538,7 @@ def new_string_split(font, reps: int) -> dict:
         t1 = time.perf_counter()
         layout_text(s, font, SIZE, **lay_kw)
         t2 = time.perf_counter()
-        (prep,), W, H = T._prepared(s, opts, None)
+        (prep,), W, H, _ = T._prepared(s, opts, None)
         t3 = time.perf_counter()
         T._Plan(prep, W, H, fg, bg, 1.0, False, 16).render()
         t4 = time.perf_counter()

@@ -135,6 +135,14 @@ def test_bench_lines_runs_and_reference_is_exact(tmp_path):
     assert "| 1k-round-alpha | 1000 | gm-exact |" in (tmp_path / "results.md").read_text()
 
 
+def test_bench_text_new_strings_run(tmp_path):
+    # The new-string cases and their stage split call text internals (_prepared, _Plan): kept in step here.
+    assert _cli(["bench", "text", "--quick", "--reps", "1", "--new-only", "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "results_text_new.json").read_text())  # --new-only's own file
+    split = data["new_string_split_s"]
+    assert split and all(v["median"] > 0 for v in split.values())
+
+
 def test_bench_startup_quick_runs_end_to_end(tmp_path):
     # --quick: part 1 on the suite's (warm) cache, one fresh process per case in part 2.
     assert _cli(["bench", "startup", "--quick", "--reps", "1", "--out", str(tmp_path)]) == 0
