@@ -261,8 +261,13 @@ def test_round_trip_json_and_svg():
             "items[0].transform: got [1e+20, 0, 0, 1e+20, 0, 0], expected a transform that keeps the item within",
         ),
         (
-            {"type": "text", "text": "a", "transform": [1, 0, 0, 1, 0, 0]},
-            "items[0].transform: got [1, 0, 0, 1, 0, 0], expected no transform on a 'text' item (place it with 'at')",
+            {"type": "text", "text": "a", "stroke_width": 1, "transform": [1, 0, 0, 1, 0, 0]},
+            "items[0].transform: got [1, 0, 0, 1, 0, 0], expected no transform on outline text (stroke_width) or "
+            "text with colour glyphs (emoji)",
+        ),
+        (
+            {"type": "text", "text": "Hi 🎉", "transform": [1, 0, 0, 1, 0, 0]},
+            "items[0].transform: got [1, 0, 0, 1, 0, 0], expected no transform on outline text",
         ),
     ],
 )
@@ -292,3 +297,26 @@ def test_cost_and_work_stay_bounded_for_huge_shapes():
     many = load_scene({"width": 64, "height": 64, "items": [
         {"type": "stroke", "d": "M0 10 H60", "dash": [0.01, 0.01]}]})  # fmt: skip
     assert many.items[0].cost() <= 6 * config.SCENE_MAX_DASHES
+
+
+def test_transformed_text_fills_its_glyph_outlines():
+    """A transformed text item is its glyphs' outlines, where the layout puts them, under the transform: the
+    same sample masks as a path item of those outlines (bit for bit), and a rotation keeps the inked area."""
+    text = {"type": "text", "text": "Hg", "size": 28, "at": [6, 30], "color": "#000"}
+    m = [0.8, 0.6, -0.6, 0.8, 20, -4]  # a rotation by about 37 degrees, then a shift
+    scene = load_scene({"width": 64, "height": 56, "items": [{**text, "transform": m}], "compositing": "samples"})
+    glyphs = load_scene({"width": 64, "height": 56, "items": [text]}).items[0].outline_path()
+    ref = load_scene(
+        {
+            "width": 64,
+            "height": 56,
+            "compositing": "samples",
+            "items": [{"type": "path", "d": glyphs.transformed(m).to_svg(12), "color": "#000"}],
+        }
+    )
+    got, want = render_scene(scene).array, render_scene(ref).array
+    assert np.array_equal(got, want)
+    plain = render_scene(load_scene({"width": 64, "height": 56, "items": [text]})).array[..., 3].sum()
+    assert abs(int(got[..., 3].sum()) - int(plain)) < 0.03 * plain  # the same ink, turned
+    assert scene.to_json()["items"][0]["transform"] == m and "<g transform=" in scene.to_svg()
+    assert scene.font_files() == load_scene({"width": 64, "height": 56, "items": [text]}).font_files()

@@ -43,8 +43,8 @@ hex, names, rgb()/hsl(), or [r, g, b(, a)] with integers 0..255 or floats 0..1: 
 - ``{"type": "circle", "cx": x, "cy": y, "r": r}``, ``{"type": "ellipse", "cx": x, "cy": y, "rx": a, "ry": b}``
 - ``{"type": "stroke", "d": "<SVG path data>", "width": w, "cap": ..., "join": ..., "miter_limit": 4,
   "dash": [on, off, ...], "dash_offset": 0, "color": ...}``: the path stroked (glyphmask.scene.shapes)
-- ``"transform": [a, b, c, d, e, f]`` on any item but text: SVG's matrix(); strokes are stroked in the
-  item's units, then transformed
+- ``"transform": [a, b, c, d, e, f]`` on any item: SVG's matrix(); strokes are stroked in the item's
+  units, then transformed; text is filled from its glyph outlines (not outline text or colour glyphs)
 - ``{"type": "text", "text": "...", "font": "DejaVuSans", "size": 16, "at": [x, y], "color": ...,
   "max_width": w, "align": "left"|"center"|"right"|"justify", "line_height": 1.0, "letter_spacing": 0,
   "anchor": "la"|"mm"|..., "fallback": ["NotoSansArabic-Regular", ...]}``:

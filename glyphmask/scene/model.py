@@ -141,7 +141,8 @@ class Scene:
     def font_files(self) -> list[str]:
         """Font files the text items use (for an SVG renderer: resvg's font_files), each once, in the order
         the items name them (font, then its fallbacks)."""
-        files = (f for it in self.items if isinstance(it, TextItem) for f in it.font_files())
+        texts = (getattr(it, "item", it) for it in self.items)  # a transformed text item's own too
+        files = (f for it in texts if isinstance(it, TextItem) for f in it.font_files())
         return list(dict.fromkeys(files))
 
     def to_svg(self) -> str:

@@ -31,7 +31,8 @@ _TRANSFORM = {
     "minItems": 6,
     "maxItems": 6,
     "description": "SVG's matrix(a, b, c, d, e, f): x' = a x + c y + e, y' = b x + d y + f, invertible (a d - b c "
-    "not 0); strokes are stroked in the item's units, then transformed (default: none)",
+    "not 0); strokes are stroked in the item's units, then transformed; text is filled from its glyph "
+    "outlines (not outline text or colour glyphs) (default: none)",
 }
 
 
@@ -39,8 +40,7 @@ def _item(kind: str, doc: str, required: list[str], **fields) -> dict:
     props = {"type": {"const": kind}, **fields}
     if "color" not in props:
         props["color"] = {**_COLOR, "default": "#000"}
-    if kind != "text":  # any item but text takes a transform (glyphmask.scene.shapes.Transformed)
-        props["transform"] = _TRANSFORM
+    props["transform"] = _TRANSFORM  # every item takes one (glyphmask.scene.shapes.Transformed)
     return {
         "type": "object",
         "title": kind,

@@ -503,12 +503,14 @@ class Transformed(Item):
         """The item ``d`` under its "transform" (checked first); ``load`` loads the item without it."""
         from .items import ITEM_TYPES
 
-        if getattr(ITEM_TYPES[d["type"]], "uses_fonts", False):
-            check.bad(
-                f"{where}.transform", d["transform"], f"no transform on a {d['type']!r} item (place it with 'at')"
-            )
         m = load_transform(d["transform"], f"{where}.transform")
         out = cls(load({k: v for k, v in d.items() if k != "transform"}), m)
+        if getattr(ITEM_TYPES[d["type"]], "uses_fonts", False) and (out.item.stroke_width > 0 or out.item.has_colour):  # type: ignore[attr-defined]
+            check.bad(
+                f"{where}.transform",
+                d["transform"],
+                "no transform on outline text (stroke_width) or text with colour glyphs (emoji): place it with 'at'",
+            )
         b = out.bounds()
         if b is not None and not all(abs(v) <= LIMIT for v in b):
             check.bad(f"{where}.transform", d["transform"], f"a transform that keeps the item within +-{LIMIT:g}")
@@ -528,10 +530,13 @@ class Transformed(Item):
         return (*pts.min(axis=0).tolist(), *pts.max(axis=0).tolist())
 
     def fill_path(self) -> Path | None:
-        """The transformed path of a filled item (path, rounded rect, circle, ellipse), else None."""
+        """The transformed path of a filled item (path, rounded rect, circle, ellipse; text: its glyphs'
+        outlines where the layout puts them), else None."""
         it = self.item
         if isinstance(it, PathItem) or (isinstance(it, _Filled) and not (isinstance(it, Rect) and it.rx == 0)):
             return it.path.transformed(self.transform)
+        if getattr(it, "uses_fonts", False):
+            return it.outline_path().transformed(self.transform)  # type: ignore[attr-defined]
         return None
 
     def emit(self, builder: SceneBuilder) -> None:

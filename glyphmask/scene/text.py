@@ -11,6 +11,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .. import config
+from ..path import Path
 from ..tiler.primitives import SceneBuilder
 from . import validate as check
 from .items import Item, _color_json, register_item_type
@@ -222,6 +223,15 @@ class TextItem(Item):
             )
         except ValueError as e:
             raise SceneError(f"{where}.{e}") from None
+
+    def outline_path(self) -> Path:
+        """The glyphs' outlines where the layout puts them (scene px, y down): what the item fills under a
+        transform (glyphmask.scene.shapes.Transformed), by the path fill rather than the glyph cache."""
+        parts = []
+        for g in self.layout().glyph_list():
+            s = self.size / g.font.units_per_em
+            parts.append(g.font.glyph_path(g.gid).transformed((s, 0.0, 0.0, -s, g.x, g.y)))
+        return Path.concat(parts)
 
     def layout(self):
         from ..layout import layout_options

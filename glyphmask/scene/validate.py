@@ -239,7 +239,7 @@ def keys_fast(dicts, allowed: frozenset) -> bool:
 def check_keys(d: dict, where: str, allowed) -> None:
     for key in d:
         if key not in allowed and not (isinstance(key, str) and key.startswith("_")):
-            if "type" in allowed and d.get("type") != "text":  # an item: the model loads its "transform"
+            if "type" in allowed:  # an item: the model loads its "transform"
                 allowed = (*allowed, "transform")
             bad(where, key, f"one of the fields {', '.join(map(repr, allowed))}", got=f"unknown field {key!r}")
 
