@@ -774,6 +774,30 @@ def shape_cases() -> dict:
             ],
         },
     }
+    out["transform-text"] = {  # text filled from its glyph outlines; tiny-skia turns its own <text> outlines
+        "width": 96,
+        "height": 64,
+        "background": "#ffffff",
+        "items": [
+            {
+                "type": "text",
+                "text": "Turn",
+                "size": 24,
+                "at": [0, 0],
+                "color": "#073642",
+                "transform": rot(-20, 8, 40),
+            },
+            {
+                "type": "text",
+                "text": "skew",
+                "font": "InterVariable",
+                "size": 18,
+                "at": [0, 0],
+                "color": "#b58900",
+                "transform": [1, 0, q(-0.3), 1, 52, 56],
+            },
+        ],
+    }
     for join, cap in (("miter", "butt"), ("bevel", "square"), ("round", "round")):
         out[f"stroke-{join}-{cap}"] = {
             "width": 76,
