@@ -158,9 +158,14 @@ def test_text_tab_previews(server, browser, shots):
     Select(browser.find_element("name", "anchor")).select_by_visible_text("mm")
     Select(browser.find_element("name", "direction")).select_by_visible_text("rtl")
     browser.find_element("name", "features").send_keys("liga=0")
-    wanted = {"anchor=mm", "direction=rtl", "features=liga%3D0"}
-    wait(browser, lambda d: wanted <= set(url.text.split("?")[1].split("&")), "anchor, direction, features in the URL")
-    new_image(browser, "img", outlined["src"], "the preview with anchor, direction and features")
+    browser.find_element("name", "no_fallback").click()
+    wanted = {"anchor=mm", "direction=rtl", "features=liga%3D0", "fallback=false"}
+    wait(
+        browser,
+        lambda d: wanted <= set(url.text.split("?")[1].split("&")),
+        "anchor, direction, features, fallback in the URL",
+    )
+    new_image(browser, "img", outlined["src"], "the preview with anchor, direction, features and no fallback")
     assert not browser.find_element("id", "err").text
     browser.save_screenshot(str(shots / "playground-text.png"))
     assert_only_local(browser, min_requests=3)

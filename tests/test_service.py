@@ -169,6 +169,12 @@ def test_fallback_fonts_fill_missing_glyphs(client):
     assert r.status_code == 200
     tofu = glyphmask.render_text("नमस्ते", "DejaVuSans", 24, fallback=None)
     assert decode(r).size != (tofu.width, tofu.height) or r.content != tofu.encode("png")
+    # fallback=false: this request without the chain, the library's fallback=None pixels, its own ETag.
+    off = client.get("/v1/text", params={"text": "नमस्ते", "size": 24, "fallback": "false"})
+    assert off.status_code == 200 and (np.asarray(decode(off)) == tofu.array).all()
+    assert off.headers["etag"] != r.headers["etag"]
+    bad = client.get("/v1/text", params={"text": "a", "fallback": "maybe"})
+    assert bad.status_code == 422 and "fallback: got 'maybe', expected true or false" in bad.json()["detail"]
 
 
 def test_scene(client):

@@ -123,6 +123,13 @@ TEXT_FIELDS: tuple[TextField, ...] = (
         "vertical text is not supported",
     ),
     TextField("language", "str", None, "BCP 47 tag, e.g. ar"),
+    TextField(
+        "fallback",
+        "bool",
+        True,
+        "draw characters the font lacks from the service's fallback fonts (colour emoji first); false: "
+        "none, they draw as the font's missing-glyph box (no fallback where the service runs without one)",
+    ),
     TextField("samples", "choice", _D["samples"], "samples per pixel", (16, 64)),
     TextField("gamma", "number", _D["gamma"], "coverage gamma, 0.1..10; > 1 thickens"),
     TextField("linear", "bool", _D["linear"], "blend in linear light instead of sRGB values"),
@@ -650,7 +657,7 @@ class Engine:
                 origin=self._check_position(v),
                 anchor=v["anchor"],
                 palette=v["palette"],
-                fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback else (),
+                fallback=self.fonts.fallback(served, s.emoji_font) if s.fallback and v["fallback"] else (),
             )
         except ValueError as e:
             raise _invalid(str(e)) from None
@@ -662,7 +669,7 @@ class Engine:
             font=served.name,
             variations=variations,
             fonts=self.fonts.digest,
-            fallback=s.fallback,
+            fallback=s.fallback and v["fallback"],
             format=v["format"],
         )
         return PreparedText(
