@@ -9,7 +9,11 @@
    script drawing the same line (``ImageFont.truetype(DejaVuSans, 16)``, ``ImageDraw.text``); the time to
    /healthz of a warm ``glyphmask serve`` and of the Pillow app. Wall time from the parent (the interpreter's
    own start included), for the library calls the time inside the child after its interpreter started, and
-   each process's CPU time (user + system: on a loaded machine the figure that compares).
+   each process's CPU time (user + system: on a loaded machine the figure that compares). The children run
+   with Python's bytecode cached, as an installed package runs (pip compiles it at install; a checkout's first
+   import writes it): in the work folder (PYTHONPYCACHEPREFIX), written by an unmeasured first run, whatever
+   PYTHONDONTWRITEBYTECODE says here. One more row runs import + first render_text with
+   PYTHONDONTWRITEBYTECODE=1 and no such folder: every module of a checkout compiled in every process.
 
 ``--cache DIR`` runs part 1 on that cache instead of an empty one (a warm start); ``--quick`` does so on this
 environment's cache (fewer repetitions, no server start-up timing in part 2: the test suite's end-to-end check). Run: ``glyphmask bench startup [--quick] [--out DIR]`` or
@@ -224,18 +228,22 @@ def new_process(reps: int, work: Path, servers: bool) -> dict:
     import glyphmask
 
     font = str(glyphmask.font_dir() / "DejaVuSans.ttf")
-    env = _env()
+    no_bytecode = dict(_env(), PYTHONDONTWRITEBYTECODE="1")
+    no_bytecode.pop("PYTHONPYCACHEPREFIX", None)
+    env = {k: v for k, v in _env().items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(work / "bytecode")
     png = str(work / "h.png")
     py = sys.executable
     cases = {
-        "import glyphmask": [py, "-c", IMPORT_SCRIPT],
-        "import + first render_text('Hello')": [py, "-c", RENDER_SCRIPT],
-        "glyphmask text Hello -o h.png": [py, "-m", "glyphmask", "text", "Hello", "-o", png],
-        "Pillow script (truetype + ImageDraw.text)": [py, "-c", PILLOW_SCRIPT, font],
-        "python -c pass": [py, "-c", "pass"],
+        "import glyphmask": ([py, "-c", IMPORT_SCRIPT], env),
+        "import + first render_text('Hello')": ([py, "-c", RENDER_SCRIPT], env),
+        "the same, no bytecode cache": ([py, "-c", RENDER_SCRIPT], no_bytecode),
+        "glyphmask text Hello -o h.png": ([py, "-m", "glyphmask", "text", "Hello", "-o", png], env),
+        "Pillow script (truetype + ImageDraw.text)": ([py, "-c", PILLOW_SCRIPT, font], env),
+        "python -c pass": ([py, "-c", "pass"], env),
     }
-    for argv in cases.values():  # one unmeasured run each: the cache is warm, the files are in the page cache
-        _child(argv, env)
+    for argv, case_env in cases.values():  # one unmeasured run each: the kernel cache is warm, the bytecode
+        _child(argv, case_env)  # written, the files in the page cache
     shim = _pillow_shim() if servers else None
     samples: dict[str, list] = {k: [] for k in cases}
     if servers:
@@ -245,7 +253,7 @@ def new_process(reps: int, work: Path, servers: bool) -> dict:
         order = list(samples) if r % 2 == 0 else list(samples)[::-1]
         for name in order:
             if name in cases:
-                samples[name].append(_child(cases[name], env))
+                samples[name].append(_child(*cases[name]))
             else:
                 port = _free_port()
                 argv = _glyphmask_serve(port) if name.startswith("glyphmask") else _pillow_serve(port, shim)

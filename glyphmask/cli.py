@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import io
 import re
 import sys
@@ -298,9 +299,21 @@ def _build_parser(argv=None) -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit status (0 ok, 2 bad input)."""
+    """Run the command line; returns the exit status (0 ok, 2 bad input). ``argv`` None: this process's own
+    command line (the ``glyphmask`` program and ``python -m glyphmask``), which ends once it returns."""
+    if argv is not None:
+        return _run(list(argv))
     try:
-        argv = sys.argv[1:] if argv is None else list(argv)
+        return _run(sys.argv[1:])
+    finally:
+        # The process ends next, and its final garbage collections would walk every object the command left
+        # (numba's and the fonts': ~0.2 s of CPU of a `glyphmask text` call). Frozen, they are skipped;
+        # atexit handlers, stream flushing and module teardown still run (cycles among them go to the OS).
+        gc.freeze()
+
+
+def _run(argv: list[str]) -> int:
+    try:
         args = _build_parser(argv).parse_args(argv)
         if args.command == "warmup":  # reports its own progress
             return int(args.run(args) or 0)

@@ -151,6 +151,10 @@ def test_bench_startup_quick_runs_end_to_end(tmp_path):
     assert first["empty_cache"] is False and first["healthz_s"] > 0
     assert [r["status"] for r in first["first_requests"]] == [200] * len(first["first_requests"])
     cases = {r["case"] for r in data["new_process"]["rows"]}
-    assert {"import + first render_text('Hello')", "glyphmask text Hello -o h.png"} <= cases
+    assert {
+        "import + first render_text('Hello')",
+        "the same, no bytecode cache",
+        "glyphmask text Hello -o h.png",
+    } <= cases
     assert any(c.startswith("Pillow script") for c in cases)
     assert "## New process, warm cache" in (tmp_path / "results.md").read_text()

@@ -106,6 +106,24 @@ def test_text_command_font_by_name_and_64_samples(tmp_path):
         assert im.format == "WEBP"
 
 
+def test_the_program_freezes_what_it_leaves_for_its_exit(tmp_path, monkeypatch):
+    """main() run as the program (argv None) freezes the garbage collector's objects once done, so that the
+    process's final collections skip them; main(argv), a call from Python, leaves the collector alone."""
+    import gc
+
+    out = str(tmp_path / "h.png")
+    gc.unfreeze()
+    try:
+        assert main(["text", "Hi", "-o", out]) == 0 and gc.get_freeze_count() == 0
+        monkeypatch.setattr(sys, "argv", ["glyphmask", "text", "Hi", "-o", out])
+        assert main() == 0 and gc.get_freeze_count() > 0
+        monkeypatch.setattr(sys, "argv", ["glyphmask", "text", "Hi", "-o", str(tmp_path / "h.nope")])
+        gc.unfreeze()
+        assert main() == 2 and gc.get_freeze_count() > 0  # a refused command ends the process too
+    finally:
+        gc.unfreeze()
+
+
 def test_fonts_lists_bundled_fonts(capsys):
     assert main(["fonts"]) == 0
     out = capsys.readouterr().out
