@@ -131,7 +131,7 @@ def _bulk(from_json_many):
     caller's item dicts included; that was 60 % of loading 10k "line" dicts and half of 10k "triangle" ones."""
 
     @functools.wraps(from_json_many)
-    def load(cls, ds: list, first: int) -> list:
+    def load(cls, ds: list, first: int):
         with _gc_paused():
             return from_json_many(cls, ds, first)
 
@@ -150,28 +150,39 @@ def _gc_paused():
 
 
 class _Run:
-    """Arrays shared by the items one bulk load made (consecutive, in order), so drawing them gathers nothing.
+    """The items of ``cls`` one bulk load checked (consecutive, in order), held as the arrays they are drawn,
+    bounded and counted from; the item objects are made only when someone reads them (``items``: a loaded
+    Scene's items), once, their fields from these arrays (``cls._fields(run)``: field dicts).
 
     The items are frozen dataclasses and their arrays views of these, so the arrays stay what the items
-    say; ``arrays(items)`` returns them only for exactly those items in that order (else None).
+    say; ``arrays(items)`` returns them for the run itself or exactly its items in order (else None).
     """
 
-    def __init__(self, arrays: tuple):
-        self.items: tuple = ()
-        self._arrays = arrays
+    def __init__(self, cls, arrays: tuple):
+        self.cls, self._arrays = cls, arrays
+        self._items: tuple | None = None
 
-    def make(self, cls, fields: list) -> list:
-        """Items of ``cls``, one per field dict (each with "_run": this run), made without __init__ (the
-        values are checked already): each item's __dict__ is set whole, in a C loop."""
-        items = list(map(object.__new__, repeat(cls, len(fields))))
-        deque(map(object.__setattr__, items, repeat("__dict__"), fields), 0)
-        self.items = tuple(items)
-        return items
+    def __len__(self) -> int:
+        return len(self._arrays[0])
+
+    @property
+    def items(self) -> tuple:
+        """The item objects, made on the first read without __init__ (the values are checked already): each
+        item's __dict__ is set whole, in a C loop."""
+        if self._items is None:
+            with _gc_paused():  # as the bulk loaders (_bulk)
+                fields = self.cls._fields(self)
+                items = list(map(object.__new__, repeat(self.cls, len(fields))))
+                deque(map(object.__setattr__, items, repeat("__dict__"), fields), 0)
+                self._items = tuple(items)
+        return self._items
 
     @staticmethod
-    def arrays(items: list):
+    def arrays(items):
+        if isinstance(items, _Run):
+            return items._arrays
         run = items[0].__dict__.get("_run")
-        if run is None or len(run.items) != len(items) or not all(map(operator.is_, items, run.items)):
+        if run is None or len(run) != len(items) or not all(map(operator.is_, items, run.items)):
             return None
         return run._arrays
 
@@ -220,18 +231,23 @@ class Triangle(Item):
 
     @classmethod
     @_bulk
-    def from_json_many(cls, ds: list, first: int) -> list:
-        """Items ``first``, ``first + 1``, ... of the scene, all "triangle" dicts, checked in bulk."""
+    def from_json_many(cls, ds: list, first: int) -> list | _Run:
+        """Items ``first``, ``first + 1``, ... of the scene, all "triangle" dicts, checked in bulk: a _Run, or
+        the items (a list) when the per-item checks had to name a problem."""
         n = len(ds)
         pts = cols = None
         raw = _required(ds, "points") if check.keys_fast(ds, cls._KEYS) else None
         if raw is not None:
             pts = check.numbers_fast(raw, (n, 3, 2))
-            cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
+            cols = check.colors_fast([d.get("color", "#000000") for d in ds], n)  # "#000" in the form colors_fast reads
         if pts is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        run = _Run((pts, cols))
-        return run.make(cls, [{"points": p, "color": c, "_run": run} for p, c in zip(pts, map(tuple, cols.tolist()))])
+        return _Run(cls, (pts, cols))
+
+    @staticmethod
+    def _fields(run: _Run) -> list:
+        pts, cols = run._arrays
+        return [{"points": p, "color": c, "_run": run} for p, c in zip(pts, map(tuple, cols.tolist()))]
 
     def triangle_count(self) -> int:
         return 1
@@ -418,8 +434,8 @@ class Line(Item):
 
     @classmethod
     @_bulk
-    def from_json_many(cls, ds: list, first: int) -> list:
-        """Items ``first``, ``first + 1``, ... of the scene, all "line" dicts, checked in bulk."""
+    def from_json_many(cls, ds: list, first: int) -> list | _Run:
+        """Items ``first``, ``first + 1``, ... of the scene, all "line" dicts, checked in bulk (as Triangle's)."""
         n = len(ds)
         ends = widths = cols = None
         raw = _required(ds, "from", "to") if check.keys_fast(ds, cls._KEYS) else None
@@ -427,19 +443,22 @@ class Line(Item):
             ends = check.numbers_fast(raw, (n, 2, 2))
             widths = check.numbers_fast([d.get("width", 1.0) for d in ds], (n,))
             caps = [d.get("cap", "butt") for d in ds]
-            cols = check.colors_fast([d.get("color", "#000") for d in ds], n)
+            cols = check.colors_fast([d.get("color", "#000000") for d in ds], n)  # "#000" in the form colors_fast reads
             if widths is not None and not (
                 np.all(widths >= 0) and all(type(c) is str for c in caps) and set(caps) <= set(CAPS)
             ):  # unhashable caps: the per-item checks
                 widths = None
         if ends is None or widths is None or cols is None:  # something is wrong: the per-item checks name it
             return [cls.from_json(d, f"items[{first + k}]") for k, d in enumerate(ds)]
-        p0, p1 = ends[:, 0], ends[:, 1]
-        run = _Run((p0, p1, widths, np.fromiter(map(_CAP_CODE.__getitem__, caps), np.int64, n), cols))
+        codes = np.fromiter(map(_CAP_CODE.__getitem__, caps), np.int64, n)
+        return _Run(cls, (ends[:, 0], ends[:, 1], widths, codes, cols))
+
+    @staticmethod
+    def _fields(run: _Run) -> list:
+        p0, p1, widths, codes, cols = run._arrays
+        caps = map(CAPS.__getitem__, codes.tolist())
         rows = zip(map(tuple, p0.tolist()), map(tuple, p1.tolist()), widths.tolist(), caps, map(tuple, cols.tolist()))
-        return run.make(
-            cls, [{"start": a, "end": b, "width": w, "cap": c, "color": col, "_run": run} for a, b, w, c, col in rows]
-        )
+        return [{"start": a, "end": b, "width": w, "cap": c, "color": col, "_run": run} for a, b, w, c, col in rows]
 
     def cost(self) -> int:
         return 3 if self.cap == "round" else 1

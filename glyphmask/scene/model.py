@@ -6,13 +6,14 @@ import json
 import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
 import numpy as np
 
 from .. import config
 from . import validate as check
-from .items import ITEM_TYPES, Item, Triangle, _color_json  # noqa: F401 (Triangle: doctest)
+from .items import ITEM_TYPES, Item, Triangle, _color_json, _Run  # noqa: F401 (Triangle: doctest)
 from .shapes import Transformed
 from .svg import scene_svg
 from .text import TextItem
@@ -24,6 +25,9 @@ __all__ = ["Scene", "item_runs", "load_scene"]
 @dataclass
 class Scene:
     """A canvas and items drawn in order. Load with Scene.from_json (dict, JSON text or file path).
+
+    A loaded scene keeps its runs of "triangle" and "line" items as their checked arrays (drawn, bounded and
+    counted from them); the item objects are made on the first read of ``items``.
 
     >>> s = Scene.from_json({"width": 4, "height": 4, "items": [
     ...     {"type": "triangle", "points": [[0, 0], [4, 0], [0, 4]], "color": "#000"}]})
@@ -82,15 +86,45 @@ class Scene:
         raw = data.get("items", [])
         if not isinstance(raw, list):
             check.bad("items", raw, "a list of items")
-        items = _load_items(raw, fonts)
-        scene = cls(w, h, items, bg, int(samples), comp, em)
+        pieces = _load_items(raw, fonts)
+        scene = cls(w, h, pieces, bg, int(samples), comp, em)
+        if any(isinstance(p, _Run) for p in pieces):  # bulk runs: their item objects are made when read
+            del scene.items
+            scene.__dict__["_pieces"] = pieces
         scene.check_limits()
         return scene
+
+    def __getattr__(self, name: str) -> Any:
+        # Only a loaded scene's "items", not read yet while its bulk runs are not made (from_json), gets here.
+        pieces = self.__dict__.get("_pieces")
+        if name != "items" or pieces is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        items = list(chain.from_iterable(p.items if isinstance(p, _Run) else (p,) for p in pieces))
+        self.__dict__["items"] = items
+        del self.__dict__["_pieces"]
+        return items
+
+    def runs(self) -> Iterator[tuple[Any, Any]]:
+        """item_runs(self.items), without making the item objects of bulk runs not yet read (a _Run instead
+        of the list: its len() and arrays are all that emit_many, bounds_many and cost_many read)."""
+        pieces = self.__dict__.get("_pieces")
+        if pieces is None or "items" in self.__dict__:
+            yield from item_runs(self.items)
+            return
+        plain: list = []
+        for p in pieces:
+            if isinstance(p, _Run):
+                yield from item_runs(plain)
+                plain = []
+                yield p.cls, p
+            else:
+                plain.append(p)
+        yield from item_runs(plain)
 
     def check_limits(self) -> None:
         """Every item counts its real cost (primitives: triangles, stroke pieces, path points, characters)."""
         count = 0
-        for many, run in item_runs(self.items):  # one figure per run of small items
+        for many, run in self.runs():  # one figure per run of small items
             if many is not None:
                 count += many.cost_many(run)
             else:
@@ -114,18 +148,19 @@ class Scene:
         8000
         """
         W, H = self.width, self.height
-        total = 0.0
-        for many, run in item_runs(self.items):
+        total, rasters = 0.0, 0
+        for many, run in self.runs():
             if many is not None:
                 b = many.bounds_many(run)
             else:
-                bb = run[0].bounds() if hasattr(run[0], "bounds") else None
+                it = run[0]
+                bb = it.bounds() if hasattr(it, "bounds") else None
                 b = np.array([[0, 0, W, H] if bb is None else bb], np.float64).reshape(1, 4)
+                # Text items also rasterize their glyphs whole, visible or not (bounded per glyph, not by the canvas).
+                rasters += it.raster_work(W, H, self.samples) if hasattr(it, "raster_work") else 0
             w = np.clip(np.ceil(np.minimum(b[:, 2], W)) - np.floor(np.maximum(b[:, 0], 0)), 0, None)
             h = np.clip(np.ceil(np.minimum(b[:, 3], H)) - np.floor(np.maximum(b[:, 1], 0)), 0, None)
             total += float(np.sum(w * h))
-        # Text items also rasterize their glyphs whole, visible or not (bounded per glyph, not by the canvas).
-        rasters = sum(it.raster_work(W, H, self.samples) for it in self.items if hasattr(it, "raster_work"))
         return int(total) * self.samples + rasters
 
     def to_json(self) -> dict:
@@ -176,7 +211,8 @@ def _load_item(d: object, where: str, fonts: Callable | None) -> Item:
 
 
 def _load_items(raw: list, fonts: Callable | None) -> list:
-    """Items in order; runs of consecutive dicts of a type with ``from_json_many`` are checked in bulk."""
+    """Items in order; runs of consecutive dicts of a type with ``from_json_many`` are checked in bulk (each a
+    _Run in the list, or its items where the per-item checks named a problem)."""
     items: list = []
     k, n = 0, len(raw)
     while k < n:
@@ -191,7 +227,8 @@ def _load_items(raw: list, fonts: Callable | None) -> list:
         end = k + 1
         while end < n and isinstance(raw[end], dict) and raw[end].get("type") == kind and "transform" not in raw[end]:
             end += 1
-        items += many(raw[k:end], k)
+        got = many(raw[k:end], k)
+        items += [got] if isinstance(got, _Run) else got
         k = end
     return items
 

@@ -20,7 +20,7 @@ from ..image import Canvas, Image, composite_layer
 from ..tiler.primitives import SceneBuilder
 from ..tiler.tiles import Stats, run
 from . import validate as check
-from .model import SceneSource, item_runs, load_scene
+from .model import SceneSource, load_scene
 from .validate import COMPOSITING, EDGE_MASKS
 
 __all__ = ["add_scene_subcommand", "draw_scene", "render_scene", "scene_command"]
@@ -120,7 +120,7 @@ def _render(
         bg = (round(bg[0] * 255), round(bg[1] * 255), round(bg[2] * 255), float(bg[3]))
     canvas = Canvas(sc.width, sc.height, background=bg)
     builder = SceneBuilder(sc.width, sc.height, n)
-    for many, items in item_runs(sc.items):  # runs of small items go to the builder as one block
+    for many, items in sc.runs():  # runs of small items go to the builder as one block
         cancel.check()
         layer = getattr(items[0], "colour_layer", None) if many is None else None
         placed = layer(sc.width, sc.height, n) if layer is not None else None
