@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, DTypeLike
 from . import check, config, parallel
 from .flatten import flatten_batch
 from .kernels.area import area_coverage
-from .kernels.fill import fill_nonzero, fill_paths, lane_offsets
+from .kernels.fill import IWORK_HEAD, fill_nonzero, fill_paths, lane_offsets
 from .path import CLOSE, IDENTITY, MOVE, VERB_POINTS, Path, _check_matrix, as_path
 from .samples import check_samples, pattern
 
@@ -186,7 +186,7 @@ class _Scratch:
     Allocated zeroed; the kernel leaves the winding deltas zero again after every shape.
     """
 
-    __slots__ = ("arrays", "fits", "mat1", "mask_off", "one", "point_off", "verb_off", "width", "height", "work")
+    __slots__ = ("arrays", "fits", "geo1", "mat1", "one", "work")
 
     #: Bytes of scratch a thread keeps between calls; larger work arrays are dropped after the call.
     KEEP_BYTES = 1 << 20
@@ -195,14 +195,12 @@ class _Scratch:
         self.arrays: dict[str, np.ndarray] = {"segs": np.zeros((4096, 4))}
         self.work: tuple = ()  # for_shapes' arrays while self.fits says they serve
         self.fits = (-1, -1, -1, -1)
-        # One path (fill_masks): its offsets, size and matrix, views of one buffer that one _ONE.pack_into
-        # writes: (0, verbs, 0, points, 0, pixels, width, height) int64, then the matrix, float64.
+        # One path (fill_masks): the kernel's geo and matrix, views of one buffer that one _ONE.pack_into
+        # writes: ((0, verbs), (0, points), (0, pixels), (width, 0), (height, 0)) int64, the matrix float64.
         one = np.zeros(_ONE.size, np.uint8)
         self.one = one.data  # a memoryview: a Buffer to the type checker (numpy arrays are one on 3.12+)
-        ints = one[:64].view(np.int64)
-        self.verb_off, self.point_off, self.mask_off = ints[0:2], ints[2:4], ints[4:6]
-        self.width, self.height = ints[6:7], ints[7:8]
-        self.mat1 = one[64:].view(np.float64).reshape(1, 6)
+        self.geo1 = one[:80].view(np.int64).reshape(5, 2)
+        self.mat1 = one[80:].view(np.float64).reshape(1, 6)
 
     def get(self, name: str, size: int, dtype: DTypeLike, shape_tail: tuple = ()) -> np.ndarray:
         a = self.arrays.get(name)
@@ -213,33 +211,26 @@ class _Scratch:
         return a
 
     def for_shapes(self, hmax: int, wmax: int, pxmax: int, samples: int, evenodd: bool) -> tuple:
-        """The kernel's (delta, rmin, rmax, rowcount, cols, info) for shapes up to hmax rows, wmax columns
-        and pxmax pixels."""
+        """The kernel's (delta, iwork) for shapes up to hmax rows, wmax columns and pxmax pixels."""
         fh, fw, fs, fe = self.fits
         if hmax <= fh and 4 * pxmax <= fw and samples == fs and evenodd >= fe:  # words <= 4 * pxmax
             return self.work
         words = 4 if evenodd else min(4 * pxmax, max(4 * wmax, _DELTA_WORDS[samples]))
         if hmax <= fh and words <= fw and samples == fs and evenodd >= fe:
             return self.work
-        rows = self.get("rows", 2 * hmax, np.int64)
-        work = (
-            self.get(f"delta{samples}", words, pattern(samples).dtype),
-            rows[: len(rows) // 2],
-            rows[len(rows) // 2 :],
-            self.get("rowcount", hmax * samples + 1, np.int64),
-            self.get("cols", 64, np.int64),
-            self.get("info", 3, np.int64),
-        )
-        if work[0] is self.arrays.get(f"delta{samples}") and work[3] is self.arrays.get("rowcount"):
-            # Rows this work serves: the row bounds and the per-sample-row counts (kept arrays may be longer
-            # than asked, each from its own history: rowcount from a call at another sample count).
-            rows_ok = min(len(rows) // 2, (len(work[3]) - 1) // samples)
-            self.work, self.fits = work, (rows_ok, len(work[0]), samples, evenodd)
+        self.fits = (-1, -1, -1, -1)  # the kept iwork's row count is rewritten below
+        iwork = self.get("iwork", IWORK_HEAD + hmax * (2 + samples) + 1, np.int64)
+        # Rows it serves at this sample count (a kept iwork may be longer than asked): rmin, rmax and the counts.
+        rows = (len(iwork) - IWORK_HEAD - 1) // (2 + samples)
+        iwork[3] = rows
+        work = (self.get(f"delta{samples}", words, pattern(samples).dtype), iwork)
+        if work[0] is self.arrays.get(f"delta{samples}") and iwork is self.arrays.get("iwork"):
+            self.work, self.fits = work, (rows, len(work[0]), samples, evenodd)
         return work
 
 
 #: fill_masks' per-call integers and matrix, packed in one call (pad bytes write the offsets' zeros).
-_ONE = struct.Struct("=8xq8xq8xqqq6d")
+_ONE = struct.Struct("=8xq8xq8xqq8xq8x6d")
 _tls = threading.local()
 
 
@@ -296,15 +287,17 @@ def _run(
     sc = _thread_scratch()
     work = sc.for_shapes(hmax, wmax, pxmax, samples, evenodd)
     if hi < 0:
-        k_voff, k_poff, k_mats, k_w, k_h, k_off = verb_off, point_off, mats, widths, heights, out_off
-    else:
-        k_voff, k_poff, k_off = verb_off[lo : hi + 1], point_off[lo : hi + 1], out_off[lo : hi + 1]
-        k_mats, k_w, k_h = mats[lo:hi], widths[lo:hi], heights[lo:hi]
-    consts = _CONSTS[samples, evenodd]
+        lo, hi = 0, widths.size
+    n = hi - lo
+    geo = np.empty((5, n + 1), np.int64)
+    geo[0], geo[1], geo[2] = verb_off[lo : hi + 1], point_off[lo : hi + 1], out_off[lo : hi + 1]
+    geo[3, :n], geo[4, :n] = widths[lo:hi], heights[lo:hi]
+    geo[3:, n] = 0
+    k = (verbs, points, geo, mats[lo:hi], flat, *_CONSTS[samples, evenodd])
     segs = sc.arrays["segs"]
     info, g = work[-1], 0
     while True:
-        fill_paths(verbs, k_voff, points, k_poff, k_mats, k_w, k_h, k_off, flat, *consts, g, segs, *work)
+        fill_paths(*k, g, segs, *work)
         status, g = int(info[0]), int(info[1])
         if status == 0:
             return
@@ -453,9 +446,10 @@ def _mask(
         _ONE.pack_into(sc.one, 0, path.verbs.size, len(path.points), px, width, height, *m)
     flat = np.zeros(px, np.uint16 if samples == 16 else np.uint64)
     work = sc.for_shapes(height, width, px, samples, evenodd)
-    args = (path.verbs, sc.verb_off, path.points, sc.point_off, sc.mat1, sc.width, sc.height, sc.mask_off, flat)
-    fill_paths(*args, *_CONSTS[samples, evenodd], 0, sc.arrays["segs"], *work)
+    geo = sc.geo1
+    fill_paths(path.verbs, path.points, geo, sc.mat1, flat, *_CONSTS[samples, evenodd], 0, sc.arrays["segs"], *work)
     if work[-1][0]:  # a status: run it again through _run, which handles it (the kernel wrote nothing yet)
+        args = (path.verbs, geo[0], path.points, geo[1], sc.mat1, geo[3, :1], geo[4, :1], geo[2], flat)
         _run(*args, evenodd, samples, height, width, px, (transform,))
     return flat.reshape(height, width)
 

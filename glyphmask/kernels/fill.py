@@ -51,6 +51,7 @@ from ._jit import jit
 
 __all__ = [
     "EXACT_RANGE",
+    "IWORK_HEAD",
     "MAX_SLOPE",
     "TIE_EPS",
     "WIND_LIMIT",
@@ -610,16 +611,16 @@ def _fill_one(segs, n_seg, H, W, out, base, sub_bit, sub_xoff, sub_y, prefix, ev
     return True
 
 
+#: iwork's head: info (status, path, segments needed, rows), then the lanes' columns (64).
+IWORK_HEAD = 68
+
+
 @jit_nofree
 def fill_paths(
     verbs,
-    verb_off,
     points,
-    point_off,
+    geo,
     mats,
-    widths,
-    heights,
-    mask_off,
     out,
     sub_bit,
     sub_off,
@@ -631,13 +632,14 @@ def fill_paths(
     g_start,
     segs,
     delta,
-    rmin,
-    rmax,
-    rowcount,
-    cols,
-    info,
+    iwork,
 ):
     """Validate, transform, flatten and fill paths g_start.. in one call; masks into ``out`` (zeroed).
+
+    ``geo`` is int64 (5, n + 1): rows verb_off, point_off and mask_off (path g's verbs, points and mask
+    start at column g), widths and heights (columns 0..n-1). ``iwork`` is the int64 scratch: IWORK_HEAD
+    (info, its [3] the row count R; 64 lane columns), rmin and rmax (R each), then the per-sample-row
+    counts. Bundled so because numba's dispatch costs about 35 ns an array (tuples of arrays cost more).
 
     Each path's points are checked (finite, within +-max_coord after its matrix), flattened into
     ``segs`` and filled there. Stops early, with info = (status, path): 1 a bad point (the caller
@@ -645,8 +647,16 @@ def fill_paths(
     (the caller fills it with ``fill_nonzero`` and resumes after it), 4 a non-finite matrix.
     info[0] = 0: all done. ``sub_off`` is (2, N): the pattern's sub_xoff and lane_offsets(N).
     """
+    verb_off, point_off, mask_off, widths, heights = geo[0], geo[1], geo[2], geo[3], geo[4]
+    r = iwork[3]
+    info, cols = iwork[:3], iwork[4:IWORK_HEAD]
+    rmin, rmax, rowcount = (
+        iwork[IWORK_HEAD : IWORK_HEAD + r],
+        iwork[IWORK_HEAD + r : IWORK_HEAD + 2 * r],
+        iwork[IWORK_HEAD + 2 * r :],
+    )
     N = sub_bit.size
-    for g in range(g_start, widths.size):
+    for g in range(g_start, geo.shape[1] - 1):
         info[1] = g
         a, b, c, d, e, f = mats[g, 0], mats[g, 1], mats[g, 2], mats[g, 3], mats[g, 4], mats[g, 5]
         if not (abs(a) + abs(b) + abs(c) + abs(d) + abs(e) + abs(f) < math.inf):
