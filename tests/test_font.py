@@ -331,6 +331,16 @@ def test_the_service_serves_the_library_s_own_fonts():
     served = ServedFonts(str(font_dir()), "DejaVuSans", 1 << 20)
     assert [s.name for s in served.fonts] == [i.name for i in list_fonts()]
     assert all(s.font is resolve_font(s.name) for s in served.fonts)
+    # ... also once the byte-bounded font cache has let them go (the service's budget shrinks it)
+    from glyphmask.font.library import _FONTS
+
+    size = _FONTS.stats().max_bytes
+    try:
+        _FONTS.resize(max_bytes=1)
+        again = ServedFonts(str(font_dir()), "DejaVuSans", 1 << 20)
+        assert all(s.font is resolve_font(s.name) for s in again.fonts)
+    finally:
+        _FONTS.resize(max_bytes=size)
 
 
 def test_list_fonts_fields():

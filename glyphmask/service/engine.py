@@ -323,8 +323,11 @@ class FontSet:
     def __init__(self, folder: str, default: str, variant_bytes: int):
         self.folder = Path(folder)
         # The library's listing of the folder (unreadable files left out, as list_fonts does), its fonts
-        # opened once: the bundled folder's are the very Fonts of glyphmask's own fallback chain.
-        library = glyphmask.font.FontSet(self.folder)
+        # opened once. The library's own folder is served through the library's own set, so its fonts are
+        # the very Fonts of glyphmask's fallback chain and resolve_font (not two copies once the byte-bounded
+        # font cache has evicted one).
+        same = self.folder.resolve() == glyphmask.font.font_dir().resolve()
+        library = glyphmask.font.font_set() if same else glyphmask.font.FontSet(self.folder)
         fonts = [ServedFont(i.name, i.family, i.style, library.open(Path(i.path).name), i.path) for i in library.infos]
         if not fonts:
             raise RuntimeError(f"no usable fonts in {self.folder} (set GLYPHMASK_FONTS to a folder of fonts)")
