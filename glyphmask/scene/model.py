@@ -100,8 +100,8 @@ class Scene:
         if name != "items" or pieces is None:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         items = list(chain.from_iterable(p.items if isinstance(p, _Run) else (p,) for p in pieces))
-        self.__dict__["items"] = items
-        del self.__dict__["_pieces"]
+        items = self.__dict__.setdefault("items", items)  # two threads reading at once: one list for both
+        self.__dict__.pop("_pieces", None)
         return items
 
     def runs(self) -> Iterator[tuple[Any, Any]]:
