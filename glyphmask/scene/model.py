@@ -176,7 +176,7 @@ class Scene:
     def font_files(self) -> list[str]:
         """Font files the text items use (for an SVG renderer: resvg's font_files), each once, in the order
         the items name them (font, then its fallbacks)."""
-        texts = (getattr(it, "item", it) for it in self.items)  # a transformed text item's own too
+        texts = (it.item if isinstance(it, Transformed) else it for it in self.items)  # transformed text too
         files = (f for it in texts if isinstance(it, TextItem) for f in it.font_files())
         return list(dict.fromkeys(files))
 

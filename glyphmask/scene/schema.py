@@ -25,6 +25,7 @@ _TRIANGLE = {"type": "array", "items": _POINT, "minItems": 3, "maxItems": 3}
 _COLORS = {"type": "array", "items": _COLOR, "description": "one colour per shape (instead of color)"}
 
 
+_PATH_DATA = {"type": "string", "description": "SVG path data (M L H V C S Q T A Z, absolute and relative)"}
 _TRANSFORM = {
     "type": "array",
     "items": {"type": "number"},
@@ -121,7 +122,7 @@ ITEM_SCHEMAS: dict[str, dict] = {
         "path",
         "a filled SVG path (edge-flag fill)",
         ["d"],
-        d={"type": "string", "description": "SVG path data (M L H V C S Q T A Z, absolute and relative)"},
+        d=_PATH_DATA,
         fill_rule=_choice(("nonzero", "evenodd"), "nonzero", "fill rule"),
     ),
     "rect": _item(
@@ -156,7 +157,7 @@ ITEM_SCHEMAS: dict[str, dict] = {
         "stroke",
         "SVG path data stroked (curves flattened, then joined and capped as a polyline); one shape",
         ["d"],
-        d={"type": "string", "description": "SVG path data (M L H V C S Q T A Z, absolute and relative)"},
+        d=_PATH_DATA,
         width=_WIDTH,
         join=_choice(JOINS, "miter", "corner shape"),
         miter_limit=_n("miter length / half width beyond which a miter join is bevelled", config.STROKE_MITER_LIMIT),

@@ -31,6 +31,7 @@ from ..tiler.primitives import SceneBuilder
 from ..tiler.stroke import CAPS, JOINS, dash_polyline, hairline, stroke_pieces
 from . import validate as check
 from .items import Item, PathItem, _color_json, fill_path, register_item_type
+from .text import TextItem
 from .validate import LIMIT, SceneError
 
 __all__ = ["Circle", "Ellipse", "Rect", "StrokePath", "Transformed", "load_transform"]
@@ -501,11 +502,9 @@ class Transformed(Item):
     @classmethod
     def from_json(cls, d: dict, where: str, load: Callable[[dict], Item]) -> Transformed:
         """The item ``d`` under its "transform" (checked first); ``load`` loads the item without it."""
-        from .items import ITEM_TYPES
-
         m = load_transform(d["transform"], f"{where}.transform")
         out = cls(load({k: v for k, v in d.items() if k != "transform"}), m)
-        if getattr(ITEM_TYPES[d["type"]], "uses_fonts", False) and (out.item.stroke_width > 0 or out.item.has_colour):  # type: ignore[attr-defined]
+        if isinstance(out.item, TextItem) and (out.item.stroke_width > 0 or out.item.has_colour):
             check.bad(
                 f"{where}.transform",
                 d["transform"],
@@ -535,8 +534,8 @@ class Transformed(Item):
         it = self.item
         if isinstance(it, PathItem) or (isinstance(it, _Filled) and not (isinstance(it, Rect) and it.rx == 0)):
             return it.path.transformed(self.transform)
-        if getattr(it, "uses_fonts", False):
-            return it.outline_path().transformed(self.transform)  # type: ignore[attr-defined]
+        if isinstance(it, TextItem):
+            return it.outline_path().transformed(self.transform)
         return None
 
     def emit(self, builder: SceneBuilder) -> None:
